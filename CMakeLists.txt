@@ -1,0 +1,62 @@
+cmake_minimum_required(VERSION 3.25)
+project(imgiv VERSION 0.1.0 LANGUAGES CXX C)
+
+# imgiv: tightly-coupled GNSS/INS/Vision factor-graph smoother with integrity monitoring.
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(IMGIV_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(IMGIV_BUILD_BENCHMARKS "Build the Google Benchmark harnesses" ON)
+option(IMGIV_BUILD_TOOLS "Build the imgiv command-line program" ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(GNUInstallDirs)
+include(ImgivHelpers)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(CHOLMOD REQUIRED)
+
+# Each module is a folder with its own CMakeLists.txt; modules not written yet are skipped.
+foreach(module core factors frontend/gnss frontend/vision frontend/imu sim estimator integrity)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()
+
+if(IMGIV_BUILD_TOOLS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tools/CMakeLists.txt)
+  add_subdirectory(tools)
+endif()
+
+if(IMGIV_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(IMGIV_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+
+# Package export: find_package(imgiv) gives imgiv::core, imgiv::factors, ...
+# Modules register the packages their public targets need with imgiv_package_dependency().
+get_property(_deps GLOBAL PROPERTY IMGIV_PACKAGE_DEPENDENCIES)
+set(IMGIV_FIND_DEPENDENCIES "")
+foreach(dep IN LISTS _deps)
+  string(APPEND IMGIV_FIND_DEPENDENCIES "find_dependency(${dep})\n")
+endforeach()
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/imgivConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/imgivConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/imgiv)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/imgivConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(EXPORT imgivTargets NAMESPACE imgiv:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/imgiv)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/imgivConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/imgivConfigVersion.cmake
+              cmake/FindCHOLMOD.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/imgiv)

@@ -1,0 +1,41 @@
+# imgiv_add_module(NAME name SOURCES ... DEPENDS ...)
+#   A library imgiv_<name>, aliased imgiv::<name>, with public headers in include/,
+#   exported for find_package(imgiv), warnings on.
+function(imgiv_add_module)
+  cmake_parse_arguments(M "" "NAME" "SOURCES;DEPENDS;PRIVATE_DEPENDS" ${ARGN})
+  set(target imgiv_${M_NAME})
+  add_library(${target} ${M_SOURCES})
+  add_library(imgiv::${M_NAME} ALIAS ${target})
+  set_target_properties(${target} PROPERTIES EXPORT_NAME ${M_NAME} OUTPUT_NAME imgiv_${M_NAME})
+  target_include_directories(${target} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(${target} PUBLIC ${M_DEPENDS} PRIVATE ${M_PRIVATE_DEPENDS})
+  imgiv_warnings(${target})
+  install(TARGETS ${target} EXPORT imgivTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+endfunction()
+
+function(imgiv_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+endfunction()
+
+# imgiv_add_test(NAME name SOURCES ... DEPENDS ... [LABELS ...])
+function(imgiv_add_test)
+  cmake_parse_arguments(T "" "NAME" "SOURCES;DEPENDS;LABELS" ${ARGN})
+  add_executable(${T_NAME} ${T_SOURCES})
+  target_link_libraries(${T_NAME} PRIVATE ${T_DEPENDS} GTest::gtest GTest::gtest_main)
+  target_include_directories(${T_NAME} PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
+  target_compile_definitions(${T_NAME} PRIVATE IMGIV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  imgiv_warnings(${T_NAME})
+  gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
+endfunction()
+
+# imgiv_package_dependency(OpenCV) — a package that find_package(imgiv) must find too.
+function(imgiv_package_dependency)
+  string(JOIN " " dep ${ARGN})
+  set_property(GLOBAL APPEND PROPERTY IMGIV_PACKAGE_DEPENDENCIES "${dep}")
+endfunction()

@@ -1,0 +1,13 @@
+imgiv_add_module(NAME core
+  SOURCES
+    src/key.cpp
+    src/so3_jacobians.cpp
+    src/rot3.cpp
+    src/pose3.cpp
+    src/values.cpp
+    src/noise_model.cpp
+    src/robust_loss.cpp
+    src/row_info.cpp
+    src/factor.cpp
+    src/factor_graph.cpp
+  DEPENDS Eigen3::Eigen CHOLMOD::CHOLMOD)

@@ -1,0 +1,70 @@
+#pragma once
+// Factor: a residual over a few variables, as GTSAM's NoiseModelFactor. A derived factor
+// implements evaluateError (the unwhitened error and its Jacobians); whitening, robust
+// reweighting and the row metadata of the integrity layer are this base class's job.
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "imgiv/core/key.h"
+#include "imgiv/core/noise_model.h"
+#include "imgiv/core/robust_loss.h"
+#include "imgiv/core/row_info.h"
+#include "imgiv/core/values.h"
+
+namespace imgiv {
+
+/// A factor linearized at a point: minimize |Σᵢ A[i] δxᵢ + b|², rows whitened and reweighted.
+struct LinearizedFactor {
+  std::vector<Eigen::MatrixXd> A;  // one block per key, dim() × dim(key)
+  Eigen::VectorXd b;               // whitened, reweighted error
+  double robust_weight = 1.0;      // IRLS weight w = ρ'(s) used for the rows
+  bool valid = false;              // false when the factor could not be evaluated
+};
+
+class Factor {
+ public:
+  using shared_ptr = std::shared_ptr<Factor>;
+
+  /// keys: the variables, in the order of the Jacobians; noise: its dimension is the
+  /// residual's; block and block_id: the rows' metadata; loss: nullptr for least squares.
+  Factor(std::vector<Key> keys, NoiseModel::shared_ptr noise, SensorBlock block,
+         std::int64_t block_id = -1, RobustLoss::shared_ptr loss = nullptr);
+  virtual ~Factor() = default;
+
+  const std::vector<Key>& keys() const { return keys_; }
+  /// Residual dimension.
+  int dim() const { return noise_->dim(); }
+  const NoiseModel& noiseModel() const { return *noise_; }
+  const RobustLoss* robustLoss() const { return loss_.get(); }
+  SensorBlock block() const { return block_; }
+  std::int64_t blockId() const { return block_id_; }
+  /// Metadata of row i (0 ≤ i < dim()).
+  RowInfo row(int i) const { return RowInfo{block_, block_id_, noise_->sigmas()[i]}; }
+
+  /// The unwhitened error e(x) = h(x) − z; when H is not null, also its Jacobians with
+  /// respect to the tangent space of each key, in the order of keys(). H arrives sized
+  /// keys().size(), each block dim() × dim(key) (assigning to it does not allocate).
+  /// Returns false when the error is undefined at x (e.g. a point behind the camera);
+  /// the contents of error and H are then not used.
+  virtual bool evaluateError(const Values& values, Eigen::Ref<Eigen::VectorXd> error,
+                             std::vector<Eigen::MatrixXd>* H) const = 0;
+
+  /// Whitened, robustly reweighted linearization at values. out is resized only when its
+  /// shape differs, so a cached LinearizedFactor is refilled without allocation.
+  bool linearize(const Values& values, LinearizedFactor& out) const;
+  /// The whitened error Σ^{-1/2} e(x) (no robust weight); empty when evaluation fails.
+  Eigen::VectorXd whitenedError(const Values& values) const;
+  /// The cost ½ ρ(|Σ^{-1/2} e|²); +∞ when evaluation fails.
+  double error(const Values& values) const;
+
+ private:
+  std::vector<Key> keys_;
+  NoiseModel::shared_ptr noise_;
+  SensorBlock block_;
+  std::int64_t block_id_;
+  RobustLoss::shared_ptr loss_;
+};
+
+}  // namespace imgiv

@@ -1,0 +1,42 @@
+#pragma once
+// Gaussian noise models: isotropic, diagonal and full covariance (whitened by the inverse of
+// its Cholesky factor, Σ = L Lᵀ, whitened e = L⁻¹ e). Whitening is in place, allocation free.
+#include <memory>
+#include <stdexcept>
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+
+namespace imgiv {
+
+class NoiseModel {
+ public:
+  using shared_ptr = std::shared_ptr<const NoiseModel>;
+
+  /// σ for every one of dim rows. Throws std::invalid_argument unless σ > 0 and finite.
+  static shared_ptr Isotropic(int dim, double sigma);
+  /// σ per row.
+  static shared_ptr Diagonal(const Eigen::VectorXd& sigmas);
+  /// A full covariance; throws std::invalid_argument if it is not symmetric positive definite.
+  static shared_ptr Gaussian(const Eigen::MatrixXd& covariance);
+
+  int dim() const { return static_cast<int>(sigmas_.size()); }
+  bool isDiagonal() const { return !full_; }
+  /// σ of each row (the square root of the covariance diagonal).
+  const Eigen::VectorXd& sigmas() const { return sigmas_; }
+  /// The covariance Σ.
+  Eigen::MatrixXd covariance() const;
+
+  /// v ← Σ^{-1/2} v (vector or the rows of a matrix).
+  void whitenInPlace(Eigen::Ref<Eigen::VectorXd> v) const;
+  void whitenInPlace(Eigen::Ref<Eigen::MatrixXd> H) const;
+
+ private:
+  NoiseModel() = default;
+  Eigen::VectorXd sigmas_;
+  Eigen::VectorXd inv_sigmas_;
+  bool full_ = false;
+  Eigen::MatrixXd L_;  // lower Cholesky factor of Σ, when full_
+};
+
+}  // namespace imgiv

@@ -1,0 +1,13 @@
+find_package(CLI11 REQUIRED)
+file(GLOB _command_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*_command.cpp)
+add_executable(imgiv imgiv_main.cpp ${_command_sources})
+target_include_directories(imgiv PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(imgiv PRIVATE CLI11::CLI11)
+# Link every module that exists; a command uses only the public headers of the modules.
+foreach(module core factors gnss vision imu sim estimator integrity)
+  if(TARGET imgiv::${module})
+    target_link_libraries(imgiv PRIVATE imgiv::${module})
+  endif()
+endforeach()
+imgiv_warnings(imgiv)
+install(TARGETS imgiv RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
