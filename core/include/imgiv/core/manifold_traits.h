@@ -20,7 +20,10 @@ struct ManifoldTraits<Eigen::Matrix<double, N, 1>> {
   static Type retract(const Type& x, const double* delta) {
     return x + Eigen::Map<const Type>(delta);
   }
-  static void local(const Type& x, const Type& y, double* out) { Eigen::Map<Type>(out) = y - x; }
+  static void local(const Type& x, const Type& y, double* out) {
+    Eigen::Map<Type> d(out);
+    d = y - x;
+  }
 };
 
 template <>
@@ -37,7 +40,8 @@ struct ManifoldTraits<Rot3> {
     return x.retract(Eigen::Map<const Eigen::Vector3d>(delta));
   }
   static void local(const Rot3& x, const Rot3& y, double* out) {
-    Eigen::Map<Eigen::Vector3d>(out) = x.localCoordinates(y);
+    Eigen::Map<Eigen::Vector3d> d(out);
+    d = x.localCoordinates(y);
   }
 };
 
@@ -48,7 +52,8 @@ struct ManifoldTraits<Pose3> {
     return x.retract(Eigen::Map<const Pose3::Tangent>(delta));
   }
   static void local(const Pose3& x, const Pose3& y, double* out) {
-    Eigen::Map<Pose3::Tangent>(out) = x.localCoordinates(y);
+    Eigen::Map<Pose3::Tangent> d(out);
+    d = x.localCoordinates(y);
   }
 };
 

@@ -29,7 +29,7 @@ class NoiseModel {
 
   /// v ← Σ^{-1/2} v (vector or the rows of a matrix).
   void whitenInPlace(Eigen::Ref<Eigen::VectorXd> v) const;
-  void whitenInPlace(Eigen::Ref<Eigen::MatrixXd> H) const;
+  void whitenRowsInPlace(Eigen::Ref<Eigen::MatrixXd> H) const;
 
  private:
   NoiseModel() = default;

@@ -1,0 +1,58 @@
+#include "imgiv/core/factor.h"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+namespace imgiv {
+
+Factor::Factor(std::vector<Key> keys, NoiseModel::shared_ptr noise, SensorBlock block,
+               std::int64_t block_id, RobustLoss::shared_ptr loss)
+    : keys_(std::move(keys)), noise_(std::move(noise)), block_(block), block_id_(block_id),
+      loss_(std::move(loss)) {
+  if (!noise_) throw std::invalid_argument("Factor: a noise model is required");
+  if (keys_.empty()) throw std::invalid_argument("Factor: a factor needs at least one key");
+}
+
+bool Factor::linearize(const Values& values, LinearizedFactor& out) const {
+  const int m = dim();
+  if (out.A.size() != keys_.size()) out.A.resize(keys_.size());
+  for (std::size_t i = 0; i < keys_.size(); ++i) {
+    const int n = values.dim(keys_[i]);
+    if (out.A[i].rows() != m || out.A[i].cols() != n) out.A[i].resize(m, n);
+  }
+  if (out.b.size() != m) out.b.resize(m);
+  out.valid = evaluateError(values, out.b, &out.A) && out.b.allFinite();
+  for (const Eigen::MatrixXd& A : out.A) out.valid = out.valid && A.allFinite();
+  if (!out.valid) {
+    out.robust_weight = 0.0;
+    return false;
+  }
+  noise_->whitenInPlace(out.b);
+  for (Eigen::MatrixXd& A : out.A) noise_->whitenRowsInPlace(A);
+  out.robust_weight = 1.0;
+  if (loss_) {
+    // IRLS: scaling rows by √w makes the normal equations those of ρ's first-order model.
+    out.robust_weight = loss_->weight(out.b.squaredNorm());
+    const double sqrt_w = std::sqrt(out.robust_weight);
+    out.b *= sqrt_w;
+    for (Eigen::MatrixXd& A : out.A) A *= sqrt_w;
+  }
+  return true;
+}
+
+Eigen::VectorXd Factor::whitenedError(const Values& values) const {
+  Eigen::VectorXd e(dim());
+  if (!evaluateError(values, e, nullptr) || !e.allFinite()) return Eigen::VectorXd();
+  noise_->whitenInPlace(e);
+  return e;
+}
+
+double Factor::error(const Values& values) const {
+  const Eigen::VectorXd e = whitenedError(values);
+  if (e.size() == 0) return std::numeric_limits<double>::infinity();
+  const double s = e.squaredNorm();
+  return 0.5 * (loss_ ? loss_->rho(s) : s);
+}
+
+}  // namespace imgiv
