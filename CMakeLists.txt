@@ -1,3 +1,6 @@
+# Contributors: read CONTRIBUTING.md at the repository root before changing anything
+# (your paths, your own build folder, commit rules, and the hard session deadline: commit by
+# 20:35 UTC today, stop by 20:40 UTC).
 cmake_minimum_required(VERSION 3.25)
 project(imgiv VERSION 0.1.0 LANGUAGES CXX C)
 
