@@ -1,0 +1,15 @@
+# imgiv::vision — camera models and the OpenCV feature tracker (issue 6).
+find_package(yaml-cpp REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc video features2d calib3d imgcodecs)
+
+imgiv_add_module(NAME vision
+  SOURCES
+    src/camera_model.cpp
+    src/radtan_distortion.cpp
+    src/pinhole_radtan_camera.cpp
+    src/equidistant_camera.cpp
+    src/mei_camera.cpp
+    src/camera_model_loader.cpp
+  DEPENDS Eigen3::Eigen yaml-cpp ${OpenCV_LIBS})
+imgiv_package_dependency(yaml-cpp)
+imgiv_package_dependency(OpenCV COMPONENTS core imgproc video features2d calib3d imgcodecs)

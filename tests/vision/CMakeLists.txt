@@ -1,0 +1,5 @@
+find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d ccalib)
+imgiv_add_test(NAME test_vision_camera_models
+  SOURCES test_camera_models.cpp
+  DEPENDS imgiv::vision opencv_ccalib opencv_calib3d
+  LABELS vision)
