@@ -1,0 +1,15 @@
+# imgiv::gnss: RINEX I/O, broadcast ephemerides, corrections, SPP with RAIM FDE.
+find_package(Boost REQUIRED)
+imgiv_add_module(NAME gnss
+  SOURCES
+    src/gnss_time.cpp
+    src/satellite_id.cpp
+    src/navigation_data.cpp
+    src/satellite_state.cpp
+    src/geodesy.cpp
+    src/troposphere.cpp
+    src/ionosphere.cpp
+    src/rinex_observation_writer.cpp
+    src/rinex_navigation_writer.cpp
+  DEPENDS Eigen3::Eigen
+  PRIVATE_DEPENDS Boost::boost)
