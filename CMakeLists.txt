@@ -26,7 +26,10 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(CHOLMOD REQUIRED)
 
 # Each module is a folder with its own CMakeLists.txt; modules not written yet are skipped.
-foreach(module core factors frontend/gnss frontend/vision frontend/imu sim estimator integrity)
+# IMGIV_MODULES restricts the build to some of them (e.g. "core;factors"), for work on one module.
+set(IMGIV_MODULES "core;factors;frontend/gnss;frontend/vision;frontend/imu;sim;estimator;integrity"
+    CACHE STRING "Modules to build")
+foreach(module IN LISTS IMGIV_MODULES)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

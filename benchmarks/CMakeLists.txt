@@ -1,4 +1,6 @@
 find_package(benchmark REQUIRED)
+# Core benchmarks live here; a module's benchmarks live in benchmarks/<module>/ and are added
+# when the module exists.
 file(GLOB _benchmark_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_benchmark.cpp)
 foreach(src IN LISTS _benchmark_sources)
   get_filename_component(name ${src} NAME_WE)
@@ -6,9 +8,11 @@ foreach(src IN LISTS _benchmark_sources)
   target_link_libraries(${name} PRIVATE imgiv::core benchmark::benchmark)
   imgiv_warnings(${name})
 endforeach()
-# Module-specific benchmarks add their own folder.
-foreach(sub gnss vision estimator integrity ceres)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
+foreach(sub gnss vision estimator integrity)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt AND TARGET imgiv::${sub})
     add_subdirectory(${sub})
   endif()
 endforeach()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/ceres/CMakeLists.txt)
+  add_subdirectory(ceres)
+endif()

@@ -10,4 +10,10 @@ imgiv_add_module(NAME core
     src/row_info.cpp
     src/factor.cpp
     src/factor_graph.cpp
+    src/sparse_linear_system.cpp
+    src/cholmod_factorization.cpp
+    src/marginals.cpp
+    src/nonlinear_optimizer.cpp
+    src/linear_prior_factor.cpp
+    src/schur_marginalization.cpp
   DEPENDS Eigen3::Eigen CHOLMOD::CHOLMOD)

@@ -1,8 +1,14 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
-# One folder of suites per module; modules not written yet are skipped.
-foreach(suite core factors gnss vision imu sim estimator integrity tools install)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${suite}/CMakeLists.txt)
+# One folder of suites per module; a suite is added when its folder and module exist.
+foreach(suite core factors gnss vision imu sim estimator integrity)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${suite}/CMakeLists.txt AND TARGET imgiv::${suite})
     add_subdirectory(${suite})
   endif()
 endforeach()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tools/CMakeLists.txt AND TARGET imgiv)
+  add_subdirectory(tools)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/install/CMakeLists.txt)
+  add_subdirectory(install)
+endif()

@@ -1,0 +1,109 @@
+#pragma once
+// SparseLinearSystem: the Gauss-Newton system of a set of factors, H δ = −g with H = AᵀA,
+// g = Aᵀb, A the whitened (and robustly reweighted) Jacobian and b the whitened error.
+// The block structure (which variable blocks meet in a factor) is computed once; each
+// linearize() refills the numeric values of H's upper triangle, held in compressed-column
+// form ready for CHOLMOD, block by block and without allocation.
+//
+// Columns are tangent-space coordinates: block b (a key) occupies columns
+// [blockOffset(b), blockOffset(b) + blockDim(b)). Rows are the factors' rows, factor after
+// factor in the order of the handles given, each factor's rows in its own order.
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "imgiv/core/factor_graph.h"
+#include "imgiv/core/row_info.h"
+#include "imgiv/core/values.h"
+
+namespace imgiv {
+
+class SparseLinearSystem {
+ public:
+  /// The system of the present factors of graph (or of the given handles), over the keys
+  /// they reference; dimensions are read from values.
+  SparseLinearSystem(const FactorGraph& graph, const Values& values);
+  SparseLinearSystem(const FactorGraph& graph, const Values& values,
+                     std::vector<FactorHandle> handles);
+
+  /// Relinearize every factor at values and refill H, g and the cost. Factors that cannot be
+  /// evaluated contribute nothing; their handles are listed by invalidFactors().
+  void linearize(const Values& values);
+
+  // --- structure ---
+  int dimension() const { return dimension_; }
+  int rows() const { return rows_; }
+  int numBlocks() const { return static_cast<int>(keys_.size()); }
+  const std::vector<Key>& keys() const { return keys_; }
+  int blockIndex(Key key) const;  // throws std::out_of_range for a key not in the system
+  int blockOffset(int block) const { return block_offset_[block]; }
+  int blockDim(int block) const { return block_dim_[block]; }
+  /// Block of a scalar column.
+  int blockOfColumn(int column) const { return column_block_[column]; }
+  /// For each block, the blocks it shares a factor with (itself excluded), sorted.
+  const std::vector<std::vector<int>>& blockNeighbors() const { return block_neighbors_; }
+  /// True when both systems have the same keys, dimensions and block pattern.
+  bool sameStructure(const SparseLinearSystem& other) const;
+
+  const std::vector<FactorHandle>& factorHandles() const { return handles_; }
+  /// First row of the i-th factor (in factorHandles() order).
+  int factorRowOffset(int i) const { return factor_row_offset_[i]; }
+  const std::vector<RowInfo>& rowInfo() const { return row_info_; }
+
+  // --- numeric values after linearize() ---
+  /// H's upper triangle in compressed-column form (sorted rows, diagonal last in a column).
+  const std::vector<int>& columnPointers() const { return col_ptr_; }
+  const std::vector<int>& rowIndices() const { return row_idx_; }
+  const std::vector<double>& hessianValues() const { return hessian_; }
+  /// Positions in hessianValues() of the diagonal entries, per column.
+  const std::vector<int>& diagonalPositions() const { return diag_pos_; }
+  /// g = Aᵀ b.
+  const Eigen::VectorXd& gradient() const { return gradient_; }
+  /// ½ Σ ρ(|whitened error|²) at the linearization point (valid factors only).
+  double cost() const { return cost_; }
+  const LinearizedFactor& linearizedFactor(int i) const { return linearized_[i]; }
+  const std::vector<FactorHandle>& invalidFactors() const { return invalid_; }
+  const FactorGraph& graph() const { return *graph_; }
+
+  /// A x (whitened Jacobian times a tangent vector): one entry per row.
+  Eigen::VectorXd applyJacobian(const Eigen::VectorXd& x) const;
+  /// Aᵀ y.
+  Eigen::VectorXd applyJacobianTranspose(const Eigen::VectorXd& y) const;
+  /// b, the whitened error of every row (0 for invalid factors).
+  Eigen::VectorXd whitenedErrors() const;
+
+  /// Dense A and H, for tests and small problems.
+  Eigen::MatrixXd denseJacobian() const;
+  Eigen::MatrixXd denseHessian() const;
+
+ private:
+  void build(const Values& values);
+
+  const FactorGraph* graph_;
+  std::vector<FactorHandle> handles_;
+  std::vector<Key> keys_;
+  std::vector<int> block_offset_, block_dim_, column_block_;
+  std::vector<std::vector<int>> block_neighbors_;
+  int dimension_ = 0;
+  int rows_ = 0;
+
+  // Per factor: its blocks, and for every ordered key pair (a, b) with block[a] ≤ block[b]
+  // the position in a column of block[b] where the rows of block[a] start.
+  struct FactorLayout {
+    std::vector<int> blocks;
+    std::vector<int> pair_offsets;  // index a * nkeys + b, -1 when block[a] > block[b]
+  };
+  std::vector<FactorLayout> layouts_;
+  std::vector<int> factor_row_offset_;
+  std::vector<RowInfo> row_info_;
+
+  std::vector<int> col_ptr_, row_idx_, diag_pos_;
+  std::vector<double> hessian_;
+  Eigen::VectorXd gradient_;
+  double cost_ = 0.0;
+  std::vector<LinearizedFactor> linearized_;
+  std::vector<FactorHandle> invalid_;
+};
+
+}  // namespace imgiv

@@ -1,0 +1,147 @@
+#include "imgiv/core/nonlinear_optimizer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "imgiv/core/sparse_linear_system.h"
+
+namespace imgiv {
+
+std::string toString(OptimizerResult::Termination termination) {
+  using T = OptimizerResult::Termination;
+  switch (termination) {
+    case T::kCostConverged: return "cost converged";
+    case T::kStepConverged: return "step converged";
+    case T::kMaxIterations: return "maximum iterations";
+    case T::kTimeBudget: return "time budget";
+    case T::kDiverged: return "diverged";
+    case T::kLambdaTooLarge: return "damping too large";
+  }
+  return "unknown";
+}
+
+void retractSystem(const SparseLinearSystem& system, const Eigen::VectorXd& delta, Values& values) {
+  for (int b = 0; b < system.numBlocks(); ++b)
+    values.retractInPlace(system.keys()[b], delta.data() + system.blockOffset(b));
+}
+
+OptimizerResult NonlinearOptimizer::optimize(const FactorGraph& graph, Values& values) {
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
+  const int analyses_before = factorization_.analysisCount();
+
+  OptimizerResult result;
+  SparseLinearSystem system(graph, values);
+  factorization_.prepare(system, params_.ordering);
+  system.linearize(values);
+  double cost = system.cost();
+  result.initial_cost = result.final_cost = cost;
+
+  const bool lm = params_.method == OptimizerParams::Method::kLevenbergMarquardt;
+  double lambda = params_.initial_lambda, nu = 2.0;
+  std::vector<double> damped;
+  Eigen::VectorXd delta(system.dimension());
+  Values trial;
+
+  if (lm) factorization_.factorize(system);  // reports rank deficiency before damping hides it
+
+  for (int iter = 0; iter < params_.max_iterations; ++iter) {
+    if (elapsed() > params_.time_budget_s) {
+      result.termination = OptimizerResult::Termination::kTimeBudget;
+      break;
+    }
+    result.iterations = iter + 1;
+    if (!lm) {
+      factorization_.factorize(system);
+      delta = -system.gradient();
+      factorization_.solveInPlace(delta);
+      retractSystem(system, delta, values);
+      system.linearize(values);
+      const double new_cost = system.cost();
+      const double decrease = cost - new_cost;
+      cost = new_cost;
+      if (!std::isfinite(cost) || cost > params_.divergence_factor * std::max(result.initial_cost, 1e-300)) {
+        result.termination = OptimizerResult::Termination::kDiverged;
+        break;
+      }
+      if (delta.norm() <= params_.step_tolerance * (1.0 + params_.step_tolerance)) {
+        result.termination = OptimizerResult::Termination::kStepConverged;
+        break;
+      }
+      if (decrease >= 0.0 && decrease <= params_.relative_cost_tolerance * std::max(cost + decrease, 1e-300)) {
+        result.termination = OptimizerResult::Termination::kCostConverged;
+        break;
+      }
+      continue;
+    }
+
+    // Levenberg-Marquardt: retry with growing λ until the step decreases the cost.
+    bool accepted = false, stop = false;
+    while (!accepted) {
+      damped = system.hessianValues();
+      for (int j = 0; j < system.dimension(); ++j) {
+        const int p = system.diagonalPositions()[j];
+        damped[p] += lambda * std::clamp(system.hessianValues()[p], params_.min_diagonal, params_.max_diagonal);
+      }
+      factorization_.factorize(system, damped);
+      delta = -system.gradient();
+      factorization_.solveInPlace(delta);
+      // L(0) − L(δ) = −gᵀδ − ½ δᵀHδ, with Hδ = −g − λDδ: = ½ (−gᵀδ + λ δᵀDδ).
+      double dDd = 0.0;
+      for (int j = 0; j < system.dimension(); ++j) {
+        const int p = system.diagonalPositions()[j];
+        dDd += delta[j] * delta[j] *
+               std::clamp(system.hessianValues()[p], params_.min_diagonal, params_.max_diagonal);
+      }
+      const double predicted = 0.5 * (-system.gradient().dot(delta) + lambda * dDd);
+      trial = values;
+      retractSystem(system, delta, trial);
+      const double new_cost = graph.error(trial);
+      const double rho = predicted > 0.0 ? (cost - new_cost) / predicted : -1.0;
+      if (std::isfinite(new_cost) && rho > params_.min_relative_decrease) {
+        accepted = true;
+        values = std::move(trial);
+        const double decrease = cost - new_cost;
+        cost = new_cost;
+        lambda *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
+        nu = 2.0;
+        system.linearize(values);
+        if (delta.norm() <= params_.step_tolerance * (1.0 + params_.step_tolerance)) {
+          result.termination = OptimizerResult::Termination::kStepConverged;
+          stop = true;
+        } else if (decrease <= params_.relative_cost_tolerance * std::max(cost + decrease, 1e-300)) {
+          result.termination = OptimizerResult::Termination::kCostConverged;
+          stop = true;
+        }
+      } else {
+        if (delta.norm() <= params_.step_tolerance * (1.0 + params_.step_tolerance)) {
+          result.termination = OptimizerResult::Termination::kStepConverged;
+          stop = true;
+          break;
+        }
+        lambda *= nu;
+        nu *= 2.0;
+        if (lambda > params_.max_lambda) {
+          result.termination = OptimizerResult::Termination::kLambdaTooLarge;
+          stop = true;
+          break;
+        }
+        if (elapsed() > params_.time_budget_s) {
+          result.termination = OptimizerResult::Termination::kTimeBudget;
+          stop = true;
+          break;
+        }
+      }
+    }
+    if (stop) break;
+  }
+  result.final_cost = cost;
+  result.final_lambda = lm ? lambda : 0.0;
+  result.seconds = elapsed();
+  result.analyses = factorization_.analysisCount() - analyses_before;
+  return result;
+}
+
+}  // namespace imgiv

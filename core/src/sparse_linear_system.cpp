@@ -1,0 +1,221 @@
+#include "imgiv/core/sparse_linear_system.h"
+
+#include <algorithm>
+#include <numeric>
+#include <stdexcept>
+#include <unordered_map>
+
+namespace imgiv {
+
+SparseLinearSystem::SparseLinearSystem(const FactorGraph& graph, const Values& values)
+    : SparseLinearSystem(graph, values, graph.handles()) {}
+
+SparseLinearSystem::SparseLinearSystem(const FactorGraph& graph, const Values& values,
+                                       std::vector<FactorHandle> handles)
+    : graph_(&graph), handles_(std::move(handles)) {
+  build(values);
+}
+
+void SparseLinearSystem::build(const Values& values) {
+  // Blocks: every key a factor references, in increasing key order.
+  std::vector<const Factor*> factors;
+  factors.reserve(handles_.size());
+  for (FactorHandle h : handles_) factors.push_back(graph_->at(h).get());
+  for (const Factor* f : factors) keys_.insert(keys_.end(), f->keys().begin(), f->keys().end());
+  std::sort(keys_.begin(), keys_.end());
+  keys_.erase(std::unique(keys_.begin(), keys_.end()), keys_.end());
+  std::unordered_map<Key, int> index;
+  index.reserve(keys_.size());
+  for (int b = 0; b < numBlocks(); ++b) {
+    if (!values.exists(keys_[b]))
+      throw std::invalid_argument("SparseLinearSystem: a factor references " +
+                                  keyToString(keys_[b]) + ", which has no value");
+    index[keys_[b]] = b;
+    block_dim_.push_back(values.dim(keys_[b]));
+    block_offset_.push_back(dimension_);
+    dimension_ += block_dim_.back();
+    column_block_.insert(column_block_.end(), block_dim_.back(), b);
+  }
+
+  // Block adjacency and row bookkeeping.
+  block_neighbors_.assign(keys_.size(), {});
+  layouts_.resize(factors.size());
+  for (std::size_t i = 0; i < factors.size(); ++i) {
+    const Factor& f = *factors[i];
+    FactorLayout& layout = layouts_[i];
+    for (Key k : f.keys()) layout.blocks.push_back(index.at(k));
+    std::vector<int> sorted = layout.blocks;
+    std::sort(sorted.begin(), sorted.end());
+    if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end())
+      throw std::invalid_argument("SparseLinearSystem: a factor lists a key twice");
+    for (int a : layout.blocks)
+      for (int b : layout.blocks)
+        if (a != b) block_neighbors_[a].push_back(b);
+    factor_row_offset_.push_back(rows_);
+    for (int r = 0; r < f.dim(); ++r) row_info_.push_back(f.row(r));
+    rows_ += f.dim();
+  }
+  for (auto& n : block_neighbors_) {
+    std::sort(n.begin(), n.end());
+    n.erase(std::unique(n.begin(), n.end()), n.end());
+  }
+
+  // Column pattern of the upper triangle: in a column of block c, the rows of each neighbour
+  // r < c (in increasing r), then the diagonal block's rows up to the diagonal.
+  std::vector<std::vector<std::pair<int, int>>> upper_offsets(keys_.size());  // (r, offset)
+  col_ptr_.assign(dimension_ + 1, 0);
+  for (int c = 0; c < numBlocks(); ++c) {
+    int offset = 0;
+    for (int r : block_neighbors_[c]) {
+      if (r >= c) break;
+      upper_offsets[c].emplace_back(r, offset);
+      offset += block_dim_[r];
+    }
+    upper_offsets[c].emplace_back(c, offset);  // the diagonal block
+    for (int jj = 0; jj < block_dim_[c]; ++jj) {
+      const int j = block_offset_[c] + jj;
+      col_ptr_[j + 1] = col_ptr_[j] + offset + jj + 1;
+    }
+  }
+  row_idx_.resize(col_ptr_.back());
+  diag_pos_.resize(dimension_);
+  for (int c = 0; c < numBlocks(); ++c) {
+    for (int jj = 0; jj < block_dim_[c]; ++jj) {
+      const int j = block_offset_[c] + jj;
+      int p = col_ptr_[j];
+      for (const auto& [r, offset] : upper_offsets[c]) {
+        const int n = (r == c) ? jj + 1 : block_dim_[r];
+        for (int ii = 0; ii < n; ++ii) row_idx_[p++] = block_offset_[r] + ii;
+      }
+      diag_pos_[j] = p - 1;
+    }
+  }
+  for (std::size_t i = 0; i < factors.size(); ++i) {
+    FactorLayout& layout = layouts_[i];
+    const int n = static_cast<int>(layout.blocks.size());
+    layout.pair_offsets.assign(n * n, -1);
+    for (int a = 0; a < n; ++a)
+      for (int b = 0; b < n; ++b) {
+        const int r = layout.blocks[a], c = layout.blocks[b];
+        if (r > c) continue;
+        const auto& list = upper_offsets[c];
+        auto it = std::lower_bound(list.begin(), list.end(), std::make_pair(r, -1));
+        layout.pair_offsets[a * n + b] = it->second;
+      }
+  }
+  hessian_.assign(row_idx_.size(), 0.0);
+  gradient_ = Eigen::VectorXd::Zero(dimension_);
+  linearized_.resize(factors.size());
+}
+
+int SparseLinearSystem::blockIndex(Key key) const {
+  auto it = std::lower_bound(keys_.begin(), keys_.end(), key);
+  if (it == keys_.end() || *it != key)
+    throw std::out_of_range("SparseLinearSystem: " + keyToString(key) + " is not in the system");
+  return static_cast<int>(it - keys_.begin());
+}
+
+bool SparseLinearSystem::sameStructure(const SparseLinearSystem& other) const {
+  return keys_ == other.keys_ && block_dim_ == other.block_dim_ &&
+         block_neighbors_ == other.block_neighbors_;
+}
+
+void SparseLinearSystem::linearize(const Values& values) {
+  std::fill(hessian_.begin(), hessian_.end(), 0.0);
+  gradient_.setZero();
+  cost_ = 0.0;
+  invalid_.clear();
+  for (std::size_t i = 0; i < layouts_.size(); ++i) {
+    const Factor& f = *graph_->at(handles_[i]);
+    LinearizedFactor& lin = linearized_[i];
+    if (!f.linearize(values, lin)) {
+      invalid_.push_back(handles_[i]);
+      continue;
+    }
+    // |b|² = w s after reweighting; the cost is ½ ρ(s).
+    const double weighted = lin.b.squaredNorm();
+    if (f.robustLoss() != nullptr && lin.robust_weight > 0.0)
+      cost_ += 0.5 * f.robustLoss()->rho(weighted / lin.robust_weight);
+    else
+      cost_ += 0.5 * weighted;
+
+    const FactorLayout& layout = layouts_[i];
+    const int n = static_cast<int>(layout.blocks.size());
+    for (int a = 0; a < n; ++a) {
+      const int r = layout.blocks[a];
+      gradient_.segment(block_offset_[r], block_dim_[r]).noalias() += lin.A[a].transpose() * lin.b;
+      for (int b = 0; b < n; ++b) {
+        const int offset = layout.pair_offsets[a * n + b];
+        if (offset < 0) continue;
+        const int c = layout.blocks[b];
+        const Eigen::MatrixXd& Aa = lin.A[a];
+        const Eigen::MatrixXd& Ab = lin.A[b];
+        for (int jj = 0; jj < block_dim_[c]; ++jj) {
+          double* column = hessian_.data() + col_ptr_[block_offset_[c] + jj] + offset;
+          const int n_rows = (r == c) ? jj + 1 : block_dim_[r];
+          for (int ii = 0; ii < n_rows; ++ii) column[ii] += Aa.col(ii).dot(Ab.col(jj));
+        }
+      }
+    }
+  }
+}
+
+Eigen::VectorXd SparseLinearSystem::applyJacobian(const Eigen::VectorXd& x) const {
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(rows_);
+  for (std::size_t i = 0; i < layouts_.size(); ++i) {
+    const LinearizedFactor& lin = linearized_[i];
+    if (!lin.valid) continue;
+    auto yi = y.segment(factor_row_offset_[i], lin.b.size());
+    for (std::size_t a = 0; a < layouts_[i].blocks.size(); ++a) {
+      const int blk = layouts_[i].blocks[a];
+      yi.noalias() += lin.A[a] * x.segment(block_offset_[blk], block_dim_[blk]);
+    }
+  }
+  return y;
+}
+
+Eigen::VectorXd SparseLinearSystem::applyJacobianTranspose(const Eigen::VectorXd& y) const {
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(dimension_);
+  for (std::size_t i = 0; i < layouts_.size(); ++i) {
+    const LinearizedFactor& lin = linearized_[i];
+    if (!lin.valid) continue;
+    const auto yi = y.segment(factor_row_offset_[i], lin.b.size());
+    for (std::size_t a = 0; a < layouts_[i].blocks.size(); ++a) {
+      const int blk = layouts_[i].blocks[a];
+      x.segment(block_offset_[blk], block_dim_[blk]).noalias() += lin.A[a].transpose() * yi;
+    }
+  }
+  return x;
+}
+
+Eigen::VectorXd SparseLinearSystem::whitenedErrors() const {
+  Eigen::VectorXd b = Eigen::VectorXd::Zero(rows_);
+  for (std::size_t i = 0; i < layouts_.size(); ++i)
+    if (linearized_[i].valid) b.segment(factor_row_offset_[i], linearized_[i].b.size()) = linearized_[i].b;
+  return b;
+}
+
+Eigen::MatrixXd SparseLinearSystem::denseJacobian() const {
+  Eigen::MatrixXd A = Eigen::MatrixXd::Zero(rows_, dimension_);
+  for (std::size_t i = 0; i < layouts_.size(); ++i) {
+    const LinearizedFactor& lin = linearized_[i];
+    if (!lin.valid) continue;
+    for (std::size_t a = 0; a < layouts_[i].blocks.size(); ++a) {
+      const int blk = layouts_[i].blocks[a];
+      A.block(factor_row_offset_[i], block_offset_[blk], lin.b.size(), block_dim_[blk]) = lin.A[a];
+    }
+  }
+  return A;
+}
+
+Eigen::MatrixXd SparseLinearSystem::denseHessian() const {
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(dimension_, dimension_);
+  for (int j = 0; j < dimension_; ++j)
+    for (int p = col_ptr_[j]; p < col_ptr_[j + 1]; ++p) {
+      H(row_idx_[p], j) = hessian_[p];
+      H(j, row_idx_[p]) = hessian_[p];
+    }
+  return H;
+}
+
+}  // namespace imgiv
