@@ -10,6 +10,12 @@ imgiv_add_module(NAME vision
     src/equidistant_camera.cpp
     src/mei_camera.cpp
     src/camera_model_loader.cpp
-  DEPENDS Eigen3::Eigen yaml-cpp ${OpenCV_LIBS})
+    src/feature_tracker.cpp
+    src/features_csv.cpp
+    src/image_list.cpp
+    src/gyro_integration.cpp
+    src/image_sequence.cpp
+  DEPENDS Eigen3::Eigen yaml-cpp opencv_core opencv_imgproc opencv_video opencv_features2d
+          opencv_calib3d opencv_imgcodecs)
 imgiv_package_dependency(yaml-cpp)
 imgiv_package_dependency(OpenCV COMPONENTS core imgproc video features2d calib3d imgcodecs)

@@ -3,3 +3,7 @@ imgiv_add_test(NAME test_vision_camera_models
   SOURCES test_camera_models.cpp
   DEPENDS imgiv::vision opencv_ccalib opencv_calib3d
   LABELS vision)
+imgiv_add_test(NAME test_vision_tracker_euroc
+  SOURCES test_tracker_euroc.cpp
+  DEPENDS imgiv::vision
+  LABELS vision)
