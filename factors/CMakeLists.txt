@@ -1,0 +1,11 @@
+imgiv_add_module(NAME factors
+  SOURCES
+    src/geodetic.cpp
+    src/imu_preintegration.cpp
+    src/imu_factor.cpp
+    src/inverse_depth_factor.cpp
+    src/gnss_receiver_model.cpp
+    src/pseudorange_factor.cpp
+    src/doppler_factor.cpp
+    src/clock_factors.cpp
+  DEPENDS imgiv::core)

@@ -1,0 +1,141 @@
+#include "imgiv/factors/imu_preintegration.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "imgiv/core/so3_jacobians.h"
+
+namespace imgiv::factors {
+
+ImuSample ImuSample::interpolate(const ImuSample& a, const ImuSample& b, double t) {
+  const double span = b.t_s - a.t_s;
+  const double s = span > 0.0 ? (t - a.t_s) / span : 0.0;
+  return ImuSample{t, (1.0 - s) * a.acc + s * b.acc, (1.0 - s) * a.gyr + s * b.gyr};
+}
+
+ImuPreintegration::ImuPreintegration(std::shared_ptr<const ImuParams> params,
+                                     const Vector6& bias_hat)
+    : params_(std::move(params)), bias_hat_(bias_hat) {
+  if (!params_) throw std::invalid_argument("ImuPreintegration: params must not be null");
+  resetState();
+}
+
+void ImuPreintegration::resetState() {
+  delta_t_ = 0.0;
+  alpha_.setZero();
+  beta_.setZero();
+  dR_ = Rot3::Identity();
+  cov_.setZero();
+  jac_.setIdentity();
+}
+
+void ImuPreintegration::addSample(const ImuSample& sample) {
+  if (!samples_.empty()) {
+    const ImuSample& prev = samples_.back();
+    if (!(sample.t_s > prev.t_s))
+      throw std::invalid_argument("ImuPreintegration::addSample: time " +
+                                  std::to_string(sample.t_s) + " s does not follow " +
+                                  std::to_string(prev.t_s) + " s");
+    integrateStep(prev, sample);
+  }
+  samples_.push_back(sample);
+}
+
+void ImuPreintegration::reintegrate(const Vector6& bias_hat) {
+  bias_hat_ = bias_hat;
+  resetState();
+  for (std::size_t k = 1; k < samples_.size(); ++k) integrateStep(samples_[k - 1], samples_[k]);
+}
+
+bool ImuPreintegration::needsReintegration(const Vector6& bias) const {
+  return (bias.head<3>() - bias_hat_.head<3>()).norm() > params_->accel_bias_reintegration_threshold ||
+         (bias.tail<3>() - bias_hat_.tail<3>()).norm() > params_->gyro_bias_reintegration_threshold;
+}
+
+// One mid-point step and its linearization (derivation in the header; indices
+// α 0, β 3, θ 6, b_a 9, b_g 12).
+void ImuPreintegration::integrateStep(const ImuSample& s0, const ImuSample& s1) {
+  const double dt = s1.t_s - s0.t_s;
+  const Eigen::Vector3d ba = bias_hat_.head<3>(), bg = bias_hat_.tail<3>();
+  const Eigen::Vector3d w = 0.5 * (s0.gyr + s1.gyr) - bg;
+  const Eigen::Vector3d a0 = s0.acc - ba, a1 = s1.acc - ba;
+
+  Eigen::Matrix3d Jr;
+  const Rot3 dR = Rot3::Exp(w * dt, &Jr);
+  const Eigen::Matrix3d R0 = dR_.matrix();
+  const Rot3 R1rot = dR_ * dR;
+  const Eigen::Matrix3d R1 = R1rot.matrix();
+  const Eigen::Matrix3d dRt = dR.matrix().transpose();
+  const Eigen::Vector3d acc = 0.5 * (R0 * a0 + R1 * a1);
+
+  // Linearization: δacc = A_θ δθ_k − R̄ (δb_a + n_a) + A_bg (δb_g + n_g).
+  const Eigen::Matrix3d A_theta = -0.5 * (R0 * skew(a0) + R1 * skew(a1) * dRt);
+  const Eigen::Matrix3d R_bar = 0.5 * (R0 + R1);
+  const Eigen::Matrix3d A_bg = 0.5 * R1 * skew(a1) * Jr * dt;
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+
+  Matrix15 F = Matrix15::Identity();
+  F.block<3, 3>(0, 3) = I * dt;
+  F.block<3, 3>(0, 6) = 0.5 * dt * dt * A_theta;
+  F.block<3, 3>(0, 9) = -0.5 * dt * dt * R_bar;
+  F.block<3, 3>(0, 12) = 0.5 * dt * dt * A_bg;
+  F.block<3, 3>(3, 6) = dt * A_theta;
+  F.block<3, 3>(3, 9) = -dt * R_bar;
+  F.block<3, 3>(3, 12) = dt * A_bg;
+  F.block<3, 3>(6, 6) = dRt;
+  F.block<3, 3>(6, 12) = -Jr * dt;
+
+  Eigen::Matrix<double, 15, 12> G = Eigen::Matrix<double, 15, 12>::Zero();
+  G.block<3, 3>(0, 0) = -0.5 * dt * dt * R_bar;
+  G.block<3, 3>(0, 3) = 0.5 * dt * dt * A_bg;
+  G.block<3, 3>(3, 0) = -dt * R_bar;
+  G.block<3, 3>(3, 3) = dt * A_bg;
+  G.block<3, 3>(6, 3) = -Jr * dt;
+  G.block<3, 3>(9, 6) = I;
+  G.block<3, 3>(12, 9) = I;
+
+  // Continuous densities → discrete: white noise σ²/δt per sample, random walk σ² δt.
+  const ImuParams& p = *params_;
+  Eigen::Matrix<double, 12, 1> q;
+  q << Eigen::Vector3d::Constant(p.accel_noise_density * p.accel_noise_density / dt),
+      Eigen::Vector3d::Constant(p.gyro_noise_density * p.gyro_noise_density / dt),
+      Eigen::Vector3d::Constant(p.accel_random_walk * p.accel_random_walk * dt),
+      Eigen::Vector3d::Constant(p.gyro_random_walk * p.gyro_random_walk * dt);
+
+  cov_ = F * cov_ * F.transpose() + G * q.asDiagonal() * G.transpose();
+  cov_ = 0.5 * (cov_ + cov_.transpose()).eval();
+  jac_ = F * jac_;
+
+  alpha_ += beta_ * dt + 0.5 * acc * dt * dt;
+  beta_ += acc * dt;
+  dR_ = R1rot;
+  delta_t_ += dt;
+}
+
+Eigen::Vector3d ImuPreintegration::correctedAlpha(const Vector6& bias) const {
+  const Vector6 db = bias - bias_hat_;
+  return alpha_ + dAlphaDba() * db.head<3>() + dAlphaDbg() * db.tail<3>();
+}
+
+Eigen::Vector3d ImuPreintegration::correctedBeta(const Vector6& bias) const {
+  const Vector6 db = bias - bias_hat_;
+  return beta_ + dBetaDba() * db.head<3>() + dBetaDbg() * db.tail<3>();
+}
+
+Rot3 ImuPreintegration::correctedRotation(const Vector6& bias) const {
+  const Vector6 db = bias - bias_hat_;
+  return dR_ * Rot3::Exp(dThetaDbg() * db.tail<3>());
+}
+
+void ImuPreintegration::predict(const Eigen::Vector3d& p_i, const Rot3& R_i,
+                                const Eigen::Vector3d& v_i, const Vector6& bias,
+                                Eigen::Vector3d* p_j, Rot3* R_j, Eigen::Vector3d* v_j) const {
+  const Eigen::Vector3d& g = params_->gravity_w;
+  const double T = delta_t_;
+  if (p_j) *p_j = p_i + v_i * T + 0.5 * g * T * T + R_i * correctedAlpha(bias);
+  if (v_j) *v_j = v_i + g * T + R_i * correctedBeta(bias);
+  if (R_j) *R_j = R_i * correctedRotation(bias);
+}
+
+}  // namespace imgiv::factors
