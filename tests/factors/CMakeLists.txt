@@ -1,0 +1,1 @@
+imgiv_add_test(NAME test_factors_imu SOURCES test_imu_factor.cpp DEPENDS imgiv::factors LABELS factors)

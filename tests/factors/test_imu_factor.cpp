@@ -1,0 +1,304 @@
+// IMU pre-integration and factor: integration against an independent mid-point integrator
+// and an analytic trajectory, bias Jacobians against re-integration, covariance against a
+// Monte Carlo, factor Jacobians against central differences.
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "factor_testing.h"
+#include "imgiv/core/key.h"
+#include "imgiv/factors/imu_factor.h"
+#include "imgiv/factors/imu_preintegration.h"
+#include "synthetic_trajectory.h"
+
+using namespace imgiv;
+using namespace imgiv::factors;
+using imgiv::testing::SyntheticTrajectory;
+
+namespace {
+
+std::shared_ptr<ImuParams> euRoCParams() { return std::make_shared<ImuParams>(); }
+
+/// Ideal IMU samples along the synthetic trajectory on [t0, t0 + T] at `rate` Hz, plus a
+/// constant bias [b_a; b_g].
+std::vector<ImuSample> syntheticSamples(double t0, double T, double rate, const Vector6& bias,
+                                        const Eigen::Vector3d& g_w) {
+  SyntheticTrajectory traj;
+  std::vector<ImuSample> out;
+  const int n = static_cast<int>(std::lround(T * rate));
+  for (int k = 0; k <= n; ++k) {
+    const double t = t0 + k / rate;
+    out.push_back(ImuSample{t, traj.specificForce(t, g_w) + bias.head<3>(),
+                            traj.at(t).omega_b + bias.tail<3>()});
+  }
+  return out;
+}
+
+ImuPreintegration preintegrate(const std::vector<ImuSample>& samples, const Vector6& bias_hat,
+                               std::shared_ptr<const ImuParams> params = euRoCParams()) {
+  ImuPreintegration pim(std::move(params), bias_hat);
+  for (const ImuSample& s : samples) pim.addSample(s);
+  return pim;
+}
+
+/// An independent, plain mid-point integrator (quaternions, no covariance).
+struct PlainResult {
+  Eigen::Vector3d alpha = Eigen::Vector3d::Zero(), beta = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+};
+PlainResult plainMidpoint(const std::vector<ImuSample>& s, const Vector6& b) {
+  PlainResult r;
+  for (std::size_t k = 1; k < s.size(); ++k) {
+    const double dt = s[k].t_s - s[k - 1].t_s;
+    const Eigen::Vector3d w = 0.5 * (s[k - 1].gyr + s[k].gyr) - b.tail<3>();
+    const Eigen::Quaterniond q1 =
+        (r.q * Eigen::Quaterniond(Eigen::AngleAxisd(w.norm() * dt, w.normalized()))).normalized();
+    const Eigen::Vector3d a =
+        0.5 * (r.q * (s[k - 1].acc - b.head<3>()) + q1 * (s[k].acc - b.head<3>()));
+    r.alpha += r.beta * dt + 0.5 * a * dt * dt;
+    r.beta += a * dt;
+    r.q = q1;
+  }
+  return r;
+}
+
+Vector6 testBias() {
+  Vector6 b;
+  b << 0.05, -0.08, 0.12, 0.01, -0.02, 0.015;
+  return b;
+}
+
+}  // namespace
+
+TEST(ImuPreintegration, MatchesAnIndependentMidpointIntegrator) {
+  const Vector6 b = testBias();
+  const auto samples = syntheticSamples(0.3, 1.0, 200.0, b, euRoCParams()->gravity_w);
+  const ImuPreintegration pim = preintegrate(samples, b);
+  const PlainResult plain = plainMidpoint(samples, b);
+  EXPECT_NEAR(pim.deltaT(), 1.0, 1e-12);
+  EXPECT_LT((pim.deltaAlpha() - plain.alpha).norm(), 1e-12);
+  EXPECT_LT((pim.deltaBeta() - plain.beta).norm(), 1e-12);
+  EXPECT_LT(pim.deltaRotation().quaternion().angularDistance(plain.q), 1e-12);
+}
+
+// The prediction converges to the analytic trajectory at second order in the sample interval.
+TEST(ImuPreintegration, PredictsTheAnalyticTrajectory) {
+  const Vector6 b = testBias();
+  const auto params = euRoCParams();
+  SyntheticTrajectory traj;
+  const double t0 = 0.7, T = 1.0;
+  const auto s0 = traj.at(t0), s1 = traj.at(t0 + T);
+  double err_p[2], err_v[2], err_r[2];
+  const double rates[2] = {200.0, 1000.0};
+  for (int i = 0; i < 2; ++i) {
+    const ImuPreintegration pim =
+        preintegrate(syntheticSamples(t0, T, rates[i], b, params->gravity_w), b, params);
+    Eigen::Vector3d p, v;
+    Rot3 R;
+    pim.predict(s0.p, Rot3(s0.R), s0.v, b, &p, &R, &v);
+    err_p[i] = (p - s1.p).norm();
+    err_v[i] = (v - s1.v).norm();
+    err_r[i] = Rot3::Log(Rot3(s1.R).between(R)).norm();
+  }
+  std::cout << "analytic trajectory, 1 s at 200 / 1000 Hz: |dp| " << err_p[0] << " / " << err_p[1]
+            << " m, |dv| " << err_v[0] << " / " << err_v[1] << " m/s, |dθ| " << err_r[0] << " / "
+            << err_r[1] << " rad\n";
+  EXPECT_LT(err_p[0], 1e-5);
+  EXPECT_LT(err_v[0], 2e-5);
+  EXPECT_LT(err_r[0], 5e-6);
+  // Second order: 5× the rate, ≈ 25× smaller errors (accept ≥ 15×).
+  EXPECT_GT(err_p[0] / err_p[1], 15.0);
+  EXPECT_GT(err_v[0] / err_v[1], 15.0);
+  EXPECT_GT(err_r[0] / err_r[1], 15.0);
+}
+
+// First-order bias Jacobians against central differences of full re-integrations.
+TEST(ImuPreintegration, BiasJacobiansMatchReintegration) {
+  const Vector6 b = testBias();
+  const auto samples = syntheticSamples(0.1, 1.0, 200.0, b, euRoCParams()->gravity_w);
+  const ImuPreintegration pim = preintegrate(samples, b);
+  const double h = 1e-5;
+  Eigen::Matrix<double, 9, 6> J_num;
+  for (int c = 0; c < 6; ++c) {
+    Vector6 bp = b, bm = b;
+    bp[c] += h;
+    bm[c] -= h;
+    const ImuPreintegration p = preintegrate(samples, bp), m = preintegrate(samples, bm);
+    J_num.block<3, 1>(0, c) = (p.deltaAlpha() - m.deltaAlpha()) / (2 * h);
+    J_num.block<3, 1>(3, c) = (p.deltaBeta() - m.deltaBeta()) / (2 * h);
+    J_num.block<3, 1>(6, c) =
+        (Rot3::Log(pim.deltaRotation().between(p.deltaRotation())) -
+         Rot3::Log(pim.deltaRotation().between(m.deltaRotation()))) / (2 * h);
+  }
+  Eigen::Matrix<double, 9, 6> J;
+  J.setZero();
+  J.block<3, 3>(0, 0) = pim.dAlphaDba();
+  J.block<3, 3>(0, 3) = pim.dAlphaDbg();
+  J.block<3, 3>(3, 0) = pim.dBetaDba();
+  J.block<3, 3>(3, 3) = pim.dBetaDbg();
+  J.block<3, 3>(6, 3) = pim.dThetaDbg();
+  EXPECT_LT((J - J_num).cwiseAbs().maxCoeff(), 1e-6 * std::max(1.0, J_num.cwiseAbs().maxCoeff()))
+      << "analytic\n" << J << "\nnumerical\n" << J_num;
+  // The first-order correction leaves a second-order error: halving the bias change
+  // quarters it (accept a ratio above 3), and it is small for a realistic change.
+  Vector6 db;
+  db << 0.01, -0.02, 0.015, 1e-3, 2e-3, -1e-3;
+  double err[2][3];
+  for (int half = 0; half < 2; ++half) {
+    const Vector6 b2 = b + (half ? 0.5 : 1.0) * db;
+    const ImuPreintegration re = preintegrate(samples, b2);
+    err[half][0] = (pim.correctedAlpha(b2) - re.deltaAlpha()).norm();
+    err[half][1] = (pim.correctedBeta(b2) - re.deltaBeta()).norm();
+    err[half][2] = Rot3::Log(pim.correctedRotation(b2).between(re.deltaRotation())).norm();
+  }
+  EXPECT_LT(err[0][0], 1e-4);
+  EXPECT_LT(err[0][1], 1e-4);
+  EXPECT_LT(err[0][2], 1e-5);
+  for (int i = 0; i < 3; ++i) EXPECT_GT(err[0][i] / err[1][i], 3.0) << "component " << i;
+}
+
+TEST(ImuPreintegration, ReintegratesPastTheThreshold) {
+  const Vector6 b = testBias();
+  const auto samples = syntheticSamples(0.0, 0.5, 200.0, b, euRoCParams()->gravity_w);
+  ImuPreintegration pim = preintegrate(samples, Vector6::Zero());
+  Vector6 small = Vector6::Zero();
+  small[0] = 0.05;  // below 0.1 m/s²
+  small[4] = 0.005;  // below 0.01 rad/s
+  EXPECT_FALSE(pim.needsReintegration(small));
+  EXPECT_TRUE(pim.needsReintegration(b));  // |b_a| ≈ 0.15 > 0.1
+  pim.reintegrate(b);
+  const ImuPreintegration fresh = preintegrate(samples, b);
+  EXPECT_EQ(pim.biasHat(), b);
+  EXPECT_LT((pim.deltaAlpha() - fresh.deltaAlpha()).norm(), 1e-15);
+  EXPECT_LT((pim.covariance() - fresh.covariance()).norm(), 1e-18);
+  EXPECT_THROW(pim.addSample(samples.back()), std::invalid_argument);
+}
+
+// Covariance against a Monte Carlo of noisy integrations: per-sample white noise σ/√δt on
+// every accelerometer and gyro sample, bias random walks σ√δt per step. 4000 runs make the
+// standard error of a sample variance √(2/4000) ≈ 2.2 %, so 10 % is a 4.5σ bound.
+TEST(ImuPreintegration, CovarianceMatchesMonteCarlo) {
+  auto params = euRoCParams();
+  // Larger noise than EuRoC's so that the cross-couplings (rotation error into velocity,
+  // bias walk into position) are a visible part of each variance; still linear regime.
+  params->accel_noise_density = 0.02;
+  params->gyro_noise_density = 0.005;
+  params->accel_random_walk = 0.05;
+  params->gyro_random_walk = 0.002;
+  const double rate = 200.0, dt = 1.0 / rate;
+  const Vector6 b0 = testBias();
+  const auto clean = syntheticSamples(0.2, 1.0, rate, b0, params->gravity_w);
+  const ImuPreintegration pim = preintegrate(clean, b0, params);
+  const PlainResult truth = plainMidpoint(clean, b0);  // noise free, true bias
+
+  const int runs = 4000;
+  std::mt19937 rng(20260314);
+  std::normal_distribution<double> N(0.0, 1.0);
+  auto randn3 = [&] { return Eigen::Vector3d(N(rng), N(rng), N(rng)); };
+  const double sa = params->accel_noise_density / std::sqrt(dt);
+  const double sg = params->gyro_noise_density / std::sqrt(dt);
+  const double swa = params->accel_random_walk * std::sqrt(dt);
+  const double swg = params->gyro_random_walk * std::sqrt(dt);
+  Eigen::Matrix<double, 15, 1> sum = Eigen::Matrix<double, 15, 1>::Zero();
+  Eigen::Matrix<double, 15, 15> sum2 = Eigen::Matrix<double, 15, 15>::Zero();
+  std::vector<ImuSample> noisy(clean.size());
+  for (int run = 0; run < runs; ++run) {
+    Eigen::Vector3d ba = Eigen::Vector3d::Zero(), bg = Eigen::Vector3d::Zero();  // drift from b0
+    for (std::size_t k = 0; k < clean.size(); ++k) {
+      if (k > 0) {
+        ba += swa * randn3();
+        bg += swg * randn3();
+      }
+      noisy[k] = ImuSample{clean[k].t_s, clean[k].acc + ba + sa * randn3(),
+                           clean[k].gyr + bg + sg * randn3()};
+    }
+    const PlainResult est = plainMidpoint(noisy, b0);  // integrated with the initial bias
+    // δ = truth ⊖ estimate (the header's convention), biases: their drift over the window.
+    Eigen::Matrix<double, 15, 1> d;
+    d << truth.alpha - est.alpha, truth.beta - est.beta,
+        Rot3::Log(Rot3(est.q).between(Rot3(truth.q))), ba, bg;
+    sum += d;
+    sum2 += d * d.transpose();
+  }
+  const Eigen::Matrix<double, 15, 1> mean = sum / runs;
+  const Matrix15 cov_mc = (sum2 - runs * mean * mean.transpose()) / (runs - 1);
+  double lo = 1e9, hi = 0.0;
+  for (int i = 0; i < 15; ++i) {
+    const double ratio = pim.covariance()(i, i) / cov_mc(i, i);
+    EXPECT_NEAR(ratio, 1.0, 0.10) << "diagonal element " << i << ": propagated "
+                                  << pim.covariance()(i, i) << ", Monte Carlo " << cov_mc(i, i);
+    lo = std::min(lo, ratio);
+    hi = std::max(hi, ratio);
+  }
+  std::cout << "propagated / Monte Carlo variance, 15 diagonal elements: " << lo << " .. " << hi
+            << "\n";
+}
+
+namespace {
+Eigen::Vector3d randVec(std::mt19937& rng, double scale) {
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  return scale * Eigen::Vector3d(U(rng), U(rng), U(rng));
+}
+}  // namespace
+
+TEST(ImuFactor, JacobiansAtRandomStates) {
+  using namespace symbol_shorthand;
+  std::mt19937 rng(7);
+  const Vector6 b_hat = testBias();
+  for (int draw = 0; draw < 6; ++draw) {
+    const double T = draw < 3 ? 0.2 : 1.0;
+    ImuPreintegration pim =
+        preintegrate(syntheticSamples(0.1 * draw, T, 200.0, b_hat, euRoCParams()->gravity_w), b_hat);
+    const ImuFactor f(P(0), Q(0), V(0), B(0), P(1), Q(1), V(1), B(1), pim, 0);
+    Values x;
+    x.insert(P(0), randVec(rng, 5.0));
+    x.insert(Q(0), Rot3::Exp(randVec(rng, 1.5)));
+    x.insert(V(0), randVec(rng, 2.0));
+    Vector6 bi, bj;
+    bi << b_hat.head<3>() + randVec(rng, 0.05), b_hat.tail<3>() + randVec(rng, 0.01);
+    bj << randVec(rng, 0.1), randVec(rng, 0.02);
+    x.insert(B(0), bi);
+    x.insert(P(1), randVec(rng, 5.0));
+    x.insert(Q(1), Rot3::Exp(randVec(rng, 1.5)));
+    x.insert(V(1), randVec(rng, 2.0));
+    x.insert(B(1), bj);
+    EXPECT_CORRECT_FACTOR_JACOBIANS(f, x, 1e-6);
+    EXPECT_EQ(f.dim(), 15);
+    EXPECT_EQ(f.block(), SensorBlock::kImu);
+  }
+}
+
+TEST(ImuFactor, ResidualVanishesOnTheTrajectory) {
+  using namespace symbol_shorthand;
+  const Vector6 b = testBias();
+  const auto params = euRoCParams();
+  const double t0 = 0.4, T = 0.5;
+  ImuPreintegration pim = preintegrate(syntheticSamples(t0, T, 1000.0, b, params->gravity_w), b);
+  ImuFactor f(P(3), Q(3), V(3), B(3), P(4), Q(4), V(4), B(4), pim, 3);
+  SyntheticTrajectory traj;
+  const auto s0 = traj.at(t0), s1 = traj.at(t0 + T);
+  Values x;
+  x.insert(P(3), s0.p);
+  x.insert(Q(3), Rot3(s0.R));
+  x.insert(V(3), s0.v);
+  x.insert(B(3), b);
+  x.insert(P(4), s1.p);
+  x.insert(Q(4), Rot3(s1.R));
+  x.insert(V(4), s1.v);
+  x.insert(B(4), b);
+  Eigen::VectorXd e(15);
+  ASSERT_TRUE(f.evaluateError(x, e, nullptr));
+  EXPECT_LT(e.head<3>().norm(), 1e-4);
+  EXPECT_LT(e.segment<3>(3).norm(), 1e-4);
+  EXPECT_LT(e.segment<3>(6).norm(), 1e-6);
+  EXPECT_LT(e.tail<6>().norm(), 1e-15);
+  EXPECT_EQ(f.blockId(), 3);
+  // A bias estimate past the threshold triggers re-integration about it.
+  Vector6 moved = b;
+  moved[2] += 0.2;
+  EXPECT_FALSE(f.reintegrateIfNeeded(b));
+  EXPECT_TRUE(f.reintegrateIfNeeded(moved));
+  EXPECT_EQ(f.preintegration().biasHat(), moved);
+}
