@@ -11,5 +11,10 @@ imgiv_add_module(NAME gnss
     src/ionosphere.cpp
     src/rinex_observation_writer.cpp
     src/rinex_navigation_writer.cpp
+    src/rinex_observation_reader.cpp
+    src/rinex_navigation_reader.cpp
+    src/signal.cpp
+    src/raim.cpp
+    src/spp.cpp
   DEPENDS Eigen3::Eigen
   PRIVATE_DEPENDS Boost::boost)

@@ -1,0 +1,267 @@
+#include "imgiv/gnss/rinex_navigation_reader.h"
+
+#include <cmath>
+#include <fstream>
+
+#include "rinex_parsing.h"
+
+namespace imgiv::gnss {
+namespace {
+
+using detail::column;
+using detail::isBlank;
+using detail::parseDoubleOr;
+using detail::parseInt;
+using detail::requireDouble;
+using detail::requireInt;
+using detail::trim;
+
+/// A GnssTime moved by whole weeks to within half a week of ref (RTKLIB adjweek).
+GnssTime adjustWeek(const GnssTime& t, const GnssTime& ref) {
+  const double dt = t - ref;
+  if (dt < -302400.0) return t + kSecondsPerWeek;
+  if (dt > 302400.0) return t - kSecondsPerWeek;
+  return t;
+}
+
+class Reader {
+ public:
+  Reader(std::istream& is, std::string name, NavigationReadStats* stats)
+      : is_(is), name_(std::move(name)), stats_(stats) {}
+
+  NavigationData read() {
+    readHeader();
+    readBody();
+    nav_.finalize();
+    return std::move(nav_);
+  }
+
+ private:
+  bool next(std::string& line) {
+    if (!std::getline(is_, line)) return false;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    ++line_no_;
+    return true;
+  }
+  [[noreturn]] void fail(const std::string& what) const { throw RinexError(name_, line_no_, what); }
+
+  void readHeader() {
+    std::string line;
+    bool first = true, end_found = false;
+    KlobucharCoefficients gps, bds;
+    bool has_gpsa = false, has_gpsb = false, has_bdsa = false, has_bdsb = false;
+    while (next(line)) {
+      const std::string label{trim(column(line, 60, 20))};
+      if (first) {
+        first = false;
+        if (label != "RINEX VERSION / TYPE")
+          fail("expected 'RINEX VERSION / TYPE' in columns 61-80 of the first line, got '" + label + "'");
+        version_ = requireDouble(column(line, 0, 9), name_, line_no_, "RINEX version (columns 1-9)");
+        if (version_ < 2.0 || version_ >= 3.06)
+          fail("unsupported RINEX version " + std::string(trim(column(line, 0, 9))) + " (expected 2.10-3.05)");
+        const char type = line.size() > 20 ? line[20] : ' ';
+        if (version_ < 3.0) {
+          if (type == 'N') file_system_ = 'G';
+          else if (type == 'G') file_system_ = 'R';
+          else if (type == 'E') file_system_ = 'E';
+          else fail(std::string("expected navigation file type N or G in column 21, got '") + type + "'");
+        } else {
+          if (type != 'N') fail(std::string("expected file type 'N' (navigation) in column 21, got '") + type + "'");
+          file_system_ = line.size() > 40 ? line[40] : 'M';
+        }
+        continue;
+      }
+      if (label == "END OF HEADER") { end_found = true; break; }
+      auto coef = [&](std::array<double, 4>& c, std::size_t pos, std::size_t width) {
+        for (std::size_t i = 0; i < 4; ++i)
+          c[i] = parseDoubleOr(column(line, pos + width * i, width), 0.0, name_, line_no_, "ionosphere coefficient");
+      };
+      if (label == "ION ALPHA") { coef(gps.alpha, 2, 12); has_gpsa = true; }
+      else if (label == "ION BETA") { coef(gps.beta, 2, 12); has_gpsb = true; }
+      else if (label == "IONOSPHERIC CORR") {
+        const std::string kind{trim(column(line, 0, 4))};
+        if (kind == "GPSA") { coef(gps.alpha, 5, 12); has_gpsa = true; }
+        else if (kind == "GPSB") { coef(gps.beta, 5, 12); has_gpsb = true; }
+        else if (kind == "BDSA") { coef(bds.alpha, 5, 12); has_bdsa = true; }
+        else if (kind == "BDSB") { coef(bds.beta, 5, 12); has_bdsb = true; }
+        else if (kind == "GAL") {
+          std::array<double, 4> g{};
+          coef(g, 5, 12);
+          nav_.galileo_nequick = std::array<double, 3>{g[0], g[1], g[2]};
+        }
+      } else if (label == "LEAP SECONDS") {
+        nav_.leap_seconds = parseInt(column(line, 0, 6), name_, line_no_, "LEAP SECONDS");
+      }
+    }
+    if (first) throw RinexError(name_, 0, "empty file (expected a RINEX header)");
+    if (!end_found) fail("missing 'END OF HEADER' (end of file reached in the header)");
+    if (has_gpsa && has_gpsb) nav_.gps_klobuchar = gps;
+    if (has_bdsa && has_bdsb) nav_.beidou_klobuchar = bds;
+  }
+
+  // Reads the values of one record: first line (3 values from col) + n orbit lines (4 values).
+  void readOrbitLines(int n, std::size_t start_col, std::vector<double>& v) {
+    std::string line;
+    for (int k = 0; k < n; ++k) {
+      if (!next(line)) fail("truncated navigation record: expected " + std::to_string(n) + " broadcast orbit lines");
+      if (!line.empty() && line[0] != ' ' && version_ >= 3.0)
+        fail("truncated navigation record: broadcast orbit line " + std::to_string(k + 1) + " expected, got a new record");
+      for (int i = 0; i < 4; ++i)
+        v.push_back(parseDoubleOr(column(line, start_col + 19 * i, 19), 0.0, name_, line_no_, "broadcast orbit value (D19.12)"));
+    }
+  }
+
+  void readBody() {
+    std::string line;
+    while (next(line)) {
+      if (isBlank(line)) continue;
+      ++(stats_ ? stats_->records : dummy_);
+      SatelliteId sat;
+      CalendarTime c;
+      std::size_t col0;
+      std::size_t orbit_col;
+      if (version_ >= 3.0) {
+        const char letter = line[0];
+        auto sys = systemFromLetter(letter);
+        if (!sys || letter == ' ') fail(std::string("expected a satellite (e.g. G05) at the start of a record, got '") + line.substr(0, 3) + "'");
+        auto s = SatelliteId::parse(column(line, 0, 3));
+        if (!s) fail("expected a satellite number in columns 2-3, got '" + line.substr(0, 3) + "'");
+        sat = *s;
+        if (sat.system == GnssSystem::kSbas || sat.system == GnssSystem::kIrnss) {
+          ++(stats_ ? stats_->skipped_unknown_system : dummy_);
+          skipRecord(sat.system == GnssSystem::kSbas ? 3 : 7);
+          continue;
+        }
+        c.year = requireInt(column(line, 4, 4), name_, line_no_, "record year (columns 5-8)");
+        c.month = requireInt(column(line, 9, 2), name_, line_no_, "record month");
+        c.day = requireInt(column(line, 12, 2), name_, line_no_, "record day");
+        c.hour = requireInt(column(line, 15, 2), name_, line_no_, "record hour");
+        c.minute = requireInt(column(line, 18, 2), name_, line_no_, "record minute");
+        c.second = requireInt(column(line, 21, 2), name_, line_no_, "record second");
+        col0 = 23;
+        orbit_col = 4;
+      } else {
+        const int prn = requireInt(column(line, 0, 2), name_, line_no_, "satellite PRN (columns 1-2)");
+        sat = {file_system_ == 'R' ? GnssSystem::kGlonass : (file_system_ == 'E' ? GnssSystem::kGalileo : GnssSystem::kGps), prn};
+        c.year = detail::fullYear(requireInt(column(line, 3, 2), name_, line_no_, "record year (columns 4-5)"));
+        c.month = requireInt(column(line, 6, 2), name_, line_no_, "record month");
+        c.day = requireInt(column(line, 9, 2), name_, line_no_, "record day");
+        c.hour = requireInt(column(line, 12, 2), name_, line_no_, "record hour");
+        c.minute = requireInt(column(line, 15, 2), name_, line_no_, "record minute");
+        c.second = requireDouble(column(line, 17, 5), name_, line_no_, "record second");
+        col0 = 22;
+        orbit_col = 3;
+      }
+      if (c.month < 1 || c.month > 12 || c.day < 1 || c.day > 31) fail("record date out of range");
+      std::vector<double> v;
+      for (int i = 0; i < 3; ++i)
+        v.push_back(parseDoubleOr(column(line, col0 + 19 * i, 19), 0.0, name_, line_no_, "clock value (D19.12)"));
+      if (sat.system == GnssSystem::kGlonass) {
+        readOrbitLines(version_ >= 3.05 ? 4 : 3, orbit_col, v);
+        addGlonass(sat, c, v);
+      } else {
+        readOrbitLines(7, orbit_col, v);
+        addKepler(sat, c, v);
+      }
+    }
+  }
+
+  void skipRecord(int n) {
+    std::string line;
+    for (int k = 0; k < n; ++k)
+      if (!next(line)) fail("truncated navigation record");
+  }
+
+  void addKepler(const SatelliteId& sat, const CalendarTime& c, const std::vector<double>& v) {
+    KeplerEphemeris e;
+    e.sat = sat;
+    // RINEX 3.04 Tables A6 (GPS), A8 (Galileo), A14 (BeiDou), A12 (QZSS).
+    e.af0 = v[0]; e.af1 = v[1]; e.af2 = v[2];
+    e.iode = static_cast<int>(v[3]); e.crs = v[4]; e.delta_n = v[5]; e.m0 = v[6];
+    e.cuc = v[7]; e.e = v[8]; e.cus = v[9]; e.sqrt_a = v[10];
+    e.toe_sow = v[11]; e.cic = v[12]; e.omega0 = v[13]; e.cis = v[14];
+    e.i0 = v[15]; e.crc = v[16]; e.omega = v[17]; e.omega_dot = v[18];
+    e.idot = v[19];
+    e.week = static_cast<int>(v[21]);
+    e.ura_m = v[23]; e.health = static_cast<int>(v[24]);
+    e.tgd[0] = v[25];
+    e.transmission_time_sow = v[27];
+    if (e.sqrt_a <= 0.0) fail("navigation record of " + sat.toString() + ": sqrt(A) must be positive");
+    switch (sat.system) {
+      case GnssSystem::kGalileo:
+        e.data_source = static_cast<int>(v[20]);
+        e.tgd[1] = v[26];
+        e.source = (e.data_source & (1 << 1)) ? EphemerisSource::kGalileoFnav : EphemerisSource::kGalileoInav;
+        e.toc = GnssTime::fromCalendar(c);
+        e.toe = adjustWeek(GnssTime::fromWeekTow(e.week, e.toe_sow), e.toc);
+        break;
+      case GnssSystem::kBeidou:
+        e.tgd[1] = v[26];
+        e.iodc = static_cast<int>(v[28]);
+        e.source = e.isBeidouGeo() ? EphemerisSource::kBeidouD2 : EphemerisSource::kBeidouD1;
+        e.toc = GnssTime::fromCalendar(c) + kGpsMinusBdtSeconds;  // BDT -> GPST
+        e.toe = adjustWeek(GnssTime::fromBdtWeekTow(e.week, e.toe_sow), e.toc);
+        break;
+      default:
+        e.code_on_l2 = static_cast<int>(v[20]);
+        e.l2p_flag = static_cast<int>(v[22]);
+        e.iodc = static_cast<int>(v[26]);
+        e.fit_interval_h = v[28];
+        e.source = sat.system == GnssSystem::kQzss ? EphemerisSource::kQzssLnav : EphemerisSource::kGpsLnav;
+        e.toc = GnssTime::fromCalendar(c);
+        e.toe = adjustWeek(GnssTime::fromWeekTow(e.week, e.toe_sow), e.toc);
+        break;
+    }
+    nav_.add(e);
+  }
+
+  void addGlonass(const SatelliteId& sat, const CalendarTime& c, const std::vector<double>& v) {
+    GlonassEphemeris e;
+    e.sat = sat;
+    e.toe = GnssTime::fromUtc(c);  // RINEX 3.04 Table A10: epoch in UTC
+    e.tau_n = -v[0];
+    e.gamma_n = v[1];
+    // Message frame time: seconds of the UTC week, placed in the week of toe.
+    const GnssTime toe_utc = GnssTime::fromCalendar(c);
+    GnssTime frame_utc = adjustWeek(GnssTime::fromWeekTow(toe_utc.week(), v[2]), toe_utc);
+    e.frame_time = frame_utc + static_cast<double>(leapSecondsAt(e.toe));
+    e.position_m = Eigen::Vector3d(v[3], v[7], v[11]) * 1e3;
+    e.velocity_mps = Eigen::Vector3d(v[4], v[8], v[12]) * 1e3;
+    e.acceleration_mps2 = Eigen::Vector3d(v[5], v[9], v[13]) * 1e3;
+    e.health = static_cast<int>(v[6]);
+    e.frequency_channel = static_cast<int>(v[10]);
+    e.age_days = static_cast<int>(v[14]);
+    if (e.frequency_channel < -7 || e.frequency_channel > 13)
+      fail("GLONASS record of " + sat.toString() + ": frequency number out of range -7..13");
+    nav_.add(e);
+  }
+
+  std::istream& is_;
+  std::string name_;
+  NavigationReadStats* stats_;
+  int dummy_ = 0;
+  int line_no_ = 0;
+  double version_ = 0;
+  char file_system_ = 'M';
+  NavigationData nav_;
+};
+
+}  // namespace
+
+NavigationData readRinexNavigation(std::istream& is, const std::string& name, NavigationReadStats* stats) {
+  return Reader(is, name, stats).read();
+}
+
+NavigationData readRinexNavigation(const std::string& path, NavigationReadStats* stats) {
+  std::ifstream is(path);
+  if (!is) throw RinexError(path, 0, "cannot open the file");
+  return readRinexNavigation(is, path, stats);
+}
+
+NavigationData readRinexNavigationFiles(const std::vector<std::string>& paths, NavigationReadStats* stats) {
+  NavigationData all;
+  for (const auto& p : paths) all.merge(readRinexNavigation(p, stats));
+  return all;
+}
+
+}  // namespace imgiv::gnss

@@ -1,0 +1,81 @@
+#pragma once
+// Fixed-column field parsing shared by the RINEX readers (private to the module).
+#include <charconv>
+#include <cmath>
+#include <limits>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "imgiv/gnss/rinex_error.h"
+
+namespace imgiv::gnss::detail {
+
+/// Columns [pos, pos+len) of a line, empty when the line is shorter.
+inline std::string_view column(std::string_view line, std::size_t pos, std::size_t len) {
+  if (pos >= line.size()) return {};
+  return line.substr(pos, std::min(len, line.size() - pos));
+}
+
+inline std::string_view trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) s.remove_suffix(1);
+  return s;
+}
+
+inline bool isBlank(std::string_view s) { return trim(s).empty(); }
+
+/// A Fortran floating field (D or E exponent); nullopt when blank; throws when not a number.
+inline std::optional<double> parseDouble(std::string_view field, const std::string& file, int line,
+                                         const char* what) {
+  const std::string_view t = trim(field);
+  if (t.empty()) return std::nullopt;
+  char buf[64];
+  if (t.size() >= sizeof buf)
+    throw RinexError(file, line, std::string("expected a number for ") + what + ", got '" + std::string(t) + "'");
+  std::size_t n = 0;
+  for (char c : t) buf[n++] = (c == 'D' || c == 'd') ? 'E' : c;
+  buf[n] = '\0';
+  const char* begin = buf;
+  if (*begin == '+') ++begin;
+  double v = 0.0;
+  auto [ptr, ec] = std::from_chars(begin, buf + n, v);
+  if (ec != std::errc() || ptr != buf + n)
+    throw RinexError(file, line, std::string("expected a number for ") + what + ", got '" + std::string(t) + "'");
+  return v;
+}
+
+inline double parseDoubleOr(std::string_view field, double fallback, const std::string& file, int line,
+                            const char* what) {
+  auto v = parseDouble(field, file, line, what);
+  return v ? *v : fallback;
+}
+
+inline std::optional<int> parseInt(std::string_view field, const std::string& file, int line, const char* what) {
+  const std::string_view t = trim(field);
+  if (t.empty()) return std::nullopt;
+  int v = 0;
+  const char* begin = t.data();
+  if (*begin == '+') ++begin;
+  auto [ptr, ec] = std::from_chars(begin, t.data() + t.size(), v);
+  if (ec != std::errc() || ptr != t.data() + t.size())
+    throw RinexError(file, line, std::string("expected an integer for ") + what + ", got '" + std::string(t) + "'");
+  return v;
+}
+
+inline int requireInt(std::string_view field, const std::string& file, int line, const char* what) {
+  auto v = parseInt(field, file, line, what);
+  if (!v) throw RinexError(file, line, std::string("missing ") + what);
+  return *v;
+}
+
+inline double requireDouble(std::string_view field, const std::string& file, int line, const char* what) {
+  auto v = parseDouble(field, file, line, what);
+  if (!v) throw RinexError(file, line, std::string("missing ") + what);
+  return *v;
+}
+
+/// Two-digit years of RINEX 2: 80-99 -> 19xx, 00-79 -> 20xx.
+inline int fullYear(int y) { return y < 100 ? (y < 80 ? 2000 + y : 1900 + y) : y; }
+
+}  // namespace imgiv::gnss::detail
