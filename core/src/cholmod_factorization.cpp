@@ -92,6 +92,7 @@ void CholmodFactorization::analyze(const SparseLinearSystem& system,
   int rank = 0;
   for (auto& entry : group_rank) entry.second = rank++;
   std::vector<int> C(nb), Ap(nb + 1, 0), Ai, P(nb);
+  Ai.reserve(1);  // CAMD wants a valid pointer even for a graph without edges
   for (int b = 0; b < nb; ++b) C[b] = group_rank[groups[b]];
   for (int b = 0; b < nb; ++b) {
     const auto& nbrs = system.blockNeighbors()[b];
@@ -101,7 +102,7 @@ void CholmodFactorization::analyze(const SparseLinearSystem& system,
   if (nb > 0) {
     double control[CAMD_CONTROL], info[CAMD_INFO];
     camd_defaults(control);
-    const int status = camd_order(nb, Ap.data(), Ai.empty() ? nullptr : Ai.data(), P.data(),
+    const int status = camd_order(nb, Ap.data(), Ai.data(), P.data(),
                                   control, info, group_rank.size() > 1 ? C.data() : nullptr);
     if (status != CAMD_OK && status != CAMD_OK_BUT_JUMBLED)
       throw std::runtime_error("CholmodFactorization: CAMD ordering failed, status " +

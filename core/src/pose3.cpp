@@ -25,7 +25,7 @@ Pose3 Pose3::inverse(Jacobian* H) const {
   if (H) {
     H->setZero();
     H->block<3, 3>(0, 0) = -R_.matrix();
-    H->block<3, 3>(3, 0) = skew(-t_inv);  // d(−Exp(δθ)ᵀ Rᵀ t) = −[Rᵀt]x δθ
+    H->block<3, 3>(3, 0) = skew(t_inv);  // d(−Exp(δθ)ᵀ Rᵀ t) = −[Rᵀt]x δθ = [t_inv]x δθ
     H->block<3, 3>(3, 3) = -Rt;
   }
   return Pose3(R_.inverse(), t_inv);

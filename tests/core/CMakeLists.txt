@@ -1,0 +1,6 @@
+imgiv_add_test(NAME test_core_geometry SOURCES test_rot3_pose3.cpp DEPENDS imgiv::core LABELS core)
+imgiv_add_test(NAME test_core_noise SOURCES test_noise_and_robust.cpp DEPENDS imgiv::core LABELS core)
+imgiv_add_test(NAME test_core_sparse SOURCES test_sparse_solver.cpp DEPENDS imgiv::core LABELS core)
+imgiv_add_test(NAME test_core_optimizer SOURCES test_nonlinear_optimizer.cpp DEPENDS imgiv::core LABELS core)
+imgiv_add_test(NAME test_core_marginalization SOURCES test_marginalization.cpp DEPENDS imgiv::core LABELS core)
+imgiv_add_test(NAME test_core_graph SOURCES test_factor_graph.cpp DEPENDS imgiv::core LABELS core)

@@ -1,0 +1,66 @@
+// FactorGraph handles, Values bookkeeping and their error messages.
+#include <gtest/gtest.h>
+
+#include "core_test_problems.h"
+#include "imgiv/core/factor_graph.h"
+#include "imgiv/core/values.h"
+
+using namespace imgiv;
+using namespace imgiv::testing;
+using symbol_shorthand::L;
+using symbol_shorthand::X;
+
+TEST(Key, SymbolsPrintAndRoundTrip) {
+  EXPECT_EQ(keyToString(X(3)), "x3");
+  EXPECT_EQ(keyToString(L(17)), "l17");
+  EXPECT_EQ(symbolChr(L(17)), 'l');
+  EXPECT_EQ(symbolIndex(L(17)), 17u);
+  EXPECT_NE(X(1), L(1));
+}
+
+TEST(FactorGraph, RemoveKeepsOtherHandlesValid) {
+  FactorGraph graph;
+  std::vector<FactorHandle> h;
+  for (int i = 0; i < 4; ++i)
+    h.push_back(graph.emplace<LinearFactor>(std::vector<Key>{X(i)}, std::vector<Eigen::MatrixXd>{Eigen::MatrixXd::Identity(1, 1)},
+                                            Eigen::VectorXd::Constant(1, i), NoiseModel::Isotropic(1, 1.0)));
+  graph.remove(h[1]);
+  EXPECT_EQ(graph.size(), 3u);
+  EXPECT_FALSE(graph.contains(h[1]));
+  EXPECT_TRUE(graph.contains(h[2]));
+  EXPECT_EQ(graph.at(h[3])->keys()[0], X(3));
+  EXPECT_THROW(graph.remove(h[1]), std::out_of_range);
+  EXPECT_EQ(graph.handles(), (std::vector<FactorHandle>{h[0], h[2], h[3]}));
+  EXPECT_EQ(graph.keys(), (std::set<Key>{X(0), X(2), X(3)}));
+  EXPECT_EQ(graph.rows(), 3);
+}
+
+TEST(Values, TypedAccessAndClearErrors) {
+  Values v;
+  v.insert(X(0), Eigen::Vector3d(1, 2, 3));
+  v.insert(X(1), Rot3::Exp(Eigen::Vector3d(0.1, 0, 0)));
+  EXPECT_EQ(v.dim(X(0)), 3);
+  EXPECT_EQ(v.dim(X(1)), 3);
+  EXPECT_THROW(v.insert(X(0), Eigen::Vector3d::Zero().eval()), ValuesError);
+  try {
+    v.at<Rot3>(X(0));
+    FAIL();
+  } catch (const ValuesError& e) {
+    EXPECT_NE(std::string(e.what()).find("x0"), std::string::npos);
+  }
+  try {
+    v.at<Rot3>(X(7));
+    FAIL();
+  } catch (const ValuesError& e) {
+    EXPECT_NE(std::string(e.what()).find("x7"), std::string::npos);
+  }
+  Values copy = v;
+  const double d[3] = {0.5, 0, 0};
+  copy.retractInPlace(X(0), d);
+  EXPECT_DOUBLE_EQ(v.at<Eigen::Vector3d>(X(0)).x(), 1.0);  // deep copy
+  EXPECT_DOUBLE_EQ(copy.at<Eigen::Vector3d>(X(0)).x(), 1.5);
+  EXPECT_NEAR(v.localCoordinates(X(0), copy)[0], 0.5, 1e-15);
+  v.erase(X(1));
+  EXPECT_FALSE(v.exists(X(1)));
+  EXPECT_THROW(v.erase(X(1)), ValuesError);
+}

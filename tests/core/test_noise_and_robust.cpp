@@ -1,0 +1,62 @@
+// Noise models and robust losses against closed forms.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+
+#include "imgiv/core/noise_model.h"
+#include "imgiv/core/robust_loss.h"
+
+using namespace imgiv;
+
+TEST(NoiseModel, FullCovarianceWhitensToIdentityCovariance) {
+  Eigen::Matrix3d M;
+  M << 2.0, 0.3, -0.1, 0.3, 1.0, 0.2, -0.1, 0.2, 0.5;
+  const auto noise = NoiseModel::Gaussian(M);
+  // W A with W = L⁻¹ satisfies (W)ᵀ W = Σ⁻¹: whitening the identity gives W.
+  Eigen::MatrixXd W = Eigen::MatrixXd::Identity(3, 3);
+  noise->whitenRowsInPlace(W);
+  EXPECT_LT((W.transpose() * W - M.inverse()).norm(), 1e-12);
+  Eigen::VectorXd e = Eigen::Vector3d(1.0, -2.0, 0.5);
+  const double mahalanobis = e.dot(M.inverse() * e);
+  noise->whitenInPlace(e);
+  EXPECT_NEAR(e.squaredNorm(), mahalanobis, 1e-12);
+  EXPECT_NEAR(noise->sigmas()[0], std::sqrt(2.0), 1e-15);
+  EXPECT_LT((noise->covariance() - M).norm(), 1e-12);
+}
+
+TEST(NoiseModel, DiagonalAndIsotropic) {
+  const auto d = NoiseModel::Diagonal(Eigen::Vector2d(2.0, 0.5));
+  Eigen::VectorXd e = Eigen::Vector2d(4.0, 1.0);
+  d->whitenInPlace(e);
+  EXPECT_DOUBLE_EQ(e[0], 2.0);
+  EXPECT_DOUBLE_EQ(e[1], 2.0);
+  EXPECT_EQ(NoiseModel::Isotropic(4, 3.0)->dim(), 4);
+  EXPECT_DOUBLE_EQ(NoiseModel::Isotropic(4, 3.0)->sigmas()[3], 3.0);
+}
+
+TEST(NoiseModel, RejectsInvalidInput) {
+  EXPECT_THROW(NoiseModel::Isotropic(2, 0.0), std::invalid_argument);
+  EXPECT_THROW(NoiseModel::Isotropic(2, std::nan("")), std::invalid_argument);
+  EXPECT_THROW(NoiseModel::Diagonal(Eigen::Vector2d(1.0, -1.0)), std::invalid_argument);
+  Eigen::Matrix2d not_pd;
+  not_pd << 1.0, 2.0, 2.0, 1.0;
+  EXPECT_THROW(NoiseModel::Gaussian(not_pd), std::invalid_argument);
+  Eigen::Matrix2d asym;
+  asym << 1.0, 0.5, 0.0, 1.0;
+  EXPECT_THROW(NoiseModel::Gaussian(asym), std::invalid_argument);
+}
+
+TEST(RobustLoss, WeightIsTheDerivativeOfRho) {
+  const HuberLoss huber(1.345);
+  const CauchyLoss cauchy(2.0);
+  for (double s : {0.01, 0.5, 1.0, 1.8, 4.0, 25.0, 400.0}) {
+    const double h = 1e-6 * s;
+    EXPECT_NEAR(huber.weight(s), (huber.rho(s + h) - huber.rho(s - h)) / (2 * h), 1e-6);
+    EXPECT_NEAR(cauchy.weight(s), (cauchy.rho(s + h) - cauchy.rho(s - h)) / (2 * h), 1e-6);
+  }
+  EXPECT_DOUBLE_EQ(huber.rho(1.0), 1.0);             // quadratic inside
+  EXPECT_DOUBLE_EQ(huber.rho(9.0), 2 * 1.345 * 3.0 - 1.345 * 1.345);
+  EXPECT_DOUBLE_EQ(cauchy.rho(4.0), 4.0 * std::log(2.0));
+}

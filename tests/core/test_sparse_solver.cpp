@@ -1,0 +1,223 @@
+// The sparse back end against dense linear algebra on random problems of VIO shape:
+// solution, covariance blocks (selected inversion and solves), leverages, hat rows, and the
+// reuse of the symbolic analysis.
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+
+#include "core_test_problems.h"
+#include "imgiv/core/cholmod_factorization.h"
+#include "imgiv/core/marginals.h"
+#include "imgiv/core/sparse_linear_system.h"
+
+using namespace imgiv;
+using namespace imgiv::testing;
+
+namespace {
+
+double relativeError(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return (a - b).norm() / std::max(b.norm(), 1e-300);
+}
+
+class VioShapedProblem : public ::testing::Test {
+ protected:
+  // ≥ 500 blocks of sizes 1–15 and ≥ 2000 rows.
+  void SetUp() override {
+    problem_ = makeVioShapedProblem(60, 460, 42);
+    system_ = std::make_unique<SparseLinearSystem>(problem_.graph, problem_.values);
+    system_->linearize(problem_.values);
+    A_ = system_->denseJacobian();
+    b_ = system_->whitenedErrors();
+    H_ = A_.transpose() * A_;
+    Sigma_ = H_.ldlt().solve(Eigen::MatrixXd::Identity(H_.rows(), H_.cols()));
+  }
+  RandomProblem problem_;
+  std::unique_ptr<SparseLinearSystem> system_;
+  Eigen::MatrixXd A_, H_, Sigma_;
+  Eigen::VectorXd b_;
+};
+
+}  // namespace
+
+TEST_F(VioShapedProblem, HasTheReferenceShape) {
+  EXPECT_GE(system_->numBlocks(), 500);
+  EXPECT_GE(system_->rows(), 2000);
+  int min_dim = 99, max_dim = 0;
+  for (int b = 0; b < system_->numBlocks(); ++b) {
+    min_dim = std::min(min_dim, system_->blockDim(b));
+    max_dim = std::max(max_dim, system_->blockDim(b));
+  }
+  EXPECT_EQ(min_dim, 1);
+  EXPECT_EQ(max_dim, 15);
+}
+
+TEST_F(VioShapedProblem, AssembledNormalEquationsEqualDense) {
+  EXPECT_LT(relativeError(system_->denseHessian(), H_), 1e-13);
+  EXPECT_LT(relativeError(system_->gradient(), A_.transpose() * b_), 1e-13);
+  EXPECT_NEAR(system_->cost(), 0.5 * b_.squaredNorm(), 1e-9 * b_.squaredNorm());
+}
+
+TEST_F(VioShapedProblem, SolutionEqualsDenseSolve) {
+  CholmodFactorization chol;
+  chol.analyze(*system_);
+  chol.factorize(*system_);
+  const Eigen::VectorXd x = chol.solve(Eigen::VectorXd(-system_->gradient()));
+  const Eigen::VectorXd x_dense = H_.ldlt().solve(-A_.transpose() * b_);
+  EXPECT_LT(relativeError(x, x_dense), 1e-9);
+  // log det against the dense LDLᵀ.
+  const Eigen::VectorXd d = H_.ldlt().vectorD();
+  EXPECT_NEAR(chol.logDeterminant(), d.array().log().sum(), 1e-8 * std::abs(d.array().log().sum()));
+}
+
+TEST_F(VioShapedProblem, CovarianceBlocksAndLeveragesEqualDenseInverse) {
+  Marginals marginals(problem_.graph, problem_.values);
+  // Every state's block and a few joint blocks (some inside the pattern of L, some outside).
+  for (Key k : problem_.states) {
+    const int b = system_->blockIndex(k);
+    const Eigen::MatrixXd dense = Sigma_.block(system_->blockOffset(b), system_->blockOffset(b),
+                                               system_->blockDim(b), system_->blockDim(b));
+    EXPECT_LT(relativeError(marginals.marginalCovariance(k), dense), 1e-8) << keyToString(k);
+  }
+  std::mt19937 rng(3);
+  std::vector<Key> all = problem_.states;
+  all.insert(all.end(), problem_.landmarks.begin(), problem_.landmarks.end());
+  std::uniform_int_distribution<std::size_t> pick(0, all.size() - 1);
+  for (int trial = 0; trial < 20; ++trial) {
+    const std::vector<Key> keys{all[pick(rng)], all[pick(rng)], all[pick(rng)]};
+    if (keys[0] == keys[1] || keys[1] == keys[2] || keys[0] == keys[2]) continue;
+    std::vector<int> cols;
+    for (Key k : keys) {
+      const int b = system_->blockIndex(k);
+      for (int d = 0; d < system_->blockDim(b); ++d) cols.push_back(system_->blockOffset(b) + d);
+    }
+    Eigen::MatrixXd dense(cols.size(), cols.size());
+    for (std::size_t i = 0; i < cols.size(); ++i)
+      for (std::size_t j = 0; j < cols.size(); ++j) dense(i, j) = Sigma_(cols[i], cols[j]);
+    EXPECT_LT(relativeError(marginals.jointMarginalCovariance(keys), dense), 1e-8);
+  }
+  // Leverages a_mᵀ H⁻¹ a_m of every row.
+  const Eigen::VectorXd h = marginals.leverages();
+  const Eigen::VectorXd h_dense = (A_ * Sigma_).cwiseProduct(A_).rowwise().sum();
+  ASSERT_EQ(h.size(), h_dense.size());
+  for (int m = 0; m < h.size(); ++m) ASSERT_NEAR(h[m], h_dense[m], 1e-8 * std::max(h_dense[m], 1e-3)) << "row " << m;
+  // Redundancies sum to rows − unknowns.
+  EXPECT_NEAR((1.0 - h.array()).sum(), system_->rows() - system_->dimension(), 1e-6);
+}
+
+TEST_F(VioShapedProblem, EverySelectedInverseEntryEqualsDense) {
+  CholmodFactorization chol;
+  chol.analyze(*system_);
+  chol.factorize(*system_);
+  chol.computeSelectedInverse();
+  int checked = 0;
+  for (int j = 0; j < system_->dimension(); ++j)
+    for (int i = j; i < system_->dimension(); ++i)
+      if (chol.inPattern(i, j)) {
+        ASSERT_NEAR(chol.selectedInverse(i, j), Sigma_(i, j), 1e-8 * std::sqrt(Sigma_(i, i) * Sigma_(j, j)));
+        ++checked;
+      }
+  EXPECT_GE(checked, chol.factorNonZeros());
+}
+
+TEST_F(VioShapedProblem, HatRowsEqualDense) {
+  Marginals marginals(problem_.graph, problem_.values);
+  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(3, system_->dimension());
+  const int b = system_->blockIndex(problem_.states.back());
+  for (int q = 0; q < 3; ++q) G(q, system_->blockOffset(b) + q) = 1.0;
+  const Eigen::MatrixXd K = marginals.hatRows(G);
+  const Eigen::MatrixXd K_dense = G * Sigma_ * A_.transpose();
+  EXPECT_LT(relativeError(K, K_dense), 1e-9);
+}
+
+TEST_F(VioShapedProblem, ConstrainedOrderingPutsGroupsInOrder) {
+  OrderingConstraints constraints;
+  for (Key l : problem_.landmarks) constraints.groups[l] = 0;
+  for (Key s : problem_.states) constraints.groups[s] = 1;
+  constraints.groups[problem_.states.back()] = 2;
+  CholmodFactorization chol;
+  chol.analyze(*system_, constraints);
+  const auto& perm = chol.permutation();
+  int last_group = 0;
+  for (int col : perm) {
+    const int g = constraints.groupOf(system_->keys()[system_->blockOfColumn(col)]);
+    EXPECT_GE(g, last_group);
+    last_group = g;
+  }
+  // The newest state's columns come last.
+  const int b = system_->blockIndex(problem_.states.back());
+  EXPECT_EQ(perm.back(), system_->blockOffset(b) + system_->blockDim(b) - 1);
+  chol.factorize(*system_);
+  const Eigen::VectorXd x = chol.solve(Eigen::VectorXd(-system_->gradient()));
+  EXPECT_LT(relativeError(x, H_.ldlt().solve(-A_.transpose() * b_)), 1e-9);
+}
+
+TEST(SymbolicReuse, SecondFactorizationWithTheSameStructureSkipsAnalysis) {
+  RandomProblem p = makeVioShapedProblem(20, 100, 5);
+  SparseLinearSystem system(p.graph, p.values);
+  system.linearize(p.values);
+  CholmodFactorization reused;
+  EXPECT_TRUE(reused.prepare(system));
+  reused.factorize(system);
+  EXPECT_EQ(reused.analysisCount(), 1);
+
+  // Same structure, new numbers: a second system over the same graph, its H damped.
+  SparseLinearSystem system2(p.graph, p.values);
+  system2.linearize(p.values);
+  ASSERT_TRUE(system2.sameStructure(system));
+  std::vector<double> damped = system2.hessianValues();
+  for (int p_diag : system2.diagonalPositions()) damped[p_diag] *= 1.5;
+  EXPECT_FALSE(reused.prepare(system2));
+  reused.factorize(system2, damped);
+  EXPECT_EQ(reused.analysisCount(), 1);
+
+  CholmodFactorization fresh;
+  fresh.analyze(system2);
+  fresh.factorize(system2, damped);
+  const Eigen::VectorXd g = system2.gradient();
+  EXPECT_LT(relativeError(reused.solve(g), fresh.solve(g)), 1e-12);
+  // And both against the dense solve of the damped matrix.
+  Eigen::MatrixXd H = system2.denseHessian();
+  H.diagonal() *= 1.5;
+  EXPECT_LT(relativeError(reused.solve(g), H.ldlt().solve(g)), 1e-9);
+
+  // A structural change (a new factor between far-apart states) forces a new analysis.
+  p.graph.emplace<LinearFactor>(std::vector<Key>{p.states.front(), p.states.back()},
+                                std::vector<Eigen::MatrixXd>{Eigen::MatrixXd::Ones(1, p.values.dim(p.states.front())),
+                                                             Eigen::MatrixXd::Ones(1, p.values.dim(p.states.back()))},
+                                Eigen::VectorXd::Ones(1), NoiseModel::Isotropic(1, 1.0));
+  SparseLinearSystem system3(p.graph, p.values);
+  system3.linearize(p.values);
+  EXPECT_FALSE(system3.sameStructure(system));
+  EXPECT_TRUE(reused.prepare(system3));
+  EXPECT_EQ(reused.analysisCount(), 2);
+}
+
+TEST(RankDeficiency, NamesTheUnconstrainedVariables) {
+  // x0 has a prior; x1 only appears in a factor that does not observe it (zero Jacobian),
+  // so H is singular in x1's columns.
+  FactorGraph graph;
+  Values values;
+  insertZeroVector(values, Symbol('x', 0), 2);
+  insertZeroVector(values, Symbol('x', 1), 3);
+  graph.emplace<LinearFactor>(std::vector<Key>{Symbol('x', 0)}, std::vector<Eigen::MatrixXd>{Eigen::MatrixXd::Identity(2, 2)},
+                              Eigen::VectorXd::Ones(2), NoiseModel::Isotropic(2, 1.0));
+  Eigen::MatrixXd A1 = Eigen::MatrixXd::Zero(2, 3);
+  A1(0, 0) = 1.0;  // x1's components 1 and 2 are not observed
+  graph.emplace<LinearFactor>(std::vector<Key>{Symbol('x', 0), Symbol('x', 1)},
+                              std::vector<Eigen::MatrixXd>{Eigen::MatrixXd::Identity(2, 2), A1},
+                              Eigen::VectorXd::Ones(2), NoiseModel::Isotropic(2, 1.0));
+  SparseLinearSystem system(graph, values);
+  system.linearize(values);
+  CholmodFactorization chol;
+  chol.analyze(system);
+  try {
+    chol.factorize(system);
+    FAIL() << "a singular system was factorized";
+  } catch (const RankDeficiencyError& e) {
+    ASSERT_EQ(e.keys().size(), 1u);
+    EXPECT_EQ(e.keys()[0], Symbol('x', 1));
+    EXPECT_NE(std::string(e.what()).find("x1"), std::string::npos) << e.what();
+  }
+}
