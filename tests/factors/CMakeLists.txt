@@ -1,1 +1,2 @@
 imgiv_add_test(NAME test_factors_imu SOURCES test_imu_factor.cpp DEPENDS imgiv::factors LABELS factors)
+imgiv_add_test(NAME test_factors_imu_euroc SOURCES test_imu_euroc.cpp DEPENDS imgiv::factors LABELS factors data)
