@@ -1,0 +1,6 @@
+cmake_minimum_required(VERSION 3.25)
+project(imgiv_consumer LANGUAGES CXX)
+set(CMAKE_CXX_STANDARD 20)
+find_package(imgiv REQUIRED)
+add_executable(imgiv_consumer main.cpp)
+target_link_libraries(imgiv_consumer PRIVATE imgiv::core)
