@@ -10,6 +10,7 @@ imgiv_add_module(NAME vision
     src/equidistant_camera.cpp
     src/mei_camera.cpp
     src/camera_model_loader.cpp
+    src/shi_tomasi_detector.cpp
     src/feature_tracker.cpp
     src/features_csv.cpp
     src/image_list.cpp

@@ -7,3 +7,7 @@ imgiv_add_test(NAME test_vision_tracker_euroc
   SOURCES test_tracker_euroc.cpp
   DEPENDS imgiv::vision
   LABELS vision)
+imgiv_add_test(NAME test_vision_shi_tomasi
+  SOURCES test_shi_tomasi_detector.cpp
+  DEPENDS imgiv::vision
+  LABELS vision)

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <numeric>
 #include <sstream>
 #include <stdexcept>
@@ -11,6 +12,18 @@
 #include <opencv2/video/tracking.hpp>
 
 namespace imgiv::vision {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+double threadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return 1e3 * static_cast<double>(ts.tv_sec) + 1e-6 * static_cast<double>(ts.tv_nsec);
+}
+}  // namespace
 
 FeatureTracker::FeatureTracker(std::shared_ptr<const CameraModel> camera, TrackerOptions options)
     : camera_(std::move(camera)), options_(options) {
@@ -22,7 +35,7 @@ FeatureTracker::FeatureTracker(std::shared_ptr<const CameraModel> camera, Tracke
 }
 
 void FeatureTracker::reset() {
-  prev_pyramid_.clear();
+  has_prev_ = false;
   features_.clear();
   last_t_ns_.reset();
 }
@@ -59,36 +72,38 @@ void FeatureTracker::liftFeature(TrackedFeature* f) const {
 
 FrameResult FeatureTracker::track(std::int64_t t_ns, const cv::Mat& image,
                                   const std::optional<Eigen::Matrix3d>& R_iprev_icur) {
-  const auto t_start = std::chrono::steady_clock::now();
+  const auto t_start = Clock::now();
+  const double cpu_start = threadCpuMs();
   if (const auto reason = checkImage(t_ns, image)) return skip(t_ns, *reason);
 
-  cv::Mat gray;
   if (image.channels() == 1)
-    gray = image.clone();  // the pyramid keeps it: do not alias the caller's buffer
+    image.copyTo(gray_);  // own copy: the caller may reuse its buffer
   else
-    cv::cvtColor(image, gray, image.channels() == 3 ? cv::COLOR_BGR2GRAY : cv::COLOR_BGRA2GRAY);
+    cv::cvtColor(image, gray_, image.channels() == 3 ? cv::COLOR_BGR2GRAY : cv::COLOR_BGRA2GRAY);
   cv::Scalar mean, stddev;
-  cv::meanStdDev(gray, mean, stddev);
+  cv::meanStdDev(gray_, mean, stddev);
   if (stddev[0] < options_.min_intensity_stddev) {
     std::ostringstream s;
     s << "featureless frame (intensity std dev " << stddev[0] << ")";
     return skip(t_ns, s.str());
   }
+  const cv::Mat* gray_ptr = &gray_;
   if (options_.equalize) {
     static thread_local cv::Ptr<cv::CLAHE> clahe = cv::createCLAHE(3.0, cv::Size(8, 8));
-    cv::Mat eq;
-    clahe->apply(gray, eq);
-    gray = eq;
+    clahe->apply(gray_, equalized_);
+    gray_ptr = &equalized_;
   }
+  const cv::Mat& gray = *gray_ptr;
 
   FrameResult result;
   result.t_ns = t_ns;
   FrameStats& stats = result.stats;
   const cv::Size win(options_.lk_window_px, options_.lk_window_px);
-  std::vector<cv::Mat> pyramid;
+  auto t_stage = Clock::now();
+  std::vector<cv::Mat>& pyramid = pyramid_;  // reuses last-but-one frame's buffers
   cv::buildOpticalFlowPyramid(gray, pyramid, win, options_.lk_pyramid_levels, true);
 
-  if (!features_.empty() && !prev_pyramid_.empty()) {
+  if (!features_.empty() && has_prev_) {
     const size_t n = features_.size();
     std::vector<cv::Point2f> prev_pts(n), cur_pts(n);
     for (size_t i = 0; i < n; ++i)
@@ -142,6 +157,8 @@ FrameResult FeatureTracker::track(std::int64_t t_ns, const cv::Mat& image,
       }
       keep.swap(kept);
     }
+    stats.lk_ms = msSince(t_stage);
+    t_stage = Clock::now();
     std::vector<TrackedFeature> next;
     next.reserve(keep.size());
     for (size_t i : keep) {
@@ -185,16 +202,21 @@ FrameResult FeatureTracker::track(std::int64_t t_ns, const cv::Mat& image,
     }
     features_.swap(next);
     stats.tracked = static_cast<int>(features_.size());
+    stats.ransac_ms = msSince(t_stage);
   } else {
     features_.clear();
+    stats.lk_ms = msSince(t_stage);
   }
 
+  t_stage = Clock::now();
   detectNewFeatures(gray, &stats);
-  prev_pyramid_ = std::move(pyramid);
+  stats.detect_ms = msSince(t_stage);
+  std::swap(prev_pyramid_, pyramid_);
+  has_prev_ = true;
   last_t_ns_ = t_ns;
   result.features = features_;
-  stats.time_ms =
-      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
+  stats.time_ms = msSince(t_start);
+  stats.cpu_ms = threadCpuMs() - cpu_start;
   return result;
 }
 
@@ -205,7 +227,9 @@ void FeatureTracker::detectNewFeatures(const cv::Mat& gray, FrameStats* stats) {
   std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) {
     return features_[a].track_length > features_[b].track_length;
   });
-  cv::Mat mask(gray.size(), CV_8UC1, cv::Scalar(255));
+  mask_.create(gray.size(), CV_8UC1);
+  mask_.setTo(cv::Scalar(255));
+  cv::Mat& mask = mask_;
   const int border = std::max(options_.border_px, 0);
   if (border > 0) {
     mask.rowRange(0, border).setTo(0);
@@ -237,9 +261,8 @@ void FeatureTracker::detectNewFeatures(const cv::Mat& gray, FrameStats* stats) {
   const int wanted = options_.max_features - static_cast<int>(features_.size());
   if (wanted <= 0 || wanted < options_.min_new_features) return;
   std::vector<cv::Point2f> corners;
-  cv::goodFeaturesToTrack(gray, corners, wanted, options_.quality_level,
-                          std::max(options_.min_distance_px, 1.0), mask,
-                          options_.corner_block_size);
+  detector_.detect(gray, mask, wanted, options_.quality_level,
+                   std::max(options_.min_distance_px, 1.0), options_.corner_block_size, &corners);
   for (const cv::Point2f& c : corners) {
     TrackedFeature f;
     f.id = next_id_++;

@@ -27,6 +27,7 @@
 #include <opencv2/core.hpp>
 
 #include "imgiv/vision/camera_model.h"
+#include "imgiv/vision/shi_tomasi_detector.h"
 
 namespace imgiv::vision {
 
@@ -49,8 +50,9 @@ struct TrackerOptions {
   bool equalize = false;              // CLAHE before tracking (dark or low-contrast imagery)
   double min_intensity_stddev = 1.0;  // below: a featureless frame, skipped
   // Detect new corners only when this many or more slots are free (1 = every frame that is
-  // short of max_features, as VINS).
-  int min_new_features = 1;
+  // short of max_features, as VINS does). The Shi-Tomasi pass over the whole image is the
+  // largest cost of a frame; waiting for 10 free slots keeps it off most frames.
+  int min_new_features = 10;
 };
 
 struct TrackedFeature {
@@ -68,6 +70,10 @@ struct FrameStats {
   int rejected_ransac = 0;    // fundamental-matrix RANSAC
   int detected = 0;           // new corners
   double time_ms = 0.0;       // wall time of track()
+  double cpu_ms = 0.0;        // CPU time of the calling thread in track()
+  double lk_ms = 0.0;         // pyramid + forward and backward LK (wall)
+  double ransac_ms = 0.0;     // undistortion + fundamental-matrix RANSAC (wall)
+  double detect_ms = 0.0;     // mask + Shi-Tomasi (wall)
 };
 
 struct FrameResult {
@@ -99,14 +105,17 @@ class FeatureTracker {
   std::optional<std::string> checkImage(std::int64_t t_ns, const cv::Mat& image) const;
   void liftFeature(TrackedFeature* f) const;
   void detectNewFeatures(const cv::Mat& gray, FrameStats* stats);
+  bool has_prev_ = false;
 
   std::shared_ptr<const CameraModel> camera_;
   TrackerOptions options_;
-  std::vector<cv::Mat> prev_pyramid_;
+  // Buffers kept from frame to frame so that a frame allocates no image memory.
+  std::vector<cv::Mat> prev_pyramid_, pyramid_;
+  cv::Mat gray_, equalized_, mask_;
+  ShiTomasiDetector detector_;
   std::vector<TrackedFeature> features_;
   std::uint64_t next_id_ = 0;
   std::optional<std::int64_t> last_t_ns_;
-  cv::Mat clahe_buffer_;
 };
 
 }  // namespace imgiv::vision

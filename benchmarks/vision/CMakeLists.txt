@@ -1,0 +1,4 @@
+add_executable(vision_tracker_benchmark vision_tracker_benchmark.cpp)
+target_link_libraries(vision_tracker_benchmark PRIVATE imgiv::vision benchmark::benchmark)
+target_compile_definitions(vision_tracker_benchmark PRIVATE IMGIV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+imgiv_warnings(vision_tracker_benchmark)
