@@ -1,0 +1,5 @@
+imgiv_add_test(NAME test_gnss_spp_rtklib SOURCES test_spp_rtklib.cpp DEPENDS imgiv::gnss LABELS gnss)
+if(TARGET imgiv)
+  target_compile_definitions(test_gnss_spp_rtklib PRIVATE IMGIV_CLI="$<TARGET_FILE:imgiv>")
+  add_dependencies(test_gnss_spp_rtklib imgiv)
+endif()
