@@ -92,6 +92,11 @@ inline double percentile(std::vector<double> v, double p) {
   return v[lo] + (idx - static_cast<double>(lo)) * (v[hi] - v[lo]);
 }
 
-inline std::string shellQuote(const std::string& s) { return "'" + s + "'"; }
+inline std::string shellQuote(const std::string& s) {
+  std::string q(1, '\'');
+  q += s;
+  q += '\'';
+  return q;
+}
 
 }  // namespace imgiv::gnss::testing

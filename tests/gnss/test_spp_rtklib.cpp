@@ -98,7 +98,10 @@ TEST_P(SppAgainstRtklib, MatchesRtklibAndBoundsErrors) {
   cmd += shellQuote(rtk_pos);
   cmd += " ";
   cmd += shellQuote(obs_path);
-  for (const auto& n : nav_paths) cmd += " " + shellQuote(n);
+  for (const auto& n : nav_paths) {
+    cmd += ' ';
+    cmd += shellQuote(n);
+  }
   cmd += " > /dev/null 2>&1";
   const auto t_rtk = std::chrono::steady_clock::now();
   ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
@@ -106,10 +109,15 @@ TEST_P(SppAgainstRtklib, MatchesRtklibAndBoundsErrors) {
   double cli_seconds = NAN;
 #ifdef IMGIV_CLI
   {
-    std::string c2 = shellQuote(IMGIV_CLI) + " spp --obs " + shellQuote(obs_path) + " --systems " + ds.systems +
-                     " --out " + shellQuote((scratch / "imgiv.pos").string()) +
-                     " --csv " + shellQuote((scratch / "imgiv.csv").string());
-    for (const auto& n : nav_paths) c2 += " --nav " + shellQuote(n);
+    std::string c2 = shellQuote(IMGIV_CLI);
+    for (const std::string& part : {std::string(" spp --obs "), shellQuote(obs_path), std::string(" --systems "), ds.systems,
+                                    std::string(" --out "), shellQuote((scratch / "imgiv.pos").string()),
+                                    std::string(" --csv "), shellQuote((scratch / "imgiv.csv").string())})
+      c2 += part;
+    for (const auto& n : nav_paths) {
+      c2 += " --nav ";
+      c2 += shellQuote(n);
+    }
     c2 += " > /dev/null 2>&1";
     const auto t_cli = std::chrono::steady_clock::now();
     EXPECT_EQ(std::system(c2.c_str()), 0) << c2;
