@@ -11,3 +11,15 @@ imgiv_add_test(NAME test_vision_shi_tomasi
   SOURCES test_shi_tomasi_detector.cpp
   DEPENDS imgiv::vision
   LABELS vision)
+imgiv_add_test(NAME test_vision_tracker_synthetic
+  SOURCES test_tracker_synthetic.cpp
+  DEPENDS imgiv::vision opencv_calib3d
+  LABELS vision)
+imgiv_add_test(NAME test_vision_tracker_bad_input
+  SOURCES test_tracker_bad_input.cpp
+  DEPENDS imgiv::vision opencv_calib3d opencv_imgcodecs
+  LABELS vision)
+imgiv_add_test(NAME test_vision_io
+  SOURCES test_io_and_gyro.cpp
+  DEPENDS imgiv::vision
+  LABELS vision)
