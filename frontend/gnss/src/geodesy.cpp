@@ -56,7 +56,7 @@ ElevationAzimuth elevationAzimuth(const Eigen::Vector3d& rx, const Eigen::Vector
   const double hz = enu.x() * enu.x() + enu.y() * enu.y();
   out.azimuth = hz < 1e-12 ? 0.0 : std::atan2(enu.x(), enu.y());
   if (out.azimuth < 0.0) out.azimuth += 2.0 * kPi;
-  out.elevation = std::asin(std::clamp(enu.z(), -1.0, 1.0));
+  out.elevation = std::atan2(enu.z(), std::sqrt(hz));
   return out;
 }
 
