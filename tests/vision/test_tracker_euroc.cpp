@@ -89,4 +89,13 @@ TEST(TrackerEuroc, TracksStablyOnTheStandingMav) {
       ASSERT_EQ(frame_index[obs[k]->t_ns], frame_index[obs[k - 1]->t_ns] + 1) << "track " << id;
   }
   fs::remove(csv);
+
+  // The one-call front end gives the same rows (the tracker is deterministic).
+  SequenceSummary s2;
+  const std::vector<FeatureObservation> again = trackDataset(dir.string(), TrackerOptions{}, &s2);
+  ASSERT_EQ(again.size(), rows.size());
+  for (size_t i = 0; i < rows.size(); i += 97) {
+    EXPECT_EQ(again[i].feature_id, rows[i].feature_id);
+    EXPECT_NEAR(again[i].u, rows[i].u, 1e-6);
+  }
 }

@@ -6,6 +6,8 @@
 #include <memory>
 #include <string>
 
+#include <opencv2/core.hpp>
+
 #include "command_registry.h"
 #include "imgiv/vision/feature_tracker.h"
 #include "imgiv/vision/features_csv.h"
@@ -23,6 +25,7 @@ struct TrackOptions {
   double min_distance_px = 30.0;
   bool gyro = false;
   std::string imu;
+  int threads = 1;
   bool quiet = false;
 };
 
@@ -40,6 +43,7 @@ std::string findImu(const fs::path& dataset) {
 }
 
 int run(const TrackOptions& o) {
+  cv::setNumThreads(o.threads);
   const fs::path dataset(o.dataset);
   const fs::path cam_dir = dataset / "cam0";
   std::shared_ptr<const CameraModel> camera = loadDatasetCamera(o.dataset);
@@ -75,7 +79,9 @@ int run(const TrackOptions& o) {
               << (tracked > 0 ? static_cast<double>(s.observations) / tracked : 0.0)
               << " features/frame, " << tracker.nextId() << " tracks\n"
               << "imgiv track: time per frame median " << percentile(s.frame_time_ms, 0.5)
-              << " ms, p99 " << percentile(s.frame_time_ms, 0.99) << " ms\n"
+              << " ms, p99 " << percentile(s.frame_time_ms, 0.99) << " ms (wall); CPU median "
+              << percentile(s.frame_cpu_ms, 0.5) << " ms, p99 " << percentile(s.frame_cpu_ms, 0.99)
+              << " ms; " << o.threads << " OpenCV thread(s)\n"
               << "imgiv track: wrote " << out << "\n";
   }
   return s.frames > s.skipped ? 0 : 1;
@@ -94,6 +100,9 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
       ->default_val(30.0);
   app.add_flag("--gyro", o->gyro, "Gyro-aided flow prediction from DATASET's IMU file");
   app.add_option("--imu", o->imu, "IMU CSV for the gyro-aided prediction (EuRoC order)");
+  app.add_option("--threads", o->threads, "OpenCV worker threads (1: the tracker on one core)")
+      ->default_val(1)
+      ->check(CLI::PositiveNumber);
   app.add_flag("-q,--quiet", o->quiet, "No summary on stdout");
   return [o] { return run(*o); };
 }

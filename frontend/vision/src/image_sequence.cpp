@@ -56,10 +56,26 @@ SequenceSummary trackImageSequence(const std::vector<ImageEntry>& images, Featur
       last_tracked = e.t_ns;
       summary.observations += static_cast<long>(r.features.size());
       summary.frame_time_ms.push_back(r.stats.time_ms);
+      summary.frame_cpu_ms.push_back(r.stats.cpu_ms);
     }
     if (on_frame) on_frame(r);
   }
   return summary;
+}
+
+std::vector<FeatureObservation> trackDataset(const std::string& dataset_dir,
+                                             const TrackerOptions& options,
+                                             SequenceSummary* summary) {
+  std::shared_ptr<const CameraModel> camera = loadDatasetCamera(dataset_dir);
+  const std::vector<ImageEntry> images =
+      readEurocImageList((std::filesystem::path(dataset_dir) / "cam0").string());
+  FeatureTracker tracker(camera, options);
+  std::vector<FeatureObservation> rows;
+  const SequenceSummary s = trackImageSequence(images, tracker, [&](const FrameResult& r) {
+    for (const TrackedFeature& f : r.features) rows.push_back({r.t_ns, f.id, f.uv.x(), f.uv.y()});
+  });
+  if (summary) *summary = s;
+  return rows;
 }
 
 }  // namespace imgiv::vision
