@@ -27,11 +27,22 @@ class BetweenFactor : public Factor {
     typename MJ::Matrix H1, H2;
     const T rel = MJ::between(values.at<T>(keys()[0]), values.at<T>(keys()[1]),
                               H ? &H1 : nullptr, H ? &H2 : nullptr);
-    error = MJ::local(measured_, rel);
-    if (H) {
-      const typename MJ::Matrix Jl = MJ::localJacobianWrtSecond(measured_, rel);
-      (*H)[0] = Jl * H1;
-      (*H)[1] = Jl * H2;
+    const typename MJ::Tangent e = MJ::local(measured_, rel);
+    if constexpr (MJ::N == 1) {
+      // Scalar copies: GCC 12's -Warray-bounds misfires on Eigen's packet copy of a 1×1.
+      error[0] = e[0];
+      if (H) {
+        const double Jl = MJ::localJacobianWrtSecond(measured_, rel)(0, 0);
+        (*H)[0](0, 0) = Jl * H1(0, 0);
+        (*H)[1](0, 0) = Jl * H2(0, 0);
+      }
+    } else {
+      error = e;
+      if (H) {
+        const typename MJ::Matrix Jl = MJ::localJacobianWrtSecond(measured_, rel);
+        (*H)[0] = Jl * H1;
+        (*H)[1] = Jl * H2;
+      }
     }
     return true;
   }

@@ -24,8 +24,15 @@ class PriorFactor : public Factor {
                      std::vector<Eigen::MatrixXd>* H) const override {
     using MJ = ManifoldJacobians<T>;
     const T& x = values.at<T>(keys()[0]);
-    error = MJ::local(prior_, x);
-    if (H) (*H)[0] = MJ::localJacobianWrtSecond(prior_, x);
+    const typename MJ::Tangent e = MJ::local(prior_, x);
+    if constexpr (MJ::N == 1) {
+      // Scalar copies: GCC 12's -Warray-bounds misfires on Eigen's packet copy of a 1×1.
+      error[0] = e[0];
+      if (H) (*H)[0](0, 0) = MJ::localJacobianWrtSecond(prior_, x)(0, 0);
+    } else {
+      error = e;
+      if (H) (*H)[0] = MJ::localJacobianWrtSecond(prior_, x);
+    }
     return true;
   }
 
