@@ -1,0 +1,77 @@
+#pragma once
+// Fault injection: which measurements are corrupted, when, and how (paper section V).
+// Times count from the scenario's start (seconds); a fault is active on start <= t < end.
+// Shapes: step (the magnitude throughout the window) or ramp (0 at start growing linearly to the
+// magnitude at end). The six modes of the paper are built in (faultsForMode); a YAML file can
+// give any list (loadFaultFile, format in docs/dataset-format.md).
+#include <array>
+#include <cstdint>
+#include <iosfwd>
+#include <string>
+#include <vector>
+
+namespace imgiv::sim {
+
+enum class FaultSensor { kImu, kGnss, kVision };
+enum class FaultShape { kStep, kRamp };
+
+struct FaultSpec {
+  FaultSensor sensor = FaultSensor::kImu;
+  double start_s = 0.0;
+  double end_s = 0.0;
+  FaultShape shape = FaultShape::kStep;
+  double magnitude = 0.0;  // m/s² (accelerometer), rad/s (gyroscope), m (pseudorange),
+                           // m/s (Doppler, as range rate), px (vision)
+
+  // IMU: "accelerometer" or "gyroscope"; axes x, y, z.  Vision: axes u, v (first two).
+  std::string component = "accelerometer";
+  std::array<bool, 3> axes{true, true, true};
+
+  // GNSS: explicit satellites ("G05"), or an automatic choice of select_count satellites of
+  // select_system (the ones with the highest minimum elevation over the window, among those
+  // tracked throughout it); the choice is written to faults.yaml.
+  std::vector<std::string> satellites;
+  char select_system = 'G';
+  int select_count = 0;
+  std::string observable = "pseudorange";  // or "doppler"
+
+  // Vision: all features (fraction 1), a random fraction of the feature ids, or explicit ids.
+  double feature_fraction = 1.0;
+  std::vector<std::int64_t> feature_ids;
+
+  // Filled by the simulator: what was actually corrupted.
+  std::int64_t affected_measurements = 0;
+
+  /// The offset at t_s (0 outside the window).
+  double valueAt(double t_s) const;
+  bool activeAt(double t_s) const { return t_s >= start_s && t_s < end_s; }
+  /// Vision: whether feature `id` is in the subset (deterministic per seed).
+  bool appliesToFeature(std::int64_t id, std::uint64_t seed) const;
+  /// "imu/accelerometer", "gnss/pseudorange", "vision".
+  std::string label() const;
+};
+
+struct FaultSchedule {
+  std::string mode = "none";       // a mode name or the YAML file's path
+  std::vector<FaultSpec> faults;
+  std::vector<FaultSpec> dropped;  // removed because they start after the end of the run
+  std::vector<std::string> warnings;
+
+  bool empty() const { return faults.empty(); }
+};
+
+/// none, imu, gnss, gnss+imu, vision, vision+imu (paper section V); throws on another name.
+FaultSchedule faultsForMode(const std::string& mode);
+/// A mode name, or else the path of a YAML fault file.
+FaultSchedule loadFaults(const std::string& mode_or_file);
+/// Reads a YAML fault file (throws std::runtime_error naming the file, entry and field).
+FaultSchedule loadFaultFile(const std::string& path);
+
+/// Drops faults that start at or after duration_s and clips those that end after it, with a
+/// warning each (kept in schedule->warnings and printed to *warn when given).
+void clipFaultsToDuration(FaultSchedule* schedule, double duration_s, std::ostream* warn);
+
+std::string toString(FaultSensor sensor);
+std::string toString(FaultShape shape);
+
+}  // namespace imgiv::sim

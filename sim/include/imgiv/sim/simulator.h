@@ -1,0 +1,81 @@
+#pragma once
+// The sports-field simulation end to end: trajectory, IMU, camera features, GNSS, faults, and
+// the dataset files (docs/dataset-format.md). runSimulation keeps everything in memory for
+// in-process tests; writeDataset writes it out.
+#include <cstdint>
+#include <iosfwd>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "imgiv/gnss/geodesy.h"
+#include "imgiv/gnss/gnss_time.h"
+#include "imgiv/gnss/navigation_data.h"
+#include "imgiv/sim/fault_schedule.h"
+#include "imgiv/sim/feature_track_simulator.h"
+#include "imgiv/sim/gnss_simulator.h"
+#include "imgiv/sim/imu_simulator.h"
+#include "imgiv/sim/rig.h"
+#include "imgiv/sim/scene.h"
+#include "imgiv/sim/sports_field_trajectory.h"
+
+namespace imgiv::sim {
+
+struct SimulationOptions {
+  std::string scenario = "sports-field";
+  std::string faults = "none";       // a mode name or a YAML file
+  std::uint64_t seed = 1;
+  double duration_s = 1500.0;
+  std::string rig = "euroc";         // euroc | gvins
+  std::string nav_file;              // empty: the synthetic constellation
+  bool images = false;
+
+  // Scenario start (GPST) and the w frame's ENU origin (ground level at the field's centre).
+  gnss::GnssTime start = gnss::GnssTime::fromCalendar(2021, 3, 15, 3, 0, 0.0);
+  double origin_lat_deg = 22.3400;
+  double origin_lon_deg = 114.2600;
+  double origin_h_m = 20.0;
+
+  // Switches for tests (the CLI keeps the defaults).
+  bool simulate_camera = true;
+  bool simulate_gnss = true;
+  std::optional<ImuNoiseModel> imu_noise;   // overrides the rig's true noise
+  std::optional<GnssNoiseModel> gnss_noise;
+  std::optional<double> camera_sigma_px;
+  FeatureTrackerParams tracker;
+  Eigen::Vector3d gnss_lever_arm_b = Eigen::Vector3d::Zero();
+  std::ostream* log = nullptr;       // progress and warnings
+};
+
+struct SimulationResult {
+  SimulationOptions options;
+  Rig rig;
+  std::unique_ptr<SportsFieldTrajectory> trajectory;
+  Scene scene;
+  gnss::Geodetic origin;
+  std::int64_t t0_ns = 0;
+  double gravity_mps2 = 0;
+  ImuSimulation imu;
+  std::vector<std::int64_t> camera_frames_ns;
+  std::vector<FeatureObservation> features;
+  gnss::NavigationData nav;
+  GnssSimulation gnss;
+  FaultSchedule faults;
+  std::vector<std::string> gnss_fault_satellites;  // per fault index (GNSS faults), resolved
+};
+
+/// Runs the scenario in memory. Throws std::invalid_argument on bad options.
+SimulationResult runSimulation(const SimulationOptions& options);
+
+/// Writes the dataset into out_dir (created): config.yaml, imu.csv, groundtruth.csv, faults.yaml,
+/// cam0/features.csv, cam0/landmarks.csv, gnss/obs.rnx, gnss/nav.rnx, gnss/receiver_clock.csv
+/// and, with images, cam0/data.csv, cam0/data/<t_ns>.png, cam0/true_projections.csv.
+void writeDataset(const SimulationResult& result, const std::string& out_dir);
+
+/// The config.yaml text of a result (also used by the tests).
+std::string datasetConfigYaml(const SimulationResult& result);
+/// The faults.yaml text of a result.
+std::string faultsYaml(const SimulationResult& result);
+
+}  // namespace imgiv::sim

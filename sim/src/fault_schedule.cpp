@@ -1,0 +1,247 @@
+#include "imgiv/sim/fault_schedule.h"
+
+#include <filesystem>
+#include <ostream>
+#include <sstream>
+#include <stdexcept>
+
+#include <yaml-cpp/yaml.h>
+
+namespace imgiv::sim {
+namespace {
+
+FaultSpec imuFault(const std::string& component, double magnitude, double start, double end) {
+  FaultSpec f;
+  f.sensor = FaultSensor::kImu;
+  f.component = component;
+  f.magnitude = magnitude;
+  f.start_s = start;
+  f.end_s = end;
+  return f;
+}
+
+FaultSpec gnssFault(double start, double end) {
+  FaultSpec f;
+  f.sensor = FaultSensor::kGnss;
+  f.magnitude = 15.0;
+  f.select_system = 'G';
+  f.select_count = 1;
+  f.start_s = start;
+  f.end_s = end;
+  return f;
+}
+
+FaultSpec visionFault(double start, double end) {
+  FaultSpec f;
+  f.sensor = FaultSensor::kVision;
+  f.component = "pixel";
+  f.magnitude = 5.0;
+  f.axes = {true, true, false};
+  f.start_s = start;
+  f.end_s = end;
+  return f;
+}
+
+void addImu(FaultSchedule& s, double start, double end) {
+  s.faults.push_back(imuFault("accelerometer", 0.15, start, end));
+  s.faults.push_back(imuFault("gyroscope", 0.02, start, end));
+}
+
+std::uint64_t mix(std::uint64_t x) {
+  x += 0x9E3779B97F4A7C15ULL;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBULL;
+  return x ^ (x >> 31);
+}
+
+[[noreturn]] void fail(const std::string& path, std::size_t entry, const std::string& what) {
+  throw std::runtime_error(path + ": faults[" + std::to_string(entry) + "]: " + what);
+}
+
+}  // namespace
+
+double FaultSpec::valueAt(double t_s) const {
+  if (!activeAt(t_s)) return 0.0;
+  if (shape == FaultShape::kStep) return magnitude;
+  return magnitude * (t_s - start_s) / (end_s - start_s);
+}
+
+bool FaultSpec::appliesToFeature(std::int64_t id, std::uint64_t seed) const {
+  if (!feature_ids.empty()) {
+    for (auto f : feature_ids)
+      if (f == id) return true;
+    return false;
+  }
+  if (feature_fraction >= 1.0) return true;
+  const double u = static_cast<double>(mix(static_cast<std::uint64_t>(id) ^ mix(seed)) >> 11) * 0x1.0p-53;
+  return u < feature_fraction;
+}
+
+std::string FaultSpec::label() const {
+  switch (sensor) {
+    case FaultSensor::kImu: return "imu/" + component;
+    case FaultSensor::kGnss: return "gnss/" + observable;
+    case FaultSensor::kVision: return "vision";
+  }
+  return "?";
+}
+
+std::string toString(FaultSensor sensor) {
+  switch (sensor) {
+    case FaultSensor::kImu: return "imu";
+    case FaultSensor::kGnss: return "gnss";
+    case FaultSensor::kVision: return "vision";
+  }
+  return "?";
+}
+
+std::string toString(FaultShape shape) { return shape == FaultShape::kStep ? "step" : "ramp"; }
+
+FaultSchedule faultsForMode(const std::string& mode) {
+  FaultSchedule s;
+  s.mode = mode;
+  if (mode == "none") {
+  } else if (mode == "imu") {  // paper Figs. 5-6
+    addImu(s, 270.0, 290.0);
+    addImu(s, 1110.0, 1130.0);
+  } else if (mode == "gnss") {  // Figs. 7-8
+    s.faults.push_back(gnssFault(380.0, 400.0));
+    s.faults.push_back(gnssFault(1080.0, 1100.0));
+  } else if (mode == "gnss+imu") {  // Fig. 9
+    addImu(s, 700.0, 720.0);
+    s.faults.push_back(gnssFault(700.0, 720.0));
+  } else if (mode == "vision") {  // Figs. 10-11
+    s.faults.push_back(visionFault(180.0, 200.0));
+    s.faults.push_back(visionFault(1080.0, 1100.0));
+  } else if (mode == "vision+imu") {  // Fig. 12
+    addImu(s, 700.0, 720.0);
+    s.faults.push_back(visionFault(700.0, 720.0));
+  } else {
+    throw std::invalid_argument("unknown fault mode '" + mode +
+                                "' (none, imu, gnss, gnss+imu, vision, vision+imu, or a YAML file)");
+  }
+  return s;
+}
+
+FaultSchedule loadFaults(const std::string& mode_or_file) {
+  static const char* kModes[] = {"none", "imu", "gnss", "gnss+imu", "vision", "vision+imu"};
+  for (const char* m : kModes)
+    if (mode_or_file == m) return faultsForMode(mode_or_file);
+  if (std::filesystem::exists(mode_or_file)) return loadFaultFile(mode_or_file);
+  return faultsForMode(mode_or_file);  // throws with the list of modes
+}
+
+FaultSchedule loadFaultFile(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::Exception& e) {
+    throw std::runtime_error(path + ": not valid YAML: " + e.what());
+  }
+  FaultSchedule s;
+  s.mode = path;
+  const YAML::Node list = root["faults"];
+  if (!list) return s;  // an empty file or `faults:` absent: no fault
+  if (!list.IsSequence()) throw std::runtime_error(path + ": 'faults' must be a list");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const YAML::Node n = list[i];
+    FaultSpec f;
+    try {
+      if (!n["sensor"]) fail(path, i, "missing 'sensor' (imu, gnss or vision)");
+      const std::string sensor = n["sensor"].as<std::string>();
+      if (!n["start"] || !n["end"]) fail(path, i, "missing 'start' or 'end' (seconds from the start)");
+      f.start_s = n["start"].as<double>();
+      f.end_s = n["end"].as<double>();
+      if (!(f.end_s > f.start_s) || f.start_s < 0) fail(path, i, "needs 0 <= start < end");
+      if (!n["magnitude"]) fail(path, i, "missing 'magnitude'");
+      f.magnitude = n["magnitude"].as<double>();
+      const std::string shape = n["shape"] ? n["shape"].as<std::string>() : "step";
+      if (shape == "step") f.shape = FaultShape::kStep;
+      else if (shape == "ramp") f.shape = FaultShape::kRamp;
+      else fail(path, i, "shape '" + shape + "' is not step or ramp");
+      auto readAxes = [&](const char* names) {
+        if (!n["axes"]) return;
+        f.axes = {false, false, false};
+        for (const auto& a : n["axes"]) {
+          const std::string ax = a.as<std::string>();
+          bool found = false;
+          for (int k = 0; names[k]; ++k)
+            if (ax.size() == 1 && ax[0] == names[k]) f.axes[k] = found = true;
+          if (!found) fail(path, i, "unknown axis '" + ax + "'");
+        }
+      };
+      if (sensor == "imu") {
+        f.sensor = FaultSensor::kImu;
+        f.component = n["component"] ? n["component"].as<std::string>() : "accelerometer";
+        if (f.component != "accelerometer" && f.component != "gyroscope")
+          fail(path, i, "component '" + f.component + "' is not accelerometer or gyroscope");
+        readAxes("xyz");
+      } else if (sensor == "gnss") {
+        f.sensor = FaultSensor::kGnss;
+        f.observable = n["observable"] ? n["observable"].as<std::string>() : "pseudorange";
+        if (f.observable != "pseudorange" && f.observable != "doppler")
+          fail(path, i, "observable '" + f.observable + "' is not pseudorange or doppler");
+        if (n["satellites"]) {
+          for (const auto& sat : n["satellites"]) f.satellites.push_back(sat.as<std::string>());
+        } else {
+          const YAML::Node sel = n["select"];
+          f.select_count = sel && sel["count"] ? sel["count"].as<int>() : 1;
+          const std::string sys = sel && sel["system"] ? sel["system"].as<std::string>() : "G";
+          if (sys.size() != 1 || std::string("GREC").find(sys[0]) == std::string::npos)
+            fail(path, i, "select.system must be one of G, R, E, C");
+          f.select_system = sys[0];
+        }
+      } else if (sensor == "vision") {
+        f.sensor = FaultSensor::kVision;
+        f.component = "pixel";
+        f.axes = {true, true, false};
+        readAxes("uv");
+        if (const YAML::Node fe = n["features"]) {
+          if (fe.IsScalar()) {
+            if (fe.as<std::string>() != "all") fail(path, i, "features must be 'all', {fraction: x} or {ids: [...]}");
+          } else if (fe["fraction"]) {
+            f.feature_fraction = fe["fraction"].as<double>();
+            if (f.feature_fraction < 0 || f.feature_fraction > 1) fail(path, i, "features.fraction must be in [0, 1]");
+          } else if (fe["ids"]) {
+            for (const auto& id : fe["ids"]) f.feature_ids.push_back(id.as<std::int64_t>());
+          } else {
+            fail(path, i, "features must be 'all', {fraction: x} or {ids: [...]}");
+          }
+        }
+      } else {
+        fail(path, i, "sensor '" + sensor + "' is not imu, gnss or vision");
+      }
+    } catch (const YAML::Exception& e) {
+      fail(path, i, std::string("bad value: ") + e.what());
+    }
+    s.faults.push_back(f);
+  }
+  return s;
+}
+
+void clipFaultsToDuration(FaultSchedule* schedule, double duration_s, std::ostream* warn) {
+  std::vector<FaultSpec> kept;
+  for (FaultSpec f : schedule->faults) {
+    std::ostringstream msg;
+    if (f.start_s >= duration_s) {
+      msg << "fault " << f.label() << " " << f.start_s << "-" << f.end_s << " s starts after the end of the run ("
+          << duration_s << " s): dropped";
+      schedule->dropped.push_back(f);
+    } else {
+      if (f.end_s > duration_s) {
+        msg << "fault " << f.label() << " " << f.start_s << "-" << f.end_s << " s ends after the end of the run ("
+            << duration_s << " s): clipped to " << duration_s << " s";
+        if (f.shape == FaultShape::kRamp) f.magnitude *= (duration_s - f.start_s) / (f.end_s - f.start_s);
+        f.end_s = duration_s;
+      }
+      kept.push_back(f);
+    }
+    if (!msg.str().empty()) {
+      schedule->warnings.push_back(msg.str());
+      if (warn) *warn << "warning: " << msg.str() << "\n";
+    }
+  }
+  schedule->faults = std::move(kept);
+}
+
+}  // namespace imgiv::sim

@@ -1,0 +1,132 @@
+#include "imgiv/sim/sports_field_trajectory.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "imgiv/sim/random.h"
+
+namespace imgiv::sim {
+namespace {
+constexpr double kTwoPi = 2.0 * std::numbers::pi;
+
+// Smooth step 0 -> 1 on [0, 1] with zero first and second derivatives at both ends.
+double smoothStep5(double x) {
+  if (x <= 0.0) return 0.0;
+  if (x >= 1.0) return 1.0;
+  return x * x * x * (10.0 + x * (-15.0 + 6.0 * x));
+}
+}  // namespace
+
+SportsFieldTrajectory::SportsFieldTrajectory(const SportsFieldGeometry& geometry,
+                                             const SportsFieldMotion& motion,
+                                             const Eigen::Matrix3d& R_imu_cam, std::uint64_t seed)
+    : geometry_(geometry), motion_(motion) {
+  if (!(motion_.duration_s > 0.0)) throw std::invalid_argument("SportsFieldTrajectory: duration must be > 0");
+  // Mounting: camera forward and level in the carrier frame (see the header).
+  Eigen::Matrix3d R_c_cam;
+  R_c_cam.col(0) = -Eigen::Vector3d::UnitY();
+  R_c_cam.col(1) = -Eigen::Vector3d::UnitZ();
+  R_c_cam.col(2) = Eigen::Vector3d::UnitX();
+  R_cb_ = R_c_cam * R_imu_cam.transpose();
+  {  // re-orthonormalize (R_imu_cam from a calibration file is orthonormal to ~1e-9 only)
+    Eigen::Quaterniond q(R_cb_);
+    R_cb_ = q.normalized().toRotationMatrix();
+  }
+
+  Rng rng = makeRng(seed, RngStream::kTrajectory);
+  for (double& ph : phase_) ph = rng.uniform(0.0, kTwoPi);
+
+  const double dt = motion_.knot_spacing_s;
+  // The motion must not start before standstill_s: a segment depends on the control points
+  // up to 2.5 knots after it, so the walked distance starts growing 3 knots after standstill_s.
+  const int n = static_cast<int>(std::ceil(motion_.duration_s / dt)) + 8;
+  std::vector<double> xs(n), ys(n), hs(n), es(n);
+  s_of_k_.assign(n, 0.0);
+  // Walked distance: integrate the speed profile with a fine trapezoid rule (it only places
+  // control points; the derivatives come from the spline itself).
+  double s = 0.0, t_prev = UniformBSpline5::controlTime(0, dt);
+  double v_prev = speedAt(t_prev);
+  for (int k = 0; k < n; ++k) {
+    const double tk = UniformBSpline5::controlTime(k, dt);
+    const int sub = 20;
+    for (int j = 1; j <= sub && k > 0; ++j) {
+      const double t = t_prev + (tk - t_prev) * j / sub;
+      const double v = speedAt(t);
+      s += 0.5 * (v + v_prev) * (tk - t_prev) / sub;
+      v_prev = v;
+    }
+    t_prev = tk;
+    s_of_k_[k] = s;
+    const double e = std::min(1.0, speedAt(tk) / motion_.walk_speed_mps);
+    const TrackPoint tp = geometry_.pointAt(s);
+    const double lateral = e * motion_.lateral_wander_m *
+                           (std::sin(kTwoPi * s / 57.0 + phase_[0]) + std::sin(kTwoPi * s / 133.0 + phase_[1]));
+    const Eigen::Vector2d xy = tp.xy + lateral * tp.inward;
+    xs[k] = xy.x();
+    ys[k] = xy.y();
+    hs[k] = tp.heading_rad;
+    es[k] = e;
+  }
+  x_ = UniformBSpline5(dt, xs);
+  y_ = UniformBSpline5(dt, ys);
+  heading_ = UniformBSpline5(dt, hs);
+  envelope_ = UniformBSpline5(dt, es);
+}
+
+double SportsFieldTrajectory::speedAt(double t_s) const {
+  const double start = motion_.standstill_s + 3.0 * motion_.knot_spacing_s;
+  const double ramp = smoothStep5((t_s - start) / motion_.ramp_s);
+  const double variation = 1.0 + motion_.speed_variation * std::sin(kTwoPi * t_s / 71.0 + phase_[2]);
+  return motion_.walk_speed_mps * ramp * variation;
+}
+
+double SportsFieldTrajectory::distanceWalked(double t_s) const {
+  const double dt = motion_.knot_spacing_s;
+  const double u = t_s / dt + 2.5;
+  const int k = std::clamp(static_cast<int>(std::floor(u)), 0, static_cast<int>(s_of_k_.size()) - 2);
+  const double f = u - k;
+  return s_of_k_[k] * (1.0 - f) + s_of_k_[k + 1] * f;
+}
+
+TrajectoryState SportsFieldTrajectory::evaluate(double t_s) const {
+  const Jet2 t = Jet2::variable(t_s);
+  const Jet2 e = envelope_.evaluate(t_s);
+  const double fs = motion_.step_frequency_hz;
+  const Jet2 x = x_.evaluate(t_s);
+  const Jet2 y = y_.evaluate(t_s);
+  const Jet2 z = motion_.carry_height_m + e * motion_.bounce_m * sin(kTwoPi * fs * t + phase_[3]);
+
+  // Carrier attitude, ZYX Euler angles.
+  const Jet2 yaw = heading_.evaluate(t_s) +
+                   e * (motion_.look_around_rad * (0.6 * sin(kTwoPi * t / 13.0 + phase_[4]) +
+                                                   0.4 * sin(kTwoPi * t / 29.0 + phase_[5])) +
+                        motion_.yaw_sway_rad * sin(std::numbers::pi * fs * t + phase_[6]));
+  const Jet2 pitch = motion_.pitch_offset_rad +
+                     e * (motion_.pitch_sway_rad * sin(kTwoPi * fs * t + phase_[3] + 0.5) +
+                          0.5 * motion_.pitch_sway_rad * sin(kTwoPi * t / 17.0 + phase_[7]));
+  const Jet2 roll = e * motion_.roll_sway_rad * sin(std::numbers::pi * fs * t + phase_[6] + 1.0);
+
+  TrajectoryState st;
+  st.t_s = t_s;
+  st.p_w = {x.v, y.v, z.v};
+  st.v_w = {x.d, y.d, z.d};
+  st.a_w = {x.dd, y.dd, z.dd};
+
+  const double cy = std::cos(yaw.v), sy = std::sin(yaw.v);
+  const double cp = std::cos(pitch.v), sp = std::sin(pitch.v);
+  const double cr = std::cos(roll.v), sr = std::sin(roll.v);
+  Eigen::Matrix3d R_wc;
+  R_wc << cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,  //
+      sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,      //
+      -sp, cp * sr, cp * cr;
+  // ZYX kinematics: ω_c = [φ' - ψ' sinθ, θ' cosφ + ψ' sinφ cosθ, -θ' sinφ + ψ' cosφ cosθ].
+  const Eigen::Vector3d omega_c(roll.d - yaw.d * sp, pitch.d * cr + yaw.d * sr * cp,
+                                -pitch.d * sr + yaw.d * cr * cp);
+  st.R_wb = R_wc * R_cb_;
+  st.omega_b = R_cb_.transpose() * omega_c;
+  return st;
+}
+
+}  // namespace imgiv::sim
