@@ -1,17 +1,28 @@
 #include "imgiv/factors/doppler_factor.h"
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include "gnss_state_eval.h"
 #include "imgiv/core/so3_jacobians.h"
 
 namespace imgiv::factors {
 
+namespace {
+NoiseModel::shared_ptr dopplerNoise(const SatelliteMeasurement& m) {
+  if (!m.has_doppler)
+    throw std::invalid_argument("DopplerFactor: satellite " + std::to_string(m.sat_id) +
+                                " has no Doppler (has_doppler is false)");
+  return NoiseModel::Isotropic(1, m.sigma_range_rate_mps);
+}
+}  // namespace
+
 DopplerFactor::DopplerFactor(const GnssStateKeys& keys, const SatelliteMeasurement& meas,
                              const EcefAnchor& anchor, const GnssFactorOptions& options,
                              RobustLoss::shared_ptr loss)
     : Factor(detail::gnssKeys(keys, true, options.lever_arm_b.has_value()),
-             NoiseModel::Isotropic(1, meas.sigma_range_rate_mps), SensorBlock::kGnss, meas.sat_id,
+             dopplerNoise(meas), SensorBlock::kGnss, meas.sat_id,
              std::move(loss)),
       meas_(meas), anchor_(anchor), opt_(options), s_(keys.interpolate ? keys.s : 0.0),
       L_(GnssKeyLayout::make(keys, true, options.lever_arm_b.has_value())),

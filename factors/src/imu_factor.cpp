@@ -1,6 +1,7 @@
 #include "imgiv/factors/imu_factor.h"
 
 #include <stdexcept>
+#include <string>
 
 #include "imgiv/core/so3_jacobians.h"
 
@@ -8,9 +9,18 @@ namespace imgiv::factors {
 
 namespace {
 NoiseModel::shared_ptr imuNoise(const ImuPreintegration& pim) {
-  if (pim.samples().size() < 2 || !(pim.deltaT() > 0.0))
-    throw std::invalid_argument("ImuFactor: the pre-integration holds fewer than two samples");
-  return NoiseModel::Gaussian(pim.covariance());
+  // One mid-point step leaves δα and δβ driven by the same noise (a singular covariance).
+  if (pim.samples().size() < 3 || !(pim.deltaT() > 0.0))
+    throw std::invalid_argument("ImuFactor: the pre-integration holds " +
+                                std::to_string(pim.samples().size()) +
+                                " samples; at least 3 (two integration steps) are needed");
+  try {
+    return NoiseModel::Gaussian(pim.covariance());
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(std::string("ImuFactor: pre-integration covariance over ") +
+                                std::to_string(pim.deltaT()) + " s is not positive definite (" +
+                                e.what() + ")");
+  }
 }
 }  // namespace
 

@@ -302,3 +302,14 @@ TEST(ImuFactor, ResidualVanishesOnTheTrajectory) {
   EXPECT_TRUE(f.reintegrateIfNeeded(moved));
   EXPECT_EQ(f.preintegration().biasHat(), moved);
 }
+
+TEST(ImuFactor, ShortIntervals) {
+  using namespace symbol_shorthand;
+  const Vector6 b = testBias();
+  const auto samples = syntheticSamples(0.0, 0.01, 200.0, b, euRoCParams()->gravity_w);  // 3 samples
+  ASSERT_EQ(samples.size(), 3u);
+  EXPECT_NO_THROW(ImuFactor(P(0), Q(0), V(0), B(0), P(1), Q(1), V(1), B(1), preintegrate(samples, b), 0));
+  const std::vector<ImuSample> two(samples.begin(), samples.begin() + 2);
+  EXPECT_THROW(ImuFactor(P(0), Q(0), V(0), B(0), P(1), Q(1), V(1), B(1), preintegrate(two, b), 0),
+               std::invalid_argument);
+}

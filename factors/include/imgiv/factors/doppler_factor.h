@@ -15,6 +15,7 @@ namespace imgiv::factors {
 
 class DopplerFactor : public Factor {
  public:
+  /// Throws std::invalid_argument when meas.has_doppler is false.
   DopplerFactor(const GnssStateKeys& keys, const SatelliteMeasurement& meas,
                 const EcefAnchor& anchor, const GnssFactorOptions& options = {},
                 RobustLoss::shared_ptr loss = nullptr);

@@ -20,7 +20,7 @@ class ImuFactor : public Factor {
  public:
   using shared_ptr = std::shared_ptr<ImuFactor>;
 
-  /// Throws std::invalid_argument when pim holds fewer than two samples.
+  /// Throws std::invalid_argument when pim holds fewer than three samples (two steps).
   ImuFactor(Key p_i, Key q_i, Key v_i, Key b_i, Key p_j, Key q_j, Key v_j, Key b_j,
             ImuPreintegration pim, std::int64_t interval_id,
             RobustLoss::shared_ptr loss = nullptr);
