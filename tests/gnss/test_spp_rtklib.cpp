@@ -155,6 +155,16 @@ TEST_P(SppAgainstRtklib, MatchesRtklibAndBoundsErrors) {
     if (!sol.excluded.empty()) ++with_exclusions;
     if (!(sol.hpl >= e.head<2>().norm())) ++hpl_below_he;
   }
+  // The receivers are static: the Doppler velocity must be near zero.
+  std::vector<double> speeds;
+  for (const auto& [key, sol] : ours)
+    if (sol.velocity_valid) speeds.push_back(sol.velocity_ecef.norm());
+  if (!speeds.empty()) {
+    std::cout << "[" << ds.name << "] Doppler speed of the static receiver: median " << percentile(speeds, 0.5)
+              << " m/s, 95th " << percentile(speeds, 0.95) << " m/s over " << speeds.size() << " epochs\n";
+    EXPECT_LT(percentile(speeds, 0.5), 0.1);
+    EXPECT_LT(percentile(speeds, 0.95), 0.5);
+  }
   const double median = percentile(diff3d, 0.5), p95 = percentile(diff3d, 0.95);
   const double hrms_ours = std::sqrt(h2_ours / n_common), hrms_rtk = std::sqrt(h2_rtk / n_common);
   const double vrms_ours = std::sqrt(v2_ours / n_common), vrms_rtk = std::sqrt(v2_rtk / n_common);
