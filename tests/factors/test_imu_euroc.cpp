@@ -71,6 +71,7 @@ double percentile(std::vector<double> x, double q) {
 struct WindowStats {
   int windows = 0;
   double p_med, p_95, v_med, v_95, r_med_deg, r_95_deg, mean_nees;
+  double mean_nees_block[3];  // δα, δβ, δθ alone (3 d.o.f. each)
 };
 
 class EurocImu : public ::testing::Test {
@@ -103,6 +104,7 @@ class EurocImu : public ::testing::Test {
   WindowStats evaluate(double window_s) const {
     auto params = std::make_shared<ImuParams>(ImuParams::withGravity(9.81));  // EuRoC, z up
     std::vector<double> ep, ev, er, nees;
+    double nees_block[3] = {0.0, 0.0, 0.0};
     const int span = static_cast<int>(std::lround(window_s * 40.0));  // ground truth at 40 Hz
     for (std::size_t i = 0; i + span < gt_.size(); i += 4) {           // a window every 0.1 s
       const GroundTruth& a = gt_[i];
@@ -141,6 +143,11 @@ class EurocImu : public ::testing::Test {
       const Eigen::Matrix<double, 9, 9> S = pim.covariance().topLeftCorner<9, 9>();
       const Eigen::Matrix<double, 9, 1> r9 = e.head<9>();
       nees.push_back(r9.dot(S.ldlt().solve(r9)));
+      for (int blk = 0; blk < 3; ++blk) {
+        const Eigen::Matrix3d Sb = S.block<3, 3>(3 * blk, 3 * blk);
+        const Eigen::Vector3d rb = r9.segment<3>(3 * blk);
+        nees_block[blk] += rb.dot(Sb.ldlt().solve(rb));
+      }
     }
     WindowStats s;
     s.windows = static_cast<int>(ep.size());
@@ -154,6 +161,7 @@ class EurocImu : public ::testing::Test {
     double sum = 0.0;
     for (double n : nees) sum += n;
     s.mean_nees = sum / nees.size();
+    for (int blk = 0; blk < 3; ++blk) s.mean_nees_block[blk] = nees_block[blk] / nees.size();
     return s;
   }
 
@@ -162,7 +170,8 @@ class EurocImu : public ::testing::Test {
               << s.p_med * 100 << " cm, p95 " << s.p_95 * 100 << " cm; velocity median "
               << s.v_med * 100 << " cm/s, p95 " << s.v_95 * 100 << " cm/s; rotation median "
               << s.r_med_deg << " deg, p95 " << s.r_95_deg << " deg; mean NEES (9 dof) "
-              << s.mean_nees << "\n";
+              << s.mean_nees << " (position " << s.mean_nees_block[0] << ", velocity "
+              << s.mean_nees_block[1] << ", rotation " << s.mean_nees_block[2] << ", 3 dof each)\n";
     RecordProperty(name + "_windows", s.windows);
     RecordProperty(name + "_pos_median_m", std::to_string(s.p_med));
     RecordProperty(name + "_pos_p95_m", std::to_string(s.p_95));
@@ -171,6 +180,9 @@ class EurocImu : public ::testing::Test {
     RecordProperty(name + "_rot_median_deg", std::to_string(s.r_med_deg));
     RecordProperty(name + "_rot_p95_deg", std::to_string(s.r_95_deg));
     RecordProperty(name + "_mean_nees", std::to_string(s.mean_nees));
+    RecordProperty(name + "_mean_nees_pos", std::to_string(s.mean_nees_block[0]));
+    RecordProperty(name + "_mean_nees_vel", std::to_string(s.mean_nees_block[1]));
+    RecordProperty(name + "_mean_nees_rot", std::to_string(s.mean_nees_block[2]));
   }
 
   std::int64_t t0_ns_ = 0;
