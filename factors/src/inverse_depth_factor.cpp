@@ -12,7 +12,7 @@ NoiseModel::shared_ptr visionNoise(const InverseDepthFactor::Options& o) {
   if (!(o.fx > 0.0) || !(o.fy > 0.0))
     throw std::invalid_argument("InverseDepthFactor: focal lengths must be positive");
   if (o.units == InverseDepthFactor::Units::kPixels) return NoiseModel::Isotropic(2, o.sigma_px);
-  return NoiseModel::Isotropic(2, o.sigma_px / o.fx);
+  return NoiseModel::Diagonal(Eigen::Vector2d(o.sigma_px / o.fx, o.sigma_px / o.fy));
 }
 }  // namespace
 

@@ -296,3 +296,63 @@ TEST(GnssFactors, JacobiansAtRandomStates) {
     EXPECT_CORRECT_FACTOR_JACOBIANS(dp, x, 1e-6);
   }
 }
+
+// Interpolated epoch with a lever arm: the orientation at the epoch from Eigen's quaternion
+// slerp, the antenna from it; the factor interpolates on its own.
+TEST(PseudorangeFactor, InterpolatedLeverArmMatchesSlerp) {
+  const Geometry g;
+  const EcefAnchor anchor(g.p_anc);
+  const Eigen::Vector3d lever(0.4, 0.2, -0.9);
+  const Eigen::Quaterniond q_i(Eigen::AngleAxisd(0.7, Eigen::Vector3d(0.2, 0.3, 1.0).normalized()));
+  const Eigen::Quaterniond q_j(Eigen::AngleAxisd(1.1, Eigen::Vector3d(-0.1, 0.4, 1.0).normalized()));
+  const double s = 0.35;
+  const Eigen::Matrix3d R_s = q_i.slerp(s, q_j).toRotationMatrix();
+  const Eigen::Vector3d p_body = g.p_w - R_s * lever;  // body at the epoch
+  const Eigen::Vector3d step(1.5, 0.8, -0.2);           // p_j − p_i
+  Values x;
+  x.insert(P(0), Eigen::Vector3d(p_body - s * step));
+  x.insert(P(1), Eigen::Vector3d(p_body + (1 - s) * step));
+  x.insert(C(0), g.clk);
+  x.insert(C(1), g.clk);
+  x.insert(Y(0), Vec1(g.yaw));
+  x.insert(Q(0), Rot3(q_i));
+  x.insert(Q(1), Rot3(q_j));
+  GnssStateKeys k = GnssStateKeys::between(P(0), C(0), P(1), C(1), Y(0), s);
+  k.q_i = Q(0);
+  k.q_j = Q(1);
+  GnssFactorOptions o;
+  o.lever_arm_b = lever;
+  for (double az : {45.0, 160.0, 290.0}) {
+    SatelliteMeasurement m = g.satellite(0, az, 50.0);
+    m.pseudorange_m = g.pseudorange(m, g.p_r);
+    const PseudorangeFactor f(k, m, anchor, o);
+    Eigen::VectorXd e(1);
+    ASSERT_TRUE(f.evaluateError(x, e, nullptr));
+    EXPECT_LT(std::abs(e[0]), 1e-6);
+  }
+}
+
+// Without the Sagnac term the caller gives the satellite in receive-time ECEF axes.
+TEST(PseudorangeFactor, SagnacOffTakesRotatedSatellites) {
+  const Geometry g;
+  const EcefAnchor anchor(g.p_anc);
+  Values x;
+  x.insert(P(0), g.p_w);
+  x.insert(C(0), g.clk);
+  x.insert(Y(0), Vec1(g.yaw));
+  GnssFactorOptions o;
+  o.apply_sagnac = false;
+  SatelliteMeasurement m = g.satellite(3, 100.0, 45.0);
+  double tau = 0.07;
+  Eigen::Vector3d ps_rx;
+  for (int it = 0; it < 10; ++it) {
+    ps_rx = rotZ(-kOmega * tau) * m.sat_pos_ecef_m;
+    tau = (ps_rx - g.p_r).norm() / kC;
+  }
+  m.sat_pos_ecef_m = ps_rx;
+  m.pseudorange_m = (ps_rx - g.p_r).norm() + g.clk[3] - m.sat_clock_bias_m + m.tgd_m + m.iono_m + m.tropo_m;
+  const PseudorangeFactor f(GnssStateKeys::single(P(0), C(0), Y(0)), m, anchor, o);
+  Eigen::VectorXd e(1);
+  ASSERT_TRUE(f.evaluateError(x, e, nullptr));
+  EXPECT_LT(std::abs(e[0]), 1e-6);
+}

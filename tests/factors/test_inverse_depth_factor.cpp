@@ -124,18 +124,20 @@ TEST(InverseDepthFactor, PixelSigmaConversion) {
   Eigen::Vector3d d(0.01, -0.02, 0.015);
   x.retractInPlace(Q(1), d.data());
   InverseDepthFactor::Options o;
-  o.fx = o.fy = 450.0;
+  o.fx = 450.0;
+  o.fy = 440.0;
   o.sigma_px = 1.5;
   const Pose3 T_bc(Rot3(s.R_bc), s.t_bc);
   const InverseDepthFactor plane(P(0), Q(0), P(1), Q(1), L(7), s.uv_i, s.uv_j, T_bc, o, 1);
   o.units = InverseDepthFactor::Units::kPixels;
   const InverseDepthFactor pixels(P(0), Q(0), P(1), Q(1), L(7), s.uv_i, s.uv_j, T_bc, o, 1);
   EXPECT_NEAR(plane.noiseModel().sigmas()[0], 1.5 / 450.0, 1e-15);
+  EXPECT_NEAR(plane.noiseModel().sigmas()[1], 1.5 / 440.0, 1e-15);
   EXPECT_NEAR(pixels.noiseModel().sigmas()[0], 1.5, 1e-15);
   Eigen::VectorXd e1(2), e2(2);
   ASSERT_TRUE(plane.evaluateError(x, e1, nullptr));
   ASSERT_TRUE(pixels.evaluateError(x, e2, nullptr));
-  EXPECT_LT((450.0 * e1 - e2).norm(), 1e-9);
+  EXPECT_LT((Eigen::Vector2d(450.0 * e1[0], 440.0 * e1[1]) - e2).norm(), 1e-9);
   EXPECT_LT((plane.whitenedError(x) - pixels.whitenedError(x)).norm(), 1e-9);
 }
 

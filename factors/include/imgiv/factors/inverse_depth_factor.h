@@ -7,8 +7,8 @@
 //   P_cj = R_bcᵀ (R_jᵀ (R_i (R_bc ū_i / λ + t_bc) + p_i − p_j) − t_bc),
 // evaluated as λ P_cj (same projection for λ > 0, finite at small λ) and
 //   e = π(P_cj) − ū_j,  π(P) = (P_x / P_z, P_y / P_z)        (unit plane, the default),
-// or e = (f_x e_x, f_y e_y) in pixels (Units::kPixels). Noise: isotropic σ_px in pixels; on
-// the unit plane it is converted to σ_px / f (f = focal length in pixels).
+// or e = (f_x e_x, f_y e_y) in pixels (Units::kPixels). Noise: σ_px in pixels; on the unit
+// plane it becomes (σ_px / f_x, σ_px / f_y) (focal lengths in pixels).
 // Keys: P_i, Q_i, P_j, Q_j, L_l, and optionally the extrinsic T_bc as a Pose3 variable
 // (tangent [δθ; δt], right perturbation). evaluateError returns false (never NaN) when
 // λ ≤ 0 (point at infinity or behind c_i) or the point is not in front of c_j.
@@ -27,7 +27,7 @@ class InverseDepthFactor : public Factor {
 
   struct Options {
     Units units = Units::kUnitPlane;
-    double fx = 1.0;        // focal lengths [px] (the σ conversion uses fx on the unit plane)
+    double fx = 1.0;        // focal lengths [px]
     double fy = 1.0;
     double sigma_px = 1.0;  // pixel noise σ
     double min_depth_m = 1e-3;  // P_cj,z below this (in metres) is "not in front of c_j"
