@@ -42,6 +42,29 @@ void ImuPreintegration::addSample(const ImuSample& sample) {
   samples_.push_back(sample);
 }
 
+void ImuPreintegration::addSamplesBetween(const std::vector<ImuSample>& stream, double t_i,
+                                          double t_j) {
+  if (!samples_.empty())
+    throw std::invalid_argument("ImuPreintegration::addSamplesBetween: already holds samples");
+  if (!(t_j > t_i))
+    throw std::invalid_argument("ImuPreintegration::addSamplesBetween: t_j = " +
+                                std::to_string(t_j) + " s is not after t_i = " +
+                                std::to_string(t_i) + " s");
+  if (stream.size() < 2 || stream.front().t_s > t_i || stream.back().t_s < t_j)
+    throw std::invalid_argument(
+        "ImuPreintegration::addSamplesBetween: the IMU stream does not cover [" +
+        std::to_string(t_i) + ", " + std::to_string(t_j) + "] s");
+  constexpr double kMinGap = 1e-4;  // [s]
+  // First sample at or after t_i; interpolate between it and its predecessor.
+  std::size_t k = 1;
+  while (k < stream.size() - 1 && stream[k].t_s < t_i) ++k;
+  addSample(ImuSample::interpolate(stream[k - 1], stream[k], t_i));
+  for (; k < stream.size() && stream[k].t_s < t_j; ++k)
+    if (stream[k].t_s > t_i + kMinGap && stream[k].t_s < t_j - kMinGap) addSample(stream[k]);
+  if (k == stream.size()) k = stream.size() - 1;  // t_j == last stamp
+  addSample(ImuSample::interpolate(stream[k - 1], stream[k], t_j));
+}
+
 void ImuPreintegration::reintegrate(const Vector6& bias_hat) {
   bias_hat_ = bias_hat;
   resetState();

@@ -112,13 +112,7 @@ class EurocImu : public ::testing::Test {
       if (std::abs(b.t - a.t - window_s) > 1e-3) continue;  // a gap in the ground truth
       if (a.t < imu_.front().t_s || b.t > imu_.back().t_s) continue;
       ImuPreintegration pim(params, a.bias);
-      std::size_t k = 0;
-      while (imu_[k + 1].t_s <= a.t) ++k;
-      pim.addSample(ImuSample::interpolate(imu_[k], imu_[k + 1], a.t));
-      ++k;
-      for (; imu_[k].t_s < b.t; ++k)
-        if (imu_[k].t_s > a.t + 1e-4 && imu_[k].t_s < b.t - 1e-4) pim.addSample(imu_[k]);
-      pim.addSample(ImuSample::interpolate(imu_[k - 1], imu_[k], b.t));
+      pim.addSamplesBetween(imu_, a.t, b.t);
 
       Eigen::Vector3d p, v;
       Rot3 R;

@@ -313,3 +313,32 @@ TEST(ImuFactor, ShortIntervals) {
   EXPECT_THROW(ImuFactor(P(0), Q(0), V(0), B(0), P(1), Q(1), V(1), B(1), preintegrate(two, b), 0),
                std::invalid_argument);
 }
+
+// Windowing a stream: interpolated ends, interior samples, the same result as adding the
+// samples of an exactly aligned grid by hand.
+TEST(ImuPreintegration, AddsTheSamplesBetweenTwoTimes) {
+  const Vector6 b = testBias();
+  const auto g = euRoCParams()->gravity_w;
+  const auto stream = syntheticSamples(0.0, 2.0, 200.0, b, g);
+  // Aligned with the grid: identical to the plain samples of [0.5, 1.25].
+  ImuPreintegration a(euRoCParams(), b);
+  a.addSamplesBetween(stream, 0.5, 1.25);
+  const ImuPreintegration ref = preintegrate(syntheticSamples(0.5, 0.75, 200.0, b, g), b);
+  EXPECT_EQ(a.samples().size(), ref.samples().size());
+  EXPECT_NEAR(a.deltaT(), 0.75, 1e-12);
+  EXPECT_LT((a.deltaAlpha() - ref.deltaAlpha()).norm(), 1e-12);
+  EXPECT_LT((a.covariance() - ref.covariance()).norm(), 1e-15);
+  // Off the grid: ends interpolated.
+  ImuPreintegration c(euRoCParams(), b);
+  c.addSamplesBetween(stream, 0.5012, 1.2537);
+  EXPECT_NEAR(c.samples().front().t_s, 0.5012, 1e-15);
+  EXPECT_NEAR(c.samples().back().t_s, 1.2537, 1e-15);
+  EXPECT_NEAR(c.deltaT(), 1.2537 - 0.5012, 1e-12);
+  // To the very end of the stream, and the refusals.
+  ImuPreintegration e(euRoCParams(), b);
+  EXPECT_NO_THROW(e.addSamplesBetween(stream, 1.5, 2.0));
+  ImuPreintegration f(euRoCParams(), b);
+  EXPECT_THROW(f.addSamplesBetween(stream, 1.5, 2.1), std::invalid_argument);
+  EXPECT_THROW(f.addSamplesBetween(stream, 1.0, 1.0), std::invalid_argument);
+  EXPECT_THROW(e.addSamplesBetween(stream, 0.2, 0.4), std::invalid_argument);  // not empty
+}

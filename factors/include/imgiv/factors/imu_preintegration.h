@@ -73,6 +73,12 @@ class ImuPreintegration {
   void addSample(double t_s, const Eigen::Vector3d& acc, const Eigen::Vector3d& gyr) {
     addSample(ImuSample{t_s, acc, gyr});
   }
+  /// Adds the part of a time-ordered sample stream that covers [t_i, t_j]: samples
+  /// interpolated at t_i and t_j (linearly) and every sample strictly between (those within
+  /// 0.1 ms of an end are dropped in favour of the interpolated one). The pre-integration
+  /// must be empty. Throws std::invalid_argument when the stream does not cover [t_i, t_j]
+  /// or t_j ≤ t_i.
+  void addSamplesBetween(const std::vector<ImuSample>& stream, double t_i, double t_j);
   /// Re-integrates all samples about a new linearization bias.
   void reintegrate(const Vector6& bias_hat);
   /// True when bias is past the configured thresholds from the linearization bias.
