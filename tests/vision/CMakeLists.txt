@@ -23,3 +23,10 @@ imgiv_add_test(NAME test_vision_io
   SOURCES test_io_and_gyro.cpp
   DEPENDS imgiv::vision
   LABELS vision)
+# On the simulator's rendered images, when the sim module is part of the build.
+if(TARGET imgiv::sim AND EXISTS ${PROJECT_SOURCE_DIR}/sim/include/imgiv/sim/image_renderer.h)
+  imgiv_add_test(NAME test_vision_tracker_sim_images
+    SOURCES test_tracker_sim_images.cpp
+    DEPENDS imgiv::vision imgiv::sim
+    LABELS vision)
+endif()
