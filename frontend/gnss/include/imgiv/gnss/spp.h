@@ -82,6 +82,7 @@ struct SppSolution {
 
 class SppSolver {
  public:
+  /// nav must outlive the solver (it is held by reference); the header gives the codes per system.
   SppSolver(const NavigationData& nav, const ObservationHeader& header, SppOptions options = {});
 
   /// Solves one epoch; the previous valid solution is the initial guess.
