@@ -263,6 +263,11 @@ void FeatureTracker::detectNewFeatures(const cv::Mat& gray, FrameStats* stats) {
   std::vector<cv::Point2f> corners;
   detector_.detect(gray, mask, wanted, options_.quality_level,
                    std::max(options_.min_distance_px, 1.0), options_.corner_block_size, &corners);
+  if (options_.subpixel_half_window > 0 && !corners.empty()) {
+    const int w = options_.subpixel_half_window;
+    cv::cornerSubPix(gray, corners, cv::Size(w, w), cv::Size(-1, -1),
+                     cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 20, 0.01));
+  }
   for (const cv::Point2f& c : corners) {
     TrackedFeature f;
     f.id = next_id_++;

@@ -36,6 +36,10 @@ struct TrackerOptions {
   double min_distance_px = 30.0;      // Shi-Tomasi minimum distance / mask radius
   double quality_level = 0.01;        // Shi-Tomasi, relative to the best corner
   int corner_block_size = 3;
+  // Refine new corners to sub-pixel accuracy with cv::cornerSubPix over this half-window
+  // (0: off, integer pixels as VINS). Exact on checker-like targets, but on natural texture it
+  // shortens tracks (EuRoC excerpt: median length 94 -> 83 frames), hence off by default.
+  int subpixel_half_window = 0;
   int lk_window_px = 21;
   int lk_pyramid_levels = 3;          // levels above the full resolution
   int lk_max_iterations = 30;
