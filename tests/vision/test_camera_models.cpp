@@ -412,3 +412,37 @@ body_T_cam0: !!opencv-matrix
   EXPECT_DOUBLE_EQ(cam->parameters()[7], -1.578e-04);
   EXPECT_LT((cam->t_imu_cam() - Eigen::Vector3d(0.1, 0.2, 0.3)).norm(), 1e-15);
 }
+
+TEST(CameraModelLoader, ReadsKalibrOmniAndCamodocalKannalaBrandt) {
+  const auto omni = loadCameraModel(YAML::Load(R"(camera_model: omni
+intrinsics: [1.8, 1300.0, 1301.0, 376.0, 240.0]
+distortion_model: radtan
+distortion_coefficients: [-0.06, 0.85, -0.0006, 0.0015]
+resolution: [752, 480]
+)"));
+  EXPECT_EQ(omni->modelName(), "mei");
+  const std::vector<double> p = omni->parameters();  // gamma1 gamma2 u0 v0 k1 k2 p1 p2 xi
+  EXPECT_DOUBLE_EQ(p[0], 1300.0);
+  EXPECT_DOUBLE_EQ(p[3], 240.0);
+  EXPECT_DOUBLE_EQ(p[5], 0.85);
+  EXPECT_DOUBLE_EQ(p[8], 1.8);
+  // camodocal's KANNALA_BRANDT names the polynomial k2..k5 and the focal lengths mu, mv.
+  const auto kb = loadCameraModel(YAML::Load(R"(model_type: KANNALA_BRANDT
+image_width: 640
+image_height: 480
+projection_parameters:
+  k2: 0.01
+  k3: -0.002
+  k4: 0.0003
+  k5: -0.00004
+  mu: 300.5
+  mv: 301.5
+  u0: 320.25
+  v0: 240.75
+)"));
+  EXPECT_EQ(kb->modelName(), "equidistant");
+  const std::vector<double> q = kb->parameters();  // fx fy cx cy k1 k2 k3 k4
+  const std::vector<double> expect = {300.5, 301.5, 320.25, 240.75, 0.01, -0.002, 0.0003, -0.00004};
+  for (size_t i = 0; i < expect.size(); ++i) EXPECT_DOUBLE_EQ(q[i], expect[i]);
+  EXPECT_FALSE(kb->hasExtrinsic());
+}
