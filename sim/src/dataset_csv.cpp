@@ -137,7 +137,7 @@ std::vector<GroundTruthRow> readGroundTruthCsv(const std::string& path) {
 
 void writeLandmarksCsv(const std::string& path, const std::vector<LandmarkCsvRow>& rows) {
   File f(path);
-  std::fputs("#landmark_id,x [m],y [m],z [m],kind (0 fence 1 stand 2 tree 3 building)\n", f.get());
+  std::fputs("#landmark_id,x [m],y [m],z [m],kind (0 fence 1 stand 2 tree 3 building 4 ground)\n", f.get());
   for (const auto& r : rows)
     std::fprintf(f.get(), "%d,%.6f,%.6f,%.6f,%d\n", r.id, r.p_w.x(), r.p_w.y(), r.p_w.z(), r.kind);
   f.close();

@@ -32,6 +32,9 @@ struct SatelliteProcess {
   gnss::SatelliteId sat;
   double multipath_unit = 0;  // GM state, unit variance
   double iono_unit = 0;       // GM state, unit variance
+  double tau = 0.075;         // last signal travel time (warm start of the iteration)
+  double delays = 0.0;        // last atmospheric delays (m)
+  int skip_until_epoch = -1;  // well below the horizon: not looked at again before this epoch
 };
 }  // namespace
 
@@ -144,18 +147,24 @@ GnssSimulation simulateGnss(const GnssSimulationInput& in) {
       sp.iono_unit = phi_io * sp.iono_unit + q_io * rng.gaussian();
       const double xi_code = rng.gaussian(), xi_dopp = rng.gaussian(), xi_cn0 = rng.gaussian();
 
+      if (k < sp.skip_until_epoch) continue;
       const gnss::SelectedEphemeris sel = in.nav->select(sp.sat, t_R);
       if (!sel) continue;
       auto stateAt = [&](const gnss::GnssTime& t) {
         return sel.kepler ? gnss::computeSatelliteState(*sel.kepler, t) : gnss::computeSatelliteState(*sel.glonass, t);
       };
-      // Transmission time: first guess from the geometry only, then with the delays.
-      double tau = 0.075;
+      // Transmission time: warm start from the previous epoch, then iterate with the delays.
+      double tau = sp.tau;
       gnss::SatelliteState ss = stateAt(t_R - tau);
       double rho = gnss::geometricRange(ss.position_m, r_rx);
       const gnss::ElevationAzimuth azel0 = gnss::elevationAzimuth(r_rx, ss.position_m);
-      if (azel0.elevation < mask - 0.02) continue;
-      double delays = 0.0;
+      if (azel0.elevation < mask - 0.035) {
+        // Elevation changes by less than 0.01°/s: more than 2° below the mask, skip 1 s.
+        sp.tau = 0.075;
+        if (azel0.elevation < mask - 0.035) sp.skip_until_epoch = k + static_cast<int>(nm.rate_hz);
+        continue;
+      }
+      double delays = sp.delays;
       double trop_model = 0, iono_model = 0, trop_res = 0, iono_res = 0;
       gnss::ElevationAzimuth azel = azel0;
       const int sidx = systemIndex(sp.sat.system);
@@ -177,6 +186,8 @@ GnssSimulation simulateGnss(const GnssSimulationInput& in) {
         iono_res = iono_model * nm.iono_relative_residual * sp.iono_unit;
         delays = trop_model + trop_res + iono_model + iono_res;
       }
+      sp.tau = tau;
+      sp.delays = delays;
       if (azel.elevation < mask) continue;
       const Eigen::Vector3d los_ecef = (ss.position_m - r_rx).normalized();
       if (in.scene && in.scene->rayBlocked(p_ant_w, R_enu_ecef * los_ecef)) continue;

@@ -95,8 +95,8 @@ Scene Scene::sportsField(const SportsFieldGeometry& g, std::uint64_t seed) {
     const int solid = static_cast<int>(s.boxes_.size());
     s.boxes_.push_back(box);
     const Eigen::Vector3d n(0.0, st.facing, 0.0);
-    for (double x = st.x0 + 0.8; x < st.x1 - 0.5; x += 1.6) {
-      for (double z = 0.5; z < st.height - 0.3; z += 1.1) {
+    for (double x = st.x0 + 0.5; x < st.x1 - 0.5; x += 1.0) {
+      for (double z = 0.5; z < st.height - 0.3; z += 0.9) {
         const Eigen::Vector3d p(x + rng.uniform(-0.6, 0.6), y_in + st.facing * 0.01, z + rng.uniform(-0.4, 0.4));
         addLandmark(p, n, 110.0, LandmarkKind::kStand, solid);
       }
@@ -116,12 +116,12 @@ Scene Scene::sportsField(const SportsFieldGeometry& g, std::uint64_t seed) {
                         rng.uniform(1.5, 2.5), rng.uniform(5.0, 9.0)});
   for (std::size_t ti = 0; ti < s.trees_.size(); ++ti) {
     const auto& t = s.trees_[ti];
-    for (int k = 0; k < 36; ++k) {
+    for (int k = 0; k < 60; ++k) {
       const double a = rng.uniform(0.0, 2.0 * kPi);
       const Eigen::Vector3d n(std::cos(a), std::sin(a), 0.0);
       const Eigen::Vector3d p(t.centre_w.x() + (t.radius_m + 0.01) * n.x(),
                               t.centre_w.y() + (t.radius_m + 0.01) * n.y(), rng.uniform(0.5, t.height_m - 0.2));
-      addLandmark(p, n, 70.0, LandmarkKind::kTree, -1);
+      addLandmark(p, n, 90.0, LandmarkKind::kTree, -1);
     }
   }
 
@@ -141,8 +141,8 @@ Scene Scene::sportsField(const SportsFieldGeometry& g, std::uint64_t seed) {
     if (ew) n.x() = c.x() > 0 ? -1.0 : 1.0; else n.y() = c.y() > 0 ? -1.0 : 1.0;
     const double face = ew ? (c.x() > 0 ? box.min_w.x() : box.max_w.x()) : (c.y() > 0 ? box.min_w.y() : box.max_w.y());
     const double along0 = ew ? box.min_w.y() : box.min_w.x();
-    for (double a = 1.5; a < w - 1.0; a += 3.0) {
-      for (double z = 1.5; z < h - 0.5; z += 3.2) {
+    for (double a = 1.0; a < w - 1.0; a += 2.0) {
+      for (double z = 1.5; z < h - 0.5; z += 2.2) {
         const double along = along0 + a + rng.uniform(-0.5, 0.5);
         const double zz = z + rng.uniform(-0.3, 0.3);
         const Eigen::Vector3d p = ew ? Eigen::Vector3d(face + 0.01 * n.x(), along, zz)
@@ -155,12 +155,21 @@ Scene Scene::sportsField(const SportsFieldGeometry& g, std::uint64_t seed) {
   // Fence around the track (outer edge), posts and boards: visible from both sides.
   const SportsFieldGeometry fence{L, outer_y, 0.0};
   const double fence_len = fence.lapLength();
-  for (double sd = 0.0; sd < fence_len; sd += 1.2) {
+  for (double sd = 0.0; sd < fence_len; sd += 0.7) {
     const TrackPoint tp = fence.pointAt(sd);
-    for (double z : {0.25, 0.9, 1.6}) {
+    for (double z : {0.2, 0.7, 1.2, 1.7}) {
       const Eigen::Vector3d p(tp.xy.x() + rng.uniform(-0.05, 0.05), tp.xy.y() + rng.uniform(-0.05, 0.05),
                               z + rng.uniform(-0.15, 0.15));
-      addLandmark(p, Eigen::Vector3d::Zero(), 45.0, LandmarkKind::kFence, -1);
+      addLandmark(p, Eigen::Vector3d::Zero(), 60.0, LandmarkKind::kFence, -1);
+    }
+  }
+  // Ground texture: on the track's eight lanes and a strip of grass inside and outside.
+  for (double sd = 0.0; sd < g.lapLength(); sd += 1.0) {
+    const TrackPoint tp = g.pointAt(sd);
+    for (double off = -6.0; off <= 11.0; off += 1.4) {
+      const double o = off + rng.uniform(-0.5, 0.5);
+      const Eigen::Vector2d xy = tp.xy - o * tp.inward + Eigen::Vector2d(rng.uniform(-0.4, 0.4), rng.uniform(-0.4, 0.4));
+      addLandmark(Eigen::Vector3d(xy.x(), xy.y(), 0.0), Eigen::Vector3d::UnitZ(), 18.0, LandmarkKind::kGround, -1);
     }
   }
   return s;

@@ -1,6 +1,7 @@
 #include "imgiv/sim/simulator.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cinttypes>
 #include <cmath>
 #include <filesystem>
@@ -25,7 +26,12 @@ namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
 
 void logLine(const SimulationOptions& o, const std::string& s) {
-  if (o.log) *o.log << s << "\n";
+  if (!o.log) return;
+  static const auto t_start = std::chrono::steady_clock::now();
+  const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "[%7.2f s] ", t);
+  *o.log << buf << s << "\n";
 }
 
 // The GPS satellites chosen for an automatic GNSS fault: tracked in every epoch of the window,
@@ -67,7 +73,6 @@ SimulationResult runSimulation(const SimulationOptions& opt) {
   if (!(opt.duration_s > 0.0)) throw std::invalid_argument("--duration must be positive");
   SimulationResult r;
   r.options = opt;
-  r.options.log = nullptr;
   r.rig = makeRig(opt.rig);
   if (opt.camera_sigma_px) r.rig.camera->setSigmaPx(*opt.camera_sigma_px);
   if (opt.imu_noise) r.rig.imu_noise_true = *opt.imu_noise;
@@ -97,6 +102,7 @@ SimulationResult runSimulation(const SimulationOptions& opt) {
   r.trajectory = std::make_unique<SportsFieldTrajectory>(geometry, motion, r.rig.camera->R_imu_cam(), opt.seed);
   r.scene = Scene::sportsField(geometry, opt.seed);
 
+  logLine(opt, "start " + start.toString());
   r.faults = loadFaults(opt.faults);
   clipFaultsToDuration(&r.faults, opt.duration_s, opt.log);
 
@@ -389,6 +395,7 @@ void writeDataset(const SimulationResult& r, const std::string& out_dir) {
   gt.reserve(r.imu.truth.size());
   for (const auto& t : r.imu.truth) gt.push_back({t.t_ns, t.state.p_w, t.state.q_wb(), t.state.v_w, t.b_g, t.b_a});
   writeGroundTruthCsv(path("groundtruth.csv"), gt);
+  logLine(r.options, "wrote imu.csv, groundtruth.csv");
 
   std::vector<LandmarkCsvRow> lm;
   for (const auto& l : r.scene.landmarks()) lm.push_back({l.id, l.p_w, static_cast<int>(l.kind)});
@@ -398,7 +405,11 @@ void writeDataset(const SimulationResult& r, const std::string& out_dir) {
     for (const auto& o : r.features)
       w.write(vision::FeatureObservation{o.t_ns, static_cast<std::uint64_t>(o.feature_id), o.uv.x(), o.uv.y()});
     w.close();
-    if (r.options.images) renderImages(r, out_dir);
+    logLine(r.options, "wrote cam0/features.csv");
+    if (r.options.images) {
+      renderImages(r, out_dir);
+      logLine(r.options, "wrote cam0/data/");
+    }
   }
 
   if (r.options.simulate_gnss) {
@@ -414,6 +425,7 @@ void writeDataset(const SimulationResult& r, const std::string& out_dir) {
       std::fprintf(f, "%" PRId64 ",%.15e,%.15e,%.15e,%.15e,%.15e\n", e.epoch.time.nanoseconds(), e.clock_bias_s,
                    e.clock_drift_sps, r.gnss.isb_s[1], r.gnss.isb_s[2], r.gnss.isb_s[3]);
     std::fclose(f);
+    logLine(r.options, "wrote gnss/");
   }
 }
 

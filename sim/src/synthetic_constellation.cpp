@@ -18,7 +18,8 @@ using gnss::GnssTime;
 using gnss::KeplerEphemeris;
 constexpr double kPi = std::numbers::pi;
 constexpr double kDeg = kPi / 180.0;
-constexpr double kMu = 3.986004418e14;
+constexpr double kMu = 3.986004418e14;      // Galileo, BeiDou (CGCS2000)
+constexpr double kMuGps = 3.9860050e14;     // IS-GPS-200 (what the orbit formulas use for GPS)
 constexpr double kOmegaE = 7.2921151467e-5;
 constexpr double kOmegaBds = 7.292115e-5;
 
@@ -63,7 +64,10 @@ KeplerEphemeris keplerRecord(const gnss::SatelliteId& sat, const Orbit& o, const
   e.transmission_time_sow = toe_sow - 60.0 < 0 ? toe_sow : toe_sow - 60.0;
   const double dt = toe - ref;
   const double omge = sat.system == GnssSystem::kBeidou ? kOmegaBds : kOmegaE;
-  const double n = std::sqrt(kMu / (o.a * o.a * o.a));
+  // Mean motion with the constant of the system's ICD, so that records of different toe describe
+  // the same orbit.
+  const double mu = sat.system == GnssSystem::kGps ? kMuGps : kMu;
+  const double n = std::sqrt(mu / (o.a * o.a * o.a));
   e.sqrt_a = std::sqrt(o.a);
   e.e = o.e;
   e.omega = o.omega;

@@ -31,9 +31,9 @@ struct FeatureTrackerParams {
   double min_distance_px = 25.0;
   double border_px = 2.0;
   double sigma_px = 1.0;
-  double loss_probability = 0.01;
-  double loss_probability_per_px = 0.002;
-  double detection_probability = 0.35;
+  double loss_probability = 0.006;
+  double loss_probability_per_px = 0.0015;
+  double detection_probability = 0.8;
   double min_depth_m = 0.3;
 };
 

@@ -2,7 +2,8 @@
 // Scene: what stands around the sports field, in the w (ENU) frame, as simple solids that
 // both the camera (landmarks on their surfaces, occlusion) and the GNSS antenna (blocked lines
 // of sight) see: boxes for the grandstands and buildings, vertical cylinders for the trees,
-// and a fence (points only, no occlusion) around the track.
+// a fence (points only, no occlusion) around the track, and texture on the ground (lane
+// markings, worn track, grass) that is trackable only from close by.
 #include <cstdint>
 #include <vector>
 
@@ -23,7 +24,7 @@ struct SceneCylinder {  // a tree: vertical cylinder (trunk and crown as one)
   double height_m;
 };
 
-enum class LandmarkKind : std::uint8_t { kFence = 0, kStand = 1, kTree = 2, kBuilding = 3 };
+enum class LandmarkKind : std::uint8_t { kFence = 0, kStand = 1, kTree = 2, kBuilding = 3, kGround = 4 };
 
 struct Landmark {
   int id = 0;
