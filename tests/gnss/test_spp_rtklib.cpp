@@ -8,7 +8,9 @@
 
 #include <imgiv/gnss/geodesy.h>
 #include <imgiv/gnss/rinex_navigation_reader.h>
+#include <imgiv/gnss/rinex_navigation_writer.h>
 #include <imgiv/gnss/rinex_observation_reader.h>
+#include <imgiv/gnss/rinex_observation_writer.h>
 #include <imgiv/gnss/spp.h>
 
 #include "gnss_test_support.h"
@@ -183,6 +185,43 @@ TEST_P(SppAgainstRtklib, MatchesRtklibAndBoundsErrors) {
   EXPECT_LE(hrms_ours, 1.05 * hrms_rtk);
   EXPECT_EQ(hpl_below_he, 0);
   EXPECT_GE(ours_valid, static_cast<int>(rtk.size()) * 9 / 10);
+  std::filesystem::remove_all(scratch);
+}
+
+// RTKLIB reading imgiv's RINEX 3.04 files: the same solutions as from the receiver's own files.
+TEST(RinexWritersReadByRtklib, SameSolutionsAsOriginalFiles) {
+  const auto dir = dataDir() / "mosaic-x5-static";
+  if (!std::filesystem::exists(dir / "rover.obs")) GTEST_SKIP() << "data set absent: " << dir;
+  const std::string rnx2rtkp = rnx2rtkpPath();
+  if (rnx2rtkp.empty()) GTEST_SKIP() << "rnx2rtkp (Debian package rtklib) is not installed";
+  const auto scratch = scratchDir("writers");
+  const ObservationData obs = readRinexObservation((dir / "rover.obs").string());
+  const NavigationData nav = readRinexNavigation((dir / "base.nav").string());
+  const std::string obs_w = (scratch / "rover_imgiv.obs").string(), nav_w = (scratch / "base_imgiv.nav").string();
+  writeRinexObservationFile(obs_w, obs.header, obs.epochs);
+  writeRinexNavigationFile(nav_w, nav);
+  const std::string conf = writeRtklibOptions(scratch, 61, 15.0);
+  auto run = [&](const std::string& o, const std::string& n, const std::string& out) {
+    std::string cmd = shellQuote(rnx2rtkp);
+    for (const std::string& part : {std::string(" -k "), shellQuote(conf), std::string(" -o "), shellQuote(out),
+                                    std::string(" "), shellQuote(o), std::string(" "), shellQuote(n),
+                                    std::string(" > /dev/null 2>&1")})
+      cmd += part;
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    return readPos(out);
+  };
+  const auto a = run((dir / "rover.obs").string(), (dir / "base.nav").string(), (scratch / "a.pos").string());
+  const auto b = run(obs_w, nav_w, (scratch / "b.pos").string());
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_GT(a.size(), 250u);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_DOUBLE_EQ(a[i].tow, b[i].tow);
+    EXPECT_EQ(a[i].ns, b[i].ns);
+    worst = std::max(worst, (a[i].ecef - b[i].ecef).norm());
+  }
+  std::cout << "RTKLIB on imgiv-written files vs the originals: largest difference " << worst << " m\n";
+  EXPECT_LT(worst, 1e-3);
   std::filesystem::remove_all(scratch);
 }
 

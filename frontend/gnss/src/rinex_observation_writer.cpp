@@ -67,8 +67,10 @@ void RinexObservationWriter::writeHeader(const ObservationHeader& h) {
         os << rinexHeaderLine(line, "SYS / # / OBS TYPES");
         line = "      ";
       }
+      std::string code = codes[i].substr(0, 3);
+      code.resize(3, ' ');  // A3: "X1" (channel) keeps its column
       line += ' ';
-      line += codes[i].substr(0, 3);
+      line += code;
     }
     os << rinexHeaderLine(line, "SYS / # / OBS TYPES");
   }
