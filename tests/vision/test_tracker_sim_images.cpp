@@ -75,7 +75,14 @@ void runOnRig(const std::string& rig) {
   fs::remove_all(dir);
   sim::renderImages(result, dir.string());
 
-  std::shared_ptr<const vision::CameraModel> cam = result.rig.camera->clone();
+  // The camera as the simulator's config.yaml describes it (the contract between the two).
+  std::ofstream(dir / "config.yaml") << sim::datasetConfigYaml(result);
+  std::shared_ptr<const vision::CameraModel> cam = vision::loadDatasetCamera(dir.string());
+  ASSERT_EQ(cam->modelName(), result.rig.camera->modelName());
+  const std::vector<double> p_file = cam->parameters(), p_sim = result.rig.camera->parameters();
+  ASSERT_EQ(p_file.size(), p_sim.size());
+  for (size_t i = 0; i < p_sim.size(); ++i) EXPECT_NEAR(p_file[i], p_sim[i], 1e-9 * std::max(1.0, std::abs(p_sim[i])));
+  EXPECT_LT((cam->T_imu_cam() - result.rig.camera->T_imu_cam()).norm(), 1e-9);
   vision::FeatureTracker tracker(cam);
   const auto images = vision::readEurocImageList((dir / "cam0").string());
   ASSERT_GT(images.size(), 100u);
