@@ -9,6 +9,8 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
+#include <sstream>
 #include <map>
 #include <numbers>
 
@@ -329,6 +331,76 @@ TEST(SimGnss, RinexFilesReadBackWithoutLoss) {
     ASSERT_TRUE(a && b) << sat.toString();
     EXPECT_LT((a->position_m - b->position_m).norm(), 1e-3) << sat.toString();
   }
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace imgiv::sim
+
+namespace imgiv::sim {
+namespace {
+
+// RTKLIB (a peer implementation) positions the simulated receiver from obs.rnx + nav.rnx.
+std::vector<double> rtklibHorizontalErrors(const SimulationResult& r, const std::filesystem::path& dir) {
+  writeDataset(r, dir.string());
+  const auto conf = dir / "spp.conf";
+  {
+    std::ofstream os(conf);
+    os << "pos1-posmode=single\npos1-frequency=l1\npos1-soltype=forward\npos1-elmask=10\npos1-snrmask_r=off\n"
+          "pos1-dynamics=off\npos1-tidecorr=off\npos1-ionoopt=brdc\npos1-tropopt=saas\npos1-sateph=brdc\n"
+          "pos1-posopt5=off\npos1-navsys=45\npos2-armode=off\nout-solformat=xyz\nout-outhead=on\n"
+          "out-timesys=gpst\nout-timeform=tow\n";
+  }
+  const auto pos = dir / "spp.pos";
+  const std::string cmd = "rnx2rtkp -k " + conf.string() + " -o " + pos.string() + " " + (dir / "gnss/obs.rnx").string() +
+                          " " + (dir / "gnss/nav.rnx").string() + " > /dev/null 2>&1";
+  EXPECT_EQ(std::system(cmd.c_str()), 0);
+  const Eigen::Vector3d o_ecef = gnss::geodeticToEcef(r.origin);
+  const Eigen::Matrix3d R_ne = gnss::ecefToEnuRotation(r.origin);
+  std::ifstream in(pos);
+  std::string line;
+  std::vector<double> errs;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '%') continue;
+    std::istringstream ss(line);
+    int week;
+    double tow, x, y, z;
+    ss >> week >> tow >> x >> y >> z;
+    const double t_s = gnss::GnssTime::fromWeekTow(week, tow) - r.options.start;
+    const Eigen::Vector3d enu = R_ne * (Eigen::Vector3d(x, y, z) - o_ecef);
+    const TrajectoryState st = r.trajectory->evaluate(std::clamp(t_s, 0.0, r.options.duration_s));
+    errs.push_back((enu - st.p_w).head<2>().norm());
+  }
+  return errs;
+}
+
+bool haveRtklib() { return std::system("command -v rnx2rtkp > /dev/null 2>&1") == 0; }
+
+TEST(SimGnssPeer, RtklibSppOnTheNoiseFreeFilesLandsOnTheTruth) {
+  if (!haveRtklib()) GTEST_SKIP() << "rnx2rtkp (Debian package rtklib) is not installed";
+  const SimulationResult r = runGnss(30.0, GnssNoiseModel::noiseFree());
+  const auto dir = testing::scratchDir("rtklib_noise_free");
+  const auto errs = rtklibHorizontalErrors(r, dir);
+  ASSERT_GT(errs.size(), 250u);
+  double mx = 0;
+  for (double e : errs) mx = std::max(mx, e);
+  std::cout << "RTKLIB SPP, noise-free data: max horizontal error " << mx << " m over " << errs.size() << " epochs\n";
+  EXPECT_LT(mx, 0.02);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(SimGnssPeer, RtklibSppOnTheDefaultFilesHasMetreLevelErrors) {
+  if (!haveRtklib()) GTEST_SKIP() << "rnx2rtkp (Debian package rtklib) is not installed";
+  const SimulationResult r = runGnss(60.0, GnssNoiseModel{});
+  const auto dir = testing::scratchDir("rtklib_default");
+  const auto errs = rtklibHorizontalErrors(r, dir);
+  ASSERT_GT(errs.size(), 550u);
+  double s2 = 0;
+  for (double e : errs) s2 += e * e;
+  const double hrms = std::sqrt(s2 / errs.size());
+  std::cout << "RTKLIB SPP, default noise: horizontal RMS " << hrms << " m\n";
+  EXPECT_GT(hrms, 0.05);
+  EXPECT_LT(hrms, 3.0);
   std::filesystem::remove_all(dir);
 }
 

@@ -1,0 +1,262 @@
+// The dataset as a whole: byte-identical per seed, faults injected exactly where, on what and by
+// how much they are said to be (compared with the same seed's fault-free run), fault files
+// parsed and clipped, faults.yaml and config.yaml complete, CSVs read back without loss.
+#include <gtest/gtest.h>
+
+#include <yaml-cpp/yaml.h>
+
+#include <fstream>
+#include <set>
+
+#include "imgiv/sim/dataset_csv.h"
+#include "imgiv/sim/simulator.h"
+#include "sim_test_support.h"
+
+namespace imgiv::sim {
+namespace {
+namespace fs = std::filesystem;
+
+SimulationOptions shortRun(double duration, const std::string& faults = "none") {
+  SimulationOptions o;
+  o.duration_s = duration;
+  o.faults = faults;
+  return o;
+}
+
+TEST(SimDataset, SameSeedGivesByteIdenticalFiles) {
+  const auto a = testing::scratchDir("det_a"), b = testing::scratchDir("det_b"), c = testing::scratchDir("det_c");
+  writeDataset(runSimulation(shortRun(15.0)), a.string());
+  writeDataset(runSimulation(shortRun(15.0)), b.string());
+  SimulationOptions other = shortRun(15.0);
+  other.seed = 2;
+  writeDataset(runSimulation(other), c.string());
+  std::size_t files = 0;
+  for (const auto& e : fs::recursive_directory_iterator(a)) {
+    if (!e.is_regular_file()) continue;
+    const fs::path rel = fs::relative(e.path(), a);
+    ASSERT_TRUE(fs::exists(b / rel)) << rel;
+    EXPECT_EQ(testing::readBytes(e.path()), testing::readBytes(b / rel)) << rel << " differs between two runs";
+    ++files;
+  }
+  EXPECT_GE(files, 9u);
+  EXPECT_NE(testing::readBytes(a / "imu.csv"), testing::readBytes(c / "imu.csv"));
+  EXPECT_NE(testing::readBytes(a / "gnss/obs.rnx"), testing::readBytes(c / "gnss/obs.rnx"));
+  for (const auto& d : {a, b, c}) fs::remove_all(d);
+}
+
+TEST(SimDataset, ImuFaultIsTheStepOfThePaperOnAllAxes) {
+  SimulationOptions o = shortRun(300.0, "imu");
+  o.simulate_camera = false;
+  o.simulate_gnss = false;
+  const SimulationResult f = runSimulation(o);
+  o.faults = "none";
+  const SimulationResult n = runSimulation(o);
+  ASSERT_EQ(f.imu.samples.size(), n.imu.samples.size());
+  std::size_t faulty = 0;
+  for (std::size_t k = 0; k < f.imu.samples.size(); ++k) {
+    const double t = (f.imu.samples[k].t_ns - f.t0_ns) * 1e-9;
+    const bool in = t >= 270.0 && t < 290.0;
+    const Eigen::Vector3d dg = f.imu.samples[k].gyro - n.imu.samples[k].gyro;
+    const Eigen::Vector3d da = f.imu.samples[k].accel - n.imu.samples[k].accel;
+    for (int a = 0; a < 3; ++a) {
+      ASSERT_NEAR(dg[a], in ? 0.02 : 0.0, 1e-12) << "t=" << t;
+      ASSERT_NEAR(da[a], in ? 0.15 : 0.0, 1e-12) << "t=" << t;
+    }
+    faulty += in;
+  }
+  EXPECT_EQ(faulty, 4000u);  // 20 s at 200 Hz
+  // The second window (1110-1130 s) is past the end: dropped, with a warning.
+  ASSERT_EQ(f.faults.faults.size(), 2u);
+  ASSERT_EQ(f.faults.dropped.size(), 2u);
+  EXPECT_EQ(f.faults.warnings.size(), 2u);
+  const YAML::Node y = YAML::Load(faultsYaml(f));
+  ASSERT_EQ(y["faults"].size(), 2u);
+  EXPECT_EQ(y["faults"][0]["sensor"].as<std::string>(), "imu");
+  EXPECT_EQ(y["faults"][0]["component"].as<std::string>(), "accelerometer");
+  EXPECT_DOUBLE_EQ(y["faults"][0]["magnitude"].as<double>(), 0.15);
+  EXPECT_DOUBLE_EQ(y["faults"][1]["magnitude"].as<double>(), 0.02);
+  EXPECT_DOUBLE_EQ(y["faults"][0]["start"].as<double>(), 270.0);
+  EXPECT_EQ(y["faults"][0]["start_t_ns"].as<std::int64_t>(), f.t0_ns + 270'000'000'000);
+  EXPECT_EQ(y["faults"][0]["affected_measurements"].as<int>(), 4000);
+  EXPECT_EQ(y["dropped"].size(), 2u);
+}
+
+TEST(SimDataset, GnssFaultAddsFifteenMetresToOneGpsSatellite) {
+  SimulationOptions o = shortRun(400.0, "gnss");
+  o.simulate_camera = false;
+  GnssNoiseModel gm;
+  gm.rate_hz = 1.0;  // keeps the test short; the fault logic does not depend on the rate
+  o.gnss_noise = gm;
+  const SimulationResult f = runSimulation(o);
+  o.faults = "none";
+  const SimulationResult n = runSimulation(o);
+  ASSERT_EQ(f.faults.faults.size(), 1u);
+  const auto& spec = f.faults.faults[0];
+  ASSERT_EQ(spec.satellites.size(), 1u);
+  EXPECT_EQ(spec.satellites[0][0], 'G');
+  std::set<std::string> changed;
+  std::size_t count = 0;
+  ASSERT_EQ(f.gnss.epochs.size(), n.gnss.epochs.size());
+  for (std::size_t k = 0; k < f.gnss.epochs.size(); ++k) {
+    const auto& ef = f.gnss.epochs[k].epoch;
+    const auto& en = n.gnss.epochs[k].epoch;
+    ASSERT_EQ(ef.satellites.size(), en.satellites.size());
+    for (std::size_t i = 0; i < ef.satellites.size(); ++i) {
+      const bool bds = ef.satellites[i].sat.system == gnss::GnssSystem::kBeidou;
+      const std::string code = bds ? "C2I" : "C1C", dcode = bds ? "D2I" : "D1C";
+      const double d = ef.satellites[i].find(code)->value - en.satellites[i].find(code)->value;
+      const double t = f.gnss.epochs[k].t_s;
+      if (std::abs(d) > 1e-6) {
+        EXPECT_NEAR(d, 15.0, 1e-6);
+        EXPECT_TRUE(t >= 380.0 && t < 400.0) << t;
+        changed.insert(ef.satellites[i].sat.toString());
+        ++count;
+      }
+      EXPECT_DOUBLE_EQ(ef.satellites[i].find(dcode)->value, en.satellites[i].find(dcode)->value);
+    }
+  }
+  EXPECT_EQ(changed, std::set<std::string>{spec.satellites[0]});
+  EXPECT_EQ(count, 20u);  // tracked throughout the 20 s window, 1 Hz here
+  EXPECT_EQ(spec.affected_measurements, 20);
+}
+
+TEST(SimDataset, VisionFaultShiftsEveryFeatureByFivePixels) {
+  SimulationOptions o = shortRun(200.5, "vision");
+  o.simulate_gnss = false;
+  const SimulationResult f = runSimulation(o);
+  o.faults = "none";
+  const SimulationResult n = runSimulation(o);
+  ASSERT_EQ(f.features.size(), n.features.size());
+  std::size_t faulty = 0;
+  for (std::size_t i = 0; i < f.features.size(); ++i) {
+    const double t = (f.features[i].t_ns - f.t0_ns) * 1e-9;
+    const bool in = t >= 180.0 && t < 200.0;
+    const Eigen::Vector2d d = f.features[i].uv - n.features[i].uv;
+    ASSERT_NEAR(d.x(), in ? 5.0 : 0.0, 1e-9);
+    ASSERT_NEAR(d.y(), in ? 5.0 : 0.0, 1e-9);
+    ASSERT_EQ(f.features[i].feature_id, n.features[i].feature_id);
+    faulty += in;
+  }
+  EXPECT_GT(faulty, 400u * 60u);
+  EXPECT_EQ(static_cast<std::size_t>(f.faults.faults[0].affected_measurements), faulty);
+}
+
+TEST(SimDataset, FaultFileGivesRampsSubsetsAndSatellites) {
+  const auto dir = testing::scratchDir("fault_file");
+  const auto file = dir / "faults.yaml";
+  SimulationOptions o = shortRun(20.0);
+  const SimulationResult n = runSimulation(o);
+  // A Galileo and a BeiDou satellite seen at 2-4 s.
+  std::string e_sat, c_sat;
+  for (const auto& tr : n.gnss.epochs[25].truth) {
+    if (e_sat.empty() && tr.sat.system == gnss::GnssSystem::kGalileo) e_sat = tr.sat.toString();
+    if (c_sat.empty() && tr.sat.system == gnss::GnssSystem::kBeidou) c_sat = tr.sat.toString();
+  }
+  ASSERT_FALSE(e_sat.empty() || c_sat.empty());
+  {
+    std::ofstream os(file);
+    os << "faults:\n"
+          "  - {sensor: imu, component: gyroscope, axes: [z], start: 5, end: 15, shape: ramp, magnitude: 0.1}\n"
+          "  - {sensor: vision, features: {fraction: 0.5}, axes: [u], start: 5, end: 10, magnitude: 3}\n"
+          "  - {sensor: gnss, satellites: [" << e_sat << ", " << c_sat << "], start: 2, end: 4, magnitude: -7.5}\n"
+          "  - {sensor: imu, start: 50, end: 60, magnitude: 1}\n";
+  }
+  o.faults = file.string();
+  const SimulationResult f = runSimulation(o);
+  ASSERT_EQ(f.faults.faults.size(), 3u);
+  ASSERT_EQ(f.faults.dropped.size(), 1u);  // 50-60 s is past the 20 s run
+  // Ramp on gyro z only: 0 at 5 s, 0.1·(t-5)/10 inside.
+  for (std::size_t k = 0; k < f.imu.samples.size(); k += 7) {
+    const double t = (f.imu.samples[k].t_ns - f.t0_ns) * 1e-9;
+    const Eigen::Vector3d d = f.imu.samples[k].gyro - n.imu.samples[k].gyro;
+    const double expect = (t >= 5 && t < 15) ? 0.1 * (t - 5) / 10 : 0.0;
+    ASSERT_NEAR(d.z(), expect, 1e-12) << t;
+    ASSERT_NEAR(d.x(), 0.0, 1e-15);
+    ASSERT_NEAR((f.imu.samples[k].accel - n.imu.samples[k].accel).norm(), 0.0, 1e-15);
+  }
+  // Vision: about half the features (by id), u only.
+  std::size_t shifted = 0, in_window = 0;
+  for (std::size_t i = 0; i < f.features.size(); ++i) {
+    const double t = (f.features[i].t_ns - f.t0_ns) * 1e-9;
+    const Eigen::Vector2d d = f.features[i].uv - n.features[i].uv;
+    ASSERT_NEAR(d.y(), 0.0, 1e-12);
+    if (t >= 5 && t < 10) {
+      ++in_window;
+      if (std::abs(d.x() - 3.0) < 1e-9) ++shifted;
+      else ASSERT_NEAR(d.x(), 0.0, 1e-12);
+    } else {
+      ASSERT_NEAR(d.x(), 0.0, 1e-12);
+    }
+  }
+  EXPECT_NEAR(static_cast<double>(shifted) / in_window, 0.5, 0.15);
+  // GNSS: the two named satellites, -7.5 m, 2-4 s.
+  std::set<std::string> sats;
+  for (std::size_t k = 0; k < f.gnss.epochs.size(); ++k)
+    for (std::size_t i = 0; i < f.gnss.epochs[k].truth.size(); ++i)
+      if (f.gnss.epochs[k].truth[i].fault_m != 0.0) {
+        EXPECT_DOUBLE_EQ(f.gnss.epochs[k].truth[i].fault_m, -7.5);
+        sats.insert(f.gnss.epochs[k].truth[i].sat.toString());
+        const double t = f.gnss.epochs[k].t_s;
+        EXPECT_TRUE(t >= 2 && t < 4);
+      }
+  EXPECT_EQ(sats, (std::set<std::string>{c_sat, e_sat}));
+
+  // Bad files are refused with the entry and field named.
+  {
+    std::ofstream os(dir / "bad.yaml");
+    os << "faults:\n  - {sensor: imu, start: 5, end: 15, shape: sawtooth, magnitude: 1}\n";
+  }
+  try {
+    loadFaults((dir / "bad.yaml").string());
+    ADD_FAILURE() << "a bad shape was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("faults[0]"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("sawtooth"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(loadFaults("imu+gnss+vision"), std::invalid_argument);
+  fs::remove_all(dir);
+}
+
+TEST(SimDataset, FilesReadBackWithoutLossAndConfigIsComplete) {
+  const SimulationResult r = runSimulation(shortRun(10.0));
+  const auto dir = testing::scratchDir("readback");
+  writeDataset(r, dir.string());
+  const auto imu = readImuCsv((dir / "imu.csv").string());
+  ASSERT_EQ(imu.size(), r.imu.samples.size());
+  for (std::size_t k = 0; k < imu.size(); ++k) {
+    ASSERT_EQ(imu[k].t_ns, r.imu.samples[k].t_ns);
+    ASSERT_LT((imu[k].gyro - r.imu.samples[k].gyro).cwiseAbs().maxCoeff(), 5.01e-10);
+    ASSERT_LT((imu[k].accel - r.imu.samples[k].accel).cwiseAbs().maxCoeff(), 5.01e-10);
+  }
+  EXPECT_EQ(imu.front().t_ns % 5'000'000, 0);
+  EXPECT_EQ(imu[1].t_ns - imu[0].t_ns, 5'000'000);
+  const auto gt = readGroundTruthCsv((dir / "groundtruth.csv").string());
+  ASSERT_EQ(gt.size(), r.imu.truth.size());
+  for (std::size_t k = 0; k < gt.size(); ++k) {
+    const auto& t = r.imu.truth[k];
+    ASSERT_EQ(gt[k].t_ns, t.t_ns);
+    ASSERT_LT((gt[k].p_w - t.state.p_w).cwiseAbs().maxCoeff(), 5.01e-7);
+    ASSERT_LT((gt[k].v_w - t.state.v_w).cwiseAbs().maxCoeff(), 5.01e-7);
+    ASSERT_LT(gt[k].q_wb.angularDistance(t.state.q_wb()), 3e-9);
+    ASSERT_LT((gt[k].b_g - t.b_g).cwiseAbs().maxCoeff(), 5.01e-10);
+    ASSERT_LT((gt[k].b_a - t.b_a).cwiseAbs().maxCoeff(), 5.01e-10);
+  }
+  const YAML::Node c = YAML::LoadFile((dir / "config.yaml").string());
+  for (const char* key : {"dataset", "cam0", "imu", "gnss", "truth"}) EXPECT_TRUE(c[key]) << key;
+  EXPECT_DOUBLE_EQ(c["imu"]["rate_hz"].as<double>(), 200.0);
+  EXPECT_DOUBLE_EQ(c["imu"]["gyroscope_noise_density"].as<double>(), 1.6968e-04);
+  EXPECT_NEAR(c["imu"]["gravity_magnitude"].as<double>(), 9.7878, 1e-3);
+  EXPECT_EQ(c["truth"]["frame"].as<std::string>(), "w");
+  EXPECT_DOUBLE_EQ(c["truth"]["origin_latitude_deg"].as<double>(), 22.34);
+  EXPECT_DOUBLE_EQ(c["truth"]["origin_longitude_deg"].as<double>(), 114.26);
+  EXPECT_EQ(c["dataset"]["start_t_ns"].as<std::int64_t>(), r.t0_ns);
+  EXPECT_DOUBLE_EQ(c["gnss"]["rate_hz"].as<double>(), 10.0);
+  EXPECT_EQ(c["gnss"]["systems"].size(), 4u);
+  EXPECT_EQ(c["cam0"]["T_imu_cam"].size(), 16u);
+  // t_ns / 1e9 is GPS seconds: the start is 2021-03-15 03:00:00 GPST = week 2149, TOW 97200 s.
+  EXPECT_EQ(r.t0_ns, (2149LL * 604800 + 97200) * 1'000'000'000LL);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace imgiv::sim
