@@ -2,3 +2,5 @@ imgiv_add_test(NAME test_sim_trajectory_imu SOURCES test_sim_trajectory_imu.cpp 
 imgiv_add_test(NAME test_sim_camera SOURCES test_sim_camera.cpp DEPENDS imgiv::sim LABELS sim)
 imgiv_add_test(NAME test_sim_gnss SOURCES test_sim_gnss.cpp DEPENDS imgiv::sim LABELS sim)
 imgiv_add_test(NAME test_sim_dataset SOURCES test_sim_dataset.cpp DEPENDS imgiv::sim yaml-cpp LABELS sim)
+find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+imgiv_add_test(NAME test_sim_images_nav SOURCES test_sim_images_nav.cpp DEPENDS imgiv::sim ${OpenCV_LIBS} LABELS sim)
