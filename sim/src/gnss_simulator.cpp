@@ -190,7 +190,10 @@ GnssSimulation simulateGnss(const GnssSimulationInput& in) {
       sp.delays = delays;
       if (azel.elevation < mask) continue;
       const Eigen::Vector3d los_ecef = (ss.position_m - r_rx).normalized();
-      if (in.scene && in.scene->rayBlocked(p_ant_w, R_enu_ecef * los_ecef)) continue;
+      if (in.scene && in.scene->rayBlocked(p_ant_w, R_enu_ecef * los_ecef)) {
+        ++out.blocked_observations;
+        continue;
+      }
 
       const double sin_el = std::sin(azel.elevation);
       GnssObservationTruth tr;

@@ -191,7 +191,8 @@ SimulationResult runSimulation(const SimulationOptions& opt) {
     std::size_t n_obs = 0;
     for (const auto& e : r.gnss.epochs) n_obs += e.epoch.satellites.size();
     logLine(opt, "gnss: " + std::to_string(r.gnss.epochs.size()) + " epochs, " + std::to_string(n_obs) +
-                     " satellite observations");
+                     " satellite observations (" + std::to_string(r.gnss.blocked_observations) +
+                     " more blocked by the scene)");
   }
   r.nav = std::move(nav);
   return r;

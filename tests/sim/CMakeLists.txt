@@ -4,3 +4,8 @@ imgiv_add_test(NAME test_sim_gnss SOURCES test_sim_gnss.cpp DEPENDS imgiv::sim L
 imgiv_add_test(NAME test_sim_dataset SOURCES test_sim_dataset.cpp DEPENDS imgiv::sim yaml-cpp LABELS sim)
 find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
 imgiv_add_test(NAME test_sim_images_nav SOURCES test_sim_images_nav.cpp DEPENDS imgiv::sim ${OpenCV_LIBS} LABELS sim)
+imgiv_add_test(NAME test_sim_cli SOURCES test_sim_cli.cpp DEPENDS imgiv::sim LABELS sim)
+if(TARGET imgiv)
+  target_compile_definitions(test_sim_cli PRIVATE IMGIV_CLI="$<TARGET_FILE:imgiv>")
+  add_dependencies(test_sim_cli imgiv)
+endif()

@@ -177,6 +177,15 @@ TEST(SimCameraGvins, MeiRigProjectsAndWritesItsOwnCalibration) {
     const Eigen::Vector2d uv(1338.1845333957547 * xd + 378.7909740462579, 1340.1190112672946 * yd + 217.69105287172025);
     EXPECT_LT((uv - f.uv_true).norm(), 1e-6);
   }
+  const auto dir = testing::scratchDir("gvins_config");
+  writeDataset(r, dir.string());
+  const auto cam = vision::loadCameraModel((dir / "config.yaml").string());
+  EXPECT_EQ(cam->modelName(), "mei");
+  const auto p0 = r.rig.camera->parameters(), p1 = cam->parameters();
+  ASSERT_EQ(p0.size(), p1.size());
+  for (std::size_t i = 0; i < p0.size(); ++i) EXPECT_NEAR(p1[i], p0[i], 1e-9 * std::max(1.0, std::abs(p0[i])));
+  EXPECT_LT((cam->T_imu_cam() - r.rig.camera->T_imu_cam()).norm(), 1e-9);
+  std::filesystem::remove_all(dir);
   const std::string cfg = datasetConfigYaml(r);
   EXPECT_NE(cfg.find("model: mei"), std::string::npos);
   EXPECT_NE(cfg.find("accelerometer_noise_density: 0.08"), std::string::npos) << cfg;

@@ -91,6 +91,7 @@ struct GnssSimulation {
   gnss::ObservationHeader header;
   std::vector<GnssEpochSim> epochs;
   double isb_s[4] = {0, 0, 0, 0};
+  std::int64_t blocked_observations = 0;  // above the mask but behind a stand, building or tree
 };
 
 struct GnssSimulationInput {
