@@ -67,20 +67,21 @@ void renderImages(const SimulationResult& r, const std::string& out_dir) {
     std::sort(items.begin(), items.end(), [](const Item& a, const Item& b) { return a.depth > b.depth; });
     const auto& tr = tracked[t_ns];
     for (const Item& it : items) {
-      const double half = std::clamp(120.0 / it.depth, 3.0, 9.0);
+      // A saddle (checker corner) under a Gaussian window, added to what is already there:
+      // its only corner is at the centre, so a corner detector finds the projection itself.
+      const double sigma = std::clamp(70.0 / it.depth, 1.6, 4.5);
+      const double half = 3.0 * sigma;
       const double c = contrast[it.id];
       const double ca = std::cos(angle[it.id]), sa = std::sin(angle[it.id]);
-      const int x0 = static_cast<int>(std::floor(it.uv.x() - half * 1.5)), x1 = static_cast<int>(std::ceil(it.uv.x() + half * 1.5));
-      const int y0 = static_cast<int>(std::floor(it.uv.y() - half * 1.5)), y1 = static_cast<int>(std::ceil(it.uv.y() + half * 1.5));
+      const int x0 = static_cast<int>(std::floor(it.uv.x() - half)), x1 = static_cast<int>(std::ceil(it.uv.x() + half));
+      const int y0 = static_cast<int>(std::floor(it.uv.y() - half)), y1 = static_cast<int>(std::ceil(it.uv.y() + half));
       for (int y = std::max(0, y0); y <= std::min(cam.height() - 1, y1); ++y) {
         auto* row = img.ptr<std::uint8_t>(y);
         for (int x = std::max(0, x0); x <= std::min(cam.width() - 1, x1); ++x) {
           const double dx = x - it.uv.x(), dy = y - it.uv.y();
           const double a = ca * dx + sa * dy, b = -sa * dx + ca * dy;
-          if (std::abs(a) > half || std::abs(b) > half) continue;
-          // Checker corner: sign of a·b, anti-aliased over one pixel.
-          const double s = std::clamp(a, -1.0, 1.0) * std::clamp(b, -1.0, 1.0);
-          row[x] = cv::saturate_cast<std::uint8_t>(128.0 + 0.5 * c * s);
+          const double w = std::exp(-(a * a + b * b) / (2.0 * sigma * sigma));
+          row[x] = cv::saturate_cast<std::uint8_t>(row[x] + 0.6 * c * std::tanh(a) * std::tanh(b) * w);
         }
       }
       auto f = tr.find(it.id);
