@@ -130,9 +130,10 @@ void runOnRig(const std::string& rig) {
       if (e > 2.0) ++outliers;
     }
   });
-  std::vector<double> lengths;
+  std::vector<double> lengths, all_lengths;
   long tied = 0;
   for (const auto& [id, n] : length) {
+    all_lengths.push_back(n);
     if (tie_of[id].landmark >= 0) lengths.push_back(n), ++tied;
   }
   const double med = median(errors);
@@ -142,7 +143,8 @@ void runOnRig(const std::string& rig) {
             << " of " << length.size() << " tracks born within 1 px of a landmark, " << scored
             << " scored observations, median error " << med << " px, outliers "
             << 100 * out_rate << " % (" << outliers_gone << " of " << outliers
-            << " with the landmark not drawn), median track length " << median(lengths) << " frames\n";
+            << " with the landmark not drawn), median track length " << median(all_lengths)
+            << " frames (" << median(lengths) << " for the scored tracks)\n";
   EXPECT_EQ(summary.skipped, 0);
   if (!std::getenv("IMGIV_KEEP_SIM_IMAGES")) fs::remove_all(dir);
   if (tied < static_cast<long>(length.size()) / 2)
