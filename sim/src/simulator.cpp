@@ -406,7 +406,19 @@ void writeDataset(const SimulationResult& r, const std::string& out_dir) {
     for (const auto& o : r.features)
       w.write(vision::FeatureObservation{o.t_ns, static_cast<std::uint64_t>(o.feature_id), o.uv.x(), o.uv.y()});
     w.close();
-    logLine(r.options, "wrote cam0/features.csv");
+    // Which landmark each track follows (truth, for depth and association checks).
+    std::FILE* fl = std::fopen(path("cam0/feature_landmarks.csv").c_str(), "wb");
+    if (!fl) throw std::runtime_error(path("cam0/feature_landmarks.csv") + ": cannot open for writing");
+    std::fputs("#feature_id,landmark_id\n", fl);
+    std::vector<int> landmark_of;
+    for (const auto& o : r.features) {
+      if (static_cast<std::size_t>(o.feature_id) >= landmark_of.size()) landmark_of.resize(o.feature_id + 1, -1);
+      landmark_of[o.feature_id] = o.landmark_id;
+    }
+    for (std::size_t id = 0; id < landmark_of.size(); ++id)
+      if (landmark_of[id] >= 0) std::fprintf(fl, "%zu,%d\n", id, landmark_of[id]);
+    if (std::fclose(fl) != 0) throw std::runtime_error(path("cam0/feature_landmarks.csv") + ": write failed");
+    logLine(r.options, "wrote cam0/features.csv, cam0/feature_landmarks.csv");
     if (r.options.images) {
       renderImages(r, out_dir);
       logLine(r.options, "wrote cam0/data/");

@@ -25,7 +25,7 @@ TEST(SimulateCommand, SameSeedSameBytesThroughTheCli) {
   ASSERT_EQ(run("--scenario sports-field --faults vision --seed 3 --duration 8 --out " + a.string()), 0);
   ASSERT_EQ(run("--scenario sports-field --faults vision --seed 3 --duration 8 --out " + b.string()), 0);
   for (const char* f : {"config.yaml", "faults.yaml", "imu.csv", "groundtruth.csv", "cam0/features.csv",
-                        "cam0/landmarks.csv", "gnss/obs.rnx", "gnss/nav.rnx", "gnss/receiver_clock.csv"}) {
+                        "cam0/landmarks.csv", "cam0/feature_landmarks.csv", "gnss/obs.rnx", "gnss/nav.rnx", "gnss/receiver_clock.csv"}) {
     ASSERT_TRUE(fs::exists(a / f)) << f;
     EXPECT_EQ(imgiv::sim::testing::readBytes(a / f), imgiv::sim::testing::readBytes(b / f)) << f;
   }

@@ -69,7 +69,7 @@ struct SimulationResult {
 SimulationResult runSimulation(const SimulationOptions& options);
 
 /// Writes the dataset into out_dir (created): config.yaml, imu.csv, groundtruth.csv, faults.yaml,
-/// cam0/features.csv, cam0/landmarks.csv, gnss/obs.rnx, gnss/nav.rnx, gnss/receiver_clock.csv
+/// cam0/features.csv, cam0/feature_landmarks.csv, cam0/landmarks.csv, gnss/obs.rnx, gnss/nav.rnx, gnss/receiver_clock.csv
 /// and, with images, cam0/data.csv, cam0/data/<t_ns>.png, cam0/true_projections.csv.
 void writeDataset(const SimulationResult& result, const std::string& out_dir);
 
