@@ -4,10 +4,17 @@
 #include <cmath>
 #include <cstring>
 #include <map>
+#include <cstdlib>
+#include <iostream>
 #include <sstream>
+
+#include <Eigen/Dense>
 
 #include <camd.h>
 #include <cholmod.h>
+
+// LAPACK (Debian's liblapack, which CHOLMOD links too): inverse from a Cholesky factor.
+extern "C" void dpotri_(const char* uplo, const int* n, double* a, const int* lda, int* info);
 
 namespace imgiv {
 
@@ -127,6 +134,15 @@ void CholmodFactorization::analyze(const SparseLinearSystem& system,
   analyzed_dims_.resize(nb);
   for (int b = 0; b < nb; ++b) analyzed_dims_[b] = system.blockDim(b);
   work_.assign(n_, 0.0);
+  block_offset_.resize(nb);
+  block_dim_.resize(nb);
+  column_block_.assign(n_, 0);
+  for (int b = 0; b < nb; ++b) {
+    block_offset_[b] = system.blockOffset(b);
+    block_dim_[b] = system.blockDim(b);
+    for (int d = 0; d < block_dim_[b]; ++d) column_block_[block_offset_[b] + d] = b;
+  }
+  block_rows_ready_ = false;
 }
 
 void CholmodFactorization::factorize(const SparseLinearSystem& system,
@@ -138,6 +154,7 @@ void CholmodFactorization::factorize(const SparseLinearSystem& system,
     throw std::invalid_argument("CholmodFactorization::factorize: values do not match the layout");
   factorized_ = false;
   selected_inverse_ready_ = false;
+  block_rows_ready_ = false;
   cholmod_sparse A = wrapUpper(system, x.data());
   cholmod_factorize(&A, cholmod_->L, &cholmod_->common);
   cholmod_factor* L = cholmod_->L;
@@ -209,43 +226,179 @@ Eigen::MatrixXd CholmodFactorization::solve(const Eigen::MatrixXd& B) const {
   return X;
 }
 
-void CholmodFactorization::computeSelectedInverse() {
+void CholmodFactorization::computeSelectedInverse(int first_position) {
   if (!factorized_) throw std::logic_error("CholmodFactorization: not factorized");
+  const cholmod_factor* L = cholmod_->L;
+  const int* Lp = static_cast<const int*>(L->p);
+  const int* Lnz = static_cast<const int*>(L->nz);
+  const double* Lx = static_cast<const double*>(L->x);
+  selected_.assign(L->nzmax, 0.0);
+  first_position = std::clamp(first_position, 0, n_);
+  if (!block_rows_ready_) buildBlockRows();
+
+  // The trailing columns whose part of L is dense form a dense Schur complement
+  // S_T = L_TT D_T L_TTᵀ, and Σ_TT = S_T⁻¹ exactly: LAPACK's dpotri computes it at BLAS-3 speed.
+  int t = n_;
+  while (t > 0 && Lnz[t - 1] == n_ - t + 1) --t;
+  const int nT = n_ - t;
+  int j = n_ - 1;
+  if (nT >= 16 && first_position <= t) {
+    dense_.resize(static_cast<std::size_t>(nT) * nT);
+    for (int c = 0; c < nT; ++c) {
+      const int p0 = Lp[t + c];
+      const double sqrt_d = std::sqrt(Lx[p0]);
+      double* col = dense_.data() + static_cast<std::size_t>(c) * nT;
+      col[c] = sqrt_d;
+      for (int i = c + 1; i < nT; ++i) col[i] = Lx[p0 + (i - c)] * sqrt_d;
+    }
+    int info = 0;
+    dpotri_("L", &nT, dense_.data(), &nT, &info);
+    if (info != 0) throw std::runtime_error("CholmodFactorization: dpotri failed, info " + std::to_string(info));
+    for (int c = 0; c < nT; ++c) {
+      const int p0 = Lp[t + c];
+      const double* col = dense_.data() + static_cast<std::size_t>(c) * nT;
+      for (int i = c; i < nT; ++i) selected_[p0 + (i - c)] = col[i];
+    }
+    j = t - 1;
+  }
+
+  // Above it, variable block by variable block (a block's columns share their structure below
+  // the block, R): with L_JJ unit lower, L_RJ below it and D_J,
+  //   Σ_RJ = −Σ_RR L_RJ L_JJ⁻¹,   Σ_JJ = L_JJ⁻ᵀ (D_J⁻¹ L_JJ⁻¹ − L_RJᵀ Σ_RJ),
+  // the block form of the recursion, with Σ_RR gathered once per block instead of once per
+  // column. Columns that are not whole blocks fall back to the scalar recursion.
+  lcol_.assign(n_, 0.0);
+  w_.assign(n_, 0.0);
+  while (j >= first_position) {
+    const int b = column_block_[perm_[j]];
+    const int j0 = inverse_perm_[block_offset_[b]];
+    const int nJ = block_dim_[b];
+    if (j == j0 + nJ - 1 && j0 >= first_position && selectedInverseBlockColumn(b)) {
+      j = j0 - 1;
+    } else {
+      selectedInverseScalarColumn(j);
+      --j;
+    }
+  }
+  selected_inverse_ready_ = true;
+  selected_from_ = first_position;
+}
+
+void CholmodFactorization::selectedInverseScalarColumn(int j) {
   const cholmod_factor* L = cholmod_->L;
   const int* Lp = static_cast<const int*>(L->p);
   const int* Li = static_cast<const int*>(L->i);
   const int* Lnz = static_cast<const int*>(L->nz);
   const double* Lx = static_cast<const double*>(L->x);
-  selected_.assign(L->nzmax, 0.0);
-  std::vector<int> mark(n_, -1);
-  std::vector<double> lcol(n_, 0.0), w(n_, 0.0);
-  for (int j = n_ - 1; j >= 0; --j) {
-    const int p0 = Lp[j], p1 = Lp[j] + Lnz[j];
-    for (int p = p0 + 1; p < p1; ++p) {
-      mark[Li[p]] = j;
-      lcol[Li[p]] = Lx[p];
-      w[Li[p]] = 0.0;
+  // lcol holds column j of L scattered (zero outside S_j), w the sums w_i; entries of w
+  // outside S_j receive harmless garbage, which keeps the inner loop free of branches.
+  double* lcol = lcol_.data();
+  double* w = w_.data();
+  const int p0 = Lp[j], p1 = Lp[j] + Lnz[j];
+  for (int p = p0 + 1; p < p1; ++p) {
+    lcol[Li[p]] = Lx[p];
+    w[Li[p]] = 0.0;
+  }
+  // w_i = Σ_{k∈S_j} L_kj Σ_ik, reading each Σ_ik (i ≥ k) once from column k:
+  // Σ_ik feeds w_i through L_kj and, for i > k, w_k through L_ij.
+  for (int p = p0 + 1; p < p1; ++p) {
+    const int k = Li[p];
+    const double lkj = Lx[p];
+    const int q0 = Lp[k], q1 = Lp[k] + Lnz[k];
+    double wk = lkj * selected_[q0];  // diagonal Σ_kk
+    for (int q = q0 + 1; q < q1; ++q) {
+      const int i = Li[q];
+      const double s = selected_[q];
+      w[i] += lkj * s;
+      wk += lcol[i] * s;
     }
-    // w_i = Σ_{k∈S_j} L_kj Σ_ik, reading each Σ_ik (i ≥ k) once from column k.
-    for (int p = p0 + 1; p < p1; ++p) {
-      const int k = Li[p];
-      const double lkj = Lx[p];
-      for (int q = Lp[k]; q < Lp[k] + Lnz[k]; ++q) {
-        const int i = Li[q];
-        if (mark[i] != j) continue;
-        const double s = selected_[q];
-        w[i] += lkj * s;
-        if (i != k) w[k] += lcol[i] * s;
+    w[k] += wk;
+  }
+  double diag = 1.0 / Lx[p0];
+  for (int p = p0 + 1; p < p1; ++p) {
+    selected_[p] = -w[Li[p]];
+    diag += Lx[p] * w[Li[p]];
+  }
+  selected_[p0] = diag;
+  for (int p = p0 + 1; p < p1; ++p) lcol[Li[p]] = 0.0;
+}
+
+int CholmodFactorization::blockPairStart(int col_block, int row_block) const {
+  if (!block_pair_table_.empty())
+    return block_pair_table_[static_cast<std::size_t>(col_block) * block_dim_.size() + row_block];
+  const auto& rows = block_rows_[col_block];
+  auto it = std::lower_bound(rows.begin(), rows.end(), std::make_pair(row_block, -1));
+  return (it != rows.end() && it->first == row_block) ? it->second : -1;
+}
+
+bool CholmodFactorization::selectedInverseBlockColumn(int b) {
+  const cholmod_factor* L = cholmod_->L;
+  const int* Lp = static_cast<const int*>(L->p);
+  const int* Li = static_cast<const int*>(L->i);
+  const int* Lnz = static_cast<const int*>(L->nz);
+  const double* Lx = static_cast<const double*>(L->x);
+  const int j0 = inverse_perm_[block_offset_[b]];
+  const int nJ = block_dim_[b];
+  const int nR = Lnz[j0] - nJ;
+  if (nR < 0) return false;
+  // Every column of the block: its diagonal-block rows, then the same rows R.
+  for (int c = 0; c < nJ; ++c) {
+    if (Lnz[j0 + c] != nJ - c + nR) return false;
+    for (int u = 0; u < nJ - c + nR; ++u)
+      if (Li[Lp[j0 + c] + u] != Li[Lp[j0] + c + u]) return false;
+  }
+  const int* R = Li + Lp[j0] + nJ;
+  // R as whole variable blocks: (index in R, natural block, its first position).
+  segments_.clear();
+  for (int r = 0; r < nR;) {
+    const int rb = column_block_[perm_[R[r]]];
+    const int pos = inverse_perm_[block_offset_[rb]];
+    if (R[r] != pos || r + block_dim_[rb] > nR || R[r + block_dim_[rb] - 1] != pos + block_dim_[rb] - 1) return false;
+    segments_.push_back({r, rb, pos});
+    r += block_dim_[rb];
+  }
+  // Gather Σ_RR (dense, symmetric) from the columns already computed.
+  srr_.resize(static_cast<std::size_t>(nR) * nR);
+  Eigen::Map<Eigen::MatrixXd> Srr(srr_.data(), nR, nR);
+  for (std::size_t s1 = 0; s1 < segments_.size(); ++s1) {
+    const Segment& c = segments_[s1];
+    const int dc = block_dim_[c.block];
+    for (std::size_t s2 = s1; s2 < segments_.size(); ++s2) {
+      const Segment& r = segments_[s2];
+      const int dr = block_dim_[r.block];
+      const int start = (s1 == s2) ? 0 : blockPairStart(c.block, r.block);
+      if (start < 0) return false;
+      for (int tc = 0; tc < dc; ++tc) {
+        const double* col = selected_.data() + Lp[c.position + tc] + (start - tc);
+        for (int tr = (s1 == s2) ? tc : 0; tr < dr; ++tr)
+          Srr(r.index + tr, c.index + tc) = Srr(c.index + tc, r.index + tr) = col[tr];
       }
     }
-    double diag = 1.0 / Lx[p0];
-    for (int p = p0 + 1; p < p1; ++p) {
-      selected_[p] = -w[Li[p]];
-      diag += Lx[p] * w[Li[p]];
-    }
-    selected_[p0] = diag;
   }
-  selected_inverse_ready_ = true;
+  Eigen::MatrixXd Ljj = Eigen::MatrixXd::Identity(nJ, nJ), Lrj(nR, nJ);
+  Eigen::VectorXd d(nJ);
+  for (int c = 0; c < nJ; ++c) {
+    const int p0 = Lp[j0 + c];
+    d[c] = Lx[p0];
+    for (int u = c + 1; u < nJ; ++u) Ljj(u, c) = Lx[p0 + (u - c)];
+    for (int r = 0; r < nR; ++r) Lrj(r, c) = Lx[p0 + (nJ - c) + r];
+  }
+  // Σ_RJ = −(Σ_RR L_RJ) L_JJ⁻¹.
+  Eigen::MatrixXd Srj = Srr * Lrj;
+  Ljj.triangularView<Eigen::UnitLower>().solveInPlace<Eigen::OnTheRight>(Srj);
+  Srj = -Srj;
+  // Σ_JJ = L_JJ⁻ᵀ (D⁻¹ L_JJ⁻¹ − L_RJᵀ Σ_RJ).
+  Eigen::MatrixXd Linv = Eigen::MatrixXd::Identity(nJ, nJ);
+  Ljj.triangularView<Eigen::UnitLower>().solveInPlace(Linv);
+  Eigen::MatrixXd M = d.cwiseInverse().asDiagonal() * Linv;
+  if (nR > 0) M.noalias() -= Lrj.transpose() * Srj;
+  Ljj.transpose().triangularView<Eigen::UnitUpper>().solveInPlace(M);
+  for (int c = 0; c < nJ; ++c) {
+    const int p0 = Lp[j0 + c];
+    for (int u = c; u < nJ; ++u) selected_[p0 + (u - c)] = 0.5 * (M(u, c) + M(c, u));
+    for (int r = 0; r < nR; ++r) selected_[p0 + (nJ - c) + r] = Srj(r, c);
+  }
+  return true;
 }
 
 long CholmodFactorization::find(int i, int j) const {
@@ -267,10 +420,126 @@ double CholmodFactorization::selectedInverse(int i, int j) const {
   if (!selected_inverse_ready_)
     throw std::logic_error("CholmodFactorization: call computeSelectedInverse() first");
   const long p = find(i, j);
+  if (p >= 0 && std::min(inverse_perm_[i], inverse_perm_[j]) < selected_from_)
+    throw std::out_of_range("CholmodFactorization: entry (" + std::to_string(i) + ", " +
+                            std::to_string(j) + ") precedes the computed part of the inverse");
   if (p < 0)
     throw std::out_of_range("CholmodFactorization: entry (" + std::to_string(i) + ", " +
                             std::to_string(j) + ") is outside the pattern of L");
   return selected_[p];
+}
+
+void CholmodFactorization::selectedInverseBlock(int r0, int nr, int c0, int nc, double* out) const {
+  if (!selected_inverse_ready_)
+    throw std::logic_error("CholmodFactorization: call computeSelectedInverse() first");
+  auto outside = [&] {
+    return std::out_of_range("CholmodFactorization: block (" + std::to_string(r0) + ", " +
+                             std::to_string(c0) + ") is outside the computed pattern of L");
+  };
+  const int pr = inverse_perm_[r0], pc = inverse_perm_[c0];
+  for (int i = 1; i < nr; ++i)
+    if (inverse_perm_[r0 + i] != pr + i) throw outside();
+  for (int j = 1; j < nc; ++j)
+    if (inverse_perm_[c0 + j] != pc + j) throw outside();
+  const cholmod_factor* L = cholmod_->L;
+  const int* Lp = static_cast<const int*>(L->p);
+  const int* Li = static_cast<const int*>(L->i);
+  const int* Lnz = static_cast<const int*>(L->nz);
+  // Reads rows [row0, row0 + count) of permuted column col, calling put(t, value).
+  auto readColumn = [&](int col, int row0, int count, auto&& put) {
+    if (col < selected_from_) throw outside();
+    const int* begin = Li + Lp[col];
+    const int* end = begin + Lnz[col];
+    const int* it = std::lower_bound(begin, end, row0);
+    if (end - it < count) throw outside();
+    const long p = it - Li;
+    for (int t = 0; t < count; ++t) {
+      if (Li[p + t] != row0 + t) throw outside();
+      put(t, selected_[p + t]);
+    }
+  };
+  if (pr == pc && nr == nc) {
+    for (int j = 0; j < nc; ++j)
+      readColumn(pc + j, pc + j, nc - j, [&](int t, double v) { out[(j + t) + j * nr] = out[j + (j + t) * nr] = v; });
+  } else if (pr > pc) {
+    if (pr < pc + nc) throw outside();  // overlapping ranges
+    for (int j = 0; j < nc; ++j) readColumn(pc + j, pr, nr, [&](int t, double v) { out[t + j * nr] = v; });
+  } else {
+    if (pc < pr + nr) throw outside();
+    for (int i = 0; i < nr; ++i) readColumn(pr + i, pc, nc, [&](int t, double v) { out[i + t * nr] = v; });
+  }
+}
+
+void CholmodFactorization::buildBlockRows() const {
+  const cholmod_factor* L = cholmod_->L;
+  const int* Lp = static_cast<const int*>(L->p);
+  const int* Li = static_cast<const int*>(L->i);
+  const int* Lnz = static_cast<const int*>(L->nz);
+  const int nb = static_cast<int>(block_dim_.size());
+  block_rows_.assign(nb, {});
+  for (int c = 0; c < nb; ++c) {
+    const int pc = inverse_perm_[block_offset_[c]];
+    int last = -1;
+    for (int q = 0; q < Lnz[pc]; ++q) {
+      const int r = column_block_[perm_[Li[Lp[pc] + q]]];
+      if (r != last) block_rows_[c].emplace_back(r, q);
+      last = r;
+    }
+    std::sort(block_rows_[c].begin(), block_rows_[c].end());
+  }
+  // A dense table of the same, for windows small enough (nb ≤ 1024: at most 4 MB).
+  block_pair_table_.clear();
+  if (nb <= 1024) {
+    block_pair_table_.assign(static_cast<std::size_t>(nb) * nb, -1);
+    for (int c = 0; c < nb; ++c)
+      for (const auto& [r, q] : block_rows_[c]) block_pair_table_[static_cast<std::size_t>(c) * nb + r] = q;
+  }
+  block_rows_ready_ = true;
+}
+
+void CholmodFactorization::selectedInverseBlockPair(int rb, int cb, double* out, int ld) const {
+  if (!selected_inverse_ready_)
+    throw std::logic_error("CholmodFactorization: call computeSelectedInverse() first");
+  if (!block_rows_ready_) buildBlockRows();
+  const int nr = block_dim_[rb], nc = block_dim_[cb];
+  if (ld == 0) ld = nr;
+  int pr = inverse_perm_[block_offset_[rb]], pc = inverse_perm_[block_offset_[cb]];
+  const bool transposed = pr < pc;  // read Σ_cr from the column of the block eliminated first
+  const int col_block = transposed ? rb : cb, row_block = transposed ? cb : rb;
+  if (transposed) std::swap(pr, pc);
+  const int start = blockPairStart(col_block, row_block);
+  if (start < 0 || pc < selected_from_)
+    throw std::out_of_range("CholmodFactorization: block pair outside the computed pattern of L");
+  const int* Lp = static_cast<const int*>(cholmod_->L->p);
+  const int n_cols = transposed ? nr : nc, n_rows = transposed ? nc : nr;
+  for (int jj = 0; jj < n_cols; ++jj) {
+    // Column pc + jj of the block column holds the same rows as its first column, less the
+    // jj diagonal-block rows above it.
+    const double* col = selected_.data() + Lp[pc + jj] + (start - jj);
+    if (rb == cb) {
+      for (int ii = jj; ii < n_rows; ++ii) out[ii + jj * ld] = out[jj + ii * ld] = col[ii];
+    } else if (!transposed) {
+      for (int ii = 0; ii < n_rows; ++ii) out[ii + jj * ld] = col[ii];
+    } else {
+      for (int ii = 0; ii < n_rows; ++ii) out[jj + ii * ld] = col[ii];
+    }
+  }
+}
+
+bool CholmodFactorization::selectedInverseBlockPairColumns(int rb, int cb, const double** columns) const {
+  if (!selected_inverse_ready_)
+    throw std::logic_error("CholmodFactorization: call computeSelectedInverse() first");
+  if (!block_rows_ready_) buildBlockRows();
+  const int pr = inverse_perm_[block_offset_[rb]], pc = inverse_perm_[block_offset_[cb]];
+  const bool transposed = pr < pc;
+  const int col_block = transposed ? rb : cb, row_block = transposed ? cb : rb;
+  const int pcol = transposed ? pr : pc;
+  const int start = (rb == cb) ? 0 : blockPairStart(col_block, row_block);
+  if (start < 0 || pcol < selected_from_)
+    throw std::out_of_range("CholmodFactorization: block pair outside the computed pattern of L");
+  const int* Lp = static_cast<const int*>(cholmod_->L->p);
+  for (int t = 0; t < block_dim_[col_block]; ++t) columns[t] = selected_.data() + Lp[pcol + t] + (start - t);
+  return transposed;
 }
 
 long CholmodFactorization::factorNonZeros() const {

@@ -6,8 +6,11 @@ namespace imgiv {
 
 std::string keyToString(Key key) {
   const char c = symbolChr(key);
-  if (std::isprint(static_cast<unsigned char>(c)) && c != ' ')
-    return std::string(1, c) + std::to_string(symbolIndex(key));
+  if (std::isprint(static_cast<unsigned char>(c)) && c != ' ') {
+    std::string s = std::to_string(symbolIndex(key));
+    s.insert(s.begin(), c);
+    return s;
+  }
   return std::to_string(key);
 }
 

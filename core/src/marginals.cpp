@@ -18,7 +18,8 @@ Marginals::Marginals(const SparseLinearSystem& system, CholmodFactorization& fac
     : system_(&system), factorization_(&factorization) {
   if (!factorization.factorized())
     throw std::logic_error("Marginals: the factorization has not been computed");
-  if (!factorization.hasSelectedInverse()) factorization.computeSelectedInverse();
+  if (!factorization.hasSelectedInverse() || factorization.selectedInverseFrom() > 0)
+    factorization.computeSelectedInverse();
 }
 
 std::vector<int> Marginals::columnsOf(const std::vector<Key>& keys) const {
@@ -70,32 +71,66 @@ Eigen::MatrixXd Marginals::hatRows(const Eigen::MatrixXd& G) const {
   return K;
 }
 
+namespace {
+
+// h[r] += a_{r,a}ᵀ Σ_ab a_{r,b} (times 2 off the diagonal) for the m rows of one factor;
+// M > 0 fixes the row count at compile time (the common 1- and 2-row factors).
+template <int M>
+void accumulateLeverages(int m_runtime, const double* Aa, int da, const double* Ab, int db,
+                         const double* const* columns, bool transposed, bool diagonal, double* h) {
+  const int m = M > 0 ? M : m_runtime;
+  if (diagonal) {
+    for (int jb = 0; jb < da; ++jb) {
+      const double* col = columns[jb];  // Σ_aa(ia, jb), ia ≥ jb
+      for (int r = 0; r < m; ++r) {
+        const double ar = Aa[r + jb * m];
+        double t = 0.5 * col[jb] * ar;
+        for (int ia = jb + 1; ia < da; ++ia) t += col[ia] * Aa[r + ia * m];
+        h[r] += 2.0 * t * ar;
+      }
+    }
+    return;
+  }
+  for (int jb = 0; jb < db; ++jb)
+    for (int r = 0; r < m; ++r) {
+      double t = 0.0;
+      if (transposed)
+        for (int ia = 0; ia < da; ++ia) t += columns[ia][jb] * Aa[r + ia * m];
+      else
+        for (int ia = 0; ia < da; ++ia) t += columns[jb][ia] * Aa[r + ia * m];
+      h[r] += 2.0 * t * Ab[r + jb * m];
+    }
+}
+
+}  // namespace
+
 Eigen::VectorXd Marginals::leverages() const {
+  // h_m = Σ_a a_{m,a}ᵀ Σ_aa a_{m,a} + 2 Σ_{a<b} a_{m,a}ᵀ Σ_ab a_{m,b} over the blocks of the
+  // row's factor, reading each Σ_ab in place from the selected inverse (no gather, no copy).
   Eigen::VectorXd h = Eigen::VectorXd::Zero(system_->rows());
   const auto& handles = system_->factorHandles();
-  Eigen::MatrixXd S, Aw;
-  std::vector<int> cols;
+  std::vector<const double*> columns;
   for (std::size_t i = 0; i < handles.size(); ++i) {
     const LinearizedFactor& lin = system_->linearizedFactor(static_cast<int>(i));
     if (!lin.valid) continue;
-    const Factor& f = *system_->graph().at(handles[i]);
-    cols.clear();
-    for (Key k : f.keys()) {
-      const int b = system_->blockIndex(k);
-      for (int d = 0; d < system_->blockDim(b); ++d) cols.push_back(system_->blockOffset(b) + d);
+    const std::vector<int>& blocks = system_->factorBlocks(static_cast<int>(i));
+    const int m = static_cast<int>(lin.b.size());
+    double* hi = h.data() + system_->factorRowOffset(static_cast<int>(i));
+    for (std::size_t a = 0; a < blocks.size(); ++a) {
+      const int da = system_->blockDim(blocks[a]);
+      for (std::size_t b = a; b < blocks.size(); ++b) {
+        const int db = system_->blockDim(blocks[b]);
+        columns.resize(std::max(da, db));
+        const bool transposed = factorization_->selectedInverseBlockPairColumns(blocks[a], blocks[b], columns.data());
+        const double* Aa = lin.A[a].data();
+        const double* Ab = lin.A[b].data();
+        switch (m) {
+          case 1: accumulateLeverages<1>(m, Aa, da, Ab, db, columns.data(), transposed, a == b, hi); break;
+          case 2: accumulateLeverages<2>(m, Aa, da, Ab, db, columns.data(), transposed, a == b, hi); break;
+          default: accumulateLeverages<0>(m, Aa, da, Ab, db, columns.data(), transposed, a == b, hi); break;
+        }
+      }
     }
-    const int m = static_cast<int>(cols.size());
-    S.resize(m, m);
-    for (int a = 0; a < m; ++a)
-      for (int b = 0; b <= a; ++b) S(a, b) = S(b, a) = factorization_->selectedInverse(cols[a], cols[b]);
-    Aw.resize(f.dim(), m);
-    int c = 0;
-    for (const Eigen::MatrixXd& A : lin.A) {
-      Aw.middleCols(c, A.cols()) = A;
-      c += static_cast<int>(A.cols());
-    }
-    const int r0 = system_->factorRowOffset(static_cast<int>(i));
-    h.segment(r0, f.dim()) = (Aw * S).cwiseProduct(Aw).rowwise().sum();
   }
   return h;
 }

@@ -47,6 +47,15 @@ class CholmodFactorization {
 
   /// Symbolic analysis of system's pattern. Always analyzes; see prepare().
   void analyze(const SparseLinearSystem& system, const OrderingConstraints& constraints = {});
+  /// Σ block of natural variable blocks (rb, cb) of the analyzed system into out (column-major
+  /// dim(rb) × dim(cb), leading dimension ld ≥ dim(rb), 0 meaning dim(rb)); a block-pair
+  /// table built once per factorization replaces searches.
+  void selectedInverseBlockPair(int rb, int cb, double* out, int ld = 0) const;
+  /// The same block without a copy: columns[t] points into the stored lower triangle so that
+  /// Σ_{rb,cb}(i, j) = columns[j][i] when the result is false, and columns[i][j] when it is
+  /// true (the block is stored transposed, in rb's columns). For rb == cb only i ≥ j is valid.
+  /// columns must hold max(dim(rb), dim(cb)) pointers.
+  bool selectedInverseBlockPairColumns(int rb, int cb, const double** columns) const;
   /// Analyzes only when the system's structure differs from the one last analyzed.
   /// Returns true when an analysis was done.
   bool prepare(const SparseLinearSystem& system, const OrderingConstraints& constraints = {});
@@ -62,13 +71,23 @@ class CholmodFactorization {
   Eigen::VectorXd solve(const Eigen::VectorXd& b) const;
   Eigen::MatrixXd solve(const Eigen::MatrixXd& B) const;
 
-  /// Takahashi recursion over the pattern of L; needed by selectedInverse().
-  void computeSelectedInverse();
+  /// Takahashi recursion over the pattern of L; needed by selectedInverse(). The recursion
+  /// runs from the last eliminated column down to first_position (a position in the
+  /// elimination order): with a constrained ordering that puts the newest state last, the
+  /// newest state's covariance costs only the recursion over its own columns.
+  void computeSelectedInverse(int first_position = 0);
+  /// The first elimination position the last computeSelectedInverse() covered.
+  int selectedInverseFrom() const { return selected_from_; }
   bool hasSelectedInverse() const { return selected_inverse_ready_; }
   /// True when (i, j) (natural columns) is in the pattern of L, i.e. Σ_ij is available.
   bool inPattern(int i, int j) const { return find(i, j) >= 0; }
   /// Σ_ij for natural columns i, j in the pattern; throws std::out_of_range otherwise.
   double selectedInverse(int i, int j) const;
+  /// The block Σ[r0 : r0+nr, c0 : c0+nc] (natural columns, each range one variable block,
+  /// contiguous in the elimination order as the block ordering makes it) into out
+  /// (column-major nr × nc), one binary search per column. Throws std::out_of_range when
+  /// the block is outside the computed pattern.
+  void selectedInverseBlock(int r0, int nr, int c0, int nc, double* out) const;
 
   int dimension() const { return n_; }
   /// permutation()[k]: the natural column eliminated k-th.
@@ -90,6 +109,7 @@ class CholmodFactorization {
   int analysis_count_ = 0;
   bool factorized_ = false;
   bool selected_inverse_ready_ = false;
+  int selected_from_ = 0;
   std::vector<int> perm_, inverse_perm_;
   // Structure of the analyzed system, to decide on reuse.
   std::vector<Key> analyzed_keys_;
@@ -98,6 +118,24 @@ class CholmodFactorization {
   std::vector<int> analyzed_groups_;
   std::vector<double> selected_;            // Σ on the pattern of L
   mutable std::vector<double> work_;        // permuted right-hand side
+  std::vector<double> dense_;               // the dense trailing block of the inverse
+  // Natural block partition of the analyzed system, and for each block pair (r, c) with r
+  // eliminated after c, the index in the first column of c where r's rows start.
+  std::vector<int> block_offset_, block_dim_, column_block_;
+  mutable std::vector<std::vector<std::pair<int, int>>> block_rows_;  // per block column c
+  mutable std::vector<int> block_pair_table_;  // nb × nb start indices, when nb is small
+  mutable bool block_rows_ready_ = false;
+  void buildBlockRows() const;
+  int blockPairStart(int col_block, int row_block) const;
+  // One step of the selected inversion: a scalar column, or a whole variable block (false
+  // when the block's columns do not share their structure; the caller then goes scalar).
+  void selectedInverseScalarColumn(int j);
+  bool selectedInverseBlockColumn(int block);
+  struct Segment {
+    int index, block, position;
+  };
+  std::vector<Segment> segments_;
+  std::vector<double> srr_, lcol_, w_;
 };
 
 }  // namespace imgiv

@@ -47,6 +47,8 @@ class SparseLinearSystem {
   bool sameStructure(const SparseLinearSystem& other) const;
 
   const std::vector<FactorHandle>& factorHandles() const { return handles_; }
+  /// Blocks of the i-th factor's keys, in the order of its keys.
+  const std::vector<int>& factorBlocks(int i) const { return layouts_[i].blocks; }
   /// First row of the i-th factor (in factorHandles() order).
   int factorRowOffset(int i) const { return factor_row_offset_[i]; }
   const std::vector<RowInfo>& rowInfo() const { return row_info_; }
