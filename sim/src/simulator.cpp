@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <numbers>
 #include <ostream>
 #include <stdexcept>
@@ -201,7 +202,7 @@ SimulationResult runSimulation(const SimulationOptions& opt) {
 std::string datasetConfigYaml(const SimulationResult& r) {
   const auto& opt = r.options;
   YAML::Emitter y;
-  y.SetDoublePrecision(12);
+  y.SetDoublePrecision(15);
   y << YAML::Comment("imgiv dataset configuration (docs/dataset-format.md); written by `imgiv simulate`");
   y << YAML::BeginMap;
   y << YAML::Key << "dataset" << YAML::Value << YAML::BeginMap;
@@ -316,7 +317,7 @@ std::string datasetConfigYaml(const SimulationResult& r) {
 
 std::string faultsYaml(const SimulationResult& r) {
   YAML::Emitter y;
-  y.SetDoublePrecision(12);
+  y.SetDoublePrecision(15);
   y << YAML::Comment("faults injected by `imgiv simulate` (docs/dataset-format.md)");
   y << YAML::BeginMap;
   y << YAML::Key << "mode" << YAML::Value << r.faults.mode;
