@@ -18,3 +18,6 @@ imgiv_add_module(NAME gnss
     src/spp.cpp
   DEPENDS Eigen3::Eigen
   PRIVATE_DEPENDS Boost::boost)
+# Boost is private, but a static library's link interface still names Boost::boost, so
+# find_package(imgiv) must find Boost too.
+imgiv_package_dependency(Boost)
