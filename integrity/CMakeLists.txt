@@ -1,0 +1,9 @@
+# The integrity monitor (paper section III; ../shared/DESIGN.md, "Integrity"). Knows only
+# core/: blocks of rows of the linear system, never sensors' physics or the estimator.
+find_package(Boost REQUIRED)
+imgiv_package_dependency(Boost)
+imgiv_add_module(NAME integrity
+  SOURCES
+    src/statistics.cpp
+    src/risk_allocation.cpp
+  DEPENDS imgiv::core Boost::headers)

@@ -1,0 +1,29 @@
+#pragma once
+// The distributions behind detection thresholds, minimal detectable biases and K_md
+// (paper section III.A and III.C; ../shared/DESIGN.md, "Integrity"). All by Boost.Math.
+#include <limits>
+
+namespace imgiv::integrity {
+
+/// Detection threshold T = χ²⁻¹(1 − P_FA; dof) of a block test, eqs. (9)–(13).
+/// dof ≤ 0 (a block without redundancy cannot be tested): +∞.
+double chiSquareThreshold(double p_fa, int dof);
+
+/// λ_a: the non-centrality for which a fault is missed with probability P_MD by the test of
+/// threshold T, i.e. P(χ²(dof, λ_a) < T) = P_MD (the "minimum measurable deviation" √λ_a of
+/// eqs. 36, 38, 40). Solved by a bracketed root finder (TOMS 748) on Boost's non-central χ²
+/// CDF. Returns 0 when P(χ²(dof) < T) ≤ P_MD already, +∞ when dof ≤ 0 or T is infinite.
+double missedDetectionNonCentrality(double threshold, int dof, double p_md);
+/// The same with T = chiSquareThreshold(p_fa, dof).
+double missedDetectionNonCentrality(double p_fa, double p_md, int dof);
+
+/// K_md: the bilateral quantile of the standard normal for a probability p of exceeding,
+/// P(|z| > K) = p, i.e. K = Φ⁻¹(1 − p/2) (eq. 30). p ≥ 1 gives 0; p ≤ 0 gives +∞.
+double bilateralNormalQuantile(double p);
+
+/// A per-hour probability converted to per epoch, for epochs_per_hour independent epochs
+/// (not the measurement rate: epochs decorrelated by the smoother's window count once):
+/// p_epoch = 1 − (1 − p_hour)^(1 / epochs_per_hour)  (≈ p_hour / epochs_per_hour).
+double perEpochFromPerHour(double p_hour, double epochs_per_hour);
+
+}  // namespace imgiv::integrity

@@ -1,0 +1,72 @@
+// Thresholds, λ_a, K_md and the per-hour conversion against closed forms and Boost directly.
+#include <cmath>
+
+#include <boost/math/distributions/non_central_chi_squared.hpp>
+#include <boost/math/distributions/normal.hpp>
+#include <gtest/gtest.h>
+
+#include "imgiv/integrity/statistics.h"
+
+using namespace imgiv::integrity;
+
+TEST(Statistics, ChiSquareThresholdClosedForms) {
+  // dof 1: T = (Φ⁻¹(1 − P_FA/2))²; tabulated 3.841458820694124 for 0.05.
+  EXPECT_NEAR(chiSquareThreshold(0.05, 1), 3.841458820694124, 1e-12);
+  // dof 2: the χ²(2) survival is exp(−T/2), so T = −2 ln P_FA.
+  for (double p : {0.1, 1e-3, 1e-7}) EXPECT_NEAR(chiSquareThreshold(p, 2), -2.0 * std::log(p), 1e-9 * -std::log(p));
+  // dof 4: survival exp(−T/2)(1 + T/2).
+  const double t4 = chiSquareThreshold(1e-5, 4);
+  EXPECT_NEAR(std::exp(-t4 / 2) * (1 + t4 / 2), 1e-5, 1e-15);
+  EXPECT_TRUE(std::isinf(chiSquareThreshold(0.05, 0)));
+}
+
+TEST(Statistics, NonCentralityDof1ClosedForm) {
+  // χ²(1, λ) = (z + √λ)²: P(< T) = Φ(√T − √λ) − Φ(−√T − √λ).
+  const boost::math::normal n;
+  for (double pfa : {0.05, 1e-3, 1e-5})
+    for (double pmd : {0.1, 1e-2, 1e-3}) {
+      const double T = chiSquareThreshold(pfa, 1);
+      const double lambda = missedDetectionNonCentrality(pfa, pmd, 1);
+      const double s = std::sqrt(lambda), r = std::sqrt(T);
+      EXPECT_NEAR(boost::math::cdf(n, r - s) - boost::math::cdf(n, -r - s), pmd, 1e-9 * pmd) << pfa << " " << pmd;
+    }
+}
+
+TEST(Statistics, NonCentralityAgainstBoostFindNonCentrality) {
+  for (int dof : {2, 5, 17, 60})
+    for (double pmd : {0.2, 1e-3}) {
+      const double T = chiSquareThreshold(1e-4, dof);
+      const double ours = missedDetectionNonCentrality(T, dof, pmd);
+      const double boost_l = boost::math::non_central_chi_squared::find_non_centrality(dof, T, pmd);
+      EXPECT_NEAR(ours, boost_l, 1e-6 * boost_l) << dof;
+      EXPECT_NEAR(boost::math::cdf(boost::math::non_central_chi_squared(dof, ours), T), pmd, 1e-8);
+    }
+  EXPECT_TRUE(std::isinf(missedDetectionNonCentrality(0.05, 0.01, 0)));
+  // A P_MD above P(χ²(dof) < T) needs no bias at all.
+  EXPECT_EQ(missedDetectionNonCentrality(0.05, 0.99, 3), 0.0);
+}
+
+TEST(Statistics, BilateralNormalQuantile) {
+  EXPECT_NEAR(bilateralNormalQuantile(0.05), 1.959963984540054, 1e-12);
+  EXPECT_NEAR(bilateralNormalQuantile(std::erfc(1.0 / std::sqrt(2.0))), 1.0, 1e-12);  // P(|z| > 1)
+  EXPECT_NEAR(bilateralNormalQuantile(std::erfc(5.0 / std::sqrt(2.0))), 5.0, 1e-9);
+  EXPECT_EQ(bilateralNormalQuantile(1.0), 0.0);
+  EXPECT_EQ(bilateralNormalQuantile(2.0), 0.0);
+  EXPECT_TRUE(std::isinf(bilateralNormalQuantile(0.0)));
+}
+
+TEST(Statistics, PerHourToPerEpoch) {
+  // 1 − (1 − p)^(1/N): in long double for large p, by its binomial series for small p.
+  for (double n : {1.0, 3600.0, 36000.0}) {
+    for (double p : {0.01, 0.5}) {
+      const long double exact = 1.0L - std::pow(1.0L - static_cast<long double>(p), 1.0L / n);
+      EXPECT_NEAR(perEpochFromPerHour(p, n), static_cast<double>(exact), 1e-12 * static_cast<double>(exact));
+    }
+    const double p = 1e-7, a = 1.0 / n;
+    const double series = a * p + a * (1 - a) / 2 * p * p + a * (1 - a) * (2 - a) / 6 * p * p * p;
+    EXPECT_NEAR(perEpochFromPerHour(p, n), series, 1e-14 * series);
+  }
+  // ≈ p/N for small p (relative difference p (N − 1) / (2N)).
+  EXPECT_NEAR(perEpochFromPerHour(1e-7, 3600.0), 1e-7 / 3600.0, 1e-7 * 1e-7 / 3600.0);
+  EXPECT_THROW(perEpochFromPerHour(1e-7, 0.5), std::invalid_argument);
+}
