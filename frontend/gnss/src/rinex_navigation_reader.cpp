@@ -24,10 +24,10 @@ GnssTime adjustWeek(const GnssTime& t, const GnssTime& ref) {
   return t;
 }
 
-class Reader {
+class Reader : detail::RinexLineSource {
  public:
   Reader(std::istream& is, std::string name, NavigationReadStats* stats)
-      : is_(is), name_(std::move(name)), stats_(stats) {}
+      : RinexLineSource(is, std::move(name)), stats_(stats) {}
 
   NavigationData read() {
     readHeader();
@@ -37,13 +37,6 @@ class Reader {
   }
 
  private:
-  bool next(std::string& line) {
-    if (!std::getline(is_, line)) return false;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    ++line_no_;
-    return true;
-  }
-  [[noreturn]] void fail(const std::string& what) const { throw RinexError(name_, line_no_, what); }
 
   void readHeader() {
     std::string line;
@@ -236,11 +229,8 @@ class Reader {
     nav_.add(e);
   }
 
-  std::istream& is_;
-  std::string name_;
   NavigationReadStats* stats_;
   int dummy_ = 0;
-  int line_no_ = 0;
   double version_ = 0;
   char file_system_ = 'M';
   NavigationData nav_;

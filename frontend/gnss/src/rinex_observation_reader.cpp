@@ -56,9 +56,9 @@ bool knownCode(const std::string& code) {
   return (t == 'C' || t == 'L' || t == 'D' || t == 'S' || t == 'X') && code[1] >= '0' && code[1] <= '9';
 }
 
-class Reader {
+class Reader : detail::RinexLineSource {
  public:
-  Reader(std::istream& is, std::string name) : is_(is), name_(std::move(name)) {}
+  Reader(std::istream& is, std::string name) : RinexLineSource(is, std::move(name)) {}
 
   ObservationData read() {
     readHeader();
@@ -67,14 +67,7 @@ class Reader {
   }
 
  private:
-  bool next(std::string& line) {
-    if (!std::getline(is_, line)) return false;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    ++line_no_;
-    return true;
-  }
 
-  [[noreturn]] void fail(const std::string& what) const { throw RinexError(name_, line_no_, what); }
 
   void readHeader() {
     std::string line;
@@ -331,9 +324,6 @@ class Reader {
     }
   }
 
-  std::istream& is_;
-  std::string name_;
-  int line_no_ = 0;
   double version_ = 0;
   bool skip_types_ = false;
   std::string unknown_sys_letters_;

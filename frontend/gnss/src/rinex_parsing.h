@@ -1,6 +1,7 @@
 #pragma once
 // Fixed-column field parsing shared by the RINEX readers (private to the module).
 #include <charconv>
+#include <istream>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -74,6 +75,26 @@ inline double requireDouble(std::string_view field, const std::string& file, int
   if (!v) throw RinexError(file, line, std::string("missing ") + what);
   return *v;
 }
+
+/// The lines of one RINEX file with their numbers, so that every error names file and line.
+class RinexLineSource {
+ public:
+  RinexLineSource(std::istream& is, std::string name) : is_(is), name_(std::move(name)) {}
+
+ protected:
+  /// The next line without its CR (files written on Windows); false at the end.
+  bool next(std::string& line) {
+    if (!std::getline(is_, line)) return false;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    ++line_no_;
+    return true;
+  }
+  [[noreturn]] void fail(const std::string& what) const { throw RinexError(name_, line_no_, what); }
+
+  std::istream& is_;
+  std::string name_;
+  int line_no_ = 0;
+};
 
 /// Two-digit years of RINEX 2: 80-99 -> 19xx, 00-79 -> 20xx.
 inline int fullYear(int y) { return y < 100 ? (y < 80 ? 2000 + y : 1900 + y) : y; }
