@@ -66,7 +66,7 @@ OptimizerResult NonlinearOptimizer::optimize(const FactorGraph& graph, Values& v
         result.termination = OptimizerResult::Termination::kDiverged;
         break;
       }
-      if (delta.norm() <= params_.step_tolerance * (1.0 + params_.step_tolerance)) {
+      if (delta.norm() <= params_.step_tolerance) {
         result.termination = OptimizerResult::Termination::kStepConverged;
         break;
       }
@@ -108,7 +108,7 @@ OptimizerResult NonlinearOptimizer::optimize(const FactorGraph& graph, Values& v
         lambda *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
         nu = 2.0;
         system.linearize(values);
-        if (delta.norm() <= params_.step_tolerance * (1.0 + params_.step_tolerance)) {
+        if (delta.norm() <= params_.step_tolerance) {
           result.termination = OptimizerResult::Termination::kStepConverged;
           stop = true;
         } else if (decrease <= params_.relative_cost_tolerance * std::max(cost + decrease, 1e-300)) {
@@ -116,7 +116,7 @@ OptimizerResult NonlinearOptimizer::optimize(const FactorGraph& graph, Values& v
           stop = true;
         }
       } else {
-        if (delta.norm() <= params_.step_tolerance * (1.0 + params_.step_tolerance)) {
+        if (delta.norm() <= params_.step_tolerance) {
           result.termination = OptimizerResult::Termination::kStepConverged;
           stop = true;
           break;

@@ -25,7 +25,7 @@ struct OptimizerParams {
   int max_iterations = 50;
   /// Stop when (F_old − F_new) / F_old falls below this.
   double relative_cost_tolerance = 1e-10;
-  /// Stop when |δ| ≤ step_tolerance · (|x| + step_tolerance), |x| the norm of the tangent step scale (1).
+  /// Stop when the tangent step's norm |δ| falls below this.
   double step_tolerance = 1e-10;
   /// Wall-clock budget in seconds for the whole optimization.
   double time_budget_s = std::numeric_limits<double>::infinity();
