@@ -1,0 +1,12 @@
+# imgiv::estimator — the GNSS/INS sliding-window smoother (issue 7) and its dataset runner.
+find_package(yaml-cpp REQUIRED)
+
+imgiv_add_module(NAME estimator
+  SOURCES
+    src/estimator.cpp
+    src/snapshot_solution.cpp
+    src/gnss_measurement_builder.cpp
+    src/dataset_runner.cpp
+  DEPENDS imgiv::core imgiv::factors imgiv::gnss
+  PRIVATE_DEPENDS yaml-cpp)
+imgiv_package_dependency(yaml-cpp)

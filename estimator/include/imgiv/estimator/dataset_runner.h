@@ -1,0 +1,57 @@
+#pragma once
+// The dataset runner: a thin client of Estimator over a dataset folder
+// (docs/dataset-format.md: config.yaml, imu.csv, gnss/obs.rnx, gnss/nav.rnx). It reads the
+// calibration (IMU noise, gravity, GNSS noise model) from config.yaml, feeds the IMU and the
+// GNSS epochs in time order, and writes epochs.csv, trajectory.tum and summary.json.
+// groundtruth.csv, when present, is read by the evaluation only (after the estimator has
+// produced each epoch; never passed to it). imgiv's own SPP (gnss::SppSolver, RAIM on) runs on
+// the same epochs as the baseline and as the approximate position of the atmospheric models.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "imgiv/estimator/estimator.h"
+#include "imgiv/estimator/gnss_measurement_builder.h"
+
+namespace imgiv::estimator {
+
+struct RunOptions {
+  std::string dataset;
+  std::string out_dir;  // empty: write nothing
+  EstimatorOptions estimator;
+  GnssNoiseOptions gnss;
+  bool read_config_noise = true;  // take IMU/GNSS noise and gravity from config.yaml
+  double max_duration_s = 0.0;    // > 0: stop after this many seconds of data
+  std::function<void(double fraction)> progress;
+};
+
+/// Error statistics of one solution over the evaluated epochs [m].
+struct ErrorStats {
+  int epochs = 0;
+  double h_mean = 0, h_rms = 0, h_p95 = 0, h_max = 0;
+  double v_mean = 0, v_rms = 0, v_p95 = 0, v_max = 0;
+};
+
+struct RunSummary {
+  int gnss_epochs = 0;
+  int output_epochs = 0;
+  int evaluated_epochs = 0;  // initialized, with truth
+  int ok = 0, degraded = 0, not_initialized = 0, failed = 0;
+  bool has_truth = false;
+  double init_time_s = 0;    // from the first IMU sample to the window start
+  ErrorStats smoother;
+  ErrorStats spp;            // SPP at the same epochs (those with a valid SPP fix)
+  double nees_mean = 0;      // mean of eᵀ P⁻¹ e, 3-D ENU position
+  double frac_e_3sigma = 0, frac_n_3sigma = 0, frac_u_3sigma = 0;
+  double solve_p50_s = 0, solve_p99_s = 0, solve_max_s = 0;
+  double wall_time_s = 0;
+  int marginalizations = 0;
+};
+
+/// Runs the dataset; throws std::runtime_error naming the file on a read error.
+RunSummary runDataset(const RunOptions& options);
+
+/// The JSON text of a summary.
+std::string toJson(const RunSummary& s);
+
+}  // namespace imgiv::estimator

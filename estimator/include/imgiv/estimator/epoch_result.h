@@ -1,0 +1,42 @@
+#pragma once
+// What the estimator hands back for each output epoch (a GNSS epoch that became a keyframe).
+#include <string>
+
+#include <Eigen/Core>
+
+namespace imgiv::estimator {
+
+enum class EpochStatus { kOk, kDegraded, kNotInitialized, kFailed };
+const char* toString(EpochStatus status);
+
+/// Number of factors of each sensor block in the window at the epoch.
+struct FactorCounts {
+  int imu = 0;
+  int pseudorange = 0;
+  int doppler = 0;
+  int vision = 0;
+  int clock = 0;       // clock bias and drift process factors
+  int prior = 0;       // PriorFactor<T> (initialization)
+  int marginal = 0;    // LinearPriorFactor left by marginalization
+  int total() const { return imu + pseudorange + doppler + vision + clock + prior + marginal; }
+};
+
+struct EpochResult {
+  double t_s = 0.0;  // GPS seconds
+  EpochStatus status = EpochStatus::kNotInitialized;
+  std::string reason;  // "ok" or why not
+  bool has_position = false;
+  /// Position of the IMU (antenna at zero lever arm) in ECEF, and in ENU at the output origin
+  /// (EstimatorOptions::enu_origin_ecef, or the anchor when not set).
+  Eigen::Vector3d position_ecef = Eigen::Vector3d::Zero();
+  Eigen::Vector3d position_enu = Eigen::Vector3d::Zero();
+  /// Marginal covariance of position_enu [m²] (from core's Marginals, ψ included).
+  Eigen::Matrix3d covariance_enu = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d velocity_enu = Eigen::Vector3d::Zero();
+  double solve_time_s = 0.0;     // optimization + marginalization + marginals of this epoch
+  int iterations = 0;
+  int satellites = 0;            // pseudoranges used at this epoch
+  FactorCounts factors;
+};
+
+}  // namespace imgiv::estimator

@@ -1,0 +1,149 @@
+#pragma once
+// The GNSS/INS sliding-window smoother (issue 7), an embeddable object fed in time order:
+//   addImu(sample)            every IMU sample (time-ordered, before the GNSS epochs they cover)
+//   addGnss(t, measurements)  a GNSS epoch of already-corrected SatelliteMeasurements
+//   addFeatures(t, features)  a camera frame of (feature id, normalized-plane point)
+// No file I/O. Keys as factors/README.md: P Q V B C D per keyframe index, Y(0) the yaw offset.
+//
+// Initialization without truth:
+//  1. Standstill: while the IMU is still (|a − ā| < 0.3 m/s², |ω − ω̄| < 0.05 rad/s per
+//     sample), the means give the gravity direction (roll, pitch) and the gyro bias.
+//  2. After the first motion the attitude and velocity are propagated by the IMU (strapdown
+//     with the standstill gyro bias, accelerometer bias 0) in a w frame of arbitrary yaw.
+//  3. When the GNSS Doppler velocity (snapshot solution) and the IMU velocity both exceed
+//     yaw_init_speed_mps horizontally, their heading difference rotates the IMU state into a
+//     w frame parallel to ENU at the anchor (GVINS's yaw alignment), the anchor is the snapshot
+//     position of that epoch and the clocks its clocks: the window starts.
+//  The yaw offset ψ = Y(0) is then a pure gauge (rotating w about the vertical and ψ together
+//  leaves every factor unchanged), held at 0 by a tight prior; the heading is the body's.
+//
+// Window: a keyframe at every GNSS epoch at least keyframe_interval_s after the last one
+// (default 0.5 s: 5 IMU-integrated seconds in a 10-keyframe window; the GNSS epochs in between
+// are not used, see GnssMeasurementBuilder for why decimation plus inflated correlated errors).
+// Each keyframe has its own GNSS factors (pseudorange + Doppler, no interpolation), an
+// ImuFactor and clock factors to the previous keyframe. Past window_size keyframes the
+// oldest is marginalized (core's marginalize(): Schur complement into a LinearPriorFactor with
+// the first-estimate linearization held). A bounded number of LM iterations per epoch.
+// Vision factors are not in this first cut: addFeatures() only counts frames.
+#include <chrono>
+#include <deque>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "imgiv/core/factor_graph.h"
+#include "imgiv/core/rot3.h"
+#include "imgiv/core/values.h"
+#include "imgiv/estimator/epoch_result.h"
+#include "imgiv/estimator/snapshot_solution.h"
+#include "imgiv/factors/gnss_receiver_model.h"
+#include "imgiv/factors/imu_preintegration.h"
+#include "imgiv/factors/satellite_measurement.h"
+
+namespace imgiv::estimator {
+
+struct FeatureObservation {
+  std::int64_t id = 0;
+  Eigen::Vector2d point = Eigen::Vector2d::Zero();  // undistorted, on the normalized plane
+};
+
+struct EstimatorOptions {
+  /// IMU noise densities and gravity (gravity_w = (0, 0, −g)); gravity_magnitude ≤ 0 takes
+  /// |ā| of the standstill instead of imu.gravity_w.
+  factors::ImuParams imu;
+  double gravity_magnitude = 0.0;
+  int window_size = 10;
+  double keyframe_interval_s = 0.5;
+  int max_iterations = 6;
+  double time_budget_s = 0.1;
+  double min_standstill_s = 1.0;
+  double yaw_init_speed_mps = 0.8;
+  int min_satellites = 6;  // below: degraded
+  /// Receiver clock process noise (two-state model) in m²/s and m²/s³.
+  double clock_q_bias_m2_per_s = 1.0;
+  double clock_q_drift_m2_per_s3 = 0.1;
+  /// Initial priors of the first keyframe (σ).
+  double prior_position_m = 5.0;
+  double prior_velocity_mps = 0.3;
+  double prior_roll_pitch_rad = 0.03;
+  double prior_heading_rad = 0.3;
+  double prior_accel_bias_mps2 = 0.1;
+  double prior_gyro_bias_radps = 0.003;
+  /// Output origin of EpochResult::position_enu; the anchor when not set.
+  std::optional<Eigen::Vector3d> enu_origin_ecef;
+  /// Compute the ENU covariance with Marginals (the expensive part of an epoch).
+  bool compute_covariance = true;
+};
+
+class Estimator {
+ public:
+  explicit Estimator(EstimatorOptions options = {});
+  ~Estimator();
+
+  void addImu(const factors::ImuSample& sample);
+  /// Returns a result for a GNSS epoch that is an output epoch (every epoch before the
+  /// window starts, every keyframe after); std::nullopt for the decimated epochs.
+  std::optional<EpochResult> addGnss(double t_s, const std::vector<factors::SatelliteMeasurement>& meas);
+  void addFeatures(double t_s, const std::vector<FeatureObservation>& features);
+
+  bool initialized() const { return window_started_; }
+  /// GPS time at which the window started (NaN before), and the first sample's time.
+  double initializationTime() const { return init_time_s_; }
+  double firstSampleTime() const { return first_imu_t_; }
+  const factors::EcefAnchor* anchor() const { return anchor_.get(); }
+  const FactorGraph& graph() const { return graph_; }
+  const Values& values() const { return values_; }
+  int keyframesInWindow() const { return static_cast<int>(window_.size()); }
+  int marginalizations() const { return marginalizations_; }
+  int frames() const { return frames_; }
+
+ private:
+  struct Keyframe {
+    std::uint64_t index;
+    double t;
+    int satellites;
+  };
+  void updateStandstill(const factors::ImuSample& s);
+  void propagateInit(const factors::ImuSample& s0, const factors::ImuSample& s1);
+  EpochResult notInitialized(double t, const std::string& reason) const;
+  void startWindow(double t, const std::vector<factors::SatelliteMeasurement>& meas,
+                   const SnapshotSolution& snap, double heading_correction);
+  void addGnssFactors(std::uint64_t k, const std::vector<factors::SatelliteMeasurement>& meas);
+  void marginalizeOldest();
+  EpochResult solveAndReport(double t, int satellites, std::chrono::steady_clock::time_point t0);
+  FactorCounts countFactors() const;
+  void trimImuBuffer(double t_keep);
+
+  EstimatorOptions opt_;
+  std::shared_ptr<factors::ImuParams> imu_params_;
+  std::vector<factors::ImuSample> imu_;
+  double first_imu_t_;
+  // Standstill and strapdown propagation before the window.
+  bool moving_ = false;
+  int still_count_ = 0;
+  Eigen::Vector3d acc_sum_ = Eigen::Vector3d::Zero(), gyr_sum_ = Eigen::Vector3d::Zero();
+  double standstill_end_t_;
+  bool attitude_ready_ = false;
+  Rot3 R_init_;
+  Eigen::Vector3d v_init_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d bg_init_ = Eigen::Vector3d::Zero();
+  double gravity_ = 9.81;
+  std::optional<Eigen::Vector3d> last_fix_;
+  // The window.
+  bool window_started_ = false;
+  double init_time_s_;
+  std::unique_ptr<factors::EcefAnchor> anchor_;
+  Eigen::Matrix3d R_out_ = Eigen::Matrix3d::Identity();  // anchor ENU → output ENU
+  Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
+  FactorGraph graph_;
+  Values values_;
+  std::deque<Keyframe> window_;
+  std::uint64_t next_index_ = 0;
+  int marginalizations_ = 0;
+  int frames_ = 0;
+};
+
+}  // namespace imgiv::estimator

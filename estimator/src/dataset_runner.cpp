@@ -1,0 +1,321 @@
+#include "imgiv/estimator/dataset_runner.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+
+#include <Eigen/Geometry>
+#include <yaml-cpp/yaml.h>
+
+#include "imgiv/gnss/geodesy.h"
+#include "imgiv/gnss/rinex_navigation_reader.h"
+#include "imgiv/gnss/rinex_observation_reader.h"
+#include "imgiv/gnss/spp.h"
+
+namespace imgiv::estimator {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kC = 299792458.0;
+
+struct TruthRow {
+  double t;
+  Eigen::Vector3d p;
+};
+
+// "t_ns, f1, f2, ..." rows; '#' lines skipped. Throws naming file and line.
+std::vector<std::vector<double>> readCsv(const std::string& path, std::size_t min_fields,
+                                         std::vector<std::int64_t>* t_ns) {
+  std::ifstream is(path);
+  if (!is) throw std::runtime_error(path + ": cannot open");
+  std::vector<std::vector<double>> rows;
+  std::string line;
+  int n = 0;
+  while (std::getline(is, line)) {
+    ++n;
+    if (line.empty() || line[0] == '#') continue;
+    std::stringstream ss(line);
+    std::string field;
+    std::vector<double> row;
+    bool first = true;
+    while (std::getline(ss, field, ',')) {
+      try {
+        if (first) {
+          t_ns->push_back(std::stoll(field));
+          first = false;
+        } else {
+          row.push_back(std::stod(field));
+        }
+      } catch (const std::exception&) {
+        throw std::runtime_error(path + ":" + std::to_string(n) + ": not a number: '" + field + "'");
+      }
+    }
+    if (row.size() + 1 < min_fields)
+      throw std::runtime_error(path + ":" + std::to_string(n) + ": expected " + std::to_string(min_fields) + " fields");
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const std::size_t i = static_cast<std::size_t>(std::floor(pos));
+  const std::size_t j = std::min(i + 1, v.size() - 1);
+  return v[i] + (pos - static_cast<double>(i)) * (v[j] - v[i]);
+}
+
+ErrorStats stats(const std::vector<double>& h, const std::vector<double>& v) {
+  ErrorStats s;
+  s.epochs = static_cast<int>(h.size());
+  if (h.empty()) return s;
+  auto fill = [](const std::vector<double>& x, double& mean, double& rms, double& p95, double& mx) {
+    double a = 0, b = 0;
+    for (double e : x) { a += std::fabs(e); b += e * e; mx = std::max(mx, std::fabs(e)); }
+    mean = a / static_cast<double>(x.size());
+    rms = std::sqrt(b / static_cast<double>(x.size()));
+    std::vector<double> ab(x.size());
+    std::transform(x.begin(), x.end(), ab.begin(), [](double e) { return std::fabs(e); });
+    p95 = percentile(ab, 0.95);
+  };
+  fill(h, s.h_mean, s.h_rms, s.h_p95, s.h_max);
+  fill(v, s.v_mean, s.v_rms, s.v_p95, s.v_max);
+  return s;
+}
+
+void jsonStats(std::ostream& o, const char* name, const ErrorStats& s) {
+  o << "  \"" << name << "\": {\"epochs\": " << s.epochs << ", \"horizontal\": {\"mean\": " << s.h_mean
+    << ", \"rms\": " << s.h_rms << ", \"p95\": " << s.h_p95 << ", \"max\": " << s.h_max
+    << "}, \"vertical\": {\"mean\": " << s.v_mean << ", \"rms\": " << s.v_rms << ", \"p95\": " << s.v_p95
+    << ", \"max\": " << s.v_max << "}},\n";
+}
+
+}  // namespace
+
+std::string toJson(const RunSummary& s) {
+  std::ostringstream o;
+  o << std::setprecision(6) << "{\n";
+  o << "  \"gnss_epochs\": " << s.gnss_epochs << ",\n  \"output_epochs\": " << s.output_epochs
+    << ",\n  \"evaluated_epochs\": " << s.evaluated_epochs << ",\n  \"status\": {\"ok\": " << s.ok
+    << ", \"degraded\": " << s.degraded << ", \"not_initialized\": " << s.not_initialized
+    << ", \"failed\": " << s.failed << "},\n  \"has_truth\": " << (s.has_truth ? "true" : "false")
+    << ",\n  \"init_time_s\": " << s.init_time_s << ",\n";
+  jsonStats(o, "smoother", s.smoother);
+  jsonStats(o, "spp", s.spp);
+  o << "  \"nees_mean_3d\": " << s.nees_mean << ",\n  \"fraction_beyond_3sigma\": {\"e\": " << s.frac_e_3sigma
+    << ", \"n\": " << s.frac_n_3sigma << ", \"u\": " << s.frac_u_3sigma << "},\n  \"solve_time_s\": {\"p50\": "
+    << s.solve_p50_s << ", \"p99\": " << s.solve_p99_s << ", \"max\": " << s.solve_max_s
+    << "},\n  \"marginalizations\": " << s.marginalizations << ",\n  \"wall_time_s\": " << s.wall_time_s << "\n}\n";
+  return o.str();
+}
+
+RunSummary runDataset(const RunOptions& ro) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  const fs::path dir(ro.dataset);
+  EstimatorOptions eo = ro.estimator;
+  GnssNoiseOptions go = ro.gnss;
+  std::optional<Eigen::Vector3d> origin;
+  double yaw_w_to_enu = 0.0;
+  std::string obs_path = (dir / "gnss/obs.rnx").string(), nav_path = (dir / "gnss/nav.rnx").string();
+  std::string imu_path = (dir / "imu.csv").string();
+  const fs::path config = dir / "config.yaml";
+  if (fs::exists(config)) {
+    YAML::Node y;
+    try {
+      y = YAML::LoadFile(config.string());
+    } catch (const std::exception& e) {
+      throw std::runtime_error(config.string() + ": " + e.what());
+    }
+    if (ro.read_config_noise && y["imu"]) {
+      const YAML::Node imu = y["imu"];
+      eo.imu.accel_noise_density = imu["accelerometer_noise_density"].as<double>(eo.imu.accel_noise_density);
+      eo.imu.accel_random_walk = imu["accelerometer_random_walk"].as<double>(eo.imu.accel_random_walk);
+      eo.imu.gyro_noise_density = imu["gyroscope_noise_density"].as<double>(eo.imu.gyro_noise_density);
+      eo.imu.gyro_random_walk = imu["gyroscope_random_walk"].as<double>(eo.imu.gyro_random_walk);
+      eo.gravity_magnitude = imu["gravity_magnitude"].as<double>(eo.gravity_magnitude);
+    }
+    if (y["gnss"]) {
+      const YAML::Node g = y["gnss"];
+      if (g["observations"]) obs_path = (dir / g["observations"].as<std::string>()).string();
+      if (g["navigation"]) nav_path = (dir / g["navigation"].as<std::string>()).string();
+      if (ro.read_config_noise) {
+        go.elevation_mask_deg = g["elevation_mask_deg"].as<double>(go.elevation_mask_deg);
+        go.code_sigma_a_m = g["pseudorange_sigma_a_m"].as<double>(go.code_sigma_a_m);
+        go.code_sigma_b_m = g["pseudorange_sigma_b_m"].as<double>(go.code_sigma_b_m);
+        go.multipath_sigma_m = g["multipath_sigma_m"].as<double>(go.multipath_sigma_m);
+        go.tropo_zenith_sigma_m = g["troposphere_zenith_residual_m"].as<double>(go.tropo_zenith_sigma_m);
+        go.iono_relative_sigma = g["ionosphere_relative_residual"].as<double>(go.iono_relative_sigma);
+        go.doppler_sigma_a_mps = g["doppler_sigma_a_mps"].as<double>(go.doppler_sigma_a_mps);
+        go.doppler_sigma_b_mps = g["doppler_sigma_b_mps"].as<double>(go.doppler_sigma_b_mps);
+        eo.clock_q_bias_m2_per_s = g["receiver_clock_q_bias_s2_per_s"].as<double>(eo.clock_q_bias_m2_per_s / (kC * kC)) * kC * kC;
+        eo.clock_q_drift_m2_per_s3 = g["receiver_clock_q_drift_s2_per_s3"].as<double>(eo.clock_q_drift_m2_per_s3 / (kC * kC)) * kC * kC;
+      }
+    }
+    // The w frame's origin: the output ENU frame of the evaluation (not a state of the truth).
+    if (y["truth"] && y["truth"]["origin_ecef_m"]) {
+      const auto o = y["truth"]["origin_ecef_m"].as<std::vector<double>>();
+      if (o.size() == 3) origin = Eigen::Vector3d(o[0], o[1], o[2]);
+      yaw_w_to_enu = y["truth"]["yaw_w_to_enu_rad"].as<double>(0.0);
+    }
+  }
+  eo.enu_origin_ecef = origin;
+
+  // Inputs.
+  std::vector<std::int64_t> imu_t;
+  const auto imu_rows = readCsv(imu_path, 7, &imu_t);
+  const gnss::NavigationData nav = gnss::readRinexNavigationFiles({nav_path});
+  const gnss::ObservationData obs = gnss::readRinexObservation(obs_path);
+  gnss::SppSolver spp(nav, obs.header);
+  GnssMeasurementBuilder builder(nav, obs.header, go);
+  Estimator est(eo);
+
+  // Truth, for the evaluation only.
+  std::vector<TruthRow> truth;
+  const fs::path gt_path = dir / "groundtruth.csv";
+  if (fs::exists(gt_path) && origin) {
+    std::vector<std::int64_t> gt_t;
+    const auto gt = readCsv(gt_path.string(), 4, &gt_t);
+    const Eigen::Matrix3d Rz = Eigen::AngleAxisd(yaw_w_to_enu, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    truth.reserve(gt.size());
+    for (std::size_t i = 0; i < gt.size(); ++i)
+      truth.push_back({static_cast<double>(gt_t[i]) * 1e-9, Rz * Eigen::Vector3d(gt[i][0], gt[i][1], gt[i][2])});
+  }
+  auto truthAt = [&](double t) -> std::optional<Eigen::Vector3d> {
+    auto it = std::lower_bound(truth.begin(), truth.end(), t, [](const TruthRow& r, double x) { return r.t < x; });
+    if (it == truth.end() || it == truth.begin()) {
+      if (it != truth.end() && std::fabs(it->t - t) < 1e-6) return it->p;
+      return std::nullopt;
+    }
+    const TruthRow& b = *it;
+    const TruthRow& a = *(it - 1);
+    const double s = (t - a.t) / (b.t - a.t);
+    return Eigen::Vector3d((1 - s) * a.p + s * b.p);
+  };
+
+  std::ofstream epochs_csv, tum;
+  if (!ro.out_dir.empty()) {
+    fs::create_directories(ro.out_dir);
+    epochs_csv.open(fs::path(ro.out_dir) / "epochs.csv");
+    tum.open(fs::path(ro.out_dir) / "trajectory.tum");
+    if (!epochs_csv || !tum) throw std::runtime_error(ro.out_dir + ": cannot write outputs");
+    epochs_csv << "t_gps_s,status,reason,sats,e,n,u,sigma_e,sigma_n,sigma_u,solve_ms,factors_imu,factors_pr,"
+                  "factors_dopp,factors_clock,factors_prior,factors_marg";
+    if (!truth.empty()) epochs_csv << ",truth_e,truth_n,truth_u,err_e,err_n,err_u,hpe,vpe,nees,spp_hpe,spp_vpe";
+    epochs_csv << "\n" << std::setprecision(10);
+    tum << "# t_gps_s x_e y_n z_u qx qy qz qw (position only: identity orientation)\n" << std::setprecision(12);
+  }
+
+  RunSummary sum;
+  sum.has_truth = !truth.empty();
+  std::vector<double> h_err, v_err, spp_h, spp_v, nees, solve;
+  int beyond_e = 0, beyond_n = 0, beyond_u = 0;
+  std::size_t imu_i = 0;
+  const double t_first = imu_t.empty() ? 0.0 : static_cast<double>(imu_t.front()) * 1e-9;
+  const Eigen::Vector3d origin_ecef = origin.value_or(Eigen::Vector3d::Zero());
+  std::optional<Eigen::Vector3d> last_rx;
+  for (std::size_t ei = 0; ei < obs.epochs.size(); ++ei) {
+    const gnss::ObservationEpoch& epoch = obs.epochs[ei];
+    if (epoch.flag > 1) continue;
+    const double t = epoch.time.gpsSeconds();
+    if (ro.max_duration_s > 0 && t - t_first > ro.max_duration_s) break;
+    while (imu_i < imu_rows.size() && static_cast<double>(imu_t[imu_i]) * 1e-9 <= t + 1e-9) {
+      const auto& r = imu_rows[imu_i];
+      est.addImu(factors::ImuSample{static_cast<double>(imu_t[imu_i]) * 1e-9, Eigen::Vector3d(r[3], r[4], r[5]),
+                                    Eigen::Vector3d(r[0], r[1], r[2])});
+      ++imu_i;
+    }
+    ++sum.gnss_epochs;
+    const gnss::SppSolution sppsol = spp.solve(epoch);
+    if (sppsol.valid) last_rx = sppsol.position_ecef;
+    if (!last_rx) continue;
+    const auto meas = builder.build(epoch, *last_rx);
+    const std::optional<EpochResult> res = est.addGnss(t, meas);
+    if (ro.progress && ei % 100 == 0) ro.progress(static_cast<double>(ei) / static_cast<double>(obs.epochs.size()));
+    if (!res) continue;
+    ++sum.output_epochs;
+    switch (res->status) {
+      case EpochStatus::kOk: ++sum.ok; break;
+      case EpochStatus::kDegraded: ++sum.degraded; break;
+      case EpochStatus::kNotInitialized: ++sum.not_initialized; break;
+      case EpochStatus::kFailed: ++sum.failed; break;
+    }
+    const bool solved = res->status == EpochStatus::kOk || res->status == EpochStatus::kDegraded;
+    if (solved) solve.push_back(res->solve_time_s);
+    const Eigen::Vector3d sig = res->covariance_enu.diagonal().cwiseMax(0.0).cwiseSqrt();
+    if (epochs_csv.is_open()) {
+      epochs_csv << t << "," << toString(res->status) << ",\"" << res->reason << "\"," << res->satellites << ","
+                 << res->position_enu.x() << "," << res->position_enu.y() << "," << res->position_enu.z() << ","
+                 << sig.x() << "," << sig.y() << "," << sig.z() << "," << res->solve_time_s * 1e3 << ","
+                 << res->factors.imu << "," << res->factors.pseudorange << "," << res->factors.doppler << ","
+                 << res->factors.clock << "," << res->factors.prior << "," << res->factors.marginal;
+      if (res->has_position)
+        tum << t << " " << res->position_enu.x() << " " << res->position_enu.y() << " " << res->position_enu.z()
+            << " 0 0 0 1\n";
+    }
+    std::optional<Eigen::Vector3d> tr = truth.empty() ? std::nullopt : truthAt(t);
+    if (tr && res->has_position) {
+      const Eigen::Vector3d e = res->position_enu - *tr;
+      const double hpe = e.head<2>().norm(), vpe = std::fabs(e.z());
+      double q = std::numeric_limits<double>::quiet_NaN();
+      double spp_hpe = q, spp_vpe = q;
+      if (sppsol.valid) {
+        const Eigen::Vector3d es = gnss::ecefToEnu(sppsol.position_ecef, origin_ecef) - *tr;
+        spp_hpe = es.head<2>().norm();
+        spp_vpe = std::fabs(es.z());
+      }
+      if (solved) {
+        q = e.dot(res->covariance_enu.ldlt().solve(e));
+        h_err.push_back(hpe);
+        v_err.push_back(e.z());
+        nees.push_back(q);
+        beyond_e += std::fabs(e.x()) > 3 * sig.x();
+        beyond_n += std::fabs(e.y()) > 3 * sig.y();
+        beyond_u += std::fabs(e.z()) > 3 * sig.z();
+        if (sppsol.valid) {
+          spp_h.push_back(spp_hpe);
+          spp_v.push_back(gnss::ecefToEnu(sppsol.position_ecef, origin_ecef).z() - tr->z());
+        }
+      }
+      if (epochs_csv.is_open())
+        epochs_csv << "," << tr->x() << "," << tr->y() << "," << tr->z() << "," << e.x() << "," << e.y() << ","
+                   << e.z() << "," << hpe << "," << vpe << "," << q << "," << spp_hpe << "," << spp_vpe;
+    } else if (epochs_csv.is_open() && !truth.empty()) {
+      epochs_csv << ",,,,,,,,,,,";
+    }
+    if (epochs_csv.is_open()) epochs_csv << "\n";
+  }
+  sum.evaluated_epochs = static_cast<int>(h_err.size());
+  sum.init_time_s = est.initialized() ? est.initializationTime() - est.firstSampleTime() : -1.0;
+  sum.smoother = stats(h_err, v_err);
+  sum.spp = stats(spp_h, spp_v);
+  if (!nees.empty()) {
+    double a = 0;
+    for (double x : nees) a += x;
+    sum.nees_mean = a / static_cast<double>(nees.size());
+    const double n = static_cast<double>(nees.size());
+    sum.frac_e_3sigma = beyond_e / n;
+    sum.frac_n_3sigma = beyond_n / n;
+    sum.frac_u_3sigma = beyond_u / n;
+  }
+  sum.solve_p50_s = percentile(solve, 0.5);
+  sum.solve_p99_s = percentile(solve, 0.99);
+  sum.solve_max_s = solve.empty() ? 0.0 : *std::max_element(solve.begin(), solve.end());
+  sum.marginalizations = est.marginalizations();
+  sum.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  if (!ro.out_dir.empty()) {
+    std::ofstream js(fs::path(ro.out_dir) / "summary.json");
+    js << toJson(sum);
+  }
+  return sum;
+}
+
+}  // namespace imgiv::estimator

@@ -1,0 +1,333 @@
+#include "imgiv/estimator/estimator.h"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include <Eigen/Geometry>
+
+#include "imgiv/core/linear_prior_factor.h"
+#include "imgiv/core/marginals.h"
+#include "imgiv/core/nonlinear_optimizer.h"
+#include "imgiv/core/schur_marginalization.h"
+#include "imgiv/estimator/snapshot_solution.h"
+#include "imgiv/factors/clock_factors.h"
+#include "imgiv/factors/doppler_factor.h"
+#include "imgiv/factors/geodetic.h"
+#include "imgiv/factors/imu_factor.h"
+#include "imgiv/factors/prior_factor.h"
+#include "imgiv/factors/pseudorange_factor.h"
+
+namespace imgiv::estimator {
+
+using namespace imgiv::symbol_shorthand;
+using factors::Vector1;
+using factors::Vector4;
+using factors::Vector6;
+
+const char* toString(EpochStatus status) {
+  switch (status) {
+    case EpochStatus::kOk: return "ok";
+    case EpochStatus::kDegraded: return "degraded";
+    case EpochStatus::kNotInitialized: return "not_initialized";
+    case EpochStatus::kFailed: return "failed";
+  }
+  return "unknown";
+}
+
+namespace {
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kStillAccel = 0.3;   // m/s², ~10σ of one 200 Hz sample of the sim's IMU
+constexpr double kStillGyro = 0.05;   // rad/s
+
+Eigen::Matrix3d rz(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
+
+Eigen::Matrix3d ecefToEnu(const Eigen::Vector3d& p_ecef) {
+  const factors::Geodetic g = factors::ecefToGeodetic(p_ecef);
+  return factors::rotationEnuToEcef(g.latitude_rad, g.longitude_rad).transpose();
+}
+}  // namespace
+
+Estimator::Estimator(EstimatorOptions options)
+    : opt_(std::move(options)),
+      imu_params_(std::make_shared<factors::ImuParams>(opt_.imu)),
+      first_imu_t_(kNaN),
+      standstill_end_t_(kNaN),
+      init_time_s_(kNaN) {
+  if (opt_.window_size < 2) throw std::invalid_argument("EstimatorOptions: window_size must be >= 2");
+  if (opt_.keyframe_interval_s <= 0.0)
+    throw std::invalid_argument("EstimatorOptions: keyframe_interval_s must be > 0");
+}
+
+Estimator::~Estimator() = default;
+
+void Estimator::addImu(const factors::ImuSample& s) {
+  if (!imu_.empty() && s.t_s <= imu_.back().t_s)
+    throw std::invalid_argument("Estimator::addImu: samples must be in increasing time");
+  if (imu_.empty()) first_imu_t_ = s.t_s;
+  if (!moving_) updateStandstill(s);
+  else if (!window_started_ && attitude_ready_ && !imu_.empty()) propagateInit(imu_.back(), s);
+  imu_.push_back(s);
+}
+
+void Estimator::updateStandstill(const factors::ImuSample& s) {
+  if (still_count_ >= 20) {
+    const Eigen::Vector3d a_mean = acc_sum_ / still_count_, w_mean = gyr_sum_ / still_count_;
+    if ((s.acc - a_mean).norm() > kStillAccel || (s.gyr - w_mean).norm() > kStillGyro) {
+      moving_ = true;
+      standstill_end_t_ = imu_.back().t_s;
+      if (standstill_end_t_ - first_imu_t_ < opt_.min_standstill_s) return;  // too short: no attitude
+      // At rest the specific force is R_wbᵀ (0, 0, g): R_wb takes its direction to +z (yaw free).
+      R_init_ = Rot3(Eigen::Matrix3d(
+          Eigen::Quaterniond::FromTwoVectors(a_mean.normalized(), Eigen::Vector3d::UnitZ())));
+      bg_init_ = w_mean;
+      gravity_ = opt_.gravity_magnitude > 0.0 ? opt_.gravity_magnitude : a_mean.norm();
+      imu_params_->gravity_w = Eigen::Vector3d(0.0, 0.0, -gravity_);
+      v_init_.setZero();
+      attitude_ready_ = true;
+      propagateInit(imu_.back(), s);
+      return;
+    }
+  }
+  acc_sum_ += s.acc;
+  gyr_sum_ += s.gyr;
+  ++still_count_;
+}
+
+void Estimator::propagateInit(const factors::ImuSample& s0, const factors::ImuSample& s1) {
+  const double dt = s1.t_s - s0.t_s;
+  const Eigen::Vector3d w = 0.5 * (s0.gyr + s1.gyr) - bg_init_;
+  const Rot3 R1 = R_init_ * Rot3::Exp(w * dt);
+  const Eigen::Vector3d a = 0.5 * (R_init_.matrix() * s0.acc + R1.matrix() * s1.acc) + imu_params_->gravity_w;
+  v_init_ += a * dt;
+  R_init_ = R1;
+}
+
+void Estimator::addFeatures(double /*t_s*/, const std::vector<FeatureObservation>& /*features*/) { ++frames_; }
+
+EpochResult Estimator::notInitialized(double t, const std::string& reason) const {
+  EpochResult r;
+  r.t_s = t;
+  r.status = EpochStatus::kNotInitialized;
+  r.reason = reason;
+  return r;
+}
+
+std::optional<EpochResult> Estimator::addGnss(double t, const std::vector<factors::SatelliteMeasurement>& meas) {
+  if (!window_started_) {
+    if (imu_.empty() || imu_.back().t_s < t - 0.05) return notInitialized(t, "no IMU data up to the epoch");
+    const SnapshotSolution snap = solveSnapshot(meas, last_fix_.value_or(Eigen::Vector3d::Zero()));
+    if (!snap.valid) return notInitialized(t, "too few satellites for a snapshot fix");
+    last_fix_ = snap.position_ecef;
+    EpochResult r = notInitialized(t, "");
+    r.has_position = true;
+    r.position_ecef = snap.position_ecef;
+    const Eigen::Vector3d origin = opt_.enu_origin_ecef.value_or(snap.position_ecef);
+    const Eigen::Matrix3d Rne = ecefToEnu(origin);
+    r.position_enu = Rne * (snap.position_ecef - origin);
+    r.covariance_enu = Rne * snap.covariance_ecef * Rne.transpose();
+    r.satellites = snap.used;
+    if (!moving_) { r.reason = "standstill: yaw unobservable"; return r; }
+    if (!attitude_ready_) { r.reason = "no standstill at the start: cannot level"; return r; }
+    if (!snap.velocity_valid) { r.reason = "moving: no Doppler velocity for yaw"; return r; }
+    const Eigen::Vector3d v_enu = ecefToEnu(snap.position_ecef) * snap.velocity_ecef;
+    const double s_gnss = v_enu.head<2>().norm(), s_imu = v_init_.head<2>().norm();
+    if (s_gnss < opt_.yaw_init_speed_mps || s_imu < opt_.yaw_init_speed_mps) {
+      r.reason = "moving: waiting for speed to align yaw";
+      return r;
+    }
+    const double heading = std::atan2(v_enu.y(), v_enu.x()) - std::atan2(v_init_.y(), v_init_.x());
+    startWindow(t, meas, snap, heading);
+    return solveAndReport(t, static_cast<int>(meas.size()), std::chrono::steady_clock::now());
+  }
+  if (t - window_.back().t < opt_.keyframe_interval_s - 1e-6) return std::nullopt;
+  const auto t0 = std::chrono::steady_clock::now();
+  const Keyframe& last = window_.back();
+  const std::uint64_t i = last.index, k = next_index_++;
+  const double dt = t - last.t;
+  const Vector6 bias_i = values_.at<Vector6>(B(i));
+  factors::ImuPreintegration pim(imu_params_, bias_i);
+  try {
+    pim.addSamplesBetween(imu_, last.t, t);
+  } catch (const std::invalid_argument& e) {
+    EpochResult r;
+    r.t_s = t;
+    r.status = EpochStatus::kFailed;
+    r.reason = std::string("IMU does not cover the keyframe interval: ") + e.what();
+    --next_index_;
+    return r;
+  }
+  Eigen::Vector3d p_j, v_j;
+  Rot3 R_j;
+  pim.predict(values_.at<Eigen::Vector3d>(P(i)), values_.at<Rot3>(Q(i)), values_.at<Eigen::Vector3d>(V(i)),
+              bias_i, &p_j, &R_j, &v_j);
+  values_.insert(P(k), p_j);
+  values_.insert(Q(k), R_j);
+  values_.insert(V(k), v_j);
+  values_.insert(B(k), bias_i);
+  const Vector1 d_i = values_.at<Vector1>(D(i));
+  values_.insert(C(k), Vector4(values_.at<Vector4>(C(i)) + Vector4::Constant(d_i(0) * dt)));
+  values_.insert(D(k), d_i);
+  graph_.add(std::make_shared<factors::ImuFactor>(P(i), Q(i), V(i), B(i), P(k), Q(k), V(k), B(k),
+                                                  std::move(pim), static_cast<std::int64_t>(k)));
+  graph_.add(std::make_shared<factors::ClockBiasFactor>(
+      C(i), C(k), D(i), dt,
+      factors::ClockBiasFactor::noiseFromDensities(opt_.clock_q_bias_m2_per_s, opt_.clock_q_drift_m2_per_s3, dt),
+      static_cast<std::int64_t>(i)));
+  graph_.add(std::make_shared<factors::ClockDriftFactor>(
+      D(i), D(k), factors::ClockDriftFactor::noiseFromDensity(opt_.clock_q_drift_m2_per_s3, dt),
+      static_cast<std::int64_t>(i)));
+  addGnssFactors(k, meas);
+  window_.push_back({k, t, static_cast<int>(meas.size())});
+  if (static_cast<int>(window_.size()) > opt_.window_size) marginalizeOldest();
+  trimImuBuffer(t - 1.0);
+  return solveAndReport(t, static_cast<int>(meas.size()), t0);
+}
+
+void Estimator::startWindow(double t, const std::vector<factors::SatelliteMeasurement>& meas,
+                            const SnapshotSolution& snap, double heading_correction) {
+  anchor_ = std::make_unique<factors::EcefAnchor>(snap.position_ecef);
+  origin_ = opt_.enu_origin_ecef.value_or(snap.position_ecef);
+  R_out_ = ecefToEnu(origin_) * anchor_->rotationEnuToEcef();
+  const std::uint64_t k = next_index_++;
+  const Eigen::Matrix3d Rz = rz(heading_correction);
+  const Rot3 R0(Eigen::Matrix3d(Rz * R_init_.matrix()));
+  Vector6 b0;
+  b0 << Eigen::Vector3d::Zero(), bg_init_;
+  Vector1 d0;
+  d0 << snap.drift_mps;
+  Vector1 y0 = Vector1::Zero();
+  values_.insert(P(k), Eigen::Vector3d::Zero().eval());
+  values_.insert(Q(k), R0);
+  values_.insert(V(k), Eigen::Vector3d(Rz * v_init_));
+  values_.insert(B(k), b0);
+  values_.insert(C(k), Vector4(snap.clocks_m));
+  values_.insert(D(k), d0);
+  values_.insert(Y(0), y0);
+  using factors::PriorFactor;
+  graph_.add(std::make_shared<PriorFactor<Eigen::Vector3d>>(
+      P(k), Eigen::Vector3d::Zero(), NoiseModel::Isotropic(3, opt_.prior_position_m)));
+  graph_.add(std::make_shared<PriorFactor<Eigen::Vector3d>>(
+      V(k), Eigen::Vector3d(Rz * v_init_), NoiseModel::Isotropic(3, opt_.prior_velocity_mps)));
+  // Attitude: roll/pitch from the standstill, heading from the Doppler alignment; the prior is
+  // stated in w (δθ_w) and applied in the body tangent of PriorFactor<Rot3> (δθ_b = R_wbᵀ δθ_w).
+  const Eigen::Vector3d s_w(opt_.prior_roll_pitch_rad, opt_.prior_roll_pitch_rad, opt_.prior_heading_rad);
+  const Eigen::Matrix3d cov_w = s_w.array().square().matrix().asDiagonal();
+  graph_.add(std::make_shared<PriorFactor<Rot3>>(
+      Q(k), R0, NoiseModel::Gaussian(R0.matrix().transpose() * cov_w * R0.matrix())));
+  Vector6 sb;
+  sb << Eigen::Vector3d::Constant(opt_.prior_accel_bias_mps2), Eigen::Vector3d::Constant(opt_.prior_gyro_bias_radps);
+  graph_.add(std::make_shared<PriorFactor<Vector6>>(B(k), b0, NoiseModel::Diagonal(sb)));
+  graph_.add(std::make_shared<PriorFactor<Vector4>>(C(k), Vector4(snap.clocks_m), NoiseModel::Isotropic(4, 30.0)));
+  graph_.add(std::make_shared<PriorFactor<Vector1>>(D(k), d0, NoiseModel::Isotropic(1, 1.0)));
+  // ψ is a gauge once the heading is in the state: held at 0 (w parallel to ENU at the anchor).
+  graph_.add(std::make_shared<PriorFactor<Vector1>>(Y(0), y0, NoiseModel::Isotropic(1, 1e-3)));
+  addGnssFactors(k, meas);
+  window_.push_back({k, t, static_cast<int>(meas.size())});
+  window_started_ = true;
+  init_time_s_ = t;
+  trimImuBuffer(t - 1.0);
+}
+
+void Estimator::addGnssFactors(std::uint64_t k, const std::vector<factors::SatelliteMeasurement>& meas) {
+  for (const auto& m : meas) {
+    graph_.add(std::make_shared<factors::PseudorangeFactor>(factors::GnssStateKeys::single(P(k), C(k), Y(0)), m,
+                                                            *anchor_));
+    if (m.has_doppler) {
+      factors::GnssStateKeys keys = factors::GnssStateKeys::single(P(k), D(k), Y(0));
+      keys.v_i = V(k);
+      graph_.add(std::make_shared<factors::DopplerFactor>(keys, m, *anchor_));
+    }
+  }
+}
+
+void Estimator::marginalizeOldest() {
+  const std::uint64_t k = window_.front().index;
+  const std::vector<Key> keys{P(k), Q(k), V(k), B(k), C(k), D(k)};
+  const std::vector<FactorHandle> handles = factorsTouching(graph_, keys);
+  MarginalizationResult res = marginalize(graph_, values_, handles, keys);
+  for (FactorHandle h : handles) graph_.remove(h);
+  for (Key key : keys) values_.erase(key);
+  if (res.prior) graph_.add(res.prior);
+  window_.pop_front();
+  ++marginalizations_;
+}
+
+void Estimator::trimImuBuffer(double t_keep) {
+  std::size_t n = 0;
+  while (n + 1 < imu_.size() && imu_[n + 1].t_s < t_keep) ++n;
+  if (n > 1000) imu_.erase(imu_.begin(), imu_.begin() + static_cast<std::ptrdiff_t>(n));
+}
+
+FactorCounts Estimator::countFactors() const {
+  FactorCounts c;
+  for (const auto& f : graph_.slots()) {
+    if (!f) continue;
+    const Factor* p = f.get();
+    if (dynamic_cast<const factors::ImuFactor*>(p)) ++c.imu;
+    else if (dynamic_cast<const factors::PseudorangeFactor*>(p)) ++c.pseudorange;
+    else if (dynamic_cast<const factors::DopplerFactor*>(p)) ++c.doppler;
+    else if (dynamic_cast<const factors::ClockBiasFactor*>(p) || dynamic_cast<const factors::ClockDriftFactor*>(p)) ++c.clock;
+    else if (dynamic_cast<const LinearPriorFactor*>(p)) ++c.marginal;
+    else if (p->block() == SensorBlock::kVision) ++c.vision;
+    else ++c.prior;
+  }
+  return c;
+}
+
+EpochResult Estimator::solveAndReport(double t, int satellites, std::chrono::steady_clock::time_point t0) {
+  EpochResult r;
+  r.t_s = t;
+  r.satellites = satellites;
+  const std::uint64_t k = window_.back().index;
+  OptimizerParams params;
+  params.method = OptimizerParams::Method::kLevenbergMarquardt;
+  params.max_iterations = opt_.max_iterations;
+  params.time_budget_s = opt_.time_budget_s;
+  NonlinearOptimizer optimizer(params);
+  try {
+    const OptimizerResult res = optimizer.optimize(graph_, values_);
+    r.iterations = res.iterations;
+    for (const auto& f : graph_.slots())
+      if (auto* imu = dynamic_cast<factors::ImuFactor*>(f.get()))
+        imu->reintegrateIfNeeded(values_.at<Vector6>(imu->keys()[3]));
+    const Eigen::Vector3d p_w = values_.at<Eigen::Vector3d>(P(k));
+    const double psi = values_.at<Vector1>(Y(0))(0);
+    const Eigen::Matrix3d Rz = rz(psi);
+    r.has_position = true;
+    r.position_ecef = anchor_->toEcef(p_w, psi);
+    r.position_enu = ecefToEnu(origin_) * (r.position_ecef - origin_);
+    r.velocity_enu = R_out_ * Rz * values_.at<Eigen::Vector3d>(V(k));
+    if (opt_.compute_covariance) {
+      const Marginals marginals(graph_, values_);
+      const Eigen::MatrixXd S = marginals.jointMarginalCovariance({P(k), Y(0)});
+      Eigen::Matrix<double, 3, 4> J;
+      J.leftCols<3>() = Rz;
+      J.col(3) = Rz * Eigen::Vector3d(-p_w.y(), p_w.x(), 0.0);
+      r.covariance_enu = R_out_ * (J * S * J.transpose()) * R_out_.transpose();
+    }
+    if (res.termination == OptimizerResult::Termination::kDiverged ||
+        res.termination == OptimizerResult::Termination::kLambdaTooLarge) {
+      r.status = EpochStatus::kFailed;
+      r.reason = "optimizer: " + toString(res.termination);
+    } else if (satellites < opt_.min_satellites) {
+      r.status = EpochStatus::kDegraded;
+      r.reason = "few satellites (" + std::to_string(satellites) + ")";
+    } else if (res.termination == OptimizerResult::Termination::kTimeBudget) {
+      r.status = EpochStatus::kDegraded;
+      r.reason = "time budget reached";
+    } else {
+      r.status = EpochStatus::kOk;
+      r.reason = "ok";
+    }
+  } catch (const std::exception& e) {
+    r.status = EpochStatus::kFailed;
+    r.reason = std::string("solve: ") + e.what();
+  }
+  r.factors = countFactors();
+  r.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace imgiv::estimator

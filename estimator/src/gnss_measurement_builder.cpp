@@ -1,0 +1,98 @@
+#include "imgiv/estimator/gnss_measurement_builder.h"
+
+#include <cmath>
+
+#include "imgiv/gnss/geodesy.h"
+#include "imgiv/gnss/ionosphere.h"
+#include "imgiv/gnss/satellite_state.h"
+#include "imgiv/gnss/signal.h"
+#include "imgiv/gnss/troposphere.h"
+
+namespace imgiv::estimator {
+
+using gnss::GnssSystem;
+
+GnssMeasurementBuilder::GnssMeasurementBuilder(const gnss::NavigationData& nav, const gnss::ObservationHeader& header,
+                                               GnssNoiseOptions options)
+    : nav_(nav), header_(header), opt_(options) {
+  for (const auto& [system, types] : header_.obs_types) {
+    if (system != GnssSystem::kGps && system != GnssSystem::kGlonass && system != GnssSystem::kGalileo &&
+        system != GnssSystem::kBeidou && system != GnssSystem::kQzss)
+      continue;
+    const std::string code = gnss::primaryPseudorangeCode(system, types);
+    if (!code.empty()) codes_[system] = code;
+  }
+}
+
+std::vector<factors::SatelliteMeasurement> GnssMeasurementBuilder::build(const gnss::ObservationEpoch& epoch,
+                                                                          const Eigen::Vector3d& rx) const {
+  std::vector<factors::SatelliteMeasurement> out;
+  const gnss::Geodetic g = gnss::ecefToGeodetic(rx);
+  const gnss::KlobucharCoefficients klob = nav_.gps_klobuchar.value_or(gnss::KlobucharCoefficients{});
+  const double mask = opt_.elevation_mask_deg * gnss::kPi / 180.0;
+  for (const auto& so : epoch.satellites) {
+    auto cit = codes_.find(so.sat.system);
+    if (cit == codes_.end()) continue;
+    const std::string& code = cit->second;
+    const gnss::ObservationValue* pr = so.find(code);
+    if (pr == nullptr || pr->value <= 0.0) continue;
+    const gnss::SelectedEphemeris eph = nav_.select(so.sat, epoch.time);
+    if (!eph) continue;
+    int channel = 0;
+    if (eph.glonass != nullptr) {
+      channel = eph.glonass->frequency_channel;
+      auto hs = header_.glonass_slots.find(so.sat.prn);
+      if (hs != header_.glonass_slots.end()) channel = hs->second;
+    }
+    const double freq = gnss::carrierFrequency(so.sat.system, code[1], channel);
+    if (freq <= 0.0) continue;
+    gnss::GnssTime t_tx = epoch.time - pr->value / gnss::kSpeedOfLight;
+    gnss::SatelliteState st;
+    double tgd = 0.0;
+    if (eph.kepler != nullptr) {
+      t_tx -= gnss::satelliteClockBias(*eph.kepler, t_tx);
+      st = gnss::computeSatelliteState(*eph.kepler, t_tx);
+      tgd = gnss::groupDelayMeters(*eph.kepler, code);
+    } else {
+      t_tx -= gnss::satelliteClockBias(*eph.glonass, t_tx);
+      st = gnss::computeSatelliteState(*eph.glonass, t_tx);
+    }
+    if (st.health != 0) continue;
+    const gnss::ElevationAzimuth azel = gnss::elevationAzimuth(rx, st.position_m);
+    if (azel.elevation < mask) continue;
+    const double sin_el = std::sin(azel.elevation);
+    factors::SatelliteMeasurement m;
+    m.sat_id = so.sat.toIndex();
+    m.system = so.sat.system == GnssSystem::kQzss ? 0 : static_cast<int>(so.sat.system);
+    m.t_gps_s = epoch.time.gpsSeconds();
+    m.sat_pos_ecef_m = st.position_m;
+    m.sat_vel_ecef_mps = st.velocity_mps;
+    m.sat_clock_bias_m = gnss::kSpeedOfLight * st.clock_bias_s;
+    m.sat_clock_drift_mps = gnss::kSpeedOfLight * st.clock_drift_sps;
+    // groupDelayMeters is what SPP subtracts from the pseudorange; the factor adds tgd_m to the prediction.
+    m.tgd_m = tgd;
+    const double s = gnss::kFrequencyL1 / freq;
+    m.iono_m = gnss::klobucharDelay(klob, epoch.time, g, azel) * s * s;
+    m.tropo_m = gnss::saastamoinenDelay(g, azel.elevation);
+    m.pseudorange_m = pr->value;
+    const double f = so.sat.system == GnssSystem::kGlonass ? opt_.glonass_factor : 1.0;
+    const double var_w = opt_.code_sigma_a_m * opt_.code_sigma_a_m +
+                         opt_.code_sigma_b_m * opt_.code_sigma_b_m / (sin_el * sin_el);
+    const double var_c = (opt_.multipath_sigma_m * opt_.multipath_sigma_m +
+                          opt_.tropo_zenith_sigma_m * opt_.tropo_zenith_sigma_m) / (sin_el * sin_el) +
+                         std::pow(opt_.iono_relative_sigma * m.iono_m, 2);
+    m.sigma_pseudorange_m = f * std::sqrt(var_w + opt_.correlated_inflation * var_c);
+    std::string d_code = code;
+    d_code[0] = 'D';
+    if (const gnss::ObservationValue* d = so.find(d_code); d != nullptr && d->value != 0.0) {
+      m.has_doppler = true;
+      m.range_rate_mps = factors::SatelliteMeasurement::rangeRateFromDoppler(d->value, gnss::kSpeedOfLight / freq);
+      m.sigma_range_rate_mps = f * std::sqrt(opt_.doppler_sigma_a_mps * opt_.doppler_sigma_a_mps +
+                                             opt_.doppler_sigma_b_mps * opt_.doppler_sigma_b_mps / (sin_el * sin_el));
+    }
+    out.push_back(m);
+  }
+  return out;
+}
+
+}  // namespace imgiv::estimator

@@ -1,0 +1,88 @@
+#include "imgiv/estimator/snapshot_solution.h"
+
+#include <cmath>
+#include <map>
+
+#include <Eigen/Dense>
+
+#include "imgiv/factors/geodetic.h"
+
+namespace imgiv::estimator {
+namespace {
+constexpr double kOmegaOverC = factors::wgs84::kEarthRotationRate / factors::wgs84::kSpeedOfLight;
+}
+
+SnapshotSolution solveSnapshot(const std::vector<factors::SatelliteMeasurement>& meas,
+                               const Eigen::Vector3d& initial) {
+  SnapshotSolution sol;
+  std::map<int, int> cols;  // system -> column
+  for (const auto& m : meas)
+    if (m.system >= 0 && m.system < 4 && !cols.count(m.system))
+      cols[m.system] = 3 + static_cast<int>(cols.size());
+  const int nx = 3 + static_cast<int>(cols.size());
+  const int n = static_cast<int>(meas.size());
+  if (n < nx + 1) return sol;  // one redundant measurement at least
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(nx);
+  x.head<3>() = initial;
+  Eigen::MatrixXd H(n, nx);
+  Eigen::VectorXd r(n);
+  bool converged = false;
+  for (int iter = 0; iter < 12 && !converged; ++iter) {
+    H.setZero();
+    const Eigen::Vector3d p = x.head<3>();
+    for (int i = 0; i < n; ++i) {
+      const auto& m = meas[i];
+      const Eigen::Vector3d d = m.sat_pos_ecef_m - p;
+      const double range = d.norm();
+      const double sagnac = kOmegaOverC * (m.sat_pos_ecef_m.x() * p.y() - m.sat_pos_ecef_m.y() * p.x());
+      const double pred = range + sagnac + x(cols.at(m.system)) - m.sat_clock_bias_m + m.tgd_m + m.iono_m + m.tropo_m;
+      const double w = 1.0 / m.sigma_pseudorange_m;
+      r(i) = (m.pseudorange_m - pred) * w;
+      H.block<1, 3>(i, 0) = -(d / range).transpose() * w;
+      H(i, cols.at(m.system)) = w;
+    }
+    const Eigen::VectorXd dx = H.colPivHouseholderQr().solve(r);
+    x += dx;
+    converged = dx.norm() < 1e-4;
+  }
+  if (!converged) return sol;
+  sol.valid = true;
+  sol.used = n;
+  sol.position_ecef = x.head<3>();
+  const Eigen::MatrixXd cov = (H.transpose() * H).inverse();
+  sol.covariance_ecef = cov.topLeftCorner<3, 3>();
+  for (const auto& [sys, col] : cols) sol.clocks_m(sys) = x(col);
+
+  // Velocity and drift from the range rates.
+  std::vector<const factors::SatelliteMeasurement*> dop;
+  for (const auto& m : meas)
+    if (m.has_doppler) dop.push_back(&m);
+  if (dop.size() < 5) return sol;
+  const Eigen::Vector3d p = sol.position_ecef;
+  Eigen::Vector4d y = Eigen::Vector4d::Zero();
+  Eigen::MatrixXd G(dop.size(), 4);
+  Eigen::VectorXd v(dop.size());
+  for (int iter = 0; iter < 2; ++iter) {  // linear in (v, drift): two passes suffice
+    for (std::size_t i = 0; i < dop.size(); ++i) {
+      const auto& m = *dop[i];
+      const Eigen::Vector3d u = (m.sat_pos_ecef_m - p).normalized();
+      const Eigen::Vector3d vr = y.head<3>();
+      const Eigen::Vector3d& ps = m.sat_pos_ecef_m;
+      const Eigen::Vector3d& vs = m.sat_vel_ecef_mps;
+      const double sagnac_rate =
+          kOmegaOverC * (vs.x() * p.y() + ps.x() * vr.y() - vs.y() * p.x() - ps.y() * vr.x());
+      const double pred = u.dot(vs - vr) + sagnac_rate + y(3) - m.sat_clock_drift_mps;
+      const double w = 1.0 / m.sigma_range_rate_mps;
+      v(i) = (m.range_rate_mps - pred) * w;
+      G.block<1, 3>(i, 0) = (-u + kOmegaOverC * Eigen::Vector3d(-ps.y(), ps.x(), 0.0)).transpose() * w;
+      G(i, 3) = w;
+    }
+    y += G.colPivHouseholderQr().solve(v);
+  }
+  sol.velocity_ecef = y.head<3>();
+  sol.drift_mps = y(3);
+  sol.velocity_valid = true;
+  return sol;
+}
+
+}  // namespace imgiv::estimator

@@ -1,0 +1,58 @@
+// imgiv run: the GNSS/INS sliding-window smoother over a dataset folder (issue 7); writes
+// epochs.csv, trajectory.tum and summary.json into --out (estimator/dataset_runner.h).
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include <unistd.h>
+
+#include <imgiv/estimator/dataset_runner.h>
+
+#include "command_registry.h"
+
+namespace {
+
+struct Opts {
+  std::string dataset;
+  std::string out;
+  int window = 10;
+  double keyframe_interval = 0.5;
+  int iterations = 6;
+  double inflation = 10.0;
+  double duration = 0.0;
+};
+
+int run(const Opts& o) {
+  imgiv::estimator::RunOptions ro;
+  ro.dataset = o.dataset;
+  ro.out_dir = o.out;
+  ro.estimator.window_size = o.window;
+  ro.estimator.keyframe_interval_s = o.keyframe_interval;
+  ro.estimator.max_iterations = o.iterations;
+  ro.gnss.correlated_inflation = o.inflation;
+  ro.max_duration_s = o.duration;
+  if (isatty(STDERR_FILENO))
+    ro.progress = [](double f) { std::fprintf(stderr, "\r[%-50s] %3d%%", std::string(static_cast<int>(50 * f), '#').c_str(), static_cast<int>(100 * f)); };
+  const imgiv::estimator::RunSummary s = imgiv::estimator::runDataset(ro);
+  if (ro.progress) std::fprintf(stderr, "\n");
+  std::cout << imgiv::estimator::toJson(s);
+  return 0;
+}
+
+imgiv::tools::CommandRun setup(CLI::App& app) {
+  auto o = std::make_shared<Opts>();
+  app.add_option("dataset", o->dataset, "dataset folder (docs/dataset-format.md)")->required()->check(CLI::ExistingDirectory);
+  app.add_option("--out", o->out, "output folder (epochs.csv, trajectory.tum, summary.json)")->required();
+  app.add_option("--window", o->window, "keyframes in the window")->capture_default_str();
+  app.add_option("--keyframe-interval", o->keyframe_interval, "seconds between keyframes")->capture_default_str();
+  app.add_option("--iterations", o->iterations, "LM iterations per epoch at most")->capture_default_str();
+  app.add_option("--correlated-inflation", o->inflation,
+                 "variance factor of the time-correlated GNSS errors (multipath, atmosphere)")->capture_default_str();
+  app.add_option("--duration", o->duration, "stop after this many seconds of data (0: all)")->capture_default_str();
+  return [o] { return run(*o); };
+}
+
+const imgiv::tools::CommandRegistration kRun{"run", "GNSS/INS sliding-window smoother over a dataset", setup};
+
+}  // namespace
