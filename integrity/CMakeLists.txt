@@ -6,4 +6,9 @@ imgiv_add_module(NAME integrity
   SOURCES
     src/statistics.cpp
     src/risk_allocation.cpp
+    src/fused_analysis.cpp
+    src/fault_detection.cpp
+    src/protection_level.cpp
+    src/exclusion.cpp
+    src/paper_mode.cpp
   DEPENDS imgiv::core Boost::headers)

@@ -1,2 +1,5 @@
 imgiv_add_test(NAME test_integrity_statistics SOURCES test_statistics.cpp test_risk_allocation.cpp
                DEPENDS imgiv::integrity LABELS integrity)
+imgiv_add_test(NAME test_integrity_fused SOURCES test_fused_analysis.cpp
+               DEPENDS imgiv::integrity LABELS integrity)
+target_include_directories(test_integrity_fused PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)

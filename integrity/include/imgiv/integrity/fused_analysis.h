@@ -1,0 +1,88 @@
+#pragma once
+// The fused quantities of ../shared/DESIGN.md, "Integrity", from the smoother's
+// factorization (no dense inverse): with A the whitened Jacobian, H = AᵀA and G the 3 × n
+// map from a state increment to the ENU position error of the newest epoch,
+//   P = G H⁻¹ Gᵀ                      position covariance (ξ_q = √P_qq, eq. 30),
+//   K = G H⁻¹ Aᵀ                      hat rows in whitened units (B_s of eqs. 23, 33: a
+//                                     block's columns of K),
+//   h_m = a_mᵀ H⁻¹ a_m, r_m = 1 − h_m leverages and redundancies,
+//   e = S̃ b, S̃ = I − A H⁻¹ Aᵀ          post-fit whitened residuals (eqs. 9–13),
+// and, for a fault of whitened direction u (a unit vector e_m, or several rows: a satellite
+// over the window, a bias step over several intervals), its position effect K u and the
+// non-centrality it puts into its block's statistic, d_u = Σ_{i in test rows} (S̃ u)_i²
+// (for u = e_m: d_m = Σ_i S̃_im²), so that slope_q = |(K u)_q| / √d_u (eq. 35 with d_u in
+// place of τ_mm; in unwhitened units |K_qm| σ_m / √d_m).
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "imgiv/core/marginals.h"
+#include "imgiv/core/row_info.h"
+#include "imgiv/core/sparse_linear_system.h"
+
+namespace imgiv::integrity {
+
+/// A fault of shape `values` (whitened units: a bias β_i on row i is β_i / σ_i) on `rows`.
+struct FaultDirection {
+  std::vector<int> rows;
+  Eigen::VectorXd values;
+};
+
+/// e_m.
+FaultDirection unitRowFault(int row);
+/// The same physical bias on every row (a satellite's pseudorange over the window):
+/// whitened values 1/σ_i.
+FaultDirection constantBiasFault(const SparseLinearSystem& system, std::vector<int> rows);
+
+struct FaultSlope {
+  Eigen::Vector3d position_effect = Eigen::Vector3d::Zero();  // K u
+  double noncentrality = 0.0;                                 // d_u
+  Eigen::Vector3d slope = Eigen::Vector3d::Zero();            // |K u|_q / √d_u (+∞ if d_u ≈ 0)
+};
+
+/// Per-axis max of slopes (the Max(Slope_mq) of eqs. 36, 38, 40); 0 for an empty list.
+Eigen::Vector3d maxSlope(const std::vector<FaultSlope>& slopes);
+
+using RowFilter = std::function<bool(int row, const RowInfo& info)>;
+
+class FusedAnalysis {
+ public:
+  /// marginals: of the linearized system at the solution (it and its factorization must
+  /// outlive this object). G: 3 × dimension(), rows E, N, U.
+  FusedAnalysis(const Marginals& marginals, const Eigen::MatrixXd& G);
+
+  const SparseLinearSystem& system() const { return marginals_->system(); }
+  const Eigen::Matrix3d& positionCovariance() const { return P_; }
+  /// ξ_q = √P_qq.
+  Eigen::Vector3d positionSigma() const { return P_.diagonal().cwiseSqrt(); }
+  /// K (3 × rows), whitened.
+  const Eigen::MatrixXd& hatRows() const { return K_; }
+  const Eigen::VectorXd& leverages() const { return h_; }
+  const Eigen::VectorXd& redundancies() const { return r_; }
+  /// e = b − A H⁻¹ Aᵀ b for the system's whitened errors b (at a converged solution, b).
+  const Eigen::VectorXd& residuals() const { return e_; }
+  /// S̃ y for any whitened row vector y (one solve).
+  Eigen::VectorXd postFitResiduals(const Eigen::VectorXd& y) const;
+  /// K y: the position change the whitened row perturbation y causes.
+  Eigen::Vector3d positionChange(const Eigen::VectorXd& y) const { return K_ * y; }
+
+  /// Rows of a sensor block, optionally filtered (e.g. the last M epochs by id or row).
+  std::vector<int> rowsOf(SensorBlock block, const RowFilter& filter = {}) const;
+
+  /// Position effects, non-centralities and slopes of faults; the non-centrality is taken
+  /// over test_rows (the rows of the statistic the fault must be detected by).
+  std::vector<FaultSlope> slopes(const std::vector<FaultDirection>& faults, const std::vector<int>& test_rows) const;
+  /// The same for the single-row faults e_m of every row in rows.
+  std::vector<FaultSlope> rowSlopes(const std::vector<int>& rows, const std::vector<int>& test_rows) const;
+
+ private:
+  const Marginals* marginals_;
+  Eigen::MatrixXd G_;
+  Eigen::Matrix3d P_;
+  Eigen::MatrixXd K_;
+  Eigen::VectorXd h_, r_, e_;
+};
+
+}  // namespace imgiv::integrity

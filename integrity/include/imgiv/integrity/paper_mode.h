@@ -1,0 +1,45 @@
+#pragma once
+// The `paper` variant: eqs. (23)–(29) literally. Each sensor block s is solved alone by
+// least squares over the states its rows are related to (the paper: IMU → x_k; camera →
+// p; pseudorange → [p, δt, ψ]); in whitened units (σ folded into A_s):
+//   C_s = (A_sᵀ A_s)⁻¹                     eqs. (27), (28)
+//   B_s = C_s A_sᵀ                         eq. (23)
+//   P   = Σ_s G_s C_s G_sᵀ                 eq. (29), G_s: the position among s's columns
+//   slope_qm,s = |(G_s B_s)_qm| / √τ_mm    eq. (35), with τ_mm = (I − A_s B_s)_mm, the
+//                                          redundancy of row m in the sensor-alone solution
+// These per-sensor matrices are small (one block's rows of the newest epochs × a few
+// states), so they are dense.
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "imgiv/core/row_info.h"
+#include "imgiv/core/sparse_linear_system.h"
+#include "imgiv/integrity/fused_analysis.h"
+
+namespace imgiv::integrity {
+
+struct PaperSensorModel {
+  SensorBlock block = SensorBlock::kOther;
+  std::vector<int> rows;     // rows of the system (e.g. this block's rows of epoch k)
+  std::vector<int> columns;  // state columns the rows are solved for
+  Eigen::MatrixXd G;         // 3 × columns.size(): ENU position from those columns
+};
+
+struct PaperSensorResult {
+  SensorBlock block = SensorBlock::kOther;
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // G_s C_s G_sᵀ
+  std::vector<FaultSlope> slopes;                        // one per row (noncentrality = τ_mm)
+  Eigen::Vector3d max_slope = Eigen::Vector3d::Zero();
+};
+
+struct PaperModeResult {
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // eq. (29)
+  std::vector<PaperSensorResult> sensors;
+  Eigen::Vector3d positionSigma() const { return covariance.diagonal().cwiseSqrt(); }
+};
+
+/// Throws std::runtime_error when a sensor's A_sᵀA_s is singular on its columns.
+PaperModeResult paperMode(const SparseLinearSystem& system, const std::vector<PaperSensorModel>& sensors);
+
+}  // namespace imgiv::integrity

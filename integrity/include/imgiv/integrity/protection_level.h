@@ -1,0 +1,48 @@
+#pragma once
+// Position error bounds per fault mode, eqs. (30), (36), (38), (40), (41), (42):
+//   PEB_q,i = K_md,i ξ_q + Σ_{s faulty in mode i} Max_m(Slope_mq,s) √λ_a,s,
+// horizontal HPEB_i = √(PEB_E,i² + PEB_N,i²) with the horizontal K_md, vertical
+// VPEB_i = PEB_U,i with the vertical K_md; overall = max over the allocated modes;
+// available = HPEB < HAL (and VPEB < VAL).
+#include <limits>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "imgiv/core/row_info.h"
+#include "imgiv/integrity/risk_allocation.h"
+
+namespace imgiv::integrity {
+
+/// What a faulty sensor adds to a bound: per axis max slope and its block's λ_a.
+struct SensorFaultTerm {
+  SensorBlock block = SensorBlock::kOther;
+  Eigen::Vector3d max_slope = Eigen::Vector3d::Zero();
+  double lambda_a = 0.0;
+  /// max_slope · √λ_a (0 on an axis whose slope is 0, even if λ_a is infinite).
+  Eigen::Vector3d term() const;
+};
+
+struct ModeProtection {
+  FaultMode mode;
+  double k_md_h = 0.0, k_md_v = 0.0;
+  Eigen::Vector3d fault_term = Eigen::Vector3d::Zero();  // Σ of the faulty sensors' terms
+  Eigen::Vector3d peb_axes = Eigen::Vector3d::Zero();    // E, N with K_md,h; U with K_md,v
+  double hpeb = 0.0, vpeb = 0.0;
+};
+
+struct ProtectionLevels {
+  std::vector<ModeProtection> modes;  // allocated modes only
+  double hpeb = 0.0, vpeb = 0.0;      // max over modes
+  FaultMode worst_horizontal, worst_vertical;
+  bool available = false;
+};
+
+/// xi: ξ_q = √P_qq (E, N, U). terms: one per sensor block that an allocated mode declares
+/// faulty (kGnss for G, kImu for I, kVision for V); throws std::invalid_argument when one is
+/// missing (give a sensor that is absent a zero prior instead).
+ProtectionLevels computeProtectionLevels(const RiskAllocation& allocation, const Eigen::Vector3d& xi,
+                                         const std::vector<SensorFaultTerm>& terms, double hal,
+                                         double val = std::numeric_limits<double>::infinity());
+
+}  // namespace imgiv::integrity

@@ -1,0 +1,105 @@
+#include "imgiv/integrity/fused_analysis.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace imgiv::integrity {
+
+FaultDirection unitRowFault(int row) { return {{row}, Eigen::VectorXd::Ones(1)}; }
+
+FaultDirection constantBiasFault(const SparseLinearSystem& system, std::vector<int> rows) {
+  FaultDirection f;
+  f.values.resize(static_cast<Eigen::Index>(rows.size()));
+  for (std::size_t i = 0; i < rows.size(); ++i) f.values[static_cast<Eigen::Index>(i)] = 1.0 / system.rowInfo().at(rows[i]).sigma;
+  f.rows = std::move(rows);
+  return f;
+}
+
+Eigen::Vector3d maxSlope(const std::vector<FaultSlope>& slopes) {
+  Eigen::Vector3d m = Eigen::Vector3d::Zero();
+  for (const auto& s : slopes) m = m.cwiseMax(s.slope);
+  return m;
+}
+
+FusedAnalysis::FusedAnalysis(const Marginals& marginals, const Eigen::MatrixXd& G) : marginals_(&marginals), G_(G) {
+  const SparseLinearSystem& sys = marginals.system();
+  if (G.rows() != 3 || G.cols() != sys.dimension())
+    throw std::invalid_argument("FusedAnalysis: G must be 3 × " + std::to_string(sys.dimension()) + ", got " +
+                                std::to_string(G.rows()) + " × " + std::to_string(G.cols()));
+  const Eigen::MatrixXd HinvGt = marginals.solve(G.transpose());  // H⁻¹ Gᵀ, three solves
+  P_ = G * HinvGt;
+  P_ = 0.5 * (P_ + P_.transpose()).eval();
+  K_.resize(3, sys.rows());  // K = (A H⁻¹ Gᵀ)ᵀ
+  for (int q = 0; q < 3; ++q) K_.row(q) = sys.applyJacobian(HinvGt.col(q)).transpose();
+  h_ = marginals.leverages();
+  r_ = (Eigen::VectorXd::Ones(sys.rows()) - h_).cwiseMax(0.0);
+  e_ = postFitResiduals(sys.whitenedErrors());
+}
+
+Eigen::VectorXd FusedAnalysis::postFitResiduals(const Eigen::VectorXd& y) const {
+  const SparseLinearSystem& sys = system();
+  const Eigen::VectorXd x = marginals_->factorization().solve(Eigen::VectorXd(sys.applyJacobianTranspose(y)));
+  return y - sys.applyJacobian(x);
+}
+
+std::vector<int> FusedAnalysis::rowsOf(SensorBlock block, const RowFilter& filter) const {
+  std::vector<int> rows;
+  const auto& info = system().rowInfo();
+  for (int i = 0; i < static_cast<int>(info.size()); ++i)
+    if (info[i].block == block && (!filter || filter(i, info[i]))) rows.push_back(i);
+  return rows;
+}
+
+std::vector<FaultSlope> FusedAnalysis::slopes(const std::vector<FaultDirection>& faults,
+                                              const std::vector<int>& test_rows) const {
+  const SparseLinearSystem& sys = system();
+  const int n = sys.dimension(), m = sys.rows();
+  constexpr int kChunk = 64;
+  std::vector<FaultSlope> out(faults.size());
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(m);
+  for (std::size_t c0 = 0; c0 < faults.size(); c0 += kChunk) {
+    const int k = static_cast<int>(std::min<std::size_t>(kChunk, faults.size() - c0));
+    Eigen::MatrixXd B(n, k);  // Aᵀ u_j
+    for (int j = 0; j < k; ++j) {
+      const FaultDirection& f = faults[c0 + j];
+      if (f.values.size() != static_cast<Eigen::Index>(f.rows.size()))
+        throw std::invalid_argument("FusedAnalysis::slopes: fault rows and values differ in size");
+      for (std::size_t i = 0; i < f.rows.size(); ++i) u[f.rows[i]] = f.values[static_cast<Eigen::Index>(i)];
+      B.col(j) = sys.applyJacobianTranspose(u);
+      for (int r : f.rows) u[r] = 0.0;
+    }
+    const Eigen::MatrixXd X = marginals_->solve(B);  // H⁻¹ Aᵀ u_j
+    for (int j = 0; j < k; ++j) {
+      const FaultDirection& f = faults[c0 + j];
+      FaultSlope& s = out[c0 + j];
+      s.position_effect = G_ * X.col(j);  // K u = G H⁻¹ Aᵀ u
+      Eigen::VectorXd su = -sys.applyJacobian(X.col(j));  // S̃ u = u − A H⁻¹ Aᵀ u
+      double unorm2 = 0.0;
+      for (std::size_t i = 0; i < f.rows.size(); ++i) {
+        su[f.rows[i]] += f.values[static_cast<Eigen::Index>(i)];
+        unorm2 += f.values[static_cast<Eigen::Index>(i)] * f.values[static_cast<Eigen::Index>(i)];
+      }
+      double d = 0.0;
+      for (int r : test_rows) d += su[r] * su[r];
+      s.noncentrality = d;
+      for (int q = 0; q < 3; ++q) {
+        const double effect = std::abs(s.position_effect[q]);
+        if (d > 1e-12 * unorm2) s.slope[q] = effect / std::sqrt(d);
+        else s.slope[q] = effect > 0.0 ? std::numeric_limits<double>::infinity() : 0.0;
+      }
+    }
+  }
+  return out;
+}
+
+std::vector<FaultSlope> FusedAnalysis::rowSlopes(const std::vector<int>& rows, const std::vector<int>& test_rows) const {
+  std::vector<FaultDirection> faults;
+  faults.reserve(rows.size());
+  for (int r : rows) faults.push_back(unitRowFault(r));
+  return slopes(faults, test_rows);
+}
+
+}  // namespace imgiv::integrity

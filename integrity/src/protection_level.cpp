@@ -1,0 +1,48 @@
+#include "imgiv/integrity/protection_level.h"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace imgiv::integrity {
+
+Eigen::Vector3d SensorFaultTerm::term() const {
+  Eigen::Vector3d t;
+  for (int q = 0; q < 3; ++q) t[q] = max_slope[q] == 0.0 ? 0.0 : max_slope[q] * std::sqrt(lambda_a);
+  return t;
+}
+
+ProtectionLevels computeProtectionLevels(const RiskAllocation& allocation, const Eigen::Vector3d& xi,
+                                         const std::vector<SensorFaultTerm>& terms, double hal, double val) {
+  auto termOf = [&](SensorBlock block, const FaultMode& mode) -> Eigen::Vector3d {
+    for (const auto& t : terms)
+      if (t.block == block) return t.term();
+    throw std::invalid_argument("computeProtectionLevels: mode " + mode.name() + " needs a fault term for block " +
+                                std::string(toString(block)));
+  };
+  ProtectionLevels out;
+  bool first = true;
+  for (const ModeAllocation& a : allocation.modes) {
+    if (!a.allocated) continue;
+    ModeProtection m;
+    m.mode = a.mode;
+    m.k_md_h = a.k_md_h;
+    m.k_md_v = a.k_md_v;
+    if (a.mode.gnss()) m.fault_term += termOf(SensorBlock::kGnss, a.mode);    // (38), (41)
+    if (a.mode.imu()) m.fault_term += termOf(SensorBlock::kImu, a.mode);      // (36), (41), (42)
+    if (a.mode.vision()) m.fault_term += termOf(SensorBlock::kVision, a.mode);  // (40), (42)
+    m.peb_axes.head<2>() = a.k_md_h * xi.head<2>() + m.fault_term.head<2>();  // (30) + fault terms
+    m.peb_axes[2] = a.k_md_v * xi[2] + m.fault_term[2];
+    m.hpeb = std::hypot(m.peb_axes[0], m.peb_axes[1]);
+    m.vpeb = m.peb_axes[2];
+    if (first || m.hpeb > out.hpeb) { out.hpeb = m.hpeb; out.worst_horizontal = m.mode; }
+    if (first || m.vpeb > out.vpeb) { out.vpeb = m.vpeb; out.worst_vertical = m.mode; }
+    first = false;
+    out.modes.push_back(m);
+  }
+  if (out.modes.empty()) throw std::invalid_argument("computeProtectionLevels: no allocated mode");
+  out.available = out.hpeb < hal && out.vpeb < val;
+  return out;
+}
+
+}  // namespace imgiv::integrity

@@ -1,0 +1,191 @@
+// The fused quantities (P, K, h, r, e, d_m, slopes, multi-row faults), block tests, exclusion
+// and PEB against dense linear algebra on a small window.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "imgiv/integrity/exclusion.h"
+#include "imgiv/integrity/fault_detection.h"
+#include "imgiv/integrity/fused_analysis.h"
+#include "imgiv/integrity/protection_level.h"
+#include "imgiv/integrity/statistics.h"
+#include "integrity_toy_window.h"
+
+using namespace imgiv;
+using namespace imgiv::integrity;
+using imgiv::integrity::testing::makeToyWindow;
+
+namespace {
+std::vector<int> denseRowsOf(const SparseLinearSystem& sys, SensorBlock block) {
+  std::vector<int> rows;
+  for (int i = 0; i < sys.rows(); ++i)
+    if (sys.rowInfo()[i].block == block) rows.push_back(i);
+  return rows;
+}
+}  // namespace
+
+TEST(FusedAnalysis, QuantitiesMatchDense) {
+  auto w = makeToyWindow(5, 4, 7);
+  ASSERT_LE(w->system->dimension(), 60);
+  FusedAnalysis fa(*w->marginals, w->G);
+  const Eigen::Matrix3d P = w->G * w->Hinv * w->G.transpose();
+  EXPECT_LT((fa.positionCovariance() - P).norm(), 1e-9 * P.norm());
+  const Eigen::MatrixXd K = w->G * w->Hinv * w->A.transpose();
+  EXPECT_LT((fa.hatRows() - K).norm(), 1e-9 * K.norm());
+  const Eigen::VectorXd h = (w->A * w->Hinv * w->A.transpose()).diagonal();
+  EXPECT_LT((fa.leverages() - h).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((fa.redundancies() - (Eigen::VectorXd::Ones(h.size()) - h)).cwiseAbs().maxCoeff(), 1e-9);
+  const Eigen::VectorXd e = w->S * w->b;
+  EXPECT_LT((fa.residuals() - e).norm(), 1e-9 * e.norm());
+  // Total redundancy m − n.
+  EXPECT_NEAR(fa.redundancies().sum(), w->system->rows() - w->system->dimension(), 1e-8);
+}
+
+TEST(FusedAnalysis, SlopesWithBlockNonCentrality) {
+  auto w = makeToyWindow(5, 4, 11);
+  FusedAnalysis fa(*w->marginals, w->G);
+  const Eigen::MatrixXd K = w->G * w->Hinv * w->A.transpose();
+  for (SensorBlock block : {SensorBlock::kGnss, SensorBlock::kImu, SensorBlock::kVision}) {
+    const auto rows = fa.rowsOf(block);
+    ASSERT_EQ(rows, denseRowsOf(*w->system, block));
+    const auto slopes = fa.rowSlopes(rows, rows);
+    for (std::size_t j = 0; j < rows.size(); ++j) {
+      const int m = rows[j];
+      double d = 0;  // d_m = Σ_{i in block} S̃_im²
+      for (int i : rows) d += w->S(i, m) * w->S(i, m);
+      EXPECT_NEAR(slopes[j].noncentrality, d, 1e-9);
+      EXPECT_LE(d, w->S(m, m) + 1e-12);  // d_m ≤ r_m
+      for (int q = 0; q < 3; ++q) {
+        // Unwhitened |K_qm| σ_m / √d_m.
+        const double Kunw = K(q, m) / w->system->rowInfo()[m].sigma;
+        EXPECT_NEAR(slopes[j].slope[q], std::abs(Kunw) * w->system->rowInfo()[m].sigma / std::sqrt(d),
+                    1e-8 * (1 + slopes[j].slope[q]));
+      }
+    }
+  }
+  // When the block is the whole system, d_m = r_m.
+  std::vector<int> all(w->system->rows());
+  for (int i = 0; i < w->system->rows(); ++i) all[i] = i;
+  const auto s_all = fa.rowSlopes({3, 40}, all);
+  EXPECT_NEAR(s_all[0].noncentrality, w->S(3, 3), 1e-9);
+  EXPECT_NEAR(s_all[1].noncentrality, w->S(40, 40), 1e-9);
+}
+
+TEST(FusedAnalysis, MultiRowFaultDirections) {
+  auto w = makeToyWindow(5, 4, 13);
+  FusedAnalysis fa(*w->marginals, w->G);
+  const auto gnss = fa.rowsOf(SensorBlock::kGnss);
+  // Satellite 102 over the window, a constant pseudorange bias.
+  std::vector<int> sat;
+  for (int r : gnss)
+    if (w->system->rowInfo()[r].id == 102 && w->system->rowInfo()[r].sigma > 1.0) sat.push_back(r);  // pseudoranges
+  ASSERT_EQ(static_cast<int>(sat.size()), 5);
+  // An IMU bias step: the position rows of intervals 2 and 3.
+  const auto imu = fa.rowsOf(SensorBlock::kImu, [](int, const RowInfo& i) { return i.id >= 2; });
+  FaultDirection step;
+  for (int r : imu) step.rows.push_back(r);
+  step.values = Eigen::VectorXd::LinSpaced(static_cast<Eigen::Index>(step.rows.size()), 1.0, 2.0);
+  const std::vector<FaultDirection> faults{constantBiasFault(*w->system, sat), step};
+  const auto s = fa.slopes(faults, gnss);
+  const auto s_imu = fa.slopes({step}, fa.rowsOf(SensorBlock::kImu));
+  const Eigen::MatrixXd K = w->G * w->Hinv * w->A.transpose();
+  auto dense = [&](const FaultDirection& f, const std::vector<int>& test_rows, Eigen::Vector3d& effect) {
+    Eigen::VectorXd u = Eigen::VectorXd::Zero(w->A.rows());
+    for (std::size_t i = 0; i < f.rows.size(); ++i) u[f.rows[i]] = f.values[static_cast<Eigen::Index>(i)];
+    effect = K * u;
+    const Eigen::VectorXd su = w->S * u;
+    double d = 0;
+    for (int r : test_rows) d += su[r] * su[r];
+    return d;
+  };
+  Eigen::Vector3d effect;
+  double d = dense(faults[0], gnss, effect);
+  EXPECT_NEAR(s[0].noncentrality, d, 1e-9 * d);
+  EXPECT_LT((s[0].position_effect - effect).norm(), 1e-9 * effect.norm());
+  for (int q = 0; q < 3; ++q) EXPECT_NEAR(s[0].slope[q], std::abs(effect[q]) / std::sqrt(d), 1e-8);
+  d = dense(step, gnss, effect);
+  EXPECT_NEAR(s[1].noncentrality, d, 1e-9 * (d + 1e-9));
+  d = dense(step, fa.rowsOf(SensorBlock::kImu), effect);
+  EXPECT_NEAR(s_imu[0].noncentrality, d, 1e-9 * d);
+  EXPECT_LT((s_imu[0].position_effect - effect).norm(), 1e-9 * effect.norm());
+}
+
+TEST(FaultDetection, BlockTestAndExclusionMatchDense) {
+  auto w = makeToyWindow(5, 4, 17);
+  FusedAnalysis fa(*w->marginals, w->G);
+  const Eigen::VectorXd e = w->S * w->b;
+  const auto gnss = fa.rowsOf(SensorBlock::kGnss);
+  // Last two epochs only: the satellites' rows of epochs 3, 4.
+  const auto last = fa.rowsOf(SensorBlock::kGnss, [&](int row, const RowInfo&) { return row >= gnss[36]; });
+  ASSERT_EQ(last.size(), 24u);
+  for (const auto& rows : {gnss, last}) {
+    const BlockTest t = testBlock(SensorBlock::kGnss, rows, fa.residuals(), fa.redundancies(), 1e-3);
+    double stat = 0, red = 0;
+    for (int r : rows) {
+      stat += e[r] * e[r];
+      red += w->S(r, r);
+    }
+    EXPECT_NEAR(t.statistic, stat, 1e-9 * stat);
+    EXPECT_NEAR(t.redundancy, red, 1e-9);
+    EXPECT_EQ(t.dof, static_cast<int>(std::lround(red)));
+    EXPECT_DOUBLE_EQ(t.threshold, chiSquareThreshold(1e-3, t.dof));
+    EXPECT_EQ(t.failed, stat > t.threshold);
+  }
+  // Exclusion: a 40σ bias on one row of satellite 104 is the largest normalized residual.
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(w->A.rows());
+  const int bad = gnss[4 * 12 + 2 * 4];
+  ASSERT_EQ(w->system->rowInfo()[bad].id, 104);
+  y[bad] = 40.0;
+  const Eigen::VectorXd ey = fa.postFitResiduals(w->b + y);
+  EXPECT_LT((ey - w->S * (w->b + y)).norm(), 1e-9 * ey.norm());
+  const BlockTest t = testBlock(SensorBlock::kGnss, gnss, ey, fa.redundancies(), 1e-3);
+  EXPECT_TRUE(t.failed);
+  const ExclusionCandidate c = largestNormalizedResidual(gnss, ey, fa.redundancies(), w->system->rowInfo());
+  int best = -1;
+  double wbest = -1;
+  for (int r : gnss) {
+    const double wr = std::abs(ey[r]) / std::sqrt(w->S(r, r));
+    if (wr > wbest) { wbest = wr; best = r; }
+  }
+  EXPECT_EQ(c.row, best);
+  EXPECT_EQ(c.row, bad);
+  EXPECT_NEAR(c.normalized_residual, wbest, 1e-9 * wbest);
+  EXPECT_EQ(c.id, 104);
+  EXPECT_EQ(c.group.size(), 10u);
+}
+
+TEST(ProtectionLevel, PerModeFormula) {
+  auto w = makeToyWindow(5, 4, 19);
+  FusedAnalysis fa(*w->marginals, w->G);
+  RiskConfig rc;
+  rc.num_satellites = 6;
+  const RiskAllocation alloc = allocateRisk(rc);
+  std::vector<SensorFaultTerm> terms;
+  for (SensorBlock b : {SensorBlock::kGnss, SensorBlock::kImu, SensorBlock::kVision}) {
+    const auto rows = fa.rowsOf(b);
+    const BlockTest t = testBlock(b, rows, fa.residuals(), fa.redundancies(), 1e-5);
+    terms.push_back({b, maxSlope(fa.rowSlopes(rows, rows)), minimumDetectableNonCentrality(t, 1e-3)});
+  }
+  const Eigen::Vector3d xi = fa.positionSigma();
+  const ProtectionLevels pl = computeProtectionLevels(alloc, xi, terms, 6.0);
+  ASSERT_EQ(static_cast<int>(pl.modes.size()), alloc.allocatedCount());
+  double hmax = 0, vmax = 0;
+  for (const ModeProtection& m : pl.modes) {
+    const ModeAllocation& a = alloc.modes[m.mode.faulty];
+    Eigen::Vector3d f = Eigen::Vector3d::Zero();
+    if (m.mode.gnss()) f += terms[0].max_slope * std::sqrt(terms[0].lambda_a);
+    if (m.mode.imu()) f += terms[1].max_slope * std::sqrt(terms[1].lambda_a);
+    if (m.mode.vision()) f += terms[2].max_slope * std::sqrt(terms[2].lambda_a);
+    const double e = a.k_md_h * xi[0] + f[0], n = a.k_md_h * xi[1] + f[1];
+    EXPECT_NEAR(m.hpeb, std::sqrt(e * e + n * n), 1e-12 * m.hpeb);
+    EXPECT_NEAR(m.vpeb, a.k_md_v * xi[2] + f[2], 1e-12 * m.vpeb);
+    hmax = std::max(hmax, m.hpeb);
+    vmax = std::max(vmax, m.vpeb);
+  }
+  EXPECT_DOUBLE_EQ(pl.hpeb, hmax);
+  EXPECT_DOUBLE_EQ(pl.vpeb, vmax);
+  EXPECT_EQ(pl.available, pl.hpeb < 6.0);
+  EXPECT_GT(pl.hpeb, 0.0);
+  // A mode needing a missing sensor throws.
+  EXPECT_THROW(computeProtectionLevels(alloc, xi, {terms[0]}, 6.0), std::invalid_argument);
+}
