@@ -3,3 +3,9 @@ imgiv_add_test(NAME test_integrity_statistics SOURCES test_statistics.cpp test_r
 imgiv_add_test(NAME test_integrity_fused SOURCES test_fused_analysis.cpp
                DEPENDS imgiv::integrity LABELS integrity)
 target_include_directories(test_integrity_fused PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
+imgiv_add_test(NAME test_integrity_paper_mode SOURCES test_paper_mode.cpp
+               DEPENDS imgiv::integrity LABELS integrity)
+target_include_directories(test_integrity_paper_mode PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
+imgiv_add_test(NAME test_integrity_monte_carlo SOURCES test_monte_carlo.cpp
+               DEPENDS imgiv::integrity LABELS integrity)
+target_include_directories(test_integrity_monte_carlo PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)

@@ -1,0 +1,76 @@
+// The paper variant against a literal dense implementation of eqs. (23)–(29) and (35) in
+// unwhitened units (J, W = Σ⁻¹).
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "imgiv/integrity/paper_mode.h"
+#include "integrity_toy_window.h"
+
+using namespace imgiv;
+using namespace imgiv::integrity;
+
+TEST(PaperMode, MatchesLiteralDenseEquations) {
+  auto w = imgiv::integrity::testing::makeToyWindow(5, 4, 23);
+  const SparseLinearSystem& sys = *w->system;
+  const int k = w->epochs - 1;
+  const int px = sys.blockOffset(sys.blockIndex(w->states[k]));
+  const int pc = sys.blockOffset(sys.blockIndex(w->clocks[k]));
+  auto rowsWhere = [&](SensorBlock b, auto pred) {
+    std::vector<int> r;
+    for (int i = 0; i < sys.rows(); ++i)
+      if (sys.rowInfo()[i].block == b && pred(i)) r.push_back(i);
+    return r;
+  };
+  // Rows touching the newest state: take the ones with a nonzero in its columns.
+  auto touches = [&](int i) { return w->A.row(i).segment(px, 6).norm() > 0; };
+  std::vector<PaperSensorModel> sensors(3);
+  sensors[0].block = SensorBlock::kGnss;  // pseudorange (and Doppler) of epoch k on [p, v, δt]
+  sensors[0].rows = rowsWhere(SensorBlock::kGnss, touches);
+  sensors[0].columns = {px, px + 1, px + 2, px + 3, px + 4, px + 5, pc};
+  sensors[0].G = Eigen::MatrixXd::Zero(3, 7);
+  sensors[0].G.leftCols(3).setIdentity();
+  sensors[1].block = SensorBlock::kImu;  // the last interval on p_k
+  sensors[1].rows = rowsWhere(SensorBlock::kImu, [&](int i) { return sys.rowInfo()[i].id >= k - 2; });
+  sensors[1].columns = {px, px + 1, px + 2};
+  sensors[1].G = Eigen::MatrixXd::Identity(3, 3);
+  sensors[2].block = SensorBlock::kVision;  // the features of epoch k on p_k
+  sensors[2].rows = rowsWhere(SensorBlock::kVision, touches);
+  sensors[2].columns = {px, px + 1, px + 2};
+  sensors[2].G = Eigen::MatrixXd::Identity(3, 3);
+  ASSERT_EQ(sensors[0].rows.size(), 12u);
+  ASSERT_EQ(sensors[2].rows.size(), 8u);
+
+  const PaperModeResult r = paperMode(sys, sensors);
+
+  Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
+  for (std::size_t s = 0; s < sensors.size(); ++s) {
+    const auto& sm = sensors[s];
+    const int m = static_cast<int>(sm.rows.size()), c = static_cast<int>(sm.columns.size());
+    Eigen::MatrixXd J(m, c);  // unwhitened Jacobian: σ_i times the whitened row
+    Eigen::VectorXd sigma(m);
+    for (int i = 0; i < m; ++i) {
+      sigma[i] = sys.rowInfo()[sm.rows[i]].sigma;
+      for (int j = 0; j < c; ++j) J(i, j) = sigma[i] * w->A(sm.rows[i], sm.columns[j]);
+    }
+    const Eigen::MatrixXd W = sigma.cwiseInverse().cwiseAbs2().asDiagonal();
+    const Eigen::MatrixXd C = (J.transpose() * W * J).inverse();  // (27), (28)
+    const Eigen::MatrixXd B = C * J.transpose() * W;               // (23)
+    const Eigen::Matrix3d Ps = sm.G * C * sm.G.transpose();
+    P += Ps;                                                       // (29)
+    EXPECT_LT((r.sensors[s].covariance - Ps).norm(), 1e-9 * Ps.norm());
+    // (33)–(35): λ = ξ_b² τ_mm with τ_mm = (W (I − J B))_mm.
+    const Eigen::MatrixXd tau = W * (Eigen::MatrixXd::Identity(m, m) - J * B);
+    const Eigen::MatrixXd GB = sm.G * B;
+    for (int i = 0; i < m; ++i)
+      for (int q = 0; q < 3; ++q) {
+        if (tau(i, i) * sigma[i] * sigma[i] < 1e-10) continue;
+        const double slope = std::abs(GB(q, i)) / std::sqrt(tau(i, i));
+        EXPECT_NEAR(r.sensors[s].slopes[i].slope[q], slope, 1e-8 * (1 + slope)) << s << " " << i << " " << q;
+      }
+  }
+  EXPECT_LT((r.covariance - P).norm(), 1e-9 * P.norm());
+  // The fused covariance uses all the window's information: it is smaller than the paper's.
+  const Eigen::Matrix3d Pf = w->G * w->Hinv * w->G.transpose();
+  EXPECT_LT(Pf.trace(), r.covariance.trace());
+}
