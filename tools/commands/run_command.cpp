@@ -19,7 +19,7 @@ struct Opts {
   int window = 10;
   double keyframe_interval = 0.5;
   int iterations = 6;
-  double inflation = 10.0;
+  double inflation = 100.0;
   double duration = 0.0;
 };
 

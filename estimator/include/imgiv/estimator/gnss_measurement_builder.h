@@ -11,11 +11,16 @@
 //   ionosphere residual        r_I · I_Klobuchar, τ = 1800 s
 // The estimator weights each keyframe's pseudorange as if independent, but consecutive
 // keyframes (0.5 s apart) see the correlated errors almost unchanged, and the window plus its
-// marginalization prior accumulate them: n keyframes of the same error weighted as
-// independent would shrink its variance n-fold. So the correlated part is inflated by
-// correlated_inflation = n, the number of keyframes that share one realization within the
-// estimator's memory (default 10: the window; the IMU decorrelates older positions):
+// marginalization prior accumulate them: the Doppler-derived velocities (~1 cm/s) tie the
+// keyframe positions together, so the smoother's memory is far longer than the window and
+// n keyframes of one error realization weighted as independent shrink its variance n-fold.
+// So the correlated part is inflated by correlated_inflation = n, the number of keyframes
+// that share one realization within that memory:
 //   σ² = σ_w² + n (σ_mp² + σ_T²)/sin²el + n (r_I I)².
+// Default n = 100 (50 s at 2 Hz, a few multipath correlation times; the 1800 s atmosphere
+// residuals are then still under-weighted as biases). Measured on the sports field, 120 s,
+// seed 1: mean eᵀP⁻¹e = 22 with n = 10, 10 with 30, 4.3 with 100, 2.0 with 300, while the
+// horizontal error stays 0.51-0.56 m: the error is the slowly varying atmosphere bias.
 // Range rate: σ_d² = a_d² + b_d²/sin²el, white.
 #include <optional>
 #include <vector>
@@ -35,7 +40,7 @@ struct GnssNoiseOptions {
   double multipath_sigma_m = 0.3;
   double tropo_zenith_sigma_m = 0.03;
   double iono_relative_sigma = 0.15;
-  double correlated_inflation = 10.0;
+  double correlated_inflation = 100.0;
   double doppler_sigma_a_mps = 0.03;
   double doppler_sigma_b_mps = 0.03;
   double glonass_factor = 1.0;  // σ scale for GLONASS

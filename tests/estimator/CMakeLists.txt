@@ -1,0 +1,4 @@
+imgiv_add_test(NAME test_estimator_marginalization SOURCES test_marginalization.cpp
+               DEPENDS imgiv::estimator imgiv::sim LABELS estimator)
+imgiv_add_test(NAME test_estimator_sim SOURCES test_estimator_sim.cpp
+               DEPENDS imgiv::estimator imgiv::sim LABELS estimator)

@@ -1,0 +1,46 @@
+// End to end on a 120 s simulated sports field (seed 1, no faults): the smoother against
+// imgiv's own SPP on the same epochs, and the consistency of its ENU covariance.
+// Thresholds (looser than issue 7's, which are for the 1500 s run):
+//  * initialization after the 10 s standstill, within 20 s of the first sample;
+//  * mean horizontal error < 1.0 m and below SPP's mean at the same epochs;
+//  * mean eᵀP⁻¹e of the 3-D error in [1.0, 6.0] (3 ± 50 % is issue 7's band; a 120 s run holds
+//    ~200 epochs of strongly correlated errors, so about 3 independent samples of the bias);
+//  * at most 5 % of the epochs beyond 3σ on any axis.
+#include <filesystem>
+#include <iostream>
+
+#include <gtest/gtest.h>
+
+#include "imgiv/estimator/dataset_runner.h"
+#include "sim_dataset.h"
+
+namespace imgiv::estimator {
+namespace {
+
+TEST(EstimatorSim, SportsFieldBeatsSppAndIsConsistent) {
+  const std::string data = testing::simulatedDataset(120.0, false);
+  RunOptions ro;
+  ro.dataset = data;
+  ro.out_dir = (std::filesystem::path(data) / "run").string();
+  const RunSummary s = runDataset(ro);
+  std::cout << toJson(s);
+  ASSERT_TRUE(s.has_truth);
+  EXPECT_EQ(s.failed, 0);
+  EXPECT_GT(s.ok, 150);
+  EXPECT_GT(s.init_time_s, 9.9);  // the rig stands still for the first 10 s
+  EXPECT_LT(s.init_time_s, 20.0);
+  EXPECT_LT(s.smoother.h_mean, 1.0);
+  EXPECT_LT(s.smoother.h_mean, s.spp.h_mean);
+  EXPECT_GT(s.nees_mean, 1.0);
+  EXPECT_LT(s.nees_mean, 6.0);
+  EXPECT_LE(s.frac_e_3sigma, 0.05);
+  EXPECT_LE(s.frac_n_3sigma, 0.05);
+  EXPECT_LE(s.frac_u_3sigma, 0.05);
+  EXPECT_GT(s.marginalizations, 100);
+  for (const char* f : {"epochs.csv", "trajectory.tum", "summary.json"})
+    EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(ro.out_dir) / f)) << f;
+  std::filesystem::remove_all(data);
+}
+
+}  // namespace
+}  // namespace imgiv::estimator
