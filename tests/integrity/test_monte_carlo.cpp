@@ -64,7 +64,9 @@ TEST(MonteCarlo, FalseAlarmRate) {
     // is spread over rows of small r_m: its statistic Σ λ_i χ²(1), λ_i < 1, has a lighter tail
     // than χ²(round Σr), so its false-alarm rate is below P_FA (conservative, see
     // docs/integrity.md).
-    if (std::string(blocks[b].first) != "IMU") EXPECT_GE(upperBound(alarms[b], n, 0.0005), p_fa) << blocks[b].first;
+    if (std::string(blocks[b].first) != "IMU") {
+      EXPECT_GE(upperBound(alarms[b], n, 0.0005), p_fa) << blocks[b].first;
+    }
   }
 }
 
