@@ -7,8 +7,12 @@
 // Stages: assembly (linearize + fill H), numeric factorization, solve, selected inversion of
 // the newest keyframe's block, all leverages (full selected inversion + a_mᵀ Σ a_m). After
 // the run it prints the medians and the ratio (selected inversion + all leverages) / numeric
-// factorization, which should stay at or below 2.
+// factorization, which should stay at or below 2, twice: from the medians of the stages timed
+// each in its own loop (hot caches), and from 101 rounds that run the three stages in turn, as
+// an estimator's epoch does (the figure to quote: a load that comes and goes weighs on all
+// three alike).
 #include <algorithm>
+#include <chrono>
 #include <iostream>
 #include <map>
 #include <random>
@@ -215,7 +219,38 @@ int main(int argc, char** argv) {
   if (m.count("BM_NumericFactorization") && m.count("BM_SelectedInversionNewestKeyframe") && m.count("BM_AllLeverages")) {
     const double ratio = (m.at("BM_SelectedInversionNewestKeyframe") + m.at("BM_AllLeverages")) /
                          m.at("BM_NumericFactorization");
-    std::cout << "ratio (selected inversion newest + all leverages) / numeric factorization = " << ratio
+    std::cout << "ratio of the medians above (stages timed one after the other) = " << ratio << "\n";
+  }
+  // The same ratio with the three stages interleaved round by round, so that a load that
+  // comes and goes on a shared machine weighs on all of them alike: the figure to quote.
+  {
+    Fixture& f = fixture();
+    const int first = f.newestFirstPosition();
+    using Clock = std::chrono::steady_clock;
+    auto seconds = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); };
+    std::vector<double> fact, newest, leverages;
+    for (int round = 0; round < 101; ++round) {
+      auto t0 = Clock::now();
+      f.chol.factorize(f.system);
+      auto t1 = Clock::now();
+      f.chol.computeSelectedInverse(first);
+      auto t2 = Clock::now();
+      f.chol.computeSelectedInverse();
+      Eigen::VectorXd h = Marginals(f.system, f.chol).leverages();
+      benchmark::DoNotOptimize(h.data());
+      auto t3 = Clock::now();
+      fact.push_back(seconds(t0, t1));
+      newest.push_back(seconds(t1, t2));
+      leverages.push_back(seconds(t2, t3));
+    }
+    auto median = [](std::vector<double> v) {
+      std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+      return v[v.size() / 2];
+    };
+    const double ratio = (median(newest) + median(leverages)) / median(fact);
+    std::cout << "interleaved medians: numeric factorization " << 1e6 * median(fact) << " us, selected inversion (newest) "
+              << 1e6 * median(newest) << " us, all leverages " << 1e6 * median(leverages) << " us\n"
+              << "ratio (selected inversion newest + all leverages) / numeric factorization = " << ratio
               << (ratio <= 2.0 ? "  (target <= 2: met)" : "  (target <= 2: MISSED)") << "\n";
   }
   benchmark::Shutdown();
