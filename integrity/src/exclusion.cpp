@@ -1,6 +1,9 @@
 #include "imgiv/integrity/exclusion.h"
 
+#include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace imgiv::integrity {
 
@@ -25,6 +28,25 @@ ExclusionCandidate largestNormalizedResidual(const std::vector<int>& rows, const
       if (info[r].id == c.id && info[r].block == info[c.row].block) c.group.push_back(r);
   }
   return c;
+}
+
+std::vector<FactorHandle> factorsOfRows(const SparseLinearSystem& system, const std::vector<int>& rows) {
+  const int nf = static_cast<int>(system.factorHandles().size());
+  std::vector<FactorHandle> out;
+  for (int r : rows) {
+    if (r < 0 || r >= system.rows()) throw std::out_of_range("factorsOfRows: row " + std::to_string(r) + " outside the system");
+    // The last factor whose first row is ≤ r.
+    int lo = 0, hi = nf - 1;
+    while (lo < hi) {
+      const int mid = (lo + hi + 1) / 2;
+      if (system.factorRowOffset(mid) <= r) lo = mid;
+      else hi = mid - 1;
+    }
+    out.push_back(system.factorHandles()[lo]);
+  }
+  std::sort(out.begin(), out.end());
+  out.erase(std::unique(out.begin(), out.end()), out.end());
+  return out;
 }
 
 }  // namespace imgiv::integrity

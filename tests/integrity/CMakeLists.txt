@@ -9,3 +9,6 @@ target_include_directories(test_integrity_paper_mode PRIVATE ${PROJECT_SOURCE_DI
 imgiv_add_test(NAME test_integrity_monte_carlo SOURCES test_monte_carlo.cpp
                DEPENDS imgiv::integrity LABELS integrity)
 target_include_directories(test_integrity_monte_carlo PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
+imgiv_add_test(NAME test_integrity_exclusion SOURCES test_exclusion_loop.cpp
+               DEPENDS imgiv::integrity LABELS integrity)
+target_include_directories(test_integrity_exclusion PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)

@@ -8,7 +8,9 @@
 
 #include <Eigen/Core>
 
+#include "imgiv/core/factor_graph.h"
 #include "imgiv/core/row_info.h"
+#include "imgiv/core/sparse_linear_system.h"
 
 namespace imgiv::integrity {
 
@@ -23,5 +25,9 @@ struct ExclusionCandidate {
 ExclusionCandidate largestNormalizedResidual(const std::vector<int>& rows, const Eigen::VectorXd& residuals,
                                              const Eigen::VectorXd& redundancies, const std::vector<RowInfo>& info,
                                              double min_redundancy = 1e-6);
+
+/// The factors (handles, sorted, unique) that own the given rows: what the caller removes
+/// before re-solving.
+std::vector<FactorHandle> factorsOfRows(const SparseLinearSystem& system, const std::vector<int>& rows);
 
 }  // namespace imgiv::integrity
