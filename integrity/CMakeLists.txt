@@ -11,4 +11,5 @@ imgiv_add_module(NAME integrity
     src/protection_level.cpp
     src/exclusion.cpp
     src/paper_mode.cpp
+    src/integrity_monitor.cpp
   DEPENDS imgiv::core Boost::headers)

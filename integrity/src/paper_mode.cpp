@@ -9,7 +9,8 @@
 
 namespace imgiv::integrity {
 
-PaperModeResult paperMode(const SparseLinearSystem& system, const std::vector<PaperSensorModel>& sensors) {
+PaperModeResult paperMode(const SparseLinearSystem& system, const std::vector<PaperSensorModel>& sensors,
+                          PaperSlope slope) {
   PaperModeResult out;
   const int n = system.dimension();
   for (const PaperSensorModel& s : sensors) {
@@ -41,10 +42,11 @@ PaperModeResult paperMode(const SparseLinearSystem& system, const std::vector<Pa
     for (int i = 0; i < m; ++i) {
       FaultSlope f;
       f.position_effect = GB.col(i);
-      f.noncentrality = S(i, i);
+      const double tau = slope == PaperSlope::kMeasurementWeight ? 1.0 : S(i, i);  // whitened τ_mm
+      f.noncentrality = tau;
       for (int q = 0; q < 3; ++q) {
         const double effect = std::abs(GB(q, i));
-        f.slope[q] = S(i, i) > 1e-12 ? effect / std::sqrt(S(i, i))
+        f.slope[q] = tau > 1e-12 ? effect / std::sqrt(tau)
                                      : (effect > 0.0 ? std::numeric_limits<double>::infinity() : 0.0);
       }
       r.slopes.push_back(f);

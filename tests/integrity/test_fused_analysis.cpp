@@ -7,6 +7,7 @@
 #include "imgiv/integrity/exclusion.h"
 #include "imgiv/integrity/fault_detection.h"
 #include "imgiv/integrity/fused_analysis.h"
+#include "imgiv/integrity/integrity_monitor.h"
 #include "imgiv/integrity/protection_level.h"
 #include "imgiv/integrity/statistics.h"
 #include "integrity_toy_window.h"
@@ -186,6 +187,25 @@ TEST(ProtectionLevel, PerModeFormula) {
   EXPECT_DOUBLE_EQ(pl.vpeb, vmax);
   EXPECT_EQ(pl.available, pl.hpeb < 6.0);
   EXPECT_GT(pl.hpeb, 0.0);
+  // The one-call monitor gives the same levels.
+  std::vector<BlockSpec> specs;
+  for (SensorBlock b : {SensorBlock::kGnss, SensorBlock::kImu, SensorBlock::kVision})
+    specs.push_back({b, fa.rowsOf(b), {}, {}, 1e-5, 1e-3});
+  const EpochIntegrity ei = evaluateFused(fa, specs, alloc, 6.0);
+  EXPECT_DOUBLE_EQ(ei.levels.hpeb, pl.hpeb);
+  EXPECT_DOUBLE_EQ(ei.levels.vpeb, pl.vpeb);
+  ASSERT_EQ(ei.tests.size(), 3u);
+  for (int i = 0; i < 3; ++i) EXPECT_DOUBLE_EQ(ei.terms[i].lambda_a, terms[i].lambda_a);
+  // A multi-row fault with a larger slope raises its sensor's term: satellite 101's
+  // pseudoranges over the window.
+  std::vector<int> sat;
+  for (int r : specs[0].test_rows)
+    if (w->system->rowInfo()[r].id == 101 && w->system->rowInfo()[r].sigma > 1.0) sat.push_back(r);
+  specs[0].extra_faults = {constantBiasFault(*w->system, sat)};
+  const EpochIntegrity ei2 = evaluateFused(fa, specs, alloc, 6.0);
+  const Eigen::Vector3d sat_slope = fa.slopes(specs[0].extra_faults, specs[0].test_rows)[0].slope;
+  EXPECT_TRUE(ei2.terms[0].max_slope.isApprox(terms[0].max_slope.cwiseMax(sat_slope)));
+  EXPECT_GE(ei2.levels.hpeb, ei.levels.hpeb);
   // A mode needing a missing sensor throws.
   EXPECT_THROW(computeProtectionLevels(alloc, xi, {terms[0]}, 6.0), std::invalid_argument);
 }

@@ -1,10 +1,13 @@
 // The paper variant against a literal dense implementation of eqs. (23)–(29) and (35) in
 // unwhitened units (J, W = Σ⁻¹).
 #include <cmath>
+#include <iostream>
 
 #include <gtest/gtest.h>
 
+#include "imgiv/integrity/integrity_monitor.h"
 #include "imgiv/integrity/paper_mode.h"
+#include "imgiv/integrity/statistics.h"
 #include "integrity_toy_window.h"
 
 using namespace imgiv;
@@ -42,6 +45,7 @@ TEST(PaperMode, MatchesLiteralDenseEquations) {
   ASSERT_EQ(sensors[2].rows.size(), 8u);
 
   const PaperModeResult r = paperMode(sys, sensors);
+  const PaperModeResult rr = paperMode(sys, sensors, PaperSlope::kResidualRedundancy);
 
   Eigen::Matrix3d P = Eigen::Matrix3d::Zero();
   for (std::size_t s = 0; s < sensors.size(); ++s) {
@@ -59,18 +63,43 @@ TEST(PaperMode, MatchesLiteralDenseEquations) {
     const Eigen::Matrix3d Ps = sm.G * C * sm.G.transpose();
     P += Ps;                                                       // (29)
     EXPECT_LT((r.sensors[s].covariance - Ps).norm(), 1e-9 * Ps.norm());
-    // (33)–(35): λ = ξ_b² τ_mm with τ_mm = (W (I − J B))_mm.
+    // (33)–(35): λ = ξ_b² τ_mm, literal τ_mm = W_mm, or τ_mm = (W (I − J B))_mm.
     const Eigen::MatrixXd tau = W * (Eigen::MatrixXd::Identity(m, m) - J * B);
     const Eigen::MatrixXd GB = sm.G * B;
     for (int i = 0; i < m; ++i)
       for (int q = 0; q < 3; ++q) {
+        const double literal = std::abs(GB(q, i)) / std::sqrt(W(i, i));
+        EXPECT_NEAR(r.sensors[s].slopes[i].slope[q], literal, 1e-8 * (1 + literal)) << s << " " << i << " " << q;
         if (tau(i, i) * sigma[i] * sigma[i] < 1e-10) continue;
         const double slope = std::abs(GB(q, i)) / std::sqrt(tau(i, i));
-        EXPECT_NEAR(r.sensors[s].slopes[i].slope[q], slope, 1e-8 * (1 + slope)) << s << " " << i << " " << q;
+        EXPECT_NEAR(rr.sensors[s].slopes[i].slope[q], slope, 1e-8 * (1 + slope)) << s << " " << i << " " << q;
       }
   }
   EXPECT_LT((r.covariance - P).norm(), 1e-9 * P.norm());
   // The fused covariance uses all the window's information: it is smaller than the paper's.
   const Eigen::Matrix3d Pf = w->G * w->Hinv * w->G.transpose();
   EXPECT_LT(Pf.trace(), r.covariance.trace());
+
+  // evaluatePaper: the fused tests' λ_a with the paper's ξ and slopes, eqs. (30)–(42).
+  FusedAnalysis fa(*w->marginals, w->G);
+  std::vector<BlockSpec> specs;
+  for (const auto& sm : sensors) specs.push_back({sm.block, fa.rowsOf(sm.block), {}, {}, 1e-5, 1e-3});
+  RiskConfig rc;
+  rc.num_satellites = 6;
+  const RiskAllocation alloc = allocateRisk(rc);
+  const EpochIntegrity paper = evaluatePaper(fa, r, specs, alloc, 6.0);
+  const EpochIntegrity fused = evaluateFused(fa, specs, alloc, 6.0);
+  const Eigen::Vector3d xi = r.covariance.diagonal().cwiseSqrt();
+  for (const ModeProtection& m : paper.levels.modes) {
+    Eigen::Vector3d f = Eigen::Vector3d::Zero();
+    for (std::size_t s = 0; s < sensors.size(); ++s) {
+      const bool faulty = (sensors[s].block == SensorBlock::kGnss && m.mode.gnss()) ||
+                          (sensors[s].block == SensorBlock::kImu && m.mode.imu()) ||
+                          (sensors[s].block == SensorBlock::kVision && m.mode.vision());
+      if (faulty) f += r.sensors[s].max_slope * std::sqrt(missedDetectionNonCentrality(paper.tests[s].threshold, paper.tests[s].dof, 1e-3));
+    }
+    const double k = alloc.modes[m.mode.faulty].k_md_h;
+    EXPECT_NEAR(m.hpeb, std::hypot(k * xi[0] + f[0], k * xi[1] + f[1]), 1e-9 * m.hpeb) << m.mode.name();
+  }
+  std::cout << "[toy window] HPEB fused " << fused.levels.hpeb << " m, paper " << paper.levels.hpeb << " m\n";
 }

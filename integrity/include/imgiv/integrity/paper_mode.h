@@ -5,8 +5,12 @@
 //   C_s = (A_sᵀ A_s)⁻¹                     eqs. (27), (28)
 //   B_s = C_s A_sᵀ                         eq. (23)
 //   P   = Σ_s G_s C_s G_sᵀ                 eq. (29), G_s: the position among s's columns
-//   slope_qm,s = |(G_s B_s)_qm| / √τ_mm    eq. (35), with τ_mm = (I − A_s B_s)_mm, the
-//                                          redundancy of row m in the sensor-alone solution
+//   slope_qm,s = |(G_s B_s)_qm| / √τ_mm    eq. (35). τ_mm is "the (m, m) element of the
+//       inverse of the covariance matrix of r": read literally, of the measurement noise,
+//       τ_mm = W_mm (whitened: 1; the default, PaperSlope::kMeasurementWeight); or, as the
+//       classical RAIM slope, of the residual: τ_mm = (W (I − J B))_mm (whitened: the
+//       redundancy of row m in the sensor-alone solution, PaperSlope::kResidualRedundancy,
+//       ∞ for rows without redundancy).
 // These per-sensor matrices are small (one block's rows of the newest epochs × a few
 // states), so they are dense.
 #include <vector>
@@ -29,7 +33,7 @@ struct PaperSensorModel {
 struct PaperSensorResult {
   SensorBlock block = SensorBlock::kOther;
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // G_s C_s G_sᵀ
-  std::vector<FaultSlope> slopes;                        // one per row (noncentrality = τ_mm)
+  std::vector<FaultSlope> slopes;                        // one per row (noncentrality = whitened τ_mm)
   Eigen::Vector3d max_slope = Eigen::Vector3d::Zero();
 };
 
@@ -39,7 +43,10 @@ struct PaperModeResult {
   Eigen::Vector3d positionSigma() const { return covariance.diagonal().cwiseSqrt(); }
 };
 
+enum class PaperSlope { kMeasurementWeight, kResidualRedundancy };
+
 /// Throws std::runtime_error when a sensor's A_sᵀA_s is singular on its columns.
-PaperModeResult paperMode(const SparseLinearSystem& system, const std::vector<PaperSensorModel>& sensors);
+PaperModeResult paperMode(const SparseLinearSystem& system, const std::vector<PaperSensorModel>& sensors,
+                          PaperSlope slope = PaperSlope::kMeasurementWeight);
 
 }  // namespace imgiv::integrity

@@ -1,0 +1,51 @@
+#pragma once
+// One epoch of the monitor in one call: the block tests (eqs. 7–13), each faulty sensor's
+// max slope and λ_a, and the PEB of every allocated mode (eqs. 30–42), in the fused variant
+// (default) or the paper variant (eqs. 23–29) with the same detector.
+#include <limits>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "imgiv/integrity/fault_detection.h"
+#include "imgiv/integrity/fused_analysis.h"
+#include "imgiv/integrity/paper_mode.h"
+#include "imgiv/integrity/protection_level.h"
+#include "imgiv/integrity/risk_allocation.h"
+
+namespace imgiv::integrity {
+
+/// What the caller decides for one sensor block.
+struct BlockSpec {
+  SensorBlock block = SensorBlock::kOther;
+  /// Rows of the statistic (the window, or the rows of the last M epochs).
+  std::vector<int> test_rows;
+  /// Single-row fault candidates; empty means test_rows. Rows outside test_rows are not seen by
+  /// this statistic (slope ∞ unless they do not move the position): rows of older epochs are
+  /// meant to have been screened when they were in the test window.
+  std::vector<int> fault_rows;
+  /// Multi-row faults (a satellite over the window, a bias step) besides the single rows.
+  std::vector<FaultDirection> extra_faults;
+  double p_fa = 1e-5;
+  double p_md = 1e-3;
+};
+
+struct EpochIntegrity {
+  std::vector<BlockTest> tests;         // one per spec, in order
+  std::vector<SensorFaultTerm> terms;   // one per spec, in order
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // fused P or the paper's eq. (29)
+  ProtectionLevels levels;
+  bool anyFailed() const;
+};
+
+EpochIntegrity evaluateFused(const FusedAnalysis& analysis, const std::vector<BlockSpec>& blocks,
+                             const RiskAllocation& allocation, double hal,
+                             double val = std::numeric_limits<double>::infinity());
+
+/// The paper variant: the same tests and λ_a (from analysis), the covariance and slopes of
+/// paper (one PaperSensorResult per block of blocks, matched by SensorBlock).
+EpochIntegrity evaluatePaper(const FusedAnalysis& analysis, const PaperModeResult& paper,
+                             const std::vector<BlockSpec>& blocks, const RiskAllocation& allocation, double hal,
+                             double val = std::numeric_limits<double>::infinity());
+
+}  // namespace imgiv::integrity
