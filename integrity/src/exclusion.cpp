@@ -30,6 +30,20 @@ ExclusionCandidate largestNormalizedResidual(const std::vector<int>& rows, const
   return c;
 }
 
+std::vector<double> groupWTests(const FusedAnalysis& analysis, const std::vector<FaultDirection>& faults) {
+  std::vector<int> all(analysis.system().rows());
+  for (int i = 0; i < static_cast<int>(all.size()); ++i) all[i] = i;
+  const std::vector<FaultSlope> s = analysis.slopes(faults, all);  // noncentrality = ‖S̃ u‖²
+  std::vector<double> w(faults.size(), 0.0);
+  for (std::size_t j = 0; j < faults.size(); ++j) {
+    double ue = 0.0;
+    for (std::size_t i = 0; i < faults[j].rows.size(); ++i)
+      ue += faults[j].values[static_cast<Eigen::Index>(i)] * analysis.residuals()[faults[j].rows[i]];
+    w[j] = s[j].noncentrality > 0.0 ? std::abs(ue) / std::sqrt(s[j].noncentrality) : 0.0;
+  }
+  return w;
+}
+
 std::vector<FactorHandle> factorsOfRows(const SparseLinearSystem& system, const std::vector<int>& rows) {
   const int nf = static_cast<int>(system.factorHandles().size());
   std::vector<FactorHandle> out;

@@ -155,6 +155,26 @@ TEST(FaultDetection, BlockTestAndExclusionMatchDense) {
   EXPECT_EQ(c.group.size(), 10u);
 }
 
+TEST(Exclusion, GroupWTestMatchesDense) {
+  auto w = makeToyWindow(5, 4, 41);
+  FusedAnalysis fa(*w->marginals, w->G);
+  std::vector<FaultDirection> sats;
+  for (int id = 100; id < 106; ++id) {
+    std::vector<int> rows;
+    for (int r : fa.rowsOf(SensorBlock::kGnss))
+      if (w->system->rowInfo()[r].id == id && w->system->rowInfo()[r].sigma > 1.0) rows.push_back(r);
+    sats.push_back(constantBiasFault(*w->system, rows));
+  }
+  const auto ws = groupWTests(fa, sats);
+  const Eigen::VectorXd e = w->S * w->b;
+  for (std::size_t j = 0; j < sats.size(); ++j) {
+    Eigen::VectorXd u = Eigen::VectorXd::Zero(w->A.rows());
+    for (std::size_t i = 0; i < sats[j].rows.size(); ++i) u[sats[j].rows[i]] = sats[j].values[static_cast<Eigen::Index>(i)];
+    const double ref = std::abs(u.dot(e)) / std::sqrt(u.dot(w->S * u));
+    EXPECT_NEAR(ws[j], ref, 1e-9 * (1 + ref));
+  }
+}
+
 TEST(ProtectionLevel, PerModeFormula) {
   auto w = makeToyWindow(5, 4, 19);
   FusedAnalysis fa(*w->marginals, w->G);

@@ -11,6 +11,7 @@
 #include "imgiv/core/factor_graph.h"
 #include "imgiv/core/row_info.h"
 #include "imgiv/core/sparse_linear_system.h"
+#include "imgiv/integrity/fused_analysis.h"
 
 namespace imgiv::integrity {
 
@@ -25,6 +26,11 @@ struct ExclusionCandidate {
 ExclusionCandidate largestNormalizedResidual(const std::vector<int>& rows, const Eigen::VectorXd& residuals,
                                              const Eigen::VectorXd& redundancies, const std::vector<RowInfo>& info,
                                              double min_redundancy = 1e-6);
+
+/// The w-test of a multi-row fault u (a satellite's constant bias over the window):
+/// w_u = uᵀ e / √(uᵀ S̃ u), N(0, 1) without fault (S̃ is a projector, so uᵀ S̃ u = ‖S̃ u‖²).
+/// Returns |w_u| per fault; the largest names the group to exclude.
+std::vector<double> groupWTests(const FusedAnalysis& analysis, const std::vector<FaultDirection>& faults);
 
 /// The factors (handles, sorted, unique) that own the given rows: what the caller removes
 /// before re-solving.
