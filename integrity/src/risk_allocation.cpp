@@ -36,6 +36,18 @@ RiskConfig RiskConfig::paper() {
   return c;
 }
 
+RiskConfig RiskConfig::perEpochFromPerHour(double epochs_per_hour, bool convert_priors) const {
+  RiskConfig c = *this;
+  c.p_hmi = integrity::perEpochFromPerHour(p_hmi, epochs_per_hour);
+  c.unallocated_budget = integrity::perEpochFromPerHour(unallocated_budget, epochs_per_hour);
+  if (convert_priors) {
+    c.p_satellite = integrity::perEpochFromPerHour(p_satellite, epochs_per_hour);
+    c.p_imu = integrity::perEpochFromPerHour(p_imu, epochs_per_hour);
+    c.p_vision = integrity::perEpochFromPerHour(p_vision, epochs_per_hour);
+  }
+  return c;
+}
+
 int RiskAllocation::allocatedCount() const {
   return static_cast<int>(std::count_if(modes.begin(), modes.end(), [](const ModeAllocation& m) { return m.allocated; }));
 }

@@ -1,4 +1,6 @@
 // Risk allocation (eqs. 14–20) against the paper's numbers and closed forms.
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "imgiv/integrity/risk_allocation.h"
@@ -62,4 +64,17 @@ TEST(RiskAllocation, SatelliteCountAndSubtractedBudget) {
   for (const auto& m : a.allocated()) total += m.p_hmi_h + m.p_hmi_v;
   EXPECT_LE(total, c.p_hmi * (1 + 1e-12));
   EXPECT_DOUBLE_EQ(a.modes[0].p_hmi_h, 0.5 * (1e-6 - 5e-9) / 7);
+}
+
+TEST(RiskAllocation, PerHourConversion) {
+  const RiskConfig h = RiskConfig::paper();
+  const RiskConfig e = h.perEpochFromPerHour(3600.0, false);
+  EXPECT_NEAR(e.p_hmi, 1e-7 / 3600.0, 1e-7 * 1e-7 / 3600.0);
+  EXPECT_NEAR(e.unallocated_budget, 5e-9 / 3600.0, 1e-7 * 5e-9 / 3600.0);
+  EXPECT_EQ(e.p_imu, h.p_imu);
+  const RiskConfig ep = h.perEpochFromPerHour(3600.0, true);
+  EXPECT_NEAR(ep.p_imu, -std::expm1(std::log1p(-1e-3) / 3600.0), 1e-18);
+  EXPECT_NEAR(ep.p_imu, 1e-3 / 3600.0, 1e-3 * 1e-3 / 3600.0);
+  // A per-epoch P_HMI of 2.8e-11 with the priors kept: the fault-free mode's K_md grows.
+  EXPECT_GT(allocateRisk(e).modes[0].k_md_h, allocateRisk(h).modes[0].k_md_h);
 }

@@ -43,6 +43,11 @@ struct RiskConfig {
   /// The paper's numbers taken literally (values per hour used as per epoch, one satellite
   /// prior, P_HMI shared without subtracting the unallocated budget).
   static RiskConfig paper();
+  /// The same numbers read as per-hour rates, converted to per epoch for epochs_per_hour
+  /// independent epochs (perEpochFromPerHour): P_HMI and the unallocated budget always, the
+  /// priors P(G), P(I), P(V) when convert_priors (fault rates rather than per-epoch
+  /// probabilities). P_MD is conditional on a fault and P_FA is the caller's, neither is here.
+  RiskConfig perEpochFromPerHour(double epochs_per_hour, bool convert_priors) const;
 };
 
 struct ModeAllocation {
