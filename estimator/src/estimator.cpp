@@ -250,6 +250,13 @@ void Estimator::marginalizeOldest() {
   for (FactorHandle h : handles) graph_.remove(h);
   for (Key key : keys) values_.erase(key);
   if (res.prior) graph_.add(res.prior);
+  // Removed factors leave empty slots that every linearization walks: compact now and then.
+  if (graph_.capacity() > 4 * graph_.size() + 64) {
+    FactorGraph compact;
+    for (const auto& f : graph_.slots())
+      if (f) compact.add(f);
+    graph_ = std::move(compact);
+  }
   window_.pop_front();
   ++marginalizations_;
 }

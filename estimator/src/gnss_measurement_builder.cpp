@@ -78,10 +78,11 @@ std::vector<factors::SatelliteMeasurement> GnssMeasurementBuilder::build(const g
     const double f = so.sat.system == GnssSystem::kGlonass ? opt_.glonass_factor : 1.0;
     const double var_w = opt_.code_sigma_a_m * opt_.code_sigma_a_m +
                          opt_.code_sigma_b_m * opt_.code_sigma_b_m / (sin_el * sin_el);
-    const double var_c = (opt_.multipath_sigma_m * opt_.multipath_sigma_m +
-                          opt_.tropo_zenith_sigma_m * opt_.tropo_zenith_sigma_m) / (sin_el * sin_el) +
-                         std::pow(opt_.iono_relative_sigma * m.iono_m, 2);
-    m.sigma_pseudorange_m = f * std::sqrt(var_w + opt_.correlated_inflation * var_c);
+    const double var_mp = opt_.multipath_sigma_m * opt_.multipath_sigma_m / (sin_el * sin_el);
+    const double var_atm = opt_.tropo_zenith_sigma_m * opt_.tropo_zenith_sigma_m / (sin_el * sin_el) +
+                           std::pow(opt_.iono_relative_sigma * m.iono_m, 2);
+    m.sigma_pseudorange_m =
+        f * std::sqrt(var_w + opt_.correlated_inflation * var_mp + opt_.atmosphere_inflation * var_atm);
     std::string d_code = code;
     d_code[0] = 'D';
     if (const gnss::ObservationValue* d = so.find(d_code); d != nullptr && d->value != 0.0) {

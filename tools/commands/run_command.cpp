@@ -19,7 +19,8 @@ struct Opts {
   int window = 10;
   double keyframe_interval = 0.5;
   int iterations = 6;
-  double inflation = 100.0;
+  double inflation = 60.0;
+  double atmosphere_inflation = 1000.0;
   double duration = 0.0;
 };
 
@@ -31,6 +32,7 @@ int run(const Opts& o) {
   ro.estimator.keyframe_interval_s = o.keyframe_interval;
   ro.estimator.max_iterations = o.iterations;
   ro.gnss.correlated_inflation = o.inflation;
+  ro.gnss.atmosphere_inflation = o.atmosphere_inflation;
   ro.max_duration_s = o.duration;
   if (isatty(STDERR_FILENO))
     ro.progress = [](double f) { std::fprintf(stderr, "\r[%-50s] %3d%%", std::string(static_cast<int>(50 * f), '#').c_str(), static_cast<int>(100 * f)); };
@@ -48,7 +50,9 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
   app.add_option("--keyframe-interval", o->keyframe_interval, "seconds between keyframes")->capture_default_str();
   app.add_option("--iterations", o->iterations, "LM iterations per epoch at most")->capture_default_str();
   app.add_option("--correlated-inflation", o->inflation,
-                 "variance factor of the time-correlated GNSS errors (multipath, atmosphere)")->capture_default_str();
+                 "variance factor of the multipath (15 s correlation)")->capture_default_str();
+  app.add_option("--atmosphere-inflation", o->atmosphere_inflation,
+                 "variance factor of the troposphere/ionosphere residuals (1800 s correlation)")->capture_default_str();
   app.add_option("--duration", o->duration, "stop after this many seconds of data (0: all)")->capture_default_str();
   return [o] { return run(*o); };
 }

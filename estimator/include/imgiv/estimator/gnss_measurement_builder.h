@@ -14,13 +14,17 @@
 // marginalization prior accumulate them: the Doppler-derived velocities (~1 cm/s) tie the
 // keyframe positions together, so the smoother's memory is far longer than the window and
 // n keyframes of one error realization weighted as independent shrink its variance n-fold.
-// So the correlated part is inflated by correlated_inflation = n, the number of keyframes
-// that share one realization within that memory:
-//   σ² = σ_w² + n (σ_mp² + σ_T²)/sin²el + n (r_I I)².
-// Default n = 100 (50 s at 2 Hz, a few multipath correlation times; the 1800 s atmosphere
-// residuals are then still under-weighted as biases). Measured on the sports field, 120 s,
-// seed 1: mean eᵀP⁻¹e = 22 with n = 10, 10 with 30, 4.3 with 100, 2.0 with 300, while the
-// horizontal error stays 0.51-0.56 m: the error is the slowly varying atmosphere bias.
+// For a first-order Gauss-Markov error of correlation time τ sampled at f, the mean over
+// T ≫ τ has variance σ² 2τ/T, not σ²/(fT): weighting the samples as independent is right
+// only after scaling their variance by n = 2τ f. So
+//   σ² = σ_w² + n_mp σ_mp²/sin²el + n_atm (σ_T²/sin²el + (r_I I)²),
+// n_mp = 2 · 15 s · 2 Hz = 60 for the multipath. For the atmosphere (τ = 1800 s, 2τf = 7200)
+// the smoother's memory, not τ, bounds the accumulation; n_atm = 1000 (500 s) was chosen on
+// the 1500 s sports field (seed 1) among 100, 400, 1000 by the consistency mean eᵀP⁻¹e of
+// the 3-D position error: 12.4 (n_mp = n_atm = 100), 6.0 (100, 400), 3.4 (60, 1000), while the
+// mean horizontal error stays 0.55-0.60 m: it is the atmosphere bias that SPP shares
+// (SPP's mean ENU error over that run: −0.57, −0.09, +1.02 m; the smoother's −0.57, −0.14, +0.80).
+// Honest caveat: a per-satellite bias state would model this better than inflation.
 // Range rate: σ_d² = a_d² + b_d²/sin²el, white.
 #include <optional>
 #include <vector>
@@ -40,7 +44,8 @@ struct GnssNoiseOptions {
   double multipath_sigma_m = 0.3;
   double tropo_zenith_sigma_m = 0.03;
   double iono_relative_sigma = 0.15;
-  double correlated_inflation = 100.0;
+  double correlated_inflation = 60.0;     // multipath (τ = 15 s): 2τ f at f = 2 Hz
+  double atmosphere_inflation = 1000.0;   // troposphere and ionosphere residuals (τ = 1800 s)
   double doppler_sigma_a_mps = 0.03;
   double doppler_sigma_b_mps = 0.03;
   double glonass_factor = 1.0;  // σ scale for GLONASS
