@@ -102,4 +102,20 @@ std::vector<FaultSlope> FusedAnalysis::rowSlopes(const std::vector<int>& rows, c
   return slopes(faults, test_rows);
 }
 
+std::vector<FaultSlope> FusedAnalysis::rowSlopeBounds(const std::vector<int>& rows) const {
+  std::vector<FaultSlope> out(rows.size());
+  for (std::size_t j = 0; j < rows.size(); ++j) {
+    const int m = rows[j];
+    FaultSlope& s = out[j];
+    s.position_effect = K_.col(m);
+    s.noncentrality = r_[m] * r_[m];
+    for (int q = 0; q < 3; ++q) {
+      const double effect = std::abs(K_(q, m));
+      if (r_[m] > 1e-6) s.slope[q] = effect / r_[m];
+      else s.slope[q] = effect > 0.0 ? std::numeric_limits<double>::infinity() : 0.0;
+    }
+  }
+  return out;
+}
+
 }  // namespace imgiv::integrity

@@ -72,6 +72,21 @@ TEST(FusedAnalysis, SlopesWithBlockNonCentrality) {
   EXPECT_NEAR(s_all[1].noncentrality, w->S(40, 40), 1e-9);
 }
 
+TEST(FusedAnalysis, SlopeBoundsAreConservative) {
+  auto w = makeToyWindow(5, 4, 43);
+  FusedAnalysis fa(*w->marginals, w->G);
+  for (SensorBlock block : {SensorBlock::kGnss, SensorBlock::kImu, SensorBlock::kVision}) {
+    const auto rows = fa.rowsOf(block);
+    const auto exact = fa.rowSlopes(rows, rows);
+    const auto bound = fa.rowSlopeBounds(rows);
+    for (std::size_t j = 0; j < rows.size(); ++j) {
+      const double r = w->S(rows[j], rows[j]);
+      EXPECT_NEAR(bound[j].noncentrality, r * r, 1e-9);
+      for (int q = 0; q < 3; ++q) EXPECT_GE(bound[j].slope[q], exact[j].slope[q] * (1 - 1e-9));
+    }
+  }
+}
+
 TEST(FusedAnalysis, MultiRowFaultDirections) {
   auto w = makeToyWindow(5, 4, 13);
   FusedAnalysis fa(*w->marginals, w->G);

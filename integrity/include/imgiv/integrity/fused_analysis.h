@@ -76,6 +76,10 @@ class FusedAnalysis {
   std::vector<FaultSlope> slopes(const std::vector<FaultDirection>& faults, const std::vector<int>& test_rows) const;
   /// The same for the single-row faults e_m of every row in rows.
   std::vector<FaultSlope> rowSlopes(const std::vector<int>& rows, const std::vector<int>& test_rows) const;
+  /// A conservative shortcut without solves: d_m ≥ S̃_mm² = r_m² when m is a test row, so
+  /// slope_q ≤ |K_qm| / r_m (noncentrality reported: r_m²). For large windows where the
+  /// exact d_m of every row (two sparse products and a solve per row) is too slow.
+  std::vector<FaultSlope> rowSlopeBounds(const std::vector<int>& rows) const;
 
  private:
   const Marginals* marginals_;
