@@ -47,5 +47,19 @@ TEST(EstimatorSim, SportsFieldBeatsSppAndIsConsistent) {
   std::filesystem::remove_all(data);
 }
 
+// Status "degraded": every solved epoch with fewer satellites than min_satellites.
+TEST(EstimatorSim, DegradedBelowMinimumSatellites) {
+  const std::string data = testing::simulatedDataset(40.0, false);
+  RunOptions ro;
+  ro.dataset = data;
+  ro.estimator.min_satellites = 1000;
+  const RunSummary s = runDataset(ro);
+  std::cout << "ok " << s.ok << ", degraded " << s.degraded << ", not initialized " << s.not_initialized << "\n";
+  EXPECT_EQ(s.ok, 0);
+  EXPECT_GT(s.degraded, 20);
+  EXPECT_GT(s.not_initialized, 20);
+  std::filesystem::remove_all(data);
+}
+
 }  // namespace
 }  // namespace imgiv::estimator
