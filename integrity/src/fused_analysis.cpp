@@ -118,4 +118,38 @@ std::vector<FaultSlope> FusedAnalysis::rowSlopeBounds(const std::vector<int>& ro
   return out;
 }
 
+Eigen::Vector3d FusedAnalysis::maxRowSlope(const std::vector<int>& rows, const std::vector<int>& test_rows,
+                                           int* exact_rows) const {
+  std::vector<char> is_test(static_cast<std::size_t>(system().rows()), 0);
+  for (int r : test_rows) is_test[r] = 1;
+  // The bound d_m ≥ S̃_mm² holds only for test rows; others get an infinite bound.
+  const auto bounds = rowSlopeBounds(rows);
+  std::vector<int> order(rows.size());
+  for (std::size_t j = 0; j < rows.size(); ++j) order[j] = static_cast<int>(j);
+  auto key = [&](int j) { return is_test[rows[j]] ? bounds[j].slope.maxCoeff() : std::numeric_limits<double>::infinity(); };
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return key(a) > key(b); });
+  // Suffix maxima of the bounds per axis, in that order.
+  const std::size_t n = order.size();
+  std::vector<Eigen::Vector3d> suffix(n + 1, Eigen::Vector3d::Zero());
+  for (std::size_t i = n; i-- > 0;) {
+    const int j = order[i];
+    const Eigen::Vector3d b = is_test[rows[j]] ? bounds[j].slope : Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+    suffix[i] = suffix[i + 1].cwiseMax(b);
+  }
+  Eigen::Vector3d best = Eigen::Vector3d::Zero();
+  constexpr std::size_t kChunk = 64;
+  std::size_t i = 0;
+  int computed = 0;
+  while (i < n && (suffix[i].array() > best.array()).any()) {
+    const std::size_t k = std::min(kChunk, n - i);
+    std::vector<int> chunk(k);
+    for (std::size_t t = 0; t < k; ++t) chunk[t] = rows[order[i + t]];
+    best = best.cwiseMax(maxSlope(rowSlopes(chunk, test_rows)));
+    computed += static_cast<int>(k);
+    i += k;
+  }
+  if (exact_rows) *exact_rows = computed;
+  return best;
+}
+
 }  // namespace imgiv::integrity

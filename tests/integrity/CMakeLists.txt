@@ -12,3 +12,6 @@ target_include_directories(test_integrity_monte_carlo PRIVATE ${PROJECT_SOURCE_D
 imgiv_add_test(NAME test_integrity_exclusion SOURCES test_exclusion_loop.cpp
                DEPENDS imgiv::integrity LABELS integrity)
 target_include_directories(test_integrity_exclusion PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
+imgiv_add_test(NAME test_integrity_scaling SOURCES test_scaling.cpp
+               DEPENDS imgiv::integrity LABELS integrity)
+target_include_directories(test_integrity_scaling PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)

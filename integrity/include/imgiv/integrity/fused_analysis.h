@@ -80,6 +80,11 @@ class FusedAnalysis {
   /// slope_q ≤ |K_qm| / r_m (noncentrality reported: r_m²). For large windows where the
   /// exact d_m of every row (two sparse products and a solve per row) is too slow.
   std::vector<FaultSlope> rowSlopeBounds(const std::vector<int>& rows) const;
+  /// maxSlope(rowSlopes(rows, test_rows)) exactly, computing d_m only for the rows whose bound
+  /// |K_qm| / r_m can still beat the running maximum on some axis (rows of rows that are not
+  /// test rows are always computed). exact_rows, if given, receives how many were computed.
+  Eigen::Vector3d maxRowSlope(const std::vector<int>& rows, const std::vector<int>& test_rows,
+                              int* exact_rows = nullptr) const;
 
  private:
   const Marginals* marginals_;

@@ -1,0 +1,47 @@
+// Exact row slopes on a VIO-shaped window of realistic size: the bounds hold and the cost is
+// printed (the estimator decides between rowSlopes and rowSlopeBounds from it).
+#include <chrono>
+#include <iostream>
+
+#include <gtest/gtest.h>
+
+#include "core_test_problems.h"
+#include "imgiv/core/cholmod_factorization.h"
+#include "imgiv/core/marginals.h"
+#include "imgiv/integrity/fused_analysis.h"
+
+using namespace imgiv;
+using namespace imgiv::integrity;
+
+TEST(Scaling, VisionRowSlopesOnALargeWindow) {
+  auto p = imgiv::testing::makeVioShapedProblem(60, 300, 3);
+  SparseLinearSystem sys(p.graph, p.values);
+  sys.linearize(p.values);
+  CholmodFactorization chol;
+  chol.analyze(sys);
+  chol.factorize(sys);
+  Marginals marginals(sys, chol);
+  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(3, sys.dimension());
+  G.block(0, sys.blockOffset(sys.blockIndex(p.states.back())), 3, 3).setIdentity();
+  const auto t0 = std::chrono::steady_clock::now();
+  FusedAnalysis fa(marginals, G);
+  const auto t1 = std::chrono::steady_clock::now();
+  const auto rows = fa.rowsOf(SensorBlock::kVision);
+  const auto exact = fa.rowSlopes(rows, rows);
+  const auto t2 = std::chrono::steady_clock::now();
+  const auto bound = fa.rowSlopeBounds(rows);
+  const auto t3 = std::chrono::steady_clock::now();
+  auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+  std::cout << "[scaling] n " << sys.dimension() << ", rows " << sys.rows() << ", vision rows " << rows.size()
+            << ": analysis " << ms(t0, t1) << " ms, exact slopes " << ms(t1, t2) << " ms, bounds " << ms(t2, t3)
+            << " ms\n";
+  int computed = 0;
+  const Eigen::Vector3d pruned = fa.maxRowSlope(rows, rows, &computed);
+  const auto t4 = std::chrono::steady_clock::now();
+  std::cout << "[scaling] maxRowSlope (pruned by the bounds): " << ms(t3, t4) << " ms, " << computed << " of "
+            << rows.size() << " rows exact\n";
+  EXPECT_TRUE(pruned.isApprox(maxSlope(exact), 1e-12)) << pruned.transpose() << " vs " << maxSlope(exact).transpose();
+  ASSERT_EQ(exact.size(), bound.size());
+  for (std::size_t j = 0; j < rows.size(); ++j)
+    for (int q = 0; q < 3; ++q) EXPECT_GE(bound[j].slope[q], exact[j].slope[q] * (1 - 1e-9));
+}
