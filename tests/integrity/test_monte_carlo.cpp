@@ -12,6 +12,7 @@
 
 #include "imgiv/integrity/fault_detection.h"
 #include "imgiv/integrity/fused_analysis.h"
+#include "imgiv/integrity/integrity_monitor.h"
 #include "imgiv/integrity/protection_level.h"
 #include "imgiv/integrity/risk_allocation.h"
 #include "integrity_toy_window.h"
@@ -149,5 +150,66 @@ TEST(MonteCarlo, PebBoundsInjectedWorstCaseFaults) {
                 << " vs P(HMI|F) " << allowed << "\n";
       EXPECT_LE(ub, allowed) << FaultMode{bits[s]}.name() << " " << scale;
     }
+  }
+}
+
+TEST(MonteCarlo, PebBoundsSatelliteBiasOverTheWindow) {
+  // A satellite's constant pseudorange bias over the window (the simulator's fault), as a
+  // multi-row fault direction: the worst satellite at √λ_a, with the PEB of evaluateFused
+  // built with every satellite's direction among the GNSS faults.
+  auto w = imgiv::integrity::testing::makeToyWindow(5, 4, 47);
+  FusedAnalysis fa(*w->marginals, w->G);
+  const int m = w->system->rows();
+  RiskConfig rc;
+  rc.p_hmi = 0.02;
+  rc.p_satellite = 0.01;
+  rc.p_imu = 0.01;
+  rc.p_vision = 0.01;
+  rc.unallocated_budget = 1e-3;
+  const RiskAllocation alloc = allocateRisk(rc);
+  std::vector<BlockSpec> specs;
+  for (SensorBlock b : {SensorBlock::kGnss, SensorBlock::kImu, SensorBlock::kVision})
+    specs.push_back({b, fa.rowsOf(b), {}, {}, 0.01, 0.1});
+  for (int id = 100; id < 106; ++id) {
+    std::vector<int> rows;
+    for (int r : specs[0].test_rows)
+      if (w->system->rowInfo()[r].id == id && w->system->rowInfo()[r].sigma > 1.0) rows.push_back(r);
+    specs[0].extra_faults.push_back(constantBiasFault(*w->system, rows));
+  }
+  const EpochIntegrity ei = evaluateFused(fa, specs, alloc, 1e9);
+  const auto sat_slopes = fa.slopes(specs[0].extra_faults, specs[0].test_rows);
+  int worst = 0;
+  for (int j = 1; j < 6; ++j)
+    if (std::hypot(sat_slopes[j].slope[0], sat_slopes[j].slope[1]) >
+        std::hypot(sat_slopes[worst].slope[0], sat_slopes[worst].slope[1]))
+      worst = j;
+  double hpeb = 0;
+  for (const auto& mp : ei.levels.modes)
+    if (mp.mode.faulty == FaultMode::kGnss) hpeb = mp.hpeb;
+  ASSERT_GT(hpeb, 0.0);
+  const double allowed = alloc.modes[FaultMode::kGnss].p_hmi_given_h;
+  const FaultDirection& f = specs[0].extra_faults[worst];
+  const double lambda_a = ei.terms[0].lambda_a;
+  std::mt19937 rng(777);
+  std::uniform_int_distribution<int> coin(0, 1);
+  const int n = 20000;
+  for (double scale : {0.5, 1.0, 1.5}) {
+    const double a = scale * std::sqrt(lambda_a / sat_slopes[worst].noncentrality);
+    int hmi = 0, missed = 0;
+    for (int t = 0; t < n; ++t) {
+      Eigen::VectorXd y = draw(rng, m);
+      const double sgn = coin(rng) ? a : -a;
+      for (std::size_t i = 0; i < f.rows.size(); ++i) y[f.rows[i]] += sgn * f.values[static_cast<Eigen::Index>(i)];
+      const Eigen::VectorXd e = fa.postFitResiduals(y);
+      const bool detected = testBlock(SensorBlock::kGnss, specs[0].test_rows, e, fa.redundancies(), 0.01).failed;
+      const Eigen::Vector3d err = fa.positionChange(y);
+      missed += !detected;
+      hmi += !detected && std::hypot(err[0], err[1]) > hpeb;
+    }
+    const double ub = upperBound(hmi, n, 0.05);
+    std::cout << "[calibration] satellite " << 100 + worst << " bias over the window x" << scale << " √λ_a (λ_a "
+              << lambda_a << ", dof " << ei.tests[0].dof << "): HPEB_G " << hpeb << " m, missed " << double(missed) / n
+              << ", HMI " << hmi << " / " << n << ", 95 % bound " << ub << " vs P(HMI|G) " << allowed << "\n";
+    EXPECT_LE(ub, allowed) << scale;
   }
 }
