@@ -1,6 +1,27 @@
 find_package(CLI11 REQUIRED)
+# A subcommand is one file commands/<name>_command.cpp; a command whose module is not built
+# (see IMGIV_MODULES) is left out, so that a subset of the modules still gives an imgiv program.
+set(_command_modules "spp=gnss" "simulate=sim" "track=vision" "run=estimator"
+                     "table=integrity" "montecarlo=integrity")
 file(GLOB _command_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*_command.cpp)
-add_executable(imgiv imgiv_main.cpp ${_command_sources})
+set(_commands "")
+foreach(src IN LISTS _command_sources)
+  get_filename_component(name ${src} NAME_WE)
+  string(REGEX REPLACE "_command$" "" name ${name})
+  set(needed "")
+  foreach(pair IN LISTS _command_modules)
+    string(REPLACE "=" ";" pair ${pair})
+    list(GET pair 0 command)
+    list(GET pair 1 module)
+    if(command STREQUAL name)
+      set(needed ${module})
+    endif()
+  endforeach()
+  if(needed STREQUAL "" OR TARGET imgiv::${needed})
+    list(APPEND _commands ${src})
+  endif()
+endforeach()
+add_executable(imgiv imgiv_main.cpp ${_commands})
 target_include_directories(imgiv PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(imgiv PRIVATE CLI11::CLI11)
 # Link every module that exists; a command uses only the public headers of the modules.
