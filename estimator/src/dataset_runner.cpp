@@ -237,7 +237,9 @@ RunSummary runDataset(const RunOptions& ro) {
     const gnss::SppSolution sppsol = spp.solve(epoch);
     if (sppsol.valid) last_rx = sppsol.position_ecef;
     if (!last_rx) continue;
-    const auto meas = builder.build(epoch, *last_rx);
+    const bool outage = ro.outage_end_s > ro.outage_start_s && t - t_first >= ro.outage_start_s &&
+                        t - t_first < ro.outage_end_s;
+    const auto meas = outage ? std::vector<factors::SatelliteMeasurement>{} : builder.build(epoch, *last_rx);
     const std::optional<EpochResult> res = est.addGnss(t, meas);
     if (ro.progress && ei % 100 == 0) ro.progress(static_cast<double>(ei) / static_cast<double>(obs.epochs.size()));
     if (!res) continue;
@@ -252,13 +254,15 @@ RunSummary runDataset(const RunOptions& ro) {
     if (solved) solve.push_back(res->solve_time_s);
     const Eigen::Vector3d sig = res->covariance_enu.diagonal().cwiseMax(0.0).cwiseSqrt();
     if (epochs_csv.is_open()) {
-      epochs_csv << t << "," << toString(res->status) << ",\"" << res->reason << "\"," << res->satellites << ","
+      epochs_csv << std::fixed << std::setprecision(3) << t << std::defaultfloat << std::setprecision(10) << ","
+                 << toString(res->status) << ",\"" << res->reason << "\"," << res->satellites << ","
                  << res->position_enu.x() << "," << res->position_enu.y() << "," << res->position_enu.z() << ","
                  << sig.x() << "," << sig.y() << "," << sig.z() << "," << res->solve_time_s * 1e3 << ","
                  << res->factors.imu << "," << res->factors.pseudorange << "," << res->factors.doppler << ","
                  << res->factors.clock << "," << res->factors.prior << "," << res->factors.marginal;
       if (res->has_position)
-        tum << t << " " << res->position_enu.x() << " " << res->position_enu.y() << " " << res->position_enu.z()
+        tum << std::fixed << std::setprecision(3) << t << std::defaultfloat << std::setprecision(10) << " "
+            << res->position_enu.x() << " " << res->position_enu.y() << " " << res->position_enu.z()
             << " 0 0 0 1\n";
     }
     std::optional<Eigen::Vector3d> tr = truth.empty() ? std::nullopt : truthAt(t);

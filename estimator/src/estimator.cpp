@@ -292,6 +292,7 @@ EpochResult Estimator::solveAndReport(double t, int satellites, std::chrono::ste
   params.method = OptimizerParams::Method::kLevenbergMarquardt;
   params.max_iterations = opt_.max_iterations;
   params.time_budget_s = opt_.time_budget_s;
+  params.relative_cost_tolerance = opt_.relative_cost_tolerance;
   NonlinearOptimizer optimizer(params);
   try {
     const OptimizerResult res = optimizer.optimize(graph_, values_);

@@ -4,6 +4,7 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <unistd.h>
 
@@ -18,10 +19,11 @@ struct Opts {
   std::string out;
   int window = 10;
   double keyframe_interval = 0.5;
-  int iterations = 6;
+  int iterations = 20;
   double inflation = 60.0;
   double atmosphere_inflation = 1000.0;
   double duration = 0.0;
+  std::vector<double> outage;
 };
 
 int run(const Opts& o) {
@@ -34,6 +36,10 @@ int run(const Opts& o) {
   ro.gnss.correlated_inflation = o.inflation;
   ro.gnss.atmosphere_inflation = o.atmosphere_inflation;
   ro.max_duration_s = o.duration;
+  if (o.outage.size() == 2) {
+    ro.outage_start_s = o.outage[0];
+    ro.outage_end_s = o.outage[1];
+  }
   if (isatty(STDERR_FILENO))
     ro.progress = [](double f) { std::fprintf(stderr, "\r[%-50s] %3d%%", std::string(static_cast<int>(50 * f), '#').c_str(), static_cast<int>(100 * f)); };
   const imgiv::estimator::RunSummary s = imgiv::estimator::runDataset(ro);
@@ -54,6 +60,8 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
   app.add_option("--atmosphere-inflation", o->atmosphere_inflation,
                  "variance factor of the troposphere/ionosphere residuals (1800 s correlation)")->capture_default_str();
   app.add_option("--duration", o->duration, "stop after this many seconds of data (0: all)")->capture_default_str();
+  app.add_option("--gnss-outage", o->outage, "START END: drop every GNSS measurement in [START, END) s from the start")
+      ->expected(2);
   return [o] { return run(*o); };
 }
 

@@ -22,6 +22,9 @@ struct RunOptions {
   GnssNoiseOptions gnss;
   bool read_config_noise = true;  // take IMU/GNSS noise and gravity from config.yaml
   double max_duration_s = 0.0;    // > 0: stop after this many seconds of data
+  /// A simulated GNSS outage [s from the first IMU sample]: the epochs in [start, end) reach the
+  /// estimator with no measurements (end ≤ start: none).
+  double outage_start_s = 0.0, outage_end_s = 0.0;
   std::function<void(double fraction)> progress;
 };
 

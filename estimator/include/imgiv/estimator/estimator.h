@@ -57,7 +57,10 @@ struct EstimatorOptions {
   double gravity_magnitude = 0.0;
   int window_size = 10;
   double keyframe_interval_s = 0.5;
-  int max_iterations = 6;
+  /// LM iterations per epoch at most; an ordinary epoch stops after 2-4 on the cost tolerance,
+  /// the first epochs after a GNSS outage need ~10-20 (6 left a 100 m error after a 60 s outage).
+  int max_iterations = 20;
+  double relative_cost_tolerance = 1e-6;
   double time_budget_s = 0.1;
   double min_standstill_s = 1.0;
   double yaw_init_speed_mps = 0.8;
