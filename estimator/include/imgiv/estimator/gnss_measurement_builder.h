@@ -21,8 +21,8 @@
 // n_mp = 2 · 15 s · 2 Hz = 60 for the multipath. For the atmosphere (τ = 1800 s, 2τf = 7200)
 // the smoother's memory, not τ, bounds the accumulation; n_atm = 1000 (500 s) was chosen on
 // the 1500 s sports field (seed 1) by the consistency mean eᵀP⁻¹e of the 3-D position error:
-// 3.3 with (n_mp, n_atm) = (60, 1000), 7.1 with (60, 300); 22 with the naive n = 10 for all
-// (measured with 6 LM iterations), while the mean horizontal error stays 0.54-0.60 m: it is
+// 3.3 with (n_mp, n_atm) = (60, 1000), 7.1 with (60, 300) (and 22 on the 120 s run with the
+// naive n = 10 for both), while the mean horizontal error stays 0.54-0.60 m: it is
 // the atmosphere bias that SPP shares (SPP's mean ENU error over that run: −0.57, −0.09, +1.02 m).
 // Honest caveat: a per-satellite bias state would model this better than inflation.
 // Range rate: σ_d² = a_d² + b_d²/sin²el, white.
