@@ -9,7 +9,12 @@
 //    dominate the error, so its mean is one sample of that bias: 0.39 for seed 1. The upper
 //    bound is the one that catches an overconfident smoother (22 with the naive σ model);
 //  * at most 5 % of the epochs beyond 3σ on any axis.
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
 #include <iostream>
 
 #include <gtest/gtest.h>
@@ -44,6 +49,47 @@ TEST(EstimatorSim, SportsFieldBeatsSppAndIsConsistent) {
   EXPECT_GT(s.marginalizations, 100);
   for (const char* f : {"epochs.csv", "trajectory.tum", "summary.json"})
     EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(ro.out_dir) / f)) << f;
+  std::filesystem::remove_all(data);
+}
+
+// A 60 s GNSS outage (every measurement dropped by the runner) on IMU only (no vision factors
+// yet): the keyframes go on (degraded, no failure) and 10 s after GNSS returns the horizontal
+// error is back under 5 m (seed 1, 150 s run, outage 60-120 s: up to 202 m in the outage, at
+// most 1.5 m from 10 s after it).
+TEST(EstimatorSim, GnssOutageKeepsRunningAndReconverges) {
+  const std::string data = testing::simulatedDataset(150.0, false);
+  RunOptions ro;
+  ro.dataset = data;
+  ro.out_dir = (std::filesystem::path(data) / "run").string();
+  ro.outage_start_s = 60.0;
+  ro.outage_end_s = 120.0;
+  const RunSummary s = runDataset(ro);
+  EXPECT_EQ(s.failed, 0);
+  std::ifstream is(std::filesystem::path(ro.out_dir) / "epochs.csv");
+  std::string line;
+  std::getline(is, line);
+  double t0 = -1, worst_outage = 0, worst_after = 0;
+  int degraded_in_outage = 0;
+  while (std::getline(is, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+    ASSERT_GT(f.size(), 24u);
+    const double t = std::stod(f[0]);
+    if (t0 < 0) t0 = t;
+    if (f[1] != "ok" && f[1] != "degraded") continue;
+    const double hpe = std::stod(f[23]);
+    const double rel = t - t0;
+    if (rel >= 60.5 && rel < 120.0) {
+      worst_outage = std::max(worst_outage, hpe);
+      degraded_in_outage += f[1] == "degraded";
+    }
+    if (rel >= 130.0) worst_after = std::max(worst_after, hpe);
+  }
+  std::cout << "largest horizontal error: in the outage " << worst_outage << " m, from 10 s after it "
+            << worst_after << " m; degraded epochs in the outage " << degraded_in_outage << "\n";
+  EXPECT_GT(degraded_in_outage, 100);
+  EXPECT_LT(worst_after, 5.0);
   std::filesystem::remove_all(data);
 }
 
