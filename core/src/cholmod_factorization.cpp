@@ -429,47 +429,6 @@ double CholmodFactorization::selectedInverse(int i, int j) const {
   return selected_[p];
 }
 
-void CholmodFactorization::selectedInverseBlock(int r0, int nr, int c0, int nc, double* out) const {
-  if (!selected_inverse_ready_)
-    throw std::logic_error("CholmodFactorization: call computeSelectedInverse() first");
-  auto outside = [&] {
-    return std::out_of_range("CholmodFactorization: block (" + std::to_string(r0) + ", " +
-                             std::to_string(c0) + ") is outside the computed pattern of L");
-  };
-  const int pr = inverse_perm_[r0], pc = inverse_perm_[c0];
-  for (int i = 1; i < nr; ++i)
-    if (inverse_perm_[r0 + i] != pr + i) throw outside();
-  for (int j = 1; j < nc; ++j)
-    if (inverse_perm_[c0 + j] != pc + j) throw outside();
-  const cholmod_factor* L = cholmod_->L;
-  const int* Lp = static_cast<const int*>(L->p);
-  const int* Li = static_cast<const int*>(L->i);
-  const int* Lnz = static_cast<const int*>(L->nz);
-  // Reads rows [row0, row0 + count) of permuted column col, calling put(t, value).
-  auto readColumn = [&](int col, int row0, int count, auto&& put) {
-    if (col < selected_from_) throw outside();
-    const int* begin = Li + Lp[col];
-    const int* end = begin + Lnz[col];
-    const int* it = std::lower_bound(begin, end, row0);
-    if (end - it < count) throw outside();
-    const long p = it - Li;
-    for (int t = 0; t < count; ++t) {
-      if (Li[p + t] != row0 + t) throw outside();
-      put(t, selected_[p + t]);
-    }
-  };
-  if (pr == pc && nr == nc) {
-    for (int j = 0; j < nc; ++j)
-      readColumn(pc + j, pc + j, nc - j, [&](int t, double v) { out[(j + t) + j * nr] = out[j + (j + t) * nr] = v; });
-  } else if (pr > pc) {
-    if (pr < pc + nc) throw outside();  // overlapping ranges
-    for (int j = 0; j < nc; ++j) readColumn(pc + j, pr, nr, [&](int t, double v) { out[t + j * nr] = v; });
-  } else {
-    if (pc < pr + nr) throw outside();
-    for (int i = 0; i < nr; ++i) readColumn(pr + i, pc, nc, [&](int t, double v) { out[i + t * nr] = v; });
-  }
-}
-
 void CholmodFactorization::buildBlockRows() const {
   const cholmod_factor* L = cholmod_->L;
   const int* Lp = static_cast<const int*>(L->p);
@@ -495,35 +454,6 @@ void CholmodFactorization::buildBlockRows() const {
       for (const auto& [r, q] : block_rows_[c]) block_pair_table_[static_cast<std::size_t>(c) * nb + r] = q;
   }
   block_rows_ready_ = true;
-}
-
-void CholmodFactorization::selectedInverseBlockPair(int rb, int cb, double* out, int ld) const {
-  if (!selected_inverse_ready_)
-    throw std::logic_error("CholmodFactorization: call computeSelectedInverse() first");
-  if (!block_rows_ready_) buildBlockRows();
-  const int nr = block_dim_[rb], nc = block_dim_[cb];
-  if (ld == 0) ld = nr;
-  int pr = inverse_perm_[block_offset_[rb]], pc = inverse_perm_[block_offset_[cb]];
-  const bool transposed = pr < pc;  // read Σ_cr from the column of the block eliminated first
-  const int col_block = transposed ? rb : cb, row_block = transposed ? cb : rb;
-  if (transposed) std::swap(pr, pc);
-  const int start = blockPairStart(col_block, row_block);
-  if (start < 0 || pc < selected_from_)
-    throw std::out_of_range("CholmodFactorization: block pair outside the computed pattern of L");
-  const int* Lp = static_cast<const int*>(cholmod_->L->p);
-  const int n_cols = transposed ? nr : nc, n_rows = transposed ? nc : nr;
-  for (int jj = 0; jj < n_cols; ++jj) {
-    // Column pc + jj of the block column holds the same rows as its first column, less the
-    // jj diagonal-block rows above it.
-    const double* col = selected_.data() + Lp[pc + jj] + (start - jj);
-    if (rb == cb) {
-      for (int ii = jj; ii < n_rows; ++ii) out[ii + jj * ld] = out[jj + ii * ld] = col[ii];
-    } else if (!transposed) {
-      for (int ii = 0; ii < n_rows; ++ii) out[ii + jj * ld] = col[ii];
-    } else {
-      for (int ii = 0; ii < n_rows; ++ii) out[jj + ii * ld] = col[ii];
-    }
-  }
 }
 
 bool CholmodFactorization::selectedInverseBlockPairColumns(int rb, int cb, const double** columns) const {

@@ -47,11 +47,7 @@ class Reader : detail::RinexLineSource {
       const std::string label{trim(column(line, 60, 20))};
       if (first) {
         first = false;
-        if (label != "RINEX VERSION / TYPE")
-          fail("expected 'RINEX VERSION / TYPE' in columns 61-80 of the first line, got '" + label + "'");
-        version_ = requireDouble(column(line, 0, 9), name_, line_no_, "RINEX version (columns 1-9)");
-        if (version_ < 2.0 || version_ >= 3.06)
-          fail("unsupported RINEX version " + std::string(trim(column(line, 0, 9))) + " (expected 2.10-3.05)");
+        version_ = parseVersionLine(line, label);
         const char type = line.size() > 20 ? line[20] : ' ';
         if (version_ < 3.0) {
           if (type == 'N') file_system_ = 'G';

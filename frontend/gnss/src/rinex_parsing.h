@@ -90,6 +90,16 @@ class RinexLineSource {
     return true;
   }
   [[noreturn]] void fail(const std::string& what) const { throw RinexError(name_, line_no_, what); }
+  /// The version of the first header line, whose label (columns 61-80) must be
+  /// "RINEX VERSION / TYPE"; only 2.10-3.05 are read.
+  double parseVersionLine(const std::string& line, const std::string& label) const {
+    if (label != "RINEX VERSION / TYPE")
+      fail("expected 'RINEX VERSION / TYPE' in columns 61-80 of the first line, got '" + label + "'");
+    const double version = requireDouble(column(line, 0, 9), name_, line_no_, "RINEX version (columns 1-9)");
+    if (version < 2.0 || version >= 3.06)
+      fail("unsupported RINEX version " + std::string(trim(column(line, 0, 9))) + " (expected 2.10-3.05)");
+    return version;
+  }
 
   std::istream& is_;
   std::string name_;

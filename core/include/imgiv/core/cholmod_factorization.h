@@ -47,15 +47,6 @@ class CholmodFactorization {
 
   /// Symbolic analysis of system's pattern. Always analyzes; see prepare().
   void analyze(const SparseLinearSystem& system, const OrderingConstraints& constraints = {});
-  /// Σ block of natural variable blocks (rb, cb) of the analyzed system into out (column-major
-  /// dim(rb) × dim(cb), leading dimension ld ≥ dim(rb), 0 meaning dim(rb)); a block-pair
-  /// table built once per factorization replaces searches.
-  void selectedInverseBlockPair(int rb, int cb, double* out, int ld = 0) const;
-  /// The same block without a copy: columns[t] points into the stored lower triangle so that
-  /// Σ_{rb,cb}(i, j) = columns[j][i] when the result is false, and columns[i][j] when it is
-  /// true (the block is stored transposed, in rb's columns). For rb == cb only i ≥ j is valid.
-  /// columns must hold max(dim(rb), dim(cb)) pointers.
-  bool selectedInverseBlockPairColumns(int rb, int cb, const double** columns) const;
   /// Analyzes only when the system's structure differs from the one last analyzed.
   /// Returns true when an analysis was done.
   bool prepare(const SparseLinearSystem& system, const OrderingConstraints& constraints = {});
@@ -83,11 +74,13 @@ class CholmodFactorization {
   bool inPattern(int i, int j) const { return find(i, j) >= 0; }
   /// Σ_ij for natural columns i, j in the pattern; throws std::out_of_range otherwise.
   double selectedInverse(int i, int j) const;
-  /// The block Σ[r0 : r0+nr, c0 : c0+nc] (natural columns, each range one variable block,
-  /// contiguous in the elimination order as the block ordering makes it) into out
-  /// (column-major nr × nc), one binary search per column. Throws std::out_of_range when
-  /// the block is outside the computed pattern.
-  void selectedInverseBlock(int r0, int nr, int c0, int nc, double* out) const;
+  /// Σ block of the natural variable blocks (rb, cb) of the analyzed system, in place (a
+  /// block-pair table built once per factorization replaces searches): columns[t] points into
+  /// the stored lower triangle so that Σ_{rb,cb}(i, j) = columns[j][i] when the result is
+  /// false, and columns[i][j] when it is true (the block is stored transposed, in rb's
+  /// columns). For rb == cb only i ≥ j is valid. columns must hold max(dim(rb), dim(cb))
+  /// pointers. Throws std::out_of_range outside the computed pattern.
+  bool selectedInverseBlockPairColumns(int rb, int cb, const double** columns) const;
 
   int dimension() const { return n_; }
   /// permutation()[k]: the natural column eliminated k-th.
