@@ -1,6 +1,5 @@
 # Contributors: read CONTRIBUTING.md at the repository root before changing anything
-# (your paths, your own build folder, commit rules, and the hard session deadline: commit by
-# 20:35 UTC today, stop by 20:40 UTC).
+# (your paths, your own build folder, commit rules, and the session deadline).
 cmake_minimum_required(VERSION 3.25)
 project(imgiv VERSION 0.1.0 LANGUAGES CXX C)
 
@@ -17,6 +16,13 @@ endif()
 option(IMGIV_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(IMGIV_BUILD_BENCHMARKS "Build the Google Benchmark harnesses" ON)
 option(IMGIV_BUILD_TOOLS "Build the imgiv command-line program" ON)
+option(IMGIV_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
+set(IMGIV_SANITIZERS "" CACHE STRING "Sanitizers for every target, e.g. address,undefined")
+
+if(IMGIV_SANITIZERS)
+  add_compile_options(-fsanitize=${IMGIV_SANITIZERS} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${IMGIV_SANITIZERS})
+endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(GNUInstallDirs)
@@ -46,6 +52,10 @@ endif()
 
 if(IMGIV_BUILD_BENCHMARKS)
   add_subdirectory(benchmarks)
+endif()
+
+if(IMGIV_BUILD_FUZZERS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
+  add_subdirectory(fuzz)
 endif()
 
 # Package export: find_package(imgiv) gives imgiv::core, imgiv::factors, ...

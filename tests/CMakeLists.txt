@@ -6,6 +6,11 @@ foreach(suite core factors gnss vision imu sim estimator integrity)
     add_subdirectory(${suite})
   endif()
 endforeach()
+# Cross-module suites: bad input and degenerate conditions (needs the estimator), and the
+# regression inputs found by the fuzzers.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/reliability/CMakeLists.txt AND TARGET imgiv::estimator)
+  add_subdirectory(reliability)
+endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tools/CMakeLists.txt AND TARGET imgiv)
   add_subdirectory(tools)
 endif()
