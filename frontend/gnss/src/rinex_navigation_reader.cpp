@@ -161,24 +161,41 @@ class Reader : detail::RinexLineSource {
       if (!next(line)) fail("truncated navigation record");
   }
 
+  // A record value the ephemeris holds as an integer (IODE, week, health, ...): beyond the
+  // range of int the cast is undefined behaviour, so the record is rejected.
+  int integerValue(double x, const SatelliteId& sat, const char* what) const {
+    if (!(std::fabs(x) < 1e9))
+      fail("navigation record of " + sat.toString() + ": " + what + " " + std::to_string(x) + " out of range");
+    return static_cast<int>(x);
+  }
+  // Seconds of week as broadcast (toe, message frame time): 0-604800 (RINEX 3.04 Tables A6-A14),
+  // with a week of slack either side for writers that do not reduce them.
+  double secondsOfWeek(double x, const SatelliteId& sat, const char* what) const {
+    if (!(std::fabs(x) <= 2.0 * kSecondsPerWeek))
+      fail("navigation record of " + sat.toString() + ": " + what + " " + std::to_string(x) +
+           " s is not a time of week");
+    return x;
+  }
+
   void addKepler(const SatelliteId& sat, const CalendarTime& c, const std::vector<double>& v) {
     KeplerEphemeris e;
     e.sat = sat;
     // RINEX 3.04 Tables A6 (GPS), A8 (Galileo), A14 (BeiDou), A12 (QZSS).
     e.af0 = v[0]; e.af1 = v[1]; e.af2 = v[2];
-    e.iode = static_cast<int>(v[3]); e.crs = v[4]; e.delta_n = v[5]; e.m0 = v[6];
+    e.iode = integerValue(v[3], sat, "IODE"); e.crs = v[4]; e.delta_n = v[5]; e.m0 = v[6];
     e.cuc = v[7]; e.e = v[8]; e.cus = v[9]; e.sqrt_a = v[10];
-    e.toe_sow = v[11]; e.cic = v[12]; e.omega0 = v[13]; e.cis = v[14];
+    e.toe_sow = secondsOfWeek(v[11], sat, "toe"); e.cic = v[12]; e.omega0 = v[13]; e.cis = v[14];
     e.i0 = v[15]; e.crc = v[16]; e.omega = v[17]; e.omega_dot = v[18];
     e.idot = v[19];
-    e.week = static_cast<int>(v[21]);
-    e.ura_m = v[23]; e.health = static_cast<int>(v[24]);
+    e.week = integerValue(v[21], sat, "week");
+    if (e.week < 0) fail("navigation record of " + sat.toString() + ": negative week");
+    e.ura_m = v[23]; e.health = integerValue(v[24], sat, "health");
     e.tgd[0] = v[25];
     e.transmission_time_sow = v[27];
     if (e.sqrt_a <= 0.0) fail("navigation record of " + sat.toString() + ": sqrt(A) must be positive");
     switch (sat.system) {
       case GnssSystem::kGalileo:
-        e.data_source = static_cast<int>(v[20]);
+        e.data_source = integerValue(v[20], sat, "data sources");
         e.tgd[1] = v[26];
         e.source = (e.data_source & (1 << 1)) ? EphemerisSource::kGalileoFnav : EphemerisSource::kGalileoInav;
         e.toc = GnssTime::fromCalendar(c);
@@ -186,15 +203,15 @@ class Reader : detail::RinexLineSource {
         break;
       case GnssSystem::kBeidou:
         e.tgd[1] = v[26];
-        e.iodc = static_cast<int>(v[28]);
+        e.iodc = integerValue(v[28], sat, "AODC");
         e.source = e.isBeidouGeo() ? EphemerisSource::kBeidouD2 : EphemerisSource::kBeidouD1;
         e.toc = GnssTime::fromCalendar(c) + kGpsMinusBdtSeconds;  // BDT -> GPST
         e.toe = adjustWeek(GnssTime::fromBdtWeekTow(e.week, e.toe_sow), e.toc);
         break;
       default:
-        e.code_on_l2 = static_cast<int>(v[20]);
-        e.l2p_flag = static_cast<int>(v[22]);
-        e.iodc = static_cast<int>(v[26]);
+        e.code_on_l2 = integerValue(v[20], sat, "codes on L2");
+        e.l2p_flag = integerValue(v[22], sat, "L2 P flag");
+        e.iodc = integerValue(v[26], sat, "IODC");
         e.fit_interval_h = v[28];
         e.source = sat.system == GnssSystem::kQzss ? EphemerisSource::kQzssLnav : EphemerisSource::kGpsLnav;
         e.toc = GnssTime::fromCalendar(c);
@@ -212,14 +229,14 @@ class Reader : detail::RinexLineSource {
     e.gamma_n = v[1];
     // Message frame time: seconds of the UTC week, placed in the week of toe.
     const GnssTime toe_utc = GnssTime::fromCalendar(c);
-    GnssTime frame_utc = adjustWeek(GnssTime::fromWeekTow(toe_utc.week(), v[2]), toe_utc);
+    GnssTime frame_utc = adjustWeek(GnssTime::fromWeekTow(toe_utc.week(), secondsOfWeek(v[2], sat, "message frame time")), toe_utc);
     e.frame_time = frame_utc + static_cast<double>(leapSecondsAt(e.toe));
     e.position_m = Eigen::Vector3d(v[3], v[7], v[11]) * 1e3;
     e.velocity_mps = Eigen::Vector3d(v[4], v[8], v[12]) * 1e3;
     e.acceleration_mps2 = Eigen::Vector3d(v[5], v[9], v[13]) * 1e3;
-    e.health = static_cast<int>(v[6]);
-    e.frequency_channel = static_cast<int>(v[10]);
-    e.age_days = static_cast<int>(v[14]);
+    e.health = integerValue(v[6], sat, "health");
+    e.frequency_channel = integerValue(v[10], sat, "frequency number");
+    e.age_days = integerValue(v[14], sat, "age of operation");
     if (e.frequency_channel < -7 || e.frequency_channel > 13)
       fail("GLONASS record of " + sat.toString() + ": frequency number out of range -7..13");
     nav_.add(e);

@@ -150,6 +150,7 @@ class Reader : detail::RinexLineSource {
         c.minute = requireInt(column(line, 24, 6), name_, line_no_, "minute");
         c.second = requireDouble(column(line, 30, 13), name_, line_no_, "second");
         const std::string sys{trim(column(line, 48, 3))};
+        checkCalendar(c, label.c_str());
         const GnssTime t = GnssTime::fromCalendar(c);
         if (label == "TIME OF FIRST OBS") {
           h.time_of_first_obs = t;
@@ -189,6 +190,14 @@ class Reader : detail::RinexLineSource {
       if (h.file_system == 'M' || h.file_system == 'E') h.obs_types[GnssSystem::kGalileo] = v2_codes_[GnssSystem::kGalileo];
       v2_ntypes_ = v2_ntypes;
     }
+  }
+
+  // A date and time of day in range (a leap second may make 60.x s); negative or huge fields
+  // would overflow the week arithmetic of GnssTime.
+  void checkCalendar(const CalendarTime& c, const char* what) const {
+    if (c.year < 1900 || c.year > 9999 || c.month < 1 || c.month > 12 || c.day < 1 || c.day > 31 || c.hour < 0 ||
+        c.hour > 24 || c.minute < 0 || c.minute > 59 || !(c.second >= 0.0 && c.second < 61.0))
+      fail(std::string(what) + " date/time out of range");
   }
 
   void parseValues(std::string_view text, const std::vector<std::string>& codes, SatelliteObservation& so) {
@@ -255,8 +264,7 @@ class Reader : detail::RinexLineSource {
     c.hour = requireInt(column(line, 13, 2), name_, line_no_, "epoch hour");
     c.minute = requireInt(column(line, 16, 2), name_, line_no_, "epoch minute");
     c.second = requireDouble(column(line, 18, 11), name_, line_no_, "epoch second");
-    if (c.month < 1 || c.month > 12 || c.day < 1 || c.day > 31 || c.hour > 24 || c.minute > 59 || c.second >= 61.0)
-      fail("epoch date/time out of range");
+    checkCalendar(c, "epoch");
     return GnssTime::fromCalendar(c);
   }
 
@@ -278,8 +286,7 @@ class Reader : detail::RinexLineSource {
       c.hour = requireInt(column(line, 10, 2), name_, line_no_, "epoch hour");
       c.minute = requireInt(column(line, 13, 2), name_, line_no_, "epoch minute");
       c.second = requireDouble(column(line, 15, 11), name_, line_no_, "epoch second");
-      if (c.month < 1 || c.month > 12 || c.day < 1 || c.day > 31 || c.hour > 24 || c.minute > 59 || c.second >= 61.0)
-        fail("epoch date/time out of range");
+      checkCalendar(c, "epoch");
       ep.time = GnssTime::fromCalendar(c);
       ep.receiver_clock_offset_s = parseDouble(column(line, 68, 12), name_, line_no_, "receiver clock offset").value_or(0.0);
       // Satellite list: 12 per line, continuation lines from column 33.

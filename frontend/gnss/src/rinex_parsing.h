@@ -41,7 +41,8 @@ inline std::optional<double> parseDouble(std::string_view field, const std::stri
   if (*begin == '+') ++begin;
   double v = 0.0;
   auto [ptr, ec] = std::from_chars(begin, buf + n, v);
-  if (ec != std::errc() || ptr != buf + n)
+  // Fortran F/D/E fields cannot hold NaN or infinity (from_chars would accept "nan", "inf").
+  if (ec != std::errc() || ptr != buf + n || !std::isfinite(v))
     throw RinexError(file, line, std::string("expected a number for ") + what + ", got '" + std::string(t) + "'");
   return v;
 }
