@@ -1,0 +1,12 @@
+# imgiv against Ceres on the same window (issue 9): the same factor code as ceres::CostFunctions.
+find_package(Ceres QUIET)
+if(Ceres_FOUND AND TARGET imgiv::sim AND TARGET imgiv::factors AND TARGET imgiv::integrity)
+  add_executable(ceres_comparison_benchmark ceres_comparison_benchmark.cpp imgiv_ceres_adapter.cpp
+                 ${PROJECT_SOURCE_DIR}/benchmarks/window/reference_window.cpp)
+  target_include_directories(ceres_comparison_benchmark PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks/window)
+  target_link_libraries(ceres_comparison_benchmark PRIVATE imgiv::integrity imgiv::factors imgiv::sim
+                        Ceres::ceres benchmark::benchmark)
+  imgiv_warnings(ceres_comparison_benchmark)
+else()
+  message(STATUS "benchmarks/ceres: skipped (Ceres ${Ceres_FOUND}, needs imgiv::sim, factors, integrity)")
+endif()

@@ -1,0 +1,121 @@
+#pragma once
+// The stages of one smoother epoch on a ReferenceWindow with imgiv's back end, as the
+// benchmarks time them:
+//  * gaussNewton(): `iterations` undamped Gauss-Newton steps from the initial values
+//    (linearize, numeric factorization with the symbolic analysis reused, solve, retract),
+//    with the time of linearization and of factorization + solve + retract kept apart;
+//  * integrity(): at the solution (the system linearized and factorized there): the
+//    selected inverse, Marginals, FusedAnalysis (newest-position covariance, hat rows, all
+//    leverages, post-fit residuals) and evaluateFused (block tests, max slopes, PEB);
+//  * marginalizeOldest(): core's Schur marginalization of the oldest keyframe's states and
+//    the landmarks anchored in it.
+#include <chrono>
+#include <memory>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "imgiv/core/cholmod_factorization.h"
+#include "imgiv/core/marginals.h"
+#include "imgiv/core/nonlinear_optimizer.h"
+#include "imgiv/core/schur_marginalization.h"
+#include "imgiv/core/sparse_linear_system.h"
+#include "imgiv/integrity/fused_analysis.h"
+#include "imgiv/integrity/integrity_monitor.h"
+#include "imgiv/integrity/risk_allocation.h"
+#include "reference_window.h"
+
+namespace imgiv::bench {
+
+class ImgivStages {
+ public:
+  explicit ImgivStages(const ReferenceWindow& window, int iterations = 4)
+      : w_(window), iterations_(iterations), values_(window.initial), system_(window.graph, window.initial) {
+    system_.linearize(values_);
+    chol_.analyze(system_, w_.ordering);
+    G_ = Eigen::MatrixXd::Zero(3, system_.dimension());
+    const int b = system_.blockIndex(w_.newest_position);
+    G_.middleCols(system_.blockOffset(b), 3).setIdentity();
+    allocation_ = integrity::allocateRisk(integrity::RiskConfig{});
+    touching_ = factorsTouching(w_.graph, marginalizedKeys());
+    delta_.resize(system_.dimension());
+  }
+
+  struct GnTimes {
+    double linearize_s = 0, factor_solve_s = 0;
+  };
+
+  /// Gauss-Newton from the initial values; returns the cost at the final values.
+  double gaussNewton(GnTimes* times = nullptr) {
+    using Clock = std::chrono::steady_clock;
+    values_ = w_.initial;
+    for (int it = 0; it < iterations_; ++it) {
+      const auto t0 = Clock::now();
+      system_.linearize(values_);
+      const auto t1 = Clock::now();
+      chol_.factorize(system_);
+      delta_ = -system_.gradient();
+      chol_.solveInPlace(delta_);
+      retractSystem(system_, delta_, values_);
+      const auto t2 = Clock::now();
+      if (times) {
+        times->linearize_s += std::chrono::duration<double>(t1 - t0).count();
+        times->factor_solve_s += std::chrono::duration<double>(t2 - t1).count();
+      }
+    }
+    return w_.graph.error(values_);
+  }
+
+  /// Linearize and factorize at the current values (the solution after gaussNewton()).
+  void prepareIntegrity() {
+    system_.linearize(values_);
+    chol_.factorize(system_);
+  }
+
+  /// Everything the integrity monitor needs from the factorization; returns the HPEB.
+  double integrity(integrity::EpochIntegrity* out = nullptr) {
+    chol_.computeSelectedInverse();
+    Marginals marginals(system_, chol_);
+    integrity::FusedAnalysis fa(marginals, G_);
+    std::vector<integrity::BlockSpec> specs;
+    for (SensorBlock b : {SensorBlock::kGnss, SensorBlock::kImu, SensorBlock::kVision}) {
+      integrity::BlockSpec s;
+      s.block = b;
+      s.test_rows = fa.rowsOf(b);
+      specs.push_back(std::move(s));
+    }
+    integrity::EpochIntegrity ei = integrity::evaluateFused(fa, specs, allocation_, 10.0);
+    const double hpeb = ei.levels.hpeb;
+    if (out) *out = std::move(ei);
+    return hpeb;
+  }
+
+  std::vector<Key> marginalizedKeys() const {
+    std::vector<Key> keys = w_.oldest;
+    keys.insert(keys.end(), w_.oldest_landmarks.begin(), w_.oldest_landmarks.end());
+    return keys;
+  }
+  /// Schur marginalization of the oldest keyframe at the current values.
+  MarginalizationResult marginalizeOldest() const {
+    return marginalize(w_.graph, values_, touching_, marginalizedKeys());
+  }
+
+  const Values& values() const { return values_; }
+  const SparseLinearSystem& system() const { return system_; }
+  CholmodFactorization& factorization() { return chol_; }
+  const Eigen::MatrixXd& G() const { return G_; }
+  int iterations() const { return iterations_; }
+
+ private:
+  const ReferenceWindow& w_;
+  int iterations_;
+  Values values_;
+  SparseLinearSystem system_;
+  CholmodFactorization chol_;
+  Eigen::MatrixXd G_;
+  integrity::RiskAllocation allocation_;
+  std::vector<FactorHandle> touching_;
+  Eigen::VectorXd delta_;
+};
+
+}  // namespace imgiv::bench
