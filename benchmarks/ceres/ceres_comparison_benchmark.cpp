@@ -210,6 +210,11 @@ std::string checkAgreement(Fixture& f) {
       << " (Σh = " << h_imgiv.sum() << " = unknowns " << f.imgiv.system().dimension() << ")\n"
       << "imgiv HPEB " << ei.levels.hpeb << " m, VPEB " << ei.levels.vpeb << " m, σ_E,N,U "
       << ei.covariance.diagonal().cwiseSqrt().transpose() << " m\n";
+  for (std::size_t i = 0; i < ei.tests.size(); ++i)
+    log << "  block " << toString(ei.tests[i].block) << ": " << ei.tests[i].rows.size() << " rows, dof "
+        << ei.tests[i].dof << ", statistic " << ei.tests[i].statistic << " (threshold " << ei.tests[i].threshold
+        << (ei.tests[i].failed ? ", FAILED" : ", passed") << "), max slope " << ei.terms[i].max_slope.transpose()
+        << ", λ_a " << ei.terms[i].lambda_a << "\n";
   for (double d : {relP(P_qr), relP(P_svd), relP(e.P), relP(ed.P), dK})
     if (!(d <= 1e-6)) fail("covariance or hat rows differ by " + std::to_string(d));
   if (!(dh <= 1e-6) || !(dhd <= 1e-6)) fail("leverages differ by " + std::to_string(std::max(dh, dhd)));

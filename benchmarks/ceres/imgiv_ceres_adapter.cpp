@@ -33,11 +33,31 @@ void insert(Values& v, Key key, VariableKind kind, const double* p) {
 }
 void copyOut(const Values& v, Key key, VariableKind kind, double* p) {
   switch (kind) {
-    case VariableKind::kVector1: Eigen::Map<V1>(p) = v.at<V1>(key); break;
-    case VariableKind::kVector3: Eigen::Map<V3>(p) = v.at<V3>(key); break;
-    case VariableKind::kVector4: Eigen::Map<V4>(p) = v.at<V4>(key); break;
-    case VariableKind::kVector6: Eigen::Map<V6>(p) = v.at<V6>(key); break;
-    case VariableKind::kRot3: Eigen::Map<Eigen::Quaterniond>(p) = v.at<Rot3>(key).quaternion(); break;
+    case VariableKind::kVector1: {
+      Eigen::Map<V1> out(p);
+      out = v.at<V1>(key);
+      break;
+    }
+    case VariableKind::kVector3: {
+      Eigen::Map<V3> out(p);
+      out = v.at<V3>(key);
+      break;
+    }
+    case VariableKind::kVector4: {
+      Eigen::Map<V4> out(p);
+      out = v.at<V4>(key);
+      break;
+    }
+    case VariableKind::kVector6: {
+      Eigen::Map<V6> out(p);
+      out = v.at<V6>(key);
+      break;
+    }
+    case VariableKind::kRot3: {
+      Eigen::Map<Eigen::Quaterniond> out(p);
+      out = v.at<Rot3>(key).quaternion();
+      break;
+    }
   }
 }
 }  // namespace
@@ -56,7 +76,8 @@ int tangentSize(VariableKind kind) { return kind == VariableKind::kRot3 ? 3 : am
 
 bool Rot3Manifold::Plus(const double* x, const double* delta, double* x_plus_delta) const {
   const Rot3 R{Eigen::Quaterniond(Eigen::Map<const Eigen::Quaterniond>(x))};
-  Eigen::Map<Eigen::Quaterniond>(x_plus_delta) = R.retract(Eigen::Map<const V3>(delta)).quaternion();
+  Eigen::Map<Eigen::Quaterniond> out(x_plus_delta);
+  out = R.retract(Eigen::Map<const V3>(delta)).quaternion();
   return true;
 }
 bool Rot3Manifold::PlusJacobian(const double*, double* jacobian) const {
@@ -68,7 +89,8 @@ bool Rot3Manifold::PlusJacobian(const double*, double* jacobian) const {
 bool Rot3Manifold::Minus(const double* y, const double* x, double* y_minus_x) const {
   const Rot3 Rx{Eigen::Quaterniond(Eigen::Map<const Eigen::Quaterniond>(x))};
   const Rot3 Ry{Eigen::Quaterniond(Eigen::Map<const Eigen::Quaterniond>(y))};
-  Eigen::Map<V3>(y_minus_x) = Rx.localCoordinates(Ry);
+  Eigen::Map<V3> out(y_minus_x);
+  out = Rx.localCoordinates(Ry);
   return true;
 }
 bool Rot3Manifold::MinusJacobian(const double*, double* jacobian) const {

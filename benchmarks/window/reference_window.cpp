@@ -221,10 +221,13 @@ ReferenceWindow buildReferenceWindow(const WindowSpec& spec) {
       m.iono_m = tr.iono_model_m;
       m.tropo_m = tr.tropo_model_m;
       const double sin_el = std::max(std::sin(tr.elevation_rad), 0.1);
+      // White noise, multipath and the ionosphere's residual (a share of the modelled delay).
+      const double iono_residual = gnoise.iono_relative_residual * tr.iono_model_m;
       m.sigma_pseudorange_m = std::sqrt(gnoise.code_sigma_a_m * gnoise.code_sigma_a_m +
                                         (gnoise.code_sigma_b_m * gnoise.code_sigma_b_m +
                                          gnoise.multipath_sigma_m * gnoise.multipath_sigma_m) /
-                                            (sin_el * sin_el));
+                                            (sin_el * sin_el) +
+                                        iono_residual * iono_residual);
       if (copy == 0) {
         const auto* v = so.find(std::string("C") + sim::gnssSignalCode(so.sat.system));
         if (!v) throw std::runtime_error("buildReferenceWindow: satellite without a pseudorange");
@@ -300,7 +303,10 @@ ReferenceWindow buildReferenceWindow(const WindowSpec& spec) {
   const std::vector<double> intr = cam.parameters();
   vopt.fx = intr.at(0);
   vopt.fy = intr.at(1);
-  vopt.sigma_px = cam.sigmaPx() > 0 ? cam.sigmaPx() : 1.0;
+  // The factor's 2 rows also carry the anchor's pixel noise (ū_i is a measurement), and
+  // undistortion magnifies the noise (×1.28 RMS on the unit plane for the EuRoC camera):
+  // σ_px · √2 · 1.28 ≈ 1.8 σ_px makes the vision χ² match its degrees of freedom.
+  vopt.sigma_px = 1.8 * (cam.sigmaPx() > 0 ? cam.sigmaPx() : 1.0);
   const Pose3 T_bc(Rot3(R_bc), t_bc);
   for (std::size_t l = 0; l < chosen.size(); ++l) {
     const auto& s = tracks[chosen[l]];
