@@ -149,6 +149,10 @@ SimulationResult runSimulation(const SimulationOptions& opt) {
         ++f.affected_measurements;
       }
     }
+    // With images, the tracks follow only the landmarks the frames show (sim/image_renderer).
+    if (opt.images)
+      logLine(opt, "camera: " + std::to_string(restrictFeaturesToDrawn(&r)) +
+                       " observations of landmarks hidden in the rendered frames dropped");
     logLine(opt, "camera: " + std::to_string(r.camera_frames_ns.size()) + " frames, " +
                      std::to_string(r.features.size()) + " observations, " +
                      std::to_string(tracker.featuresBorn()) + " tracks");

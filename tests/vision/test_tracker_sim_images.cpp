@@ -1,17 +1,18 @@
 // The tracker on the simulator's rendered frames (imgiv simulate --images, sim/image_renderer):
-// every landmark is drawn as a checker corner centred on its true distorted projection, listed
-// in cam0/true_projections.csv. A track is tied to the landmark whose true projection lies
-// within 1 px of its first position; each later position is compared with that landmark's true
-// projection in the same frame. An observation is an outlier when it is more than 2 px off or
-// its landmark is no longer drawn. Tracks born elsewhere (on a patch's outer corners or where
-// patches overlap) have no 3-D point to be compared with: when they are the majority the
-// rendering does not allow the check, and the test says so and skips.
+// every drawn landmark is a checker-corner sprite centred on its true distorted projection,
+// with a free ring around it, listed in cam0/true_projections.csv. A track is tied to the drawn
+// landmark whose true projection lies within kTieRadiusPx of its first position; each later
+// position is compared with that landmark's true projection in the same frame. An observation
+// is an outlier when it is more than 2 px off or its landmark is no longer drawn. Tracks born
+// elsewhere (noise, a sprite's rim) have no 3-D point to be compared with: they are counted
+// and must stay a small part of the output.
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <numeric>
 #include <sstream>
 #include <vector>
 
@@ -48,7 +49,10 @@ std::map<std::int64_t, std::vector<TrueProjection>> readTrueProjections(const fs
   return out;
 }
 
-constexpr double kTieRadiusPx = 1.0;
+// Shi-Tomasi corners are integer pixels unless refined, and noise moves the corner's peak:
+// 2 px, far below the 26 px between two sprites' centres (radius 7 + 7 + a free ring of 8 +
+// 4), so the tie is never ambiguous.
+constexpr double kTieRadiusPx = 2.0;
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -73,7 +77,11 @@ void runOnRig(const std::string& rig) {
   });
   const fs::path dir = fs::temp_directory_path() / ("imgiv_vision_sim_images_" + rig);
   fs::remove_all(dir);
-  sim::renderImages(result, dir.string());
+  sim::RenderOptions ro;
+  const sim::RenderStats rs = sim::renderImages(result, dir.string(), ro);
+  std::cout << "rendered " << rs.frames << " frames: " << double(rs.drawn) / rs.frames << " of "
+            << double(rs.visible) / rs.frames << " visible landmarks drawn per frame, " << rs.dropped_for_space
+            << " dropped for space\n";
 
   // The camera as the simulator's config.yaml describes it (the contract between the two).
   std::ofstream(dir / "config.yaml") << sim::datasetConfigYaml(result);
@@ -83,7 +91,13 @@ void runOnRig(const std::string& rig) {
   ASSERT_EQ(p_file.size(), p_sim.size());
   for (size_t i = 0; i < p_sim.size(); ++i) EXPECT_NEAR(p_file[i], p_sim[i], 1e-9 * std::max(1.0, std::abs(p_sim[i])));
   EXPECT_LT((cam->T_imu_cam() - result.rig.camera->T_imu_cam()).norm(), 1e-9);
-  vision::FeatureTracker tracker(cam);
+  // The tracker as for a camera of this noise: an absolute floor on corner strength (the
+  // flat sky and ground give only noise "corners" once the sprites are taken, σ 2 grey levels
+  // reach ~2e-4), and sub-pixel corners, exact on checker corners.
+  vision::TrackerOptions topt;
+  topt.min_corner_eigenvalue = 1e-3;
+  topt.subpixel_half_window = 4;
+  vision::FeatureTracker tracker(cam, topt);
   const auto images = vision::readEurocImageList((dir / "cam0").string());
   ASSERT_GT(images.size(), 100u);
   const auto truth = readTrueProjections(dir / "cam0/true_projections.csv");
@@ -94,16 +108,23 @@ void runOnRig(const std::string& rig) {
   };
   std::map<std::uint64_t, Tie> tie_of;
   std::map<std::uint64_t, int> length;
+  std::map<std::uint64_t, std::int64_t> last_t;
+  std::vector<std::int64_t> frame_times;
   std::vector<double> errors;
   long outliers = 0, outliers_gone = 0, scored = 0, observations = 0;
+  long untied_later = 0, lost_lk = 0, rejected_fb = 0, rejected_ransac = 0, detected = 0;
   const auto summary = vision::trackImageSequence(images, tracker, [&](const vision::FrameResult& r) {
     ASSERT_FALSE(r.skipped) << r.skip_reason;
     const auto it = truth.find(r.t_ns);
     const std::vector<TrueProjection> empty;
     const auto& frame = it == truth.end() ? empty : it->second;
     observations += static_cast<long>(r.features.size());
+    lost_lk += r.stats.lost_lk, rejected_fb += r.stats.rejected_fb, rejected_ransac += r.stats.rejected_ransac,
+        detected += r.stats.detected;
+    frame_times.push_back(r.t_ns);
     for (const vision::TrackedFeature& f : r.features) {
       ++length[f.id];
+      last_t[f.id] = r.t_ns;
       auto tie = tie_of.find(f.id);
       if (tie == tie_of.end()) {
         Tie t;
@@ -115,7 +136,10 @@ void runOnRig(const std::string& rig) {
         tie_of[f.id] = t;
         continue;
       }
-      if (tie->second.landmark < 0) continue;
+      if (tie->second.landmark < 0) {
+        ++untied_later;
+        continue;
+      }
       ++scored;
       const auto lm = std::find_if(frame.begin(), frame.end(), [&](const TrueProjection& tp) {
         return tp.landmark == tie->second.landmark;
@@ -130,27 +154,45 @@ void runOnRig(const std::string& rig) {
       if (e > 2.0) ++outliers;
     }
   });
+  // How the tracks tied to a landmark end: the landmark still drawn in the next frame (the
+  // tracker lost it) or not (hidden, out of the image, faded out).
+  long end_drawn = 0, end_gone = 0;
+  for (const auto& [id, tt] : last_t) {
+    if (tie_of[id].landmark < 0) continue;
+    const auto fi = std::find(frame_times.begin(), frame_times.end(), tt);
+    if (fi + 1 == frame_times.end()) continue;
+    const auto tf = truth.find(*(fi + 1));
+    const bool drawn = tf != truth.end() && std::any_of(tf->second.begin(), tf->second.end(), [&](const TrueProjection& tp) {
+      return tp.landmark == tie_of[id].landmark;
+    });
+    ++(drawn ? end_drawn : end_gone);
+  }
   std::vector<double> lengths, all_lengths;
   long tied = 0;
   for (const auto& [id, n] : length) {
     all_lengths.push_back(n);
     if (tie_of[id].landmark >= 0) lengths.push_back(n), ++tied;
   }
+  const double mean_tied_length =
+      lengths.empty() ? 0.0 : std::accumulate(lengths.begin(), lengths.end(), 0.0) / static_cast<double>(lengths.size());
   const double med = median(errors);
   const double out_rate = scored ? static_cast<double>(outliers) / static_cast<double>(scored) : 1.0;
   std::cout << "sim images (" << rig << "): " << images.size() << " frames, "
-            << static_cast<double>(observations) / images.size() << " features/frame, " << tied
-            << " of " << length.size() << " tracks born within 1 px of a landmark, " << scored
-            << " scored observations, median error " << med << " px, outliers "
-            << 100 * out_rate << " % (" << outliers_gone << " of " << outliers
-            << " with the landmark not drawn), median track length " << median(all_lengths)
-            << " frames (" << median(lengths) << " for the scored tracks)\n";
+            << static_cast<double>(observations) / images.size() << " features/frame; " << tied << " of "
+            << length.size() << " tracks born within " << kTieRadiusPx << " px of a drawn landmark, " << scored
+            << " later observations of them scored: median error " << med << " px, outliers " << 100 * out_rate
+            << " % (" << outliers_gone << " of " << outliers << " with the landmark no longer drawn); median track length "
+            << median(all_lengths) << " frames (tied tracks: median " << median(lengths) << ", mean "
+            << mean_tied_length << "); tied tracks ended with the landmark still drawn " << end_drawn << ", gone "
+            << end_gone << "; " << untied_later << " later observations of untied tracks (not scored); lost: " << lost_lk
+            << " LK, " << rejected_fb << " forward-backward, " << rejected_ransac << " RANSAC; " << detected
+            << " detected\n";
   EXPECT_EQ(summary.skipped, 0);
   if (!std::getenv("IMGIV_KEEP_SIM_IMAGES")) fs::remove_all(dir);
-  if (tied < static_cast<long>(length.size()) / 2)
-    GTEST_SKIP() << "only " << tied << " of " << length.size()
-                 << " tracks start on a landmark's centre: the rendered landmarks' strongest corners "
-                    "are not their centres, so tracks cannot be compared with true projections";
+  // The rendering gives each landmark one corner: most tracks start on one, and most of what
+  // the tracker reports can be scored.
+  EXPECT_GT(tied, static_cast<long>(length.size()) / 2);
+  EXPECT_GT(scored, 4 * untied_later);
   ASSERT_GT(scored, 2000);
   EXPECT_LE(med, 0.5);
   EXPECT_LE(out_rate, 0.02);

@@ -262,7 +262,8 @@ void FeatureTracker::detectNewFeatures(const cv::Mat& gray, FrameStats* stats) {
   if (wanted <= 0 || wanted < options_.min_new_features) return;
   std::vector<cv::Point2f> corners;
   detector_.detect(gray, mask, wanted, options_.quality_level,
-                   std::max(options_.min_distance_px, 1.0), options_.corner_block_size, &corners);
+                   std::max(options_.min_distance_px, 1.0), options_.corner_block_size, &corners,
+                   options_.min_corner_eigenvalue);
   if (options_.subpixel_half_window > 0 && !corners.empty()) {
     const int w = options_.subpixel_half_window;
     cv::cornerSubPix(gray, corners, cv::Size(w, w), cv::Size(-1, -1),

@@ -10,7 +10,7 @@ namespace imgiv::vision {
 
 void ShiTomasiDetector::detect(const cv::Mat& gray, const cv::Mat& mask, int max_corners,
                                double quality_level, double min_distance, int block_size,
-                               std::vector<cv::Point2f>* corners) {
+                               std::vector<cv::Point2f>* corners, double min_eigenvalue) {
   corners->clear();
   if (gray.empty() || gray.type() != CV_8UC1)
     throw std::invalid_argument("ShiTomasiDetector: need an 8-bit single-channel image");
@@ -50,7 +50,7 @@ void ShiTomasiDetector::detect(const cv::Mat& gray, const cv::Mat& mask, int max
     }
   }
   if (!(max_val > 0.0f)) return;
-  const float threshold = static_cast<float>(max_val * quality_level);
+  const float threshold = static_cast<float>(std::max(max_val * quality_level, min_eigenvalue));
 
   // Local maxima of the 3x3 neighbourhood above the threshold, inside the mask.
   cv::dilate(eig_, dilated_, cv::Mat());

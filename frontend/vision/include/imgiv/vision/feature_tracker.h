@@ -36,6 +36,12 @@ struct TrackerOptions {
   double min_distance_px = 30.0;      // Shi-Tomasi minimum distance / mask radius
   double quality_level = 0.01;        // Shi-Tomasi, relative to the best corner
   int corner_block_size = 3;
+  // Absolute floor on a new corner's strength (smaller structure-tensor eigenvalue, units of
+  // cv::cornerMinEigenVal: Sobel/(4·block·255)). The relative quality_level is taken from the
+  // strongest corner left in the mask; once every textured place is tracked, that is sensor
+  // noise, and its "corners" would be tracked (LK and the forward-backward check follow noise
+  // that barely moves). 0: off, as VINS.
+  double min_corner_eigenvalue = 0.0;
   // Refine new corners to sub-pixel accuracy with cv::cornerSubPix over this half-window
   // (0: off, integer pixels as VINS). Exact on checker-like targets, but on natural texture it
   // shortens tracks (EuRoC excerpt: median length 94 -> 83 frames), hence off by default.

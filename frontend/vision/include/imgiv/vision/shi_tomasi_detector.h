@@ -15,8 +15,12 @@ class ShiTomasiDetector {
  public:
   // gray: 8-bit single channel. mask: empty or 8-bit, same size, corners only where nonzero.
   // Returns at most max_corners corners, strongest first, pairwise at least min_distance apart.
+  // A corner's strength (the smaller eigenvalue, in cv::cornerMinEigenVal's units) must exceed
+  // quality_level times the strongest in the mask and, when > 0, min_eigenvalue: the relative
+  // threshold alone accepts pure sensor noise where the mask leaves only flat image.
   void detect(const cv::Mat& gray, const cv::Mat& mask, int max_corners, double quality_level,
-              double min_distance, int block_size, std::vector<cv::Point2f>* corners);
+              double min_distance, int block_size, std::vector<cv::Point2f>* corners,
+              double min_eigenvalue = 0.0);
 
  private:
   cv::Mat dx_, dy_, cov_, cov_box_, eig_, dilated_;
