@@ -1,5 +1,6 @@
 #include "imgiv/sim/dataset_csv.h"
 
+#include <cerrno>
 #include <cinttypes>
 #include <cstdio>
 #include <cstdlib>
@@ -31,9 +32,12 @@ struct File {
 
 std::int64_t parseInt(const std::string& s, const std::string& path, std::size_t line) {
   char* end = nullptr;
+  errno = 0;
   const long long v = std::strtoll(s.c_str(), &end, 10);
   if (end == s.c_str() || *end != '\0')
     throw std::runtime_error(path + ":" + std::to_string(line) + ": '" + s + "' is not an integer");
+  if (errno == ERANGE)  // strtoll clamps to LLONG_MIN/MAX: a t_ns beyond ±292 years is garbage
+    throw std::runtime_error(path + ":" + std::to_string(line) + ": integer '" + s + "' out of range");
   return v;
 }
 double parseDouble(const std::string& s, const std::string& path, std::size_t line) {
