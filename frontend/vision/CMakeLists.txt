@@ -16,6 +16,7 @@ imgiv_add_module(NAME vision
     src/image_list.cpp
     src/gyro_integration.cpp
     src/image_sequence.cpp
+    src/track_dataset.cpp
   DEPENDS Eigen3::Eigen yaml-cpp opencv_core opencv_imgproc opencv_video opencv_features2d
           opencv_calib3d opencv_imgcodecs)
 imgiv_package_dependency(yaml-cpp)

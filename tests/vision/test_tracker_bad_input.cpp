@@ -11,6 +11,7 @@
 
 #include "imgiv/vision/feature_tracker.h"
 #include "imgiv/vision/image_sequence.h"
+#include "imgiv/vision/track_dataset.h"
 #include "imgiv/vision/pinhole_radtan_camera.h"
 #include "synthetic_scene.h"
 
@@ -117,5 +118,30 @@ TEST(TrackerBadInput, MissingAndUnreadableFilesInASequence) {
   EXPECT_TRUE(results[2].skipped && results[3].skipped);
   // Frame 4 tracks from frame 1 across the gap, keeping most ids.
   EXPECT_GE(common(ids(results[1]), ids(results[4])), 0.8 * results[1].features.size());
+
+  // The in-memory front end of `imgiv run` on the same folder (camera from config.yaml):
+  // the same rows as the frames above, the two skips listed with their times.
+  std::ofstream(dir / "config.yaml") << "cam0:\n  model: pinhole-radtan\n  width: 752\n  height: 480\n"
+                                        "  intrinsics: [458.654, 457.296, 367.215, 248.375]\n"
+                                        "  distortion: [-0.28340811, 0.07395907, 0.00019359, 1.76187114e-05]\n";
+  const TrackDatasetResult td = trackDatasetImages(dir.string());
+  ASSERT_EQ(td.skipped.size(), 2u);
+  EXPECT_EQ(td.skipped[0].t_ns, 1002);
+  EXPECT_EQ(td.skipped[1].t_ns, 1003);
+  EXPECT_NE(td.skipped[0].reason.find("missing"), std::string::npos) << td.skipped[0].reason;
+  EXPECT_EQ(td.stats.frames, 6);
+  EXPECT_EQ(td.stats.tracked_frames, 4);
+  size_t n = 0;
+  for (const FrameResult& r : results) {
+    for (const TrackedFeature& f : r.features) {
+      ASSERT_LT(n, td.features.size());
+      EXPECT_EQ(td.features[n].t_ns, r.t_ns);
+      EXPECT_EQ(td.features[n].feature_id, f.id);
+      EXPECT_DOUBLE_EQ(td.features[n].u, f.uv.x());
+      EXPECT_DOUBLE_EQ(td.features[n].v, f.uv.y());
+      ++n;
+    }
+  }
+  EXPECT_EQ(n, td.features.size());
   fs::remove_all(dir);
 }

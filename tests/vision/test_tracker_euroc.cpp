@@ -15,6 +15,7 @@
 #include "imgiv/vision/feature_tracker.h"
 #include "imgiv/vision/features_csv.h"
 #include "imgiv/vision/image_sequence.h"
+#include "imgiv/vision/track_dataset.h"
 
 namespace fs = std::filesystem;
 using namespace imgiv::vision;
@@ -89,6 +90,24 @@ TEST(TrackerEuroc, TracksStablyOnTheStandingMav) {
       ASSERT_EQ(frame_index[obs[k]->t_ns], frame_index[obs[k - 1]->t_ns] + 1) << "track " << id;
   }
   fs::remove(csv);
+
+  // The in-memory front end of `imgiv run`: the same rows, and its statistics agree with the
+  // ones computed here from the file.
+  const TrackDatasetResult td = trackDatasetImages(dir.string());
+  ASSERT_EQ(td.features.size(), rows.size());
+  for (size_t i = 0; i < rows.size(); ++i) {
+    ASSERT_EQ(td.features[i].t_ns, rows[i].t_ns);
+    ASSERT_EQ(td.features[i].feature_id, rows[i].feature_id);
+    ASSERT_NEAR(td.features[i].u, rows[i].u, 1e-6);
+    ASSERT_NEAR(td.features[i].v, rows[i].v, 1e-6);
+  }
+  EXPECT_TRUE(td.skipped.empty());
+  EXPECT_EQ(td.stats.frames, 95);
+  EXPECT_EQ(td.stats.tracks, static_cast<long>(tracks.size()));
+  EXPECT_NEAR(td.stats.mean_features_per_frame, mean_per_frame, 1e-9);
+  EXPECT_DOUBLE_EQ(td.stats.median_track_length, median_length);
+  EXPECT_GT(td.stats.time_ms_p99, 0.0);
+  EXPECT_GE(td.stats.time_ms_p99, td.stats.time_ms_median);
 
   // The one-call front end gives the same rows (the tracker is deterministic).
   SequenceSummary s2;
