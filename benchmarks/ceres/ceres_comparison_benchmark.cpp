@@ -246,6 +246,12 @@ void BM_Imgiv_IntegrityWithRelinearization(benchmark::State& state) {
     benchmark::DoNotOptimize(f.imgiv.integrity());
   }
 }
+void BM_Imgiv_IntegritySlopeBounds(benchmark::State& state) {
+  Fixture& f = fixture();
+  f.imgiv.gaussNewton();
+  f.imgiv.prepareIntegrity();
+  for (auto _ : state) benchmark::DoNotOptimize(f.imgiv.integrityWithSlopeBounds());
+}
 void solvedCeres(Fixture& f) { ceresSolve(f, ceres::DENSE_SCHUR, 1); }
 void BM_Ceres_Covariance(benchmark::State& state) {
   Fixture& f = fixture();
@@ -261,21 +267,27 @@ void BM_Eigen_HatRowsLeverages(benchmark::State& state) {
     benchmark::DoNotOptimize(eigenIntegrity(f, algebra, static_cast<int>(state.range(1))).h.data());
 }
 
-BENCHMARK(BM_Imgiv_GaussNewton4)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Imgiv_GaussNewton4)->Unit(benchmark::kMicrosecond)->MeasureProcessCPUTime();
 BENCHMARK(BM_Ceres_GaussNewton4)
     ->ArgsProduct({{ceres::DENSE_SCHUR, ceres::SPARSE_NORMAL_CHOLESKY}, {1, 2}})
     ->ArgNames({"solver", "threads"})
-    ->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_Imgiv_Integrity)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_Imgiv_IntegrityWithRelinearization)->Unit(benchmark::kMicrosecond);
+    ->Unit(benchmark::kMicrosecond)
+    ->MeasureProcessCPUTime();
+BENCHMARK(BM_Imgiv_Integrity)->Unit(benchmark::kMicrosecond)->MeasureProcessCPUTime();
+BENCHMARK(BM_Imgiv_IntegrityWithRelinearization)->Unit(benchmark::kMicrosecond)->MeasureProcessCPUTime();
+BENCHMARK(BM_Imgiv_IntegritySlopeBounds)->Unit(benchmark::kMicrosecond)->MeasureProcessCPUTime();
 BENCHMARK(BM_Ceres_Covariance)
-    ->ArgsProduct({{ceres::SPARSE_QR, ceres::DENSE_SVD}, {1, 2}})
+    ->Args({ceres::SPARSE_QR, 1})
+    ->Args({ceres::SPARSE_QR, 2})
+    ->Args({ceres::DENSE_SVD, 1})
     ->ArgNames({"algorithm", "threads"})
-    ->Unit(benchmark::kMicrosecond);
+    ->Unit(benchmark::kMicrosecond)
+    ->MeasureProcessCPUTime();
 BENCHMARK(BM_Eigen_HatRowsLeverages)
     ->ArgsProduct({{static_cast<int>(EigenAlgebra::kSimplicialLDLT), static_cast<int>(EigenAlgebra::kDenseLLT)}, {1}})
     ->ArgNames({"dense", "threads"})
-    ->Unit(benchmark::kMicrosecond);
+    ->Unit(benchmark::kMicrosecond)
+    ->MeasureProcessCPUTime();
 
 std::string ms(double s) {
   std::ostringstream o;
@@ -288,48 +300,75 @@ std::string ratio(double r) {
   return o.str();
 }
 
-// The compared stages in turn, round after round.
+// The compared stages in turn, round after round; process CPU time (robust to other jobs on a
+// shared machine) and wall-clock time.
 std::string interleaved(Fixture& f, int rounds) {
   using Clock = std::chrono::steady_clock;
-  std::vector<double> gn, ds, integ, integ_relin, cov, lev, ceres_jac, ceres_lin, ceres_total;
+  enum { kGn, kRelin, kInteg, kBounds, kDenseSchur, kCov, kLev, kStages };
+  std::vector<double> cpu[kStages], wall[kStages];
+  std::vector<double> ceres_jac, ceres_lin;
   for (int r = 0; r < rounds; ++r) {
-    const auto t0 = Clock::now();
+    double c0 = cpuSeconds();
+    auto w0 = Clock::now();
+    auto lap = [&](int stage) {
+      const double c1 = cpuSeconds();
+      const auto w1 = Clock::now();
+      cpu[stage].push_back(c1 - c0);
+      wall[stage].push_back(seconds(w0, w1));
+      c0 = c1;
+      w0 = w1;
+    };
     f.imgiv.gaussNewton();
-    const auto t1 = Clock::now();
+    lap(kGn);
     f.imgiv.prepareIntegrity();
-    const auto t2 = Clock::now();
+    lap(kRelin);
     benchmark::DoNotOptimize(f.imgiv.integrity());
-    const auto t3 = Clock::now();
+    lap(kInteg);
+    benchmark::DoNotOptimize(f.imgiv.integrityWithSlopeBounds());
+    lap(kBounds);
     const ceres::Solver::Summary s = ceresSolve(f, ceres::DENSE_SCHUR, 1);
-    const auto t4 = Clock::now();
+    lap(kDenseSchur);
     benchmark::DoNotOptimize(ceresCovariance(f, ceres::SPARSE_QR, 1)(0, 0));
-    const auto t5 = Clock::now();
+    lap(kCov);
     benchmark::DoNotOptimize(eigenIntegrity(f, EigenAlgebra::kSimplicialLDLT, 1).h.data());
-    const auto t6 = Clock::now();
-    gn.push_back(seconds(t0, t1));
-    integ.push_back(seconds(t2, t3));
-    integ_relin.push_back(seconds(t1, t3));
-    ds.push_back(seconds(t3, t4));
-    cov.push_back(seconds(t4, t5));
-    lev.push_back(seconds(t5, t6));
+    lap(kLev);
     ceres_jac.push_back(s.jacobian_evaluation_time_in_seconds);
     ceres_lin.push_back(s.linear_solver_time_in_seconds);
-    ceres_total.push_back(s.total_time_in_seconds);
   }
   std::ostringstream o;
-  const double m_gn = median(gn), m_ds = median(ds), m_int = median(integ), m_intr = median(integ_relin);
-  const double m_ceres_int = median(cov) + median(lev);
-  o << "\nInterleaved rounds (" << rounds << ", 1 thread, medians): imgiv GN 4 it. " << ms(m_gn)
-    << " ms, Ceres DENSE_SCHUR 4 it. " << ms(m_ds) << " ms (its Summary: Jacobian evaluation " << ms(median(ceres_jac))
-    << " ms, linear solver " << ms(median(ceres_lin)) << " ms, total " << ms(median(ceres_total))
-    << " ms) → ratio " << ratio(m_ds / m_gn) << (m_ds / m_gn >= 2 ? " (target ≥ 2×: met)" : " (target ≥ 2×: MISSED)")
-    << ".\nimgiv integrity " << ms(m_int) << " ms (" << ms(m_intr)
-    << " ms with relinearization + factorization at the solution), Ceres Covariance SPARSE_QR " << ms(median(cov))
-    << " ms + Eigen hat rows/leverages " << ms(median(lev)) << " ms → ratio " << ratio(m_ceres_int / m_int) << " ("
-    << ratio(m_ceres_int / m_intr) << " with relinearization)"
-    << (m_ceres_int / m_int >= 20 ? " (target ≥ 20×: met)" : " (target ≥ 20×: MISSED)")
-    << "; imgiv integrity / own solve = " << std::setprecision(3) << m_int / m_gn
-    << (m_int / m_gn <= 0.3 ? " (target ≤ 0.30: met)" : " (target ≤ 0.30: MISSED)") << ".\n";
+  o << "\n#### Interleaved rounds (" << rounds << " rounds running the compared stages in turn, 1 thread, medians)\n\n"
+    << "| stage | CPU [ms] | wall [ms] |\n|---|---|---|\n";
+  const char* names[kStages] = {"imgiv: Gauss-Newton 4 it.",
+                                "imgiv: relinearization + factorization at the solution",
+                                "imgiv: integrity (exact max slopes, evaluateFused)",
+                                "imgiv: integrity (slope bounds |K|/r)",
+                                "Ceres: DENSE_SCHUR 4 it.",
+                                "Ceres: Covariance SPARSE_QR (newest position)",
+                                "Eigen on Ceres' Jacobian: hat rows + leverages (SimplicialLDLT)"};
+  double mc[kStages], mw[kStages];
+  for (int i = 0; i < kStages; ++i) {
+    mc[i] = median(cpu[i]);
+    mw[i] = median(wall[i]);
+    o << "| " << names[i] << " | " << ms(mc[i]) << " | " << ms(mw[i]) << " |\n";
+  }
+  const double solve_ratio = mc[kDenseSchur] / mc[kGn];
+  const double ceres_int = mc[kCov] + mc[kLev];
+  const double int_exact = mc[kRelin] + mc[kInteg], int_bounds = mc[kRelin] + mc[kBounds];
+  o << "\nCeres' Summary (medians): Jacobian evaluation " << ms(median(ceres_jac)) << " ms, linear solver "
+    << ms(median(ceres_lin)) << " ms per 4-iteration solve.\n\n"
+    << "Targets (CPU medians of these rounds):\n\n"
+    << "* solve: Ceres DENSE_SCHUR / imgiv = " << ratio(solve_ratio)
+    << (solve_ratio >= 2 ? " (target ≥ 2×: **met**)" : " (target ≥ 2×: **missed**)") << "\n"
+    << "* integrity: (Covariance SPARSE_QR + Eigen hat rows/leverages) / imgiv (relinearization + factorization + "
+       "integrity) = "
+    << ratio(ceres_int / int_exact) << " with the exact max slopes, " << ratio(ceres_int / int_bounds)
+    << " with the slope bounds (target ≥ 20×: " << (ceres_int / int_bounds >= 20 ? "**met**" : "**missed**")
+    << "); without the relinearization + factorization (reusing the solver's last one): "
+    << ratio(ceres_int / mc[kInteg]) << " exact, " << ratio(ceres_int / mc[kBounds]) << " bounds\n"
+    << "* integrity / own solve = " << std::setprecision(3) << mc[kInteg] / mc[kGn] << " exact, "
+    << mc[kBounds] / mc[kGn] << " with the slope bounds (without relinearization; target ≤ 0.30: "
+    << (mc[kBounds] / mc[kGn] <= 0.3 ? "**met**" : "**missed**") << " with the bounds, "
+    << (mc[kInteg] / mc[kGn] <= 0.3 ? "**met**" : "**missed**") << " exact)\n";
   return o.str();
 }
 
@@ -362,32 +401,42 @@ int main(int argc, char** argv) {
   const std::string qr1 = "BM_Ceres_Covariance/algorithm:" + std::to_string(ceres::SPARSE_QR) + "/threads:1";
   const std::string qr2 = "BM_Ceres_Covariance/algorithm:" + std::to_string(ceres::SPARSE_QR) + "/threads:2";
   const std::string svd1 = "BM_Ceres_Covariance/algorithm:" + std::to_string(ceres::DENSE_SVD) + "/threads:1";
-  const std::string svd2 = "BM_Ceres_Covariance/algorithm:" + std::to_string(ceres::DENSE_SVD) + "/threads:2";
   const std::string lev = "BM_Eigen_HatRowsLeverages/dense:0/threads:1";
   const std::string levd = "BM_Eigen_HatRowsLeverages/dense:1/threads:1";
-  const double gn = get("BM_Imgiv_GaussNewton4"), integ = get("BM_Imgiv_Integrity"),
-               integr = get("BM_Imgiv_IntegrityWithRelinearization");
+  const auto& c = reporter.cpu_medians;
+  auto getc = [&](const std::string& k) { return c.count(k) ? c.at(k) : 0.0; };
   std::ostringstream md;
-  md << "\n### imgiv vs Ceres " << CERES_VERSION_STRING << " on the reference window (Google Benchmark medians of 11, one run)\n\n"
+  md << "\n### imgiv vs Ceres " << CERES_VERSION_STRING
+     << " on the reference window (Google Benchmark medians of 11, one run)\n\n"
      << "Window: " << f.window.describe() << ".\n\n```\n" << check << "```\n\n"
-     << "| stage | imgiv [ms] | Ceres [ms] | Ceres / imgiv |\n|---|---|---|---|\n";
-  auto row = [&](const std::string& label, double a, double b) {
-    md << "| " << label << " | " << ms(a) << " | " << ms(b) << " | " << (a > 0 && b > 0 ? ratio(b / a) : "") << " |\n";
+     << "CPU = process CPU time (all threads), the figure to compare on a loaded machine; wall = elapsed.\n\n"
+     << "| stage | imgiv CPU [ms] | imgiv wall [ms] | Ceres CPU [ms] | Ceres wall [ms] | Ceres / imgiv CPU | wall |\n"
+     << "|---|---|---|---|---|---|---|\n";
+  auto row = [&](const std::string& label, std::vector<std::string> ik, std::vector<std::string> ck) {
+    double ic = 0, iw = 0, cc = 0, cw = 0;
+    for (const auto& k : ik) ic += getc(k), iw += get(k);
+    for (const auto& k : ck) cc += getc(k), cw += get(k);
+    md << "| " << label << " | " << ms(ic) << " | " << ms(iw) << " | " << ms(cc) << " | " << ms(cw) << " | "
+       << (ic > 0 && cc > 0 ? ratio(cc / ic) : "") << " | " << (iw > 0 && cw > 0 ? ratio(cw / iw) : "") << " |\n";
   };
-  row("solve, 4 GN it., DENSE_SCHUR, 1 thread", gn, get(ds1));
-  row("solve, 4 GN it., DENSE_SCHUR, 2 threads (imgiv: 1)", gn, get(ds2));
-  row("solve, 4 GN it., SPARSE_NORMAL_CHOLESKY, 1 thread", gn, get(sn1));
-  row("solve, 4 GN it., SPARSE_NORMAL_CHOLESKY, 2 threads (imgiv: 1)", gn, get(sn2));
-  row("newest-position covariance: Covariance SPARSE_QR, 1 thread (imgiv: whole integrity stage)", integ, get(qr1));
-  row("newest-position covariance: Covariance SPARSE_QR, 2 threads", integ, get(qr2));
-  row("newest-position covariance: Covariance DENSE_SVD, 1 thread", integ, get(svd1));
-  row("newest-position covariance: Covariance DENSE_SVD, 2 threads", integ, get(svd2));
-  row("hat rows + leverages: Eigen SimplicialLDLT on Ceres' Jacobian", integ, get(lev));
-  row("hat rows + leverages: Eigen dense LLT on Ceres' Jacobian", integ, get(levd));
-  row("integrity: Covariance SPARSE_QR + Eigen SimplicialLDLT (imgiv: + tests, PEB)", integ, get(qr1) + get(lev));
-  row("integrity incl. imgiv's relinearization + factorization at the solution", integr, get(qr1) + get(lev));
-  row("total: solve + integrity (DENSE_SCHUR, SPARSE_QR, SimplicialLDLT; imgiv incl. relin.)", gn + integr,
-      get(ds1) + get(qr1) + get(lev));
+  const std::string gn = "BM_Imgiv_GaussNewton4", integ = "BM_Imgiv_Integrity",
+                    integr = "BM_Imgiv_IntegrityWithRelinearization", bounds = "BM_Imgiv_IntegritySlopeBounds";
+  row("solve, 4 GN it.: DENSE_SCHUR, 1 thread", {gn}, {ds1});
+  row("solve, 4 GN it.: DENSE_SCHUR, 2 threads (imgiv 1)", {gn}, {ds2});
+  row("solve, 4 GN it.: SPARSE_NORMAL_CHOLESKY, 1 thread", {gn}, {sn1});
+  row("solve, 4 GN it.: SPARSE_NORMAL_CHOLESKY, 2 threads (imgiv 1)", {gn}, {sn2});
+  row("newest-position covariance: imgiv whole integrity stage (exact slopes) vs Covariance SPARSE_QR, 1 thread",
+      {integ}, {qr1});
+  row("… vs Covariance SPARSE_QR, 2 threads", {integ}, {qr2});
+  row("… vs Covariance DENSE_SVD, 1 thread", {integ}, {svd1});
+  row("hat rows + leverages: imgiv whole integrity stage vs Eigen SimplicialLDLT on Ceres' Jacobian", {integ}, {lev});
+  row("… vs Eigen dense LLT on Ceres' Jacobian", {integ}, {levd});
+  row("integrity, imgiv exact slopes (+ tests, PEB) vs Covariance SPARSE_QR + Eigen SimplicialLDLT", {integ},
+      {qr1, lev});
+  row("integrity, imgiv slope bounds (+ tests, PEB) vs the same", {bounds}, {qr1, lev});
+  row("integrity incl. imgiv's relinearization + factorization (exact slopes) vs the same", {integr}, {qr1, lev});
+  row("total: solve + integrity incl. relin. (exact) vs DENSE_SCHUR + SPARSE_QR + SimplicialLDLT", {gn, integr},
+      {ds1, qr1, lev});
   md << interleaved(f, 51);
   std::cout << md.str();
   if (!markdown.empty()) {

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <map>
 #include <string>
 #include <vector>
@@ -18,11 +19,20 @@ class MedianCollector : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& run : runs)
-      if (run.aggregate_name == "median") medians[run.run_name.str()] = run.GetAdjustedRealTime() * unit(run);
+      if (run.aggregate_name == "median") {
+        std::string name = run.run_name.str();
+        for (const char* suffix : {"/process_time", "/real_time"})
+          if (auto pos = name.find(suffix); pos != std::string::npos) name.erase(pos, std::string(suffix).size());
+        medians[name] = run.GetAdjustedRealTime() * unit(run);
+        cpu_medians[name] = run.GetAdjustedCPUTime() * unit(run);
+      }
     ConsoleReporter::ReportRuns(runs);
   }
-  /// Median in seconds by full benchmark name (e.g. "BM_X/threads:1" without "_median").
+  /// Median wall time in seconds by benchmark name (e.g. "BM_X/threads:1", without "_median" and
+  /// the "/process_time" of MeasureProcessCPUTime).
   std::map<std::string, double> medians;
+  /// The same for the process CPU time (all threads), robust to a loaded machine.
+  std::map<std::string, double> cpu_medians;
 
  private:
   static double unit(const Run& run) {
@@ -39,6 +49,13 @@ inline double median(std::vector<double> v) {
   if (v.empty()) return 0.0;
   std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
   return v[v.size() / 2];
+}
+
+/// Process CPU time [s] (all threads).
+inline double cpuSeconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
 }
 
 inline double seconds(std::chrono::steady_clock::time_point a, std::chrono::steady_clock::time_point b) {

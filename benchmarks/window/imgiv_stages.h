@@ -7,6 +7,7 @@
 //  * integrity(): at the solution (the system linearized and factorized there): the
 //    selected inverse, Marginals, FusedAnalysis (newest-position covariance, hat rows, all
 //    leverages, post-fit residuals) and evaluateFused (block tests, max slopes, PEB);
+//  * integrityWithSlopeBounds(): the same with the conservative slope bounds |K|/r (no solves);
 //  * marginalizeOldest(): core's Schur marginalization of the oldest keyframe's states and
 //    the landmarks anchored in it.
 #include <chrono>
@@ -20,8 +21,10 @@
 #include "imgiv/core/nonlinear_optimizer.h"
 #include "imgiv/core/schur_marginalization.h"
 #include "imgiv/core/sparse_linear_system.h"
+#include "imgiv/integrity/fault_detection.h"
 #include "imgiv/integrity/fused_analysis.h"
 #include "imgiv/integrity/integrity_monitor.h"
+#include "imgiv/integrity/protection_level.h"
 #include "imgiv/integrity/risk_allocation.h"
 #include "reference_window.h"
 
@@ -87,6 +90,28 @@ class ImgivStages {
     integrity::EpochIntegrity ei = integrity::evaluateFused(fa, specs, allocation_, 10.0);
     const double hpeb = ei.levels.hpeb;
     if (out) *out = std::move(ei);
+    return hpeb;
+  }
+
+  /// The same with the conservative slope bounds |K_qm| / r_m (FusedAnalysis::rowSlopeBounds,
+  /// no solves) in place of the exact max slopes: block tests, λ_a, PEB; returns the HPEB.
+  double integrityWithSlopeBounds(integrity::ProtectionLevels* out = nullptr) {
+    chol_.computeSelectedInverse();
+    Marginals marginals(system_, chol_);
+    integrity::FusedAnalysis fa(marginals, G_);
+    std::vector<integrity::SensorFaultTerm> terms;
+    for (SensorBlock b : {SensorBlock::kGnss, SensorBlock::kImu, SensorBlock::kVision}) {
+      const std::vector<int> rows = fa.rowsOf(b);
+      const integrity::BlockTest t = integrity::testBlock(b, rows, fa.residuals(), fa.redundancies(), 1e-5);
+      integrity::SensorFaultTerm term;
+      term.block = b;
+      term.lambda_a = integrity::minimumDetectableNonCentrality(t, 1e-3);
+      term.max_slope = integrity::maxSlope(fa.rowSlopeBounds(rows));
+      terms.push_back(term);
+    }
+    integrity::ProtectionLevels pl = integrity::computeProtectionLevels(allocation_, fa.positionSigma(), terms, 10.0);
+    const double hpeb = pl.hpeb;
+    if (out) *out = std::move(pl);
     return hpeb;
   }
 
