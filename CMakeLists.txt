@@ -33,7 +33,7 @@ find_package(CHOLMOD REQUIRED)
 
 # Each module is a folder with its own CMakeLists.txt; modules not written yet are skipped.
 # IMGIV_MODULES restricts the build to some of them (e.g. "core;factors"), for work on one module.
-set(IMGIV_MODULES "core;factors;frontend/gnss;frontend/vision;frontend/imu;sim;estimator;integrity"
+set(IMGIV_MODULES "core;factors;frontend/gnss;frontend/vision;frontend/imu;sim;integrity;estimator"
     CACHE STRING "Modules to build")
 foreach(module IN LISTS IMGIV_MODULES)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)

@@ -7,6 +7,9 @@ imgiv_add_module(NAME estimator
     src/snapshot_solution.cpp
     src/gnss_measurement_builder.cpp
     src/dataset_runner.cpp
-  DEPENDS imgiv::core imgiv::factors imgiv::gnss
+    src/estimator_integrity.cpp
+    src/excluded_factor.cpp
+    src/integrity_evaluation.cpp
+  DEPENDS imgiv::core imgiv::factors imgiv::gnss imgiv::vision imgiv::integrity
   PRIVATE_DEPENDS yaml-cpp)
 imgiv_package_dependency(yaml-cpp)

@@ -18,6 +18,9 @@
 #include "imgiv/gnss/rinex_navigation_reader.h"
 #include "imgiv/gnss/rinex_observation_reader.h"
 #include "imgiv/gnss/spp.h"
+#include "integrity_evaluation.h"
+#include "imgiv/vision/camera_model.h"
+#include "imgiv/vision/features_csv.h"
 
 namespace imgiv::estimator {
 namespace fs = std::filesystem;
@@ -114,7 +117,35 @@ std::string toJson(const RunSummary& s) {
   o << "  \"nees_mean_3d\": " << s.nees_mean << ",\n  \"fraction_beyond_3sigma\": {\"e\": " << s.frac_e_3sigma
     << ", \"n\": " << s.frac_n_3sigma << ", \"u\": " << s.frac_u_3sigma << "},\n  \"solve_time_s\": {\"p50\": "
     << s.solve_p50_s << ", \"p99\": " << s.solve_p99_s << ", \"max\": " << s.solve_max_s
-    << "},\n  \"marginalizations\": " << s.marginalizations << ",\n  \"wall_time_s\": " << s.wall_time_s << "\n}\n";
+    << "},\n  \"marginalizations\": " << s.marginalizations << ",\n  \"keyframes\": " << s.keyframes;
+  if (s.integrity_enabled) {
+    const IntegritySummary& i = s.integrity;
+    o << ",\n  \"integrity\": {\"evaluated_epochs\": " << i.evaluated_epochs << ", \"available_epochs\": "
+      << i.available_epochs << ", \"availability\": " << i.availability << ", \"hpeb_mean\": " << i.hpeb_mean
+      << ", \"vpeb_mean\": " << i.vpeb_mean << ", \"hpe_mean\": " << i.hpe_mean << ", \"misleading\": "
+      << i.misleading << ", \"hazardous\": " << i.hazardous << ", \"detections\": " << i.detections
+      << ", \"exclusions\": " << i.excluded << ", \"fault_free_epochs\": " << i.fault_free_epochs
+      << ", \"false_alarms\": " << i.false_alarms << ", \"expected_false_alarms\": " << i.expected_false_alarms
+      << ",\n    \"mode_hpeb_mean\": {";
+    bool first = true;
+    for (const auto& [m, v] : i.mode_hpeb_mean) {
+      o << (first ? "" : ", ") << "\"" << m << "\": " << v;
+      first = false;
+    }
+    o << "},\n    \"faults\": [";
+    for (std::size_t j = 0; j < i.faults.size(); ++j) {
+      const FaultDetectionReport& d = i.faults[j];
+      o << (j ? ",\n      " : "\n      ") << "{\"sensor\": \"" << d.fault.sensor << "\", \"observable\": \""
+        << d.fault.observable << "\", \"start_gps_s\": " << std::setprecision(12) << d.fault.start_s
+        << ", \"end_gps_s\": " << d.fault.end_s << std::setprecision(6) << ", \"detected\": "
+        << (d.detected ? "true" : "false") << ", \"latency_s\": " << d.latency_s << ", \"right_satellite\": "
+        << (d.right_satellite ? "true" : "false") << ", \"excluded\": [";
+      for (std::size_t q = 0; q < d.excluded.size(); ++q) o << (q ? ", " : "") << "\"" << d.excluded[q] << "\"";
+      o << "]}";
+    }
+    o << "]}";
+  }
+  o << ",\n  \"wall_time_s\": " << s.wall_time_s << "\n}\n";
   return o.str();
 }
 
@@ -169,6 +200,32 @@ RunSummary runDataset(const RunOptions& ro) {
   }
   eo.enu_origin_ecef = origin;
 
+  // Camera: the model lifts the distorted pixels of features.csv to the unit plane.
+  std::unique_ptr<vision::CameraModel> camera;
+  std::vector<std::pair<double, std::vector<FeatureObservation>>> frames;
+  const fs::path features_path = dir / "cam0/features.csv";
+  if (ro.use_vision && fs::exists(config) && fs::exists(features_path)) {
+    const YAML::Node y = YAML::LoadFile(config.string());
+    if (y["cam0"]) {
+      camera = vision::loadCameraModel(y["cam0"]);
+      const std::vector<double> k = camera->parameters();
+      eo.camera.enabled = true;
+      eo.camera.T_imu_cam = Pose3(Rot3(Eigen::Matrix3d(camera->R_imu_cam())), camera->t_imu_cam());
+      // Focal lengths: the first two intrinsics (fx, fy; MEI's gamma1, gamma2).
+      eo.camera.fx = k.at(0);
+      eo.camera.fy = k.at(1);
+      if (camera->sigmaPx() > 0.0) eo.camera.sigma_px = camera->sigmaPx();
+      const std::vector<vision::FeatureObservation> rows = vision::readFeaturesCsv(features_path.string());
+      for (const auto& r : rows) {
+        const double tf = static_cast<double>(r.t_ns) * 1e-9;
+        if (frames.empty() || frames.back().first != tf) frames.emplace_back(tf, std::vector<FeatureObservation>{});
+        Eigen::Vector2d xy;
+        if (!camera->liftToUnitPlane(Eigen::Vector2d(r.u, r.v), &xy)) continue;
+        frames.back().second.push_back({static_cast<std::int64_t>(r.feature_id), xy});
+      }
+    }
+  }
+
   // Inputs.
   std::vector<std::int64_t> imu_t;
   const auto imu_rows = readCsv(imu_path, 7, &imu_t);
@@ -207,18 +264,30 @@ RunSummary runDataset(const RunOptions& ro) {
     epochs_csv.open(fs::path(ro.out_dir) / "epochs.csv");
     tum.open(fs::path(ro.out_dir) / "trajectory.tum");
     if (!epochs_csv || !tum) throw std::runtime_error(ro.out_dir + ": cannot write outputs");
-    epochs_csv << "t_gps_s,status,reason,sats,e,n,u,sigma_e,sigma_n,sigma_u,solve_ms,factors_imu,factors_pr,"
-                  "factors_dopp,factors_clock,factors_prior,factors_marg";
-    if (!truth.empty()) epochs_csv << ",truth_e,truth_n,truth_u,err_e,err_n,err_u,hpe,vpe,nees,spp_hpe,spp_vpe";
+    epochs_csv << "t_gps_s,status,reason,keyframe,sats,e,n,u,sigma_e,sigma_n,sigma_u,solve_ms,factors_imu,factors_pr,"
+                  "factors_dopp,factors_vision,factors_clock,factors_prior,factors_marg,factors_excluded";
+    if (eo.integrity.enabled) {
+      epochs_csv << ",integrity_evaluated,integrity_reason,fault_detected,fault_remaining,excluded";
+      for (const char* b : {"gnss", "imu", "vision"})
+        epochs_csv << ",first_stat_" << b << ",stat_" << b << ",threshold_" << b << ",dof_" << b;
+      for (const auto& m : integrity::allFaultModes()) epochs_csv << ",hpeb_" << m.name() << ",vpeb_" << m.name();
+      epochs_csv << ",hpeb,vpeb,available";
+    }
+    if (!truth.empty()) {
+      epochs_csv << ",truth_e,truth_n,truth_u,err_e,err_n,err_u,hpe,vpe,nees,spp_hpe,spp_vpe";
+      if (eo.integrity.enabled) epochs_csv << ",misleading,hazardous";
+    }
     epochs_csv << "\n" << std::setprecision(10);
     tum << "# t_gps_s x_e y_n z_u qx qy qz qw (position only: identity orientation)\n" << std::setprecision(12);
   }
 
   RunSummary sum;
   sum.has_truth = !truth.empty();
+  sum.integrity_enabled = eo.integrity.enabled;
+  IntegrityAccumulator integrity_stats;
   std::vector<double> h_err, v_err, spp_h, spp_v, nees, solve;
   int beyond_e = 0, beyond_n = 0, beyond_u = 0;
-  std::size_t imu_i = 0;
+  std::size_t imu_i = 0, frame_i = 0;
   const double t_first = imu_t.empty() ? 0.0 : static_cast<double>(imu_t.front()) * 1e-9;
   const Eigen::Vector3d origin_ecef = origin.value_or(Eigen::Vector3d::Zero());
   std::optional<Eigen::Vector3d> last_rx;
@@ -227,11 +296,17 @@ RunSummary runDataset(const RunOptions& ro) {
     if (epoch.flag > 1) continue;
     const double t = epoch.time.gpsSeconds();
     if (ro.max_duration_s > 0 && t - t_first > ro.max_duration_s) break;
-    while (imu_i < imu_rows.size() && static_cast<double>(imu_t[imu_i]) * 1e-9 <= t + 1e-9) {
+    // Every IMU sample up to and including the first one at or after the epoch: the
+    // pre-integration interpolates at t and needs a sample on both sides.
+    while (imu_i < imu_rows.size() && (imu_i == 0 || static_cast<double>(imu_t[imu_i - 1]) * 1e-9 < t)) {
       const auto& r = imu_rows[imu_i];
       est.addImu(factors::ImuSample{static_cast<double>(imu_t[imu_i]) * 1e-9, Eigen::Vector3d(r[3], r[4], r[5]),
                                     Eigen::Vector3d(r[0], r[1], r[2])});
       ++imu_i;
+    }
+    while (frame_i < frames.size() && frames[frame_i].first <= t + 0.01) {
+      est.addFeatures(frames[frame_i].first, frames[frame_i].second);
+      ++frame_i;
     }
     ++sum.gnss_epochs;
     const gnss::SppSolution sppsol = spp.solve(epoch);
@@ -244,6 +319,7 @@ RunSummary runDataset(const RunOptions& ro) {
     if (ro.progress && ei % 100 == 0) ro.progress(static_cast<double>(ei) / static_cast<double>(obs.epochs.size()));
     if (!res) continue;
     ++sum.output_epochs;
+    if (res->keyframe) ++sum.keyframes;
     switch (res->status) {
       case EpochStatus::kOk: ++sum.ok; break;
       case EpochStatus::kDegraded: ++sum.degraded; break;
@@ -255,11 +331,13 @@ RunSummary runDataset(const RunOptions& ro) {
     const Eigen::Vector3d sig = res->covariance_enu.diagonal().cwiseMax(0.0).cwiseSqrt();
     if (epochs_csv.is_open()) {
       epochs_csv << std::fixed << std::setprecision(3) << t << std::defaultfloat << std::setprecision(10) << ","
-                 << toString(res->status) << ",\"" << res->reason << "\"," << res->satellites << ","
+                 << toString(res->status) << ",\"" << res->reason << "\"," << res->keyframe << "," << res->satellites << ","
                  << res->position_enu.x() << "," << res->position_enu.y() << "," << res->position_enu.z() << ","
                  << sig.x() << "," << sig.y() << "," << sig.z() << "," << res->solve_time_s * 1e3 << ","
                  << res->factors.imu << "," << res->factors.pseudorange << "," << res->factors.doppler << ","
-                 << res->factors.clock << "," << res->factors.prior << "," << res->factors.marginal;
+                 << res->factors.vision << "," << res->factors.clock << "," << res->factors.prior << ","
+                 << res->factors.marginal << "," << res->factors.excluded;
+      if (eo.integrity.enabled) writeIntegrityColumns(epochs_csv, res->integrity);
       if (res->has_position)
         tum << std::fixed << std::setprecision(3) << t << std::defaultfloat << std::setprecision(10) << " "
             << res->position_enu.x() << " " << res->position_enu.y() << " " << res->position_enu.z()
@@ -289,12 +367,19 @@ RunSummary runDataset(const RunOptions& ro) {
           spp_v.push_back(gnss::ecefToEnu(sppsol.position_ecef, origin_ecef).z() - tr->z());
         }
       }
-      if (epochs_csv.is_open())
+      const IntegrityReport& ir = res->integrity;
+      const bool misleading = ir.evaluated && hpe > ir.hpeb;
+      const bool hazardous = ir.evaluated && hpe > eo.integrity.hal_m && eo.integrity.hal_m >= ir.hpeb;
+      if (eo.integrity.enabled && solved) integrity_stats.add(t, *res, hpe, misleading, hazardous);
+      if (epochs_csv.is_open()) {
         epochs_csv << "," << tr->x() << "," << tr->y() << "," << tr->z() << "," << e.x() << "," << e.y() << ","
                    << e.z() << "," << hpe << "," << vpe << "," << q << "," << spp_hpe << "," << spp_vpe;
+        if (eo.integrity.enabled) epochs_csv << "," << misleading << "," << hazardous;
+      }
     } else if (epochs_csv.is_open() && !truth.empty()) {
-      epochs_csv << ",,,,,,,,,,,";
+      epochs_csv << ",,,,,,,,,,," << (eo.integrity.enabled ? ",," : "");
     }
+    if (eo.integrity.enabled && solved && !tr) integrity_stats.add(t, *res, -1.0, false, false);
     if (epochs_csv.is_open()) epochs_csv << "\n";
   }
   sum.evaluated_epochs = static_cast<int>(h_err.size());
@@ -314,6 +399,7 @@ RunSummary runDataset(const RunOptions& ro) {
   sum.solve_p99_s = percentile(solve, 0.99);
   sum.solve_max_s = solve.empty() ? 0.0 : *std::max_element(solve.begin(), solve.end());
   sum.marginalizations = est.marginalizations();
+  if (eo.integrity.enabled) sum.integrity = integrity_stats.finish(readFaultWindows(dir / "faults.yaml"), eo.integrity);
   sum.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   if (!ro.out_dir.empty()) {
     std::ofstream js(fs::path(ro.out_dir) / "summary.json");

@@ -11,11 +11,14 @@
 #include "imgiv/core/marginals.h"
 #include "imgiv/core/nonlinear_optimizer.h"
 #include "imgiv/core/schur_marginalization.h"
+#include "imgiv/core/so3_jacobians.h"
+#include "imgiv/estimator/excluded_factor.h"
 #include "imgiv/estimator/snapshot_solution.h"
 #include "imgiv/factors/clock_factors.h"
 #include "imgiv/factors/doppler_factor.h"
 #include "imgiv/factors/geodetic.h"
 #include "imgiv/factors/imu_factor.h"
+#include "imgiv/factors/inverse_depth_factor.h"
 #include "imgiv/factors/prior_factor.h"
 #include "imgiv/factors/pseudorange_factor.h"
 
@@ -104,7 +107,83 @@ void Estimator::propagateInit(const factors::ImuSample& s0, const factors::ImuSa
   R_init_ = R1;
 }
 
-void Estimator::addFeatures(double /*t_s*/, const std::vector<FeatureObservation>& /*features*/) { ++frames_; }
+void Estimator::addFeatures(double t, const std::vector<FeatureObservation>& features) {
+  ++frames_;
+  if (!opt_.camera.enabled) return;
+  if (!frames_buffer_.empty() && t <= frames_buffer_.back().first)
+    throw std::invalid_argument("Estimator::addFeatures: frames must be in increasing time");
+  frames_buffer_.emplace_back(t, features);
+  // Frames older than the last keyframe can no longer be a keyframe's frame.
+  const double t_keep = window_.empty() ? t - 1.0 : window_.back().t - opt_.camera.frame_tolerance_s;
+  while (frames_buffer_.size() > 1 && frames_buffer_.front().first < t_keep) frames_buffer_.pop_front();
+}
+
+std::optional<double> Estimator::triangulateInverseDepth(std::uint64_t a, const Eigen::Vector2d& uv_a,
+                                                         std::uint64_t k, const Eigen::Vector2d& uv_k) const {
+  const CameraOptions& cam = opt_.camera;
+  const Rot3 Ra = values_.at<Rot3>(Q(a)), Rk = values_.at<Rot3>(Q(k));
+  const Eigen::Matrix3d Rca = Ra.matrix() * cam.T_imu_cam.rotation().matrix();
+  const Eigen::Matrix3d Rck = Rk.matrix() * cam.T_imu_cam.rotation().matrix();
+  const Eigen::Vector3d pa = values_.at<Eigen::Vector3d>(P(a)) + Ra.matrix() * cam.T_imu_cam.translation();
+  const Eigen::Vector3d pk = values_.at<Eigen::Vector3d>(P(k)) + Rk.matrix() * cam.T_imu_cam.translation();
+  const Eigen::Vector3d da = Rca * uv_a.homogeneous(), dk = Rck * uv_k.homogeneous();
+  const double cos_parallax = da.normalized().dot(dk.normalized());
+  if (cos_parallax > std::cos(cam.min_parallax_rad)) return std::nullopt;
+  // Closest points of the two rays: pa + s da ≈ pk + u dk (least squares in s, u); s is the
+  // depth in the anchor camera because da's camera-frame z component is 1.
+  Eigen::Matrix<double, 3, 2> M;
+  M << da, -dk;
+  const Eigen::Vector2d su = (M.transpose() * M).ldlt().solve(M.transpose() * (pk - pa));
+  if (!(su(0) >= cam.min_depth_m && su(0) <= cam.max_depth_m && su(1) > 0.0)) return std::nullopt;
+  return 1.0 / su(0);
+}
+
+void Estimator::addVisionFactors(std::uint64_t k, double t) {
+  if (!opt_.camera.enabled) return;
+  const std::vector<FeatureObservation>* frame = nullptr;
+  for (const auto& [tf, obs] : frames_buffer_)
+    if (std::fabs(tf - t) < opt_.camera.frame_tolerance_s) frame = &obs;
+  if (!frame) return;
+  factors::InverseDepthFactor::Options fo;
+  fo.fx = opt_.camera.fx;
+  fo.fy = opt_.camera.fy;
+  // The anchor bearing is held fixed in the factor (eq. 3), so its own pixel noise enters every
+  // residual of the landmark: r_j ≈ n_j − M n_anchor with M ≈ I for nearby keyframes, variance
+  // ≈ 2σ² (the χ² of the vision rows was 2.2 per row with σ). The common part is treated as
+  // independent across the landmark's residuals: an approximation, as VINS-Mono's. See
+  // CameraOptions::sigma_scale.
+  fo.sigma_px = opt_.camera.sigma_px * opt_.camera.sigma_scale;
+  auto add = [&](std::int64_t id, const Track& tr, std::uint64_t j, const Eigen::Vector2d& uv_j) {
+    auto f = std::make_shared<factors::InverseDepthFactor>(P(tr.anchor), Q(tr.anchor), P(j), Q(j),
+                                                           L(static_cast<std::uint64_t>(id)), tr.anchor_uv, uv_j,
+                                                           opt_.camera.T_imu_cam, fo, id);
+    factor_keyframe_[f.get()] = j;
+    graph_.add(std::move(f));
+  };
+  for (const FeatureObservation& f : *frame) {
+    if (!f.point.allFinite()) continue;
+    auto it = tracks_.find(f.id);
+    if (it == tracks_.end()) {
+      tracks_.emplace(f.id, Track{k, f.point, false, {}});
+      continue;
+    }
+    Track& tr = it->second;
+    if (tr.in_window) {
+      add(f.id, tr, k, f.point);
+      continue;
+    }
+    tr.pending.emplace_back(k, f.point);
+    const std::optional<double> rho = triangulateInverseDepth(tr.anchor, tr.anchor_uv, k, f.point);
+    if (!rho) continue;
+    Vector1 l;
+    l << *rho;
+    values_.insert(L(static_cast<std::uint64_t>(f.id)), l);
+    tr.in_window = true;
+    ++landmarks_in_window_;
+    for (const auto& [j, uv] : tr.pending) add(f.id, tr, j, uv);
+    tr.pending.clear();
+  }
+}
 
 EpochResult Estimator::notInitialized(double t, const std::string& reason) const {
   EpochResult r;
@@ -141,7 +220,7 @@ std::optional<EpochResult> Estimator::addGnss(double t, const std::vector<factor
     startWindow(t, meas, snap, heading);
     return solveAndReport(t, static_cast<int>(meas.size()), std::chrono::steady_clock::now());
   }
-  if (t - window_.back().t < opt_.keyframe_interval_s - 1e-6) return std::nullopt;
+  if (t - window_.back().t < opt_.keyframe_interval_s - 1e-6) return predictBetweenKeyframes(t, static_cast<int>(meas.size()));
   const auto t0 = std::chrono::steady_clock::now();
   const Keyframe& last = window_.back();
   const std::uint64_t i = last.index, k = next_index_++;
@@ -169,8 +248,12 @@ std::optional<EpochResult> Estimator::addGnss(double t, const std::vector<factor
   const Vector1 d_i = values_.at<Vector1>(D(i));
   values_.insert(C(k), Vector4(values_.at<Vector4>(C(i)) + Vector4::Constant(d_i(0) * dt)));
   values_.insert(D(k), d_i);
-  graph_.add(std::make_shared<factors::ImuFactor>(P(i), Q(i), V(i), B(i), P(k), Q(k), V(k), B(k),
-                                                  std::move(pim), static_cast<std::int64_t>(k)));
+  {
+    auto imu = std::make_shared<factors::ImuFactor>(P(i), Q(i), V(i), B(i), P(k), Q(k), V(k), B(k), std::move(pim),
+                                                    static_cast<std::int64_t>(k));
+    factor_keyframe_[imu.get()] = k;
+    graph_.add(std::move(imu));
+  }
   graph_.add(std::make_shared<factors::ClockBiasFactor>(
       C(i), C(k), D(i), dt,
       factors::ClockBiasFactor::noiseFromDensities(opt_.clock_q_bias_m2_per_s, opt_.clock_q_drift_m2_per_s3, dt),
@@ -179,6 +262,7 @@ std::optional<EpochResult> Estimator::addGnss(double t, const std::vector<factor
       D(i), D(k), factors::ClockDriftFactor::noiseFromDensity(opt_.clock_q_drift_m2_per_s3, dt),
       static_cast<std::int64_t>(i)));
   addGnssFactors(k, meas);
+  addVisionFactors(k, t);
   window_.push_back({k, t, static_cast<int>(meas.size())});
   if (static_cast<int>(window_.size()) > opt_.window_size) marginalizeOldest();
   trimImuBuffer(t - 1.0);
@@ -224,6 +308,7 @@ void Estimator::startWindow(double t, const std::vector<factors::SatelliteMeasur
   // ψ is a gauge once the heading is in the state: held at 0 (w parallel to ENU at the anchor).
   graph_.add(std::make_shared<PriorFactor<Vector1>>(Y(0), y0, NoiseModel::Isotropic(1, 1e-3)));
   addGnssFactors(k, meas);
+  addVisionFactors(k, t);
   window_.push_back({k, t, static_cast<int>(meas.size())});
   window_started_ = true;
   init_time_s_ = t;
@@ -232,22 +317,47 @@ void Estimator::startWindow(double t, const std::vector<factors::SatelliteMeasur
 
 void Estimator::addGnssFactors(std::uint64_t k, const std::vector<factors::SatelliteMeasurement>& meas) {
   for (const auto& m : meas) {
-    graph_.add(std::make_shared<factors::PseudorangeFactor>(factors::GnssStateKeys::single(P(k), C(k), Y(0)), m,
-                                                            *anchor_));
+    auto pr = std::make_shared<factors::PseudorangeFactor>(factors::GnssStateKeys::single(P(k), C(k), Y(0)), m,
+                                                           *anchor_);
+    factor_keyframe_[pr.get()] = k;
+    graph_.add(std::move(pr));
     if (m.has_doppler) {
       factors::GnssStateKeys keys = factors::GnssStateKeys::single(P(k), D(k), Y(0));
       keys.v_i = V(k);
-      graph_.add(std::make_shared<factors::DopplerFactor>(keys, m, *anchor_));
+      auto dop = std::make_shared<factors::DopplerFactor>(keys, m, *anchor_);
+      factor_keyframe_[dop.get()] = k;
+      graph_.add(std::move(dop));
     }
   }
 }
 
 void Estimator::marginalizeOldest() {
   const std::uint64_t k = window_.front().index;
-  const std::vector<Key> keys{P(k), Q(k), V(k), B(k), C(k), D(k)};
+  std::vector<Key> keys{P(k), Q(k), V(k), B(k), C(k), D(k)};
+  // The landmarks anchored in k are dropped with their factors (VINS-Mono's non-keyframe
+  // scheme, not its keyframe one): marginalizing them into the prior made the prior
+  // inconsistent with the later relinearized vision factors (χ² of the prior rows 1.0 per row
+  // instead of 0.2), the first-estimate problem of VINS. The tracks anchored in k that never
+  // reached the window are forgotten too.
+  for (auto it = tracks_.begin(); it != tracks_.end();) {
+    if (it->second.anchor != k) { ++it; continue; }
+    if (it->second.in_window) {
+      const Key l = L(static_cast<std::uint64_t>(it->first));
+      for (FactorHandle h : factorsTouching(graph_, {l})) {
+        factor_keyframe_.erase(graph_.at(h).get());
+        graph_.remove(h);
+      }
+      values_.erase(l);
+      --landmarks_in_window_;
+    }
+    it = tracks_.erase(it);
+  }
   const std::vector<FactorHandle> handles = factorsTouching(graph_, keys);
   MarginalizationResult res = marginalize(graph_, values_, handles, keys);
-  for (FactorHandle h : handles) graph_.remove(h);
+  for (FactorHandle h : handles) {
+    factor_keyframe_.erase(graph_.at(h).get());
+    graph_.remove(h);
+  }
   for (Key key : keys) values_.erase(key);
   if (res.prior) graph_.add(res.prior);
   // Removed factors leave empty slots that every linearization walks: compact now and then.
@@ -267,6 +377,92 @@ void Estimator::trimImuBuffer(double t_keep) {
   if (n > 1000) imu_.erase(imu_.begin(), imu_.begin() + static_cast<std::ptrdiff_t>(n));
 }
 
+EpochResult Estimator::predictBetweenKeyframes(double t, int satellites) {
+  const auto t0 = std::chrono::steady_clock::now();
+  EpochResult r;
+  r.t_s = t;
+  r.satellites = satellites;
+  r.keyframe = false;
+  const Keyframe& last = window_.back();
+  const std::uint64_t i = last.index;
+  if (last_kf_result_.status == EpochStatus::kFailed) {
+    r.status = EpochStatus::kFailed;
+    r.reason = "between keyframes: the last keyframe failed";
+    return r;
+  }
+  const Vector6 bias = values_.at<Vector6>(B(i));
+  factors::ImuPreintegration pim(imu_params_, bias);
+  try {
+    pim.addSamplesBetween(imu_, last.t, t);
+  } catch (const std::invalid_argument& e) {
+    r.status = EpochStatus::kFailed;
+    r.reason = std::string("between keyframes: IMU does not cover the prediction: ") + e.what();
+    return r;
+  }
+  const Eigen::Vector3d p_i = values_.at<Eigen::Vector3d>(P(i)), v_i = values_.at<Eigen::Vector3d>(V(i));
+  const Rot3 R_i = values_.at<Rot3>(Q(i));
+  Eigen::Vector3d p_j, v_j;
+  Rot3 R_j;
+  pim.predict(p_i, R_i, v_i, bias, &p_j, &R_j, &v_j);
+  const double psi = values_.at<Vector1>(Y(0))(0);
+  const Eigen::Matrix3d M = R_out_ * rz(psi);
+  r.has_position = true;
+  r.position_ecef = anchor_->toEcef(p_j, psi);
+  r.position_enu = ecefToEnu(origin_) * (r.position_ecef - origin_);
+  r.velocity_enu = M * v_j;
+  if (last_kf_cov_valid_) {
+    // p_j = p_i + v_i Δt + ½ g Δt² + R_i Δα: ∂/∂p_i = I, ∂/∂θ_i = −R_i [Δα]×, ∂/∂v_i = Δt I,
+    // ∂/∂ψ through the ENU rotation; plus the pre-integration noise of Δα, R_i Σ_α R_iᵀ.
+    const double dt = pim.deltaT();
+    Eigen::Matrix<double, 3, 10> J = Eigen::Matrix<double, 3, 10>::Zero();
+    J.block<3, 3>(0, 0) = M;
+    J.block<3, 3>(0, 3) = -M * R_i.matrix() * skew(pim.deltaAlpha());
+    J.block<3, 3>(0, 6) = M * dt;
+    J.col(9) = M * Eigen::Vector3d(-p_j.y(), p_j.x(), 0.0);
+    const Eigen::Matrix3d Ra = M * R_i.matrix();
+    r.covariance_enu = J * last_kf_cov_ * J.transpose() + Ra * pim.covariance().block<3, 3>(0, 0) * Ra.transpose();
+  }
+  r.status = last_kf_result_.status;
+  r.reason = last_kf_result_.status == EpochStatus::kOk ? "ok (between keyframes: IMU prediction)"
+                                                        : last_kf_result_.reason + " (between keyframes)";
+  r.factors = last_kf_result_.factors;
+  r.integrity.reason = "between keyframes: not evaluated";
+  r.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+void Estimator::reportState(std::uint64_t k, EpochResult& r, const Marginals* marginals) {
+  const Eigen::Vector3d p_w = values_.at<Eigen::Vector3d>(P(k));
+  const double psi = values_.at<Vector1>(Y(0))(0);
+  r.has_position = true;
+  r.position_ecef = anchor_->toEcef(p_w, psi);
+  r.position_enu = ecefToEnu(origin_) * (r.position_ecef - origin_);
+  r.velocity_enu = R_out_ * rz(psi) * values_.at<Eigen::Vector3d>(V(k));
+  if (marginals) {
+    const Eigen::MatrixXd G = positionMap(marginals->system(), k);
+    const int op = marginals->system().blockOffset(marginals->system().blockIndex(P(k)));
+    const int oy = marginals->system().blockOffset(marginals->system().blockIndex(Y(0)));
+    const Eigen::MatrixXd S = marginals->jointMarginalCovariance({P(k), Q(k), V(k), Y(0)});
+    Eigen::Matrix<double, 3, 10> J = Eigen::Matrix<double, 3, 10>::Zero();
+    J.leftCols<3>() = G.block(0, op, 3, 3);
+    J.col(9) = G.col(oy);
+    r.covariance_enu = J * S * J.transpose();
+    last_kf_cov_ = S;
+    last_kf_cov_valid_ = true;
+  }
+}
+
+Eigen::MatrixXd Estimator::positionMap(const SparseLinearSystem& system, std::uint64_t k) const {
+  // ENU position of keyframe k: R_out R_z(ψ) p_w (anchor_->toEcef); d/dp = R_out R_z(ψ),
+  // d/dψ = R_out R_z(ψ) [−p_y, p_x, 0]ᵀ.
+  const Eigen::Vector3d p_w = values_.at<Eigen::Vector3d>(P(k));
+  const Eigen::Matrix3d M = R_out_ * rz(values_.at<Vector1>(Y(0))(0));
+  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(3, system.dimension());
+  G.block(0, system.blockOffset(system.blockIndex(P(k))), 3, 3) = M;
+  G.col(system.blockOffset(system.blockIndex(Y(0)))) = M * Eigen::Vector3d(-p_w.y(), p_w.x(), 0.0);
+  return G;
+}
+
 FactorCounts Estimator::countFactors() const {
   FactorCounts c;
   for (const auto& f : graph_.slots()) {
@@ -277,6 +473,7 @@ FactorCounts Estimator::countFactors() const {
     else if (dynamic_cast<const factors::DopplerFactor*>(p)) ++c.doppler;
     else if (dynamic_cast<const factors::ClockBiasFactor*>(p) || dynamic_cast<const factors::ClockDriftFactor*>(p)) ++c.clock;
     else if (dynamic_cast<const LinearPriorFactor*>(p)) ++c.marginal;
+    else if (dynamic_cast<const ExcludedFactor*>(p)) ++c.excluded;
     else if (p->block() == SensorBlock::kVision) ++c.vision;
     else ++c.prior;
   }
@@ -297,24 +494,12 @@ EpochResult Estimator::solveAndReport(double t, int satellites, std::chrono::ste
   try {
     const OptimizerResult res = optimizer.optimize(graph_, values_);
     r.iterations = res.iterations;
-    for (const auto& f : graph_.slots())
-      if (auto* imu = dynamic_cast<factors::ImuFactor*>(f.get()))
-        imu->reintegrateIfNeeded(values_.at<Vector6>(imu->keys()[3]));
-    const Eigen::Vector3d p_w = values_.at<Eigen::Vector3d>(P(k));
-    const double psi = values_.at<Vector1>(Y(0))(0);
-    const Eigen::Matrix3d Rz = rz(psi);
-    r.has_position = true;
-    r.position_ecef = anchor_->toEcef(p_w, psi);
-    r.position_enu = ecefToEnu(origin_) * (r.position_ecef - origin_);
-    r.velocity_enu = R_out_ * Rz * values_.at<Eigen::Vector3d>(V(k));
-    if (opt_.compute_covariance) {
-      const Marginals marginals(graph_, values_);
-      const Eigen::MatrixXd S = marginals.jointMarginalCovariance({P(k), Y(0)});
-      Eigen::Matrix<double, 3, 4> J;
-      J.leftCols<3>() = Rz;
-      J.col(3) = Rz * Eigen::Vector3d(-p_w.y(), p_w.x(), 0.0);
-      r.covariance_enu = R_out_ * (J * S * J.transpose()) * R_out_.transpose();
+    {
+      std::unique_ptr<Marginals> marginals;
+      if (opt_.compute_covariance) marginals = std::make_unique<Marginals>(graph_, values_);
+      reportState(k, r, marginals.get());
     }
+    r.keyframe = true;
     if (res.termination == OptimizerResult::Termination::kDiverged ||
         res.termination == OptimizerResult::Termination::kLambdaTooLarge) {
       r.status = EpochStatus::kFailed;
@@ -329,12 +514,17 @@ EpochResult Estimator::solveAndReport(double t, int satellites, std::chrono::ste
       r.status = EpochStatus::kOk;
       r.reason = "ok";
     }
+    if (opt_.integrity.enabled) {
+      if (r.status == EpochStatus::kFailed) r.integrity.reason = "estimate failed";
+      else evaluateIntegrity(k, r);
+    }
   } catch (const std::exception& e) {
     r.status = EpochStatus::kFailed;
     r.reason = std::string("solve: ") + e.what();
   }
   r.factors = countFactors();
   r.solve_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  last_kf_result_ = r;
   return r;
 }
 

@@ -29,7 +29,7 @@ EpochIntegrity evaluateFused(const FusedAnalysis& analysis, const std::vector<Bl
   for (std::size_t i = 0; i < blocks.size(); ++i) {
     const BlockSpec& b = blocks[i];
     const auto& candidates = b.fault_rows.empty() ? b.test_rows : b.fault_rows;
-    Eigen::Vector3d m = analysis.maxRowSlope(candidates, b.test_rows);
+    Eigen::Vector3d m = b.single_row_faults ? analysis.maxRowSlope(candidates, b.test_rows) : Eigen::Vector3d::Zero();
     if (!b.extra_faults.empty()) m = m.cwiseMax(maxSlope(analysis.slopes(b.extra_faults, b.test_rows)));
     out.terms[i].max_slope = m;
   }

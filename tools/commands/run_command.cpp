@@ -24,6 +24,12 @@ struct Opts {
   double atmosphere_inflation = 1000.0;
   double duration = 0.0;
   std::vector<double> outage;
+  bool no_vision = false;
+  bool integrity = false;
+  double al = 6.0, p_hmi = 1e-7, p_fa = 1e-5, p_md = 1e-3, p_sat = 1e-5, p_imu = 1e-3, p_vision = 1e-4;
+  int integrity_window = 5;
+  bool no_exclusion = false;
+  std::string peb = "fused";
 };
 
 int run(const Opts& o) {
@@ -36,6 +42,19 @@ int run(const Opts& o) {
   ro.gnss.correlated_inflation = o.inflation;
   ro.gnss.atmosphere_inflation = o.atmosphere_inflation;
   ro.max_duration_s = o.duration;
+  ro.use_vision = !o.no_vision;
+  auto& io = ro.estimator.integrity;
+  io.enabled = o.integrity;
+  io.hal_m = o.al;
+  io.risk.p_hmi = o.p_hmi;
+  io.risk.p_satellite = o.p_sat;
+  io.risk.p_imu = o.p_imu;
+  io.risk.p_vision = o.p_vision;
+  io.p_fa = o.p_fa;
+  io.p_md = o.p_md;
+  io.window_epochs = o.integrity_window;
+  io.exclusion = !o.no_exclusion;
+  io.peb = o.peb == "paper" ? imgiv::estimator::PebVariant::kPaper : imgiv::estimator::PebVariant::kFused;
   if (o.outage.size() == 2) {
     ro.outage_start_s = o.outage[0];
     ro.outage_end_s = o.outage[1];
@@ -62,6 +81,20 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
   app.add_option("--duration", o->duration, "stop after this many seconds of data (0: all)")->capture_default_str();
   app.add_option("--gnss-outage", o->outage, "START END: drop every GNSS measurement in [START, END) s from the start")
       ->expected(2);
+  app.add_flag("--no-vision", o->no_vision, "ignore cam0 (GNSS/INS only)");
+  auto* g = "Integrity (per-epoch probabilities; defaults: the paper's Table I numbers read per epoch)";
+  app.add_flag("--integrity", o->integrity, "run the integrity monitor (tests, FDE, PEB per fault mode)")->group(g);
+  app.add_option("--al", o->al, "horizontal alert limit [m]")->capture_default_str()->group(g);
+  app.add_option("--p-hmi", o->p_hmi, "total integrity risk P_HMI")->capture_default_str()->group(g);
+  app.add_option("--p-fa", o->p_fa, "false-alarm probability of each block test")->capture_default_str()->group(g);
+  app.add_option("--p-md", o->p_md, "missed-detection probability")->capture_default_str()->group(g);
+  app.add_option("--p-sat", o->p_sat, "prior of a fault of one satellite P(G)")->capture_default_str()->group(g);
+  app.add_option("--p-imu", o->p_imu, "prior of an IMU fault P(I)")->capture_default_str()->group(g);
+  app.add_option("--p-vision", o->p_vision, "prior of a vision fault P(V)")->capture_default_str()->group(g);
+  app.add_option("--integrity-window", o->integrity_window, "keyframes M of each block's windowed test")
+      ->capture_default_str()->group(g);
+  app.add_flag("--no-exclusion", o->no_exclusion, "detect only (the paper's 'before FDE' runs)")->group(g);
+  app.add_option("--peb", o->peb, "PEB variant")->check(CLI::IsMember({"fused", "paper"}))->capture_default_str()->group(g);
   return [o] { return run(*o); };
 }
 

@@ -12,6 +12,7 @@
 
 #include "imgiv/estimator/estimator.h"
 #include "imgiv/estimator/gnss_measurement_builder.h"
+#include "imgiv/estimator/integrity_summary.h"
 
 namespace imgiv::estimator {
 
@@ -21,6 +22,7 @@ struct RunOptions {
   EstimatorOptions estimator;
   GnssNoiseOptions gnss;
   bool read_config_noise = true;  // take IMU/GNSS noise and gravity from config.yaml
+  bool use_vision = true;         // cam0/features.csv and the cam0 model of config.yaml
   double max_duration_s = 0.0;    // > 0: stop after this many seconds of data
   /// A simulated GNSS outage [s from the first IMU sample]: the epochs in [start, end) reach the
   /// estimator with no measurements (end ≤ start: none).
@@ -37,7 +39,8 @@ struct ErrorStats {
 
 struct RunSummary {
   int gnss_epochs = 0;
-  int output_epochs = 0;
+  int output_epochs = 0;      // one per GNSS epoch read
+  int keyframes = 0;
   int evaluated_epochs = 0;  // initialized, with truth
   int ok = 0, degraded = 0, not_initialized = 0, failed = 0;
   bool has_truth = false;
@@ -49,6 +52,8 @@ struct RunSummary {
   double solve_p50_s = 0, solve_p99_s = 0, solve_max_s = 0;
   double wall_time_s = 0;
   int marginalizations = 0;
+  bool integrity_enabled = false;
+  IntegritySummary integrity;
 };
 
 /// Runs the dataset; throws std::runtime_error naming the file on a read error.

@@ -4,6 +4,8 @@
 
 #include <Eigen/Core>
 
+#include "imgiv/estimator/integrity_options.h"
+
 namespace imgiv::estimator {
 
 enum class EpochStatus { kOk, kDegraded, kNotInitialized, kFailed };
@@ -18,7 +20,8 @@ struct FactorCounts {
   int clock = 0;       // clock bias and drift process factors
   int prior = 0;       // PriorFactor<T> (initialization)
   int marginal = 0;    // LinearPriorFactor left by marginalization
-  int total() const { return imu + pseudorange + doppler + vision + clock + prior + marginal; }
+  int excluded = 0;    // ExcludedFactor: removed by fault exclusion
+  int total() const { return imu + pseudorange + doppler + vision + clock + prior + marginal + excluded; }
 };
 
 struct EpochResult {
@@ -37,6 +40,10 @@ struct EpochResult {
   int iterations = 0;
   int satellites = 0;            // pseudoranges used at this epoch
   FactorCounts factors;
+  /// True for a keyframe (solved); false for a GNSS epoch between keyframes, whose state is
+  /// the IMU prediction from the last keyframe.
+  bool keyframe = false;
+  IntegrityReport integrity;
 };
 
 }  // namespace imgiv::estimator

@@ -24,9 +24,18 @@
 // ImuFactor and clock factors to the previous keyframe. Past window_size keyframes the
 // oldest is marginalized (core's marginalize(): Schur complement into a LinearPriorFactor with
 // the first-estimate linearization held). A bounded number of LM iterations per epoch.
-// Vision factors are not in this first cut: addFeatures() only counts frames.
+//
+// Vision (CameraOptions::enabled): the camera frame at a keyframe's time (within 2 ms) gives
+// the keyframe's feature observations; frames between keyframes are not used (as the GNSS
+// epochs between them). A feature is anchored in the first keyframe that sees it (inverse
+// depth L(id) in that camera, eqs. 3-4); its inverse depth enters the window once two-view
+// triangulation against a later keyframe has enough parallax (the observations before that
+// are kept and added then). Marginalizing the oldest keyframe drops the landmarks anchored in
+// it with their factors (see marginalizeOldest for why they are not marginalized).
 #include <chrono>
 #include <deque>
+#include <map>
+#include <unordered_map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -35,9 +44,13 @@
 #include <Eigen/Core>
 
 #include "imgiv/core/factor_graph.h"
+#include "imgiv/core/marginals.h"
+#include "imgiv/core/sparse_linear_system.h"
+#include "imgiv/core/pose3.h"
 #include "imgiv/core/rot3.h"
 #include "imgiv/core/values.h"
 #include "imgiv/estimator/epoch_result.h"
+#include "imgiv/estimator/integrity_options.h"
 #include "imgiv/estimator/snapshot_solution.h"
 #include "imgiv/factors/gnss_receiver_model.h"
 #include "imgiv/factors/imu_preintegration.h"
@@ -48,6 +61,24 @@ namespace imgiv::estimator {
 struct FeatureObservation {
   std::int64_t id = 0;
   Eigen::Vector2d point = Eigen::Vector2d::Zero();  // undistorted, on the normalized plane
+};
+
+struct CameraOptions {
+  bool enabled = false;
+  /// Camera → IMU: p_imu = R p_c + t.
+  Pose3 T_imu_cam;
+  /// Focal lengths [px] and pixel noise σ: the unit-plane σ is σ_px / f.
+  double fx = 1.0, fy = 1.0, sigma_px = 1.0;
+  /// The factor's σ is sigma_px · sigma_scale: √2 for the anchor's own noise, which the
+  /// inverse-depth factor holds fixed, times 1.2 for an excess of the vision χ² over its
+  /// degrees of freedom (≈ 1.4 on the sports field with √2 alone) that is not explained yet.
+  double sigma_scale = 1.7;
+  /// Triangulation: the anchor and the current rays must differ by this angle, and the depth
+  /// lie within [min_depth_m, max_depth_m].
+  double min_parallax_rad = 0.02;
+  double min_depth_m = 0.5, max_depth_m = 300.0;
+  /// A frame is the keyframe's frame when their times differ by less than this.
+  double frame_tolerance_s = 0.002;
 };
 
 struct EstimatorOptions {
@@ -79,6 +110,8 @@ struct EstimatorOptions {
   std::optional<Eigen::Vector3d> enu_origin_ecef;
   /// Compute the ENU covariance with Marginals (the expensive part of an epoch).
   bool compute_covariance = true;
+  CameraOptions camera;
+  IntegrityOptions integrity;
 };
 
 class Estimator {
@@ -87,8 +120,11 @@ class Estimator {
   ~Estimator();
 
   void addImu(const factors::ImuSample& sample);
-  /// Returns a result for a GNSS epoch that is an output epoch (every epoch before the
-  /// window starts, every keyframe after); std::nullopt for the decimated epochs.
+  /// Returns the result of every GNSS epoch: before the window starts, a snapshot fix with
+  /// status not initialized; a keyframe, the window's solution (EpochResult::keyframe); an epoch
+  /// between keyframes, the IMU prediction from the last keyframe's solution with its
+  /// propagated covariance (its GNSS measurements are not used, see above). std::optional is
+  /// kept for API stability: it is always set.
   std::optional<EpochResult> addGnss(double t_s, const std::vector<factors::SatelliteMeasurement>& meas);
   void addFeatures(double t_s, const std::vector<FeatureObservation>& features);
 
@@ -102,6 +138,8 @@ class Estimator {
   int keyframesInWindow() const { return static_cast<int>(window_.size()); }
   int marginalizations() const { return marginalizations_; }
   int frames() const { return frames_; }
+  /// Landmarks (inverse depths) in the window.
+  int landmarksInWindow() const { return landmarks_in_window_; }
 
  private:
   struct Keyframe {
@@ -115,7 +153,17 @@ class Estimator {
   void startWindow(double t, const std::vector<factors::SatelliteMeasurement>& meas,
                    const SnapshotSolution& snap, double heading_correction);
   void addGnssFactors(std::uint64_t k, const std::vector<factors::SatelliteMeasurement>& meas);
+  void addVisionFactors(std::uint64_t k, double t);
+  std::optional<double> triangulateInverseDepth(std::uint64_t anchor, const Eigen::Vector2d& uv_a, std::uint64_t k,
+                                                const Eigen::Vector2d& uv_k) const;
   void marginalizeOldest();
+  /// The integrity step at keyframe k (integrity_options.h): tests, FDE loop, PEB. Fills
+  /// r.integrity and, after exclusions, the re-solved estimate and covariance of r.
+  void evaluateIntegrity(std::uint64_t k, EpochResult& r);
+  /// Position (ECEF and output ENU), velocity and ENU covariance of keyframe k into r.
+  void reportState(std::uint64_t k, EpochResult& r, const Marginals* marginals);
+  EpochResult predictBetweenKeyframes(double t, int satellites);
+  Eigen::MatrixXd positionMap(const SparseLinearSystem& system, std::uint64_t k) const;
   EpochResult solveAndReport(double t, int satellites, std::chrono::steady_clock::time_point t0);
   FactorCounts countFactors() const;
   void trimImuBuffer(double t_keep);
@@ -147,6 +195,24 @@ class Estimator {
   std::uint64_t next_index_ = 0;
   int marginalizations_ = 0;
   int frames_ = 0;
+  // Vision: buffered frames (time → observations) and the feature tracks seen at keyframes.
+  struct Track {
+    std::uint64_t anchor;          // keyframe index
+    Eigen::Vector2d anchor_uv;     // unit plane
+    bool in_window = false;        // L(id) inserted
+    std::vector<std::pair<std::uint64_t, Eigen::Vector2d>> pending;  // before triangulation
+  };
+  std::deque<std::pair<double, std::vector<FeatureObservation>>> frames_buffer_;
+  std::map<std::int64_t, Track> tracks_;
+  // Keyframe of each sensor factor (GNSS: its epoch; IMU: the interval's end; vision: the
+  // observing keyframe), for the windowed tests; pointers are stable across compaction.
+  std::unordered_map<const Factor*, std::uint64_t> factor_keyframe_;
+  // The last keyframe's joint covariance of [P, Q, V, Y] (10 × 10) and its integrity, for the
+  // predictions between keyframes.
+  Eigen::Matrix<double, 10, 10> last_kf_cov_ = Eigen::Matrix<double, 10, 10>::Zero();
+  bool last_kf_cov_valid_ = false;
+  EpochResult last_kf_result_;
+  int landmarks_in_window_ = 0;
 };
 
 }  // namespace imgiv::estimator

@@ -26,6 +26,10 @@ struct BlockSpec {
   std::vector<int> fault_rows;
   /// Multi-row faults (a satellite over the window, a bias step) besides the single rows.
   std::vector<FaultDirection> extra_faults;
+  /// false: the block's fault model is extra_faults only (e.g. an IMU fault is a sensor step,
+  /// which moves all rows of an interval together; a fault of one pre-integration row alone,
+  /// a bias random-walk row say, is not a physical IMU fault).
+  bool single_row_faults = true;
   double p_fa = 1e-5;
   double p_md = 1e-3;
 };

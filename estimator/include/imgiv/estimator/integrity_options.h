@@ -1,0 +1,71 @@
+#pragma once
+// What the estimator's integrity step (issue 8; paper section III, ../shared/DESIGN.md
+// "Integrity") is asked to do at each keyframe, and what it reports.
+//
+// At each keyframe, after the window is solved: the fused quantities of integrity/ from the
+// window's factorization (P = G H⁻¹ Gᵀ, K, leverages; G maps a state increment to the ENU
+// position of the newest keyframe, ψ included), one χ² test per sensor block over the rows of
+// the last `window_epochs` keyframes (eqs. 7–13), and when a test fails and exclusion is on,
+// the FDE loop: GNSS, the satellite with the largest normalized residual |e|/√r (all its
+// pseudorange and Doppler rows in the test window); IMU, the pre-integration interval with the
+// largest normalized residual; vision, the features of the test window whose normalized
+// residual exceeds the two-sided normal quantile of P_FA (the largest one if none does), or
+// the whole newest frame when most of it does. An excluded factor stays in the graph with its
+// σ multiplied by `exclusion_sigma_scale` (structure and rank kept, symbolic analysis reused;
+// its information is negligible) and leaves its block's test. Then re-solve and re-test, at
+// most `max_exclusions` times. The PEB of every allocated mode (eqs. 30–42) is computed on
+// the final solution, in the fused variant (default) or the paper's (eqs. 23–29).
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "imgiv/integrity/risk_allocation.h"
+
+namespace imgiv::estimator {
+
+enum class PebVariant { kFused, kPaper };
+
+struct IntegrityOptions {
+  bool enabled = false;
+  double hal_m = 6.0;                                       // horizontal alert limit
+  double val_m = std::numeric_limits<double>::infinity();   // vertical (not used by default)
+  /// Per-epoch risk numbers. Default: the paper's Table I values read as per epoch
+  /// (P_HMI 1e-7, P(G) 1e-5 per satellite, P(I) 1e-3, P(V) 1e-4): RiskConfig::paper().
+  integrity::RiskConfig risk = integrity::RiskConfig::paper();
+  double p_fa = 1e-5;  // per block test and epoch
+  double p_md = 1e-3;
+  int window_epochs = 5;  // M: keyframes whose rows form each block's statistic
+  bool exclusion = true;
+  int max_exclusions = 6;
+  double exclusion_sigma_scale = 1e4;
+  PebVariant peb = PebVariant::kFused;
+};
+
+struct BlockTestReport {
+  std::string block;  // "gnss", "imu", "vision"
+  double statistic = 0.0;
+  double threshold = 0.0;
+  int dof = 0;
+  bool failed = false;
+};
+
+struct ModePebReport {
+  std::string mode;  // "none", "G", "I", ...
+  double hpeb = 0.0, vpeb = 0.0;
+};
+
+struct IntegrityReport {
+  bool evaluated = false;
+  std::string reason;                     // why not evaluated
+  std::vector<BlockTestReport> first_tests;  // before any exclusion
+  std::vector<BlockTestReport> tests;        // after the FDE loop (= first_tests without exclusion)
+  bool fault_detected = false;            // some first test failed
+  bool fault_remaining = false;           // some final test still fails
+  std::vector<std::string> excluded;      // "gnss:G07", "imu:123", "vision:frame 456" / "vision:17 features"
+  std::vector<ModePebReport> modes;       // allocated modes
+  double hpeb = std::numeric_limits<double>::infinity();
+  double vpeb = std::numeric_limits<double>::infinity();
+  bool available = false;                 // evaluated and HPEB < HAL (and VPEB < VAL)
+};
+
+}  // namespace imgiv::estimator

@@ -1,0 +1,44 @@
+#pragma once
+// The integrity part of a run's summary (dataset_runner.h): availability, average bounds,
+// misleading and hazardously misleading epochs, and, against the faults.yaml of a simulated
+// dataset (evaluation only), each injected fault's detection latency and what was excluded.
+#include <map>
+#include <string>
+#include <vector>
+
+namespace imgiv::estimator {
+
+/// One injected fault of faults.yaml.
+struct FaultWindow {
+  std::string sensor;                  // "gnss", "imu", "vision"
+  std::string observable;              // "pseudorange", "accelerometer", ...
+  std::vector<std::string> satellites; // GNSS: the faulty satellites
+  double start_s = 0, end_s = 0;       // GPS seconds
+};
+
+struct FaultDetectionReport {
+  FaultWindow fault;
+  bool detected = false;
+  double latency_s = -1.0;             // first detection at or after the start − start
+  std::vector<std::string> excluded;   // unique, during [start, end + 5 s]
+  bool right_satellite = false;        // GNSS: one of fault.satellites was excluded
+};
+
+struct IntegritySummary {
+  int evaluated_epochs = 0;            // keyframes with an integrity evaluation
+  int available_epochs = 0;
+  double availability = 0.0;           // available / evaluated
+  double hpeb_mean = 0.0, vpeb_mean = 0.0;  // over evaluated epochs with a finite bound
+  double hpe_mean = 0.0;               // over the evaluated epochs with truth
+  int misleading = 0;                  // HPE > HPEB
+  int hazardous = 0;                   // HPE > HAL ≥ HPEB
+  int detections = 0;                  // epochs whose first test failed
+  int excluded = 0;                    // exclusions made
+  int fault_free_epochs = 0;           // evaluated epochs outside every fault window (+5 s)
+  int false_alarms = 0;                // detections in those epochs
+  double expected_false_alarms = 0.0;  // fault_free_epochs · (1 − (1 − P_FA)^blocks tested)
+  std::map<std::string, double> mode_hpeb_mean;
+  std::vector<FaultDetectionReport> faults;
+};
+
+}  // namespace imgiv::estimator

@@ -1,0 +1,137 @@
+#include "integrity_evaluation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <stdexcept>
+
+#include <yaml-cpp/yaml.h>
+
+namespace imgiv::estimator {
+
+namespace {
+constexpr double kAfterFault = 5.0;  // s after a fault's end during which its effects may remain
+}
+
+std::vector<FaultWindow> readFaultWindows(const std::filesystem::path& path) {
+  std::vector<FaultWindow> out;
+  if (!std::filesystem::exists(path)) return out;
+  YAML::Node y;
+  try {
+    y = YAML::LoadFile(path.string());
+  } catch (const std::exception& e) {
+    throw std::runtime_error(path.string() + ": " + e.what());
+  }
+  const YAML::Node faults = y["faults"];
+  if (!faults || !faults.IsSequence()) return out;
+  for (std::size_t i = 0; i < faults.size(); ++i) {
+    const YAML::Node f = faults[i];
+    try {
+      FaultWindow w;
+      w.sensor = f["sensor"].as<std::string>();
+      w.observable = f["observable"] ? f["observable"].as<std::string>() : (f["component"] ? f["component"].as<std::string>() : "");
+      if (f["satellites"]) w.satellites = f["satellites"].as<std::vector<std::string>>();
+      w.start_s = f["start_gps_s"].as<double>();
+      w.end_s = f["end_gps_s"].as<double>();
+      out.push_back(std::move(w));
+    } catch (const std::exception& e) {
+      throw std::runtime_error(path.string() + ": faults[" + std::to_string(i) + "]: " + e.what());
+    }
+  }
+  return out;
+}
+
+void writeIntegrityColumns(std::ostream& os, const IntegrityReport& r) {
+  std::string excluded;
+  for (const auto& e : r.excluded) excluded += (excluded.empty() ? "" : ";") + e;
+  os << "," << r.evaluated << ",\"" << r.reason << "\"," << r.fault_detected << "," << r.fault_remaining << ",\""
+     << excluded << "\"";
+  for (const char* b : {"gnss", "imu", "vision"}) {
+    auto find = [&](const std::vector<BlockTestReport>& v) -> const BlockTestReport* {
+      for (const auto& t : v)
+        if (t.block == b) return &t;
+      return nullptr;
+    };
+    const BlockTestReport* f = find(r.first_tests);
+    const BlockTestReport* t = find(r.tests);
+    os << ",";
+    if (f) os << f->statistic;
+    os << ",";
+    if (t) os << t->statistic << "," << t->threshold << "," << t->dof;
+    else os << ",,";
+  }
+  for (const auto& m : integrity::allFaultModes()) {
+    const auto it = std::find_if(r.modes.begin(), r.modes.end(), [&](const ModePebReport& x) { return x.mode == m.name(); });
+    os << ",";
+    if (it != r.modes.end()) os << it->hpeb << "," << it->vpeb;
+    else os << ",";
+  }
+  os << ",";
+  if (r.evaluated) os << r.hpeb << "," << r.vpeb;
+  else os << ",";
+  os << "," << r.available;
+}
+
+void IntegrityAccumulator::add(double t, const EpochResult& r, double hpe, bool misleading, bool hazardous) {
+  const IntegrityReport& ir = r.integrity;
+  if (!ir.evaluated) return;
+  int tested = 0;
+  for (const auto& b : ir.first_tests) tested += b.dof > 0;
+  rows_.push_back({t, ir.fault_detected, ir.available, ir.hpeb, ir.vpeb, hpe, misleading, hazardous, ir.excluded,
+                   ir.modes, tested});
+}
+
+IntegritySummary IntegrityAccumulator::finish(const std::vector<FaultWindow>& faults,
+                                              const IntegrityOptions& options) const {
+  IntegritySummary s;
+  double hpeb_sum = 0, vpeb_sum = 0, hpe_sum = 0;
+  int hpeb_n = 0, vpeb_n = 0, hpe_n = 0;
+  std::map<std::string, std::pair<double, int>> mode_sum;
+  auto inFault = [&](double t) {
+    return std::any_of(faults.begin(), faults.end(),
+                       [&](const FaultWindow& f) { return t >= f.start_s - 1e-6 && t <= f.end_s + kAfterFault; });
+  };
+  for (const Row& r : rows_) {
+    ++s.evaluated_epochs;
+    s.available_epochs += r.available;
+    if (std::isfinite(r.hpeb)) { hpeb_sum += r.hpeb; ++hpeb_n; }
+    if (std::isfinite(r.vpeb)) { vpeb_sum += r.vpeb; ++vpeb_n; }
+    if (r.hpe >= 0) { hpe_sum += r.hpe; ++hpe_n; }
+    s.misleading += r.misleading;
+    s.hazardous += r.hazardous;
+    s.detections += r.detected;
+    s.excluded += static_cast<int>(r.excluded.size());
+    for (const auto& m : r.modes)
+      if (std::isfinite(m.hpeb)) { mode_sum[m.mode].first += m.hpeb; ++mode_sum[m.mode].second; }
+    if (!inFault(r.t)) {
+      ++s.fault_free_epochs;
+      s.false_alarms += r.detected;
+      s.expected_false_alarms += 1.0 - std::pow(1.0 - options.p_fa, r.tested_blocks);
+    }
+  }
+  s.availability = s.evaluated_epochs ? static_cast<double>(s.available_epochs) / s.evaluated_epochs : 0.0;
+  s.hpeb_mean = hpeb_n ? hpeb_sum / hpeb_n : 0.0;
+  s.vpeb_mean = vpeb_n ? vpeb_sum / vpeb_n : 0.0;
+  s.hpe_mean = hpe_n ? hpe_sum / hpe_n : 0.0;
+  for (const auto& [m, v] : mode_sum) s.mode_hpeb_mean[m] = v.first / v.second;
+  for (const FaultWindow& f : faults) {
+    FaultDetectionReport d;
+    d.fault = f;
+    std::set<std::string> ex;
+    for (const Row& r : rows_) {
+      if (r.t < f.start_s - 1e-6 || r.t > f.end_s + kAfterFault) continue;
+      if (r.detected && !d.detected && r.t <= f.end_s) {
+        d.detected = true;
+        d.latency_s = r.t - f.start_s;
+      }
+      ex.insert(r.excluded.begin(), r.excluded.end());
+    }
+    d.excluded.assign(ex.begin(), ex.end());
+    for (const auto& sat : f.satellites)
+      if (ex.count("gnss:" + sat)) d.right_satellite = true;
+    s.faults.push_back(std::move(d));
+  }
+  return s;
+}
+
+}  // namespace imgiv::estimator

@@ -1,0 +1,38 @@
+#pragma once
+// Accumulates the integrity outputs of a run into an IntegritySummary (dataset runner only:
+// it reads faults.yaml, which is evaluation data, never given to the estimator).
+#include <filesystem>
+#include <ostream>
+#include <vector>
+
+#include "imgiv/estimator/epoch_result.h"
+#include "imgiv/estimator/integrity_summary.h"
+
+namespace imgiv::estimator {
+
+/// The faults of a faults.yaml (none when the file does not exist). Throws naming the file.
+std::vector<FaultWindow> readFaultWindows(const std::filesystem::path& path);
+
+/// The integrity columns of epochs.csv for one epoch (see the header written by the runner).
+void writeIntegrityColumns(std::ostream& os, const IntegrityReport& r);
+
+class IntegrityAccumulator {
+ public:
+  /// hpe < 0: no truth at the epoch.
+  void add(double t, const EpochResult& r, double hpe, bool misleading, bool hazardous);
+  IntegritySummary finish(const std::vector<FaultWindow>& faults, const IntegrityOptions& options) const;
+
+ private:
+  struct Row {
+    double t;
+    bool detected, available;
+    double hpeb, vpeb, hpe;
+    bool misleading, hazardous;
+    std::vector<std::string> excluded;
+    std::vector<ModePebReport> modes;
+    int tested_blocks;
+  };
+  std::vector<Row> rows_;
+};
+
+}  // namespace imgiv::estimator
