@@ -1,6 +1,6 @@
 // imgiv track DATASET: the vision front end over a dataset's images (EuRoC layout
 // cam0/data.csv + cam0/data/*.png), writing cam0/features.csv (t_ns,feature_id,u,v).
-#include <algorithm>
+// A thin client of imgiv::vision::trackDatasetImages, which `imgiv run` uses in memory.
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -9,9 +9,8 @@
 #include <opencv2/core.hpp>
 
 #include "command_registry.h"
-#include "imgiv/vision/feature_tracker.h"
 #include "imgiv/vision/features_csv.h"
-#include "imgiv/vision/image_sequence.h"
+#include "imgiv/vision/track_dataset.h"
 
 namespace {
 
@@ -23,18 +22,13 @@ struct TrackOptions {
   std::string out;
   int max_features = 150;
   double min_distance_px = 30.0;
+  double min_corner_eigenvalue = 0.0;
+  int subpixel_half_window = 0;
   bool gyro = false;
   std::string imu;
   int threads = 1;
   bool quiet = false;
 };
-
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const size_t i = std::min(v.size() - 1, static_cast<size_t>(q * (v.size() - 1) + 0.5));
-  return v[i];
-}
 
 std::string findImu(const fs::path& dataset) {
   for (const char* name : {"imu.csv", "imu0.csv", "imu0/data.csv"})
@@ -45,46 +39,33 @@ std::string findImu(const fs::path& dataset) {
 int run(const TrackOptions& o) {
   cv::setNumThreads(o.threads);
   const fs::path dataset(o.dataset);
-  const fs::path cam_dir = dataset / "cam0";
-  std::shared_ptr<const CameraModel> camera = loadDatasetCamera(o.dataset);
-  const std::vector<ImageEntry> images = readEurocImageList(cam_dir.string());
-  if (images.empty()) throw std::runtime_error((cam_dir / "data.csv").string() + ": no images listed");
+  TrackDatasetOptions topt;
+  topt.tracker.max_features = o.max_features;
+  topt.tracker.min_distance_px = o.min_distance_px;
+  topt.tracker.min_corner_eigenvalue = o.min_corner_eigenvalue;
+  topt.tracker.subpixel_half_window = o.subpixel_half_window;
+  if (!o.imu.empty()) topt.imu_csv = o.imu;
+  else if (o.gyro) topt.imu_csv = findImu(dataset);
+  topt.on_frame = [](const FrameResult& r) {
+    if (r.skipped) std::cerr << "imgiv track: skipped frame " << r.t_ns << ": " << r.skip_reason << "\n";
+  };
+  const TrackDatasetResult res = trackDatasetImages(o.dataset, topt);
+  if (res.stats.frames == 0) throw std::runtime_error((dataset / "cam0/data.csv").string() + ": no images listed");
 
-  TrackerOptions topt;
-  topt.max_features = o.max_features;
-  topt.min_distance_px = o.min_distance_px;
-  FeatureTracker tracker(camera, topt);
-
-  std::vector<GyroSample> gyro;
-  if (o.gyro || !o.imu.empty()) gyro = readGyroCsv(o.imu.empty() ? findImu(dataset) : o.imu);
-
-  const std::string out = o.out.empty() ? (cam_dir / "features.csv").string() : o.out;
-  FeaturesCsvWriter writer(out);
-  const SequenceSummary s = trackImageSequence(
-      images, tracker,
-      [&](const FrameResult& r) {
-        if (r.skipped) {
-          std::cerr << "imgiv track: skipped frame " << r.t_ns << ": " << r.skip_reason << "\n";
-          return;
-        }
-        for (const TrackedFeature& f : r.features) writer.write({r.t_ns, f.id, f.uv.x(), f.uv.y()});
-      },
-      gyro.empty() ? nullptr : &gyro);
-  writer.close();
+  const std::string out = o.out.empty() ? (dataset / "cam0" / "features.csv").string() : o.out;
+  writeFeaturesCsv(out, res.features);
   if (!o.quiet) {
-    const int tracked = s.frames - s.skipped;
-    std::cout << "imgiv track: " << camera->modelName() << " " << camera->width() << "x"
-              << camera->height() << ", " << s.frames << " frames (" << s.skipped << " skipped), "
-              << s.observations << " observations, "
-              << (tracked > 0 ? static_cast<double>(s.observations) / tracked : 0.0)
-              << " features/frame, " << tracker.nextId() << " tracks\n"
-              << "imgiv track: time per frame median " << percentile(s.frame_time_ms, 0.5)
-              << " ms, p99 " << percentile(s.frame_time_ms, 0.99) << " ms (wall); CPU median "
-              << percentile(s.frame_cpu_ms, 0.5) << " ms, p99 " << percentile(s.frame_cpu_ms, 0.99)
-              << " ms; " << o.threads << " OpenCV thread(s)\n"
+    const TrackDatasetStats& s = res.stats;
+    std::cout << "imgiv track: " << res.camera->modelName() << " " << res.camera->width() << "x"
+              << res.camera->height() << ", " << s.frames << " frames (" << res.skipped.size() << " skipped), "
+              << s.observations << " observations, " << s.mean_features_per_frame << " features/frame, "
+              << s.tracks << " tracks, median track length " << s.median_track_length << " frames\n"
+              << "imgiv track: time per frame median " << s.time_ms_median << " ms, p99 " << s.time_ms_p99
+              << " ms (wall); CPU median " << s.cpu_ms_median << " ms, p99 " << s.cpu_ms_p99 << " ms; "
+              << o.threads << " OpenCV thread(s)\n"
               << "imgiv track: wrote " << out << "\n";
   }
-  return s.frames > s.skipped ? 0 : 1;
+  return res.stats.tracked_frames > 0 ? 0 : 1;
 }
 
 imgiv::tools::CommandRun setup(CLI::App& app) {
@@ -98,6 +79,13 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   app.add_option("--min-distance", o->min_distance_px, "Minimum distance between features [px]")
       ->default_val(30.0);
+  app.add_option("--min-corner-eigenvalue", o->min_corner_eigenvalue,
+                 "Absolute floor on a new corner's strength (cv::cornerMinEigenVal units; 0: off; "
+                 "1e-3 rejects the noise corners of flat, rendered images)")
+      ->default_val(0.0);
+  app.add_option("--subpixel", o->subpixel_half_window,
+                 "Refine new corners over this half-window with cv::cornerSubPix (0: off)")
+      ->default_val(0);
   app.add_flag("--gyro", o->gyro, "Gyro-aided flow prediction from DATASET's IMU file");
   app.add_option("--imu", o->imu, "IMU CSV for the gyro-aided prediction (EuRoC order)");
   app.add_option("--threads", o->threads, "OpenCV worker threads (1: the tracker on one core)")
