@@ -7,6 +7,12 @@ if(Ceres_FOUND AND TARGET imgiv::sim AND TARGET imgiv::factors AND TARGET imgiv:
   target_link_libraries(ceres_comparison_benchmark PRIVATE imgiv::integrity imgiv::factors imgiv::sim
                         Ceres::ceres benchmark::benchmark)
   imgiv_warnings(ceres_comparison_benchmark)
+  # The agreement check alone (both solvers reach the same cost and estimate, Ceres' covariance
+  # and the Eigen leverages match imgiv's): ~1 s, so it runs with the test suite.
+  if(IMGIV_BUILD_TESTS)
+    add_test(NAME bench_ceres_agreement COMMAND ceres_comparison_benchmark --check-only)
+    set_tests_properties(bench_ceres_agreement PROPERTIES LABELS "bench" TIMEOUT 60)
+  endif()
 else()
   message(STATUS "benchmarks/ceres: skipped (Ceres ${Ceres_FOUND}, needs imgiv::sim, factors, integrity)")
 endif()
