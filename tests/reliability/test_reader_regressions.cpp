@@ -10,6 +10,7 @@
 #include "imgiv/gnss/rinex_error.h"
 #include "imgiv/gnss/rinex_navigation_reader.h"
 #include "imgiv/gnss/rinex_observation_reader.h"
+#include "imgiv/vision/camera_model.h"
 
 namespace {
 
@@ -59,6 +60,17 @@ TEST(ReaderRegressions, RinexObservationNanValue) {
   const std::string msg = thrownMessage<RinexError>([&] { imgiv::gnss::readRinexObservation(path); });
   EXPECT_NE(msg.find(path + ":5:"), std::string::npos) << msg;
   EXPECT_NE(msg.find("got 'nan'"), std::string::npos) << msg;
+}
+
+// fuzz_camera_yaml: an imgiv config.yaml whose cam0 height is 4.2e130 passed the integer test
+// of readInt and was cast to int (UBSan float-cast-overflow, camera_model_loader.cpp:85).
+// Kalibr's resolution was cast without any check; both now go through positiveInt.
+TEST(ReaderRegressions, CameraYamlHeightBeyondInt) {
+  const std::string path = input("camera_yaml/height_beyond_int.yaml");
+  const std::string msg =
+      thrownMessage<std::runtime_error>([&] { imgiv::vision::loadCameraModel(path); });
+  EXPECT_NE(msg.find(path), std::string::npos) << msg;
+  EXPECT_NE(msg.find("field 'height' must be a positive integer"), std::string::npos) << msg;
 }
 
 }  // namespace

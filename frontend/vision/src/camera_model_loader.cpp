@@ -1,6 +1,7 @@
 // loadCameraModel: the three YAML formats a camera arrives in (see camera_model.h).
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -79,10 +80,15 @@ std::vector<double> readVector(const YAML::Node& node, const std::string& key, s
   return out;
 }
 
-int readInt(const YAML::Node& node, const std::string& key, const std::string& where) {
-  const double x = readScalar(node, key, where);
-  if (x != std::floor(x) || x <= 0) fail(where, "field '" + key + "' must be a positive integer");
+// A positive int (image sizes). Beyond INT_MAX (or inf) the cast would be undefined.
+int positiveInt(double x, const std::string& key, const std::string& where) {
+  if (!(x == std::floor(x) && x > 0 && x <= std::numeric_limits<int>::max()))
+    fail(where, "field '" + key + "' must be a positive integer");
   return static_cast<int>(x);
+}
+
+int readInt(const YAML::Node& node, const std::string& key, const std::string& where) {
+  return positiveInt(readScalar(node, key, where), key, where);
 }
 
 Eigen::Matrix3d checkedRotation(const Eigen::Matrix3d& R, const std::string& where,
@@ -148,7 +154,7 @@ std::unique_ptr<CameraModel> fromImgiv(const YAML::Node& n, const std::string& w
 std::unique_ptr<CameraModel> fromKalibr(const YAML::Node& n, const std::string& where) {
   const std::string model = lower(n["camera_model"].as<std::string>());
   const std::vector<double> res = readVector(n, "resolution", 2, where);
-  const int w = static_cast<int>(res[0]), h = static_cast<int>(res[1]);
+  const int w = positiveInt(res[0], "resolution", where), h = positiveInt(res[1], "resolution", where);
   std::string dist_model = n["distortion_model"] ? lower(n["distortion_model"].as<std::string>())
                                                  : std::string("none");
   const std::string dist_key = n["distortion_coefficients"] ? "distortion_coefficients"
