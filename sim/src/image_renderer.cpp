@@ -31,7 +31,9 @@ struct Sprite {
   int id;
   Eigen::Vector2d uv;
   double radius;
-  int priority;  // 0: drawn in the previous frame, 1: other
+  // 0: a simulated feature's landmark drawn in the previous frame, 1: another landmark drawn
+  // in the previous frame, 2: a simulated feature's landmark not drawn before, 3: other.
+  int priority;
 };
 
 // The sprites of each frame, frame after frame (the choice depends on the previous frame).
@@ -41,6 +43,8 @@ class SpriteSelector {
       : r_(r), ro_(ro), cam_(*r.rig.camera), params_(r.options.tracker),
         vis_((params_.border_px = -ro.max_radius_px, r.scene), cam_, params_, r.options.seed),
         drawn_prev_(r.scene.landmarks().size(), 0) {
+    for (const auto& o : r.features) tracked_[o.t_ns].push_back(o.landmark_id);
+    for (auto& [t, ids] : tracked_) std::sort(ids.begin(), ids.end());
     // Sprites whose centre lies just outside the image still show part of their disk: they
     // are drawn (and listed only when the centre is inside), so that none vanishes at the edge.
     cell_ = 2.0 * ro.max_radius_px + ro.clean_gap_px;
@@ -50,7 +54,11 @@ class SpriteSelector {
   }
 
   // The sprites of the frame with camera pose (R_wc, p_wc), farthest first (painting order).
-  std::vector<Sprite> next(const Eigen::Matrix3d& R_wc, const Eigen::Vector3d& p_wc, RenderStats* stats) {
+  std::vector<Sprite> next(std::int64_t t_ns, RenderStats* stats) {
+    const auto [R_wc, p_wc] = cameraPose(t_ns);
+    static const std::vector<int> kNone;
+    const auto tf = tracked_.find(t_ns);
+    const std::vector<int>& tracked = tf == tracked_.end() ? kNone : tf->second;
     // Candidates: the landmarks the feature simulator could see (same test, occlusion by the
     // scene's solids included). Beyond its range a landmark is no longer detected there, but
     // it does not vanish from the image: it fades out over range_fade of its range, so that a
@@ -66,12 +74,16 @@ class SpriteSelector {
           depth <= l.max_range_m ? 1.0 : std::clamp((far.max_range_m - depth) / (far.max_range_m - l.max_range_m), 0.0, 1.0);
       if (fade <= 0.0) continue;
       cand.push_back({depth, fade, l.id, uv, std::clamp(ro_.radius_at_1m_px / depth, ro_.min_radius_px, ro_.max_radius_px),
-                      drawn_prev_[l.id] ? 0 : 1});
+                      std::binary_search(tracked.begin(), tracked.end(), l.id) ? (drawn_prev_[l.id] ? 0 : 2)
+                                                                               : (drawn_prev_[l.id] ? 1 : 3)});
     }
-    // Greedy: the sprites of the previous frame first (no flicker), then the others, nearest
-    // first in each class. A sprite is kept only with a free ring of clean_gap_px to every kept
+    // Greedy: the sprites of the previous frame first (no flicker; those of the simulated
+    // features before the others), then the landmarks of the simulated features, then the
+    // others, nearest first in each class. A sprite is kept only with a free ring of clean_gap_px to every kept
     // one: each drawn landmark gives one corner, a KLT window sees one sprite, and a landmark
-    // that comes behind a nearer one's sprite is no longer drawn (nor listed).
+    // that comes behind a nearer one's sprite is no longer drawn (nor listed). The choice is the
+    // same after restrictFeaturesToDrawn: it only moves landmarks that were rejected to class 3,
+    // and a rejected sprite never changes the grid.
     std::sort(cand.begin(), cand.end(), [](const Sprite& a, const Sprite& b) {
       return a.priority != b.priority ? a.priority < b.priority : a.depth < b.depth;
     });
@@ -89,7 +101,7 @@ class SpriteSelector {
               break;
             }
       if (!clear) {
-        if (s.priority == 0 && stats) ++stats->dropped_for_space;
+        if (s.priority <= 1 && stats) ++stats->dropped_for_space;
         continue;
       }
       grid_[cy * gw_ + cx].push_back(static_cast<int>(kept.size()));
@@ -118,6 +130,7 @@ class SpriteSelector {
   FeatureTrackerParams params_;
   FeatureTrackSimulator vis_;  // only its visibility test is used
   std::vector<char> drawn_prev_;
+  std::map<std::int64_t, std::vector<int>> tracked_;  // landmarks of the simulated features, per frame
   double cell_ = 1.0;
   int gw_ = 1, gh_ = 1;
   std::vector<std::vector<int>> grid_;
@@ -129,9 +142,8 @@ std::map<std::int64_t, std::vector<int>> drawnLandmarks(const SimulationResult& 
   SpriteSelector sel(r, ro);
   std::map<std::int64_t, std::vector<int>> out;
   for (std::int64_t t_ns : r.camera_frames_ns) {
-    const auto [R_wc, p_wc] = sel.cameraPose(t_ns);
     std::vector<int>& ids = out[t_ns];
-    for (const Sprite& s : sel.next(R_wc, p_wc, nullptr))
+    for (const Sprite& s : sel.next(t_ns, nullptr))
       if (r.rig.camera->isInImage(s.uv)) ids.push_back(s.id);
     std::sort(ids.begin(), ids.end());
   }
@@ -220,7 +232,7 @@ RenderStats renderImages(const SimulationResult& r, const std::string& out_dir, 
     bg.copyTo(img);
 
     // Paint far to near: a nearer sprite's disk covers what is behind it.
-    const std::vector<Sprite> sprites = sel.next(R_wc, p_wc, &stats);
+    const std::vector<Sprite> sprites = sel.next(t_ns, &stats);
     for (const Sprite& s : sprites) {
       const double sigma = s.radius / ro.radius_per_sigma;
       const double c = 0.5 * contrast[s.id] * s.fade;
