@@ -10,6 +10,7 @@
 #include "imgiv/vision/features_csv.h"
 #include "imgiv/vision/gyro_integration.h"
 #include "imgiv/vision/image_list.h"
+#include "imgiv/vision/track_dataset.h"
 
 namespace fs = std::filesystem;
 using namespace imgiv::vision;
@@ -89,4 +90,26 @@ TEST(GyroIntegration, LinearRateAboutOneAxisIntegratesExactly) {
   const Eigen::Matrix3d R = integrateGyro(s, 100'000'000, 700'000'000);
   const double angle = a * (0.7 * 0.7 - 0.1 * 0.1) / 2;
   EXPECT_LT((R - Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix()).norm(), 1e-12);
+}
+
+TEST(TrackDatasetOptions, GyroFromTheImuFileAndRenderedImageSettingsForSimulatedData) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / "imgiv_vision_track_options";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  // A real dataset without IMU: the defaults.
+  std::ofstream(dir / "config.yaml") << "dataset:\n  generator: recorded\ncam0:\n  model: pinhole-radtan\n";
+  imgiv::vision::TrackDatasetOptions o = imgiv::vision::datasetTrackOptions(dir.string());
+  EXPECT_TRUE(o.imu_csv.empty());
+  EXPECT_EQ(o.tracker.min_corner_eigenvalue, imgiv::vision::TrackerOptions{}.min_corner_eigenvalue);
+  EXPECT_EQ(o.tracker.subpixel_half_window, imgiv::vision::TrackerOptions{}.subpixel_half_window);
+  // Simulated, with an IMU file.
+  std::ofstream(dir / "config.yaml") << "dataset:\n  generator: imgiv simulate\ncam0:\n  model: pinhole-radtan\n";
+  std::ofstream(dir / "imu.csv") << "#t\n";
+  o = imgiv::vision::datasetTrackOptions(dir.string());
+  EXPECT_EQ(fs::path(o.imu_csv), dir / "imu.csv");
+  EXPECT_GT(o.tracker.min_corner_eigenvalue, 0.0);
+  EXPECT_GT(o.tracker.subpixel_half_window, 0);
+  EXPECT_FALSE(imgiv::vision::datasetHasImages(dir.string()));
+  fs::remove_all(dir);
 }

@@ -24,6 +24,7 @@
 #include "imgiv/sim/simulator.h"
 #include "imgiv/vision/feature_tracker.h"
 #include "imgiv/vision/image_sequence.h"
+#include "imgiv/vision/track_dataset.h"
 
 namespace fs = std::filesystem;
 using namespace imgiv;
@@ -91,12 +92,12 @@ void runOnRig(const std::string& rig) {
   ASSERT_EQ(p_file.size(), p_sim.size());
   for (size_t i = 0; i < p_sim.size(); ++i) EXPECT_NEAR(p_file[i], p_sim[i], 1e-9 * std::max(1.0, std::abs(p_sim[i])));
   EXPECT_LT((cam->T_imu_cam() - result.rig.camera->T_imu_cam()).norm(), 1e-9);
-  // The tracker as for a camera of this noise: an absolute floor on corner strength (the
-  // flat sky and ground give only noise "corners" once the sprites are taken, σ 2 grey levels
-  // reach ~2e-4), and sub-pixel corners, exact on checker corners.
-  vision::TrackerOptions topt;
-  topt.min_corner_eigenvalue = 1e-3;
-  topt.subpixel_half_window = 4;
+  // The tracker as `imgiv run` sets it for a simulated dataset (datasetTrackOptions): an
+  // absolute floor on corner strength (the flat sky and ground give only noise "corners" once
+  // the sprites are taken) and sub-pixel corners, exact on checker corners.
+  const vision::TrackerOptions topt = vision::datasetTrackOptions(dir.string()).tracker;
+  EXPECT_GT(topt.min_corner_eigenvalue, 0.0);
+  EXPECT_GT(topt.subpixel_half_window, 0);
   vision::FeatureTracker tracker(cam, topt);
   const auto images = vision::readEurocImageList((dir / "cam0").string());
   ASSERT_GT(images.size(), 100u);

@@ -22,9 +22,10 @@ struct TrackOptions {
   std::string out;
   int max_features = 150;
   double min_distance_px = 30.0;
-  double min_corner_eigenvalue = 0.0;
-  int subpixel_half_window = 0;
+  double min_corner_eigenvalue = -1.0;  // < 0: as datasetTrackOptions says
+  int subpixel_half_window = -1;
   bool gyro = false;
+  bool no_gyro = false;
   std::string imu;
   int threads = 1;
   bool quiet = false;
@@ -39,13 +40,14 @@ std::string findImu(const fs::path& dataset) {
 int run(const TrackOptions& o) {
   cv::setNumThreads(o.threads);
   const fs::path dataset(o.dataset);
-  TrackDatasetOptions topt;
+  TrackDatasetOptions topt = datasetTrackOptions(o.dataset);  // what imgiv run uses
   topt.tracker.max_features = o.max_features;
   topt.tracker.min_distance_px = o.min_distance_px;
-  topt.tracker.min_corner_eigenvalue = o.min_corner_eigenvalue;
-  topt.tracker.subpixel_half_window = o.subpixel_half_window;
+  if (o.min_corner_eigenvalue >= 0.0) topt.tracker.min_corner_eigenvalue = o.min_corner_eigenvalue;
+  if (o.subpixel_half_window >= 0) topt.tracker.subpixel_half_window = o.subpixel_half_window;
   if (!o.imu.empty()) topt.imu_csv = o.imu;
   else if (o.gyro) topt.imu_csv = findImu(dataset);
+  else if (o.no_gyro) topt.imu_csv.clear();
   topt.on_frame = [](const FrameResult& r) {
     if (r.skipped) std::cerr << "imgiv track: skipped frame " << r.t_ns << ": " << r.skip_reason << "\n";
   };
@@ -62,7 +64,9 @@ int run(const TrackOptions& o) {
               << s.tracks << " tracks, median track length " << s.median_track_length << " frames\n"
               << "imgiv track: time per frame median " << s.time_ms_median << " ms, p99 " << s.time_ms_p99
               << " ms (wall); CPU median " << s.cpu_ms_median << " ms, p99 " << s.cpu_ms_p99 << " ms; "
-              << o.threads << " OpenCV thread(s)\n"
+              << o.threads << " OpenCV thread(s); gyro-aided: " << (topt.imu_csv.empty() ? "no" : topt.imu_csv)
+              << ", corner floor " << topt.tracker.min_corner_eigenvalue << ", sub-pixel half-window "
+              << topt.tracker.subpixel_half_window << "\n"
               << "imgiv track: wrote " << out << "\n";
   }
   return res.stats.tracked_frames > 0 ? 0 : 1;
@@ -81,12 +85,14 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
       ->default_val(30.0);
   app.add_option("--min-corner-eigenvalue", o->min_corner_eigenvalue,
                  "Absolute floor on a new corner's strength (cv::cornerMinEigenVal units; 0: off; "
-                 "1e-3 rejects the noise corners of flat, rendered images)")
-      ->default_val(0.0);
+                 "1e-3 rejects the noise corners of flat, rendered images; default: 1e-3 for "
+                 "imgiv simulate datasets, else 0)");
   app.add_option("--subpixel", o->subpixel_half_window,
-                 "Refine new corners over this half-window with cv::cornerSubPix (0: off)")
-      ->default_val(0);
-  app.add_flag("--gyro", o->gyro, "Gyro-aided flow prediction from DATASET's IMU file");
+                 "Refine new corners over this half-window with cv::cornerSubPix (0: off; default: 4 "
+                 "for imgiv simulate datasets, else 0)");
+  app.add_flag("--gyro", o->gyro,
+               "Gyro-aided flow prediction from DATASET's IMU file (the default when it has one)");
+  app.add_flag("--no-gyro", o->no_gyro, "No gyro-aided flow prediction");
   app.add_option("--imu", o->imu, "IMU CSV for the gyro-aided prediction (EuRoC order)");
   app.add_option("--threads", o->threads, "OpenCV worker threads (1: the tracker on one core)")
       ->default_val(1)

@@ -2,11 +2,14 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <stdexcept>
 #include <unordered_map>
 
 #include "imgiv/vision/gyro_integration.h"
 #include "imgiv/vision/image_list.h"
 #include "imgiv/vision/image_sequence.h"
+
+#include <yaml-cpp/yaml.h>
 
 namespace imgiv::vision {
 
@@ -27,6 +30,33 @@ double median(std::vector<double> v) {
 }
 
 }  // namespace
+
+TrackDatasetOptions datasetTrackOptions(const std::string& dataset_dir) {
+  namespace fs = std::filesystem;
+  TrackDatasetOptions o;
+  const fs::path dir(dataset_dir);
+  std::error_code ec;
+  for (const char* name : {"imu.csv", "imu0.csv", "imu0/data.csv"})
+    if (fs::exists(dir / name, ec)) {
+      o.imu_csv = (dir / name).string();
+      break;
+    }
+  const fs::path config = dir / "config.yaml";
+  if (fs::exists(config, ec)) {
+    YAML::Node root;
+    try {
+      root = YAML::LoadFile(config.string());
+    } catch (const YAML::Exception& e) {
+      throw std::runtime_error(config.string() + ": YAML parse error: " + e.what());
+    }
+    const YAML::Node gen = root["dataset"] ? root["dataset"]["generator"] : YAML::Node();
+    if (gen && gen.IsScalar() && gen.as<std::string>() == "imgiv simulate") {
+      o.tracker.min_corner_eigenvalue = 1e-3;
+      o.tracker.subpixel_half_window = 4;
+    }
+  }
+  return o;
+}
 
 bool datasetHasImages(const std::string& dataset_dir) {
   std::error_code ec;

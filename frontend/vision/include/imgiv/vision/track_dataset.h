@@ -60,6 +60,16 @@ struct TrackDatasetResult {
 TrackDatasetResult trackDatasetImages(const std::string& dataset_dir,
                                       const TrackDatasetOptions& options = {});
 
+// The options `imgiv run` should use for a dataset folder: the defaults (VINS-like), plus
+//  * the gyro-aided prediction from the dataset's IMU file when there is one (imu.csv,
+//    imu0.csv or imu0/data.csv, EuRoC column order; no bias subtracted);
+//  * for frames rendered by `imgiv simulate --images` (config.yaml: dataset.generator
+//    "imgiv simulate"), min_corner_eigenvalue 1e-3 and sub-pixel corners (half-window 4): their
+//    flat sky and ground give only noise "corners" once the sprites are taken, and the sprites
+//    are exact checker corners. On the real EuRoC excerpt the floor would cut features/frame
+//    from 144 to 111, hence not a default.
+TrackDatasetOptions datasetTrackOptions(const std::string& dataset_dir);
+
 // True when the dataset has an image list (cam0/data.csv), i.e. trackDatasetImages can run.
 bool datasetHasImages(const std::string& dataset_dir);
 
