@@ -341,7 +341,7 @@ std::string interleaved(Fixture& f, int rounds) {
   const char* names[kStages] = {"imgiv: Gauss-Newton 4 it.",
                                 "imgiv: relinearization + factorization at the solution",
                                 "imgiv: integrity (exact max slopes, evaluateFused)",
-                                "imgiv: integrity (slope bounds |K|/r)",
+                                "imgiv: integrity (slope bounds, no solves)",
                                 "Ceres: DENSE_SCHUR 4 it.",
                                 "Ceres: Covariance SPARSE_QR (newest position)",
                                 "Eigen on Ceres' Jacobian: hat rows + leverages (SimplicialLDLT)"};
@@ -354,7 +354,7 @@ std::string interleaved(Fixture& f, int rounds) {
   const double solve_ratio = mc[kDenseSchur] / mc[kGn];
   const double ceres_int = mc[kCov] + mc[kLev];
   const double int_exact = mc[kRelin] + mc[kInteg], int_bounds = mc[kRelin] + mc[kBounds];
-  o << "\nCeres' Summary (medians): Jacobian evaluation " << ms(median(ceres_jac)) << " ms, linear solver "
+  o << "\nCeres' Summary (wall-clock medians): Jacobian evaluation " << ms(median(ceres_jac)) << " ms, linear solver "
     << ms(median(ceres_lin)) << " ms per 4-iteration solve.\n\n"
     << "Targets (CPU medians of these rounds):\n\n"
     << "* solve: Ceres DENSE_SCHUR / imgiv = " << ratio(solve_ratio)

@@ -82,6 +82,10 @@ void BM_Integrity(benchmark::State& state) {
   Reference& r = reference();
   for (auto _ : state) benchmark::DoNotOptimize(r.stages.integrity());
 }
+void BM_IntegritySlopeBounds(benchmark::State& state) {
+  Reference& r = reference();
+  for (auto _ : state) benchmark::DoNotOptimize(r.stages.integrityWithSlopeBounds());
+}
 void BM_IntegrityWithRelinearization(benchmark::State& state) {
   Reference& r = reference();
   for (auto _ : state) {
@@ -106,39 +110,47 @@ BENCHMARK(BM_FactorizeSolve4)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_GaussNewton4)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Marginalize)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Integrity)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_IntegritySlopeBounds)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_IntegrityWithRelinearization)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_Epoch)->Unit(benchmark::kMicrosecond);
 
 // --- scaling ---
 struct StageMedians {
   int unknowns = 0, rows = 0;
-  double linearize = 0, factor_solve = 0, solve = 0, marginalize = 0, integrity = 0, total = 0;
+  double linearize = 0, factor_solve = 0, solve = 0, marginalize = 0, relinearize = 0, integrity = 0, bounds = 0,
+         total = 0;
 };
 
+// Process CPU time of each stage, medians over interleaved rounds (the machine is shared).
 StageMedians timeWindow(const WindowSpec& spec, double budget_s) {
   const ReferenceWindow w = buildReferenceWindow(spec);
   ImgivStages s(w);
-  std::vector<double> lin, fs, gn, marg, integ, total;
-  const auto start = std::chrono::steady_clock::now();
+  std::vector<double> lin, fs, gn, marg, relin, integ, bounds, total;
+  const double start = cpuSeconds();
   for (int round = 0; round < 201; ++round) {
-    using Clock = std::chrono::steady_clock;
-    ImgivStages::GnTimes t;
-    const auto t0 = Clock::now();
+    ImgivStages::GnTimes t;  // wall-clock split of the GN time, scaled to its CPU time below
+    const double t0 = cpuSeconds();
     s.gaussNewton(&t);
-    const auto t1 = Clock::now();
+    const double t1 = cpuSeconds();
     MarginalizationResult m = s.marginalizeOldest();
     benchmark::DoNotOptimize(m.prior.get());
-    const auto t2 = Clock::now();
+    const double t2 = cpuSeconds();
     s.prepareIntegrity();
+    const double t3 = cpuSeconds();
     benchmark::DoNotOptimize(s.integrity());
-    const auto t3 = Clock::now();
-    lin.push_back(t.linearize_s);
-    fs.push_back(t.factor_solve_s);
-    gn.push_back(seconds(t0, t1));
-    marg.push_back(seconds(t1, t2));
-    integ.push_back(seconds(t2, t3));
-    total.push_back(seconds(t0, t3));
-    if (round >= 6 && seconds(start, Clock::now()) > budget_s) break;
+    const double t4 = cpuSeconds();
+    benchmark::DoNotOptimize(s.integrityWithSlopeBounds());
+    const double t5 = cpuSeconds();
+    const double split = t.linearize_s + t.factor_solve_s;
+    lin.push_back(split > 0 ? (t1 - t0) * t.linearize_s / split : 0.0);
+    fs.push_back(split > 0 ? (t1 - t0) * t.factor_solve_s / split : 0.0);
+    gn.push_back(t1 - t0);
+    marg.push_back(t2 - t1);
+    relin.push_back(t3 - t2);
+    integ.push_back(t4 - t3);
+    bounds.push_back(t5 - t4);
+    total.push_back(t4 - t0);
+    if (round >= 6 && cpuSeconds() - start > budget_s) break;
   }
   StageMedians r;
   r.unknowns = w.unknowns();
@@ -147,7 +159,9 @@ StageMedians timeWindow(const WindowSpec& spec, double budget_s) {
   r.factor_solve = median(fs);
   r.solve = median(gn);
   r.marginalize = median(marg);
+  r.relinearize = median(relin);
   r.integrity = median(integ);
+  r.bounds = median(bounds);
   r.total = median(total);
   return r;
 }
@@ -162,12 +176,7 @@ std::string scalingTables() {
   const std::vector<Sweep> sweeps = {
       {"keyframes", {5, 10, 20, 40}, [](int n) { WindowSpec s; s.keyframes = n; return s; }},
       {"features", {50, 100, 150, 300, 600, 1000},
-       [](int n) {
-         WindowSpec s;
-         s.features = n;
-         s.max_tracked_features = std::max(600, 2 * n);
-         return s;
-       }},
+       [](int n) { WindowSpec s; s.features = n; return s; }},
       {"satellites", {8, 15, 30, 60}, [](int n) { WindowSpec s; s.satellites = n; return s; }},
   };
   auto ms = [](double s) {
@@ -177,10 +186,11 @@ std::string scalingTables() {
   };
   for (const Sweep& sw : sweeps) {
     out << "\n#### imgiv scaling with " << sw.name
-        << " (others at the reference; medians of interleaved rounds, ms)\n\n"
+        << " (others at the reference; CPU medians of interleaved rounds, ms)\n\n"
         << "| " << sw.name << " | unknowns | rows | linearize ×4 | factorize+solve ×4 | GN 4 it. | marginalize | "
-           "integrity (incl. relin.+fact.) | total |\n|---|---|---|---|---|---|---|---|---|\n";
-    std::vector<double> x, lin, fs, gn, marg, integ, total;
+           "relin.+fact. at the solution | integrity exact | integrity bounds | total (GN+marg.+relin.+exact) |\n"
+           "|---|---|---|---|---|---|---|---|---|---|---|\n";
+    std::vector<double> x, unk, rws, lin, fs, gn, marg, relin, integ, bounds, total;
     for (int n : sw.sizes) {
       StageMedians m;
       try {
@@ -191,17 +201,21 @@ std::string scalingTables() {
         continue;
       }
       out << "| " << n << " | " << m.unknowns << " | " << m.rows << " | " << ms(m.linearize) << " | "
-          << ms(m.factor_solve) << " | " << ms(m.solve) << " | " << ms(m.marginalize) << " | " << ms(m.integrity)
-          << " | " << ms(m.total) << " |\n";
+          << ms(m.factor_solve) << " | " << ms(m.solve) << " | " << ms(m.marginalize) << " | " << ms(m.relinearize)
+          << " | " << ms(m.integrity) << " | " << ms(m.bounds) << " | " << ms(m.total) << " |\n";
       std::cout << "scaling " << sw.name << " = " << n << ": " << m.unknowns << " unknowns, " << m.rows
                 << " rows, total " << ms(m.total) << " ms\n"
                 << std::flush;
       x.push_back(n);
+      unk.push_back(m.unknowns);
+      rws.push_back(m.rows);
       lin.push_back(m.linearize);
       fs.push_back(m.factor_solve);
       gn.push_back(m.solve);
       marg.push_back(m.marginalize);
+      relin.push_back(m.relinearize);
       integ.push_back(m.integrity);
+      bounds.push_back(m.bounds);
       total.push_back(m.total);
     }
     if (x.size() >= 2) {
@@ -210,8 +224,9 @@ std::string scalingTables() {
         o << std::fixed << std::setprecision(2) << growthExponent(x, y);
         return o.str();
       };
-      out << "| **exponent** | | | " << e(lin) << " | " << e(fs) << " | " << e(gn) << " | " << e(marg) << " | "
-          << e(integ) << " | " << e(total) << " |\n";
+      out << "| **exponent** | " << e(unk) << " | " << e(rws) << " | " << e(lin) << " | " << e(fs) << " | " << e(gn)
+          << " | " << e(marg) << " | " << e(relin) << " | " << e(integ) << " | " << e(bounds) << " | " << e(total)
+          << " |\n";
     }
   }
   return out.str();
@@ -244,22 +259,24 @@ int main(int argc, char** argv) {
   benchmark::RunSpecifiedBenchmarks(&reporter);
   std::ostringstream md;
   md << "\n### imgiv stages on the reference window (1 thread, Google Benchmark medians of 11)\n\n"
-     << "Window: " << r.window.describe() << ".\n\n| stage | median [ms] |\n|---|---|\n";
+     << "Window: " << r.window.describe() << ".\n\n| stage | CPU [ms] | wall [ms] |\n|---|---|---|\n";
   const std::vector<std::pair<std::string, std::string>> names = {
       {"BM_Linearize4", "linearization ×4"},
       {"BM_FactorizeSolve4", "factorization + solve ×4"},
       {"BM_GaussNewton4", "Gauss-Newton, 4 iterations (the two above + retract + final cost)"},
       {"BM_Marginalize", "marginalization of the oldest keyframe (+ its landmarks)"},
-      {"BM_Integrity", "integrity: selected inverse, P, hat rows, leverages, tests, PEB"},
-      {"BM_IntegrityWithRelinearization", "integrity incl. relinearization + factorization at the solution"},
-      {"BM_Epoch", "epoch total (GN 4 + marginalization + integrity incl. relin.)"}};
+      {"BM_Integrity", "integrity: selected inverse, P, hat rows, leverages, tests, exact max slopes, PEB"},
+      {"BM_IntegritySlopeBounds", "integrity with the slope bounds (no solves)"},
+      {"BM_IntegrityWithRelinearization", "integrity (exact) incl. relinearization + factorization at the solution"},
+      {"BM_Epoch", "epoch total (GN 4 + marginalization + integrity exact incl. relin.)"}};
+  const auto& cpu = reporter.cpu_medians;
   for (const auto& [key, label] : names)
-    if (reporter.medians.count(key)) md << "| " << label << " | " << ms(reporter.medians.at(key)) << " |\n";
-  if (reporter.medians.count("BM_Integrity") && reporter.medians.count("BM_GaussNewton4"))
-    md << "\nintegrity / own 4-iteration solve = "
-       << std::setprecision(3) << reporter.medians.at("BM_Integrity") / reporter.medians.at("BM_GaussNewton4")
-       << " (target ≤ 0.30); with relinearization "
-       << reporter.medians.at("BM_IntegrityWithRelinearization") / reporter.medians.at("BM_GaussNewton4") << "\n";
+    if (reporter.medians.count(key))
+      md << "| " << label << " | " << ms(cpu.at(key)) << " | " << ms(reporter.medians.at(key)) << " |\n";
+  if (cpu.count("BM_Integrity") && cpu.count("BM_GaussNewton4") && cpu.count("BM_IntegritySlopeBounds"))
+    md << "\nintegrity / own 4-iteration solve (CPU) = " << std::setprecision(3)
+       << cpu.at("BM_Integrity") / cpu.at("BM_GaussNewton4") << " exact, "
+       << cpu.at("BM_IntegritySlopeBounds") / cpu.at("BM_GaussNewton4") << " with the slope bounds (target ≤ 0.30)\n";
   if (scaling) md << scalingTables();
   std::cout << md.str();
   if (!markdown.empty()) {

@@ -59,8 +59,9 @@ int ReferenceWindow::unknowns() const {
 
 std::string ReferenceWindow::describe() const {
   std::ostringstream s;
-  s << spec.keyframes << " keyframes, " << landmarks.size() << " inverse depths in " << vision_factors
-    << " observations, " << pseudorange_factors << " pseudoranges";
+  s << spec.keyframes << " keyframes, " << landmarks.size() << " inverse depths";
+  if (synthetic_features > 0) s << " (" << synthetic_features << " synthetic)";
+  s << " in " << vision_factors << " observations, " << pseudorange_factors << " pseudoranges";
   if (synthetic_satellite_rows > 0) s << " (" << synthetic_satellite_rows << " of rotated copies)";
   if (doppler_factors > 0) s << ", " << doppler_factors << " Dopplers";
   s << ", " << imu_factors << " IMU, " << clock_factors << " clock, " << prior_factors << " prior factors: "
@@ -262,6 +263,7 @@ ReferenceWindow buildReferenceWindow(const WindowSpec& spec) {
   };
   std::map<std::int64_t, std::vector<Sighting>> tracks;
   std::map<std::int64_t, int> landmark_of;
+  std::map<std::int64_t, Vector3> synthetic_points;
   for (const auto& o : r.features) {
     auto it = frame_of.find(o.t_ns);
     if (it == frame_of.end()) continue;
@@ -280,25 +282,63 @@ ReferenceWindow buildReferenceWindow(const WindowSpec& spec) {
   // Features of landmarks farther than max_depth_m have too little parallax in a few seconds
   // for undamped Gauss-Newton (their λ can step through zero); an estimator would hold them
   // back too.
-  std::vector<std::int64_t> three, two;
+  std::vector<std::int64_t> three;
   for (const auto& [id, s] : tracks) {
     const double z = anchorDepth(id);
     if (!(z > 0.5 && z < spec.max_depth_m)) continue;
     if (s.size() >= 3) three.push_back(id);
-    else if (s.size() == 2) two.push_back(id);
   }
   // Longest tracks first (ties in random order), as a window keeps its best-tracked features.
   std::shuffle(three.begin(), three.end(), rng);
-  std::shuffle(two.begin(), two.end(), rng);
   std::stable_sort(three.begin(), three.end(),
                    [&](std::int64_t a, std::int64_t b) { return tracks[a].size() > tracks[b].size(); });
   std::vector<std::int64_t> chosen(three.begin(), three.begin() + std::min<std::size_t>(three.size(), spec.features));
-  for (std::size_t i = 0; chosen.size() < static_cast<std::size_t>(spec.features) && i < two.size(); ++i)
-    chosen.push_back(two[i]);
-  if (chosen.size() < static_cast<std::size_t>(spec.features))
-    throw std::runtime_error("buildReferenceWindow: only " + std::to_string(chosen.size()) + " features seen twice, " +
-                             std::to_string(spec.features) + " asked for (raise max_tracked_features)");
   std::sort(chosen.begin(), chosen.end());
+  // Too few simulated tracks (a large feature count): synthetic features fill the rest, on
+  // points placed in front of a random anchor keyframe (bearing within the field of view,
+  // depth 4–30 m) and seen, with the simulator's pixel noise on the unit plane, in the next
+  // 2–7 keyframes where they project in front of the camera and inside the field of view
+  // (at least 3 sightings and 3° of parallax: with less, undamped Gauss-Newton can step an
+  // inverse depth through zero).
+  const int synthetic = spec.features - static_cast<int>(chosen.size());
+  const std::int64_t kSyntheticId = std::int64_t{1} << 40;
+  for (int i = 0; i < synthetic; ++i) {
+    const double sigma_unit = (cam.sigmaPx() > 0 ? cam.sigmaPx() : 1.0) / cam.parameters().at(0);
+    std::uniform_int_distribution<int> anchor_kf(0, K - 3);
+    std::uniform_real_distribution<double> bearing(-0.5, 0.5), depth(4.0, 30.0);
+    std::uniform_int_distribution<int> length(2, 7);
+    for (int attempt = 0; attempt < 100; ++attempt) {
+      const int a = anchor_kf(rng);
+      const sim::TrajectoryState& st = states[a];
+      const Eigen::Matrix3d R_wc = st.R_wb * R_bc;
+      const Vector3 p_wc = st.p_w + st.R_wb * t_bc;
+      const Vector3 p_c(bearing(rng), bearing(rng), 1.0);
+      const Vector3 p_w = p_wc + R_wc * (p_c * depth(rng));
+      std::vector<Sighting> seen;
+      const int last = std::min(K - 1, a + length(rng));
+      for (int k = a; k <= last; ++k) {
+        const Eigen::Matrix3d R_wck = states[k].R_wb * R_bc;
+        const Vector3 q = R_wck.transpose() * (p_w - (states[k].p_w + states[k].R_wb * t_bc));
+        if (q.z() < 0.5 || std::abs(q.x() / q.z()) > 0.7 || std::abs(q.y() / q.z()) > 0.5) break;
+        seen.push_back({k, Eigen::Vector2d(q.x() / q.z() + sigma_unit * normal(rng),
+                                           q.y() / q.z() + sigma_unit * normal(rng))});
+      }
+      if (seen.size() < 3) continue;
+      // At least 3° of parallax between the first and the last sighting.
+      const int k_last = seen.back().k;
+      const Vector3 ray_a = p_w - p_wc, ray_b = p_w - (states[k_last].p_w + states[k_last].R_wb * t_bc);
+      if (ray_a.normalized().dot(ray_b.normalized()) > std::cos(3.0 * M_PI / 180.0)) continue;
+      const std::int64_t id = kSyntheticId + i;
+      tracks[id] = seen;
+      synthetic_points[id] = p_w;
+      chosen.push_back(id);
+      break;
+    }
+  }
+  if (chosen.size() < static_cast<std::size_t>(spec.features))
+    throw std::runtime_error("buildReferenceWindow: only " + std::to_string(chosen.size()) + " features, " +
+                             std::to_string(spec.features) + " asked for");
+  w.synthetic_features = synthetic;
   factors::InverseDepthFactor::Options vopt;
   const std::vector<double> intr = cam.parameters();
   vopt.fx = intr.at(0);
@@ -315,7 +355,10 @@ ReferenceWindow buildReferenceWindow(const WindowSpec& spec) {
     const sim::TrajectoryState& st = states[a];
     const Eigen::Matrix3d R_wc = st.R_wb * R_bc;
     const Vector3 p_wc = st.p_w + st.R_wb * t_bc;
-    const Vector3 p_c = R_wc.transpose() * (r.scene.landmarks().at(landmark_of[chosen[l]]).p_w - p_wc);
+    const auto synthetic_point = synthetic_points.find(chosen[l]);
+    const Vector3 p_l = synthetic_point != synthetic_points.end() ? synthetic_point->second
+                                                                  : r.scene.landmarks().at(landmark_of[chosen[l]]).p_w;
+    const Vector3 p_c = R_wc.transpose() * (p_l - p_wc);
     const double lambda = 1.0 / p_c.z();
     w.truth.insert(lk, Vector1(lambda));
     w.initial.insert(lk, Vector1(lambda * std::exp(0.05 * normal(rng))));

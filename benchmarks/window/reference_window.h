@@ -7,8 +7,10 @@
 //    config noise, the scenario's gravity);
 //  * vision: the simulated KLT tracks at the keyframe frames, undistorted to the unit plane
 //    by the rig's camera, anchored at each feature's first keyframe, inverse depth L(l);
-//    `features` of the features seen in ≥ 3 keyframes (then 2) with their landmark closer
-//    than max_depth_m, the longest tracks first (ties at random, seeded);
+//    `features` of the features seen in ≥ 3 keyframes with their landmark closer
+//    than max_depth_m, the longest tracks first (ties at random, seeded); when the simulated
+//    tracks run out (large feature counts), synthetic points in front of a random keyframe
+//    seen in 3–8 keyframes with the simulator's pixel noise;
 //  * GNSS: the simulated pseudoranges at the keyframe epochs (satellite position, clock,
 //    group delay and model delays from the simulator's per-observation truth),
 //    `satellites` per epoch by decreasing elevation; when more are asked for than are
@@ -58,6 +60,7 @@ struct ReferenceWindow {
   int imu_factors = 0, vision_factors = 0, pseudorange_factors = 0, doppler_factors = 0,
       clock_factors = 0, prior_factors = 0;
   int synthetic_satellite_rows = 0;  // pseudoranges of rotated copies (see above)
+  int synthetic_features = 0;        // features beyond the simulated tracks (see above)
   double truth_pseudorange_rms_m = 0;  // pseudorange residual RMS at the truth (sanity)
 
   int unknowns() const;
