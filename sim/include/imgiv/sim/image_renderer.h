@@ -6,8 +6,10 @@
 // is a candidate sprite: a checker corner (two dark and two bright quadrants under a Gaussian
 // window, own orientation and contrast per landmark, radius radius_at_1m_px/depth within
 // [min_radius_px, max_radius_px]) centred on its true distorted projection, inside an opaque
-// disk. Sprites are kept greedily — those drawn in the previous frame first (no flicker), then
-// the others, nearest first — and only with a free ring of clean_gap_px to every kept sprite:
+// disk. Sprites are kept greedily — those drawn in the previous frame first (no flicker; the
+// simulated features' before the others), then the simulated features' new landmarks, then
+// the rest, nearest first in each class — and only with a free ring of clean_gap_px to every
+// kept sprite:
 // each drawn landmark gives exactly one corner, its neighbourhood holds no other sprite, and a
 // landmark that comes behind a nearer sprite is no longer drawn nor listed. The background
 // (sky/ground by the elevation of each pixel's ray, a ramp of ±background_ramp_deg) has no
@@ -17,7 +19,10 @@
 // cam0/true_projections.csv (t_ns,landmark_id,feature_id,u,v: the drawn landmarks whose
 // centre is in the image; feature_id -1 when the landmark is not among the simulated tracks).
 // With images, the simulator keeps its feature tracks to the drawn landmarks
-// (restrictFeaturesToDrawn), so that cam0/features.csv and the frames show the same landmarks.
+// (restrictFeaturesToDrawn), so that cam0/features.csv and the frames show the same landmarks:
+// every row of features.csv is a drawn sprite listed with its feature id. The price: with
+// --images the simulated tracks are fewer (60 s run: 48 instead of 111 features per frame),
+// since a landmark the feature simulator picks is drawn only where the free ring allows it.
 #include <cstdint>
 #include <map>
 #include <string>
