@@ -114,6 +114,11 @@ void runOnRig(const std::string& rig) {
   std::vector<double> errors;
   long outliers = 0, outliers_gone = 0, scored = 0, observations = 0;
   long untied_later = 0, lost_lk = 0, rejected_fb = 0, rejected_ransac = 0, detected = 0;
+  // Gyro-aided, as `imgiv run` tracks a dataset with an IMU file (no bias subtracted), unless
+  // IMGIV_SIM_IMAGES_NO_GYRO is set.
+  std::vector<vision::GyroSample> gyro;
+  for (const auto& smp : result.imu.samples) gyro.push_back({smp.t_ns, smp.gyro});
+  const std::vector<vision::GyroSample>* gyro_arg = std::getenv("IMGIV_SIM_IMAGES_NO_GYRO") ? nullptr : &gyro;
   const auto summary = vision::trackImageSequence(images, tracker, [&](const vision::FrameResult& r) {
     ASSERT_FALSE(r.skipped) << r.skip_reason;
     const auto it = truth.find(r.t_ns);
@@ -154,7 +159,7 @@ void runOnRig(const std::string& rig) {
       errors.push_back(e);
       if (e > 2.0) ++outliers;
     }
-  });
+  }, gyro_arg, Eigen::Vector3d::Zero());
   // How the tracks tied to a landmark end: the landmark still drawn in the next frame (the
   // tracker lost it) or not (hidden, out of the image, faded out).
   long end_drawn = 0, end_gone = 0;
@@ -178,7 +183,7 @@ void runOnRig(const std::string& rig) {
       lengths.empty() ? 0.0 : std::accumulate(lengths.begin(), lengths.end(), 0.0) / static_cast<double>(lengths.size());
   const double med = median(errors);
   const double out_rate = scored ? static_cast<double>(outliers) / static_cast<double>(scored) : 1.0;
-  std::cout << "sim images (" << rig << "): " << images.size() << " frames, "
+  std::cout << "sim images (" << rig << (gyro_arg ? ", gyro-aided" : "") << "): " << images.size() << " frames, "
             << static_cast<double>(observations) / images.size() << " features/frame; " << tied << " of "
             << length.size() << " tracks born within " << kTieRadiusPx << " px of a drawn landmark, " << scored
             << " later observations of them scored: median error " << med << " px, outliers " << 100 * out_rate
