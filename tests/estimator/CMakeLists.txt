@@ -2,3 +2,5 @@ imgiv_add_test(NAME test_estimator_marginalization SOURCES test_marginalization.
                DEPENDS imgiv::estimator imgiv::sim LABELS estimator)
 imgiv_add_test(NAME test_estimator_sim SOURCES test_estimator_sim.cpp
                DEPENDS imgiv::estimator imgiv::sim LABELS estimator)
+imgiv_add_test(NAME test_estimator_integrity SOURCES test_estimator_integrity.cpp
+               DEPENDS imgiv::estimator imgiv::sim LABELS estimator)

@@ -26,12 +26,12 @@ struct BlockSpec {
   std::vector<int> fault_rows;
   /// Multi-row faults (a satellite over the window, a bias step) besides the single rows.
   std::vector<FaultDirection> extra_faults;
+  double p_fa = 1e-5;
+  double p_md = 1e-3;
   /// false: the block's fault model is extra_faults only (e.g. an IMU fault is a sensor step,
   /// which moves all rows of an interval together; a fault of one pre-integration row alone,
   /// a bias random-walk row say, is not a physical IMU fault).
   bool single_row_faults = true;
-  double p_fa = 1e-5;
-  double p_md = 1e-3;
 };
 
 struct EpochIntegrity {
