@@ -61,7 +61,8 @@ std::string ReferenceWindow::describe() const {
   std::ostringstream s;
   s << spec.keyframes << " keyframes, " << landmarks.size() << " inverse depths";
   if (synthetic_features > 0) s << " (" << synthetic_features << " synthetic)";
-  s << " in " << vision_factors << " observations, " << pseudorange_factors << " pseudoranges";
+  s << " in " << vision_factors << " observations (" << oldest_landmarks.size() << " anchored in the oldest keyframe), "
+    << pseudorange_factors << " pseudoranges";
   if (synthetic_satellite_rows > 0) s << " (" << synthetic_satellite_rows << " of rotated copies)";
   if (doppler_factors > 0) s << ", " << doppler_factors << " Dopplers";
   s << ", " << imu_factors << " IMU, " << clock_factors << " clock, " << prior_factors << " prior factors: "
