@@ -14,6 +14,7 @@
 //    the program aborts with exit code 2.
 // The ratios Ceres / imgiv are taken from Google Benchmark medians of this run, and again from
 // rounds that run the compared stages in turn (robust to load that comes and goes).
+// Then the solve and integrity stages of both as keyframes and features grow (--no-scaling skips).
 // Options: --markdown=FILE appends the table to FILE; --check-only runs the checks and exits.
 #include <cstdlib>
 #include <fstream>
@@ -40,9 +41,10 @@ namespace {
 using SpMat = Eigen::SparseMatrix<double>;
 
 struct Fixture {
-  ReferenceWindow window = buildReferenceWindow();
-  ImgivStages imgiv{window};
-  CeresWindow ceres{window};
+  explicit Fixture(const WindowSpec& spec = {}) : window(buildReferenceWindow(spec)), imgiv(window), ceres(window) {}
+  ReferenceWindow window;
+  ImgivStages imgiv;
+  CeresWindow ceres;
 };
 Fixture& fixture() {
   static Fixture f;
@@ -372,12 +374,88 @@ std::string interleaved(Fixture& f, int rounds) {
   return o.str();
 }
 
+// The compared stages as the window grows: CPU medians of interleaved rounds, with the
+// fitted exponents, after checking that both solvers still agree.
+std::string scaling() {
+  struct Sweep {
+    const char* name;
+    std::vector<int> sizes;
+    void (*set)(WindowSpec&, int);
+  };
+  const std::vector<Sweep> sweeps = {
+      {"keyframes", {5, 10, 20, 40}, [](WindowSpec& s, int n) { s.keyframes = n; }},
+      {"features", {50, 150, 600, 1000}, [](WindowSpec& s, int n) { s.features = n; }},
+  };
+  std::ostringstream o;
+  for (const Sweep& sw : sweeps) {
+    o << "\n#### imgiv and Ceres as " << sw.name
+      << " grow (CPU medians of interleaved rounds, 1 thread, ms)\n\n| " << sw.name
+      << " | unknowns | rows | imgiv GN 4 | Ceres DENSE_SCHUR 4 | ratio | imgiv integrity (bounds) | "
+         "imgiv integrity (exact) | Ceres Covariance SPARSE_QR + Eigen | ratio to bounds |\n"
+         "|---|---|---|---|---|---|---|---|---|---|\n";
+    std::vector<double> x, a, b, c, d, e;
+    for (int n : sw.sizes) {
+      WindowSpec spec;
+      sw.set(spec, n);
+      auto f = std::make_unique<Fixture>(spec);
+      const double ci = f->imgiv.gaussNewton();
+      ceresSolve(*f, ceres::DENSE_SCHUR, 1);
+      const double cc = f->window.graph.error(f->ceres.values());
+      if (!(std::abs(ci - cc) <= 1e-6 * ci)) fail(std::string(sw.name) + " " + std::to_string(n) + ": costs differ");
+      f->imgiv.prepareIntegrity();
+      std::vector<double> gn, ds, bounds, exact, cov;
+      const double start = cpuSeconds();
+      for (int r = 0; r < 31; ++r) {
+        double t0 = cpuSeconds();
+        f->imgiv.gaussNewton();
+        double t1 = cpuSeconds();
+        ceresSolve(*f, ceres::DENSE_SCHUR, 1);
+        double t2 = cpuSeconds();
+        f->imgiv.prepareIntegrity();
+        double t3 = cpuSeconds();
+        benchmark::DoNotOptimize(f->imgiv.integrityWithSlopeBounds());
+        double t4 = cpuSeconds();
+        benchmark::DoNotOptimize(f->imgiv.integrity());
+        double t5 = cpuSeconds();
+        benchmark::DoNotOptimize(ceresCovariance(*f, ceres::SPARSE_QR, 1)(0, 0));
+        benchmark::DoNotOptimize(eigenIntegrity(*f, EigenAlgebra::kSimplicialLDLT, 1).h.data());
+        double t6 = cpuSeconds();
+        gn.push_back(t1 - t0);
+        ds.push_back(t2 - t1);
+        bounds.push_back(t4 - t3);
+        exact.push_back(t5 - t4);
+        cov.push_back(t6 - t5);
+        if (r >= 4 && cpuSeconds() - start > 4.0) break;
+      }
+      x.push_back(n);
+      a.push_back(median(gn));
+      b.push_back(median(ds));
+      c.push_back(median(bounds));
+      d.push_back(median(exact));
+      e.push_back(median(cov));
+      o << "| " << n << " | " << f->window.unknowns() << " | " << f->window.rows() << " | " << ms(a.back()) << " | "
+        << ms(b.back()) << " | " << ratio(b.back() / a.back()) << " | " << ms(c.back()) << " | " << ms(d.back())
+        << " | " << ms(e.back()) << " | " << ratio(e.back() / c.back()) << " |\n";
+      std::cout << "ceres scaling " << sw.name << " = " << n << " done\n" << std::flush;
+    }
+    auto ex = [&](const std::vector<double>& y) {
+      std::ostringstream t;
+      t << std::fixed << std::setprecision(2) << growthExponent(x, y);
+      return t.str();
+    };
+    o << "| **exponent** | | | " << ex(a) << " | " << ex(b) << " | | " << ex(c) << " | " << ex(d) << " | " << ex(e)
+      << " | |\n";
+  }
+  return o.str();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::vector<char*> args(argv, argv + argc);
   const std::string markdown = takeOption(args, "markdown");
   const bool check_only = takeFlag(args, "check-only");
+  const bool with_scaling = !takeFlag(args, "no-scaling");
   std::string reps = "--benchmark_repetitions=11", aggregates = "--benchmark_report_aggregates_only=true";
   args.push_back(reps.data());
   args.push_back(aggregates.data());
@@ -438,6 +516,7 @@ int main(int argc, char** argv) {
   row("total: solve + integrity incl. relin. (exact) vs DENSE_SCHUR + SPARSE_QR + SimplicialLDLT", {gn, integr},
       {ds1, qr1, lev});
   md << interleaved(f, 51);
+  if (with_scaling) md << scaling();
   std::cout << md.str();
   if (!markdown.empty()) {
     std::ofstream out(markdown, std::ios::app);
