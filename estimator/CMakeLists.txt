@@ -9,6 +9,7 @@ imgiv_add_module(NAME estimator
     src/dataset_runner.cpp
     src/estimator_integrity.cpp
     src/excluded_factor.cpp
+    src/correlated_error_factors.cpp
     src/integrity_evaluation.cpp
   DEPENDS imgiv::core imgiv::factors imgiv::gnss imgiv::vision imgiv::integrity
   PRIVATE_DEPENDS yaml-cpp)

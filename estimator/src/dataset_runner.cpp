@@ -199,6 +199,11 @@ RunSummary runDataset(const RunOptions& ro) {
     }
   }
   eo.enu_origin_ecef = origin;
+  if (eo.gnss_error_states) {
+    // The correlated errors are states: the pseudorange σ is the white part alone.
+    go.correlated_inflation = 0.0;
+    go.atmosphere_inflation = 0.0;
+  }
 
   // Camera: the model lifts the distorted pixels of features.csv to the unit plane.
   std::unique_ptr<vision::CameraModel> camera;
@@ -327,7 +332,7 @@ RunSummary runDataset(const RunOptions& ro) {
       case EpochStatus::kFailed: ++sum.failed; break;
     }
     const bool solved = res->status == EpochStatus::kOk || res->status == EpochStatus::kDegraded;
-    if (solved) solve.push_back(res->solve_time_s);
+    if (solved && res->keyframe) solve.push_back(res->solve_time_s);
     const Eigen::Vector3d sig = res->covariance_enu.diagonal().cwiseMax(0.0).cwiseSqrt();
     if (epochs_csv.is_open()) {
       epochs_csv << std::fixed << std::setprecision(3) << t << std::defaultfloat << std::setprecision(10) << ","

@@ -12,6 +12,7 @@
 #include "imgiv/core/nonlinear_optimizer.h"
 #include "imgiv/core/schur_marginalization.h"
 #include "imgiv/core/so3_jacobians.h"
+#include "imgiv/estimator/correlated_error_factors.h"
 #include "imgiv/estimator/excluded_factor.h"
 #include "imgiv/estimator/snapshot_solution.h"
 #include "imgiv/factors/clock_factors.h"
@@ -43,6 +44,10 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kStillAccel = 0.3;   // m/s², ~10σ of one 200 Hz sample of the sim's IMU
 constexpr double kStillGyro = 0.05;   // rad/s
+
+// Keys of the correlated GNSS error states: satellite id in the high bits, keyframe (or block).
+Key multipathKey(std::int64_t sat, std::uint64_t k) { return Symbol('m', (static_cast<std::uint64_t>(sat) << 40) | k); }
+Key atmosphereKey(std::int64_t sat, std::uint64_t j) { return Symbol('a', (static_cast<std::uint64_t>(sat) << 40) | j); }
 
 Eigen::Matrix3d rz(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
 
@@ -261,9 +266,9 @@ std::optional<EpochResult> Estimator::addGnss(double t, const std::vector<factor
   graph_.add(std::make_shared<factors::ClockDriftFactor>(
       D(i), D(k), factors::ClockDriftFactor::noiseFromDensity(opt_.clock_q_drift_m2_per_s3, dt),
       static_cast<std::int64_t>(i)));
-  addGnssFactors(k, meas);
+  std::vector<std::int64_t> mp_sats = addGnssFactors(k, t, meas);
   addVisionFactors(k, t);
-  window_.push_back({k, t, static_cast<int>(meas.size())});
+  window_.push_back({k, t, static_cast<int>(meas.size()), std::move(mp_sats)});
   if (static_cast<int>(window_.size()) > opt_.window_size) marginalizeOldest();
   trimImuBuffer(t - 1.0);
   return solveAndReport(t, static_cast<int>(meas.size()), t0);
@@ -307,33 +312,89 @@ void Estimator::startWindow(double t, const std::vector<factors::SatelliteMeasur
   graph_.add(std::make_shared<PriorFactor<Vector1>>(D(k), d0, NoiseModel::Isotropic(1, 1.0)));
   // ψ is a gauge once the heading is in the state: held at 0 (w parallel to ENU at the anchor).
   graph_.add(std::make_shared<PriorFactor<Vector1>>(Y(0), y0, NoiseModel::Isotropic(1, 1e-3)));
-  addGnssFactors(k, meas);
+  std::vector<std::int64_t> mp_sats = addGnssFactors(k, t, meas);
   addVisionFactors(k, t);
-  window_.push_back({k, t, static_cast<int>(meas.size())});
+  window_.push_back({k, t, static_cast<int>(meas.size()), std::move(mp_sats)});
   window_started_ = true;
   init_time_s_ = t;
   trimImuBuffer(t - 1.0);
 }
 
-void Estimator::addGnssFactors(std::uint64_t k, const std::vector<factors::SatelliteMeasurement>& meas) {
+std::vector<std::int64_t> Estimator::addGnssFactors(std::uint64_t k, double t,
+                                                    const std::vector<factors::SatelliteMeasurement>& meas) {
+  std::vector<std::int64_t> mp_sats;
+  const bool has_prev = !window_.empty();
+  const std::uint64_t prev = has_prev ? window_.back().index : 0;
+  const double t_prev = has_prev ? window_.back().t : t;
+  const std::uint64_t block = k / static_cast<std::uint64_t>(std::max(1, opt_.atmosphere_block_keyframes));
+  auto keep = [&](Factor::shared_ptr f) {
+    factor_keyframe_[f.get()] = k;
+    graph_.add(std::move(f));
+  };
   for (const auto& m : meas) {
     auto pr = std::make_shared<factors::PseudorangeFactor>(factors::GnssStateKeys::single(P(k), C(k), Y(0)), m,
                                                            *anchor_);
-    factor_keyframe_[pr.get()] = k;
-    graph_.add(std::move(pr));
+    if (opt_.gnss_error_states && m.sigma_multipath_m > 0.0 && m.sigma_atmosphere_m > 0.0) {
+      // Multipath: one state a keyframe, Gauss-Markov from the previous keyframe's state.
+      const Key mk = multipathKey(m.sat_id, k);
+      const auto last = last_multipath_kf_.find(m.sat_id);
+      Vector1 x0 = Vector1::Zero();
+      if (has_prev && last != last_multipath_kf_.end() && last->second == prev && values_.exists(multipathKey(m.sat_id, prev))) {
+        const double phi = std::exp(-(t - t_prev) / m.multipath_tau_s);
+        x0 = phi * values_.at<Vector1>(multipathKey(m.sat_id, prev));
+        values_.insert(mk, x0);
+        keep(std::make_shared<GaussMarkovFactor>(multipathKey(m.sat_id, prev), mk, phi,
+                                                 m.sigma_multipath_m * std::sqrt(1.0 - phi * phi), m.sat_id));
+      } else {
+        values_.insert(mk, x0);
+        keep(std::make_shared<StationaryPriorFactor>(mk, m.sigma_multipath_m, m.sat_id));
+      }
+      last_multipath_kf_[m.sat_id] = k;
+      mp_sats.push_back(m.sat_id);
+      // Atmosphere: one state a block of keyframes.
+      const Key ak = atmosphereKey(m.sat_id, block);
+      if (!values_.exists(ak)) {
+        const Key a_prev = atmosphereKey(m.sat_id, block - 1);
+        const auto prev_it = atmosphere_states_.find({m.sat_id, block - 1});
+        if (block > 0 && prev_it != atmosphere_states_.end() && values_.exists(a_prev)) {
+          const double phi = std::exp(-(t - prev_it->second) / m.atmosphere_tau_s);
+          values_.insert(ak, Vector1(phi * values_.at<Vector1>(a_prev)));
+          keep(std::make_shared<GaussMarkovFactor>(a_prev, ak, phi, m.sigma_atmosphere_m * std::sqrt(1.0 - phi * phi),
+                                                   m.sat_id));
+        } else {
+          values_.insert(ak, Vector1::Zero().eval());
+          keep(std::make_shared<StationaryPriorFactor>(ak, m.sigma_atmosphere_m, m.sat_id));
+        }
+        atmosphere_states_[{m.sat_id, block}] = t;
+      }
+      keep(std::make_shared<CorrelatedPseudorangeFactor>(std::move(pr), mk, ak));
+    } else {
+      keep(std::move(pr));
+    }
     if (m.has_doppler) {
       factors::GnssStateKeys keys = factors::GnssStateKeys::single(P(k), D(k), Y(0));
       keys.v_i = V(k);
-      auto dop = std::make_shared<factors::DopplerFactor>(keys, m, *anchor_);
-      factor_keyframe_[dop.get()] = k;
-      graph_.add(std::move(dop));
+      keep(std::make_shared<factors::DopplerFactor>(keys, m, *anchor_));
     }
   }
+  return mp_sats;
 }
 
 void Estimator::marginalizeOldest() {
   const std::uint64_t k = window_.front().index;
   std::vector<Key> keys{P(k), Q(k), V(k), B(k), C(k), D(k)};
+  // Its multipath states, and the atmosphere states of blocks older than the new oldest keyframe's.
+  for (std::int64_t sat : window_.front().multipath_sats) keys.push_back(multipathKey(sat, k));
+  const std::uint64_t oldest_block =
+      window_[1].index / static_cast<std::uint64_t>(std::max(1, opt_.atmosphere_block_keyframes));
+  for (auto it = atmosphere_states_.begin(); it != atmosphere_states_.end();) {
+    if (it->first.second < oldest_block) {
+      keys.push_back(atmosphereKey(it->first.first, it->first.second));
+      it = atmosphere_states_.erase(it);
+    } else {
+      ++it;
+    }
+  }
   // The landmarks anchored in k are dropped with their factors (VINS-Mono's non-keyframe
   // scheme, not its keyframe one): marginalizing them into the prior made the prior
   // inconsistent with the later relinearized vision factors (χ² of the prior rows 1.0 per row
@@ -469,7 +530,8 @@ FactorCounts Estimator::countFactors() const {
     if (!f) continue;
     const Factor* p = f.get();
     if (dynamic_cast<const factors::ImuFactor*>(p)) ++c.imu;
-    else if (dynamic_cast<const factors::PseudorangeFactor*>(p)) ++c.pseudorange;
+    else if (dynamic_cast<const factors::PseudorangeFactor*>(p) || dynamic_cast<const CorrelatedPseudorangeFactor*>(p)) ++c.pseudorange;
+    else if (dynamic_cast<const GaussMarkovFactor*>(p) || dynamic_cast<const StationaryPriorFactor*>(p)) ++c.gnss_error;
     else if (dynamic_cast<const factors::DopplerFactor*>(p)) ++c.doppler;
     else if (dynamic_cast<const factors::ClockBiasFactor*>(p) || dynamic_cast<const factors::ClockDriftFactor*>(p)) ++c.clock;
     else if (dynamic_cast<const LinearPriorFactor*>(p)) ++c.marginal;
@@ -494,11 +556,11 @@ EpochResult Estimator::solveAndReport(double t, int satellites, std::chrono::ste
   try {
     const OptimizerResult res = optimizer.optimize(graph_, values_);
     r.iterations = res.iterations;
-    {
+    if (!opt_.integrity.enabled) {
       std::unique_ptr<Marginals> marginals;
       if (opt_.compute_covariance) marginals = std::make_unique<Marginals>(graph_, values_);
       reportState(k, r, marginals.get());
-    }
+    }  // else the integrity step reports the state from its own Marginals
     r.keyframe = true;
     if (res.termination == OptimizerResult::Termination::kDiverged ||
         res.termination == OptimizerResult::Termination::kLambdaTooLarge) {

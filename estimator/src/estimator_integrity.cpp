@@ -8,9 +8,11 @@
 #include <boost/math/distributions/normal.hpp>
 
 #include "imgiv/core/nonlinear_optimizer.h"
+#include "imgiv/estimator/correlated_error_factors.h"
 #include "imgiv/estimator/estimator.h"
 #include "imgiv/estimator/excluded_factor.h"
 #include "imgiv/factors/imu_factor.h"
+#include "imgiv/factors/doppler_factor.h"
 #include "imgiv/factors/pseudorange_factor.h"
 #include "imgiv/gnss/satellite_id.h"
 #include "imgiv/integrity/exclusion.h"
@@ -21,6 +23,16 @@ namespace imgiv::estimator {
 using namespace imgiv::symbol_shorthand;
 
 namespace {
+
+const factors::PseudorangeFactor* asPseudorange(const Factor* f) {
+  if (auto* p = dynamic_cast<const factors::PseudorangeFactor*>(f)) return p;
+  if (auto* c = dynamic_cast<const CorrelatedPseudorangeFactor*>(f)) return &c->pseudorange();
+  return nullptr;
+}
+
+bool isGnssMeasurement(const Factor* f) {
+  return asPseudorange(f) != nullptr || dynamic_cast<const factors::DopplerFactor*>(f) != nullptr;
+}
 
 const char* blockName(SensorBlock b) {
   switch (b) {
@@ -110,7 +122,7 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r) {
         if (f->block() == SensorBlock::kGnss) wr.newest_gnss_rows.push_back(r0 + j);
       }
       if (auto* imu = dynamic_cast<const factors::ImuFactor*>(f)) appendImuSteps(*imu, r0, wr.imu_steps);
-      if (dynamic_cast<const factors::PseudorangeFactor*>(f)) {
+      if (asPseudorange(f)) {
         wr.satellite_pr_rows[f->blockId()].push_back(r0);
         wr.satellites.insert(f->blockId());
       }
@@ -173,8 +185,8 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r) {
         std::vector<int> pr_rows;
         std::set<int> systems;
         for (FactorHandle h : graph_.handles())
-          if (auto* pr = dynamic_cast<const factors::PseudorangeFactor*>(graph_.at(h).get())) {
-            const auto it = factor_keyframe_.find(pr);
+          if (auto* pr = asPseudorange(graph_.at(h).get())) {
+            const auto it = factor_keyframe_.find(graph_.at(h).get());
             if (it != factor_keyframe_.end() && it->second == k) systems.insert(pr->measurement().system);
           }
         for (const auto& [sat, rows] : wr.satellite_pr_rows)
@@ -192,8 +204,7 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r) {
         ei = integrity::evaluatePaper(analysis, paper, specs, allocation, io.hal_m, io.val_m);
       } catch (const std::exception& e) {
         rep.reason = std::string("paper variant: ") + e.what();
-        rep.tests.clear();
-        for (const auto& t : ei.tests) rep.tests.push_back(toReport(t));
+        reportState(k, r, &marginals);
         return;
       }
     } else {
@@ -217,9 +228,7 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r) {
       rep.vpeb = ei.levels.vpeb;
       rep.available = ei.levels.available && !rep.fault_remaining;
       for (const auto& m : ei.levels.modes) rep.modes.push_back({m.mode.name(), m.hpeb, m.vpeb});
-      if (round > 0) {
-        reportState(k, r, &marginals);
-      }
+      reportState(k, r, &marginals);
       if (rep.fault_remaining) rep.reason = "fault detected and not excluded";
       return;
     }
@@ -253,6 +262,7 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r) {
         for (const auto& t : ei.tests) rep.tests.push_back(toReport(t));
         rep.fault_remaining = true;
         rep.reason = "fault detected, no redundancy to exclude it";
+        reportState(k, r, &marginals);
         return;
       }
       if (worst->block == SensorBlock::kGnss) {
@@ -270,9 +280,12 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r) {
     }
     for (FactorHandle h : integrity::factorsOfRows(sys, rows_out)) {
       Factor::shared_ptr f = graph_.at(h);
+      // A satellite's error-state process rows are not measurements: they stay.
+      if (worst->block == SensorBlock::kGnss && !isGnssMeasurement(f.get())) continue;
       factor_keyframe_.erase(f.get());
       graph_.remove(h);
-      graph_.add(std::make_shared<ExcludedFactor>(std::move(f), io.exclusion_sigma_scale));
+      const int kept_from = io.imu_exclusion_keeps_bias_rows && dynamic_cast<const factors::ImuFactor*>(f.get()) ? 9 : -1;
+      graph_.add(std::make_shared<ExcludedFactor>(std::move(f), io.exclusion_sigma_scale, kept_from));
     }
     rep.excluded.push_back(what);
     // Re-solve with the exclusion.

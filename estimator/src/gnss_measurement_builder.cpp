@@ -83,6 +83,10 @@ std::vector<factors::SatelliteMeasurement> GnssMeasurementBuilder::build(const g
                            std::pow(opt_.iono_relative_sigma * m.iono_m, 2);
     m.sigma_pseudorange_m =
         f * std::sqrt(var_w + opt_.correlated_inflation * var_mp + opt_.atmosphere_inflation * var_atm);
+    m.sigma_multipath_m = f * std::sqrt(var_mp);
+    m.multipath_tau_s = opt_.multipath_tau_s;
+    m.sigma_atmosphere_m = f * std::sqrt(var_atm);
+    m.atmosphere_tau_s = opt_.atmosphere_tau_s;
     std::string d_code = code;
     d_code[0] = 'D';
     if (const gnss::ObservationValue* d = so.find(d_code); d != nullptr && d->value != 0.0) {

@@ -49,7 +49,7 @@ struct RunSummary {
   ErrorStats spp;            // SPP at the same epochs (those with a valid SPP fix)
   double nees_mean = 0;      // mean of eᵀ P⁻¹ e, 3-D ENU position
   double frac_e_3sigma = 0, frac_n_3sigma = 0, frac_u_3sigma = 0;
-  double solve_p50_s = 0, solve_p99_s = 0, solve_max_s = 0;
+  double solve_p50_s = 0, solve_p99_s = 0, solve_max_s = 0;  // over the solved keyframes
   double wall_time_s = 0;
   int marginalizations = 0;
   bool integrity_enabled = false;

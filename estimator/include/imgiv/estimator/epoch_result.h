@@ -21,7 +21,8 @@ struct FactorCounts {
   int prior = 0;       // PriorFactor<T> (initialization)
   int marginal = 0;    // LinearPriorFactor left by marginalization
   int excluded = 0;    // ExcludedFactor: removed by fault exclusion
-  int total() const { return imu + pseudorange + doppler + vision + clock + prior + marginal + excluded; }
+  int gnss_error = 0;  // Gauss-Markov and stationary priors of the correlated GNSS error states
+  int total() const { return imu + pseudorange + doppler + vision + clock + prior + marginal + excluded + gnss_error; }
 };
 
 struct EpochResult {

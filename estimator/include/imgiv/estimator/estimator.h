@@ -112,6 +112,13 @@ struct EstimatorOptions {
   bool compute_covariance = true;
   CameraOptions camera;
   IntegrityOptions integrity;
+  /// The correlated pseudorange errors (multipath, atmosphere residual) as Gauss-Markov
+  /// states (correlated_error_factors.h), from SatelliteMeasurement::sigma_multipath_m and
+  /// sigma_atmosphere_m; the pseudorange σ is then the white part alone. false: the caller's
+  /// σ carries them (GnssNoiseOptions' inflation).
+  bool gnss_error_states = true;
+  /// Keyframes that share one atmosphere state (τ = 1800 s ≫ their span).
+  int atmosphere_block_keyframes = 10;
 };
 
 class Estimator {
@@ -146,13 +153,16 @@ class Estimator {
     std::uint64_t index;
     double t;
     int satellites;
+    std::vector<std::int64_t> multipath_sats;  // satellites with a multipath state at this keyframe
   };
   void updateStandstill(const factors::ImuSample& s);
   void propagateInit(const factors::ImuSample& s0, const factors::ImuSample& s1);
   EpochResult notInitialized(double t, const std::string& reason) const;
   void startWindow(double t, const std::vector<factors::SatelliteMeasurement>& meas,
                    const SnapshotSolution& snap, double heading_correction);
-  void addGnssFactors(std::uint64_t k, const std::vector<factors::SatelliteMeasurement>& meas);
+  /// Returns the satellites that got a multipath state.
+  std::vector<std::int64_t> addGnssFactors(std::uint64_t k, double t,
+                                           const std::vector<factors::SatelliteMeasurement>& meas);
   void addVisionFactors(std::uint64_t k, double t);
   std::optional<double> triangulateInverseDepth(std::uint64_t anchor, const Eigen::Vector2d& uv_a, std::uint64_t k,
                                                 const Eigen::Vector2d& uv_k) const;
@@ -207,6 +217,10 @@ class Estimator {
   // Keyframe of each sensor factor (GNSS: its epoch; IMU: the interval's end; vision: the
   // observing keyframe), for the windowed tests; pointers are stable across compaction.
   std::unordered_map<const Factor*, std::uint64_t> factor_keyframe_;
+  // Correlated GNSS error states: the keyframe of each satellite's newest multipath state,
+  // and the atmosphere states (satellite, block) with their creation time.
+  std::map<std::int64_t, std::uint64_t> last_multipath_kf_;
+  std::map<std::pair<std::int64_t, std::uint64_t>, double> atmosphere_states_;
   // The last keyframe's joint covariance of [P, Q, V, Y] (10 × 10) and its integrity, for the
   // predictions between keyframes.
   Eigen::Matrix<double, 10, 10> last_kf_cov_ = Eigen::Matrix<double, 10, 10>::Zero();

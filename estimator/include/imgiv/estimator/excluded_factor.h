@@ -1,7 +1,8 @@
 #pragma once
 // A factor removed by fault exclusion but kept in the graph: the same residual and Jacobians
-// as the wrapped factor, its covariance multiplied by scale² (so its information is scale⁻²
-// of the original: negligible), and its rows in SensorBlock::kOther so that no block test
+// as the wrapped factor, its covariance D Σ D with D = diag(scale, ..., scale, 1, ..., 1)
+// (so the excluded rows keep scale⁻² of their information: negligible), and its rows in
+// SensorBlock::kOther so that no block test
 // sees them. Keeping it holds the window's structure (the symbolic analysis is reused) and
 // its rank (an IMU interval or a landmark that loses its only factor would leave a variable
 // unconstrained).
@@ -13,7 +14,10 @@ namespace imgiv::estimator {
 
 class ExcludedFactor : public Factor {
  public:
-  ExcludedFactor(Factor::shared_ptr excluded, double scale);
+  /// Rows [kept_from, dim) keep their σ (kept_from < 0: none): an excluded IMU interval keeps
+  /// its bias random-walk rows (9..14), or the biases could absorb the sensor fault by jumping
+  /// and would be wrong by the fault's size once it ends.
+  ExcludedFactor(Factor::shared_ptr excluded, double scale, int kept_from = -1);
 
   bool evaluateError(const Values& values, Eigen::Ref<Eigen::VectorXd> error,
                      std::vector<Eigen::MatrixXd>* H) const override {

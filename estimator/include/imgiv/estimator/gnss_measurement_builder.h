@@ -24,7 +24,9 @@
 // 3.3 with (n_mp, n_atm) = (60, 1000), 7.1 with (60, 300) (and 22 on the 120 s run with the
 // naive n = 10 for both), while the mean horizontal error stays 0.54-0.60 m: it is
 // the atmosphere bias that SPP shares (SPP's mean ENU error over that run: −0.57, −0.09, +1.02 m).
-// Honest caveat: a per-satellite bias state would model this better than inflation.
+// The alternative the estimator uses by default (EstimatorOptions::gnss_error_states): the
+// multipath and atmosphere residual of each satellite as Gauss-Markov states, with the white
+// σ_w alone on the pseudorange; the builder fills sigma_multipath_m and sigma_atmosphere_m for it.
 // Range rate: σ_d² = a_d² + b_d²/sin²el, white.
 #include <optional>
 #include <vector>
@@ -44,6 +46,10 @@ struct GnssNoiseOptions {
   double multipath_sigma_m = 0.3;
   double tropo_zenith_sigma_m = 0.03;
   double iono_relative_sigma = 0.15;
+  double multipath_tau_s = 15.0;
+  double atmosphere_tau_s = 1800.0;
+  /// Variance factors of the correlated errors in sigma_pseudorange_m (the inflation model
+  /// above); 0 when the estimator carries them as states (EstimatorOptions::gnss_error_states).
   double correlated_inflation = 60.0;     // multipath (τ = 15 s): 2τ f at f = 2 Hz
   double atmosphere_inflation = 1000.0;   // troposphere and ionosphere residuals (τ = 1800 s)
   double doppler_sigma_a_mps = 0.03;

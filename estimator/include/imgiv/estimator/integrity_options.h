@@ -38,6 +38,12 @@ struct IntegrityOptions {
   bool exclusion = true;
   int max_exclusions = 6;
   double exclusion_sigma_scale = 1e4;
+  /// An excluded IMU interval keeps its bias random-walk rows. Off by default: on the mixed
+  /// fault run it stopped the biases from absorbing the step, but the 20 s of excluded
+  /// intervals then drove wrong GNSS exclusions and 22 misleading epochs; with the whole
+  /// interval excluded the biases absorb the step and the run is unavailable, not misleading,
+  /// after the fault (see estimator/README.md).
+  bool imu_exclusion_keeps_bias_rows = false;
   PebVariant peb = PebVariant::kFused;
 };
 

@@ -41,6 +41,14 @@ struct SatelliteMeasurement {
 
   double pseudorange_m = 0.0;
   double sigma_pseudorange_m = 1.0;
+  /// The correlated parts of the pseudorange error, for an estimator that carries them as
+  /// states instead of in sigma_pseudorange_m (0: not given): multipath (Gauss-Markov,
+  /// correlation time multipath_tau_s) and atmosphere residual (troposphere + ionosphere,
+  /// atmosphere_tau_s).
+  double sigma_multipath_m = 0.0;
+  double multipath_tau_s = 15.0;
+  double sigma_atmosphere_m = 0.0;
+  double atmosphere_tau_s = 1800.0;
   bool has_doppler = false;
   double range_rate_mps = 0.0;  // −λ·D
   double sigma_range_rate_mps = 0.1;

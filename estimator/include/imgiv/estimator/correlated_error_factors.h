@@ -1,0 +1,51 @@
+#pragma once
+// The correlated pseudorange errors as states (EstimatorOptions::gnss_error_states):
+//   z = h(x) + m_{s,k} + a_{s,j} + ε,   ε white (σ_w),
+// m_{s,k} the multipath of satellite s at keyframe k, a_{s,j} its atmosphere residual, one
+// state per block j of keyframes. Both are first-order Gauss-Markov processes (the simulator's
+// model, docs/dataset-format.md): x(t + Δt) = φ x(t) + w, φ = exp(−Δt/τ), var w = σ²(1 − φ²);
+// the first state of a satellite has the stationary prior N(0, σ²).
+#include <memory>
+
+#include "imgiv/core/factor.h"
+#include "imgiv/factors/pseudorange_factor.h"
+
+namespace imgiv::estimator {
+
+/// The pseudorange factor plus the two error states: e = e_pr(x) + m + a. Rows: the wrapped
+/// factor's (SensorBlock::kGnss, satellite id), noise its σ (the white part).
+class CorrelatedPseudorangeFactor : public Factor {
+ public:
+  CorrelatedPseudorangeFactor(std::shared_ptr<const factors::PseudorangeFactor> pseudorange, Key multipath,
+                              Key atmosphere);
+
+  bool evaluateError(const Values& values, Eigen::Ref<Eigen::VectorXd> error,
+                     std::vector<Eigen::MatrixXd>* H) const override;
+
+  const factors::PseudorangeFactor& pseudorange() const { return *pr_; }
+
+ private:
+  std::shared_ptr<const factors::PseudorangeFactor> pr_;
+  std::size_t n_pr_keys_;
+};
+
+/// e = x_j − φ x_i (Vector1 states), σ = σ_x √(1 − φ²). Rows: SensorBlock::kGnss, satellite id.
+class GaussMarkovFactor : public Factor {
+ public:
+  GaussMarkovFactor(Key x_i, Key x_j, double phi, double sigma_process, std::int64_t satellite_id);
+  bool evaluateError(const Values& values, Eigen::Ref<Eigen::VectorXd> error,
+                     std::vector<Eigen::MatrixXd>* H) const override;
+
+ private:
+  double phi_;
+};
+
+/// e = x (Vector1), σ the stationary σ: the first state of a satellite's process.
+class StationaryPriorFactor : public Factor {
+ public:
+  StationaryPriorFactor(Key x, double sigma, std::int64_t satellite_id);
+  bool evaluateError(const Values& values, Eigen::Ref<Eigen::VectorXd> error,
+                     std::vector<Eigen::MatrixXd>* H) const override;
+};
+
+}  // namespace imgiv::estimator

@@ -1,0 +1,68 @@
+#include "imgiv/estimator/correlated_error_factors.h"
+
+#include "imgiv/factors/satellite_measurement.h"
+
+namespace imgiv::estimator {
+
+namespace {
+using Vector1 = Eigen::Matrix<double, 1, 1>;
+
+std::vector<Key> withKeys(std::vector<Key> keys, Key a, Key b) {
+  keys.push_back(a);
+  keys.push_back(b);
+  return keys;
+}
+}  // namespace
+
+CorrelatedPseudorangeFactor::CorrelatedPseudorangeFactor(std::shared_ptr<const factors::PseudorangeFactor> pseudorange,
+                                                         Key multipath, Key atmosphere)
+    : Factor(withKeys(pseudorange->keys(), multipath, atmosphere),
+             NoiseModel::Isotropic(1, pseudorange->noiseModel().sigmas()(0)), SensorBlock::kGnss,
+             pseudorange->blockId()),
+      pr_(std::move(pseudorange)),
+      n_pr_keys_(pr_->keys().size()) {}
+
+bool CorrelatedPseudorangeFactor::evaluateError(const Values& values, Eigen::Ref<Eigen::VectorXd> error,
+                                                std::vector<Eigen::MatrixXd>* H) const {
+  bool ok;
+  if (H) {
+    // The wrapped factor fills its own keys' blocks: hand it the first n of ours (moved, no copy).
+    thread_local std::vector<Eigen::MatrixXd> inner;
+    inner.resize(n_pr_keys_);
+    for (std::size_t i = 0; i < n_pr_keys_; ++i) inner[i].swap((*H)[i]);
+    ok = pr_->evaluateError(values, error, &inner);
+    for (std::size_t i = 0; i < n_pr_keys_; ++i) inner[i].swap((*H)[i]);
+    (*H)[n_pr_keys_].setOnes();
+    (*H)[n_pr_keys_ + 1].setOnes();
+  } else {
+    ok = pr_->evaluateError(values, error, nullptr);
+  }
+  if (!ok) return false;
+  error(0) += values.at<Vector1>(keys()[n_pr_keys_])(0) + values.at<Vector1>(keys()[n_pr_keys_ + 1])(0);
+  return true;
+}
+
+GaussMarkovFactor::GaussMarkovFactor(Key x_i, Key x_j, double phi, double sigma_process, std::int64_t satellite_id)
+    : Factor({x_i, x_j}, NoiseModel::Isotropic(1, sigma_process), SensorBlock::kGnss, satellite_id), phi_(phi) {}
+
+bool GaussMarkovFactor::evaluateError(const Values& values, Eigen::Ref<Eigen::VectorXd> error,
+                                      std::vector<Eigen::MatrixXd>* H) const {
+  error(0) = values.at<Vector1>(keys()[1])(0) - phi_ * values.at<Vector1>(keys()[0])(0);
+  if (H) {
+    (*H)[0](0, 0) = -phi_;
+    (*H)[1](0, 0) = 1.0;
+  }
+  return true;
+}
+
+StationaryPriorFactor::StationaryPriorFactor(Key x, double sigma, std::int64_t satellite_id)
+    : Factor({x}, NoiseModel::Isotropic(1, sigma), SensorBlock::kGnss, satellite_id) {}
+
+bool StationaryPriorFactor::evaluateError(const Values& values, Eigen::Ref<Eigen::VectorXd> error,
+                                          std::vector<Eigen::MatrixXd>* H) const {
+  error(0) = values.at<Vector1>(keys()[0])(0);
+  if (H) (*H)[0](0, 0) = 1.0;
+  return true;
+}
+
+}  // namespace imgiv::estimator
