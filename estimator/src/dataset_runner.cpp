@@ -21,6 +21,7 @@
 #include "integrity_evaluation.h"
 #include "imgiv/vision/camera_model.h"
 #include "imgiv/vision/features_csv.h"
+#include "imgiv/vision/track_dataset.h"
 
 namespace imgiv::estimator {
 namespace fs = std::filesystem;
@@ -111,7 +112,8 @@ std::string toJson(const RunSummary& s) {
     << ",\n  \"evaluated_epochs\": " << s.evaluated_epochs << ",\n  \"status\": {\"ok\": " << s.ok
     << ", \"degraded\": " << s.degraded << ", \"not_initialized\": " << s.not_initialized
     << ", \"failed\": " << s.failed << "},\n  \"has_truth\": " << (s.has_truth ? "true" : "false")
-    << ",\n  \"init_time_s\": " << s.init_time_s << ",\n";
+    << ",\n  \"init_time_s\": " << s.init_time_s << ",\n  \"vision\": {\"source\": \"" << s.vision_source
+    << "\", \"skipped_frames\": " << s.skipped_frames << "},\n";
   jsonStats(o, "smoother", s.smoother);
   jsonStats(o, "spp", s.spp);
   o << "  \"nees_mean_3d\": " << s.nees_mean << ",\n  \"fraction_beyond_3sigma\": {\"e\": " << s.frac_e_3sigma
@@ -199,35 +201,48 @@ RunSummary runDataset(const RunOptions& ro) {
     }
   }
   eo.enu_origin_ecef = origin;
+  RunSummary sum;
   if (eo.gnss_error_states) {
     // The correlated errors are states: the pseudorange σ is the white part alone.
     go.correlated_inflation = 0.0;
     go.atmosphere_inflation = 0.0;
   }
 
-  // Camera: the model lifts the distorted pixels of features.csv to the unit plane.
-  std::unique_ptr<vision::CameraModel> camera;
+  // Camera: the model lifts the distorted pixels of features.csv to the unit plane. Without a
+  // features file, the vision front end tracks the images (cam0/data.csv) in memory.
+  std::shared_ptr<const vision::CameraModel> camera;
   std::vector<std::pair<double, std::vector<FeatureObservation>>> frames;
   const fs::path features_path = dir / "cam0/features.csv";
-  if (ro.use_vision && fs::exists(config) && fs::exists(features_path)) {
+  std::vector<vision::FeatureObservation> feature_rows;
+  if (ro.use_vision && fs::exists(config)) {
     const YAML::Node y = YAML::LoadFile(config.string());
-    if (y["cam0"]) {
+    if (y["cam0"] && fs::exists(features_path)) {
       camera = vision::loadCameraModel(y["cam0"]);
-      const std::vector<double> k = camera->parameters();
-      eo.camera.enabled = true;
-      eo.camera.T_imu_cam = Pose3(Rot3(Eigen::Matrix3d(camera->R_imu_cam())), camera->t_imu_cam());
-      // Focal lengths: the first two intrinsics (fx, fy; MEI's gamma1, gamma2).
-      eo.camera.fx = k.at(0);
-      eo.camera.fy = k.at(1);
-      if (camera->sigmaPx() > 0.0) eo.camera.sigma_px = camera->sigmaPx();
-      const std::vector<vision::FeatureObservation> rows = vision::readFeaturesCsv(features_path.string());
-      for (const auto& r : rows) {
-        const double tf = static_cast<double>(r.t_ns) * 1e-9;
-        if (frames.empty() || frames.back().first != tf) frames.emplace_back(tf, std::vector<FeatureObservation>{});
-        Eigen::Vector2d xy;
-        if (!camera->liftToUnitPlane(Eigen::Vector2d(r.u, r.v), &xy)) continue;
-        frames.back().second.push_back({static_cast<std::int64_t>(r.feature_id), xy});
-      }
+      feature_rows = vision::readFeaturesCsv(features_path.string());
+      sum.vision_source = "features";
+    } else if (y["cam0"] && vision::datasetHasImages(dir.string())) {
+      vision::TrackDatasetResult tracked =
+          vision::trackDatasetImages(dir.string(), vision::datasetTrackOptions(dir.string()));
+      camera = tracked.camera;
+      feature_rows = std::move(tracked.features);
+      sum.vision_source = "images";
+      sum.skipped_frames = static_cast<int>(tracked.skipped.size());
+    }
+  }
+  if (camera) {
+    const std::vector<double> k = camera->parameters();
+    eo.camera.enabled = true;
+    eo.camera.T_imu_cam = Pose3(Rot3(Eigen::Matrix3d(camera->R_imu_cam())), camera->t_imu_cam());
+    // Focal lengths: the first two intrinsics (fx, fy; MEI's gamma1, gamma2).
+    eo.camera.fx = k.at(0);
+    eo.camera.fy = k.at(1);
+    if (camera->sigmaPx() > 0.0) eo.camera.sigma_px = camera->sigmaPx();
+    for (const auto& r : feature_rows) {
+      const double tf = static_cast<double>(r.t_ns) * 1e-9;
+      if (frames.empty() || frames.back().first != tf) frames.emplace_back(tf, std::vector<FeatureObservation>{});
+      Eigen::Vector2d xy;
+      if (!camera->liftToUnitPlane(Eigen::Vector2d(r.u, r.v), &xy)) continue;
+      frames.back().second.push_back({static_cast<std::int64_t>(r.feature_id), xy});
     }
   }
 
@@ -286,7 +301,6 @@ RunSummary runDataset(const RunOptions& ro) {
     tum << "# t_gps_s x_e y_n z_u qx qy qz qw (position only: identity orientation)\n" << std::setprecision(12);
   }
 
-  RunSummary sum;
   sum.has_truth = !truth.empty();
   sum.integrity_enabled = eo.integrity.enabled;
   IntegrityAccumulator integrity_stats;

@@ -1,5 +1,5 @@
-// The estimator's integrity step end to end on a fault-free 60 s sports field with camera
-// (seed 1), and the exclusion wrapper against its definition.
+// The estimator's integrity step end to end on 60 s sports fields with camera (seed 1), fault
+// free and with a GNSS step, and the exclusion wrapper against its definition.
 //  * false alarms: the expected count is Σ over evaluated epochs of 1 − (1 − P_FA)^(tested
 //    blocks) ≈ 3·1e-5 per epoch, ~0.003 over the run, so any false alarm is a failure
 //    (probability < 1 % if the tests are calibrated);
@@ -11,11 +11,14 @@
 #include <iostream>
 #include <string>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include "imgiv/estimator/dataset_runner.h"
 #include "imgiv/estimator/excluded_factor.h"
 #include "imgiv/factors/prior_factor.h"
+#include "imgiv/sim/simulator.h"
 #include "sim_dataset.h"
 
 namespace imgiv::estimator {
@@ -45,6 +48,37 @@ TEST(EstimatorIntegrity, FaultFreeRunHasNoFalseAlarmAndBoundsTheError) {
   int rows = -1;
   while (std::getline(in, line)) ++rows;
   EXPECT_EQ(rows, s.gnss_epochs);
+}
+
+// A 15 m step on one GPS satellite's pseudorange from 40 to 50 s (the paper's GNSS fault,
+// shortened): detected within 1 s of its start (issue 8), that satellite excluded, and no
+// misleading epoch. The simulator picks the satellite and writes it into faults.yaml; the
+// runner reads it for the evaluation only.
+TEST(EstimatorIntegrity, GnssStepIsDetectedAndTheSatelliteExcluded) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("imgiv_integrity_gnss_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path yaml = dir / "faults_in.yaml";
+  std::ofstream(yaml) << "faults:\n  - {sensor: gnss, observable: pseudorange, magnitude: 15, start: 40, end: 50}\n";
+  sim::SimulationOptions o;
+  o.duration_s = 60.0;
+  o.seed = 1;
+  o.faults = yaml.string();
+  sim::writeDataset(sim::runSimulation(o), (dir / "data").string());
+  RunOptions ro;
+  ro.dataset = (dir / "data").string();
+  ro.estimator.integrity.enabled = true;
+  const RunSummary s = runDataset(ro);
+  std::cout << toJson(s);
+  ASSERT_EQ(s.integrity.faults.size(), 1u);
+  const FaultDetectionReport& f = s.integrity.faults[0];
+  ASSERT_EQ(f.fault.satellites.size(), 1u);
+  EXPECT_TRUE(f.detected);
+  EXPECT_LE(f.latency_s, 1.0);
+  EXPECT_TRUE(f.right_satellite);
+  EXPECT_EQ(s.integrity.misleading, 0);
+  EXPECT_EQ(s.integrity.false_alarms, 0);
+  fs::remove_all(dir);
 }
 
 TEST(ExcludedFactor, SameResidualWithScaledInformationOutsideEveryBlock) {

@@ -22,7 +22,9 @@ struct RunOptions {
   EstimatorOptions estimator;
   GnssNoiseOptions gnss;
   bool read_config_noise = true;  // take IMU/GNSS noise and gravity from config.yaml
-  bool use_vision = true;         // cam0/features.csv and the cam0 model of config.yaml
+  /// cam0 of config.yaml with cam0/features.csv, or without it the images (cam0/data.csv)
+  /// tracked by the vision front end.
+  bool use_vision = true;
   double max_duration_s = 0.0;    // > 0: stop after this many seconds of data
   /// A simulated GNSS outage [s from the first IMU sample]: the epochs in [start, end) reach the
   /// estimator with no measurements (end ≤ start: none).
@@ -44,6 +46,8 @@ struct RunSummary {
   int evaluated_epochs = 0;  // initialized, with truth
   int ok = 0, degraded = 0, not_initialized = 0, failed = 0;
   bool has_truth = false;
+  std::string vision_source = "none";  // "features" (cam0/features.csv), "images" (tracked), "none"
+  int skipped_frames = 0;              // images the tracker reported and skipped
   double init_time_s = 0;    // from the first IMU sample to the window start
   ErrorStats smoother;
   ErrorStats spp;            // SPP at the same epochs (those with a valid SPP fix)
