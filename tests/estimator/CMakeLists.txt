@@ -4,3 +4,5 @@ imgiv_add_test(NAME test_estimator_sim SOURCES test_estimator_sim.cpp
                DEPENDS imgiv::estimator imgiv::sim LABELS estimator)
 imgiv_add_test(NAME test_estimator_integrity SOURCES test_estimator_integrity.cpp
                DEPENDS imgiv::estimator imgiv::sim LABELS estimator)
+imgiv_add_test(NAME test_estimator_images SOURCES test_estimator_images.cpp
+               DEPENDS imgiv::estimator imgiv::sim LABELS estimator vision)
