@@ -385,7 +385,9 @@ bool CholmodFactorization::selectedInverseBlockColumn(int b) {
   }
   // Σ_RJ = −(Σ_RR L_RJ) L_JJ⁻¹.
   Eigen::MatrixXd Srj = Srr * Lrj;
-  Ljj.triangularView<Eigen::UnitLower>().solveInPlace<Eigen::OnTheRight>(Srj);
+  // No rows below (nR = 0): Eigen 3.4's triangular solve still binds a reference to
+  // coeffRef(0, 0) of the empty right-hand side (UBSan: reference binding to null pointer).
+  if (nR > 0) Ljj.triangularView<Eigen::UnitLower>().solveInPlace<Eigen::OnTheRight>(Srj);
   Srj = -Srj;
   // Σ_JJ = L_JJ⁻ᵀ (D⁻¹ L_JJ⁻¹ − L_RJᵀ Σ_RJ).
   Eigen::MatrixXd Linv = Eigen::MatrixXd::Identity(nJ, nJ);
