@@ -27,6 +27,7 @@ TEST(EstimatorImages, RunFromImagesWithin20PercentOfTheRunFromFeatures) {
   fs::remove(dir / "images_only/cam0/features.csv");
 
   RunOptions ro;
+  ro.estimator.time_budget_s = 1e3;  // accuracy, not speed: a sanitizer build is ~10x slower
   ro.dataset = (dir / "with_features").string();
   const RunSummary f = runDataset(ro);
   ro.dataset = (dir / "images_only").string();

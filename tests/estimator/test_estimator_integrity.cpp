@@ -27,6 +27,7 @@ namespace {
 TEST(EstimatorIntegrity, FaultFreeRunHasNoFalseAlarmAndBoundsTheError) {
   const std::string data = testing::simulatedDataset(60.0, true);
   RunOptions ro;
+  ro.estimator.time_budget_s = 1e3;  // accuracy, not speed: a sanitizer build is ~10x slower
   ro.dataset = data;
   ro.out_dir = (std::filesystem::path(data) / "run_integrity").string();
   ro.estimator.integrity.enabled = true;
@@ -66,6 +67,7 @@ TEST(EstimatorIntegrity, GnssStepIsDetectedAndTheSatelliteExcluded) {
   o.faults = yaml.string();
   sim::writeDataset(sim::runSimulation(o), (dir / "data").string());
   RunOptions ro;
+  ro.estimator.time_budget_s = 1e3;  // accuracy, not speed: a sanitizer build is ~10x slower
   ro.dataset = (dir / "data").string();
   ro.estimator.integrity.enabled = true;
   const RunSummary s = runDataset(ro);

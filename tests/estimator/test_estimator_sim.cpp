@@ -28,6 +28,7 @@ namespace {
 TEST(EstimatorSim, SportsFieldBeatsSppAndIsConsistent) {
   const std::string data = testing::simulatedDataset(120.0, false);
   RunOptions ro;
+  ro.estimator.time_budget_s = 1e3;  // accuracy, not speed: a sanitizer build is ~10x slower
   ro.dataset = data;
   ro.out_dir = (std::filesystem::path(data) / "run").string();
   const RunSummary s = runDataset(ro);
@@ -59,6 +60,7 @@ TEST(EstimatorSim, SportsFieldBeatsSppAndIsConsistent) {
 TEST(EstimatorSim, GnssOutageKeepsRunningAndReconverges) {
   const std::string data = testing::simulatedDataset(150.0, false);
   RunOptions ro;
+  ro.estimator.time_budget_s = 1e3;  // accuracy, not speed: a sanitizer build is ~10x slower
   ro.dataset = data;
   ro.out_dir = (std::filesystem::path(data) / "run").string();
   ro.outage_start_s = 60.0;
@@ -97,6 +99,7 @@ TEST(EstimatorSim, GnssOutageKeepsRunningAndReconverges) {
 TEST(EstimatorSim, DegradedBelowMinimumSatellites) {
   const std::string data = testing::simulatedDataset(40.0, false);
   RunOptions ro;
+  ro.estimator.time_budget_s = 1e3;  // accuracy, not speed: a sanitizer build is ~10x slower
   ro.dataset = data;
   ro.estimator.min_satellites = 1000;
   const RunSummary s = runDataset(ro);
