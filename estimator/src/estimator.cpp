@@ -524,6 +524,15 @@ Eigen::MatrixXd Estimator::positionMap(const SparseLinearSystem& system, std::ui
   return G;
 }
 
+OptimizerParams Estimator::optimizerParams() const {
+  OptimizerParams params;
+  params.method = OptimizerParams::Method::kLevenbergMarquardt;
+  params.max_iterations = opt_.max_iterations;
+  params.time_budget_s = opt_.time_budget_s;
+  params.relative_cost_tolerance = opt_.relative_cost_tolerance;
+  return params;
+}
+
 FactorCounts Estimator::countFactors() const {
   FactorCounts c;
   for (const auto& f : graph_.slots()) {
@@ -547,12 +556,7 @@ EpochResult Estimator::solveAndReport(double t, int satellites, std::chrono::ste
   r.t_s = t;
   r.satellites = satellites;
   const std::uint64_t k = window_.back().index;
-  OptimizerParams params;
-  params.method = OptimizerParams::Method::kLevenbergMarquardt;
-  params.max_iterations = opt_.max_iterations;
-  params.time_budget_s = opt_.time_budget_s;
-  params.relative_cost_tolerance = opt_.relative_cost_tolerance;
-  NonlinearOptimizer optimizer(params);
+  NonlinearOptimizer optimizer(optimizerParams());
   try {
     const OptimizerResult res = optimizer.optimize(graph_, values_);
     r.iterations = res.iterations;

@@ -60,7 +60,9 @@ struct WindowRows {
   std::map<SensorBlock, std::vector<int>> test_rows;
   std::map<std::int64_t, std::vector<int>> satellite_pr_rows;  // pseudorange rows per satellite
   std::set<std::int64_t> satellites;
-  std::vector<int> newest_vision_rows, newest_imu_rows, newest_gnss_rows;
+  std::vector<int> newest_vision_rows, newest_imu_rows;
+  std::vector<int> newest_pr_rows;  // pseudorange rows of the newest keyframe
+  std::set<int> newest_systems;     // their receiver clocks (0 G, 1 R, 2 E, 3 C)
   // IMU sensor steps over the test window: accelerometer x, y, z, all; gyroscope x, y, z, all.
   std::vector<integrity::FaultDirection> imu_steps = std::vector<integrity::FaultDirection>(8);
 };
@@ -119,12 +121,15 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r) {
         if (it->second != k) continue;
         if (f->block() == SensorBlock::kVision) wr.newest_vision_rows.push_back(r0 + j);
         if (f->block() == SensorBlock::kImu) wr.newest_imu_rows.push_back(r0 + j);
-        if (f->block() == SensorBlock::kGnss) wr.newest_gnss_rows.push_back(r0 + j);
       }
       if (auto* imu = dynamic_cast<const factors::ImuFactor*>(f)) appendImuSteps(*imu, r0, wr.imu_steps);
-      if (asPseudorange(f)) {
+      if (const factors::PseudorangeFactor* pr = asPseudorange(f)) {
         wr.satellite_pr_rows[f->blockId()].push_back(r0);
         wr.satellites.insert(f->blockId());
+        if (it->second == k) {
+          wr.newest_pr_rows.push_back(r0);
+          wr.newest_systems.insert(pr->measurement().system);
+        }
       }
     }
     const Eigen::MatrixXd G = positionMap(sys, k);
@@ -182,21 +187,10 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r) {
         models.push_back({SensorBlock::kVision, wr.newest_vision_rows, cols, gOf(cols)});
       }
       {
-        std::vector<int> pr_rows;
-        std::set<int> systems;
-        for (FactorHandle h : graph_.handles())
-          if (auto* pr = asPseudorange(graph_.at(h).get())) {
-            const auto it = factor_keyframe_.find(graph_.at(h).get());
-            if (it != factor_keyframe_.end() && it->second == k) systems.insert(pr->measurement().system);
-          }
-        for (const auto& [sat, rows] : wr.satellite_pr_rows)
-          for (int row : rows)
-            if (std::find(wr.newest_gnss_rows.begin(), wr.newest_gnss_rows.end(), row) != wr.newest_gnss_rows.end())
-              pr_rows.push_back(row);
-        std::sort(pr_rows.begin(), pr_rows.end());
+        const std::vector<int>& pr_rows = wr.newest_pr_rows;
         std::vector<int> cols = columnsOf(P(k));
         const auto clk = columnsOf(C(k));
-        for (int s : systems) cols.push_back(clk[static_cast<std::size_t>(s)]);
+        for (int s : wr.newest_systems) cols.push_back(clk[static_cast<std::size_t>(s)]);
         if (pr_rows.size() >= cols.size()) models.push_back({SensorBlock::kGnss, pr_rows, cols, gOf(cols)});
       }
       try {
@@ -289,12 +283,7 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r) {
     }
     rep.excluded.push_back(what);
     // Re-solve with the exclusion.
-    OptimizerParams params;
-    params.method = OptimizerParams::Method::kLevenbergMarquardt;
-    params.max_iterations = opt_.max_iterations;
-    params.time_budget_s = opt_.time_budget_s;
-    params.relative_cost_tolerance = opt_.relative_cost_tolerance;
-    NonlinearOptimizer(params).optimize(graph_, values_);
+    NonlinearOptimizer(optimizerParams()).optimize(graph_, values_);
   }
 }
 

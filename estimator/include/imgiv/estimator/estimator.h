@@ -45,6 +45,7 @@
 
 #include "imgiv/core/factor_graph.h"
 #include "imgiv/core/marginals.h"
+#include "imgiv/core/nonlinear_optimizer.h"
 #include "imgiv/core/sparse_linear_system.h"
 #include "imgiv/core/pose3.h"
 #include "imgiv/core/rot3.h"
@@ -176,6 +177,8 @@ class Estimator {
   Eigen::MatrixXd positionMap(const SparseLinearSystem& system, std::uint64_t k) const;
   EpochResult solveAndReport(double t, int satellites, std::chrono::steady_clock::time_point t0);
   FactorCounts countFactors() const;
+  /// The LM settings of every window solve (the epoch's and the re-solves after exclusions).
+  OptimizerParams optimizerParams() const;
   void trimImuBuffer(double t_keep);
 
   EstimatorOptions opt_;
