@@ -71,8 +71,7 @@ Estimator::Estimator(EstimatorOptions options)
 Estimator::~Estimator() = default;
 
 void Estimator::addImu(const factors::ImuSample& s) {
-  if (!imu_.empty() && s.t_s <= imu_.back().t_s)
-    throw std::invalid_argument("Estimator::addImu: samples must be in increasing time");
+  if (!acceptImu(s)) return;  // dropped, and said in the next results (estimator_input.cpp)
   if (imu_.empty()) first_imu_t_ = s.t_s;
   if (!moving_) updateStandstill(s);
   else if (!window_started_ && attitude_ready_ && !imu_.empty()) propagateInit(imu_.back(), s);
@@ -115,8 +114,7 @@ void Estimator::propagateInit(const factors::ImuSample& s0, const factors::ImuSa
 void Estimator::addFeatures(double t, const std::vector<FeatureObservation>& features) {
   ++frames_;
   if (!opt_.camera.enabled) return;
-  if (!frames_buffer_.empty() && t <= frames_buffer_.back().first)
-    throw std::invalid_argument("Estimator::addFeatures: frames must be in increasing time");
+  if (!acceptFrame(t, features)) return;  // dropped, and said in the next results
   frames_buffer_.emplace_back(t, features);
   // Frames older than the last keyframe can no longer be a keyframe's frame.
   const double t_keep = window_.empty() ? t - 1.0 : window_.back().t - opt_.camera.frame_tolerance_s;
@@ -198,7 +196,7 @@ EpochResult Estimator::notInitialized(double t, const std::string& reason) const
   return r;
 }
 
-std::optional<EpochResult> Estimator::addGnss(double t, const std::vector<factors::SatelliteMeasurement>& meas) {
+std::optional<EpochResult> Estimator::processGnss(double t, const std::vector<factors::SatelliteMeasurement>& meas) {
   if (!window_started_) {
     if (imu_.empty() || imu_.back().t_s < t - 0.05) return notInitialized(t, "no IMU data up to the epoch");
     const SnapshotSolution snap = solveSnapshot(meas, last_fix_.value_or(Eigen::Vector3d::Zero()));

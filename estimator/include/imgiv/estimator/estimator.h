@@ -34,6 +34,7 @@
 // it with their factors (see marginalizeOldest for why they are not marginalized).
 #include <chrono>
 #include <deque>
+#include <limits>
 #include <map>
 #include <unordered_map>
 #include <memory>
@@ -120,6 +121,10 @@ struct EstimatorOptions {
   bool gnss_error_states = true;
   /// Keyframes that share one atmosphere state (τ = 1800 s ≫ their span).
   int atmosphere_block_keyframes = 10;
+  /// Input checks (estimator_input.cpp): an IMU interval longer than this is a gap; a common
+  /// offset of the pseudoranges against the predicted receiver clock beyond this is a clock jump.
+  double max_imu_gap_s = 0.05;
+  double clock_jump_threshold_m = 1000.0;
 };
 
 class Estimator {
@@ -127,6 +132,10 @@ class Estimator {
   explicit Estimator(EstimatorOptions options = {});
   ~Estimator();
 
+  /// Inputs are checked at this boundary (estimator_input.cpp): a sample, frame or
+  /// measurement with a non-finite value or a time not after the previous one is dropped, and
+  /// the next results say so (status degraded, reason "input: ..."; an epoch whose own time is
+  /// not after the previous one is answered with status failed). Nothing throws on bad data.
   void addImu(const factors::ImuSample& sample);
   /// Returns the result of every GNSS epoch: before the window starts, a snapshot fix with
   /// status not initialized; a keyframe, the window's solution (EpochResult::keyframe); an epoch
@@ -156,6 +165,14 @@ class Estimator {
     int satellites;
     std::vector<std::int64_t> multipath_sats;  // satellites with a multipath state at this keyframe
   };
+  // Input checks and the status of what they found (estimator_input.cpp).
+  bool acceptImu(const factors::ImuSample& s);
+  bool acceptFrame(double t, const std::vector<FeatureObservation>& features);
+  std::vector<factors::SatelliteMeasurement> checkGnss(double t, const std::vector<factors::SatelliteMeasurement>& raw,
+                                                       std::vector<std::string>& notes);
+  void finishEpoch(EpochResult& r, std::vector<std::string> notes);
+  /// addGnss after the input checks.
+  std::optional<EpochResult> processGnss(double t_s, const std::vector<factors::SatelliteMeasurement>& meas);
   void updateStandstill(const factors::ImuSample& s);
   void propagateInit(const factors::ImuSample& s0, const factors::ImuSample& s1);
   EpochResult notInitialized(double t, const std::string& reason) const;
@@ -230,6 +247,12 @@ class Estimator {
   bool last_kf_cov_valid_ = false;
   EpochResult last_kf_result_;
   int landmarks_in_window_ = 0;
+  // Input checks: what was dropped or repaired since the last keyframe (what → count), the
+  // last accepted GNSS epoch and camera frame times, the clock jumps repaired so far [m].
+  std::map<std::string, int> input_notes_;
+  double last_gnss_t_ = std::numeric_limits<double>::quiet_NaN();
+  double last_frame_t_ = std::numeric_limits<double>::quiet_NaN();
+  double clock_repair_m_ = 0.0;
 };
 
 }  // namespace imgiv::estimator
