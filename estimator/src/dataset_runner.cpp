@@ -319,24 +319,42 @@ RunSummary runDataset(const RunOptions& ro) {
     // pre-integration interpolates at t and needs a sample on both sides.
     while (imu_i < imu_rows.size() && (imu_i == 0 || static_cast<double>(imu_t[imu_i - 1]) * 1e-9 < t)) {
       const auto& r = imu_rows[imu_i];
-      est.addImu(factors::ImuSample{static_cast<double>(imu_t[imu_i]) * 1e-9, Eigen::Vector3d(r[3], r[4], r[5]),
-                                    Eigen::Vector3d(r[0], r[1], r[2])});
+      factors::ImuSample sample{static_cast<double>(imu_t[imu_i]) * 1e-9, Eigen::Vector3d(r[3], r[4], r[5]),
+                                Eigen::Vector3d(r[0], r[1], r[2])};
+      if (!ro.imu_filter || ro.imu_filter(sample)) est.addImu(sample);
       ++imu_i;
     }
     while (frame_i < frames.size() && frames[frame_i].first <= t + 0.01) {
-      est.addFeatures(frames[frame_i].first, frames[frame_i].second);
+      double tf = frames[frame_i].first;
+      if (!ro.features_filter) {
+        est.addFeatures(tf, frames[frame_i].second);
+      } else {
+        std::vector<FeatureObservation> f = frames[frame_i].second;
+        if (ro.features_filter(tf, f)) est.addFeatures(tf, f);
+      }
       ++frame_i;
     }
-    ++sum.gnss_epochs;
     const gnss::SppSolution sppsol = spp.solve(epoch);
     if (sppsol.valid) last_rx = sppsol.position_ecef;
-    if (!last_rx) continue;
     const bool outage = ro.outage_end_s > ro.outage_start_s && t - t_first >= ro.outage_start_s &&
                         t - t_first < ro.outage_end_s;
-    const auto meas = outage ? std::vector<factors::SatelliteMeasurement>{} : builder.build(epoch, *last_rx);
-    const std::optional<EpochResult> res = est.addGnss(t, meas);
+    // Before the first SPP fix there is no position for the elevation mask and the models: the
+    // epoch reaches the estimator without measurements (it still gets its row).
+    std::vector<factors::SatelliteMeasurement> meas;
+    if (!outage && last_rx) meas = builder.build(epoch, *last_rx);
+    // Observed satellites the builder had to leave out for want of an ephemeris: said in the
+    // reason (they are never used, so the status and the integrity are unchanged).
+    std::string no_ephemeris;
+    if (!outage)
+      for (const auto& so : epoch.satellites)
+        if (!nav.select(so.sat, epoch.time)) no_ephemeris += (no_ephemeris.empty() ? "" : " ") + so.sat.toString();
+    double t_in = t;
+    if (ro.gnss_filter && !ro.gnss_filter(t_in, meas)) continue;
+    ++sum.gnss_epochs;
+    std::optional<EpochResult> res = est.addGnss(t_in, meas);
     if (ro.progress && ei % 100 == 0) ro.progress(static_cast<double>(ei) / static_cast<double>(obs.epochs.size()));
     if (!res) continue;
+    if (!no_ephemeris.empty()) res->reason += "; no ephemeris for " + no_ephemeris + " (not used)";
     ++sum.output_epochs;
     if (res->keyframe) ++sum.keyframes;
     switch (res->status) {
@@ -399,6 +417,7 @@ RunSummary runDataset(const RunOptions& ro) {
       epochs_csv << ",,,,,,,,,,," << (eo.integrity.enabled ? ",," : "");
     }
     if (eo.integrity.enabled && solved && !tr) integrity_stats.add(t, *res, -1.0, false, false);
+    if (ro.on_epoch) ro.on_epoch(*res, tr ? &*tr : nullptr);
     if (epochs_csv.is_open()) epochs_csv << "\n";
   }
   sum.evaluated_epochs = static_cast<int>(h_err.size());

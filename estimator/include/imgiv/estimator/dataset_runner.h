@@ -30,6 +30,14 @@ struct RunOptions {
   /// estimator with no measurements (end ≤ start: none).
   double outage_start_s = 0.0, outage_end_s = 0.0;
   std::function<void(double fraction)> progress;
+  /// Taps between the files and the estimator, in feed order (tests inject degenerate
+  /// conditions with them; an application can filter). A filter may change its input in place
+  /// and returns false to leave it out; a GNSS epoch left out gets no row.
+  std::function<bool(factors::ImuSample& sample)> imu_filter;
+  std::function<bool(double& t, std::vector<FeatureObservation>& features)> features_filter;
+  std::function<bool(double& t, std::vector<factors::SatelliteMeasurement>& meas)> gnss_filter;
+  /// Every result, with the truth ENU position at its time when there is one (else nullptr).
+  std::function<void(const EpochResult& result, const Eigen::Vector3d* truth_enu)> on_epoch;
 };
 
 /// Error statistics of one solution over the evaluated epochs [m].
