@@ -153,8 +153,10 @@ FaultSchedule loadFaultFile(const std::string& path) {
       f.start_s = n["start"].as<double>();
       f.end_s = n["end"].as<double>();
       if (!(f.end_s > f.start_s) || f.start_s < 0) fail(path, i, "needs 0 <= start < end");
-      if (!n["magnitude"]) fail(path, i, "missing 'magnitude'");
-      f.magnitude = n["magnitude"].as<double>();
+      // A GNSS outage removes every observation: it has no magnitude.
+      const bool outage = sensor == "gnss" && n["observable"] && n["observable"].as<std::string>() == "outage";
+      if (!n["magnitude"] && !outage) fail(path, i, "missing 'magnitude'");
+      f.magnitude = n["magnitude"] ? n["magnitude"].as<double>() : 0.0;
       const std::string shape = n["shape"] ? n["shape"].as<std::string>() : "step";
       if (shape == "step") f.shape = FaultShape::kStep;
       else if (shape == "ramp") f.shape = FaultShape::kRamp;
@@ -179,9 +181,12 @@ FaultSchedule loadFaultFile(const std::string& path) {
       } else if (sensor == "gnss") {
         f.sensor = FaultSensor::kGnss;
         f.observable = n["observable"] ? n["observable"].as<std::string>() : "pseudorange";
-        if (f.observable != "pseudorange" && f.observable != "doppler")
-          fail(path, i, "observable '" + f.observable + "' is not pseudorange or doppler");
-        if (n["satellites"]) {
+        if (f.observable != "pseudorange" && f.observable != "doppler" && f.observable != "outage")
+          fail(path, i, "observable '" + f.observable + "' is not pseudorange, doppler or outage");
+        if (outage) {
+          if (n["satellites"] || n["select"]) fail(path, i, "an outage removes every satellite: no 'satellites' or 'select'");
+          f.select_count = 0;
+        } else if (n["satellites"]) {
           for (const auto& sat : n["satellites"]) f.satellites.push_back(sat.as<std::string>());
         } else {
           const YAML::Node sel = n["select"];

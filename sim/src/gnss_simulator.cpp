@@ -270,4 +270,15 @@ std::int64_t applyGnssFault(GnssSimulation* sim, bool doppler,
   return n;
 }
 
+std::int64_t applyGnssOutage(GnssSimulation* sim, double start_s, double end_s) {
+  std::int64_t n = 0;
+  for (auto& ep : sim->epochs) {
+    if (!(ep.t_s >= start_s && ep.t_s < end_s)) continue;
+    n += static_cast<std::int64_t>(ep.epoch.satellites.size());
+    ep.epoch.satellites.clear();
+    ep.truth.clear();
+  }
+  return n;
+}
+
 }  // namespace imgiv::sim

@@ -175,6 +175,10 @@ SimulationResult runSimulation(const SimulationOptions& opt) {
     for (std::size_t i = 0; i < r.faults.faults.size(); ++i) {
       FaultSpec& f = r.faults.faults[i];
       if (f.sensor != FaultSensor::kGnss) continue;
+      if (f.observable == "outage") {
+        f.affected_measurements = applyGnssOutage(&r.gnss, f.start_s, f.end_s);
+        continue;
+      }
       if (f.satellites.empty()) f.satellites = chooseFaultSatellites(r.gnss, f);
       if (f.satellites.empty()) {
         r.faults.warnings.push_back("gnss fault " + fmtDouble(f.start_s) + "-" + fmtDouble(f.end_s) +
@@ -344,7 +348,7 @@ std::string faultsYaml(const SimulationResult& r) {
         y << YAML::Key << "selected" << YAML::Value
           << ("automatically: " + std::to_string(f.select_count) + " of system " + std::string(1, f.select_system) +
               ", tracked throughout the window, highest minimum elevation");
-      y << YAML::Key << "unit" << YAML::Value << (f.observable == "doppler" ? "m/s" : "m");
+      y << YAML::Key << "unit" << YAML::Value << (f.observable == "doppler" ? "m/s" : f.observable == "outage" ? "none" : "m");
     } else {
       std::vector<std::string> axes;
       for (int a = 0; a < 2; ++a)

@@ -33,7 +33,7 @@ struct FaultSpec {
   std::vector<std::string> satellites;
   char select_system = 'G';
   int select_count = 0;
-  std::string observable = "pseudorange";  // or "doppler"
+  std::string observable = "pseudorange";  // or "doppler", or "outage" (every satellite removed)
 
   // Vision: all features (fraction 1), a random fraction of the feature ids, or explicit ids.
   double feature_fraction = 1.0;

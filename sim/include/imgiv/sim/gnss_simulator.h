@@ -115,4 +115,9 @@ GnssSimulation simulateGnss(const GnssSimulationInput& input);
 std::int64_t applyGnssFault(GnssSimulation* sim, bool doppler,
                             const std::function<double(const gnss::SatelliteId&, double)>& offset_m);
 
+/// A GNSS outage: every satellite observation of the epochs with start_s <= t_s < end_s is
+/// removed (the epochs stay, with no satellite, as a receiver that tracks nothing reports
+/// them); returns the number of observations removed.
+std::int64_t applyGnssOutage(GnssSimulation* sim, double start_s, double end_s);
+
 }  // namespace imgiv::sim
