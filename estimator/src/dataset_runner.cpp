@@ -127,8 +127,13 @@ std::string toJson(const RunSummary& s) {
       << ", \"vpeb_mean\": " << i.vpeb_mean << ", \"hpe_mean\": " << i.hpe_mean << ", \"misleading\": "
       << i.misleading << ", \"hazardous\": " << i.hazardous << ", \"detections\": " << i.detections
       << ", \"exclusions\": " << i.excluded << ", \"fault_free_epochs\": " << i.fault_free_epochs
-      << ", \"false_alarms\": " << i.false_alarms << ", \"expected_false_alarms\": " << i.expected_false_alarms
-      << ",\n    \"mode_hpeb_mean\": {";
+      << ", \"false_alarms\": " << i.false_alarms << ", \"expected_false_alarms\": " << i.expected_false_alarms;
+    if (i.paper_alongside)
+      o << ",\n    \"paper_variant\": {\"epochs\": " << i.paper_epochs << ", \"available_epochs\": "
+        << i.available_paper_epochs << ", \"availability\": " << i.availability_paper << ", \"hpeb_mean\": "
+        << i.hpeb_paper_mean << ", \"vpeb_mean\": " << i.vpeb_paper_mean << ", \"misleading\": " << i.misleading_paper
+        << ", \"hazardous\": " << i.hazardous_paper << "}";
+    o << ",\n    \"mode_hpeb_mean\": {";
     bool first = true;
     for (const auto& [m, v] : i.mode_hpeb_mean) {
       o << (first ? "" : ", ") << "\"" << m << "\": " << v;
@@ -292,6 +297,7 @@ RunSummary runDataset(const RunOptions& ro) {
         epochs_csv << ",first_stat_" << b << ",stat_" << b << ",threshold_" << b << ",dof_" << b;
       for (const auto& m : integrity::allFaultModes()) epochs_csv << ",hpeb_" << m.name() << ",vpeb_" << m.name();
       epochs_csv << ",hpeb,vpeb,available";
+      if (eo.integrity.paper_peb_alongside) epochs_csv << ",hpeb_paper,vpeb_paper,available_paper";
     }
     if (!truth.empty()) {
       epochs_csv << ",truth_e,truth_n,truth_u,err_e,err_n,err_u,hpe,vpe,nees,spp_hpe,spp_vpe";
@@ -374,7 +380,7 @@ RunSummary runDataset(const RunOptions& ro) {
                  << res->factors.imu << "," << res->factors.pseudorange << "," << res->factors.doppler << ","
                  << res->factors.vision << "," << res->factors.clock << "," << res->factors.prior << ","
                  << res->factors.marginal << "," << res->factors.excluded;
-      if (eo.integrity.enabled) writeIntegrityColumns(epochs_csv, res->integrity);
+      if (eo.integrity.enabled) writeIntegrityColumns(epochs_csv, res->integrity, eo.integrity.paper_peb_alongside);
       if (res->has_position)
         tum << std::fixed << std::setprecision(3) << t << std::defaultfloat << std::setprecision(10) << " "
             << res->position_enu.x() << " " << res->position_enu.y() << " " << res->position_enu.z()

@@ -158,10 +158,9 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r) {
     if (specs[2].test_rows.empty()) risk.p_vision = 0.0;
     const integrity::RiskAllocation allocation = integrity::allocateRisk(risk);
 
-    integrity::EpochIntegrity ei;
-    if (io.peb == PebVariant::kPaper) {
-      // Eqs. (23)–(29): each sensor's newest rows solved alone for the states the paper names:
-      // IMU → x_k (P Q V B of k), camera → p_k, pseudorange → [p_k, the clocks it uses].
+    // Eqs. (23)–(29): each sensor's newest rows solved alone for the states the paper names:
+    // IMU → x_k (P Q V B of k), camera → p_k, pseudorange → [p_k, the clocks it uses].
+    auto evaluatePaperVariant = [&]() {
       auto columnsOf = [&](Key key) {
         std::vector<int> c;
         const int b = sys.blockIndex(key);
@@ -193,9 +192,14 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r) {
         for (int s : wr.newest_systems) cols.push_back(clk[static_cast<std::size_t>(s)]);
         if (pr_rows.size() >= cols.size()) models.push_back({SensorBlock::kGnss, pr_rows, cols, gOf(cols)});
       }
+      const integrity::PaperModeResult paper = integrity::paperMode(sys, models);
+      return integrity::evaluatePaper(analysis, paper, specs, allocation, io.hal_m, io.val_m);
+    };
+
+    integrity::EpochIntegrity ei;
+    if (io.peb == PebVariant::kPaper) {
       try {
-        const integrity::PaperModeResult paper = integrity::paperMode(sys, models);
-        ei = integrity::evaluatePaper(analysis, paper, specs, allocation, io.hal_m, io.val_m);
+        ei = evaluatePaperVariant();
       } catch (const std::exception& e) {
         rep.reason = std::string("paper variant: ") + e.what();
         reportState(k, r, &marginals);
@@ -222,6 +226,23 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r) {
       rep.vpeb = ei.levels.vpeb;
       rep.available = ei.levels.available && !rep.fault_remaining;
       for (const auto& m : ei.levels.modes) rep.modes.push_back({m.mode.name(), m.hpeb, m.vpeb});
+      if (io.peb == PebVariant::kPaper) {
+        rep.paper_evaluated = true;
+        rep.hpeb_paper = rep.hpeb;
+        rep.vpeb_paper = rep.vpeb;
+        rep.available_paper = rep.available;
+      } else if (io.paper_peb_alongside) {
+        // Same tests and solution; only the covariance and slopes of the PEB differ.
+        try {
+          const integrity::EpochIntegrity pe = evaluatePaperVariant();
+          rep.paper_evaluated = true;
+          rep.hpeb_paper = pe.levels.hpeb;
+          rep.vpeb_paper = pe.levels.vpeb;
+          rep.available_paper = pe.levels.available && !rep.fault_remaining;
+        } catch (const std::exception& e) {
+          rep.reason = std::string("paper variant: ") + e.what();
+        }
+      }
       reportState(k, r, &marginals);
       if (rep.fault_remaining) rep.reason = "fault detected and not excluded";
       return;

@@ -41,7 +41,7 @@ std::vector<FaultWindow> readFaultWindows(const std::filesystem::path& path) {
   return out;
 }
 
-void writeIntegrityColumns(std::ostream& os, const IntegrityReport& r) {
+void writeIntegrityColumns(std::ostream& os, const IntegrityReport& r, bool paper_columns) {
   std::string excluded;
   for (const auto& e : r.excluded) excluded += (excluded.empty() ? "" : ";") + e;
   os << "," << r.evaluated << ",\"" << r.reason << "\"," << r.fault_detected << "," << r.fault_remaining << ",\""
@@ -70,6 +70,12 @@ void writeIntegrityColumns(std::ostream& os, const IntegrityReport& r) {
   if (r.evaluated) os << r.hpeb << "," << r.vpeb;
   else os << ",";
   os << "," << r.available;
+  if (paper_columns) {
+    os << ",";
+    if (r.paper_evaluated) os << r.hpeb_paper << "," << r.vpeb_paper;
+    else os << ",";
+    os << "," << r.available_paper;
+  }
 }
 
 void IntegrityAccumulator::add(double t, const EpochResult& r, double hpe, bool misleading, bool hazardous) {
@@ -78,14 +84,15 @@ void IntegrityAccumulator::add(double t, const EpochResult& r, double hpe, bool 
   int tested = 0;
   for (const auto& b : ir.first_tests) tested += b.dof > 0;
   rows_.push_back({t, ir.fault_detected, ir.available, ir.hpeb, ir.vpeb, hpe, misleading, hazardous, ir.excluded,
-                   ir.modes, tested});
+                   ir.modes, tested, ir.paper_evaluated, ir.available_paper, ir.hpeb_paper, ir.vpeb_paper});
 }
 
 IntegritySummary IntegrityAccumulator::finish(const std::vector<FaultWindow>& faults,
                                               const IntegrityOptions& options) const {
   IntegritySummary s;
-  double hpeb_sum = 0, vpeb_sum = 0, hpe_sum = 0;
-  int hpeb_n = 0, vpeb_n = 0, hpe_n = 0;
+  double hpeb_sum = 0, vpeb_sum = 0, hpe_sum = 0, hpeb_paper_sum = 0, vpeb_paper_sum = 0;
+  int hpeb_n = 0, vpeb_n = 0, hpe_n = 0, hpeb_paper_n = 0, vpeb_paper_n = 0;
+  s.paper_alongside = options.paper_peb_alongside || options.peb == PebVariant::kPaper;
   std::map<std::string, std::pair<double, int>> mode_sum;
   auto inFault = [&](double t) {
     return std::any_of(faults.begin(), faults.end(),
@@ -99,6 +106,16 @@ IntegritySummary IntegrityAccumulator::finish(const std::vector<FaultWindow>& fa
     if (r.hpe >= 0) { hpe_sum += r.hpe; ++hpe_n; }
     s.misleading += r.misleading;
     s.hazardous += r.hazardous;
+    if (r.paper_evaluated) {
+      ++s.paper_epochs;
+      s.available_paper_epochs += r.available_paper;
+      if (std::isfinite(r.hpeb_paper)) { hpeb_paper_sum += r.hpeb_paper; ++hpeb_paper_n; }
+      if (std::isfinite(r.vpeb_paper)) { vpeb_paper_sum += r.vpeb_paper; ++vpeb_paper_n; }
+      if (r.hpe >= 0) {
+        s.misleading_paper += r.hpe > r.hpeb_paper;
+        s.hazardous_paper += r.hpe > options.hal_m && options.hal_m >= r.hpeb_paper;
+      }
+    }
     s.detections += r.detected;
     s.excluded += static_cast<int>(r.excluded.size());
     for (const auto& m : r.modes)
@@ -113,6 +130,9 @@ IntegritySummary IntegrityAccumulator::finish(const std::vector<FaultWindow>& fa
   s.hpeb_mean = hpeb_n ? hpeb_sum / hpeb_n : 0.0;
   s.vpeb_mean = vpeb_n ? vpeb_sum / vpeb_n : 0.0;
   s.hpe_mean = hpe_n ? hpe_sum / hpe_n : 0.0;
+  s.availability_paper = s.evaluated_epochs ? static_cast<double>(s.available_paper_epochs) / s.evaluated_epochs : 0.0;
+  s.hpeb_paper_mean = hpeb_paper_n ? hpeb_paper_sum / hpeb_paper_n : 0.0;
+  s.vpeb_paper_mean = vpeb_paper_n ? vpeb_paper_sum / vpeb_paper_n : 0.0;
   for (const auto& [m, v] : mode_sum) s.mode_hpeb_mean[m] = v.first / v.second;
   for (const FaultWindow& f : faults) {
     FaultDetectionReport d;

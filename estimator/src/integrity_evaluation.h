@@ -13,8 +13,9 @@ namespace imgiv::estimator {
 /// The faults of a faults.yaml (none when the file does not exist). Throws naming the file.
 std::vector<FaultWindow> readFaultWindows(const std::filesystem::path& path);
 
-/// The integrity columns of epochs.csv for one epoch (see the header written by the runner).
-void writeIntegrityColumns(std::ostream& os, const IntegrityReport& r);
+/// The integrity columns of epochs.csv for one epoch (see the header written by the runner);
+/// paper_columns: also hpeb_paper, vpeb_paper, available_paper (paper_peb_alongside).
+void writeIntegrityColumns(std::ostream& os, const IntegrityReport& r, bool paper_columns = false);
 
 class IntegrityAccumulator {
  public:
@@ -31,6 +32,8 @@ class IntegrityAccumulator {
     std::vector<std::string> excluded;
     std::vector<ModePebReport> modes;
     int tested_blocks;
+    bool paper_evaluated, available_paper;
+    double hpeb_paper, vpeb_paper;
   };
   std::vector<Row> rows_;
 };

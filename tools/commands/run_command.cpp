@@ -55,6 +55,7 @@ int run(const Opts& o) {
   io.window_epochs = o.integrity_window;
   io.exclusion = !o.no_exclusion;
   io.peb = o.peb == "paper" ? imgiv::estimator::PebVariant::kPaper : imgiv::estimator::PebVariant::kFused;
+  io.paper_peb_alongside = o.peb == "both";
   if (o.outage.size() == 2) {
     ro.outage_start_s = o.outage[0];
     ro.outage_end_s = o.outage[1];
@@ -94,7 +95,8 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
   app.add_option("--integrity-window", o->integrity_window, "keyframes M of each block's windowed test")
       ->capture_default_str()->group(g);
   app.add_flag("--no-exclusion", o->no_exclusion, "detect only (the paper's 'before FDE' runs)")->group(g);
-  app.add_option("--peb", o->peb, "PEB variant")->check(CLI::IsMember({"fused", "paper"}))->capture_default_str()->group(g);
+  app.add_option("--peb", o->peb, "PEB variant (both: fused, and the paper variant on the same solution beside it)")
+      ->check(CLI::IsMember({"fused", "paper", "both"}))->capture_default_str()->group(g);
   return [o] { return run(*o); };
 }
 

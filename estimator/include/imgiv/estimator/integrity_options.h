@@ -45,6 +45,10 @@ struct IntegrityOptions {
   /// after the fault (see estimator/README.md).
   bool imu_exclusion_keeps_bias_rows = false;
   PebVariant peb = PebVariant::kFused;
+  /// Also the paper variant's PEB (eqs. 23–29) on each epoch's final solution, reported beside
+  /// the main one (IntegrityReport::hpeb_paper ...). The tests, the FDE loop and the solution do
+  /// not depend on the variant (the detector is the same), so one run gives both: imgiv table.
+  bool paper_peb_alongside = false;
 };
 
 struct BlockTestReport {
@@ -72,6 +76,11 @@ struct IntegrityReport {
   double hpeb = std::numeric_limits<double>::infinity();
   double vpeb = std::numeric_limits<double>::infinity();
   bool available = false;                 // evaluated and HPEB < HAL (and VPEB < VAL)
+  // The paper variant on the same final solution (paper_peb_alongside, or peb = kPaper).
+  bool paper_evaluated = false;
+  double hpeb_paper = std::numeric_limits<double>::infinity();
+  double vpeb_paper = std::numeric_limits<double>::infinity();
+  bool available_paper = false;
 };
 
 }  // namespace imgiv::estimator

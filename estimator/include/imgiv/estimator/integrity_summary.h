@@ -38,6 +38,14 @@ struct IntegritySummary {
   int false_alarms = 0;                // detections in those epochs
   double expected_false_alarms = 0.0;  // fault_free_epochs · (1 − (1 − P_FA)^blocks tested)
   std::map<std::string, double> mode_hpeb_mean;
+  // The paper variant's PEB on the same epochs (IntegrityOptions::paper_peb_alongside).
+  bool paper_alongside = false;
+  int paper_epochs = 0;                // evaluated epochs with a paper-variant PEB
+  int available_paper_epochs = 0;
+  double availability_paper = 0.0;     // available_paper / evaluated
+  double hpeb_paper_mean = 0.0, vpeb_paper_mean = 0.0;  // finite bounds only
+  int misleading_paper = 0;            // HPE > HPEB_paper
+  int hazardous_paper = 0;             // HPE > HAL ≥ HPEB_paper
   std::vector<FaultDetectionReport> faults;
 };
 
