@@ -111,10 +111,22 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r) {
     const SparseLinearSystem& sys = marginals.system();
     WindowRows wr;
     const auto& handles = sys.factorHandles();
+    // Satellites with a measurement (not excluded) in the test window. The error-state process
+    // rows of a satellite without one (all its rows excluded) are left out of the GNSS test and
+    // its fault candidates: the states are then seen only through the excluded factors, so such
+    // a row has no redundancy (d_u = 0) and a position effect at the excluded factors' 1e-8
+    // weight, a slope 0/0 that made the G mode's PEB infinite after every satellite exclusion.
+    std::set<std::int64_t> measured;
+    for (std::size_t i = 0; i < handles.size(); ++i) {
+      const Factor* f = graph_.at(handles[i]).get();
+      const auto it = factor_keyframe_.find(f);
+      if (it != factor_keyframe_.end() && it->second >= k_min && isGnssMeasurement(f)) measured.insert(f->blockId());
+    }
     for (std::size_t i = 0; i < handles.size(); ++i) {
       const Factor* f = graph_.at(handles[i]).get();
       const auto it = factor_keyframe_.find(f);
       if (it == factor_keyframe_.end() || it->second < k_min) continue;
+      if (f->block() == SensorBlock::kGnss && !isGnssMeasurement(f) && !measured.count(f->blockId())) continue;
       const int r0 = sys.factorRowOffset(static_cast<int>(i));
       for (int j = 0; j < f->dim(); ++j) {
         wr.test_rows[f->block()].push_back(r0 + j);
