@@ -4,3 +4,16 @@ imgiv_add_test(NAME test_reliability_reader_regressions
   SOURCES test_reader_regressions.cpp
   DEPENDS imgiv::gnss imgiv::vision imgiv::sim
   LABELS reliability)
+
+# Degenerate conditions (issue 10) and the failed status (issue 7) on short simulated runs.
+imgiv_add_test(NAME test_reliability_degenerate
+  SOURCES test_degenerate_conditions.cpp
+  DEPENDS imgiv::estimator imgiv::sim yaml-cpp
+  LABELS reliability)
+
+# The soak run (issue 10): a tool, not a test (the 1500 s run takes minutes). Built with the
+# tests; run build/tests/reliability/reliability_soak [--duration S].
+add_executable(reliability_soak soak.cpp)
+target_link_libraries(reliability_soak PRIVATE imgiv::estimator imgiv::sim)
+target_compile_definitions(reliability_soak PRIVATE IMGIV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_options(reliability_soak PRIVATE -Wall -Wextra -Wpedantic)
