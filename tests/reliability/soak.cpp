@@ -1,6 +1,6 @@
 // Soak run (issue 10), a tool rather than a CI test (a 1500 s run takes minutes): simulates the
 // sports field with every paper fault mode in sequence and a 60 s GNSS outage
-// (inputs/soak_faults.yaml) into DIR/data unless it is there, then, in a fresh process (the
+// (soak_faults.yaml) into DIR/data unless it is there, then, in a fresh process (the
 // simulation's freed heap would hide growth), runs estimator::runDataset with integrity on
 // and samples the resident set size (VmRSS of /proc/self/status) every 100 GNSS epochs from the
 // runner's progress callback. Reports the peak (VmHWM, getrusage) and the growth of VmRSS after
@@ -44,7 +44,7 @@ struct Sample {
 int main(int argc, char** argv) {
   namespace fs = std::filesystem;
   double duration = 1500.0;
-  std::string faults = std::string(IMGIV_SOURCE_DIR) + "/tests/reliability/inputs/soak_faults.yaml";
+  std::string faults = std::string(IMGIV_SOURCE_DIR) + "/tests/reliability/soak_faults.yaml";
   fs::path dir = fs::temp_directory_path() / ("imgiv_soak_" + std::to_string(::getpid()));
   bool keep = false;
   for (int i = 1; i < argc; ++i) {
