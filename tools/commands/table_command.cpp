@@ -1,0 +1,354 @@
+// imgiv table: the paper's Table I (issue 8). Simulates the sports field in the six fault modes
+// of section V (or takes the datasets already in --datasets), runs the smoother with the
+// integrity monitor with and without exclusion, each run giving the fused PEB and the paper
+// variant's (eqs. 23–29) on the same solution (IntegrityOptions::paper_peb_alongside), and
+// prints Table I as Markdown with the paper's numbers beside ours, the before-FDE table, each
+// fault's detection and exclusion, false alarms against the expected count, and the checks of
+// the issue; writes table.md and table.json into --out.
+#include <boost/math/distributions/poisson.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "command_registry.h"
+#include "integrity_validation.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace val = imgiv::tools::validation;
+using imgiv::estimator::RunSummary;
+
+struct Opts {
+  std::string out = "out/table";
+  std::string datasets;  // default OUT/datasets
+  std::uint64_t seed = 1;
+  double duration = 1500.0;
+  int jobs = 1;
+  std::string modes = "all";
+  std::string schedule = "auto";
+  double time_budget = 1e3;
+};
+
+struct Run {
+  std::string mode;
+  bool exclusion = true;
+  fs::path dataset, out;
+  double t0 = 0;  // dataset start (GPS s)
+  RunSummary s;
+  double wall_s = 0;
+};
+
+std::string fixed(double x, int digits) {
+  if (!std::isfinite(x)) return "∞";
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(digits) << x;
+  return o.str();
+}
+
+std::string pct(double f) { return fixed(100.0 * f, 1); }
+
+// P(X ≥ k) for X ~ Poisson(mu): how surprising k false alarms are if the tests are calibrated.
+double poissonTail(int k, double mu) {
+  if (k <= 0) return 1.0;
+  if (mu <= 0) return 0.0;
+  return boost::math::cdf(boost::math::complement(boost::math::poisson_distribution<>(mu), k - 1));
+}
+
+std::string faultName(const imgiv::estimator::FaultWindow& f) {
+  std::string n = f.sensor;
+  if (!f.observable.empty()) n += "/" + f.observable;
+  for (const auto& s : f.satellites) n += " " + s;
+  return n;
+}
+
+int run(const Opts& o) {
+  const auto wall0 = std::chrono::steady_clock::now();
+  const std::vector<std::string> modes = val::parseModes(o.modes);
+  // The paper's faults end by 1130 s (sim/fault_schedule.cpp); shorter runs get short ones.
+  std::string schedule = o.schedule;
+  if (schedule == "auto") schedule = o.duration >= 1140.0 ? "paper" : "short";
+  const fs::path out(o.out);
+  const fs::path data_root = o.datasets.empty() ? out / "datasets" : fs::path(o.datasets);
+  fs::create_directories(out);
+  fs::create_directories(data_root);
+  std::mutex log_m;
+  auto log = [&](const std::string& line) {
+    std::lock_guard<std::mutex> lock(log_m);
+    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+    std::cerr << "[" << fixed(t, 0) << " s] " << line << std::endl;
+  };
+  log("imgiv table: " + std::to_string(modes.size()) + " modes, seed " + std::to_string(o.seed) + ", " +
+      fixed(o.duration, 0) + " s, fault schedule " + schedule +
+      (schedule == "short" ? " (one fault window per faulty sensor, from duration/2 for min(20 s, duration/6))" : " (the paper's, section V)") +
+      ", " + std::to_string(o.jobs) + " jobs, LM time budget " + fixed(o.time_budget, 3) + " s");
+
+  // Datasets.
+  val::runParallel(modes.size(), o.jobs, [&](std::size_t i) {
+    const std::string& m = modes[i];
+    std::string faults = m;
+    if (schedule == "short") {
+      const fs::path yaml = out / "faults" / (m + ".yaml");
+      fs::create_directories(yaml.parent_path());
+      std::ofstream(yaml) << val::shortFaultYaml(m, o.duration);
+      faults = yaml.string();
+    }
+    const auto t = std::chrono::steady_clock::now();
+    if (val::simulateIfMissing(data_root / m, faults, o.seed, o.duration))
+      log("simulated " + (data_root / m).string() + " in " +
+          fixed(std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count(), 1) + " s");
+    else
+      log("reusing " + (data_root / m).string());
+  });
+
+  // Runs: each mode with and without exclusion.
+  std::vector<Run> runs;
+  for (const std::string& m : modes)
+    for (bool ex : {true, false}) {
+      Run r;
+      r.mode = m;
+      r.exclusion = ex;
+      r.dataset = data_root / m;
+      r.out = out / "runs" / m / (ex ? "fde" : "no-fde");
+      runs.push_back(std::move(r));
+    }
+  val::runParallel(runs.size(), o.jobs, [&](std::size_t i) {
+    Run& r = runs[i];
+    r.t0 = val::datasetStartGps(r.dataset);
+    const auto t = std::chrono::steady_clock::now();
+    r.s = imgiv::estimator::runDataset(
+        val::integrityRun(r.dataset.string(), r.out.string(), o.duration, r.exclusion, o.time_budget));
+    r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+    const auto& in = r.s.integrity;
+    log("run " + r.mode + (r.exclusion ? " with" : " without") + " exclusion: " + fixed(r.wall_s, 0) + " s, H " +
+        fixed(r.s.smoother.h_mean, 2) + " m, HPEB fused " + fixed(in.hpeb_mean, 2) + " / paper " +
+        fixed(in.hpeb_paper_mean, 2) + " m, misleading " + std::to_string(in.misleading) + " / " +
+        std::to_string(in.misleading_paper) + " -> " + r.out.string());
+  });
+  auto find = [&](const std::string& m, bool ex) -> const Run& {
+    for (const Run& r : runs)
+      if (r.mode == m && r.exclusion == ex) return r;
+    throw std::logic_error("no run");
+  };
+
+  // Checks of the issue.
+  struct Check {
+    std::string what;
+    bool pass;
+    std::string detail;
+  };
+  std::vector<Check> checks;
+  {
+    int mis = 0, mis_p = 0;
+    std::string where;
+    for (const Run& r : runs) {
+      mis += r.s.integrity.misleading;
+      mis_p += r.s.integrity.misleading_paper;
+      if (r.s.integrity.misleading + r.s.integrity.misleading_paper)
+        where += " " + r.mode + (r.exclusion ? "/fde" : "/no-fde");
+    }
+    checks.push_back({"0 misleading epochs (HPE > HPEB), all runs, both PEB variants", mis + mis_p == 0,
+                      "fused " + std::to_string(mis) + ", paper variant " + std::to_string(mis_p) + where});
+    std::string low;
+    bool ok = true;
+    for (const std::string& m : modes) {
+      const auto& in = find(m, true).s.integrity;
+      if (in.availability < 0.99 || in.availability_paper < 0.99) {
+        ok = false;
+        low += " " + m + " " + pct(in.availability) + "/" + pct(in.availability_paper) + " %";
+      }
+    }
+    checks.push_back({"availability >= 99 % after exclusion at AL 6 m (fused / paper variant)", ok, low.empty() ? "all" : low});
+    ok = true;
+    std::string lat;
+    int n = 0;
+    for (const Run& r : runs)
+      for (const auto& f : r.s.integrity.faults) {
+        ++n;
+        if (!f.detected || f.latency_s > 1.0) {
+          ok = false;
+          lat += " " + r.mode + (r.exclusion ? "/fde " : "/no-fde ") + faultName(f.fault) + " " +
+                 (f.detected ? fixed(f.latency_s, 1) + " s" : "missed");
+        }
+      }
+    checks.push_back({"every injected fault detected within 1 s of its start", ok && n > 0,
+                      std::to_string(n) + " faults" + lat});
+    ok = true;
+    n = 0;
+    std::string sat;
+    for (const Run& r : runs)
+      if (r.exclusion)
+        for (const auto& f : r.s.integrity.faults)
+          if (f.fault.sensor == "gnss") {
+            ++n;
+            if (!f.right_satellite) {
+              ok = false;
+              sat += " " + r.mode;
+            }
+          }
+    if (n) checks.push_back({"the right satellite excluded in the GNSS modes", ok, std::to_string(n) + " GNSS faults" + sat});
+    // On the fault-free data: in a faulty mode, detections after the fault's end + 5 s are often
+    // its after-effects (without exclusion the corrupted rows stay in the window), listed in the
+    // false-alarm table but not tested here.
+    int fa = 0;
+    double exp = 0;
+    bool have_none = false;
+    for (const Run& r : runs)
+      if (r.mode == "none") {
+        have_none = true;
+        fa += r.s.integrity.false_alarms;
+        exp += r.s.integrity.expected_false_alarms;
+      }
+    const double tail = poissonTail(fa, exp);
+    if (have_none)
+      checks.push_back({"false alarms on the fault-free mode consistent with P_FA (P(X >= observed) >= 1 % for X ~ "
+                        "Poisson(expected), both runs)",
+                        tail >= 0.01, std::to_string(fa) + " observed, " + fixed(exp, 4) + " expected, P = " + fixed(tail, 4)});
+    ok = true;
+    std::string big;
+    for (const Run& r : runs)
+      if (!(r.s.integrity.hpeb_mean < r.s.integrity.hpeb_paper_mean)) {
+        ok = false;
+        big += " " + r.mode + (r.exclusion ? "/fde" : "/no-fde") + " (" + fixed(r.s.integrity.hpeb_mean, 2) + " vs " +
+               fixed(r.s.integrity.hpeb_paper_mean, 2) + ")";
+      }
+    checks.push_back({"fused average HPEB < paper variant's in every mode", ok, big.empty() ? "all" : big});
+  }
+
+  // Markdown.
+  std::ostringstream md;
+  md << "## Table I: after fault detection and exclusion (seed " << o.seed << ", " << fixed(o.duration, 0)
+     << " s, " << schedule << " fault schedule; AL 6 m, per-epoch P_HMI 1e-7, P_FA 1e-5, P_MD 1e-3)\n\n";
+  md << "| Fault mode | Paper | Avg H error (m) paper | ours | Avg HPEB (m) paper | ours fused | ours paper variant"
+        " | Availability (%) paper | ours fused | ours paper variant | Misleading fused / paper variant | Epochs |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const std::string& m : modes) {
+    const val::PaperMode* p = val::findPaperMode(m);
+    const Run& r = find(m, true);
+    const auto& in = r.s.integrity;
+    md << "| " << m << " | " << p->label << " | " << fixed(p->avg_error_m, 2) << " | " << fixed(r.s.smoother.h_mean, 2)
+       << " | " << fixed(p->avg_peb_m, 2) << " | " << fixed(in.hpeb_mean, 2) << " | " << fixed(in.hpeb_paper_mean, 2)
+       << " | " << fixed(p->availability_pct, 0) << " | " << pct(in.availability) << " | " << pct(in.availability_paper)
+       << " | " << in.misleading << " / " << in.misleading_paper << " | " << in.evaluated_epochs << " |\n";
+  }
+  md << "\n## Before exclusion (--no-exclusion; the paper's \"before FDE\" figures, no table in the paper)\n\n";
+  md << "| Fault mode | Avg H error (m) | Max H error (m) | Avg HPEB fused (m) | Avg HPEB paper variant (m) | Availability fused (%)"
+        " | paper variant (%) | Misleading fused / paper variant | Hazardous fused / paper variant |\n";
+  md << "|---|---|---|---|---|---|---|---|---|\n";
+  for (const std::string& m : modes) {
+    const Run& r = find(m, false);
+    const auto& in = r.s.integrity;
+    md << "| " << m << " | " << fixed(r.s.smoother.h_mean, 2) << " | " << fixed(r.s.smoother.h_max, 2) << " | "
+       << fixed(in.hpeb_mean, 2) << " | " << fixed(in.hpeb_paper_mean, 2) << " | " << pct(in.availability) << " | "
+       << pct(in.availability_paper) << " | " << in.misleading << " / " << in.misleading_paper << " | " << in.hazardous
+       << " / " << in.hazardous_paper << " |\n";
+  }
+  md << "\n## Detection and exclusion of each injected fault\n\n";
+  md << "| Fault mode | Run | Fault | Window (s from start) | Detected | Latency (s) | Excluded during [start, end + 5 s] | Right satellite |\n";
+  md << "|---|---|---|---|---|---|---|---|\n";
+  for (const Run& r : runs)
+    for (const auto& f : r.s.integrity.faults) {
+      std::string ex;
+      for (const auto& e : f.excluded) ex += (ex.empty() ? "" : ", ") + e;
+      if (ex.size() > 80) ex = ex.substr(0, 77) + "...";
+      md << "| " << r.mode << " | " << (r.exclusion ? "FDE" : "detection only") << " | " << faultName(f.fault) << " | "
+         << fixed(f.fault.start_s - r.t0, 0) << "–" << fixed(f.fault.end_s - r.t0, 0) << " | " << (f.detected ? "yes" : "**no**")
+         << " | " << (f.detected ? fixed(f.latency_s, 1) : "–") << " | " << (ex.empty() ? "–" : ex) << " | "
+         << (f.fault.sensor == "gnss" ? (f.right_satellite ? "yes" : "**no**") : "–") << " |\n";
+    }
+  md << "\n## False alarms (detections outside every fault window + 5 s)\n\n";
+  md << "| Fault mode | Run | Fault-free epochs | False alarms | Expected | P(X ≥ observed) |\n|---|---|---|---|---|---|\n";
+  for (const Run& r : runs) {
+    const auto& in = r.s.integrity;
+    md << "| " << r.mode << " | " << (r.exclusion ? "FDE" : "detection only") << " | " << in.fault_free_epochs << " | "
+       << in.false_alarms << " | " << fixed(in.expected_false_alarms, 4) << " | "
+       << fixed(poissonTail(in.false_alarms, in.expected_false_alarms), 3) << " |\n";
+  }
+  md << "\n## Checks (issue 8, \"Must show\")\n\n";
+  for (const Check& c : checks) md << "* " << (c.pass ? "PASS" : "**FAIL**") << " " << c.what << ": " << c.detail << "\n";
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  md << "\n" << runs.size() << " runs, " << o.jobs << " jobs, " << fixed(wall, 0) << " s wall.\n";
+  std::cout << md.str();
+  std::ofstream(out / "table.md") << md.str();
+
+  // JSON.
+  std::ostringstream js;
+  js << "{\n  \"seed\": " << o.seed << ", \"duration_s\": " << val::jsonNumber(o.duration) << ", \"schedule\": "
+     << val::jsonString(schedule) << ", \"time_budget_s\": " << val::jsonNumber(o.time_budget) << ", \"jobs\": " << o.jobs
+     << ", \"wall_time_s\": " << val::jsonNumber(wall) << ",\n  \"paper\": [";
+  for (std::size_t i = 0; i < modes.size(); ++i) {
+    const val::PaperMode* p = val::findPaperMode(modes[i]);
+    js << (i ? ", " : "") << "{\"mode\": " << val::jsonString(p->mode) << ", \"label\": " << val::jsonString(p->label)
+       << ", \"avg_error_m\": " << p->avg_error_m << ", \"avg_peb_m\": " << p->avg_peb_m << ", \"availability_pct\": "
+       << p->availability_pct << "}";
+  }
+  js << "],\n  \"runs\": [";
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const Run& r = runs[i];
+    const auto& in = r.s.integrity;
+    js << (i ? ",\n    " : "\n    ") << "{\"mode\": " << val::jsonString(r.mode) << ", \"exclusion\": " << (r.exclusion ? "true" : "false")
+       << ", \"dataset\": " << val::jsonString(r.dataset.string()) << ", \"out\": " << val::jsonString(r.out.string())
+       << ", \"wall_time_s\": " << val::jsonNumber(r.wall_s) << ", \"h_error_mean_m\": " << val::jsonNumber(r.s.smoother.h_mean)
+       << ", \"h_error_max_m\": " << val::jsonNumber(r.s.smoother.h_max) << ", \"evaluated_epochs\": " << in.evaluated_epochs
+       << ", \"fused\": {\"hpeb_mean_m\": " << val::jsonNumber(in.hpeb_mean) << ", \"availability\": " << val::jsonNumber(in.availability)
+       << ", \"misleading\": " << in.misleading << ", \"hazardous\": " << in.hazardous << "}, \"paper_variant\": {\"epochs\": "
+       << in.paper_epochs << ", \"hpeb_mean_m\": " << val::jsonNumber(in.hpeb_paper_mean) << ", \"availability\": "
+       << val::jsonNumber(in.availability_paper) << ", \"misleading\": " << in.misleading_paper << ", \"hazardous\": "
+       << in.hazardous_paper << "}, \"detections\": " << in.detections << ", \"exclusions\": " << in.excluded
+       << ", \"fault_free_epochs\": " << in.fault_free_epochs << ", \"false_alarms\": " << in.false_alarms
+       << ", \"expected_false_alarms\": " << val::jsonNumber(in.expected_false_alarms) << ", \"faults\": [";
+    for (std::size_t j = 0; j < in.faults.size(); ++j) {
+      const auto& f = in.faults[j];
+      js << (j ? ", " : "") << "{\"fault\": " << val::jsonString(faultName(f.fault)) << ", \"start_s\": "
+         << val::jsonNumber(f.fault.start_s - r.t0) << ", \"end_s\": " << val::jsonNumber(f.fault.end_s - r.t0)
+         << ", \"detected\": " << (f.detected ? "true" : "false") << ", \"latency_s\": "
+         << (f.detected ? val::jsonNumber(f.latency_s) : "null") << ", \"right_satellite\": "
+         << (f.right_satellite ? "true" : "false") << ", \"excluded\": [";
+      for (std::size_t q = 0; q < f.excluded.size(); ++q) js << (q ? ", " : "") << val::jsonString(f.excluded[q]);
+      js << "]}";
+    }
+    js << "]}";
+  }
+  js << "],\n  \"checks\": [";
+  for (std::size_t i = 0; i < checks.size(); ++i)
+    js << (i ? ",\n    " : "\n    ") << "{\"check\": " << val::jsonString(checks[i].what) << ", \"pass\": "
+       << (checks[i].pass ? "true" : "false") << ", \"detail\": " << val::jsonString(checks[i].detail) << "}";
+  js << "]\n}\n";
+  std::ofstream(out / "table.json") << js.str();
+  log("wrote " + (out / "table.md").string() + " and " + (out / "table.json").string());
+  return 0;
+}
+
+imgiv::tools::CommandRun setup(CLI::App& app) {
+  auto o = std::make_shared<Opts>();
+  app.add_option("--out", o->out, "output folder (table.md, table.json, runs/<mode>/{fde,no-fde}/)")->capture_default_str();
+  app.add_option("--datasets", o->datasets,
+                 "folder of datasets <mode>/ (one is simulated when missing; default OUT/datasets)");
+  app.add_option("--seed", o->seed, "simulation seed")->capture_default_str();
+  app.add_option("--duration", o->duration, "seconds of each run (the scenario is 1500 s)")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_option("--jobs", o->jobs, "runs in parallel (threads)")->capture_default_str()->check(CLI::Range(1, 64));
+  app.add_option("--modes", o->modes, "comma-separated modes (none,gnss,gnss+imu,vision,vision+imu,imu) or all")
+      ->capture_default_str();
+  app.add_option("--schedule", o->schedule,
+                 "faults: paper (section V's times), short (one window from duration/2), auto (paper when the "
+                 "run reaches 1140 s)")
+      ->check(CLI::IsMember({"auto", "paper", "short"}))->capture_default_str();
+  app.add_option("--time-budget", o->time_budget,
+                 "LM time budget per epoch [s] (large: the result does not depend on the machine's load)")
+      ->capture_default_str();
+  return [o] { return run(*o); };
+}
+
+const imgiv::tools::CommandRegistration kTable{"table", "The paper's Table I over the six fault modes", setup};
+
+}  // namespace
