@@ -44,7 +44,19 @@ struct ScenarioRun {
   int rinex_epochs = 0;  // observation epochs of obs.rnx within the run
 };
 
-inline std::string dataset() { return estimator::testing::simulatedDataset(kDuration, true); }
+/// The scenario's dataset, simulated once per test process and removed at its exit.
+inline std::string dataset() {
+  struct Cleanup {
+    std::string dir;
+    ~Cleanup() {
+      std::error_code ec;
+      if (!dir.empty()) std::filesystem::remove_all(dir, ec);
+    }
+  };
+  static Cleanup cleanup;
+  cleanup.dir = estimator::testing::simulatedDataset(kDuration, true);
+  return cleanup.dir;
+}
 
 /// GPS seconds of the scenario start (config.yaml dataset.start_t_ns).
 inline double startTime(const std::string& data) {
@@ -86,8 +98,9 @@ inline void print(const ScenarioRun& run, double from, double to) {
   for (const Row& w : run.rows)
     if (w.t_rel >= from && w.t_rel < to)
       std::cout << w.t_rel << " " << estimator::toString(w.r.status) << (w.r.keyframe ? " kf" : "   ") << " sats "
-                << w.r.satellites << " hpe " << w.hpe() << " hpeb " << w.r.integrity.hpeb << " | " << w.r.reason
-                << "\n";
+                << w.r.satellites << " hpe " << w.hpe() << " hpeb " << w.r.integrity.hpeb
+                << (w.r.integrity.available ? " available" : "") << " | " << w.r.reason
+                << (w.r.integrity.reason.empty() ? "" : " | integrity: " + w.r.integrity.reason) << "\n";
 }
 
 /// What every condition must give: the run goes to the end without an exception (the caller
