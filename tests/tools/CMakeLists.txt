@@ -1,0 +1,8 @@
+# The validation commands of issue 8 (imgiv montecarlo, imgiv table) run as a user runs them,
+# on a few seeds of a short scenario, and checked against an independent recount from the
+# epochs.csv they wrote and against Boost.Math directly.
+find_package(Boost REQUIRED)
+imgiv_add_test(NAME test_tools_validation SOURCES test_validation_commands.cpp
+               DEPENDS Boost::headers LABELS tools)
+target_compile_definitions(test_tools_validation PRIVATE IMGIV_BINARY="$<TARGET_FILE:imgiv>")
+add_dependencies(test_tools_validation imgiv)

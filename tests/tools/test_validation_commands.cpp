@@ -1,0 +1,186 @@
+// imgiv montecarlo and imgiv table run as a user runs them (the imgiv binary, a few seeds of a
+// short sports field), checked against an independent recount of HPE > HPEB and of the
+// availability from the epochs.csv files they wrote, and the Clopper-Pearson bound against
+// Boost.Math computed another way (the incomplete-beta inverse, and the defining binomial tail).
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include <boost/math/distributions/binomial.hpp>
+#include <boost/math/special_functions/beta.hpp>
+#include <boost/property_tree/json_parser.hpp>
+#include <boost/property_tree/ptree.hpp>
+#include <gtest/gtest.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+using boost::property_tree::ptree;
+
+// One row of a CSV split at commas outside double quotes.
+std::vector<std::string> splitCsv(const std::string& line) {
+  std::vector<std::string> out(1);
+  bool quoted = false;
+  for (char c : line) {
+    if (c == '"') quoted = !quoted;
+    else if (c == ',' && !quoted) out.emplace_back();
+    else out.back() += c;
+  }
+  return out;
+}
+
+struct Recount {
+  long long epochs = 0, misleading = 0, available = 0, misleading_paper = 0, available_paper = 0;
+  double hpeb_sum = 0;
+  long long hpeb_n = 0;
+};
+
+double number(const std::string& s) {
+  if (s == "inf") return INFINITY;
+  return std::stod(s);
+}
+
+// Epochs with an integrity evaluation and a truth (HPE): HPE > HPEB counted from the columns.
+Recount recount(const fs::path& csv) {
+  std::ifstream in(csv);
+  EXPECT_TRUE(in.good()) << csv;
+  std::string line;
+  std::getline(in, line);
+  const std::vector<std::string> header = splitCsv(line);
+  std::map<std::string, std::size_t> col;
+  for (std::size_t i = 0; i < header.size(); ++i) col[header[i]] = i;
+  for (const char* c : {"integrity_evaluated", "hpe", "hpeb", "available"}) EXPECT_TRUE(col.count(c)) << c;
+  const bool paper = col.count("hpeb_paper") > 0;
+  Recount r;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> f = splitCsv(line);
+    if (f.size() != header.size()) {
+      ADD_FAILURE() << csv << ": row with " << f.size() << " fields, header " << header.size();
+      continue;
+    }
+    if (f[col["integrity_evaluated"]] != "1" || f[col["hpe"]].empty()) continue;
+    const double hpe = number(f[col["hpe"]]), hpeb = number(f[col["hpeb"]]);
+    ++r.epochs;
+    r.misleading += hpe > hpeb;
+    r.available += f[col["available"]] == "1";
+    if (std::isfinite(hpeb)) {
+      r.hpeb_sum += hpeb;
+      ++r.hpeb_n;
+    }
+    if (paper && !f[col["hpeb_paper"]].empty()) {
+      r.misleading_paper += hpe > number(f[col["hpeb_paper"]]);
+      r.available_paper += f[col["available_paper"]] == "1";
+    }
+  }
+  return r;
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("imgiv_tools_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
+int imgiv(const std::string& args, const fs::path& log) {
+  const std::string cmd = std::string(IMGIV_BINARY) + " " + args + " > " + log.string() + " 2>&1";
+  return std::system(cmd.c_str());
+}
+
+// Two seeds of a 40 s run of two modes, detection only (so that the IMU step, not excluded,
+// can drive the solution away and give epochs with HPE > HPEB to count), at the command's
+// testable risk. Every per-seed and per-mode count must equal the recount from epochs.csv,
+// and the bound must be Boost's beta quantile of the recount.
+TEST(MonteCarloCommand, CountsAndBoundMatchAnIndependentRecount) {
+  const fs::path out = scratch("montecarlo");
+  ASSERT_EQ(imgiv("montecarlo --seeds 1:3 --duration 40 --modes gnss,imu --no-exclusion --jobs 2 --out " + out.string(),
+                  out.string() + ".log"),
+            0)
+      << std::ifstream(out.string() + ".log").rdbuf();
+  ptree pt;
+  boost::property_tree::read_json((out / "montecarlo.json").string(), pt);
+  const double risk = pt.get<double>("config.allocated_horizontal_risk");
+  EXPECT_DOUBLE_EQ(risk, 0.5 * 1e-3);  // horizontal half of P_HMI = 1e-3 (the paper's split)
+  std::map<std::string, Recount> per_mode;
+  int seeds = 0;
+  for (const auto& [k, r] : pt.get_child("per_seed")) {
+    ++seeds;
+    const Recount c = recount(fs::path(r.get<std::string>("out")) / "epochs.csv");
+    EXPECT_GT(c.epochs, 30) << r.get<std::string>("out");
+    EXPECT_EQ(r.get<long long>("epochs"), c.epochs);
+    EXPECT_EQ(r.get<long long>("misleading"), c.misleading);
+    EXPECT_EQ(r.get<long long>("available"), c.available);
+    EXPECT_EQ(r.get<int>("faults"), r.get<std::string>("mode") == "imu" ? 2 : 1);  // accelerometer + gyroscope
+    Recount& m = per_mode[r.get<std::string>("mode")];
+    m.epochs += c.epochs;
+    m.misleading += c.misleading;
+  }
+  EXPECT_EQ(seeds, 4);
+  int modes = 0;
+  for (const auto& [k, m] : pt.get_child("modes")) {
+    ++modes;
+    const Recount& c = per_mode.at(m.get<std::string>("mode"));
+    const long long n = m.get<long long>("epochs"), x = m.get<long long>("misleading");
+    EXPECT_EQ(n, c.epochs);
+    EXPECT_EQ(x, c.misleading);
+    const double rate = static_cast<double>(c.misleading) / static_cast<double>(c.epochs);
+    EXPECT_NEAR(m.get<double>("rate"), rate, 1e-9 * rate);  // JSON keeps 10 digits
+    // One-sided 95 % Clopper-Pearson: the p with P(X ≤ x | n, p) = 0.05.
+    const double upper = boost::math::ibeta_inv(static_cast<double>(c.misleading + 1),
+                                                static_cast<double>(c.epochs - c.misleading), 0.95);
+    EXPECT_NEAR(m.get<double>("upper_bound"), upper, 1e-8 * upper);
+    const boost::math::binomial_distribution<> at_bound(static_cast<double>(n), upper);
+    EXPECT_NEAR(boost::math::cdf(at_bound, static_cast<double>(x)), 0.05, 1e-6);
+    EXPECT_EQ(m.get<bool>("pass"), upper <= risk);
+    std::cout << m.get<std::string>("mode") << ": " << x << " of " << n << " epochs HPE > HPEB, bound " << upper << "\n";
+  }
+  EXPECT_EQ(modes, 2);
+  fs::remove_all(out);
+  fs::remove(out.string() + ".log");
+}
+
+// Table I on one mode (a 40 s run with the GNSS step): table.json's misleading counts,
+// availabilities and mean HPEB of both PEB variants equal the recount from each run's epochs.csv,
+// and the paper's Table I numbers for the mode are the ones printed beside ours.
+TEST(TableCommand, JsonMatchesTheRunsEpochsCsv) {
+  const fs::path out = scratch("table");
+  ASSERT_EQ(imgiv("table --modes gnss --duration 40 --jobs 2 --out " + out.string(), out.string() + ".log"), 0)
+      << std::ifstream(out.string() + ".log").rdbuf();
+  ptree pt;
+  boost::property_tree::read_json((out / "table.json").string(), pt);
+  EXPECT_EQ(pt.get<std::string>("schedule"), "short");
+  const ptree& paper = pt.get_child("paper").front().second;
+  EXPECT_EQ(paper.get<std::string>("mode"), "gnss");
+  EXPECT_DOUBLE_EQ(paper.get<double>("avg_error_m"), 0.65);  // Table I, GNSS column
+  EXPECT_DOUBLE_EQ(paper.get<double>("avg_peb_m"), 3.50);
+  int runs = 0;
+  for (const auto& [k, r] : pt.get_child("runs")) {
+    ++runs;
+    const Recount c = recount(fs::path(r.get<std::string>("out")) / "epochs.csv");
+    ASSERT_GT(c.epochs, 30);
+    EXPECT_EQ(r.get<long long>("evaluated_epochs"), c.epochs);
+    EXPECT_EQ(r.get<long long>("fused.misleading"), c.misleading);
+    EXPECT_EQ(r.get<long long>("paper_variant.misleading"), c.misleading_paper);
+    EXPECT_NEAR(r.get<double>("fused.availability"), static_cast<double>(c.available) / c.epochs, 1e-9);
+    EXPECT_NEAR(r.get<double>("paper_variant.availability"), static_cast<double>(c.available_paper) / c.epochs, 1e-9);
+    EXPECT_NEAR(r.get<double>("fused.hpeb_mean_m"), c.hpeb_sum / static_cast<double>(c.hpeb_n), 1e-6);
+    // The GNSS step is in the run and was looked for.
+    ASSERT_EQ(r.get_child("faults").size(), 1u);
+    EXPECT_NEAR(r.get_child("faults").front().second.get<double>("start_s"), 20.0, 1e-6);
+  }
+  EXPECT_EQ(runs, 2);  // with and without exclusion
+  std::ifstream md(out / "table.md");
+  std::stringstream text;
+  text << md.rdbuf();
+  EXPECT_NE(text.str().find("| gnss | GĪV̄ | 0.65 |"), std::string::npos) << text.str();
+  fs::remove_all(out);
+  fs::remove(out.string() + ".log");
+}
+
+}  // namespace
