@@ -1,0 +1,212 @@
+#!/usr/bin/python3
+"""Integrity figures from an `imgiv run --integrity` epochs.csv (issue 8).
+
+(a) HPE and HPEB over time with the injected fault windows shaded and the alert limit, in the
+    style of the paper's Figs. 4-12 (the paper variant's HPEB dashed when the run has it:
+    `imgiv run --peb both`, or every run of `imgiv table`);
+(b) a Stanford diagram: 2-D histogram of (HPE, HPEB) over the epochs with an integrity
+    evaluation, the diagonal and the AL lines, and the count of each region among the epochs
+    the monitor declared available (`available`: HPEB < AL and no fault left detected):
+      nominal                HPE <= HPEB <  AL
+      misleading             HPEB < HPE  <  AL
+      hazardously misleading HPEB <  AL <= HPE
+      unavailable            not available (HPEB >= AL, or an alarm: a fault detected and not
+                             excluded); HPE > HPEB among them counted apart
+    (the runner's `misleading` column is HPE > HPEB whatever the availability; `hazardous` is
+    HPE > AL >= HPEB).
+
+Usage: tools/plot_integrity.py RUN/epochs.csv [--faults DATASET/faults.yaml] [--al 6]
+                               [--out PREFIX] [--title TEXT]
+Writes PREFIX_timeseries.png and PREFIX_stanford.png (default PREFIX: RUN/integrity) and
+prints their paths.
+"""
+import argparse
+import csv
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import yaml  # noqa: E402
+from matplotlib.colors import LogNorm  # noqa: E402
+
+
+def number(s):
+    if s is None or s == "":
+        return math.nan
+    if s in ("inf", "+inf"):
+        return math.inf
+    return float(s)
+
+
+def read_epochs(path):
+    with open(path, newline="") as f:
+        reader = csv.DictReader(f)
+        need = {"t_gps_s", "integrity_evaluated", "hpeb"}
+        missing = need - set(reader.fieldnames or [])
+        if missing:
+            sys.exit(f"{path}: not an `imgiv run --integrity` epochs.csv (missing {', '.join(sorted(missing))})")
+        if "hpe" not in reader.fieldnames:
+            sys.exit(f"{path}: no hpe column (the dataset has no groundtruth.csv)")
+        rows = list(reader)
+    cols = {}
+    for name in ("t_gps_s", "hpe", "hpeb", "hpeb_paper"):
+        cols[name] = np.array([number(r.get(name)) for r in rows])
+    cols["evaluated"] = np.array([r["integrity_evaluated"] == "1" for r in rows])
+    cols["available"] = np.array([r.get("available") == "1" for r in rows])
+    cols["available_paper"] = np.array([r.get("available_paper") == "1" for r in rows])
+    cols["has_paper"] = "hpeb_paper" in reader.fieldnames
+    return cols
+
+
+def read_faults(path):
+    """Fault windows [(label, start_gps_s, end_gps_s)] and the dataset's start (GPS s) or None."""
+    if not path:
+        return [], None
+    try:
+        with open(path) as f:
+            y = yaml.safe_load(f) or {}
+    except (OSError, yaml.YAMLError) as e:
+        sys.exit(f"{path}: {e}")
+    start = y.get("start_t_ns")
+    start = start * 1e-9 if start is not None else None
+    out = []
+    for i, fl in enumerate(y.get("faults") or []):
+        try:
+            label = fl["sensor"]
+            extra = fl.get("observable") or fl.get("component")
+            if extra:
+                label += "/" + str(extra)
+            if fl.get("satellites"):
+                label += " " + " ".join(fl["satellites"])
+            out.append((label, float(fl["start_gps_s"]), float(fl["end_gps_s"])))
+        except (KeyError, TypeError, ValueError) as e:
+            sys.exit(f"{path}: faults[{i}]: missing or bad field {e}")
+    return out, start
+
+
+def stanford_counts(hpe, hpeb, available, al):
+    av = available & (hpeb < al)
+    nominal = np.sum(av & (hpe <= hpeb))
+    misleading = np.sum(av & (hpeb < hpe) & (hpe < al))
+    hazardous = np.sum(av & (hpe >= al))
+    unavailable = np.sum(~av)
+    unavailable_mi = np.sum(~av & (hpe > hpeb))
+    return int(nominal), int(misleading), int(hazardous), int(unavailable), int(unavailable_mi)
+
+
+def plot_timeseries(ep, faults, t0, al, title, path):
+    t = ep["t_gps_s"] - t0
+    ev = ep["evaluated"]
+    fig, ax = plt.subplots(figsize=(10, 4.2))
+    colours = plt.cm.Set2.colors
+    windows = {}  # faults of the same window (accelerometer + gyroscope) shaded once
+    for label, a, b in faults:
+        windows.setdefault((a, b), []).append(label)
+    seen = {}
+    for (a, b), labels in sorted(windows.items()):
+        label = " + ".join(labels)
+        c = seen.get(label, colours[len(seen) % len(colours)])
+        ax.axvspan(a - t0, b - t0, color=c, alpha=0.3, lw=0, label=None if label in seen else f"fault: {label}")
+        seen[label] = c
+    ax.plot(t, ep["hpe"], color="tab:blue", lw=0.8, label="HPE")
+    hpeb = np.where(ev, ep["hpeb"], np.nan)
+    finite = np.isfinite(hpeb)
+    ax.plot(t[ev], np.where(finite, hpeb, np.nan)[ev], color="tab:red", lw=1.0, label="HPEB (fused)")
+    if ep["has_paper"]:
+        hp = np.where(ev, ep["hpeb_paper"], np.nan)
+        ax.plot(t[ev], np.where(np.isfinite(hp), hp, np.nan)[ev], color="tab:purple", lw=0.9, ls="--",
+                label="HPEB (paper variant)")
+    inf_t = t[ev & ~np.isfinite(ep["hpeb"])]
+    top = max(2.0 * al, np.nanmax(np.where(np.isfinite(ep["hpe"]), ep["hpe"], np.nan)) * 1.05 if np.any(np.isfinite(ep["hpe"])) else al)
+    top = min(top, 10.0 * al)
+    if inf_t.size:
+        ax.plot(inf_t, np.full(inf_t.shape, top * 0.98), "|", color="grey", ms=6, label="HPEB ∞ (unavailable)")
+    mis = ev & (ep["hpe"] > ep["hpeb"])
+    if np.any(mis):
+        ax.plot(t[mis], np.minimum(ep["hpe"][mis], top * 0.98), "x", color="black", ms=4,
+                label=f"HPE > HPEB ({int(mis.sum())})")
+    ax.axhline(al, color="k", ls=":", lw=1, label=f"AL {al:g} m")
+    ax.set_ylim(0, top)
+    ax.set_xlim(np.nanmin(t), np.nanmax(t))
+    ax.set_xlabel("time since the start of the dataset [s]" if t0 != ep["t_gps_s"][0] else "time [s]")
+    ax.set_ylabel("horizontal [m]")
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="upper right", fontsize=8, ncol=2)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def plot_stanford(ep, al, title, path, variant="hpeb"):
+    ev = ep["evaluated"] & np.isfinite(ep["hpe"])
+    hpe = ep["hpe"][ev]
+    hpeb = ep[variant][ev]
+    available = ep["available_paper" if variant == "hpeb_paper" else "available"][ev]
+    lim = 2.5 * al
+    n_bins = 100
+    # Clip into the last bin so that every epoch is drawn (∞ bounds and large errors at the edge).
+    x = np.minimum(hpe, lim * (1 - 1e-9))
+    y = np.minimum(np.where(np.isnan(hpeb), lim, hpeb), lim * (1 - 1e-9))
+    fig, ax = plt.subplots(figsize=(6.4, 5.6))
+    if hpe.size:
+        h = ax.hist2d(x, y, bins=n_bins, range=[[0, lim], [0, lim]], norm=LogNorm(), cmap="viridis", cmin=1)
+        fig.colorbar(h[3], ax=ax, label="epochs")
+    ax.plot([0, lim], [0, lim], "k-", lw=0.8)
+    ax.axvline(al, color="k", ls=":", lw=1)
+    ax.axhline(al, color="k", ls=":", lw=1)
+    nom, mis, haz, una, una_mi = stanford_counts(hpe, hpeb, available, al)
+    box = dict(boxstyle="round", fc="white", alpha=0.8)
+    ax.text(0.3 * al, 0.75 * al, f"nominal\n{nom}", ha="center", fontsize=9, bbox=box)
+    ax.text(0.75 * al, 0.3 * al, f"misleading\n{mis}", ha="center", fontsize=9, bbox=box)
+    ax.text(1.7 * al, 0.5 * al, f"hazardously\nmisleading\n{haz}", ha="center", fontsize=9, bbox=box)
+    ax.text(0.9 * al, 1.9 * al, f"unavailable or alarm\n{una} (of which HPE > HPEB: {una_mi})", ha="center",
+            fontsize=9, bbox=box)
+    ax.set_xlim(0, lim)
+    ax.set_ylim(0, lim)
+    ax.set_xlabel("HPE [m]")
+    ax.set_ylabel(("HPEB, paper variant" if variant == "hpeb_paper" else "HPEB (fused)") + " [m]")
+    ax.set_title(f"{title}\n{hpe.size} epochs; values beyond {lim:g} m drawn at the edge", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return nom, mis, haz, una, una_mi
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("epochs_csv")
+    ap.add_argument("--faults", help="the dataset's faults.yaml (shades the fault windows)")
+    ap.add_argument("--al", type=float, default=6.0, help="horizontal alert limit [m] (default 6)")
+    ap.add_argument("--out", help="output prefix (default: the run folder's integrity)")
+    ap.add_argument("--title", default=None)
+    a = ap.parse_args()
+    ep = read_epochs(a.epochs_csv)
+    if not np.any(ep["evaluated"]):
+        sys.exit(f"{a.epochs_csv}: no epoch with an integrity evaluation")
+    faults, start = read_faults(a.faults)
+    t0 = start if start is not None else ep["t_gps_s"][0]
+    prefix = a.out or os.path.join(os.path.dirname(os.path.abspath(a.epochs_csv)), "integrity")
+    title = a.title or os.path.relpath(os.path.dirname(os.path.abspath(a.epochs_csv)))
+    ts = prefix + "_timeseries.png"
+    st = prefix + "_stanford.png"
+    plot_timeseries(ep, faults, t0, a.al, title, ts)
+    counts = plot_stanford(ep, a.al, title, st)
+    print(ts)
+    print(st)
+    if ep["has_paper"]:
+        stp = prefix + "_stanford_paper.png"
+        plot_stanford(ep, a.al, title, stp, "hpeb_paper")
+        print(stp)
+    nom, mis, haz, una, una_mi = counts
+    print(f"  Stanford (fused, AL {a.al:g} m): nominal {nom}, misleading {mis}, hazardously misleading {haz}, "
+          f"unavailable or alarm {una} (HPE > HPEB among them: {una_mi})", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
