@@ -125,14 +125,14 @@ std::string toJson(const RunSummary& s) {
     o << ",\n  \"integrity\": {\"evaluated_epochs\": " << i.evaluated_epochs << ", \"available_epochs\": "
       << i.available_epochs << ", \"availability\": " << i.availability << ", \"hpeb_mean\": " << i.hpeb_mean
       << ", \"vpeb_mean\": " << i.vpeb_mean << ", \"hpe_mean\": " << i.hpe_mean << ", \"misleading\": "
-      << i.misleading << ", \"hazardous\": " << i.hazardous << ", \"detections\": " << i.detections
+      << i.misleading << ", \"misleading_available\": " << i.misleading_available << ", \"hazardous\": " << i.hazardous << ", \"detections\": " << i.detections
       << ", \"exclusions\": " << i.excluded << ", \"fault_free_epochs\": " << i.fault_free_epochs
       << ", \"false_alarms\": " << i.false_alarms << ", \"expected_false_alarms\": " << i.expected_false_alarms;
     if (i.paper_alongside)
       o << ",\n    \"paper_variant\": {\"epochs\": " << i.paper_epochs << ", \"available_epochs\": "
         << i.available_paper_epochs << ", \"availability\": " << i.availability_paper << ", \"hpeb_mean\": "
         << i.hpeb_paper_mean << ", \"vpeb_mean\": " << i.vpeb_paper_mean << ", \"misleading\": " << i.misleading_paper
-        << ", \"hazardous\": " << i.hazardous_paper << "}";
+        << ", \"misleading_available\": " << i.misleading_paper_available << ", \"hazardous\": " << i.hazardous_paper << "}";
     o << ",\n    \"mode_hpeb_mean\": {";
     bool first = true;
     for (const auto& [m, v] : i.mode_hpeb_mean) {

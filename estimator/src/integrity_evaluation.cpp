@@ -105,6 +105,7 @@ IntegritySummary IntegrityAccumulator::finish(const std::vector<FaultWindow>& fa
     if (std::isfinite(r.vpeb)) { vpeb_sum += r.vpeb; ++vpeb_n; }
     if (r.hpe >= 0) { hpe_sum += r.hpe; ++hpe_n; }
     s.misleading += r.misleading;
+    s.misleading_available += r.misleading && r.available;
     s.hazardous += r.hazardous;
     if (r.paper_evaluated) {
       ++s.paper_epochs;
@@ -113,6 +114,7 @@ IntegritySummary IntegrityAccumulator::finish(const std::vector<FaultWindow>& fa
       if (std::isfinite(r.vpeb_paper)) { vpeb_paper_sum += r.vpeb_paper; ++vpeb_paper_n; }
       if (r.hpe >= 0) {
         s.misleading_paper += r.hpe > r.hpeb_paper;
+        s.misleading_paper_available += r.hpe > r.hpeb_paper && r.available_paper;
         s.hazardous_paper += r.hpe > options.hal_m && options.hal_m >= r.hpeb_paper;
       }
     }

@@ -31,6 +31,7 @@ struct IntegritySummary {
   double hpeb_mean = 0.0, vpeb_mean = 0.0;  // over evaluated epochs with a finite bound
   double hpe_mean = 0.0;               // over the evaluated epochs with truth
   int misleading = 0;                  // HPE > HPEB
+  int misleading_available = 0;        // of those, epochs declared available (no alarm, HPEB < HAL)
   int hazardous = 0;                   // HPE > HAL ≥ HPEB
   int detections = 0;                  // epochs whose first test failed
   int excluded = 0;                    // exclusions made
@@ -45,6 +46,7 @@ struct IntegritySummary {
   double availability_paper = 0.0;     // available_paper / evaluated
   double hpeb_paper_mean = 0.0, vpeb_paper_mean = 0.0;  // finite bounds only
   int misleading_paper = 0;            // HPE > HPEB_paper
+  int misleading_paper_available = 0;  // of those, available in the paper variant
   int hazardous_paper = 0;             // HPE > HAL ≥ HPEB_paper
   std::vector<FaultDetectionReport> faults;
 };
