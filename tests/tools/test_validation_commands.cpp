@@ -37,7 +37,8 @@ std::vector<std::string> splitCsv(const std::string& line) {
 }
 
 struct Recount {
-  long long epochs = 0, misleading = 0, available = 0, misleading_paper = 0, available_paper = 0;
+  long long epochs = 0, misleading = 0, misleading_available = 0, available = 0, misleading_paper = 0,
+            available_paper = 0;
   double hpeb_sum = 0;
   long long hpeb_n = 0;
 };
@@ -70,6 +71,7 @@ Recount recount(const fs::path& csv) {
     ++r.epochs;
     r.misleading += hpe > hpeb;
     r.available += f[col["available"]] == "1";
+    r.misleading_available += hpe > hpeb && f[col["available"]] == "1";
     if (std::isfinite(hpeb)) {
       r.hpeb_sum += hpeb;
       ++r.hpeb_n;
@@ -116,6 +118,7 @@ TEST(MonteCarloCommand, CountsAndBoundMatchAnIndependentRecount) {
     EXPECT_EQ(r.get<long long>("epochs"), c.epochs);
     EXPECT_EQ(r.get<long long>("misleading"), c.misleading);
     EXPECT_EQ(r.get<long long>("available"), c.available);
+    EXPECT_EQ(r.get<long long>("misleading_available"), c.misleading_available);
     EXPECT_EQ(r.get<int>("faults"), r.get<std::string>("mode") == "imu" ? 2 : 1);  // accelerometer + gyroscope
     Recount& m = per_mode[r.get<std::string>("mode")];
     m.epochs += c.epochs;
@@ -166,6 +169,7 @@ TEST(TableCommand, JsonMatchesTheRunsEpochsCsv) {
     ASSERT_GT(c.epochs, 30);
     EXPECT_EQ(r.get<long long>("evaluated_epochs"), c.epochs);
     EXPECT_EQ(r.get<long long>("fused.misleading"), c.misleading);
+    EXPECT_EQ(r.get<long long>("fused.misleading_available"), c.misleading_available);
     EXPECT_EQ(r.get<long long>("paper_variant.misleading"), c.misleading_paper);
     EXPECT_NEAR(r.get<double>("fused.availability"), static_cast<double>(c.available) / c.epochs, 1e-9);
     EXPECT_NEAR(r.get<double>("paper_variant.availability"), static_cast<double>(c.available_paper) / c.epochs, 1e-9);

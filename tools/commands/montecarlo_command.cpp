@@ -56,7 +56,7 @@ struct Config {
 struct SeedResult {
   std::string mode;
   std::uint64_t seed = 0;
-  long long epochs = 0, misleading = 0, hazardous = 0, available = 0;
+  long long epochs = 0, misleading = 0, misleading_available = 0, hazardous = 0, available = 0;
   int faults = 0, detected = 0;
   double hpeb_mean = 0, hpe_mean = 0, wall_s = 0;
   std::string out;
@@ -78,13 +78,14 @@ std::string toJson(const Config& c, const std::vector<std::string>& modes, const
      << ", \"allocated_horizontal_risk\": " << val::jsonNumber(c.allocatedHorizontal()) << "},\n  \"modes\": [";
   bool first = true;
   for (const std::string& m : modes) {
-    long long n = 0, k = 0, h = 0, a = 0;
+    long long n = 0, k = 0, ka = 0, h = 0, a = 0;
     int seeds = 0, faults = 0, detected = 0;
     for (const SeedResult& r : results)
       if (r.mode == m) {
         ++seeds;
         n += r.epochs;
         k += r.misleading;
+        ka += r.misleading_available;
         h += r.hazardous;
         a += r.available;
         faults += r.faults;
@@ -93,7 +94,8 @@ std::string toJson(const Config& c, const std::vector<std::string>& modes, const
     if (!seeds) continue;
     const double upper = val::clopperPearsonUpper(k, n, c.confidence);
     js << (first ? "\n    " : ",\n    ") << "{\"mode\": " << val::jsonString(m) << ", \"seeds\": " << seeds
-       << ", \"epochs\": " << n << ", \"misleading\": " << k << ", \"hazardous\": " << h << ", \"rate\": "
+       << ", \"epochs\": " << n << ", \"misleading\": " << k << ", \"misleading_available\": " << ka
+       << ", \"hazardous\": " << h << ", \"rate\": "
        << val::jsonNumber(n ? static_cast<double>(k) / static_cast<double>(n) : 0.0) << ", \"upper_bound\": "
        << val::jsonNumber(upper) << ", \"allocated_risk\": " << val::jsonNumber(c.allocatedHorizontal())
        << ", \"pass\": " << (upper <= c.allocatedHorizontal() ? "true" : "false") << ", \"availability\": "
@@ -105,7 +107,8 @@ std::string toJson(const Config& c, const std::vector<std::string>& modes, const
   for (std::size_t i = 0; i < results.size(); ++i) {
     const SeedResult& r = results[i];
     js << (i ? ",\n    " : "\n    ") << "{\"mode\": " << val::jsonString(r.mode) << ", \"seed\": " << r.seed
-       << ", \"epochs\": " << r.epochs << ", \"misleading\": " << r.misleading << ", \"hazardous\": " << r.hazardous
+       << ", \"epochs\": " << r.epochs << ", \"misleading\": " << r.misleading << ", \"misleading_available\": "
+       << r.misleading_available << ", \"hazardous\": " << r.hazardous
        << ", \"available\": " << r.available << ", \"faults\": " << r.faults << ", \"faults_detected\": " << r.detected
        << ", \"hpeb_mean_m\": " << val::jsonNumber(r.hpeb_mean) << ", \"hpe_mean_m\": " << val::jsonNumber(r.hpe_mean)
        << ", \"wall_time_s\": " << val::jsonNumber(r.wall_s) << ", \"out\": " << val::jsonString(r.out) << "}";
@@ -119,16 +122,17 @@ void printTable(const Config& c, const std::vector<std::string>& modes, const st
             << fmt(c.p_md) << ", P_FA " << fmt(c.p_fa) << (c.exclusion ? ", with exclusion" : ", detection only")
             << "; one-sided " << fmt(100 * c.confidence) << " % Clopper-Pearson bound against the allocated horizontal risk "
             << fmt(c.allocatedHorizontal()) << "\n\n";
-  std::cout << "| Mode | Seeds | Epochs | HPE > HPEB | Rate | Upper bound | Allocated | Pass | Hazardous | Availability (%) | Faults detected |\n";
+  std::cout << "| Mode | Seeds | Epochs | HPE > HPEB (of which available) | Rate | Upper bound | Allocated | Pass | Hazardous | Availability (%) | Faults detected |\n";
   std::cout << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const std::string& m : modes) {
-    long long n = 0, k = 0, h = 0, a = 0;
+    long long n = 0, k = 0, ka = 0, h = 0, a = 0;
     int seeds = 0, faults = 0, detected = 0;
     for (const SeedResult& r : results)
       if (r.mode == m) {
         ++seeds;
         n += r.epochs;
         k += r.misleading;
+        ka += r.misleading_available;
         h += r.hazardous;
         a += r.available;
         faults += r.faults;
@@ -136,7 +140,7 @@ void printTable(const Config& c, const std::vector<std::string>& modes, const st
       }
     if (!seeds) continue;
     const double upper = val::clopperPearsonUpper(k, n, c.confidence);
-    std::cout << "| " << m << " | " << seeds << " | " << n << " | " << k << " | " << fmt(n ? double(k) / double(n) : 0.0, 3)
+    std::cout << "| " << m << " | " << seeds << " | " << n << " | " << k << " (" << ka << ") | " << fmt(n ? double(k) / double(n) : 0.0, 3)
               << " | " << fmt(upper, 3) << " | " << fmt(c.allocatedHorizontal(), 3) << " | "
               << (upper <= c.allocatedHorizontal() ? "pass" : "**fail**") << " | " << h << " | "
               << fmt(n ? 100.0 * double(a) / double(n) : 0.0, 4) << " | " << detected << " / " << faults << " |\n";
@@ -172,6 +176,7 @@ std::vector<SeedResult> readShard(const std::string& path, Config* config) {
       s.seed = r.get<std::uint64_t>("seed");
       s.epochs = r.get<long long>("epochs");
       s.misleading = r.get<long long>("misleading");
+      s.misleading_available = r.get<long long>("misleading_available");
       s.hazardous = r.get<long long>("hazardous");
       s.available = r.get<long long>("available");
       s.faults = r.get<int>("faults");
@@ -262,6 +267,7 @@ int run(const Opts& o) {
     const auto& in = s.integrity;
     r.epochs = in.evaluated_epochs;
     r.misleading = in.misleading;
+    r.misleading_available = in.misleading_available;
     r.hazardous = in.hazardous;
     r.available = in.available_epochs;
     r.hpeb_mean = in.hpeb_mean;

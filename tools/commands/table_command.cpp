@@ -158,6 +158,14 @@ int run(const Opts& o) {
     }
     checks.push_back({"0 misleading epochs (HPE > HPEB), all runs, both PEB variants", mis + mis_p == 0,
                       "fused " + std::to_string(mis) + ", paper variant " + std::to_string(mis_p) + where});
+    int mis_a = 0, mis_pa = 0;
+    for (const Run& r : runs) {
+      mis_a += r.s.integrity.misleading_available;
+      mis_pa += r.s.integrity.misleading_paper_available;
+    }
+    checks.push_back({"0 misleading epochs among those declared available (no alarm, HPEB < AL), all runs",
+                      mis_a + mis_pa == 0,
+                      "fused " + std::to_string(mis_a) + ", paper variant " + std::to_string(mis_pa)});
     std::string low;
     bool ok = true;
     for (const std::string& m : modes) {
@@ -229,7 +237,7 @@ int run(const Opts& o) {
   md << "## Table I: after fault detection and exclusion (seed " << o.seed << ", " << fixed(o.duration, 0)
      << " s, " << schedule << " fault schedule; AL 6 m, per-epoch P_HMI 1e-7, P_FA 1e-5, P_MD 1e-3)\n\n";
   md << "| Fault mode | Paper | Avg H error (m) paper | ours | Avg HPEB (m) paper | ours fused | ours paper variant"
-        " | Availability (%) paper | ours fused | ours paper variant | Misleading fused / paper variant | Epochs |\n";
+        " | Availability (%) paper | ours fused | ours paper variant | Misleading fused / paper variant (of which available) | Epochs |\n";
   md << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const std::string& m : modes) {
     const val::PaperMode* p = val::findPaperMode(m);
@@ -238,18 +246,20 @@ int run(const Opts& o) {
     md << "| " << m << " | " << p->label << " | " << fixed(p->avg_error_m, 2) << " | " << fixed(r.s.smoother.h_mean, 2)
        << " | " << fixed(p->avg_peb_m, 2) << " | " << fixed(in.hpeb_mean, 2) << " | " << fixed(in.hpeb_paper_mean, 2)
        << " | " << fixed(p->availability_pct, 0) << " | " << pct(in.availability) << " | " << pct(in.availability_paper)
-       << " | " << in.misleading << " / " << in.misleading_paper << " | " << in.evaluated_epochs << " |\n";
+       << " | " << in.misleading << " (" << in.misleading_available << ") / " << in.misleading_paper << " ("
+       << in.misleading_paper_available << ") | " << in.evaluated_epochs << " |\n";
   }
   md << "\n## Before exclusion (--no-exclusion; the paper's \"before FDE\" figures, no table in the paper)\n\n";
   md << "| Fault mode | Avg H error (m) | Max H error (m) | Avg HPEB fused (m) | Avg HPEB paper variant (m) | Availability fused (%)"
-        " | paper variant (%) | Misleading fused / paper variant | Hazardous fused / paper variant |\n";
+        " | paper variant (%) | Misleading fused / paper variant (of which available) | Hazardous fused / paper variant |\n";
   md << "|---|---|---|---|---|---|---|---|---|\n";
   for (const std::string& m : modes) {
     const Run& r = find(m, false);
     const auto& in = r.s.integrity;
     md << "| " << m << " | " << fixed(r.s.smoother.h_mean, 2) << " | " << fixed(r.s.smoother.h_max, 2) << " | "
        << fixed(in.hpeb_mean, 2) << " | " << fixed(in.hpeb_paper_mean, 2) << " | " << pct(in.availability) << " | "
-       << pct(in.availability_paper) << " | " << in.misleading << " / " << in.misleading_paper << " | " << in.hazardous
+       << pct(in.availability_paper) << " | " << in.misleading << " (" << in.misleading_available << ") / "
+       << in.misleading_paper << " (" << in.misleading_paper_available << ") | " << in.hazardous
        << " / " << in.hazardous_paper << " |\n";
   }
   md << "\n## Detection and exclusion of each injected fault\n\n";
@@ -300,9 +310,11 @@ int run(const Opts& o) {
        << ", \"wall_time_s\": " << val::jsonNumber(r.wall_s) << ", \"h_error_mean_m\": " << val::jsonNumber(r.s.smoother.h_mean)
        << ", \"h_error_max_m\": " << val::jsonNumber(r.s.smoother.h_max) << ", \"evaluated_epochs\": " << in.evaluated_epochs
        << ", \"fused\": {\"hpeb_mean_m\": " << val::jsonNumber(in.hpeb_mean) << ", \"availability\": " << val::jsonNumber(in.availability)
-       << ", \"misleading\": " << in.misleading << ", \"hazardous\": " << in.hazardous << "}, \"paper_variant\": {\"epochs\": "
+       << ", \"misleading\": " << in.misleading << ", \"misleading_available\": " << in.misleading_available
+       << ", \"hazardous\": " << in.hazardous << "}, \"paper_variant\": {\"epochs\": "
        << in.paper_epochs << ", \"hpeb_mean_m\": " << val::jsonNumber(in.hpeb_paper_mean) << ", \"availability\": "
-       << val::jsonNumber(in.availability_paper) << ", \"misleading\": " << in.misleading_paper << ", \"hazardous\": "
+       << val::jsonNumber(in.availability_paper) << ", \"misleading\": " << in.misleading_paper
+       << ", \"misleading_available\": " << in.misleading_paper_available << ", \"hazardous\": "
        << in.hazardous_paper << "}, \"detections\": " << in.detections << ", \"exclusions\": " << in.excluded
        << ", \"fault_free_epochs\": " << in.fault_free_epochs << ", \"false_alarms\": " << in.false_alarms
        << ", \"expected_false_alarms\": " << val::jsonNumber(in.expected_false_alarms) << ", \"faults\": [";
