@@ -204,7 +204,7 @@ def main():
         plot_stanford(ep, a.al, title, stp, "hpeb_paper")
         print(stp)
     nom, mis, haz, una, una_mi = counts
-    print(f"  Stanford (fused, AL {a.al:g} m): nominal {nom}, misleading {mis}, hazardously misleading {haz}, "
+    print(f"  {title}: Stanford (fused, AL {a.al:g} m): nominal {nom}, misleading {mis}, hazardously misleading {haz}, "
           f"unavailable or alarm {una} (HPE > HPEB among them: {una_mi})", file=sys.stderr)
 
 
