@@ -15,11 +15,13 @@
 //    pseudorange: by the whole number of milliseconds when the jump is within the threshold of
 //    one (receivers steer their clock in 1 ms steps), else by the snapshot's estimate.
 // Whatever was dropped or repaired since the last keyframe makes the next results degraded
-// with the reason "input: ...". Integrity: the protection levels are withheld (HPEB = VPEB =
-// ∞, unavailable; the tests and exclusions stay reported) on every epoch that is not ok,
-// except "time budget reached", a property of the computation rather than of the inputs:
-// with few satellites, a gap or a repaired input the fault-mode allocation behind the PEB does
-// not cover what happened, so a finite PEB could fail to bound the error.
+// with the reason "input: ...", and so does a fault the integrity monitor detected and could
+// not exclude ("integrity: fault detected and not excluded"). Integrity: the protection levels
+// are withheld (HPEB = VPEB = ∞, unavailable; the tests and exclusions stay reported) on every
+// epoch that is not ok, except "time budget reached" alone, a property of the computation
+// rather than of the inputs: with few satellites, a gap, a repaired input or a remaining fault
+// the fault-mode allocation behind the PEB does not cover what happened, so a finite PEB could
+// fail to bound the error.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -172,6 +174,14 @@ void Estimator::finishEpoch(EpochResult& r, std::vector<std::string> notes) {
       notes.push_back("camera: no feature in the keyframe's frame");
   }
   for (const auto& [what, n] : input_notes_) notes.push_back(n > 1 ? what + " (" + std::to_string(n) + "x)" : what);
+  // A fault the monitor detected and could not exclude is in the estimate: not ok, and its
+  // PEB (computed as if the solution were fault free) is not a bound (an unrepaired 1 ms clock
+  // jump: HPE 11-37 m under an HPEB of 1 m).
+  const bool fault_remaining = r.integrity.evaluated && r.integrity.fault_remaining;
+  if (fault_remaining && r.status == EpochStatus::kOk) {
+    r.status = EpochStatus::kDegraded;
+    r.reason = "integrity: fault detected and not excluded";
+  }
   // Notes since the last keyframe concern the IMU and frames up to the next keyframe.
   if (r.keyframe || r.status == EpochStatus::kNotInitialized) input_notes_.clear();
   if (!notes.empty()) {
@@ -184,7 +194,7 @@ void Estimator::finishEpoch(EpochResult& r, std::vector<std::string> notes) {
       r.reason += "; " + text;
     }
   }
-  if (r.status != EpochStatus::kOk && (!notes.empty() || !only_time_budget)) {
+  if (r.status != EpochStatus::kOk && (!notes.empty() || !only_time_budget || fault_remaining)) {
     IntegrityReport& ir = r.integrity;
     if (ir.evaluated) {
       ir.hpeb = ir.vpeb = std::numeric_limits<double>::infinity();

@@ -346,6 +346,50 @@ TEST(DegenerateConditions, ReceiverClockJumpOfOneMillisecond) {
   EXPECT_LT(worst, 2.0);
 }
 
+// The same jump with the repair switched off (threshold beyond any jump): the window absorbs
+// 300 km in its clocks against the clock process model and drifts off (HPE 11 m at the first
+// keyframe, 37 m at the end); the integrity monitor detects it and cannot exclude it. Before
+// the status said so those epochs were ok with an HPEB of ≈ 1 m: misleading on every keyframe.
+TEST(DegenerateConditions, UnrepairedClockJumpIsDegradedAndNeverMisleading) {
+  const std::string data = dataset();
+  const double t0 = startTime(data);
+  RunOptions ro;
+  ro.max_duration_s = 24.0;  // 4 s of it: the FDE loop runs its 6 exclusions at every keyframe
+  ro.estimator.clock_jump_threshold_m = 1e12;
+  ro.gnss_filter = [&](double& t, std::vector<SatelliteMeasurement>& m) {
+    if (t - t0 >= kConditionStart - 1e-6)
+      for (auto& s : m) s.pseudorange_m += 299792458.0 * 1e-3;
+    return true;
+  };
+  const ScenarioRun r = runScenario(ro, data);
+  print(r, 19.5, 22.0);
+  EXPECT_EQ(r.summary.gnss_epochs, 241);  // 0-24 s at 10 Hz
+  expectCommon(r, r.rinex_epochs - 241, false);  // no finite PEB below the error, on every epoch
+  // Every epoch from the first keyframe after the jump: not ok, no finite PEB, and either the
+  // monitor's finding or (some keyframes, as the window drifts) the optimizer giving up: the
+  // solver-failure path of status failed.
+  const double kf = firstKeyframe(r, kConditionStart + 0.01);
+  int monitor = 0, optimizer = 0, other = 0;
+  for (const Row& w : r.rows) {
+    if (w.t_rel < kf - 1e-6) continue;
+    EXPECT_NE(w.r.status, estimator::EpochStatus::kOk) << w.t_rel;
+    EXPECT_FALSE(pebFinite(w.r)) << w.t_rel;
+    if (contains(w.r.reason, "integrity: fault detected and not excluded")) {
+      ++monitor;
+    } else if (w.r.status == estimator::EpochStatus::kFailed &&
+               (contains(w.r.reason, "optimizer: ") || contains(w.r.reason, "the last keyframe failed"))) {
+      ++optimizer;
+    } else {
+      ++other;
+      ADD_FAILURE() << w.t_rel << ": " << w.r.reason;
+    }
+  }
+  std::cout << "after the jump: " << monitor << " epochs with the monitor's fault, " << optimizer
+            << " failed by the optimizer\n";
+  EXPECT_GT(monitor, 20);
+  EXPECT_EQ(other, 0);
+}
+
 // Issue 7's "failed" status: an epoch the estimator cannot compute. The IMU stream stops for
 // 2 s (a sensor dropout): the GNSS epochs past the last sample cannot be propagated or solved,
 // and say why; when the IMU comes back the window goes on (the first keyframe integrates across
