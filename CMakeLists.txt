@@ -16,6 +16,7 @@ endif()
 option(IMGIV_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(IMGIV_BUILD_BENCHMARKS "Build the Google Benchmark harnesses" ON)
 option(IMGIV_BUILD_TOOLS "Build the imgiv command-line program" ON)
+option(IMGIV_BUILD_EXAMPLES "Build the embedding example in examples/" ON)
 option(IMGIV_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
 set(IMGIV_SANITIZERS "" CACHE STRING "Sanitizers for every target, e.g. address,undefined")
 
@@ -48,6 +49,10 @@ endif()
 if(IMGIV_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+
+if(IMGIV_BUILD_EXAMPLES AND TARGET imgiv_estimator AND TARGET imgiv_sim)
+  add_subdirectory(examples)
 endif()
 
 if(IMGIV_BUILD_BENCHMARKS)

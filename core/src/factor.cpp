@@ -49,9 +49,20 @@ Eigen::VectorXd Factor::whitenedError(const Values& values) const {
 }
 
 double Factor::error(const Values& values) const {
-  const Eigen::VectorXd e = whitenedError(values);
-  if (e.size() == 0) return std::numeric_limits<double>::infinity();
-  const double s = e.squaredNorm();
+  // The cost is evaluated once per LM trial for every factor: keep the residual on the stack.
+  constexpr int kStackRows = 64;
+  const int m = dim();
+  double s = 0.0;
+  if (m <= kStackRows) {
+    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kStackRows, 1> e(m);
+    if (!evaluateError(values, e, nullptr) || !e.allFinite()) return std::numeric_limits<double>::infinity();
+    noise_->whitenInPlace(e);
+    s = e.squaredNorm();
+  } else {
+    const Eigen::VectorXd e = whitenedError(values);
+    if (e.size() == 0) return std::numeric_limits<double>::infinity();
+    s = e.squaredNorm();
+  }
   return 0.5 * (loss_ ? loss_->rho(s) : s);
 }
 

@@ -33,7 +33,8 @@ OptimizerResult NonlinearOptimizer::optimize(const FactorGraph& graph, Values& v
   const int analyses_before = factorization_.analysisCount();
 
   OptimizerResult result;
-  SparseLinearSystem system(graph, values);
+  system_ = std::make_unique<SparseLinearSystem>(graph, values);
+  SparseLinearSystem& system = *system_;
   factorization_.prepare(system, params_.ordering);
   system.linearize(values);
   double cost = system.cost();
@@ -96,6 +97,18 @@ OptimizerResult NonlinearOptimizer::optimize(const FactorGraph& graph, Values& v
                std::clamp(system.hessianValues()[p], params_.min_diagonal, params_.max_diagonal);
       }
       const double predicted = 0.5 * (-system.gradient().dot(delta) + lambda * dDd);
+      // At the minimum the model promises less than the tolerance: the measured change is
+      // rounding noise, and rejecting it only grows λ until the time budget runs out (as
+      // Ceres' function tolerance, the test is on the model's decrease too). Only while the
+      // damping is light (λ ≤ kLightDamping), where the damped model's decrease is close to
+      // the Gauss-Newton one: a heavily damped step promises little far from the minimum too.
+      constexpr double kLightDamping = 1e-3;
+      if (lambda <= kLightDamping && predicted >= 0.0 &&
+          predicted <= params_.relative_cost_tolerance * std::max(cost, 1e-300)) {
+        result.termination = OptimizerResult::Termination::kCostConverged;
+        stop = true;
+        break;
+      }
       trial = values;
       retractSystem(system, delta, trial);
       const double new_cost = graph.error(trial);

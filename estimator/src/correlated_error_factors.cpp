@@ -15,12 +15,15 @@ std::vector<Key> withKeys(std::vector<Key> keys, Key a, Key b) {
 }  // namespace
 
 CorrelatedPseudorangeFactor::CorrelatedPseudorangeFactor(std::shared_ptr<const factors::PseudorangeFactor> pseudorange,
-                                                         Key multipath, Key atmosphere)
+                                                         Key multipath, Key atmosphere, double scale_multipath_m,
+                                                         double scale_atmosphere_m)
     : Factor(withKeys(pseudorange->keys(), multipath, atmosphere),
              NoiseModel::Isotropic(1, pseudorange->noiseModel().sigmas()(0)), SensorBlock::kGnss,
              pseudorange->blockId()),
       pr_(std::move(pseudorange)),
-      n_pr_keys_(pr_->keys().size()) {}
+      n_pr_keys_(pr_->keys().size()),
+      scale_multipath_m_(scale_multipath_m),
+      scale_atmosphere_m_(scale_atmosphere_m) {}
 
 bool CorrelatedPseudorangeFactor::evaluateError(const Values& values, Eigen::Ref<Eigen::VectorXd> error,
                                                 std::vector<Eigen::MatrixXd>* H) const {
@@ -32,13 +35,14 @@ bool CorrelatedPseudorangeFactor::evaluateError(const Values& values, Eigen::Ref
     for (std::size_t i = 0; i < n_pr_keys_; ++i) inner[i].swap((*H)[i]);
     ok = pr_->evaluateError(values, error, &inner);
     for (std::size_t i = 0; i < n_pr_keys_; ++i) inner[i].swap((*H)[i]);
-    (*H)[n_pr_keys_].setOnes();
-    (*H)[n_pr_keys_ + 1].setOnes();
+    (*H)[n_pr_keys_].setConstant(scale_multipath_m_);
+    (*H)[n_pr_keys_ + 1].setConstant(scale_atmosphere_m_);
   } else {
     ok = pr_->evaluateError(values, error, nullptr);
   }
   if (!ok) return false;
-  error(0) += values.at<Vector1>(keys()[n_pr_keys_])(0) + values.at<Vector1>(keys()[n_pr_keys_ + 1])(0);
+  error(0) += scale_multipath_m_ * values.at<Vector1>(keys()[n_pr_keys_])(0) +
+              scale_atmosphere_m_ * values.at<Vector1>(keys()[n_pr_keys_ + 1])(0);
   return true;
 }
 

@@ -141,12 +141,42 @@ std::optional<double> Estimator::triangulateInverseDepth(std::uint64_t a, const 
   return 1.0 / su(0);
 }
 
-void Estimator::addVisionFactors(std::uint64_t k, double t) {
-  if (!opt_.camera.enabled) return;
+const std::vector<FeatureObservation>* Estimator::frameAt(double t) const {
   const std::vector<FeatureObservation>* frame = nullptr;
   for (const auto& [tf, obs] : frames_buffer_)
     if (std::fabs(tf - t) < opt_.camera.frame_tolerance_s) frame = &obs;
+  return frame;
+}
+
+bool Estimator::isKeyframeEpoch(double t) const {
+  const double elapsed = t - window_.back().t;
+  if (elapsed >= opt_.keyframe_interval_s - 1e-6) return true;
+  if (!opt_.camera.enabled || opt_.keyframe_parallax_px <= 0.0 || elapsed < opt_.min_keyframe_interval_s - 1e-6 ||
+      last_keyframe_features_.empty())
+    return false;
+  const std::vector<FeatureObservation>* frame = frameAt(t);
+  if (!frame) return false;
+  // Mean pixel displacement of the shared features (VINS-Mono's parallax, no rotation compensation).
+  double sum_px = 0.0;
+  int shared = 0;
+  for (const FeatureObservation& f : *frame) {
+    auto it = last_keyframe_features_.find(f.id);
+    if (it == last_keyframe_features_.end() || !f.point.allFinite()) continue;
+    const Eigen::Vector2d d = f.point - it->second;
+    sum_px += std::hypot(d.x() * opt_.camera.fx, d.y() * opt_.camera.fy);
+    ++shared;
+  }
+  if (shared < opt_.keyframe_min_tracked) return true;
+  return sum_px / shared >= opt_.keyframe_parallax_px;
+}
+
+void Estimator::addVisionFactors(std::uint64_t k, double t) {
+  if (!opt_.camera.enabled) return;
+  const std::vector<FeatureObservation>* frame = frameAt(t);
+  last_keyframe_features_.clear();
   if (!frame) return;
+  for (const FeatureObservation& f : *frame)
+    if (f.point.allFinite()) last_keyframe_features_[f.id] = f.point;
   factors::InverseDepthFactor::Options fo;
   fo.fx = opt_.camera.fx;
   fo.fy = opt_.camera.fy;
@@ -223,7 +253,7 @@ std::optional<EpochResult> Estimator::processGnss(double t, const std::vector<fa
     startWindow(t, meas, snap, heading);
     return solveAndReport(t, static_cast<int>(meas.size()), std::chrono::steady_clock::now());
   }
-  if (t - window_.back().t < opt_.keyframe_interval_s - 1e-6) return predictBetweenKeyframes(t, static_cast<int>(meas.size()));
+  if (!isKeyframeEpoch(t)) return predictBetweenKeyframes(t, static_cast<int>(meas.size()));
   const auto t0 = std::chrono::steady_clock::now();
   const Keyframe& last = window_.back();
   const std::uint64_t i = last.index, k = next_index_++;
@@ -333,7 +363,8 @@ std::vector<std::int64_t> Estimator::addGnssFactors(std::uint64_t k, double t,
     auto pr = std::make_shared<factors::PseudorangeFactor>(factors::GnssStateKeys::single(P(k), C(k), Y(0)), m,
                                                            *anchor_);
     if (opt_.gnss_error_states && m.sigma_multipath_m > 0.0 && m.sigma_atmosphere_m > 0.0) {
-      // Multipath: one state a keyframe, Gauss-Markov from the previous keyframe's state.
+      // Multipath: one state a keyframe, Gauss-Markov from the previous keyframe's state. The
+      // states are unit processes scaled by this epoch's σ in the pseudorange factor.
       const Key mk = multipathKey(m.sat_id, k);
       const auto last = last_multipath_kf_.find(m.sat_id);
       Vector1 x0 = Vector1::Zero();
@@ -341,11 +372,11 @@ std::vector<std::int64_t> Estimator::addGnssFactors(std::uint64_t k, double t,
         const double phi = std::exp(-(t - t_prev) / m.multipath_tau_s);
         x0 = phi * values_.at<Vector1>(multipathKey(m.sat_id, prev));
         values_.insert(mk, x0);
-        keep(std::make_shared<GaussMarkovFactor>(multipathKey(m.sat_id, prev), mk, phi,
-                                                 m.sigma_multipath_m * std::sqrt(1.0 - phi * phi), m.sat_id));
+        keep(std::make_shared<GaussMarkovFactor>(multipathKey(m.sat_id, prev), mk, phi, std::sqrt(1.0 - phi * phi),
+                                                 m.sat_id));
       } else {
         values_.insert(mk, x0);
-        keep(std::make_shared<StationaryPriorFactor>(mk, m.sigma_multipath_m, m.sat_id));
+        keep(std::make_shared<StationaryPriorFactor>(mk, 1.0, m.sat_id));
       }
       last_multipath_kf_[m.sat_id] = k;
       mp_sats.push_back(m.sat_id);
@@ -357,15 +388,15 @@ std::vector<std::int64_t> Estimator::addGnssFactors(std::uint64_t k, double t,
         if (block > 0 && prev_it != atmosphere_states_.end() && values_.exists(a_prev)) {
           const double phi = std::exp(-(t - prev_it->second) / m.atmosphere_tau_s);
           values_.insert(ak, Vector1(phi * values_.at<Vector1>(a_prev)));
-          keep(std::make_shared<GaussMarkovFactor>(a_prev, ak, phi, m.sigma_atmosphere_m * std::sqrt(1.0 - phi * phi),
-                                                   m.sat_id));
+          keep(std::make_shared<GaussMarkovFactor>(a_prev, ak, phi, std::sqrt(1.0 - phi * phi), m.sat_id));
         } else {
           values_.insert(ak, Vector1::Zero().eval());
-          keep(std::make_shared<StationaryPriorFactor>(ak, m.sigma_atmosphere_m, m.sat_id));
+          keep(std::make_shared<StationaryPriorFactor>(ak, 1.0, m.sat_id));
         }
         atmosphere_states_[{m.sat_id, block}] = t;
       }
-      keep(std::make_shared<CorrelatedPseudorangeFactor>(std::move(pr), mk, ak));
+      keep(std::make_shared<CorrelatedPseudorangeFactor>(std::move(pr), mk, ak, m.sigma_multipath_m,
+                                                         m.sigma_atmosphere_m));
     } else {
       keep(std::move(pr));
     }
@@ -528,6 +559,10 @@ OptimizerParams Estimator::optimizerParams() const {
   params.max_iterations = opt_.max_iterations;
   params.time_budget_s = opt_.time_budget_s;
   params.relative_cost_tolerance = opt_.relative_cost_tolerance;
+  // The window's problem is nearly linear from the warm start (ρ ≈ 1): begin as Gauss-Newton.
+  // With Marquardt's λ = 1e-4 · diag(H) the directions where position, clocks and the
+  // atmosphere states are almost collinear converged linearly (5-12 iterations, 0.1 s budget).
+  params.initial_lambda = 1e-9;
   return params;
 }
 
@@ -559,8 +594,13 @@ EpochResult Estimator::solveAndReport(double t, int satellites, std::chrono::ste
     const OptimizerResult res = optimizer.optimize(graph_, values_);
     r.iterations = res.iterations;
     if (!opt_.integrity.enabled) {
+      // Covariance from the optimizer's own system, linearized at the solution: one build and
+      // one symbolic analysis a keyframe instead of two (the LM factorization was damped).
       std::unique_ptr<Marginals> marginals;
-      if (opt_.compute_covariance) marginals = std::make_unique<Marginals>(graph_, values_);
+      if (opt_.compute_covariance && optimizer.system() != nullptr) {
+        optimizer.factorization().factorize(*optimizer.system());
+        marginals = std::make_unique<Marginals>(*optimizer.system(), optimizer.factorization());
+      }
       reportState(k, r, marginals.get());
     }  // else the integrity step reports the state from its own Marginals
     r.keyframe = true;

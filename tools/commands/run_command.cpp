@@ -19,6 +19,7 @@ struct Opts {
   std::string out;
   int window = 10;
   double keyframe_interval = 0.5;
+  double keyframe_parallax = 30.0;
   int iterations = 20;
   double inflation = 60.0;
   double atmosphere_inflation = 1000.0;
@@ -38,6 +39,7 @@ int run(const Opts& o) {
   ro.out_dir = o.out;
   ro.estimator.window_size = o.window;
   ro.estimator.keyframe_interval_s = o.keyframe_interval;
+  ro.estimator.keyframe_parallax_px = o.keyframe_parallax;
   ro.estimator.max_iterations = o.iterations;
   ro.gnss.correlated_inflation = o.inflation;
   ro.gnss.atmosphere_inflation = o.atmosphere_inflation;
@@ -73,7 +75,10 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
   app.add_option("dataset", o->dataset, "dataset folder (docs/dataset-format.md)")->required()->check(CLI::ExistingDirectory);
   app.add_option("--out", o->out, "output folder (epochs.csv, trajectory.tum, summary.json)")->required();
   app.add_option("--window", o->window, "keyframes in the window")->capture_default_str();
-  app.add_option("--keyframe-interval", o->keyframe_interval, "seconds between keyframes")->capture_default_str();
+  app.add_option("--keyframe-interval", o->keyframe_interval, "seconds between keyframes at most")->capture_default_str();
+  app.add_option("--keyframe-parallax", o->keyframe_parallax,
+                 "mean feature displacement [px] that makes an earlier keyframe (0: by time only)")
+      ->capture_default_str();
   app.add_option("--iterations", o->iterations, "LM iterations per epoch at most")->capture_default_str();
   app.add_option("--correlated-inflation", o->inflation,
                  "variance factor of the multipath (15 s correlation)")->capture_default_str();

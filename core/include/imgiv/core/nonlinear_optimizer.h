@@ -10,9 +10,11 @@
 // factorized once, so a rank-deficient problem is reported (RankDeficiencyError naming the
 // variables) instead of being silently regularized by the damping.
 #include <limits>
+#include <memory>
 #include <string>
 
 #include "imgiv/core/cholmod_factorization.h"
+#include "imgiv/core/sparse_linear_system.h"
 #include "imgiv/core/factor_graph.h"
 #include "imgiv/core/ordering_constraints.h"
 #include "imgiv/core/values.h"
@@ -72,11 +74,16 @@ class NonlinearOptimizer {
   /// The factorization of the last call (of the undamped H at the final values when the
   /// method is Gauss-Newton and it converged; re-factorize for Marginals otherwise).
   CholmodFactorization& factorization() { return factorization_; }
+  /// The linear system of the last call, linearized at the values it returned (null before
+  /// the first call). With factorization() re-factorized undamped it gives Marginals without
+  /// a second build and symbolic analysis.
+  const SparseLinearSystem* system() const { return system_.get(); }
   const OptimizerParams& params() const { return params_; }
 
  private:
   OptimizerParams params_;
   CholmodFactorization factorization_;
+  std::unique_ptr<SparseLinearSystem> system_;
 };
 
 /// x ⊕ δ for every key of the system, δ in its column order.

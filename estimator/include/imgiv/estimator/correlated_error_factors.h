@@ -1,10 +1,11 @@
 #pragma once
 // The correlated pseudorange errors as states (EstimatorOptions::gnss_error_states):
-//   z = h(x) + m_{s,k} + a_{s,j} + ε,   ε white (σ_w),
+//   z = h(x) + σ_mp(t) m_{s,k} + σ_a(t) a_{s,j} + ε,   ε white (σ_w),
 // m_{s,k} the multipath of satellite s at keyframe k, a_{s,j} its atmosphere residual, one
-// state per block j of keyframes. Both are first-order Gauss-Markov processes (the simulator's
-// model, docs/dataset-format.md): x(t + Δt) = φ x(t) + w, φ = exp(−Δt/τ), var w = σ²(1 − φ²);
-// the first state of a satellite has the stationary prior N(0, σ²).
+// state per block j of keyframes, both in units of their epoch's σ (σ_mp = σ_mp0 / sin el,
+// σ_a from the model delays). Both are unit first-order Gauss-Markov processes (the
+// simulator's model, docs/dataset-format.md): x(t + Δt) = φ x(t) + w, φ = exp(−Δt/τ),
+// var w = 1 − φ²; the first state of a satellite has the stationary prior N(0, 1).
 #include <memory>
 
 #include "imgiv/core/factor.h"
@@ -12,12 +13,16 @@
 
 namespace imgiv::estimator {
 
-/// The pseudorange factor plus the two error states: e = e_pr(x) + m + a. Rows: the wrapped
+/// The pseudorange factor plus the two error states: e = e_pr(x) + σ_mp m + σ_a a. Rows: the wrapped
 /// factor's (SensorBlock::kGnss, satellite id), noise its σ (the white part).
 class CorrelatedPseudorangeFactor : public Factor {
  public:
+  /// The states are unit-variance processes; scale_multipath_m and scale_atmosphere_m are the
+  /// epoch's σ [m] that turns them into metres of range (σ_mp / sin el; the atmosphere σ of
+  /// GnssMeasurementBuilder), as the errors are simulated and as they behave: the satellite's
+  /// relative model error persists while the slant delay it scales changes with elevation.
   CorrelatedPseudorangeFactor(std::shared_ptr<const factors::PseudorangeFactor> pseudorange, Key multipath,
-                              Key atmosphere);
+                              Key atmosphere, double scale_multipath_m = 1.0, double scale_atmosphere_m = 1.0);
 
   bool evaluateError(const Values& values, Eigen::Ref<Eigen::VectorXd> error,
                      std::vector<Eigen::MatrixXd>* H) const override;
@@ -27,6 +32,7 @@ class CorrelatedPseudorangeFactor : public Factor {
  private:
   std::shared_ptr<const factors::PseudorangeFactor> pr_;
   std::size_t n_pr_keys_;
+  double scale_multipath_m_, scale_atmosphere_m_;
 };
 
 /// e = x_j − φ x_i (Vector1 states), σ = σ_x √(1 − φ²). Rows: SensorBlock::kGnss, satellite id.

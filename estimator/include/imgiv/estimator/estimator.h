@@ -17,9 +17,12 @@
 //  The yaw offset ψ = Y(0) is then a pure gauge (rotating w about the vertical and ψ together
 //  leaves every factor unchanged), held at 0 by a tight prior; the heading is the body's.
 //
-// Window: a keyframe at every GNSS epoch at least keyframe_interval_s after the last one
-// (default 0.5 s: 5 IMU-integrated seconds in a 10-keyframe window; the GNSS epochs in between
-// are not used, see GnssMeasurementBuilder for why decimation plus inflated correlated errors).
+// Window: keyframes are GNSS epochs, chosen by time and parallax as VINS-Mono does: one at
+// least every keyframe_interval_s (default 0.5 s), earlier (≥ min_keyframe_interval_s) when
+// the features moved by keyframe_parallax_px on average since the last keyframe or tracking is
+// being lost. The GNSS epochs in between get no states and no factors (their multipath, the
+// dominant error, is correlated over 15 s: the states of the keyframes carry it); they are
+// output as IMU predictions from the last keyframe.
 // Each keyframe has its own GNSS factors (pseudorange + Doppler, no interpolation), an
 // ImuFactor and clock factors to the previous keyframe. Past window_size keyframes the
 // oldest is marginalized (core's marginalize(): Schur complement into a LinearPriorFactor with
@@ -89,11 +92,19 @@ struct EstimatorOptions {
   factors::ImuParams imu;
   double gravity_magnitude = 0.0;
   int window_size = 10;
+  /// Keyframe selection (VINS-Mono's rule with a GNSS clock): a GNSS epoch becomes a keyframe
+  /// when keyframe_interval_s has passed since the last one, or earlier (but not before
+  /// min_keyframe_interval_s) when the camera has moved: the mean displacement of the features
+  /// shared with the last keyframe's frame reaches keyframe_parallax_px, or fewer than
+  /// keyframe_min_tracked of them are left (tracking is being lost). parallax ≤ 0: time only.
   double keyframe_interval_s = 0.5;
+  double min_keyframe_interval_s = 0.2;
+  double keyframe_parallax_px = 30.0;
+  int keyframe_min_tracked = 20;
   /// LM iterations per epoch at most; an ordinary epoch stops after 2-4 on the cost tolerance,
   /// the first epochs after a GNSS outage need ~10-20 (6 left a 100 m error after a 60 s outage).
   int max_iterations = 20;
-  double relative_cost_tolerance = 1e-6;
+  double relative_cost_tolerance = 1e-4;
   double time_budget_s = 0.1;
   double min_standstill_s = 1.0;
   double yaw_init_speed_mps = 0.8;
@@ -182,6 +193,10 @@ class Estimator {
   std::vector<std::int64_t> addGnssFactors(std::uint64_t k, double t,
                                            const std::vector<factors::SatelliteMeasurement>& meas);
   void addVisionFactors(std::uint64_t k, double t);
+  /// Whether the GNSS epoch at t starts a keyframe (EstimatorOptions::keyframe_interval_s).
+  bool isKeyframeEpoch(double t) const;
+  /// The buffered camera frame within frame_tolerance_s of t, or null.
+  const std::vector<FeatureObservation>* frameAt(double t) const;
   std::optional<double> triangulateInverseDepth(std::uint64_t anchor, const Eigen::Vector2d& uv_a, std::uint64_t k,
                                                 const Eigen::Vector2d& uv_k) const;
   void marginalizeOldest();
@@ -233,6 +248,7 @@ class Estimator {
     std::vector<std::pair<std::uint64_t, Eigen::Vector2d>> pending;  // before triangulation
   };
   std::deque<std::pair<double, std::vector<FeatureObservation>>> frames_buffer_;
+  std::unordered_map<std::int64_t, Eigen::Vector2d> last_keyframe_features_;  // of the newest keyframe's frame
   std::map<std::int64_t, Track> tracks_;
   // Keyframe of each sensor factor (GNSS: its epoch; IMU: the interval's end; vision: the
   // observing keyframe), for the windowed tests; pointers are stable across compaction.
