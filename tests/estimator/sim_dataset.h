@@ -9,15 +9,18 @@
 
 namespace imgiv::estimator::testing {
 
-inline std::string simulatedDataset(double duration_s, bool camera) {
+/// faults: a mode name or a fault YAML file (sim::loadFaults); tag names the folder apart.
+inline std::string simulatedDataset(double duration_s, bool camera, const std::string& faults = "none",
+                                    const std::string& tag = "") {
   const std::filesystem::path dir = std::filesystem::temp_directory_path() /
                                     ("imgiv_estimator_test_" + std::to_string(::getpid()) + "_" +
-                                     std::to_string(static_cast<int>(duration_s)));
+                                     std::to_string(static_cast<int>(duration_s)) + tag);
   if (!std::filesystem::exists(dir / "config.yaml")) {
     sim::SimulationOptions o;
     o.duration_s = duration_s;
     o.seed = 1;
     o.simulate_camera = camera;
+    o.faults = faults;
     sim::writeDataset(sim::runSimulation(o), dir.string());
   }
   return dir.string();

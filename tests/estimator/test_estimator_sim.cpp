@@ -17,6 +17,7 @@
 #include <vector>
 #include <iostream>
 
+#include <unistd.h>
 #include <gtest/gtest.h>
 
 #include "imgiv/estimator/dataset_runner.h"
@@ -53,45 +54,63 @@ TEST(EstimatorSim, SportsFieldBeatsSppAndIsConsistent) {
   std::filesystem::remove_all(data);
 }
 
-// A 60 s GNSS outage (every measurement dropped by the runner) on IMU only (no vision factors
-// yet): the keyframes go on (degraded, no failure) and 10 s after GNSS returns the horizontal
-// error is back under 5 m (seed 1, 150 s run, outage 60-120 s: up to 202 m in the outage, at
-// most 1.5 m from 10 s after it).
+// A 60 s GNSS outage from a fault YAML (every satellite removed at 60-120 s) on vision + IMU:
+// the keyframes go on (degraded, no failure), the error grows as dead reckoning does and stays
+// within its propagated σ, and 10 s after GNSS returns the horizontal error is back under
+// 1 m (seed 1, 150 s: up to 13.5 m in the outage with σ_E 5 m, 0.6 m from 1 s after it).
 TEST(EstimatorSim, GnssOutageKeepsRunningAndReconverges) {
-  const std::string data = testing::simulatedDataset(150.0, false);
+  const std::filesystem::path yaml =
+      std::filesystem::temp_directory_path() / ("imgiv_outage_" + std::to_string(::getpid()) + ".yaml");
+  std::ofstream(yaml) << "faults:\n  - {sensor: gnss, observable: outage, start: 60, end: 120, magnitude: 0}\n";
+  const std::string data = testing::simulatedDataset(150.0, true, yaml.string(), "_outage");
   RunOptions ro;
   ro.estimator.time_budget_s = 1e3;  // accuracy, not speed: a sanitizer build is ~10x slower
   ro.dataset = data;
   ro.out_dir = (std::filesystem::path(data) / "run").string();
-  ro.outage_start_s = 60.0;
-  ro.outage_end_s = 120.0;
   const RunSummary s = runDataset(ro);
   EXPECT_EQ(s.failed, 0);
+  EXPECT_EQ(s.vision_source, "features");
   std::ifstream is(std::filesystem::path(ro.out_dir) / "epochs.csv");
   std::string line;
   std::getline(is, line);
-  double t0 = -1, worst_outage = 0, worst_after = 0;
+  std::vector<std::string> header;
+  {
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ',');) header.push_back(x);
+  }
+  auto column = [&](const std::string& name) {
+    const auto it = std::find(header.begin(), header.end(), name);
+    return static_cast<std::size_t>(it - header.begin());
+  };
+  const std::size_t c_hpe = column("hpe"), c_se = column("sigma_e"), c_sn = column("sigma_n");
+  ASSERT_LT(c_hpe, header.size());
+  double t0 = -1, worst_outage = 0, worst_after = 0, worst_ratio = 0;
   int degraded_in_outage = 0;
   while (std::getline(is, line)) {
     std::vector<std::string> f;
     std::stringstream ss(line);
     for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
-    ASSERT_GT(f.size(), 24u);
     const double t = std::stod(f[0]);
     if (t0 < 0) t0 = t;
     if (f[1] != "ok" && f[1] != "degraded") continue;
-    const double hpe = std::stod(f[23]);
+    ASSERT_GT(f.size(), c_hpe);
+    const double hpe = std::stod(f[c_hpe]);
     const double rel = t - t0;
     if (rel >= 60.5 && rel < 120.0) {
       worst_outage = std::max(worst_outage, hpe);
+      worst_ratio = std::max(worst_ratio, hpe / std::hypot(std::stod(f[c_se]), std::stod(f[c_sn])));
       degraded_in_outage += f[1] == "degraded";
     }
     if (rel >= 130.0) worst_after = std::max(worst_after, hpe);
   }
-  std::cout << "largest horizontal error: in the outage " << worst_outage << " m, from 10 s after it "
-            << worst_after << " m; degraded epochs in the outage " << degraded_in_outage << "\n";
+  std::cout << "largest horizontal error: in the outage " << worst_outage << " m (" << worst_ratio
+            << " x its sigma), from 10 s after it " << worst_after << " m; degraded epochs in the outage "
+            << degraded_in_outage << "\n";
   EXPECT_GT(degraded_in_outage, 100);
-  EXPECT_LT(worst_after, 5.0);
+  EXPECT_LT(worst_outage, 40.0);
+  EXPECT_LT(worst_ratio, 4.0);
+  EXPECT_LT(worst_after, 1.0);
+  std::filesystem::remove(yaml);
   std::filesystem::remove_all(data);
 }
 
