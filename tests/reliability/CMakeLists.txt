@@ -5,11 +5,14 @@ imgiv_add_test(NAME test_reliability_reader_regressions
   DEPENDS imgiv::gnss imgiv::vision imgiv::sim
   LABELS reliability)
 
-# Degenerate conditions (issue 10) and the failed status (issue 7) on short simulated runs.
+# Degenerate conditions (issue 10) and the failed status (issue 7) on short simulated runs:
+# 13 tests of 2-7 s each in Release (59 s in all), 49-190 s each under ASan+UBSan on a loaded
+# 2-core machine (1880 s in all, 16 min with -j2)
+# (label 'degenerate', to leave them out of a sanitizer run with -LE degenerate if CI is short).
 imgiv_add_test(NAME test_reliability_degenerate
   SOURCES test_degenerate_conditions.cpp
   DEPENDS imgiv::estimator imgiv::sim yaml-cpp
-  LABELS reliability)
+  LABELS reliability degenerate)
 
 # The soak run (issue 10): a tool, not a test (the 1500 s run takes minutes). Built with the
 # tests; run build/tests/reliability/reliability_soak [--duration S].
