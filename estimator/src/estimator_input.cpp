@@ -200,6 +200,8 @@ void Estimator::finishEpoch(EpochResult& r, std::vector<std::string> notes) {
       ir.hpeb = ir.vpeb = std::numeric_limits<double>::infinity();
       for (auto& m : ir.modes) m.hpeb = m.vpeb = std::numeric_limits<double>::infinity();
       ir.available = false;
+      ir.hpeb_paper = ir.vpeb_paper = std::numeric_limits<double>::infinity();  // paper variant alike
+      ir.available_paper = false;
       ir.reason = "protection level withheld: " + r.reason;
     }
   }
