@@ -348,8 +348,9 @@ TEST(DegenerateConditions, ReceiverClockJumpOfOneMillisecond) {
 
 // The same jump with the repair switched off (threshold beyond any jump): the window absorbs
 // 300 km in its clocks against the clock process model and drifts off (HPE 11 m at the first
-// keyframe, 37 m at the end); the integrity monitor detects it and cannot exclude it. Before
-// the status said so those epochs were ok with an HPEB of ≈ 1 m: misleading on every keyframe.
+// keyframe, 37 m at the end); the integrity monitor detects it and cannot exclude it, or the
+// optimizer gives up (status failed: the solver-failure path). Before the status said so those
+// epochs were ok with an HPEB of ≈ 1 m: misleading on every keyframe.
 TEST(DegenerateConditions, UnrepairedClockJumpIsDegradedAndNeverMisleading) {
   const std::string data = dataset();
   const double t0 = startTime(data);
@@ -386,7 +387,9 @@ TEST(DegenerateConditions, UnrepairedClockJumpIsDegradedAndNeverMisleading) {
   }
   std::cout << "after the jump: " << monitor << " epochs with the monitor's fault, " << optimizer
             << " failed by the optimizer\n";
-  EXPECT_GT(monitor, 20);
+  // Which of the two depends on the solver (before the 01:31 solver merge: 37 monitor, 0
+  // optimizer; after it: 8 monitor, then the window fails, "optimizer: damping too large").
+  EXPECT_GT(monitor + optimizer, 35);
   EXPECT_EQ(other, 0);
 }
 
