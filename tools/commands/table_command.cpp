@@ -273,7 +273,8 @@ int run(const Opts& o) {
       md << "| " << r.mode << " | " << (r.exclusion ? "FDE" : "detection only") << " | " << faultName(f.fault) << " | "
          << fixed(f.fault.start_s - r.t0, 0) << "–" << fixed(f.fault.end_s - r.t0, 0) << " | " << (f.detected ? "yes" : "**no**")
          << " | " << (f.detected ? fixed(f.latency_s, 1) : "–") << " | " << (ex.empty() ? "–" : ex) << " | "
-         << (f.fault.sensor == "gnss" ? (f.right_satellite ? "yes" : "**no**") : "–") << " |\n";
+         << (f.fault.sensor != "gnss" ? "–" : !r.exclusion ? "– (no exclusion)" : f.right_satellite ? "yes" : "**no**")
+         << " |\n";
     }
   md << "\n## False alarms (detections outside every fault window + 5 s)\n\n";
   md << "| Fault mode | Run | Fault-free epochs | False alarms | Expected | P(X ≥ observed) |\n|---|---|---|---|---|---|\n";
