@@ -105,9 +105,9 @@ TEST(EstimatorStatus, ReasonsBeforeInitialization) {
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, EpochStatus::kNotInitialized);
   EXPECT_EQ(r->reason, "no IMU data up to the epoch");
-  for (int i = 0; i <= 200; ++i)
+  for (int i = 0; i <= 400; ++i)
     est.addImu({99.0 + i * 0.005, Eigen::Vector3d(0, 0, 9.8), Eigen::Vector3d::Zero()});
-  r = est.addGnss(100.0, {m});
+  r = est.addGnss(100.5, {m});  // a later epoch: a repeated epoch time is rejected as input
   ASSERT_TRUE(r);
   EXPECT_EQ(r->status, EpochStatus::kNotInitialized);
   EXPECT_EQ(r->reason, "too few satellites for a snapshot fix");
