@@ -62,6 +62,28 @@ struct SeedResult {
   std::string out;
 };
 
+/// The seeds of one mode summed (the JSON and the Markdown table report the same totals).
+struct ModeTotals {
+  long long epochs = 0, misleading = 0, misleading_available = 0, hazardous = 0, available = 0;
+  int seeds = 0, faults = 0, detected = 0;
+};
+
+ModeTotals totalsOf(const std::vector<SeedResult>& results, const std::string& mode) {
+  ModeTotals t;
+  for (const SeedResult& r : results) {
+    if (r.mode != mode) continue;
+    ++t.seeds;
+    t.epochs += r.epochs;
+    t.misleading += r.misleading;
+    t.misleading_available += r.misleading_available;
+    t.hazardous += r.hazardous;
+    t.available += r.available;
+    t.faults += r.faults;
+    t.detected += r.detected;
+  }
+  return t;
+}
+
 std::string fmt(double x, int digits = 4) {
   std::ostringstream o;
   o << std::setprecision(digits) << x;
@@ -78,20 +100,10 @@ std::string toJson(const Config& c, const std::vector<std::string>& modes, const
      << ", \"allocated_horizontal_risk\": " << val::jsonNumber(c.allocatedHorizontal()) << "},\n  \"modes\": [";
   bool first = true;
   for (const std::string& m : modes) {
-    long long n = 0, k = 0, ka = 0, h = 0, a = 0;
-    int seeds = 0, faults = 0, detected = 0;
-    for (const SeedResult& r : results)
-      if (r.mode == m) {
-        ++seeds;
-        n += r.epochs;
-        k += r.misleading;
-        ka += r.misleading_available;
-        h += r.hazardous;
-        a += r.available;
-        faults += r.faults;
-        detected += r.detected;
-      }
-    if (!seeds) continue;
+    const ModeTotals t = totalsOf(results, m);
+    if (!t.seeds) continue;
+    const long long n = t.epochs, k = t.misleading, ka = t.misleading_available, h = t.hazardous, a = t.available;
+    const int seeds = t.seeds, faults = t.faults, detected = t.detected;
     const double upper = val::clopperPearsonUpper(k, n, c.confidence);
     js << (first ? "\n    " : ",\n    ") << "{\"mode\": " << val::jsonString(m) << ", \"seeds\": " << seeds
        << ", \"epochs\": " << n << ", \"misleading\": " << k << ", \"misleading_available\": " << ka
@@ -125,20 +137,10 @@ void printTable(const Config& c, const std::vector<std::string>& modes, const st
   std::cout << "| Mode | Seeds | Epochs | HPE > HPEB (of which available) | Rate | Upper bound | Allocated | Pass | Hazardous | Availability (%) | Faults detected |\n";
   std::cout << "|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const std::string& m : modes) {
-    long long n = 0, k = 0, ka = 0, h = 0, a = 0;
-    int seeds = 0, faults = 0, detected = 0;
-    for (const SeedResult& r : results)
-      if (r.mode == m) {
-        ++seeds;
-        n += r.epochs;
-        k += r.misleading;
-        ka += r.misleading_available;
-        h += r.hazardous;
-        a += r.available;
-        faults += r.faults;
-        detected += r.detected;
-      }
-    if (!seeds) continue;
+    const ModeTotals t = totalsOf(results, m);
+    if (!t.seeds) continue;
+    const long long n = t.epochs, k = t.misleading, ka = t.misleading_available, h = t.hazardous, a = t.available;
+    const int seeds = t.seeds, faults = t.faults, detected = t.detected;
     const double upper = val::clopperPearsonUpper(k, n, c.confidence);
     std::cout << "| " << m << " | " << seeds << " | " << n << " | " << k << " (" << ka << ") | " << fmt(n ? double(k) / double(n) : 0.0, 3)
               << " | " << fmt(upper, 3) << " | " << fmt(c.allocatedHorizontal(), 3) << " | "
