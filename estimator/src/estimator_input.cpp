@@ -166,9 +166,7 @@ std::optional<EpochResult> Estimator::addGnss(double t, const std::vector<factor
 void Estimator::finishEpoch(EpochResult& r, std::vector<std::string> notes) {
   const bool only_time_budget = r.status == EpochStatus::kDegraded && r.reason == "time budget reached";
   if (r.keyframe && opt_.camera.enabled) {
-    const std::vector<FeatureObservation>* frame = nullptr;
-    for (const auto& [tf, obs] : frames_buffer_)
-      if (std::fabs(tf - r.t_s) < opt_.camera.frame_tolerance_s) frame = &obs;
+    const std::vector<FeatureObservation>* frame = frameAt(r.t_s);
     if (!frame) notes.push_back("camera: no frame at the keyframe");
     else if (std::none_of(frame->begin(), frame->end(), [](const FeatureObservation& f) { return f.point.allFinite(); }))
       notes.push_back("camera: no feature in the keyframe's frame");
