@@ -1,0 +1,338 @@
+// The estimator's steady-state epoch (issue 9: "steady-state epoch in the estimator ≤ 2 ms p50
+// on 1 thread for the reference window, with its p99").
+//
+// Drives the real estimator::Estimator over the sports-field simulation (sim/, seed 1, no
+// fault, 60 s by default: `imgiv simulate --scenario sports-field --faults none --seed 1
+// --duration 60` in memory), fed as a host does (examples/embed_estimator.cpp): every IMU
+// sample, every camera frame lifted to the unit plane, and every GNSS epoch as corrected
+// SatelliteMeasurements (GnssMeasurementBuilder at an SPP fix, with the simulator's GNSS noise
+// as dataset_runner reads it from config.yaml). The SPP fixes and the measurements are built
+// once, before anything is timed: only the estimator's calls are in the timings.
+//
+// Timed: every addGnss call (it returns the epoch result), wall clock and process CPU time,
+// after the window is full (the first marginalization done: the steady state), split into
+// keyframe epochs (window solve, marginalization, covariance, integrity when on) and the
+// epochs between keyframes (IMU prediction). addImu/addFeatures are timed in total only.
+// Each Google Benchmark iteration is one pass over the whole stream with a fresh Estimator;
+// the percentiles pool the epochs of all passes.
+//
+// Options: --markdown=FILE appends the tables to FILE; --duration=S (60); --passes=N (3).
+// Threads: the estimator runs on the caller's thread; CHOLMOD's only threading is OpenMP
+// (supernodal BLAS, not used by the simplicial LDLᵀ of core/), set from outside with
+// OMP_NUM_THREADS / OPENBLAS_NUM_THREADS (scripts/bench runs 1 and 2); the values are printed.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <map>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "bench_report.h"
+#include "imgiv/core/sparse_linear_system.h"
+#include "imgiv/estimator/estimator.h"
+#include "imgiv/estimator/gnss_measurement_builder.h"
+#include "imgiv/gnss/spp.h"
+#include "imgiv/sim/simulator.h"
+
+using namespace imgiv;
+
+namespace {
+
+constexpr double kC = 299792458.0;
+
+struct GnssInput {
+  double t = 0.0;
+  std::size_t imu_end = 0;    // feed IMU samples [.., imu_end) before the epoch
+  std::size_t frame_end = 0;  // and frames [.., frame_end)
+  std::vector<factors::SatelliteMeasurement> meas;
+};
+
+struct Stream {
+  estimator::EstimatorOptions options;
+  std::vector<factors::ImuSample> imu;
+  std::vector<std::pair<double, std::vector<estimator::FeatureObservation>>> frames;
+  std::vector<GnssInput> gnss;
+};
+
+Stream makeStream(double duration_s) {
+  sim::SimulationOptions so;
+  so.scenario = "sports-field";
+  so.faults = "none";
+  so.seed = 1;
+  so.duration_s = duration_s;
+  const sim::SimulationResult data = sim::runSimulation(so);
+
+  Stream s;
+  estimator::EstimatorOptions& eo = s.options;
+  const sim::ImuNoiseModel& imu = data.rig.imu_noise_config;
+  eo.imu.accel_noise_density = imu.accelerometer_noise_density;
+  eo.imu.accel_random_walk = imu.accelerometer_random_walk;
+  eo.imu.gyro_noise_density = imu.gyroscope_noise_density;
+  eo.imu.gyro_random_walk = imu.gyroscope_random_walk;
+  eo.gravity_magnitude = data.gravity_mps2;
+  eo.enu_origin_ecef = gnss::geodeticToEcef(data.origin);
+  const vision::CameraModel& camera = *data.rig.camera;
+  eo.camera.enabled = true;
+  eo.camera.T_imu_cam = Pose3(Rot3(Eigen::Matrix3d(camera.R_imu_cam())), camera.t_imu_cam());
+  eo.camera.fx = camera.parameters().at(0);
+  eo.camera.fy = camera.parameters().at(1);
+  if (camera.sigmaPx() > 0.0) eo.camera.sigma_px = camera.sigmaPx();
+  // The simulator's GNSS noise, as dataset_runner reads it from the dataset's config.yaml.
+  const sim::GnssNoiseModel gn = so.gnss_noise.value_or(sim::GnssNoiseModel{});
+  estimator::GnssNoiseOptions go;
+  go.elevation_mask_deg = gn.elevation_mask_deg;
+  go.code_sigma_a_m = gn.code_sigma_a_m;
+  go.code_sigma_b_m = gn.code_sigma_b_m;
+  go.multipath_sigma_m = gn.multipath_sigma_m;
+  go.tropo_zenith_sigma_m = gn.tropo_zenith_residual_m;
+  go.iono_relative_sigma = gn.iono_relative_residual;
+  go.doppler_sigma_a_mps = gn.doppler_sigma_a_mps;
+  go.doppler_sigma_b_mps = gn.doppler_sigma_b_mps;
+  eo.clock_q_bias_m2_per_s = gn.clock_q_bias * kC * kC;
+  eo.clock_q_drift_m2_per_s3 = gn.clock_q_drift * kC * kC;
+  go.correlated_inflation = go.atmosphere_inflation = 0.0;  // the correlated errors are states
+  const estimator::GnssMeasurementBuilder builder(data.nav, data.gnss.header, go);
+  gnss::SppSolver spp(data.nav, data.gnss.header);
+
+  for (const sim::ImuSample& m : data.imu.samples) s.imu.push_back(factors::ImuSample{m.t_ns * 1e-9, m.accel, m.gyro});
+  for (std::size_t i = 0; i < data.features.size();) {
+    const std::int64_t t_ns = data.features[i].t_ns;
+    std::vector<estimator::FeatureObservation> frame;
+    for (; i < data.features.size() && data.features[i].t_ns == t_ns; ++i) {
+      Eigen::Vector2d xy;
+      if (camera.liftToUnitPlane(data.features[i].uv, &xy)) frame.push_back({data.features[i].feature_id, xy});
+    }
+    s.frames.emplace_back(t_ns * 1e-9, std::move(frame));
+  }
+  std::size_t imu_i = 0, frame_i = 0;
+  std::optional<Eigen::Vector3d> last_rx;
+  for (const sim::GnssEpochSim& g : data.gnss.epochs) {
+    GnssInput in;
+    in.t = g.epoch.time.gpsSeconds();
+    // IMU up to the first sample at or after the epoch; frames up to the epoch (as the runner).
+    while (imu_i < s.imu.size() && (imu_i == 0 || s.imu[imu_i - 1].t_s < in.t)) ++imu_i;
+    while (frame_i < s.frames.size() && s.frames[frame_i].first <= in.t + 0.01) ++frame_i;
+    in.imu_end = imu_i;
+    in.frame_end = frame_i;
+    const gnss::SppSolution fix = spp.solve(g.epoch);
+    if (fix.valid) last_rx = fix.position_ecef;
+    if (last_rx) in.meas = builder.build(g.epoch, *last_rx);
+    s.gnss.push_back(std::move(in));
+  }
+  return s;
+}
+
+struct Sample {
+  double wall = 0.0, cpu = 0.0;  // seconds
+};
+
+struct WindowShape {
+  int unknowns = 0, rows = 0, factors = 0, keyframes = 0, landmarks = 0;
+  std::map<char, int> dims;  // unknowns by key symbol
+};
+
+struct Collected {
+  std::vector<Sample> all, keyframe, between, filling;
+  std::vector<int> iterations;
+  std::vector<double> unknowns, rows, factors, gnss_error_unknowns, landmark_unknowns;
+  WindowShape shape_median_kf;  // the window at one steady keyframe (the middle one of a pass)
+  double feed_wall = 0.0, feed_cpu = 0.0;  // addImu + addFeatures, all passes
+  int passes = 0, failed = 0, degraded = 0;
+  double total_cpu = 0.0;
+};
+
+std::map<std::string, Collected> g_collected;
+Stream* g_stream = nullptr;
+
+WindowShape shapeOf(const estimator::Estimator& est) {
+  WindowShape w;
+  const SparseLinearSystem sys(est.graph(), est.values());
+  w.unknowns = sys.dimension();
+  w.rows = sys.rows();
+  w.factors = static_cast<int>(sys.factorHandles().size());
+  w.keyframes = est.keyframesInWindow();
+  w.landmarks = est.landmarksInWindow();
+  for (int b = 0; b < sys.numBlocks(); ++b) w.dims[symbolChr(sys.keys()[b])] += sys.blockDim(b);
+  return w;
+}
+
+void runPass(const Stream& s, bool integrity, Collected& out) {
+  estimator::EstimatorOptions eo = s.options;
+  eo.integrity.enabled = integrity;
+  estimator::Estimator est(eo);
+  std::size_t imu_i = 0, frame_i = 0;
+  std::vector<WindowShape> shapes;
+  for (const GnssInput& g : s.gnss) {
+    const auto f0 = std::chrono::steady_clock::now();
+    const double fc0 = bench::cpuSeconds();
+    for (; imu_i < g.imu_end; ++imu_i) est.addImu(s.imu[imu_i]);
+    for (; frame_i < g.frame_end; ++frame_i) est.addFeatures(s.frames[frame_i].first, s.frames[frame_i].second);
+    out.feed_cpu += bench::cpuSeconds() - fc0;
+    out.feed_wall += bench::seconds(f0, std::chrono::steady_clock::now());
+    const bool was_initialized = est.initialized();
+    const bool steady = was_initialized && est.marginalizations() > 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    const double c0 = bench::cpuSeconds();
+    const std::optional<estimator::EpochResult> r = est.addGnss(g.t, g.meas);
+    const double cpu = bench::cpuSeconds() - c0;
+    const double wall = bench::seconds(t0, std::chrono::steady_clock::now());
+    out.total_cpu += cpu;
+    if (!was_initialized || !r) continue;  // before and at the initialization
+    const Sample sm{wall, cpu};
+    if (!steady) {
+      out.filling.push_back(sm);
+      continue;
+    }
+    if (r->status == estimator::EpochStatus::kFailed) ++out.failed;
+    if (r->status == estimator::EpochStatus::kDegraded) ++out.degraded;
+    out.all.push_back(sm);
+    if (r->keyframe) {
+      out.keyframe.push_back(sm);
+      out.iterations.push_back(r->iterations);
+      WindowShape w = shapeOf(est);  // outside the timed call
+      out.unknowns.push_back(w.unknowns);
+      out.rows.push_back(w.rows);
+      out.factors.push_back(w.factors);
+      int gnss_err = 0;
+      for (const auto& [c, d] : w.dims)
+        if (std::string("pqvbcdyl").find(c) == std::string::npos) gnss_err += d;
+      out.gnss_error_unknowns.push_back(gnss_err);
+      out.landmark_unknowns.push_back(w.dims.count('l') ? w.dims.at('l') : 0);
+      shapes.push_back(std::move(w));
+    } else {
+      out.between.push_back(sm);
+    }
+  }
+  if (!shapes.empty()) out.shape_median_kf = shapes[shapes.size() / 2];
+  ++out.passes;
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  // Nearest rank.
+  const std::size_t k = static_cast<std::size_t>(std::ceil(p / 100.0 * static_cast<double>(v.size())));
+  return v[std::clamp<std::size_t>(k, 1, v.size()) - 1];
+}
+
+std::vector<double> field(const std::vector<Sample>& s, bool cpu) {
+  std::vector<double> v;
+  v.reserve(s.size());
+  for (const Sample& x : s) v.push_back(cpu ? x.cpu : x.wall);
+  return v;
+}
+
+void BM_EstimatorEpoch(benchmark::State& state, bool integrity) {
+  const std::string name = integrity ? "integrity on" : "integrity off";
+  Collected& c = g_collected[name];
+  for (auto _ : state) {
+    const double before = c.total_cpu;
+    const auto t0 = std::chrono::steady_clock::now();
+    runPass(*g_stream, integrity, c);
+    state.SetIterationTime(bench::seconds(t0, std::chrono::steady_clock::now()));
+    benchmark::DoNotOptimize(before);
+  }
+  state.counters["kf_p50_ms"] = percentile(field(c.keyframe, true), 50) * 1e3;
+  state.counters["kf_p99_ms"] = percentile(field(c.keyframe, true), 99) * 1e3;
+  state.counters["all_p50_ms"] = percentile(field(c.all, true), 50) * 1e3;
+  state.counters["all_p99_ms"] = percentile(field(c.all, true), 99) * 1e3;
+}
+
+std::string fmt(double v, int prec = 3) {
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(prec) << v;
+  return o.str();
+}
+
+std::string env(const char* name) {
+  const char* v = std::getenv(name);
+  return v ? v : "unset";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<char*> args(argv, argv + argc);
+  const std::string markdown = bench::takeOption(args, "markdown");
+  const std::string duration = bench::takeOption(args, "duration");
+  const std::string passes = bench::takeOption(args, "passes");
+  const double duration_s = duration.empty() ? 60.0 : std::atof(duration.c_str());
+  const int n_passes = passes.empty() ? 3 : std::max(1, std::atoi(passes.c_str()));
+  int ac = static_cast<int>(args.size());
+  benchmark::Initialize(&ac, args.data());
+
+  std::fprintf(stderr, "simulating the sports field, %.0f s, seed 1, no fault...\n", duration_s);
+  Stream stream = makeStream(duration_s);
+  g_stream = &stream;
+  for (const bool integrity : {false, true})
+    benchmark::RegisterBenchmark(integrity ? "BM_EstimatorEpoch/integrity:1" : "BM_EstimatorEpoch/integrity:0",
+                                 [integrity](benchmark::State& st) { BM_EstimatorEpoch(st, integrity); })
+        ->Iterations(1)
+        ->Repetitions(n_passes)
+        ->UseManualTime()
+        ->Unit(benchmark::kMillisecond);
+  benchmark::RunSpecifiedBenchmarks();
+
+  const std::string threads = "OMP_NUM_THREADS=" + env("OMP_NUM_THREADS") +
+                              ", OPENBLAS_NUM_THREADS=" + env("OPENBLAS_NUM_THREADS");
+  std::ostringstream md;
+  md << "\n### Estimator epoch, steady state (benchmarks/estimator/estimator_epoch_benchmark.cpp)\n\n";
+  md << "The real `estimator::Estimator` over the sports-field simulation (seed 1, no fault, " << fmt(duration_s, 0)
+     << " s, camera on), " << n_passes << " passes pooled; every `addGnss` call timed after the window is full "
+     << "(first marginalization). The estimator runs on 1 thread; " << threads << ".\n\n";
+  for (const auto& [name, c] : g_collected) {
+    if (c.keyframe.empty()) continue;
+    const WindowShape& w = c.shape_median_kf;
+    md << "Window (" << name << ", median over the steady keyframes): " << fmt(bench::median(c.unknowns), 0)
+       << " unknowns (range " << fmt(*std::min_element(c.unknowns.begin(), c.unknowns.end()), 0) << "–"
+       << fmt(*std::max_element(c.unknowns.begin(), c.unknowns.end()), 0) << "), " << fmt(bench::median(c.rows), 0)
+       << " rows, " << fmt(bench::median(c.factors), 0) << " factors; GNSS error states "
+       << fmt(bench::median(c.gnss_error_unknowns), 0) << " unknowns, inverse depths "
+       << fmt(bench::median(c.landmark_unknowns), 0) << "; LM iterations per keyframe median "
+       << fmt(bench::median(std::vector<double>(c.iterations.begin(), c.iterations.end())), 0)
+       << ". One keyframe's window: " << w.keyframes << " keyframes, unknowns by key symbol";
+    for (const auto& [ch, d] : w.dims) md << " " << ch << ":" << d;
+    md << " (" << w.unknowns << " unknowns, " << w.rows << " rows, " << w.factors << " factors).\n\n";
+  }
+  md << "| integrity | epochs | count | CPU p50 [ms] | CPU p99 [ms] | wall p50 [ms] | wall p99 [ms] | CPU max [ms] |\n";
+  md << "|---|---|---|---|---|---|---|---|\n";
+  for (const auto& [name, c] : g_collected) {
+    const std::pair<const char*, const std::vector<Sample>*> rows[] = {
+        {"all output epochs", &c.all}, {"keyframe epochs", &c.keyframe}, {"non-keyframe epochs", &c.between},
+        {"window filling (before the first marginalization)", &c.filling}};
+    for (const auto& [what, v] : rows) {
+      const std::vector<double> cpu = field(*v, true), wall = field(*v, false);
+      md << "| " << name << " | " << what << " | " << v->size() << " | " << fmt(percentile(cpu, 50) * 1e3) << " | "
+         << fmt(percentile(cpu, 99) * 1e3) << " | " << fmt(percentile(wall, 50) * 1e3) << " | "
+         << fmt(percentile(wall, 99) * 1e3) << " | "
+         << fmt((cpu.empty() ? 0.0 : *std::max_element(cpu.begin(), cpu.end())) * 1e3) << " |\n";
+    }
+  }
+  md << "\n";
+  for (const auto& [name, c] : g_collected)
+    md << "* " << name << ": " << c.failed << " failed and " << c.degraded << " degraded steady epochs; addImu + addFeatures "
+       << fmt(c.feed_cpu / std::max(1, c.passes) * 1e3, 1) << " ms CPU per pass in total.\n";
+  if (g_collected.count("integrity off")) {
+    const Collected& c = g_collected.at("integrity off");
+    const double p50 = percentile(field(c.keyframe, true), 50) * 1e3;
+    md << "\nTarget (steady-state epoch ≤ 2 ms p50 on 1 thread): keyframe epochs p50 " << fmt(p50) << " ms CPU → "
+       << (p50 <= 2.0 ? "**met**" : "**missed**") << "; all output epochs p50 "
+       << fmt(percentile(field(c.all, true), 50) * 1e3) << " ms (the non-keyframe epochs are IMU predictions).\n";
+  }
+  std::cout << md.str();
+  if (!markdown.empty()) {
+    std::ofstream f(markdown, std::ios::app);
+    f << md.str();
+  }
+  benchmark::Shutdown();
+  return 0;
+}
