@@ -35,6 +35,12 @@ FusedAnalysis::FusedAnalysis(const Marginals& marginals, const Eigen::MatrixXd& 
   K_.resize(3, sys.rows());  // K = (A H⁻¹ Gᵀ)ᵀ
   for (int q = 0; q < 3; ++q) K_.row(q) = sys.applyJacobian(HinvGt.col(q)).transpose();
   h_ = marginals.leverages();
+  row_factor_.assign(static_cast<std::size_t>(sys.rows()), -1);
+  for (int i = 0; i < static_cast<int>(sys.factorHandles().size()); ++i) {
+    const LinearizedFactor& lin = sys.linearizedFactor(i);
+    if (!lin.valid) continue;
+    for (Eigen::Index j = 0; j < lin.b.size(); ++j) row_factor_[static_cast<std::size_t>(sys.factorRowOffset(i) + j)] = i;
+  }
   r_ = (Eigen::VectorXd::Ones(sys.rows()) - h_).cwiseMax(0.0);
   e_ = postFitResiduals(sys.whitenedErrors());
 }
@@ -59,31 +65,68 @@ std::vector<FaultSlope> FusedAnalysis::slopes(const std::vector<FaultDirection>&
   const int n = sys.dimension(), m = sys.rows();
   constexpr int kChunk = 64;
   std::vector<FaultSlope> out(faults.size());
+  // The factors holding test rows, and which of their rows are: S̃u is needed on those only.
+  std::vector<char> is_test(static_cast<std::size_t>(m), 0);
+  std::vector<int> test_factors;
+  for (int r : test_rows) {
+    if (r < 0 || r >= m) throw std::out_of_range("FusedAnalysis::slopes: test row " + std::to_string(r) + " of " + std::to_string(m));
+    is_test[static_cast<std::size_t>(r)] = 1;
+    if (row_factor_[static_cast<std::size_t>(r)] >= 0) test_factors.push_back(row_factor_[static_cast<std::size_t>(r)]);
+  }
+  std::sort(test_factors.begin(), test_factors.end());
+  test_factors.erase(std::unique(test_factors.begin(), test_factors.end()), test_factors.end());
   Eigen::VectorXd u = Eigen::VectorXd::Zero(m);
+  Eigen::VectorXd yi;
   for (std::size_t c0 = 0; c0 < faults.size(); c0 += kChunk) {
     const int k = static_cast<int>(std::min<std::size_t>(kChunk, faults.size() - c0));
-    Eigen::MatrixXd B(n, k);  // Aᵀ u_j
+    Eigen::MatrixXd B = Eigen::MatrixXd::Zero(n, k);  // Aᵀ u_j, from the fault rows' factors only
     for (int j = 0; j < k; ++j) {
       const FaultDirection& f = faults[c0 + j];
       if (f.values.size() != static_cast<Eigen::Index>(f.rows.size()))
         throw std::invalid_argument("FusedAnalysis::slopes: fault rows and values differ in size");
-      for (std::size_t i = 0; i < f.rows.size(); ++i) u[f.rows[i]] = f.values[static_cast<Eigen::Index>(i)];
-      B.col(j) = sys.applyJacobianTranspose(u);
-      for (int r : f.rows) u[r] = 0.0;
+      for (std::size_t i = 0; i < f.rows.size(); ++i) {
+        const int r = f.rows[i];
+        if (r < 0 || r >= m) throw std::out_of_range("FusedAnalysis::slopes: fault row " + std::to_string(r) + " of " + std::to_string(m));
+        const int fi = row_factor_[static_cast<std::size_t>(r)];
+        if (fi < 0) continue;  // a row of an invalid factor: zero in A
+        const LinearizedFactor& lin = sys.linearizedFactor(fi);
+        const int lr = r - sys.factorRowOffset(fi);
+        const double v = f.values[static_cast<Eigen::Index>(i)];
+        const std::vector<int>& blocks = sys.factorBlocks(fi);
+        for (std::size_t a = 0; a < blocks.size(); ++a)
+          B.col(j).segment(sys.blockOffset(blocks[a]), sys.blockDim(blocks[a])) += v * lin.A[a].row(lr).transpose();
+      }
     }
     const Eigen::MatrixXd X = marginals_->solve(B);  // H⁻¹ Aᵀ u_j
     for (int j = 0; j < k; ++j) {
       const FaultDirection& f = faults[c0 + j];
       FaultSlope& s = out[c0 + j];
       s.position_effect = G_ * X.col(j);  // K u = G H⁻¹ Aᵀ u
-      Eigen::VectorXd su = -sys.applyJacobian(X.col(j));  // S̃ u = u − A H⁻¹ Aᵀ u
       double unorm2 = 0.0;
       for (std::size_t i = 0; i < f.rows.size(); ++i) {
-        su[f.rows[i]] += f.values[static_cast<Eigen::Index>(i)];
+        u[f.rows[i]] += f.values[static_cast<Eigen::Index>(i)];
         unorm2 += f.values[static_cast<Eigen::Index>(i)] * f.values[static_cast<Eigen::Index>(i)];
       }
+      // d_u = Σ_{i in test rows} (S̃u)_i², S̃u = u − A H⁻¹ Aᵀ u.
       double d = 0.0;
-      for (int r : test_rows) d += su[r] * su[r];
+      for (int fi : test_factors) {
+        const LinearizedFactor& lin = sys.linearizedFactor(fi);
+        const std::vector<int>& blocks = sys.factorBlocks(fi);
+        yi.setZero(lin.b.size());
+        for (std::size_t a = 0; a < blocks.size(); ++a)
+          yi.noalias() += lin.A[a] * X.col(j).segment(sys.blockOffset(blocks[a]), sys.blockDim(blocks[a]));
+        const int r0 = sys.factorRowOffset(fi);
+        for (Eigen::Index lr = 0; lr < yi.size(); ++lr) {
+          const int r = r0 + static_cast<int>(lr);
+          if (!is_test[static_cast<std::size_t>(r)]) continue;
+          const double e = u[r] - yi[lr];
+          d += e * e;
+        }
+      }
+      // Fault rows of invalid factors (zero rows of A) that are test rows: S̃u = u there.
+      for (int r : f.rows)
+        if (row_factor_[static_cast<std::size_t>(r)] < 0 && is_test[static_cast<std::size_t>(r)]) d += u[r] * u[r];
+      for (int r : f.rows) u[r] = 0.0;
       s.noncentrality = d;
       for (int q = 0; q < 3; ++q) {
         const double effect = std::abs(s.position_effect[q]);

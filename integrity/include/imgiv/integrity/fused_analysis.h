@@ -92,6 +92,7 @@ class FusedAnalysis {
   Eigen::Matrix3d P_;
   Eigen::MatrixXd K_;
   Eigen::VectorXd h_, r_, e_;
+  std::vector<int> row_factor_;  // factor index of each row (−1: a row of an invalid factor)
 };
 
 }  // namespace imgiv::integrity
