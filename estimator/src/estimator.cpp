@@ -563,6 +563,12 @@ OptimizerParams Estimator::optimizerParams() const {
   // With Marquardt's λ = 1e-4 · diag(H) the directions where position, clocks and the
   // atmosphere states are almost collinear converged linearly (5-12 iterations, 0.1 s budget).
   params.initial_lambda = 1e-9;
+  // The newest keyframe's P Q V and the yaw eliminated last: their joint covariance
+  // (reportState) is then the tail of the Takahashi recursion instead of all of it (issue 9).
+  if (!window_.empty()) {
+    const std::uint64_t k = window_.back().index;
+    for (Key key : {P(k), Q(k), V(k), Y(0)}) params.ordering.groups[key] = 1;
+  }
   return params;
 }
 
@@ -620,7 +626,7 @@ EpochResult Estimator::solveAndReport(double t, int satellites, std::chrono::ste
     }
     if (opt_.integrity.enabled) {
       if (r.status == EpochStatus::kFailed) r.integrity.reason = "estimate failed";
-      else evaluateIntegrity(k, r);
+      else evaluateIntegrity(k, r, optimizer);
     }
   } catch (const std::exception& e) {
     r.status = EpochStatus::kFailed;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <memory>
 #include <set>
 
 #include <boost/math/distributions/normal.hpp>
@@ -96,7 +97,7 @@ void appendImuSteps(const factors::ImuFactor& f, int row0, std::vector<integrity
 
 }  // namespace
 
-void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r) {
+void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r, NonlinearOptimizer& solved) {
   const IntegrityOptions& io = opt_.integrity;
   IntegrityReport& rep = r.integrity;
   const std::uint64_t k_min = k + 1 >= static_cast<std::uint64_t>(io.window_epochs)
@@ -106,8 +107,19 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r) {
   const double w_threshold = boost::math::quantile(boost::math::complement(unit, io.p_fa / 2.0));
 
   std::vector<integrity::BlockTest> first;
+  // Each round's system is the last solve's (linearized at its solution; the LM factorization
+  // was damped, so it is factorized again undamped): no second build and symbolic analysis.
+  NonlinearOptimizer* last_solve = &solved;
+  std::unique_ptr<NonlinearOptimizer> resolve;
   for (int round = 0;; ++round) {
-    const Marginals marginals(graph_, values_);
+    std::unique_ptr<Marginals> owned_marginals;
+    if (last_solve->system() != nullptr) {
+      last_solve->factorization().factorize(*last_solve->system());
+      owned_marginals = std::make_unique<Marginals>(*last_solve->system(), last_solve->factorization());
+    } else {
+      owned_marginals = std::make_unique<Marginals>(graph_, values_);
+    }
+    const Marginals& marginals = *owned_marginals;
     const SparseLinearSystem& sys = marginals.system();
     WindowRows wr;
     const auto& handles = sys.factorHandles();
@@ -140,6 +152,7 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r) {
         wr.satellites.insert(f->blockId());
         if (it->second == k) {
           wr.newest_pr_rows.push_back(r0);
+
           wr.newest_systems.insert(pr->measurement().system);
         }
       }
@@ -191,18 +204,18 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r) {
           const auto c = columnsOf(key);
           cols.insert(cols.end(), c.begin(), c.end());
         }
-        models.push_back({SensorBlock::kImu, wr.newest_imu_rows, cols, gOf(cols)});
+        models.push_back({SensorBlock::kImu, wr.newest_imu_rows, cols, gOf(cols), {}});
       }
       if (wr.newest_vision_rows.size() >= 4) {
         const auto cols = columnsOf(P(k));
-        models.push_back({SensorBlock::kVision, wr.newest_vision_rows, cols, gOf(cols)});
+        models.push_back({SensorBlock::kVision, wr.newest_vision_rows, cols, gOf(cols), {}});
       }
       {
         const std::vector<int>& pr_rows = wr.newest_pr_rows;
         std::vector<int> cols = columnsOf(P(k));
         const auto clk = columnsOf(C(k));
         for (int s : wr.newest_systems) cols.push_back(clk[static_cast<std::size_t>(s)]);
-        if (pr_rows.size() >= cols.size()) models.push_back({SensorBlock::kGnss, pr_rows, cols, gOf(cols)});
+        if (pr_rows.size() >= cols.size()) models.push_back({SensorBlock::kGnss, pr_rows, cols, gOf(cols), {}});
       }
       const integrity::PaperModeResult paper = integrity::paperMode(sys, models);
       return integrity::evaluatePaper(analysis, paper, specs, allocation, io.hal_m, io.val_m);
@@ -316,7 +329,9 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r) {
     }
     rep.excluded.push_back(what);
     // Re-solve with the exclusion.
-    NonlinearOptimizer(optimizerParams()).optimize(graph_, values_);
+    resolve = std::make_unique<NonlinearOptimizer>(optimizerParams());
+    resolve->optimize(graph_, values_);
+    last_solve = resolve.get();
   }
 }
 

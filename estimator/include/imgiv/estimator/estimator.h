@@ -201,8 +201,9 @@ class Estimator {
                                                 const Eigen::Vector2d& uv_k) const;
   void marginalizeOldest();
   /// The integrity step at keyframe k (integrity_options.h): tests, FDE loop, PEB. Fills
-  /// r.integrity and, after exclusions, the re-solved estimate and covariance of r.
-  void evaluateIntegrity(std::uint64_t k, EpochResult& r);
+  /// r.integrity and, after exclusions, the re-solved estimate and covariance of r. solved: the
+  /// optimizer of the keyframe's solve, whose system (at the solution) the first round reuses.
+  void evaluateIntegrity(std::uint64_t k, EpochResult& r, NonlinearOptimizer& solved);
   /// Position (ECEF and output ENU), velocity and ENU covariance of keyframe k into r.
   void reportState(std::uint64_t k, EpochResult& r, const Marginals* marginals);
   EpochResult predictBetweenKeyframes(double t, int satellites);
