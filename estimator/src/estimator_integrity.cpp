@@ -63,6 +63,7 @@ struct WindowRows {
   std::set<std::int64_t> satellites;
   std::vector<int> newest_vision_rows, newest_imu_rows;
   std::vector<int> newest_pr_rows;  // pseudorange rows of the newest keyframe
+  std::vector<double> newest_pr_scale;  // σ_w / σ_total of each (paper variant: no error states)
   std::set<int> newest_systems;     // their receiver clocks (0 G, 1 R, 2 E, 3 C)
   // IMU sensor steps over the test window: accelerometer x, y, z, all; gyroscope x, y, z, all.
   std::vector<integrity::FaultDirection> imu_steps = std::vector<integrity::FaultDirection>(8);
@@ -152,7 +153,13 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r, NonlinearOpti
         wr.satellites.insert(f->blockId());
         if (it->second == k) {
           wr.newest_pr_rows.push_back(r0);
-
+          double scale = 1.0;
+          if (auto* c = dynamic_cast<const CorrelatedPseudorangeFactor*>(f)) {
+            const double sw = sys.rowInfo()[static_cast<std::size_t>(r0)].sigma;
+            scale = sw / std::sqrt(sw * sw + c->multipathScale() * c->multipathScale() +
+                                   c->atmosphereScale() * c->atmosphereScale());
+          }
+          wr.newest_pr_scale.push_back(scale);
           wr.newest_systems.insert(pr->measurement().system);
         }
       }
@@ -215,7 +222,10 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r, NonlinearOpti
         std::vector<int> cols = columnsOf(P(k));
         const auto clk = columnsOf(C(k));
         for (int s : wr.newest_systems) cols.push_back(clk[static_cast<std::size_t>(s)]);
-        if (pr_rows.size() >= cols.size()) models.push_back({SensorBlock::kGnss, pr_rows, cols, gOf(cols), {}});
+        // Solved alone, a pseudorange's noise is its whole error: the multipath and atmosphere
+        // that the smoother carries as states go back into its σ (row_weight_scale).
+        if (pr_rows.size() >= cols.size())
+          models.push_back({SensorBlock::kGnss, pr_rows, cols, gOf(cols), wr.newest_pr_scale});
       }
       const integrity::PaperModeResult paper = integrity::paperMode(sys, models);
       return integrity::evaluatePaper(analysis, paper, specs, allocation, io.hal_m, io.val_m);

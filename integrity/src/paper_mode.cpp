@@ -18,6 +18,10 @@ PaperModeResult paperMode(const SparseLinearSystem& system, const std::vector<Pa
     if (s.G.rows() != 3 || s.G.cols() != c)
       throw std::invalid_argument("paperMode: G of block " + std::string(toString(s.block)) + " must be 3 × " +
                                   std::to_string(c));
+    if (!s.row_weight_scale.empty() && s.row_weight_scale.size() != s.rows.size())
+      throw std::invalid_argument("paperMode: row_weight_scale of block " + std::string(toString(s.block)) + " has " +
+                                  std::to_string(s.row_weight_scale.size()) + " entries for " + std::to_string(m) +
+                                  " rows");
     // A_s: the block's rows on its columns, one column of A at a time.
     Eigen::MatrixXd As(m, c);
     Eigen::VectorXd unit = Eigen::VectorXd::Zero(n);
@@ -27,6 +31,7 @@ PaperModeResult paperMode(const SparseLinearSystem& system, const std::vector<Pa
       unit[s.columns[j]] = 0.0;
       for (int i = 0; i < m; ++i) As(i, j) = col[s.rows[i]];
     }
+    for (int i = 0; i < static_cast<int>(s.row_weight_scale.size()); ++i) As.row(i) *= s.row_weight_scale[i];
     const Eigen::MatrixXd N = As.transpose() * As;
     const Eigen::LLT<Eigen::MatrixXd> llt(N);
     if (llt.info() != Eigen::Success || m < c)

@@ -103,3 +103,47 @@ TEST(PaperMode, MatchesLiteralDenseEquations) {
   }
   std::cout << "[toy window] HPEB fused " << fused.levels.hpeb << " m, paper " << paper.levels.hpeb << " m\n";
 }
+
+// row_weight_scale: the rows solved alone with their own noise σ_i / s_i (a pseudorange whose
+// correlated errors are states of the smoother: its whole error), against the dense equations
+// with that W; and a scale vector of the wrong size is refused.
+TEST(PaperMode, RowWeightScaleIsTheSensorAloneNoise) {
+  auto w = imgiv::integrity::testing::makeToyWindow(5, 4, 29);
+  const SparseLinearSystem& sys = *w->system;
+  const int k = w->epochs - 1;
+  const int px = sys.blockOffset(sys.blockIndex(w->states[k]));
+  const int pc = sys.blockOffset(sys.blockIndex(w->clocks[k]));
+  PaperSensorModel sm;
+  sm.block = SensorBlock::kGnss;
+  for (int i = 0; i < sys.rows(); ++i)
+    if (sys.rowInfo()[i].block == SensorBlock::kGnss && w->A.row(i).segment(px, 6).norm() > 0) sm.rows.push_back(i);
+  sm.columns = {px, px + 1, px + 2, px + 3, px + 4, px + 5, pc};
+  sm.G = Eigen::MatrixXd::Zero(3, 7);
+  sm.G.leftCols(3).setIdentity();
+  const int m = static_cast<int>(sm.rows.size()), c = static_cast<int>(sm.columns.size());
+  for (int i = 0; i < m; ++i) sm.row_weight_scale.push_back(0.3 + 0.05 * i);  // σ_alone = σ / s
+  const PaperModeResult r = paperMode(sys, {sm});
+
+  Eigen::MatrixXd J(m, c);
+  Eigen::VectorXd sigma_alone(m);
+  for (int i = 0; i < m; ++i) {
+    const double sigma = sys.rowInfo()[sm.rows[i]].sigma;
+    sigma_alone[i] = sigma / sm.row_weight_scale[i];
+    for (int j = 0; j < c; ++j) J(i, j) = sigma * w->A(sm.rows[i], sm.columns[j]);
+  }
+  const Eigen::MatrixXd W = sigma_alone.cwiseInverse().cwiseAbs2().asDiagonal();
+  const Eigen::MatrixXd C = (J.transpose() * W * J).inverse();
+  const Eigen::Matrix3d P = sm.G * C * sm.G.transpose();
+  EXPECT_LT((r.covariance - P).norm(), 1e-9 * P.norm());
+  const Eigen::MatrixXd GB = sm.G * C * J.transpose() * W;
+  for (int i = 0; i < m; ++i)
+    for (int q = 0; q < 3; ++q) {
+      const double literal = std::abs(GB(q, i)) / std::sqrt(W(i, i));
+      EXPECT_NEAR(r.sensors[0].slopes[i].slope[q], literal, 1e-8 * (1 + literal)) << i << " " << q;
+    }
+  // Noisier rows, larger covariance than with the system's σ.
+  sm.row_weight_scale.clear();
+  EXPECT_GT(P.trace(), paperMode(sys, {sm}).covariance.trace());
+  sm.row_weight_scale.assign(static_cast<std::size_t>(m + 1), 1.0);
+  EXPECT_THROW(paperMode(sys, {sm}), std::invalid_argument);
+}

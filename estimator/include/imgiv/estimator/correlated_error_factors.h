@@ -28,6 +28,9 @@ class CorrelatedPseudorangeFactor : public Factor {
                      std::vector<Eigen::MatrixXd>* H) const override;
 
   const factors::PseudorangeFactor& pseudorange() const { return *pr_; }
+  /// The σ [m] of the unit multipath and atmosphere states in this pseudorange.
+  double multipathScale() const { return scale_multipath_m_; }
+  double atmosphereScale() const { return scale_atmosphere_m_; }
 
  private:
   std::shared_ptr<const factors::PseudorangeFactor> pr_;

@@ -28,6 +28,12 @@ struct PaperSensorModel {
   std::vector<int> rows;     // rows of the system (e.g. this block's rows of epoch k)
   std::vector<int> columns;  // state columns the rows are solved for
   Eigen::MatrixXd G;         // 3 × columns.size(): ENU position from those columns
+  /// Empty, or one factor per row: σ_system / σ_alone, the row's noise in the system over its
+  /// noise in the sensor-alone solution. A pseudorange whose multipath and atmosphere are states
+  /// of the smoother carries only its white σ there; solved alone (no error states, as in the
+  /// paper and GVINS) its noise is the whole error, √(σ_w² + σ_mp² + σ_a²). Whitened rows are
+  /// multiplied by it.
+  std::vector<double> row_weight_scale;
 };
 
 struct PaperSensorResult {
