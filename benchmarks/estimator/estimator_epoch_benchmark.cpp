@@ -36,7 +36,10 @@
 
 #include <benchmark/benchmark.h>
 
+#include <cholmod.h>
+
 #include "bench_report.h"
+#include "imgiv/core/cholmod_factorization.h"
 #include "imgiv/core/sparse_linear_system.h"
 #include "imgiv/estimator/estimator.h"
 #include "imgiv/estimator/gnss_measurement_builder.h"
@@ -140,6 +143,81 @@ struct WindowShape {
   std::map<char, int> dims;  // unknowns by key symbol
 };
 
+// The factorization of one steady keyframe's window (at the estimate the estimator returned):
+// core's CholmodFactorization (block CAMD, simplicial LDLᵀ) against CHOLMOD's own scalar AMD,
+// simplicial and supernodal, on the same H. Times are CPU medians of repeated calls.
+struct FactorizationDiagnostics {
+  bool done = false;
+  long nnz_h = 0, nnz_l_core = 0, nnz_l_amd = 0;
+  double analyze_core = 0, factorize_core = 0, analyze_amd = 0, factorize_amd_simplicial = 0,
+         factorize_amd_supernodal = 0, linearize = 0, build = 0;
+};
+
+template <class F>
+double cpuMedian(int reps, F&& f) {
+  std::vector<double> t;
+  for (int i = 0; i < reps; ++i) {
+    const double c0 = bench::cpuSeconds();
+    f();
+    t.push_back(bench::cpuSeconds() - c0);
+  }
+  return bench::median(t);
+}
+
+FactorizationDiagnostics diagnose(const estimator::Estimator& est) {
+  FactorizationDiagnostics d;
+  const int reps = 15;
+  d.build = cpuMedian(reps, [&] { SparseLinearSystem s(est.graph(), est.values()); benchmark::DoNotOptimize(s); });
+  SparseLinearSystem sys(est.graph(), est.values());
+  d.linearize = cpuMedian(reps, [&] { sys.linearize(est.values()); });
+  d.nnz_h = static_cast<long>(sys.rowIndices().size());
+  CholmodFactorization f;
+  d.analyze_core = cpuMedian(reps, [&] { f.analyze(sys); });
+  // Alternating with slightly damped values: each call factorizes (the same values twice in a
+  // row are not factorized again).
+  std::vector<double> damped = sys.hessianValues();
+  for (int j = 0; j < sys.dimension(); ++j) damped[sys.diagonalPositions()[j]] *= 1.0 + 1e-9;
+  int call = 0;
+  d.factorize_core = cpuMedian(reps, [&] { f.factorize(sys, (++call % 2) ? damped : sys.hessianValues()); });
+  d.nnz_l_core = f.factorNonZeros();
+  for (const int mode : {CHOLMOD_SIMPLICIAL, CHOLMOD_SUPERNODAL}) {
+    cholmod_common c;
+    cholmod_start(&c);
+    c.supernodal = mode;
+    c.final_ll = mode == CHOLMOD_SUPERNODAL ? 1 : 0;
+    cholmod_sparse A{};
+    A.nrow = A.ncol = static_cast<size_t>(sys.dimension());
+    A.nzmax = sys.rowIndices().size();
+    A.p = const_cast<int*>(sys.columnPointers().data());
+    A.i = const_cast<int*>(sys.rowIndices().data());
+    A.x = const_cast<double*>(sys.hessianValues().data());
+    A.stype = 1;
+    A.itype = CHOLMOD_INT;
+    A.xtype = CHOLMOD_REAL;
+    A.dtype = CHOLMOD_DOUBLE;
+    A.sorted = A.packed = 1;
+    cholmod_factor* L = nullptr;
+    const double an = cpuMedian(reps, [&] {
+      if (L) cholmod_free_factor(&L, &c);
+      L = cholmod_analyze(&A, &c);
+    });
+    const double fa = cpuMedian(reps, [&] { cholmod_factorize(&A, L, &c); });
+    if (mode == CHOLMOD_SIMPLICIAL) {
+      d.analyze_amd = an;
+      d.factorize_amd_simplicial = fa;
+      d.nnz_l_amd = static_cast<long>(c.lnz);
+    } else {
+      d.factorize_amd_supernodal = fa;
+    }
+    cholmod_free_factor(&L, &c);
+    cholmod_finish(&c);
+  }
+  d.done = true;
+  return d;
+}
+
+FactorizationDiagnostics g_diag;
+
 struct Collected {
   std::vector<Sample> all, keyframe, between, filling;
   std::vector<int> iterations;
@@ -208,6 +286,7 @@ void runPass(const Stream& s, bool integrity, Collected& out) {
       out.gnss_error_unknowns.push_back(gnss_err);
       out.landmark_unknowns.push_back(w.dims.count('l') ? w.dims.at('l') : 0);
       shapes.push_back(std::move(w));
+      if (!g_diag.done && !integrity && out.keyframe.size() == 40) g_diag = diagnose(est);
     } else {
       out.between.push_back(sm);
     }
@@ -285,7 +364,7 @@ int main(int argc, char** argv) {
   const std::string threads = "OMP_NUM_THREADS=" + env("OMP_NUM_THREADS") +
                               ", OPENBLAS_NUM_THREADS=" + env("OPENBLAS_NUM_THREADS");
   std::ostringstream md;
-  md << "\n### Estimator epoch, steady state (benchmarks/estimator/estimator_epoch_benchmark.cpp)\n\n";
+  md << "\n### Estimator epoch, steady state, " << threads << " (benchmarks/estimator/estimator_epoch_benchmark.cpp)\n\n";
   md << "The real `estimator::Estimator` over the sports-field simulation (seed 1, no fault, " << fmt(duration_s, 0)
      << " s, camera on), " << n_passes << " passes pooled; every `addGnss` call timed after the window is full "
      << "(first marginalization). The estimator runs on 1 thread; " << threads << ".\n\n";
@@ -321,6 +400,16 @@ int main(int argc, char** argv) {
   for (const auto& [name, c] : g_collected)
     md << "* " << name << ": " << c.failed << " failed and " << c.degraded << " degraded steady epochs; addImu + addFeatures "
        << fmt(c.feed_cpu / std::max(1, c.passes) * 1e3, 1) << " ms CPU per pass in total.\n";
+  if (g_diag.done) {
+    const FactorizationDiagnostics& d = g_diag;
+    md << "\nOne steady keyframe's window (the 40th, integrity off), CPU medians of 15 calls: SparseLinearSystem build "
+       << fmt(d.build * 1e3) << " ms, linearize " << fmt(d.linearize * 1e3) << " ms; nnz(H upper) " << d.nnz_h
+       << "; core's CholmodFactorization (block CAMD, simplicial LDLᵀ): analysis " << fmt(d.analyze_core * 1e3)
+       << " ms, numeric factorization " << fmt(d.factorize_core * 1e3) << " ms, nnz(L) " << d.nnz_l_core
+       << "; CHOLMOD's scalar AMD on the same H: analysis " << fmt(d.analyze_amd * 1e3) << " ms, nnz(L) "
+       << d.nnz_l_amd << ", simplicial factorization " << fmt(d.factorize_amd_simplicial * 1e3)
+       << " ms, supernodal " << fmt(d.factorize_amd_supernodal * 1e3) << " ms.\n";
+  }
   if (g_collected.count("integrity off")) {
     const Collected& c = g_collected.at("integrity off");
     const double p50 = percentile(field(c.keyframe, true), 50) * 1e3;

@@ -152,9 +152,16 @@ void CholmodFactorization::factorize(const SparseLinearSystem& system,
   const std::vector<double>& x = values.empty() ? system.hessianValues() : values;
   if (x.size() != system.hessianValues().size())
     throw std::invalid_argument("CholmodFactorization::factorize: values do not match the layout");
+  // The same values of the same analyzed system again (an LM step from the rank check's
+  // factorization, Marginals after a solve that ended undamped): the factor, and any selected
+  // inverse of it, are already there.
+  if (factorized_ && factorized_system_ == &system && factorized_analysis_ == analysis_count_ &&
+      factorized_values_ == x)
+    return;
   factorized_ = false;
   selected_inverse_ready_ = false;
   block_rows_ready_ = false;
+  factorized_system_ = nullptr;
   cholmod_sparse A = wrapUpper(system, x.data());
   cholmod_factorize(&A, cholmod_->L, &cholmod_->common);
   cholmod_factor* L = cholmod_->L;
@@ -189,6 +196,9 @@ void CholmodFactorization::factorize(const SparseLinearSystem& system,
     throw RankDeficiencyError(os.str(), keys);
   }
   factorized_ = true;
+  factorized_system_ = &system;
+  factorized_analysis_ = analysis_count_;
+  factorized_values_.assign(x.begin(), x.end());
 }
 
 void CholmodFactorization::solveInPlace(Eigen::Ref<Eigen::VectorXd> b) const {

@@ -11,15 +11,20 @@ Marginals::Marginals(const FactorGraph& graph, const Values& values,
   owned_system_->linearize(values);
   owned_factorization_->analyze(*owned_system_, constraints);
   owned_factorization_->factorize(*owned_system_);
-  owned_factorization_->computeSelectedInverse();
 }
 
 Marginals::Marginals(const SparseLinearSystem& system, CholmodFactorization& factorization)
     : system_(&system), factorization_(&factorization) {
   if (!factorization.factorized())
     throw std::logic_error("Marginals: the factorization has not been computed");
-  if (!factorization.hasSelectedInverse() || factorization.selectedInverseFrom() > 0)
-    factorization.computeSelectedInverse();
+}
+
+void Marginals::ensureSelectedInverse(int first_position) const {
+  // The Takahashi recursion runs from the last eliminated column down: the entries of the
+  // columns eliminated at or after first_position need only that part of it. The estimator
+  // asks for the newest keyframe's block, ordered last, before (or instead of) the leverages.
+  if (!factorization_->hasSelectedInverse() || factorization_->selectedInverseFrom() > first_position)
+    factorization_->computeSelectedInverse(first_position);
 }
 
 std::vector<int> Marginals::columnsOf(const std::vector<Key>& keys) const {
@@ -43,6 +48,17 @@ Eigen::MatrixXd Marginals::jointMarginalCovariance(const std::vector<Key>& keys)
     for (int b = 0; b <= a && in_pattern; ++b) in_pattern = factorization_->inPattern(cols[a], cols[b]);
   Eigen::MatrixXd S(m, m);
   if (in_pattern) {
+    // The first elimination position among the columns: the recursion is needed from there on.
+    const std::vector<int>& perm = factorization_->permutation();
+    std::vector<char> wanted(system_->dimension(), 0);
+    for (int c : cols) wanted[c] = 1;
+    int first = static_cast<int>(perm.size());
+    for (int k = 0; k < static_cast<int>(perm.size()); ++k)
+      if (wanted[perm[k]]) {
+        first = k;
+        break;
+      }
+    ensureSelectedInverse(first);
     for (int a = 0; a < m; ++a)
       for (int b = 0; b <= a; ++b) S(a, b) = S(b, a) = factorization_->selectedInverse(cols[a], cols[b]);
     return S;
@@ -107,6 +123,7 @@ void accumulateLeverages(int m_runtime, const double* Aa, int da, const double* 
 Eigen::VectorXd Marginals::leverages() const {
   // h_m = Σ_a a_{m,a}ᵀ Σ_aa a_{m,a} + 2 Σ_{a<b} a_{m,a}ᵀ Σ_ab a_{m,b} over the blocks of the
   // row's factor, reading each Σ_ab in place from the selected inverse (no gather, no copy).
+  ensureSelectedInverse(0);
   Eigen::VectorXd h = Eigen::VectorXd::Zero(system_->rows());
   const auto& handles = system_->factorHandles();
   std::vector<const double*> columns;

@@ -81,12 +81,18 @@ OptimizerResult NonlinearOptimizer::optimize(const FactorGraph& graph, Values& v
     // Levenberg-Marquardt: retry with growing λ until the step decreases the cost.
     bool accepted = false, stop = false;
     while (!accepted) {
-      damped = system.hessianValues();
-      for (int j = 0; j < system.dimension(); ++j) {
-        const int p = system.diagonalPositions()[j];
-        damped[p] += lambda * std::clamp(system.hessianValues()[p], params_.min_diagonal, params_.max_diagonal);
+      const bool undamped = lambda <= params_.undamped_lambda;
+      const double lam = undamped ? 0.0 : lambda;
+      if (undamped) {
+        factorization_.factorize(system);  // the rank check's factorization when nothing moved
+      } else {
+        damped = system.hessianValues();
+        for (int j = 0; j < system.dimension(); ++j) {
+          const int p = system.diagonalPositions()[j];
+          damped[p] += lambda * std::clamp(system.hessianValues()[p], params_.min_diagonal, params_.max_diagonal);
+        }
+        factorization_.factorize(system, damped);
       }
-      factorization_.factorize(system, damped);
       delta = -system.gradient();
       factorization_.solveInPlace(delta);
       // L(0) − L(δ) = −gᵀδ − ½ δᵀHδ, with Hδ = −g − λDδ: = ½ (−gᵀδ + λ δᵀDδ).
@@ -96,7 +102,7 @@ OptimizerResult NonlinearOptimizer::optimize(const FactorGraph& graph, Values& v
         dDd += delta[j] * delta[j] *
                std::clamp(system.hessianValues()[p], params_.min_diagonal, params_.max_diagonal);
       }
-      const double predicted = 0.5 * (-system.gradient().dot(delta) + lambda * dDd);
+      const double predicted = 0.5 * (-system.gradient().dot(delta) + lam * dDd);
       // At the minimum the model promises less than the tolerance: the measured change is
       // rounding noise, and rejecting it only grows λ until the time budget runs out (as
       // Ceres' function tolerance, the test is on the model's decrease too). Only while the
@@ -135,6 +141,7 @@ OptimizerResult NonlinearOptimizer::optimize(const FactorGraph& graph, Values& v
           break;
         }
         lambda *= nu;
+        if (undamped) lambda = std::max(lambda, nu * params_.undamped_lambda);
         nu *= 2.0;
         if (lambda > params_.max_lambda) {
           result.termination = OptimizerResult::Termination::kLambdaTooLarge;

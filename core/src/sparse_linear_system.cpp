@@ -21,11 +21,14 @@ void SparseLinearSystem::build(const Values& values) {
   std::vector<const Factor*> factors;
   factors.reserve(handles_.size());
   for (FactorHandle h : handles_) factors.push_back(graph_->at(h).get());
-  for (const Factor* f : factors) keys_.insert(keys_.end(), f->keys().begin(), f->keys().end());
-  std::sort(keys_.begin(), keys_.end());
-  keys_.erase(std::unique(keys_.begin(), keys_.end()), keys_.end());
+  // (distinct keys first through the hash map, then only those sorted: the factors list each
+  // state many times)
   std::unordered_map<Key, int> index;
-  index.reserve(keys_.size());
+  index.reserve(2 * values.size() + 16);
+  for (const Factor* f : factors)
+    for (Key k : f->keys())
+      if (index.emplace(k, -1).second) keys_.push_back(k);
+  std::sort(keys_.begin(), keys_.end());
   for (int b = 0; b < numBlocks(); ++b) {
     if (!values.exists(keys_[b]))
       throw std::invalid_argument("SparseLinearSystem: a factor references " +
@@ -37,27 +40,41 @@ void SparseLinearSystem::build(const Values& values) {
     column_block_.insert(column_block_.end(), block_dim_.back(), b);
   }
 
-  // Block adjacency and row bookkeeping.
-  block_neighbors_.assign(keys_.size(), {});
+  // Row bookkeeping, and the factors touching each block.
+  std::vector<std::vector<std::pair<int, int>>> touching(keys_.size());  // (factor, key index)
+  std::vector<int> stamp(keys_.size(), -1);
   layouts_.resize(factors.size());
+  factor_row_offset_.reserve(factors.size());
   for (std::size_t i = 0; i < factors.size(); ++i) {
     const Factor& f = *factors[i];
     FactorLayout& layout = layouts_[i];
-    for (Key k : f.keys()) layout.blocks.push_back(index.at(k));
-    std::vector<int> sorted = layout.blocks;
-    std::sort(sorted.begin(), sorted.end());
-    if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end())
-      throw std::invalid_argument("SparseLinearSystem: a factor lists a key twice");
-    for (int a : layout.blocks)
-      for (int b : layout.blocks)
-        if (a != b) block_neighbors_[a].push_back(b);
+    layout.blocks.reserve(f.keys().size());
+    for (Key k : f.keys()) {
+      const int blk = index.at(k);
+      if (stamp[blk] == static_cast<int>(i))
+        throw std::invalid_argument("SparseLinearSystem: a factor lists a key twice");
+      stamp[blk] = static_cast<int>(i);
+      touching[blk].emplace_back(static_cast<int>(i), static_cast<int>(layout.blocks.size()));
+      layout.blocks.push_back(blk);
+    }
     factor_row_offset_.push_back(rows_);
     for (int r = 0; r < f.dim(); ++r) row_info_.push_back(f.row(r));
     rows_ += f.dim();
   }
-  for (auto& n : block_neighbors_) {
+  // Block adjacency: each neighbour once (marked), then sorted (a sort of the distinct
+  // neighbours only: the yaw and the shared clock and atmosphere blocks are in hundreds of factors).
+  block_neighbors_.assign(keys_.size(), {});
+  std::fill(stamp.begin(), stamp.end(), -1);
+  for (int c = 0; c < numBlocks(); ++c) {
+    stamp[c] = c;
+    std::vector<int>& n = block_neighbors_[c];
+    for (const auto& [i, b] : touching[c])
+      for (int blk : layouts_[i].blocks)
+        if (stamp[blk] != c) {
+          stamp[blk] = c;
+          n.push_back(blk);
+        }
     std::sort(n.begin(), n.end());
-    n.erase(std::unique(n.begin(), n.end()), n.end());
   }
 
   // Column pattern of the upper triangle: in a column of block c, the rows of each neighbour
@@ -90,18 +107,21 @@ void SparseLinearSystem::build(const Values& values) {
       diag_pos_[j] = p - 1;
     }
   }
-  for (std::size_t i = 0; i < factors.size(); ++i) {
-    FactorLayout& layout = layouts_[i];
-    const int n = static_cast<int>(layout.blocks.size());
-    layout.pair_offsets.assign(n * n, -1);
-    for (int a = 0; a < n; ++a)
-      for (int b = 0; b < n; ++b) {
-        const int r = layout.blocks[a], c = layout.blocks[b];
-        if (r > c) continue;
-        const auto& list = upper_offsets[c];
-        auto it = std::lower_bound(list.begin(), list.end(), std::make_pair(r, -1));
-        layout.pair_offsets[a * n + b] = it->second;
-      }
+  // Pair offsets: for each column block c, its rows' start positions in a dense table, then
+  // every factor key pair (a, b) with block[b] = c reads its offset there (one pass over the
+  // factors touching c instead of a binary search per pair: the yaw and the clock blocks meet
+  // hundreds of blocks).
+  for (FactorLayout& layout : layouts_) layout.pair_offsets.assign(layout.blocks.size() * layout.blocks.size(), -1);
+  std::vector<int> start(keys_.size(), -1);
+  for (int c = 0; c < numBlocks(); ++c) {
+    for (const auto& [r, offset] : upper_offsets[c]) start[r] = offset;
+    for (const auto& [i, b] : touching[c]) {
+      FactorLayout& layout = layouts_[i];
+      const int n = static_cast<int>(layout.blocks.size());
+      for (int a = 0; a < n; ++a)
+        if (layout.blocks[a] <= c) layout.pair_offsets[a * n + b] = start[layout.blocks[a]];
+    }
+    for (const auto& [r, offset] : upper_offsets[c]) start[r] = -1;
   }
   hessian_.assign(row_idx_.size(), 0.0);
   gradient_ = Eigen::VectorXd::Zero(dimension_);
@@ -138,23 +158,48 @@ void SparseLinearSystem::linearize(const Values& values) {
       cost_ += 0.5 * f.robustLoss()->rho(weighted / lin.robust_weight);
     else
       cost_ += 0.5 * weighted;
+    accumulate(i, lin);
+  }
+}
 
-    const FactorLayout& layout = layouts_[i];
-    const int n = static_cast<int>(layout.blocks.size());
-    for (int a = 0; a < n; ++a) {
-      const int r = layout.blocks[a];
-      gradient_.segment(block_offset_[r], block_dim_[r]).noalias() += lin.A[a].transpose() * lin.b;
-      for (int b = 0; b < n; ++b) {
-        const int offset = layout.pair_offsets[a * n + b];
-        if (offset < 0) continue;
-        const int c = layout.blocks[b];
-        const Eigen::MatrixXd& Aa = lin.A[a];
-        const Eigen::MatrixXd& Ab = lin.A[b];
-        for (int jj = 0; jj < block_dim_[c]; ++jj) {
-          double* column = hessian_.data() + col_ptr_[block_offset_[c] + jj] + offset;
-          const int n_rows = (r == c) ? jj + 1 : block_dim_[r];
-          for (int ii = 0; ii < n_rows; ++ii) column[ii] += Aa.col(ii).dot(Ab.col(jj));
-        }
+void SparseLinearSystem::accumulate(std::size_t i, const LinearizedFactor& lin) {
+  // The factor's blocks side by side, Ā = [A_0 … A_{n−1}] (m × w), then one Gram matrix
+  // G = ĀᵀĀ and ḡ = Āᵀb, scattered block by block into H's upper triangle and g. One small
+  // matrix product per factor instead of one dynamic-size dot product per entry of H.
+  const FactorLayout& layout = layouts_[i];
+  const int n = static_cast<int>(layout.blocks.size());
+  const int m = static_cast<int>(lin.b.size());
+  local_offset_.resize(n);
+  int w = 0;
+  for (int a = 0; a < n; ++a) {
+    local_offset_[a] = w;
+    w += block_dim_[layout.blocks[a]];
+  }
+  if (stacked_.size() < static_cast<std::size_t>(m) * w) stacked_.resize(static_cast<std::size_t>(m) * w);
+  if (gram_.size() < static_cast<std::size_t>(w) * w + w) gram_.resize(static_cast<std::size_t>(w) * w + w);
+  Eigen::Map<Eigen::MatrixXd> A(stacked_.data(), m, w);
+  Eigen::Map<Eigen::MatrixXd> G(gram_.data(), w, w);
+  Eigen::Map<Eigen::VectorXd> g(gram_.data() + static_cast<std::size_t>(w) * w, w);
+  for (int a = 0; a < n; ++a) A.middleCols(local_offset_[a], lin.A[a].cols()) = lin.A[a];
+  // Small factors (vision 2 × 13, pseudorange, clock): coefficient-wise product; large ones
+  // (IMU 15 × 30, marginalization priors): Eigen's blocked product.
+  if (static_cast<long>(m) * w * w <= 16384)
+    G.noalias() = A.transpose().lazyProduct(A);
+  else
+    G.noalias() = A.transpose() * A;
+  g.noalias() = A.transpose() * lin.b;
+  for (int a = 0; a < n; ++a) {
+    const int r = layout.blocks[a];
+    gradient_.segment(block_offset_[r], block_dim_[r]) += g.segment(local_offset_[a], block_dim_[r]);
+    for (int b = 0; b < n; ++b) {
+      const int offset = layout.pair_offsets[a * n + b];
+      if (offset < 0) continue;
+      const int c = layout.blocks[b];
+      for (int jj = 0; jj < block_dim_[c]; ++jj) {
+        double* column = hessian_.data() + col_ptr_[block_offset_[c] + jj] + offset;
+        const double* gcol = G.data() + static_cast<std::size_t>(local_offset_[b] + jj) * w + local_offset_[a];
+        const int n_rows = (r == c) ? jj + 1 : block_dim_[r];
+        for (int ii = 0; ii < n_rows; ++ii) column[ii] += gcol[ii];
       }
     }
   }

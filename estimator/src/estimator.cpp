@@ -563,6 +563,10 @@ OptimizerParams Estimator::optimizerParams() const {
   // With Marquardt's λ = 1e-4 · diag(H) the directions where position, clocks and the
   // atmosphere states are almost collinear converged linearly (5-12 iterations, 0.1 s budget).
   params.initial_lambda = 1e-9;
+  // While λ stays that small the steps are undamped Gauss-Newton ones: the first reuses the rank
+  // check's factorization, and a solve that stops on the model's decrease leaves the undamped
+  // factorization at the solution for the covariance (two numeric factorizations a keyframe).
+  params.undamped_lambda = 1e-6;
   // The newest keyframe's P Q V and the yaw eliminated last: their joint covariance
   // (reportState) is then the tail of the Takahashi recursion instead of all of it (issue 9).
   if (!window_.empty()) {

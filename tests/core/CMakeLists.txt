@@ -4,3 +4,4 @@ imgiv_add_test(NAME test_core_sparse SOURCES test_sparse_solver.cpp DEPENDS imgi
 imgiv_add_test(NAME test_core_optimizer SOURCES test_nonlinear_optimizer.cpp DEPENDS imgiv::core LABELS core)
 imgiv_add_test(NAME test_core_marginalization SOURCES test_marginalization.cpp DEPENDS imgiv::core LABELS core)
 imgiv_add_test(NAME test_core_graph SOURCES test_factor_graph.cpp DEPENDS imgiv::core LABELS core)
+imgiv_add_test(NAME test_core_epoch_speedups SOURCES test_epoch_speedups.cpp DEPENDS imgiv::core LABELS core)

@@ -54,6 +54,7 @@ class CholmodFactorization {
 
   /// Numeric factorization of the system's H (values: H's upper-triangle entries in the
   /// system's layout; empty means system.hessianValues()). Throws RankDeficiencyError.
+  /// Values equal to those of the present factor of the same system are not factorized again.
   void factorize(const SparseLinearSystem& system, const std::vector<double>& values = {});
   bool factorized() const { return factorized_; }
 
@@ -109,6 +110,10 @@ class CholmodFactorization {
   std::vector<int> analyzed_dims_;
   std::vector<std::vector<int>> analyzed_neighbors_;
   std::vector<int> analyzed_groups_;
+  // What the present factor is of (factorize() skips the same values of the same system).
+  const SparseLinearSystem* factorized_system_ = nullptr;
+  int factorized_analysis_ = -1;
+  std::vector<double> factorized_values_;
   std::vector<double> selected_;            // Σ on the pattern of L
   mutable std::vector<double> work_;        // permuted right-hand side
   std::vector<double> dense_;               // the dense trailing block of the inverse

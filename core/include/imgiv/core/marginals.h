@@ -23,11 +23,12 @@ namespace imgiv {
 
 class Marginals {
  public:
-  /// Linearizes graph at values, factorizes, and computes the selected inverse.
+  /// Linearizes graph at values and factorizes (the selected inverse on demand, as below).
   Marginals(const FactorGraph& graph, const Values& values,
             const OrderingConstraints& constraints = {});
-  /// Uses a linearized system and its (undamped) numeric factorization; computes the
-  /// selected inverse if it is not there yet. Both must outlive this object.
+  /// Uses a linearized system and its (undamped) numeric factorization. Both must outlive
+  /// this object. The selected inverse is computed on demand, only from the first
+  /// elimination position a request needs (all of it for leverages()).
   Marginals(const SparseLinearSystem& system, CholmodFactorization& factorization);
 
   /// Covariance of one variable in its tangent space.
@@ -49,6 +50,8 @@ class Marginals {
  private:
   // Columns of the keys, in order.
   std::vector<int> columnsOf(const std::vector<Key>& keys) const;
+  /// Selected inverse of the factorization from elimination position first_position on.
+  void ensureSelectedInverse(int first_position) const;
 
   std::unique_ptr<SparseLinearSystem> owned_system_;
   std::unique_ptr<CholmodFactorization> owned_factorization_;

@@ -36,6 +36,14 @@ struct OptimizerParams {
   double max_diagonal = 1e32;
   double min_relative_decrease = 1e-3;
   double max_lambda = 1e16;
+  /// LM: while λ ≤ undamped_lambda the step is the undamped Gauss-Newton one (H factorized as
+  /// it is, λ taken as 0 in the model's decrease); a rejected undamped step raises λ above the
+  /// threshold. For a warm-started window whose λ stays tiny this drops the damping's relative
+  /// λ change of the step and, more to the point, a numeric factorization per solve: the first
+  /// step reuses the undamped factorization of the rank check, and a solve that stops on the
+  /// model's decrease leaves the undamped factorization at the solution that Marginals need
+  /// (CholmodFactorization does not factorize the same values twice). 0: always damped.
+  double undamped_lambda = 0.0;
   /// GN: stop (diverged) when the cost grows past this factor of the initial cost.
   double divergence_factor = 1e6;
   OrderingConstraints ordering;

@@ -81,6 +81,8 @@ class SparseLinearSystem {
 
  private:
   void build(const Values& values);
+  /// Adds the i-th factor's linearization to H and g.
+  void accumulate(std::size_t i, const LinearizedFactor& lin);
 
   const FactorGraph* graph_;
   std::vector<FactorHandle> handles_;
@@ -106,6 +108,9 @@ class SparseLinearSystem {
   double cost_ = 0.0;
   std::vector<LinearizedFactor> linearized_;
   std::vector<FactorHandle> invalid_;
+  // Scratch of accumulate(): the factor's stacked Jacobian, its Gram matrix and Āᵀb.
+  std::vector<int> local_offset_;
+  std::vector<double> stacked_, gram_;
 };
 
 }  // namespace imgiv
