@@ -11,14 +11,20 @@
 namespace imgiv {
 
 std::vector<FactorHandle> factorsTouching(const FactorGraph& graph, const std::vector<Key>& keys) {
-  const std::set<Key> wanted(keys.begin(), keys.end());
+  // A sorted vector (the wanted keys are a handful) and the slots walked directly: the
+  // estimator calls this for every landmark it drops, over the whole window's graph.
+  std::vector<Key> wanted(keys);
+  std::sort(wanted.begin(), wanted.end());
   std::vector<FactorHandle> out;
-  for (FactorHandle h : graph.handles())
-    for (Key k : graph.at(h)->keys())
-      if (wanted.count(k)) {
+  const auto& slots = graph.slots();
+  for (FactorHandle h = 0; h < slots.size(); ++h) {
+    if (!slots[h]) continue;
+    for (Key k : slots[h]->keys())
+      if (std::binary_search(wanted.begin(), wanted.end(), k)) {
         out.push_back(h);
         break;
       }
+  }
   return out;
 }
 
