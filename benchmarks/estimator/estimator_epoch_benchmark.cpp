@@ -149,6 +149,8 @@ struct WindowShape {
 struct FactorizationDiagnostics {
   bool done = false;
   long nnz_h = 0, nnz_l_core = 0, nnz_l_amd = 0;
+  long nnz_l_constrained = 0;
+  double analyze_constrained = 0;
   double analyze_core = 0, factorize_core = 0, analyze_amd = 0, factorize_amd_simplicial = 0,
          factorize_amd_supernodal = 0, linearize = 0, build = 0;
 };
@@ -180,6 +182,17 @@ FactorizationDiagnostics diagnose(const estimator::Estimator& est) {
   int call = 0;
   d.factorize_core = cpuMedian(reps, [&] { f.factorize(sys, (++call % 2) ? damped : sys.hessianValues()); });
   d.nnz_l_core = f.factorNonZeros();
+  // The estimator's ordering: the newest keyframe's P Q V and the yaw last (optimizerParams()).
+  std::uint64_t newest = 0;
+  for (Key k : sys.keys())
+    if (symbolChr(k) == 'p') newest = std::max(newest, symbolIndex(k));
+  OrderingConstraints last;
+  for (char c : {'p', 'q', 'v'}) last.groups[Symbol(c, newest)] = 1;
+  last.groups[Symbol('y', 0)] = 1;
+  CholmodFactorization fc;
+  d.analyze_constrained = cpuMedian(reps, [&] { fc.analyze(sys, last); });
+  fc.factorize(sys);
+  d.nnz_l_constrained = fc.factorNonZeros();
   for (const int mode : {CHOLMOD_SIMPLICIAL, CHOLMOD_SUPERNODAL}) {
     cholmod_common c;
     cholmod_start(&c);
@@ -406,6 +419,8 @@ int main(int argc, char** argv) {
        << fmt(d.build * 1e3) << " ms, linearize " << fmt(d.linearize * 1e3) << " ms; nnz(H upper) " << d.nnz_h
        << "; core's CholmodFactorization (block CAMD, simplicial LDLᵀ): analysis " << fmt(d.analyze_core * 1e3)
        << " ms, numeric factorization " << fmt(d.factorize_core * 1e3) << " ms, nnz(L) " << d.nnz_l_core
+       << "; with the estimator's ordering constraint (newest P Q V and the yaw last): analysis "
+       << fmt(d.analyze_constrained * 1e3) << " ms, nnz(L) " << d.nnz_l_constrained
        << "; CHOLMOD's scalar AMD on the same H: analysis " << fmt(d.analyze_amd * 1e3) << " ms, nnz(L) "
        << d.nnz_l_amd << ", simplicial factorization " << fmt(d.factorize_amd_simplicial * 1e3)
        << " ms, supernodal " << fmt(d.factorize_amd_supernodal * 1e3) << " ms.\n";
