@@ -176,6 +176,7 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r, NonlinearOpti
       spec.test_rows = wr.test_rows[b];
       spec.p_fa = io.p_fa;
       spec.p_md = io.p_md;
+      spec.other_tests_detect = io.other_tests_detect;
       if (b == SensorBlock::kGnss)
         for (const auto& [sat, rows] : wr.satellite_pr_rows)
           if (rows.size() > 1) spec.extra_faults.push_back(integrity::constantBiasFault(sys, rows));

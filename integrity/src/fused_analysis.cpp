@@ -1,6 +1,7 @@
 #include "imgiv/integrity/fused_analysis.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -45,6 +46,12 @@ FusedAnalysis::FusedAnalysis(const Marginals& marginals, const Eigen::MatrixXd& 
   e_ = postFitResiduals(sys.whitenedErrors());
 }
 
+bool FusedAnalysis::movesPosition(double effect, int q, const FaultDirection& fault) const {
+  // |K_q u| ≤ ξ_q ‖P_A u‖ ≤ ξ_q ‖u‖ (Cauchy-Schwarz in the H⁻¹ metric): a fault moving the
+  // position by less than 1e-8 of that is the round-off of a fault the states absorb entirely.
+  return effect > 1e-8 * std::sqrt(P_(q, q)) * std::sqrt(fault.values.squaredNorm());
+}
+
 Eigen::VectorXd FusedAnalysis::postFitResiduals(const Eigen::VectorXd& y) const {
   const SparseLinearSystem& sys = system();
   const Eigen::VectorXd x = marginals_->factorization().solve(Eigen::VectorXd(sys.applyJacobianTranspose(y)));
@@ -61,32 +68,60 @@ std::vector<int> FusedAnalysis::rowsOf(SensorBlock block, const RowFilter& filte
 
 std::vector<FaultSlope> FusedAnalysis::slopes(const std::vector<FaultDirection>& faults,
                                               const std::vector<int>& test_rows) const {
+  const std::vector<FaultEffect> effects = faultEffects(faults, {test_rows});
+  std::vector<FaultSlope> out(faults.size());
+  for (std::size_t j = 0; j < faults.size(); ++j) {
+    FaultSlope& s = out[j];
+    s.position_effect = effects[j].position_effect;
+    const double d = effects[j].noncentrality[0];
+    s.noncentrality = d;
+    const double unorm2 = faults[j].values.squaredNorm();
+    for (int q = 0; q < 3; ++q) {
+      const double effect = std::abs(s.position_effect[q]);
+      if (d > 1e-12 * unorm2) s.slope[q] = effect / std::sqrt(d);
+      else s.slope[q] = movesPosition(effect, q, faults[j]) ? std::numeric_limits<double>::infinity() : 0.0;
+    }
+  }
+  return out;
+}
+
+std::vector<FaultEffect> FusedAnalysis::faultEffects(const std::vector<FaultDirection>& faults,
+                                                     const std::vector<std::vector<int>>& tests) const {
   const SparseLinearSystem& sys = system();
   const int n = sys.dimension(), m = sys.rows();
   constexpr int kChunk = 64;
-  std::vector<FaultSlope> out(faults.size());
-  // The factors holding test rows, and which of their rows are: S̃u is needed on those only.
-  std::vector<char> is_test(static_cast<std::size_t>(m), 0);
+  if (tests.size() > 8) throw std::invalid_argument("FusedAnalysis::faultEffects: at most 8 tests");
+  const std::size_t nt = tests.size();
+  std::vector<FaultEffect> out(faults.size());
+  // The factors holding test rows, and the tests each row is in: S̃u is needed on those only.
+  std::vector<std::uint8_t> test_mask(static_cast<std::size_t>(m), 0);
   std::vector<int> test_factors;
-  for (int r : test_rows) {
-    if (r < 0 || r >= m) throw std::out_of_range("FusedAnalysis::slopes: test row " + std::to_string(r) + " of " + std::to_string(m));
-    is_test[static_cast<std::size_t>(r)] = 1;
-    if (row_factor_[static_cast<std::size_t>(r)] >= 0) test_factors.push_back(row_factor_[static_cast<std::size_t>(r)]);
-  }
+  for (std::size_t t = 0; t < nt; ++t)
+    for (int r : tests[t]) {
+      if (r < 0 || r >= m)
+        throw std::out_of_range("FusedAnalysis: test row " + std::to_string(r) + " of " + std::to_string(m));
+      test_mask[static_cast<std::size_t>(r)] |= static_cast<std::uint8_t>(1u << t);
+      if (row_factor_[static_cast<std::size_t>(r)] >= 0) test_factors.push_back(row_factor_[static_cast<std::size_t>(r)]);
+    }
   std::sort(test_factors.begin(), test_factors.end());
   test_factors.erase(std::unique(test_factors.begin(), test_factors.end()), test_factors.end());
   Eigen::VectorXd u = Eigen::VectorXd::Zero(m);
   Eigen::VectorXd yi;
+  auto addSquare = [&](std::uint8_t mask, double e2, std::vector<double>& d) {
+    for (std::size_t t = 0; t < nt; ++t)
+      if (mask & (1u << t)) d[t] += e2;
+  };
   for (std::size_t c0 = 0; c0 < faults.size(); c0 += kChunk) {
     const int k = static_cast<int>(std::min<std::size_t>(kChunk, faults.size() - c0));
     Eigen::MatrixXd B = Eigen::MatrixXd::Zero(n, k);  // Aᵀ u_j, from the fault rows' factors only
     for (int j = 0; j < k; ++j) {
       const FaultDirection& f = faults[c0 + j];
       if (f.values.size() != static_cast<Eigen::Index>(f.rows.size()))
-        throw std::invalid_argument("FusedAnalysis::slopes: fault rows and values differ in size");
+        throw std::invalid_argument("FusedAnalysis: fault rows and values differ in size");
       for (std::size_t i = 0; i < f.rows.size(); ++i) {
         const int r = f.rows[i];
-        if (r < 0 || r >= m) throw std::out_of_range("FusedAnalysis::slopes: fault row " + std::to_string(r) + " of " + std::to_string(m));
+        if (r < 0 || r >= m)
+          throw std::out_of_range("FusedAnalysis: fault row " + std::to_string(r) + " of " + std::to_string(m));
         const int fi = row_factor_[static_cast<std::size_t>(r)];
         if (fi < 0) continue;  // a row of an invalid factor: zero in A
         const LinearizedFactor& lin = sys.linearizedFactor(fi);
@@ -100,15 +135,11 @@ std::vector<FaultSlope> FusedAnalysis::slopes(const std::vector<FaultDirection>&
     const Eigen::MatrixXd X = marginals_->solve(B);  // H⁻¹ Aᵀ u_j
     for (int j = 0; j < k; ++j) {
       const FaultDirection& f = faults[c0 + j];
-      FaultSlope& s = out[c0 + j];
-      s.position_effect = G_ * X.col(j);  // K u = G H⁻¹ Aᵀ u
-      double unorm2 = 0.0;
-      for (std::size_t i = 0; i < f.rows.size(); ++i) {
-        u[f.rows[i]] += f.values[static_cast<Eigen::Index>(i)];
-        unorm2 += f.values[static_cast<Eigen::Index>(i)] * f.values[static_cast<Eigen::Index>(i)];
-      }
-      // d_u = Σ_{i in test rows} (S̃u)_i², S̃u = u − A H⁻¹ Aᵀ u.
-      double d = 0.0;
+      FaultEffect& fe = out[c0 + j];
+      fe.position_effect = G_ * X.col(j);  // K u = G H⁻¹ Aᵀ u
+      fe.noncentrality.assign(nt, 0.0);
+      for (std::size_t i = 0; i < f.rows.size(); ++i) u[f.rows[i]] += f.values[static_cast<Eigen::Index>(i)];
+      // d_u,t = Σ_{i in test t} (S̃u)_i², S̃u = u − A H⁻¹ Aᵀ u.
       for (int fi : test_factors) {
         const LinearizedFactor& lin = sys.linearizedFactor(fi);
         const std::vector<int>& blocks = sys.factorBlocks(fi);
@@ -118,21 +149,16 @@ std::vector<FaultSlope> FusedAnalysis::slopes(const std::vector<FaultDirection>&
         const int r0 = sys.factorRowOffset(fi);
         for (Eigen::Index lr = 0; lr < yi.size(); ++lr) {
           const int r = r0 + static_cast<int>(lr);
-          if (!is_test[static_cast<std::size_t>(r)]) continue;
+          const std::uint8_t mask = test_mask[static_cast<std::size_t>(r)];
+          if (!mask) continue;
           const double e = u[r] - yi[lr];
-          d += e * e;
+          addSquare(mask, e * e, fe.noncentrality);
         }
       }
       // Fault rows of invalid factors (zero rows of A) that are test rows: S̃u = u there.
       for (int r : f.rows)
-        if (row_factor_[static_cast<std::size_t>(r)] < 0 && is_test[static_cast<std::size_t>(r)]) d += u[r] * u[r];
+        if (row_factor_[static_cast<std::size_t>(r)] < 0) addSquare(test_mask[static_cast<std::size_t>(r)], u[r] * u[r], fe.noncentrality);
       for (int r : f.rows) u[r] = 0.0;
-      s.noncentrality = d;
-      for (int q = 0; q < 3; ++q) {
-        const double effect = std::abs(s.position_effect[q]);
-        if (d > 1e-12 * unorm2) s.slope[q] = effect / std::sqrt(d);
-        else s.slope[q] = effect > 0.0 ? std::numeric_limits<double>::infinity() : 0.0;
-      }
     }
   }
   return out;

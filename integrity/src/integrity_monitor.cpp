@@ -1,6 +1,9 @@
 #include "imgiv/integrity/integrity_monitor.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -20,6 +23,64 @@ void runTests(const FusedAnalysis& analysis, const std::vector<BlockSpec>& block
     out.terms.push_back(t);
   }
 }
+
+std::uint8_t bitOf(SensorBlock b) {
+  switch (b) {
+    case SensorBlock::kGnss: return FaultMode::kGnss;
+    case SensorBlock::kImu: return FaultMode::kImu;
+    case SensorBlock::kVision: return FaultMode::kVision;
+    default: return 0;
+  }
+}
+
+// Block i's extra faults against every block's test (BlockSpec::other_tests_detect). Into
+// max_slope (which holds the single-row slopes): their own-test slopes, for a mode that holds
+// no other block fault-free. Into with_other_tests, for each set of other blocks a mode can hold
+// fault-free: max_u |K u|_q min_t √(λ_a,t / d_u,t) over the own test and theirs, and at least
+// the single-row term of the own test.
+void addOtherTestTerms(const FusedAnalysis& analysis, const std::vector<BlockSpec>& blocks, std::size_t i,
+                       Eigen::Vector3d& max_slope, EpochIntegrity& out) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  std::vector<std::vector<int>> tests;
+  for (const BlockSpec& b : blocks) tests.push_back(b.test_rows);
+  const std::vector<FaultDirection>& faults = blocks[i].extra_faults;
+  const std::vector<FaultEffect> effects = analysis.faultEffects(faults, tests);
+  SensorFaultTerm single_rows = out.terms[i];
+  single_rows.max_slope = max_slope;
+  const Eigen::Vector3d single_row_term = single_rows.term();
+  // √(λ_a,t / d_u,t): the whitened bias along u that test t detects with probability 1 − P_MD.
+  auto detectable = [&](std::size_t j, std::size_t t) {
+    const double lambda = out.terms[t].lambda_a, d = effects[j].noncentrality[t];
+    if (lambda == 0.0) return 0.0;
+    return d > 1e-12 * faults[j].values.squaredNorm() ? std::sqrt(lambda / d) : kInf;
+  };
+  for (std::size_t j = 0; j < effects.size(); ++j) {
+    const double d = effects[j].noncentrality[i];
+    const bool seen = d > 1e-12 * faults[j].values.squaredNorm();
+    for (int q = 0; q < 3; ++q) {
+      const double effect = std::abs(effects[j].position_effect[q]);
+      if (analysis.movesPosition(effect, q, faults[j])) max_slope[q] = std::max(max_slope[q], seen ? effect / std::sqrt(d) : kInf);
+    }
+  }
+  const std::uint8_t own = bitOf(blocks[i].block);
+  for (std::uint8_t others = 1; others < 8; ++others) {
+    if (others & own) continue;
+    std::vector<std::size_t> usable{i};
+    for (std::size_t t = 0; t < blocks.size(); ++t)
+      if (t != i && (bitOf(blocks[t].block) & others)) usable.push_back(t);
+    Eigen::Vector3d term = single_row_term;
+    for (std::size_t j = 0; j < effects.size(); ++j) {
+      double beta = kInf;
+      for (std::size_t t : usable) beta = std::min(beta, detectable(j, t));
+      for (int q = 0; q < 3; ++q) {
+        const double effect = std::abs(effects[j].position_effect[q]);
+        if (analysis.movesPosition(effect, q, faults[j])) term[q] = std::max(term[q], effect * beta);
+      }
+    }
+    out.terms[i].with_other_tests.emplace_back(others, term);
+  }
+}
+
 }  // namespace
 
 EpochIntegrity evaluateFused(const FusedAnalysis& analysis, const std::vector<BlockSpec>& blocks,
@@ -30,7 +91,8 @@ EpochIntegrity evaluateFused(const FusedAnalysis& analysis, const std::vector<Bl
     const BlockSpec& b = blocks[i];
     const auto& candidates = b.fault_rows.empty() ? b.test_rows : b.fault_rows;
     Eigen::Vector3d m = b.single_row_faults ? analysis.maxRowSlope(candidates, b.test_rows) : Eigen::Vector3d::Zero();
-    if (!b.extra_faults.empty()) m = m.cwiseMax(maxSlope(analysis.slopes(b.extra_faults, b.test_rows)));
+    if (!b.extra_faults.empty() && !b.other_tests_detect) m = m.cwiseMax(maxSlope(analysis.slopes(b.extra_faults, b.test_rows)));
+    if (!b.extra_faults.empty() && b.other_tests_detect) addOtherTestTerms(analysis, blocks, i, m, out);
     out.terms[i].max_slope = m;
   }
   out.covariance = analysis.positionCovariance();

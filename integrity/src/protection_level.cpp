@@ -12,11 +12,19 @@ Eigen::Vector3d SensorFaultTerm::term() const {
   return t;
 }
 
+Eigen::Vector3d SensorFaultTerm::term(std::uint8_t other_tests) const {
+  for (const auto& [mask, t] : with_other_tests)
+    if (mask == other_tests) return t;
+  return term();
+}
+
 ProtectionLevels computeProtectionLevels(const RiskAllocation& allocation, const Eigen::Vector3d& xi,
                                          const std::vector<SensorFaultTerm>& terms, double hal, double val) {
   auto termOf = [&](SensorBlock block, const FaultMode& mode) -> Eigen::Vector3d {
+    // Blocks the mode holds fault-free: their tests see this sensor's fault with no fault of theirs.
+    const std::uint8_t fault_free = static_cast<std::uint8_t>(~mode.faulty & (FaultMode::kGnss | FaultMode::kImu | FaultMode::kVision));
     for (const auto& t : terms)
-      if (t.block == block) return t.term();
+      if (t.block == block) return t.term(fault_free);
     throw std::invalid_argument("computeProtectionLevels: mode " + mode.name() + " needs a fault term for block " +
                                 std::string(toString(block)));
   };

@@ -1,6 +1,7 @@
 // The fused quantities (P, K, h, r, e, d_m, slopes, multi-row faults), block tests, exclusion
 // and PEB against dense linear algebra on a small window.
 #include <cmath>
+#include <limits>
 
 #include <gtest/gtest.h>
 
@@ -200,7 +201,7 @@ TEST(ProtectionLevel, PerModeFormula) {
   for (SensorBlock b : {SensorBlock::kGnss, SensorBlock::kImu, SensorBlock::kVision}) {
     const auto rows = fa.rowsOf(b);
     const BlockTest t = testBlock(b, rows, fa.residuals(), fa.redundancies(), 1e-5);
-    terms.push_back({b, maxSlope(fa.rowSlopes(rows, rows)), minimumDetectableNonCentrality(t, 1e-3)});
+    terms.push_back({b, maxSlope(fa.rowSlopes(rows, rows)), minimumDetectableNonCentrality(t, 1e-3), {}});
   }
   const Eigen::Vector3d xi = fa.positionSigma();
   const ProtectionLevels pl = computeProtectionLevels(alloc, xi, terms, 6.0);
@@ -243,4 +244,88 @@ TEST(ProtectionLevel, PerModeFormula) {
   EXPECT_GE(ei2.levels.hpeb, ei.levels.hpeb);
   // A mode needing a missing sensor throws.
   EXPECT_THROW(computeProtectionLevels(alloc, xi, {terms[0]}, 6.0), std::invalid_argument);
+}
+
+// A fault's non-centrality in every block's statistic (faultEffects) against dense S̃u, and the
+// terms of BlockSpec::other_tests_detect against the formula max_u |K u|_q min_t √(λ_a,t / d_u,t)
+// over the own test and the tests of the blocks the mode holds fault-free.
+TEST(FusedAnalysis, FaultsSeenByOtherBlocksTests) {
+  auto w = makeToyWindow(5, 4, 31);
+  FusedAnalysis fa(*w->marginals, w->G);
+  const Eigen::MatrixXd K = w->G * w->Hinv * w->A.transpose();
+  const std::vector<SensorBlock> blocks{SensorBlock::kGnss, SensorBlock::kImu, SensorBlock::kVision};
+  std::vector<std::vector<int>> tests;
+  for (SensorBlock b : blocks) tests.push_back(fa.rowsOf(b));
+  // Two IMU steps (position rows of the later intervals, two shapes).
+  const auto imu = fa.rowsOf(SensorBlock::kImu, [](int, const RowInfo& i) { return i.id >= 2; });
+  std::vector<FaultDirection> steps(2);
+  for (int j = 0; j < 2; ++j) {
+    steps[j].rows = imu;
+    steps[j].values = Eigen::VectorXd::LinSpaced(static_cast<Eigen::Index>(imu.size()), 1.0, j == 0 ? 2.0 : -1.0);
+  }
+  const auto effects = fa.faultEffects(steps, tests);
+  std::vector<std::vector<double>> d_dense(2, std::vector<double>(3, 0.0));
+  std::vector<Eigen::Vector3d> k_dense(2);
+  for (int j = 0; j < 2; ++j) {
+    Eigen::VectorXd u = Eigen::VectorXd::Zero(w->A.rows());
+    for (std::size_t i = 0; i < imu.size(); ++i) u[imu[i]] = steps[j].values[static_cast<Eigen::Index>(i)];
+    const Eigen::VectorXd su = w->S * u;
+    k_dense[j] = K * u;
+    for (int t = 0; t < 3; ++t)
+      for (int r : tests[t]) d_dense[j][t] += su[r] * su[r];
+    EXPECT_LT((effects[j].position_effect - k_dense[j]).norm(), 1e-9 * k_dense[j].norm());
+    for (int t = 0; t < 3; ++t) EXPECT_NEAR(effects[j].noncentrality[t], d_dense[j][t], 1e-9 * (1 + d_dense[j][t]));
+    EXPECT_GT(d_dense[j][0], 0.0);  // a step of the IMU moves the GNSS residuals too
+  }
+
+  RiskConfig rc;
+  rc.num_satellites = 6;
+  const RiskAllocation alloc = allocateRisk(rc);
+  std::vector<BlockSpec> specs;
+  for (std::size_t t = 0; t < 3; ++t) specs.push_back({blocks[t], tests[t], {}, {}, 1e-5, 1e-3});
+  specs[1].single_row_faults = false;
+  specs[1].extra_faults = steps;
+  const EpochIntegrity own = evaluateFused(fa, specs, alloc, 6.0);
+  specs[1].other_tests_detect = true;
+  const EpochIntegrity with = evaluateFused(fa, specs, alloc, 6.0);
+  // Without fault-free blocks (mode GIV) the term is the own test's, as before.
+  EXPECT_TRUE(with.terms[1].max_slope.isApprox(own.terms[1].max_slope));
+  const double lambda[3] = {with.terms[0].lambda_a, with.terms[1].lambda_a, with.terms[2].lambda_a};
+  for (const ModeProtection& m : with.levels.modes) {
+    if (!m.mode.imu()) continue;
+    std::vector<int> usable{1};
+    if (!m.mode.gnss()) usable.push_back(0);
+    if (!m.mode.vision()) usable.push_back(2);
+    Eigen::Vector3d term = Eigen::Vector3d::Zero();
+    for (int j = 0; j < 2; ++j) {
+      double beta = std::numeric_limits<double>::infinity();
+      for (int t : usable) beta = std::min(beta, std::sqrt(lambda[t] / d_dense[j][t]));
+      term = term.cwiseMax((k_dense[j].cwiseAbs() * beta).eval());
+    }
+    Eigen::Vector3d f = term;
+    if (m.mode.gnss()) f += with.terms[0].term();
+    if (m.mode.vision()) f += with.terms[2].term();
+    const ModeAllocation& a = alloc.modes[m.mode.faulty];
+    const Eigen::Vector3d xi = fa.positionSigma();
+    EXPECT_NEAR(m.hpeb, std::hypot(a.k_md_h * xi[0] + f[0], a.k_md_h * xi[1] + f[1]), 1e-9 * m.hpeb) << m.mode.name();
+    // Never above the own-test-only bound of the same mode.
+    for (const ModeProtection& o : own.levels.modes)
+      if (o.mode == m.mode) {
+        EXPECT_LE(m.hpeb, o.hpeb * (1 + 1e-12)) << m.mode.name();
+      }
+  }
+  // An IMU block whose own test has no redundancy (no test rows: dof 0, λ_a = ∞): its steps are
+  // bounded only through the other tests.
+  specs[1].test_rows.clear();
+  const EpochIntegrity blind = evaluateFused(fa, specs, alloc, 6.0);
+  specs[1].other_tests_detect = false;
+  const EpochIntegrity blind_own = evaluateFused(fa, specs, alloc, 6.0);
+  int imu_modes = 0;
+  for (std::size_t i = 0; i < blind.levels.modes.size(); ++i) {
+    if (blind.levels.modes[i].mode.faulty != FaultMode::kImu) continue;
+    ++imu_modes;
+    EXPECT_TRUE(std::isfinite(blind.levels.modes[i].hpeb));
+    EXPECT_FALSE(std::isfinite(blind_own.levels.modes[i].hpeb));
+  }
+  EXPECT_EQ(imu_modes, 1);
 }

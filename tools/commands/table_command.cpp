@@ -166,17 +166,25 @@ int run(const Opts& o) {
     checks.push_back({"0 misleading epochs among those declared available (no alarm, HPEB < AL), all runs",
                       mis_a + mis_pa == 0,
                       "fused " + std::to_string(mis_a) + ", paper variant " + std::to_string(mis_pa)});
-    std::string low;
-    bool ok = true;
-    for (const std::string& m : modes) {
-      const auto& in = find(m, true).s.integrity;
-      if (in.availability < 0.99 || in.availability_paper < 0.99) {
-        ok = false;
-        low += " " + m + " " + pct(in.availability) + "/" + pct(in.availability_paper) + " %";
+    // The fused PEB is the monitor's; the paper variant (eqs. 23-29 literally) is reported beside
+    // it, with its own check: its IMU term has the IMU test's λ_a alone, infinite while that test
+    // has no redundancy (a few epochs after start and after an IMU exclusion).
+    for (const bool paper : {false, true}) {
+      std::string low;
+      bool ok = true;
+      for (const std::string& m : modes) {
+        const auto& in = find(m, true).s.integrity;
+        const double a = paper ? in.availability_paper : in.availability;
+        if (a < 0.99) {
+          ok = false;
+          low += " " + m + " " + pct(a) + " %";
+        }
       }
+      checks.push_back({std::string("availability >= 99 % after exclusion at AL 6 m, ") +
+                            (paper ? "paper variant" : "fused PEB (the monitor's)"),
+                        ok, low.empty() ? "all" : low});
     }
-    checks.push_back({"availability >= 99 % after exclusion at AL 6 m (fused / paper variant)", ok, low.empty() ? "all" : low});
-    ok = true;
+    bool ok = true;
     std::string lat;
     int n = 0;
     for (const Run& r : runs)

@@ -44,6 +44,13 @@ struct IntegrityOptions {
   /// interval excluded the biases absorb the step and the run is unavailable, not misleading,
   /// after the fault (see estimator/README.md).
   bool imu_exclusion_keeps_bias_rows = false;
+  /// The multi-row faults (a satellite's bias over the window, an IMU step) may also be detected
+  /// by the other blocks' tests in the modes that hold those blocks fault-free
+  /// (integrity::BlockSpec::other_tests_detect). The IMU block alone has little redundancy
+  /// (Σ r ≈ 1–3 over the window, 0 for a few epochs after start or after an exclusion, when
+  /// its test cannot detect anything and the I mode's bound is infinite); an IMU step also
+  /// moves the GNSS and vision residuals. Off: each fault only by its own block's test.
+  bool other_tests_detect = true;
   PebVariant peb = PebVariant::kFused;
   /// Also the paper variant's PEB (eqs. 23–29) on each epoch's final solution, reported beside
   /// the main one (IntegrityReport::hpeb_paper ...). The tests, the FDE loop and the solution do

@@ -42,6 +42,12 @@ struct FaultSlope {
   Eigen::Vector3d slope = Eigen::Vector3d::Zero();            // |K u|_q / √d_u (+∞ if d_u ≈ 0)
 };
 
+/// A fault's position effect and the non-centrality it puts into each of several statistics.
+struct FaultEffect {
+  Eigen::Vector3d position_effect = Eigen::Vector3d::Zero();  // K u
+  std::vector<double> noncentrality;                          // d_u,t over the rows of test t
+};
+
 /// Per-axis max of slopes (the Max(Slope_mq) of eqs. 36, 38, 40); 0 for an empty list.
 Eigen::Vector3d maxSlope(const std::vector<FaultSlope>& slopes);
 
@@ -74,6 +80,15 @@ class FusedAnalysis {
   /// Position effects, non-centralities and slopes of faults; the non-centrality is taken
   /// over test_rows (the rows of the statistic the fault must be detected by).
   std::vector<FaultSlope> slopes(const std::vector<FaultDirection>& faults, const std::vector<int>& test_rows) const;
+  /// K u and d_u,t = Σ_{i in tests[t]} (S̃ u)_i² for every test t (at most 8; one solve per fault
+  /// for all of them): what a fault puts into every block's statistic, not only its own.
+  std::vector<FaultEffect> faultEffects(const std::vector<FaultDirection>& faults,
+                                        const std::vector<std::vector<int>>& tests) const;
+  /// Whether a fault's position effect |K_q u| on axis q is more than round-off: > 1e-8 ξ_q ‖u‖
+  /// (the largest it can be is ξ_q ‖u‖). An undetectable fault (d_u ≈ 0) that moves the position
+  /// has an infinite slope; one that does not, slope 0 (e.g. an IMU step that the interval's bias
+  /// absorbs entirely after the neighbouring interval was excluded).
+  bool movesPosition(double effect, int q, const FaultDirection& fault) const;
   /// The same for the single-row faults e_m of every row in rows.
   std::vector<FaultSlope> rowSlopes(const std::vector<int>& rows, const std::vector<int>& test_rows) const;
   /// A conservative shortcut without solves: d_m ≥ S̃_mm² = r_m² when m is a test row, so

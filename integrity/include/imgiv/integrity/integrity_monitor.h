@@ -32,6 +32,12 @@ struct BlockSpec {
   /// which moves all rows of an interval together; a fault of one pre-integration row alone,
   /// a bias random-walk row say, is not a physical IMU fault).
   bool single_row_faults = true;
+  /// The extra_faults may also be detected by the other blocks' statistics: a fault u of this
+  /// block puts d_u,t into test t too, and in a mode that holds block t fault-free the alarm is
+  /// missed only if every test misses it, P(all miss) ≤ P(test t misses) ≤ P_MD once
+  /// β² d_u,t ≥ λ_a,t. So the term of u there is |K u|_q min_t √(λ_a,t / d_u,t) over its own
+  /// test and those (what keeps an IMU step bounded when the IMU block alone has no redundancy).
+  bool other_tests_detect = false;
 };
 
 struct EpochIntegrity {

@@ -1,10 +1,14 @@
 #pragma once
 // Position error bounds per fault mode, eqs. (30), (36), (38), (40), (41), (42):
 //   PEB_q,i = K_md,i ξ_q + Σ_{s faulty in mode i} Max_m(Slope_mq,s) √λ_a,s,
+// (or, where a sensor's fault may also be detected by the tests of the blocks mode i holds
+// fault-free, SensorFaultTerm::with_other_tests: max_u |K u|_q min_t √(λ_a,t / d_u,t)),
 // horizontal HPEB_i = √(PEB_E,i² + PEB_N,i²) with the horizontal K_md, vertical
 // VPEB_i = PEB_U,i with the vertical K_md; overall = max over the allocated modes;
 // available = HPEB < HAL (and VPEB < VAL).
+#include <cstdint>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -21,6 +25,11 @@ struct SensorFaultTerm {
   double lambda_a = 0.0;
   /// max_slope · √λ_a (0 on an axis whose slope is 0, even if λ_a is infinite).
   Eigen::Vector3d term() const;
+  /// Terms [m] for modes in which other blocks' tests may detect this sensor's fault too, keyed
+  /// by those blocks (FaultMode bits, this sensor's own bit clear). A mode uses the entry of the
+  /// blocks it holds fault-free; with none there, term().
+  std::vector<std::pair<std::uint8_t, Eigen::Vector3d>> with_other_tests;
+  Eigen::Vector3d term(std::uint8_t other_tests) const;
 };
 
 struct ModeProtection {
