@@ -94,7 +94,7 @@ TEST(MonteCarlo, PebBoundsInjectedWorstCaseFaults) {
     rows.push_back(fa.rowsOf(b));
     tests.push_back(testBlock(b, rows.back(), fa.residuals(), fa.redundancies(), p_fa));
     slopes.push_back(fa.rowSlopes(rows.back(), rows.back()));
-    terms.push_back({b, maxSlope(slopes.back()), minimumDetectableNonCentrality(tests.back(), p_md)});
+    terms.push_back({b, maxSlope(slopes.back()), minimumDetectableNonCentrality(tests.back(), p_md), {}});
   }
   const ProtectionLevels pl = computeProtectionLevels(alloc, fa.positionSigma(), terms, 1e9);
   auto modeHpeb = [&](std::uint8_t faulty) {
