@@ -24,6 +24,7 @@ struct Opts {
   double inflation = 60.0;
   double atmosphere_inflation = 1000.0;
   double duration = 0.0;
+  double time_budget = imgiv::estimator::EstimatorOptions{}.time_budget_s;
   std::vector<double> outage;
   bool no_vision = false;
   bool integrity = false;
@@ -41,6 +42,7 @@ int run(const Opts& o) {
   ro.estimator.keyframe_interval_s = o.keyframe_interval;
   ro.estimator.keyframe_parallax_px = o.keyframe_parallax;
   ro.estimator.max_iterations = o.iterations;
+  ro.estimator.time_budget_s = o.time_budget;
   ro.gnss.correlated_inflation = o.inflation;
   ro.gnss.atmosphere_inflation = o.atmosphere_inflation;
   ro.max_duration_s = o.duration;
@@ -80,6 +82,11 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
                  "mean feature displacement [px] that makes an earlier keyframe (0: by time only)")
       ->capture_default_str();
   app.add_option("--iterations", o->iterations, "LM iterations per epoch at most")->capture_default_str();
+  app.add_option("--time-budget", o->time_budget,
+                 "wall-clock budget of a keyframe's LM iterations [s]; an epoch that reaches it is degraded "
+                 "(no PEB), so on a loaded machine the result depends on the load: imgiv table and montecarlo use 1000")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   app.add_option("--correlated-inflation", o->inflation,
                  "variance factor of the multipath (15 s correlation)")->capture_default_str();
   app.add_option("--atmosphere-inflation", o->atmosphere_inflation,
