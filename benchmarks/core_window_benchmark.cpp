@@ -20,6 +20,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "window/fresh_factorization.h"
 #include "core_test_problems.h"
 #include "imgiv/core/cholmod_factorization.h"
 #include "imgiv/core/marginals.h"
@@ -141,7 +142,7 @@ void BM_Assembly(benchmark::State& state) {
 }
 void BM_NumericFactorization(benchmark::State& state) {
   Fixture& f = fixture();
-  for (auto _ : state) f.chol.factorize(f.system);
+  for (auto _ : state) bench::factorizeAfresh(f.chol, f.system);  // the same H each time
 }
 void BM_Solve(benchmark::State& state) {
   Fixture& f = fixture();
@@ -231,7 +232,7 @@ int main(int argc, char** argv) {
     std::vector<double> fact, newest, leverages;
     for (int round = 0; round < 101; ++round) {
       auto t0 = Clock::now();
-      f.chol.factorize(f.system);
+      bench::factorizeAfresh(f.chol, f.system);
       auto t1 = Clock::now();
       f.chol.computeSelectedInverse(first);
       auto t2 = Clock::now();

@@ -20,6 +20,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "fresh_factorization.h"
 #include "bench_report.h"
 #include "imgiv_stages.h"
 #include "reference_window.h"
@@ -60,7 +61,7 @@ void BM_FactorizeSolve4(benchmark::State& state) {
   Eigen::VectorXd x(system.dimension());
   for (auto _ : state)
     for (int i = 0; i < 4; ++i) {
-      chol.factorize(system);
+      bench::factorizeAfresh(chol, system);  // the same H four times: each a real factorization
       x = -system.gradient();
       chol.solveInPlace(x);
       benchmark::DoNotOptimize(x.data());

@@ -16,6 +16,7 @@
 
 #include <Eigen/Core>
 
+#include "fresh_factorization.h"
 #include "imgiv/core/cholmod_factorization.h"
 #include "imgiv/core/marginals.h"
 #include "imgiv/core/nonlinear_optimizer.h"
@@ -72,7 +73,7 @@ class ImgivStages {
   /// Linearize and factorize at the current values (the solution after gaussNewton()).
   void prepareIntegrity() {
     system_.linearize(values_);
-    chol_.factorize(system_);
+    bench::factorizeAfresh(chol_, system_);  // repeated at the same values in the timing loops
   }
 
   /// Everything the integrity monitor needs from the factorization; returns the HPEB.
