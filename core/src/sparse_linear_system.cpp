@@ -163,14 +163,38 @@ void SparseLinearSystem::linearize(const Values& values) {
 }
 
 void SparseLinearSystem::accumulate(std::size_t i, const LinearizedFactor& lin) {
-  // The factor's blocks side by side, Ā = [A_0 … A_{n−1}] (m × w), then one Gram matrix
-  // G = ĀᵀĀ and ḡ = Āᵀb, scattered block by block into H's upper triangle and g. One small
-  // matrix product per factor instead of one dynamic-size dot product per entry of H.
   const FactorLayout& layout = layouts_[i];
   const int n = static_cast<int>(layout.blocks.size());
   const int m = static_cast<int>(lin.b.size());
-  local_offset_.resize(n);
   int w = 0;
+  for (int a = 0; a < n; ++a) w += block_dim_[layout.blocks[a]];
+  if (static_cast<long>(m) * w * w <= 16384) {
+    // Small factors (vision 2 × 13, pseudorange, clock, IMU 15 × 30): one short dot product
+    // per entry of H is the cheapest (a Gram matrix of the stacked blocks measured 15 % slower
+    // on the reference window, for the copy and the lower triangle it also forms).
+    for (int a = 0; a < n; ++a) {
+      const int r = layout.blocks[a];
+      gradient_.segment(block_offset_[r], block_dim_[r]).noalias() += lin.A[a].transpose() * lin.b;
+      for (int b = 0; b < n; ++b) {
+        const int offset = layout.pair_offsets[a * n + b];
+        if (offset < 0) continue;
+        const int c = layout.blocks[b];
+        const Eigen::MatrixXd& Aa = lin.A[a];
+        const Eigen::MatrixXd& Ab = lin.A[b];
+        for (int jj = 0; jj < block_dim_[c]; ++jj) {
+          double* column = hessian_.data() + col_ptr_[block_offset_[c] + jj] + offset;
+          const int n_rows = (r == c) ? jj + 1 : block_dim_[r];
+          for (int ii = 0; ii < n_rows; ++ii) column[ii] += Aa.col(ii).dot(Ab.col(jj));
+        }
+      }
+    }
+    return;
+  }
+  // Large factors (the marginalization's dense prior, ~70 rows on ~70 columns): the blocks side
+  // by side, Ā = [A_0 … A_{n−1}] (m × w), one blocked product G = ĀᵀĀ and ḡ = Āᵀb, scattered
+  // block by block into H's upper triangle and g.
+  local_offset_.resize(n);
+  w = 0;
   for (int a = 0; a < n; ++a) {
     local_offset_[a] = w;
     w += block_dim_[layout.blocks[a]];
@@ -181,12 +205,7 @@ void SparseLinearSystem::accumulate(std::size_t i, const LinearizedFactor& lin) 
   Eigen::Map<Eigen::MatrixXd> G(gram_.data(), w, w);
   Eigen::Map<Eigen::VectorXd> g(gram_.data() + static_cast<std::size_t>(w) * w, w);
   for (int a = 0; a < n; ++a) A.middleCols(local_offset_[a], lin.A[a].cols()) = lin.A[a];
-  // Small factors (vision 2 × 13, pseudorange, clock): coefficient-wise product; large ones
-  // (IMU 15 × 30, marginalization priors): Eigen's blocked product.
-  if (static_cast<long>(m) * w * w <= 16384)
-    G.noalias() = A.transpose().lazyProduct(A);
-  else
-    G.noalias() = A.transpose() * A;
+  G.noalias() = A.transpose() * A;
   g.noalias() = A.transpose() * lin.b;
   for (int a = 0; a < n; ++a) {
     const int r = layout.blocks[a];
