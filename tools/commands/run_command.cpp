@@ -31,6 +31,7 @@ struct Opts {
   double al = 6.0, p_hmi = 1e-7, p_fa = 1e-5, p_md = 1e-3, p_sat = 1e-5, p_imu = 1e-3, p_vision = 1e-4;
   int integrity_window = 5;
   bool no_exclusion = false;
+  bool other_tests_detect = false;
   std::string peb = "fused";
 };
 
@@ -58,6 +59,7 @@ int run(const Opts& o) {
   io.p_md = o.p_md;
   io.window_epochs = o.integrity_window;
   io.exclusion = !o.no_exclusion;
+  io.other_tests_detect = o.other_tests_detect;
   io.peb = o.peb == "paper" ? imgiv::estimator::PebVariant::kPaper : imgiv::estimator::PebVariant::kFused;
   io.paper_peb_alongside = o.peb == "both";
   if (o.outage.size() == 2) {
@@ -107,6 +109,10 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
   app.add_option("--integrity-window", o->integrity_window, "keyframes M of each block's windowed test")
       ->capture_default_str()->group(g);
   app.add_flag("--no-exclusion", o->no_exclusion, "detect only (the paper's 'before FDE' runs)")->group(g);
+  app.add_flag("--other-tests-detect", o->other_tests_detect,
+               "bound satellite-bias and IMU-step faults by the other blocks' tests too (IntegrityOptions::"
+               "other_tests_detect; off by default, see docs/integrity.md)")
+      ->group(g);
   app.add_option("--peb", o->peb, "PEB variant (both: fused, and the paper variant on the same solution beside it)")
       ->check(CLI::IsMember({"fused", "paper", "both"}))->capture_default_str()->group(g);
   return [o] { return run(*o); };

@@ -49,8 +49,13 @@ struct IntegrityOptions {
   /// (integrity::BlockSpec::other_tests_detect). The IMU block alone has little redundancy
   /// (Σ r ≈ 1–3 over the window, 0 for a few epochs after start or after an exclusion, when
   /// its test cannot detect anything and the I mode's bound is infinite); an IMU step also
-  /// moves the GNSS and vision residuals. Off: each fault only by its own block's test.
-  bool other_tests_detect = true;
+  /// moves the GNSS and vision residuals. Off by default: on the full sports field's
+  /// vision+imu mode (seed 1, 700-720 s) the window, with its vision frames and IMU intervals
+  /// excluded, drifted 3-30 m from the truth while every final test passed and the covariance
+  /// said 0.3 m (SPP 0.2-0.6 m); with this on, that gave 29 misleading epochs (HPEB 2.4 m), with
+  /// it off the I mode's infinite bound made them unavailable. The bound is valid for the step
+  /// model in the current window; the drift is not of that model (docs/integrity.md).
+  bool other_tests_detect = false;
   PebVariant peb = PebVariant::kFused;
   /// Also the paper variant's PEB (eqs. 23–29) on each epoch's final solution, reported beside
   /// the main one (IntegrityReport::hpeb_paper ...). The tests, the FDE loop and the solution do
