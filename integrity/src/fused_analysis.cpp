@@ -69,20 +69,24 @@ std::vector<int> FusedAnalysis::rowsOf(SensorBlock block, const RowFilter& filte
 std::vector<FaultSlope> FusedAnalysis::slopes(const std::vector<FaultDirection>& faults,
                                               const std::vector<int>& test_rows) const {
   const std::vector<FaultEffect> effects = faultEffects(faults, {test_rows});
-  std::vector<FaultSlope> out(faults.size());
-  for (std::size_t j = 0; j < faults.size(); ++j) {
-    FaultSlope& s = out[j];
-    s.position_effect = effects[j].position_effect;
-    const double d = effects[j].noncentrality[0];
-    s.noncentrality = d;
-    const double unorm2 = faults[j].values.squaredNorm();
-    for (int q = 0; q < 3; ++q) {
-      const double effect = std::abs(s.position_effect[q]);
-      if (d > 1e-12 * unorm2) s.slope[q] = effect / std::sqrt(d);
-      else s.slope[q] = movesPosition(effect, q, faults[j]) ? std::numeric_limits<double>::infinity() : 0.0;
-    }
-  }
+  std::vector<FaultSlope> out;
+  out.reserve(faults.size());
+  for (std::size_t j = 0; j < faults.size(); ++j) out.push_back(slopeOf(effects[j], 0, faults[j]));
   return out;
+}
+
+FaultSlope FusedAnalysis::slopeOf(const FaultEffect& effect, std::size_t test, const FaultDirection& fault) const {
+  FaultSlope s;
+  s.position_effect = effect.position_effect;
+  const double d = effect.noncentrality.at(test);
+  s.noncentrality = d;
+  const bool seen = d > 1e-12 * fault.values.squaredNorm();
+  for (int q = 0; q < 3; ++q) {
+    const double e = std::abs(s.position_effect[q]);
+    if (seen) s.slope[q] = e / std::sqrt(d);
+    else s.slope[q] = movesPosition(e, q, fault) ? std::numeric_limits<double>::infinity() : 0.0;
+  }
+  return s;
 }
 
 std::vector<FaultEffect> FusedAnalysis::faultEffects(const std::vector<FaultDirection>& faults,

@@ -48,20 +48,21 @@ void addOtherTestTerms(const FusedAnalysis& analysis, const std::vector<BlockSpe
   SensorFaultTerm single_rows = out.terms[i];
   single_rows.max_slope = max_slope;
   const Eigen::Vector3d single_row_term = single_rows.term();
-  // √(λ_a,t / d_u,t): the whitened bias along u that test t detects with probability 1 − P_MD.
-  auto detectable = [&](std::size_t j, std::size_t t) {
-    const double lambda = out.terms[t].lambda_a, d = effects[j].noncentrality[t];
-    if (lambda == 0.0) return 0.0;
-    return d > 1e-12 * faults[j].values.squaredNorm() ? std::sqrt(lambda / d) : kInf;
+  // slopes[j][t]: fault j against test t. Only the axes a fault moves count (as before).
+  std::vector<std::vector<FaultSlope>> slopes(effects.size());
+  for (std::size_t j = 0; j < effects.size(); ++j)
+    for (std::size_t t = 0; t < blocks.size(); ++t) slopes[j].push_back(analysis.slopeOf(effects[j], t, faults[j]));
+  auto moves = [&](std::size_t j, int q) {
+    return analysis.movesPosition(std::abs(effects[j].position_effect[q]), q, faults[j]);
   };
-  for (std::size_t j = 0; j < effects.size(); ++j) {
-    const double d = effects[j].noncentrality[i];
-    const bool seen = d > 1e-12 * faults[j].values.squaredNorm();
-    for (int q = 0; q < 3; ++q) {
-      const double effect = std::abs(effects[j].position_effect[q]);
-      if (analysis.movesPosition(effect, q, faults[j])) max_slope[q] = std::max(max_slope[q], seen ? effect / std::sqrt(d) : kInf);
-    }
-  }
+  // slope · √λ_a,t: the position error at the bias that test t detects with probability 1 − P_MD.
+  auto termOf = [&](std::size_t j, std::size_t t, int q) {
+    const double slope = slopes[j][t].slope[q], lambda = out.terms[t].lambda_a;
+    return slope == 0.0 || lambda == 0.0 ? 0.0 : slope * std::sqrt(lambda);
+  };
+  for (std::size_t j = 0; j < effects.size(); ++j)
+    for (int q = 0; q < 3; ++q)
+      if (moves(j, q)) max_slope[q] = std::max(max_slope[q], slopes[j][i].slope[q]);
   const std::uint8_t own = bitOf(blocks[i].block);
   for (std::uint8_t others = 1; others < 8; ++others) {
     if (others & own) continue;
@@ -69,14 +70,13 @@ void addOtherTestTerms(const FusedAnalysis& analysis, const std::vector<BlockSpe
     for (std::size_t t = 0; t < blocks.size(); ++t)
       if (t != i && (bitOf(blocks[t].block) & others)) usable.push_back(t);
     Eigen::Vector3d term = single_row_term;
-    for (std::size_t j = 0; j < effects.size(); ++j) {
-      double beta = kInf;
-      for (std::size_t t : usable) beta = std::min(beta, detectable(j, t));
+    for (std::size_t j = 0; j < effects.size(); ++j)
       for (int q = 0; q < 3; ++q) {
-        const double effect = std::abs(effects[j].position_effect[q]);
-        if (analysis.movesPosition(effect, q, faults[j])) term[q] = std::max(term[q], effect * beta);
+        if (!moves(j, q)) continue;
+        double best = kInf;
+        for (std::size_t t : usable) best = std::min(best, termOf(j, t, q));
+        term[q] = std::max(term[q], best);
       }
-    }
     out.terms[i].with_other_tests.emplace_back(others, term);
   }
 }

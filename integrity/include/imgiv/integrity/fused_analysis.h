@@ -89,6 +89,9 @@ class FusedAnalysis {
   /// has an infinite slope; one that does not, slope 0 (e.g. an IMU step that the interval's bias
   /// absorbs entirely after the neighbouring interval was excluded).
   bool movesPosition(double effect, int q, const FaultDirection& fault) const;
+  /// The slope of a fault against test t of its faultEffects: |K u|_q / √d_u,t, and for
+  /// d_u,t ≈ 0 (≤ 1e-12 ‖u‖²) ∞ on an axis the fault moves, 0 on the others.
+  FaultSlope slopeOf(const FaultEffect& effect, std::size_t test, const FaultDirection& fault) const;
   /// The same for the single-row faults e_m of every row in rows.
   std::vector<FaultSlope> rowSlopes(const std::vector<int>& rows, const std::vector<int>& test_rows) const;
   /// A conservative shortcut without solves: d_m ≥ S̃_mm² = r_m² when m is a test row, so
