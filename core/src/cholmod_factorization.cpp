@@ -231,9 +231,93 @@ Eigen::VectorXd CholmodFactorization::solve(const Eigen::VectorXd& b) const {
 }
 
 Eigen::MatrixXd CholmodFactorization::solve(const Eigen::MatrixXd& B) const {
-  Eigen::MatrixXd X = B;
-  for (int c = 0; c < X.cols(); ++c) solveInPlace(X.col(c));
-  return X;
+  if (B.cols() <= 1) {
+    Eigen::MatrixXd X = B;
+    for (int c = 0; c < X.cols(); ++c) solveInPlace(X.col(c));
+    return X;
+  }
+  if (B.rows() != n_) throw std::invalid_argument("CholmodFactorization::solve: wrong size");
+  Eigen::MatrixXd Xt = B.transpose();  // interleaved: column i holds unknown i of every column of B
+  solveInterleavedInPlace(Xt.data(), static_cast<int>(Xt.rows()));
+  return Xt.transpose();
+}
+
+namespace {
+
+// The three passes of solveInPlace() over k interleaved right-hand sides (Y: row j holds the
+// k values of permuted unknown j), with exactly its arithmetic for each of them. K > 0 fixes k
+// at compile time, so that the back substitution keeps its k running sums in registers.
+template <int K>
+void interleavedSolve(const int* Lp, const int* Li, const int* Lnz, const double* Lx, int n, double* Y,
+                      int k_runtime, int first) {
+  const int k = K > 0 ? K : k_runtime;
+  const std::size_t ks = static_cast<std::size_t>(k);
+  for (int j = 0; j < n; ++j) {  // L Y = P X
+    const double* yj = Y + static_cast<std::size_t>(j) * ks;
+    bool nonzero = false;
+    for (int c = 0; c < k; ++c) nonzero |= yj[c] != 0.0;
+    if (!nonzero) continue;  // y_j = 0: its updates would subtract zeros
+    for (int p = Lp[j] + 1; p < Lp[j] + Lnz[j]; ++p) {
+      const double l = Lx[p];
+      double* __restrict yi = Y + static_cast<std::size_t>(Li[p]) * ks;
+      for (int c = 0; c < k; ++c) yi[c] -= l * yj[c];
+    }
+  }
+  for (int j = first; j < n; ++j) {  // D
+    const double d = Lx[Lp[j]];
+    double* yj = Y + static_cast<std::size_t>(j) * ks;
+    for (int c = 0; c < k; ++c) yj[c] /= d;
+  }
+  double acc[K > 0 ? K : 1];
+  for (int j = n - 1; j >= first; --j) {  // Lᵀ, from the last position down to first
+    double* yj = Y + static_cast<std::size_t>(j) * ks;
+    if constexpr (K > 0) {
+      for (int c = 0; c < K; ++c) acc[c] = yj[c];
+      for (int p = Lp[j] + 1; p < Lp[j] + Lnz[j]; ++p) {
+        const double l = Lx[p];
+        const double* __restrict yi = Y + static_cast<std::size_t>(Li[p]) * ks;
+        for (int c = 0; c < K; ++c) acc[c] -= l * yi[c];
+      }
+      for (int c = 0; c < K; ++c) yj[c] = acc[c];
+    } else {
+      for (int p = Lp[j] + 1; p < Lp[j] + Lnz[j]; ++p) {
+        const double l = Lx[p];
+        const double* __restrict yi = Y + static_cast<std::size_t>(Li[p]) * ks;
+        for (int c = 0; c < k; ++c) yj[c] -= l * yi[c];
+      }
+    }
+  }
+}
+
+}  // namespace
+
+void CholmodFactorization::solveInterleavedInPlace(double* X, int k, int first_position) const {
+  if (!factorized_) throw std::logic_error("CholmodFactorization::solve: not factorized");
+  if (k <= 0) return;
+  first_position = std::clamp(first_position, 0, n_);
+  if (k == 1 && first_position == 0) {
+    Eigen::Map<Eigen::VectorXd> x(X, n_);
+    solveInPlace(x);
+    return;
+  }
+  const cholmod_factor* L = cholmod_->L;
+  const int* Lp = static_cast<const int*>(L->p);
+  const int* Li = static_cast<const int*>(L->i);
+  const int* Lnz = static_cast<const int*>(L->nz);
+  const double* Lx = static_cast<const double*>(L->x);
+  const std::size_t ks = static_cast<std::size_t>(k);
+  panel_.resize(static_cast<std::size_t>(n_) * ks);
+  double* Y = panel_.data();
+  for (int i = 0; i < n_; ++i)
+    std::memcpy(Y + static_cast<std::size_t>(i) * ks, X + static_cast<std::size_t>(perm_[i]) * ks, ks * sizeof(double));
+  switch (k) {
+    case 4: interleavedSolve<4>(Lp, Li, Lnz, Lx, n_, Y, k, first_position); break;
+    case 8: interleavedSolve<8>(Lp, Li, Lnz, Lx, n_, Y, k, first_position); break;
+    case 16: interleavedSolve<16>(Lp, Li, Lnz, Lx, n_, Y, k, first_position); break;
+    default: interleavedSolve<0>(Lp, Li, Lnz, Lx, n_, Y, k, first_position); break;
+  }
+  for (int i = first_position; i < n_; ++i)
+    std::memcpy(X + static_cast<std::size_t>(perm_[i]) * ks, Y + static_cast<std::size_t>(i) * ks, ks * sizeof(double));
 }
 
 void CholmodFactorization::computeSelectedInverse(int first_position) {

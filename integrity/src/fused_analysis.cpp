@@ -42,6 +42,10 @@ FusedAnalysis::FusedAnalysis(const Marginals& marginals, const Eigen::MatrixXd& 
     if (!lin.valid) continue;
     for (Eigen::Index j = 0; j < lin.b.size(); ++j) row_factor_[static_cast<std::size_t>(sys.factorRowOffset(i) + j)] = i;
   }
+  const CholmodFactorization& chol = marginals.factorization();
+  g_first_position_ = sys.dimension();
+  for (int c = 0; c < sys.dimension(); ++c)
+    if (!G.col(c).isZero()) g_first_position_ = std::min(g_first_position_, chol.eliminationPosition(c));
   r_ = (Eigen::VectorXd::Ones(sys.rows()) - h_).cwiseMax(0.0);
   e_ = postFitResiduals(sys.whitenedErrors());
 }
@@ -89,37 +93,66 @@ FaultSlope FusedAnalysis::slopeOf(const FaultEffect& effect, std::size_t test, c
   return s;
 }
 
-std::vector<FaultEffect> FusedAnalysis::faultEffects(const std::vector<FaultDirection>& faults,
-                                                     const std::vector<std::vector<int>>& tests) const {
-  const SparseLinearSystem& sys = system();
-  const int n = sys.dimension(), m = sys.rows();
-  constexpr int kChunk = 64;
+FusedAnalysis::TestSet FusedAnalysis::testSet(const std::vector<std::vector<int>>& tests) const {
+  const int m = system().rows();
   if (tests.size() > 8) throw std::invalid_argument("FusedAnalysis::faultEffects: at most 8 tests");
-  const std::size_t nt = tests.size();
-  std::vector<FaultEffect> out(faults.size());
-  // The factors holding test rows, and the tests each row is in: S̃u is needed on those only.
-  std::vector<std::uint8_t> test_mask(static_cast<std::size_t>(m), 0);
-  std::vector<int> test_factors;
-  for (std::size_t t = 0; t < nt; ++t)
+  TestSet ts;
+  ts.count = tests.size();
+  ts.mask.assign(static_cast<std::size_t>(m), 0);
+  for (std::size_t t = 0; t < tests.size(); ++t)
     for (int r : tests[t]) {
       if (r < 0 || r >= m)
         throw std::out_of_range("FusedAnalysis: test row " + std::to_string(r) + " of " + std::to_string(m));
-      test_mask[static_cast<std::size_t>(r)] |= static_cast<std::uint8_t>(1u << t);
-      if (row_factor_[static_cast<std::size_t>(r)] >= 0) test_factors.push_back(row_factor_[static_cast<std::size_t>(r)]);
+      ts.mask[static_cast<std::size_t>(r)] |= static_cast<std::uint8_t>(1u << t);
+      if (row_factor_[static_cast<std::size_t>(r)] >= 0) ts.factors.push_back(row_factor_[static_cast<std::size_t>(r)]);
     }
-  std::sort(test_factors.begin(), test_factors.end());
-  test_factors.erase(std::unique(test_factors.begin(), test_factors.end()), test_factors.end());
-  Eigen::VectorXd u = Eigen::VectorXd::Zero(m);
-  Eigen::VectorXd yi;
-  auto addSquare = [&](std::uint8_t mask, double e2, std::vector<double>& d) {
-    for (std::size_t t = 0; t < nt; ++t)
-      if (mask & (1u << t)) d[t] += e2;
+  std::sort(ts.factors.begin(), ts.factors.end());
+  ts.factors.erase(std::unique(ts.factors.begin(), ts.factors.end()), ts.factors.end());
+  const SparseLinearSystem& sys = system();
+  const CholmodFactorization& chol = marginals_->factorization();
+  ts.first_position = g_first_position_;
+  for (int fi : ts.factors)
+    for (int b : sys.factorBlocks(fi))
+      for (int c = 0; c < sys.blockDim(b); ++c)
+        ts.first_position = std::min(ts.first_position, chol.eliminationPosition(sys.blockOffset(b) + c));
+  return ts;
+}
+
+std::vector<FaultEffect> FusedAnalysis::faultEffects(const std::vector<FaultDirection>& faults,
+                                                     const std::vector<std::vector<int>>& tests) const {
+  const TestSet ts = testSet(tests);
+  std::vector<FaultEffect> out(faults.size());
+  effectsInto(faults.data(), faults.size(), ts, out.data());
+  return out;
+}
+
+void FusedAnalysis::effectsInto(const FaultDirection* faults, std::size_t count, const TestSet& ts,
+                                FaultEffect* out) const {
+  // For a chunk of k faults at once (the arithmetic of each is that of one fault alone):
+  //   X = H⁻¹ Aᵀ [u_1 … u_k]   one interleaved solve, Aᵀu_j from the fault rows' factors only,
+  //   K u_j = G x_j,
+  //   d_u,t = Σ_{i in test t} (u_j − A x_j)_i²   from the factors holding test rows only,
+  // with X held as a k × n matrix (column i: unknown i of every fault), so that every product
+  // with a factor's Jacobian runs over the k faults in one contiguous loop.
+  const SparseLinearSystem& sys = system();
+  const int n = sys.dimension(), m = sys.rows();
+  const std::size_t nt = ts.count;
+  constexpr std::size_t kChunk = 32;
+  struct Correction {
+    int factor, row, fault;  // the fault's local index in the chunk
+    double value;
   };
-  for (std::size_t c0 = 0; c0 < faults.size(); c0 += kChunk) {
-    const int k = static_cast<int>(std::min<std::size_t>(kChunk, faults.size() - c0));
-    Eigen::MatrixXd B = Eigen::MatrixXd::Zero(n, k);  // Aᵀ u_j, from the fault rows' factors only
+  std::vector<Correction> corrections;
+  Eigen::MatrixXd Xt;
+  std::vector<double> Y, D;  // a factor's A X (k per row), Σ of squares (k per test)
+  Eigen::VectorXd u = Eigen::VectorXd::Zero(m);  // fault values on rows of invalid factors
+  for (std::size_t c0 = 0; c0 < count; c0 += kChunk) {
+    const int k = static_cast<int>(std::min(kChunk, count - c0));
+    const std::size_t ks = static_cast<std::size_t>(k);
+    Xt.setZero(k, n);
+    corrections.clear();
     for (int j = 0; j < k; ++j) {
-      const FaultDirection& f = faults[c0 + j];
+      const FaultDirection& f = faults[c0 + static_cast<std::size_t>(j)];
       if (f.values.size() != static_cast<Eigen::Index>(f.rows.size()))
         throw std::invalid_argument("FusedAnalysis: fault rows and values differ in size");
       for (std::size_t i = 0; i < f.rows.size(); ++i) {
@@ -132,40 +165,85 @@ std::vector<FaultEffect> FusedAnalysis::faultEffects(const std::vector<FaultDire
         const int lr = r - sys.factorRowOffset(fi);
         const double v = f.values[static_cast<Eigen::Index>(i)];
         const std::vector<int>& blocks = sys.factorBlocks(fi);
-        for (std::size_t a = 0; a < blocks.size(); ++a)
-          B.col(j).segment(sys.blockOffset(blocks[a]), sys.blockDim(blocks[a])) += v * lin.A[a].row(lr).transpose();
+        for (std::size_t a = 0; a < blocks.size(); ++a) {
+          const int off = sys.blockOffset(blocks[a]);
+          for (int c = 0; c < sys.blockDim(blocks[a]); ++c) Xt(j, off + c) += v * lin.A[a](lr, c);
+        }
+        corrections.push_back({fi, lr, j, v});
       }
     }
-    const Eigen::MatrixXd X = marginals_->solve(B);  // H⁻¹ Aᵀ u_j
+    // X = H⁻¹ Aᵀ U, on the unknowns that G and the test rows read.
+    marginals_->factorization().solveInterleavedInPlace(Xt.data(), k, ts.first_position);
     for (int j = 0; j < k; ++j) {
-      const FaultDirection& f = faults[c0 + j];
-      FaultEffect& fe = out[c0 + j];
-      fe.position_effect = G_ * X.col(j);  // K u = G H⁻¹ Aᵀ u
+      FaultEffect& fe = out[c0 + static_cast<std::size_t>(j)];
+      fe.position_effect = G_ * Xt.row(j).transpose();  // K u = G H⁻¹ Aᵀ u
       fe.noncentrality.assign(nt, 0.0);
-      for (std::size_t i = 0; i < f.rows.size(); ++i) u[f.rows[i]] += f.values[static_cast<Eigen::Index>(i)];
-      // d_u,t = Σ_{i in test t} (S̃u)_i², S̃u = u − A H⁻¹ Aᵀ u.
-      for (int fi : test_factors) {
-        const LinearizedFactor& lin = sys.linearizedFactor(fi);
-        const std::vector<int>& blocks = sys.factorBlocks(fi);
-        yi.setZero(lin.b.size());
-        for (std::size_t a = 0; a < blocks.size(); ++a)
-          yi.noalias() += lin.A[a] * X.col(j).segment(sys.blockOffset(blocks[a]), sys.blockDim(blocks[a]));
-        const int r0 = sys.factorRowOffset(fi);
-        for (Eigen::Index lr = 0; lr < yi.size(); ++lr) {
-          const int r = r0 + static_cast<int>(lr);
-          const std::uint8_t mask = test_mask[static_cast<std::size_t>(r)];
-          if (!mask) continue;
-          const double e = u[r] - yi[lr];
-          addSquare(mask, e * e, fe.noncentrality);
+    }
+    if (nt == 0) continue;
+    // The fault values by factor, local row and fault (several on one row add up, in order).
+    std::stable_sort(corrections.begin(), corrections.end(), [](const Correction& a, const Correction& b) {
+      return a.factor != b.factor ? a.factor < b.factor : a.row != b.row ? a.row < b.row : a.fault < b.fault;
+    });
+    D.assign(nt * ks, 0.0);
+    auto next = corrections.begin();
+    for (int fi : ts.factors) {
+      while (next != corrections.end() && next->factor < fi) ++next;
+      const LinearizedFactor& lin = sys.linearizedFactor(fi);
+      const std::vector<int>& blocks = sys.factorBlocks(fi);
+      const int mf = static_cast<int>(lin.b.size());
+      Y.assign(static_cast<std::size_t>(mf) * ks, 0.0);
+      // Y(:, lr) = Σ_a Σ_c A_a(lr, c) X(:, off_a + c): the factor's rows of A X.
+      for (std::size_t a = 0; a < blocks.size(); ++a) {
+        const Eigen::MatrixXd& Aa = lin.A[a];
+        const int off = sys.blockOffset(blocks[a]);
+        for (int c = 0; c < static_cast<int>(Aa.cols()); ++c) {
+          const double* __restrict x = Xt.data() + static_cast<std::size_t>(off + c) * ks;
+          for (int lr = 0; lr < mf; ++lr) {
+            const double w = Aa(lr, c);
+            double* __restrict y = Y.data() + static_cast<std::size_t>(lr) * ks;
+            for (int j = 0; j < k; ++j) y[j] += w * x[j];
+          }
         }
       }
+      // S̃u = u − A x on the fault rows of this factor.
+      for (; next != corrections.end() && next->factor == fi; ++next) {
+        double uv = next->value;
+        while (next + 1 != corrections.end() && (next + 1)->factor == fi && (next + 1)->row == next->row &&
+               (next + 1)->fault == next->fault)
+          uv += (++next)->value;
+        double& y = Y[static_cast<std::size_t>(next->row) * ks + static_cast<std::size_t>(next->fault)];
+        y = uv - y;
+      }
+      const int r0 = sys.factorRowOffset(fi);
+      for (int lr = 0; lr < mf; ++lr) {
+        const std::uint8_t mask = ts.mask[static_cast<std::size_t>(r0 + lr)];
+        if (!mask) continue;
+        const double* __restrict y = Y.data() + static_cast<std::size_t>(lr) * ks;
+        for (std::size_t t = 0; t < nt; ++t) {
+          if (!(mask & (1u << t))) continue;
+          double* __restrict d = D.data() + t * ks;
+          for (int j = 0; j < k; ++j) d[j] += y[j] * y[j];
+        }
+      }
+    }
+    for (int j = 0; j < k; ++j) {
+      const FaultDirection& f = faults[c0 + static_cast<std::size_t>(j)];
+      FaultEffect& fe = out[c0 + static_cast<std::size_t>(j)];
+      for (std::size_t t = 0; t < nt; ++t) fe.noncentrality[t] = D[t * ks + static_cast<std::size_t>(j)];
       // Fault rows of invalid factors (zero rows of A) that are test rows: S̃u = u there.
-      for (int r : f.rows)
-        if (row_factor_[static_cast<std::size_t>(r)] < 0) addSquare(test_mask[static_cast<std::size_t>(r)], u[r] * u[r], fe.noncentrality);
+      bool invalid_rows = false;
+      for (int r : f.rows) invalid_rows |= row_factor_[static_cast<std::size_t>(r)] < 0;
+      if (!invalid_rows) continue;
+      for (std::size_t i = 0; i < f.rows.size(); ++i) u[f.rows[i]] += f.values[static_cast<Eigen::Index>(i)];
+      for (int r : f.rows) {
+        if (row_factor_[static_cast<std::size_t>(r)] >= 0) continue;
+        const std::uint8_t mask = ts.mask[static_cast<std::size_t>(r)];
+        for (std::size_t t = 0; t < nt; ++t)
+          if (mask & (1u << t)) fe.noncentrality[t] += u[r] * u[r];
+      }
       for (int r : f.rows) u[r] = 0.0;
     }
   }
-  return out;
 }
 
 std::vector<FaultSlope> FusedAnalysis::rowSlopes(const std::vector<int>& rows, const std::vector<int>& test_rows) const {
@@ -210,14 +288,20 @@ Eigen::Vector3d FusedAnalysis::maxRowSlope(const std::vector<int>& rows, const s
     suffix[i] = suffix[i + 1].cwiseMax(b);
   }
   Eigen::Vector3d best = Eigen::Vector3d::Zero();
-  constexpr std::size_t kChunk = 64;
+  // Chunks of 16 rows: one interleaved solve each (16 are nearly as cheap per row as 64),
+  // and at most 15 rows computed past the point where the bounds stop the search.
+  constexpr std::size_t kChunk = 16;
   std::size_t i = 0;
   int computed = 0;
+  const TestSet ts = testSet({test_rows});
+  std::vector<FaultDirection> chunk;
+  std::vector<FaultEffect> effects(kChunk);
   while (i < n && (suffix[i].array() > best.array()).any()) {
     const std::size_t k = std::min(kChunk, n - i);
-    std::vector<int> chunk(k);
-    for (std::size_t t = 0; t < k; ++t) chunk[t] = rows[order[i + t]];
-    best = best.cwiseMax(maxSlope(rowSlopes(chunk, test_rows)));
+    chunk.clear();
+    for (std::size_t t = 0; t < k; ++t) chunk.push_back(unitRowFault(rows[order[i + t]]));
+    effectsInto(chunk.data(), k, ts, effects.data());
+    for (std::size_t t = 0; t < k; ++t) best = best.cwiseMax(slopeOf(effects[t], 0, chunk[t]).slope);
     computed += static_cast<int>(k);
     i += k;
   }

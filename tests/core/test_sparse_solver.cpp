@@ -71,6 +71,55 @@ TEST_F(VioShapedProblem, SolutionEqualsDenseSolve) {
   EXPECT_NEAR(chol.logDeterminant(), d.array().log().sum(), 1e-8 * std::abs(d.array().log().sum()));
 }
 
+// Several right-hand sides at once (solve(MatrixXd) and the interleaved panel solve behind it)
+// against the dense solve: dense columns, sparse columns (Aᵀ of single rows: the forward pass
+// skips their zero rows), a column of zeros, and widths from 2 to 37.
+TEST_F(VioShapedProblem, InterleavedSolveOfManyRightHandSidesEqualsDense) {
+  CholmodFactorization chol;
+  chol.analyze(*system_);
+  chol.factorize(*system_);
+  const int n = system_->dimension();
+  std::mt19937 rng(7);
+  std::normal_distribution<double> normal;
+  for (int k : {2, 3, 8, 16, 37}) {
+    Eigen::MatrixXd B(n, k);
+    for (int c = 0; c < k; ++c) {
+      if (c % 3 == 0) {
+        for (int i = 0; i < n; ++i) B(i, c) = normal(rng);
+      } else if (c % 3 == 1) {
+        B.col(c) = A_.row((c * 97) % A_.rows()).transpose();  // a_mᵀ: a few blocks
+      } else {
+        B.col(c).setZero();
+        if (c % 2 == 0) B((c * 31) % n, c) = 1.0;  // a unit vector, or zeros
+      }
+    }
+    const Eigen::MatrixXd X_dense = H_.ldlt().solve(B);
+    const Eigen::MatrixXd X = chol.solve(B);
+    EXPECT_LT(relativeError(X, X_dense), 1e-9) << "k = " << k;
+    // The interleaved layout directly: column i of the k × n matrix holds unknown i.
+    Eigen::MatrixXd Xt = B.transpose();
+    chol.solveInterleavedInPlace(Xt.data(), k);
+    EXPECT_LT(relativeError(Xt.transpose(), X_dense), 1e-9) << "k = " << k;
+    for (int c = 0; c < k; ++c) {
+      // Each right-hand side gets the arithmetic of the one-vector solve.
+      Eigen::VectorXd x = B.col(c);
+      chol.solveInPlace(x);
+      EXPECT_LT(relativeError(X.col(c), x), 1e-15) << "k = " << k << ", column " << c;
+      if (B.col(c).isZero()) {
+        EXPECT_TRUE(X.col(c).isZero());
+      }
+    }
+    // Only the unknowns eliminated from a position on: those equal the dense solve's.
+    const int first = n / 3;
+    Eigen::MatrixXd Xp = B.transpose();
+    chol.solveInterleavedInPlace(Xp.data(), k, first);
+    for (int i = 0; i < n; ++i) {
+      if (chol.eliminationPosition(i) < first) continue;
+      EXPECT_LT((Xp.col(i) - X_dense.row(i).transpose()).norm(), 1e-9 * X_dense.norm()) << "k = " << k << ", unknown " << i;
+    }
+  }
+}
+
 TEST_F(VioShapedProblem, CovarianceBlocksAndLeveragesEqualDenseInverse) {
   Marginals marginals(problem_.graph, problem_.values);
   // Every state's block and a few joint blocks (some inside the pattern of L, some outside).

@@ -2,6 +2,7 @@
 // and PEB against dense linear algebra on a small window.
 #include <cmath>
 #include <limits>
+#include <random>
 
 #include <gtest/gtest.h>
 
@@ -328,4 +329,56 @@ TEST(FusedAnalysis, FaultsSeenByOtherBlocksTests) {
     EXPECT_FALSE(std::isfinite(blind_own.levels.modes[i].hpeb));
   }
   EXPECT_EQ(imu_modes, 1);
+}
+
+// Many faults at once (several chunks of the interleaved solves, a partial last chunk, rows
+// repeated within a fault, faults on rows outside every test) against dense S̃u and K u, and
+// maxRowSlope (pruned by the bounds, chunks of rows) against the dense max over every row.
+TEST(FusedAnalysis, ManyFaultsInChunksMatchDense) {
+  auto w = makeToyWindow(8, 6, 57);
+  FusedAnalysis fa(*w->marginals, w->G);
+  const Eigen::MatrixXd K = w->G * w->Hinv * w->A.transpose();
+  const int m = w->system->rows();
+  const std::vector<std::vector<int>> tests{fa.rowsOf(SensorBlock::kGnss), fa.rowsOf(SensorBlock::kVision),
+                                            fa.rowsOf(SensorBlock::kImu)};
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> row(0, m - 1);
+  std::normal_distribution<double> normal;
+  std::vector<FaultDirection> faults;
+  for (int j = 0; j < 53; ++j) {
+    FaultDirection f;
+    const int nr = 1 + j % 5;
+    for (int i = 0; i < nr; ++i) f.rows.push_back(row(rng));
+    if (j % 7 == 3) f.rows.push_back(f.rows.front());  // the same row twice: the values add up
+    f.values.resize(static_cast<Eigen::Index>(f.rows.size()));
+    for (Eigen::Index i = 0; i < f.values.size(); ++i) f.values[i] = normal(rng);
+    faults.push_back(std::move(f));
+  }
+  const auto effects = fa.faultEffects(faults, tests);
+  ASSERT_EQ(effects.size(), faults.size());
+  for (std::size_t j = 0; j < faults.size(); ++j) {
+    Eigen::VectorXd u = Eigen::VectorXd::Zero(m);
+    for (std::size_t i = 0; i < faults[j].rows.size(); ++i) u[faults[j].rows[i]] += faults[j].values[static_cast<Eigen::Index>(i)];
+    const Eigen::Vector3d ku = K * u;
+    const Eigen::VectorXd su = w->S * u;
+    EXPECT_LT((effects[j].position_effect - ku).norm(), 1e-9 * (1 + ku.norm())) << "fault " << j;
+    for (std::size_t t = 0; t < tests.size(); ++t) {
+      double d = 0;
+      for (int r : tests[t]) d += su[r] * su[r];
+      EXPECT_NEAR(effects[j].noncentrality[t], d, 1e-9 * (1 + d)) << "fault " << j << ", test " << t;
+    }
+  }
+  for (const auto& rows : tests) {
+    Eigen::Vector3d dense = Eigen::Vector3d::Zero();
+    for (int mr : rows) {
+      double d = 0;
+      for (int i : rows) d += w->S(i, mr) * w->S(i, mr);
+      for (int q = 0; q < 3; ++q) dense[q] = std::max(dense[q], std::abs(K(q, mr)) / std::sqrt(d));
+    }
+    int computed = 0;
+    const Eigen::Vector3d pruned = fa.maxRowSlope(rows, rows, &computed);
+    EXPECT_LT((pruned - dense).norm(), 1e-9 * dense.norm());
+    EXPECT_GT(computed, 0);
+    EXPECT_LE(computed, static_cast<int>(rows.size()));
+  }
 }

@@ -62,6 +62,16 @@ class CholmodFactorization {
   void solveInPlace(Eigen::Ref<Eigen::VectorXd> x) const;
   Eigen::VectorXd solve(const Eigen::VectorXd& b) const;
   Eigen::MatrixXd solve(const Eigen::MatrixXd& B) const;
+  /// X ← H⁻¹ X for k right-hand sides stored interleaved: X[c + k·i] is entry i (natural
+  /// column) of right-hand side c, i.e. a k × n column-major matrix whose column i holds
+  /// unknown i of every right-hand side. Each right-hand side gets exactly the arithmetic of
+  /// solveInPlace() (the same results), vectorized across the k of them, with one pass over L
+  /// for all of them; rows of zeros are skipped in the forward substitution, so a sparse
+  /// right-hand side (Aᵀu of a few rows) costs there only its elimination-tree paths.
+  /// first_position > 0: only the unknowns eliminated at or after it (positions in the
+  /// elimination order, see eliminationPosition()) are wanted; the back substitution
+  /// x_j = z_j − Σ_{i>j} L_ij x_i stops there and the earlier unknowns are left undefined.
+  void solveInterleavedInPlace(double* X, int k, int first_position = 0) const;
 
   /// Takahashi recursion over the pattern of L; needed by selectedInverse(). The recursion
   /// runs from the last eliminated column down to first_position (a position in the
@@ -86,6 +96,8 @@ class CholmodFactorization {
   int dimension() const { return n_; }
   /// permutation()[k]: the natural column eliminated k-th.
   const std::vector<int>& permutation() const { return perm_; }
+  /// The position of a natural column in the elimination order (permutation()'s inverse).
+  int eliminationPosition(int column) const { return inverse_perm_[column]; }
   /// Nonzeros of L (the unit diagonal included).
   long factorNonZeros() const;
   /// log det H = Σ log d_k.
@@ -116,6 +128,7 @@ class CholmodFactorization {
   std::vector<double> factorized_values_;
   std::vector<double> selected_;            // Σ on the pattern of L
   mutable std::vector<double> work_;        // permuted right-hand side
+  mutable std::vector<double> panel_;       // permuted interleaved right-hand sides
   std::vector<double> dense_;               // the dense trailing block of the inverse
   // Natural block partition of the analyzed system, and for each block pair (r, c) with r
   // eliminated after c, the index in the first column of c where r's rows start.

@@ -105,12 +105,26 @@ class FusedAnalysis {
                               int* exact_rows = nullptr) const;
 
  private:
+  // Bit t of mask[r]: row r is a row of test t; factors: the factors holding test rows, sorted.
+  struct TestSet {
+    std::vector<std::uint8_t> mask;
+    std::vector<int> factors;
+    std::size_t count = 0;
+    // The first elimination position that K u and the test rows' A x read: the solves for
+    // the faults need H⁻¹ Aᵀu only from there on.
+    int first_position = 0;
+  };
+  TestSet testSet(const std::vector<std::vector<int>>& tests) const;
+  /// faultEffects of faults[0, count) into out[0, count), in chunks of interleaved solves.
+  void effectsInto(const FaultDirection* faults, std::size_t count, const TestSet& tests, FaultEffect* out) const;
+
   const Marginals* marginals_;
   Eigen::MatrixXd G_;
   Eigen::Matrix3d P_;
   Eigen::MatrixXd K_;
   Eigen::VectorXd h_, r_, e_;
   std::vector<int> row_factor_;  // factor index of each row (−1: a row of an invalid factor)
+  int g_first_position_ = 0;     // the first elimination position of a column G reads
 };
 
 }  // namespace imgiv::integrity
