@@ -172,21 +172,12 @@ void SparseLinearSystem::accumulate(std::size_t i, const LinearizedFactor& lin) 
     // Small factors (vision 2 × 13, pseudorange, clock, IMU 15 × 30): one short dot product
     // per entry of H is the cheapest (a Gram matrix of the stacked blocks measured 15 % slower
     // on the reference window, for the copy and the lower triangle it also forms).
-    for (int a = 0; a < n; ++a) {
-      const int r = layout.blocks[a];
-      gradient_.segment(block_offset_[r], block_dim_[r]).noalias() += lin.A[a].transpose() * lin.b;
-      for (int b = 0; b < n; ++b) {
-        const int offset = layout.pair_offsets[a * n + b];
-        if (offset < 0) continue;
-        const int c = layout.blocks[b];
-        const Eigen::MatrixXd& Aa = lin.A[a];
-        const Eigen::MatrixXd& Ab = lin.A[b];
-        for (int jj = 0; jj < block_dim_[c]; ++jj) {
-          double* column = hessian_.data() + col_ptr_[block_offset_[c] + jj] + offset;
-          const int n_rows = (r == c) ? jj + 1 : block_dim_[r];
-          for (int ii = 0; ii < n_rows; ++ii) column[ii] += Aa.col(ii).dot(Ab.col(jj));
-        }
-      }
+    // Raw loops over the column-major blocks (Eigen's dynamic-size dot and GEMV cost more in
+    // set-up than in arithmetic at m = 1 or 2 rows); m = 1, 2 fixed at compile time.
+    switch (m) {
+      case 1: accumulateSmall<1>(layout, lin, m); break;
+      case 2: accumulateSmall<2>(layout, lin, m); break;
+      default: accumulateSmall<0>(layout, lin, m); break;
     }
     return;
   }
@@ -219,6 +210,41 @@ void SparseLinearSystem::accumulate(std::size_t i, const LinearizedFactor& lin) 
         const double* gcol = G.data() + static_cast<std::size_t>(local_offset_[b] + jj) * w + local_offset_[a];
         const int n_rows = (r == c) ? jj + 1 : block_dim_[r];
         for (int ii = 0; ii < n_rows; ++ii) column[ii] += gcol[ii];
+      }
+    }
+  }
+}
+
+template <int M>
+void SparseLinearSystem::accumulateSmall(const FactorLayout& layout, const LinearizedFactor& lin, int m_runtime) {
+  const int m = M > 0 ? M : m_runtime;
+  const int n = static_cast<int>(layout.blocks.size());
+  const double* b = lin.b.data();
+  for (int a = 0; a < n; ++a) {
+    const int r = layout.blocks[a];
+    const double* Aa = lin.A[a].data();
+    double* g = gradient_.data() + block_offset_[r];
+    for (int ii = 0; ii < block_dim_[r]; ++ii) {  // g_a += A_aᵀ b
+      const double* ai = Aa + static_cast<std::size_t>(ii) * m;
+      double s = 0.0;
+      for (int k = 0; k < m; ++k) s += ai[k] * b[k];
+      g[ii] += s;
+    }
+    for (int bb = 0; bb < n; ++bb) {
+      const int offset = layout.pair_offsets[a * n + bb];
+      if (offset < 0) continue;
+      const int c = layout.blocks[bb];
+      const double* Ab = lin.A[bb].data();
+      for (int jj = 0; jj < block_dim_[c]; ++jj) {
+        double* column = hessian_.data() + col_ptr_[block_offset_[c] + jj] + offset;
+        const double* bj = Ab + static_cast<std::size_t>(jj) * m;
+        const int n_rows = (r == c) ? jj + 1 : block_dim_[r];
+        for (int ii = 0; ii < n_rows; ++ii) {  // H_ab(ii, jj) += A_a(:, ii) · A_b(:, jj)
+          const double* ai = Aa + static_cast<std::size_t>(ii) * m;
+          double s = 0.0;
+          for (int k = 0; k < m; ++k) s += ai[k] * bj[k];
+          column[ii] += s;
+        }
       }
     }
   }

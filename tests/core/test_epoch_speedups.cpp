@@ -61,6 +61,31 @@ TEST(EpochSpeedups, LargeFactorsAssembleAsDenseAtA) {
   EXPECT_LT(relativeError(s.gradient(), J.transpose() * b), 1e-13);
 }
 
+TEST(EpochSpeedups, SmallFactorsOfOneTwoAndMoreRowsAssembleAsDenseAtA) {
+  // The raw-loop assembly of small factors: 1-row factors (pseudoranges) on two and three keys
+  // listed out of key order, 2-row factors (vision, in the problem), 3-row ones on one key.
+  std::mt19937 rng(11);
+  RandomProblem p = makeVioShapedProblem(10, 25, 5);
+  for (int i = 0; i < 20; ++i) {
+    const std::vector<Key> keys{p.states[(i * 3 + 4) % 10], p.landmarks[(i * 7) % 25], p.states[(i + 1) % 10]};
+    std::vector<Eigen::MatrixXd> A;
+    for (Key k : keys) A.push_back(randomMatrix(rng, 1, p.values.dim(k)));
+    p.graph.emplace<LinearFactor>(keys, A, randomMatrix(rng, 1, 1).col(0), NoiseModel::Isotropic(1, 2.0));
+    const std::vector<Key> one{p.landmarks[(i * 5) % 25]};
+    p.graph.emplace<LinearFactor>(one, std::vector<Eigen::MatrixXd>{randomMatrix(rng, 3, p.values.dim(one[0]))},
+                                  randomMatrix(rng, 3, 1).col(0), NoiseModel::Isotropic(3, 0.5));
+  }
+  SparseLinearSystem s(p.graph, p.values);
+  s.linearize(p.values);
+  const Eigen::MatrixXd J = s.denseJacobian();
+  const Eigen::VectorXd b = s.whitenedErrors();
+  EXPECT_LT(relativeError(s.denseHessian(), J.transpose() * J), 1e-13);
+  EXPECT_LT(relativeError(s.gradient(), J.transpose() * b), 1e-13);
+  // A second linearization refills the same layout (no accumulation over the first).
+  s.linearize(p.values);
+  EXPECT_LT(relativeError(s.denseHessian(), J.transpose() * J), 1e-13);
+}
+
 TEST(EpochSpeedups, FactorizationOfTheSameValuesIsReusedAndOfOthersRedone) {
   RandomProblem p = makeVioShapedProblem(30, 120, 11);
   SparseLinearSystem s(p.graph, p.values);

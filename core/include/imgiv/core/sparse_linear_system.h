@@ -83,6 +83,10 @@ class SparseLinearSystem {
   void build(const Values& values);
   /// Adds the i-th factor's linearization to H and g.
   void accumulate(std::size_t i, const LinearizedFactor& lin);
+  struct FactorLayout;
+  /// accumulate() of a small factor (m rows; M > 0: m fixed at compile time).
+  template <int M>
+  void accumulateSmall(const FactorLayout& layout, const LinearizedFactor& lin, int m);
 
   const FactorGraph* graph_;
   std::vector<FactorHandle> handles_;
