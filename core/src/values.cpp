@@ -3,7 +3,8 @@
 namespace imgiv {
 
 Values::Values(const Values& other) {
-  for (const auto& [key, value] : other.values_) values_.emplace(key, value->clone());
+  values_.reserve(other.values_.size());
+  for (const auto& [key, value] : other.values_) values_.emplace_back(key, value->clone());
 }
 
 Values& Values::operator=(const Values& other) {
@@ -15,8 +16,10 @@ Values& Values::operator=(const Values& other) {
 }
 
 void Values::erase(Key key) {
-  if (values_.erase(key) == 0)
+  const auto it = lowerBound(key);
+  if (it == values_.end() || it->first != key)
     throw ValuesError("Values::erase: key " + keyToString(key) + " does not exist");
+  values_.erase(it);
 }
 
 std::vector<Key> Values::keys() const {
@@ -37,8 +40,8 @@ Eigen::VectorXd Values::localCoordinates(Key key, const Values& other) const {
 }
 
 Values::Base& Values::find(Key key) const {
-  auto it = values_.find(key);
-  if (it == values_.end()) throw ValuesError("Values: key " + keyToString(key) + " does not exist");
+  const auto it = lowerBound(key);
+  if (it == values_.end() || it->first != key) throw ValuesError("Values: key " + keyToString(key) + " does not exist");
   return *it->second;
 }
 

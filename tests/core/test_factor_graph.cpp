@@ -1,4 +1,6 @@
 // FactorGraph handles, Values bookkeeping and their error messages.
+#include <algorithm>
+
 #include <gtest/gtest.h>
 
 #include "core_test_problems.h"
@@ -63,4 +65,47 @@ TEST(Values, TypedAccessAndClearErrors) {
   v.erase(X(1));
   EXPECT_FALSE(v.exists(X(1)));
   EXPECT_THROW(v.erase(X(1)), ValuesError);
+}
+
+// The sorted-vector storage: keys inserted out of order come back sorted, lookups find every
+// key after inserts and erases in the middle, insertOrAssign overwrites (also with another
+// type), and a copy is independent of the original.
+TEST(Values, SortedStorageAfterInsertsAndErases) {
+  Values v;
+  std::vector<Key> expected;
+  for (int i : {7, 2, 9, 0, 5, 3, 8, 1, 6, 4}) {
+    v.insert(Symbol('x', i), static_cast<double>(i));
+    v.insert(Symbol('a', i), Eigen::Vector2d(i, -i).eval());
+    expected.push_back(Symbol('x', i));
+    expected.push_back(Symbol('a', i));
+  }
+  std::sort(expected.begin(), expected.end());
+  EXPECT_EQ(v.keys(), expected);
+  v.erase(Symbol('x', 5));
+  v.erase(Symbol('a', 0));
+  EXPECT_FALSE(v.exists(Symbol('x', 5)));
+  EXPECT_FALSE(v.exists(Symbol('a', 0)));
+  EXPECT_EQ(v.size(), 18u);
+  for (int i = 0; i < 10; ++i) {
+    if (i != 5) {
+      EXPECT_EQ(v.at<double>(Symbol('x', i)), i);
+    }
+    if (i != 0) {
+      EXPECT_EQ(v.at<Eigen::Vector2d>(Symbol('a', i)), Eigen::Vector2d(i, -i));
+    }
+  }
+  const Values copy = v;
+  v.insertOrAssign(Symbol('x', 3), 30.0);
+  v.insertOrAssign(Symbol('x', 5), 50.0);
+  v.insertOrAssign(Symbol('a', 1), 10.0);  // another type under the same key
+  EXPECT_EQ(v.at<double>(Symbol('x', 3)), 30.0);
+  EXPECT_EQ(v.at<double>(Symbol('x', 5)), 50.0);
+  EXPECT_EQ(v.at<double>(Symbol('a', 1)), 10.0);
+  EXPECT_THROW(v.at<Eigen::Vector2d>(Symbol('a', 1)), ValuesError);
+  EXPECT_EQ(v.size(), 19u);
+  EXPECT_EQ(copy.at<double>(Symbol('x', 3)), 3.0);
+  EXPECT_FALSE(copy.exists(Symbol('x', 5)));
+  EXPECT_EQ(copy.at<Eigen::Vector2d>(Symbol('a', 1)), Eigen::Vector2d(1, -1));
+  std::vector<Key> keys = v.keys();
+  EXPECT_TRUE(std::is_sorted(keys.begin(), keys.end()));
 }
