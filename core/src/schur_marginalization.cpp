@@ -1,6 +1,7 @@
 #include "imgiv/core/schur_marginalization.h"
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 
 #include <Eigen/Cholesky>
@@ -62,17 +63,44 @@ MarginalizationResult marginalize(const FactorGraph& graph, const Values& values
   const Eigen::MatrixXd Hmm = sub(m_cols, m_cols), Hms = sub(m_cols, s_cols), Hss = sub(s_cols, s_cols);
   const Eigen::VectorXd gm = subv(m_cols), gs = subv(s_cols);
 
-  // H_MM⁻¹ by eigen-decomposition, inverting only its informative directions.
-  Eigen::MatrixXd Hmm_inv = Eigen::MatrixXd::Zero(Hmm.rows(), Hmm.cols());
-  if (Hmm.rows() > 0) {
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(0.5 * (Hmm + Hmm.transpose()));
-    const double tol = eigenvalue_tolerance * std::max(eig.eigenvalues().maxCoeff(), 0.0);
-    const Eigen::VectorXd inv = eig.eigenvalues().unaryExpr([&](double l) { return l > tol ? 1.0 / l : 0.0; });
-    Hmm_inv = eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
+  // T = H_MM⁺ [H_MS g_M], H_MM⁺ inverting only the informative directions of H_MM (eigenvalues
+  // above eigenvalue_tolerance · λ_max). When H_MM is certified to have none below — for SPD H,
+  // λ_min = 1/‖H⁻¹‖₂ ≥ 1/trace(H⁻¹) and λ_max ≤ ‖H‖_F, so 1/trace(H⁻¹) > tol · ‖H‖_F (with a
+  // factor 10 of margin for round-off) leaves every eigenvalue in — H_MM⁺ = H_MM⁻¹ and a
+  // Cholesky factorization gives T (≈ m³/3 + m³/3 flops for LLᵀ and trace(H⁻¹) = ‖L⁻¹‖_F²,
+  // against ≈ 9 m³ for the eigen-decomposition and H_MM⁺); otherwise the eigen-decomposition.
+  const int nm = static_cast<int>(Hmm.rows()), ns = static_cast<int>(s_cols.size());
+  Eigen::MatrixXd T(nm, ns + 1);
+  T.leftCols(ns) = Hms;
+  T.col(ns) = gm;
+  if (nm > 0) {
+    const Eigen::MatrixXd Hsym = 0.5 * (Hmm + Hmm.transpose());
+    bool inverted = false;
+    Eigen::LLT<Eigen::MatrixXd> llt(Hsym);
+    if (llt.info() == Eigen::Success) {
+      Eigen::MatrixXd Linv = Eigen::MatrixXd::Identity(nm, nm);
+      llt.matrixL().solveInPlace(Linv);
+      const double trace_inv = Linv.squaredNorm();
+      if (std::isfinite(trace_inv) && trace_inv > 0.0 && 1.0 / trace_inv > 10.0 * eigenvalue_tolerance * Hsym.norm()) {
+        llt.solveInPlace(T);
+        inverted = true;
+      }
+    }
+    if (!inverted) {
+      Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(Hsym);
+      const double tol = eigenvalue_tolerance * std::max(eig.eigenvalues().maxCoeff(), 0.0);
+      const Eigen::VectorXd inv = eig.eigenvalues().unaryExpr([&](double l) { return l > tol ? 1.0 / l : 0.0; });
+      const Eigen::MatrixXd Hmm_inv = eig.eigenvectors() * inv.asDiagonal() * eig.eigenvectors().transpose();
+      T = (Hmm_inv * T).eval();
+    }
   }
-  result.hessian = Hss - Hms.transpose() * Hmm_inv * Hms;
+  result.hessian = Hss;
+  result.gradient = gs;
+  if (nm > 0) {
+    result.hessian.noalias() -= Hms.transpose() * T.leftCols(ns);
+    result.gradient.noalias() -= Hms.transpose() * T.col(ns);
+  }
   result.hessian = 0.5 * (result.hessian + result.hessian.transpose());
-  result.gradient = gs - Hms.transpose() * Hmm_inv * gm;
 
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(result.hessian);
   const double tol = eigenvalue_tolerance * std::max(eig.eigenvalues().maxCoeff(), 0.0);

@@ -86,3 +86,49 @@ TEST(Marginalization, IsExactOnALinearProblem) {
   const Eigen::VectorXd with_prior = solveFull(reduced, reduced_values, remaining);
   EXPECT_LT((with_prior - full).norm(), 1e-9 * full.norm());
 }
+
+// H_MM without information in some directions (a marginalized landmark seen only along one
+// line of its 3 coordinates): the Cholesky shortcut's certificate fails and the eigen path
+// inverts only the informative directions, H_S* = H_SS − H_SM H_MM⁺ H_MS against the dense
+// pseudo-inverse; with a well-conditioned H_MM, the same formula with the inverse (the
+// Cholesky path) in the test above.
+TEST(Marginalization, RankDeficientMarginalBlockUsesThePseudoInverse) {
+  RandomProblem p = makeVioShapedProblem(12, 40, 13);
+  const Key lm = Symbol('z', 0);
+  insertZeroVector(p.values, lm, 3);
+  Eigen::MatrixXd Jl = Eigen::MatrixXd::Zero(2, 3);
+  Jl.col(0) << 1.0, 0.5;  // only the first coordinate of z0 is observed
+  for (int i = 0; i < 3; ++i) {
+    const Eigen::MatrixXd Js = Eigen::MatrixXd::Random(2, p.values.dim(p.states[3 + i]));
+    p.graph.emplace<LinearFactor>(std::vector<Key>{p.states[3 + i], lm}, std::vector<Eigen::MatrixXd>{Js, Jl},
+                                  Eigen::VectorXd::Random(2), NoiseModel::Isotropic(2, 1.0), SensorBlock::kVision, 0);
+  }
+  const std::vector<Key> marg{lm};
+  const std::vector<FactorHandle> handles = factorsTouching(p.graph, marg);
+  const MarginalizationResult result = marginalize(p.graph, p.values, handles, marg);
+  SparseLinearSystem sub(p.graph, p.values, handles);
+  sub.linearize(p.values);
+  const Eigen::MatrixXd H = sub.denseHessian();
+  const Eigen::VectorXd g = sub.gradient();
+  std::vector<int> m_cols, s_cols;
+  for (int blk = 0; blk < sub.numBlocks(); ++blk)
+    for (int d = 0; d < sub.blockDim(blk); ++d) (sub.keys()[blk] == lm ? m_cols : s_cols).push_back(sub.blockOffset(blk) + d);
+  auto part = [&](const std::vector<int>& r, const std::vector<int>& c) {
+    Eigen::MatrixXd out(r.size(), c.size());
+    for (std::size_t i = 0; i < r.size(); ++i)
+      for (std::size_t j = 0; j < c.size(); ++j) out(i, j) = H(r[i], c[j]);
+    return out;
+  };
+  const Eigen::MatrixXd Hmm = part(m_cols, m_cols), Hsm = part(s_cols, m_cols), Hss = part(s_cols, s_cols);
+  Eigen::VectorXd gm(m_cols.size()), gs(s_cols.size());
+  for (std::size_t i = 0; i < m_cols.size(); ++i) gm[i] = g[m_cols[i]];
+  for (std::size_t i = 0; i < s_cols.size(); ++i) gs[i] = g[s_cols[i]];
+  // The dense pseudo-inverse: H_MM = λ v vᵀ with v ∝ e_0 (rank 1).
+  ASSERT_LT(Hmm.bottomRightCorner(2, 2).norm(), 1e-15);
+  Eigen::MatrixXd pinv = Eigen::MatrixXd::Zero(3, 3);
+  pinv(0, 0) = 1.0 / Hmm(0, 0);
+  const Eigen::MatrixXd Hs = Hss - Hsm * pinv * Hsm.transpose();
+  const Eigen::VectorXd gss = gs - Hsm * pinv * gm;
+  EXPECT_LT((result.hessian - Hs).norm(), 1e-9 * Hs.norm());
+  EXPECT_LT((result.gradient - gss).norm(), 1e-9 * std::max(1.0, gss.norm()));
+}
