@@ -26,7 +26,10 @@ struct CholmodFactorization::Cholmod {
     common.supernodal = CHOLMOD_SIMPLICIAL;  // explicit columns for the Takahashi recursion
     common.final_ll = 0;                     // keep L D Lᵀ
     common.nmethods = 1;
-    common.method[0].ordering = CHOLMOD_GIVEN;  // our block-level CAMD ordering
+    // Our block-level CAMD ordering is applied before CHOLMOD sees the matrix (P H Pᵀ, see
+    // analyze()): CHOLMOD factors it in its natural order, which spares the two permuted
+    // transposes (and their allocations) its simplicial path makes at every factorization.
+    common.method[0].ordering = CHOLMOD_NATURAL;
     common.postorder = 0;                       // keep the constrained order as given
     common.print = 0;
     common.error_handler = nullptr;
@@ -39,14 +42,14 @@ struct CholmodFactorization::Cholmod {
 
 namespace {
 
-// A cholmod_sparse view of the system's upper triangle (no copy).
-cholmod_sparse wrapUpper(const SparseLinearSystem& system, const double* values) {
+// A cholmod_sparse view of an upper triangle in compressed columns (no copy).
+cholmod_sparse wrapUpper(int n, const std::vector<int>& col_ptr, const std::vector<int>& row_idx, const double* values) {
   cholmod_sparse A;
   std::memset(&A, 0, sizeof(A));
-  A.nrow = A.ncol = static_cast<size_t>(system.dimension());
-  A.nzmax = system.rowIndices().size();
-  A.p = const_cast<int*>(system.columnPointers().data());
-  A.i = const_cast<int*>(system.rowIndices().data());
+  A.nrow = A.ncol = static_cast<size_t>(n);
+  A.nzmax = row_idx.size();
+  A.p = const_cast<int*>(col_ptr.data());
+  A.i = const_cast<int*>(row_idx.data());
   A.x = const_cast<double*>(values);
   A.stype = 1;
   A.itype = CHOLMOD_INT;
@@ -122,8 +125,40 @@ void CholmodFactorization::analyze(const SparseLinearSystem& system,
   inverse_perm_.assign(n_, 0);
   for (int k = 0; k < n_; ++k) inverse_perm_[perm_[k]] = k;
 
-  cholmod_sparse A = wrapUpper(system, system.hessianValues().data());
-  cholmod_->L = cholmod_analyze_p(&A, perm_.data(), nullptr, 0, &cholmod_->common);
+  // The upper triangle of P H Pᵀ: entry (i, j) of H's upper triangle goes to (min, max) of
+  // their elimination positions; rows sorted within each column by two counting passes (by
+  // row, then stably by column). permuted_pos_ maps the system's entries to it.
+  {
+    const std::vector<int>& cp = system.columnPointers();
+    const std::vector<int>& ri = system.rowIndices();
+    const std::size_t nnz = ri.size();
+    std::vector<int> prow(nnz), pcol(nnz);
+    for (int j = 0; j < n_; ++j)
+      for (int p = cp[j]; p < cp[j + 1]; ++p) {
+        const int a = inverse_perm_[ri[p]], b = inverse_perm_[j];
+        prow[p] = std::min(a, b);
+        pcol[p] = std::max(a, b);
+      }
+    std::vector<int> count(static_cast<std::size_t>(n_) + 1, 0), by_row(nnz);
+    for (std::size_t p = 0; p < nnz; ++p) ++count[prow[p] + 1];
+    for (int r = 0; r < n_; ++r) count[r + 1] += count[r];
+    for (std::size_t p = 0; p < nnz; ++p) by_row[count[prow[p]]++] = static_cast<int>(p);
+    permuted_col_ptr_.assign(static_cast<std::size_t>(n_) + 1, 0);
+    for (std::size_t p = 0; p < nnz; ++p) ++permuted_col_ptr_[pcol[p] + 1];
+    for (int c = 0; c < n_; ++c) permuted_col_ptr_[c + 1] += permuted_col_ptr_[c];
+    std::vector<int> next(permuted_col_ptr_.begin(), permuted_col_ptr_.end() - 1);
+    permuted_row_idx_.resize(nnz);
+    permuted_pos_.resize(nnz);
+    for (int p : by_row) {
+      const int q = next[pcol[p]]++;
+      permuted_row_idx_[q] = prow[p];
+      permuted_pos_[p] = q;
+    }
+    permuted_values_.assign(nnz, 0.0);
+    for (std::size_t p = 0; p < nnz; ++p) permuted_values_[permuted_pos_[p]] = system.hessianValues()[p];
+  }
+  cholmod_sparse A = wrapUpper(n_, permuted_col_ptr_, permuted_row_idx_, permuted_values_.data());
+  cholmod_->L = cholmod_analyze_p(&A, nullptr, nullptr, 0, &cholmod_->common);
   if (cholmod_->L == nullptr)
     throw std::runtime_error("CholmodFactorization: cholmod_analyze_p failed, status " +
                              std::to_string(cholmod_->common.status));
@@ -162,7 +197,8 @@ void CholmodFactorization::factorize(const SparseLinearSystem& system,
   selected_inverse_ready_ = false;
   block_rows_ready_ = false;
   factorized_system_ = nullptr;
-  cholmod_sparse A = wrapUpper(system, x.data());
+  for (std::size_t p = 0; p < x.size(); ++p) permuted_values_[permuted_pos_[p]] = x[p];
+  cholmod_sparse A = wrapUpper(n_, permuted_col_ptr_, permuted_row_idx_, permuted_values_.data());
   cholmod_factorize(&A, cholmod_->L, &cholmod_->common);
   cholmod_factor* L = cholmod_->L;
   if (L->is_super || L->is_ll || L->xtype != CHOLMOD_REAL)

@@ -126,6 +126,10 @@ class CholmodFactorization {
   const SparseLinearSystem* factorized_system_ = nullptr;
   int factorized_analysis_ = -1;
   std::vector<double> factorized_values_;
+  // The upper triangle of P H Pᵀ that CHOLMOD factors (natural order), and the position there
+  // of each entry of the system's upper triangle.
+  std::vector<int> permuted_col_ptr_, permuted_row_idx_, permuted_pos_;
+  std::vector<double> permuted_values_;
   std::vector<double> selected_;            // Σ on the pattern of L
   mutable std::vector<double> work_;        // permuted right-hand side
   mutable std::vector<double> panel_;       // permuted interleaved right-hand sides
