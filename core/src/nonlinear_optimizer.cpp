@@ -26,6 +26,27 @@ void retractSystem(const SparseLinearSystem& system, const Eigen::VectorXd& delt
     values.retractInPlace(system.keys()[b], delta.data() + system.blockOffset(b));
 }
 
+namespace {
+// The cost of a trial point over the factors of the linearization. A factor that could not be
+// evaluated at the linearization point (a landmark behind the camera) is not in the system's
+// cost or H; counting it as ∞ at every trial (FactorGraph::error) made LM reject every step,
+// grow λ until the step vanished, and stop as "step converged" far from the minimum.
+double trialCost(const FactorGraph& graph, const SparseLinearSystem& system, const Values& trial) {
+  const std::vector<FactorHandle>& invalid = system.invalidFactors();  // in factorHandles() order
+  if (invalid.empty()) return graph.error(trial);
+  double total = 0.0;
+  std::size_t next_invalid = 0;
+  for (FactorHandle h : system.factorHandles()) {
+    if (next_invalid < invalid.size() && invalid[next_invalid] == h) {
+      ++next_invalid;
+      continue;
+    }
+    total += graph.at(h)->error(trial);
+  }
+  return total;
+}
+}  // namespace
+
 OptimizerResult NonlinearOptimizer::optimize(const FactorGraph& graph, Values& values) {
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
@@ -117,7 +138,7 @@ OptimizerResult NonlinearOptimizer::optimize(const FactorGraph& graph, Values& v
       }
       trial = values;
       retractSystem(system, delta, trial);
-      const double new_cost = graph.error(trial);
+      const double new_cost = trialCost(graph, system, trial);
       const double rho = predicted > 0.0 ? (cost - new_cost) / predicted : -1.0;
       if (std::isfinite(new_cost) && rho > params_.min_relative_decrease) {
         accepted = true;

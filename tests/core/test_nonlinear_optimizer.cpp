@@ -78,7 +78,58 @@ class LargeResidualFactor final : public Factor {
   double lambda_;
 };
 
+// e = x − z on a scalar key.
+class ScalarPrior final : public Factor {
+ public:
+  ScalarPrior(Key key, double z) : Factor({key}, NoiseModel::Isotropic(1, 1.0), SensorBlock::kOther), z_(z) {}
+  bool evaluateError(const Values& values, Eigen::Ref<Eigen::VectorXd> e,
+                     std::vector<Eigen::MatrixXd>* H) const override {
+    e << values.at<Eigen::Matrix<double, 1, 1>>(keys()[0])[0] - z_;
+    if (H) (*H)[0] << 1.0;
+    return true;
+  }
+
+ private:
+  double z_;
+};
+
+// e = x − 3 on a scalar, evaluable only for x > 100 (a landmark behind the camera): never
+// evaluable on this problem, so never part of its linear system.
+class EvaluableOnlyFarFactor final : public Factor {
+ public:
+  EvaluableOnlyFarFactor() : Factor({X(1)}, NoiseModel::Isotropic(1, 1.0), SensorBlock::kOther) {}
+  bool evaluateError(const Values& values, Eigen::Ref<Eigen::VectorXd> e,
+                     std::vector<Eigen::MatrixXd>* H) const override {
+    const double x = values.at<Eigen::Matrix<double, 1, 1>>(X(1))[0];
+    if (!(x > 100.0)) return false;
+    e << x - 3.0;
+    if (H) (*H)[0] << 1.0;
+    return true;
+  }
+};
+
 }  // namespace
+
+TEST(NonlinearOptimizer, AFactorThatCannotBeEvaluatedDoesNotStopLevenbergMarquardt) {
+  // Priors x0 = 2 and x1 = 3 (σ = 1) from x = (−5, −7): the optimum of the evaluable factors is
+  // (2, 3) with cost 0, in one Gauss-Newton step. The far-only factor is left out of the
+  // system at every point; counted as ∞ in the trial costs it had made LM reject every step.
+  FactorGraph graph;
+  graph.emplace<ScalarPrior>(X(0), 2.0);
+  graph.emplace<ScalarPrior>(X(1), 3.0);
+  graph.emplace<EvaluableOnlyFarFactor>();
+  Values v;
+  v.insert(X(0), Eigen::Matrix<double, 1, 1>(-5.0));
+  v.insert(X(1), Eigen::Matrix<double, 1, 1>(-7.0));
+  OptimizerParams params;
+  params.method = OptimizerParams::Method::kLevenbergMarquardt;
+  const OptimizerResult r = NonlinearOptimizer(params).optimize(graph, v);
+  EXPECT_TRUE(r.converged()) << toString(r.termination);
+  EXPECT_NEAR((v.at<Eigen::Matrix<double, 1, 1>>(X(0))[0]), 2.0, 1e-9);
+  EXPECT_NEAR((v.at<Eigen::Matrix<double, 1, 1>>(X(1))[0]), 3.0, 1e-9);
+  EXPECT_NEAR(r.initial_cost, 0.5 * (49.0 + 100.0), 1e-9);
+  EXPECT_LT(r.final_cost, 1e-12);
+}
 
 TEST(PoseGraphFactors, JacobiansAreCorrect) {
   const PoseGraph pg = makeCircle(12, true);
