@@ -113,7 +113,7 @@ std::string toJson(const RunSummary& s) {
     << ", \"degraded\": " << s.degraded << ", \"not_initialized\": " << s.not_initialized
     << ", \"failed\": " << s.failed << "},\n  \"has_truth\": " << (s.has_truth ? "true" : "false")
     << ",\n  \"init_time_s\": " << s.init_time_s << ",\n  \"vision\": {\"source\": \"" << s.vision_source
-    << "\", \"skipped_frames\": " << s.skipped_frames << "},\n";
+    << "\", \"skipped_frames\": " << s.skipped_frames << ", \"landmarks_dropped\": " << s.landmarks_dropped << "},\n";
   jsonStats(o, "smoother", s.smoother);
   jsonStats(o, "spp", s.spp);
   o << "  \"nees_mean_3d\": " << s.nees_mean << ",\n  \"fraction_beyond_3sigma\": {\"e\": " << s.frac_e_3sigma
@@ -443,6 +443,7 @@ RunSummary runDataset(const RunOptions& ro) {
   sum.solve_p99_s = percentile(solve, 0.99);
   sum.solve_max_s = solve.empty() ? 0.0 : *std::max_element(solve.begin(), solve.end());
   sum.marginalizations = est.marginalizations();
+  sum.landmarks_dropped = est.landmarksDropped();
   if (eo.integrity.enabled) sum.integrity = integrity_stats.finish(readFaultWindows(dir / "faults.yaml"), eo.integrity);
   sum.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   if (!ro.out_dir.empty()) {

@@ -197,10 +197,11 @@ void Estimator::addVisionFactors(std::uint64_t k, double t) {
     if (!f.point.allFinite()) continue;
     auto it = tracks_.find(f.id);
     if (it == tracks_.end()) {
-      tracks_.emplace(f.id, Track{k, f.point, false, {}});
+      tracks_.emplace(f.id, Track{k, f.point, false, false, {}});
       continue;
     }
     Track& tr = it->second;
+    if (tr.dropped) continue;
     if (tr.in_window) {
       add(f.id, tr, k, f.point);
       continue;
@@ -461,6 +462,36 @@ void Estimator::marginalizeOldest() {
   ++marginalizations_;
 }
 
+int Estimator::dropInvalidLandmarks() {
+  int dropped = 0;
+  for (auto& [id, track] : tracks_) {
+    if (!track.in_window) continue;
+    const Key l = L(static_cast<std::uint64_t>(id));
+    const std::vector<FactorHandle> handles = factorsTouching(graph_, {l});
+    bool valid = true;
+    for (FactorHandle h : handles)
+      if (!std::isfinite(graph_.at(h)->error(values_))) {
+        valid = false;
+        break;
+      }
+    if (valid) continue;
+    for (FactorHandle h : handles) {
+      factor_keyframe_.erase(graph_.at(h).get());
+      graph_.remove(h);
+    }
+    values_.erase(l);
+    // The track stays, out of the window: its later observations are not re-triangulated
+    // against an anchor whose bearing already failed.
+    track.in_window = false;
+    track.pending.clear();
+    track.dropped = true;
+    --landmarks_in_window_;
+    ++dropped;
+  }
+  landmarks_dropped_ += dropped;
+  return dropped;
+}
+
 void Estimator::trimImuBuffer(double t_keep) {
   std::size_t n = 0;
   while (n + 1 < imu_.size() && imu_[n + 1].t_s < t_keep) ++n;
@@ -601,6 +632,7 @@ EpochResult Estimator::solveAndReport(double t, int satellites, std::chrono::ste
   const std::uint64_t k = window_.back().index;
   NonlinearOptimizer optimizer(optimizerParams());
   try {
+    dropInvalidLandmarks();
     const OptimizerResult res = optimizer.optimize(graph_, values_);
     r.iterations = res.iterations;
     if (!opt_.integrity.enabled) {

@@ -56,6 +56,7 @@ struct RunSummary {
   bool has_truth = false;
   std::string vision_source = "none";  // "features" (cam0/features.csv), "images" (tracked), "none"
   int skipped_frames = 0;              // images the tracker reported and skipped
+  int landmarks_dropped = 0;           // landmarks behind a camera removed (Estimator::landmarksDropped)
   double init_time_s = 0;    // from the first IMU sample to the window start
   ErrorStats smoother;
   ErrorStats spp;            // SPP at the same epochs (those with a valid SPP fix)

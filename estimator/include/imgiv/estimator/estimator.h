@@ -168,6 +168,9 @@ class Estimator {
   int frames() const { return frames_; }
   /// Landmarks (inverse depths) in the window.
   int landmarksInWindow() const { return landmarks_in_window_; }
+  /// Landmarks removed so far because one of their factors could not be evaluated at the
+  /// window's values (behind a camera, at infinity): see dropInvalidLandmarks.
+  int landmarksDropped() const { return landmarks_dropped_; }
 
  private:
   struct Keyframe {
@@ -200,6 +203,11 @@ class Estimator {
   std::optional<double> triangulateInverseDepth(std::uint64_t anchor, const Eigen::Vector2d& uv_a, std::uint64_t k,
                                                 const Eigen::Vector2d& uv_k) const;
   void marginalizeOldest();
+  /// Removes the landmarks any of whose factors (excluded ones too) cannot be evaluated at the
+  /// present values, with those factors; returns how many. Such a factor is left out of the
+  /// linear system but makes every LM trial's cost infinite, so the solve could never accept a
+  /// step (VINS-Mono drops its landmarks of negative depth after each solve for the same reason).
+  int dropInvalidLandmarks();
   /// The integrity step at keyframe k (integrity_options.h): tests, FDE loop, PEB. Fills
   /// r.integrity and, after exclusions, the re-solved estimate and covariance of r. solved: the
   /// optimizer of the keyframe's solve, whose system (at the solution) the first round reuses.
@@ -246,6 +254,7 @@ class Estimator {
     std::uint64_t anchor;          // keyframe index
     Eigen::Vector2d anchor_uv;     // unit plane
     bool in_window = false;        // L(id) inserted
+    bool dropped = false;          // removed by dropInvalidLandmarks: not observed again
     std::vector<std::pair<std::uint64_t, Eigen::Vector2d>> pending;  // before triangulation
   };
   std::deque<std::pair<double, std::vector<FeatureObservation>>> frames_buffer_;
@@ -264,6 +273,7 @@ class Estimator {
   bool last_kf_cov_valid_ = false;
   EpochResult last_kf_result_;
   int landmarks_in_window_ = 0;
+  int landmarks_dropped_ = 0;
   // Input checks: what was dropped or repaired since the last keyframe (what → count), the
   // last accepted GNSS epoch and camera frame times, the clock jumps repaired so far [m].
   std::map<std::string, int> input_notes_;
