@@ -2,6 +2,7 @@
 // keyframes, the FDE loop, and the PEB of the allocated fault modes.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <memory>
 #include <set>
@@ -42,6 +43,12 @@ const char* blockName(SensorBlock b) {
     case SensorBlock::kVision: return "vision";
     default: return "other";
   }
+}
+
+std::string fixedMetres(double m) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f m", m);
+  return buf;
 }
 
 BlockTestReport toReport(const integrity::BlockTest& t) {
@@ -258,10 +265,21 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r, NonlinearOpti
       for (const auto& t : first) rep.first_tests.push_back(toReport(t));
       for (const auto& t : ei.tests) rep.tests.push_back(toReport(t));
       rep.fault_remaining = ei.anyFailed();
-      rep.hpeb = ei.levels.hpeb;
-      rep.vpeb = ei.levels.vpeb;
-      rep.available = ei.levels.available && !rep.fault_remaining;
-      for (const auto& m : ei.levels.modes) rep.modes.push_back({m.mode.name(), m.hpeb, m.vpeb});
+      // The tests and bounds are those of the linearized optimum x̂ = x − H⁻¹g; the reported
+      // state is x. Where the solve stopped short of x̂ (a stalled LM), the newest position is
+      // off x̂ by G H⁻¹ g, and |p − p_true| ≤ |p − p̂| + |p̂ − p_true|: that distance is added
+      // to every bound (≈ 1e-6 m at a converged solve).
+      Eigen::VectorXd step = -sys.gradient();
+      marginals.factorization().solveInPlace(step);
+      const Eigen::Vector3d pending = G * step;
+      rep.pending_step_h_m = pending.head<2>().norm();
+      rep.pending_step_v_m = std::fabs(pending(2));
+      rep.hpeb = ei.levels.hpeb + rep.pending_step_h_m;
+      rep.vpeb = ei.levels.vpeb + rep.pending_step_v_m;
+      const bool within_limits = rep.hpeb < io.hal_m && !(rep.vpeb >= io.val_m);
+      rep.available = ei.levels.available && within_limits && !rep.fault_remaining;
+      for (const auto& m : ei.levels.modes)
+        rep.modes.push_back({m.mode.name(), m.hpeb + rep.pending_step_h_m, m.vpeb + rep.pending_step_v_m});
       if (io.peb == PebVariant::kPaper) {
         rep.paper_evaluated = true;
         rep.hpeb_paper = rep.hpeb;
@@ -272,15 +290,19 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r, NonlinearOpti
         try {
           const integrity::EpochIntegrity pe = evaluatePaperVariant();
           rep.paper_evaluated = true;
-          rep.hpeb_paper = pe.levels.hpeb;
-          rep.vpeb_paper = pe.levels.vpeb;
-          rep.available_paper = pe.levels.available && !rep.fault_remaining;
+          rep.hpeb_paper = pe.levels.hpeb + rep.pending_step_h_m;
+          rep.vpeb_paper = pe.levels.vpeb + rep.pending_step_v_m;
+          rep.available_paper = pe.levels.available && rep.hpeb_paper < io.hal_m && !(rep.vpeb_paper >= io.val_m) &&
+                                !rep.fault_remaining;
         } catch (const std::exception& e) {
           rep.reason = std::string("paper variant: ") + e.what();
         }
       }
       reportState(k, r, &marginals);
       if (rep.fault_remaining) rep.reason = "fault detected and not excluded";
+      else if (rep.pending_step_h_m > io.pending_step_note_m || rep.pending_step_v_m > io.pending_step_note_m)
+        rep.reason = "solve not converged: the position is " + fixedMetres(rep.pending_step_h_m) + " (H), " +
+                     fixedMetres(rep.pending_step_v_m) + " (V) from the linearized optimum, added to the bounds";
       return;
     }
 

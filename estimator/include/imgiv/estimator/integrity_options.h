@@ -44,6 +44,9 @@ struct IntegrityOptions {
   /// interval excluded the biases absorb the step and the run is unavailable, not misleading,
   /// after the fault (see estimator/README.md).
   bool imu_exclusion_keeps_bias_rows = false;
+  /// A pending Gauss-Newton step (IntegrityReport::pending_step_h_m) larger than this is said
+  /// in the report's reason.
+  double pending_step_note_m = 0.01;
   /// The multi-row faults (a satellite's bias over the window, an IMU step) may also be detected
   /// by the other blocks' tests in the modes that hold those blocks fault-free
   /// (integrity::BlockSpec::other_tests_detect). The IMU block alone has little redundancy
@@ -88,6 +91,10 @@ struct IntegrityReport {
   double hpeb = std::numeric_limits<double>::infinity();
   double vpeb = std::numeric_limits<double>::infinity();
   bool available = false;                 // evaluated and HPEB < HAL (and VPEB < VAL)
+  /// Distance of the reported position from the linearized optimum that the tests and bounds
+  /// describe, |G H⁻¹ g| horizontal and vertical [m]; included in hpeb, vpeb and the modes'.
+  double pending_step_h_m = 0.0;
+  double pending_step_v_m = 0.0;
   // The paper variant on the same final solution (paper_peb_alongside, or peb = kPaper).
   bool paper_evaluated = false;
   double hpeb_paper = std::numeric_limits<double>::infinity();
