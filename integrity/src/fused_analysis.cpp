@@ -277,8 +277,10 @@ Eigen::Vector3d FusedAnalysis::maxRowSlope(const std::vector<int>& rows, const s
   const auto bounds = rowSlopeBounds(rows);
   std::vector<int> order(rows.size());
   for (std::size_t j = 0; j < rows.size(); ++j) order[j] = static_cast<int>(j);
-  auto key = [&](int j) { return is_test[rows[j]] ? bounds[j].slope.maxCoeff() : std::numeric_limits<double>::infinity(); };
-  std::sort(order.begin(), order.end(), [&](int a, int b) { return key(a) > key(b); });
+  std::vector<double> key(rows.size());
+  for (std::size_t j = 0; j < rows.size(); ++j)
+    key[j] = is_test[rows[j]] ? bounds[j].slope.maxCoeff() : std::numeric_limits<double>::infinity();
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return key[a] > key[b]; });
   // Suffix maxima of the bounds per axis, in that order.
   const std::size_t n = order.size();
   std::vector<Eigen::Vector3d> suffix(n + 1, Eigen::Vector3d::Zero());
