@@ -125,7 +125,9 @@ std::string toJson(const RunSummary& s) {
     o << ",\n  \"integrity\": {\"evaluated_epochs\": " << i.evaluated_epochs << ", \"available_epochs\": "
       << i.available_epochs << ", \"availability\": " << i.availability << ", \"hpeb_mean\": " << i.hpeb_mean
       << ", \"vpeb_mean\": " << i.vpeb_mean << ", \"hpe_mean\": " << i.hpe_mean << ", \"misleading\": "
-      << i.misleading << ", \"misleading_available\": " << i.misleading_available << ", \"hazardous\": " << i.hazardous << ", \"detections\": " << i.detections
+      << i.misleading << ", \"misleading_available\": " << i.misleading_available << ", \"hazardous\": " << i.hazardous
+      << ", \"unconverged_epochs\": " << i.unconverged_epochs << ", \"pending_step_h_max\": " << i.pending_step_h_max
+      << ", \"detections\": " << i.detections
       << ", \"exclusions\": " << i.excluded << ", \"fault_free_epochs\": " << i.fault_free_epochs
       << ", \"false_alarms\": " << i.false_alarms << ", \"expected_false_alarms\": " << i.expected_false_alarms;
     if (i.paper_alongside)

@@ -84,7 +84,8 @@ void IntegrityAccumulator::add(double t, const EpochResult& r, double hpe, bool 
   int tested = 0;
   for (const auto& b : ir.first_tests) tested += b.dof > 0;
   rows_.push_back({t, ir.fault_detected, ir.available, ir.hpeb, ir.vpeb, hpe, misleading, hazardous, ir.excluded,
-                   ir.modes, tested, ir.paper_evaluated, ir.available_paper, ir.hpeb_paper, ir.vpeb_paper});
+                   ir.modes, tested, ir.paper_evaluated, ir.available_paper, ir.hpeb_paper, ir.vpeb_paper,
+                   ir.pending_step_h_m});
 }
 
 IntegritySummary IntegrityAccumulator::finish(const std::vector<FaultWindow>& faults,
@@ -107,6 +108,8 @@ IntegritySummary IntegrityAccumulator::finish(const std::vector<FaultWindow>& fa
     s.misleading += r.misleading;
     s.misleading_available += r.misleading && r.available;
     s.hazardous += r.hazardous;
+    s.pending_step_h_max = std::max(s.pending_step_h_max, r.pending_step_h);
+    s.unconverged_epochs += r.pending_step_h > options.pending_step_note_m;
     if (r.paper_evaluated) {
       ++s.paper_epochs;
       s.available_paper_epochs += r.available_paper;

@@ -34,6 +34,7 @@ class IntegrityAccumulator {
     int tested_blocks;
     bool paper_evaluated, available_paper;
     double hpeb_paper, vpeb_paper;
+    double pending_step_h;
   };
   std::vector<Row> rows_;
 };

@@ -41,6 +41,10 @@ TEST(EstimatorIntegrity, FaultFreeRunHasNoFalseAlarmAndBoundsTheError) {
   EXPECT_EQ(s.integrity.false_alarms, 0);
   EXPECT_EQ(s.integrity.misleading, 0);
   EXPECT_EQ(s.integrity.hazardous, 0);
+  // Every solve converged: the reported state is the optimum the bounds describe, within
+  // IntegrityOptions::pending_step_note_m (1 cm; 0.7 mm at most here).
+  EXPECT_EQ(s.integrity.unconverged_epochs, 0);
+  EXPECT_LT(s.integrity.pending_step_h_max, 0.01);
   EXPECT_GT(s.integrity.hpeb_mean, s.integrity.hpe_mean);
   EXPECT_TRUE(std::isfinite(s.integrity.hpeb_mean));
   // epochs.csv: one row per GNSS epoch.

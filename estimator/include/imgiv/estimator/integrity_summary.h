@@ -33,6 +33,10 @@ struct IntegritySummary {
   int misleading = 0;                  // HPE > HPEB
   int misleading_available = 0;        // of those, epochs declared available (no alarm, HPEB < HAL)
   int hazardous = 0;                   // HPE > HAL ≥ HPEB
+  /// Epochs whose solve stopped more than IntegrityOptions::pending_step_note_m (horizontal)
+  /// from the linearized optimum, and the largest such distance (IntegrityReport::pending_step_h_m).
+  int unconverged_epochs = 0;
+  double pending_step_h_max = 0.0;
   int detections = 0;                  // epochs whose first test failed
   int excluded = 0;                    // exclusions made
   int fault_free_epochs = 0;           // evaluated epochs outside every fault window (+5 s)
