@@ -268,7 +268,7 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r, NonlinearOpti
       // The tests and bounds are those of the linearized optimum x̂ = x − H⁻¹g; the reported
       // state is x. Where the solve stopped short of x̂ (a stalled LM), the newest position is
       // off x̂ by G H⁻¹ g, and |p − p_true| ≤ |p − p̂| + |p̂ − p_true|: that distance is added
-      // to every bound (≈ 1e-6 m at a converged solve).
+      // to every bound (under 1 mm at a converged solve: 0.7 mm at most on the 60 s fault-free run).
       Eigen::VectorXd step = -sys.gradient();
       marginals.factorization().solveInPlace(step);
       const Eigen::Vector3d pending = G * step;
