@@ -119,7 +119,8 @@ std::string toJson(const RunSummary& s) {
   o << "  \"nees_mean_3d\": " << s.nees_mean << ",\n  \"fraction_beyond_3sigma\": {\"e\": " << s.frac_e_3sigma
     << ", \"n\": " << s.frac_n_3sigma << ", \"u\": " << s.frac_u_3sigma << "},\n  \"solve_time_s\": {\"p50\": "
     << s.solve_p50_s << ", \"p99\": " << s.solve_p99_s << ", \"max\": " << s.solve_max_s
-    << "},\n  \"marginalizations\": " << s.marginalizations << ",\n  \"keyframes\": " << s.keyframes;
+    << "},\n  \"marginalizations\": " << s.marginalizations << ", \"measurements_dropped_at_marginalization\": "
+    << s.measurements_dropped_at_marginalization << ",\n  \"keyframes\": " << s.keyframes;
   if (s.integrity_enabled) {
     const IntegritySummary& i = s.integrity;
     o << ",\n  \"integrity\": {\"evaluated_epochs\": " << i.evaluated_epochs << ", \"available_epochs\": "
@@ -445,6 +446,7 @@ RunSummary runDataset(const RunOptions& ro) {
   sum.solve_p99_s = percentile(solve, 0.99);
   sum.solve_max_s = solve.empty() ? 0.0 : *std::max_element(solve.begin(), solve.end());
   sum.marginalizations = est.marginalizations();
+  sum.measurements_dropped_at_marginalization = est.measurementsDroppedAtMarginalization();
   sum.landmarks_dropped = est.landmarksDropped();
   if (eo.integrity.enabled) sum.integrity = integrity_stats.finish(readFaultWindows(dir / "faults.yaml"), eo.integrity);
   sum.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

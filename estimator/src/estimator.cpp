@@ -49,6 +49,13 @@ constexpr double kStillGyro = 0.05;   // rad/s
 Key multipathKey(std::int64_t sat, std::uint64_t k) { return Symbol('m', (static_cast<std::uint64_t>(sat) << 40) | k); }
 Key atmosphereKey(std::int64_t sat, std::uint64_t j) { return Symbol('a', (static_cast<std::uint64_t>(sat) << 40) | j); }
 
+// A sensor's measurement (not a prior, process or clock model factor).
+bool isSensorMeasurement(const Factor* f) {
+  return dynamic_cast<const factors::ImuFactor*>(f) || dynamic_cast<const factors::InverseDepthFactor*>(f) ||
+         dynamic_cast<const factors::PseudorangeFactor*>(f) || dynamic_cast<const CorrelatedPseudorangeFactor*>(f) ||
+         dynamic_cast<const factors::DopplerFactor*>(f);
+}
+
 Eigen::Matrix3d rz(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
 
 Eigen::Matrix3d ecefToEnu(const Eigen::Vector3d& p_ecef) {
@@ -443,7 +450,25 @@ void Estimator::marginalizeOldest() {
     }
     it = tracks_.erase(it);
   }
-  const std::vector<FactorHandle> handles = factorsTouching(graph_, keys);
+  std::vector<FactorHandle> handles = factorsTouching(graph_, keys);
+  if (!unresolved_fault_blocks_.empty()) {
+    // A fault detected and not excluded is still in these measurements: marginalized, it would
+    // stay in the prior after its rows leave the window (with detection only, an IMU step left
+    // the window 7 m off, every test passing, for the rest of a 1500 s run). Dropped, the prior
+    // keeps only the other blocks' information.
+    std::vector<FactorHandle> kept;
+    for (FactorHandle h : handles) {
+      const Factor* f = graph_.at(h).get();
+      if (unresolved_fault_blocks_.count(f->block()) && isSensorMeasurement(f)) {
+        factor_keyframe_.erase(f);
+        graph_.remove(h);
+        ++measurements_dropped_at_marginalization_;
+      } else {
+        kept.push_back(h);
+      }
+    }
+    handles = std::move(kept);
+  }
   MarginalizationResult res = marginalize(graph_, values_, handles, keys);
   for (FactorHandle h : handles) {
     factor_keyframe_.erase(graph_.at(h).get());
@@ -661,8 +686,20 @@ EpochResult Estimator::solveAndReport(double t, int satellites, std::chrono::ste
       r.reason = "ok";
     }
     if (opt_.integrity.enabled) {
-      if (r.status == EpochStatus::kFailed) r.integrity.reason = "estimate failed";
-      else evaluateIntegrity(k, r, optimizer);
+      if (r.status == EpochStatus::kFailed) {
+        r.integrity.reason = "estimate failed";
+      } else {
+        evaluateIntegrity(k, r, optimizer);
+        if (r.integrity.evaluated) {
+          unresolved_fault_blocks_.clear();
+          if (r.integrity.fault_remaining)
+            for (const BlockTestReport& b : r.integrity.tests)
+              if (b.failed)
+                unresolved_fault_blocks_.insert(b.block == "gnss"  ? SensorBlock::kGnss
+                                                : b.block == "imu" ? SensorBlock::kImu
+                                                                   : SensorBlock::kVision);
+        }
+      }
     }
   } catch (const std::exception& e) {
     r.status = EpochStatus::kFailed;

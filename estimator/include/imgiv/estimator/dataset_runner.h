@@ -65,6 +65,7 @@ struct RunSummary {
   double solve_p50_s = 0, solve_p99_s = 0, solve_max_s = 0;  // over the solved keyframes
   double wall_time_s = 0;
   int marginalizations = 0;
+  int measurements_dropped_at_marginalization = 0;  // Estimator::measurementsDroppedAtMarginalization
   bool integrity_enabled = false;
   IntegritySummary integrity;
 };

@@ -39,6 +39,7 @@
 #include <deque>
 #include <limits>
 #include <map>
+#include <set>
 #include <unordered_map>
 #include <memory>
 #include <optional>
@@ -171,6 +172,10 @@ class Estimator {
   /// Landmarks removed so far because one of their factors could not be evaluated at the
   /// window's values (behind a camera, at infinity): see dropInvalidLandmarks.
   int landmarksDropped() const { return landmarks_dropped_; }
+  /// Measurement factors left out of the marginalization prior because their block's test was
+  /// failing (a fault detected and not excluded, e.g. with IntegrityOptions::exclusion off):
+  /// marginalized, a fault's effect on the states would outlive its measurements in the window.
+  int measurementsDroppedAtMarginalization() const { return measurements_dropped_at_marginalization_; }
 
  private:
   struct Keyframe {
@@ -274,6 +279,10 @@ class Estimator {
   EpochResult last_kf_result_;
   int landmarks_in_window_ = 0;
   int landmarks_dropped_ = 0;
+  // Blocks whose final test failed at the last evaluated keyframe (a fault detected and not
+  // excluded): their measurements are dropped, not marginalized, while that lasts.
+  std::set<SensorBlock> unresolved_fault_blocks_;
+  int measurements_dropped_at_marginalization_ = 0;
   // Input checks: what was dropped or repaired since the last keyframe (what → count), the
   // last accepted GNSS epoch and camera frame times, the clock jumps repaired so far [m].
   std::map<std::string, int> input_notes_;
