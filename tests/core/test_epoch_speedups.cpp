@@ -42,6 +42,16 @@ std::vector<int> columnsOf(const SparseLinearSystem& s, const std::vector<Key>& 
   return cols;
 }
 
+// Linearizes s at values and checks H = JᵀJ and g = Jᵀb against its dense Jacobian J (returned).
+Eigen::MatrixXd expectAssemblyIsDenseAtA(SparseLinearSystem& s, const Values& values) {
+  s.linearize(values);
+  const Eigen::MatrixXd J = s.denseJacobian();
+  const Eigen::VectorXd b = s.whitenedErrors();
+  EXPECT_LT(relativeError(s.denseHessian(), J.transpose() * J), 1e-13);
+  EXPECT_LT(relativeError(s.gradient(), J.transpose() * b), 1e-13);
+  return J;
+}
+
 }  // namespace
 
 TEST(EpochSpeedups, LargeFactorsAssembleAsDenseAtA) {
@@ -54,11 +64,7 @@ TEST(EpochSpeedups, LargeFactorsAssembleAsDenseAtA) {
   for (Key k : keys) A.push_back(randomMatrix(rng, 40, p.values.dim(k)));
   p.graph.emplace<LinearFactor>(keys, A, randomMatrix(rng, 40, 1).col(0), NoiseModel::Isotropic(40, 0.7));
   SparseLinearSystem s(p.graph, p.values);
-  s.linearize(p.values);
-  const Eigen::MatrixXd J = s.denseJacobian();
-  const Eigen::VectorXd b = s.whitenedErrors();
-  EXPECT_LT(relativeError(s.denseHessian(), J.transpose() * J), 1e-13);
-  EXPECT_LT(relativeError(s.gradient(), J.transpose() * b), 1e-13);
+  expectAssemblyIsDenseAtA(s, p.values);
 }
 
 TEST(EpochSpeedups, SmallFactorsOfOneTwoAndMoreRowsAssembleAsDenseAtA) {
@@ -76,11 +82,7 @@ TEST(EpochSpeedups, SmallFactorsOfOneTwoAndMoreRowsAssembleAsDenseAtA) {
                                   randomMatrix(rng, 3, 1).col(0), NoiseModel::Isotropic(3, 0.5));
   }
   SparseLinearSystem s(p.graph, p.values);
-  s.linearize(p.values);
-  const Eigen::MatrixXd J = s.denseJacobian();
-  const Eigen::VectorXd b = s.whitenedErrors();
-  EXPECT_LT(relativeError(s.denseHessian(), J.transpose() * J), 1e-13);
-  EXPECT_LT(relativeError(s.gradient(), J.transpose() * b), 1e-13);
+  const Eigen::MatrixXd J = expectAssemblyIsDenseAtA(s, p.values);
   // A second linearization refills the same layout (no accumulation over the first).
   s.linearize(p.values);
   EXPECT_LT(relativeError(s.denseHessian(), J.transpose() * J), 1e-13);
