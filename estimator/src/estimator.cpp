@@ -1,8 +1,10 @@
 #include "imgiv/estimator/estimator.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <set>
 #include <stdexcept>
 
 #include <Eigen/Geometry>
@@ -22,6 +24,7 @@
 #include "imgiv/factors/inverse_depth_factor.h"
 #include "imgiv/factors/prior_factor.h"
 #include "imgiv/factors/pseudorange_factor.h"
+#include "measurement_factors.h"
 
 namespace imgiv::estimator {
 
@@ -48,13 +51,6 @@ constexpr double kStillGyro = 0.05;   // rad/s
 // Keys of the correlated GNSS error states: satellite id in the high bits, keyframe (or block).
 Key multipathKey(std::int64_t sat, std::uint64_t k) { return Symbol('m', (static_cast<std::uint64_t>(sat) << 40) | k); }
 Key atmosphereKey(std::int64_t sat, std::uint64_t j) { return Symbol('a', (static_cast<std::uint64_t>(sat) << 40) | j); }
-
-// A sensor's measurement (not a prior, process or clock model factor).
-bool isSensorMeasurement(const Factor* f) {
-  return dynamic_cast<const factors::ImuFactor*>(f) || dynamic_cast<const factors::InverseDepthFactor*>(f) ||
-         dynamic_cast<const factors::PseudorangeFactor*>(f) || dynamic_cast<const CorrelatedPseudorangeFactor*>(f) ||
-         dynamic_cast<const factors::DopplerFactor*>(f);
-}
 
 Eigen::Matrix3d rz(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
 
@@ -488,19 +484,24 @@ void Estimator::marginalizeOldest() {
 }
 
 int Estimator::dropInvalidLandmarks() {
+  // One pass over the graph: the landmarks of the factors on a landmark that cannot be evaluated
+  // (factorsTouching per landmark walked the whole graph once for each of them, every keyframe).
+  constexpr char kLandmark = symbolChr(L(0));
+  std::set<std::int64_t> invalid;
+  for (const auto& f : graph_.slots()) {
+    if (!f) continue;
+    const bool on_landmark = std::any_of(f->keys().begin(), f->keys().end(), [&](Key key) { return symbolChr(key) == kLandmark; });
+    if (!on_landmark || std::isfinite(f->error(values_))) continue;
+    for (Key key : f->keys())
+      if (symbolChr(key) == kLandmark) invalid.insert(static_cast<std::int64_t>(symbolIndex(key)));
+  }
   int dropped = 0;
-  for (auto& [id, track] : tracks_) {
-    if (!track.in_window) continue;
+  for (std::int64_t id : invalid) {
+    const auto it = tracks_.find(id);
+    if (it == tracks_.end() || !it->second.in_window) continue;
+    Track& track = it->second;
     const Key l = L(static_cast<std::uint64_t>(id));
-    const std::vector<FactorHandle> handles = factorsTouching(graph_, {l});
-    bool valid = true;
-    for (FactorHandle h : handles)
-      if (!std::isfinite(graph_.at(h)->error(values_))) {
-        valid = false;
-        break;
-      }
-    if (valid) continue;
-    for (FactorHandle h : handles) {
+    for (FactorHandle h : factorsTouching(graph_, {l})) {
       factor_keyframe_.erase(graph_.at(h).get());
       graph_.remove(h);
     }
@@ -690,15 +691,6 @@ EpochResult Estimator::solveAndReport(double t, int satellites, std::chrono::ste
         r.integrity.reason = "estimate failed";
       } else {
         evaluateIntegrity(k, r, optimizer);
-        if (r.integrity.evaluated) {
-          unresolved_fault_blocks_.clear();
-          if (r.integrity.fault_remaining)
-            for (const BlockTestReport& b : r.integrity.tests)
-              if (b.failed)
-                unresolved_fault_blocks_.insert(b.block == "gnss"  ? SensorBlock::kGnss
-                                                : b.block == "imu" ? SensorBlock::kImu
-                                                                   : SensorBlock::kVision);
-        }
       }
     }
   } catch (const std::exception& e) {

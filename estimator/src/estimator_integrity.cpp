@@ -19,22 +19,13 @@
 #include "imgiv/gnss/satellite_id.h"
 #include "imgiv/integrity/exclusion.h"
 #include "imgiv/integrity/integrity_monitor.h"
+#include "measurement_factors.h"
 
 namespace imgiv::estimator {
 
 using namespace imgiv::symbol_shorthand;
 
 namespace {
-
-const factors::PseudorangeFactor* asPseudorange(const Factor* f) {
-  if (auto* p = dynamic_cast<const factors::PseudorangeFactor*>(f)) return p;
-  if (auto* c = dynamic_cast<const CorrelatedPseudorangeFactor*>(f)) return &c->pseudorange();
-  return nullptr;
-}
-
-bool isGnssMeasurement(const Factor* f) {
-  return asPseudorange(f) != nullptr || dynamic_cast<const factors::DopplerFactor*>(f) != nullptr;
-}
 
 const char* blockName(SensorBlock b) {
   switch (b) {
@@ -115,6 +106,16 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r, NonlinearOpti
   const double w_threshold = boost::math::quantile(boost::math::complement(unit, io.p_fa / 2.0));
 
   std::vector<integrity::BlockTest> first;
+  // The final tests of the keyframe; a block that still fails keeps its measurements out of the
+  // marginalization prior (marginalizeOldest).
+  auto recordFinalTests = [&](const std::vector<integrity::BlockTest>& tests) {
+    rep.evaluated = true;
+    for (const auto& t : first) rep.first_tests.push_back(toReport(t));
+    for (const auto& t : tests) rep.tests.push_back(toReport(t));
+    unresolved_fault_blocks_.clear();
+    for (const auto& t : tests)
+      if (t.failed) unresolved_fault_blocks_.insert(t.block);
+  };
   // Each round's system is the last solve's (linearized at its solution; the LM factorization
   // was damped, so it is factorized again undamped): no second build and symbolic analysis.
   NonlinearOptimizer* last_solve = &solved;
@@ -261,9 +262,7 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r, NonlinearOpti
     for (const auto& t : ei.tests)
       if (t.failed && (!worst || t.statistic / t.threshold > worst->statistic / worst->threshold)) worst = &t;
     if (!worst || !io.exclusion || round >= io.max_exclusions) {
-      rep.evaluated = true;
-      for (const auto& t : first) rep.first_tests.push_back(toReport(t));
-      for (const auto& t : ei.tests) rep.tests.push_back(toReport(t));
+      recordFinalTests(ei.tests);
       rep.fault_remaining = ei.anyFailed();
       // The tests and bounds are those of the linearized optimum x̂ = x − H⁻¹g; the reported
       // state is x. Where the solve stopped short of x̂ (a stalled LM), the newest position is
@@ -330,9 +329,7 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r, NonlinearOpti
       const integrity::ExclusionCandidate c = integrity::largestNormalizedResidual(worst->rows, e, red, sys.rowInfo());
       if (c.row < 0) {
         // No redundancy left to locate the fault: report it, no exclusion.
-        rep.evaluated = true;
-        for (const auto& t : first) rep.first_tests.push_back(toReport(t));
-        for (const auto& t : ei.tests) rep.tests.push_back(toReport(t));
+        recordFinalTests(ei.tests);
         rep.fault_remaining = true;
         rep.reason = "fault detected, no redundancy to exclude it";
         reportState(k, r, &marginals);
