@@ -488,6 +488,14 @@ int Estimator::dropInvalidLandmarks() {
   // (factorsTouching per landmark walked the whole graph once for each of them, every keyframe).
   constexpr char kLandmark = symbolChr(L(0));
   std::set<std::int64_t> invalid;
+  // Past drop_depth_m: the inverse depth is ~0 and LM steps towards λ ≤ 0 are all rejected (a
+  // 5 px bias on every feature pushed landmarks to 1e-6..3e-4 m⁻¹ and stalled the window for 10 s).
+  const double min_inverse_depth = 1.0 / opt_.camera.drop_depth_m;
+  for (const auto& [id, track] : tracks_) {
+    if (!track.in_window) continue;
+    const Key l = L(static_cast<std::uint64_t>(id));
+    if (values_.exists(l) && !(values_.at<Vector1>(l)(0) >= min_inverse_depth)) invalid.insert(id);
+  }
   for (const auto& f : graph_.slots()) {
     if (!f) continue;
     const bool on_landmark = std::any_of(f->keys().begin(), f->keys().end(), [&](Key key) { return symbolChr(key) == kLandmark; });
@@ -516,6 +524,17 @@ int Estimator::dropInvalidLandmarks() {
   }
   landmarks_dropped_ += dropped;
   return dropped;
+}
+
+OptimizerResult Estimator::optimizeWindow(NonlinearOptimizer& optimizer) {
+  dropInvalidLandmarks();
+  OptimizerResult res = optimizer.optimize(graph_, values_);
+  // A rejected step leaves λ above the undamped range; only then can a landmark have been
+  // driven to the boundary of its factors' domain during the solve (checked after it, not at
+  // every trial: a pass over the vision factors).
+  if (res.final_lambda > optimizerParams().undamped_lambda && dropInvalidLandmarks() > 0)
+    res = optimizer.optimize(graph_, values_);
+  return res;
 }
 
 void Estimator::trimImuBuffer(double t_keep) {
@@ -658,8 +677,7 @@ EpochResult Estimator::solveAndReport(double t, int satellites, std::chrono::ste
   const std::uint64_t k = window_.back().index;
   NonlinearOptimizer optimizer(optimizerParams());
   try {
-    dropInvalidLandmarks();
-    const OptimizerResult res = optimizer.optimize(graph_, values_);
+    const OptimizerResult res = optimizeWindow(optimizer);
     r.iterations = res.iterations;
     if (!opt_.integrity.enabled) {
       // Covariance from the optimizer's own system, linearized at the solution: one build and

@@ -360,7 +360,7 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r, NonlinearOpti
     rep.excluded.push_back(what);
     // Re-solve with the exclusion.
     resolve = std::make_unique<NonlinearOptimizer>(optimizerParams());
-    resolve->optimize(graph_, values_);
+    optimizeWindow(*resolve);
     last_solve = resolve.get();
   }
 }

@@ -83,6 +83,10 @@ struct CameraOptions {
   /// lie within [min_depth_m, max_depth_m].
   double min_parallax_rad = 0.02;
   double min_depth_m = 0.5, max_depth_m = 300.0;
+  /// A landmark whose estimated depth passes this is dropped (dropInvalidLandmarks): its inverse
+  /// depth is then within a small step of 0, where its factors cannot be evaluated, and a
+  /// solve whose gradient pushes it there can only take vanishing steps (10 × max_depth_m).
+  double drop_depth_m = 3000.0;
   /// A frame is the keyframe's frame when their times differ by less than this.
   double frame_tolerance_s = 0.002;
 };
@@ -209,10 +213,15 @@ class Estimator {
                                                 const Eigen::Vector2d& uv_k) const;
   void marginalizeOldest();
   /// Removes the landmarks any of whose factors (excluded ones too) cannot be evaluated at the
-  /// present values, with those factors; returns how many. Such a factor is left out of the
-  /// linear system but makes every LM trial's cost infinite, so the solve could never accept a
-  /// step (VINS-Mono drops its landmarks of negative depth after each solve for the same reason).
+  /// present values, or whose depth is beyond CameraOptions::drop_depth_m, with those factors;
+  /// returns how many. Such a factor is left out of the linear system but makes every LM
+  /// trial's cost infinite, so the solve could never accept a step (VINS-Mono drops its
+  /// landmarks of negative depth after each solve for the same reason).
   int dropInvalidLandmarks();
+  /// optimizer.optimize on the window after dropInvalidLandmarks; when the solve stalled (a
+  /// step was rejected) and a landmark became invalid or went past drop_depth_m during it,
+  /// drops it and solves once more. Every window solve goes through here.
+  OptimizerResult optimizeWindow(NonlinearOptimizer& optimizer);
   /// The integrity step at keyframe k (integrity_options.h): tests, FDE loop, PEB. Fills
   /// r.integrity and, after exclusions, the re-solved estimate and covariance of r. solved: the
   /// optimizer of the keyframe's solve, whose system (at the solution) the first round reuses.
