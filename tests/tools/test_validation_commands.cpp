@@ -2,6 +2,7 @@
 // short sports field), checked against an independent recount of HPE > HPEB and of the
 // availability from the epochs.csv files they wrote, and the Clopper-Pearson bound against
 // Boost.Math computed another way (the incomplete-beta inverse, and the defining binomial tail).
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -144,6 +145,45 @@ TEST(MonteCarloCommand, CountsAndBoundMatchAnIndependentRecount) {
     std::cout << m.get<std::string>("mode") << ": " << x << " of " << n << " epochs HPE > HPEB, bound " << upper << "\n";
   }
   EXPECT_EQ(modes, 2);
+  fs::remove_all(out);
+  fs::remove(out.string() + ".log");
+}
+
+// The seed of the 50-seed Monte Carlo that stalled the solve (vision+imu, 120 s, faults 60–80 s,
+// with exclusion): the 5 px bias on every feature drove landmarks to infinity, every LM trial
+// then made one of them unevaluable, and the window stayed far from its optimum; 97 of 254 epochs
+// had HPE > HPEB before commit c0915e0. Counted from the run's epochs.csv against the truth: none
+// now, no solve stops more than 0.1 m from its optimum (the "not converged" reason; up to 58 m
+// before) and the largest horizontal error stays under the 6 m alert limit (48 m before).
+TEST(MonteCarloCommand, TheSeedThatStalledTheVisionImuSolveIsBounded) {
+  const fs::path out = scratch("montecarlo_stall");
+  ASSERT_EQ(imgiv("montecarlo --seeds 23:24 --modes vision+imu --out " + out.string(), out.string() + ".log"), 0)
+      << std::ifstream(out.string() + ".log").rdbuf();
+  const fs::path csv = out / "runs" / "vision+imu" / "seed-23" / "epochs.csv";
+  const Recount c = recount(csv);
+  EXPECT_GT(c.epochs, 200);
+  EXPECT_EQ(c.misleading, 0);
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);
+  const std::vector<std::string> header = splitCsv(line);
+  std::map<std::string, std::size_t> col;
+  for (std::size_t i = 0; i < header.size(); ++i) col[header[i]] = i;
+  double pending_max = 0.0, hpe_max = 0.0;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> f = splitCsv(line);
+    if (f.size() != header.size() || f[col.at("integrity_evaluated")] != "1" || f[col.at("hpe")].empty()) continue;
+    // "solve not converged: the position is X m (H), ..." when the pending step passes 1 cm.
+    const std::string& reason = f[col.at("integrity_reason")];
+    const std::size_t at = reason.find("the position is ");
+    if (reason.find("not converged") != std::string::npos && at != std::string::npos)
+      pending_max = std::max(pending_max, std::stod(reason.substr(at + 16)));
+    hpe_max = std::max(hpe_max, number(f[col.at("hpe")]));
+  }
+  std::cout << "seed 23 vision+imu: " << c.misleading << " of " << c.epochs << " epochs HPE > HPEB, largest pending step "
+            << pending_max << " m, max HPE " << hpe_max << " m\n";
+  EXPECT_LT(pending_max, 0.1);  // 58 m before the fix; under the 1 cm note now
+  EXPECT_LT(hpe_max, 6.0);
   fs::remove_all(out);
   fs::remove(out.string() + ".log");
 }
