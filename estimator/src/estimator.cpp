@@ -529,9 +529,8 @@ int Estimator::dropInvalidLandmarks() {
 OptimizerResult Estimator::optimizeWindow(NonlinearOptimizer& optimizer) {
   dropInvalidLandmarks();
   OptimizerResult res = optimizer.optimize(graph_, values_);
-  // A rejected step leaves λ above the undamped range; only then can a landmark have been
-  // driven to the boundary of its factors' domain during the solve (checked after it, not at
-  // every trial: a pass over the vision factors).
+  // A landmark driven to the boundary of its factors' domain makes LM reject steps, which
+  // leaves λ above the undamped range: only then is the pass over the landmarks repeated.
   if (res.final_lambda > optimizerParams().undamped_lambda && dropInvalidLandmarks() > 0)
     res = optimizer.optimize(graph_, values_);
   return res;

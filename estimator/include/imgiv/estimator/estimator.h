@@ -218,9 +218,10 @@ class Estimator {
   /// trial's cost infinite, so the solve could never accept a step (VINS-Mono drops its
   /// landmarks of negative depth after each solve for the same reason).
   int dropInvalidLandmarks();
-  /// optimizer.optimize on the window after dropInvalidLandmarks; when the solve stalled (a
-  /// step was rejected) and a landmark became invalid or went past drop_depth_m during it,
-  /// drops it and solves once more. Every window solve goes through here.
+  /// optimizer.optimize on the window after dropInvalidLandmarks; when the solve ended damped
+  /// (λ above the undamped range: a step was rejected and λ did not shrink back) and a landmark
+  /// became invalid or went past drop_depth_m during it, drops it and solves once more. Every
+  /// window solve (the keyframe's, each re-solve after an exclusion) goes through here.
   OptimizerResult optimizeWindow(NonlinearOptimizer& optimizer);
   /// The integrity step at keyframe k (integrity_options.h): tests, FDE loop, PEB. Fills
   /// r.integrity and, after exclusions, the re-solved estimate and covariance of r. solved: the
