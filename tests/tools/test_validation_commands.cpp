@@ -182,7 +182,7 @@ TEST(MonteCarloCommand, TheSeedThatStalledTheVisionImuSolveIsBounded) {
   }
   std::cout << "seed 23 vision+imu: " << c.misleading << " of " << c.epochs << " epochs HPE > HPEB, largest pending step "
             << pending_max << " m, max HPE " << hpe_max << " m\n";
-  EXPECT_LT(pending_max, 0.1);  // 58 m before the fix; under the 1 cm note now
+  EXPECT_LT(pending_max, 0.1);  // 58 m before the fix, 8 mm after it
   EXPECT_LT(hpe_max, 6.0);
   fs::remove_all(out);
   fs::remove(out.string() + ".log");
