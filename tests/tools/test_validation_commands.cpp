@@ -42,6 +42,10 @@ struct Recount {
             available_paper = 0;
   double hpeb_sum = 0;
   long long hpeb_n = 0;
+  double hpe_max = 0;
+  // The largest horizontal distance to the linearized optimum named by a "solve not converged:
+  // the position is X m (H), ..." reason (written when the pending step passes 1 cm).
+  double pending_h_max = 0;
 };
 
 double number(const std::string& s) {
@@ -70,6 +74,13 @@ Recount recount(const fs::path& csv) {
     if (f[col["integrity_evaluated"]] != "1" || f[col["hpe"]].empty()) continue;
     const double hpe = number(f[col["hpe"]]), hpeb = number(f[col["hpeb"]]);
     ++r.epochs;
+    r.hpe_max = std::max(r.hpe_max, hpe);
+    if (col.count("integrity_reason")) {
+      const std::string& reason = f[col["integrity_reason"]];
+      const std::size_t at = reason.find("the position is ");
+      if (reason.find("not converged") != std::string::npos && at != std::string::npos)
+        r.pending_h_max = std::max(r.pending_h_max, std::stod(reason.substr(at + 16)));
+    }
     r.misleading += hpe > hpeb;
     r.available += f[col["available"]] == "1";
     r.misleading_available += hpe > hpeb && f[col["available"]] == "1";
@@ -163,27 +174,10 @@ TEST(MonteCarloCommand, TheSeedThatStalledTheVisionImuSolveIsBounded) {
   const Recount c = recount(csv);
   EXPECT_GT(c.epochs, 200);
   EXPECT_EQ(c.misleading, 0);
-  std::ifstream in(csv);
-  std::string line;
-  std::getline(in, line);
-  const std::vector<std::string> header = splitCsv(line);
-  std::map<std::string, std::size_t> col;
-  for (std::size_t i = 0; i < header.size(); ++i) col[header[i]] = i;
-  double pending_max = 0.0, hpe_max = 0.0;
-  while (std::getline(in, line)) {
-    const std::vector<std::string> f = splitCsv(line);
-    if (f.size() != header.size() || f[col.at("integrity_evaluated")] != "1" || f[col.at("hpe")].empty()) continue;
-    // "solve not converged: the position is X m (H), ..." when the pending step passes 1 cm.
-    const std::string& reason = f[col.at("integrity_reason")];
-    const std::size_t at = reason.find("the position is ");
-    if (reason.find("not converged") != std::string::npos && at != std::string::npos)
-      pending_max = std::max(pending_max, std::stod(reason.substr(at + 16)));
-    hpe_max = std::max(hpe_max, number(f[col.at("hpe")]));
-  }
   std::cout << "seed 23 vision+imu: " << c.misleading << " of " << c.epochs << " epochs HPE > HPEB, largest pending step "
-            << pending_max << " m, max HPE " << hpe_max << " m\n";
-  EXPECT_LT(pending_max, 0.1);  // 58 m before the fix, 8 mm after it
-  EXPECT_LT(hpe_max, 6.0);
+            << c.pending_h_max << " m, max HPE " << c.hpe_max << " m\n";
+  EXPECT_LT(c.pending_h_max, 0.1);  // 58 m before the fix, 8 mm after it
+  EXPECT_LT(c.hpe_max, 6.0);
   fs::remove_all(out);
   fs::remove(out.string() + ".log");
 }
