@@ -403,7 +403,7 @@ void CholmodFactorization::computeSelectedInverse(int first_position) {
     const int b = column_block_[perm_[j]];
     const int j0 = inverse_perm_[block_offset_[b]];
     const int nJ = block_dim_[b];
-    if (j == j0 + nJ - 1 && j0 >= first_position && selectedInverseBlockColumn(b)) {
+    if (nJ > 1 && j == j0 + nJ - 1 && j0 >= first_position && selectedInverseBlockColumn(b)) {
       j = j0 - 1;
     } else {
       selectedInverseScalarColumn(j);

@@ -77,14 +77,8 @@ Eigen::MatrixXd Marginals::jointMarginalCovariance(const std::vector<Key>& keys)
 Eigen::MatrixXd Marginals::hatRows(const Eigen::MatrixXd& G) const {
   if (G.cols() != system_->dimension())
     throw std::invalid_argument("Marginals::hatRows: G must have dimension() columns");
-  Eigen::MatrixXd K(G.rows(), system_->rows());
-  Eigen::VectorXd u(system_->dimension());
-  for (int q = 0; q < G.rows(); ++q) {
-    u = G.row(q).transpose();
-    factorization_->solveInPlace(u);  // H⁻¹ g_q (H symmetric)
-    K.row(q) = system_->applyJacobian(u).transpose();
-  }
-  return K;
+  // K = (A H⁻¹ Gᵀ)ᵀ, H symmetric: q solves and one product with A.
+  return system_->applyJacobianToColumns(factorization_->solve(Eigen::MatrixXd(G.transpose()))).transpose();
 }
 
 namespace {

@@ -250,29 +250,70 @@ void SparseLinearSystem::accumulateSmall(const FactorLayout& layout, const Linea
   }
 }
 
+// The products below run over each factor's column-major m × d blocks with plain loops: the
+// blocks are 1-6 columns of 1-2 rows for almost every factor, where a call into Eigen's
+// general matrix-vector kernel per block cost more than its arithmetic (13 % of the integrity
+// stage on the reference window).
 Eigen::VectorXd SparseLinearSystem::applyJacobian(const Eigen::VectorXd& x) const {
+  if (x.size() != dimension_) throw std::invalid_argument("SparseLinearSystem::applyJacobian: x has the wrong size");
   Eigen::VectorXd y = Eigen::VectorXd::Zero(rows_);
   for (std::size_t i = 0; i < layouts_.size(); ++i) {
     const LinearizedFactor& lin = linearized_[i];
     if (!lin.valid) continue;
-    auto yi = y.segment(factor_row_offset_[i], lin.b.size());
+    const Eigen::Index m = lin.b.size();
+    double* yi = y.data() + factor_row_offset_[i];
     for (std::size_t a = 0; a < layouts_[i].blocks.size(); ++a) {
       const int blk = layouts_[i].blocks[a];
-      yi.noalias() += lin.A[a] * x.segment(block_offset_[blk], block_dim_[blk]);
+      const double* A = lin.A[a].data();
+      const double* xa = x.data() + block_offset_[blk];
+      for (int c = 0; c < block_dim_[blk]; ++c, A += m)
+        for (Eigen::Index r = 0; r < m; ++r) yi[r] += A[r] * xa[c];
     }
   }
   return y;
 }
 
+Eigen::MatrixXd SparseLinearSystem::applyJacobianToColumns(const Eigen::MatrixXd& X) const {
+  if (X.rows() != dimension_)
+    throw std::invalid_argument("SparseLinearSystem::applyJacobianToColumns: X must have dimension() rows");
+  const Eigen::Index k = X.cols();
+  Eigen::MatrixXd Y = Eigen::MatrixXd::Zero(rows_, k);
+  for (std::size_t i = 0; i < layouts_.size(); ++i) {
+    const LinearizedFactor& lin = linearized_[i];
+    if (!lin.valid) continue;
+    const Eigen::Index m = lin.b.size();
+    for (Eigen::Index j = 0; j < k; ++j) {
+      double* yi = Y.col(j).data() + factor_row_offset_[i];
+      const double* xj = X.col(j).data();
+      for (std::size_t a = 0; a < layouts_[i].blocks.size(); ++a) {
+        const int blk = layouts_[i].blocks[a];
+        const double* A = lin.A[a].data();
+        const double* xa = xj + block_offset_[blk];
+        for (int c = 0; c < block_dim_[blk]; ++c, A += m)
+          for (Eigen::Index r = 0; r < m; ++r) yi[r] += A[r] * xa[c];
+      }
+    }
+  }
+  return Y;
+}
+
 Eigen::VectorXd SparseLinearSystem::applyJacobianTranspose(const Eigen::VectorXd& y) const {
+  if (y.size() != rows_) throw std::invalid_argument("SparseLinearSystem::applyJacobianTranspose: y has the wrong size");
   Eigen::VectorXd x = Eigen::VectorXd::Zero(dimension_);
   for (std::size_t i = 0; i < layouts_.size(); ++i) {
     const LinearizedFactor& lin = linearized_[i];
     if (!lin.valid) continue;
-    const auto yi = y.segment(factor_row_offset_[i], lin.b.size());
+    const Eigen::Index m = lin.b.size();
+    const double* yi = y.data() + factor_row_offset_[i];
     for (std::size_t a = 0; a < layouts_[i].blocks.size(); ++a) {
       const int blk = layouts_[i].blocks[a];
-      x.segment(block_offset_[blk], block_dim_[blk]).noalias() += lin.A[a].transpose() * yi;
+      const double* A = lin.A[a].data();
+      double* xa = x.data() + block_offset_[blk];
+      for (int c = 0; c < block_dim_[blk]; ++c, A += m) {
+        double s = 0.0;
+        for (Eigen::Index r = 0; r < m; ++r) s += A[r] * yi[r];
+        xa[c] += s;
+      }
     }
   }
   return x;

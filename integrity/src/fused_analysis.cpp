@@ -33,8 +33,7 @@ FusedAnalysis::FusedAnalysis(const Marginals& marginals, const Eigen::MatrixXd& 
   const Eigen::MatrixXd HinvGt = marginals.solve(G.transpose());  // H⁻¹ Gᵀ, three solves
   P_ = G * HinvGt;
   P_ = 0.5 * (P_ + P_.transpose()).eval();
-  K_.resize(3, sys.rows());  // K = (A H⁻¹ Gᵀ)ᵀ
-  for (int q = 0; q < 3; ++q) K_.row(q) = sys.applyJacobian(HinvGt.col(q)).transpose();
+  K_ = sys.applyJacobianToColumns(HinvGt).transpose();  // K = (A H⁻¹ Gᵀ)ᵀ
   h_ = marginals.leverages();
   row_factor_.assign(static_cast<std::size_t>(sys.rows()), -1);
   for (int i = 0; i < static_cast<int>(sys.factorHandles().size()); ++i) {

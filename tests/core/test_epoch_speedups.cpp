@@ -88,6 +88,30 @@ TEST(EpochSpeedups, SmallFactorsOfOneTwoAndMoreRowsAssembleAsDenseAtA) {
   EXPECT_LT(relativeError(s.denseHessian(), J.transpose() * J), 1e-13);
 }
 
+TEST(EpochSpeedups, JacobianProductsEqualTheDenseJacobians) {
+  // The plain-loop products A x, Aᵀ y and A X (1-, 2- and 3-row factors, blocks of 1-6
+  // columns) against the dense Jacobian.
+  std::mt19937 rng(13);
+  RandomProblem p = makeVioShapedProblem(10, 25, 3);
+  for (int i = 0; i < 10; ++i) {
+    const std::vector<Key> keys{p.states[(i * 3 + 4) % 10], p.landmarks[(i * 7) % 25]};
+    std::vector<Eigen::MatrixXd> A;
+    for (Key k : keys) A.push_back(randomMatrix(rng, 1 + i % 3, p.values.dim(k)));
+    p.graph.emplace<LinearFactor>(keys, A, randomMatrix(rng, 1 + i % 3, 1).col(0), NoiseModel::Isotropic(1 + i % 3, 0.5));
+  }
+  SparseLinearSystem s(p.graph, p.values);
+  s.linearize(p.values);
+  const Eigen::MatrixXd J = s.denseJacobian();
+  const Eigen::MatrixXd X = randomMatrix(rng, s.dimension(), 3);
+  const Eigen::VectorXd y = randomMatrix(rng, s.rows(), 1).col(0);
+  EXPECT_LT(relativeError(s.applyJacobian(X.col(1)), J * X.col(1)), 1e-14);
+  EXPECT_LT(relativeError(s.applyJacobianToColumns(X), J * X), 1e-14);
+  EXPECT_LT(relativeError(s.applyJacobianTranspose(y), J.transpose() * y), 1e-14);
+  EXPECT_THROW(s.applyJacobian(Eigen::VectorXd::Zero(s.dimension() + 1)), std::invalid_argument);
+  EXPECT_THROW(s.applyJacobianToColumns(Eigen::MatrixXd::Zero(s.dimension() - 1, 2)), std::invalid_argument);
+  EXPECT_THROW(s.applyJacobianTranspose(Eigen::VectorXd::Zero(s.rows() + 1)), std::invalid_argument);
+}
+
 TEST(EpochSpeedups, FactorizationOfTheSameValuesIsReusedAndOfOthersRedone) {
   RandomProblem p = makeVioShapedProblem(30, 120, 11);
   SparseLinearSystem s(p.graph, p.values);

@@ -70,6 +70,9 @@ class SparseLinearSystem {
 
   /// A x (whitened Jacobian times a tangent vector): one entry per row.
   Eigen::VectorXd applyJacobian(const Eigen::VectorXd& x) const;
+  /// A X for the k columns of X (dimension() × k) in one pass over the factors: rows() × k.
+  /// The q hat rows G H⁻¹ Aᵀ are (A H⁻¹ Gᵀ)ᵀ, one such product instead of q.
+  Eigen::MatrixXd applyJacobianToColumns(const Eigen::MatrixXd& X) const;
   /// Aᵀ y.
   Eigen::VectorXd applyJacobianTranspose(const Eigen::VectorXd& y) const;
   /// b, the whitened error of every row (0 for invalid factors).
