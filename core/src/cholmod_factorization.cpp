@@ -588,20 +588,46 @@ void CholmodFactorization::buildBlockRows() const {
   block_rows_ready_ = true;
 }
 
-bool CholmodFactorization::selectedInverseBlockPairColumns(int rb, int cb, const double** columns) const {
+void CholmodFactorization::selectedInverseJointBlock(const int* blocks, int count, double* out) const {
   if (!selected_inverse_ready_)
     throw std::logic_error("CholmodFactorization: call computeSelectedInverse() first");
   if (!block_rows_ready_) buildBlockRows();
-  const int pr = inverse_perm_[block_offset_[rb]], pc = inverse_perm_[block_offset_[cb]];
-  const bool transposed = pr < pc;
-  const int col_block = transposed ? rb : cb, row_block = transposed ? cb : rb;
-  const int pcol = transposed ? pr : pc;
-  const int start = (rb == cb) ? 0 : blockPairStart(col_block, row_block);
-  if (start < 0 || pcol < selected_from_)
-    throw std::out_of_range("CholmodFactorization: block pair outside the computed pattern of L");
   const int* Lp = static_cast<const int*>(cholmod_->L->p);
-  for (int t = 0; t < block_dim_[col_block]; ++t) columns[t] = selected_.data() + Lp[pcol + t] + (start - t);
-  return transposed;
+  int d = 0;
+  for (int a = 0; a < count; ++a) d += block_dim_[blocks[a]];
+  for (int a = 0, oa = 0; a < count; oa += block_dim_[blocks[a]], ++a) {
+    const int ba = blocks[a], da = block_dim_[ba];
+    const int pa = inverse_perm_[block_offset_[ba]];
+    if (pa < selected_from_)
+      throw std::out_of_range("CholmodFactorization: block outside the computed part of the inverse");
+    // The diagonal block: column t of the block holds rows t.. of it (lower triangle).
+    for (int t = 0; t < da; ++t) {
+      const double* col = selected_.data() + Lp[pa + t];
+      for (int u = t; u < da; ++u) out[(oa + u) + (oa + t) * d] = col[u - t];
+    }
+    for (int b = a + 1, ob = oa + da; b < count; ob += block_dim_[blocks[b]], ++b) {
+      const int bb = blocks[b], db = block_dim_[bb];
+      const int pb = inverse_perm_[block_offset_[bb]];
+      // Σ_ba (rows of b, columns of a: below the diagonal of out) is stored in the columns of
+      // the block eliminated first, in the rows of the other; a block's columns share their
+      // structure below it, so column t of a block starts the other block's rows t entries
+      // before its first column does.
+      const bool a_first = pa < pb;
+      const int start = a_first ? blockPairStart(ba, bb) : blockPairStart(bb, ba);
+      if (start < 0) throw std::out_of_range("CholmodFactorization: block pair outside the pattern of L");
+      if (a_first) {
+        for (int t = 0; t < da; ++t) {
+          const double* col = selected_.data() + Lp[pa + t] + (start - t);  // Σ(b_u, a_t)
+          for (int u = 0; u < db; ++u) out[(ob + u) + (oa + t) * d] = col[u];
+        }
+      } else {
+        for (int t = 0; t < db; ++t) {
+          const double* col = selected_.data() + Lp[pb + t] + (start - t);  // Σ(a_u, b_t)
+          for (int u = 0; u < da; ++u) out[(ob + t) + (oa + u) * d] = col[u];
+        }
+      }
+    }
+  }
 }
 
 long CholmodFactorization::factorNonZeros() const {

@@ -81,66 +81,42 @@ Eigen::MatrixXd Marginals::hatRows(const Eigen::MatrixXd& G) const {
   return system_->applyJacobianToColumns(factorization_->solve(Eigen::MatrixXd(G.transpose()))).transpose();
 }
 
-namespace {
-
-// h[r] += a_{r,a}ᵀ Σ_ab a_{r,b} (times 2 off the diagonal) for the m rows of one factor;
-// M > 0 fixes the row count at compile time (the common 1- and 2-row factors).
-template <int M>
-void accumulateLeverages(int m_runtime, const double* Aa, int da, const double* Ab, int db,
-                         const double* const* columns, bool transposed, bool diagonal, double* h) {
-  const int m = M > 0 ? M : m_runtime;
-  if (diagonal) {
-    for (int jb = 0; jb < da; ++jb) {
-      const double* col = columns[jb];  // Σ_aa(ia, jb), ia ≥ jb
-      for (int r = 0; r < m; ++r) {
-        const double ar = Aa[r + jb * m];
-        double t = 0.5 * col[jb] * ar;
-        for (int ia = jb + 1; ia < da; ++ia) t += col[ia] * Aa[r + ia * m];
-        h[r] += 2.0 * t * ar;
-      }
-    }
-    return;
-  }
-  for (int jb = 0; jb < db; ++jb)
-    for (int r = 0; r < m; ++r) {
-      double t = 0.0;
-      if (transposed)
-        for (int ia = 0; ia < da; ++ia) t += columns[ia][jb] * Aa[r + ia * m];
-      else
-        for (int ia = 0; ia < da; ++ia) t += columns[jb][ia] * Aa[r + ia * m];
-      h[r] += 2.0 * t * Ab[r + jb * m];
-    }
-}
-
-}  // namespace
-
 Eigen::VectorXd Marginals::leverages() const {
-  // h_m = Σ_a a_{m,a}ᵀ Σ_aa a_{m,a} + 2 Σ_{a<b} a_{m,a}ᵀ Σ_ab a_{m,b} over the blocks of the
-  // row's factor, reading each Σ_ab in place from the selected inverse (no gather, no copy).
+  // h_m = a_mᵀ Σ_ff a_m, Σ_ff the joint selected inverse of the row's factor's variables,
+  // gathered once per factor (one call, from the stored lower triangle), and a_m the row of
+  // the factor's stacked Jacobian. The buffers grow to the largest factor and are reused.
   ensureSelectedInverse(0);
   Eigen::VectorXd h = Eigen::VectorXd::Zero(system_->rows());
   const auto& handles = system_->factorHandles();
-  std::vector<const double*> columns;
+  std::vector<double> sigma, rows;
   for (std::size_t i = 0; i < handles.size(); ++i) {
     const LinearizedFactor& lin = system_->linearizedFactor(static_cast<int>(i));
     if (!lin.valid) continue;
     const std::vector<int>& blocks = system_->factorBlocks(static_cast<int>(i));
     const int m = static_cast<int>(lin.b.size());
+    int d = 0;
+    for (int b : blocks) d += system_->blockDim(b);
+    sigma.resize(static_cast<std::size_t>(d) * d);
+    rows.resize(static_cast<std::size_t>(m) * d);
+    factorization_->selectedInverseJointBlock(blocks.data(), static_cast<int>(blocks.size()), sigma.data());
+    // [A_1 … A_k] row by row (row r at rows[r d]; each A_a is m × d_a column-major).
+    for (std::size_t a = 0, offset = 0; a < blocks.size(); offset += system_->blockDim(blocks[a]), ++a) {
+      const double* A = lin.A[a].data();
+      for (int c = 0; c < system_->blockDim(blocks[a]); ++c)
+        for (int r = 0; r < m; ++r) rows[static_cast<std::size_t>(r) * d + offset + c] = A[r + c * m];
+    }
     double* hi = h.data() + system_->factorRowOffset(static_cast<int>(i));
-    for (std::size_t a = 0; a < blocks.size(); ++a) {
-      const int da = system_->blockDim(blocks[a]);
-      for (std::size_t b = a; b < blocks.size(); ++b) {
-        const int db = system_->blockDim(blocks[b]);
-        columns.resize(std::max(da, db));
-        const bool transposed = factorization_->selectedInverseBlockPairColumns(blocks[a], blocks[b], columns.data());
-        const double* Aa = lin.A[a].data();
-        const double* Ab = lin.A[b].data();
-        switch (m) {
-          case 1: accumulateLeverages<1>(m, Aa, da, Ab, db, columns.data(), transposed, a == b, hi); break;
-          case 2: accumulateLeverages<2>(m, Aa, da, Ab, db, columns.data(), transposed, a == b, hi); break;
-          default: accumulateLeverages<0>(m, Aa, da, Ab, db, columns.data(), transposed, a == b, hi); break;
-        }
+    for (int r = 0; r < m; ++r) {
+      const double* ar = rows.data() + static_cast<std::size_t>(r) * d;
+      // a_rᵀ Σ a_r = Σ_c a_c (Σ_cc a_c + 2 Σ_{k>c} Σ_kc a_k), from the lower triangle.
+      double q = 0.0;
+      for (int c = 0; c < d; ++c) {
+        const double* sc = sigma.data() + static_cast<std::size_t>(c) * d;
+        double t = 0.0;
+        for (int k = c + 1; k < d; ++k) t += sc[k] * ar[k];
+        q += ar[c] * (sc[c] * ar[c] + 2.0 * t);
       }
+      hi[r] = q;
     }
   }
   return h;

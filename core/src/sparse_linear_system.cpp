@@ -250,24 +250,55 @@ void SparseLinearSystem::accumulateSmall(const FactorLayout& layout, const Linea
   }
 }
 
-// The products below run over each factor's column-major m × d blocks with plain loops: the
-// blocks are 1-6 columns of 1-2 rows for almost every factor, where a call into Eigen's
-// general matrix-vector kernel per block cost more than its arithmetic (13 % of the integrity
-// stage on the reference window).
+namespace {
+
+// y += A x and x += Aᵀ y for one factor's column-major m × d block. The blocks are 1-6 columns
+// of 1-2 rows for almost every factor: the row count is fixed at compile time for those (a call
+// into Eigen's matrix-vector kernel per block cost more than its arithmetic, 13 % of the
+// integrity stage on the reference window, and a runtime-length inner loop most of the rest).
+template <int M>
+inline void addBlockTimes(const double* A, int m_runtime, int d, const double* x, double* y) {
+  const int m = M > 0 ? M : m_runtime;
+  for (int c = 0; c < d; ++c, A += m)
+    for (int r = 0; r < m; ++r) y[r] += A[r] * x[c];
+}
+template <int M>
+inline void addBlockTransposeTimes(const double* A, int m_runtime, int d, const double* y, double* x) {
+  const int m = M > 0 ? M : m_runtime;
+  for (int c = 0; c < d; ++c, A += m) {
+    double s = 0.0;
+    for (int r = 0; r < m; ++r) s += A[r] * y[r];
+    x[c] += s;
+  }
+}
+inline void blockTimes(const double* A, int m, int d, const double* x, double* y) {
+  switch (m) {
+    case 1: addBlockTimes<1>(A, m, d, x, y); break;
+    case 2: addBlockTimes<2>(A, m, d, x, y); break;
+    default: addBlockTimes<0>(A, m, d, x, y); break;
+  }
+}
+inline void blockTransposeTimes(const double* A, int m, int d, const double* y, double* x) {
+  switch (m) {
+    case 1: addBlockTransposeTimes<1>(A, m, d, y, x); break;
+    case 2: addBlockTransposeTimes<2>(A, m, d, y, x); break;
+    default: addBlockTransposeTimes<0>(A, m, d, y, x); break;
+  }
+}
+
+}  // namespace
+
 Eigen::VectorXd SparseLinearSystem::applyJacobian(const Eigen::VectorXd& x) const {
   if (x.size() != dimension_) throw std::invalid_argument("SparseLinearSystem::applyJacobian: x has the wrong size");
   Eigen::VectorXd y = Eigen::VectorXd::Zero(rows_);
   for (std::size_t i = 0; i < layouts_.size(); ++i) {
     const LinearizedFactor& lin = linearized_[i];
     if (!lin.valid) continue;
-    const Eigen::Index m = lin.b.size();
+    const int m = static_cast<int>(lin.b.size());
     double* yi = y.data() + factor_row_offset_[i];
     for (std::size_t a = 0; a < layouts_[i].blocks.size(); ++a) {
       const int blk = layouts_[i].blocks[a];
-      const double* A = lin.A[a].data();
-      const double* xa = x.data() + block_offset_[blk];
-      for (int c = 0; c < block_dim_[blk]; ++c, A += m)
-        for (Eigen::Index r = 0; r < m; ++r) yi[r] += A[r] * xa[c];
+      blockTimes(lin.A[a].data(), m, block_dim_[blk], x.data() + block_offset_[blk], yi);
     }
   }
   return y;
@@ -281,17 +312,12 @@ Eigen::MatrixXd SparseLinearSystem::applyJacobianToColumns(const Eigen::MatrixXd
   for (std::size_t i = 0; i < layouts_.size(); ++i) {
     const LinearizedFactor& lin = linearized_[i];
     if (!lin.valid) continue;
-    const Eigen::Index m = lin.b.size();
-    for (Eigen::Index j = 0; j < k; ++j) {
-      double* yi = Y.col(j).data() + factor_row_offset_[i];
-      const double* xj = X.col(j).data();
-      for (std::size_t a = 0; a < layouts_[i].blocks.size(); ++a) {
-        const int blk = layouts_[i].blocks[a];
-        const double* A = lin.A[a].data();
-        const double* xa = xj + block_offset_[blk];
-        for (int c = 0; c < block_dim_[blk]; ++c, A += m)
-          for (Eigen::Index r = 0; r < m; ++r) yi[r] += A[r] * xa[c];
-      }
+    const int m = static_cast<int>(lin.b.size());
+    for (std::size_t a = 0; a < layouts_[i].blocks.size(); ++a) {
+      const int blk = layouts_[i].blocks[a];
+      for (Eigen::Index j = 0; j < k; ++j)
+        blockTimes(lin.A[a].data(), m, block_dim_[blk], X.col(j).data() + block_offset_[blk],
+                   Y.col(j).data() + factor_row_offset_[i]);
     }
   }
   return Y;
@@ -303,17 +329,11 @@ Eigen::VectorXd SparseLinearSystem::applyJacobianTranspose(const Eigen::VectorXd
   for (std::size_t i = 0; i < layouts_.size(); ++i) {
     const LinearizedFactor& lin = linearized_[i];
     if (!lin.valid) continue;
-    const Eigen::Index m = lin.b.size();
+    const int m = static_cast<int>(lin.b.size());
     const double* yi = y.data() + factor_row_offset_[i];
     for (std::size_t a = 0; a < layouts_[i].blocks.size(); ++a) {
       const int blk = layouts_[i].blocks[a];
-      const double* A = lin.A[a].data();
-      double* xa = x.data() + block_offset_[blk];
-      for (int c = 0; c < block_dim_[blk]; ++c, A += m) {
-        double s = 0.0;
-        for (Eigen::Index r = 0; r < m; ++r) s += A[r] * yi[r];
-        xa[c] += s;
-      }
+      blockTransposeTimes(lin.A[a].data(), m, block_dim_[blk], yi, x.data() + block_offset_[blk]);
     }
   }
   return x;

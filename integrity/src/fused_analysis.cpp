@@ -46,7 +46,9 @@ FusedAnalysis::FusedAnalysis(const Marginals& marginals, const Eigen::MatrixXd& 
   for (int c = 0; c < sys.dimension(); ++c)
     if (!G.col(c).isZero()) g_first_position_ = std::min(g_first_position_, chol.eliminationPosition(c));
   r_ = (Eigen::VectorXd::Ones(sys.rows()) - h_).cwiseMax(0.0);
-  e_ = postFitResiduals(sys.whitenedErrors());
+  // e = b − A H⁻¹ Aᵀ b, with Aᵀ b the gradient the linearization already accumulated.
+  const Eigen::VectorXd b = sys.whitenedErrors();
+  e_ = b - sys.applyJacobian(marginals.factorization().solve(sys.gradient()));
 }
 
 bool FusedAnalysis::movesPosition(double effect, int q, const FaultDirection& fault) const {

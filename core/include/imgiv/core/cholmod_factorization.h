@@ -85,13 +85,13 @@ class CholmodFactorization {
   bool inPattern(int i, int j) const { return find(i, j) >= 0; }
   /// Σ_ij for natural columns i, j in the pattern; throws std::out_of_range otherwise.
   double selectedInverse(int i, int j) const;
-  /// Σ block of the natural variable blocks (rb, cb) of the analyzed system, in place (a
-  /// block-pair table built once per factorization replaces searches): columns[t] points into
-  /// the stored lower triangle so that Σ_{rb,cb}(i, j) = columns[j][i] when the result is
-  /// false, and columns[i][j] when it is true (the block is stored transposed, in rb's
-  /// columns). For rb == cb only i ≥ j is valid. columns must hold max(dim(rb), dim(cb))
-  /// pointers. Throws std::out_of_range outside the computed pattern.
-  bool selectedInverseBlockPairColumns(int rb, int cb, const double** columns) const;
+  /// The joint Σ of `count` natural variable blocks of the analyzed system (a factor's blocks:
+  /// every pair lies in the pattern of L): its lower triangle (diagonal included), d × d
+  /// column-major into out with leading dimension d = the sum of their dimensions, blocks in
+  /// the order given; the strict upper triangle is not written. One call per factor, the
+  /// entries read in place from the selected inverse through a block-pair table built once per
+  /// factorization. Throws std::out_of_range when a pair is outside the computed pattern.
+  void selectedInverseJointBlock(const int* blocks, int count, double* out) const;
 
   int dimension() const { return n_; }
   /// permutation()[k]: the natural column eliminated k-th.
