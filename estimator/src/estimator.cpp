@@ -531,7 +531,7 @@ OptimizerResult Estimator::optimizeWindow(NonlinearOptimizer& optimizer) {
   OptimizerResult res = optimizer.optimize(graph_, values_);
   // A landmark driven to the boundary of its factors' domain makes LM reject steps, which
   // leaves λ above the undamped range: only then is the pass over the landmarks repeated.
-  if (res.final_lambda > optimizerParams().undamped_lambda && dropInvalidLandmarks() > 0)
+  if (res.final_lambda > optimizer.params().undamped_lambda && dropInvalidLandmarks() > 0)
     res = optimizer.optimize(graph_, values_);
   return res;
 }
