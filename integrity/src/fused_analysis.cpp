@@ -46,9 +46,8 @@ FusedAnalysis::FusedAnalysis(const Marginals& marginals, const Eigen::MatrixXd& 
   for (int c = 0; c < sys.dimension(); ++c)
     if (!G.col(c).isZero()) g_first_position_ = std::min(g_first_position_, chol.eliminationPosition(c));
   r_ = (Eigen::VectorXd::Ones(sys.rows()) - h_).cwiseMax(0.0);
-  // e = b − A H⁻¹ Aᵀ b, with Aᵀ b the gradient the linearization already accumulated.
-  const Eigen::VectorXd b = sys.whitenedErrors();
-  e_ = b - sys.applyJacobian(marginals.factorization().solve(sys.gradient()));
+  // e = S̃ b, with Aᵀ b the gradient the linearization already accumulated.
+  e_ = projectResiduals(sys.whitenedErrors(), sys.gradient());
 }
 
 bool FusedAnalysis::movesPosition(double effect, int q, const FaultDirection& fault) const {
@@ -58,9 +57,11 @@ bool FusedAnalysis::movesPosition(double effect, int q, const FaultDirection& fa
 }
 
 Eigen::VectorXd FusedAnalysis::postFitResiduals(const Eigen::VectorXd& y) const {
-  const SparseLinearSystem& sys = system();
-  const Eigen::VectorXd x = marginals_->factorization().solve(Eigen::VectorXd(sys.applyJacobianTranspose(y)));
-  return y - sys.applyJacobian(x);
+  return projectResiduals(y, system().applyJacobianTranspose(y));
+}
+
+Eigen::VectorXd FusedAnalysis::projectResiduals(const Eigen::VectorXd& y, const Eigen::VectorXd& At_y) const {
+  return y - system().applyJacobian(marginals_->factorization().solve(At_y));
 }
 
 std::vector<int> FusedAnalysis::rowsOf(SensorBlock block, const RowFilter& filter) const {

@@ -115,6 +115,8 @@ class FusedAnalysis {
     int first_position = 0;
   };
   TestSet testSet(const std::vector<std::vector<int>>& tests) const;
+  /// S̃ y = y − A H⁻¹ (Aᵀ y), given Aᵀ y.
+  Eigen::VectorXd projectResiduals(const Eigen::VectorXd& y, const Eigen::VectorXd& At_y) const;
   /// faultEffects of faults[0, count) into out[0, count), in chunks of interleaved solves.
   void effectsInto(const FaultDirection* faults, std::size_t count, const TestSet& tests, FaultEffect* out) const;
 
