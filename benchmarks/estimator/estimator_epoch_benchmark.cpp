@@ -259,6 +259,7 @@ WindowShape shapeOf(const estimator::Estimator& est) {
 void runPass(const Stream& s, bool integrity, Collected& out) {
   estimator::EstimatorOptions eo = s.options;
   eo.integrity.enabled = integrity;
+  if (std::getenv("XP_NO_ERR")) eo.gnss_error_states = false;
   estimator::Estimator est(eo);
   std::size_t imu_i = 0, frame_i = 0;
   std::vector<WindowShape> shapes;

@@ -79,7 +79,7 @@ bool CholmodFactorization::prepare(const SparseLinearSystem& system,
   groups.reserve(system.numBlocks());
   for (Key k : system.keys()) groups.push_back(constraints.groupOf(k));
   if (cholmod_->L && analyzed_keys_ == system.keys() && analyzed_groups_ == groups &&
-      analyzed_neighbors_ == system.blockNeighbors()) {
+      analyzed_neighbor_pointers_ == system.neighborPointers() && analyzed_neighbors_ == system.neighborIndices()) {
     std::vector<int> dims(system.numBlocks());
     for (int b = 0; b < system.numBlocks(); ++b) dims[b] = system.blockDim(b);
     if (dims == analyzed_dims_) return false;
@@ -101,18 +101,16 @@ void CholmodFactorization::analyze(const SparseLinearSystem& system,
   for (int g : groups) group_rank.emplace(g, 0);
   int rank = 0;
   for (auto& entry : group_rank) entry.second = rank++;
-  std::vector<int> C(nb), Ap(nb + 1, 0), Ai, P(nb);
-  Ai.reserve(1);  // CAMD wants a valid pointer even for a graph without edges
+  std::vector<int> C(nb), P(nb);
   for (int b = 0; b < nb; ++b) C[b] = group_rank[groups[b]];
-  for (int b = 0; b < nb; ++b) {
-    const auto& nbrs = system.blockNeighbors()[b];
-    Ai.insert(Ai.end(), nbrs.begin(), nbrs.end());
-    Ap[b + 1] = static_cast<int>(Ai.size());
-  }
+  // The system's compressed block adjacency is CAMD's input as it is.
+  const std::vector<int>& Ap = system.neighborPointers();
+  const std::vector<int>& Ai = system.neighborIndices();
+  const int no_edges = 0;  // CAMD wants a valid pointer even for a graph without edges
   if (nb > 0) {
     double control[CAMD_CONTROL], info[CAMD_INFO];
     camd_defaults(control);
-    const int status = camd_order(nb, Ap.data(), Ai.data(), P.data(),
+    const int status = camd_order(nb, Ap.data(), Ai.empty() ? &no_edges : Ai.data(), P.data(),
                                   control, info, group_rank.size() > 1 ? C.data() : nullptr);
     if (status != CAMD_OK && status != CAMD_OK_BUT_JUMBLED)
       throw std::runtime_error("CholmodFactorization: CAMD ordering failed, status " +
@@ -164,7 +162,8 @@ void CholmodFactorization::analyze(const SparseLinearSystem& system,
                              std::to_string(cholmod_->common.status));
   ++analysis_count_;
   analyzed_keys_ = system.keys();
-  analyzed_neighbors_ = system.blockNeighbors();
+  analyzed_neighbor_pointers_ = system.neighborPointers();
+  analyzed_neighbors_ = system.neighborIndices();
   analyzed_groups_ = groups;
   analyzed_dims_.resize(nb);
   for (int b = 0; b < nb; ++b) analyzed_dims_[b] = system.blockDim(b);

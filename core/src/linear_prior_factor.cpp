@@ -18,10 +18,10 @@ LinearPriorFactor::LinearPriorFactor(std::vector<Key> keys, const Values& linear
   }
   if (offset != R_.cols() || R_.rows() != r0_.size())
     throw std::invalid_argument("LinearPriorFactor: R and r0 do not match the keys' dimensions");
-  // Keep only the linearization points of our keys.
-  points_ = linearization_points;
-  for (Key k : points_.keys())
-    if (std::find(keys.begin(), keys.end(), k) == keys.end()) points_.erase(k);
+  // Keep only the linearization points of our keys (copying all of them and erasing the rest
+  // was quadratic in the window's variables: 12 % of a marginalization with the GNSS error states).
+  points_ = linearization_points.subset(this->keys());
+  gram_.noalias() = R_.transpose() * R_;
 }
 
 bool LinearPriorFactor::evaluateError(const Values& values, Eigen::Ref<Eigen::VectorXd> error,

@@ -92,7 +92,7 @@ Eigen::VectorXd Marginals::leverages() const {
   for (std::size_t i = 0; i < handles.size(); ++i) {
     const LinearizedFactor& lin = system_->linearizedFactor(static_cast<int>(i));
     if (!lin.valid) continue;
-    const std::vector<int>& blocks = system_->factorBlocks(static_cast<int>(i));
+    const std::span<const int> blocks = system_->factorBlocks(static_cast<int>(i));
     const int m = static_cast<int>(lin.b.size());
     int d = 0;
     for (int b : blocks) d += system_->blockDim(b);

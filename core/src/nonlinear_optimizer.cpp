@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <utility>
 
 #include "imgiv/core/sparse_linear_system.h"
 
@@ -142,7 +143,7 @@ OptimizerResult NonlinearOptimizer::optimize(const FactorGraph& graph, Values& v
       const double rho = predicted > 0.0 ? (cost - new_cost) / predicted : -1.0;
       if (std::isfinite(new_cost) && rho > params_.min_relative_decrease) {
         accepted = true;
-        values = std::move(trial);
+        std::swap(values, trial);  // trial keeps the variables, reused by the next assignment
         const double decrease = cost - new_cost;
         cost = new_cost;
         lambda *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));

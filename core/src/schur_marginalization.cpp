@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <set>
+#include <vector>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
@@ -28,6 +30,29 @@ std::vector<FactorHandle> factorsTouching(const FactorGraph& graph, const std::v
   }
   return out;
 }
+
+namespace {
+// trace((L Lᵀ)⁻¹) = ‖L⁻¹‖_F² for the lower Cholesky factor held in the lower triangle of llt:
+// column j of L⁻¹ by forward substitution from row j (its entries above j vanish), ≈ n³/6
+// multiply-adds, a third of a dense triangular solve against the identity.
+double traceOfInverse(const Eigen::MatrixXd& llt) {
+  const int n = static_cast<int>(llt.rows());
+  std::vector<double> x(static_cast<std::size_t>(n));
+  double trace = 0.0;
+  for (int j = 0; j < n; ++j) {
+    std::fill(x.begin() + j, x.end(), 0.0);
+    x[j] = 1.0;
+    for (int k = j; k < n; ++k) {
+      const double* col = llt.data() + static_cast<std::ptrdiff_t>(k) * n;
+      const double xk = x[k] / col[k];
+      x[k] = xk;
+      trace += xk * xk;
+      for (int i = k + 1; i < n; ++i) x[i] -= col[i] * xk;
+    }
+  }
+  return trace;
+}
+}  // namespace
 
 MarginalizationResult marginalize(const FactorGraph& graph, const Values& values,
                                   const std::vector<FactorHandle>& handles,
@@ -78,9 +103,7 @@ MarginalizationResult marginalize(const FactorGraph& graph, const Values& values
     bool inverted = false;
     Eigen::LLT<Eigen::MatrixXd> llt(Hsym);
     if (llt.info() == Eigen::Success) {
-      Eigen::MatrixXd Linv = Eigen::MatrixXd::Identity(nm, nm);
-      llt.matrixL().solveInPlace(Linv);
-      const double trace_inv = Linv.squaredNorm();
+      const double trace_inv = traceOfInverse(llt.matrixLLT());
       if (std::isfinite(trace_inv) && trace_inv > 0.0 && 1.0 / trace_inv > 10.0 * eigenvalue_tolerance * Hsym.norm()) {
         llt.solveInPlace(T);
         inverted = true;
@@ -102,21 +125,41 @@ MarginalizationResult marginalize(const FactorGraph& graph, const Values& values
   }
   result.hessian = 0.5 * (result.hessian + result.hessian.transpose());
 
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(result.hessian);
-  const double tol = eigenvalue_tolerance * std::max(eig.eigenvalues().maxCoeff(), 0.0);
-  std::vector<int> keep;
-  for (int i = 0; i < eig.eigenvalues().size(); ++i)
-    if (eig.eigenvalues()[i] > tol) keep.push_back(i);
-  result.dropped_directions = static_cast<int>(eig.eigenvalues().size() - keep.size());
-  Eigen::MatrixXd R(keep.size(), s_cols.size());
-  Eigen::VectorXd r0(keep.size());
-  for (std::size_t i = 0; i < keep.size(); ++i) {
-    const double l = eig.eigenvalues()[keep[i]];
-    const Eigen::VectorXd v = eig.eigenvectors().col(keep[i]);
-    R.row(i) = std::sqrt(l) * v.transpose();
-    r0[i] = v.dot(result.gradient) / std::sqrt(l);
+  // The prior's square root. When H_S* is certified to have no eigenvalue below the tolerance
+  // (the test of H_MM above), its Cholesky factor H_S* = L Lᵀ gives R = Lᵀ, r0 = L⁻¹ g_S*: the
+  // same ½|r0 + R δ|² as the eigen form (RᵀR = H_S*, Rᵀr0 = g_S*) for ≈ ns³/3 flops instead of
+  // ≈ 9 ns³ (with the GNSS error states ns ≈ 130: the eigen-decomposition was 40 % of a
+  // marginalization). Otherwise the eigen form, dropping the uninformative directions.
+  Eigen::MatrixXd R;
+  Eigen::VectorXd r0;
+  {
+    Eigen::LLT<Eigen::MatrixXd> llt(result.hessian);
+    if (llt.info() == Eigen::Success) {
+      const double trace_inv = traceOfInverse(llt.matrixLLT());
+      if (std::isfinite(trace_inv) && trace_inv > 0.0 &&
+          1.0 / trace_inv > 10.0 * eigenvalue_tolerance * result.hessian.norm()) {
+        R = llt.matrixU();
+        r0 = llt.matrixL().solve(result.gradient);
+      }
+    }
   }
-  if (keep.empty()) return result;
+  if (R.size() == 0) {
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(result.hessian);
+    const double tol = eigenvalue_tolerance * std::max(eig.eigenvalues().maxCoeff(), 0.0);
+    std::vector<int> keep;
+    for (int i = 0; i < eig.eigenvalues().size(); ++i)
+      if (eig.eigenvalues()[i] > tol) keep.push_back(i);
+    result.dropped_directions = static_cast<int>(eig.eigenvalues().size() - keep.size());
+    if (keep.empty()) return result;
+    R.resize(static_cast<Eigen::Index>(keep.size()), ns);
+    r0.resize(static_cast<Eigen::Index>(keep.size()));
+    for (std::size_t i = 0; i < keep.size(); ++i) {
+      const double l = eig.eigenvalues()[keep[i]];
+      const Eigen::VectorXd v = eig.eigenvectors().col(keep[i]);
+      R.row(static_cast<Eigen::Index>(i)) = std::sqrt(l) * v.transpose();
+      r0[static_cast<Eigen::Index>(i)] = v.dot(result.gradient) / std::sqrt(l);
+    }
+  }
   result.prior = std::make_shared<LinearPriorFactor>(kept, values, R, r0);
   return result;
 }

@@ -17,19 +17,27 @@ SparseLinearSystem::SparseLinearSystem(const FactorGraph& graph, const Values& v
 }
 
 void SparseLinearSystem::build(const Values& values) {
-  // Blocks: every key a factor references, in increasing key order.
+  // Everything is held in flat arrays with start indices (compressed rows): a vector per factor
+  // and per block made a fresh system cost ~6000 allocations, a third of building it.
+  const std::size_t nf = handles_.size();
   std::vector<const Factor*> factors;
-  factors.reserve(handles_.size());
+  factors.reserve(nf);
   for (FactorHandle h : handles_) factors.push_back(graph_->at(h).get());
-  // (distinct keys first through the hash map, then only those sorted: the factors list each
-  // state many times)
+  // Blocks: every key a factor references, in increasing key order (distinct keys first
+  // through the hash map, then only those sorted: the factors list each state many times).
   std::unordered_map<Key, int> index;
   index.reserve(2 * values.size() + 16);
-  for (const Factor* f : factors)
+  std::size_t total_keys = 0;
+  for (const Factor* f : factors) {
+    total_keys += f->keys().size();
     for (Key k : f->keys())
       if (index.emplace(k, -1).second) keys_.push_back(k);
+  }
   std::sort(keys_.begin(), keys_.end());
-  for (int b = 0; b < numBlocks(); ++b) {
+  const int nb = numBlocks();
+  block_dim_.reserve(nb);
+  block_offset_.reserve(nb);
+  for (int b = 0; b < nb; ++b) {
     if (!values.exists(keys_[b]))
       throw std::invalid_argument("SparseLinearSystem: a factor references " +
                                   keyToString(keys_[b]) + ", which has no value");
@@ -37,58 +45,84 @@ void SparseLinearSystem::build(const Values& values) {
     block_dim_.push_back(values.dim(keys_[b]));
     block_offset_.push_back(dimension_);
     dimension_ += block_dim_.back();
-    column_block_.insert(column_block_.end(), block_dim_.back(), b);
   }
+  column_block_.reserve(dimension_);
+  for (int b = 0; b < nb; ++b) column_block_.insert(column_block_.end(), block_dim_[b], b);
 
-  // Row bookkeeping, and the factors touching each block.
-  std::vector<std::vector<std::pair<int, int>>> touching(keys_.size());  // (factor, key index)
-  std::vector<int> stamp(keys_.size(), -1);
-  layouts_.resize(factors.size());
-  factor_row_offset_.reserve(factors.size());
-  for (std::size_t i = 0; i < factors.size(); ++i) {
+  // The blocks of each factor, its rows, and how many factors touch each block.
+  factor_block_begin_.assign(nf + 1, 0);
+  factor_blocks_.resize(total_keys);
+  factor_row_offset_.reserve(nf);
+  std::vector<int> stamp(nb, -1), touch_begin(nb + 1, 0);
+  int total_pairs = 0, total_rows = 0;
+  for (std::size_t i = 0; i < nf; ++i) total_rows += factors[i]->dim();
+  row_info_.reserve(total_rows);
+  for (std::size_t i = 0; i < nf; ++i) {
     const Factor& f = *factors[i];
-    FactorLayout& layout = layouts_[i];
-    layout.blocks.reserve(f.keys().size());
-    for (Key k : f.keys()) {
-      const int blk = index.at(k);
+    const int begin = factor_block_begin_[i];
+    const int n = static_cast<int>(f.keys().size());
+    for (int a = 0; a < n; ++a) {
+      const int blk = index.at(f.keys()[a]);
       if (stamp[blk] == static_cast<int>(i))
         throw std::invalid_argument("SparseLinearSystem: a factor lists a key twice");
       stamp[blk] = static_cast<int>(i);
-      touching[blk].emplace_back(static_cast<int>(i), static_cast<int>(layout.blocks.size()));
-      layout.blocks.push_back(blk);
+      factor_blocks_[begin + a] = blk;
+      ++touch_begin[blk + 1];
     }
+    factor_block_begin_[i + 1] = begin + n;
+    total_pairs += n * n;
     factor_row_offset_.push_back(rows_);
     for (int r = 0; r < f.dim(); ++r) row_info_.push_back(f.row(r));
     rows_ += f.dim();
   }
+  // The factors touching each block, as (factor, position of the block among its keys).
+  for (int b = 0; b < nb; ++b) touch_begin[b + 1] += touch_begin[b];
+  std::vector<std::pair<int, int>> touching(total_keys);
+  {
+    std::vector<int> cursor(touch_begin.begin(), touch_begin.end() - 1);
+    for (std::size_t i = 0; i < nf; ++i)
+      for (int a = factor_block_begin_[i]; a < factor_block_begin_[i + 1]; ++a)
+        touching[cursor[factor_blocks_[a]]++] = {static_cast<int>(i), a - factor_block_begin_[i]};
+  }
   // Block adjacency: each neighbour once (marked), then sorted (a sort of the distinct
   // neighbours only: the yaw and the shared clock and atmosphere blocks are in hundreds of factors).
-  block_neighbors_.assign(keys_.size(), {});
+  neighbor_begin_.assign(nb + 1, 0);
+  neighbors_.clear();
   std::fill(stamp.begin(), stamp.end(), -1);
-  for (int c = 0; c < numBlocks(); ++c) {
+  for (int c = 0; c < nb; ++c) {
     stamp[c] = c;
-    std::vector<int>& n = block_neighbors_[c];
-    for (const auto& [i, b] : touching[c])
-      for (int blk : layouts_[i].blocks)
+    const std::size_t first = neighbors_.size();
+    for (int t = touch_begin[c]; t < touch_begin[c + 1]; ++t) {
+      const int i = touching[t].first;
+      for (int a = factor_block_begin_[i]; a < factor_block_begin_[i + 1]; ++a) {
+        const int blk = factor_blocks_[a];
         if (stamp[blk] != c) {
           stamp[blk] = c;
-          n.push_back(blk);
+          neighbors_.push_back(blk);
         }
-    std::sort(n.begin(), n.end());
+      }
+    }
+    std::sort(neighbors_.begin() + static_cast<std::ptrdiff_t>(first), neighbors_.end());
+    neighbor_begin_[c + 1] = static_cast<int>(neighbors_.size());
   }
 
   // Column pattern of the upper triangle: in a column of block c, the rows of each neighbour
-  // r < c (in increasing r), then the diagonal block's rows up to the diagonal.
-  std::vector<std::vector<std::pair<int, int>>> upper_offsets(keys_.size());  // (r, offset)
+  // r < c (in increasing r), then the diagonal block's rows up to the diagonal. upper[u] for
+  // u in [upper_begin[c], upper_begin[c + 1]) holds (r, the offset of r's rows in the column).
+  std::vector<int> upper_begin(nb + 1, 0);
+  std::vector<std::pair<int, int>> upper;
+  upper.reserve(neighbors_.size() / 2 + nb);
   col_ptr_.assign(dimension_ + 1, 0);
-  for (int c = 0; c < numBlocks(); ++c) {
+  for (int c = 0; c < nb; ++c) {
     int offset = 0;
-    for (int r : block_neighbors_[c]) {
+    for (int q = neighbor_begin_[c]; q < neighbor_begin_[c + 1]; ++q) {
+      const int r = neighbors_[q];
       if (r >= c) break;
-      upper_offsets[c].emplace_back(r, offset);
+      upper.emplace_back(r, offset);
       offset += block_dim_[r];
     }
-    upper_offsets[c].emplace_back(c, offset);  // the diagonal block
+    upper.emplace_back(c, offset);  // the diagonal block
+    upper_begin[c + 1] = static_cast<int>(upper.size());
     for (int jj = 0; jj < block_dim_[c]; ++jj) {
       const int j = block_offset_[c] + jj;
       col_ptr_[j + 1] = col_ptr_[j] + offset + jj + 1;
@@ -96,11 +130,12 @@ void SparseLinearSystem::build(const Values& values) {
   }
   row_idx_.resize(col_ptr_.back());
   diag_pos_.resize(dimension_);
-  for (int c = 0; c < numBlocks(); ++c) {
+  for (int c = 0; c < nb; ++c) {
     for (int jj = 0; jj < block_dim_[c]; ++jj) {
       const int j = block_offset_[c] + jj;
       int p = col_ptr_[j];
-      for (const auto& [r, offset] : upper_offsets[c]) {
+      for (int u = upper_begin[c]; u < upper_begin[c + 1]; ++u) {
+        const auto [r, offset] = upper[u];
         const int n = (r == c) ? jj + 1 : block_dim_[r];
         for (int ii = 0; ii < n; ++ii) row_idx_[p++] = block_offset_[r] + ii;
       }
@@ -111,21 +146,34 @@ void SparseLinearSystem::build(const Values& values) {
   // every factor key pair (a, b) with block[b] = c reads its offset there (one pass over the
   // factors touching c instead of a binary search per pair: the yaw and the clock blocks meet
   // hundreds of blocks).
-  for (FactorLayout& layout : layouts_) layout.pair_offsets.assign(layout.blocks.size() * layout.blocks.size(), -1);
-  std::vector<int> start(keys_.size(), -1);
-  for (int c = 0; c < numBlocks(); ++c) {
-    for (const auto& [r, offset] : upper_offsets[c]) start[r] = offset;
-    for (const auto& [i, b] : touching[c]) {
-      FactorLayout& layout = layouts_[i];
-      const int n = static_cast<int>(layout.blocks.size());
+  pair_offset_begin_.assign(nf + 1, 0);
+  for (std::size_t i = 0; i < nf; ++i) {
+    const int n = factor_block_begin_[i + 1] - factor_block_begin_[i];
+    pair_offset_begin_[i + 1] = pair_offset_begin_[i] + n * n;
+  }
+  pair_offsets_.assign(total_pairs, -1);
+  std::vector<int> start(nb, -1);
+  for (int c = 0; c < nb; ++c) {
+    for (int u = upper_begin[c]; u < upper_begin[c + 1]; ++u) start[upper[u].first] = upper[u].second;
+    for (int t = touch_begin[c]; t < touch_begin[c + 1]; ++t) {
+      const auto [i, b] = touching[t];
+      const int* blocks = factor_blocks_.data() + factor_block_begin_[i];
+      const int n = factor_block_begin_[i + 1] - factor_block_begin_[i];
+      int* pairs = pair_offsets_.data() + pair_offset_begin_[i];
       for (int a = 0; a < n; ++a)
-        if (layout.blocks[a] <= c) layout.pair_offsets[a * n + b] = start[layout.blocks[a]];
+        if (blocks[a] <= c) pairs[a * n + b] = start[blocks[a]];
     }
-    for (const auto& [r, offset] : upper_offsets[c]) start[r] = -1;
+    for (int u = upper_begin[c]; u < upper_begin[c + 1]; ++u) start[upper[u].first] = -1;
   }
   hessian_.assign(row_idx_.size(), 0.0);
   gradient_ = Eigen::VectorXd::Zero(dimension_);
-  linearized_.resize(factors.size());
+  linearized_.resize(nf);
+}
+
+SparseLinearSystem::FactorLayout SparseLinearSystem::layout(std::size_t i) const {
+  const int n = factor_block_begin_[i + 1] - factor_block_begin_[i];
+  return FactorLayout{std::span<const int>(factor_blocks_.data() + factor_block_begin_[i], n),
+                      std::span<const int>(pair_offsets_.data() + pair_offset_begin_[i], static_cast<std::size_t>(n) * n)};
 }
 
 int SparseLinearSystem::blockIndex(Key key) const {
@@ -136,8 +184,8 @@ int SparseLinearSystem::blockIndex(Key key) const {
 }
 
 bool SparseLinearSystem::sameStructure(const SparseLinearSystem& other) const {
-  return keys_ == other.keys_ && block_dim_ == other.block_dim_ &&
-         block_neighbors_ == other.block_neighbors_;
+  return keys_ == other.keys_ && block_dim_ == other.block_dim_ && neighbor_begin_ == other.neighbor_begin_ &&
+         neighbors_ == other.neighbors_;
 }
 
 void SparseLinearSystem::linearize(const Values& values) {
@@ -145,7 +193,7 @@ void SparseLinearSystem::linearize(const Values& values) {
   gradient_.setZero();
   cost_ = 0.0;
   invalid_.clear();
-  for (std::size_t i = 0; i < layouts_.size(); ++i) {
+  for (std::size_t i = 0; i < handles_.size(); ++i) {
     const Factor& f = *graph_->at(handles_[i]);
     LinearizedFactor& lin = linearized_[i];
     if (!f.linearize(values, lin)) {
@@ -163,7 +211,7 @@ void SparseLinearSystem::linearize(const Values& values) {
 }
 
 void SparseLinearSystem::accumulate(std::size_t i, const LinearizedFactor& lin) {
-  const FactorLayout& layout = layouts_[i];
+  const FactorLayout layout = this->layout(i);
   const int n = static_cast<int>(layout.blocks.size());
   const int m = static_cast<int>(lin.b.size());
   int w = 0;
@@ -181,8 +229,9 @@ void SparseLinearSystem::accumulate(std::size_t i, const LinearizedFactor& lin) 
     }
     return;
   }
-  // Large factors (the marginalization's dense prior, ~70 rows on ~70 columns): the blocks side
-  // by side, Ā = [A_0 … A_{n−1}] (m × w), one blocked product G = ĀᵀĀ and ḡ = Āᵀb, scattered
+  // Large factors (the marginalization's dense prior, ~70-130 rows on as many columns): the
+  // blocks side by side, Ā = [A_0 … A_{n−1}] (m × w), one blocked product G = ĀᵀĀ (or the
+  // factor's own constant Gram matrix: the prior's R never changes) and ḡ = Āᵀb, scattered
   // block by block into H's upper triangle and g.
   local_offset_.resize(n);
   w = 0;
@@ -196,7 +245,11 @@ void SparseLinearSystem::accumulate(std::size_t i, const LinearizedFactor& lin) 
   Eigen::Map<Eigen::MatrixXd> G(gram_.data(), w, w);
   Eigen::Map<Eigen::VectorXd> g(gram_.data() + static_cast<std::size_t>(w) * w, w);
   for (int a = 0; a < n; ++a) A.middleCols(local_offset_[a], lin.A[a].cols()) = lin.A[a];
-  G.noalias() = A.transpose() * A;
+  const Factor& factor = *graph_->at(handles_[i]);
+  const Eigen::MatrixXd* constant_gram = factor.robustLoss() == nullptr ? factor.constantGram() : nullptr;
+  const bool use_constant = constant_gram != nullptr && constant_gram->rows() == w && constant_gram->cols() == w;
+  if (!use_constant) G.noalias() = A.transpose() * A;
+  const double* gram = use_constant ? constant_gram->data() : G.data();
   g.noalias() = A.transpose() * lin.b;
   for (int a = 0; a < n; ++a) {
     const int r = layout.blocks[a];
@@ -207,7 +260,7 @@ void SparseLinearSystem::accumulate(std::size_t i, const LinearizedFactor& lin) 
       const int c = layout.blocks[b];
       for (int jj = 0; jj < block_dim_[c]; ++jj) {
         double* column = hessian_.data() + col_ptr_[block_offset_[c] + jj] + offset;
-        const double* gcol = G.data() + static_cast<std::size_t>(local_offset_[b] + jj) * w + local_offset_[a];
+        const double* gcol = gram + static_cast<std::size_t>(local_offset_[b] + jj) * w + local_offset_[a];
         const int n_rows = (r == c) ? jj + 1 : block_dim_[r];
         for (int ii = 0; ii < n_rows; ++ii) column[ii] += gcol[ii];
       }
@@ -291,13 +344,14 @@ inline void blockTransposeTimes(const double* A, int m, int d, const double* y, 
 Eigen::VectorXd SparseLinearSystem::applyJacobian(const Eigen::VectorXd& x) const {
   if (x.size() != dimension_) throw std::invalid_argument("SparseLinearSystem::applyJacobian: x has the wrong size");
   Eigen::VectorXd y = Eigen::VectorXd::Zero(rows_);
-  for (std::size_t i = 0; i < layouts_.size(); ++i) {
+  for (std::size_t i = 0; i < handles_.size(); ++i) {
     const LinearizedFactor& lin = linearized_[i];
     if (!lin.valid) continue;
     const int m = static_cast<int>(lin.b.size());
     double* yi = y.data() + factor_row_offset_[i];
-    for (std::size_t a = 0; a < layouts_[i].blocks.size(); ++a) {
-      const int blk = layouts_[i].blocks[a];
+    const FactorLayout fl = layout(i);
+    for (std::size_t a = 0; a < fl.blocks.size(); ++a) {
+      const int blk = fl.blocks[a];
       blockTimes(lin.A[a].data(), m, block_dim_[blk], x.data() + block_offset_[blk], yi);
     }
   }
@@ -309,12 +363,13 @@ Eigen::MatrixXd SparseLinearSystem::applyJacobianToColumns(const Eigen::MatrixXd
     throw std::invalid_argument("SparseLinearSystem::applyJacobianToColumns: X must have dimension() rows");
   const Eigen::Index k = X.cols();
   Eigen::MatrixXd Y = Eigen::MatrixXd::Zero(rows_, k);
-  for (std::size_t i = 0; i < layouts_.size(); ++i) {
+  for (std::size_t i = 0; i < handles_.size(); ++i) {
     const LinearizedFactor& lin = linearized_[i];
     if (!lin.valid) continue;
     const int m = static_cast<int>(lin.b.size());
-    for (std::size_t a = 0; a < layouts_[i].blocks.size(); ++a) {
-      const int blk = layouts_[i].blocks[a];
+    const FactorLayout fl = layout(i);
+    for (std::size_t a = 0; a < fl.blocks.size(); ++a) {
+      const int blk = fl.blocks[a];
       for (Eigen::Index j = 0; j < k; ++j)
         blockTimes(lin.A[a].data(), m, block_dim_[blk], X.col(j).data() + block_offset_[blk],
                    Y.col(j).data() + factor_row_offset_[i]);
@@ -326,13 +381,14 @@ Eigen::MatrixXd SparseLinearSystem::applyJacobianToColumns(const Eigen::MatrixXd
 Eigen::VectorXd SparseLinearSystem::applyJacobianTranspose(const Eigen::VectorXd& y) const {
   if (y.size() != rows_) throw std::invalid_argument("SparseLinearSystem::applyJacobianTranspose: y has the wrong size");
   Eigen::VectorXd x = Eigen::VectorXd::Zero(dimension_);
-  for (std::size_t i = 0; i < layouts_.size(); ++i) {
+  for (std::size_t i = 0; i < handles_.size(); ++i) {
     const LinearizedFactor& lin = linearized_[i];
     if (!lin.valid) continue;
     const int m = static_cast<int>(lin.b.size());
     const double* yi = y.data() + factor_row_offset_[i];
-    for (std::size_t a = 0; a < layouts_[i].blocks.size(); ++a) {
-      const int blk = layouts_[i].blocks[a];
+    const FactorLayout fl = layout(i);
+    for (std::size_t a = 0; a < fl.blocks.size(); ++a) {
+      const int blk = fl.blocks[a];
       blockTransposeTimes(lin.A[a].data(), m, block_dim_[blk], yi, x.data() + block_offset_[blk]);
     }
   }
@@ -341,18 +397,19 @@ Eigen::VectorXd SparseLinearSystem::applyJacobianTranspose(const Eigen::VectorXd
 
 Eigen::VectorXd SparseLinearSystem::whitenedErrors() const {
   Eigen::VectorXd b = Eigen::VectorXd::Zero(rows_);
-  for (std::size_t i = 0; i < layouts_.size(); ++i)
+  for (std::size_t i = 0; i < handles_.size(); ++i)
     if (linearized_[i].valid) b.segment(factor_row_offset_[i], linearized_[i].b.size()) = linearized_[i].b;
   return b;
 }
 
 Eigen::MatrixXd SparseLinearSystem::denseJacobian() const {
   Eigen::MatrixXd A = Eigen::MatrixXd::Zero(rows_, dimension_);
-  for (std::size_t i = 0; i < layouts_.size(); ++i) {
+  for (std::size_t i = 0; i < handles_.size(); ++i) {
     const LinearizedFactor& lin = linearized_[i];
     if (!lin.valid) continue;
-    for (std::size_t a = 0; a < layouts_[i].blocks.size(); ++a) {
-      const int blk = layouts_[i].blocks[a];
+    const FactorLayout fl = layout(i);
+    for (std::size_t a = 0; a < fl.blocks.size(); ++a) {
+      const int blk = fl.blocks[a];
       A.block(factor_row_offset_[i], block_offset_[blk], lin.b.size(), block_dim_[blk]) = lin.A[a];
     }
   }

@@ -6,6 +6,7 @@
 #include <limits>
 #include <set>
 #include <stdexcept>
+#include <typeinfo>
 
 #include <Eigen/Geometry>
 
@@ -433,18 +434,22 @@ void Estimator::marginalizeOldest() {
   // inconsistent with the later relinearized vision factors (χ² of the prior rows 1.0 per row
   // instead of 0.2), the first-estimate problem of VINS. The tracks anchored in k that never
   // reached the window are forgotten too.
+  std::vector<Key> dropped_landmarks;
   for (auto it = tracks_.begin(); it != tracks_.end();) {
     if (it->second.anchor != k) { ++it; continue; }
     if (it->second.in_window) {
-      const Key l = L(static_cast<std::uint64_t>(it->first));
-      for (FactorHandle h : factorsTouching(graph_, {l})) {
-        factor_keyframe_.erase(graph_.at(h).get());
-        graph_.remove(h);
-      }
-      values_.erase(l);
+      dropped_landmarks.push_back(L(static_cast<std::uint64_t>(it->first)));
       --landmarks_in_window_;
     }
     it = tracks_.erase(it);
+  }
+  if (!dropped_landmarks.empty()) {
+    // Their factors in one pass over the graph (a pass per landmark was 5 % of a keyframe).
+    for (FactorHandle h : factorsTouching(graph_, dropped_landmarks)) {
+      factor_keyframe_.erase(graph_.at(h).get());
+      graph_.remove(h);
+    }
+    for (Key l : dropped_landmarks) values_.erase(l);
   }
   std::vector<FactorHandle> handles = factorsTouching(graph_, keys);
   if (!unresolved_fault_blocks_.empty()) {
@@ -653,16 +658,19 @@ OptimizerParams Estimator::optimizerParams() const {
 
 FactorCounts Estimator::countFactors() const {
   FactorCounts c;
+  // By exact type (the estimator creates these classes, none of them derived further): one
+  // typeid a factor instead of a chain of up to nine dynamic_casts (3 % of a keyframe).
   for (const auto& f : graph_.slots()) {
     if (!f) continue;
     const Factor* p = f.get();
-    if (dynamic_cast<const factors::ImuFactor*>(p)) ++c.imu;
-    else if (dynamic_cast<const factors::PseudorangeFactor*>(p) || dynamic_cast<const CorrelatedPseudorangeFactor*>(p)) ++c.pseudorange;
-    else if (dynamic_cast<const GaussMarkovFactor*>(p) || dynamic_cast<const StationaryPriorFactor*>(p)) ++c.gnss_error;
-    else if (dynamic_cast<const factors::DopplerFactor*>(p)) ++c.doppler;
-    else if (dynamic_cast<const factors::ClockBiasFactor*>(p) || dynamic_cast<const factors::ClockDriftFactor*>(p)) ++c.clock;
-    else if (dynamic_cast<const LinearPriorFactor*>(p)) ++c.marginal;
-    else if (dynamic_cast<const ExcludedFactor*>(p)) ++c.excluded;
+    const std::type_info& t = typeid(*p);
+    if (t == typeid(factors::ImuFactor)) ++c.imu;
+    else if (t == typeid(factors::PseudorangeFactor) || t == typeid(CorrelatedPseudorangeFactor)) ++c.pseudorange;
+    else if (t == typeid(GaussMarkovFactor) || t == typeid(StationaryPriorFactor)) ++c.gnss_error;
+    else if (t == typeid(factors::DopplerFactor)) ++c.doppler;
+    else if (t == typeid(factors::ClockBiasFactor) || t == typeid(factors::ClockDriftFactor)) ++c.clock;
+    else if (t == typeid(LinearPriorFactor)) ++c.marginal;
+    else if (t == typeid(ExcludedFactor)) ++c.excluded;
     else if (p->block() == SensorBlock::kVision) ++c.vision;
     else ++c.prior;
   }

@@ -96,39 +96,57 @@ void ImuPreintegration::integrateStep(const ImuSample& s0, const ImuSample& s1) 
   const Eigen::Matrix3d A_theta = -0.5 * (R0 * skew(a0) + R1 * skew(a1) * dRt);
   const Eigen::Matrix3d R_bar = 0.5 * (R0 + R1);
   const Eigen::Matrix3d A_bg = 0.5 * R1 * skew(a1) * Jr * dt;
-  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
 
-  Matrix15 F = Matrix15::Identity();
-  F.block<3, 3>(0, 3) = I * dt;
-  F.block<3, 3>(0, 6) = 0.5 * dt * dt * A_theta;
-  F.block<3, 3>(0, 9) = -0.5 * dt * dt * R_bar;
-  F.block<3, 3>(0, 12) = 0.5 * dt * dt * A_bg;
-  F.block<3, 3>(3, 6) = dt * A_theta;
-  F.block<3, 3>(3, 9) = -dt * R_bar;
-  F.block<3, 3>(3, 12) = dt * A_bg;
-  F.block<3, 3>(6, 6) = dRt;
-  F.block<3, 3>(6, 12) = -Jr * dt;
+  // F = I except in the α, β, θ rows (indices α 0, β 3, θ 6, b_a 9, b_g 12):
+  //   α: [I, δt I, ½δt² A_θ, −½δt² R̄, ½δt² A_bg],  β: [0, I, δt A_θ, −δt R̄, δt A_bg],
+  //   θ: [0, 0, ΔR_kᵀ, 0, −J_r δt],
+  // and the noise input G (columns n_a, n_g, n_ba, n_bg) is nonzero in the α, β, θ rows for
+  // n_a, n_g and the identity for the bias walks. P ← F P Fᵀ + G Q Gᵀ and J ← F J are formed
+  // block by block from these (a dense 15 × 15 product costs 10× the arithmetic, and at this
+  // size Eigen's blocked GEMM adds its packing on top: 49 k instructions a step before).
+  const Eigen::Matrix3d F_a_th = 0.5 * dt * dt * A_theta, F_a_ba = -0.5 * dt * dt * R_bar,
+                        F_a_bg = 0.5 * dt * dt * A_bg;
+  const Eigen::Matrix3d F_b_th = dt * A_theta, F_b_ba = -dt * R_bar, F_b_bg = dt * A_bg;
+  const Eigen::Matrix3d F_th_bg = -Jr * dt;
+  // Rows α, β, θ of F X (the other rows of F X are those of X).
+  auto leftMultiplyRows = [&](const Matrix15& X, Matrix15& out) {
+    out.middleRows<3>(0) = X.middleRows<3>(0) + dt * X.middleRows<3>(3) + F_a_th.lazyProduct(X.middleRows<3>(6)) +
+                           F_a_ba.lazyProduct(X.middleRows<3>(9)) + F_a_bg.lazyProduct(X.middleRows<3>(12));
+    out.middleRows<3>(3) = X.middleRows<3>(3) + F_b_th.lazyProduct(X.middleRows<3>(6)) +
+                           F_b_ba.lazyProduct(X.middleRows<3>(9)) + F_b_bg.lazyProduct(X.middleRows<3>(12));
+    out.middleRows<3>(6) = dRt.lazyProduct(X.middleRows<3>(6)) + F_th_bg.lazyProduct(X.middleRows<3>(12));
+    out.bottomRows<6>() = X.bottomRows<6>();
+  };
+  Matrix15 FP, P;
+  leftMultiplyRows(cov_, FP);
+  // (F P) Fᵀ: columns α, β, θ combine the columns of F P; the bias columns are those of F P.
+  P.middleCols<3>(0) = FP.middleCols<3>(0) + dt * FP.middleCols<3>(3) + FP.middleCols<3>(6).lazyProduct(F_a_th.transpose()) +
+                       FP.middleCols<3>(9).lazyProduct(F_a_ba.transpose()) +
+                       FP.middleCols<3>(12).lazyProduct(F_a_bg.transpose());
+  P.middleCols<3>(3) = FP.middleCols<3>(3) + FP.middleCols<3>(6).lazyProduct(F_b_th.transpose()) +
+                       FP.middleCols<3>(9).lazyProduct(F_b_ba.transpose()) +
+                       FP.middleCols<3>(12).lazyProduct(F_b_bg.transpose());
+  P.middleCols<3>(6) = FP.middleCols<3>(6).lazyProduct(dRt.transpose()) + FP.middleCols<3>(12).lazyProduct(F_th_bg.transpose());
+  P.rightCols<6>() = FP.rightCols<6>();
 
-  Eigen::Matrix<double, 15, 12> G = Eigen::Matrix<double, 15, 12>::Zero();
-  G.block<3, 3>(0, 0) = -0.5 * dt * dt * R_bar;
-  G.block<3, 3>(0, 3) = 0.5 * dt * dt * A_bg;
-  G.block<3, 3>(3, 0) = -dt * R_bar;
-  G.block<3, 3>(3, 3) = dt * A_bg;
-  G.block<3, 3>(6, 3) = -Jr * dt;
-  G.block<3, 3>(9, 6) = I;
-  G.block<3, 3>(12, 9) = I;
-
-  // Continuous densities → discrete: white noise σ²/δt per sample, random walk σ² δt.
+  // G Q Gᵀ, Q = diag(q_a I, q_g I, q_ba I, q_bg I) (continuous densities → discrete: white
+  // noise σ²/δt per sample, random walk σ² δt): U, V the n_a and n_g columns of G's α β θ rows.
   const ImuParams& p = *params_;
-  Eigen::Matrix<double, 12, 1> q;
-  q << Eigen::Vector3d::Constant(p.accel_noise_density * p.accel_noise_density / dt),
-      Eigen::Vector3d::Constant(p.gyro_noise_density * p.gyro_noise_density / dt),
-      Eigen::Vector3d::Constant(p.accel_random_walk * p.accel_random_walk * dt),
-      Eigen::Vector3d::Constant(p.gyro_random_walk * p.gyro_random_walk * dt);
+  const double q_a = p.accel_noise_density * p.accel_noise_density / dt;
+  const double q_g = p.gyro_noise_density * p.gyro_noise_density / dt;
+  const double q_ba = p.accel_random_walk * p.accel_random_walk * dt;
+  const double q_bg = p.gyro_random_walk * p.gyro_random_walk * dt;
+  Eigen::Matrix<double, 9, 3> U, V;
+  U << F_a_ba, F_b_ba, Eigen::Matrix3d::Zero();
+  V << F_a_bg, F_b_bg, F_th_bg;
+  P.topLeftCorner<9, 9>() += q_a * U.lazyProduct(U.transpose()) + q_g * V.lazyProduct(V.transpose());
+  P.diagonal().segment<3>(9).array() += q_ba;
+  P.diagonal().segment<3>(12).array() += q_bg;
+  cov_ = 0.5 * (P + P.transpose());
 
-  cov_ = F * cov_ * F.transpose() + G * q.asDiagonal() * G.transpose();
-  cov_ = 0.5 * (cov_ + cov_.transpose()).eval();
-  jac_ = F * jac_;
+  Matrix15 FJ;
+  leftMultiplyRows(jac_, FJ);
+  jac_ = FJ;
 
   alpha_ += beta_ * dt + 0.5 * acc * dt * dt;
   beta_ += acc * dt;

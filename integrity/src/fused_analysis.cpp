@@ -166,7 +166,7 @@ void FusedAnalysis::effectsInto(const FaultDirection* faults, std::size_t count,
         const LinearizedFactor& lin = sys.linearizedFactor(fi);
         const int lr = r - sys.factorRowOffset(fi);
         const double v = f.values[static_cast<Eigen::Index>(i)];
-        const std::vector<int>& blocks = sys.factorBlocks(fi);
+        const std::span<const int> blocks = sys.factorBlocks(fi);
         for (std::size_t a = 0; a < blocks.size(); ++a) {
           const int off = sys.blockOffset(blocks[a]);
           for (int c = 0; c < sys.blockDim(blocks[a]); ++c) Xt(j, off + c) += v * lin.A[a](lr, c);
@@ -191,7 +191,7 @@ void FusedAnalysis::effectsInto(const FaultDirection* faults, std::size_t count,
     for (int fi : ts.factors) {
       while (next != corrections.end() && next->factor < fi) ++next;
       const LinearizedFactor& lin = sys.linearizedFactor(fi);
-      const std::vector<int>& blocks = sys.factorBlocks(fi);
+      const std::span<const int> blocks = sys.factorBlocks(fi);
       const int mf = static_cast<int>(lin.b.size());
       Y.assign(static_cast<std::size_t>(mf) * ks, 0.0);
       // Y(:, lr) = Σ_a Σ_c A_a(lr, c) X(:, off_a + c): the factor's rows of A X.

@@ -11,6 +11,7 @@
 
 #include "core_test_problems.h"
 #include "imgiv/core/cholmod_factorization.h"
+#include "imgiv/core/linear_prior_factor.h"
 #include "imgiv/core/marginals.h"
 #include "imgiv/core/nonlinear_optimizer.h"
 #include "imgiv/core/sparse_linear_system.h"
@@ -65,6 +66,31 @@ TEST(EpochSpeedups, LargeFactorsAssembleAsDenseAtA) {
   p.graph.emplace<LinearFactor>(keys, A, randomMatrix(rng, 40, 1).col(0), NoiseModel::Isotropic(40, 0.7));
   SparseLinearSystem s(p.graph, p.values);
   expectAssemblyIsDenseAtA(s, p.values);
+}
+
+TEST(EpochSpeedups, PriorWithConstantGramAssemblesAsDenseAtA) {
+  // A marginalization prior (LinearPriorFactor: constant R, its Gram RᵀR formed once) on three
+  // keys out of key order, large enough for the blocked path; at its linearization point and
+  // at moved values (b changes, RᵀR does not).
+  std::mt19937 rng(11);
+  RandomProblem p = makeVioShapedProblem(12, 30, 4);
+  const std::vector<Key> keys{p.states[7], p.states[1], p.states[4]};
+  int w = 0;
+  for (Key k : keys) w += p.values.dim(k);
+  const Eigen::MatrixXd R = randomMatrix(rng, w, w);
+  auto prior = std::make_shared<LinearPriorFactor>(keys, p.values, R, randomMatrix(rng, w, 1).col(0));
+  ASSERT_NE(prior->constantGram(), nullptr);
+  p.graph.add(prior);
+  SparseLinearSystem s(p.graph, p.values);
+  expectAssemblyIsDenseAtA(s, p.values);
+  Values moved = p.values;
+  std::normal_distribution<double> normal(0.0, 0.1);
+  for (Key k : keys) {
+    std::vector<double> d(static_cast<std::size_t>(moved.dim(k)));
+    for (double& x : d) x = normal(rng);
+    moved.retractInPlace(k, d.data());
+  }
+  expectAssemblyIsDenseAtA(s, moved);
 }
 
 TEST(EpochSpeedups, SmallFactorsOfOneTwoAndMoreRowsAssembleAsDenseAtA) {

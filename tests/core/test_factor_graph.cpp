@@ -109,3 +109,47 @@ TEST(Values, SortedStorageAfterInsertsAndErases) {
   std::vector<Key> keys = v.keys();
   EXPECT_TRUE(std::is_sorted(keys.begin(), keys.end()));
 }
+
+// Assignment copies into the variables already held when the keys and types are the same, and
+// falls back to a fresh copy otherwise; either way the two stay independent.
+TEST(Values, AssignmentReusesOrReplacesTheVariables) {
+  Values a, b;
+  for (int i = 0; i < 5; ++i) {
+    a.insert(Symbol('x', i), static_cast<double>(i));
+    a.insert(Symbol('r', i), Rot3::Exp(Eigen::Vector3d(0.1 * i, 0.0, 0.2)));
+    b.insert(Symbol('x', i), -1.0);
+    b.insert(Symbol('r', i), Rot3::Identity());
+  }
+  b = a;  // same layout
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_EQ(b.at<double>(Symbol('x', i)), i);
+    EXPECT_TRUE(b.at<Rot3>(Symbol('r', i)).matrix().isApprox(a.at<Rot3>(Symbol('r', i)).matrix(), 0.0));
+  }
+  b.update(Symbol('x', 2), 20.0);
+  EXPECT_EQ(a.at<double>(Symbol('x', 2)), 2.0);
+
+  Values c;
+  c.insert(Symbol('x', 0), Eigen::Vector2d(1.0, 2.0).eval());  // same key, another type
+  for (int i = 1; i < 5; ++i) c.insert(Symbol('x', i), 0.0);
+  for (int i = 0; i < 5; ++i) c.insert(Symbol('r', i), Rot3::Identity());
+  c = a;
+  EXPECT_EQ(c.at<double>(Symbol('x', 0)), 0.0);
+  EXPECT_THROW(c.at<Eigen::Vector2d>(Symbol('x', 0)), ValuesError);
+  Values d;
+  d.insert(Symbol('y', 0), 1.0);
+  d = a;  // other keys
+  EXPECT_FALSE(d.exists(Symbol('y', 0)));
+  EXPECT_EQ(d.keys(), a.keys());
+}
+
+TEST(Values, SubsetCopiesOnlyTheGivenKeys) {
+  Values v;
+  for (int i = 0; i < 6; ++i) v.insert(Symbol('x', i), static_cast<double>(i));
+  Values s = v.subset({Symbol('x', 4), Symbol('x', 1)});
+  EXPECT_EQ(s.keys(), (std::vector<Key>{Symbol('x', 1), Symbol('x', 4)}));
+  EXPECT_EQ(s.at<double>(Symbol('x', 4)), 4.0);
+  s.update(Symbol('x', 4), 40.0);
+  EXPECT_EQ(v.at<double>(Symbol('x', 4)), 4.0);
+  EXPECT_THROW(v.subset({Symbol('x', 9)}), ValuesError);
+  EXPECT_THROW(v.subset({Symbol('x', 1), Symbol('x', 1)}), ValuesError);
+}

@@ -132,3 +132,56 @@ TEST(Marginalization, RankDeficientMarginalBlockUsesThePseudoInverse) {
   EXPECT_LT((result.hessian - Hs).norm(), 1e-9 * Hs.norm());
   EXPECT_LT((result.gradient - gss).norm(), 1e-9 * std::max(1.0, gss.norm()));
 }
+
+// A separator direction without information: w is seen only along its first coordinate, so
+// H_S* has rank 1 and the Cholesky square root's certificate fails; the eigen form drops the
+// two empty directions and still carries H_S*, g_S* (against the dense Schur complement).
+// With full information (the tests above) the prior is the Cholesky factor: square, upper
+// triangular, nothing dropped.
+TEST(Marginalization, UninformativeSeparatorDirectionsAreDropped) {
+  FactorGraph graph;
+  Values values;
+  const Key x = Symbol('x', 0), w = Symbol('w', 0);
+  insertZeroVector(values, x, 3);
+  insertZeroVector(values, w, 3);
+  Eigen::MatrixXd Jw = Eigen::MatrixXd::Zero(2, 3);
+  Jw.col(0) << 1.0, 0.5;
+  graph.emplace<LinearFactor>(std::vector<Key>{x}, std::vector<Eigen::MatrixXd>{Eigen::Matrix3d::Identity() * 2.0},
+                              Eigen::Vector3d(0.1, -0.2, 0.3), NoiseModel::Isotropic(3, 1.0));
+  graph.emplace<LinearFactor>(std::vector<Key>{x, w},
+                              std::vector<Eigen::MatrixXd>{Eigen::MatrixXd::Random(2, 3), Jw},
+                              Eigen::Vector2d(0.4, -0.1), NoiseModel::Isotropic(2, 0.5));
+  const std::vector<FactorHandle> handles = factorsTouching(graph, {x});
+  const MarginalizationResult result = marginalize(graph, values, handles, {x});
+  ASSERT_TRUE(result.prior);
+  EXPECT_EQ(result.dropped_directions, 2);
+  EXPECT_EQ(result.prior->R().rows(), 1);
+
+  SparseLinearSystem sub(graph, values, handles);
+  sub.linearize(values);
+  const Eigen::MatrixXd H = sub.denseHessian();
+  const Eigen::VectorXd g = sub.gradient();
+  const int ox = sub.blockOffset(sub.blockIndex(x)), ow = sub.blockOffset(sub.blockIndex(w));
+  const Eigen::Matrix3d Hxx = H.block<3, 3>(ox, ox), Hwx = H.block<3, 3>(ow, ox), Hww = H.block<3, 3>(ow, ow);
+  const Eigen::Matrix3d Hs = Hww - Hwx * Hxx.inverse() * Hwx.transpose();
+  const Eigen::Vector3d gs = g.segment<3>(ow) - Hwx * Hxx.inverse() * g.segment<3>(ox);
+  const LinearPriorFactor& prior = *result.prior;
+  EXPECT_LT((prior.R().transpose() * prior.R() - Hs).norm(), 1e-10 * Hs.norm());
+  EXPECT_LT((prior.R().transpose() * prior.r0() - gs).norm(), 1e-10 * std::max(1.0, gs.norm()));
+
+  // Full information on w as well: the Cholesky form.
+  graph.emplace<LinearFactor>(std::vector<Key>{w}, std::vector<Eigen::MatrixXd>{Eigen::Matrix3d::Identity()},
+                              Eigen::Vector3d::Zero(), NoiseModel::Isotropic(3, 1.0));
+  graph.emplace<LinearFactor>(std::vector<Key>{x, w},
+                              std::vector<Eigen::MatrixXd>{Eigen::Matrix3d::Identity(), Eigen::Matrix3d::Identity()},
+                              Eigen::Vector3d::Zero(), NoiseModel::Isotropic(3, 1.0));
+  const MarginalizationResult full = marginalize(graph, values, factorsTouching(graph, {x}), {x});
+  ASSERT_TRUE(full.prior);
+  EXPECT_EQ(full.dropped_directions, 0);
+  const Eigen::MatrixXd& R = full.prior->R();
+  ASSERT_EQ(R.rows(), 3);
+  EXPECT_EQ(R.cols(), 3);
+  EXPECT_EQ(R.triangularView<Eigen::StrictlyLower>().toDenseMatrix().norm(), 0.0);
+  EXPECT_LT((R.transpose() * R - full.hessian).norm(), 1e-12 * full.hessian.norm());
+  EXPECT_LT((R.transpose() * full.prior->r0() - full.gradient).norm(), 1e-12 * std::max(1.0, full.gradient.norm()));
+}

@@ -237,6 +237,92 @@ TEST(ImuPreintegration, CovarianceMatchesMonteCarlo) {
 }
 
 namespace {
+Eigen::Matrix3d skew3(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d m;
+  m << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+  return m;
+}
+}  // namespace
+
+// The block-by-block propagation of the covariance and the Jacobian against the dense 15 × 15
+// recursion P ← F P Fᵀ + G Q Gᵀ, J ← F J written out from the mid-point model (header), with
+// the rotations from quaternions and the right Jacobian J_r(φ) = I − (1 − cos θ)/θ² [φ]× +
+// (θ − sin θ)/θ³ [φ]×², on an uneven sample spacing, with a bias.
+TEST(ImuPreintegration, CovarianceAndJacobianMatchTheDenseRecursion) {
+  auto params = euRoCParams();
+  params->accel_noise_density = 0.02;
+  params->gyro_noise_density = 0.005;
+  params->accel_random_walk = 0.05;
+  params->gyro_random_walk = 0.002;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  const Vector6 b_hat = testBias();
+  std::vector<ImuSample> samples;
+  double t = 0.3;
+  for (int k = 0; k < 120; ++k) {
+    samples.push_back(ImuSample{t, Eigen::Vector3d(0.4, -0.3, 9.81) + 2.0 * Eigen::Vector3d(U(rng), U(rng), U(rng)),
+                                1.5 * Eigen::Vector3d(U(rng), U(rng), U(rng))});
+    t += 0.004 + 0.003 * (0.5 + 0.5 * U(rng));
+  }
+  const ImuPreintegration pim = preintegrate(samples, b_hat, params);
+
+  Matrix15 P = Matrix15::Zero(), J = Matrix15::Identity();
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  for (std::size_t k = 1; k < samples.size(); ++k) {
+    const double dt = samples[k].t_s - samples[k - 1].t_s;
+    const Eigen::Vector3d phi = (0.5 * (samples[k - 1].gyr + samples[k].gyr) - b_hat.tail<3>()) * dt;
+    const double th = phi.norm();
+    const Eigen::Matrix3d K = skew3(phi);
+    const Eigen::Matrix3d Jr = I - (1.0 - std::cos(th)) / (th * th) * K + (th - std::sin(th)) / (th * th * th) * K * K;
+    const Eigen::Quaterniond dq(Eigen::AngleAxisd(th, phi / th));
+    const Eigen::Matrix3d R0 = q.toRotationMatrix(), R1 = (q * dq).toRotationMatrix();
+    const Eigen::Matrix3d dRt = dq.toRotationMatrix().transpose();
+    const Eigen::Vector3d a0 = samples[k - 1].acc - b_hat.head<3>(), a1 = samples[k].acc - b_hat.head<3>();
+    const Eigen::Matrix3d A_th = -0.5 * (R0 * skew3(a0) + R1 * skew3(a1) * dRt);
+    const Eigen::Matrix3d Rb = 0.5 * (R0 + R1);
+    const Eigen::Matrix3d A_bg = 0.5 * R1 * skew3(a1) * Jr * dt;
+    Matrix15 F = Matrix15::Identity();
+    F.block<3, 3>(0, 3) = dt * I;
+    F.block<3, 3>(0, 6) = 0.5 * dt * dt * A_th;
+    F.block<3, 3>(0, 9) = -0.5 * dt * dt * Rb;
+    F.block<3, 3>(0, 12) = 0.5 * dt * dt * A_bg;
+    F.block<3, 3>(3, 6) = dt * A_th;
+    F.block<3, 3>(3, 9) = -dt * Rb;
+    F.block<3, 3>(3, 12) = dt * A_bg;
+    F.block<3, 3>(6, 6) = dRt;
+    F.block<3, 3>(6, 12) = -Jr * dt;
+    Eigen::Matrix<double, 15, 12> G = Eigen::Matrix<double, 15, 12>::Zero();
+    G.block<3, 3>(0, 0) = -0.5 * dt * dt * Rb;
+    G.block<3, 3>(0, 3) = 0.5 * dt * dt * A_bg;
+    G.block<3, 3>(3, 0) = -dt * Rb;
+    G.block<3, 3>(3, 3) = dt * A_bg;
+    G.block<3, 3>(6, 3) = -Jr * dt;
+    G.block<3, 3>(9, 6) = I;
+    G.block<3, 3>(12, 9) = I;
+    Eigen::Matrix<double, 12, 1> qd;
+    qd << Eigen::Vector3d::Constant(std::pow(params->accel_noise_density, 2) / dt),
+        Eigen::Vector3d::Constant(std::pow(params->gyro_noise_density, 2) / dt),
+        Eigen::Vector3d::Constant(std::pow(params->accel_random_walk, 2) * dt),
+        Eigen::Vector3d::Constant(std::pow(params->gyro_random_walk, 2) * dt);
+    P = (F * P * F.transpose() + G * qd.asDiagonal() * G.transpose()).eval();
+    J = (F * J).eval();
+    q = (q * dq).normalized();
+  }
+  const double dP = (pim.covariance() - P).cwiseAbs().maxCoeff(), dJ = (pim.jacobian() - J).cwiseAbs().maxCoeff();
+  EXPECT_LE(dP, 1e-11 * P.cwiseAbs().maxCoeff()) << "covariance, max |difference| " << dP;
+  EXPECT_LE(dJ, 1e-11 * J.cwiseAbs().maxCoeff()) << "Jacobian, max |difference| " << dJ;
+  // Every block, not only the largest entries: relative to each block's own size.
+  for (int r = 0; r < 5; ++r)
+    for (int c = 0; c < 5; ++c) {
+      const double scale = std::max(P.block<3, 3>(3 * r, 3 * c).cwiseAbs().maxCoeff(), 1e-300);
+      EXPECT_LE((pim.covariance().block<3, 3>(3 * r, 3 * c) - P.block<3, 3>(3 * r, 3 * c)).cwiseAbs().maxCoeff(),
+                1e-9 * scale + 1e-300)
+          << "covariance block (" << r << ", " << c << ")";
+    }
+}
+
+namespace {
 Eigen::Vector3d randVec(std::mt19937& rng, double scale) {
   std::uniform_real_distribution<double> U(-1.0, 1.0);
   return scale * Eigen::Vector3d(U(rng), U(rng), U(rng));

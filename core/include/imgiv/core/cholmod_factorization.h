@@ -120,7 +120,7 @@ class CholmodFactorization {
   // Structure of the analyzed system, to decide on reuse.
   std::vector<Key> analyzed_keys_;
   std::vector<int> analyzed_dims_;
-  std::vector<std::vector<int>> analyzed_neighbors_;
+  std::vector<int> analyzed_neighbor_pointers_, analyzed_neighbors_;
   std::vector<int> analyzed_groups_;
   // What the present factor is of (factorize() skips the same values of the same system).
   const SparseLinearSystem* factorized_system_ = nullptr;

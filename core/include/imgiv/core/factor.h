@@ -53,6 +53,12 @@ class Factor {
   virtual bool evaluateError(const Values& values, Eigen::Ref<Eigen::VectorXd> error,
                              std::vector<Eigen::MatrixXd>* H) const = 0;
 
+  /// For a factor whose whitened Jacobian Ā = [A_0 … A_{n−1}] (the blocks side by side in the
+  /// order of keys()) does not depend on the values: its Gram matrix ĀᵀĀ, formed once, which
+  /// SparseLinearSystem then adds to H instead of forming it at every linearization (not used
+  /// when the factor has a robust loss). nullptr (the default) otherwise.
+  virtual const Eigen::MatrixXd* constantGram() const { return nullptr; }
+
   /// Whitened, robustly reweighted linearization at values. out is resized only when its
   /// shape differs, so a cached LinearizedFactor is refilled without allocation.
   bool linearize(const Values& values, LinearizedFactor& out) const;

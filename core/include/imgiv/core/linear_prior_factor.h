@@ -22,6 +22,9 @@ class LinearPriorFactor final : public Factor {
   bool evaluateError(const Values& values, Eigen::Ref<Eigen::VectorXd> error,
                      std::vector<Eigen::MatrixXd>* H) const override;
 
+  /// RᵀR (the rows are already whitened and R is constant): H's part from this prior.
+  const Eigen::MatrixXd* constantGram() const override { return &gram_; }
+
   const Eigen::MatrixXd& R() const { return R_; }
   const Eigen::VectorXd& r0() const { return r0_; }
   const Values& linearizationPoints() const { return points_; }
@@ -30,6 +33,7 @@ class LinearPriorFactor final : public Factor {
   Values points_;
   Eigen::MatrixXd R_;
   Eigen::VectorXd r0_;
+  Eigen::MatrixXd gram_;  // RᵀR
   std::vector<int> offsets_;
 };
 

@@ -9,6 +9,7 @@
 // [blockOffset(b), blockOffset(b) + blockDim(b)). Rows are the factors' rows, factor after
 // factor in the order of the handles given, each factor's rows in its own order.
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include <Eigen/Core>
@@ -41,14 +42,23 @@ class SparseLinearSystem {
   int blockDim(int block) const { return block_dim_[block]; }
   /// Block of a scalar column.
   int blockOfColumn(int column) const { return column_block_[column]; }
-  /// For each block, the blocks it shares a factor with (itself excluded), sorted.
-  const std::vector<std::vector<int>>& blockNeighbors() const { return block_neighbors_; }
+  /// The blocks that block b shares a factor with (itself excluded), sorted.
+  std::span<const int> blockNeighbors(int b) const {
+    return {neighbors_.data() + neighbor_begin_[b], static_cast<std::size_t>(neighbor_begin_[b + 1] - neighbor_begin_[b])};
+  }
+  /// The same for all blocks as a compressed adjacency: the neighbours of block b are
+  /// neighborIndices()[neighborPointers()[b] … neighborPointers()[b + 1]).
+  const std::vector<int>& neighborPointers() const { return neighbor_begin_; }
+  const std::vector<int>& neighborIndices() const { return neighbors_; }
   /// True when both systems have the same keys, dimensions and block pattern.
   bool sameStructure(const SparseLinearSystem& other) const;
 
   const std::vector<FactorHandle>& factorHandles() const { return handles_; }
   /// Blocks of the i-th factor's keys, in the order of its keys.
-  const std::vector<int>& factorBlocks(int i) const { return layouts_[i].blocks; }
+  std::span<const int> factorBlocks(int i) const {
+    return {factor_blocks_.data() + factor_block_begin_[i],
+            static_cast<std::size_t>(factor_block_begin_[i + 1] - factor_block_begin_[i])};
+  }
   /// First row of the i-th factor (in factorHandles() order).
   int factorRowOffset(int i) const { return factor_row_offset_[i]; }
   const std::vector<RowInfo>& rowInfo() const { return row_info_; }
@@ -86,7 +96,14 @@ class SparseLinearSystem {
   void build(const Values& values);
   /// Adds the i-th factor's linearization to H and g.
   void accumulate(std::size_t i, const LinearizedFactor& lin);
-  struct FactorLayout;
+  // The i-th factor's blocks, and for every ordered key pair (a, b) with block[a] ≤ block[b]
+  // the position in a column of block[b] where the rows of block[a] start (index a · n + b,
+  // −1 when block[a] > block[b]).
+  struct FactorLayout {
+    std::span<const int> blocks;
+    std::span<const int> pair_offsets;
+  };
+  FactorLayout layout(std::size_t i) const;
   /// accumulate() of a small factor (m rows; M > 0: m fixed at compile time).
   template <int M>
   void accumulateSmall(const FactorLayout& layout, const LinearizedFactor& lin, int m);
@@ -95,17 +112,13 @@ class SparseLinearSystem {
   std::vector<FactorHandle> handles_;
   std::vector<Key> keys_;
   std::vector<int> block_offset_, block_dim_, column_block_;
-  std::vector<std::vector<int>> block_neighbors_;
+  std::vector<int> neighbor_begin_, neighbors_;  // block adjacency, compressed
   int dimension_ = 0;
   int rows_ = 0;
 
-  // Per factor: its blocks, and for every ordered key pair (a, b) with block[a] ≤ block[b]
-  // the position in a column of block[b] where the rows of block[a] start.
-  struct FactorLayout {
-    std::vector<int> blocks;
-    std::vector<int> pair_offsets;  // index a * nkeys + b, -1 when block[a] > block[b]
-  };
-  std::vector<FactorLayout> layouts_;
+  // Per factor i: its blocks factor_blocks_[factor_block_begin_[i] …], its pair offsets
+  // pair_offsets_[pair_offset_begin_[i] …] (FactorLayout).
+  std::vector<int> factor_block_begin_, factor_blocks_, pair_offset_begin_, pair_offsets_;
   std::vector<int> factor_row_offset_;
   std::vector<RowInfo> row_info_;
 

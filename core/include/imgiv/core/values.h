@@ -68,6 +68,9 @@ class Values {
   int dim(Key key) const { return find(key).dim(); }
   /// Keys in increasing order.
   std::vector<Key> keys() const;
+  /// A copy of the variables of the given keys only (any order, each once); throws
+  /// ValuesError for a key that does not exist.
+  Values subset(const std::vector<Key>& keys) const;
 
   /// x ← x ⊕ delta for one variable; delta has dim(key) entries.
   void retractInPlace(Key key, const double* delta) { find(key).retract(delta); }
@@ -81,6 +84,7 @@ class Values {
     virtual void retract(const double* delta) = 0;
     virtual void local(const Base& other, double* out) const = 0;
     virtual std::unique_ptr<Base> clone() const = 0;
+    virtual void assign(const Base& other) = 0;  // same type (checked by the caller)
   };
   template <class T>
   struct Generic final : Base {
@@ -91,6 +95,7 @@ class Values {
       ManifoldTraits<T>::local(value, static_cast<const Generic&>(other).value, out);
     }
     std::unique_ptr<Base> clone() const override { return std::make_unique<Generic>(value); }
+    void assign(const Base& other) override { value = static_cast<const Generic&>(other).value; }
     T value;
   };
 
