@@ -14,7 +14,9 @@
 // keyframe epochs (window solve, marginalization, covariance, integrity when on) and the
 // epochs between keyframes (IMU prediction). addImu/addFeatures are timed in total only.
 // Each Google Benchmark iteration is one pass over the whole stream with a fresh Estimator;
-// the percentiles pool the epochs of all passes.
+// the percentiles pool the epochs of all passes. Three configurations: integrity off and on
+// as run for Table I (GNSS error states on), and integrity off with the GNSS error states off,
+// the shape of the reference window the issue's target names.
 //
 // Options: --markdown=FILE appends the tables to FILE; --duration=S (60); --passes=N (3).
 // Threads: the estimator runs on the caller's thread; CHOLMOD's only threading is OpenMP
@@ -256,10 +258,16 @@ WindowShape shapeOf(const estimator::Estimator& est) {
   return w;
 }
 
-void runPass(const Stream& s, bool integrity, Collected& out) {
+// The row of the reference window's shape (issue 9: 10 keyframes × 20 states + yaw, the
+// inverse depths, the pseudoranges; 351 unknowns there): the same estimator and stream with
+// the GNSS error states off. As run for Table I they add ~456 unknowns (a multipath state per
+// satellite and keyframe, the atmosphere states).
+constexpr const char* kReferenceShape = "integrity off, GNSS error states off (reference shape)";
+
+void runPass(const Stream& s, bool integrity, bool error_states, Collected& out) {
   estimator::EstimatorOptions eo = s.options;
   eo.integrity.enabled = integrity;
-  if (std::getenv("XP_NO_ERR")) eo.gnss_error_states = false;
+  eo.gnss_error_states = error_states;
   estimator::Estimator est(eo);
   std::size_t imu_i = 0, frame_i = 0;
   std::vector<WindowShape> shapes;
@@ -300,7 +308,7 @@ void runPass(const Stream& s, bool integrity, Collected& out) {
       out.gnss_error_unknowns.push_back(gnss_err);
       out.landmark_unknowns.push_back(w.dims.count('l') ? w.dims.at('l') : 0);
       shapes.push_back(std::move(w));
-      if (!g_diag.done && !integrity && out.keyframe.size() == 40) g_diag = diagnose(est);
+      if (!g_diag.done && !integrity && error_states && out.keyframe.size() == 40) g_diag = diagnose(est);
     } else {
       out.between.push_back(sm);
     }
@@ -324,13 +332,13 @@ std::vector<double> field(const std::vector<Sample>& s, bool cpu) {
   return v;
 }
 
-void BM_EstimatorEpoch(benchmark::State& state, bool integrity) {
-  const std::string name = integrity ? "integrity on" : "integrity off";
+void BM_EstimatorEpoch(benchmark::State& state, bool integrity, bool error_states) {
+  const std::string name = !error_states ? kReferenceShape : integrity ? "integrity on" : "integrity off";
   Collected& c = g_collected[name];
   for (auto _ : state) {
     const double before = c.total_cpu;
     const auto t0 = std::chrono::steady_clock::now();
-    runPass(*g_stream, integrity, c);
+    runPass(*g_stream, integrity, error_states, c);
     state.SetIterationTime(bench::seconds(t0, std::chrono::steady_clock::now()));
     benchmark::DoNotOptimize(before);
   }
@@ -366,13 +374,20 @@ int main(int argc, char** argv) {
   std::fprintf(stderr, "simulating the sports field, %.0f s, seed 1, no fault...\n", duration_s);
   Stream stream = makeStream(duration_s);
   g_stream = &stream;
-  for (const bool integrity : {false, true})
-    benchmark::RegisterBenchmark(integrity ? "BM_EstimatorEpoch/integrity:1" : "BM_EstimatorEpoch/integrity:0",
-                                 [integrity](benchmark::State& st) { BM_EstimatorEpoch(st, integrity); })
+  const std::pair<const char*, std::pair<bool, bool>> configs[] = {
+      {"BM_EstimatorEpoch/integrity:0", {false, true}},
+      {"BM_EstimatorEpoch/integrity:1", {true, true}},
+      {"BM_EstimatorEpoch/integrity:0/error_states:0", {false, false}}};
+  for (const auto& [bm_name, config] : configs) {
+    const auto [integrity, error_states] = config;
+    benchmark::RegisterBenchmark(bm_name, [integrity, error_states](benchmark::State& st) {
+      BM_EstimatorEpoch(st, integrity, error_states);
+    })
         ->Iterations(1)
         ->Repetitions(n_passes)
         ->UseManualTime()
         ->Unit(benchmark::kMillisecond);
+  }
   benchmark::RunSpecifiedBenchmarks();
 
   const std::string threads = "OMP_NUM_THREADS=" + env("OMP_NUM_THREADS") +
@@ -426,12 +441,23 @@ int main(int argc, char** argv) {
        << d.nnz_l_amd << ", simplicial factorization " << fmt(d.factorize_amd_simplicial * 1e3)
        << " ms, supernodal " << fmt(d.factorize_amd_supernodal * 1e3) << " ms.\n";
   }
-  if (g_collected.count("integrity off")) {
-    const Collected& c = g_collected.at("integrity off");
-    const double p50 = percentile(field(c.keyframe, true), 50) * 1e3;
-    md << "\nTarget (steady-state epoch ≤ 2 ms p50 on 1 thread): keyframe epochs p50 " << fmt(p50) << " ms CPU → "
+  // The target is stated for the reference window: its verdict is read on that row; the row
+  // as run for Table I (GNSS error states on, twice the unknowns) is given beside it.
+  auto p50Of = [](const Collected& c) { return percentile(field(c.keyframe, true), 50) * 1e3; };
+  auto p99Of = [](const Collected& c) { return percentile(field(c.keyframe, true), 99) * 1e3; };
+  if (g_collected.count(kReferenceShape)) {
+    const Collected& c = g_collected.at(kReferenceShape);
+    const double p50 = p50Of(c);
+    md << "\nTarget (steady-state epoch ≤ 2 ms p50 on 1 thread for the reference window): keyframe epochs of the "
+       << "reference shape (GNSS error states off) p50 " << fmt(p50) << " ms CPU, p99 " << fmt(p99Of(c)) << " ms → "
        << (p50 <= 2.0 ? "**met**" : "**missed**") << "; all output epochs p50 "
-       << fmt(percentile(field(c.all, true), 50) * 1e3) << " ms (the non-keyframe epochs are IMU predictions).\n";
+       << fmt(percentile(field(c.all, true), 50) * 1e3) << " ms (the non-keyframe epochs are IMU predictions).";
+    if (g_collected.count("integrity off")) {
+      const Collected& on = g_collected.at("integrity off");
+      md << " As run for Table I (GNSS error states on, integrity off): keyframe p50 " << fmt(p50Of(on)) << " ms, p99 "
+         << fmt(p99Of(on)) << " ms.";
+    }
+    md << "\n";
   }
   std::cout << md.str();
   if (!markdown.empty()) {
