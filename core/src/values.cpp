@@ -5,6 +5,7 @@ namespace imgiv {
 Values::Values(const Values& other) {
   values_.reserve(other.values_.size());
   for (const auto& [key, value] : other.values_) values_.emplace_back(key, value->clone());
+  rebuildIndex();
 }
 
 Values& Values::operator=(const Values& other) {
@@ -21,6 +22,8 @@ Values& Values::operator=(const Values& other) {
   } else {
     Values copy(other);
     values_.swap(copy.values_);
+    slots_.swap(copy.slots_);
+    std::swap(slot_bits_, copy.slot_bits_);
   }
   return *this;
 }
@@ -29,6 +32,7 @@ void Values::erase(Key key) {
   const auto it = lowerBound(key);
   if (it == values_.end() || it->first != key)
     throw ValuesError("Values::erase: key " + keyToString(key) + " does not exist");
+  indexErase(key);
   values_.erase(it);
 }
 
@@ -49,6 +53,7 @@ Values Values::subset(const std::vector<Key>& keys) const {
       throw ValuesError("Values::subset: key " + keyToString(sorted[i]) + " listed twice");
     out.values_.emplace_back(sorted[i], find(sorted[i]).clone());
   }
+  out.rebuildIndex();
   return out;
 }
 
@@ -63,9 +68,58 @@ Eigen::VectorXd Values::localCoordinates(Key key, const Values& other) const {
 }
 
 Values::Base& Values::find(Key key) const {
-  const auto it = lowerBound(key);
-  if (it == values_.end() || it->first != key) throw ValuesError("Values: key " + keyToString(key) + " does not exist");
-  return *it->second;
+  Base* variable = indexFind(key);
+  if (variable == nullptr) throw ValuesError("Values: key " + keyToString(key) + " does not exist");
+  return *variable;
+}
+
+void Values::rebuildIndex() {
+  slot_bits_ = 4;
+  while ((std::size_t{1} << slot_bits_) < 2 * values_.size()) ++slot_bits_;
+  slots_.assign(std::size_t{1} << slot_bits_, Slot{});
+  const std::size_t mask = slots_.size() - 1;
+  for (const auto& [key, value] : values_) {
+    std::size_t i = home(key);
+    while (slots_[i].variable != nullptr) i = (i + 1) & mask;
+    slots_[i] = Slot{key, value.get()};
+  }
+}
+
+void Values::indexInsert(Key key, Base* variable) {
+  // values_ already holds the new entry: grow (rehashing all of it) past half full.
+  if (2 * values_.size() > slots_.size()) {
+    rebuildIndex();
+    return;
+  }
+  const std::size_t mask = slots_.size() - 1;
+  std::size_t i = home(key);
+  while (slots_[i].variable != nullptr) i = (i + 1) & mask;
+  slots_[i] = Slot{key, variable};
+}
+
+void Values::indexAssign(Key key, Base* variable) {
+  const std::size_t mask = slots_.size() - 1;
+  for (std::size_t i = home(key);; i = (i + 1) & mask)
+    if (slots_[i].key == key && slots_[i].variable != nullptr) {
+      slots_[i].variable = variable;
+      return;
+    }
+}
+
+void Values::indexErase(Key key) {
+  // Backward-shift deletion: the entries after the freed slot that may not stay (their home is
+  // not cyclically in (free, j]) move into it, so that no probe sequence is broken.
+  const std::size_t mask = slots_.size() - 1;
+  std::size_t i = home(key);
+  while (!(slots_[i].key == key && slots_[i].variable != nullptr)) i = (i + 1) & mask;
+  for (std::size_t j = (i + 1) & mask; slots_[j].variable != nullptr; j = (j + 1) & mask) {
+    const std::size_t k = home(slots_[j].key);
+    const bool stays = (i <= j) ? (i < k && k <= j) : (i < k || k <= j);
+    if (stays) continue;
+    slots_[i] = slots_[j];
+    i = j;
+  }
+  slots_[i] = Slot{};
 }
 
 }  // namespace imgiv

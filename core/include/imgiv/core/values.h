@@ -1,8 +1,9 @@
 #pragma once
 // Values: typed variables by key, as GTSAM's Values. Copying a Values copies the variables.
-// Held in a vector sorted by key (binary search over contiguous keys: every factor looks its
-// keys up at each linearization and cost evaluation, where a std::map's pointer chase was
-// 9 % of a Gauss-Newton iteration); inserts and erases move the entries after them.
+// Held in a vector sorted by key (iteration in key order; inserts and erases move the entries
+// after them), with a hash index beside it for the look-ups: every factor looks its keys up at
+// each linearization and cost evaluation (a std::map's pointer chase was 9 % of a Gauss-Newton
+// iteration, the binary search still 6 % of the estimator's keyframe).
 #include <algorithm>
 #include <memory>
 #include <utility>
@@ -37,16 +38,18 @@ class Values {
     const auto it = lowerBound(key);
     if (it != values_.end() && it->first == key)
       throw ValuesError("Values::insert: key " + keyToString(key) + " already exists");
-    values_.emplace(it, key, std::make_unique<Generic<T>>(value));
+    indexInsert(key, values_.emplace(it, key, std::make_unique<Generic<T>>(value))->second.get());
   }
   /// Insert or overwrite.
   template <class T>
   void insertOrAssign(Key key, const T& value) {
     const auto it = lowerBound(key);
-    if (it != values_.end() && it->first == key)
+    if (it != values_.end() && it->first == key) {
       it->second = std::make_unique<Generic<T>>(value);
-    else
-      values_.emplace(it, key, std::make_unique<Generic<T>>(value));
+      indexAssign(key, it->second.get());
+    } else {
+      indexInsert(key, values_.emplace(it, key, std::make_unique<Generic<T>>(value))->second.get());
+    }
   }
   template <class T>
   void update(Key key, const T& value) {
@@ -57,10 +60,7 @@ class Values {
     return const_cast<Values*>(this)->typed<T>(key, "at");
   }
 
-  bool exists(Key key) const {
-    const auto it = lowerBound(key);
-    return it != values_.end() && it->first == key;
-  }
+  bool exists(Key key) const { return indexFind(key) != nullptr; }
   void erase(Key key);
   std::size_t size() const { return values_.size(); }
   bool empty() const { return values_.empty(); }
@@ -118,6 +118,32 @@ class Values {
   }
 
   std::vector<Entry> values_;  // sorted by key, keys unique
+
+  // The hash index: open addressing with linear probing over slots_ (a power of two, at least
+  // twice size(), or empty); a slot without a variable is free. The variables live behind
+  // unique_ptrs, so their addresses survive the vector's moves.
+  struct Slot {
+    Key key = 0;
+    Base* variable = nullptr;
+  };
+  std::vector<Slot> slots_;
+  int slot_bits_ = 0;
+  std::size_t home(Key key) const {
+    return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> (64 - slot_bits_));
+  }
+  Base* indexFind(Key key) const {
+    if (slots_.empty()) return nullptr;
+    const std::size_t mask = slots_.size() - 1;
+    for (std::size_t i = home(key);; i = (i + 1) & mask) {
+      const Slot& s = slots_[i];
+      if (s.variable == nullptr) return nullptr;
+      if (s.key == key) return s.variable;
+    }
+  }
+  void indexInsert(Key key, Base* variable);
+  void indexAssign(Key key, Base* variable);
+  void indexErase(Key key);
+  void rebuildIndex();
 };
 
 }  // namespace imgiv
