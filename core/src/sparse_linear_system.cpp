@@ -176,6 +176,22 @@ SparseLinearSystem::FactorLayout SparseLinearSystem::layout(std::size_t i) const
                       std::span<const int>(pair_offsets_.data() + pair_offset_begin_[i], static_cast<std::size_t>(n) * n)};
 }
 
+void SparseLinearSystem::reuseStorageOf(SparseLinearSystem& previous) {
+  const std::vector<FactorHandle>& old_handles = previous.handles_;
+  if (!std::is_sorted(handles_.begin(), handles_.end()) || !std::is_sorted(old_handles.begin(), old_handles.end()))
+    return;
+  std::size_t j = 0;
+  for (std::size_t i = 0; i < handles_.size() && j < old_handles.size(); ++i) {
+    while (j < old_handles.size() && old_handles[j] < handles_[i]) ++j;
+    if (j < old_handles.size() && old_handles[j] == handles_[i]) {
+      linearized_[i] = std::move(previous.linearized_[j]);
+      linearized_[i].valid = false;
+      previous.linearized_[j] = LinearizedFactor{};
+      ++j;
+    }
+  }
+}
+
 int SparseLinearSystem::blockIndex(Key key) const {
   auto it = std::lower_bound(keys_.begin(), keys_.end(), key);
   if (it == keys_.end() || *it != key)

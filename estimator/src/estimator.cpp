@@ -682,7 +682,12 @@ EpochResult Estimator::solveAndReport(double t, int satellites, std::chrono::ste
   r.t_s = t;
   r.satellites = satellites;
   const std::uint64_t k = window_.back().index;
-  NonlinearOptimizer optimizer(optimizerParams());
+  // One optimizer for the whole run: each keyframe's system takes over the last one's storage.
+  if (!optimizer_)
+    optimizer_ = std::make_unique<NonlinearOptimizer>(optimizerParams());
+  else
+    optimizer_->setParams(optimizerParams());
+  NonlinearOptimizer& optimizer = *optimizer_;
   try {
     const OptimizerResult res = optimizeWindow(optimizer);
     r.iterations = res.iterations;

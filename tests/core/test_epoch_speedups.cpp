@@ -93,6 +93,28 @@ TEST(EpochSpeedups, PriorWithConstantGramAssemblesAsDenseAtA) {
   expectAssemblyIsDenseAtA(s, moved);
 }
 
+TEST(EpochSpeedups, ReusedStorageLinearizesAsAFreshSystem) {
+  // The next window's system (a factor removed, one added) on the last one's Jacobian storage:
+  // the same H, g and cost as a system built from scratch, bit for bit, and H = JᵀJ.
+  std::mt19937 rng(13);
+  RandomProblem p = makeVioShapedProblem(12, 30, 5);
+  SparseLinearSystem first(p.graph, p.values);
+  first.linearize(p.values);
+  const std::vector<FactorHandle> handles = p.graph.handles();
+  p.graph.remove(handles[3]);
+  p.graph.emplace<LinearFactor>(std::vector<Key>{p.states[2], p.states[8]},
+                                std::vector<Eigen::MatrixXd>{randomMatrix(rng, 3, p.values.dim(p.states[2])),
+                                                             randomMatrix(rng, 3, p.values.dim(p.states[8]))},
+                                randomMatrix(rng, 3, 1).col(0), NoiseModel::Isotropic(3, 0.4));
+  SparseLinearSystem next(p.graph, p.values), fresh(p.graph, p.values);
+  next.reuseStorageOf(first);
+  expectAssemblyIsDenseAtA(next, p.values);
+  fresh.linearize(p.values);
+  EXPECT_EQ(next.hessianValues(), fresh.hessianValues());
+  EXPECT_EQ(next.gradient(), fresh.gradient());
+  EXPECT_EQ(next.cost(), fresh.cost());
+}
+
 TEST(EpochSpeedups, SmallFactorsOfOneTwoAndMoreRowsAssembleAsDenseAtA) {
   // The raw-loop assembly of small factors: 1-row factors (pseudoranges) on two and three keys
   // listed out of key order, 2-row factors (vision, in the problem), 3-row ones on one key.

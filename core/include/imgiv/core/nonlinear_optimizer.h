@@ -87,6 +87,9 @@ class NonlinearOptimizer {
   /// a second build and symbolic analysis.
   const SparseLinearSystem* system() const { return system_.get(); }
   const OptimizerParams& params() const { return params_; }
+  /// New parameters for the next calls; the linearization storage of the last call's system is
+  /// kept for them (a caller that optimizes a sliding window keeps one optimizer).
+  void setParams(OptimizerParams params) { params_ = std::move(params); }
 
  private:
   OptimizerParams params_;

@@ -28,6 +28,13 @@ class SparseLinearSystem {
   SparseLinearSystem(const FactorGraph& graph, const Values& values,
                      std::vector<FactorHandle> handles);
 
+  /// Takes over the per-factor storage of the linearization (the Jacobian blocks) of an earlier
+  /// system for the factors of the same handles (both handle lists ascending, as
+  /// FactorGraph::handles() gives them; otherwise nothing is taken), so that linearize()
+  /// allocates only for the new factors: a sliding window keeps most of its factors from one
+  /// system to the next. previous keeps its structure but none of its linearizations.
+  void reuseStorageOf(SparseLinearSystem& previous);
+
   /// Relinearize every factor at values and refill H, g and the cost. Factors that cannot be
   /// evaluated contribute nothing; their handles are listed by invalidFactors().
   void linearize(const Values& values);

@@ -260,6 +260,9 @@ class Estimator {
   Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
   FactorGraph graph_;
   Values values_;
+  // The window's optimizer, kept across keyframes (its system hands its storage on); after
+  // graph_ so that it goes first.
+  std::unique_ptr<NonlinearOptimizer> optimizer_;
   std::deque<Keyframe> window_;
   std::uint64_t next_index_ = 0;
   int marginalizations_ = 0;
