@@ -21,6 +21,17 @@ namespace {
 
 std::shared_ptr<ImuParams> euRoCParams() { return std::make_shared<ImuParams>(); }
 
+// Larger noise than EuRoC's so that the cross-couplings (rotation error into velocity, bias
+// walk into position) are a visible part of each variance; still the linear regime.
+std::shared_ptr<ImuParams> largeNoiseParams() {
+  auto params = euRoCParams();
+  params->accel_noise_density = 0.02;
+  params->gyro_noise_density = 0.005;
+  params->accel_random_walk = 0.05;
+  params->gyro_random_walk = 0.002;
+  return params;
+}
+
 /// Ideal IMU samples along the synthetic trajectory on [t0, t0 + T] at `rate` Hz, plus a
 /// constant bias [b_a; b_g].
 std::vector<ImuSample> syntheticSamples(double t0, double T, double rate, const Vector6& bias,
@@ -180,13 +191,7 @@ TEST(ImuPreintegration, ReintegratesPastTheThreshold) {
 // every accelerometer and gyro sample, bias random walks σ√δt per step. 4000 runs make the
 // standard error of a sample variance √(2/4000) ≈ 2.2 %, so 10 % is a 4.5σ bound.
 TEST(ImuPreintegration, CovarianceMatchesMonteCarlo) {
-  auto params = euRoCParams();
-  // Larger noise than EuRoC's so that the cross-couplings (rotation error into velocity,
-  // bias walk into position) are a visible part of each variance; still linear regime.
-  params->accel_noise_density = 0.02;
-  params->gyro_noise_density = 0.005;
-  params->accel_random_walk = 0.05;
-  params->gyro_random_walk = 0.002;
+  auto params = largeNoiseParams();
   const double rate = 200.0, dt = 1.0 / rate;
   const Vector6 b0 = testBias();
   const auto clean = syntheticSamples(0.2, 1.0, rate, b0, params->gravity_w);
@@ -249,11 +254,7 @@ Eigen::Matrix3d skew3(const Eigen::Vector3d& v) {
 // the rotations from quaternions and the right Jacobian J_r(φ) = I − (1 − cos θ)/θ² [φ]× +
 // (θ − sin θ)/θ³ [φ]×², on an uneven sample spacing, with a bias.
 TEST(ImuPreintegration, CovarianceAndJacobianMatchTheDenseRecursion) {
-  auto params = euRoCParams();
-  params->accel_noise_density = 0.02;
-  params->gyro_noise_density = 0.005;
-  params->accel_random_walk = 0.05;
-  params->gyro_random_walk = 0.002;
+  auto params = largeNoiseParams();
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> U(-1.0, 1.0);
   const Vector6 b_hat = testBias();
