@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <stdexcept>
 #include <string>
 
 namespace imgiv {
@@ -70,6 +71,9 @@ inline void forwardSubstitute(const double* L, int n, double* x) {
 }  // namespace
 
 void NoiseModel::whitenInPlace(Eigen::Ref<Eigen::VectorXd> v) const {
+  if (v.size() != sigmas_.size())
+    throw std::invalid_argument("NoiseModel::whitenInPlace: " + std::to_string(v.size()) + " rows for a noise of dimension " +
+                                std::to_string(sigmas_.size()));
   double* x = v.data();
   if (full_) {
     forwardSubstitute(L_.data(), static_cast<int>(L_.rows()), x);
@@ -81,6 +85,9 @@ void NoiseModel::whitenInPlace(Eigen::Ref<Eigen::VectorXd> v) const {
 
 void NoiseModel::whitenRowsInPlace(Eigen::Ref<Eigen::MatrixXd> H) const {
   const Eigen::Index rows = H.rows();
+  if (rows != sigmas_.size())
+    throw std::invalid_argument("NoiseModel::whitenRowsInPlace: " + std::to_string(rows) + " rows for a noise of dimension " +
+                                std::to_string(sigmas_.size()));
   if (full_) {
     for (Eigen::Index c = 0; c < H.cols(); ++c)
       forwardSubstitute(L_.data(), static_cast<int>(rows), H.data() + c * H.outerStride());

@@ -34,6 +34,18 @@ TEST(NoiseModel, DiagonalAndIsotropic) {
   EXPECT_DOUBLE_EQ(e[1], 2.0);
   EXPECT_EQ(NoiseModel::Isotropic(4, 3.0)->dim(), 4);
   EXPECT_DOUBLE_EQ(NoiseModel::Isotropic(4, 3.0)->sigmas()[3], 3.0);
+  // Rows of a block, in a column-major matrix with an outer stride (a block of a larger one).
+  Eigen::MatrixXd big = Eigen::MatrixXd::Constant(4, 3, 8.0);
+  d->whitenRowsInPlace(big.block(1, 0, 2, 3));
+  EXPECT_DOUBLE_EQ(big(1, 2), 4.0);
+  EXPECT_DOUBLE_EQ(big(2, 2), 16.0);
+  EXPECT_DOUBLE_EQ(big(0, 2), 8.0);
+  EXPECT_DOUBLE_EQ(big(3, 2), 8.0);
+  // A size that is not the noise's dimension is refused.
+  Eigen::VectorXd wrong = Eigen::Vector3d::Ones();
+  EXPECT_THROW(d->whitenInPlace(wrong), std::invalid_argument);
+  Eigen::MatrixXd wrong_rows = Eigen::MatrixXd::Ones(3, 2);
+  EXPECT_THROW(d->whitenRowsInPlace(wrong_rows), std::invalid_argument);
 }
 
 TEST(NoiseModel, RejectsInvalidInput) {

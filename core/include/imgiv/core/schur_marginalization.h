@@ -2,8 +2,10 @@
 // Marginalization by Schur complement. The factors touching the variables M to remove are
 // linearized at the current values into H, g over M ∪ S (S: their other variables); then
 //   H_S* = H_SS − H_SM H_MM⁻¹ H_MS,   g_S* = g_S − H_SM H_MM⁻¹ g_M,
-// and the prior ½ δᵀ H_S* δ + g_S*ᵀ δ is written as |r0 + R δ|² with H_S* = V Λ Vᵀ,
-// R = Λ^½ Vᵀ, r0 = Λ^-½ Vᵀ g_S* over the eigenvalues above eigenvalue_tolerance · λ_max
+// and the prior ½ δᵀ H_S* δ + g_S*ᵀ δ is written as |r0 + R δ|² with RᵀR = H_S*, Rᵀr0 = g_S*:
+// R = Lᵀ, r0 = L⁻¹ g_S* from the Cholesky factor H_S* = L Lᵀ when every eigenvalue is certified
+// above eigenvalue_tolerance · λ_max (1/trace(H_S*⁻¹) > 10 · tol · ‖H_S*‖_F); otherwise, with
+// H_S* = V Λ Vᵀ, R = Λ^½ Vᵀ, r0 = Λ^-½ Vᵀ g_S* over the eigenvalues above that tolerance
 // (directions without information are dropped, not inverted).
 #include <vector>
 

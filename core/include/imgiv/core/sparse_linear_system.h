@@ -32,7 +32,8 @@ class SparseLinearSystem {
   /// system for the factors of the same handles (both handle lists ascending, as
   /// FactorGraph::handles() gives them; otherwise nothing is taken), so that linearize()
   /// allocates only for the new factors: a sliding window keeps most of its factors from one
-  /// system to the next. previous keeps its structure but none of its linearizations.
+  /// system to the next. Call it before linearize(); previous keeps its structure but none of
+  /// its linearizations (linearize it again before reading them).
   void reuseStorageOf(SparseLinearSystem& previous);
 
   /// Relinearize every factor at values and refill H, g and the cost. Factors that cannot be
