@@ -52,6 +52,15 @@ double traceOfInverse(const Eigen::MatrixXd& llt) {
   }
   return trace;
 }
+
+// True when the Cholesky factorization of the symmetric H succeeded and certifies every
+// eigenvalue above tol · λ_max: for SPD H, λ_min = 1/‖H⁻¹‖₂ ≥ 1/trace(H⁻¹) and λ_max ≤ ‖H‖_F,
+// so 1/trace(H⁻¹) > tol · ‖H‖_F suffices (with a factor 10 of margin for round-off).
+bool certifiedPositiveDefinite(const Eigen::LLT<Eigen::MatrixXd>& llt, const Eigen::MatrixXd& H, double tol) {
+  if (llt.info() != Eigen::Success) return false;
+  const double trace_inv = traceOfInverse(llt.matrixLLT());
+  return std::isfinite(trace_inv) && trace_inv > 0.0 && 1.0 / trace_inv > 10.0 * tol * H.norm();
+}
 }  // namespace
 
 MarginalizationResult marginalize(const FactorGraph& graph, const Values& values,
@@ -89,27 +98,20 @@ MarginalizationResult marginalize(const FactorGraph& graph, const Values& values
   const Eigen::VectorXd gm = subv(m_cols), gs = subv(s_cols);
 
   // T = H_MM⁺ [H_MS g_M], H_MM⁺ inverting only the informative directions of H_MM (eigenvalues
-  // above eigenvalue_tolerance · λ_max). When H_MM is certified to have none below — for SPD H,
-  // λ_min = 1/‖H⁻¹‖₂ ≥ 1/trace(H⁻¹) and λ_max ≤ ‖H‖_F, so 1/trace(H⁻¹) > tol · ‖H‖_F (with a
-  // factor 10 of margin for round-off) leaves every eigenvalue in — H_MM⁺ = H_MM⁻¹ and a
-  // Cholesky factorization gives T (≈ m³/3 + m³/3 flops for LLᵀ and trace(H⁻¹) = ‖L⁻¹‖_F²,
-  // against ≈ 9 m³ for the eigen-decomposition and H_MM⁺); otherwise the eigen-decomposition.
+  // above eigenvalue_tolerance · λ_max). When H_MM is certified to have none below
+  // (certifiedPositiveDefinite), H_MM⁺ = H_MM⁻¹ and a Cholesky factorization gives T (≈ m³/3 +
+  // m³/6 flops for LLᵀ and trace(H⁻¹) = ‖L⁻¹‖_F², against ≈ 9 m³ for the eigen-decomposition
+  // and H_MM⁺); otherwise the eigen-decomposition.
   const int nm = static_cast<int>(Hmm.rows()), ns = static_cast<int>(s_cols.size());
   Eigen::MatrixXd T(nm, ns + 1);
   T.leftCols(ns) = Hms;
   T.col(ns) = gm;
   if (nm > 0) {
     const Eigen::MatrixXd Hsym = 0.5 * (Hmm + Hmm.transpose());
-    bool inverted = false;
-    Eigen::LLT<Eigen::MatrixXd> llt(Hsym);
-    if (llt.info() == Eigen::Success) {
-      const double trace_inv = traceOfInverse(llt.matrixLLT());
-      if (std::isfinite(trace_inv) && trace_inv > 0.0 && 1.0 / trace_inv > 10.0 * eigenvalue_tolerance * Hsym.norm()) {
-        llt.solveInPlace(T);
-        inverted = true;
-      }
-    }
-    if (!inverted) {
+    const Eigen::LLT<Eigen::MatrixXd> llt(Hsym);
+    if (certifiedPositiveDefinite(llt, Hsym, eigenvalue_tolerance)) {
+      llt.solveInPlace(T);
+    } else {
       Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(Hsym);
       const double tol = eigenvalue_tolerance * std::max(eig.eigenvalues().maxCoeff(), 0.0);
       const Eigen::VectorXd inv = eig.eigenvalues().unaryExpr([&](double l) { return l > tol ? 1.0 / l : 0.0; });
@@ -126,24 +128,17 @@ MarginalizationResult marginalize(const FactorGraph& graph, const Values& values
   result.hessian = 0.5 * (result.hessian + result.hessian.transpose());
 
   // The prior's square root. When H_S* is certified to have no eigenvalue below the tolerance
-  // (the test of H_MM above), its Cholesky factor H_S* = L Lᵀ gives R = Lᵀ, r0 = L⁻¹ g_S*: the
+  // (certifiedPositiveDefinite, as H_MM above), its Cholesky factor H_S* = L Lᵀ gives R = Lᵀ, r0 = L⁻¹ g_S*: the
   // same ½|r0 + R δ|² as the eigen form (RᵀR = H_S*, Rᵀr0 = g_S*) for ≈ ns³/3 flops instead of
   // ≈ 9 ns³ (with the GNSS error states ns ≈ 130: the eigen-decomposition was 40 % of a
   // marginalization). Otherwise the eigen form, dropping the uninformative directions.
   Eigen::MatrixXd R;
   Eigen::VectorXd r0;
-  {
-    Eigen::LLT<Eigen::MatrixXd> llt(result.hessian);
-    if (llt.info() == Eigen::Success) {
-      const double trace_inv = traceOfInverse(llt.matrixLLT());
-      if (std::isfinite(trace_inv) && trace_inv > 0.0 &&
-          1.0 / trace_inv > 10.0 * eigenvalue_tolerance * result.hessian.norm()) {
-        R = llt.matrixU();
-        r0 = llt.matrixL().solve(result.gradient);
-      }
-    }
-  }
-  if (R.size() == 0) {
+  const Eigen::LLT<Eigen::MatrixXd> llt(result.hessian);
+  if (certifiedPositiveDefinite(llt, result.hessian, eigenvalue_tolerance)) {
+    R = llt.matrixU();
+    r0 = llt.matrixL().solve(result.gradient);
+  } else {
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(result.hessian);
     const double tol = eigenvalue_tolerance * std::max(eig.eigenvalues().maxCoeff(), 0.0);
     std::vector<int> keep;

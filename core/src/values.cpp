@@ -77,41 +77,31 @@ void Values::rebuildIndex() {
   slot_bits_ = 4;
   while ((std::size_t{1} << slot_bits_) < 2 * values_.size()) ++slot_bits_;
   slots_.assign(std::size_t{1} << slot_bits_, Slot{});
-  const std::size_t mask = slots_.size() - 1;
-  for (const auto& [key, value] : values_) {
-    std::size_t i = home(key);
-    while (slots_[i].variable != nullptr) i = (i + 1) & mask;
-    slots_[i] = Slot{key, value.get()};
-  }
+  for (const auto& [key, value] : values_) place(key, value.get());
 }
 
-void Values::indexInsert(Key key, Base* variable) {
-  // values_ already holds the new entry: grow (rehashing all of it) past half full.
-  if (2 * values_.size() > slots_.size()) {
-    rebuildIndex();
-    return;
-  }
+void Values::place(Key key, Base* variable) {
   const std::size_t mask = slots_.size() - 1;
   std::size_t i = home(key);
   while (slots_[i].variable != nullptr) i = (i + 1) & mask;
   slots_[i] = Slot{key, variable};
 }
 
-void Values::indexAssign(Key key, Base* variable) {
-  const std::size_t mask = slots_.size() - 1;
-  for (std::size_t i = home(key);; i = (i + 1) & mask)
-    if (slots_[i].key == key && slots_[i].variable != nullptr) {
-      slots_[i].variable = variable;
-      return;
-    }
+void Values::indexInsert(Key key, Base* variable) {
+  // values_ already holds the new entry: grow (rehashing all of it) past half full.
+  if (2 * values_.size() > slots_.size())
+    rebuildIndex();
+  else
+    place(key, variable);
 }
+
+void Values::indexAssign(Key key, Base* variable) { slots_[slotOf(key)].variable = variable; }
 
 void Values::indexErase(Key key) {
   // Backward-shift deletion: the entries after the freed slot that may not stay (their home is
   // not cyclically in (free, j]) move into it, so that no probe sequence is broken.
   const std::size_t mask = slots_.size() - 1;
-  std::size_t i = home(key);
-  while (!(slots_[i].key == key && slots_[i].variable != nullptr)) i = (i + 1) & mask;
+  std::size_t i = slotOf(key);
   for (std::size_t j = (i + 1) & mask; slots_[j].variable != nullptr; j = (j + 1) & mask) {
     const std::size_t k = home(slots_[j].key);
     const bool stays = (i <= j) ? (i < k && k <= j) : (i < k || k <= j);

@@ -131,15 +131,22 @@ class Values {
   std::size_t home(Key key) const {
     return static_cast<std::size_t>((key * 0x9E3779B97F4A7C15ull) >> (64 - slot_bits_));
   }
-  Base* indexFind(Key key) const {
-    if (slots_.empty()) return nullptr;
+  /// The slot holding key, slots_.size() when none does.
+  std::size_t slotOf(Key key) const {
+    if (slots_.empty()) return 0;
     const std::size_t mask = slots_.size() - 1;
     for (std::size_t i = home(key);; i = (i + 1) & mask) {
       const Slot& s = slots_[i];
-      if (s.variable == nullptr) return nullptr;
-      if (s.key == key) return s.variable;
+      if (s.variable == nullptr) return slots_.size();
+      if (s.key == key) return i;
     }
   }
+  Base* indexFind(Key key) const {
+    const std::size_t i = slotOf(key);
+    return i < slots_.size() ? slots_[i].variable : nullptr;
+  }
+  /// Puts key into the first free slot of its probe sequence (there is one: at most half full).
+  void place(Key key, Base* variable);
   void indexInsert(Key key, Base* variable);
   void indexAssign(Key key, Base* variable);
   void indexErase(Key key);
