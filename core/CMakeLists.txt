@@ -4,6 +4,7 @@ imgiv_add_module(NAME core
     src/so3_jacobians.cpp
     src/rot3.cpp
     src/pose3.cpp
+    src/revision.cpp
     src/values.cpp
     src/noise_model.cpp
     src/robust_loss.cpp

@@ -16,6 +16,7 @@ Factor::Factor(std::vector<Key> keys, NoiseModel::shared_ptr noise, SensorBlock 
 
 bool Factor::linearize(const Values& values, LinearizedFactor& out) const {
   const int m = dim();
+  out.factor_revision = 0;  // the caller that records the stamps sets them again
   if (out.A.size() != keys_.size()) out.A.resize(keys_.size());
   for (std::size_t i = 0; i < keys_.size(); ++i) {
     const int n = values.dim(keys_[i]);
@@ -26,14 +27,17 @@ bool Factor::linearize(const Values& values, LinearizedFactor& out) const {
   for (const Eigen::MatrixXd& A : out.A) out.valid = out.valid && A.allFinite();
   if (!out.valid) {
     out.robust_weight = 0.0;
+    out.cost = 0.0;
     return false;
   }
   noise_->whitenInPlace(out.b);
   for (Eigen::MatrixXd& A : out.A) noise_->whitenRowsInPlace(A);
   out.robust_weight = 1.0;
+  const double s = out.b.squaredNorm();
+  out.cost = 0.5 * (loss_ ? loss_->rho(s) : s);  // as error() computes it
   if (loss_) {
     // IRLS: scaling rows by √w makes the normal equations those of ρ's first-order model.
-    out.robust_weight = loss_->weight(out.b.squaredNorm());
+    out.robust_weight = loss_->weight(s);
     const double sqrt_w = std::sqrt(out.robust_weight);
     out.b *= sqrt_w;
     for (Eigen::MatrixXd& A : out.A) A *= sqrt_w;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <utility>
 
 #include "imgiv/core/sparse_linear_system.h"
@@ -28,21 +29,28 @@ void retractSystem(const SparseLinearSystem& system, const Eigen::VectorXd& delt
 }
 
 namespace {
-// The cost of a trial point over the factors of the linearization. A factor that could not be
-// evaluated at the linearization point (a landmark behind the camera) is not in the system's
-// cost or H; counting it as ∞ at every trial (FactorGraph::error) made LM reject every step,
-// grow λ until the step vanished, and stop as "step converged" far from the minimum.
-double trialCost(const FactorGraph& graph, const SparseLinearSystem& system, const Values& trial) {
-  const std::vector<FactorHandle>& invalid = system.invalidFactors();  // in factorHandles() order
-  if (invalid.empty()) return graph.error(trial);
+// The cost of the trial point the system was just linearized at, over the factors that could
+// be evaluated at the previous linearization point (invalid_before, in factorHandles() order):
+// a factor that cannot be evaluated there is in neither the model's cost nor H, so counting it
+// would compare unlike sums, while +∞ for a factor that fails only at the trial (a landmark
+// pushed behind the camera) rejects the step. (Counting a factor that is invalid everywhere as
+// ∞ at every trial made LM reject every step, grow λ until the step vanished, and stop as
+// "step converged" far from the minimum.) Summed in the order linearize() sums the cost: with
+// the same factors valid, the same number as Σ Factor::error(trial).
+double trialCost(const SparseLinearSystem& system, const std::vector<FactorHandle>& invalid_before) {
+  const std::vector<FactorHandle>& invalid_now = system.invalidFactors();
+  if (!std::includes(invalid_before.begin(), invalid_before.end(), invalid_now.begin(), invalid_now.end()))
+    return std::numeric_limits<double>::infinity();
+  if (invalid_before.size() == invalid_now.size()) return system.cost();
   double total = 0.0;
   std::size_t next_invalid = 0;
-  for (FactorHandle h : system.factorHandles()) {
-    if (next_invalid < invalid.size() && invalid[next_invalid] == h) {
+  const std::vector<FactorHandle>& handles = system.factorHandles();
+  for (std::size_t i = 0; i < handles.size(); ++i) {
+    if (next_invalid < invalid_before.size() && invalid_before[next_invalid] == handles[i]) {
       ++next_invalid;
       continue;
     }
-    total += graph.at(h)->error(trial);
+    total += system.linearizedFactor(static_cast<int>(i)).cost;
   }
   return total;
 }
@@ -73,6 +81,7 @@ OptimizerResult NonlinearOptimizer::optimize(const FactorGraph& graph, Values& v
   std::vector<double> damped;
   Eigen::VectorXd delta(system.dimension());
   Values trial;
+  std::vector<FactorHandle> invalid_before;
 
   if (lm) factorization_.factorize(system);  // reports rank deficiency before damping hides it
 
@@ -145,16 +154,22 @@ OptimizerResult NonlinearOptimizer::optimize(const FactorGraph& graph, Values& v
       }
       trial = values;
       retractSystem(system, delta, trial);
-      const double new_cost = trialCost(graph, system, trial);
+      // The trial point is linearized at once and its cost read from the system: an accepted
+      // step (the rule on a warm-started window) then needs no second pass over the factors;
+      // a rejected one linearizes at values again.
+      invalid_before.assign(system.invalidFactors().begin(), system.invalidFactors().end());
+      system.linearize(trial);
+      const double new_cost = trialCost(system, invalid_before);
       const double rho = predicted > 0.0 ? (cost - new_cost) / predicted : -1.0;
       if (std::isfinite(new_cost) && rho > params_.min_relative_decrease) {
         accepted = true;
         std::swap(values, trial);  // trial keeps the variables, reused by the next assignment
         const double decrease = cost - new_cost;
-        cost = new_cost;
+        // The next step's baseline is the cost of every factor evaluable here: a factor that
+        // became evaluable at this point is in the system, its H and its model, from now on.
+        cost = system.cost();
         lambda *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
         nu = 2.0;
-        system.linearize(values);
         if (delta.norm() <= params_.step_tolerance) {
           result.termination = OptimizerResult::Termination::kStepConverged;
           stop = true;
@@ -163,6 +178,7 @@ OptimizerResult NonlinearOptimizer::optimize(const FactorGraph& graph, Values& v
           stop = true;
         }
       } else {
+        system.linearize(values);  // back to the point the next damped step starts from
         if (delta.norm() <= params_.step_tolerance) {
           result.termination = OptimizerResult::Termination::kStepConverged;
           stop = true;

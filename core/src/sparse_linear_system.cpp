@@ -31,7 +31,7 @@ void SparseLinearSystem::build(const Values& values) {
   for (const Factor* f : factors) {
     total_keys += f->keys().size();
     for (Key k : f->keys())
-      if (index.emplace(k, -1).second) keys_.push_back(k);
+      if (index.try_emplace(k, -1).second) keys_.push_back(k);  // emplace makes a node even for a key it has
   }
   std::sort(keys_.begin(), keys_.end());
   const int nb = numBlocks();
@@ -184,8 +184,8 @@ void SparseLinearSystem::reuseStorageOf(SparseLinearSystem& previous) {
   for (std::size_t i = 0; i < handles_.size() && j < old_handles.size(); ++i) {
     while (j < old_handles.size() && old_handles[j] < handles_[i]) ++j;
     if (j < old_handles.size() && old_handles[j] == handles_[i]) {
+      // With its stamps: linearize() keeps it if the factor and its variables did not change.
       linearized_[i] = std::move(previous.linearized_[j]);
-      linearized_[i].valid = false;
       previous.linearized_[j] = LinearizedFactor{};
       ++j;
     }
@@ -209,19 +209,29 @@ void SparseLinearSystem::linearize(const Values& values) {
   gradient_.setZero();
   cost_ = 0.0;
   invalid_.clear();
+  evaluated_ = 0;
+  block_revision_.resize(keys_.size());
+  for (std::size_t b = 0; b < keys_.size(); ++b) block_revision_[b] = values.revision(keys_[b]);
   for (std::size_t i = 0; i < handles_.size(); ++i) {
     const Factor& f = *graph_->at(handles_[i]);
     LinearizedFactor& lin = linearized_[i];
-    if (!f.linearize(values, lin)) {
-      invalid_.push_back(handles_[i]);
-      continue;
+    const std::span<const int> blocks = factorBlocks(static_cast<int>(i));
+    // Kept when it was computed from this factor's content at these variables' contents (the
+    // same stamps): evaluating it again would give the same numbers.
+    bool unchanged = lin.valid && lin.factor_revision == f.revision() && lin.variable_revisions.size() == blocks.size();
+    for (std::size_t a = 0; unchanged && a < blocks.size(); ++a)
+      unchanged = lin.variable_revisions[a] == block_revision_[blocks[a]];
+    if (!unchanged) {
+      ++evaluated_;
+      if (!f.linearize(values, lin)) {
+        invalid_.push_back(handles_[i]);
+        continue;
+      }
+      lin.factor_revision = f.revision();
+      lin.variable_revisions.resize(blocks.size());
+      for (std::size_t a = 0; a < blocks.size(); ++a) lin.variable_revisions[a] = block_revision_[blocks[a]];
     }
-    // |b|² = w s after reweighting; the cost is ½ ρ(s).
-    const double weighted = lin.b.squaredNorm();
-    if (f.robustLoss() != nullptr && lin.robust_weight > 0.0)
-      cost_ += 0.5 * f.robustLoss()->rho(weighted / lin.robust_weight);
-    else
-      cost_ += 0.5 * weighted;
+    cost_ += lin.cost;
     accumulate(i, lin);
   }
 }
@@ -284,6 +294,68 @@ void SparseLinearSystem::accumulate(std::size_t i, const LinearizedFactor& lin) 
   }
 }
 
+namespace {
+
+// H_ab += A_aᵀ A_b for one pair of a small factor's column-major blocks (M rows; dr × dc, the
+// upper triangle only when diagonal): column jj of the pair starts at hessian[col_ptr[col0 + jj]
+// + offset]. M, DR and DC are fixed at compile time for the window's block sizes (1, 3, 4, 6),
+// 0 meaning "given at run time": with the loops unrolled, an entry is its multiply-adds and
+// not the loop around them (the accumulation was 20 % of the estimator's keyframe). The sums
+// are formed in the same order either way (s = 0, then + A_a(k, ii) A_b(k, jj) for k = 0, 1, …).
+template <int M, int DR, int DC, bool kDiagonal>
+void addPairBlock(double* hessian, const int* col_ptr, int col0, int offset, const double* Aa, const double* Ab,
+                  int m_runtime, int dr_runtime, int dc_runtime) {
+  const int m = M > 0 ? M : m_runtime;
+  const int dr = DR > 0 ? DR : dr_runtime;
+  const int dc = DC > 0 ? DC : dc_runtime;
+  for (int jj = 0; jj < dc; ++jj) {
+    double* column = hessian + col_ptr[col0 + jj] + offset;
+    const double* bj = Ab + static_cast<std::size_t>(jj) * m;
+    const int n_rows = kDiagonal ? jj + 1 : dr;
+    for (int ii = 0; ii < n_rows; ++ii) {  // H_ab(ii, jj) += A_a(:, ii) · A_b(:, jj)
+      const double* ai = Aa + static_cast<std::size_t>(ii) * m;
+      double s = 0.0;
+      for (int k = 0; k < m; ++k) s += ai[k] * bj[k];
+      column[ii] += s;
+    }
+  }
+}
+
+using PairBlockKernel = void (*)(double*, const int*, int, int, const double*, const double*, int, int, int);
+
+template <int M, int DR>
+PairBlockKernel pairBlockKernel(int dc) {
+  switch (dc) {
+    case 1: return &addPairBlock<M, DR, 1, false>;
+    case 3: return &addPairBlock<M, DR, 3, false>;
+    case 4: return &addPairBlock<M, DR, 4, false>;
+    case 6: return &addPairBlock<M, DR, 6, false>;
+    default: return &addPairBlock<M, DR, 0, false>;
+  }
+}
+
+template <int M>
+PairBlockKernel pairBlockKernel(int dr, int dc, bool diagonal) {
+  if (diagonal) {
+    switch (dr) {
+      case 1: return &addPairBlock<M, 1, 1, true>;
+      case 3: return &addPairBlock<M, 3, 3, true>;
+      case 4: return &addPairBlock<M, 4, 4, true>;
+      case 6: return &addPairBlock<M, 6, 6, true>;
+      default: return &addPairBlock<M, 0, 0, true>;
+    }
+  }
+  switch (dr) {
+    case 1: return pairBlockKernel<M, 1>(dc);
+    case 3: return pairBlockKernel<M, 3>(dc);
+    case 4: return pairBlockKernel<M, 4>(dc);
+    case 6: return pairBlockKernel<M, 6>(dc);
+    default: return pairBlockKernel<M, 0>(dc);
+  }
+}
+
+}  // namespace
+
 template <int M>
 void SparseLinearSystem::accumulateSmall(const FactorLayout& layout, const LinearizedFactor& lin, int m_runtime) {
   const int m = M > 0 ? M : m_runtime;
@@ -303,18 +375,10 @@ void SparseLinearSystem::accumulateSmall(const FactorLayout& layout, const Linea
       const int offset = layout.pair_offsets[a * n + bb];
       if (offset < 0) continue;
       const int c = layout.blocks[bb];
-      const double* Ab = lin.A[bb].data();
-      for (int jj = 0; jj < block_dim_[c]; ++jj) {
-        double* column = hessian_.data() + col_ptr_[block_offset_[c] + jj] + offset;
-        const double* bj = Ab + static_cast<std::size_t>(jj) * m;
-        const int n_rows = (r == c) ? jj + 1 : block_dim_[r];
-        for (int ii = 0; ii < n_rows; ++ii) {  // H_ab(ii, jj) += A_a(:, ii) · A_b(:, jj)
-          const double* ai = Aa + static_cast<std::size_t>(ii) * m;
-          double s = 0.0;
-          for (int k = 0; k < m; ++k) s += ai[k] * bj[k];
-          column[ii] += s;
-        }
-      }
+      PairBlockKernel kernel = M > 0 ? pairBlockKernel<M>(block_dim_[r], block_dim_[c], r == c)
+                                     : (r == c ? &addPairBlock<0, 0, 0, true> : &addPairBlock<0, 0, 0, false>);
+      kernel(hessian_.data(), col_ptr_.data(), block_offset_[c], offset, Aa, lin.A[bb].data(), m, block_dim_[r],
+             block_dim_[c]);
     }
   }
 }

@@ -33,6 +33,7 @@ ImuFactor::ImuFactor(Key p_i, Key q_i, Key v_i, Key b_i, Key p_j, Key q_j, Key v
 bool ImuFactor::reintegrateIfNeeded(const Vector6& bias_i) {
   if (!pim_.needsReintegration(bias_i)) return false;
   pim_.reintegrate(bias_i);
+  markModified();  // linearizations at the old pre-integration are stale
   return true;
 }
 

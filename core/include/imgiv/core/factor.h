@@ -11,6 +11,7 @@
 
 #include "imgiv/core/key.h"
 #include "imgiv/core/noise_model.h"
+#include "imgiv/core/revision.h"
 #include "imgiv/core/robust_loss.h"
 #include "imgiv/core/row_info.h"
 #include "imgiv/core/values.h"
@@ -22,7 +23,13 @@ struct LinearizedFactor {
   std::vector<Eigen::MatrixXd> A;  // one block per key, dim() × dim(key)
   Eigen::VectorXd b;               // whitened, reweighted error
   double robust_weight = 1.0;      // IRLS weight w = ρ'(s) used for the rows
+  double cost = 0.0;               // ½ ρ(s), s = |Σ^{-1/2} e|²: what Factor::error returns
   bool valid = false;              // false when the factor could not be evaluated
+  // The stamps (revision.h) of the factor and of its variables, in the order of its keys, that
+  // the contents were computed at, as SparseLinearSystem records them; 0 when not known
+  // (Factor::linearize clears it: only the system that recorded them vouches for them).
+  Revision factor_revision = 0;
+  std::vector<Revision> variable_revisions;
 };
 
 class Factor {
@@ -67,12 +74,23 @@ class Factor {
   /// The cost ½ ρ(|Σ^{-1/2} e|²); +∞ when evaluation fails.
   double error(const Values& values) const;
 
+  /// The stamp of the factor's content (revision.h): new at construction, kept by copies,
+  /// renewed by markModified(). A linearization computed at the same factor and variable
+  /// stamps is reused as it is (SparseLinearSystem::linearize).
+  Revision revision() const { return revision_; }
+
+ protected:
+  /// A subclass that changes what evaluateError computes after construction (its measurement,
+  /// its pre-integration, or state it points to) calls this, or stale linearizations stay in use.
+  void markModified() { revision_ = newRevision(); }
+
  private:
   std::vector<Key> keys_;
   NoiseModel::shared_ptr noise_;
   SensorBlock block_;
   std::int64_t block_id_;
   RobustLoss::shared_ptr loss_;
+  Revision revision_ = newRevision();
 };
 
 }  // namespace imgiv

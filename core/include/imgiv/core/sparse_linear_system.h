@@ -32,13 +32,20 @@ class SparseLinearSystem {
   /// system for the factors of the same handles (both handle lists ascending, as
   /// FactorGraph::handles() gives them; otherwise nothing is taken), so that linearize()
   /// allocates only for the new factors: a sliding window keeps most of its factors from one
-  /// system to the next. Call it before linearize(); previous keeps its structure but none of
-  /// its linearizations (linearize it again before reading them).
+  /// system to the next. The linearizations come along with the stamps they were computed at,
+  /// so that linearize() keeps those of the factors that did not move. Call it before
+  /// linearize(); previous keeps its structure but none of its linearizations (linearize it
+  /// again before reading them).
   void reuseStorageOf(SparseLinearSystem& previous);
 
-  /// Relinearize every factor at values and refill H, g and the cost. Factors that cannot be
-  /// evaluated contribute nothing; their handles are listed by invalidFactors().
+  /// Linearize the factors at values and refill H, g and the cost. A factor whose stamp and
+  /// whose variables' stamps (revision.h) are those its stored linearization was computed at
+  /// keeps it (the same numbers, not evaluated again); every other factor is evaluated.
+  /// Factors that cannot be evaluated contribute nothing; their handles are listed by
+  /// invalidFactors().
   void linearize(const Values& values);
+  /// How many factors the last linearize() evaluated (the others kept their linearization).
+  int lastEvaluatedCount() const { return evaluated_; }
 
   // --- structure ---
   int dimension() const { return dimension_; }
@@ -135,6 +142,8 @@ class SparseLinearSystem {
   Eigen::VectorXd gradient_;
   double cost_ = 0.0;
   std::vector<LinearizedFactor> linearized_;
+  std::vector<Revision> block_revision_;  // per block, the stamp of its variable at the last linearize()
+  int evaluated_ = 0;
   std::vector<FactorHandle> invalid_;
   // Scratch of accumulate(): the factor's stacked Jacobian, its Gram matrix and Āᵀb.
   std::vector<int> local_offset_;

@@ -16,6 +16,7 @@
 
 #include "imgiv/core/key.h"
 #include "imgiv/core/manifold_traits.h"
+#include "imgiv/core/revision.h"
 
 namespace imgiv {
 
@@ -54,6 +55,7 @@ class Values {
   template <class T>
   void update(Key key, const T& value) {
     typed<T>(key, "update") = value;
+    find(key).revision = newRevision();
   }
   template <class T>
   const T& at(Key key) const {
@@ -74,12 +76,18 @@ class Values {
 
   /// x ← x ⊕ delta for one variable; delta has dim(key) entries.
   void retractInPlace(Key key, const double* delta) { find(key).retract(delta); }
+  /// The stamp of the variable's present content (revision.h): renewed by insert,
+  /// insertOrAssign, update and retractInPlace, kept by copies and assignments, so that two
+  /// variables (of any Values) with the same stamp hold the same value. Throws ValuesError
+  /// for a missing key.
+  Revision revision(Key key) const { return find(key).revision; }
   /// The tangent vector from this value of key to the other's: this ⊕ d = other.
   Eigen::VectorXd localCoordinates(Key key, const Values& other) const;
 
  private:
   struct Base {
     virtual ~Base() = default;
+    Revision revision = newRevision();
     virtual int dim() const = 0;
     virtual void retract(const double* delta) = 0;
     virtual void local(const Base& other, double* out) const = 0;
@@ -90,12 +98,22 @@ class Values {
   struct Generic final : Base {
     explicit Generic(const T& v) : value(v) {}
     int dim() const override { return ManifoldTraits<T>::kDim; }
-    void retract(const double* delta) override { value = ManifoldTraits<T>::retract(value, delta); }
+    void retract(const double* delta) override {
+      value = ManifoldTraits<T>::retract(value, delta);
+      revision = newRevision();
+    }
     void local(const Base& other, double* out) const override {
       ManifoldTraits<T>::local(value, static_cast<const Generic&>(other).value, out);
     }
-    std::unique_ptr<Base> clone() const override { return std::make_unique<Generic>(value); }
-    void assign(const Base& other) override { value = static_cast<const Generic&>(other).value; }
+    std::unique_ptr<Base> clone() const override {
+      auto copy = std::make_unique<Generic>(value);
+      copy->revision = revision;
+      return copy;
+    }
+    void assign(const Base& other) override {
+      value = static_cast<const Generic&>(other).value;
+      revision = other.revision;
+    }
     T value;
   };
 

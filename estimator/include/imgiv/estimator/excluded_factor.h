@@ -5,7 +5,8 @@
 // SensorBlock::kOther so that no block test
 // sees them. Keeping it holds the window's structure (the symbolic analysis is reused) and
 // its rank (an IMU interval or a landmark that loses its only factor would leave a variable
-// unconstrained).
+// unconstrained). The wrapped factor must not change once wrapped: the wrapper's stamp
+// (Factor::revision) is its own and does not follow the wrapped factor's.
 #include <memory>
 
 #include "imgiv/core/factor.h"
