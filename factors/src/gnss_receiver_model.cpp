@@ -1,5 +1,7 @@
 #include "imgiv/factors/gnss_receiver_model.h"
 
+#include <cstring>
+
 #include "imgiv/core/so3_jacobians.h"
 
 namespace imgiv::factors {
@@ -9,9 +11,36 @@ EcefAnchor::EcefAnchor(const Eigen::Vector3d& p_anc_e) : p_anc_(p_anc_e) {
   R_ne_ = factors::rotationEnuToEcef(geo_.latitude_rad, geo_.longitude_rad);
 }
 
+namespace {
+// R_n^e Rz(ψ) for the last anchor rotation and ψ this thread asked for. Every GNSS factor of a
+// linearization reads the same two (each factor holds a copy of the anchor), and forming the
+// product (Rz's sincos and quaternion, then 3 × 3 × 3) was 4 % of the estimator's keyframe.
+// Matched bit for bit, so the memo returns exactly what it would compute; thread-local, so
+// concurrent evaluations (Ceres' threads) do not share it.
+struct AnchorYawRotation {
+  double key[10];  // R_n^e (column-major), ψ
+  Eigen::Matrix3d M;
+  bool filled = false;
+};
+thread_local AnchorYawRotation last_rotation;
+
+const Eigen::Matrix3d& anchorYawRotation(const Eigen::Matrix3d& R_ne, double yaw) {
+  double key[10];
+  std::memcpy(key, R_ne.data(), 9 * sizeof(double));
+  key[9] = yaw;
+  AnchorYawRotation& memo = last_rotation;
+  if (!memo.filled || std::memcmp(key, memo.key, sizeof key) != 0) {
+    std::memcpy(memo.key, key, sizeof key);
+    memo.M = R_ne * Rot3::Rz(yaw).matrix();
+    memo.filled = true;
+  }
+  return memo.M;
+}
+}  // namespace
+
 Eigen::Vector3d EcefAnchor::rotateToEcef(const Eigen::Vector3d& x_w, double yaw,
                                          Eigen::Matrix3d* H_x, Eigen::Vector3d* H_yaw) const {
-  const Eigen::Matrix3d M = R_ne_ * Rot3::Rz(yaw).matrix();
+  const Eigen::Matrix3d& M = anchorYawRotation(R_ne_, yaw);
   if (H_x) *H_x = M;
   if (H_yaw) *H_yaw = M * Eigen::Vector3d(-x_w.y(), x_w.x(), 0.0);  // d Rz/dψ x = Rz (e_z × x)
   return M * x_w;
