@@ -2,6 +2,7 @@ imgiv_add_module(NAME factors
   SOURCES
     src/geodetic.cpp
     src/imu_preintegration.cpp
+    src/running_preintegration.cpp
     src/imu_factor.cpp
     src/inverse_depth_factor.cpp
     src/gnss_receiver_model.cpp

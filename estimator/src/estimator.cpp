@@ -266,7 +266,7 @@ std::optional<EpochResult> Estimator::processGnss(double t, const std::vector<fa
   const Vector6 bias_i = values_.at<Vector6>(B(i));
   factors::ImuPreintegration pim(imu_params_, bias_i);
   try {
-    pim.addSamplesBetween(imu_, last.t, t);
+    pim = preintegrateFromNewest(t);
   } catch (const std::invalid_argument& e) {
     EpochResult r;
     r.t_s = t;
@@ -541,6 +541,18 @@ OptimizerResult Estimator::optimizeWindow(NonlinearOptimizer& optimizer) {
   return res;
 }
 
+factors::ImuPreintegration Estimator::preintegrateFromNewest(double t) {
+  const Keyframe& last = window_.back();
+  const Revision bias_stamp = values_.revision(B(last.index));
+  if (!running_imu_ || running_imu_keyframe_ != last.index || running_imu_bias_ != bias_stamp ||
+      running_imu_->startTime() != last.t) {
+    running_imu_ = std::make_unique<factors::RunningPreintegration>(imu_params_, values_.at<Vector6>(B(last.index)), last.t);
+    running_imu_keyframe_ = last.index;
+    running_imu_bias_ = bias_stamp;
+  }
+  return running_imu_->until(imu_, t);
+}
+
 void Estimator::trimImuBuffer(double t_keep) {
   std::size_t n = 0;
   while (n + 1 < imu_.size() && imu_[n + 1].t_s < t_keep) ++n;
@@ -563,7 +575,7 @@ EpochResult Estimator::predictBetweenKeyframes(double t, int satellites) {
   const Vector6 bias = values_.at<Vector6>(B(i));
   factors::ImuPreintegration pim(imu_params_, bias);
   try {
-    pim.addSamplesBetween(imu_, last.t, t);
+    pim = preintegrateFromNewest(t);
   } catch (const std::invalid_argument& e) {
     r.status = EpochStatus::kFailed;
     r.reason = std::string("between keyframes: IMU does not cover the prediction: ") + e.what();

@@ -1,5 +1,6 @@
 #include "imgiv/factors/imu_preintegration.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -42,10 +43,11 @@ void ImuPreintegration::addSample(const ImuSample& sample) {
   samples_.push_back(sample);
 }
 
-void ImuPreintegration::addSamplesBetween(const std::vector<ImuSample>& stream, double t_i,
-                                          double t_j) {
-  if (!samples_.empty())
-    throw std::invalid_argument("ImuPreintegration::addSamplesBetween: already holds samples");
+namespace {
+constexpr double kMinGap = 1e-4;  // [s]: a sample this close to an end gives way to the interpolated one
+}  // namespace
+
+void ImuPreintegration::checkCovers(const std::vector<ImuSample>& stream, double t_i, double t_j) {
   if (!(t_j > t_i))
     throw std::invalid_argument("ImuPreintegration::addSamplesBetween: t_j = " +
                                 std::to_string(t_j) + " s is not after t_i = " +
@@ -54,14 +56,40 @@ void ImuPreintegration::addSamplesBetween(const std::vector<ImuSample>& stream, 
     throw std::invalid_argument(
         "ImuPreintegration::addSamplesBetween: the IMU stream does not cover [" +
         std::to_string(t_i) + ", " + std::to_string(t_j) + "] s");
-  constexpr double kMinGap = 1e-4;  // [s]
+}
+
+void ImuPreintegration::addSamplesBetween(const std::vector<ImuSample>& stream, double t_i,
+                                          double t_j) {
+  if (!samples_.empty())
+    throw std::invalid_argument("ImuPreintegration::addSamplesBetween: already holds samples");
+  checkCovers(stream, t_i, t_j);
+  addStartSample(stream, t_i);
+  addInnerSamples(stream, t_i, t_j);
+  addEndSample(stream, t_j);
+}
+
+void ImuPreintegration::addStartSample(const std::vector<ImuSample>& stream, double t_i) {
   // First sample at or after t_i; interpolate between it and its predecessor.
   std::size_t k = 1;
   while (k < stream.size() - 1 && stream[k].t_s < t_i) ++k;
   addSample(ImuSample::interpolate(stream[k - 1], stream[k], t_i));
-  for (; k < stream.size() && stream[k].t_s < t_j; ++k)
-    if (stream[k].t_s > t_i + kMinGap && stream[k].t_s < t_j - kMinGap) addSample(stream[k]);
-  if (k == stream.size()) k = stream.size() - 1;  // t_j == last stamp
+}
+
+void ImuPreintegration::addInnerSamples(const std::vector<ImuSample>& stream, double t_i, double t_j) {
+  const double after = samples_.empty() ? t_i : samples_.back().t_s;
+  auto it = std::upper_bound(stream.begin(), stream.end(), after,
+                             [](double t, const ImuSample& s) { return t < s.t_s; });
+  for (; it != stream.end() && it->t_s < t_j; ++it)
+    if (it->t_s > t_i + kMinGap && it->t_s < t_j - kMinGap) addSample(*it);
+}
+
+void ImuPreintegration::addEndSample(const std::vector<ImuSample>& stream, double t_j) {
+  // The first sample at or after t_j (the last one when t_j is its stamp) and its predecessor.
+  auto it = std::lower_bound(stream.begin(), stream.end(), t_j,
+                             [](const ImuSample& s, double t) { return s.t_s < t; });
+  std::size_t k = static_cast<std::size_t>(it - stream.begin());
+  if (k == stream.size()) k = stream.size() - 1;
+  if (k == 0) k = 1;
   addSample(ImuSample::interpolate(stream[k - 1], stream[k], t_j));
 }
 

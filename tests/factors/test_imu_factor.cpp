@@ -11,6 +11,7 @@
 #include "imgiv/core/key.h"
 #include "imgiv/factors/imu_factor.h"
 #include "imgiv/factors/imu_preintegration.h"
+#include "imgiv/factors/running_preintegration.h"
 #include "synthetic_trajectory.h"
 
 using namespace imgiv;
@@ -428,4 +429,45 @@ TEST(ImuPreintegration, AddsTheSamplesBetweenTwoTimes) {
   EXPECT_THROW(f.addSamplesBetween(stream, 1.5, 2.1), std::invalid_argument);
   EXPECT_THROW(f.addSamplesBetween(stream, 1.0, 1.0), std::invalid_argument);
   EXPECT_THROW(e.addSamplesBetween(stream, 0.2, 0.4), std::invalid_argument);  // not empty
+}
+
+// The running pre-integration of the epochs between keyframes: each call the same, bit for bit,
+// as addSamplesBetween from scratch, for ends on the grid, 0.05 ms off a sample (where the
+// sample gives way to the interpolated end), between samples, at the stream's last stamp and
+// going back in time; the samples are those the rule of addSamplesBetween selects.
+TEST(RunningPreintegration, EachEpochEqualsThePreintegrationFromScratch) {
+  const Vector6 b = testBias();
+  const auto stream = syntheticSamples(0.0, 2.0, 200.0, b, euRoCParams()->gravity_w);
+  const double t_i = 0.5012;
+  RunningPreintegration running(euRoCParams(), b, t_i);
+  for (double t_j : {0.6, 0.60004, 0.7033, 0.7033, 0.75, 0.95 - 0.00005, 1.2, 1.0, 1.4999, 2.0}) {
+    SCOPED_TRACE(t_j);
+    ImuPreintegration scratch(euRoCParams(), b);
+    scratch.addSamplesBetween(stream, t_i, t_j);
+    const ImuPreintegration r = running.until(stream, t_j);
+    ASSERT_EQ(r.samples().size(), scratch.samples().size());
+    for (std::size_t k = 0; k < r.samples().size(); ++k) {
+      EXPECT_EQ(r.samples()[k].t_s, scratch.samples()[k].t_s);
+      EXPECT_EQ(r.samples()[k].acc, scratch.samples()[k].acc);
+    }
+    EXPECT_EQ(r.deltaT(), scratch.deltaT());
+    EXPECT_EQ(r.deltaAlpha(), scratch.deltaAlpha());
+    EXPECT_EQ(r.deltaBeta(), scratch.deltaBeta());
+    EXPECT_EQ(r.deltaRotation().matrix(), scratch.deltaRotation().matrix());
+    EXPECT_EQ(r.covariance(), scratch.covariance());
+    EXPECT_EQ(r.jacobian(), scratch.jacobian());
+    // The rule, written out: t_i, every stamp in (t_i + 0.1 ms, t_j − 0.1 ms), t_j.
+    std::vector<double> times{t_i};
+    for (const ImuSample& s : stream)
+      if (s.t_s > t_i + 1e-4 && s.t_s < t_j - 1e-4) times.push_back(s.t_s);
+    times.push_back(t_j);
+    ASSERT_EQ(r.samples().size(), times.size());
+    for (std::size_t k = 0; k < times.size(); ++k) EXPECT_EQ(r.samples()[k].t_s, times[k]);
+  }
+  // A stream that does not cover the end: refused, and the next call is as before.
+  EXPECT_THROW(running.until(stream, 2.1), std::invalid_argument);
+  EXPECT_THROW(running.until(stream, t_i), std::invalid_argument);
+  ImuPreintegration scratch(euRoCParams(), b);
+  scratch.addSamplesBetween(stream, t_i, 1.9);
+  EXPECT_EQ(running.until(stream, 1.9).covariance(), scratch.covariance());
 }

@@ -60,6 +60,7 @@
 #include "imgiv/estimator/snapshot_solution.h"
 #include "imgiv/factors/gnss_receiver_model.h"
 #include "imgiv/factors/imu_preintegration.h"
+#include "imgiv/factors/running_preintegration.h"
 #include "imgiv/factors/satellite_measurement.h"
 
 namespace imgiv::estimator {
@@ -230,6 +231,10 @@ class Estimator {
   /// Position (ECEF and output ENU), velocity and ENU covariance of keyframe k into r.
   void reportState(std::uint64_t k, EpochResult& r, const Marginals* marginals);
   EpochResult predictBetweenKeyframes(double t, int satellites);
+  /// The pre-integration from the newest keyframe to t, about its bias estimate (throws
+  /// std::invalid_argument when the IMU does not cover it): continued from the last epoch's
+  /// while the keyframe and its bias are the same, so each sample is integrated once.
+  factors::ImuPreintegration preintegrateFromNewest(double t);
   Eigen::MatrixXd positionMap(const SparseLinearSystem& system, std::uint64_t k) const;
   EpochResult solveAndReport(double t, int satellites, std::chrono::steady_clock::time_point t0);
   FactorCounts countFactors() const;
@@ -240,6 +245,9 @@ class Estimator {
   EstimatorOptions opt_;
   std::shared_ptr<factors::ImuParams> imu_params_;
   std::vector<factors::ImuSample> imu_;
+  std::unique_ptr<factors::RunningPreintegration> running_imu_;  // from the newest keyframe
+  std::uint64_t running_imu_keyframe_ = 0;
+  Revision running_imu_bias_ = 0;  // the stamp of that keyframe's bias it integrates about
   double first_imu_t_;
   // Standstill and strapdown propagation before the window.
   bool moving_ = false;

@@ -79,6 +79,14 @@ class ImuPreintegration {
   /// must be empty. Throws std::invalid_argument when the stream does not cover [t_i, t_j]
   /// or t_j ≤ t_i.
   void addSamplesBetween(const std::vector<ImuSample>& stream, double t_i, double t_j);
+  /// addSamplesBetween in its three parts, for a pre-integration extended to later and later
+  /// t_j (RunningPreintegration): the checks; the sample interpolated at t_i (on an empty
+  /// pre-integration); the stream's samples after the last one added that lie strictly
+  /// between t_i and t_j (0.1 ms off both ends); the sample interpolated at t_j.
+  static void checkCovers(const std::vector<ImuSample>& stream, double t_i, double t_j);
+  void addStartSample(const std::vector<ImuSample>& stream, double t_i);
+  void addInnerSamples(const std::vector<ImuSample>& stream, double t_i, double t_j);
+  void addEndSample(const std::vector<ImuSample>& stream, double t_j);
   /// Re-integrates all samples about a new linearization bias.
   void reintegrate(const Vector6& bias_hat);
   /// True when bias is past the configured thresholds from the linearization bias.
