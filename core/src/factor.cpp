@@ -23,15 +23,14 @@ bool Factor::linearize(const Values& values, LinearizedFactor& out) const {
     if (out.A[i].rows() != m || out.A[i].cols() != n) out.A[i].resize(m, n);
   }
   if (out.b.size() != m) out.b.resize(m);
-  out.valid = evaluateError(values, out.b, &out.A) && out.b.allFinite();
-  for (const Eigen::MatrixXd& A : out.A) out.valid = out.valid && A.allFinite();
+  // Each block's entries checked finite and whitened in the same pass.
+  out.valid = evaluateError(values, out.b, &out.A) && out.b.allFinite() && noise_->whitenRowsOfFiniteBlocksInPlace(out.A);
   if (!out.valid) {
     out.robust_weight = 0.0;
     out.cost = 0.0;
     return false;
   }
   noise_->whitenInPlace(out.b);
-  for (Eigen::MatrixXd& A : out.A) noise_->whitenRowsInPlace(A);
   out.robust_weight = 1.0;
   const double s = out.b.squaredNorm();
   out.cost = 0.5 * (loss_ ? loss_->rho(s) : s);  // as error() computes it

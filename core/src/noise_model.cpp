@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
+#include <cstring>
 #include <stdexcept>
 #include <string>
 
@@ -27,6 +29,7 @@ NoiseModel::shared_ptr NoiseModel::Diagonal(const Eigen::VectorXd& sigmas) {
   auto model = std::shared_ptr<NoiseModel>(new NoiseModel());
   model->sigmas_ = sigmas;
   model->inv_sigmas_ = sigmas.cwiseInverse();
+  model->isotropic_ = (model->inv_sigmas_.array() == model->inv_sigmas_[0]).all();
   return model;
 }
 
@@ -98,6 +101,38 @@ void NoiseModel::whitenRowsInPlace(Eigen::Ref<Eigen::MatrixXd> H) const {
     double* col = H.data() + c * H.outerStride();
     for (Eigen::Index r = 0; r < rows; ++r) col[r] *= w[r];
   }
+}
+
+bool NoiseModel::whitenRowsOfFiniteBlocksInPlace(std::vector<Eigen::MatrixXd>& blocks) const {
+  // One call for the whole Jacobian (a call per block, 2-6 entries for most factors, cost more
+  // than its multiplications), loops the compiler can vectorize: the finiteness test on the
+  // exponent bits, and for isotropic noise one scale of the whole block (the same products as
+  // row by row).
+  for (Eigen::MatrixXd& H : blocks) {
+    if (H.rows() != sigmas_.size())
+      throw std::invalid_argument("NoiseModel::whitenRowsOfFiniteBlocksInPlace: " + std::to_string(H.rows()) +
+                                  " rows for a noise of dimension " + std::to_string(sigmas_.size()));
+    double* x = H.data();
+    const Eigen::Index n = H.size(), rows = H.rows();
+    std::uint64_t not_finite = 0;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      std::uint64_t bits;
+      std::memcpy(&bits, x + i, sizeof bits);
+      not_finite |= static_cast<std::uint64_t>((bits & 0x7ff0000000000000ull) == 0x7ff0000000000000ull);
+    }
+    if (not_finite) return false;
+    if (full_) {
+      for (Eigen::Index c = 0; c < H.cols(); ++c) forwardSubstitute(L_.data(), static_cast<int>(rows), x + c * rows);
+    } else if (isotropic_) {
+      const double w = inv_sigmas_[0];
+      for (Eigen::Index i = 0; i < n; ++i) x[i] *= w;
+    } else {
+      const double* w = inv_sigmas_.data();
+      for (Eigen::Index c = 0; c < H.cols(); ++c)
+        for (Eigen::Index r = 0; r < rows; ++r) x[c * rows + r] *= w[r];
+    }
+  }
+  return true;
 }
 
 }  // namespace imgiv

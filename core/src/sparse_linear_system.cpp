@@ -247,10 +247,11 @@ void SparseLinearSystem::accumulate(std::size_t i, const LinearizedFactor& lin) 
     // per entry of H is the cheapest (a Gram matrix of the stacked blocks measured 15 % slower
     // on the reference window, for the copy and the lower triangle it also forms).
     // Raw loops over the column-major blocks (Eigen's dynamic-size dot and GEMV cost more in
-    // set-up than in arithmetic at m = 1 or 2 rows); m = 1, 2 fixed at compile time.
+    // set-up than in arithmetic at m = 1 or 2 rows); m = 1, 2 and 15 (IMU) fixed at compile time.
     switch (m) {
       case 1: accumulateSmall<1>(layout, lin, m); break;
       case 2: accumulateSmall<2>(layout, lin, m); break;
+      case 15: accumulateSmall<15>(layout, lin, m); break;  // IMU
       default: accumulateSmall<0>(layout, lin, m); break;
     }
     return;

@@ -1,5 +1,8 @@
 // Noise models and robust losses against closed forms.
 #include <cmath>
+#include <limits>
+#include <utility>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -46,6 +49,37 @@ TEST(NoiseModel, DiagonalAndIsotropic) {
   EXPECT_THROW(d->whitenInPlace(wrong), std::invalid_argument);
   Eigen::MatrixXd wrong_rows = Eigen::MatrixXd::Ones(3, 2);
   EXPECT_THROW(d->whitenRowsInPlace(wrong_rows), std::invalid_argument);
+}
+
+TEST(NoiseModel, JacobianBlocksWhitenedInOnePassAsRowByRowAndNonFiniteRefused) {
+  // The one-pass whitening of a factor's blocks (Factor::linearize) against Σ^{-1/2} H written
+  // out: diag(1/σ) H for diagonal and isotropic noise, L⁻¹ H by a dense solve for a full one;
+  // and a block holding an ∞ or a NaN is refused.
+  Eigen::Matrix3d cov;
+  cov << 4.0, 1.0, 0.5, 1.0, 2.0, 0.3, 0.5, 0.3, 1.0;
+  const Eigen::Matrix3d L = cov.llt().matrixL();
+  const Eigen::Vector3d sig(2.0, 0.5, 3.0);
+  const std::vector<std::pair<NoiseModel::shared_ptr, Eigen::Matrix3d>> models{
+      {NoiseModel::Diagonal(sig), sig.cwiseInverse().asDiagonal()},
+      {NoiseModel::Isotropic(3, 0.7), Eigen::Matrix3d::Identity() / 0.7},
+      {NoiseModel::Gaussian(cov), L.inverse()}};
+  for (const auto& [noise, whitener] : models) {
+    std::vector<Eigen::MatrixXd> blocks{Eigen::MatrixXd::Random(3, 1), Eigen::MatrixXd::Random(3, 4),
+                                        Eigen::MatrixXd::Random(3, 6)};
+    const std::vector<Eigen::MatrixXd> original = blocks;
+    ASSERT_TRUE(noise->whitenRowsOfFiniteBlocksInPlace(blocks));
+    for (std::size_t a = 0; a < blocks.size(); ++a)
+      EXPECT_LT((blocks[a] - whitener * original[a]).cwiseAbs().maxCoeff(), 1e-14);
+    for (double bad : {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(), std::nan("")}) {
+      std::vector<Eigen::MatrixXd> with_bad = original;
+      with_bad[1](2, 3) = bad;
+      EXPECT_FALSE(noise->whitenRowsOfFiniteBlocksInPlace(with_bad));
+    }
+    std::vector<Eigen::MatrixXd> huge{Eigen::MatrixXd::Constant(3, 2, std::numeric_limits<double>::max())};
+    EXPECT_TRUE(noise->whitenRowsOfFiniteBlocksInPlace(huge));  // finite before whitening: accepted
+  }
+  std::vector<Eigen::MatrixXd> wrong{Eigen::MatrixXd::Ones(2, 2)};
+  EXPECT_THROW(NoiseModel::Isotropic(3, 1.0)->whitenRowsOfFiniteBlocksInPlace(wrong), std::invalid_argument);
 }
 
 TEST(NoiseModel, RejectsInvalidInput) {

@@ -3,6 +3,7 @@
 // its Cholesky factor, Σ = L Lᵀ, whitened e = L⁻¹ e). Whitening is in place, allocation free.
 #include <memory>
 #include <stdexcept>
+#include <vector>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -30,12 +31,16 @@ class NoiseModel {
   /// v ← Σ^{-1/2} v (vector or the rows of a matrix).
   void whitenInPlace(Eigen::Ref<Eigen::VectorXd> v) const;
   void whitenRowsInPlace(Eigen::Ref<Eigen::MatrixXd> H) const;
+  /// The rows of every block whitened (a factor's Jacobian, one block per key) in one pass;
+  /// false, with the blocks left partly whitened, when an entry was not finite before.
+  bool whitenRowsOfFiniteBlocksInPlace(std::vector<Eigen::MatrixXd>& blocks) const;
 
  private:
   NoiseModel() = default;
   Eigen::VectorXd sigmas_;
   Eigen::VectorXd inv_sigmas_;
   bool full_ = false;
+  bool isotropic_ = false;  // diagonal with one σ
   Eigen::MatrixXd L_;  // lower Cholesky factor of Σ, when full_
 };
 
