@@ -136,6 +136,7 @@ Fixture& fixture() {
 void BM_Assembly(benchmark::State& state) {
   Fixture& f = fixture();
   for (auto _ : state) {
+    f.system.forgetLinearizations();  // a full assembly each time, not the kept linearizations
     f.system.linearize(f.window.values);
     benchmark::DoNotOptimize(f.system.hessianValues().data());
   }

@@ -173,7 +173,10 @@ FactorizationDiagnostics diagnose(const estimator::Estimator& est) {
   const int reps = 15;
   d.build = cpuMedian(reps, [&] { SparseLinearSystem s(est.graph(), est.values()); benchmark::DoNotOptimize(s); });
   SparseLinearSystem sys(est.graph(), est.values());
-  d.linearize = cpuMedian(reps, [&] { sys.linearize(est.values()); });
+  d.linearize = cpuMedian(reps, [&] {
+    sys.forgetLinearizations();  // a full linearization, not the kept ones of the last rep
+    sys.linearize(est.values());
+  });
   d.nnz_h = static_cast<long>(sys.rowIndices().size());
   CholmodFactorization f;
   d.analyze_core = cpuMedian(reps, [&] { f.analyze(sys); });

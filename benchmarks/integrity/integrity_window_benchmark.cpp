@@ -48,6 +48,7 @@ void BM_Linearize4(benchmark::State& state) {
   SparseLinearSystem system(r.window.graph, r.window.initial);
   for (auto _ : state)
     for (int i = 0; i < 4; ++i) {
+      system.forgetLinearizations();  // each a full linearization, as at the moved values of a GN step
       system.linearize(r.window.initial);
       benchmark::DoNotOptimize(system.hessianValues().data());
     }

@@ -72,6 +72,9 @@ class ImgivStages {
 
   /// Linearize and factorize at the current values (the solution after gaussNewton()).
   void prepareIntegrity() {
+    // Every factor evaluated, as after a step that moved every variable (repeated at the same
+    // values in the timing loops, where the kept linearizations would make it almost free).
+    system_.forgetLinearizations();
     system_.linearize(values_);
     bench::factorizeAfresh(chol_, system_);  // repeated at the same values in the timing loops
   }

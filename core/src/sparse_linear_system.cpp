@@ -204,6 +204,10 @@ bool SparseLinearSystem::sameStructure(const SparseLinearSystem& other) const {
          neighbors_ == other.neighbors_;
 }
 
+void SparseLinearSystem::forgetLinearizations() {
+  for (LinearizedFactor& lin : linearized_) lin.factor_revision = 0;
+}
+
 void SparseLinearSystem::linearize(const Values& values) {
   std::fill(hessian_.begin(), hessian_.end(), 0.0);
   gradient_.setZero();

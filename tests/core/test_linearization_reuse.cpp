@@ -159,6 +159,12 @@ TEST(LinearizationReuse, OnlyTheFactorsThatMovedAreEvaluatedAgain) {
   EXPECT_EQ(next.lastEvaluatedCount(), 0);
   expectSameAsFresh(next, p.graph, copy);
 
+  // Told to forget (what the benchmarks do to time full linearizations): everything is evaluated.
+  next.forgetLinearizations();
+  next.linearize(copy);
+  EXPECT_EQ(next.lastEvaluatedCount(), static_cast<int>(p.graph.size()));
+  expectSameAsFresh(next, p.graph, copy);
+
   // Every variable moved (a Gauss-Newton step): everything is evaluated.
   Values stepped = p.values;
   for (Key k : stepped.keys()) stepped.retractInPlace(k, randomStep(rng, stepped.dim(k), 0.05).data());

@@ -46,6 +46,9 @@ class SparseLinearSystem {
   void linearize(const Values& values);
   /// How many factors the last linearize() evaluated (the others kept their linearization).
   int lastEvaluatedCount() const { return evaluated_; }
+  /// The next linearize() evaluates every factor: for a benchmark that times linearizations at
+  /// the same values, or after changing a factor that does not call markModified().
+  void forgetLinearizations();
 
   // --- structure ---
   int dimension() const { return dimension_; }
