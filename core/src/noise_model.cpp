@@ -74,63 +74,50 @@ inline void forwardSubstitute(const double* L, int n, double* x) {
 }  // namespace
 
 void NoiseModel::whitenInPlace(Eigen::Ref<Eigen::VectorXd> v) const {
-  if (v.size() != sigmas_.size())
-    throw std::invalid_argument("NoiseModel::whitenInPlace: " + std::to_string(v.size()) + " rows for a noise of dimension " +
-                                std::to_string(sigmas_.size()));
-  double* x = v.data();
+  checkRows(v.size(), "whitenInPlace");
+  whitenColumns(v.data(), v.size(), 1, v.size());
+}
+
+void NoiseModel::checkRows(Eigen::Index rows, const char* who) const {
+  if (rows != sigmas_.size())
+    throw std::invalid_argument(std::string("NoiseModel::") + who + ": " + std::to_string(rows) +
+                                " rows for a noise of dimension " + std::to_string(sigmas_.size()));
+}
+
+void NoiseModel::whitenColumns(double* x, Eigen::Index rows, Eigen::Index cols, Eigen::Index stride) const {
   if (full_) {
-    forwardSubstitute(L_.data(), static_cast<int>(L_.rows()), x);
-    return;
+    for (Eigen::Index c = 0; c < cols; ++c) forwardSubstitute(L_.data(), static_cast<int>(rows), x + c * stride);
+  } else if (isotropic_ && stride == rows) {
+    // One scale of the whole contiguous block: the same products as row by row, vectorized.
+    const double w = inv_sigmas_[0];
+    for (Eigen::Index i = 0; i < rows * cols; ++i) x[i] *= w;
+  } else {
+    const double* w = inv_sigmas_.data();
+    for (Eigen::Index c = 0; c < cols; ++c)
+      for (Eigen::Index r = 0; r < rows; ++r) x[c * stride + r] *= w[r];
   }
-  const double* w = inv_sigmas_.data();
-  for (Eigen::Index r = 0; r < v.size(); ++r) x[r] *= w[r];
 }
 
 void NoiseModel::whitenRowsInPlace(Eigen::Ref<Eigen::MatrixXd> H) const {
-  const Eigen::Index rows = H.rows();
-  if (rows != sigmas_.size())
-    throw std::invalid_argument("NoiseModel::whitenRowsInPlace: " + std::to_string(rows) + " rows for a noise of dimension " +
-                                std::to_string(sigmas_.size()));
-  if (full_) {
-    for (Eigen::Index c = 0; c < H.cols(); ++c)
-      forwardSubstitute(L_.data(), static_cast<int>(rows), H.data() + c * H.outerStride());
-    return;
-  }
-  const double* w = inv_sigmas_.data();
-  for (Eigen::Index c = 0; c < H.cols(); ++c) {
-    double* col = H.data() + c * H.outerStride();
-    for (Eigen::Index r = 0; r < rows; ++r) col[r] *= w[r];
-  }
+  checkRows(H.rows(), "whitenRowsInPlace");
+  whitenColumns(H.data(), H.rows(), H.cols(), H.outerStride());
 }
 
 bool NoiseModel::whitenRowsOfFiniteBlocksInPlace(std::vector<Eigen::MatrixXd>& blocks) const {
   // One call for the whole Jacobian (a call per block, 2-6 entries for most factors, cost more
-  // than its multiplications), loops the compiler can vectorize: the finiteness test on the
-  // exponent bits, and for isotropic noise one scale of the whole block (the same products as
-  // row by row).
+  // than its multiplications), with the finiteness test on the exponent bits (a loop the
+  // compiler vectorizes).
   for (Eigen::MatrixXd& H : blocks) {
-    if (H.rows() != sigmas_.size())
-      throw std::invalid_argument("NoiseModel::whitenRowsOfFiniteBlocksInPlace: " + std::to_string(H.rows()) +
-                                  " rows for a noise of dimension " + std::to_string(sigmas_.size()));
-    double* x = H.data();
-    const Eigen::Index n = H.size(), rows = H.rows();
+    checkRows(H.rows(), "whitenRowsOfFiniteBlocksInPlace");
+    const double* x = H.data();
     std::uint64_t not_finite = 0;
-    for (Eigen::Index i = 0; i < n; ++i) {
+    for (Eigen::Index i = 0; i < H.size(); ++i) {
       std::uint64_t bits;
       std::memcpy(&bits, x + i, sizeof bits);
       not_finite |= static_cast<std::uint64_t>((bits & 0x7ff0000000000000ull) == 0x7ff0000000000000ull);
     }
     if (not_finite) return false;
-    if (full_) {
-      for (Eigen::Index c = 0; c < H.cols(); ++c) forwardSubstitute(L_.data(), static_cast<int>(rows), x + c * rows);
-    } else if (isotropic_) {
-      const double w = inv_sigmas_[0];
-      for (Eigen::Index i = 0; i < n; ++i) x[i] *= w;
-    } else {
-      const double* w = inv_sigmas_.data();
-      for (Eigen::Index c = 0; c < H.cols(); ++c)
-        for (Eigen::Index r = 0; r < rows; ++r) x[c * rows + r] *= w[r];
-    }
+    whitenColumns(H.data(), H.rows(), H.cols(), H.rows());
   }
   return true;
 }

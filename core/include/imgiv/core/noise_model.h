@@ -39,6 +39,10 @@ class NoiseModel {
   NoiseModel() = default;
   Eigen::VectorXd sigmas_;
   Eigen::VectorXd inv_sigmas_;
+  /// Throws std::invalid_argument (naming who) when rows is not the noise's dimension.
+  void checkRows(Eigen::Index rows, const char* who) const;
+  /// x ← Σ^{-1/2} x for each of cols column-major columns of length rows = dim(), stride apart.
+  void whitenColumns(double* x, Eigen::Index rows, Eigen::Index cols, Eigen::Index stride) const;
   bool full_ = false;
   bool isotropic_ = false;  // diagonal with one σ
   Eigen::MatrixXd L_;  // lower Cholesky factor of Σ, when full_
