@@ -295,7 +295,12 @@ void interleavedSolve(const int* Lp, const int* Li, const int* Lnz, const double
     for (int p = Lp[j] + 1; p < Lp[j] + Lnz[j]; ++p) {
       const double l = Lx[p];
       double* __restrict yi = Y + static_cast<std::size_t>(Li[p]) * ks;
-      for (int c = 0; c < k; ++c) yi[c] -= l * yj[c];
+      if constexpr (K > 0) {  // Eigen's packets: GCC leaves the fixed-length loop scalar
+        Eigen::Map<Eigen::Matrix<double, K, 1>> target(yi);
+        target -= l * Eigen::Map<const Eigen::Matrix<double, K, 1>>(yj);
+      } else {
+        for (int c = 0; c < k; ++c) yi[c] -= l * yj[c];
+      }
     }
   }
   for (int j = first; j < n; ++j) {  // D
@@ -303,17 +308,14 @@ void interleavedSolve(const int* Lp, const int* Li, const int* Lnz, const double
     double* yj = Y + static_cast<std::size_t>(j) * ks;
     for (int c = 0; c < k; ++c) yj[c] /= d;
   }
-  double acc[K > 0 ? K : 1];
   for (int j = n - 1; j >= first; --j) {  // Lᵀ, from the last position down to first
     double* yj = Y + static_cast<std::size_t>(j) * ks;
     if constexpr (K > 0) {
-      for (int c = 0; c < K; ++c) acc[c] = yj[c];
-      for (int p = Lp[j] + 1; p < Lp[j] + Lnz[j]; ++p) {
-        const double l = Lx[p];
-        const double* __restrict yi = Y + static_cast<std::size_t>(Li[p]) * ks;
-        for (int c = 0; c < K; ++c) acc[c] -= l * yi[c];
-      }
-      for (int c = 0; c < K; ++c) yj[c] = acc[c];
+      Eigen::Matrix<double, K, 1> acc = Eigen::Map<const Eigen::Matrix<double, K, 1>>(yj);
+      for (int p = Lp[j] + 1; p < Lp[j] + Lnz[j]; ++p)
+        acc -= Lx[p] * Eigen::Map<const Eigen::Matrix<double, K, 1>>(Y + static_cast<std::size_t>(Li[p]) * ks);
+      Eigen::Map<Eigen::Matrix<double, K, 1>> out(yj);
+      out = acc;
     } else {
       for (int p = Lp[j] + 1; p < Lp[j] + Lnz[j]; ++p) {
         const double l = Lx[p];
@@ -361,7 +363,9 @@ void CholmodFactorization::computeSelectedInverse(int first_position) {
   const int* Lp = static_cast<const int*>(L->p);
   const int* Lnz = static_cast<const int*>(L->nz);
   const double* Lx = static_cast<const double*>(L->x);
-  selected_.assign(L->nzmax, 0.0);
+  // Every entry of the columns from first_position on is written below; the others are never
+  // read (selectedInverse() refuses them).
+  selected_.resize(L->nzmax);
   first_position = std::clamp(first_position, 0, n_);
   if (!block_rows_ready_) buildBlockRows();
 
@@ -371,6 +375,7 @@ void CholmodFactorization::computeSelectedInverse(int first_position) {
   while (t > 0 && Lnz[t - 1] == n_ - t + 1) --t;
   const int nT = n_ - t;
   int j = n_ - 1;
+  selected_stats_ = {};
   if (nT >= 16 && first_position <= t) {
     dense_.resize(static_cast<std::size_t>(nT) * nT);
     for (int c = 0; c < nT; ++c) {
@@ -389,23 +394,30 @@ void CholmodFactorization::computeSelectedInverse(int first_position) {
       for (int i = c; i < nT; ++i) selected_[p0 + (i - c)] = col[i];
     }
     j = t - 1;
+    selected_stats_.dense_columns = nT;
   }
 
-  // Above it, variable block by variable block (a block's columns share their structure below
-  // the block, R): with L_JJ unit lower, L_RJ below it and D_J,
-  //   Σ_RJ = −Σ_RR L_RJ L_JJ⁻¹,   Σ_JJ = L_JJ⁻ᵀ (D_J⁻¹ L_JJ⁻¹ − L_RJᵀ Σ_RJ),
-  // the block form of the recursion, with Σ_RR gathered once per block instead of once per
-  // column. Columns that are not whole blocks fall back to the scalar recursion.
+  // Above it, run by run of columns that share their rows below the run, R (supernodes),
+  // with Σ_RR gathered once per run instead of once per column. Two kinds of run:
+  //  * nested: column c of the run holds the run's rows below c, then R (a variable block's
+  //    columns, often with the next blocks'): with L_JJ unit lower, L_RJ below it and D_J,
+  //      Σ_RJ = −Σ_RR L_RJ L_JJ⁻¹,   Σ_JJ = L_JJ⁻ᵀ (D_J⁻¹ L_JJ⁻¹ − L_RJᵀ Σ_RJ);
+  //  * independent: every column holds only R (scalar variables that share no factor, such as
+  //    the inverse depths of features seen by the same keyframes): L_JJ = I, and only the
+  //    diagonal of Σ_JJ is in the pattern, Σ_jj = 1/d_j − L_Rjᵀ Σ_Rj.
+  // Both are the block form of the column recursion below, with the same sums grouped.
+  // Columns that fit neither fall back to the scalar recursion.
   lcol_.assign(n_, 0.0);
   w_.assign(n_, 0.0);
   while (j >= first_position) {
-    const int b = column_block_[perm_[j]];
-    const int j0 = inverse_perm_[block_offset_[b]];
-    const int nJ = block_dim_[b];
-    if (nJ > 1 && j == j0 + nJ - 1 && j0 >= first_position && selectedInverseBlockColumn(b)) {
+    bool independent = false;
+    const int j0 = runStart(j, first_position, &independent);
+    if (j0 < j && selectedInverseRun(j0, j - j0 + 1, independent)) {
+      (independent ? selected_stats_.independent_columns : selected_stats_.nested_columns) += j - j0 + 1;
       j = j0 - 1;
     } else {
       selectedInverseScalarColumn(j);
+      ++selected_stats_.scalar_columns;
       --j;
     }
   }
@@ -452,31 +464,38 @@ void CholmodFactorization::selectedInverseScalarColumn(int j) {
   for (int p = p0 + 1; p < p1; ++p) lcol[Li[p]] = 0.0;
 }
 
-int CholmodFactorization::blockPairStart(int col_block, int row_block) const {
-  if (!block_pair_table_.empty())
-    return block_pair_table_[static_cast<std::size_t>(col_block) * block_dim_.size() + row_block];
-  const auto& rows = block_rows_[col_block];
-  auto it = std::lower_bound(rows.begin(), rows.end(), std::make_pair(row_block, -1));
-  return (it != rows.end() && it->first == row_block) ? it->second : -1;
+int CholmodFactorization::runStart(int j, int first_position, bool* independent) const {
+  const cholmod_factor* L = cholmod_->L;
+  const int* Lp = static_cast<const int*>(L->p);
+  const int* Li = static_cast<const int*>(L->i);
+  const int* Lnz = static_cast<const int*>(L->nz);
+  // Nested: column j0 − 1 holds row j0 − 1 (its diagonal), then exactly the rows of column j0.
+  int j0 = j;
+  while (j0 - 1 >= first_position && Lnz[j0 - 1] == Lnz[j0] + 1 &&
+         std::equal(Li + Lp[j0 - 1] + 1, Li + Lp[j0 - 1] + Lnz[j0 - 1], Li + Lp[j0]))
+    --j0;
+  *independent = false;
+  if (j0 < j || Lnz[j] < 2) return j0;
+  // Independent: column j0 − 1 holds its diagonal, then exactly the rows of column j below its
+  // diagonal (all after j, so no row of the run).
+  while (j0 - 1 >= first_position && Lnz[j0 - 1] == Lnz[j] &&
+         std::equal(Li + Lp[j0 - 1] + 1, Li + Lp[j0 - 1] + Lnz[j0 - 1], Li + Lp[j] + 1))
+    --j0;
+  *independent = j0 < j;
+  return j0;
 }
 
-bool CholmodFactorization::selectedInverseBlockColumn(int b) {
+bool CholmodFactorization::selectedInverseRun(int j0, int nJ, bool independent) {
   const cholmod_factor* L = cholmod_->L;
   const int* Lp = static_cast<const int*>(L->p);
   const int* Li = static_cast<const int*>(L->i);
   const int* Lnz = static_cast<const int*>(L->nz);
   const double* Lx = static_cast<const double*>(L->x);
-  const int j0 = inverse_perm_[block_offset_[b]];
-  const int nJ = block_dim_[b];
-  const int nR = Lnz[j0] - nJ;
-  if (nR < 0) return false;
-  // Every column of the block: its diagonal-block rows, then the same rows R.
-  for (int c = 0; c < nJ; ++c) {
-    if (Lnz[j0 + c] != nJ - c + nR) return false;
-    for (int u = 0; u < nJ - c + nR; ++u)
-      if (Li[Lp[j0 + c] + u] != Li[Lp[j0] + c + u]) return false;
-  }
-  const int* R = Li + Lp[j0] + nJ;
+  // Where R starts in column j0 + c: after the run's rows from c on (nested), or the diagonal.
+  auto r_begin = [&](int c) { return Lp[j0 + c] + (independent ? 1 : nJ - c); };
+  const int nR = Lnz[j0] - (r_begin(0) - Lp[j0]);
+  if (nR <= 0) return false;
+  const int* R = Li + r_begin(0);
   // R as whole variable blocks: (index in R, natural block, its first position).
   segments_.clear();
   for (int r = 0; r < nR;) {
@@ -486,9 +505,10 @@ bool CholmodFactorization::selectedInverseBlockColumn(int b) {
     segments_.push_back({r, rb, pos});
     r += block_dim_[rb];
   }
-  // Gather Σ_RR (dense, symmetric) from the columns already computed.
+  // The lower triangle of Σ_RR, from the columns already computed (a block's columns share
+  // their structure below it, so column t of a block starts another block's rows t entries
+  // before its first column does).
   srr_.resize(static_cast<std::size_t>(nR) * nR);
-  Eigen::Map<Eigen::MatrixXd> Srr(srr_.data(), nR, nR);
   for (std::size_t s1 = 0; s1 < segments_.size(); ++s1) {
     const Segment& c = segments_[s1];
     const int dc = block_dim_[c.block];
@@ -499,30 +519,43 @@ bool CholmodFactorization::selectedInverseBlockColumn(int b) {
       if (start < 0) return false;
       for (int tc = 0; tc < dc; ++tc) {
         const double* col = selected_.data() + Lp[c.position + tc] + (start - tc);
-        for (int tr = (s1 == s2) ? tc : 0; tr < dr; ++tr)
-          Srr(r.index + tr, c.index + tc) = Srr(c.index + tc, r.index + tr) = col[tr];
+        double* out = srr_.data() + static_cast<std::size_t>(c.index + tc) * nR + r.index;
+        for (int tr = (s1 == s2) ? tc : 0; tr < dr; ++tr) out[tr] = col[tr];
       }
     }
   }
-  Eigen::MatrixXd Ljj = Eigen::MatrixXd::Identity(nJ, nJ), Lrj(nR, nJ);
-  Eigen::VectorXd d(nJ);
+  const Eigen::Map<const Eigen::MatrixXd> Srr(srr_.data(), nR, nR);
+  lrj_.resize(static_cast<std::size_t>(nR) * nJ);
+  srj_.resize(static_cast<std::size_t>(nR) * nJ);
+  Eigen::Map<Eigen::MatrixXd> Lrj(lrj_.data(), nR, nJ), Srj(srj_.data(), nR, nJ);
+  for (int c = 0; c < nJ; ++c) std::memcpy(lrj_.data() + static_cast<std::size_t>(c) * nR, Lx + r_begin(c), sizeof(double) * nR);
+  // W = Σ_RR L_RJ.
+  Srj.noalias() = Srr.selfadjointView<Eigen::Lower>() * Lrj;
+  if (independent) {
+    for (int c = 0; c < nJ; ++c) {
+      const int p0 = Lp[j0 + c];
+      selected_[p0] = 1.0 / Lx[p0] + Lrj.col(c).dot(Srj.col(c));
+      double* out = selected_.data() + p0 + 1;
+      for (int r = 0; r < nR; ++r) out[r] = -Srj(r, c);
+    }
+    return true;
+  }
+  ljj_.assign(static_cast<std::size_t>(nJ) * nJ, 0.0);
+  jj_.assign(static_cast<std::size_t>(nJ) * nJ, 0.0);
+  Eigen::Map<Eigen::MatrixXd> Ljj(ljj_.data(), nJ, nJ), M(jj_.data(), nJ, nJ);
   for (int c = 0; c < nJ; ++c) {
     const int p0 = Lp[j0 + c];
-    d[c] = Lx[p0];
+    Ljj(c, c) = 1.0;
     for (int u = c + 1; u < nJ; ++u) Ljj(u, c) = Lx[p0 + (u - c)];
-    for (int r = 0; r < nR; ++r) Lrj(r, c) = Lx[p0 + (nJ - c) + r];
   }
-  // Σ_RJ = −(Σ_RR L_RJ) L_JJ⁻¹.
-  Eigen::MatrixXd Srj = Srr * Lrj;
-  // No rows below (nR = 0): Eigen 3.4's triangular solve still binds a reference to
-  // coeffRef(0, 0) of the empty right-hand side (UBSan: reference binding to null pointer).
-  if (nR > 0) Ljj.triangularView<Eigen::UnitLower>().solveInPlace<Eigen::OnTheRight>(Srj);
+  // Σ_RJ = −W L_JJ⁻¹.
+  Ljj.triangularView<Eigen::UnitLower>().solveInPlace<Eigen::OnTheRight>(Srj);
   Srj = -Srj;
   // Σ_JJ = L_JJ⁻ᵀ (D⁻¹ L_JJ⁻¹ − L_RJᵀ Σ_RJ).
-  Eigen::MatrixXd Linv = Eigen::MatrixXd::Identity(nJ, nJ);
-  Ljj.triangularView<Eigen::UnitLower>().solveInPlace(Linv);
-  Eigen::MatrixXd M = d.cwiseInverse().asDiagonal() * Linv;
-  if (nR > 0) M.noalias() -= Lrj.transpose() * Srj;
+  M.setIdentity();
+  Ljj.triangularView<Eigen::UnitLower>().solveInPlace(M);
+  for (int c = 0; c < nJ; ++c) M.row(c) /= Lx[Lp[j0 + c]];
+  M.noalias() -= Lrj.transpose() * Srj;
   Ljj.transpose().triangularView<Eigen::UnitUpper>().solveInPlace(M);
   for (int c = 0; c < nJ; ++c) {
     const int p0 = Lp[j0 + c];
@@ -626,6 +659,91 @@ void CholmodFactorization::selectedInverseJointBlock(const int* blocks, int coun
         }
       }
     }
+  }
+}
+
+namespace {
+
+// q_r += a_rᵀ Σ_ff a_r over the m rows of [A_1 … A_k] (A_a m × d_a, column-major), Σ_ff
+// read in place, with the blocks in elimination order (position[0] < position[1] < …): then
+// Σ(b_u, a_t) for b after a lies in column t of a, start[b] − t entries below its first row, and
+//   q_r = Σ_c a_rc (Σ_cc a_rc + 2 Σ_{k after c} Σ_kc a_rk)
+// runs column c of Σ_ff by column, each read once and contiguously, for the m rows at once
+// (M > 0 fixes m at compile time and keeps the running sums in registers).
+template <int M>
+void rowForms(const double* sel, const int* Lp, const int* position, const int* dims, const int* start,
+              const double* const* A, int count, int m, double* q_out, double* work) {
+  using Vec = Eigen::Matrix<double, (M > 0 ? M : Eigen::Dynamic), 1>;
+  using Column = Eigen::Map<const Vec>;  // column u of a block: its m rows
+  double fixed[M > 0 ? M : 1];
+  Eigen::Map<Vec> v(M > 0 ? fixed : work, m), q(q_out, m);
+  for (int a = 0; a < count; ++a) {
+    const int da = dims[a];
+    const double* Aa = A[a];
+    for (int t = 0; t < da; ++t) {
+      const double* col = sel + Lp[position[a] + t] - t;  // col[u] = Σ(a_u, a_t), u ≥ t
+      const Column at(Aa + static_cast<std::size_t>(t) * m, m);
+      v.noalias() = (0.5 * col[t]) * at;
+      for (int u = t + 1; u < da; ++u) v.noalias() += col[u] * Column(Aa + static_cast<std::size_t>(u) * m, m);
+      for (int b = a + 1; b < count; ++b) {
+        const double* cb = col + start[b * count + a];  // cb[u] = Σ(b_u, a_t)
+        const double* Ab = A[b];
+        for (int u = 0; u < dims[b]; ++u) v.noalias() += cb[u] * Column(Ab + static_cast<std::size_t>(u) * m, m);
+      }
+      q.noalias() += 2.0 * at.cwiseProduct(v);
+    }
+  }
+}
+
+}  // namespace
+
+void CholmodFactorization::selectedInverseRowForms(const int* blocks, int count, const double* const* A, int m,
+                                                   double* out) const {
+  if (!selected_inverse_ready_)
+    throw std::logic_error("CholmodFactorization: call computeSelectedInverse() first");
+  if (!block_rows_ready_) buildBlockRows();
+  // The blocks in elimination order (insertion sort: a factor has a few), in scratch buffers
+  // that grow to the largest factor (a marginalization prior can have dozens of blocks).
+  const std::size_t nc = static_cast<std::size_t>(count);
+  if (form_order_.size() < nc) form_order_.resize(nc), form_position_.resize(nc), form_dims_.resize(nc), form_A_.resize(nc);
+  if (form_start_.size() < nc * nc) form_start_.resize(nc * nc);
+  int* order = form_order_.data();
+  int* position = form_position_.data();
+  int* dims = form_dims_.data();
+  const double** sorted_A = form_A_.data();
+  int* start = form_start_.data();
+  for (int a = 0; a < count; ++a) {
+    const int p = inverse_perm_[block_offset_[blocks[a]]];
+    if (p < selected_from_)
+      throw std::out_of_range("CholmodFactorization: block outside the computed part of the inverse");
+    int i = a;
+    for (; i > 0 && position[i - 1] > p; --i) {
+      position[i] = position[i - 1];
+      order[i] = order[i - 1];
+    }
+    position[i] = p;
+    order[i] = a;
+  }
+  for (int a = 0; a < count; ++a) {
+    dims[a] = block_dim_[blocks[order[a]]];
+    sorted_A[a] = A[order[a]];
+  }
+  // start[b·count + a], b after a: where b's rows begin in the first column of a.
+  for (int a = 0; a < count; ++a)
+    for (int b = a + 1; b < count; ++b) {
+      const int s = blockPairStart(blocks[order[a]], blocks[order[b]]);
+      if (s < 0) throw std::out_of_range("CholmodFactorization: block pair outside the pattern of L");
+      start[b * count + a] = s;
+    }
+  const int* Lp = static_cast<const int*>(cholmod_->L->p);
+  std::fill(out, out + m, 0.0);
+  switch (m) {
+    case 1: rowForms<1>(selected_.data(), Lp, position, dims, start, sorted_A, count, m, out, nullptr); break;
+    case 2: rowForms<2>(selected_.data(), Lp, position, dims, start, sorted_A, count, m, out, nullptr); break;
+    default:
+      form_work_.resize(static_cast<std::size_t>(m));
+      rowForms<0>(selected_.data(), Lp, position, dims, start, sorted_A, count, m, out, form_work_.data());
+      break;
   }
 }
 

@@ -82,42 +82,21 @@ Eigen::MatrixXd Marginals::hatRows(const Eigen::MatrixXd& G) const {
 }
 
 Eigen::VectorXd Marginals::leverages() const {
-  // h_m = a_mᵀ Σ_ff a_m, Σ_ff the joint selected inverse of the row's factor's variables,
-  // gathered once per factor (one call, from the stored lower triangle), and a_m the row of
-  // the factor's stacked Jacobian. The buffers grow to the largest factor and are reused.
+  // h_m = a_mᵀ Σ_ff a_m, Σ_ff the joint selected inverse of the row's factor's variables and
+  // a_m the row of the factor's stacked Jacobian, all rows of a factor in one pass over Σ_ff.
   ensureSelectedInverse(0);
   Eigen::VectorXd h = Eigen::VectorXd::Zero(system_->rows());
   const auto& handles = system_->factorHandles();
-  std::vector<double> sigma, rows;
+  std::vector<const double*> A;
   for (std::size_t i = 0; i < handles.size(); ++i) {
     const LinearizedFactor& lin = system_->linearizedFactor(static_cast<int>(i));
     if (!lin.valid) continue;
     const std::span<const int> blocks = system_->factorBlocks(static_cast<int>(i));
-    const int m = static_cast<int>(lin.b.size());
-    int d = 0;
-    for (int b : blocks) d += system_->blockDim(b);
-    sigma.resize(static_cast<std::size_t>(d) * d);
-    rows.resize(static_cast<std::size_t>(m) * d);
-    factorization_->selectedInverseJointBlock(blocks.data(), static_cast<int>(blocks.size()), sigma.data());
-    // [A_1 … A_k] row by row (row r at rows[r d]; each A_a is m × d_a column-major).
-    for (std::size_t a = 0, offset = 0; a < blocks.size(); offset += system_->blockDim(blocks[a]), ++a) {
-      const double* A = lin.A[a].data();
-      for (int c = 0; c < system_->blockDim(blocks[a]); ++c)
-        for (int r = 0; r < m; ++r) rows[static_cast<std::size_t>(r) * d + offset + c] = A[r + c * m];
-    }
-    double* hi = h.data() + system_->factorRowOffset(static_cast<int>(i));
-    for (int r = 0; r < m; ++r) {
-      const double* ar = rows.data() + static_cast<std::size_t>(r) * d;
-      // a_rᵀ Σ a_r = Σ_c a_c (Σ_cc a_c + 2 Σ_{k>c} Σ_kc a_k), from the lower triangle.
-      double q = 0.0;
-      for (int c = 0; c < d; ++c) {
-        const double* sc = sigma.data() + static_cast<std::size_t>(c) * d;
-        double t = 0.0;
-        for (int k = c + 1; k < d; ++k) t += sc[k] * ar[k];
-        q += ar[c] * (sc[c] * ar[c] + 2.0 * t);
-      }
-      hi[r] = q;
-    }
+    A.clear();
+    for (const Eigen::MatrixXd& Aa : lin.A) A.push_back(Aa.data());
+    factorization_->selectedInverseRowForms(blocks.data(), static_cast<int>(blocks.size()), A.data(),
+                                            static_cast<int>(lin.b.size()),
+                                            h.data() + system_->factorRowOffset(static_cast<int>(i)));
   }
   return h;
 }

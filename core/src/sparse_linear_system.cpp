@@ -443,24 +443,55 @@ Eigen::VectorXd SparseLinearSystem::applyJacobian(const Eigen::VectorXd& x) cons
   return y;
 }
 
+namespace {
+
+// Y += A_a X_a for one factor block, X and Y interleaved (entry c of column j at [j + k c]), so
+// that the k columns are one contiguous run per unknown and per row; each entry of Y receives
+// the products in the order addBlockTimes adds them (the same sums as k separate passes).
+template <int K>
+inline void addBlockTimesInterleaved(const double* A, int m, int d, const double* X, double* Y, int k_runtime) {
+  const int k = K > 0 ? K : k_runtime;
+  for (int c = 0; c < d; ++c, A += m) {
+    const double* __restrict xc = X + static_cast<std::size_t>(c) * k;
+    for (int r = 0; r < m; ++r) {
+      double* __restrict yr = Y + static_cast<std::size_t>(r) * k;
+      const double a = A[r];
+      if constexpr (K > 0) {  // Eigen's packets: GCC leaves the fixed-length loop scalar
+        Eigen::Map<Eigen::Matrix<double, K, 1>> target(yr);
+        target += a * Eigen::Map<const Eigen::Matrix<double, K, 1>>(xc);
+      } else {
+        for (int j = 0; j < k; ++j) yr[j] += a * xc[j];
+      }
+    }
+  }
+}
+
+}  // namespace
+
 Eigen::MatrixXd SparseLinearSystem::applyJacobianToColumns(const Eigen::MatrixXd& X) const {
   if (X.rows() != dimension_)
     throw std::invalid_argument("SparseLinearSystem::applyJacobianToColumns: X must have dimension() rows");
-  const Eigen::Index k = X.cols();
-  Eigen::MatrixXd Y = Eigen::MatrixXd::Zero(rows_, k);
+  const int k = static_cast<int>(X.cols());
+  const Eigen::MatrixXd Xt = X.transpose();  // k × n: column i holds unknown i of every column
+  Eigen::MatrixXd Yt = Eigen::MatrixXd::Zero(k, rows_);
+  const std::size_t ks = static_cast<std::size_t>(k);
   for (std::size_t i = 0; i < handles_.size(); ++i) {
     const LinearizedFactor& lin = linearized_[i];
     if (!lin.valid) continue;
     const int m = static_cast<int>(lin.b.size());
     const FactorLayout fl = layout(i);
+    double* Y = Yt.data() + static_cast<std::size_t>(factor_row_offset_[i]) * ks;
     for (std::size_t a = 0; a < fl.blocks.size(); ++a) {
       const int blk = fl.blocks[a];
-      for (Eigen::Index j = 0; j < k; ++j)
-        blockTimes(lin.A[a].data(), m, block_dim_[blk], X.col(j).data() + block_offset_[blk],
-                   Y.col(j).data() + factor_row_offset_[i]);
+      const double* Xa = Xt.data() + static_cast<std::size_t>(block_offset_[blk]) * ks;
+      switch (k) {
+        case 3: addBlockTimesInterleaved<3>(lin.A[a].data(), m, block_dim_[blk], Xa, Y, k); break;
+        case 4: addBlockTimesInterleaved<4>(lin.A[a].data(), m, block_dim_[blk], Xa, Y, k); break;
+        default: addBlockTimesInterleaved<0>(lin.A[a].data(), m, block_dim_[blk], Xa, Y, k); break;
+      }
     }
   }
-  return Y;
+  return Yt.transpose();
 }
 
 Eigen::VectorXd SparseLinearSystem::applyJacobianTranspose(const Eigen::VectorXd& y) const {

@@ -12,7 +12,11 @@
 //      Σ_ij = −Σ_{k∈S_j} L_kj Σ_ik  (i ∈ S_j),    Σ_jj = 1/d_j − Σ_{k∈S_j} L_kj Σ_kj.
 //    The pattern of L contains every pair of variables that share a factor, so this gives
 //    every covariance block a leverage needs, at about the cost of the factorization.
-// The simplicial form keeps L's columns explicit, which the recursion reads directly.
+// The simplicial form keeps L's columns explicit, which the recursion reads directly. It runs
+// by runs of columns that share their rows below the run (supernodes, and runs of scalar
+// variables seen by the same blocks, such as inverse depths): the block form of the same
+// recursion, with one gather of Σ over those rows and one matrix product per run.
+#include <algorithm>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -78,6 +82,12 @@ class CholmodFactorization {
   /// elimination order): with a constrained ordering that puts the newest state last, the
   /// newest state's covariance costs only the recursion over its own columns.
   void computeSelectedInverse(int first_position = 0);
+  /// How the last computeSelectedInverse() went through the columns below the dense trailing
+  /// block: in nested runs (supernodes), in runs of independent columns, or one by one.
+  struct SelectedInverseStats {
+    int dense_columns = 0, nested_columns = 0, independent_columns = 0, scalar_columns = 0;
+  };
+  const SelectedInverseStats& selectedInverseStats() const { return selected_stats_; }
   /// The first elimination position the last computeSelectedInverse() covered.
   int selectedInverseFrom() const { return selected_from_; }
   bool hasSelectedInverse() const { return selected_inverse_ready_; }
@@ -92,6 +102,11 @@ class CholmodFactorization {
   /// entries read in place from the selected inverse through a block-pair table built once per
   /// factorization. Throws std::out_of_range when a pair is outside the computed pattern.
   void selectedInverseJointBlock(const int* blocks, int count, double* out) const;
+  /// For the m rows of a factor's stacked Jacobian [A_1 … A_count] over natural variable
+  /// blocks (A[a]: m × dim(blocks[a]), column-major), out[r] = a_rᵀ Σ_ff a_r with Σ_ff their
+  /// joint selected inverse, read in place (no gather): the leverages of the factor's rows.
+  /// Throws std::out_of_range as selectedInverseJointBlock().
+  void selectedInverseRowForms(const int* blocks, int count, const double* const* A, int m, double* out) const;
 
   int dimension() const { return n_; }
   /// permutation()[k]: the natural column eliminated k-th.
@@ -141,16 +156,28 @@ class CholmodFactorization {
   mutable std::vector<int> block_pair_table_;  // nb × nb start indices, when nb is small
   mutable bool block_rows_ready_ = false;
   void buildBlockRows() const;
-  int blockPairStart(int col_block, int row_block) const;
-  // One step of the selected inversion: a scalar column, or a whole variable block (false
-  // when the block's columns do not share their structure; the caller then goes scalar).
+  int blockPairStart(int col_block, int row_block) const {
+    if (!block_pair_table_.empty())
+      return block_pair_table_[static_cast<std::size_t>(col_block) * block_dim_.size() + row_block];
+    const auto& rows = block_rows_[col_block];
+    auto it = std::lower_bound(rows.begin(), rows.end(), std::make_pair(row_block, -1));
+    return (it != rows.end() && it->first == row_block) ? it->second : -1;
+  }
+  // Steps of the selected inversion: a scalar column, or a run of columns sharing their rows
+  // below the run (see computeSelectedInverse; false when R is not made of whole variable
+  // blocks, and the caller goes scalar). runStart: the first column of the run ending at j.
   void selectedInverseScalarColumn(int j);
-  bool selectedInverseBlockColumn(int block);
+  int runStart(int j, int first_position, bool* independent) const;
+  bool selectedInverseRun(int j0, int nJ, bool independent);
   struct Segment {
     int index, block, position;
   };
   std::vector<Segment> segments_;
-  std::vector<double> srr_, lcol_, w_;
+  std::vector<double> srr_, lcol_, w_, lrj_, srj_, ljj_, jj_;
+  mutable std::vector<double> form_work_;  // scratch of selectedInverseRowForms
+  mutable std::vector<int> form_order_, form_position_, form_dims_, form_start_;
+  mutable std::vector<const double*> form_A_;
+  SelectedInverseStats selected_stats_;
 };
 
 }  // namespace imgiv

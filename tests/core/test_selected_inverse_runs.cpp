@@ -1,0 +1,241 @@
+// The selected inverse by runs of columns (nested supernodes and runs of independent scalar
+// columns), the leverages read in place from it (selectedInverseRowForms), and the products of
+// A with several columns at once, all against dense linear algebra on a problem built so that
+// every path is taken: scalar landmarks seen by the same few keyframe sets (independent runs
+// once the landmarks are ordered first), 3-dim position and attitude blocks and 1-dim clocks
+// (nested runs), and factors of 1, 2 and 5 rows.
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+
+#include "core_test_problems.h"
+#include "imgiv/core/cholmod_factorization.h"
+#include "imgiv/core/marginals.h"
+#include "imgiv/core/sparse_linear_system.h"
+
+using namespace imgiv;
+using namespace imgiv::testing;
+
+namespace {
+
+struct RunsProblem {
+  FactorGraph graph;
+  Values values;
+  std::vector<Key> landmarks, states;
+};
+
+RunsProblem makeRunsProblem(unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  auto random = [&](int r, int c) {
+    Eigen::MatrixXd M(r, c);
+    for (int i = 0; i < r; ++i)
+      for (int j = 0; j < c; ++j) M(i, j) = normal(rng);
+    return M;
+  };
+  RunsProblem p;
+  const int frames = 8;
+  auto P = [](int s) { return Symbol('p', s); };
+  auto Q = [](int s) { return Symbol('q', s); };
+  auto C = [](int s) { return Symbol('c', s); };
+  for (int s = 0; s < frames; ++s) {
+    insertZeroVector(p.values, P(s), 3);
+    insertZeroVector(p.values, Q(s), 3);
+    insertZeroVector(p.values, C(s), 1);
+    p.states.insert(p.states.end(), {P(s), Q(s), C(s)});
+  }
+  p.graph.emplace<LinearFactor>(std::vector<Key>{P(0), Q(0)},
+                                std::vector<Eigen::MatrixXd>{random(6, 3) + Eigen::MatrixXd::Identity(6, 3) * 4.0,
+                                                             random(6, 3)},
+                                random(6, 1).col(0), NoiseModel::Isotropic(6, 1.0), SensorBlock::kPrior, 0);
+  // 5-row odometry between consecutive frames (a factor of more than two rows).
+  for (int s = 0; s + 1 < frames; ++s)
+    p.graph.emplace<LinearFactor>(std::vector<Key>{P(s), Q(s), P(s + 1), Q(s + 1)},
+                                  std::vector<Eigen::MatrixXd>{random(5, 3), random(5, 3), random(5, 3), random(5, 3)},
+                                  random(5, 1).col(0), NoiseModel::Isotropic(5, 0.5), SensorBlock::kImu, s);
+  // 1-row ranges on position and clock, 4 per frame.
+  for (int s = 0; s < frames; ++s)
+    for (int k = 0; k < 4; ++k)
+      p.graph.emplace<LinearFactor>(std::vector<Key>{C(s), P(s)}, std::vector<Eigen::MatrixXd>{Eigen::MatrixXd::Ones(1, 1), random(1, 3)},
+                                    random(1, 1).col(0), NoiseModel::Isotropic(1, 2.0), SensorBlock::kGnss, s);
+  // Scalar landmarks, each seen by one of four frame sets: landmarks of one set share their
+  // rows in L when ordered first.
+  const std::vector<std::vector<int>> sets{{0, 1, 2}, {1, 2, 3, 4}, {3, 5, 7}, {2, 4, 6, 7}};
+  for (int l = 0; l < 60; ++l) {
+    const Key lk = Symbol('l', l);
+    insertZeroVector(p.values, lk, 1);
+    p.landmarks.push_back(lk);
+    for (int s : sets[l % sets.size()])
+      p.graph.emplace<LinearFactor>(std::vector<Key>{Q(s), lk, P(s)},
+                                    std::vector<Eigen::MatrixXd>{random(2, 3), random(2, 1), random(2, 3)},
+                                    random(2, 1).col(0), NoiseModel::Isotropic(2, 1.0), SensorBlock::kVision, l);
+  }
+  return p;
+}
+
+class SelectedInverseRuns : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    p_ = makeRunsProblem(7);
+    system_ = std::make_unique<SparseLinearSystem>(p_.graph, p_.values);
+    system_->linearize(p_.values);
+    A_ = system_->denseJacobian();
+    Sigma_ = (A_.transpose() * A_).inverse();
+    for (Key l : p_.landmarks) landmarks_first_.groups[l] = 0;
+    for (Key s : p_.states) landmarks_first_.groups[s] = 1;
+  }
+  // Every entry of the selected inverse from elimination position `from` on against dense.
+  int expectPatternEqualsDense(const CholmodFactorization& chol, int from) const {
+    int checked = 0;
+    const int n = system_->dimension();
+    for (int j = 0; j < n; ++j)
+      for (int i = j; i < n; ++i)
+        if (chol.inPattern(i, j) && std::min(chol.eliminationPosition(i), chol.eliminationPosition(j)) >= from) {
+          EXPECT_NEAR(chol.selectedInverse(i, j), Sigma_(i, j), 1e-10 * std::sqrt(Sigma_(i, i) * Sigma_(j, j)))
+              << "(" << i << ", " << j << ")";
+          ++checked;
+        }
+    return checked;
+  }
+  RunsProblem p_;
+  std::unique_ptr<SparseLinearSystem> system_;
+  Eigen::MatrixXd A_, Sigma_;
+  OrderingConstraints landmarks_first_;
+};
+
+}  // namespace
+
+TEST_F(SelectedInverseRuns, LandmarksFirstTakeTheIndependentAndNestedRunsAndEqualDense) {
+  CholmodFactorization chol;
+  chol.analyze(*system_, landmarks_first_);
+  chol.factorize(*system_);
+  chol.computeSelectedInverse();
+  const auto& stats = chol.selectedInverseStats();
+  // 60 landmarks in 4 runs of identical rows, the 8 × 7 state columns in nested runs.
+  EXPECT_EQ(stats.independent_columns, 60);
+  EXPECT_GT(stats.nested_columns, 0);
+  EXPECT_EQ(stats.dense_columns + stats.nested_columns + stats.independent_columns + stats.scalar_columns,
+            system_->dimension());
+  EXPECT_EQ(expectPatternEqualsDense(chol, 0), chol.factorNonZeros());
+}
+
+TEST_F(SelectedInverseRuns, DefaultOrderingEqualsDense) {
+  CholmodFactorization chol;
+  chol.analyze(*system_);
+  chol.factorize(*system_);
+  chol.computeSelectedInverse();
+  EXPECT_EQ(expectPatternEqualsDense(chol, 0), chol.factorNonZeros());
+}
+
+TEST_F(SelectedInverseRuns, RecursionStartingInsideARunEqualsDense) {
+  CholmodFactorization chol;
+  chol.analyze(*system_, landmarks_first_);
+  chol.factorize(*system_);
+  // Position 70: past the 60 landmarks, inside the state columns; 30: inside a landmark run.
+  for (int from : {70, 30}) {
+    chol.computeSelectedInverse(from);
+    EXPECT_EQ(chol.selectedInverseFrom(), from);
+    EXPECT_GT(expectPatternEqualsDense(chol, from), 0);
+  }
+}
+
+TEST_F(SelectedInverseRuns, RowFormsOfEveryFactorEqualDenseInAnyBlockOrder) {
+  for (bool first : {true, false}) {
+    CholmodFactorization chol;
+    if (first) chol.analyze(*system_, landmarks_first_);
+    else chol.analyze(*system_);
+    chol.factorize(*system_);
+    EXPECT_THROW(chol.selectedInverseRowForms(nullptr, 0, nullptr, 0, nullptr), std::logic_error);
+    chol.computeSelectedInverse();
+    const Eigen::VectorXd h_dense = (A_ * Sigma_ * A_.transpose()).diagonal();
+    for (int i = 0; i < static_cast<int>(system_->factorHandles().size()); ++i) {
+      const LinearizedFactor& lin = system_->linearizedFactor(i);
+      const std::span<const int> blocks = system_->factorBlocks(i);
+      const int m = static_cast<int>(lin.b.size());
+      // The factor's block order, then reversed: the forms do not depend on it.
+      for (bool reversed : {false, true}) {
+        std::vector<int> order(blocks.begin(), blocks.end());
+        std::vector<const double*> A;
+        for (const Eigen::MatrixXd& Aa : lin.A) A.push_back(Aa.data());
+        if (reversed) {
+          std::reverse(order.begin(), order.end());
+          std::reverse(A.begin(), A.end());
+        }
+        std::vector<double> h(m, -1.0);
+        chol.selectedInverseRowForms(order.data(), static_cast<int>(order.size()), A.data(), m, h.data());
+        for (int r = 0; r < m; ++r)
+          ASSERT_NEAR(h[r], h_dense[system_->factorRowOffset(i) + r], 1e-10 * std::max(h_dense[system_->factorRowOffset(i) + r], 1e-3))
+              << "factor " << i << " row " << r << (reversed ? " reversed" : "");
+      }
+    }
+    Marginals marginals(*system_, chol);
+    EXPECT_LT((marginals.leverages() - h_dense).norm(), 1e-10 * h_dense.norm());
+  }
+}
+
+TEST_F(SelectedInverseRuns, RowFormsRefuseBlocksBeforeTheComputedPart) {
+  CholmodFactorization chol;
+  chol.analyze(*system_, landmarks_first_);
+  chol.factorize(*system_);
+  chol.computeSelectedInverse(60);  // the states only
+  const int i = [&] {
+    for (int f = 0; f < static_cast<int>(system_->factorHandles().size()); ++f)
+      if (system_->linearizedFactor(f).b.size() == 2) return f;  // a landmark's factor
+    return -1;
+  }();
+  ASSERT_GE(i, 0);
+  const LinearizedFactor& lin = system_->linearizedFactor(i);
+  std::vector<const double*> A;
+  for (const Eigen::MatrixXd& Aa : lin.A) A.push_back(Aa.data());
+  double h[2];
+  EXPECT_THROW(chol.selectedInverseRowForms(system_->factorBlocks(i).data(), 3, A.data(), 2, h), std::out_of_range);
+}
+
+TEST_F(SelectedInverseRuns, JacobianTimesSeveralColumnsEqualsDense) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (int k : {1, 2, 3, 4, 5, 16}) {
+    Eigen::MatrixXd X(system_->dimension(), k);
+    for (int i = 0; i < X.rows(); ++i)
+      for (int j = 0; j < k; ++j) X(i, j) = normal(rng);
+    const Eigen::MatrixXd Y = system_->applyJacobianToColumns(X);
+    EXPECT_LT((Y - A_ * X).norm(), 1e-13 * (A_ * X).norm()) << "k = " << k;
+    // Each column is exactly the single-column product.
+    for (int j = 0; j < k; ++j) EXPECT_EQ(Y.col(j), system_->applyJacobian(X.col(j))) << "k = " << k << ", column " << j;
+  }
+}
+
+TEST(SelectedInverseRowForms, AFactorOfManyBlocksAsAMarginalizationPriorEqualsDense) {
+  // 40 scalar and 3-dim variables, all in one 12-row factor (the shape of a marginalization
+  // prior over a window), plus a prior on each so that H is regular.
+  std::mt19937 rng(11);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  FactorGraph graph;
+  Values values;
+  std::vector<Key> keys;
+  std::vector<Eigen::MatrixXd> blocks;
+  for (int v = 0; v < 40; ++v) {
+    const Key k = Symbol('v', v);
+    const int d = v % 2 == 0 ? 1 : 3;
+    insertZeroVector(values, k, d);
+    keys.push_back(k);
+    Eigen::MatrixXd J(12, d);
+    for (int i = 0; i < J.size(); ++i) J.data()[i] = normal(rng);
+    blocks.push_back(J);
+    graph.emplace<LinearFactor>(std::vector<Key>{k}, std::vector<Eigen::MatrixXd>{Eigen::MatrixXd::Identity(d, d)},
+                                Eigen::VectorXd::Zero(d), NoiseModel::Isotropic(d, 1.0), SensorBlock::kPrior, v);
+  }
+  graph.emplace<LinearFactor>(keys, blocks, Eigen::VectorXd::Zero(12), NoiseModel::Isotropic(12, 0.5), SensorBlock::kPrior, 99);
+  SparseLinearSystem system(graph, values);
+  system.linearize(values);
+  const Eigen::MatrixXd A = system.denseJacobian();
+  const Eigen::VectorXd h_dense = (A * (A.transpose() * A).inverse() * A.transpose()).diagonal();
+  CholmodFactorization chol;
+  chol.analyze(system);
+  chol.factorize(system);
+  Marginals marginals(system, chol);
+  const Eigen::VectorXd h = marginals.leverages();
+  EXPECT_LT((h - h_dense).norm(), 1e-10 * h_dense.norm());
+}
