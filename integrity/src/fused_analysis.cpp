@@ -1,6 +1,7 @@
 #include "imgiv/integrity/fused_analysis.h"
 
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <cmath>
 #include <limits>
@@ -8,6 +9,35 @@
 #include <string>
 
 namespace imgiv::integrity {
+
+namespace {
+
+// y += w x and d += y ∘ y over the k faults of a chunk, with Eigen's packets for the chunk
+// widths used (16: maxRowSlope; 32: effectsInto's own), the same products and sums per fault as
+// the plain loops, which GCC leaves scalar.
+template <int K>
+inline void addScaledFixed(double w, const double* x, double* y) {
+  Eigen::Map<Eigen::Matrix<double, K, 1>> target(y);
+  target += w * Eigen::Map<const Eigen::Matrix<double, K, 1>>(x);
+}
+template <int K>
+inline void addSquaresFixed(const double* y, double* d) {
+  const Eigen::Map<const Eigen::Matrix<double, K, 1>> v(y);
+  Eigen::Map<Eigen::Matrix<double, K, 1>> target(d);
+  target += v.cwiseProduct(v);
+}
+inline void addScaled(double w, const double* __restrict x, double* __restrict y, int k) {
+  if (k == 16) addScaledFixed<16>(w, x, y);
+  else if (k == 32) addScaledFixed<32>(w, x, y);
+  else for (int j = 0; j < k; ++j) y[j] += w * x[j];
+}
+inline void addSquares(const double* __restrict y, double* __restrict d, int k) {
+  if (k == 16) addSquaresFixed<16>(y, d);
+  else if (k == 32) addSquaresFixed<32>(y, d);
+  else for (int j = 0; j < k; ++j) d[j] += y[j] * y[j];
+}
+
+}  // namespace
 
 FaultDirection unitRowFault(int row) { return {{row}, Eigen::VectorXd::Ones(1)}; }
 
@@ -30,10 +60,19 @@ FusedAnalysis::FusedAnalysis(const Marginals& marginals, const Eigen::MatrixXd& 
   if (G.rows() != 3 || G.cols() != sys.dimension())
     throw std::invalid_argument("FusedAnalysis: G must be 3 × " + std::to_string(sys.dimension()) + ", got " +
                                 std::to_string(G.rows()) + " × " + std::to_string(G.cols()));
-  const Eigen::MatrixXd HinvGt = marginals.solve(G.transpose());  // H⁻¹ Gᵀ, three solves
-  P_ = G * HinvGt;
+  // One interleaved solve and one pass over A for four right-hand sides: X = H⁻¹ [Gᵀ Aᵀb]
+  // (Aᵀb the gradient the linearization already accumulated) and Y = A X, whence
+  //   P = G H⁻¹ Gᵀ,  K = (A H⁻¹ Gᵀ)ᵀ,  e = S̃ b = b − A H⁻¹ Aᵀ b.
+  // Each column gets exactly the arithmetic of its own solve and product.
+  Eigen::MatrixXd B(sys.dimension(), 4);
+  B.leftCols(3) = G.transpose();
+  B.col(3) = sys.gradient();
+  const Eigen::MatrixXd X = marginals.solve(B);
+  const Eigen::MatrixXd Y = sys.applyJacobianToColumns(X);
+  P_ = G * X.leftCols(3);
   P_ = 0.5 * (P_ + P_.transpose()).eval();
-  K_ = sys.applyJacobianToColumns(HinvGt).transpose();  // K = (A H⁻¹ Gᵀ)ᵀ
+  K_ = Y.leftCols(3).transpose();
+  e_ = sys.whitenedErrors() - Y.col(3);
   h_ = marginals.leverages();
   row_factor_.assign(static_cast<std::size_t>(sys.rows()), -1);
   for (int i = 0; i < static_cast<int>(sys.factorHandles().size()); ++i) {
@@ -44,10 +83,11 @@ FusedAnalysis::FusedAnalysis(const Marginals& marginals, const Eigen::MatrixXd& 
   const CholmodFactorization& chol = marginals.factorization();
   g_first_position_ = sys.dimension();
   for (int c = 0; c < sys.dimension(); ++c)
-    if (!G.col(c).isZero()) g_first_position_ = std::min(g_first_position_, chol.eliminationPosition(c));
+    if (!G.col(c).isZero()) {
+      g_first_position_ = std::min(g_first_position_, chol.eliminationPosition(c));
+      g_columns_.push_back(c);
+    }
   r_ = (Eigen::VectorXd::Ones(sys.rows()) - h_).cwiseMax(0.0);
-  // e = S̃ b, with Aᵀ b the gradient the linearization already accumulated.
-  e_ = projectResiduals(sys.whitenedErrors(), sys.gradient());
 }
 
 bool FusedAnalysis::movesPosition(double effect, int q, const FaultDirection& fault) const {
@@ -178,7 +218,9 @@ void FusedAnalysis::effectsInto(const FaultDirection* faults, std::size_t count,
     marginals_->factorization().solveInterleavedInPlace(Xt.data(), k, ts.first_position);
     for (int j = 0; j < k; ++j) {
       FaultEffect& fe = out[c0 + static_cast<std::size_t>(j)];
-      fe.position_effect = G_ * Xt.row(j).transpose();  // K u = G H⁻¹ Aᵀ u
+      // K u = G H⁻¹ Aᵀ u, over the columns G reads.
+      fe.position_effect.setZero();
+      for (int c : g_columns_) fe.position_effect += G_.col(c) * Xt(j, c);
       fe.noncentrality.assign(nt, 0.0);
     }
     if (nt == 0) continue;
@@ -203,7 +245,7 @@ void FusedAnalysis::effectsInto(const FaultDirection* faults, std::size_t count,
           for (int lr = 0; lr < mf; ++lr) {
             const double w = Aa(lr, c);
             double* __restrict y = Y.data() + static_cast<std::size_t>(lr) * ks;
-            for (int j = 0; j < k; ++j) y[j] += w * x[j];
+            addScaled(w, x, y, k);
           }
         }
       }
@@ -224,7 +266,7 @@ void FusedAnalysis::effectsInto(const FaultDirection* faults, std::size_t count,
         for (std::size_t t = 0; t < nt; ++t) {
           if (!(mask & (1u << t))) continue;
           double* __restrict d = D.data() + t * ks;
-          for (int j = 0; j < k; ++j) d[j] += y[j] * y[j];
+          addSquares(y, d, k);
         }
       }
     }
@@ -271,43 +313,105 @@ std::vector<FaultSlope> FusedAnalysis::rowSlopeBounds(const std::vector<int>& ro
   return out;
 }
 
+std::vector<double> FusedAnalysis::withinFactorNoncentrality(const std::vector<int>& rows,
+                                                             const std::vector<char>& is_test) const {
+  const SparseLinearSystem& sys = system();
+  if (is_test.size() != static_cast<std::size_t>(sys.rows()))
+    throw std::invalid_argument("FusedAnalysis::withinFactorNoncentrality: is_test must have one flag per row (" +
+                                std::to_string(sys.rows()) + "), got " + std::to_string(is_test.size()));
+  const CholmodFactorization& chol = marginals_->factorization();
+  std::vector<double> out(rows.size());
+  std::vector<std::pair<int, std::size_t>> by_factor;  // (factor, index in rows) of multi-row factors
+  for (std::size_t j = 0; j < rows.size(); ++j) {
+    out[j] = r_[rows[j]] * r_[rows[j]];
+    const int fi = row_factor_[static_cast<std::size_t>(rows[j])];
+    if (fi >= 0 && is_test[rows[j]] && sys.linearizedFactor(fi).b.size() >= 3) by_factor.emplace_back(fi, j);
+  }
+  std::sort(by_factor.begin(), by_factor.end());
+  std::vector<double> sigma;
+  for (std::size_t k = 0; k < by_factor.size();) {
+    const int fi = by_factor[k].first;
+    const LinearizedFactor& lin = sys.linearizedFactor(fi);
+    const std::span<const int> blocks = sys.factorBlocks(fi);
+    const int mf = static_cast<int>(lin.b.size()), r0 = sys.factorRowOffset(fi);
+    int d = 0;
+    for (int b : blocks) d += sys.blockDim(b);
+    sigma.resize(static_cast<std::size_t>(d) * d);
+    chol.selectedInverseJointBlock(blocks.data(), static_cast<int>(blocks.size()), sigma.data());
+    const Eigen::Map<const Eigen::MatrixXd> S(sigma.data(), d, d);
+    Eigen::MatrixXd Af(mf, d);
+    for (std::size_t a = 0, off = 0; a < blocks.size(); off += static_cast<std::size_t>(sys.blockDim(blocks[a])), ++a)
+      Af.middleCols(static_cast<Eigen::Index>(off), sys.blockDim(blocks[a])) = lin.A[a];
+    // S̃_F = I − A_F Σ_FF A_Fᵀ (Σ_FF from its lower triangle).
+    const Eigen::MatrixXd St = Eigen::MatrixXd::Identity(mf, mf) - Af * S.selfadjointView<Eigen::Lower>() * Af.transpose();
+    for (; k < by_factor.size() && by_factor[k].first == fi; ++k) {
+      const std::size_t j = by_factor[k].second;
+      const int lm = rows[j] - r0;
+      double sum = 0.0;
+      for (int i = 0; i < mf; ++i)
+        if (is_test[static_cast<std::size_t>(r0 + i)]) sum += St(i, lm) * St(i, lm);
+      out[j] = sum;
+    }
+  }
+  return out;
+}
+
 Eigen::Vector3d FusedAnalysis::maxRowSlope(const std::vector<int>& rows, const std::vector<int>& test_rows,
                                            int* exact_rows) const {
   std::vector<char> is_test(static_cast<std::size_t>(system().rows()), 0);
   for (int r : test_rows) is_test[r] = 1;
-  // The bound d_m ≥ S̃_mm² holds only for test rows; others get an infinite bound.
-  const auto bounds = rowSlopeBounds(rows);
-  std::vector<int> order(rows.size());
-  for (std::size_t j = 0; j < rows.size(); ++j) order[j] = static_cast<int>(j);
-  std::vector<double> key(rows.size());
-  for (std::size_t j = 0; j < rows.size(); ++j)
-    key[j] = is_test[rows[j]] ? bounds[j].slope.maxCoeff() : std::numeric_limits<double>::infinity();
-  std::sort(order.begin(), order.end(), [&](int a, int b) { return key[a] > key[b]; });
-  // Suffix maxima of the bounds per axis, in that order.
-  const std::size_t n = order.size();
-  std::vector<Eigen::Vector3d> suffix(n + 1, Eigen::Vector3d::Zero());
-  for (std::size_t i = n; i-- > 0;) {
-    const int j = order[i];
-    const Eigen::Vector3d b = is_test[rows[j]] ? bounds[j].slope : Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
-    suffix[i] = suffix[i + 1].cwiseMax(b);
+  // The bounds d_m ≥ S̃_mm² (rowSlopeBounds) and d_m ≥ the sum over m's own factor, tighter for
+  // factors of many rows (IMU), hold only for test rows; others get an infinite bound.
+  auto bounds = rowSlopeBounds(rows);
+  const std::size_t n = rows.size();
+  const std::vector<double> within = withinFactorNoncentrality(rows, is_test);
+  for (std::size_t j = 0; j < n; ++j)
+    if (within[j] > 1e-12)  // then d_m > 1e-12: the row is seen, slope = |K_qm| / √d_m
+      for (int q = 0; q < 3; ++q)
+        bounds[j].slope[q] = std::min(bounds[j].slope[q], std::abs(K_(q, rows[j])) / std::sqrt(within[j]));
+  auto bound = [&](std::size_t j, int q) {  // NaN (a NaN hat row) is computed, as ∞
+    const double b = bounds[j].slope[q];
+    return is_test[rows[j]] && !std::isnan(b) ? b : std::numeric_limits<double>::infinity();
+  };
+  // For each axis a max-heap of the rows by their bound on it (only the rows taken are ever
+  // ordered). A row is computed while its bound on some axis exceeds the running maximum on
+  // that axis; the axes take turns filling a chunk, so that an axis whose maximum is small
+  // does not wait behind rows ranked by another.
+  std::array<std::vector<std::pair<double, int>>, 3> heaps;
+  for (int q = 0; q < 3; ++q) {
+    heaps[q].reserve(n);
+    for (std::size_t j = 0; j < n; ++j) heaps[q].emplace_back(bound(j, q), static_cast<int>(j));
+    std::make_heap(heaps[q].begin(), heaps[q].end());
   }
+  std::vector<char> done(n, 0);
   Eigen::Vector3d best = Eigen::Vector3d::Zero();
-  // Chunks of 16 rows: one interleaved solve each (16 are nearly as cheap per row as 64),
-  // and at most 15 rows computed past the point where the bounds stop the search.
+  // Chunks of 16 rows: one interleaved solve each (16 are nearly as cheap per row as 64).
   constexpr std::size_t kChunk = 16;
-  std::size_t i = 0;
   int computed = 0;
   const TestSet ts = testSet({test_rows});
   std::vector<FaultDirection> chunk;
   std::vector<FaultEffect> effects(kChunk);
-  while (i < n && (suffix[i].array() > best.array()).any()) {
-    const std::size_t k = std::min(kChunk, n - i);
+  for (;;) {
     chunk.clear();
-    for (std::size_t t = 0; t < k; ++t) chunk.push_back(unitRowFault(rows[order[i + t]]));
-    effectsInto(chunk.data(), k, ts, effects.data());
-    for (std::size_t t = 0; t < k; ++t) best = best.cwiseMax(slopeOf(effects[t], 0, chunk[t]).slope);
-    computed += static_cast<int>(k);
-    i += k;
+    for (bool progress = true; progress && chunk.size() < kChunk;) {
+      progress = false;
+      for (int q = 0; q < 3 && chunk.size() < kChunk; ++q) {
+        auto& heap = heaps[q];
+        while (!heap.empty() && done[static_cast<std::size_t>(heap.front().second)]) {
+          std::pop_heap(heap.begin(), heap.end());
+          heap.pop_back();
+        }
+        if (heap.empty() || !(heap.front().first > best[q])) continue;
+        const std::size_t j = static_cast<std::size_t>(heap.front().second);
+        done[j] = 1;
+        chunk.push_back(unitRowFault(rows[j]));
+        progress = true;
+      }
+    }
+    if (chunk.empty()) break;
+    effectsInto(chunk.data(), chunk.size(), ts, effects.data());
+    for (std::size_t t = 0; t < chunk.size(); ++t) best = best.cwiseMax(slopeOf(effects[t], 0, chunk[t]).slope);
+    computed += static_cast<int>(chunk.size());
   }
   if (exact_rows) *exact_rows = computed;
   return best;

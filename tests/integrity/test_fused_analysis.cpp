@@ -382,3 +382,28 @@ TEST(FusedAnalysis, ManyFaultsInChunksMatchDense) {
     EXPECT_LE(computed, static_cast<int>(rows.size()));
   }
 }
+
+// The within-factor lower bound of a single-row fault's noncentrality lies between r_m² and
+// the dense ‖(S̃ e_m)_T‖², and is tighter than r_m² for rows of the many-row (IMU) factors.
+TEST(FusedAnalysis, WithinFactorNoncentralityBoundsTheDenseOneFromBelow) {
+  auto w = makeToyWindow(8, 6, 57);
+  FusedAnalysis fa(*w->marginals, w->G);
+  for (SensorBlock b : {SensorBlock::kGnss, SensorBlock::kVision, SensorBlock::kImu}) {
+    const std::vector<int> rows = fa.rowsOf(b);
+    std::vector<char> is_test(static_cast<std::size_t>(w->system->rows()), 0);
+    for (int r : rows) is_test[r] = 1;
+    const std::vector<double> lb = fa.withinFactorNoncentrality(rows, is_test);
+    ASSERT_EQ(lb.size(), rows.size());
+    int tighter = 0;
+    for (std::size_t j = 0; j < rows.size(); ++j) {
+      const int m = rows[j];
+      double d = 0;
+      for (int i : rows) d += w->S(i, m) * w->S(i, m);
+      const double r2 = fa.redundancies()[m] * fa.redundancies()[m];
+      EXPECT_LE(lb[j], d * (1 + 1e-9) + 1e-15) << toString(b) << " row " << m;
+      EXPECT_GE(lb[j], r2 * (1 - 1e-9) - 1e-15) << toString(b) << " row " << m;
+      tighter += lb[j] > 1.5 * r2;
+    }
+    if (b == SensorBlock::kImu) EXPECT_GT(tighter, 0);
+  }
+}

@@ -99,10 +99,18 @@ class FusedAnalysis {
   /// exact d_m of every row (two sparse products and a solve per row) is too slow.
   std::vector<FaultSlope> rowSlopeBounds(const std::vector<int>& rows) const;
   /// maxSlope(rowSlopes(rows, test_rows)) exactly, computing d_m only for the rows whose bound
-  /// |K_qm| / r_m can still beat the running maximum on some axis (rows of rows that are not
-  /// test rows are always computed). exact_rows, if given, receives how many were computed.
+  /// |K_qm| / √(lower bound of d_m) can still beat the running maximum on that axis (the lower
+  /// bound: r_m², or withinFactorNoncentrality where larger; rows of rows that are not test
+  /// rows are always computed), the axes taking turns. exact_rows, if given, receives how many
+  /// were computed.
   Eigen::Vector3d maxRowSlope(const std::vector<int>& rows, const std::vector<int>& test_rows,
                               int* exact_rows = nullptr) const;
+
+  /// For each of rows, a lower bound of d_m = ‖(S̃ e_m)_T‖² (T: the rows flagged in is_test, one
+  /// per row of the system; for m a test row) from the rows of m's own factor: Σ_{i ∈ F(m) ∩ T} S̃_im², S̃_F = I − A_F Σ_FF A_Fᵀ
+  /// with Σ_FF from the selected inverse; r_m² (the diagonal term alone) for factors of fewer
+  /// than three rows, where the other terms are not worth their gather.
+  std::vector<double> withinFactorNoncentrality(const std::vector<int>& rows, const std::vector<char>& is_test) const;
 
  private:
   // Bit t of mask[r]: row r is a row of test t; factors: the factors holding test rows, sorted.
@@ -115,6 +123,7 @@ class FusedAnalysis {
     int first_position = 0;
   };
   TestSet testSet(const std::vector<std::vector<int>>& tests) const;
+
   /// S̃ y = y − A H⁻¹ (Aᵀ y), given Aᵀ y.
   Eigen::VectorXd projectResiduals(const Eigen::VectorXd& y, const Eigen::VectorXd& At_y) const;
   /// faultEffects of faults[0, count) into out[0, count), in chunks of interleaved solves.
@@ -127,6 +136,7 @@ class FusedAnalysis {
   Eigen::VectorXd h_, r_, e_;
   std::vector<int> row_factor_;  // factor index of each row (−1: a row of an invalid factor)
   int g_first_position_ = 0;     // the first elimination position of a column G reads
+  std::vector<int> g_columns_;   // the columns G reads (not all zero)
 };
 
 }  // namespace imgiv::integrity
