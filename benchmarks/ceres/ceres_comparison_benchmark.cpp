@@ -16,6 +16,7 @@
 // rounds that run the compared stages in turn (robust to load that comes and goes).
 // Then the solve and integrity stages of both as keyframes and features grow (--no-scaling skips).
 // Options: --markdown=FILE appends the table to FILE; --check-only runs the checks and exits.
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <iomanip>
@@ -212,6 +213,13 @@ std::string checkAgreement(Fixture& f) {
       << " (Σh = " << h_imgiv.sum() << " = unknowns " << f.imgiv.system().dimension() << ")\n"
       << "imgiv HPEB " << ei.levels.hpeb << " m, VPEB " << ei.levels.vpeb << " m, σ_E,N,U "
       << ei.covariance.diagonal().cwiseSqrt().transpose() << " m\n";
+  // The shortcut's PEB: |K_qm| / r_m is unbounded for rows the states absorb almost entirely
+  // (r_m ≈ 0, as some IMU rows here), and its PEB then is no bound at all.
+  integrity::ProtectionLevels bounds_pl;
+  f.imgiv.integrityWithSlopeBounds(&bounds_pl);
+  log << "slope-bounds shortcut: HPEB " << bounds_pl.hpeb << " m, VPEB " << bounds_pl.vpeb << " m"
+      << (std::isfinite(bounds_pl.hpeb) ? "" : " (not a usable PEB on this window: the targets are judged on the exact variant)")
+      << "\n";
   for (std::size_t i = 0; i < ei.tests.size(); ++i)
     log << "  block " << toString(ei.tests[i].block) << ": " << ei.tests[i].rows.size() << " rows, dof "
         << ei.tests[i].dof << ", statistic " << ei.tests[i].statistic << " (threshold " << ei.tests[i].threshold
@@ -362,15 +370,15 @@ std::string interleaved(Fixture& f, int rounds) {
     << "* solve: Ceres DENSE_SCHUR / imgiv = " << ratio(solve_ratio)
     << (solve_ratio >= 2 ? " (target ≥ 2×: **met**)" : " (target ≥ 2×: **missed**)") << "\n"
     << "* integrity: (Covariance SPARSE_QR + Eigen hat rows/leverages) / imgiv (relinearization + factorization + "
-       "integrity) = "
-    << ratio(ceres_int / int_exact) << " with the exact max slopes, " << ratio(ceres_int / int_bounds)
-    << " with the slope bounds (target ≥ 20×: " << (ceres_int / int_bounds >= 20 ? "**met**" : "**missed**")
-    << "); without the relinearization + factorization (reusing the solver's last one): "
-    << ratio(ceres_int / mc[kInteg]) << " exact, " << ratio(ceres_int / mc[kBounds]) << " bounds\n"
-    << "* integrity / own solve = " << std::setprecision(3) << mc[kInteg] / mc[kGn] << " exact, "
-    << mc[kBounds] / mc[kGn] << " with the slope bounds (without relinearization; target ≤ 0.30: "
-    << (mc[kBounds] / mc[kGn] <= 0.3 ? "**met**" : "**missed**") << " with the bounds, "
-    << (mc[kInteg] / mc[kGn] <= 0.3 ? "**met**" : "**missed**") << " exact)\n";
+       "integrity, exact max slopes) = "
+    << ratio(ceres_int / int_exact) << "; reusing the solver's last factorization: " << ratio(ceres_int / mc[kInteg])
+    << " (target ≥ 20×: " << (ceres_int / mc[kInteg] >= 20 ? "**met**" : "**missed**")
+    << "). The slope-bounds shortcut: " << ratio(ceres_int / int_bounds) << ", " << ratio(ceres_int / mc[kBounds])
+    << " without the relinearization, but its PEB is only informative where every test row keeps some redundancy "
+       "(see the agreement log above)\n"
+    << "* integrity / own solve = " << std::setprecision(3) << mc[kInteg] / mc[kGn]
+    << " with the exact max slopes (without relinearization; target ≤ 0.30: "
+    << (mc[kInteg] / mc[kGn] <= 0.3 ? "**met**" : "**missed**") << "); the shortcut " << mc[kBounds] / mc[kGn] << "\n";
   return o.str();
 }
 

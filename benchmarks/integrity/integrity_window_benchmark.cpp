@@ -33,9 +33,11 @@ namespace {
 struct Reference {
   ReferenceWindow window = buildReferenceWindow();
   ImgivStages stages{window};
+  double bounds_hpeb = 0;  // the slope-bounds shortcut's HPEB (∞ when a test row has r ≈ 0)
   Reference() {
     stages.gaussNewton();
     stages.prepareIntegrity();
+    bounds_hpeb = stages.integrityWithSlopeBounds();
   }
 };
 Reference& reference() {
@@ -278,7 +280,9 @@ int main(int argc, char** argv) {
   if (cpu.count("BM_Integrity") && cpu.count("BM_GaussNewton4") && cpu.count("BM_IntegritySlopeBounds"))
     md << "\nintegrity / own 4-iteration solve (CPU) = " << std::setprecision(3)
        << cpu.at("BM_Integrity") / cpu.at("BM_GaussNewton4") << " exact, "
-       << cpu.at("BM_IntegritySlopeBounds") / cpu.at("BM_GaussNewton4") << " with the slope bounds (target ≤ 0.30)\n";
+       << cpu.at("BM_IntegritySlopeBounds") / cpu.at("BM_GaussNewton4")
+       << " with the slope bounds (target ≤ 0.30, judged on the exact variant: the bounds' PEB is "
+       << r.bounds_hpeb << " m here)\n";
   if (scaling) md << scalingTables();
   std::cout << md.str();
   if (!markdown.empty()) {
