@@ -399,8 +399,8 @@ std::string scaling() {
     o << "\n#### imgiv and Ceres as " << sw.name
       << " grow (CPU medians of interleaved rounds, 1 thread, ms)\n\n| " << sw.name
       << " | unknowns | rows | imgiv GN 4 | Ceres DENSE_SCHUR 4 | ratio | imgiv integrity (bounds) | "
-         "imgiv integrity (exact) | Ceres Covariance SPARSE_QR + Eigen | ratio to bounds |\n"
-         "|---|---|---|---|---|---|---|---|---|---|\n";
+         "imgiv integrity (exact) | Ceres Covariance SPARSE_QR + Eigen | ratio to exact | ratio to bounds |\n"
+         "|---|---|---|---|---|---|---|---|---|---|---|\n";
     std::vector<double> x, a, b, c, d, e;
     for (int n : sw.sizes) {
       WindowSpec spec;
@@ -443,7 +443,7 @@ std::string scaling() {
       e.push_back(median(cov));
       o << "| " << n << " | " << f->window.unknowns() << " | " << f->window.rows() << " | " << ms(a.back()) << " | "
         << ms(b.back()) << " | " << ratio(b.back() / a.back()) << " | " << ms(c.back()) << " | " << ms(d.back())
-        << " | " << ms(e.back()) << " | " << ratio(e.back() / c.back()) << " |\n";
+        << " | " << ms(e.back()) << " | " << ratio(e.back() / d.back()) << " | " << ratio(e.back() / c.back()) << " |\n";
       std::cout << "ceres scaling " << sw.name << " = " << n << " done\n" << std::flush;
     }
     auto ex = [&](const std::vector<double>& y) {
@@ -452,7 +452,7 @@ std::string scaling() {
       return t.str();
     };
     o << "| **exponent** | | | " << ex(a) << " | " << ex(b) << " | | " << ex(c) << " | " << ex(d) << " | " << ex(e)
-      << " | |\n";
+      << " | | |\n";
   }
   return o.str();
 }
