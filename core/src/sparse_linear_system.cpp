@@ -468,29 +468,34 @@ inline void addBlockTimesInterleaved(const double* A, int m, int d, const double
 
 }  // namespace
 
+void SparseLinearSystem::addFactorJacobianTimesInterleaved(int factor, const double* X, int k, double* Y) const {
+  const LinearizedFactor& lin = linearized_[static_cast<std::size_t>(factor)];
+  if (!lin.valid) return;
+  const int m = static_cast<int>(lin.b.size());
+  const std::size_t ks = static_cast<std::size_t>(k);
+  const FactorLayout fl = layout(static_cast<std::size_t>(factor));
+  for (std::size_t a = 0; a < fl.blocks.size(); ++a) {
+    const int blk = fl.blocks[a];
+    const double* Xa = X + static_cast<std::size_t>(block_offset_[blk]) * ks;
+    switch (k) {  // the widths in use: hat rows (3), + residuals (4), fault chunks (16, 32)
+      case 3: addBlockTimesInterleaved<3>(lin.A[a].data(), m, block_dim_[blk], Xa, Y, k); break;
+      case 4: addBlockTimesInterleaved<4>(lin.A[a].data(), m, block_dim_[blk], Xa, Y, k); break;
+      case 16: addBlockTimesInterleaved<16>(lin.A[a].data(), m, block_dim_[blk], Xa, Y, k); break;
+      case 32: addBlockTimesInterleaved<32>(lin.A[a].data(), m, block_dim_[blk], Xa, Y, k); break;
+      default: addBlockTimesInterleaved<0>(lin.A[a].data(), m, block_dim_[blk], Xa, Y, k); break;
+    }
+  }
+}
+
 Eigen::MatrixXd SparseLinearSystem::applyJacobianToColumns(const Eigen::MatrixXd& X) const {
   if (X.rows() != dimension_)
     throw std::invalid_argument("SparseLinearSystem::applyJacobianToColumns: X must have dimension() rows");
   const int k = static_cast<int>(X.cols());
   const Eigen::MatrixXd Xt = X.transpose();  // k × n: column i holds unknown i of every column
   Eigen::MatrixXd Yt = Eigen::MatrixXd::Zero(k, rows_);
-  const std::size_t ks = static_cast<std::size_t>(k);
-  for (std::size_t i = 0; i < handles_.size(); ++i) {
-    const LinearizedFactor& lin = linearized_[i];
-    if (!lin.valid) continue;
-    const int m = static_cast<int>(lin.b.size());
-    const FactorLayout fl = layout(i);
-    double* Y = Yt.data() + static_cast<std::size_t>(factor_row_offset_[i]) * ks;
-    for (std::size_t a = 0; a < fl.blocks.size(); ++a) {
-      const int blk = fl.blocks[a];
-      const double* Xa = Xt.data() + static_cast<std::size_t>(block_offset_[blk]) * ks;
-      switch (k) {
-        case 3: addBlockTimesInterleaved<3>(lin.A[a].data(), m, block_dim_[blk], Xa, Y, k); break;
-        case 4: addBlockTimesInterleaved<4>(lin.A[a].data(), m, block_dim_[blk], Xa, Y, k); break;
-        default: addBlockTimesInterleaved<0>(lin.A[a].data(), m, block_dim_[blk], Xa, Y, k); break;
-      }
-    }
-  }
+  for (std::size_t i = 0; i < handles_.size(); ++i)
+    addFactorJacobianTimesInterleaved(static_cast<int>(i), Xt.data(),
+                                      k, Yt.data() + static_cast<std::size_t>(factor_row_offset_[i]) * k);
   return Yt.transpose();
 }
 

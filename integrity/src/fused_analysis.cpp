@@ -12,24 +12,14 @@ namespace imgiv::integrity {
 
 namespace {
 
-// y += w x and d += y ∘ y over the k faults of a chunk, with Eigen's packets for the chunk
-// widths used (16: maxRowSlope; 32: effectsInto's own), the same products and sums per fault as
-// the plain loops, which GCC leaves scalar.
-template <int K>
-inline void addScaledFixed(double w, const double* x, double* y) {
-  Eigen::Map<Eigen::Matrix<double, K, 1>> target(y);
-  target += w * Eigen::Map<const Eigen::Matrix<double, K, 1>>(x);
-}
+// d += y ∘ y over the k faults of a chunk, with Eigen's packets for the chunk widths used
+// (16: maxRowSlope; 32: effectsInto's own), the same products and sums per fault as the plain
+// loop, which GCC leaves scalar.
 template <int K>
 inline void addSquaresFixed(const double* y, double* d) {
   const Eigen::Map<const Eigen::Matrix<double, K, 1>> v(y);
   Eigen::Map<Eigen::Matrix<double, K, 1>> target(d);
   target += v.cwiseProduct(v);
-}
-inline void addScaled(double w, const double* __restrict x, double* __restrict y, int k) {
-  if (k == 16) addScaledFixed<16>(w, x, y);
-  else if (k == 32) addScaledFixed<32>(w, x, y);
-  else for (int j = 0; j < k; ++j) y[j] += w * x[j];
 }
 inline void addSquares(const double* __restrict y, double* __restrict d, int k) {
   if (k == 16) addSquaresFixed<16>(y, d);
@@ -232,23 +222,9 @@ void FusedAnalysis::effectsInto(const FaultDirection* faults, std::size_t count,
     auto next = corrections.begin();
     for (int fi : ts.factors) {
       while (next != corrections.end() && next->factor < fi) ++next;
-      const LinearizedFactor& lin = sys.linearizedFactor(fi);
-      const std::span<const int> blocks = sys.factorBlocks(fi);
-      const int mf = static_cast<int>(lin.b.size());
+      const int mf = static_cast<int>(sys.linearizedFactor(fi).b.size());
       Y.assign(static_cast<std::size_t>(mf) * ks, 0.0);
-      // Y(:, lr) = Σ_a Σ_c A_a(lr, c) X(:, off_a + c): the factor's rows of A X.
-      for (std::size_t a = 0; a < blocks.size(); ++a) {
-        const Eigen::MatrixXd& Aa = lin.A[a];
-        const int off = sys.blockOffset(blocks[a]);
-        for (int c = 0; c < static_cast<int>(Aa.cols()); ++c) {
-          const double* __restrict x = Xt.data() + static_cast<std::size_t>(off + c) * ks;
-          for (int lr = 0; lr < mf; ++lr) {
-            const double w = Aa(lr, c);
-            double* __restrict y = Y.data() + static_cast<std::size_t>(lr) * ks;
-            addScaled(w, x, y, k);
-          }
-        }
-      }
+      sys.addFactorJacobianTimesInterleaved(fi, Xt.data(), k, Y.data());  // the factor's rows of A X
       // S̃u = u − A x on the fault rows of this factor.
       for (; next != corrections.end() && next->factor == fi; ++next) {
         double uv = next->value;

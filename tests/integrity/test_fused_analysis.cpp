@@ -404,6 +404,8 @@ TEST(FusedAnalysis, WithinFactorNoncentralityBoundsTheDenseOneFromBelow) {
       EXPECT_GE(lb[j], r2 * (1 - 1e-9) - 1e-15) << toString(b) << " row " << m;
       tighter += lb[j] > 1.5 * r2;
     }
-    if (b == SensorBlock::kImu) EXPECT_GT(tighter, 0);
+    if (b == SensorBlock::kImu) {
+      EXPECT_GT(tighter, 0);
+    }
   }
 }

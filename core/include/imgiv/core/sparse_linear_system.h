@@ -101,6 +101,11 @@ class SparseLinearSystem {
   /// A X for the k columns of X (dimension() × k) in one pass over the factors: rows() × k.
   /// The q hat rows G H⁻¹ Aᵀ are (A H⁻¹ Gᵀ)ᵀ, one such product instead of q.
   Eigen::MatrixXd applyJacobianToColumns(const Eigen::MatrixXd& X) const;
+  /// Y += A_i X on factor i's rows for k interleaved columns: X is k × dimension() column-major
+  /// (unknown c of column j at X[j + k c]) and Y the factor's rows likewise (row r at
+  /// Y[j + k r]); each entry gets the products in applyJacobian()'s order. Invalid factors add
+  /// nothing. The kernel of applyJacobianToColumns, for callers holding their own columns.
+  void addFactorJacobianTimesInterleaved(int factor, const double* X, int k, double* Y) const;
   /// Aᵀ y.
   Eigen::VectorXd applyJacobianTranspose(const Eigen::VectorXd& y) const;
   /// b, the whitened error of every row (0 for invalid factors).

@@ -107,9 +107,10 @@ class FusedAnalysis {
                               int* exact_rows = nullptr) const;
 
   /// For each of rows, a lower bound of d_m = ‖(S̃ e_m)_T‖² (T: the rows flagged in is_test, one
-  /// per row of the system; for m a test row) from the rows of m's own factor: Σ_{i ∈ F(m) ∩ T} S̃_im², S̃_F = I − A_F Σ_FF A_Fᵀ
-  /// with Σ_FF from the selected inverse; r_m² (the diagonal term alone) for factors of fewer
-  /// than three rows, where the other terms are not worth their gather.
+  /// flag per row of the system; m a test row) from the rows of m's own factor:
+  /// Σ_{i ∈ F(m) ∩ T} S̃_im², S̃_F = I − A_F Σ_FF A_Fᵀ with Σ_FF from the selected inverse;
+  /// r_m² (the diagonal term alone) for factors of fewer than three rows, where the other terms
+  /// are not worth their gather.
   std::vector<double> withinFactorNoncentrality(const std::vector<int>& rows, const std::vector<char>& is_test) const;
 
  private:
@@ -123,7 +124,6 @@ class FusedAnalysis {
     int first_position = 0;
   };
   TestSet testSet(const std::vector<std::vector<int>>& tests) const;
-
   /// S̃ y = y − A H⁻¹ (Aᵀ y), given Aᵀ y.
   Eigen::VectorXd projectResiduals(const Eigen::VectorXd& y, const Eigen::VectorXd& At_y) const;
   /// faultEffects of faults[0, count) into out[0, count), in chunks of interleaved solves.
