@@ -350,6 +350,7 @@ void CholmodFactorization::solveInterleavedInPlace(double* X, int k, int first_p
   switch (k) {
     case 4: interleavedSolve<4>(Lp, Li, Lnz, Lx, n_, Y, k, first_position); break;
     case 8: interleavedSolve<8>(Lp, Li, Lnz, Lx, n_, Y, k, first_position); break;
+    case 12: interleavedSolve<12>(Lp, Li, Lnz, Lx, n_, Y, k, first_position); break;
     case 16: interleavedSolve<16>(Lp, Li, Lnz, Lx, n_, Y, k, first_position); break;
     default: interleavedSolve<0>(Lp, Li, Lnz, Lx, n_, Y, k, first_position); break;
   }

@@ -477,9 +477,11 @@ void SparseLinearSystem::addFactorJacobianTimesInterleaved(int factor, const dou
   for (std::size_t a = 0; a < fl.blocks.size(); ++a) {
     const int blk = fl.blocks[a];
     const double* Xa = X + static_cast<std::size_t>(block_offset_[blk]) * ks;
-    switch (k) {  // the widths in use: hat rows (3), + residuals (4), fault chunks (16, 32)
+    switch (k) {  // the widths in use: hat rows (3), + residuals (4), fault chunks (4–16, 32)
       case 3: addBlockTimesInterleaved<3>(lin.A[a].data(), m, block_dim_[blk], Xa, Y, k); break;
       case 4: addBlockTimesInterleaved<4>(lin.A[a].data(), m, block_dim_[blk], Xa, Y, k); break;
+      case 8: addBlockTimesInterleaved<8>(lin.A[a].data(), m, block_dim_[blk], Xa, Y, k); break;
+      case 12: addBlockTimesInterleaved<12>(lin.A[a].data(), m, block_dim_[blk], Xa, Y, k); break;
       case 16: addBlockTimesInterleaved<16>(lin.A[a].data(), m, block_dim_[blk], Xa, Y, k); break;
       case 32: addBlockTimesInterleaved<32>(lin.A[a].data(), m, block_dim_[blk], Xa, Y, k); break;
       default: addBlockTimesInterleaved<0>(lin.A[a].data(), m, block_dim_[blk], Xa, Y, k); break;
