@@ -22,10 +22,19 @@ inline void addSquaresFixed(const double* y, double* d) {
   target += v.cwiseProduct(v);
 }
 inline void addSquares(const double* __restrict y, double* __restrict d, int k) {
-  if (k == 16) addSquaresFixed<16>(y, d);
-  else if (k == 32) addSquaresFixed<32>(y, d);
-  else for (int j = 0; j < k; ++j) d[j] += y[j] * y[j];
+  switch (k) {
+    case 4: addSquaresFixed<4>(y, d); break;
+    case 8: addSquaresFixed<8>(y, d); break;
+    case 12: addSquaresFixed<12>(y, d); break;
+    case 16: addSquaresFixed<16>(y, d); break;
+    case 32: addSquaresFixed<32>(y, d); break;
+    default: for (int j = 0; j < k; ++j) d[j] += y[j] * y[j];
+  }
 }
+
+// The interleaved width for a chunk of k faults: the next width the kernels are specialized
+// for (4, 8, 12, 16, 32); the padding right-hand sides are zero.
+inline int paddedWidth(int k) { return k <= 16 ? (k + 3) / 4 * 4 : 32; }
 
 }  // namespace
 
@@ -125,9 +134,10 @@ FaultSlope FusedAnalysis::slopeOf(const FaultEffect& effect, std::size_t test, c
   return s;
 }
 
-FusedAnalysis::TestSet FusedAnalysis::testSet(const std::vector<std::vector<int>>& tests) const {
+FusedAnalysis::TestSet FusedAnalysis::testSet(const std::vector<std::vector<int>>& tests, bool complement) const {
   const int m = system().rows();
   if (tests.size() > 8) throw std::invalid_argument("FusedAnalysis::faultEffects: at most 8 tests");
+  if (complement && tests.size() != 1) throw std::logic_error("FusedAnalysis: the complement of one test only");
   TestSet ts;
   ts.count = tests.size();
   ts.mask.assign(static_cast<std::size_t>(m), 0);
@@ -136,18 +146,57 @@ FusedAnalysis::TestSet FusedAnalysis::testSet(const std::vector<std::vector<int>
       if (r < 0 || r >= m)
         throw std::out_of_range("FusedAnalysis: test row " + std::to_string(r) + " of " + std::to_string(m));
       ts.mask[static_cast<std::size_t>(r)] |= static_cast<std::uint8_t>(1u << t);
-      if (row_factor_[static_cast<std::size_t>(r)] >= 0) ts.factors.push_back(row_factor_[static_cast<std::size_t>(r)]);
     }
-  std::sort(ts.factors.begin(), ts.factors.end());
-  ts.factors.erase(std::unique(ts.factors.begin(), ts.factors.end()), ts.factors.end());
+  if (complement)
+    for (std::uint8_t& bit : ts.mask) bit ^= 1u;
+  // The factors holding test rows, in order (rows are stored factor after factor), and the
+  // first elimination position of the blocks they read.
   const SparseLinearSystem& sys = system();
   const CholmodFactorization& chol = marginals_->factorization();
   ts.first_position = g_first_position_;
-  for (int fi : ts.factors)
-    for (int b : sys.factorBlocks(fi))
+  std::vector<char> block_seen(static_cast<std::size_t>(sys.numBlocks()), 0);
+  int last = -1;
+  for (int r = 0; r < m; ++r) {
+    const int fi = row_factor_[static_cast<std::size_t>(r)];
+    if (!ts.mask[static_cast<std::size_t>(r)] || fi < 0 || fi == last) continue;
+    ts.factors.push_back(fi);
+    last = fi;
+    for (int b : sys.factorBlocks(fi)) {
+      if (block_seen[static_cast<std::size_t>(b)]) continue;
+      block_seen[static_cast<std::size_t>(b)] = 1;
       for (int c = 0; c < sys.blockDim(b); ++c)
         ts.first_position = std::min(ts.first_position, chol.eliminationPosition(sys.blockOffset(b) + c));
+    }
+  }
   return ts;
+}
+
+long FusedAnalysis::jacobianWork(const TestSet& ts, bool of_the_others) const {
+  // Rows × columns of the factors whose rows of A X a chunk's pass computes.
+  const SparseLinearSystem& sys = system();
+  long work = 0;
+  auto add = [&](int fi) {
+    int cols = 0;
+    for (int b : sys.factorBlocks(fi)) cols += sys.blockDim(b);
+    work += static_cast<long>(sys.linearizedFactor(fi).b.size()) * cols;
+  };
+  if (!of_the_others) {
+    for (int fi : ts.factors) add(fi);
+    return work;
+  }
+  std::size_t next = 0;
+  for (int fi = 0; fi < static_cast<int>(sys.factorHandles().size()); ++fi) {
+    while (next < ts.factors.size() && ts.factors[next] < fi) ++next;
+    const bool in_test = next < ts.factors.size() && ts.factors[next] == fi;
+    if (!sys.linearizedFactor(fi).valid) continue;
+    // A factor of test rows with rows outside the test too is in both passes.
+    bool outside = !in_test;
+    if (in_test)
+      for (int r = 0; r < static_cast<int>(sys.linearizedFactor(fi).b.size()); ++r)
+        outside |= !(ts.mask[static_cast<std::size_t>(sys.factorRowOffset(fi) + r)] & 1u);
+    if (outside) add(fi);
+  }
+  return work;
 }
 
 std::vector<FaultEffect> FusedAnalysis::faultEffects(const std::vector<FaultDirection>& faults,
@@ -179,11 +228,12 @@ void FusedAnalysis::effectsInto(const FaultDirection* faults, std::size_t count,
   std::vector<double> Y, D;  // a factor's A X (k per row), Σ of squares (k per test)
   Eigen::VectorXd u = Eigen::VectorXd::Zero(m);  // fault values on rows of invalid factors
   for (std::size_t c0 = 0; c0 < count; c0 += kChunk) {
-    const int k = static_cast<int>(std::min(kChunk, count - c0));
+    const int faults_in_chunk = static_cast<int>(std::min(kChunk, count - c0));
+    const int k = paddedWidth(faults_in_chunk);  // faults_in_chunk ≤ j < k: zero padding
     const std::size_t ks = static_cast<std::size_t>(k);
     Xt.setZero(k, n);
     corrections.clear();
-    for (int j = 0; j < k; ++j) {
+    for (int j = 0; j < faults_in_chunk; ++j) {
       const FaultDirection& f = faults[c0 + static_cast<std::size_t>(j)];
       if (f.values.size() != static_cast<Eigen::Index>(f.rows.size()))
         throw std::invalid_argument("FusedAnalysis: fault rows and values differ in size");
@@ -206,7 +256,7 @@ void FusedAnalysis::effectsInto(const FaultDirection* faults, std::size_t count,
     }
     // X = H⁻¹ Aᵀ U, on the unknowns that G and the test rows read.
     marginals_->factorization().solveInterleavedInPlace(Xt.data(), k, ts.first_position);
-    for (int j = 0; j < k; ++j) {
+    for (int j = 0; j < faults_in_chunk; ++j) {
       FaultEffect& fe = out[c0 + static_cast<std::size_t>(j)];
       // K u = G H⁻¹ Aᵀ u, over the columns G reads.
       fe.position_effect.setZero();
@@ -246,7 +296,7 @@ void FusedAnalysis::effectsInto(const FaultDirection* faults, std::size_t count,
         }
       }
     }
-    for (int j = 0; j < k; ++j) {
+    for (int j = 0; j < faults_in_chunk; ++j) {
       const FaultDirection& f = faults[c0 + static_cast<std::size_t>(j)];
       FaultEffect& fe = out[c0 + static_cast<std::size_t>(j)];
       for (std::size_t t = 0; t < nt; ++t) fe.noncentrality[t] = D[t * ks + static_cast<std::size_t>(j)];
@@ -333,7 +383,7 @@ std::vector<double> FusedAnalysis::withinFactorNoncentrality(const std::vector<i
 }
 
 Eigen::Vector3d FusedAnalysis::maxRowSlope(const std::vector<int>& rows, const std::vector<int>& test_rows,
-                                           int* exact_rows) const {
+                                           int* exact_rows, int* from_other_rows, int* recomputed) const {
   std::vector<char> is_test(static_cast<std::size_t>(system().rows()), 0);
   for (int r : test_rows) is_test[r] = 1;
   // The bounds d_m ≥ S̃_mm² (rowSlopeBounds) and d_m ≥ the sum over m's own factor, tighter for
@@ -359,14 +409,33 @@ Eigen::Vector3d FusedAnalysis::maxRowSlope(const std::vector<int>& rows, const s
     for (std::size_t j = 0; j < n; ++j) heaps[q].emplace_back(bound(j, q), static_cast<int>(j));
     std::make_heap(heaps[q].begin(), heaps[q].end());
   }
+  // A floor of the maximum before any solve: d_m ≤ Σ_i S̃_im² = S̃_mm = r_m, so every row's slope
+  // is at least |K_qm| / √r_m, and so is the maximum. Rows whose bound does not exceed the floor
+  // cannot hold the maximum (unless at the floor, where the row that sets it is computed: its
+  // bound is above the floor). Only rows with r_m ≥ 1e-3 set it, where r_m = 1 − h_m carries
+  // no cancellation; (1 − 1e-6) covers the round-off between r_m and the solves' d_m.
+  Eigen::Vector3d floor = Eigen::Vector3d::Zero();
+  for (std::size_t j = 0; j < n; ++j) {
+    const double r = r_[rows[j]];
+    if (!(r >= 1e-3)) continue;
+    for (int q = 0; q < 3; ++q) floor[q] = std::max(floor[q], (1.0 - 1e-6) * std::abs(K_(q, rows[j])) / std::sqrt(r));
+  }
   std::vector<char> done(n, 0);
   Eigen::Vector3d best = Eigen::Vector3d::Zero();
   // Chunks of 16 rows: one interleaved solve each (16 are nearly as cheap per row as 64).
   constexpr std::size_t kChunk = 16;
-  int computed = 0;
+  int computed = 0, others = 0, again = 0;
+  // The non-centrality from the test rows, or, where the other rows' factors are cheaper to
+  // multiply (the vision block, most of the rows), from those: for a unit fault the whole
+  // ‖S̃e_m‖² = S̃_mm = 1 − h_m, so d_m = 1 − h_m − Σ_{i not in the test} S̃_im². That difference
+  // is kept only where it is not a cancellation (1 − h_m ≥ 1e-3 and d_m ≥ 0.1 (1 − h_m)); the
+  // other rows are computed again from the test rows.
   const TestSet ts = testSet({test_rows});
-  std::vector<FaultDirection> chunk;
-  std::vector<FaultEffect> effects(kChunk);
+  const bool use_complement = jacobianWork(ts, false) > 2 * jacobianWork(ts, true);
+  const TestSet tc = use_complement ? testSet({test_rows}, true) : TestSet{};
+  std::vector<FaultDirection> chunk, direct;
+  std::vector<FaultEffect> effects(kChunk), direct_effects;
+  auto take = [&](const FaultDirection& f, const FaultEffect& e) { best = best.cwiseMax(slopeOf(e, 0, f).slope); };
   for (;;) {
     chunk.clear();
     for (bool progress = true; progress && chunk.size() < kChunk;) {
@@ -377,7 +446,7 @@ Eigen::Vector3d FusedAnalysis::maxRowSlope(const std::vector<int>& rows, const s
           std::pop_heap(heap.begin(), heap.end());
           heap.pop_back();
         }
-        if (heap.empty() || !(heap.front().first > best[q])) continue;
+        if (heap.empty() || !(heap.front().first > std::max(best[q], floor[q]))) continue;
         const std::size_t j = static_cast<std::size_t>(heap.front().second);
         done[j] = 1;
         chunk.push_back(unitRowFault(rows[j]));
@@ -385,11 +454,34 @@ Eigen::Vector3d FusedAnalysis::maxRowSlope(const std::vector<int>& rows, const s
       }
     }
     if (chunk.empty()) break;
-    effectsInto(chunk.data(), chunk.size(), ts, effects.data());
-    for (std::size_t t = 0; t < chunk.size(); ++t) best = best.cwiseMax(slopeOf(effects[t], 0, chunk[t]).slope);
     computed += static_cast<int>(chunk.size());
+    if (!use_complement) {
+      effectsInto(chunk.data(), chunk.size(), ts, effects.data());
+      for (std::size_t t = 0; t < chunk.size(); ++t) take(chunk[t], effects[t]);
+      continue;
+    }
+    effectsInto(chunk.data(), chunk.size(), tc, effects.data());
+    direct.clear();
+    for (std::size_t t = 0; t < chunk.size(); ++t) {
+      const double whole = 1.0 - h_[chunk[t].rows[0]];
+      const double d = whole - effects[t].noncentrality[0];
+      if (whole >= 1e-3 && d >= 0.1 * whole) {
+        effects[t].noncentrality[0] = d;
+        take(chunk[t], effects[t]);
+      } else {
+        direct.push_back(chunk[t]);
+      }
+    }
+    others += static_cast<int>(chunk.size());
+    again += static_cast<int>(direct.size());
+    if (direct.empty()) continue;
+    direct_effects.resize(direct.size());
+    effectsInto(direct.data(), direct.size(), ts, direct_effects.data());
+    for (std::size_t t = 0; t < direct.size(); ++t) take(direct[t], direct_effects[t]);
   }
   if (exact_rows) *exact_rows = computed;
+  if (from_other_rows) *from_other_rows = others;
+  if (recomputed) *recomputed = again;
   return best;
 }
 

@@ -409,3 +409,43 @@ TEST(FusedAnalysis, WithinFactorNoncentralityBoundsTheDenseOneFromBelow) {
     }
   }
 }
+
+// maxRowSlope against a test of most rows (all but the GNSS block): d_m then comes from the rows
+// outside the test (1 − h_m minus them), and rows whose fault stays mostly outside the test
+// (GNSS rows of r_m near 1, d_m ≈ r_m − r_m²) are computed again from the test rows. Both
+// against the dense max; and the floor max |K_qm| / √r_m never exceeds it.
+TEST(FusedAnalysis, MaxRowSlopeFromTheRowsOutsideTheTestMatchesDense) {
+  auto w = makeToyWindow(8, 6, 57);
+  FusedAnalysis fa(*w->marginals, w->G);
+  const Eigen::MatrixXd K = w->G * w->Hinv * w->A.transpose();
+  const int m = w->system->rows();
+  std::vector<int> test, all;
+  for (int i = 0; i < m; ++i) {
+    all.push_back(i);
+    if (w->system->rowInfo()[i].block != SensorBlock::kGnss) test.push_back(i);
+  }
+  std::vector<char> in_test(static_cast<std::size_t>(m), 0);
+  for (int i : test) in_test[static_cast<std::size_t>(i)] = 1;
+  Eigen::Vector3d dense = Eigen::Vector3d::Zero(), floor = Eigen::Vector3d::Zero();
+  for (int mr : all) {
+    double d = 0;
+    for (int i : test) d += w->S(i, mr) * w->S(i, mr);
+    const double r = w->S(mr, mr);
+    for (int q = 0; q < 3; ++q) {
+      // Rows outside the test are fault candidates too (their bound is ∞; computed exactly).
+      dense[q] = std::max(dense[q], d > 1e-12 ? std::abs(K(q, mr)) / std::sqrt(d)
+                                              : (std::abs(K(q, mr)) > 1e-8 ? std::numeric_limits<double>::infinity() : 0.0));
+      if (r >= 1e-3) floor[q] = std::max(floor[q], std::abs(K(q, mr)) / std::sqrt(r));
+    }
+  }
+  ASSERT_TRUE(dense.allFinite());
+  int computed = 0, from_others = 0, again = 0;
+  const Eigen::Vector3d pruned = fa.maxRowSlope(all, test, &computed, &from_others, &again);
+  EXPECT_LT((pruned - dense).norm(), 1e-9 * dense.norm()) << pruned.transpose() << " vs " << dense.transpose();
+  EXPECT_GT(from_others, 0);
+  EXPECT_GT(again, 0);
+  EXPECT_LE(again, from_others);
+  EXPECT_EQ(from_others, computed);
+  EXPECT_LT(computed, m);
+  for (int q = 0; q < 3; ++q) EXPECT_LE(floor[q], dense[q] * (1 + 1e-9));
+}

@@ -101,10 +101,16 @@ class FusedAnalysis {
   /// maxSlope(rowSlopes(rows, test_rows)) exactly, computing d_m only for the rows whose bound
   /// |K_qm| / √(lower bound of d_m) can still beat the running maximum on that axis (the lower
   /// bound: r_m², or withinFactorNoncentrality where larger; rows of rows that are not test
-  /// rows are always computed), the axes taking turns. exact_rows, if given, receives how many
-  /// were computed.
+  /// rows are always computed), the axes taking turns; rows whose bound is below the floor
+  /// max_m |K_qm| / √r_m (d_m ≤ r_m) are never computed. Where the factors outside the test
+  /// are less than half the work of the test's own (a block of most rows: vision), d_m is
+  /// 1 − h_m minus what the fault puts outside the test, except where that cancels (then from
+  /// the test rows). exact_rows, if given, receives how many rows were computed;
+  /// from_other_rows, how many of them from the rows outside the test; recomputed, how many of
+  /// those were computed again from the test rows.
   Eigen::Vector3d maxRowSlope(const std::vector<int>& rows, const std::vector<int>& test_rows,
-                              int* exact_rows = nullptr) const;
+                              int* exact_rows = nullptr, int* from_other_rows = nullptr,
+                              int* recomputed = nullptr) const;
 
   /// For each of rows, a lower bound of d_m = ‖(S̃ e_m)_T‖² (T: the rows flagged in is_test, one
   /// flag per row of the system; m a test row) from the rows of m's own factor:
@@ -123,7 +129,11 @@ class FusedAnalysis {
     // the faults need H⁻¹ Aᵀu only from there on.
     int first_position = 0;
   };
-  TestSet testSet(const std::vector<std::vector<int>>& tests) const;
+  /// complement (one test only): the rows outside the test instead (see maxRowSlope).
+  TestSet testSet(const std::vector<std::vector<int>>& tests, bool complement = false) const;
+  /// The work of a chunk's A X pass: Σ rows × columns over the factors of the test set's rows
+  /// (of_the_others: over those of the rows outside test 0).
+  long jacobianWork(const TestSet& ts, bool of_the_others) const;
   /// S̃ y = y − A H⁻¹ (Aᵀ y), given Aᵀ y.
   Eigen::VectorXd projectResiduals(const Eigen::VectorXd& y, const Eigen::VectorXd& At_y) const;
   /// faultEffects of faults[0, count) into out[0, count), in chunks of interleaved solves.
