@@ -39,15 +39,43 @@ double missedDetectionNonCentrality(double threshold, int dof, double p_md) {
   };
   const double f0 = f(0.0);
   if (f0 <= 0.0) return 0.0;
-  double lo = 0.0, hi = std::max(1.0, threshold);
-  double fhi = f(hi);
-  while (fhi > 0.0) {
-    lo = hi;
-    hi *= 2.0;
-    if (hi > 1e12) throw std::runtime_error("missedDetectionNonCentrality: no bracket");
-    fhi = f(hi);
+  // A first guess from the normal approximation χ²(k, λ) ≈ N(k + λ, 2(k + 2λ)): with
+  // z = Φ⁻¹(P_MD) and a = T − k, (a − λ)² = 2z²(k + 2λ), the root above a. Within a few per
+  // cent for large k (1.7 % at k = 1473), so that the bracket below takes one or two
+  // evaluations instead of doubling from T, and TOMS 748 a few within it (each non-central
+  // CDF costs microseconds at k ~ 10³).
+  const double z = boost::math::quantile(boost::math::normal(), p_md);
+  const double a = threshold - dof, b = a + 2.0 * z * z;
+  const double guess = b + std::sqrt(std::max(0.0, b * b - a * a + 2.0 * z * z * dof));
+  double lo = 0.0, hi = 0.0, flo = f0, fhi = 0.0;
+  const double first = std::isfinite(guess) && guess > 0.0 ? guess : std::max(1.0, threshold);
+  const double f_first = f(first);
+  double step = 1.05;
+  if (f_first > 0.0) {  // the root lies above
+    lo = first;
+    flo = f_first;
+    for (hi = lo * step, fhi = f(hi); fhi > 0.0; fhi = f(hi)) {
+      lo = hi;
+      flo = fhi;
+      step *= step;
+      hi = lo * step;
+      if (hi > 1e12) throw std::runtime_error("missedDetectionNonCentrality: no bracket");
+    }
+  } else {  // at or below
+    hi = first;
+    fhi = f_first;
+    for (lo = hi / step, flo = f(lo); flo <= 0.0 && lo > 1e-12; flo = f(lo)) {
+      hi = lo;
+      fhi = flo;
+      step *= step;
+      lo = hi / step;
+    }
+    if (flo <= 0.0) {  // f(λ) ≤ 0 down to 1e-12: the root is 0 within round-off
+      lo = 0.0;
+      flo = f0;
+    }
   }
-  const double flo = (lo == 0.0) ? f0 : f(lo);
+  if (fhi == 0.0) return hi;
   std::uintmax_t iterations = 200;
   const auto r = boost::math::tools::toms748_solve(f, lo, hi, flo, fhi,
                                                    boost::math::tools::eps_tolerance<double>(48), iterations);

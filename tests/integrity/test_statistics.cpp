@@ -33,8 +33,10 @@ TEST(Statistics, NonCentralityDof1ClosedForm) {
 }
 
 TEST(Statistics, NonCentralityAgainstBoostFindNonCentrality) {
-  for (int dof : {2, 5, 17, 60})
-    for (double pmd : {0.2, 1e-3}) {
+  // Up to the block sizes of a sliding window (GNSS ~300 rows, vision ~1500), where the
+  // bracket starts from the normal approximation.
+  for (int dof : {1, 2, 5, 17, 60, 290, 1473})
+    for (double pmd : {0.5, 0.2, 1e-3, 1e-7}) {
       const double T = chiSquareThreshold(1e-4, dof);
       const double ours = missedDetectionNonCentrality(T, dof, pmd);
       const double boost_l = boost::math::non_central_chi_squared::find_non_centrality(dof, T, pmd);
