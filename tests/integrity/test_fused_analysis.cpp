@@ -424,8 +424,6 @@ TEST(FusedAnalysis, MaxRowSlopeFromTheRowsOutsideTheTestMatchesDense) {
     all.push_back(i);
     if (w->system->rowInfo()[i].block != SensorBlock::kGnss) test.push_back(i);
   }
-  std::vector<char> in_test(static_cast<std::size_t>(m), 0);
-  for (int i : test) in_test[static_cast<std::size_t>(i)] = 1;
   Eigen::Vector3d dense = Eigen::Vector3d::Zero(), floor = Eigen::Vector3d::Zero();
   for (int mr : all) {
     double d = 0;
