@@ -748,6 +748,61 @@ void CholmodFactorization::selectedInverseRowForms(const int* blocks, int count,
   }
 }
 
+bool CholmodFactorization::selectedInverseHasBlockPair(int a, int b) const {
+  if (!selected_inverse_ready_) return false;
+  if (!block_rows_ready_) buildBlockRows();
+  const int pa = inverse_perm_[block_offset_[a]], pb = inverse_perm_[block_offset_[b]];
+  if (std::min(pa, pb) < selected_from_) return false;
+  return a == b || (pa < pb ? blockPairStart(a, b) : blockPairStart(b, a)) >= 0;
+}
+
+void CholmodFactorization::selectedInverseMultiply(std::span<const int> from, std::span<const int> to, const double* x,
+                                                   double* y) const {
+  if (!selected_inverse_ready_)
+    throw std::logic_error("CholmodFactorization: call computeSelectedInverse() first");
+  if (!block_rows_ready_) buildBlockRows();
+  const int* Lp = static_cast<const int*>(cholmod_->L->p);
+  const double* sel = selected_.data();
+  for (int a : from) {
+    const int da = block_dim_[a], pa = inverse_perm_[block_offset_[a]];
+    const double* xa = x + block_offset_[a];
+    for (int b : to) {
+      const int db = block_dim_[b], pb = inverse_perm_[block_offset_[b]];
+      if (std::min(pa, pb) < selected_from_)
+        throw std::out_of_range("CholmodFactorization: block outside the computed part of the inverse");
+      double* yb = y + block_offset_[b];
+      if (a == b) {
+        for (int t = 0; t < da; ++t) {  // column t of the block: Σ(a_u, a_t) for u ≥ t
+          const double* col = sel + Lp[pa + t] - t;
+          double acc = col[t] * xa[t];
+          for (int u = t + 1; u < da; ++u) {
+            yb[u] += col[u] * xa[t];
+            acc += col[u] * xa[u];
+          }
+          yb[t] += acc;
+        }
+        continue;
+      }
+      const bool a_first = pa < pb;
+      const int start = a_first ? blockPairStart(a, b) : blockPairStart(b, a);
+      if (start < 0) throw std::out_of_range("CholmodFactorization: block pair outside the pattern of L");
+      if (a_first) {
+        for (int t = 0; t < da; ++t) {
+          const double* col = sel + Lp[pa + t] + (start - t);  // col[u] = Σ(b_u, a_t)
+          for (int u = 0; u < db; ++u) yb[u] += col[u] * xa[t];
+        }
+      } else {
+        for (int u = 0; u < db; ++u) {
+          const double* col = sel + Lp[pb + u] + (start - u);  // col[t] = Σ(a_t, b_u)
+          double acc = 0.0;
+          for (int t = 0; t < da; ++t) acc += col[t] * xa[t];
+          yb[u] += acc;
+        }
+      }
+    }
+  }
+}
+
 long CholmodFactorization::factorNonZeros() const {
   if (!cholmod_->L) return 0;
   const int* Lnz = static_cast<const int*>(cholmod_->L->nz);

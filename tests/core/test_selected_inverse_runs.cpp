@@ -1,9 +1,11 @@
 // The selected inverse by runs of columns (nested supernodes and runs of independent scalar
 // columns), the leverages read in place from it (selectedInverseRowForms), and the products of
-// A with several columns at once, all against dense linear algebra on a problem built so that
+// A with several columns at once, and products with sub-blocks of Σ read in place
+// (selectedInverseMultiply), all against dense linear algebra on a problem built so that
 // every path is taken: scalar landmarks seen by the same few keyframe sets (independent runs
 // once the landmarks are ordered first), 3-dim position and attitude blocks and 1-dim clocks
 // (nested runs), and factors of 1, 2 and 5 rows.
+#include <algorithm>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -191,6 +193,54 @@ TEST_F(SelectedInverseRuns, RowFormsRefuseBlocksBeforeTheComputedPart) {
   for (const Eigen::MatrixXd& Aa : lin.A) A.push_back(Aa.data());
   double h[2];
   EXPECT_THROW(chol.selectedInverseRowForms(system_->factorBlocks(i).data(), 3, A.data(), 2, h), std::out_of_range);
+}
+
+// selectedInverseMultiply: y_b += Σ_ba x_a for every pair of blocks the pattern holds, against the
+// dense H⁻¹ x, for each factor's blocks as `from` (a factor's own blocks always pair) and, as
+// `to`, every block that pairs with all of them; pairs outside the pattern are refused.
+TEST_F(SelectedInverseRuns, SelectedInverseMultiplyEqualsDenseOnThePattern) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  for (bool first : {true, false}) {
+    CholmodFactorization chol;
+    if (first) chol.analyze(*system_, landmarks_first_);
+    else chol.analyze(*system_);
+    chol.factorize(*system_);
+    EXPECT_FALSE(chol.selectedInverseHasBlockPair(0, 0));  // nothing computed yet
+    chol.computeSelectedInverse();
+    const int n = system_->dimension(), nb = system_->numBlocks();
+    int refused = 0, products = 0;
+    for (int i = 0; i < static_cast<int>(system_->factorHandles().size()); ++i) {
+      const std::span<const int> from = system_->factorBlocks(i);
+      std::vector<int> to;
+      for (int b = 0; b < nb; ++b) {
+        bool all = true;
+        for (int a : from) all = all && chol.selectedInverseHasBlockPair(a, b);
+        if (all) to.push_back(b);
+        else if (refused < 3) {
+          std::vector<int> one{b};
+          Eigen::VectorXd x = Eigen::VectorXd::Zero(n), y = Eigen::VectorXd::Zero(n);
+          EXPECT_THROW(chol.selectedInverseMultiply(from, one, x.data(), y.data()), std::out_of_range);
+          ++refused;
+        }
+      }
+      for (int a : from) EXPECT_NE(std::find(to.begin(), to.end(), a), to.end());
+      Eigen::VectorXd x = Eigen::VectorXd::Zero(n);
+      for (int a : from)
+        for (int c = 0; c < system_->blockDim(a); ++c) x[system_->blockOffset(a) + c] = normal(rng);
+      Eigen::VectorXd y = Eigen::VectorXd::Constant(n, 0.5);  // it adds to y
+      chol.selectedInverseMultiply(from, to, x.data(), y.data());
+      const Eigen::VectorXd dense = Sigma_ * x;
+      for (int b : to)
+        for (int c = 0; c < system_->blockDim(b); ++c) {
+          const int col = system_->blockOffset(b) + c;
+          ASSERT_NEAR(y[col] - 0.5, dense[col], 1e-10 * (1.0 + dense.norm())) << "factor " << i << " block " << b;
+        }
+      ++products;
+    }
+    EXPECT_GT(products, 0);
+    EXPECT_GT(refused, 0);
+  }
 }
 
 TEST_F(SelectedInverseRuns, JacobianTimesSeveralColumnsEqualsDense) {

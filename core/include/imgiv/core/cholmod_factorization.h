@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <memory>
 #include <stdexcept>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -107,6 +108,15 @@ class CholmodFactorization {
   /// joint selected inverse, read in place (no gather): the leverages of the factor's rows.
   /// Throws std::out_of_range as selectedInverseJointBlock().
   void selectedInverseRowForms(const int* blocks, int count, const double* const* A, int m, double* out) const;
+  /// Whether Σ between natural variable blocks a and b is available from the selected inverse:
+  /// a == b or the pair lies in the pattern of L, and both lie in the computed part.
+  bool selectedInverseHasBlockPair(int a, int b) const;
+  /// y_b += Σ_ba x_a for every block b of `to` and every block a of `from` (natural variable
+  /// blocks, no repeats within a list; every pair available, see above), Σ read in place:
+  /// H⁻¹ x for an x supported on `from`, on the entries of `to`, without a solve. x and y in
+  /// natural column order (dimension() entries); they must not overlap. Throws
+  /// std::out_of_range when a pair is not available.
+  void selectedInverseMultiply(std::span<const int> from, std::span<const int> to, const double* x, double* y) const;
 
   int dimension() const { return n_; }
   /// permutation()[k]: the natural column eliminated k-th.
