@@ -1,3 +1,4 @@
+
 #include "imgiv/integrity/fused_analysis.h"
 
 #include <algorithm>
@@ -382,6 +383,113 @@ std::vector<double> FusedAnalysis::withinFactorNoncentrality(const std::vector<i
   return out;
 }
 
+namespace {
+std::int64_t groupKey(const RowInfo& info) { return info.id * 8 + static_cast<std::int64_t>(info.block); }
+}  // namespace
+
+FusedAnalysis::IdGroups FusedAnalysis::idGroups(const std::vector<char>& is_test) const {
+  IdGroups groups;
+  const auto& info = system().rowInfo();
+  const int m = static_cast<int>(info.size());
+  std::size_t slots = 64;
+  while (slots < 2 * info.size()) slots *= 2;
+  groups.head.assign(slots, -1);
+  groups.next.assign(static_cast<std::size_t>(m), -1);
+  groups.key.assign(static_cast<std::size_t>(m), -1);
+  std::vector<int> tail(slots, -1);
+  for (int i = 0; i < m; ++i) {
+    if (!is_test[static_cast<std::size_t>(i)] || info[static_cast<std::size_t>(i)].id < 0) continue;
+    const std::int64_t k = groupKey(info[static_cast<std::size_t>(i)]);
+    groups.key[static_cast<std::size_t>(i)] = k;
+    const std::size_t h = static_cast<std::size_t>(static_cast<std::uint64_t>(k) * 0x9E3779B97F4A7C15ull >> 20) & (slots - 1);
+    if (tail[h] < 0) groups.head[h] = i;
+    else groups.next[static_cast<std::size_t>(tail[h])] = i;
+    tail[h] = i;
+  }
+  return groups;
+}
+
+void FusedAnalysis::IdGroups::of(std::int64_t k, std::vector<int>& out) const {
+  out.clear();
+  const std::size_t h = static_cast<std::size_t>(static_cast<std::uint64_t>(k) * 0x9E3779B97F4A7C15ull >> 20) & (head.size() - 1);
+  for (int i = head[h]; i >= 0; i = next[static_cast<std::size_t>(i)])
+    if (key[static_cast<std::size_t>(i)] == k) out.push_back(i);
+}
+
+double FusedAnalysis::sameIdNoncentralityOf(int m, std::span<const int> group, GroupScratch& w) const {
+  const SparseLinearSystem& sys = system();
+  const CholmodFactorization& chol = marginals_->factorization();
+  const int f = row_factor_[static_cast<std::size_t>(m)];
+  if (f < 0) return 0.0;
+  const LinearizedFactor& lf = sys.linearizedFactor(f);
+  const std::span<const int> fb = sys.factorBlocks(f);
+  const int lm = m - sys.factorRowOffset(f);
+  if (w.am.size() != sys.dimension()) {
+    w.am.setZero(sys.dimension());
+    w.y.setZero(sys.dimension());
+  }
+  for (std::size_t a = 0; a < fb.size(); ++a)  // a_m on f's columns
+    w.am.segment(sys.blockOffset(fb[a]), sys.blockDim(fb[a])) = lf.A[a].row(lm).transpose();
+  double sum = 0.0;
+  for (std::size_t p = 0; p < group.size();) {
+    const int g = row_factor_[static_cast<std::size_t>(group[p])];
+    std::size_t q = p + 1;
+    while (q < group.size() && row_factor_[static_cast<std::size_t>(group[q])] == g) ++q;  // rows [p, q) of g
+    const std::size_t first = p;
+    p = q;
+    if (g < 0) continue;  // zero rows of A: S̃_im = δ_im = 0 (i ≠ m, m's factor is valid)
+    const std::span<const int> gb = sys.factorBlocks(g);
+    bool available = true;
+    for (std::size_t a = 0; available && a < fb.size(); ++a)
+      for (std::size_t b = 0; available && b < gb.size(); ++b) available = chol.selectedInverseHasBlockPair(fb[a], gb[b]);
+    if (!available) continue;
+    // y = (Σ a_m) on g's blocks, read in place; S̃_im = δ_im − a_iᵀ y for g's rows i.
+    for (int b : gb) w.y.segment(sys.blockOffset(b), sys.blockDim(b)).setZero();
+    chol.selectedInverseMultiply(fb, gb, w.am.data(), w.y.data());
+    const LinearizedFactor& lg = sys.linearizedFactor(g);
+    const int r0 = sys.factorRowOffset(g);
+    for (std::size_t r = first; r < q; ++r) {
+      const int i = group[r];
+      double ay = 0.0;
+      for (std::size_t b = 0; b < gb.size(); ++b)
+        ay += lg.A[b].row(i - r0).dot(w.y.segment(sys.blockOffset(gb[b]), sys.blockDim(gb[b])));
+      const double s = (i == m ? 1.0 : 0.0) - ay;
+      sum += s * s;
+    }
+  }
+  for (int b : fb) w.am.segment(sys.blockOffset(b), sys.blockDim(b)).setZero();
+  return sum;
+}
+
+std::vector<double> FusedAnalysis::sameIdNoncentrality(const std::vector<int>& rows, const std::vector<char>& is_test) const {
+  const SparseLinearSystem& sys = system();
+  if (is_test.size() != static_cast<std::size_t>(sys.rows()))
+    throw std::invalid_argument("FusedAnalysis::sameIdNoncentrality: is_test must have one flag per row (" +
+                                std::to_string(sys.rows()) + "), got " + std::to_string(is_test.size()));
+  const IdGroups groups = idGroups(is_test);
+  GroupScratch scratch;
+  std::vector<double> out(rows.size(), 0.0);
+  std::vector<int> own;
+  for (std::size_t j = 0; j < rows.size(); ++j) {
+    const int m = rows[j];
+    if (!is_test[static_cast<std::size_t>(m)]) continue;
+    const RowInfo& info = sys.rowInfo()[static_cast<std::size_t>(m)];
+    if (info.id >= 0) {
+      groups.of(groupKey(info), own);
+      out[j] = sameIdNoncentralityOf(m, own, scratch);
+      continue;
+    }
+    // No id: the test rows of m's own factor.
+    own.clear();
+    const int f = row_factor_[static_cast<std::size_t>(m)];
+    if (f < 0) continue;
+    for (int r = 0; r < static_cast<int>(sys.linearizedFactor(f).b.size()); ++r)
+      if (is_test[static_cast<std::size_t>(sys.factorRowOffset(f) + r)]) own.push_back(sys.factorRowOffset(f) + r);
+    out[j] = sameIdNoncentralityOf(m, own, scratch);
+  }
+  return out;
+}
+
 Eigen::Vector3d FusedAnalysis::maxRowSlope(const std::vector<int>& rows, const std::vector<int>& test_rows,
                                            int* exact_rows, int* from_other_rows, int* recomputed) const {
   std::vector<char> is_test(static_cast<std::size_t>(system().rows()), 0);
@@ -420,7 +528,38 @@ Eigen::Vector3d FusedAnalysis::maxRowSlope(const std::vector<int>& rows, const s
     if (!(r >= 1e-3)) continue;
     for (int q = 0; q < 3; ++q) floor[q] = std::max(floor[q], (1.0 - 1e-6) * std::abs(K_(q, rows[j])) / std::sqrt(r));
   }
-  std::vector<char> done(n, 0);
+  std::vector<char> done(n, 0), tightened(n, 0);
+  // The same-id bound, computed for a row when it first reaches the top of a heap, from the test
+  // rows with its (block, id).
+  IdGroups groups;  // built at the first row that needs them
+  bool have_groups = false;
+  std::vector<int> group;
+  GroupScratch scratch;
+  auto tighten = [&](std::size_t j) {
+    const int m = rows[j];
+    if (!is_test[static_cast<std::size_t>(m)]) return false;
+    const RowInfo& info = system().rowInfo()[static_cast<std::size_t>(m)];
+    const int f = row_factor_[static_cast<std::size_t>(m)];
+    if (info.id < 0 || f < 0) return false;
+    // Factors of ≥ 3 rows have withinFactorNoncentrality, and their id is theirs (IMU intervals).
+    if (system().linearizedFactor(f).b.size() >= 3) return false;
+    if (!have_groups) {
+      groups = idGroups(is_test);
+      have_groups = true;
+    }
+    groups.of(groupKey(info), group);
+    const double lb = sameIdNoncentralityOf(m, group, scratch);
+    if (!(lb > 1e-12)) return false;
+    bool tighter = false;
+    for (int q = 0; q < 3; ++q) {
+      const double b = std::abs(K_(q, m)) / std::sqrt(lb);
+      if (b < bounds[j].slope[q]) {
+        bounds[j].slope[q] = b;
+        tighter = true;
+      }
+    }
+    return tighter;
+  };
   Eigen::Vector3d best = Eigen::Vector3d::Zero();
   // Chunks of 16 rows: one interleaved solve each (16 are nearly as cheap per row as 64).
   constexpr std::size_t kChunk = 16;
@@ -442,15 +581,28 @@ Eigen::Vector3d FusedAnalysis::maxRowSlope(const std::vector<int>& rows, const s
       progress = false;
       for (int q = 0; q < 3 && chunk.size() < kChunk; ++q) {
         auto& heap = heaps[q];
-        while (!heap.empty() && done[static_cast<std::size_t>(heap.front().second)]) {
+        // Entries of rows taken, or stale since their row's bound was tightened, are dropped.
+        while (!heap.empty() && (done[static_cast<std::size_t>(heap.front().second)] ||
+                                 heap.front().first > bound(static_cast<std::size_t>(heap.front().second), q))) {
           std::pop_heap(heap.begin(), heap.end());
           heap.pop_back();
         }
         if (heap.empty() || !(heap.front().first > std::max(best[q], floor[q]))) continue;
         const std::size_t j = static_cast<std::size_t>(heap.front().second);
+        progress = true;
+        if (!tightened[j]) {
+          // Before a solve, the bound from the row's own satellite / feature (sameIdNoncentrality);
+          // the row goes back into the heaps with it, and is computed only if it still ranks.
+          tightened[j] = 1;
+          if (tighten(j))
+            for (int a = 0; a < 3; ++a) {
+              heaps[a].emplace_back(bound(j, a), static_cast<int>(j));
+              std::push_heap(heaps[a].begin(), heaps[a].end());
+            }
+          continue;
+        }
         done[j] = 1;
         chunk.push_back(unitRowFault(rows[j]));
-        progress = true;
       }
     }
     if (chunk.empty()) break;

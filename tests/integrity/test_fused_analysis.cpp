@@ -447,3 +447,38 @@ TEST(FusedAnalysis, MaxRowSlopeFromTheRowsOutsideTheTestMatchesDense) {
   EXPECT_LT(computed, m);
   for (int q = 0; q < 3; ++q) EXPECT_LE(floor[q], dense[q] * (1 + 1e-9));
 }
+
+// The same-id lower bound (rows of the same satellite / landmark / interval whose Σ pairs lie in
+// the pattern of L) against the dense d_m = Σ_{i in T} S̃_im² and against the dense sum over the
+// same-id rows: between r_m² and both of them, and tighter than r_m² somewhere for the two-row
+// vision factors and the IMU intervals.
+TEST(FusedAnalysis, SameIdNoncentralityBoundsTheDenseOneFromBelow) {
+  auto w = makeToyWindow(8, 6, 57);
+  FusedAnalysis fa(*w->marginals, w->G);
+  const auto& info = w->system->rowInfo();
+  for (SensorBlock b : {SensorBlock::kGnss, SensorBlock::kVision, SensorBlock::kImu}) {
+    const std::vector<int> rows = fa.rowsOf(b);
+    std::vector<char> is_test(static_cast<std::size_t>(w->system->rows()), 0);
+    for (int r : rows) is_test[static_cast<std::size_t>(r)] = 1;
+    const std::vector<double> lb = fa.sameIdNoncentrality(rows, is_test);
+    ASSERT_EQ(lb.size(), rows.size());
+    int tighter = 0;
+    for (std::size_t j = 0; j < rows.size(); ++j) {
+      const int m = rows[j];
+      double d = 0, same = 0;
+      for (int i : rows) {
+        d += w->S(i, m) * w->S(i, m);
+        if (info[static_cast<std::size_t>(i)].id == info[static_cast<std::size_t>(m)].id) same += w->S(i, m) * w->S(i, m);
+      }
+      const double r2 = fa.redundancies()[m] * fa.redundancies()[m];
+      EXPECT_LE(lb[j], same * (1 + 1e-9) + 1e-15) << toString(b) << " row " << m;
+      EXPECT_LE(lb[j], d * (1 + 1e-9) + 1e-15) << toString(b) << " row " << m;
+      EXPECT_GE(lb[j], r2 * (1 - 1e-9) - 1e-15) << toString(b) << " row " << m;
+      tighter += lb[j] > 1.5 * r2;
+    }
+    // The toy's satellites have no states of their own, so their rows at other epochs take
+    // little of a pseudorange fault; a landmark's other observations and an interval's own rows
+    // take much of theirs.
+    if (b != SensorBlock::kGnss) EXPECT_GT(tighter, 0) << toString(b);
+  }
+}

@@ -14,6 +14,7 @@
 // place of τ_mm; in unwhitened units |K_qm| σ_m / √d_m).
 #include <cstdint>
 #include <functional>
+#include <span>
 #include <vector>
 
 #include <Eigen/Core>
@@ -118,6 +119,13 @@ class FusedAnalysis {
   /// r_m² (the diagonal term alone) for factors of fewer than three rows, where the other terms
   /// are not worth their gather.
   std::vector<double> withinFactorNoncentrality(const std::vector<int>& rows, const std::vector<char>& is_test) const;
+  /// For each of rows, a lower bound of d_m from the test rows with m's block and RowInfo::id
+  /// (the same satellite, feature or interval; m's own factor only for id −1):
+  /// Σ_i S̃_im², S̃_im = δ_im − a_iᵀ Σ_gf a_m over the factors g of those rows whose blocks all pair
+  /// with those of m's factor f in the selected inverse (the others are left out). A fault
+  /// mostly moves its own satellite's or feature's rows (through its own states), so this is
+  /// often close to d_m.
+  std::vector<double> sameIdNoncentrality(const std::vector<int>& rows, const std::vector<char>& is_test) const;
 
  private:
   // Bit t of mask[r]: row r is a row of test t; factors: the factors holding test rows, sorted.
@@ -129,6 +137,21 @@ class FusedAnalysis {
     // the faults need H⁻¹ Aᵀu only from there on.
     int first_position = 0;
   };
+  /// The test rows by (block, RowInfo::id ≥ 0): chains of rows with the same key through an
+  /// open hash of the keys (built in one pass, no sort).
+  struct IdGroups {
+    std::vector<int> head;        // per hash slot: the first row with a key hashed there, or −1
+    std::vector<int> next;        // per row: the next test row of the same slot, or −1
+    std::vector<std::int64_t> key;  // per row: its key (−1: not a test row with an id)
+    /// The test rows with this key, in row order, into out.
+    void of(std::int64_t k, std::vector<int>& out) const;
+  };
+  IdGroups idGroups(const std::vector<char>& is_test) const;
+  /// sameIdNoncentrality of one row, given its group (IdGroups::of).
+  struct GroupScratch {
+    Eigen::VectorXd am, y;  // a_m and Σ a_m in the system's columns (zero outside what is in use)
+  };
+  double sameIdNoncentralityOf(int m, std::span<const int> group, GroupScratch& scratch) const;
   /// complement (one test only): the rows outside the test instead (see maxRowSlope).
   TestSet testSet(const std::vector<std::vector<int>>& tests, bool complement = false) const;
   /// The work of a chunk's A X pass: Σ rows × columns over the factors of the test set's rows
