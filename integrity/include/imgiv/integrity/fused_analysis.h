@@ -105,10 +105,10 @@ class FusedAnalysis {
   /// rows are always computed), the axes taking turns; rows whose bound is below the floor
   /// max_m |K_qm| / √r_m (d_m ≤ r_m) are never computed, and a row of a factor of one or two
   /// rows that reaches the top of a heap first has its bound tightened by sameIdNoncentrality
-  /// (computed only if it still ranks). Where the factors outside the test
-  /// are less than half the work of the test's own (a block of most rows: vision), d_m is
-  /// 1 − h_m minus what the fault puts outside the test, except where that cancels (then from
-  /// the test rows). exact_rows, if given, receives how many rows were computed;
+  /// (computed only if it still ranks). Where the factors outside the test are less than half
+  /// the work of the test's own (a block of most rows: vision), d_m is 1 − h_m minus what the
+  /// fault puts outside the test, except where that cancels (then from the test rows).
+  /// exact_rows, if given, receives how many rows were computed;
   /// from_other_rows, how many of them from the rows outside the test; recomputed, how many of
   /// those were computed again from the test rows.
   Eigen::Vector3d maxRowSlope(const std::vector<int>& rows, const std::vector<int>& test_rows,
