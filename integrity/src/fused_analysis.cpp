@@ -491,7 +491,7 @@ std::vector<double> FusedAnalysis::sameIdNoncentrality(const std::vector<int>& r
 }
 
 Eigen::Vector3d FusedAnalysis::maxRowSlope(const std::vector<int>& rows, const std::vector<int>& test_rows,
-                                           int* exact_rows, int* from_other_rows, int* recomputed) const {
+                                           int* exact_rows, MaxRowSlopeCounts* counts) const {
   std::vector<char> is_test(static_cast<std::size_t>(system().rows()), 0);
   for (int r : test_rows) is_test[r] = 1;
   // The bounds d_m ≥ S̃_mm² (rowSlopeBounds) and d_m ≥ the sum over m's own factor, tighter for
@@ -590,15 +590,20 @@ Eigen::Vector3d FusedAnalysis::maxRowSlope(const std::vector<int>& rows, const s
         if (heap.empty() || !(heap.front().first > std::max(best[q], floor[q]))) continue;
         const std::size_t j = static_cast<std::size_t>(heap.front().second);
         progress = true;
-        if (!tightened[j]) {
+        if (!tightened[j] && computed > 0) {
           // Before a solve, the bound from the row's own satellite / feature (sameIdNoncentrality);
           // the row goes back into the heaps with it, and is computed only if it still ranks.
+          // Not in the first chunk: its rows set the running maximum, after which most rows are
+          // pruned without it (on vision-heavy windows tightening them all cost more than the
+          // solves it saved).
           tightened[j] = 1;
-          if (tighten(j))
+          if (tighten(j)) {
+            tightened[j] = 2;  // lowered
             for (int a = 0; a < 3; ++a) {
               heaps[a].emplace_back(bound(j, a), static_cast<int>(j));
               std::push_heap(heaps[a].begin(), heaps[a].end());
             }
+          }
           continue;
         }
         done[j] = 1;
@@ -632,8 +637,18 @@ Eigen::Vector3d FusedAnalysis::maxRowSlope(const std::vector<int>& rows, const s
     for (std::size_t t = 0; t < direct.size(); ++t) take(direct[t], direct_effects[t]);
   }
   if (exact_rows) *exact_rows = computed;
-  if (from_other_rows) *from_other_rows = others;
-  if (recomputed) *recomputed = again;
+  if (counts) {
+    counts->exact_rows = computed;
+    counts->from_other_rows = others;
+    counts->recomputed = again;
+    counts->tightened = 0;
+    counts->settled = 0;
+    for (std::size_t j = 0; j < n; ++j)
+      if (tightened[j] == 2) {
+        ++counts->tightened;
+        counts->settled += !done[j];
+      }
+  }
   return best;
 }
 

@@ -33,7 +33,10 @@ struct ToyWindow {
   Eigen::VectorXd b;
 };
 
-inline std::unique_ptr<ToyWindow> makeToyWindow(int epochs, int n_landmarks, unsigned seed, double sigma_gnss = 3.0) {
+// satellite_biases: each pseudorange also reads a bias state of its satellite at its epoch
+// (m, a random walk between epochs, a prior at the first), as the estimator's multipath states.
+inline std::unique_ptr<ToyWindow> makeToyWindow(int epochs, int n_landmarks, unsigned seed, double sigma_gnss = 3.0,
+                                                bool satellite_biases = false) {
   using imgiv::testing::LinearFactor;
   auto w = std::make_unique<ToyWindow>();
   w->epochs = epochs;
@@ -74,9 +77,25 @@ inline std::unique_ptr<ToyWindow> makeToyWindow(int epochs, int n_landmarks, uns
       Jx(0, 1) = -std::cos(e) * std::cos(a);
       Jx(0, 2) = -std::sin(e);
       Eigen::MatrixXd Jc = Eigen::MatrixXd::Ones(1, 1);
-      w->graph.emplace<LinearFactor>(std::vector<Key>{w->states[k], w->clocks[k]}, std::vector<Eigen::MatrixXd>{Jx, Jc},
-                                     randomVector(1), NoiseModel::Isotropic(1, sigma_gnss * (1.0 + 0.5 * s / n_sat)),
-                                     SensorBlock::kGnss, 100 + s);
+      if (satellite_biases) {
+        const Key m = Symbol('m', static_cast<std::uint64_t>(100 * s + k));
+        imgiv::testing::insertZeroVector(w->values, m, 1);
+        w->graph.emplace<LinearFactor>(std::vector<Key>{w->states[k], w->clocks[k], m},
+                                       std::vector<Eigen::MatrixXd>{Jx, Jc, Eigen::MatrixXd::Ones(1, 1)}, randomVector(1),
+                                       NoiseModel::Isotropic(1, sigma_gnss * (1.0 + 0.5 * s / n_sat)), SensorBlock::kGnss,
+                                       100 + s);
+        if (k == 0)
+          w->graph.emplace<LinearFactor>(std::vector<Key>{m}, std::vector<Eigen::MatrixXd>{Eigen::MatrixXd::Ones(1, 1)},
+                                         randomVector(1), NoiseModel::Isotropic(1, 2.0), SensorBlock::kPrior, 100 + s);
+        else
+          w->graph.emplace<LinearFactor>(std::vector<Key>{Symbol('m', static_cast<std::uint64_t>(100 * s + k - 1)), m},
+                                         std::vector<Eigen::MatrixXd>{-Eigen::MatrixXd::Ones(1, 1), Eigen::MatrixXd::Ones(1, 1)},
+                                         randomVector(1), NoiseModel::Isotropic(1, 0.5), SensorBlock::kOther, 100 + s);
+      } else {
+        w->graph.emplace<LinearFactor>(std::vector<Key>{w->states[k], w->clocks[k]}, std::vector<Eigen::MatrixXd>{Jx, Jc},
+                                       randomVector(1), NoiseModel::Isotropic(1, sigma_gnss * (1.0 + 0.5 * s / n_sat)),
+                                       SensorBlock::kGnss, 100 + s);
+      }
       // Doppler-like row on v_k (same line of sight), so that IMU velocity rows are redundant.
       Eigen::MatrixXd Jv = Eigen::MatrixXd::Zero(1, 6);
       Jv.rightCols(3) = Jx.leftCols(3);

@@ -2,7 +2,9 @@
 // and PEB against dense linear algebra on a small window.
 #include <cmath>
 #include <limits>
+#include <iostream>
 #include <random>
+#include <tuple>
 
 #include <gtest/gtest.h>
 
@@ -437,8 +439,11 @@ TEST(FusedAnalysis, MaxRowSlopeFromTheRowsOutsideTheTestMatchesDense) {
     }
   }
   ASSERT_TRUE(dense.allFinite());
-  int computed = 0, from_others = 0, again = 0;
-  const Eigen::Vector3d pruned = fa.maxRowSlope(all, test, &computed, &from_others, &again);
+  int computed = 0;
+  FusedAnalysis::MaxRowSlopeCounts counts;
+  const Eigen::Vector3d pruned = fa.maxRowSlope(all, test, &computed, &counts);
+  const int from_others = counts.from_other_rows, again = counts.recomputed;
+  EXPECT_EQ(counts.exact_rows, computed);
   EXPECT_LT((pruned - dense).norm(), 1e-9 * dense.norm()) << pruned.transpose() << " vs " << dense.transpose();
   EXPECT_GT(from_others, 0);
   EXPECT_GT(again, 0);
@@ -481,4 +486,43 @@ TEST(FusedAnalysis, SameIdNoncentralityBoundsTheDenseOneFromBelow) {
     // take much of theirs.
     if (b != SensorBlock::kGnss) EXPECT_GT(tighter, 0) << toString(b);
   }
+}
+
+// maxRowSlope after its first chunk tightens the bounds of the rows still above the running max
+// by their satellite's or landmark's rows (sameIdNoncentrality) before solving them. Here the
+// first 20 rows of a block are fault candidates outside the test (their bound is ∞, so they
+// fill the first chunk), and the block's other rows are the test: on toy windows of several
+// sizes, some with a bias state per satellite and epoch (as the estimator's multipath), the
+// pruned max equals the dense one, and some rows were tightened and then never solved.
+TEST(FusedAnalysis, MaxRowSlopeWithSameIdBoundsMatchesDense) {
+  int tightened = 0, settled = 0;
+  for (auto [epochs, landmarks, seed, biases] : {std::tuple{8, 6, 57u, false}, std::tuple{12, 10, 3u, false},
+                                                 std::tuple{12, 4, 3u, true}, std::tuple{20, 6, 11u, true}}) {
+    auto w = makeToyWindow(epochs, landmarks, seed, 3.0, biases);
+    FusedAnalysis fa(*w->marginals, w->G);
+    const Eigen::MatrixXd K = w->G * w->Hinv * w->A.transpose();
+    for (SensorBlock b : {SensorBlock::kGnss, SensorBlock::kVision}) {
+      const std::vector<int> rows = fa.rowsOf(b);
+      const std::vector<int> test(rows.begin() + 20, rows.end());
+      Eigen::Vector3d dense = Eigen::Vector3d::Zero();
+      for (int mr : rows) {
+        double d = 0;
+        for (int i : test) d += w->S(i, mr) * w->S(i, mr);
+        for (int q = 0; q < 3; ++q)
+          dense[q] = std::max(dense[q], d > 1e-12 ? std::abs(K(q, mr)) / std::sqrt(d)
+                                                  : (std::abs(K(q, mr)) > 1e-8 ? std::numeric_limits<double>::infinity() : 0.0));
+      }
+      FusedAnalysis::MaxRowSlopeCounts counts;
+      const Eigen::Vector3d pruned = fa.maxRowSlope(rows, test, nullptr, &counts);
+      EXPECT_LT((pruned - dense).norm(), 1e-9 * dense.norm()) << toString(b) << " " << epochs;
+      EXPECT_LE(counts.settled, counts.tightened);
+      std::cout << "[same-id] " << toString(b) << " epochs " << epochs << (biases ? " with biases" : "") << ": rows "
+                << rows.size() << ", solved " << counts.exact_rows << ", tightened " << counts.tightened << ", settled "
+                << counts.settled << "\n";
+      tightened += counts.tightened;
+      settled += counts.settled;
+    }
+  }
+  EXPECT_GT(tightened, 0);
+  EXPECT_GT(settled, 0);
 }
