@@ -529,8 +529,8 @@ Eigen::Vector3d FusedAnalysis::maxRowSlope(const std::vector<int>& rows, const s
     for (int q = 0; q < 3; ++q) floor[q] = std::max(floor[q], (1.0 - 1e-6) * std::abs(K_(q, rows[j])) / std::sqrt(r));
   }
   std::vector<char> done(n, 0), tightened(n, 0);
-  // The same-id bound, computed for a row when it first reaches the top of a heap, from the test
-  // rows with its (block, id).
+  // The same-id bound, computed for a row when it first reaches the top of a heap after the
+  // first chunk, from the test rows with its (block, id).
   IdGroups groups;  // built at the first row that needs them
   bool have_groups = false;
   std::vector<int> group;
