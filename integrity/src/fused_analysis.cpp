@@ -1,4 +1,3 @@
-
 #include "imgiv/integrity/fused_analysis.h"
 
 #include <algorithm>
@@ -385,6 +384,10 @@ std::vector<double> FusedAnalysis::withinFactorNoncentrality(const std::vector<i
 
 namespace {
 std::int64_t groupKey(const RowInfo& info) { return info.id * 8 + static_cast<std::int64_t>(info.block); }
+// The hash slot of a key among a power of two of them (Fibonacci hashing).
+std::size_t groupSlot(std::int64_t key, std::size_t slots) {
+  return static_cast<std::size_t>(static_cast<std::uint64_t>(key) * 0x9E3779B97F4A7C15ull >> 20) & (slots - 1);
+}
 }  // namespace
 
 FusedAnalysis::IdGroups FusedAnalysis::idGroups(const std::vector<char>& is_test) const {
@@ -401,7 +404,7 @@ FusedAnalysis::IdGroups FusedAnalysis::idGroups(const std::vector<char>& is_test
     if (!is_test[static_cast<std::size_t>(i)] || info[static_cast<std::size_t>(i)].id < 0) continue;
     const std::int64_t k = groupKey(info[static_cast<std::size_t>(i)]);
     groups.key[static_cast<std::size_t>(i)] = k;
-    const std::size_t h = static_cast<std::size_t>(static_cast<std::uint64_t>(k) * 0x9E3779B97F4A7C15ull >> 20) & (slots - 1);
+    const std::size_t h = groupSlot(k, slots);
     if (tail[h] < 0) groups.head[h] = i;
     else groups.next[static_cast<std::size_t>(tail[h])] = i;
     tail[h] = i;
@@ -411,8 +414,7 @@ FusedAnalysis::IdGroups FusedAnalysis::idGroups(const std::vector<char>& is_test
 
 void FusedAnalysis::IdGroups::of(std::int64_t k, std::vector<int>& out) const {
   out.clear();
-  const std::size_t h = static_cast<std::size_t>(static_cast<std::uint64_t>(k) * 0x9E3779B97F4A7C15ull >> 20) & (head.size() - 1);
-  for (int i = head[h]; i >= 0; i = next[static_cast<std::size_t>(i)])
+  for (int i = head[groupSlot(k, head.size())]; i >= 0; i = next[static_cast<std::size_t>(i)])
     if (key[static_cast<std::size_t>(i)] == k) out.push_back(i);
 }
 

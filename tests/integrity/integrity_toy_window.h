@@ -77,25 +77,23 @@ inline std::unique_ptr<ToyWindow> makeToyWindow(int epochs, int n_landmarks, uns
       Jx(0, 1) = -std::cos(e) * std::cos(a);
       Jx(0, 2) = -std::sin(e);
       Eigen::MatrixXd Jc = Eigen::MatrixXd::Ones(1, 1);
+      std::vector<Key> keys{w->states[k], w->clocks[k]};
+      std::vector<Eigen::MatrixXd> J{Jx, Jc};
+      const Key m = Symbol('m', static_cast<std::uint64_t>(100 * s + k));
       if (satellite_biases) {
-        const Key m = Symbol('m', static_cast<std::uint64_t>(100 * s + k));
         imgiv::testing::insertZeroVector(w->values, m, 1);
-        w->graph.emplace<LinearFactor>(std::vector<Key>{w->states[k], w->clocks[k], m},
-                                       std::vector<Eigen::MatrixXd>{Jx, Jc, Eigen::MatrixXd::Ones(1, 1)}, randomVector(1),
-                                       NoiseModel::Isotropic(1, sigma_gnss * (1.0 + 0.5 * s / n_sat)), SensorBlock::kGnss,
-                                       100 + s);
-        if (k == 0)
-          w->graph.emplace<LinearFactor>(std::vector<Key>{m}, std::vector<Eigen::MatrixXd>{Eigen::MatrixXd::Ones(1, 1)},
-                                         randomVector(1), NoiseModel::Isotropic(1, 2.0), SensorBlock::kPrior, 100 + s);
-        else
-          w->graph.emplace<LinearFactor>(std::vector<Key>{Symbol('m', static_cast<std::uint64_t>(100 * s + k - 1)), m},
-                                         std::vector<Eigen::MatrixXd>{-Eigen::MatrixXd::Ones(1, 1), Eigen::MatrixXd::Ones(1, 1)},
-                                         randomVector(1), NoiseModel::Isotropic(1, 0.5), SensorBlock::kOther, 100 + s);
-      } else {
-        w->graph.emplace<LinearFactor>(std::vector<Key>{w->states[k], w->clocks[k]}, std::vector<Eigen::MatrixXd>{Jx, Jc},
-                                       randomVector(1), NoiseModel::Isotropic(1, sigma_gnss * (1.0 + 0.5 * s / n_sat)),
-                                       SensorBlock::kGnss, 100 + s);
+        keys.push_back(m);
+        J.push_back(Eigen::MatrixXd::Ones(1, 1));
       }
+      w->graph.emplace<LinearFactor>(keys, J, randomVector(1), NoiseModel::Isotropic(1, sigma_gnss * (1.0 + 0.5 * s / n_sat)),
+                                     SensorBlock::kGnss, 100 + s);
+      if (satellite_biases && k == 0)
+        w->graph.emplace<LinearFactor>(std::vector<Key>{m}, std::vector<Eigen::MatrixXd>{Eigen::MatrixXd::Ones(1, 1)},
+                                       randomVector(1), NoiseModel::Isotropic(1, 2.0), SensorBlock::kPrior, 100 + s);
+      else if (satellite_biases)
+        w->graph.emplace<LinearFactor>(std::vector<Key>{Symbol('m', static_cast<std::uint64_t>(100 * s + k - 1)), m},
+                                       std::vector<Eigen::MatrixXd>{-Eigen::MatrixXd::Ones(1, 1), Eigen::MatrixXd::Ones(1, 1)},
+                                       randomVector(1), NoiseModel::Isotropic(1, 0.5), SensorBlock::kOther, 100 + s);
       // Doppler-like row on v_k (same line of sight), so that IMU velocity rows are redundant.
       Eigen::MatrixXd Jv = Eigen::MatrixXd::Zero(1, 6);
       Jv.rightCols(3) = Jx.leftCols(3);

@@ -484,7 +484,9 @@ TEST(FusedAnalysis, SameIdNoncentralityBoundsTheDenseOneFromBelow) {
     // The toy's satellites have no states of their own, so their rows at other epochs take
     // little of a pseudorange fault; a landmark's other observations and an interval's own rows
     // take much of theirs.
-    if (b != SensorBlock::kGnss) EXPECT_GT(tighter, 0) << toString(b);
+    if (b != SensorBlock::kGnss) {
+      EXPECT_GT(tighter, 0) << toString(b);
+    }
   }
 }
 
