@@ -13,6 +13,8 @@
 #include <camd.h>
 #include <cholmod.h>
 
+#include "interleaved_kernels.h"
+
 // LAPACK (Debian's liblapack, which CHOLMOD links too): inverse from a Cholesky factor.
 extern "C" void dpotri_(const char* uplo, const int* n, double* a, const int* lda, int* info);
 
@@ -277,57 +279,6 @@ Eigen::MatrixXd CholmodFactorization::solve(const Eigen::MatrixXd& B) const {
   return Xt.transpose();
 }
 
-namespace {
-
-// The three passes of solveInPlace() over k interleaved right-hand sides (Y: row j holds the
-// k values of permuted unknown j), with exactly its arithmetic for each of them. K > 0 fixes k
-// at compile time, so that the back substitution keeps its k running sums in registers.
-template <int K>
-void interleavedSolve(const int* Lp, const int* Li, const int* Lnz, const double* Lx, int n, double* Y,
-                      int k_runtime, int first) {
-  const int k = K > 0 ? K : k_runtime;
-  const std::size_t ks = static_cast<std::size_t>(k);
-  for (int j = 0; j < n; ++j) {  // L Y = P X
-    const double* yj = Y + static_cast<std::size_t>(j) * ks;
-    bool nonzero = false;
-    for (int c = 0; c < k; ++c) nonzero |= yj[c] != 0.0;
-    if (!nonzero) continue;  // y_j = 0: its updates would subtract zeros
-    for (int p = Lp[j] + 1; p < Lp[j] + Lnz[j]; ++p) {
-      const double l = Lx[p];
-      double* __restrict yi = Y + static_cast<std::size_t>(Li[p]) * ks;
-      if constexpr (K > 0) {  // Eigen's packets: GCC leaves the fixed-length loop scalar
-        Eigen::Map<Eigen::Matrix<double, K, 1>> target(yi);
-        target -= l * Eigen::Map<const Eigen::Matrix<double, K, 1>>(yj);
-      } else {
-        for (int c = 0; c < k; ++c) yi[c] -= l * yj[c];
-      }
-    }
-  }
-  for (int j = first; j < n; ++j) {  // D
-    const double d = Lx[Lp[j]];
-    double* yj = Y + static_cast<std::size_t>(j) * ks;
-    for (int c = 0; c < k; ++c) yj[c] /= d;
-  }
-  for (int j = n - 1; j >= first; --j) {  // Lᵀ, from the last position down to first
-    double* yj = Y + static_cast<std::size_t>(j) * ks;
-    if constexpr (K > 0) {
-      Eigen::Matrix<double, K, 1> acc = Eigen::Map<const Eigen::Matrix<double, K, 1>>(yj);
-      for (int p = Lp[j] + 1; p < Lp[j] + Lnz[j]; ++p)
-        acc -= Lx[p] * Eigen::Map<const Eigen::Matrix<double, K, 1>>(Y + static_cast<std::size_t>(Li[p]) * ks);
-      Eigen::Map<Eigen::Matrix<double, K, 1>> out(yj);
-      out = acc;
-    } else {
-      for (int p = Lp[j] + 1; p < Lp[j] + Lnz[j]; ++p) {
-        const double l = Lx[p];
-        const double* __restrict yi = Y + static_cast<std::size_t>(Li[p]) * ks;
-        for (int c = 0; c < k; ++c) yj[c] -= l * yi[c];
-      }
-    }
-  }
-}
-
-}  // namespace
-
 void CholmodFactorization::solveInterleavedInPlace(double* X, int k, int first_position) const {
   if (!factorized_) throw std::logic_error("CholmodFactorization::solve: not factorized");
   if (k <= 0) return;
@@ -347,13 +298,8 @@ void CholmodFactorization::solveInterleavedInPlace(double* X, int k, int first_p
   double* Y = panel_.data();
   for (int i = 0; i < n_; ++i)
     std::memcpy(Y + static_cast<std::size_t>(i) * ks, X + static_cast<std::size_t>(perm_[i]) * ks, ks * sizeof(double));
-  switch (k) {
-    case 4: interleavedSolve<4>(Lp, Li, Lnz, Lx, n_, Y, k, first_position); break;
-    case 8: interleavedSolve<8>(Lp, Li, Lnz, Lx, n_, Y, k, first_position); break;
-    case 12: interleavedSolve<12>(Lp, Li, Lnz, Lx, n_, Y, k, first_position); break;
-    case 16: interleavedSolve<16>(Lp, Li, Lnz, Lx, n_, Y, k, first_position); break;
-    default: interleavedSolve<0>(Lp, Li, Lnz, Lx, n_, Y, k, first_position); break;
-  }
+  // The three passes of solveInPlace() on each of the k columns, with exactly its arithmetic.
+  detail::interleavedLdlSolve(Lp, Li, Lnz, Lx, n_, Y, k, first_position);
   for (int i = first_position; i < n_; ++i)
     std::memcpy(X + static_cast<std::size_t>(perm_[i]) * ks, Y + static_cast<std::size_t>(i) * ks, ks * sizeof(double));
 }

@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include "interleaved_kernels.h"
+
 namespace imgiv {
 
 SparseLinearSystem::SparseLinearSystem(const FactorGraph& graph, const Values& values)
@@ -443,50 +445,13 @@ Eigen::VectorXd SparseLinearSystem::applyJacobian(const Eigen::VectorXd& x) cons
   return y;
 }
 
-namespace {
-
-// Y += A_a X_a for one factor block, X and Y interleaved (entry c of column j at [j + k c]), so
-// that the k columns are one contiguous run per unknown and per row; each entry of Y receives
-// the products in the order addBlockTimes adds them (the same sums as k separate passes).
-template <int K>
-inline void addBlockTimesInterleaved(const double* A, int m, int d, const double* X, double* Y, int k_runtime) {
-  const int k = K > 0 ? K : k_runtime;
-  for (int c = 0; c < d; ++c, A += m) {
-    const double* __restrict xc = X + static_cast<std::size_t>(c) * k;
-    for (int r = 0; r < m; ++r) {
-      double* __restrict yr = Y + static_cast<std::size_t>(r) * k;
-      const double a = A[r];
-      if constexpr (K > 0) {  // Eigen's packets: GCC leaves the fixed-length loop scalar
-        Eigen::Map<Eigen::Matrix<double, K, 1>> target(yr);
-        target += a * Eigen::Map<const Eigen::Matrix<double, K, 1>>(xc);
-      } else {
-        for (int j = 0; j < k; ++j) yr[j] += a * xc[j];
-      }
-    }
-  }
-}
-
-}  // namespace
-
 void SparseLinearSystem::addFactorJacobianTimesInterleaved(int factor, const double* X, int k, double* Y) const {
   const LinearizedFactor& lin = linearized_[static_cast<std::size_t>(factor)];
   if (!lin.valid) return;
   const int m = static_cast<int>(lin.b.size());
-  const std::size_t ks = static_cast<std::size_t>(k);
   const FactorLayout fl = layout(static_cast<std::size_t>(factor));
-  for (std::size_t a = 0; a < fl.blocks.size(); ++a) {
-    const int blk = fl.blocks[a];
-    const double* Xa = X + static_cast<std::size_t>(block_offset_[blk]) * ks;
-    switch (k) {  // the widths in use: hat rows (3), + residuals (4), fault chunks (4–16, 32)
-      case 3: addBlockTimesInterleaved<3>(lin.A[a].data(), m, block_dim_[blk], Xa, Y, k); break;
-      case 4: addBlockTimesInterleaved<4>(lin.A[a].data(), m, block_dim_[blk], Xa, Y, k); break;
-      case 8: addBlockTimesInterleaved<8>(lin.A[a].data(), m, block_dim_[blk], Xa, Y, k); break;
-      case 12: addBlockTimesInterleaved<12>(lin.A[a].data(), m, block_dim_[blk], Xa, Y, k); break;
-      case 16: addBlockTimesInterleaved<16>(lin.A[a].data(), m, block_dim_[blk], Xa, Y, k); break;
-      case 32: addBlockTimesInterleaved<32>(lin.A[a].data(), m, block_dim_[blk], Xa, Y, k); break;
-      default: addBlockTimesInterleaved<0>(lin.A[a].data(), m, block_dim_[blk], Xa, Y, k); break;
-    }
-  }
+  detail::addFactorTimesInterleaved(lin.A.data(), fl.blocks.data(), static_cast<int>(fl.blocks.size()), m,
+                                    block_offset_.data(), block_dim_.data(), X, Y, k);
 }
 
 Eigen::MatrixXd SparseLinearSystem::applyJacobianToColumns(const Eigen::MatrixXd& X) const {

@@ -11,6 +11,7 @@
 #include "imgiv/core/cholmod_factorization.h"
 #include "imgiv/core/marginals.h"
 #include "imgiv/core/sparse_linear_system.h"
+#include "imgiv/core/vector_isa.h"
 
 using namespace imgiv;
 using namespace imgiv::testing;
@@ -81,7 +82,7 @@ TEST_F(VioShapedProblem, InterleavedSolveOfManyRightHandSidesEqualsDense) {
   const int n = system_->dimension();
   std::mt19937 rng(7);
   std::normal_distribution<double> normal;
-  for (int k : {2, 3, 8, 16, 37}) {
+  for (int k : {2, 3, 4, 8, 12, 16, 32, 37}) {
     Eigen::MatrixXd B(n, k);
     for (int c = 0; c < k; ++c) {
       if (c % 3 == 0) {
@@ -93,7 +94,7 @@ TEST_F(VioShapedProblem, InterleavedSolveOfManyRightHandSidesEqualsDense) {
         if (c % 2 == 0) B((c * 31) % n, c) = 1.0;  // a unit vector, or zeros
       }
     }
-    const Eigen::MatrixXd X_dense = H_.ldlt().solve(B);
+    const Eigen::MatrixXd X_dense = Sigma_ * B;
     const Eigen::MatrixXd X = chol.solve(B);
     EXPECT_LT(relativeError(X, X_dense), 1e-9) << "k = " << k;
     // The interleaved layout directly: column i of the k × n matrix holds unknown i.
@@ -118,6 +119,64 @@ TEST_F(VioShapedProblem, InterleavedSolveOfManyRightHandSidesEqualsDense) {
       EXPECT_LT((Xp.col(i) - X_dense.row(i).transpose()).norm(), 1e-9 * X_dense.norm()) << "k = " << k << ", unknown " << i;
     }
   }
+}
+
+// The AVX kernels (chosen at run time) against the baseline ones: bit for bit, since both round
+// every product and every sum alike (no FMA), for the solve and for A X, at every width.
+TEST_F(VioShapedProblem, VectorKernelsGiveTheBaselineBitForBit) {
+  const VectorIsa supported = supportedVectorIsa();
+  EXPECT_EQ(setVectorIsa(VectorIsa::kBaseline), VectorIsa::kBaseline);
+  EXPECT_EQ(vectorIsa(), VectorIsa::kBaseline);
+  EXPECT_EQ(toString(VectorIsa::kBaseline), "baseline");
+  EXPECT_EQ(toString(VectorIsa::kAvx), "avx");
+  if (supported == VectorIsa::kBaseline) {
+    EXPECT_EQ(setVectorIsa(VectorIsa::kAvx), VectorIsa::kBaseline);  // capped at what the CPU has
+    GTEST_SKIP() << "this CPU (or build) has no AVX kernels: only the baseline ones ran";
+  }
+  CholmodFactorization chol;
+  chol.analyze(*system_);
+  chol.factorize(*system_);
+  const int n = system_->dimension(), m = system_->rows();
+  std::mt19937 rng(11);
+  std::normal_distribution<double> normal;
+  for (int k : {3, 4, 8, 12, 16, 32, 37}) {
+    Eigen::MatrixXd Bt(k, n);  // interleaved: column i holds unknown i of the k right-hand sides
+    for (int c = 0; c < k; ++c) {
+      if (c % 2 == 0) {
+        for (int i = 0; i < n; ++i) Bt(c, i) = normal(rng);
+      } else {
+        Bt.row(c) = A_.row((c * 89) % m);  // sparse: the forward pass skips zero rows
+      }
+    }
+    Bt.col(n / 2).setZero();  // an unknown that is zero in every column
+    // X = H⁻¹ B (whole, and from position n / 3 on) and Y = A X, with the kernels of isa.
+    struct Run {
+      Eigen::MatrixXd X, X_partial, Y;
+    };
+    auto run = [&](VectorIsa isa) {
+      EXPECT_EQ(setVectorIsa(isa), isa);
+      Run r{Bt, Bt, Eigen::MatrixXd::Zero(k, m)};
+      chol.solveInterleavedInPlace(r.X.data(), k);
+      chol.solveInterleavedInPlace(r.X_partial.data(), k, n / 3);
+      for (int f = 0; f < static_cast<int>(system_->factorHandles().size()); ++f)
+        system_->addFactorJacobianTimesInterleaved(
+            f, r.X.data(), k, r.Y.data() + static_cast<std::size_t>(system_->factorRowOffset(f)) * k);
+      return r;
+    };
+    const Run base = run(VectorIsa::kBaseline), avx = run(VectorIsa::kAvx);
+    // The reference is right (dense algebra) ...
+    const Eigen::MatrixXd X_dense = Sigma_ * Bt.transpose();
+    EXPECT_LT(relativeError(base.X.transpose(), X_dense), 1e-9) << "k = " << k;
+    EXPECT_LT(relativeError(base.Y.transpose(), A_ * X_dense), 1e-9) << "k = " << k;
+    // ... and the AVX kernels give it exactly.
+    EXPECT_TRUE(avx.X == base.X) << "k = " << k << ": max |Δx| " << (avx.X - base.X).cwiseAbs().maxCoeff();
+    EXPECT_TRUE(avx.Y == base.Y) << "k = " << k << ": max |Δy| " << (avx.Y - base.Y).cwiseAbs().maxCoeff();
+    for (int i = 0; i < n; ++i)
+      if (chol.eliminationPosition(i) >= n / 3) {
+        EXPECT_TRUE(avx.X_partial.col(i) == base.X_partial.col(i)) << "k = " << k << ", unknown " << i;
+      }
+  }
+  setVectorIsa(supported);
 }
 
 TEST_F(VioShapedProblem, CovarianceBlocksAndLeveragesEqualDenseInverse) {

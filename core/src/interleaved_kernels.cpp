@@ -1,0 +1,276 @@
+#include "interleaved_kernels.h"
+
+#include <atomic>
+#include <cstddef>
+#include <cstdlib>
+#include <cstring>
+#include <iostream>
+
+#include <Eigen/Core>
+
+#include "imgiv/core/vector_isa.h"
+
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#include <immintrin.h>
+#define IMGIV_HAVE_AVX_KERNELS 1
+#else
+#define IMGIV_HAVE_AVX_KERNELS 0
+#endif
+
+namespace imgiv {
+
+namespace {
+
+VectorIsa detectVectorIsa() {
+#if IMGIV_HAVE_AVX_KERNELS
+  // __builtin_cpu_supports checks the OS's saving of the YMM state too (XGETBV).
+  if (__builtin_cpu_supports("avx")) return VectorIsa::kAvx;
+#endif
+  return VectorIsa::kBaseline;
+}
+
+VectorIsa initialVectorIsa() {
+  const VectorIsa supported = detectVectorIsa();
+  const char* env = std::getenv("IMGIV_VECTOR_ISA");
+  if (!env || std::strcmp(env, "avx") == 0) return supported;
+  if (std::strcmp(env, "baseline") == 0) return VectorIsa::kBaseline;
+  std::cerr << "imgiv: IMGIV_VECTOR_ISA=\"" << env << "\" is neither \"baseline\" nor \"avx\"; using "
+            << toString(supported) << "\n";
+  return supported;
+}
+
+// −1: not read yet; otherwise a VectorIsa.
+std::atomic<int> g_vector_isa{-1};
+
+inline VectorIsa currentIsa() {
+  int v = g_vector_isa.load(std::memory_order_relaxed);
+  if (v < 0) {
+    v = static_cast<int>(initialVectorIsa());
+    g_vector_isa.store(v, std::memory_order_relaxed);
+  }
+  return static_cast<VectorIsa>(v);
+}
+
+}  // namespace
+
+VectorIsa supportedVectorIsa() { return detectVectorIsa(); }
+
+VectorIsa vectorIsa() { return currentIsa(); }
+
+VectorIsa setVectorIsa(VectorIsa isa) {
+  const VectorIsa supported = detectVectorIsa();
+  const VectorIsa chosen = static_cast<int>(isa) <= static_cast<int>(supported) ? isa : supported;
+  g_vector_isa.store(static_cast<int>(chosen), std::memory_order_relaxed);
+  return chosen;
+}
+
+std::string toString(VectorIsa isa) {
+  switch (isa) {
+    case VectorIsa::kBaseline: return "baseline";
+    case VectorIsa::kAvx: return "avx";
+  }
+  return "unknown";
+}
+
+namespace detail {
+
+namespace {
+
+// ---- baseline: Eigen's packets for the fixed widths (GCC leaves the fixed-length loops scalar)
+
+template <int K>
+void ldlSolveBaseline(const int* Lp, const int* Li, const int* Lnz, const double* Lx, int n, double* Y, int k_runtime,
+                      int first) {
+  const int k = K > 0 ? K : k_runtime;
+  const std::size_t ks = static_cast<std::size_t>(k);
+  for (int j = 0; j < n; ++j) {  // L Y = P X
+    const double* yj = Y + static_cast<std::size_t>(j) * ks;
+    bool nonzero = false;
+    for (int c = 0; c < k; ++c) nonzero |= yj[c] != 0.0;
+    if (!nonzero) continue;  // y_j = 0: its updates would subtract zeros
+    for (int p = Lp[j] + 1; p < Lp[j] + Lnz[j]; ++p) {
+      const double l = Lx[p];
+      double* __restrict yi = Y + static_cast<std::size_t>(Li[p]) * ks;
+      if constexpr (K > 0) {
+        Eigen::Map<Eigen::Matrix<double, K, 1>> target(yi);
+        target -= l * Eigen::Map<const Eigen::Matrix<double, K, 1>>(yj);
+      } else {
+        for (int c = 0; c < k; ++c) yi[c] -= l * yj[c];
+      }
+    }
+  }
+  for (int j = first; j < n; ++j) {  // D
+    const double d = Lx[Lp[j]];
+    double* yj = Y + static_cast<std::size_t>(j) * ks;
+    for (int c = 0; c < k; ++c) yj[c] /= d;
+  }
+  for (int j = n - 1; j >= first; --j) {  // Lᵀ, from the last position down to first
+    double* yj = Y + static_cast<std::size_t>(j) * ks;
+    if constexpr (K > 0) {
+      Eigen::Matrix<double, K, 1> acc = Eigen::Map<const Eigen::Matrix<double, K, 1>>(yj);
+      for (int p = Lp[j] + 1; p < Lp[j] + Lnz[j]; ++p)
+        acc -= Lx[p] * Eigen::Map<const Eigen::Matrix<double, K, 1>>(Y + static_cast<std::size_t>(Li[p]) * ks);
+      Eigen::Map<Eigen::Matrix<double, K, 1>> out(yj);
+      out = acc;
+    } else {
+      for (int p = Lp[j] + 1; p < Lp[j] + Lnz[j]; ++p) {
+        const double l = Lx[p];
+        const double* __restrict yi = Y + static_cast<std::size_t>(Li[p]) * ks;
+        for (int c = 0; c < k; ++c) yj[c] -= l * yi[c];
+      }
+    }
+  }
+}
+
+template <int K>
+void addBlockBaseline(const double* A, int m, int d, const double* X, double* Y, int k_runtime) {
+  const int k = K > 0 ? K : k_runtime;
+  for (int c = 0; c < d; ++c, A += m) {
+    const double* __restrict xc = X + static_cast<std::size_t>(c) * k;
+    for (int r = 0; r < m; ++r) {
+      double* __restrict yr = Y + static_cast<std::size_t>(r) * k;
+      const double a = A[r];
+      if constexpr (K > 0) {
+        Eigen::Map<Eigen::Matrix<double, K, 1>> target(yr);
+        target += a * Eigen::Map<const Eigen::Matrix<double, K, 1>>(xc);
+      } else {
+        for (int j = 0; j < k; ++j) yr[j] += a * xc[j];
+      }
+    }
+  }
+}
+
+template <int K>
+void addFactorBaseline(const Eigen::MatrixXd* A, const int* blocks, int count, int m, const int* block_offset,
+                       const int* block_dim, const double* X, double* Y, int k) {
+  for (int a = 0; a < count; ++a)
+    addBlockBaseline<K>(A[a].data(), m, block_dim[blocks[a]], X + static_cast<std::size_t>(block_offset[blocks[a]]) * k,
+                        Y, k);
+}
+
+#if IMGIV_HAVE_AVX_KERNELS
+// ---- AVX: K/4 registers of four; every lane computes what the baseline computes for its
+// entry (a product rounded, then a difference or sum rounded: no contraction into FMA).
+
+#define IMGIV_AVX __attribute__((target("avx")))
+
+template <int K>
+IMGIV_AVX void ldlSolveAvx(const int* Lp, const int* Li, const int* Lnz, const double* Lx, int n, double* Y,
+                           int first) {
+  static_assert(K % 4 == 0);
+  constexpr int V = K / 4;
+  constexpr std::size_t ks = K;
+  for (int j = 0; j < n; ++j) {
+    const double* yj = Y + static_cast<std::size_t>(j) * ks;
+    __m256d x[V];
+    __m256d any = _mm256_setzero_pd();
+    for (int v = 0; v < V; ++v) {
+      x[v] = _mm256_loadu_pd(yj + 4 * v);
+      any = _mm256_or_pd(any, _mm256_cmp_pd(x[v], _mm256_setzero_pd(), _CMP_NEQ_UQ));  // NaN counts as nonzero
+    }
+    if (_mm256_movemask_pd(any) == 0) continue;
+    for (int p = Lp[j] + 1; p < Lp[j] + Lnz[j]; ++p) {
+      const __m256d l = _mm256_set1_pd(Lx[p]);
+      double* yi = Y + static_cast<std::size_t>(Li[p]) * ks;
+      for (int v = 0; v < V; ++v)
+        _mm256_storeu_pd(yi + 4 * v, _mm256_sub_pd(_mm256_loadu_pd(yi + 4 * v), _mm256_mul_pd(l, x[v])));
+    }
+  }
+  for (int j = first; j < n; ++j) {
+    const __m256d d = _mm256_set1_pd(Lx[Lp[j]]);
+    double* yj = Y + static_cast<std::size_t>(j) * ks;
+    for (int v = 0; v < V; ++v) _mm256_storeu_pd(yj + 4 * v, _mm256_div_pd(_mm256_loadu_pd(yj + 4 * v), d));
+  }
+  for (int j = n - 1; j >= first; --j) {
+    double* yj = Y + static_cast<std::size_t>(j) * ks;
+    __m256d acc[V];
+    for (int v = 0; v < V; ++v) acc[v] = _mm256_loadu_pd(yj + 4 * v);
+    for (int p = Lp[j] + 1; p < Lp[j] + Lnz[j]; ++p) {
+      const __m256d l = _mm256_set1_pd(Lx[p]);
+      const double* yi = Y + static_cast<std::size_t>(Li[p]) * ks;
+      for (int v = 0; v < V; ++v) acc[v] = _mm256_sub_pd(acc[v], _mm256_mul_pd(l, _mm256_loadu_pd(yi + 4 * v)));
+    }
+    for (int v = 0; v < V; ++v) _mm256_storeu_pd(yj + 4 * v, acc[v]);
+  }
+}
+
+template <int K>
+IMGIV_AVX void addBlockAvx(const double* A, int m, int d, const double* X, double* Y) {
+  static_assert(K % 4 == 0);
+  constexpr int V = K / 4;
+  for (int c = 0; c < d; ++c, A += m) {
+    const double* xc = X + static_cast<std::size_t>(c) * K;
+    __m256d x[V];
+    for (int v = 0; v < V; ++v) x[v] = _mm256_loadu_pd(xc + 4 * v);
+    for (int r = 0; r < m; ++r) {
+      double* yr = Y + static_cast<std::size_t>(r) * K;
+      const __m256d a = _mm256_set1_pd(A[r]);
+      for (int v = 0; v < V; ++v)
+        _mm256_storeu_pd(yr + 4 * v, _mm256_add_pd(_mm256_loadu_pd(yr + 4 * v), _mm256_mul_pd(a, x[v])));
+    }
+  }
+}
+
+template <int K>
+IMGIV_AVX void addFactorAvx(const Eigen::MatrixXd* A, const int* blocks, int count, int m, const int* block_offset,
+                            const int* block_dim, const double* X, double* Y) {
+  for (int a = 0; a < count; ++a)
+    addBlockAvx<K>(A[a].data(), m, block_dim[blocks[a]], X + static_cast<std::size_t>(block_offset[blocks[a]]) * K, Y);
+}
+
+#undef IMGIV_AVX
+#endif
+
+}  // namespace
+
+void interleavedLdlSolve(const int* Lp, const int* Li, const int* Lnz, const double* Lx, int n, double* Y, int k,
+                         int first) {
+#if IMGIV_HAVE_AVX_KERNELS
+  if (currentIsa() == VectorIsa::kAvx) {
+    switch (k) {
+      case 4: return ldlSolveAvx<4>(Lp, Li, Lnz, Lx, n, Y, first);
+      case 8: return ldlSolveAvx<8>(Lp, Li, Lnz, Lx, n, Y, first);
+      case 12: return ldlSolveAvx<12>(Lp, Li, Lnz, Lx, n, Y, first);
+      case 16: return ldlSolveAvx<16>(Lp, Li, Lnz, Lx, n, Y, first);
+      case 32: return ldlSolveAvx<32>(Lp, Li, Lnz, Lx, n, Y, first);
+      default: break;
+    }
+  }
+#endif
+  switch (k) {
+    case 4: return ldlSolveBaseline<4>(Lp, Li, Lnz, Lx, n, Y, k, first);
+    case 8: return ldlSolveBaseline<8>(Lp, Li, Lnz, Lx, n, Y, k, first);
+    case 12: return ldlSolveBaseline<12>(Lp, Li, Lnz, Lx, n, Y, k, first);
+    case 16: return ldlSolveBaseline<16>(Lp, Li, Lnz, Lx, n, Y, k, first);
+    case 32: return ldlSolveBaseline<32>(Lp, Li, Lnz, Lx, n, Y, k, first);
+    default: return ldlSolveBaseline<0>(Lp, Li, Lnz, Lx, n, Y, k, first);
+  }
+}
+
+void addFactorTimesInterleaved(const Eigen::MatrixXd* A, const int* blocks, int count, int m, const int* block_offset,
+                               const int* block_dim, const double* X, double* Y, int k) {
+#if IMGIV_HAVE_AVX_KERNELS
+  if (currentIsa() == VectorIsa::kAvx) {
+    switch (k) {
+      case 4: return addFactorAvx<4>(A, blocks, count, m, block_offset, block_dim, X, Y);
+      case 8: return addFactorAvx<8>(A, blocks, count, m, block_offset, block_dim, X, Y);
+      case 12: return addFactorAvx<12>(A, blocks, count, m, block_offset, block_dim, X, Y);
+      case 16: return addFactorAvx<16>(A, blocks, count, m, block_offset, block_dim, X, Y);
+      case 32: return addFactorAvx<32>(A, blocks, count, m, block_offset, block_dim, X, Y);
+      default: break;
+    }
+  }
+#endif
+  switch (k) {  // the widths in use: hat rows (3), + residuals (4), fault chunks (4–16, 32)
+    case 3: return addFactorBaseline<3>(A, blocks, count, m, block_offset, block_dim, X, Y, k);
+    case 4: return addFactorBaseline<4>(A, blocks, count, m, block_offset, block_dim, X, Y, k);
+    case 8: return addFactorBaseline<8>(A, blocks, count, m, block_offset, block_dim, X, Y, k);
+    case 12: return addFactorBaseline<12>(A, blocks, count, m, block_offset, block_dim, X, Y, k);
+    case 16: return addFactorBaseline<16>(A, blocks, count, m, block_offset, block_dim, X, Y, k);
+    case 32: return addFactorBaseline<32>(A, blocks, count, m, block_offset, block_dim, X, Y, k);
+    default: return addFactorBaseline<0>(A, blocks, count, m, block_offset, block_dim, X, Y, k);
+  }
+}
+
+}  // namespace detail
+}  // namespace imgiv
