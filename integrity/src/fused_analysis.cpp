@@ -494,41 +494,54 @@ std::vector<double> FusedAnalysis::sameIdNoncentrality(const std::vector<int>& r
 
 Eigen::Vector3d FusedAnalysis::maxRowSlope(const std::vector<int>& rows, const std::vector<int>& test_rows,
                                            int* exact_rows, MaxRowSlopeCounts* counts) const {
-  std::vector<char> is_test(static_cast<std::size_t>(system().rows()), 0);
-  for (int r : test_rows) is_test[r] = 1;
+  const int m_rows = system().rows();
+  for (const std::vector<int>* list : {&rows, &test_rows})
+    for (int r : *list)
+      if (r < 0 || r >= m_rows)
+        throw std::out_of_range("FusedAnalysis::maxRowSlope: row " + std::to_string(r) + " of " + std::to_string(m_rows));
+  std::vector<char> is_test(static_cast<std::size_t>(m_rows), 0);
+  for (int r : test_rows) is_test[static_cast<std::size_t>(r)] = 1;
   // The bounds d_m ≥ S̃_mm² (rowSlopeBounds) and d_m ≥ the sum over m's own factor, tighter for
   // factors of many rows (IMU), hold only for test rows; others get an infinite bound.
-  auto bounds = rowSlopeBounds(rows);
   const std::size_t n = rows.size();
   const std::vector<double> within = withinFactorNoncentrality(rows, is_test);
-  for (std::size_t j = 0; j < n; ++j)
-    if (within[j] > 1e-12)  // then d_m > 1e-12: the row is seen, slope = |K_qm| / √d_m
-      for (int q = 0; q < 3; ++q)
-        bounds[j].slope[q] = std::min(bounds[j].slope[q], std::abs(K_(q, rows[j])) / std::sqrt(within[j]));
-  auto bound = [&](std::size_t j, int q) {  // NaN (a NaN hat row) is computed, as ∞
-    const double b = bounds[j].slope[q];
-    return is_test[rows[j]] && !std::isnan(b) ? b : std::numeric_limits<double>::infinity();
-  };
-  // For each axis a max-heap of the rows by their bound on it (only the rows taken are ever
-  // ordered). A row is computed while its bound on some axis exceeds the running maximum on
-  // that axis; the axes take turns filling a chunk, so that an axis whose maximum is small
-  // does not wait behind rows ranked by another.
-  std::array<std::vector<std::pair<double, int>>, 3> heaps;
-  for (int q = 0; q < 3; ++q) {
-    heaps[q].reserve(n);
-    for (std::size_t j = 0; j < n; ++j) heaps[q].emplace_back(bound(j, q), static_cast<int>(j));
-    std::make_heap(heaps[q].begin(), heaps[q].end());
-  }
   // A floor of the maximum before any solve: d_m ≤ Σ_i S̃_im² = S̃_mm = r_m, so every row's slope
   // is at least |K_qm| / √r_m, and so is the maximum. Rows whose bound does not exceed the floor
   // cannot hold the maximum (unless at the floor, where the row that sets it is computed: its
   // bound is above the floor). Only rows with r_m ≥ 1e-3 set it, where r_m = 1 − h_m carries
   // no cancellation; (1 − 1e-6) covers the round-off between r_m and the solves' d_m.
+  std::vector<std::array<double, 3>> bounds(n);
   Eigen::Vector3d floor = Eigen::Vector3d::Zero();
   for (std::size_t j = 0; j < n; ++j) {
-    const double r = r_[rows[j]];
-    if (!(r >= 1e-3)) continue;
-    for (int q = 0; q < 3; ++q) floor[q] = std::max(floor[q], (1.0 - 1e-6) * std::abs(K_(q, rows[j])) / std::sqrt(r));
+    const int m = rows[j];
+    const double r = r_[m];
+    // rowSlopeBounds' |K_qm| / r_m, then the within-factor one where it is larger than 1e-12
+    // (then d_m > 1e-12: the row is seen, slope = |K_qm| / √d_m) and not r_m² itself (what it is
+    // for factors of one or two rows, where √(r_m²) = r_m exactly gives the same bound).
+    const double w = within[j];
+    const bool use_within = w > 1e-12 && w != r * r;
+    const double sqrt_w = use_within ? std::sqrt(w) : 1.0, sqrt_r = r >= 1e-3 ? std::sqrt(r) : 1.0;
+    for (int q = 0; q < 3; ++q) {
+      const double effect = std::abs(K_(q, m));
+      double b = r > 1e-6 ? effect / r : effect > 0.0 ? std::numeric_limits<double>::infinity() : 0.0;
+      if (use_within) b = std::min(b, effect / sqrt_w);
+      bounds[j][q] = b;
+      if (r >= 1e-3) floor[q] = std::max(floor[q], (1.0 - 1e-6) * effect / sqrt_r);
+    }
+  }
+  auto bound = [&](std::size_t j, int q) {  // NaN (a NaN hat row) is computed, as ∞
+    const double b = bounds[j][q];
+    return is_test[rows[j]] && !std::isnan(b) ? b : std::numeric_limits<double>::infinity();
+  };
+  // For each axis a max-heap of the rows by their bound on it, of the rows above the floor on
+  // it (only the rows taken are ever ordered). A row is computed while its bound on some axis
+  // exceeds the running maximum on that axis; the axes take turns filling a chunk, so that an
+  // axis whose maximum is small does not wait behind rows ranked by another.
+  std::array<std::vector<std::pair<double, int>>, 3> heaps;
+  for (int q = 0; q < 3; ++q) {
+    for (std::size_t j = 0; j < n; ++j)
+      if (const double b = bound(j, q); b > floor[q]) heaps[q].emplace_back(b, static_cast<int>(j));
+    std::make_heap(heaps[q].begin(), heaps[q].end());
   }
   std::vector<char> done(n, 0), tightened(n, 0);
   // The same-id bound, computed for a row when it first reaches the top of a heap after the
@@ -555,8 +568,8 @@ Eigen::Vector3d FusedAnalysis::maxRowSlope(const std::vector<int>& rows, const s
     bool tighter = false;
     for (int q = 0; q < 3; ++q) {
       const double b = std::abs(K_(q, m)) / std::sqrt(lb);
-      if (b < bounds[j].slope[q]) {
-        bounds[j].slope[q] = b;
+      if (b < bounds[j][q]) {
+        bounds[j][q] = b;
         tighter = true;
       }
     }

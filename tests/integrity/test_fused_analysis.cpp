@@ -451,6 +451,9 @@ TEST(FusedAnalysis, MaxRowSlopeFromTheRowsOutsideTheTestMatchesDense) {
   EXPECT_EQ(from_others, computed);
   EXPECT_LT(computed, m);
   for (int q = 0; q < 3; ++q) EXPECT_LE(floor[q], dense[q] * (1 + 1e-9));
+  // Rows outside the system are refused, as faults and as test rows.
+  EXPECT_THROW(fa.maxRowSlope({m}, test), std::out_of_range);
+  EXPECT_THROW(fa.maxRowSlope(all, {-1}), std::out_of_range);
 }
 
 // The same-id lower bound (rows of the same satellite / landmark / interval whose Σ pairs lie in
