@@ -1,6 +1,8 @@
 // Thresholds, λ_a, K_md and the per-hour conversion against closed forms and Boost directly.
 #include <cmath>
+#include <limits>
 
+#include <boost/math/distributions/chi_squared.hpp>
 #include <boost/math/distributions/non_central_chi_squared.hpp>
 #include <boost/math/distributions/normal.hpp>
 #include <gtest/gtest.h>
@@ -46,6 +48,43 @@ TEST(Statistics, NonCentralityAgainstBoostFindNonCentrality) {
   EXPECT_TRUE(std::isinf(missedDetectionNonCentrality(0.05, 0.01, 0)));
   // A P_MD above P(χ²(dof) < T) needs no bias at all.
   EXPECT_EQ(missedDetectionNonCentrality(0.05, 0.99, 3), 0.0);
+}
+
+// The mixture with its gammas kept, against Boost's CDF (one λ at a time, in long double) over
+// the dof of the blocks and beyond, thresholds from the median to P_FA 1e-9, λ from 0 to 2·10⁴
+// (the upper tail of the table, where the gammas underflow, included), and against the series
+// summed in 40-digit arithmetic (mpmath) at the λ_a of the reference window's blocks.
+TEST(Statistics, NonCentralCdfAtOneThresholdEqualsBoostAndTheSeries) {
+  for (int dof : {1, 2, 3, 5, 17, 60, 290, 1473, 5000})
+    for (double pfa : {0.5, 1e-2, 1e-5, 1e-9}) {
+      const double T = chiSquareThreshold(pfa, dof);
+      NonCentralChiSquareCdfAt cdf(dof, T);
+      EXPECT_NEAR(cdf(0.0), boost::math::cdf(boost::math::chi_squared(dof), T),
+                  1e-13 * boost::math::cdf(boost::math::chi_squared(dof), T));
+      // Descending too: the table grows (rebuilt) on the way up and is reused on the way down.
+      for (double lambda : {1e-3, 0.1, 1.0, 10.0, 64.0, 225.0, 449.0, 1000.0, 5000.0, 20000.0, 3.0, 300.0}) {
+        const double boost_p = boost::math::cdf(boost::math::non_central_chi_squared(dof, lambda), T);
+        if (boost_p < 1e-200) continue;
+        EXPECT_NEAR(cdf(lambda), boost_p, 1e-12 * boost_p) << "dof " << dof << ", T " << T << ", λ " << lambda;
+      }
+    }
+  const struct {
+    int dof;
+    double T, lambda, series;
+  } exact[] = {{3, 25.9, 64.4, 0.00099541277587102951023},
+               {290, 404.375, 226.0, 0.00099754360299926155544},
+               {1473, 1716.04, 449.08, 0.0009998182538899488573},
+               {1473, 1716.04, 1000.0, 2.4847191984470005994e-24}};
+  for (const auto& e : exact) {
+    NonCentralChiSquareCdfAt cdf(e.dof, e.T);
+    EXPECT_NEAR(cdf(e.lambda), e.series, 1e-13 * e.series) << "dof " << e.dof;
+  }
+  NonCentralChiSquareCdfAt cdf(3, 10.0);
+  EXPECT_THROW(cdf(-1.0), std::invalid_argument);
+  EXPECT_THROW(cdf(std::numeric_limits<double>::quiet_NaN()), std::invalid_argument);
+  EXPECT_THROW(NonCentralChiSquareCdfAt(0, 10.0), std::invalid_argument);
+  EXPECT_THROW(NonCentralChiSquareCdfAt(3, 0.0), std::invalid_argument);
+  EXPECT_THROW(NonCentralChiSquareCdfAt(3, std::numeric_limits<double>::infinity()), std::invalid_argument);
 }
 
 TEST(Statistics, BilateralNormalQuantile) {

@@ -2,6 +2,7 @@
 // The distributions behind detection thresholds, minimal detectable biases and K_md
 // (paper section III.A and III.C; ../shared/DESIGN.md, "Integrity"). All by Boost.Math.
 #include <limits>
+#include <vector>
 
 namespace imgiv::integrity {
 
@@ -9,10 +10,27 @@ namespace imgiv::integrity {
 /// dof ≤ 0 (a block without redundancy cannot be tested): +∞.
 double chiSquareThreshold(double p_fa, int dof);
 
+/// P(χ²(dof, λ) < T) at one threshold T for many non-centralities λ (what a root finder for λ
+/// asks): the Poisson mixture Σ_j w_j(λ/2) P(dof/2 + j, T/2), summed outward from the Poisson
+/// mode as Boost.Math does for one λ, but with the regularized incomplete gammas P(dof/2 + j,
+/// T/2) computed once for all j (Boost at the top j, then P(a − 1, z) = P(a, z) + z^(a−1) e^(−z)
+/// / Γ(a) downward: positive terms added, no cancellation) and kept, so that each λ costs a few
+/// hundred multiply-adds instead of an incomplete gamma. Agrees with Boost's CDF to ~1e-14.
+class NonCentralChiSquareCdfAt {
+ public:
+  NonCentralChiSquareCdfAt(int dof, double threshold);
+  double operator()(double lambda);
+
+ private:
+  void extendTo(int j_max);  // the gammas up to j_max (at least)
+  double a0_, z_;
+  std::vector<double> p_;    // P(a0 + j, z), j = 0..size−1
+};
+
 /// λ_a: the non-centrality for which a fault is missed with probability P_MD by the test of
 /// threshold T, i.e. P(χ²(dof, λ_a) < T) = P_MD (the "minimum measurable deviation" √λ_a of
-/// eqs. 36, 38, 40). Solved by a bracketed root finder (TOMS 748) on Boost's non-central χ²
-/// CDF. Returns 0 when P(χ²(dof) < T) ≤ P_MD already, +∞ when dof ≤ 0 or T is infinite.
+/// eqs. 36, 38, 40). Solved by a bracketed root finder (TOMS 748) on the non-central χ² CDF
+/// (NonCentralChiSquareCdfAt). Returns 0 when P(χ²(dof) < T) ≤ P_MD already, +∞ when dof ≤ 0 or T is infinite.
 double missedDetectionNonCentrality(double threshold, int dof, double p_md);
 /// The same with T = chiSquareThreshold(p_fa, dof).
 double missedDetectionNonCentrality(double p_fa, double p_md, int dof);
