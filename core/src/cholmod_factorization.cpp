@@ -635,7 +635,13 @@ void rowForms(const double* sel, const int* Lp, const int* position, const int* 
       for (int b = a + 1; b < count; ++b) {
         const double* cb = col + start[b * count + a];  // cb[u] = Σ(b_u, a_t)
         const double* Ab = A[b];
-        for (int u = 0; u < dims[b]; ++u) v.noalias() += cb[u] * Column(Ab + static_cast<std::size_t>(u) * m, m);
+        auto add = [&](int u) { v.noalias() += cb[u] * Column(Ab + static_cast<std::size_t>(u) * m, m); };
+        switch (dims[b]) {  // the block sizes of vision and GNSS factors, unrolled (same order)
+          case 1: add(0); break;
+          case 3: add(0), add(1), add(2); break;
+          default:
+            for (int u = 0; u < dims[b]; ++u) add(u);
+        }
       }
       q.noalias() += 2.0 * at.cwiseProduct(v);
     }

@@ -140,9 +140,31 @@ void addBlockBaseline(const double* A, int m, int d, const double* X, double* Y,
   }
 }
 
+// As addFewRowsAvx below: a factor of one or two rows with its sums in registers.
+template <int K, int M>
+void addFewRowsBaseline(const Eigen::MatrixXd* A, const int* blocks, int count, const int* block_offset,
+                        const int* block_dim, const double* X, double* Y) {
+  using Row = Eigen::Matrix<double, K, 1>;
+  Row y[M];
+  for (int r = 0; r < M; ++r) y[r] = Eigen::Map<const Row>(Y + static_cast<std::size_t>(r) * K);
+  for (int a = 0; a < count; ++a) {
+    const double* Aa = A[a].data();
+    const double* Xa = X + static_cast<std::size_t>(block_offset[blocks[a]]) * K;
+    for (int c = 0; c < block_dim[blocks[a]]; ++c, Aa += M) {
+      const Eigen::Map<const Row> x(Xa + static_cast<std::size_t>(c) * K);
+      for (int r = 0; r < M; ++r) y[r] += Aa[r] * x;
+    }
+  }
+  for (int r = 0; r < M; ++r) Eigen::Map<Row>(Y + static_cast<std::size_t>(r) * K) = y[r];
+}
+
 template <int K>
 void addFactorBaseline(const Eigen::MatrixXd* A, const int* blocks, int count, int m, const int* block_offset,
                        const int* block_dim, const double* X, double* Y, int k) {
+  if constexpr (K > 0) {
+    if (m == 1) return addFewRowsBaseline<K, 1>(A, blocks, count, block_offset, block_dim, X, Y);
+    if (m == 2) return addFewRowsBaseline<K, 2>(A, blocks, count, block_offset, block_dim, X, Y);
+  }
   for (int a = 0; a < count; ++a)
     addBlockBaseline<K>(A[a].data(), m, block_dim[blocks[a]], X + static_cast<std::size_t>(block_offset[blocks[a]]) * k,
                         Y, k);
@@ -211,9 +233,36 @@ IMGIV_AVX void addBlockAvx(const double* A, int m, int d, const double* X, doubl
   }
 }
 
+// Factors of one or two rows (vision, pseudoranges): each row's K sums held in registers over
+// all the factor's columns, instead of stored and reloaded per column (a chain through memory).
+// The same additions in the same order.
+template <int K, int M>
+IMGIV_AVX void addFewRowsAvx(const Eigen::MatrixXd* A, const int* blocks, int count, const int* block_offset,
+                             const int* block_dim, const double* X, double* Y) {
+  constexpr int V = K / 4;
+  __m256d y[M][V];
+  for (int r = 0; r < M; ++r)
+    for (int v = 0; v < V; ++v) y[r][v] = _mm256_loadu_pd(Y + static_cast<std::size_t>(r) * K + 4 * v);
+  for (int a = 0; a < count; ++a) {
+    const double* Aa = A[a].data();
+    const double* Xa = X + static_cast<std::size_t>(block_offset[blocks[a]]) * K;
+    for (int c = 0; c < block_dim[blocks[a]]; ++c, Aa += M) {
+      const double* xc = Xa + static_cast<std::size_t>(c) * K;
+      for (int v = 0; v < V; ++v) {
+        const __m256d x = _mm256_loadu_pd(xc + 4 * v);
+        for (int r = 0; r < M; ++r) y[r][v] = _mm256_add_pd(y[r][v], _mm256_mul_pd(_mm256_set1_pd(Aa[r]), x));
+      }
+    }
+  }
+  for (int r = 0; r < M; ++r)
+    for (int v = 0; v < V; ++v) _mm256_storeu_pd(Y + static_cast<std::size_t>(r) * K + 4 * v, y[r][v]);
+}
+
 template <int K>
 IMGIV_AVX void addFactorAvx(const Eigen::MatrixXd* A, const int* blocks, int count, int m, const int* block_offset,
                             const int* block_dim, const double* X, double* Y) {
+  if (m == 1) return addFewRowsAvx<K, 1>(A, blocks, count, block_offset, block_dim, X, Y);
+  if (m == 2) return addFewRowsAvx<K, 2>(A, blocks, count, block_offset, block_dim, X, Y);
   for (int a = 0; a < count; ++a)
     addBlockAvx<K>(A[a].data(), m, block_dim[blocks[a]], X + static_cast<std::size_t>(block_offset[blocks[a]]) * K, Y);
 }
