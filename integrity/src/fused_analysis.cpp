@@ -74,9 +74,13 @@ FusedAnalysis::FusedAnalysis(const Marginals& marginals, const Eigen::MatrixXd& 
   e_ = sys.whitenedErrors() - Y.col(3);
   h_ = marginals.leverages();
   row_factor_.assign(static_cast<std::size_t>(sys.rows()), -1);
+  factor_work_.assign(sys.factorHandles().size(), 0);
   for (int i = 0; i < static_cast<int>(sys.factorHandles().size()); ++i) {
     const LinearizedFactor& lin = sys.linearizedFactor(i);
     if (!lin.valid) continue;
+    int cols = 0;
+    for (int b : sys.factorBlocks(i)) cols += sys.blockDim(b);
+    factor_work_[static_cast<std::size_t>(i)] = static_cast<long>(lin.b.size()) * cols;
     for (Eigen::Index j = 0; j < lin.b.size(); ++j) row_factor_[static_cast<std::size_t>(sys.factorRowOffset(i) + j)] = i;
   }
   const CholmodFactorization& chol = marginals.factorization();
@@ -173,28 +177,19 @@ FusedAnalysis::TestSet FusedAnalysis::testSet(const std::vector<std::vector<int>
 
 long FusedAnalysis::jacobianWork(const TestSet& ts, bool of_the_others) const {
   // Rows × columns of the factors whose rows of A X a chunk's pass computes.
-  const SparseLinearSystem& sys = system();
   long work = 0;
-  auto add = [&](int fi) {
-    int cols = 0;
-    for (int b : sys.factorBlocks(fi)) cols += sys.blockDim(b);
-    work += static_cast<long>(sys.linearizedFactor(fi).b.size()) * cols;
-  };
   if (!of_the_others) {
-    for (int fi : ts.factors) add(fi);
+    for (int fi : ts.factors) work += factor_work_[static_cast<std::size_t>(fi)];
     return work;
   }
-  std::size_t next = 0;
-  for (int fi = 0; fi < static_cast<int>(sys.factorHandles().size()); ++fi) {
-    while (next < ts.factors.size() && ts.factors[next] < fi) ++next;
-    const bool in_test = next < ts.factors.size() && ts.factors[next] == fi;
-    if (!sys.linearizedFactor(fi).valid) continue;
-    // A factor of test rows with rows outside the test too is in both passes.
-    bool outside = !in_test;
-    if (in_test)
-      for (int r = 0; r < static_cast<int>(sys.linearizedFactor(fi).b.size()); ++r)
-        outside |= !(ts.mask[static_cast<std::size_t>(sys.factorRowOffset(fi) + r)] & 1u);
-    if (outside) add(fi);
+  // The factors with a row outside test 0 (a factor's rows are contiguous; one of test rows
+  // with rows outside the test too is in both passes).
+  int last = -1;
+  for (std::size_t r = 0; r < ts.mask.size(); ++r) {
+    const int fi = row_factor_[r];
+    if (fi < 0 || fi == last || (ts.mask[r] & 1u)) continue;
+    work += factor_work_[static_cast<std::size_t>(fi)];
+    last = fi;
   }
   return work;
 }
