@@ -693,6 +693,7 @@ void CholmodFactorization::selectedInverseRowForms(const int* blocks, int count,
   switch (m) {
     case 1: rowForms<1>(selected_.data(), Lp, position, dims, start, sorted_A, count, m, out, nullptr); break;
     case 2: rowForms<2>(selected_.data(), Lp, position, dims, start, sorted_A, count, m, out, nullptr); break;
+    case 15: rowForms<15>(selected_.data(), Lp, position, dims, start, sorted_A, count, m, out, nullptr); break;  // IMU
     default:
       form_work_.resize(static_cast<std::size_t>(m));
       rowForms<0>(selected_.data(), Lp, position, dims, start, sorted_A, count, m, out, form_work_.data());
