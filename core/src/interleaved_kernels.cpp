@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
+#include <type_traits>
 
 #include <Eigen/Core>
 
@@ -272,53 +273,47 @@ IMGIV_AVX void addFactorAvx(const Eigen::MatrixXd* A, const int* blocks, int cou
 
 }  // namespace
 
+namespace {
+
+// f(std::integral_constant<int, K>) for the widths the kernels are specialized for (3: the hat
+// rows' A X; 4, 8, 12, 16, 32: fault chunks and hat rows with residuals), K = 0 for the others.
+template <typename F>
+void withWidth(int k, F&& f) {
+  switch (k) {
+    case 3: return f(std::integral_constant<int, 3>{});
+    case 4: return f(std::integral_constant<int, 4>{});
+    case 8: return f(std::integral_constant<int, 8>{});
+    case 12: return f(std::integral_constant<int, 12>{});
+    case 16: return f(std::integral_constant<int, 16>{});
+    case 32: return f(std::integral_constant<int, 32>{});
+    default: return f(std::integral_constant<int, 0>{});
+  }
+}
+
+}  // namespace
+
 void interleavedLdlSolve(const int* Lp, const int* Li, const int* Lnz, const double* Lx, int n, double* Y, int k,
                          int first) {
+  withWidth(k, [&](auto width) {
+    constexpr int K = decltype(width)::value;
 #if IMGIV_HAVE_AVX_KERNELS
-  if (currentIsa() == VectorIsa::kAvx) {
-    switch (k) {
-      case 4: return ldlSolveAvx<4>(Lp, Li, Lnz, Lx, n, Y, first);
-      case 8: return ldlSolveAvx<8>(Lp, Li, Lnz, Lx, n, Y, first);
-      case 12: return ldlSolveAvx<12>(Lp, Li, Lnz, Lx, n, Y, first);
-      case 16: return ldlSolveAvx<16>(Lp, Li, Lnz, Lx, n, Y, first);
-      case 32: return ldlSolveAvx<32>(Lp, Li, Lnz, Lx, n, Y, first);
-      default: break;
-    }
-  }
+    if constexpr (K % 4 == 0 && K > 0)
+      if (currentIsa() == VectorIsa::kAvx) return ldlSolveAvx<K>(Lp, Li, Lnz, Lx, n, Y, first);
 #endif
-  switch (k) {
-    case 4: return ldlSolveBaseline<4>(Lp, Li, Lnz, Lx, n, Y, k, first);
-    case 8: return ldlSolveBaseline<8>(Lp, Li, Lnz, Lx, n, Y, k, first);
-    case 12: return ldlSolveBaseline<12>(Lp, Li, Lnz, Lx, n, Y, k, first);
-    case 16: return ldlSolveBaseline<16>(Lp, Li, Lnz, Lx, n, Y, k, first);
-    case 32: return ldlSolveBaseline<32>(Lp, Li, Lnz, Lx, n, Y, k, first);
-    default: return ldlSolveBaseline<0>(Lp, Li, Lnz, Lx, n, Y, k, first);
-  }
+    ldlSolveBaseline<K>(Lp, Li, Lnz, Lx, n, Y, k, first);
+  });
 }
 
 void addFactorTimesInterleaved(const Eigen::MatrixXd* A, const int* blocks, int count, int m, const int* block_offset,
                                const int* block_dim, const double* X, double* Y, int k) {
+  withWidth(k, [&](auto width) {
+    constexpr int K = decltype(width)::value;
 #if IMGIV_HAVE_AVX_KERNELS
-  if (currentIsa() == VectorIsa::kAvx) {
-    switch (k) {
-      case 4: return addFactorAvx<4>(A, blocks, count, m, block_offset, block_dim, X, Y);
-      case 8: return addFactorAvx<8>(A, blocks, count, m, block_offset, block_dim, X, Y);
-      case 12: return addFactorAvx<12>(A, blocks, count, m, block_offset, block_dim, X, Y);
-      case 16: return addFactorAvx<16>(A, blocks, count, m, block_offset, block_dim, X, Y);
-      case 32: return addFactorAvx<32>(A, blocks, count, m, block_offset, block_dim, X, Y);
-      default: break;
-    }
-  }
+    if constexpr (K % 4 == 0 && K > 0)
+      if (currentIsa() == VectorIsa::kAvx) return addFactorAvx<K>(A, blocks, count, m, block_offset, block_dim, X, Y);
 #endif
-  switch (k) {  // the widths in use: hat rows (3), + residuals (4), fault chunks (4–16, 32)
-    case 3: return addFactorBaseline<3>(A, blocks, count, m, block_offset, block_dim, X, Y, k);
-    case 4: return addFactorBaseline<4>(A, blocks, count, m, block_offset, block_dim, X, Y, k);
-    case 8: return addFactorBaseline<8>(A, blocks, count, m, block_offset, block_dim, X, Y, k);
-    case 12: return addFactorBaseline<12>(A, blocks, count, m, block_offset, block_dim, X, Y, k);
-    case 16: return addFactorBaseline<16>(A, blocks, count, m, block_offset, block_dim, X, Y, k);
-    case 32: return addFactorBaseline<32>(A, blocks, count, m, block_offset, block_dim, X, Y, k);
-    default: return addFactorBaseline<0>(A, blocks, count, m, block_offset, block_dim, X, Y, k);
-  }
+    addFactorBaseline<K>(A, blocks, count, m, block_offset, block_dim, X, Y, k);
+  });
 }
 
 }  // namespace detail
