@@ -1,77 +1,17 @@
 #include "interleaved_kernels.h"
 
-#include <atomic>
 #include <cstddef>
-#include <cstdlib>
-#include <cstring>
-#include <iostream>
 #include <type_traits>
 
 #include <Eigen/Core>
 
 #include "imgiv/core/vector_isa.h"
 
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#if IMGIV_HAVE_AVX_KERNELS
 #include <immintrin.h>
-#define IMGIV_HAVE_AVX_KERNELS 1
-#else
-#define IMGIV_HAVE_AVX_KERNELS 0
 #endif
 
 namespace imgiv {
-
-namespace {
-
-VectorIsa detectVectorIsa() {
-#if IMGIV_HAVE_AVX_KERNELS
-  // __builtin_cpu_supports checks the OS's saving of the YMM state too (XGETBV).
-  if (__builtin_cpu_supports("avx")) return VectorIsa::kAvx;
-#endif
-  return VectorIsa::kBaseline;
-}
-
-VectorIsa initialVectorIsa() {
-  const VectorIsa supported = detectVectorIsa();
-  const char* env = std::getenv("IMGIV_VECTOR_ISA");
-  if (!env || std::strcmp(env, "avx") == 0) return supported;
-  if (std::strcmp(env, "baseline") == 0) return VectorIsa::kBaseline;
-  std::cerr << "imgiv: IMGIV_VECTOR_ISA=\"" << env << "\" is neither \"baseline\" nor \"avx\"; using "
-            << toString(supported) << "\n";
-  return supported;
-}
-
-// −1: not read yet; otherwise a VectorIsa.
-std::atomic<int> g_vector_isa{-1};
-
-inline VectorIsa currentIsa() {
-  int v = g_vector_isa.load(std::memory_order_relaxed);
-  if (v < 0) {
-    v = static_cast<int>(initialVectorIsa());
-    g_vector_isa.store(v, std::memory_order_relaxed);
-  }
-  return static_cast<VectorIsa>(v);
-}
-
-}  // namespace
-
-VectorIsa supportedVectorIsa() { return detectVectorIsa(); }
-
-VectorIsa vectorIsa() { return currentIsa(); }
-
-VectorIsa setVectorIsa(VectorIsa isa) {
-  const VectorIsa supported = detectVectorIsa();
-  const VectorIsa chosen = static_cast<int>(isa) <= static_cast<int>(supported) ? isa : supported;
-  g_vector_isa.store(static_cast<int>(chosen), std::memory_order_relaxed);
-  return chosen;
-}
-
-std::string toString(VectorIsa isa) {
-  switch (isa) {
-    case VectorIsa::kBaseline: return "baseline";
-    case VectorIsa::kAvx: return "avx";
-  }
-  return "unknown";
-}
 
 namespace detail {
 
@@ -298,7 +238,7 @@ void interleavedLdlSolve(const int* Lp, const int* Li, const int* Lnz, const dou
     constexpr int K = decltype(width)::value;
 #if IMGIV_HAVE_AVX_KERNELS
     if constexpr (K % 4 == 0 && K > 0)
-      if (currentIsa() == VectorIsa::kAvx) return ldlSolveAvx<K>(Lp, Li, Lnz, Lx, n, Y, first);
+      if (vectorIsa() == VectorIsa::kAvx) return ldlSolveAvx<K>(Lp, Li, Lnz, Lx, n, Y, first);
 #endif
     ldlSolveBaseline<K>(Lp, Li, Lnz, Lx, n, Y, k, first);
   });
@@ -310,7 +250,7 @@ void addFactorTimesInterleaved(const Eigen::MatrixXd* A, const int* blocks, int 
     constexpr int K = decltype(width)::value;
 #if IMGIV_HAVE_AVX_KERNELS
     if constexpr (K % 4 == 0 && K > 0)
-      if (currentIsa() == VectorIsa::kAvx) return addFactorAvx<K>(A, blocks, count, m, block_offset, block_dim, X, Y);
+      if (vectorIsa() == VectorIsa::kAvx) return addFactorAvx<K>(A, blocks, count, m, block_offset, block_dim, X, Y);
 #endif
     addFactorBaseline<K>(A, blocks, count, m, block_offset, block_dim, X, Y, k);
   });

@@ -5,6 +5,13 @@
 // specialized; the others run a plain loop.
 #include <Eigen/Core>
 
+// The AVX kernels exist for x86-64 with GCC's or Clang's target attributes.
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define IMGIV_HAVE_AVX_KERNELS 1
+#else
+#define IMGIV_HAVE_AVX_KERNELS 0
+#endif
+
 namespace imgiv::detail {
 
 /// The three passes of L D Lᵀ x = b over CHOLMOD's simplicial columns (Lp, Li, Lnz, Lx; unit

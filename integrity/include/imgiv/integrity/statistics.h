@@ -1,6 +1,6 @@
 #pragma once
 // The distributions behind detection thresholds, minimal detectable biases and K_md
-// (paper section III.A and III.C; ../shared/DESIGN.md, "Integrity"). All by Boost.Math.
+// (paper section III.A and III.C; ../shared/DESIGN.md, "Integrity"), on Boost.Math.
 #include <limits>
 #include <vector>
 
@@ -15,7 +15,9 @@ double chiSquareThreshold(double p_fa, int dof);
 /// mode as Boost.Math does for one λ, but with the regularized incomplete gammas P(dof/2 + j,
 /// T/2) computed once for all j (Boost at the top j, then P(a − 1, z) = P(a, z) + z^(a−1) e^(−z)
 /// / Γ(a) downward: positive terms added, no cancellation) and kept, so that each λ costs a few
-/// hundred multiply-adds instead of an incomplete gamma. Agrees with Boost's CDF to ~1e-14.
+/// hundred multiply-adds instead of an incomplete gamma. Agrees with Boost's CDF to 1e-12 and
+/// with the series in 40-digit arithmetic to 1e-13 (for values above 1e-200). λ > 2·10⁶ goes
+/// to Boost's CDF. The table grows with the λ asked for: one object per thread.
 class NonCentralChiSquareCdfAt {
  public:
   NonCentralChiSquareCdfAt(int dof, double threshold);
@@ -30,7 +32,8 @@ class NonCentralChiSquareCdfAt {
 /// λ_a: the non-centrality for which a fault is missed with probability P_MD by the test of
 /// threshold T, i.e. P(χ²(dof, λ_a) < T) = P_MD (the "minimum measurable deviation" √λ_a of
 /// eqs. 36, 38, 40). Solved by a bracketed root finder (TOMS 748) on the non-central χ² CDF
-/// (NonCentralChiSquareCdfAt). Returns 0 when P(χ²(dof) < T) ≤ P_MD already, +∞ when dof ≤ 0 or T is infinite.
+/// (NonCentralChiSquareCdfAt). Returns 0 when P(χ²(dof) < T) ≤ P_MD already, +∞ when dof ≤ 0
+/// or T is infinite.
 double missedDetectionNonCentrality(double threshold, int dof, double p_md);
 /// The same with T = chiSquareThreshold(p_fa, dof).
 double missedDetectionNonCentrality(double p_fa, double p_md, int dof);
