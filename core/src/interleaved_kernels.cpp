@@ -211,10 +211,6 @@ IMGIV_AVX void addFactorAvx(const Eigen::MatrixXd* A, const int* blocks, int cou
 #undef IMGIV_AVX
 #endif
 
-}  // namespace
-
-namespace {
-
 // f(std::integral_constant<int, K>) for the widths the kernels are specialized for (3: the hat
 // rows' A X; 4, 8, 12, 16, 32: fault chunks and hat rows with residuals), K = 0 for the others.
 template <typename F>

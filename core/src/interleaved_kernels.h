@@ -1,8 +1,9 @@
 #pragma once
 // The kernels behind CholmodFactorization::solveInterleavedInPlace and
 // SparseLinearSystem::addFactorJacobianTimesInterleaved, for k right-hand sides interleaved
-// (entry c of column j at [j k + c]), dispatched on vectorIsa(). Widths 4, 8, 12, 16 and 32 are
-// specialized; the others run a plain loop.
+// (entry c of column j at [j k + c]), dispatched on vectorIsa(). Widths 4, 8, 12, 16 and 32 have
+// AVX kernels; they and 3 have baseline ones with k fixed at compile time; the others run a
+// plain loop.
 #include <Eigen/Core>
 
 // The AVX kernels exist for x86-64 with GCC's or Clang's target attributes.

@@ -52,12 +52,22 @@ void NonCentralChiSquareCdfAt::extendTo(int j_max) {
   const int top = std::max(j_max, 2 * static_cast<int>(p_.size()));
   p_.assign(static_cast<std::size_t>(top) + 1, 0.0);
   const double log_z = std::log(z_);
-  int j = top;
-  for (; j >= 0; --j) {
+  // Whether the recursion may start at j: true on [0, j*], false above (log d(a) falls with a
+  // for a > z + ½), so the largest such j is found by bisection.
+  auto usable = [&](int j) {
     const double a = a0_ + j;
-    if (a <= z_ + 1.0 || (a - 1.0) * log_z - z_ - boost::math::lgamma(a, InDouble()) >= -640.0) break;
+    return a <= z_ + 1.0 || (a - 1.0) * log_z - z_ - boost::math::lgamma(a, InDouble()) >= -640.0;
+  };
+  int j = top;
+  if (!usable(top)) {
+    if (!usable(0)) return;  // every P(a0 + j, z) below ~1e-278 (a above z throughout)
+    int lo = 0, hi = top;    // usable(lo), !usable(hi)
+    while (hi - lo > 1) {
+      const int mid = lo + (hi - lo) / 2;
+      (usable(mid) ? lo : hi) = mid;
+    }
+    j = lo;
   }
-  if (j < 0) return;  // every P(a0 + j, z) below ~1e-278 (a above z throughout)
   double a = a0_ + j;
   double p = boost::math::gamma_p(a, z_, InDouble());
   double d = boost::math::gamma_p_derivative(a, z_, InDouble());
