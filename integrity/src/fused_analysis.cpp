@@ -32,6 +32,13 @@ inline void addSquares(const double* __restrict y, double* __restrict d, int k) 
   }
 }
 
+// rowSlopeBounds' bound of one axis, |K_qm| / r_m, from effect = |K_qm|: ∞ where the row has
+// no redundancy left (r_m ≤ 1e-6) but moves the position, 0 where it moves nothing.
+inline double slopeBoundFromRedundancy(double effect, double r) {
+  if (r > 1e-6) return effect / r;
+  return effect > 0.0 ? std::numeric_limits<double>::infinity() : 0.0;
+}
+
 // The interleaved width for a chunk of k faults: the next width the kernels are specialized
 // for (4, 8, 12, 16, 32); the padding right-hand sides are zero.
 inline int paddedWidth(int k) { return k <= 16 ? (k + 3) / 4 * 4 : 32; }
@@ -325,11 +332,7 @@ std::vector<FaultSlope> FusedAnalysis::rowSlopeBounds(const std::vector<int>& ro
     FaultSlope& s = out[j];
     s.position_effect = K_.col(m);
     s.noncentrality = r_[m] * r_[m];
-    for (int q = 0; q < 3; ++q) {
-      const double effect = std::abs(K_(q, m));
-      if (r_[m] > 1e-6) s.slope[q] = effect / r_[m];
-      else s.slope[q] = effect > 0.0 ? std::numeric_limits<double>::infinity() : 0.0;
-    }
+    for (int q = 0; q < 3; ++q) s.slope[q] = slopeBoundFromRedundancy(std::abs(K_(q, m)), r_[m]);
   }
   return out;
 }
@@ -488,7 +491,7 @@ std::vector<double> FusedAnalysis::sameIdNoncentrality(const std::vector<int>& r
 }
 
 Eigen::Vector3d FusedAnalysis::maxRowSlope(const std::vector<int>& rows, const std::vector<int>& test_rows,
-                                           int* exact_rows, MaxRowSlopeCounts* counts) const {
+                                           MaxRowSlopeCounts* counts) const {
   const int m_rows = system().rows();
   for (const std::vector<int>* list : {&rows, &test_rows})
     for (int r : *list)
@@ -518,7 +521,7 @@ Eigen::Vector3d FusedAnalysis::maxRowSlope(const std::vector<int>& rows, const s
     const double sqrt_w = use_within ? std::sqrt(w) : 1.0, sqrt_r = r >= 1e-3 ? std::sqrt(r) : 1.0;
     for (int q = 0; q < 3; ++q) {
       const double effect = std::abs(K_(q, m));
-      double b = r > 1e-6 ? effect / r : effect > 0.0 ? std::numeric_limits<double>::infinity() : 0.0;
+      double b = slopeBoundFromRedundancy(effect, r);
       if (use_within) b = std::min(b, effect / sqrt_w);
       bounds[j][q] = b;
       if (r >= 1e-3) floor[q] = std::max(floor[q], (1.0 - 1e-6) * effect / sqrt_r);
@@ -646,7 +649,6 @@ Eigen::Vector3d FusedAnalysis::maxRowSlope(const std::vector<int>& rows, const s
     effectsInto(direct.data(), direct.size(), ts, direct_effects.data());
     for (std::size_t t = 0; t < direct.size(); ++t) take(direct[t], direct_effects[t]);
   }
-  if (exact_rows) *exact_rows = computed;
   if (counts) {
     counts->exact_rows = computed;
     counts->from_other_rows = others;

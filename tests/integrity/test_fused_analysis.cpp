@@ -377,8 +377,9 @@ TEST(FusedAnalysis, ManyFaultsInChunksMatchDense) {
       for (int i : rows) d += w->S(i, mr) * w->S(i, mr);
       for (int q = 0; q < 3; ++q) dense[q] = std::max(dense[q], std::abs(K(q, mr)) / std::sqrt(d));
     }
-    int computed = 0;
-    const Eigen::Vector3d pruned = fa.maxRowSlope(rows, rows, &computed);
+    FusedAnalysis::MaxRowSlopeCounts counts;
+    const Eigen::Vector3d pruned = fa.maxRowSlope(rows, rows, &counts);
+    const int computed = counts.exact_rows;
     EXPECT_LT((pruned - dense).norm(), 1e-9 * dense.norm());
     EXPECT_GT(computed, 0);
     EXPECT_LE(computed, static_cast<int>(rows.size()));
@@ -439,11 +440,9 @@ TEST(FusedAnalysis, MaxRowSlopeFromTheRowsOutsideTheTestMatchesDense) {
     }
   }
   ASSERT_TRUE(dense.allFinite());
-  int computed = 0;
   FusedAnalysis::MaxRowSlopeCounts counts;
-  const Eigen::Vector3d pruned = fa.maxRowSlope(all, test, &computed, &counts);
-  const int from_others = counts.from_other_rows, again = counts.recomputed;
-  EXPECT_EQ(counts.exact_rows, computed);
+  const Eigen::Vector3d pruned = fa.maxRowSlope(all, test, &counts);
+  const int computed = counts.exact_rows, from_others = counts.from_other_rows, again = counts.recomputed;
   EXPECT_LT((pruned - dense).norm(), 1e-9 * dense.norm()) << pruned.transpose() << " vs " << dense.transpose();
   EXPECT_GT(from_others, 0);
   EXPECT_GT(again, 0);
@@ -518,7 +517,7 @@ TEST(FusedAnalysis, MaxRowSlopeWithSameIdBoundsMatchesDense) {
                                                   : (std::abs(K(q, mr)) > 1e-8 ? std::numeric_limits<double>::infinity() : 0.0));
       }
       FusedAnalysis::MaxRowSlopeCounts counts;
-      const Eigen::Vector3d pruned = fa.maxRowSlope(rows, test, nullptr, &counts);
+      const Eigen::Vector3d pruned = fa.maxRowSlope(rows, test, &counts);
       EXPECT_LT((pruned - dense).norm(), 1e-9 * dense.norm()) << toString(b) << " " << epochs;
       EXPECT_LE(counts.settled, counts.tightened);
       std::cout << "[same-id] " << toString(b) << " epochs " << epochs << (biases ? " with biases" : "") << ": rows "

@@ -35,8 +35,9 @@ TEST(Scaling, VisionRowSlopesOnALargeWindow) {
   std::cout << "[scaling] n " << sys.dimension() << ", rows " << sys.rows() << ", vision rows " << rows.size()
             << ": analysis " << ms(t0, t1) << " ms, exact slopes " << ms(t1, t2) << " ms, bounds " << ms(t2, t3)
             << " ms\n";
-  int computed = 0;
-  const Eigen::Vector3d pruned = fa.maxRowSlope(rows, rows, &computed);
+  FusedAnalysis::MaxRowSlopeCounts counts;
+  const Eigen::Vector3d pruned = fa.maxRowSlope(rows, rows, &counts);
+  const int computed = counts.exact_rows;
   const auto t4 = std::chrono::steady_clock::now();
   std::cout << "[scaling] maxRowSlope (pruned by the bounds): " << ms(t3, t4) << " ms, " << computed << " of "
             << rows.size() << " rows exact\n";

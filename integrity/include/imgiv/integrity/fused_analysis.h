@@ -108,7 +108,7 @@ class FusedAnalysis {
   /// (computed only if it still ranks). Where the factors outside the test are less than half
   /// the work of the test's own (a block of most rows: vision), d_m is 1 − h_m minus what the
   /// fault puts outside the test, except where that cancels (then from the test rows).
-  /// exact_rows, if given, receives how many rows were computed; counts, how they went.
+  /// counts, if given, receives how the rows went.
   struct MaxRowSlopeCounts {
     int exact_rows = 0;       // rows whose d_m was computed
     int from_other_rows = 0;  // of them, from the rows outside the test
@@ -117,7 +117,7 @@ class FusedAnalysis {
     int settled = 0;          // of those, rows never computed
   };
   Eigen::Vector3d maxRowSlope(const std::vector<int>& rows, const std::vector<int>& test_rows,
-                              int* exact_rows = nullptr, MaxRowSlopeCounts* counts = nullptr) const;
+                              MaxRowSlopeCounts* counts = nullptr) const;
 
   /// For each of rows, a lower bound of d_m = ‖(S̃ e_m)_T‖² (T: the rows flagged in is_test, one
   /// flag per row of the system; m a test row) from the rows of m's own factor:
