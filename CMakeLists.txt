@@ -19,10 +19,15 @@ option(IMGIV_BUILD_TOOLS "Build the imgiv command-line program" ON)
 option(IMGIV_BUILD_EXAMPLES "Build the embedding example in examples/" ON)
 option(IMGIV_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
 set(IMGIV_SANITIZERS "" CACHE STRING "Sanitizers for every target, e.g. address,undefined")
+set(IMGIV_NO_SANITIZE "" CACHE STRING "Checks taken back out of IMGIV_SANITIZERS, e.g. alignment,null")
 
 if(IMGIV_SANITIZERS)
   add_compile_options(-fsanitize=${IMGIV_SANITIZERS} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${IMGIV_SANITIZERS})
+  if(IMGIV_NO_SANITIZE)
+    # After -fsanitize= on the command line, where GCC reads it as the exception it is.
+    add_compile_options(-fno-sanitize=${IMGIV_NO_SANITIZE})
+  endif()
 endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
