@@ -15,9 +15,6 @@
 
 #include "interleaved_kernels.h"
 
-// LAPACK (Debian's liblapack, which CHOLMOD links too): inverse from a Cholesky factor.
-extern "C" void dpotri_(const char* uplo, const int* n, double* a, const int* lda, int* info);
-
 namespace imgiv {
 
 struct CholmodFactorization::Cholmod {
@@ -194,9 +191,9 @@ void CholmodFactorization::factorize(const SparseLinearSystem& system,
   if (factorized_ && factorized_system_ == &system && factorized_analysis_ == analysis_count_ &&
       factorized_values_ == x)
     return;
+  // block_rows_ (the block structure of L's columns) stays: it depends on the analysis only.
   factorized_ = false;
   selected_inverse_ready_ = false;
-  block_rows_ready_ = false;
   factorized_system_ = nullptr;
   for (std::size_t p = 0; p < x.size(); ++p) permuted_values_[permuted_pos_[p]] = x[p];
   cholmod_sparse A = wrapUpper(n_, permuted_col_ptr_, permuted_row_idx_, permuted_values_.data());
@@ -317,24 +314,30 @@ void CholmodFactorization::computeSelectedInverse(int first_position) {
   if (!block_rows_ready_) buildBlockRows();
 
   // The trailing columns whose part of L is dense form a dense Schur complement
-  // S_T = L_TT D_T L_TTᵀ, and Σ_TT = S_T⁻¹ exactly: LAPACK's dpotri computes it at BLAS-3 speed.
+  // S_T = L_TT D_T L_TTᵀ = C Cᵀ with C = L_TT D_T^½, and Σ_TT = S_T⁻¹ = Wᵀ W with W = C⁻¹: a
+  // blocked triangular solve on the identity and a symmetric rank-k product. Eigen's, compiled
+  // into this library, not LAPACK's dpotri: its rounding (and, with ATLAS, ~1 MB of scratch
+  // allocated per call) would depend on the BLAS the system's alternatives select.
   int t = n_;
   while (t > 0 && Lnz[t - 1] == n_ - t + 1) --t;
   const int nT = n_ - t;
   int j = n_ - 1;
   selected_stats_ = {};
   if (nT >= 16 && first_position <= t) {
-    dense_.resize(static_cast<std::size_t>(nT) * nT);
+    const std::size_t nT2 = static_cast<std::size_t>(nT) * nT;
+    dense_.assign(nT2, 0.0);
+    dense_inverse_.resize(nT2);
+    Eigen::Map<Eigen::MatrixXd> C(dense_.data(), nT, nT), W(dense_inverse_.data(), nT, nT);
     for (int c = 0; c < nT; ++c) {
       const int p0 = Lp[t + c];
       const double sqrt_d = std::sqrt(Lx[p0]);
-      double* col = dense_.data() + static_cast<std::size_t>(c) * nT;
-      col[c] = sqrt_d;
-      for (int i = c + 1; i < nT; ++i) col[i] = Lx[p0 + (i - c)] * sqrt_d;
+      C(c, c) = sqrt_d;
+      for (int i = c + 1; i < nT; ++i) C(i, c) = Lx[p0 + (i - c)] * sqrt_d;
     }
-    int info = 0;
-    dpotri_("L", &nT, dense_.data(), &nT, &info);
-    if (info != 0) throw std::runtime_error("CholmodFactorization: dpotri failed, info " + std::to_string(info));
+    W.setIdentity();
+    C.triangularView<Eigen::Lower>().solveInPlace(W);
+    C.setZero();
+    C.selfadjointView<Eigen::Lower>().rankUpdate(W.transpose());  // lower triangle of Wᵀ W
     for (int c = 0; c < nT; ++c) {
       const int p0 = Lp[t + c];
       const double* col = dense_.data() + static_cast<std::size_t>(c) * nT;
@@ -650,25 +653,11 @@ void rowForms(const double* sel, const int* Lp, const int* position, const int* 
 
 }  // namespace
 
-void CholmodFactorization::selectedInverseRowForms(const int* blocks, int count, const double* const* A, int m,
-                                                   double* out) const {
-  if (!selected_inverse_ready_)
-    throw std::logic_error("CholmodFactorization: call computeSelectedInverse() first");
-  if (!block_rows_ready_) buildBlockRows();
-  // The blocks in elimination order (insertion sort: a factor has a few), in scratch buffers
-  // that grow to the largest factor (a marginalization prior can have dozens of blocks).
-  const std::size_t nc = static_cast<std::size_t>(count);
-  if (form_order_.size() < nc) form_order_.resize(nc), form_position_.resize(nc), form_dims_.resize(nc), form_A_.resize(nc);
-  if (form_start_.size() < nc * nc) form_start_.resize(nc * nc);
-  int* order = form_order_.data();
-  int* position = form_position_.data();
-  int* dims = form_dims_.data();
-  const double** sorted_A = form_A_.data();
-  int* start = form_start_.data();
+void CholmodFactorization::sortFormBlocks(const int* blocks, int count, int* order, int* position, int* dims,
+                                          int* start) const {
+  // Insertion sort: a factor has a few blocks.
   for (int a = 0; a < count; ++a) {
     const int p = inverse_perm_[block_offset_[blocks[a]]];
-    if (p < selected_from_)
-      throw std::out_of_range("CholmodFactorization: block outside the computed part of the inverse");
     int i = a;
     for (; i > 0 && position[i - 1] > p; --i) {
       position[i] = position[i - 1];
@@ -677,10 +666,7 @@ void CholmodFactorization::selectedInverseRowForms(const int* blocks, int count,
     position[i] = p;
     order[i] = a;
   }
-  for (int a = 0; a < count; ++a) {
-    dims[a] = block_dim_[blocks[order[a]]];
-    sorted_A[a] = A[order[a]];
-  }
+  for (int a = 0; a < count; ++a) dims[a] = block_dim_[blocks[order[a]]];
   // start[b·count + a], b after a: where b's rows begin in the first column of a.
   for (int a = 0; a < count; ++a)
     for (int b = a + 1; b < count; ++b) {
@@ -688,16 +674,93 @@ void CholmodFactorization::selectedInverseRowForms(const int* blocks, int count,
       if (s < 0) throw std::out_of_range("CholmodFactorization: block pair outside the pattern of L");
       start[b * count + a] = s;
     }
-  const int* Lp = static_cast<const int*>(cholmod_->L->p);
-  std::fill(out, out + m, 0.0);
+}
+
+namespace {
+
+// q = (a_rᵀ Σ_ff a_r)_r for the m rows, the blocks sorted (see rowForms).
+void sortedRowForms(const double* sel, const int* Lp, const int* position, const int* dims, const int* start,
+                    const double* const* sorted_A, int count, int m, double* q, std::vector<double>& work) {
+  std::fill(q, q + m, 0.0);
   switch (m) {
-    case 1: rowForms<1>(selected_.data(), Lp, position, dims, start, sorted_A, count, m, out, nullptr); break;
-    case 2: rowForms<2>(selected_.data(), Lp, position, dims, start, sorted_A, count, m, out, nullptr); break;
-    case 15: rowForms<15>(selected_.data(), Lp, position, dims, start, sorted_A, count, m, out, nullptr); break;  // IMU
+    case 1: rowForms<1>(sel, Lp, position, dims, start, sorted_A, count, m, q, nullptr); break;
+    case 2: rowForms<2>(sel, Lp, position, dims, start, sorted_A, count, m, q, nullptr); break;
+    case 15: rowForms<15>(sel, Lp, position, dims, start, sorted_A, count, m, q, nullptr); break;  // IMU
     default:
-      form_work_.resize(static_cast<std::size_t>(m));
-      rowForms<0>(selected_.data(), Lp, position, dims, start, sorted_A, count, m, out, form_work_.data());
+      work.resize(static_cast<std::size_t>(m));
+      rowForms<0>(sel, Lp, position, dims, start, sorted_A, count, m, q, work.data());
       break;
+  }
+}
+
+}  // namespace
+
+void CholmodFactorization::selectedInverseRowForms(const int* blocks, int count, const double* const* A, int m,
+                                                   double* out) const {
+  if (!selected_inverse_ready_)
+    throw std::logic_error("CholmodFactorization: call computeSelectedInverse() first");
+  if (!block_rows_ready_) buildBlockRows();
+  // Scratch buffers that grow to the largest factor (a marginalization prior can have dozens
+  // of blocks).
+  const std::size_t nc = static_cast<std::size_t>(count);
+  if (form_order_.size() < nc) form_order_.resize(nc), form_position_.resize(nc), form_dims_.resize(nc), form_A_.resize(nc);
+  if (form_start_.size() < nc * nc) form_start_.resize(nc * nc);
+  int* order = form_order_.data();
+  int* position = form_position_.data();
+  sortFormBlocks(blocks, count, order, position, form_dims_.data(), form_start_.data());
+  if (count > 0 && position[0] < selected_from_)
+    throw std::out_of_range("CholmodFactorization: block outside the computed part of the inverse");
+  for (int a = 0; a < count; ++a) form_A_[static_cast<std::size_t>(a)] = A[order[a]];
+  sortedRowForms(selected_.data(), static_cast<const int*>(cholmod_->L->p), position, form_dims_.data(),
+                 form_start_.data(), form_A_.data(), count, m, out, form_work_);
+}
+
+void CholmodFactorization::factorRowForms(const SparseLinearSystem& system, double* h) const {
+  if (!selected_inverse_ready_)
+    throw std::logic_error("CholmodFactorization: call computeSelectedInverse() first");
+  if (system.dimension() != n_ || system.numBlocks() != static_cast<int>(block_dim_.size()))
+    throw std::invalid_argument("CholmodFactorization::factorRowForms: not the analyzed system");
+  if (!block_rows_ready_) buildBlockRows();
+  RowFormPlan& plan = form_plan_;
+  if (plan.system != &system || plan.analysis != analysis_count_ ||
+      plan.factor_block_begin != system.factorBlockBegin() || plan.factor_blocks != system.concatenatedFactorBlocks()) {
+    plan = {};
+    plan.factor_blocks = system.concatenatedFactorBlocks();
+    plan.factor_block_begin = system.factorBlockBegin();
+    const int nf = static_cast<int>(plan.factor_block_begin.size()) - 1;
+    plan.begin.assign(1, 0);
+    plan.start_begin.assign(1, 0);
+    for (int i = 0; i < nf; ++i) {
+      const int count = plan.factor_block_begin[i + 1] - plan.factor_block_begin[i];
+      plan.begin.push_back(plan.begin.back() + count);
+      plan.start_begin.push_back(plan.start_begin.back() + count * count);
+    }
+    plan.order.resize(static_cast<std::size_t>(plan.begin.back()));
+    plan.position.resize(plan.order.size());
+    plan.dims.resize(plan.order.size());
+    plan.start.assign(static_cast<std::size_t>(plan.start_begin.back()), -1);
+    for (int i = 0; i < nf; ++i) {
+      const int b0 = plan.begin[i];
+      sortFormBlocks(plan.factor_blocks.data() + plan.factor_block_begin[i], plan.begin[i + 1] - b0,
+                     plan.order.data() + b0, plan.position.data() + b0, plan.dims.data() + b0,
+                     plan.start.data() + plan.start_begin[i]);
+    }
+    plan.system = &system;
+    plan.analysis = analysis_count_;
+  }
+  const int* Lp = static_cast<const int*>(cholmod_->L->p);
+  const int nf = static_cast<int>(plan.begin.size()) - 1;
+  for (int i = 0; i < nf; ++i) {
+    const LinearizedFactor& lin = system.linearizedFactor(i);
+    if (!lin.valid) continue;
+    const int b0 = plan.begin[i], count = plan.begin[i + 1] - b0;
+    if (count > 0 && plan.position[b0] < selected_from_)
+      throw std::out_of_range("CholmodFactorization: block outside the computed part of the inverse");
+    if (form_A_.size() < static_cast<std::size_t>(count)) form_A_.resize(static_cast<std::size_t>(count));
+    for (int a = 0; a < count; ++a) form_A_[static_cast<std::size_t>(a)] = lin.A[plan.order[b0 + a]].data();
+    sortedRowForms(selected_.data(), Lp, plan.position.data() + b0, plan.dims.data() + b0,
+                   plan.start.data() + plan.start_begin[i], form_A_.data(), count, static_cast<int>(lin.b.size()),
+                   h + system.factorRowOffset(i), form_work_);
   }
 }
 

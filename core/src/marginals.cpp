@@ -86,18 +86,7 @@ Eigen::VectorXd Marginals::leverages() const {
   // a_m the row of the factor's stacked Jacobian, all rows of a factor in one pass over Σ_ff.
   ensureSelectedInverse(0);
   Eigen::VectorXd h = Eigen::VectorXd::Zero(system_->rows());
-  const auto& handles = system_->factorHandles();
-  std::vector<const double*> A;
-  for (std::size_t i = 0; i < handles.size(); ++i) {
-    const LinearizedFactor& lin = system_->linearizedFactor(static_cast<int>(i));
-    if (!lin.valid) continue;
-    const std::span<const int> blocks = system_->factorBlocks(static_cast<int>(i));
-    A.clear();
-    for (const Eigen::MatrixXd& Aa : lin.A) A.push_back(Aa.data());
-    factorization_->selectedInverseRowForms(blocks.data(), static_cast<int>(blocks.size()), A.data(),
-                                            static_cast<int>(lin.b.size()),
-                                            h.data() + system_->factorRowOffset(static_cast<int>(i)));
-  }
+  factorization_->factorRowForms(*system_, h.data());
   return h;
 }
 

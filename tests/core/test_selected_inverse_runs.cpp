@@ -6,6 +6,7 @@
 // once the landmarks are ordered first), 3-dim position and attitude blocks and 1-dim clocks
 // (nested runs), and factors of 1, 2 and 5 rows.
 #include <algorithm>
+#include <optional>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -28,7 +29,9 @@ struct RunsProblem {
   std::vector<Key> landmarks, states;
 };
 
-RunsProblem makeRunsProblem(unsigned seed) {
+// reversed_landmark_keys: the landmark factors take their keys in the reverse order (with their
+// Jacobian blocks): the same H and rows, from factors whose blocks come in another order.
+RunsProblem makeRunsProblem(unsigned seed, bool reversed_landmark_keys = false) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> normal(0.0, 1.0);
   auto random = [&](int r, int c) {
@@ -69,10 +72,15 @@ RunsProblem makeRunsProblem(unsigned seed) {
     const Key lk = Symbol('l', l);
     insertZeroVector(p.values, lk, 1);
     p.landmarks.push_back(lk);
-    for (int s : sets[l % sets.size()])
-      p.graph.emplace<LinearFactor>(std::vector<Key>{Q(s), lk, P(s)},
-                                    std::vector<Eigen::MatrixXd>{random(2, 3), random(2, 1), random(2, 3)},
-                                    random(2, 1).col(0), NoiseModel::Isotropic(2, 1.0), SensorBlock::kVision, l);
+    for (int s : sets[l % sets.size()]) {
+      std::vector<Key> keys{Q(s), lk, P(s)};
+      std::vector<Eigen::MatrixXd> blocks{random(2, 3), random(2, 1), random(2, 3)};
+      if (reversed_landmark_keys) {
+        std::reverse(keys.begin(), keys.end());
+        std::reverse(blocks.begin(), blocks.end());
+      }
+      p.graph.emplace<LinearFactor>(keys, blocks, random(2, 1).col(0), NoiseModel::Isotropic(2, 1.0), SensorBlock::kVision, l);
+    }
   }
   return p;
 }
@@ -90,12 +98,15 @@ class SelectedInverseRuns : public ::testing::Test {
   }
   // Every entry of the selected inverse from elimination position `from` on against dense.
   int expectPatternEqualsDense(const CholmodFactorization& chol, int from) const {
+    return expectPatternEquals(chol, from, Sigma_);
+  }
+  int expectPatternEquals(const CholmodFactorization& chol, int from, const Eigen::MatrixXd& Sigma) const {
     int checked = 0;
     const int n = system_->dimension();
     for (int j = 0; j < n; ++j)
       for (int i = j; i < n; ++i)
         if (chol.inPattern(i, j) && std::min(chol.eliminationPosition(i), chol.eliminationPosition(j)) >= from) {
-          EXPECT_NEAR(chol.selectedInverse(i, j), Sigma_(i, j), 1e-10 * std::sqrt(Sigma_(i, i) * Sigma_(j, j)))
+          EXPECT_NEAR(chol.selectedInverse(i, j), Sigma(i, j), 1e-10 * std::sqrt(Sigma(i, i) * Sigma(j, j)))
               << "(" << i << ", " << j << ")";
           ++checked;
         }
@@ -174,6 +185,53 @@ TEST_F(SelectedInverseRuns, RowFormsOfEveryFactorEqualDenseInAnyBlockOrder) {
     }
     Marginals marginals(*system_, chol);
     EXPECT_LT((marginals.leverages() - h_dense).norm(), 1e-10 * h_dense.norm());
+  }
+}
+
+// factorRowForms (Marginals::leverages) works out each factor's block order and pair starts once
+// per analysis and system. Refactorized with other values (H plus a diagonal shift), the
+// selected inverse (its dense trailing block included) and the forms follow the new values; a
+// new system built in the same place, with the same structure (so no new analysis) but factors
+// whose keys come in another order, does not reuse the old block orders.
+TEST_F(SelectedInverseRuns, FactorRowFormsFollowTheValuesAndTheSystem) {
+  CholmodFactorization chol;
+  chol.analyze(*system_, landmarks_first_);
+  chol.factorize(*system_);
+  chol.computeSelectedInverse();
+  EXPECT_GE(chol.selectedInverseStats().dense_columns, 16);  // the dense trailing block is taken
+  const Eigen::VectorXd h_dense = (A_ * Sigma_ * A_.transpose()).diagonal();
+  Eigen::VectorXd h = Eigen::VectorXd::Zero(system_->rows());
+  chol.factorRowForms(*system_, h.data());
+  EXPECT_LT((h - h_dense).norm(), 1e-10 * h_dense.norm());
+
+  const int n = system_->dimension();
+  std::vector<double> shifted = system_->hessianValues();
+  Eigen::MatrixXd H2 = A_.transpose() * A_;
+  for (int c = 0; c < n; ++c) {
+    shifted[static_cast<std::size_t>(system_->diagonalPositions()[c])] += 0.5 + 0.1 * c;
+    H2(c, c) += 0.5 + 0.1 * c;
+  }
+  chol.factorize(*system_, shifted);
+  chol.computeSelectedInverse();
+  const Eigen::MatrixXd Sigma2 = H2.inverse();
+  EXPECT_EQ(expectPatternEquals(chol, 0, Sigma2), chol.factorNonZeros());
+  const Eigen::VectorXd h2_dense = (A_ * Sigma2 * A_.transpose()).diagonal();
+  chol.factorRowForms(*system_, h.data());
+  EXPECT_LT((h - h2_dense).norm(), 1e-10 * h2_dense.norm());
+  EXPECT_GT((h2_dense - h_dense).norm(), 1e-3 * h_dense.norm());  // the shift changed them
+
+  std::optional<SparseLinearSystem> other;
+  for (bool reversed : {false, true}) {
+    const RunsProblem q = makeRunsProblem(7, reversed);
+    other.emplace(q.graph, q.values);  // in the same place as the last one
+    other->linearize(q.values);
+    ASSERT_EQ(other->rows(), system_->rows());
+    EXPECT_FALSE(chol.prepare(*other, landmarks_first_)) << "the same structure: no new analysis";
+    chol.factorize(*other);
+    chol.computeSelectedInverse();
+    h.setZero();
+    chol.factorRowForms(*other, h.data());
+    EXPECT_LT((h - h_dense).norm(), 1e-10 * h_dense.norm()) << (reversed ? "reversed keys" : "same keys");
   }
 }
 

@@ -108,6 +108,13 @@ class CholmodFactorization {
   /// joint selected inverse, read in place (no gather): the leverages of the factor's rows.
   /// Throws std::out_of_range as selectedInverseJointBlock().
   void selectedInverseRowForms(const int* blocks, int count, const double* const* A, int m, double* out) const;
+  /// selectedInverseRowForms() of every valid factor of system (the system analyzed and
+  /// factorized here): h[r] = a_rᵀ Σ_ff a_r for each of its rows r; the rows of invalid factors
+  /// are not written. The factors' blocks in elimination order and their pair starts are worked
+  /// out once per analysis and system, not once per factor and call; they are kept while the
+  /// system's factors have the blocks they were worked out for. Same results as the per-factor
+  /// calls. Throws std::out_of_range as selectedInverseJointBlock().
+  void factorRowForms(const SparseLinearSystem& system, double* h) const;
   /// Whether Σ between natural variable blocks a and b is available from the selected inverse:
   /// a == b or the pair lies in the pattern of L, and both lie in the computed part.
   bool selectedInverseHasBlockPair(int a, int b) const;
@@ -159,6 +166,7 @@ class CholmodFactorization {
   mutable std::vector<double> work_;        // permuted right-hand side
   mutable std::vector<double> panel_;       // permuted interleaved right-hand sides
   std::vector<double> dense_;               // the dense trailing block of the inverse
+  std::vector<double> dense_inverse_;       // C⁻¹ of that block (see computeSelectedInverse)
   // Natural block partition of the analyzed system, and for each block pair (r, c) with r
   // eliminated after c, the index in the first column of c where r's rows start.
   std::vector<int> block_offset_, block_dim_, column_block_;
@@ -187,6 +195,19 @@ class CholmodFactorization {
   mutable std::vector<double> form_work_;  // scratch of selectedInverseRowForms
   mutable std::vector<int> form_order_, form_position_, form_dims_, form_start_;
   mutable std::vector<const double*> form_A_;
+  // What selectedInverseRowForms works out per call, for every factor of a system at once
+  // (factorRowForms): factor i's blocks in elimination order (order: indices into its keys;
+  // position, dims) at [begin[i], begin[i + 1]), its pair starts at [start_begin[i], …).
+  struct RowFormPlan {
+    const SparseLinearSystem* system = nullptr;
+    int analysis = -1;
+    std::vector<int> factor_blocks, factor_block_begin;  // the system's, as planned for
+    std::vector<int> begin, order, position, dims, start_begin, start;
+  };
+  mutable RowFormPlan form_plan_;
+  // Sorts `count` blocks by elimination position into order/position/dims and fills
+  // start[b · count + a] (b after a); throws std::out_of_range as selectedInverseJointBlock().
+  void sortFormBlocks(const int* blocks, int count, int* order, int* position, int* dims, int* start) const;
   SelectedInverseStats selected_stats_;
 };
 

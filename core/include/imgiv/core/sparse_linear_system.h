@@ -77,6 +77,10 @@ class SparseLinearSystem {
     return {factor_blocks_.data() + factor_block_begin_[i],
             static_cast<std::size_t>(factor_block_begin_[i + 1] - factor_block_begin_[i])};
   }
+  /// factorBlocks(i) of every factor, concatenated: factor i's at [factorBlockBegin()[i],
+  /// factorBlockBegin()[i + 1]).
+  const std::vector<int>& concatenatedFactorBlocks() const { return factor_blocks_; }
+  const std::vector<int>& factorBlockBegin() const { return factor_block_begin_; }
   /// First row of the i-th factor (in factorHandles() order).
   int factorRowOffset(int i) const { return factor_row_offset_[i]; }
   const std::vector<RowInfo>& rowInfo() const { return row_info_; }
