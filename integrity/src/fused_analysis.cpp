@@ -91,6 +91,11 @@ FusedAnalysis::FusedAnalysis(const Marginals& marginals, const Eigen::MatrixXd& 
     for (Eigen::Index j = 0; j < lin.b.size(); ++j) row_factor_[static_cast<std::size_t>(sys.factorRowOffset(i) + j)] = i;
   }
   const CholmodFactorization& chol = marginals.factorization();
+  block_first_position_.assign(static_cast<std::size_t>(sys.numBlocks()), sys.dimension());
+  for (int b = 0; b < sys.numBlocks(); ++b)
+    for (int c = 0; c < sys.blockDim(b); ++c)
+      block_first_position_[static_cast<std::size_t>(b)] =
+          std::min(block_first_position_[static_cast<std::size_t>(b)], chol.eliminationPosition(sys.blockOffset(b) + c));
   g_first_position_ = sys.dimension();
   for (int c = 0; c < sys.dimension(); ++c)
     if (!G.col(c).isZero()) {
@@ -163,21 +168,16 @@ FusedAnalysis::TestSet FusedAnalysis::testSet(const std::vector<std::vector<int>
   // The factors holding test rows, in order (rows are stored factor after factor), and the
   // first elimination position of the blocks they read.
   const SparseLinearSystem& sys = system();
-  const CholmodFactorization& chol = marginals_->factorization();
   ts.first_position = g_first_position_;
-  std::vector<char> block_seen(static_cast<std::size_t>(sys.numBlocks()), 0);
-  int last = -1;
-  for (int r = 0; r < m; ++r) {
-    const int fi = row_factor_[static_cast<std::size_t>(r)];
-    if (!ts.mask[static_cast<std::size_t>(r)] || fi < 0 || fi == last) continue;
+  const int nf = static_cast<int>(sys.factorHandles().size());
+  for (int fi = 0; fi < nf; ++fi) {
+    const LinearizedFactor& lin = sys.linearizedFactor(fi);
+    if (!lin.valid) continue;  // its rows are zero in A
+    const int r0 = sys.factorRowOffset(fi), r1 = r0 + static_cast<int>(lin.b.size());
+    if (std::none_of(ts.mask.begin() + r0, ts.mask.begin() + r1, [](std::uint8_t bits) { return bits != 0; })) continue;
     ts.factors.push_back(fi);
-    last = fi;
-    for (int b : sys.factorBlocks(fi)) {
-      if (block_seen[static_cast<std::size_t>(b)]) continue;
-      block_seen[static_cast<std::size_t>(b)] = 1;
-      for (int c = 0; c < sys.blockDim(b); ++c)
-        ts.first_position = std::min(ts.first_position, chol.eliminationPosition(sys.blockOffset(b) + c));
-    }
+    for (int b : sys.factorBlocks(fi))
+      ts.first_position = std::min(ts.first_position, block_first_position_[static_cast<std::size_t>(b)]);
   }
   return ts;
 }

@@ -175,6 +175,7 @@ class FusedAnalysis {
   Eigen::VectorXd h_, r_, e_;
   std::vector<int> row_factor_;  // factor index of each row (−1: a row of an invalid factor)
   std::vector<long> factor_work_;  // rows × columns of each factor's Jacobian (0: invalid)
+  std::vector<int> block_first_position_;  // per block, the first elimination position of its columns
   int g_first_position_ = 0;     // the first elimination position of a column G reads
   std::vector<int> g_columns_;   // the columns G reads (not all zero)
 };
