@@ -228,7 +228,7 @@ void FusedAnalysis::effectsInto(const FaultDirection* faults, std::size_t count,
   std::vector<Correction> corrections;
   Eigen::MatrixXd Xt;
   std::vector<double> Y, D;  // a factor's A X (k per row), Σ of squares (k per test)
-  Eigen::VectorXd u = Eigen::VectorXd::Zero(m);  // fault values on rows of invalid factors
+  Eigen::VectorXd u;  // fault values on rows of invalid factors (allocated when there are any)
   for (std::size_t c0 = 0; c0 < count; c0 += kChunk) {
     const int faults_in_chunk = static_cast<int>(std::min(kChunk, count - c0));
     const int k = paddedWidth(faults_in_chunk);  // faults_in_chunk ≤ j < k: zero padding
@@ -306,6 +306,7 @@ void FusedAnalysis::effectsInto(const FaultDirection* faults, std::size_t count,
       bool invalid_rows = false;
       for (int r : f.rows) invalid_rows |= row_factor_[static_cast<std::size_t>(r)] < 0;
       if (!invalid_rows) continue;
+      if (u.size() == 0) u = Eigen::VectorXd::Zero(m);
       for (std::size_t i = 0; i < f.rows.size(); ++i) u[f.rows[i]] += f.values[static_cast<Eigen::Index>(i)];
       for (int r : f.rows) {
         if (row_factor_[static_cast<std::size_t>(r)] >= 0) continue;
