@@ -14,6 +14,7 @@ imgiv_add_module(NAME core
     src/sparse_linear_system.cpp
     src/cholmod_factorization.cpp
     src/interleaved_kernels.cpp
+    src/dense_product_kernels.cpp
     src/vector_isa.cpp
     src/marginals.cpp
     src/nonlinear_optimizer.cpp

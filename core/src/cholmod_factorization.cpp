@@ -13,6 +13,7 @@
 #include <camd.h>
 #include <cholmod.h>
 
+#include "dense_product_kernels.h"
 #include "interleaved_kernels.h"
 
 namespace imgiv {
@@ -455,10 +456,11 @@ bool CholmodFactorization::selectedInverseRun(int j0, int nJ, bool independent) 
     segments_.push_back({r, rb, pos});
     r += block_dim_[rb];
   }
-  // The lower triangle of Σ_RR, from the columns already computed (a block's columns share
-  // their structure below it, so column t of a block starts another block's rows t entries
-  // before its first column does).
-  srr_.resize(static_cast<std::size_t>(nR) * nR);
+  // Σ_RR, both triangles, from the columns already computed (a block's columns share their
+  // structure below it, so column t of a block starts another block's rows t entries before its
+  // first column does).
+  const std::size_t nRs = static_cast<std::size_t>(nR);
+  srr_.resize(nRs * nRs);
   for (std::size_t s1 = 0; s1 < segments_.size(); ++s1) {
     const Segment& c = segments_[s1];
     const int dc = block_dim_[c.block];
@@ -468,19 +470,23 @@ bool CholmodFactorization::selectedInverseRun(int j0, int nJ, bool independent) 
       const int start = (s1 == s2) ? 0 : blockPairStart(c.block, r.block);
       if (start < 0) return false;
       for (int tc = 0; tc < dc; ++tc) {
+        const std::size_t ic = static_cast<std::size_t>(c.index + tc);
         const double* col = selected_.data() + Lp[c.position + tc] + (start - tc);
-        double* out = srr_.data() + static_cast<std::size_t>(c.index + tc) * nR + r.index;
-        for (int tr = (s1 == s2) ? tc : 0; tr < dr; ++tr) out[tr] = col[tr];
+        double* out = srr_.data() + ic * nRs + static_cast<std::size_t>(r.index);
+        for (int tr = (s1 == s2) ? tc : 0; tr < dr; ++tr) {
+          out[tr] = col[tr];
+          srr_[static_cast<std::size_t>(r.index + tr) * nRs + ic] = col[tr];
+        }
       }
     }
   }
-  const Eigen::Map<const Eigen::MatrixXd> Srr(srr_.data(), nR, nR);
-  lrj_.resize(static_cast<std::size_t>(nR) * nJ);
-  srj_.resize(static_cast<std::size_t>(nR) * nJ);
+  lrj_.resize(nRs * static_cast<std::size_t>(nJ));
+  srj_.resize(nRs * static_cast<std::size_t>(nJ));
   Eigen::Map<Eigen::MatrixXd> Lrj(lrj_.data(), nR, nJ), Srj(srj_.data(), nR, nJ);
-  for (int c = 0; c < nJ; ++c) std::memcpy(lrj_.data() + static_cast<std::size_t>(c) * nR, Lx + r_begin(c), sizeof(double) * nR);
-  // W = Σ_RR L_RJ.
-  Srj.noalias() = Srr.selfadjointView<Eigen::Lower>() * Lrj;
+  for (int c = 0; c < nJ; ++c) std::memcpy(lrj_.data() + static_cast<std::size_t>(c) * nRs, Lx + r_begin(c), sizeof(double) * nRs);
+  // W = Σ_RR L_RJ: a small dense product, faster by hand than by Eigen's packing (and the same
+  // bits under both vector ISAs).
+  detail::denseProduct(srr_.data(), lrj_.data(), srj_.data(), nR, nJ);
   if (independent) {
     for (int c = 0; c < nJ; ++c) {
       const int p0 = Lp[j0 + c];

@@ -17,6 +17,7 @@
 #include "imgiv/core/cholmod_factorization.h"
 #include "imgiv/core/marginals.h"
 #include "imgiv/core/sparse_linear_system.h"
+#include "imgiv/core/vector_isa.h"
 
 using namespace imgiv;
 using namespace imgiv::testing;
@@ -132,6 +133,40 @@ TEST_F(SelectedInverseRuns, LandmarksFirstTakeTheIndependentAndNestedRunsAndEqua
   EXPECT_EQ(stats.dense_columns + stats.nested_columns + stats.independent_columns + stats.scalar_columns,
             system_->dimension());
   EXPECT_EQ(expectPatternEqualsDense(chol, 0), chol.factorNonZeros());
+}
+
+// The runs' dense products (W = Σ_RR L_RJ) have an AVX version, chosen at run time; it and the
+// baseline round every product and sum alike, so the whole selected inverse has the same bits
+// under both (and equals dense). The runs here have 18-24 rows and 15 columns: full tiles and
+// both tails of either version.
+TEST_F(SelectedInverseRuns, SelectedInverseHasTheSameBitsUnderEveryVectorIsa) {
+  const VectorIsa supported = supportedVectorIsa();
+  if (supported == VectorIsa::kBaseline) GTEST_SKIP() << "this CPU (or build) has only the baseline kernels";
+  for (bool first : {true, false}) {
+    CholmodFactorization chol;
+    if (first) chol.analyze(*system_, landmarks_first_);
+    else chol.analyze(*system_);
+    chol.factorize(*system_);
+    auto entries = [&](VectorIsa isa) {
+      EXPECT_EQ(setVectorIsa(isa), isa);
+      chol.computeSelectedInverse();
+      std::vector<double> out;
+      const int n = system_->dimension();
+      for (int j = 0; j < n; ++j)
+        for (int i = j; i < n; ++i)
+          if (chol.inPattern(i, j)) out.push_back(chol.selectedInverse(i, j));
+      return out;
+    };
+    const std::vector<double> base = entries(VectorIsa::kBaseline);
+    EXPECT_EQ(expectPatternEqualsDense(chol, 0), chol.factorNonZeros());
+    const std::vector<double> avx = entries(VectorIsa::kAvx);
+    EXPECT_GT(chol.selectedInverseStats().nested_columns + chol.selectedInverseStats().independent_columns, 0);
+    ASSERT_EQ(avx.size(), base.size());
+    std::size_t differing = 0;
+    for (std::size_t e = 0; e < base.size(); ++e) differing += avx[e] != base[e];
+    EXPECT_EQ(differing, 0u) << (first ? "landmarks first" : "default ordering");
+  }
+  setVectorIsa(supported);
 }
 
 TEST_F(SelectedInverseRuns, DefaultOrderingEqualsDense) {
