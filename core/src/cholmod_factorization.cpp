@@ -486,7 +486,7 @@ bool CholmodFactorization::selectedInverseRun(int j0, int nJ, bool independent) 
   for (int c = 0; c < nJ; ++c) std::memcpy(lrj_.data() + static_cast<std::size_t>(c) * nRs, Lx + r_begin(c), sizeof(double) * nRs);
   // W = Σ_RR L_RJ: a small dense product, faster by hand than by Eigen's packing (and the same
   // bits under both vector ISAs).
-  detail::denseProduct(srr_.data(), lrj_.data(), srj_.data(), nR, nJ);
+  detail::denseProduct(srr_.data(), nR, lrj_.data(), nR, srj_.data(), nR, nR, nR, nJ);
   if (independent) {
     for (int c = 0; c < nJ; ++c) {
       const int p0 = Lp[j0 + c];
@@ -768,6 +768,30 @@ void CholmodFactorization::factorRowForms(const SparseLinearSystem& system, doub
                    plan.start.data() + plan.start_begin[i], form_A_.data(), count, static_cast<int>(lin.b.size()),
                    h + system.factorRowOffset(i), form_work_);
   }
+}
+
+void CholmodFactorization::selectedInverseFactorGram(const int* blocks, int count, const double* const* A, int m,
+                                                     double* out) const {
+  int d = 0;
+  for (int a = 0; a < count; ++a) d += block_dim_[blocks[a]];
+  const std::size_t ds = static_cast<std::size_t>(d), ms = static_cast<std::size_t>(m);
+  gram_sigma_.resize(ds * ds);
+  selectedInverseJointBlock(blocks, count, gram_sigma_.data());
+  for (std::size_t c = 0; c < ds; ++c)  // the upper triangle from the lower
+    for (std::size_t r = c + 1; r < ds; ++r) gram_sigma_[r * ds + c] = gram_sigma_[c * ds + r];
+  // A_F (m × d) and A_Fᵀ (d × m), then T = Σ_FF A_Fᵀ and out = A_F T.
+  gram_a_.resize(ms * ds);
+  gram_at_.resize(ds * ms);
+  for (int a = 0, off = 0; a < count; off += block_dim_[blocks[a]], ++a)
+    for (int c = 0; c < block_dim_[blocks[a]]; ++c)
+      for (int r = 0; r < m; ++r) {
+        const double v = A[a][static_cast<std::size_t>(c) * ms + static_cast<std::size_t>(r)];
+        gram_a_[static_cast<std::size_t>(off + c) * ms + static_cast<std::size_t>(r)] = v;
+        gram_at_[static_cast<std::size_t>(r) * ds + static_cast<std::size_t>(off + c)] = v;
+      }
+  gram_t_.resize(ds * ms);
+  detail::denseProduct(gram_sigma_.data(), d, gram_at_.data(), d, gram_t_.data(), d, d, d, m);
+  detail::denseProduct(gram_a_.data(), m, gram_t_.data(), d, out, m, m, d, m);
 }
 
 bool CholmodFactorization::selectedInverseHasBlockPair(int a, int b) const {

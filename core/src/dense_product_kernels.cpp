@@ -13,98 +13,126 @@ namespace imgiv::detail {
 
 namespace {
 
-// One entry the plain way: what every lane of the kernels below computes for its entry.
-inline double entry(const double* S, const double* B, int n, int i, int j) {
-  double acc = 0.0;
-  const double* b = B + static_cast<std::size_t>(j) * n;
-  for (int k = 0; k < n; ++k) acc += S[static_cast<std::size_t>(k) * n + i] * b[k];
-  return acc;
+struct Operands {
+  const double* A;
+  std::size_t lda;
+  const double* B;
+  std::size_t ldb;
+  double* C;
+  std::size_t ldc;
+  int inner;
+};
+
+// The products of rows [i, i + R·lanes) and columns [j, j + N): R registers of `lanes` per
+// column, N columns; every lane sums its entry's products in order, from zero.
+template <class Vec, int R, int N>
+inline void tile(const Operands& o, int i, int j) {
+  typename Vec::type c[N][R];
+  for (auto& col : c)
+    for (auto& reg : col) reg = Vec::zero();
+  for (int k = 0; k < o.inner; ++k) {
+    const double* a = o.A + static_cast<std::size_t>(k) * o.lda + i;
+    typename Vec::type ak[R];
+    for (int r = 0; r < R; ++r) ak[r] = Vec::load(a + r * Vec::lanes);
+    for (int t = 0; t < N; ++t) {
+      const typename Vec::type b = Vec::broadcast(o.B + static_cast<std::size_t>(j + t) * o.ldb + k);
+      for (int r = 0; r < R; ++r) c[t][r] = Vec::add(c[t][r], Vec::mul(ak[r], b));
+    }
+  }
+  for (int t = 0; t < N; ++t)
+    for (int r = 0; r < R; ++r) Vec::store(o.C + static_cast<std::size_t>(j + t) * o.ldc + i + r * Vec::lanes, c[t][r]);
 }
 
-// ---- baseline (SSE2): tiles of 4 rows × 4 columns, two registers of two per column.
-void denseProductBaseline(const double* S, const double* B, double* C, int n, int m) {
-  const std::size_t ns = static_cast<std::size_t>(n);
-  int i = 0;
-  for (; i + 4 <= n; i += 4) {
-    int j = 0;
-    for (; j + 4 <= m; j += 4) {
-      __m128d c[4][2];
-      for (auto& col : c) col[0] = col[1] = _mm_setzero_pd();
-      for (int k = 0; k < n; ++k) {
-        const double* s = S + static_cast<std::size_t>(k) * ns + i;
-        const __m128d a0 = _mm_loadu_pd(s), a1 = _mm_loadu_pd(s + 2);
-        for (int t = 0; t < 4; ++t) {
-          const __m128d b = _mm_set1_pd(B[static_cast<std::size_t>(j + t) * ns + k]);
-          c[t][0] = _mm_add_pd(c[t][0], _mm_mul_pd(a0, b));
-          c[t][1] = _mm_add_pd(c[t][1], _mm_mul_pd(a1, b));
-        }
-      }
-      for (int t = 0; t < 4; ++t) {
-        double* out = C + static_cast<std::size_t>(j + t) * ns + i;
-        _mm_storeu_pd(out, c[t][0]);
-        _mm_storeu_pd(out + 2, c[t][1]);
-      }
-    }
-    for (; j < m; ++j)
-      for (int r = i; r < i + 4; ++r) C[static_cast<std::size_t>(j) * ns + r] = entry(S, B, n, r, j);
-  }
-  for (; i < n; ++i)
-    for (int j = 0; j < m; ++j) C[static_cast<std::size_t>(j) * ns + i] = entry(S, B, n, i, j);
+// Rows [i, i + R·lanes) of every column: tiles of four columns, then one at a time.
+template <class Vec, int R>
+inline void rowPanel(const Operands& o, int i, int cols) {
+  int j = 0;
+  for (; j + 4 <= cols; j += 4) tile<Vec, R, 4>(o, i, j);
+  for (; j < cols; ++j) tile<Vec, R, 1>(o, i, j);
 }
+
+// Panels of 2·lanes rows, then one of lanes, then single rows; returns nothing left.
+template <class Vec>
+inline void product(const Operands& o, int rows, int cols) {
+  int i = 0;
+  for (; i + 2 * Vec::lanes <= rows; i += 2 * Vec::lanes) rowPanel<Vec, 2>(o, i, cols);
+  for (; i + Vec::lanes <= rows; i += Vec::lanes) rowPanel<Vec, 1>(o, i, cols);
+  for (; i < rows; ++i)
+    for (int j = 0; j < cols; ++j) {
+      double acc = 0.0;
+      const double* b = o.B + static_cast<std::size_t>(j) * o.ldb;
+      for (int k = 0; k < o.inner; ++k) acc += o.A[static_cast<std::size_t>(k) * o.lda + i] * b[k];
+      o.C[static_cast<std::size_t>(j) * o.ldc + i] = acc;
+    }
+}
+
+struct Sse2 {
+  using type = __m128d;
+  static constexpr int lanes = 2;
+  static type zero() { return _mm_setzero_pd(); }
+  static type load(const double* p) { return _mm_loadu_pd(p); }
+  static type broadcast(const double* p) { return _mm_set1_pd(*p); }
+  static type add(type a, type b) { return _mm_add_pd(a, b); }
+  static type mul(type a, type b) { return _mm_mul_pd(a, b); }
+  static void store(double* p, type v) { _mm_storeu_pd(p, v); }
+};
+
+void denseProductBaseline(const Operands& o, int rows, int cols) { product<Sse2>(o, rows, cols); }
 
 #if IMGIV_HAVE_AVX_KERNELS
-// ---- AVX: tiles of 8 rows × 4 columns, two registers of four per column (eight accumulators).
+// ---- AVX: the same tiles with registers of four (GCC does not inline across target
+// attributes, so they are written out here rather than instantiated from the templates above).
 #define IMGIV_AVX __attribute__((target("avx")))
 
-IMGIV_AVX void denseProductAvx(const double* S, const double* B, double* C, int n, int m) {
-  const std::size_t ns = static_cast<std::size_t>(n);
-  int i = 0;
-  for (; i + 8 <= n; i += 8) {
-    int j = 0;
-    for (; j + 4 <= m; j += 4) {
-      __m256d c[4][2];
-      for (auto& col : c) col[0] = col[1] = _mm256_setzero_pd();
-      for (int k = 0; k < n; ++k) {
-        const double* s = S + static_cast<std::size_t>(k) * ns + i;
-        const __m256d a0 = _mm256_loadu_pd(s), a1 = _mm256_loadu_pd(s + 4);
-        for (int t = 0; t < 4; ++t) {
-          const __m256d b = _mm256_broadcast_sd(B + static_cast<std::size_t>(j + t) * ns + k);
-          c[t][0] = _mm256_add_pd(c[t][0], _mm256_mul_pd(a0, b));
-          c[t][1] = _mm256_add_pd(c[t][1], _mm256_mul_pd(a1, b));
-        }
-      }
-      for (int t = 0; t < 4; ++t) {
-        double* out = C + static_cast<std::size_t>(j + t) * ns + i;
-        _mm256_storeu_pd(out, c[t][0]);
-        _mm256_storeu_pd(out + 4, c[t][1]);
-      }
-    }
-    for (; j < m; ++j) {  // one column: two registers
-      __m256d c0 = _mm256_setzero_pd(), c1 = c0;
-      const double* b = B + static_cast<std::size_t>(j) * ns;
-      for (int k = 0; k < n; ++k) {
-        const double* s = S + static_cast<std::size_t>(k) * ns + i;
-        const __m256d bk = _mm256_broadcast_sd(b + k);
-        c0 = _mm256_add_pd(c0, _mm256_mul_pd(_mm256_loadu_pd(s), bk));
-        c1 = _mm256_add_pd(c1, _mm256_mul_pd(_mm256_loadu_pd(s + 4), bk));
-      }
-      double* out = C + static_cast<std::size_t>(j) * ns + i;
-      _mm256_storeu_pd(out, c0);
-      _mm256_storeu_pd(out + 4, c1);
+template <int R, int N>
+IMGIV_AVX inline void tileAvx(const Operands& o, int i, int j) {
+  __m256d c[N][R];
+  for (auto& col : c)
+    for (auto& reg : col) reg = _mm256_setzero_pd();
+  for (int k = 0; k < o.inner; ++k) {
+    const double* a = o.A + static_cast<std::size_t>(k) * o.lda + i;
+    __m256d ak[R];
+    for (int r = 0; r < R; ++r) ak[r] = _mm256_loadu_pd(a + 4 * r);
+    for (int t = 0; t < N; ++t) {
+      const __m256d b = _mm256_broadcast_sd(o.B + static_cast<std::size_t>(j + t) * o.ldb + k);
+      for (int r = 0; r < R; ++r) c[t][r] = _mm256_add_pd(c[t][r], _mm256_mul_pd(ak[r], b));
     }
   }
-  for (; i < n; ++i)
-    for (int j = 0; j < m; ++j) C[static_cast<std::size_t>(j) * ns + i] = entry(S, B, n, i, j);
+  for (int t = 0; t < N; ++t)
+    for (int r = 0; r < R; ++r) _mm256_storeu_pd(o.C + static_cast<std::size_t>(j + t) * o.ldc + i + 4 * r, c[t][r]);
+}
+
+template <int R>
+IMGIV_AVX inline void rowPanelAvx(const Operands& o, int i, int cols) {
+  int j = 0;
+  for (; j + 4 <= cols; j += 4) tileAvx<R, 4>(o, i, j);
+  for (; j < cols; ++j) tileAvx<R, 1>(o, i, j);
+}
+
+// Panels of eight and four rows, then the rows left (fewer than four) as the baseline does
+// them: the same sums either way.
+IMGIV_AVX void denseProductAvx(const Operands& o, int rows, int cols) {
+  int i = 0;
+  for (; i + 8 <= rows; i += 8) rowPanelAvx<2>(o, i, cols);
+  for (; i + 4 <= rows; i += 4) rowPanelAvx<1>(o, i, cols);
+  if (i < rows) {
+    _mm256_zeroupper();  // before the legacy-SSE code below
+    const Operands rest{o.A + i, o.lda, o.B, o.ldb, o.C + i, o.ldc, o.inner};
+    product<Sse2>(rest, rows - i, cols);
+  }
 }
 #endif
 
 }  // namespace
 
-void denseProduct(const double* S, const double* B, double* C, int n, int m) {
+void denseProduct(const double* A, int lda, const double* B, int ldb, double* C, int ldc, int rows, int inner,
+                  int cols) {
+  const Operands o{A, static_cast<std::size_t>(lda), B, static_cast<std::size_t>(ldb), C, static_cast<std::size_t>(ldc),
+                   inner};
 #if IMGIV_HAVE_AVX_KERNELS
-  if (vectorIsa() == VectorIsa::kAvx) return denseProductAvx(S, B, C, n, m);
+  if (vectorIsa() == VectorIsa::kAvx) return denseProductAvx(o, rows, cols);
 #endif
-  denseProductBaseline(S, B, C, n, m);
+  denseProductBaseline(o, rows, cols);
 }
 
 }  // namespace imgiv::detail

@@ -353,28 +353,27 @@ std::vector<double> FusedAnalysis::withinFactorNoncentrality(const std::vector<i
     if (fi >= 0 && is_test[rows[j]] && sys.linearizedFactor(fi).b.size() >= 3) by_factor.emplace_back(fi, j);
   }
   std::sort(by_factor.begin(), by_factor.end());
-  std::vector<double> sigma;
+  std::vector<double> gram;
+  std::vector<const double*> A;
   for (std::size_t k = 0; k < by_factor.size();) {
     const int fi = by_factor[k].first;
     const LinearizedFactor& lin = sys.linearizedFactor(fi);
     const std::span<const int> blocks = sys.factorBlocks(fi);
     const int mf = static_cast<int>(lin.b.size()), r0 = sys.factorRowOffset(fi);
-    int d = 0;
-    for (int b : blocks) d += sys.blockDim(b);
-    sigma.resize(static_cast<std::size_t>(d) * d);
-    chol.selectedInverseJointBlock(blocks.data(), static_cast<int>(blocks.size()), sigma.data());
-    const Eigen::Map<const Eigen::MatrixXd> S(sigma.data(), d, d);
-    Eigen::MatrixXd Af(mf, d);
-    for (std::size_t a = 0, off = 0; a < blocks.size(); off += static_cast<std::size_t>(sys.blockDim(blocks[a])), ++a)
-      Af.middleCols(static_cast<Eigen::Index>(off), sys.blockDim(blocks[a])) = lin.A[a];
-    // S̃_F = I − A_F Σ_FF A_Fᵀ (Σ_FF from its lower triangle).
-    const Eigen::MatrixXd St = Eigen::MatrixXd::Identity(mf, mf) - Af * S.selfadjointView<Eigen::Lower>() * Af.transpose();
+    // S̃_F = I − A_F Σ_FF A_Fᵀ.
+    A.clear();
+    for (const Eigen::MatrixXd& Aa : lin.A) A.push_back(Aa.data());
+    gram.resize(static_cast<std::size_t>(mf) * static_cast<std::size_t>(mf));
+    chol.selectedInverseFactorGram(blocks.data(), static_cast<int>(blocks.size()), A.data(), mf, gram.data());
+    auto st = [&](int i, int l) {
+      return (i == l ? 1.0 : 0.0) - gram[static_cast<std::size_t>(l) * static_cast<std::size_t>(mf) + static_cast<std::size_t>(i)];
+    };
     for (; k < by_factor.size() && by_factor[k].first == fi; ++k) {
       const std::size_t j = by_factor[k].second;
       const int lm = rows[j] - r0;
       double sum = 0.0;
       for (int i = 0; i < mf; ++i)
-        if (is_test[static_cast<std::size_t>(r0 + i)]) sum += St(i, lm) * St(i, lm);
+        if (is_test[static_cast<std::size_t>(r0 + i)]) sum += st(i, lm) * st(i, lm);
       out[j] = sum;
     }
   }

@@ -270,6 +270,38 @@ TEST_F(SelectedInverseRuns, FactorRowFormsFollowTheValuesAndTheSystem) {
   }
 }
 
+// selectedInverseFactorGram: A_F Σ_FF A_Fᵀ of every factor (1, 2 and 5 rows; 2 to 4 blocks)
+// against dense, its diagonal equal to the row forms, and the same bits under both vector ISAs.
+TEST_F(SelectedInverseRuns, FactorGramEqualsDenseAndHasTheSameBitsUnderEveryVectorIsa) {
+  const VectorIsa supported = supportedVectorIsa();
+  CholmodFactorization chol;
+  chol.analyze(*system_, landmarks_first_);
+  chol.factorize(*system_);
+  chol.computeSelectedInverse();
+  const Eigen::MatrixXd hat = A_ * Sigma_ * A_.transpose();
+  for (int i = 0; i < static_cast<int>(system_->factorHandles().size()); ++i) {
+    const LinearizedFactor& lin = system_->linearizedFactor(i);
+    const std::span<const int> blocks = system_->factorBlocks(i);
+    const int m = static_cast<int>(lin.b.size()), r0 = system_->factorRowOffset(i);
+    std::vector<const double*> A;
+    for (const Eigen::MatrixXd& Aa : lin.A) A.push_back(Aa.data());
+    auto gram = [&](VectorIsa isa) {
+      setVectorIsa(isa);
+      Eigen::MatrixXd G(m, m);
+      chol.selectedInverseFactorGram(blocks.data(), static_cast<int>(blocks.size()), A.data(), m, G.data());
+      return G;
+    };
+    const Eigen::MatrixXd base = gram(VectorIsa::kBaseline);
+    EXPECT_LT((base - hat.block(r0, r0, m, m)).norm(), 1e-10 * std::max(hat.block(r0, r0, m, m).norm(), 1e-3))
+        << "factor " << i;
+    std::vector<double> h(m);
+    chol.selectedInverseRowForms(blocks.data(), static_cast<int>(blocks.size()), A.data(), m, h.data());
+    for (int r = 0; r < m; ++r) EXPECT_NEAR(base(r, r), h[r], 1e-12 * std::max(h[r], 1e-3)) << "factor " << i;
+    if (supported == VectorIsa::kAvx) EXPECT_TRUE(gram(VectorIsa::kAvx) == base) << "factor " << i;
+  }
+  setVectorIsa(supported);
+}
+
 TEST_F(SelectedInverseRuns, RowFormsRefuseBlocksBeforeTheComputedPart) {
   CholmodFactorization chol;
   chol.analyze(*system_, landmarks_first_);

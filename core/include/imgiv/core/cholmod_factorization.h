@@ -101,8 +101,13 @@ class CholmodFactorization {
   /// column-major into out with leading dimension d = the sum of their dimensions, blocks in
   /// the order given; the strict upper triangle is not written. One call per factor, the
   /// entries read in place from the selected inverse through a block-pair table built once per
-  /// factorization. Throws std::out_of_range when a pair is outside the computed pattern.
+  /// analysis. Throws std::out_of_range when a pair is outside the computed pattern.
   void selectedInverseJointBlock(const int* blocks, int count, double* out) const;
+  /// For the m rows of a factor's stacked Jacobian A_F = [A_1 … A_count] (as in
+  /// selectedInverseRowForms), out = A_F Σ_FF A_Fᵀ: m × m, column-major, both triangles (the
+  /// part of the hat matrix within the factor; its diagonal is the rows' leverages). Throws
+  /// std::out_of_range as selectedInverseJointBlock().
+  void selectedInverseFactorGram(const int* blocks, int count, const double* const* A, int m, double* out) const;
   /// For the m rows of a factor's stacked Jacobian [A_1 … A_count] over natural variable
   /// blocks (A[a]: m × dim(blocks[a]), column-major), out[r] = a_rᵀ Σ_ff a_r with Σ_ff their
   /// joint selected inverse, read in place (no gather): the leverages of the factor's rows.
@@ -195,6 +200,7 @@ class CholmodFactorization {
   mutable std::vector<double> form_work_;  // scratch of selectedInverseRowForms
   mutable std::vector<int> form_order_, form_position_, form_dims_, form_start_;
   mutable std::vector<const double*> form_A_;
+  mutable std::vector<double> gram_sigma_, gram_a_, gram_at_, gram_t_;  // scratch of selectedInverseFactorGram
   // What selectedInverseRowForms works out per call, for every factor of a system at once
   // (factorRowForms): factor i's blocks in elimination order (order: indices into its keys;
   // position, dims) at [begin[i], begin[i + 1]), its pair starts at [start_begin[i], …).
