@@ -507,24 +507,38 @@ Eigen::Vector3d FusedAnalysis::maxRowSlope(const std::vector<int>& rows, const s
   // is at least |K_qm| / √r_m, and so is the maximum. Rows whose bound does not exceed the floor
   // cannot hold the maximum (unless at the floor, where the row that sets it is computed: its
   // bound is above the floor). Only rows with r_m ≥ 1e-3 set it, where r_m = 1 − h_m carries
-  // no cancellation; (1 − 1e-6) covers the round-off between r_m and the solves' d_m.
-  std::vector<std::array<double, 3>> bounds(n);
+  // no cancellation; (1 − 1e-6) covers the round-off between r_m and the solves' d_m (and that
+  // of the reciprocal here).
   Eigen::Vector3d floor = Eigen::Vector3d::Zero();
   for (std::size_t j = 0; j < n; ++j) {
     const int m = rows[j];
     const double r = r_[m];
+    if (!(r >= 1e-3)) continue;
+    const double scale = (1.0 - 1e-6) / std::sqrt(r);
+    for (int q = 0; q < 3; ++q) floor[q] = std::max(floor[q], std::abs(K_(q, m)) * scale);
+  }
+  // The bounds, of the rows that can rank: a test row whose |K_qm| / r_m (which its bound does not
+  // exceed) is below the floor on every axis never enters a heap, and its bound is never read.
+  std::vector<std::array<double, 3>> bounds(n);
+  for (std::size_t j = 0; j < n; ++j) {
+    const int m = rows[j];
+    const double r = r_[m];
+    if (is_test[static_cast<std::size_t>(m)] && r > 1e-6) {
+      bool ranks = false;
+      for (int q = 0; q < 3; ++q) ranks |= !(std::abs(K_(q, m)) < floor[q] * r * (1.0 - 1e-12));  // NaN ranks
+      if (!ranks) continue;
+    }
     // rowSlopeBounds' |K_qm| / r_m, then the within-factor one where it is larger than 1e-12
     // (then d_m > 1e-12: the row is seen, slope = |K_qm| / √d_m) and not r_m² itself (what it is
     // for factors of one or two rows, where √(r_m²) = r_m exactly gives the same bound).
     const double w = within[j];
     const bool use_within = w > 1e-12 && w != r * r;
-    const double sqrt_w = use_within ? std::sqrt(w) : 1.0, sqrt_r = r >= 1e-3 ? std::sqrt(r) : 1.0;
+    const double sqrt_w = use_within ? std::sqrt(w) : 1.0;
     for (int q = 0; q < 3; ++q) {
       const double effect = std::abs(K_(q, m));
       double b = slopeBoundFromRedundancy(effect, r);
       if (use_within) b = std::min(b, effect / sqrt_w);
       bounds[j][q] = b;
-      if (r >= 1e-3) floor[q] = std::max(floor[q], (1.0 - 1e-6) * effect / sqrt_r);
     }
   }
   auto bound = [&](std::size_t j, int q) {  // NaN (a NaN hat row) is computed, as ∞
