@@ -511,7 +511,14 @@ bool CholmodFactorization::selectedInverseRun(int j0, int nJ, bool independent) 
   M.setIdentity();
   Ljj.triangularView<Eigen::UnitLower>().solveInPlace(M);
   for (int c = 0; c < nJ; ++c) M.row(c) /= Lx[Lp[j0 + c]];
-  M.noalias() -= Lrj.transpose() * Srj;
+  // M −= L_RJᵀ Σ_RJ, by the small product on L_RJᵀ laid out as rows.
+  const std::size_t nJs = static_cast<std::size_t>(nJ);
+  lrt_.resize(nJs * nRs);
+  for (std::size_t c = 0; c < nJs; ++c)
+    for (std::size_t r = 0; r < nRs; ++r) lrt_[r * nJs + c] = lrj_[c * nRs + r];
+  jj_product_.resize(nJs * nJs);
+  detail::denseProduct(lrt_.data(), nJ, srj_.data(), nR, jj_product_.data(), nJ, nJ, nR, nJ);
+  M -= Eigen::Map<const Eigen::MatrixXd>(jj_product_.data(), nJ, nJ);
   Ljj.transpose().triangularView<Eigen::UnitUpper>().solveInPlace(M);
   for (int c = 0; c < nJ; ++c) {
     const int p0 = Lp[j0 + c];

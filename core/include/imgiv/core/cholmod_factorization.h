@@ -196,7 +196,7 @@ class CholmodFactorization {
     int index, block, position;
   };
   std::vector<Segment> segments_;
-  std::vector<double> srr_, lcol_, w_, lrj_, srj_, ljj_, jj_;
+  std::vector<double> srr_, lcol_, w_, lrj_, srj_, ljj_, jj_, lrt_, jj_product_;
   mutable std::vector<double> form_work_;  // scratch of selectedInverseRowForms
   mutable std::vector<int> form_order_, form_position_, form_dims_, form_start_;
   mutable std::vector<const double*> form_A_;
