@@ -297,7 +297,9 @@ TEST_F(SelectedInverseRuns, FactorGramEqualsDenseAndHasTheSameBitsUnderEveryVect
     std::vector<double> h(m);
     chol.selectedInverseRowForms(blocks.data(), static_cast<int>(blocks.size()), A.data(), m, h.data());
     for (int r = 0; r < m; ++r) EXPECT_NEAR(base(r, r), h[r], 1e-12 * std::max(h[r], 1e-3)) << "factor " << i;
-    if (supported == VectorIsa::kAvx) EXPECT_TRUE(gram(VectorIsa::kAvx) == base) << "factor " << i;
+    if (supported == VectorIsa::kAvx) {
+      EXPECT_TRUE(gram(VectorIsa::kAvx) == base) << "factor " << i;
+    }
   }
   setVectorIsa(supported);
 }
