@@ -4,7 +4,12 @@
 
 #include "imgiv/core/vector_isa.h"
 
-#include <emmintrin.h>  // SSE2: part of x86-64, the baseline
+#if defined(__SSE2__)  // part of x86-64: the baseline there
+#include <emmintrin.h>
+#define IMGIV_HAVE_SSE2_KERNEL 1
+#else
+#define IMGIV_HAVE_SSE2_KERNEL 0
+#endif
 #if IMGIV_HAVE_AVX_KERNELS
 #include <immintrin.h>
 #endif
@@ -23,6 +28,18 @@ struct Operands {
   int inner;
 };
 
+// Rows [i0, rows) one entry at a time: what every lane of the tiles below computes.
+inline void singleRows(const Operands& o, int i0, int rows, int cols) {
+  for (int i = i0; i < rows; ++i)
+    for (int j = 0; j < cols; ++j) {
+      double acc = 0.0;
+      const double* b = o.B + static_cast<std::size_t>(j) * o.ldb;
+      for (int k = 0; k < o.inner; ++k) acc += o.A[static_cast<std::size_t>(k) * o.lda + i] * b[k];
+      o.C[static_cast<std::size_t>(j) * o.ldc + i] = acc;
+    }
+}
+
+#if IMGIV_HAVE_SSE2_KERNEL
 // The products of rows [i, i + R·lanes) and columns [j, j + N): R registers of `lanes` per
 // column, N columns; every lane sums its entry's products in order, from zero.
 template <class Vec, int R, int N>
@@ -51,19 +68,13 @@ inline void rowPanel(const Operands& o, int i, int cols) {
   for (; j < cols; ++j) tile<Vec, R, 1>(o, i, j);
 }
 
-// Panels of 2·lanes rows, then one of lanes, then single rows; returns nothing left.
+// Panels of 2·lanes rows, then of lanes rows, then single rows.
 template <class Vec>
 inline void product(const Operands& o, int rows, int cols) {
   int i = 0;
   for (; i + 2 * Vec::lanes <= rows; i += 2 * Vec::lanes) rowPanel<Vec, 2>(o, i, cols);
   for (; i + Vec::lanes <= rows; i += Vec::lanes) rowPanel<Vec, 1>(o, i, cols);
-  for (; i < rows; ++i)
-    for (int j = 0; j < cols; ++j) {
-      double acc = 0.0;
-      const double* b = o.B + static_cast<std::size_t>(j) * o.ldb;
-      for (int k = 0; k < o.inner; ++k) acc += o.A[static_cast<std::size_t>(k) * o.lda + i] * b[k];
-      o.C[static_cast<std::size_t>(j) * o.ldc + i] = acc;
-    }
+  singleRows(o, i, rows, cols);
 }
 
 struct Sse2 {
@@ -77,7 +88,15 @@ struct Sse2 {
   static void store(double* p, type v) { _mm_storeu_pd(p, v); }
 };
 
-void denseProductBaseline(const Operands& o, int rows, int cols) { product<Sse2>(o, rows, cols); }
+#endif
+
+void denseProductBaseline(const Operands& o, int rows, int cols) {
+#if IMGIV_HAVE_SSE2_KERNEL
+  product<Sse2>(o, rows, cols);
+#else
+  singleRows(o, 0, rows, cols);
+#endif
+}
 
 #if IMGIV_HAVE_AVX_KERNELS
 // ---- AVX: the same tiles with registers of four (GCC does not inline across target
@@ -118,7 +137,7 @@ IMGIV_AVX void denseProductAvx(const Operands& o, int rows, int cols) {
   if (i < rows) {
     _mm256_zeroupper();  // before the legacy-SSE code below
     const Operands rest{o.A + i, o.lda, o.B, o.ldb, o.C + i, o.ldc, o.inner};
-    product<Sse2>(rest, rows - i, cols);
+    denseProductBaseline(rest, rows - i, cols);
   }
 }
 #endif
