@@ -360,17 +360,38 @@ void CholmodFactorization::computeSelectedInverse(int first_position) {
   // Columns that fit neither fall back to the scalar recursion.
   lcol_.assign(n_, 0.0);
   w_.assign(n_, 0.0);
-  while (j >= first_position) {
-    bool independent = false;
-    const int j0 = runStart(j, first_position, &independent);
-    if (j0 < j && selectedInverseRun(j0, j - j0 + 1, independent)) {
-      (independent ? selected_stats_.independent_columns : selected_stats_.nested_columns) += j - j0 + 1;
-      j = j0 - 1;
-    } else {
-      selectedInverseScalarColumn(j);
-      ++selected_stats_.scalar_columns;
-      --j;
+  auto count = [&](const InverseStep& step) {
+    (step.kind == 0 ? selected_stats_.scalar_columns
+                    : step.kind == 2 ? selected_stats_.independent_columns : selected_stats_.nested_columns) += step.nJ;
+  };
+  if (inverse_plan_.analysis == analysis_count_ && inverse_plan_.first_position == first_position) {
+    for (const InverseStep& step : inverse_plan_.steps) {
+      if (step.kind == 0) selectedInverseScalarColumn(step.j0);
+      else runStep(step);
+      count(step);
     }
+  } else {
+    // Work the steps out, and record them (valid once complete).
+    inverse_plan_ = {};
+    while (j >= first_position) {
+      bool independent = false;
+      const int j0 = runStart(j, first_position, &independent);
+      const std::size_t copies_before = inverse_plan_.copies.size();
+      int nR = 0;
+      InverseStep step{j, 1, 0, 0, copies_before, copies_before};
+      if (j0 < j && planRun(j0, j - j0 + 1, independent, &nR, inverse_plan_.copies)) {
+        step = {j0, j - j0 + 1, nR, independent ? 2 : 1, copies_before, inverse_plan_.copies.size()};
+        runStep(step);
+      } else {
+        inverse_plan_.copies.resize(copies_before);
+        selectedInverseScalarColumn(j);
+      }
+      count(step);
+      inverse_plan_.steps.push_back(step);
+      j = step.j0 - 1;
+    }
+    inverse_plan_.analysis = analysis_count_;
+    inverse_plan_.first_position = first_position;
   }
   selected_inverse_ready_ = true;
   selected_from_ = first_position;
@@ -436,17 +457,16 @@ int CholmodFactorization::runStart(int j, int first_position, bool* independent)
   return j0;
 }
 
-bool CholmodFactorization::selectedInverseRun(int j0, int nJ, bool independent) {
+bool CholmodFactorization::planRun(int j0, int nJ, bool independent, int* nR_out, std::vector<GatherCopy>& copies) {
   const cholmod_factor* L = cholmod_->L;
   const int* Lp = static_cast<const int*>(L->p);
   const int* Li = static_cast<const int*>(L->i);
   const int* Lnz = static_cast<const int*>(L->nz);
-  const double* Lx = static_cast<const double*>(L->x);
   // Where R starts in column j0 + c: after the run's rows from c on (nested), or the diagonal.
-  auto r_begin = [&](int c) { return Lp[j0 + c] + (independent ? 1 : nJ - c); };
-  const int nR = Lnz[j0] - (r_begin(0) - Lp[j0]);
+  const int r0 = Lp[j0] + (independent ? 1 : nJ);
+  const int nR = Lnz[j0] - (r0 - Lp[j0]);
   if (nR <= 0) return false;
-  const int* R = Li + r_begin(0);
+  const int* R = Li + r0;
   // R as whole variable blocks: (index in R, natural block, its first position).
   segments_.clear();
   for (int r = 0; r < nR;) {
@@ -459,8 +479,6 @@ bool CholmodFactorization::selectedInverseRun(int j0, int nJ, bool independent) 
   // Σ_RR, both triangles, from the columns already computed (a block's columns share their
   // structure below it, so column t of a block starts another block's rows t entries before its
   // first column does).
-  const std::size_t nRs = static_cast<std::size_t>(nR);
-  srr_.resize(nRs * nRs);
   for (std::size_t s1 = 0; s1 < segments_.size(); ++s1) {
     const Segment& c = segments_[s1];
     const int dc = block_dim_[c.block];
@@ -470,14 +488,33 @@ bool CholmodFactorization::selectedInverseRun(int j0, int nJ, bool independent) 
       const int start = (s1 == s2) ? 0 : blockPairStart(c.block, r.block);
       if (start < 0) return false;
       for (int tc = 0; tc < dc; ++tc) {
-        const std::size_t ic = static_cast<std::size_t>(c.index + tc);
-        const double* col = selected_.data() + Lp[c.position + tc] + (start - tc);
-        double* out = srr_.data() + ic * nRs + static_cast<std::size_t>(r.index);
-        for (int tr = (s1 == s2) ? tc : 0; tr < dr; ++tr) {
-          out[tr] = col[tr];
-          srr_[static_cast<std::size_t>(r.index + tr) * nRs + ic] = col[tr];
-        }
+        const int tr0 = (s1 == s2) ? tc : 0, ic = c.index + tc;
+        copies.push_back({Lp[c.position + tc] + (start - tc) + tr0, ic * nR + r.index + tr0, (r.index + tr0) * nR + ic,
+                          dr - tr0});
       }
+    }
+  }
+  *nR_out = nR;
+  return true;
+}
+
+void CholmodFactorization::runStep(const InverseStep& step) {
+  const cholmod_factor* L = cholmod_->L;
+  const int* Lp = static_cast<const int*>(L->p);
+  const double* Lx = static_cast<const double*>(L->x);
+  const int j0 = step.j0, nJ = step.nJ, nR = step.nR;
+  const bool independent = step.kind == 2;
+  auto r_begin = [&](int c) { return Lp[j0 + c] + (independent ? 1 : nJ - c); };
+  const std::size_t nRs = static_cast<std::size_t>(nR);
+  srr_.resize(nRs * nRs);
+  for (std::size_t q = step.copy_begin; q < step.copy_end; ++q) {
+    const GatherCopy& g = inverse_plan_.copies[q];
+    const double* src = selected_.data() + g.src;
+    double* col = srr_.data() + g.dst_col;
+    double* row = srr_.data() + g.dst_row;
+    for (int t = 0; t < g.length; ++t) {
+      col[t] = src[t];
+      row[static_cast<std::size_t>(t) * nRs] = src[t];
     }
   }
   lrj_.resize(nRs * static_cast<std::size_t>(nJ));
@@ -494,7 +531,7 @@ bool CholmodFactorization::selectedInverseRun(int j0, int nJ, bool independent) 
       double* out = selected_.data() + p0 + 1;
       for (int r = 0; r < nR; ++r) out[r] = -Srj(r, c);
     }
-    return true;
+    return;
   }
   ljj_.assign(static_cast<std::size_t>(nJ) * nJ, 0.0);
   jj_.assign(static_cast<std::size_t>(nJ) * nJ, 0.0);
@@ -525,7 +562,6 @@ bool CholmodFactorization::selectedInverseRun(int j0, int nJ, bool independent) 
     for (int u = c; u < nJ; ++u) selected_[p0 + (u - c)] = 0.5 * (M(u, c) + M(c, u));
     for (int r = 0; r < nR; ++r) selected_[p0 + (nJ - c) + r] = Srj(r, c);
   }
-  return true;
 }
 
 long CholmodFactorization::find(int i, int j) const {

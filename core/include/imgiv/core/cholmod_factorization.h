@@ -187,11 +187,33 @@ class CholmodFactorization {
     return (it != rows.end() && it->first == row_block) ? it->second : -1;
   }
   // Steps of the selected inversion: a scalar column, or a run of columns sharing their rows
-  // below the run (see computeSelectedInverse; false when R is not made of whole variable
-  // blocks, and the caller goes scalar). runStart: the first column of the run ending at j.
+  // below the run, R (see computeSelectedInverse). runStart: the first column of the run ending
+  // at j. The steps depend on the analysis (and the first position) only: the first
+  // computeSelectedInverse of an analysis records them in inverse_plan_, with the copies that
+  // gather each run's Σ_RR, and the next ones with the same first position replay them.
+  struct GatherCopy {
+    int src;      // length entries of a column of Σ, from selected_[src]
+    int dst_col;  // to srr_[dst_col …] (down a column of Σ_RR)
+    int dst_row;  // and to srr_[dst_row + t · nR] (along a row: the other triangle)
+    int length;
+  };
+  struct InverseStep {
+    int j0, nJ, nR;  // columns j0 … j0 + nJ − 1; the rows of R (runs)
+    int kind;        // 0: a scalar column (nJ = 1), 1: a nested run, 2: an independent run
+    std::size_t copy_begin, copy_end;
+  };
+  struct InversePlan {
+    int analysis = -1, first_position = -1;
+    std::vector<InverseStep> steps;
+    std::vector<GatherCopy> copies;
+  };
+  InversePlan inverse_plan_;
   void selectedInverseScalarColumn(int j);
   int runStart(int j, int first_position, bool* independent) const;
-  bool selectedInverseRun(int j0, int nJ, bool independent);
+  // R of the run and the copies that gather Σ_RR (appended to copies); false when R is not made
+  // of whole variable blocks, and the caller goes scalar.
+  bool planRun(int j0, int nJ, bool independent, int* nR, std::vector<GatherCopy>& copies);
+  void runStep(const InverseStep& step);
   struct Segment {
     int index, block, position;
   };
