@@ -462,7 +462,7 @@ bool CholmodFactorization::planRun(int j0, int nJ, bool independent, int* nR_out
   const int* Lp = static_cast<const int*>(L->p);
   const int* Li = static_cast<const int*>(L->i);
   const int* Lnz = static_cast<const int*>(L->nz);
-  // Where R starts in column j0 + c: after the run's rows from c on (nested), or the diagonal.
+  // Where R starts in column j0: after the run's rows (nested), or after the diagonal.
   const int r0 = Lp[j0] + (independent ? 1 : nJ);
   const int nR = Lnz[j0] - (r0 - Lp[j0]);
   if (nR <= 0) return false;
