@@ -776,33 +776,32 @@ void CholmodFactorization::factorRowForms(const SparseLinearSystem& system, doub
     plan = {};
     plan.factor_blocks = system.concatenatedFactorBlocks();
     plan.factor_block_begin = system.factorBlockBegin();
-    const int nf = static_cast<int>(plan.factor_block_begin.size()) - 1;
-    plan.begin.assign(1, 0);
+    const std::vector<int>& begin = plan.factor_block_begin;
+    const int nf = static_cast<int>(begin.size()) - 1;
     plan.start_begin.assign(1, 0);
     for (int i = 0; i < nf; ++i) {
-      const int count = plan.factor_block_begin[i + 1] - plan.factor_block_begin[i];
-      plan.begin.push_back(plan.begin.back() + count);
+      const int count = begin[i + 1] - begin[i];
       plan.start_begin.push_back(plan.start_begin.back() + count * count);
     }
-    plan.order.resize(static_cast<std::size_t>(plan.begin.back()));
+    plan.order.resize(plan.factor_blocks.size());
     plan.position.resize(plan.order.size());
     plan.dims.resize(plan.order.size());
     plan.start.assign(static_cast<std::size_t>(plan.start_begin.back()), -1);
     for (int i = 0; i < nf; ++i) {
-      const int b0 = plan.begin[i];
-      sortFormBlocks(plan.factor_blocks.data() + plan.factor_block_begin[i], plan.begin[i + 1] - b0,
-                     plan.order.data() + b0, plan.position.data() + b0, plan.dims.data() + b0,
-                     plan.start.data() + plan.start_begin[i]);
+      const int b0 = begin[i];
+      sortFormBlocks(plan.factor_blocks.data() + b0, begin[i + 1] - b0, plan.order.data() + b0,
+                     plan.position.data() + b0, plan.dims.data() + b0, plan.start.data() + plan.start_begin[i]);
     }
     plan.system = &system;
     plan.analysis = analysis_count_;
   }
   const int* Lp = static_cast<const int*>(cholmod_->L->p);
-  const int nf = static_cast<int>(plan.begin.size()) - 1;
+  const std::vector<int>& begin = plan.factor_block_begin;
+  const int nf = static_cast<int>(begin.size()) - 1;
   for (int i = 0; i < nf; ++i) {
     const LinearizedFactor& lin = system.linearizedFactor(i);
     if (!lin.valid) continue;
-    const int b0 = plan.begin[i], count = plan.begin[i + 1] - b0;
+    const int b0 = begin[i], count = begin[i + 1] - b0;
     if (count > 0 && plan.position[b0] < selected_from_)
       throw std::out_of_range("CholmodFactorization: block outside the computed part of the inverse");
     if (form_A_.size() < static_cast<std::size_t>(count)) form_A_.resize(static_cast<std::size_t>(count));

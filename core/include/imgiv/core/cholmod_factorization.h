@@ -225,12 +225,13 @@ class CholmodFactorization {
   mutable std::vector<double> gram_sigma_, gram_a_, gram_at_, gram_t_;  // scratch of selectedInverseFactorGram
   // What selectedInverseRowForms works out per call, for every factor of a system at once
   // (factorRowForms): factor i's blocks in elimination order (order: indices into its keys;
-  // position, dims) at [begin[i], begin[i + 1]), its pair starts at [start_begin[i], …).
+  // position, dims) at the factor's own range of factor_blocks, [factor_block_begin[i],
+  // factor_block_begin[i + 1]), its pair starts at [start_begin[i], …).
   struct RowFormPlan {
     const SparseLinearSystem* system = nullptr;
     int analysis = -1;
     std::vector<int> factor_blocks, factor_block_begin;  // the system's, as planned for
-    std::vector<int> begin, order, position, dims, start_begin, start;
+    std::vector<int> order, position, dims, start_begin, start;
   };
   mutable RowFormPlan form_plan_;
   // Sorts `count` blocks by elimination position into order/position/dims and fills
