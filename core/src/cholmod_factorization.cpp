@@ -326,7 +326,7 @@ void CholmodFactorization::computeSelectedInverse(int first_position) {
   selected_stats_ = {};
   if (nT >= 16 && first_position <= t) {
     const std::size_t nT2 = static_cast<std::size_t>(nT) * nT;
-    dense_.assign(nT2, 0.0);
+    dense_.resize(nT2);  // only its lower triangle is read before C.setZero() below
     dense_inverse_.resize(nT2);
     Eigen::Map<Eigen::MatrixXd> C(dense_.data(), nT, nT), W(dense_inverse_.data(), nT, nT);
     for (int c = 0; c < nT; ++c) {
