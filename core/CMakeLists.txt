@@ -21,3 +21,8 @@ imgiv_add_module(NAME core
     src/linear_prior_factor.cpp
     src/schur_marginalization.cpp
   DEPENDS Eigen3::Eigen CHOLMOD::CHOLMOD)
+# The vector kernels must not contract products and sums into FMAs: target("avx512f") enables
+# FMA, and GCC's default -ffp-contract=fast would fuse them, so that the ISAs' results would
+# differ in their last bits (the tests of bit-identity between ISAs check this).
+set_source_files_properties(src/interleaved_kernels.cpp src/dense_product_kernels.cpp
+  PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

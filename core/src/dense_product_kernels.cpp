@@ -140,6 +140,47 @@ IMGIV_AVX void denseProductAvx(const Operands& o, int rows, int cols) {
     denseProductBaseline(rest, rows - i, cols);
   }
 }
+
+// ---- AVX-512: tiles of registers of eight, then the AVX version for the rows left (fewer
+// than eight). -ffp-contract=off (core's CMakeLists) keeps target("avx512f") from fusing the
+// products and sums into FMAs.
+#define IMGIV_AVX512 __attribute__((target("avx512f")))
+
+template <int R, int N>
+IMGIV_AVX512 inline void tileAvx512(const Operands& o, int i, int j) {
+  __m512d c[N][R];
+  for (auto& col : c)
+    for (auto& reg : col) reg = _mm512_setzero_pd();
+  for (int k = 0; k < o.inner; ++k) {
+    const double* a = o.A + static_cast<std::size_t>(k) * o.lda + i;
+    __m512d ak[R];
+    for (int r = 0; r < R; ++r) ak[r] = _mm512_loadu_pd(a + 8 * r);
+    for (int t = 0; t < N; ++t) {
+      const __m512d b = _mm512_set1_pd(o.B[static_cast<std::size_t>(j + t) * o.ldb + k]);
+      for (int r = 0; r < R; ++r) c[t][r] = _mm512_add_pd(c[t][r], _mm512_mul_pd(ak[r], b));
+    }
+  }
+  for (int t = 0; t < N; ++t)
+    for (int r = 0; r < R; ++r) _mm512_storeu_pd(o.C + static_cast<std::size_t>(j + t) * o.ldc + i + 8 * r, c[t][r]);
+}
+
+template <int R>
+IMGIV_AVX512 inline void rowPanelAvx512(const Operands& o, int i, int cols) {
+  int j = 0;
+  for (; j + 4 <= cols; j += 4) tileAvx512<R, 4>(o, i, j);
+  for (; j < cols; ++j) tileAvx512<R, 1>(o, i, j);
+}
+
+IMGIV_AVX512 void denseProductAvx512(const Operands& o, int rows, int cols) {
+  int i = 0;
+  for (; i + 16 <= rows; i += 16) rowPanelAvx512<2>(o, i, cols);
+  for (; i + 8 <= rows; i += 8) rowPanelAvx512<1>(o, i, cols);
+  if (i < rows) {
+    const Operands rest{o.A + i, o.lda, o.B, o.ldb, o.C + i, o.ldc, o.inner};
+    denseProductAvx(rest, rows - i, cols);
+  }
+}
+#undef IMGIV_AVX512
 #endif
 
 }  // namespace
@@ -149,6 +190,7 @@ void denseProduct(const double* A, int lda, const double* B, int ldb, double* C,
   const Operands o{A, static_cast<std::size_t>(lda), B, static_cast<std::size_t>(ldb), C, static_cast<std::size_t>(ldc),
                    inner};
 #if IMGIV_HAVE_AVX_KERNELS
+  if (vectorIsa() == VectorIsa::kAvx512) return denseProductAvx512(o, rows, cols);
   if (vectorIsa() == VectorIsa::kAvx) return denseProductAvx(o, rows, cols);
 #endif
   denseProductBaseline(o, rows, cols);

@@ -209,6 +209,135 @@ IMGIV_AVX void addFactorAvx(const Eigen::MatrixXd* A, const int* blocks, int cou
 }
 
 #undef IMGIV_AVX
+
+// ---- AVX-512: K = 8·V + 4·Q lanes as V registers of eight and Q (0 or 1) of four; every lane
+// computes what the baseline computes for its entry. target("avx512f") lets GCC contract a
+// product and a sum into an FMA: this file is compiled with -ffp-contract=off (core's
+// CMakeLists), which the tests of bit-identity between the ISAs check.
+
+#define IMGIV_AVX512 __attribute__((target("avx512f")))
+
+template <int K>
+IMGIV_AVX512 void ldlSolveAvx512(const int* Lp, const int* Li, const int* Lnz, const double* Lx, int n, double* Y,
+                                 int first) {
+  static_assert(K % 4 == 0 && K >= 8);
+  constexpr int V = K / 8;
+  constexpr int Q = (K % 8) / 4;
+  constexpr std::size_t ks = K;
+  for (int j = 0; j < n; ++j) {
+    const double* yj = Y + static_cast<std::size_t>(j) * ks;
+    __m512d x[V];
+    __m256d xq[Q > 0 ? Q : 1];
+    __mmask8 any = 0;
+    for (int v = 0; v < V; ++v) {
+      x[v] = _mm512_loadu_pd(yj + 8 * v);
+      any |= _mm512_cmp_pd_mask(x[v], _mm512_setzero_pd(), _CMP_NEQ_UQ);  // NaN counts as nonzero
+    }
+    if constexpr (Q > 0) {
+      xq[0] = _mm256_loadu_pd(yj + 8 * V);
+      any |= static_cast<__mmask8>(_mm256_movemask_pd(_mm256_cmp_pd(xq[0], _mm256_setzero_pd(), _CMP_NEQ_UQ)));
+    }
+    if (any == 0) continue;
+    for (int p = Lp[j] + 1; p < Lp[j] + Lnz[j]; ++p) {
+      const __m512d l = _mm512_set1_pd(Lx[p]);
+      double* yi = Y + static_cast<std::size_t>(Li[p]) * ks;
+      for (int v = 0; v < V; ++v)
+        _mm512_storeu_pd(yi + 8 * v, _mm512_sub_pd(_mm512_loadu_pd(yi + 8 * v), _mm512_mul_pd(l, x[v])));
+      if constexpr (Q > 0)
+        _mm256_storeu_pd(yi + 8 * V,
+                         _mm256_sub_pd(_mm256_loadu_pd(yi + 8 * V), _mm256_mul_pd(_mm256_set1_pd(Lx[p]), xq[0])));
+    }
+  }
+  for (int j = first; j < n; ++j) {
+    const __m512d d = _mm512_set1_pd(Lx[Lp[j]]);
+    double* yj = Y + static_cast<std::size_t>(j) * ks;
+    for (int v = 0; v < V; ++v) _mm512_storeu_pd(yj + 8 * v, _mm512_div_pd(_mm512_loadu_pd(yj + 8 * v), d));
+    if constexpr (Q > 0)
+      _mm256_storeu_pd(yj + 8 * V, _mm256_div_pd(_mm256_loadu_pd(yj + 8 * V), _mm256_set1_pd(Lx[Lp[j]])));
+  }
+  for (int j = n - 1; j >= first; --j) {
+    double* yj = Y + static_cast<std::size_t>(j) * ks;
+    __m512d acc[V];
+    __m256d accq[Q > 0 ? Q : 1];
+    for (int v = 0; v < V; ++v) acc[v] = _mm512_loadu_pd(yj + 8 * v);
+    if constexpr (Q > 0) accq[0] = _mm256_loadu_pd(yj + 8 * V);
+    for (int p = Lp[j] + 1; p < Lp[j] + Lnz[j]; ++p) {
+      const __m512d l = _mm512_set1_pd(Lx[p]);
+      const double* yi = Y + static_cast<std::size_t>(Li[p]) * ks;
+      for (int v = 0; v < V; ++v) acc[v] = _mm512_sub_pd(acc[v], _mm512_mul_pd(l, _mm512_loadu_pd(yi + 8 * v)));
+      if constexpr (Q > 0)
+        accq[0] = _mm256_sub_pd(accq[0], _mm256_mul_pd(_mm256_set1_pd(Lx[p]), _mm256_loadu_pd(yi + 8 * V)));
+    }
+    for (int v = 0; v < V; ++v) _mm512_storeu_pd(yj + 8 * v, acc[v]);
+    if constexpr (Q > 0) _mm256_storeu_pd(yj + 8 * V, accq[0]);
+  }
+}
+
+template <int K>
+IMGIV_AVX512 void addBlockAvx512(const double* A, int m, int d, const double* X, double* Y) {
+  constexpr int V = K / 8;
+  constexpr int Q = (K % 8) / 4;
+  for (int c = 0; c < d; ++c, A += m) {
+    const double* xc = X + static_cast<std::size_t>(c) * K;
+    __m512d x[V];
+    __m256d xq[Q > 0 ? Q : 1];
+    for (int v = 0; v < V; ++v) x[v] = _mm512_loadu_pd(xc + 8 * v);
+    if constexpr (Q > 0) xq[0] = _mm256_loadu_pd(xc + 8 * V);
+    for (int r = 0; r < m; ++r) {
+      double* yr = Y + static_cast<std::size_t>(r) * K;
+      const __m512d a = _mm512_set1_pd(A[r]);
+      for (int v = 0; v < V; ++v)
+        _mm512_storeu_pd(yr + 8 * v, _mm512_add_pd(_mm512_loadu_pd(yr + 8 * v), _mm512_mul_pd(a, x[v])));
+      if constexpr (Q > 0)
+        _mm256_storeu_pd(yr + 8 * V,
+                         _mm256_add_pd(_mm256_loadu_pd(yr + 8 * V), _mm256_mul_pd(_mm256_set1_pd(A[r]), xq[0])));
+    }
+  }
+}
+
+template <int K, int M>
+IMGIV_AVX512 void addFewRowsAvx512(const Eigen::MatrixXd* A, const int* blocks, int count, const int* block_offset,
+                                   const int* block_dim, const double* X, double* Y) {
+  constexpr int V = K / 8;
+  constexpr int Q = (K % 8) / 4;
+  __m512d y[M][V];
+  __m256d yq[M][Q > 0 ? Q : 1];
+  for (int r = 0; r < M; ++r) {
+    for (int v = 0; v < V; ++v) y[r][v] = _mm512_loadu_pd(Y + static_cast<std::size_t>(r) * K + 8 * v);
+    if constexpr (Q > 0) yq[r][0] = _mm256_loadu_pd(Y + static_cast<std::size_t>(r) * K + 8 * V);
+  }
+  for (int a = 0; a < count; ++a) {
+    const double* Aa = A[a].data();
+    const double* Xa = X + static_cast<std::size_t>(block_offset[blocks[a]]) * K;
+    for (int c = 0; c < block_dim[blocks[a]]; ++c, Aa += M) {
+      const double* xc = Xa + static_cast<std::size_t>(c) * K;
+      for (int v = 0; v < V; ++v) {
+        const __m512d x = _mm512_loadu_pd(xc + 8 * v);
+        for (int r = 0; r < M; ++r) y[r][v] = _mm512_add_pd(y[r][v], _mm512_mul_pd(_mm512_set1_pd(Aa[r]), x));
+      }
+      if constexpr (Q > 0) {
+        const __m256d x = _mm256_loadu_pd(xc + 8 * V);
+        for (int r = 0; r < M; ++r) yq[r][0] = _mm256_add_pd(yq[r][0], _mm256_mul_pd(_mm256_set1_pd(Aa[r]), x));
+      }
+    }
+  }
+  for (int r = 0; r < M; ++r) {
+    for (int v = 0; v < V; ++v) _mm512_storeu_pd(Y + static_cast<std::size_t>(r) * K + 8 * v, y[r][v]);
+    if constexpr (Q > 0) _mm256_storeu_pd(Y + static_cast<std::size_t>(r) * K + 8 * V, yq[r][0]);
+  }
+}
+
+template <int K>
+IMGIV_AVX512 void addFactorAvx512(const Eigen::MatrixXd* A, const int* blocks, int count, int m,
+                                  const int* block_offset, const int* block_dim, const double* X, double* Y) {
+  if (m == 1) return addFewRowsAvx512<K, 1>(A, blocks, count, block_offset, block_dim, X, Y);
+  if (m == 2) return addFewRowsAvx512<K, 2>(A, blocks, count, block_offset, block_dim, X, Y);
+  for (int a = 0; a < count; ++a)
+    addBlockAvx512<K>(A[a].data(), m, block_dim[blocks[a]],
+                      X + static_cast<std::size_t>(block_offset[blocks[a]]) * K, Y);
+}
+
+#undef IMGIV_AVX512
 #endif
 
 // f(std::integral_constant<int, K>) for the widths the kernels are specialized for (3: the hat
@@ -233,8 +362,10 @@ void interleavedLdlSolve(const int* Lp, const int* Li, const int* Lnz, const dou
   withWidth(k, [&](auto width) {
     constexpr int K = decltype(width)::value;
 #if IMGIV_HAVE_AVX_KERNELS
+    if constexpr (K % 4 == 0 && K >= 8)
+      if (vectorIsa() == VectorIsa::kAvx512) return ldlSolveAvx512<K>(Lp, Li, Lnz, Lx, n, Y, first);
     if constexpr (K % 4 == 0 && K > 0)
-      if (vectorIsa() == VectorIsa::kAvx) return ldlSolveAvx<K>(Lp, Li, Lnz, Lx, n, Y, first);
+      if (vectorIsa() >= VectorIsa::kAvx) return ldlSolveAvx<K>(Lp, Li, Lnz, Lx, n, Y, first);
 #endif
     ldlSolveBaseline<K>(Lp, Li, Lnz, Lx, n, Y, k, first);
   });
@@ -245,8 +376,11 @@ void addFactorTimesInterleaved(const Eigen::MatrixXd* A, const int* blocks, int 
   withWidth(k, [&](auto width) {
     constexpr int K = decltype(width)::value;
 #if IMGIV_HAVE_AVX_KERNELS
+    if constexpr (K % 4 == 0 && K >= 8)
+      if (vectorIsa() == VectorIsa::kAvx512)
+        return addFactorAvx512<K>(A, blocks, count, m, block_offset, block_dim, X, Y);
     if constexpr (K % 4 == 0 && K > 0)
-      if (vectorIsa() == VectorIsa::kAvx) return addFactorAvx<K>(A, blocks, count, m, block_offset, block_dim, X, Y);
+      if (vectorIsa() >= VectorIsa::kAvx) return addFactorAvx<K>(A, blocks, count, m, block_offset, block_dim, X, Y);
 #endif
     addFactorBaseline<K>(A, blocks, count, m, block_offset, block_dim, X, Y, k);
   });

@@ -2,7 +2,6 @@
 
 #include <atomic>
 #include <cstdlib>
-#include <cstring>
 #include <iostream>
 
 #include "interleaved_kernels.h"
@@ -13,7 +12,8 @@ namespace {
 
 VectorIsa detectVectorIsa() {
 #if IMGIV_HAVE_AVX_KERNELS
-  // __builtin_cpu_supports checks the OS's saving of the YMM state too (XGETBV).
+  // __builtin_cpu_supports checks the OS's saving of the YMM and ZMM state too (XGETBV).
+  if (__builtin_cpu_supports("avx512f")) return VectorIsa::kAvx512;
   if (__builtin_cpu_supports("avx")) return VectorIsa::kAvx;
 #endif
   return VectorIsa::kBaseline;
@@ -22,9 +22,10 @@ VectorIsa detectVectorIsa() {
 VectorIsa initialVectorIsa() {
   const VectorIsa supported = detectVectorIsa();
   const char* env = std::getenv("IMGIV_VECTOR_ISA");
-  if (!env || std::strcmp(env, "avx") == 0) return supported;
-  if (std::strcmp(env, "baseline") == 0) return VectorIsa::kBaseline;
-  std::cerr << "imgiv: IMGIV_VECTOR_ISA=\"" << env << "\" is neither \"baseline\" nor \"avx\"; using "
+  if (!env) return supported;
+  for (VectorIsa isa : {VectorIsa::kBaseline, VectorIsa::kAvx, VectorIsa::kAvx512})
+    if (toString(isa) == env) return static_cast<int>(isa) <= static_cast<int>(supported) ? isa : supported;
+  std::cerr << "imgiv: IMGIV_VECTOR_ISA=\"" << env << "\" is none of \"baseline\", \"avx\", \"avx512\"; using "
             << toString(supported) << "\n";
   return supported;
 }
@@ -56,6 +57,7 @@ std::string toString(VectorIsa isa) {
   switch (isa) {
     case VectorIsa::kBaseline: return "baseline";
     case VectorIsa::kAvx: return "avx";
+    case VectorIsa::kAvx512: return "avx512";
   }
   return "unknown";
 }

@@ -135,10 +135,10 @@ TEST_F(SelectedInverseRuns, LandmarksFirstTakeTheIndependentAndNestedRunsAndEqua
   EXPECT_EQ(expectPatternEqualsDense(chol, 0), chol.factorNonZeros());
 }
 
-// The runs' dense products (W = Σ_RR L_RJ) have an AVX version, chosen at run time; it and the
-// baseline round every product and sum alike, so the whole selected inverse has the same bits
-// under both (and equals dense). The runs here have 18-24 rows and 15 columns: full tiles and
-// both tails of either version.
+// The runs' dense products (W = Σ_RR L_RJ) have AVX and AVX-512 versions, chosen at run time;
+// they and the baseline round every product and sum alike, so the whole selected inverse has the
+// same bits under all (and equals dense). The runs here have 18-24 rows and 15 columns: full
+// tiles and the tails of every version (AVX-512: a panel of 16 rows, one of 8, then AVX's).
 TEST_F(SelectedInverseRuns, SelectedInverseHasTheSameBitsUnderEveryVectorIsa) {
   const VectorIsa supported = supportedVectorIsa();
   if (supported == VectorIsa::kBaseline) GTEST_SKIP() << "this CPU (or build) has only the baseline kernels";
@@ -159,12 +159,15 @@ TEST_F(SelectedInverseRuns, SelectedInverseHasTheSameBitsUnderEveryVectorIsa) {
     };
     const std::vector<double> base = entries(VectorIsa::kBaseline);
     EXPECT_EQ(expectPatternEqualsDense(chol, 0), chol.factorNonZeros());
-    const std::vector<double> avx = entries(VectorIsa::kAvx);
-    EXPECT_GT(chol.selectedInverseStats().nested_columns + chol.selectedInverseStats().independent_columns, 0);
-    ASSERT_EQ(avx.size(), base.size());
-    std::size_t differing = 0;
-    for (std::size_t e = 0; e < base.size(); ++e) differing += avx[e] != base[e];
-    EXPECT_EQ(differing, 0u) << (first ? "landmarks first" : "default ordering");
+    for (VectorIsa isa : {VectorIsa::kAvx, VectorIsa::kAvx512}) {
+      if (isa > supported) continue;
+      const std::vector<double> vec = entries(isa);
+      EXPECT_GT(chol.selectedInverseStats().nested_columns + chol.selectedInverseStats().independent_columns, 0);
+      ASSERT_EQ(vec.size(), base.size());
+      std::size_t differing = 0;
+      for (std::size_t e = 0; e < base.size(); ++e) differing += vec[e] != base[e];
+      EXPECT_EQ(differing, 0u) << (first ? "landmarks first, " : "default ordering, ") << toString(isa);
+    }
   }
   setVectorIsa(supported);
 }
@@ -271,7 +274,7 @@ TEST_F(SelectedInverseRuns, FactorRowFormsFollowTheValuesAndTheSystem) {
 }
 
 // selectedInverseFactorGram: A_F Σ_FF A_Fᵀ of every factor (1, 2 and 5 rows; 2 to 4 blocks)
-// against dense, its diagonal equal to the row forms, and the same bits under both vector ISAs.
+// against dense, its diagonal equal to the row forms, and the same bits under every vector ISA.
 TEST_F(SelectedInverseRuns, FactorGramEqualsDenseAndHasTheSameBitsUnderEveryVectorIsa) {
   const VectorIsa supported = supportedVectorIsa();
   CholmodFactorization chol;
@@ -297,9 +300,8 @@ TEST_F(SelectedInverseRuns, FactorGramEqualsDenseAndHasTheSameBitsUnderEveryVect
     std::vector<double> h(m);
     chol.selectedInverseRowForms(blocks.data(), static_cast<int>(blocks.size()), A.data(), m, h.data());
     for (int r = 0; r < m; ++r) EXPECT_NEAR(base(r, r), h[r], 1e-12 * std::max(h[r], 1e-3)) << "factor " << i;
-    if (supported == VectorIsa::kAvx) {
-      EXPECT_TRUE(gram(VectorIsa::kAvx) == base) << "factor " << i;
-    }
+    for (VectorIsa isa : {VectorIsa::kAvx, VectorIsa::kAvx512})
+      if (isa <= supported) EXPECT_TRUE(gram(isa) == base) << "factor " << i << ", " << toString(isa);
   }
   setVectorIsa(supported);
 }

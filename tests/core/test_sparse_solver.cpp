@@ -1,7 +1,9 @@
 // The sparse back end against dense linear algebra on random problems of VIO shape:
 // solution, covariance blocks (selected inversion and solves), leverages, hat rows, and the
 // reuse of the symbolic analysis.
+#include <iostream>
 #include <random>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -121,18 +123,18 @@ TEST_F(VioShapedProblem, InterleavedSolveOfManyRightHandSidesEqualsDense) {
   }
 }
 
-// The AVX kernels (chosen at run time) against the baseline ones: bit for bit, since both round
-// every product and every sum alike (no FMA), for the solve and for A X, at every width.
+// The AVX and AVX-512 kernels (chosen at run time) against the baseline ones: bit for bit, since
+// all round every product and every sum alike (no FMA), for the solve and for A X, at every width.
 TEST_F(VioShapedProblem, VectorKernelsGiveTheBaselineBitForBit) {
   const VectorIsa supported = supportedVectorIsa();
   EXPECT_EQ(setVectorIsa(VectorIsa::kBaseline), VectorIsa::kBaseline);
   EXPECT_EQ(vectorIsa(), VectorIsa::kBaseline);
   EXPECT_EQ(toString(VectorIsa::kBaseline), "baseline");
   EXPECT_EQ(toString(VectorIsa::kAvx), "avx");
-  if (supported == VectorIsa::kBaseline) {
-    EXPECT_EQ(setVectorIsa(VectorIsa::kAvx), VectorIsa::kBaseline);  // capped at what the CPU has
-    GTEST_SKIP() << "this CPU (or build) has no AVX kernels: only the baseline ones ran";
-  }
+  EXPECT_EQ(toString(VectorIsa::kAvx512), "avx512");
+  EXPECT_EQ(setVectorIsa(VectorIsa::kAvx512), supported);  // capped at what the CPU has
+  if (supported == VectorIsa::kBaseline) GTEST_SKIP() << "this CPU (or build) has no AVX kernels: only the baseline ones ran";
+  if (supported == VectorIsa::kAvx) std::cout << "this CPU has no AVX-512: the AVX kernels only\n";
   CholmodFactorization chol;
   chol.analyze(*system_);
   chol.factorize(*system_);
@@ -163,18 +165,23 @@ TEST_F(VioShapedProblem, VectorKernelsGiveTheBaselineBitForBit) {
             f, r.X.data(), k, r.Y.data() + static_cast<std::size_t>(system_->factorRowOffset(f)) * k);
       return r;
     };
-    const Run base = run(VectorIsa::kBaseline), avx = run(VectorIsa::kAvx);
+    const Run base = run(VectorIsa::kBaseline);
     // The reference is right (dense algebra) ...
     const Eigen::MatrixXd X_dense = Sigma_ * Bt.transpose();
     EXPECT_LT(relativeError(base.X.transpose(), X_dense), 1e-9) << "k = " << k;
     EXPECT_LT(relativeError(base.Y.transpose(), A_ * X_dense), 1e-9) << "k = " << k;
-    // ... and the AVX kernels give it exactly.
-    EXPECT_TRUE(avx.X == base.X) << "k = " << k << ": max |Δx| " << (avx.X - base.X).cwiseAbs().maxCoeff();
-    EXPECT_TRUE(avx.Y == base.Y) << "k = " << k << ": max |Δy| " << (avx.Y - base.Y).cwiseAbs().maxCoeff();
-    for (int i = 0; i < n; ++i)
-      if (chol.eliminationPosition(i) >= n / 3) {
-        EXPECT_TRUE(avx.X_partial.col(i) == base.X_partial.col(i)) << "k = " << k << ", unknown " << i;
-      }
+    // ... and the vector kernels give it exactly.
+    for (VectorIsa isa : {VectorIsa::kAvx, VectorIsa::kAvx512}) {
+      if (isa > supported) continue;
+      const Run vec = run(isa);
+      const std::string what = "k = " + std::to_string(k) + ", " + toString(isa);
+      EXPECT_TRUE(vec.X == base.X) << what << ": max |Δx| " << (vec.X - base.X).cwiseAbs().maxCoeff();
+      EXPECT_TRUE(vec.Y == base.Y) << what << ": max |Δy| " << (vec.Y - base.Y).cwiseAbs().maxCoeff();
+      for (int i = 0; i < n; ++i)
+        if (chol.eliminationPosition(i) >= n / 3) {
+          EXPECT_TRUE(vec.X_partial.col(i) == base.X_partial.col(i)) << what << ", unknown " << i;
+        }
+    }
   }
   setVectorIsa(supported);
 }
