@@ -60,6 +60,32 @@ cholmod_sparse wrapUpper(int n, const std::vector<int>& col_ptr, const std::vect
   return A;
 }
 
+// U = L_JJ⁻¹ for the unit lower n × n block of L on columns [j0, j0 + n) whose column c holds
+// L_JJ(c.., c) from its diagonal on (Lx[Lp[j0 + c] + (u − c)] = L_JJ(u, c)): row by row,
+// U_i = e_i − Σ_{l<i} L_il U_l (row l is zero right of its diagonal), into U row-major and
+// Ut = U column-major (n × n each). Lrow: n × n scratch for L_JJ's strict lower part row-major,
+// so that row i's L_il are contiguous.
+void unitLowerInverse(const int* Lp, const double* Lx, int j0, int n, double* U, double* Ut, double* Lrow) {
+  const std::size_t ns = static_cast<std::size_t>(n);
+  for (int c = 0; c < n; ++c) {
+    const double* col = Lx + Lp[j0 + c];
+    for (int i = c + 1; i < n; ++i) Lrow[static_cast<std::size_t>(i) * ns + static_cast<std::size_t>(c)] = col[i - c];
+  }
+  std::fill(U, U + ns * ns, 0.0);
+  for (int i = 0; i < n; ++i) {
+    double* __restrict ui = U + static_cast<std::size_t>(i) * ns;
+    const double* li = Lrow + static_cast<std::size_t>(i) * ns;
+    ui[i] = 1.0;
+    for (int l = 0; l < i; ++l) {
+      const double lil = li[l];
+      const double* __restrict ul = U + static_cast<std::size_t>(l) * ns;
+      for (int c = 0; c <= l; ++c) ui[c] -= lil * ul[c];
+    }
+  }
+  for (std::size_t i = 0; i < ns; ++i)
+    for (std::size_t c = 0; c < ns; ++c) Ut[c * ns + i] = U[i * ns + c];
+}
+
 }  // namespace
 
 CholmodFactorization::CholmodFactorization(double pivot_tolerance)
@@ -305,9 +331,7 @@ void CholmodFactorization::solveInterleavedInPlace(double* X, int k, int first_p
 void CholmodFactorization::computeSelectedInverse(int first_position) {
   if (!factorized_) throw std::logic_error("CholmodFactorization: not factorized");
   const cholmod_factor* L = cholmod_->L;
-  const int* Lp = static_cast<const int*>(L->p);
   const int* Lnz = static_cast<const int*>(L->nz);
-  const double* Lx = static_cast<const double*>(L->x);
   // Every entry of the columns from first_position on is written below; the others are never
   // read (selectedInverse() refuses them).
   selected_.resize(L->nzmax);
@@ -315,35 +339,20 @@ void CholmodFactorization::computeSelectedInverse(int first_position) {
   if (!block_rows_ready_) buildBlockRows();
 
   // The trailing columns whose part of L is dense form a dense Schur complement
-  // S_T = L_TT D_T L_TTᵀ = C Cᵀ with C = L_TT D_T^½, and Σ_TT = S_T⁻¹ = Wᵀ W with W = C⁻¹: a
-  // blocked triangular solve on the identity and a symmetric rank-k product. Eigen's, compiled
-  // into this library, not LAPACK's dpotri: its rounding (and, with ATLAS, ~1 MB of scratch
-  // allocated per call) would depend on the BLAS the system's alternatives select.
+  // S_T = L_TT D_T L_TTᵀ, and Σ_TT = S_T⁻¹ = Uᵀ D_T⁻¹ U with U = L_TT⁻¹ (unit lower): a
+  // triangular inversion, then the product in panels of columns through denseProduct (the
+  // selected inverse's runs use the same kernel). Written here rather than with Eigen's
+  // triangular solve and rank update, which on a block of ~50 spent more on packing than on
+  // arithmetic (~30 µs of the reference window's ~100), or LAPACK's dpotri, whose rounding
+  // (and, with ATLAS, ~1 MB of scratch allocated per call) would depend on the BLAS the
+  // system's alternatives select.
   int t = n_;
   while (t > 0 && Lnz[t - 1] == n_ - t + 1) --t;
   const int nT = n_ - t;
   int j = n_ - 1;
   selected_stats_ = {};
   if (nT >= 16 && first_position <= t) {
-    const std::size_t nT2 = static_cast<std::size_t>(nT) * nT;
-    dense_.resize(nT2);  // only its lower triangle is read before C.setZero() below
-    dense_inverse_.resize(nT2);
-    Eigen::Map<Eigen::MatrixXd> C(dense_.data(), nT, nT), W(dense_inverse_.data(), nT, nT);
-    for (int c = 0; c < nT; ++c) {
-      const int p0 = Lp[t + c];
-      const double sqrt_d = std::sqrt(Lx[p0]);
-      C(c, c) = sqrt_d;
-      for (int i = c + 1; i < nT; ++i) C(i, c) = Lx[p0 + (i - c)] * sqrt_d;
-    }
-    W.setIdentity();
-    C.triangularView<Eigen::Lower>().solveInPlace(W);
-    C.setZero();
-    C.selfadjointView<Eigen::Lower>().rankUpdate(W.transpose());  // lower triangle of Wᵀ W
-    for (int c = 0; c < nT; ++c) {
-      const int p0 = Lp[t + c];
-      const double* col = dense_.data() + static_cast<std::size_t>(c) * nT;
-      for (int i = c; i < nT; ++i) selected_[p0 + (i - c)] = col[i];
-    }
+    denseTrailingInverse(t, nT);
     j = t - 1;
     selected_stats_.dense_columns = nT;
   }
@@ -395,6 +404,46 @@ void CholmodFactorization::computeSelectedInverse(int first_position) {
   }
   selected_inverse_ready_ = true;
   selected_from_ = first_position;
+}
+
+void CholmodFactorization::denseTrailingInverse(int t, int nT) {
+  const cholmod_factor* L = cholmod_->L;
+  const int* Lp = static_cast<const int*>(L->p);
+  const double* Lx = static_cast<const double*>(L->x);
+  // Panels J of kPanel columns from the last: each a nested run whose rows R below it are the
+  // rest of the block (every column of the block holds every row below it), with Σ_RR read in
+  // place from Σ_TT, kept whole (both triangles, column-major) as the panels fill it.
+  constexpr int kPanel = 16;
+  const std::size_t ns = static_cast<std::size_t>(nT);
+  dense_sigma_.resize(ns * ns);
+  double* S = dense_sigma_.data();
+  for (int j1 = nT; j1 > 0; j1 -= kPanel) {
+    const int j0 = std::max(0, j1 - kPanel), nJ = j1 - j0, nR = nT - j1;
+    const std::size_t nJs = static_cast<std::size_t>(nJ), nRs = static_cast<std::size_t>(nR);
+    lrj_.resize(nRs * nJs);
+    for (int c = 0; c < nJ; ++c)  // rows j1.. of column j0 + c of L_TT
+      std::memcpy(lrj_.data() + static_cast<std::size_t>(c) * nRs, Lx + Lp[t + j0 + c] + (j1 - j0 - c), sizeof(double) * nRs);
+    srj_.resize(nRs * nJs);
+    const std::size_t rr = static_cast<std::size_t>(j1) * ns + static_cast<std::size_t>(j1);
+    detail::denseProduct(S + rr, nT, lrj_.data(), nR, srj_.data(), nR, nR, nR, nJ);  // W = Σ_RR L_RJ
+    run_sigma_rj_.resize(nRs * nJs);
+    run_sigma_jj_.resize(nJs * nJs);
+    nestedRunInverse(t + j0, nJ, nR, srj_.data(), lrj_.data(), run_sigma_rj_.data(), run_sigma_jj_.data());
+    for (std::size_t c = 0; c < nJs; ++c) {
+      double* sc = S + (static_cast<std::size_t>(j0) + c) * ns;
+      for (std::size_t u = 0; u < nJs; ++u) sc[static_cast<std::size_t>(j0) + u] = run_sigma_jj_[c * nJs + u];
+      for (std::size_t r = 0; r < nRs; ++r) {
+        const double v = run_sigma_rj_[c * nRs + r];
+        sc[static_cast<std::size_t>(j1) + r] = v;                                      // Σ_RJ
+        S[(static_cast<std::size_t>(j1) + r) * ns + static_cast<std::size_t>(j0) + c] = v;  // Σ_JR
+      }
+    }
+  }
+  for (int c = 0; c < nT; ++c) {
+    const int p0 = Lp[t + c];
+    const double* col = S + static_cast<std::size_t>(c) * ns;
+    for (int i = c; i < nT; ++i) selected_[static_cast<std::size_t>(p0 + (i - c))] = col[i];
+  }
 }
 
 void CholmodFactorization::selectedInverseScalarColumn(int j) {
@@ -533,35 +582,50 @@ void CholmodFactorization::runStep(const InverseStep& step) {
     }
     return;
   }
-  ljj_.assign(static_cast<std::size_t>(nJ) * nJ, 0.0);
-  jj_.assign(static_cast<std::size_t>(nJ) * nJ, 0.0);
-  Eigen::Map<Eigen::MatrixXd> Ljj(ljj_.data(), nJ, nJ), M(jj_.data(), nJ, nJ);
+  const std::size_t nJs = static_cast<std::size_t>(nJ);
+  run_sigma_rj_.resize(nRs * nJs);
+  run_sigma_jj_.resize(nJs * nJs);
+  nestedRunInverse(j0, nJ, nR, srj_.data(), lrj_.data(), run_sigma_rj_.data(), run_sigma_jj_.data());
   for (int c = 0; c < nJ; ++c) {
     const int p0 = Lp[j0 + c];
-    Ljj(c, c) = 1.0;
-    for (int u = c + 1; u < nJ; ++u) Ljj(u, c) = Lx[p0 + (u - c)];
+    const double* sjj = run_sigma_jj_.data() + static_cast<std::size_t>(c) * nJs;
+    for (int u = c; u < nJ; ++u) selected_[p0 + (u - c)] = sjj[u];
+    const double* src = run_sigma_rj_.data() + static_cast<std::size_t>(c) * nRs;
+    for (int r = 0; r < nR; ++r) selected_[p0 + (nJ - c) + r] = src[r];
   }
-  // Σ_RJ = −W L_JJ⁻¹.
-  Ljj.triangularView<Eigen::UnitLower>().solveInPlace<Eigen::OnTheRight>(Srj);
-  Srj = -Srj;
-  // Σ_JJ = L_JJ⁻ᵀ (D⁻¹ L_JJ⁻¹ − L_RJᵀ Σ_RJ).
-  M.setIdentity();
-  Ljj.triangularView<Eigen::UnitLower>().solveInPlace(M);
-  for (int c = 0; c < nJ; ++c) M.row(c) /= Lx[Lp[j0 + c]];
-  // M −= L_RJᵀ Σ_RJ, by the small product on L_RJᵀ laid out as rows.
-  const std::size_t nJs = static_cast<std::size_t>(nJ);
+}
+
+void CholmodFactorization::nestedRunInverse(int j0, int nJ, int nR, const double* W, const double* lrj, double* srj,
+                                            double* sjj) {
+  // With U = L_JJ⁻¹ (unit lower; column c of the run holds L_JJ(c.., c) from its diagonal on):
+  //   Σ_RJ = −W U,   Σ_JJ = Uᵀ M with M = D⁻¹ U − L_RJᵀ Σ_RJ,
+  // as small dense products (the terms with U's zeros above its diagonal add exact zeros).
+  const cholmod_factor* L = cholmod_->L;
+  const int* Lp = static_cast<const int*>(L->p);
+  const double* Lx = static_cast<const double*>(L->x);
+  const std::size_t nJs = static_cast<std::size_t>(nJ), nRs = static_cast<std::size_t>(nR);
+  run_u_.resize(nJs * nJs);
+  run_ut_.resize(nJs * nJs);
+  run_scratch_.resize(nJs * nJs);
+  unitLowerInverse(Lp, Lx, j0, nJ, run_u_.data(), run_ut_.data(), run_scratch_.data());
+  detail::denseProduct(W, nR, run_ut_.data(), nJ, srj, nR, nR, nJ, nJ);
+  for (std::size_t q = 0; q < nRs * nJs; ++q) srj[q] = -srj[q];
+  // L_RJᵀ Σ_RJ, by the small product on L_RJᵀ laid out as rows.
   lrt_.resize(nJs * nRs);
   for (std::size_t c = 0; c < nJs; ++c)
-    for (std::size_t r = 0; r < nRs; ++r) lrt_[r * nJs + c] = lrj_[c * nRs + r];
+    for (std::size_t r = 0; r < nRs; ++r) lrt_[r * nJs + c] = lrj[c * nRs + r];
   jj_product_.resize(nJs * nJs);
-  detail::denseProduct(lrt_.data(), nJ, srj_.data(), nR, jj_product_.data(), nJ, nJ, nR, nJ);
-  M -= Eigen::Map<const Eigen::MatrixXd>(jj_product_.data(), nJ, nJ);
-  Ljj.transpose().triangularView<Eigen::UnitUpper>().solveInPlace(M);
-  for (int c = 0; c < nJ; ++c) {
-    const int p0 = Lp[j0 + c];
-    for (int u = c; u < nJ; ++u) selected_[p0 + (u - c)] = 0.5 * (M(u, c) + M(c, u));
-    for (int r = 0; r < nR; ++r) selected_[p0 + (nJ - c) + r] = Srj(r, c);
-  }
+  detail::denseProduct(lrt_.data(), nJ, srj, nR, jj_product_.data(), nJ, nJ, nR, nJ);
+  run_m_.resize(nJs * nJs);
+  double* M = run_m_.data();
+  for (std::size_t c = 0; c < nJs; ++c)
+    for (std::size_t u = 0; u < nJs; ++u)
+      M[c * nJs + u] = run_ut_[c * nJs + u] / Lx[Lp[j0 + static_cast<int>(u)]] - jj_product_[c * nJs + u];
+  // Σ_JJ = Uᵀ M (A(i, k) = U_ki: the row-major U read column-major), then symmetrized.
+  jj_.resize(nJs * nJs);
+  detail::denseProduct(run_u_.data(), nJ, M, nJ, jj_.data(), nJ, nJ, nJ, nJ);
+  for (std::size_t c = 0; c < nJs; ++c)
+    for (std::size_t u = c; u < nJs; ++u) sjj[c * nJs + u] = sjj[u * nJs + c] = 0.5 * (jj_[c * nJs + u] + jj_[u * nJs + c]);
 }
 
 long CholmodFactorization::find(int i, int j) const {

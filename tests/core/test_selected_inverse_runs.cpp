@@ -300,8 +300,11 @@ TEST_F(SelectedInverseRuns, FactorGramEqualsDenseAndHasTheSameBitsUnderEveryVect
     std::vector<double> h(m);
     chol.selectedInverseRowForms(blocks.data(), static_cast<int>(blocks.size()), A.data(), m, h.data());
     for (int r = 0; r < m; ++r) EXPECT_NEAR(base(r, r), h[r], 1e-12 * std::max(h[r], 1e-3)) << "factor " << i;
-    for (VectorIsa isa : {VectorIsa::kAvx, VectorIsa::kAvx512})
-      if (isa <= supported) EXPECT_TRUE(gram(isa) == base) << "factor " << i << ", " << toString(isa);
+    for (VectorIsa isa : {VectorIsa::kAvx, VectorIsa::kAvx512}) {
+      if (isa <= supported) {
+        EXPECT_TRUE(gram(isa) == base) << "factor " << i << ", " << toString(isa);
+      }
+    }
   }
   setVectorIsa(supported);
 }
@@ -417,4 +420,83 @@ TEST(SelectedInverseRowForms, AFactorOfManyBlocksAsAMarginalizationPriorEqualsDe
   Marginals marginals(system, chol);
   const Eigen::VectorXd h = marginals.leverages();
   EXPECT_LT((h - h_dense).norm(), 1e-10 * h_dense.norm());
+}
+
+// The dense trailing block (every column holding every row below it) is inverted in panels of
+// 16 columns from the last, each a nested run whose rows below are the rest of the block. Blocks
+// of 16, 17, 31, 32, 33 and 50 columns (one panel, a panel and one column, ...), after scalar
+// landmarks that the block's variables all see: against dense, and the same bits under every
+// vector ISA.
+TEST(SelectedInverseDenseBlock, PanelsOfEverySizeEqualDenseAndHaveTheSameBitsUnderEveryVectorIsa) {
+  const VectorIsa supported = supportedVectorIsa();
+  for (int dense : {16, 17, 31, 32, 33, 50}) {
+    std::mt19937 rng(static_cast<unsigned>(dense));
+    std::normal_distribution<double> normal;
+    auto random = [&](int r, int c) {
+      Eigen::MatrixXd M(r, c);
+      for (int i = 0; i < r; ++i)
+        for (int j = 0; j < c; ++j) M(i, j) = normal(rng);
+      return M;
+    };
+    FactorGraph graph;
+    Values values;
+    OrderingConstraints landmarks_first;
+    std::vector<Key> states;
+    for (int s = 0; s < dense; ++s) {
+      states.push_back(Symbol('x', s));
+      insertZeroVector(values, states.back(), 1);
+      landmarks_first.groups[states.back()] = 1;
+    }
+    // One factor on every state (a dense block), of more rows than states.
+    std::vector<Eigen::MatrixXd> blocks;
+    for (int s = 0; s < dense; ++s) {
+      blocks.push_back(random(dense + 3, 1));
+      blocks.back()(s, 0) += 3.0;  // well conditioned
+    }
+    graph.emplace<LinearFactor>(states, blocks, random(dense + 3, 1).col(0), NoiseModel::Isotropic(dense + 3, 1.0),
+                                SensorBlock::kPrior, 0);
+    for (int l = 0; l < 12; ++l) {
+      const Key lk = Symbol('l', l);
+      insertZeroVector(values, lk, 1);
+      landmarks_first.groups[lk] = 0;
+      for (int s = l % 3; s < dense; s += 5)
+        graph.emplace<LinearFactor>(std::vector<Key>{lk, states[static_cast<std::size_t>(s)]},
+                                    std::vector<Eigen::MatrixXd>{random(2, 1), random(2, 1)}, random(2, 1).col(0),
+                                    NoiseModel::Isotropic(2, 1.0), SensorBlock::kVision, l);
+    }
+    SparseLinearSystem system(graph, values);
+    system.linearize(values);
+    const Eigen::MatrixXd A = system.denseJacobian();
+    const Eigen::MatrixXd Sigma = (A.transpose() * A).inverse();
+    CholmodFactorization chol;
+    chol.analyze(system, landmarks_first);
+    chol.factorize(system);
+    auto entries = [&](VectorIsa isa) {
+      EXPECT_EQ(setVectorIsa(isa), isa);
+      chol.computeSelectedInverse();
+      std::vector<double> out;
+      const int n = system.dimension();
+      for (int j = 0; j < n; ++j)
+        for (int i = j; i < n; ++i)
+          if (chol.inPattern(i, j)) out.push_back(chol.selectedInverse(i, j));
+      return out;
+    };
+    const std::vector<double> base = entries(VectorIsa::kBaseline);
+    EXPECT_EQ(chol.selectedInverseStats().dense_columns, dense) << dense << " dense columns";
+    const int n = system.dimension();
+    int checked = 0;
+    for (int j = 0; j < n; ++j)
+      for (int i = j; i < n; ++i)
+        if (chol.inPattern(i, j)) {
+          EXPECT_NEAR(chol.selectedInverse(i, j), Sigma(i, j), 1e-10 * std::sqrt(Sigma(i, i) * Sigma(j, j)))
+              << "(" << i << ", " << j << "), " << dense << " dense columns";
+          ++checked;
+        }
+    EXPECT_EQ(checked, chol.factorNonZeros());
+    for (VectorIsa isa : {VectorIsa::kAvx, VectorIsa::kAvx512}) {
+      if (isa > supported) continue;
+      EXPECT_TRUE(entries(isa) == base) << dense << " dense columns, " << toString(isa);
+    }
+  }
+  setVectorIsa(supported);
 }

@@ -170,8 +170,9 @@ class CholmodFactorization {
   std::vector<double> selected_;            // Σ on the pattern of L
   mutable std::vector<double> work_;        // permuted right-hand side
   mutable std::vector<double> panel_;       // permuted interleaved right-hand sides
-  std::vector<double> dense_;               // the dense trailing block of the inverse
-  std::vector<double> dense_inverse_;       // C⁻¹ of that block (see computeSelectedInverse)
+  // A nested run's U = L_JJ⁻¹ row-major and column-major, scratch, Σ_RJ, Σ_JJ, M; the dense
+  // trailing block's Σ_TT.
+  std::vector<double> run_u_, run_ut_, run_scratch_, run_sigma_rj_, run_sigma_jj_, run_m_, dense_sigma_;
   // Natural block partition of the analyzed system, and for each block pair (r, c) with r
   // eliminated after c, the index in the first column of c where r's rows start.
   std::vector<int> block_offset_, block_dim_, column_block_;
@@ -179,6 +180,11 @@ class CholmodFactorization {
   mutable std::vector<int> block_pair_table_;  // nb × nb start indices, when nb is small
   mutable bool block_rows_ready_ = false;
   void buildBlockRows() const;
+  // Σ on the dense trailing columns [t, t + nT) of L (every entry of their lower part present).
+  void denseTrailingInverse(int t, int nT);
+  // Σ_RJ (nR × nJ) and Σ_JJ (nJ × nJ, both triangles) of the nested run of columns
+  // [j0, j0 + nJ) with nR rows R below it, from W = Σ_RR L_RJ and L_RJ (nR × nJ each).
+  void nestedRunInverse(int j0, int nJ, int nR, const double* W, const double* lrj, double* srj, double* sjj);
   int blockPairStart(int col_block, int row_block) const {
     if (!block_pair_table_.empty())
       return block_pair_table_[static_cast<std::size_t>(col_block) * block_dim_.size() + row_block];
@@ -218,7 +224,7 @@ class CholmodFactorization {
     int index, block, position;
   };
   std::vector<Segment> segments_;
-  std::vector<double> srr_, lcol_, w_, lrj_, srj_, ljj_, jj_, lrt_, jj_product_;
+  std::vector<double> srr_, lcol_, w_, lrj_, srj_, jj_, lrt_, jj_product_;
   mutable std::vector<double> form_work_;  // scratch of selectedInverseRowForms
   mutable std::vector<int> form_order_, form_position_, form_dims_, form_start_;
   mutable std::vector<const double*> form_A_;
