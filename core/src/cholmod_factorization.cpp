@@ -727,41 +727,51 @@ void CholmodFactorization::selectedInverseJointBlock(const int* blocks, int coun
 
 namespace {
 
-// q_r += a_rᵀ Σ_ff a_r over the m rows of [A_1 … A_k] (A_a m × d_a, column-major), Σ_ff
+// The terms of block a (its columns t) of rowForms below, added to q_out.
+template <int M>
+void rowFormsOfBlock(const double* sel, const int* Lp, const int* position, const int* dims, const int* start,
+                     const double* const* A, int count, int m, int a, double* q_out, double* work) {
+  using Vec = Eigen::Matrix<double, (M > 0 ? M : Eigen::Dynamic), 1>;
+  using Column = Eigen::Map<const Vec>;  // column u of a block: its m rows
+  Eigen::Map<Vec> v(work, m), q(q_out, m);
+  const int da = dims[a];
+  const double* Aa = A[a];
+  for (int t = 0; t < da; ++t) {
+    const double* col = sel + Lp[position[a] + t] - t;  // col[u] = Σ(a_u, a_t), u ≥ t
+    const Column at(Aa + static_cast<std::size_t>(t) * m, m);
+    v.noalias() = (0.5 * col[t]) * at;
+    for (int u = t + 1; u < da; ++u) v.noalias() += col[u] * Column(Aa + static_cast<std::size_t>(u) * m, m);
+    for (int b = a + 1; b < count; ++b) {
+      const double* cb = col + start[b * count + a];  // cb[u] = Σ(b_u, a_t)
+      const double* Ab = A[b];
+      auto add = [&](int u) { v.noalias() += cb[u] * Column(Ab + static_cast<std::size_t>(u) * m, m); };
+      switch (dims[b]) {  // the block sizes of vision and GNSS factors, unrolled (same order)
+        case 1: add(0); break;
+        case 3: add(0), add(1), add(2); break;
+        default:
+          for (int u = 0; u < dims[b]; ++u) add(u);
+      }
+    }
+    q.noalias() += 2.0 * at.cwiseProduct(v);
+  }
+}
+
+// q_r = a_rᵀ Σ_ff a_r over the m rows of [A_1 … A_k] (A_a m × d_a, column-major), Σ_ff
 // read in place, with the blocks in elimination order (position[0] < position[1] < …): then
 // Σ(b_u, a_t) for b after a lies in column t of a, start[b] − t entries below its first row, and
 //   q_r = Σ_c a_rc (Σ_cc a_rc + 2 Σ_{k after c} Σ_kc a_rk)
 // runs column c of Σ_ff by column, each read once and contiguously, for the m rows at once
-// (M > 0 fixes m at compile time and keeps the running sums in registers).
+// (M > 0 fixes m at compile time and keeps the running sums on the stack: q_out is only
+// stored at the end; it was never read, which after scalar stores would stall on store
+// forwarding).
 template <int M>
 void rowForms(const double* sel, const int* Lp, const int* position, const int* dims, const int* start,
               const double* const* A, int count, int m, double* q_out, double* work) {
-  using Vec = Eigen::Matrix<double, (M > 0 ? M : Eigen::Dynamic), 1>;
-  using Column = Eigen::Map<const Vec>;  // column u of a block: its m rows
-  double fixed[M > 0 ? M : 1];
-  Eigen::Map<Vec> v(M > 0 ? fixed : work, m), q(q_out, m);
-  for (int a = 0; a < count; ++a) {
-    const int da = dims[a];
-    const double* Aa = A[a];
-    for (int t = 0; t < da; ++t) {
-      const double* col = sel + Lp[position[a] + t] - t;  // col[u] = Σ(a_u, a_t), u ≥ t
-      const Column at(Aa + static_cast<std::size_t>(t) * m, m);
-      v.noalias() = (0.5 * col[t]) * at;
-      for (int u = t + 1; u < da; ++u) v.noalias() += col[u] * Column(Aa + static_cast<std::size_t>(u) * m, m);
-      for (int b = a + 1; b < count; ++b) {
-        const double* cb = col + start[b * count + a];  // cb[u] = Σ(b_u, a_t)
-        const double* Ab = A[b];
-        auto add = [&](int u) { v.noalias() += cb[u] * Column(Ab + static_cast<std::size_t>(u) * m, m); };
-        switch (dims[b]) {  // the block sizes of vision and GNSS factors, unrolled (same order)
-          case 1: add(0); break;
-          case 3: add(0), add(1), add(2); break;
-          default:
-            for (int u = 0; u < dims[b]; ++u) add(u);
-        }
-      }
-      q.noalias() += 2.0 * at.cwiseProduct(v);
-    }
-  }
+  double fixed[M > 0 ? M : 1], sums[M > 0 ? M : 1] = {};
+  double* q = M > 0 ? sums : q_out;
+  if constexpr (M == 0) std::fill(q_out, q_out + m, 0.0);
+  for (int a = 0; a < count; ++a) rowFormsOfBlock<M>(sel, Lp, position, dims, start, A, count, m, a, q, M > 0 ? fixed : work);
+  if constexpr (M > 0) std::copy(sums, sums + M, q_out);
 }
 
 }  // namespace
@@ -791,13 +801,74 @@ void CholmodFactorization::sortFormBlocks(const int* blocks, int count, int* ord
 
 namespace {
 
+// rowForms for factors of M = 1 or 2 rows (pseudoranges, vision: most of the rows) with the
+// block dimensions fixed at compile time (1, 3 and 4; others through rowForms): for block a, the
+// sums v_t of its DA columns are kept together while the later blocks are added, DA × DB
+// products per block pair with no loop of unknown length. Each v_t receives the same terms in
+// the same order as in rowForms, and q the same a_t ∘ v_t in the same order: the same bits.
+template <int M>
+using RowVec = Eigen::Matrix<double, M, 1>;
+
+template <int M, int DA, int DB>
+inline void addLaterBlock(RowVec<M> (&v)[DA], const double* const (&col)[DA], int start, const double* Ab) {
+  for (int t = 0; t < DA; ++t) {
+    const double* cb = col[t] + start;  // cb[u] = Σ(b_u, a_t)
+    for (int u = 0; u < DB; ++u) v[t].noalias() += cb[u] * Eigen::Map<const RowVec<M>>(Ab + u * M);
+  }
+}
+
+template <int M, int DA>
+inline void blockRowForms(const double* sel, const int* Lp, const int* position, const int* dims, const int* start,
+                          const double* const* A, int count, int a, RowVec<M>& q) {
+  using Column = Eigen::Map<const RowVec<M>>;
+  const double* Aa = A[a];
+  const double* col[DA];
+  RowVec<M> v[DA];
+  for (int t = 0; t < DA; ++t) {
+    col[t] = sel + Lp[position[a] + t] - t;  // col[t][u] = Σ(a_u, a_t), u ≥ t
+    v[t].noalias() = (0.5 * col[t][t]) * Column(Aa + t * M);
+    for (int u = t + 1; u < DA; ++u) v[t].noalias() += col[t][u] * Column(Aa + u * M);
+  }
+  for (int b = a + 1; b < count; ++b) {
+    const int sb = start[b * count + a];
+    switch (dims[b]) {
+      case 1: addLaterBlock<M, DA, 1>(v, col, sb, A[b]); break;
+      case 3: addLaterBlock<M, DA, 3>(v, col, sb, A[b]); break;
+      case 4: addLaterBlock<M, DA, 4>(v, col, sb, A[b]); break;
+      default:
+        for (int t = 0; t < DA; ++t) {
+          const double* cb = col[t] + sb;
+          for (int u = 0; u < dims[b]; ++u) v[t].noalias() += cb[u] * Column(A[b] + u * M);
+        }
+    }
+  }
+  for (int t = 0; t < DA; ++t) q.noalias() += 2.0 * Column(Aa + t * M).cwiseProduct(v[t]);
+}
+
+template <int M>
+void fewRowForms(const double* sel, const int* Lp, const int* position, const int* dims, const int* start,
+                 const double* const* A, int count, double* q_out) {
+  RowVec<M> q = RowVec<M>::Zero();
+  for (int a = 0; a < count; ++a) {
+    switch (dims[a]) {
+      case 1: blockRowForms<M, 1>(sel, Lp, position, dims, start, A, count, a, q); break;
+      case 3: blockRowForms<M, 3>(sel, Lp, position, dims, start, A, count, a, q); break;
+      case 4: blockRowForms<M, 4>(sel, Lp, position, dims, start, A, count, a, q); break;
+      default: {  // the generic loop for this block (rowForms' body for one a)
+        double one[M];
+        rowFormsOfBlock<M>(sel, Lp, position, dims, start, A, count, M, a, q.data(), one);
+      }
+    }
+  }
+  for (int r = 0; r < M; ++r) q_out[r] = q[r];
+}
+
 // q = (a_rᵀ Σ_ff a_r)_r for the m rows, the blocks sorted (see rowForms).
 void sortedRowForms(const double* sel, const int* Lp, const int* position, const int* dims, const int* start,
                     const double* const* sorted_A, int count, int m, double* q, std::vector<double>& work) {
-  std::fill(q, q + m, 0.0);
   switch (m) {
-    case 1: rowForms<1>(sel, Lp, position, dims, start, sorted_A, count, m, q, nullptr); break;
-    case 2: rowForms<2>(sel, Lp, position, dims, start, sorted_A, count, m, q, nullptr); break;
+    case 1: fewRowForms<1>(sel, Lp, position, dims, start, sorted_A, count, q); break;
+    case 2: fewRowForms<2>(sel, Lp, position, dims, start, sorted_A, count, q); break;
     case 15: rowForms<15>(sel, Lp, position, dims, start, sorted_A, count, m, q, nullptr); break;  // IMU
     default:
       work.resize(static_cast<std::size_t>(m));
