@@ -96,6 +96,16 @@ FusedAnalysis::FusedAnalysis(const Marginals& marginals, const Eigen::MatrixXd& 
     for (int c = 0; c < sys.blockDim(b); ++c)
       block_first_position_[static_cast<std::size_t>(b)] =
           std::min(block_first_position_[static_cast<std::size_t>(b)], chol.eliminationPosition(sys.blockOffset(b) + c));
+  factor_rows_.assign(sys.factorHandles().size(), 0);
+  factor_first_position_.assign(sys.factorHandles().size(), sys.dimension());
+  for (int i = 0; i < static_cast<int>(sys.factorHandles().size()); ++i) {
+    const LinearizedFactor& lin = sys.linearizedFactor(i);
+    if (!lin.valid) continue;
+    factor_rows_[static_cast<std::size_t>(i)] = static_cast<int>(lin.b.size());
+    for (int b : sys.factorBlocks(i))
+      factor_first_position_[static_cast<std::size_t>(i)] =
+          std::min(factor_first_position_[static_cast<std::size_t>(i)], block_first_position_[static_cast<std::size_t>(b)]);
+  }
   g_first_position_ = sys.dimension();
   for (int c = 0; c < sys.dimension(); ++c)
     if (!G.col(c).isZero()) {
@@ -169,15 +179,15 @@ FusedAnalysis::TestSet FusedAnalysis::testSet(const std::vector<std::vector<int>
   // first elimination position of the blocks they read.
   const SparseLinearSystem& sys = system();
   ts.first_position = g_first_position_;
-  const int nf = static_cast<int>(sys.factorHandles().size());
+  const int nf = static_cast<int>(factor_rows_.size());
   for (int fi = 0; fi < nf; ++fi) {
-    const LinearizedFactor& lin = sys.linearizedFactor(fi);
-    if (!lin.valid) continue;  // its rows are zero in A
-    const int r0 = sys.factorRowOffset(fi), r1 = r0 + static_cast<int>(lin.b.size());
-    if (std::none_of(ts.mask.begin() + r0, ts.mask.begin() + r1, [](std::uint8_t bits) { return bits != 0; })) continue;
+    const int rows = factor_rows_[static_cast<std::size_t>(fi)];
+    if (rows == 0) continue;  // invalid: its rows are zero in A
+    const int r0 = sys.factorRowOffset(fi);
+    if (std::none_of(ts.mask.begin() + r0, ts.mask.begin() + r0 + rows, [](std::uint8_t bits) { return bits != 0; }))
+      continue;
     ts.factors.push_back(fi);
-    for (int b : sys.factorBlocks(fi))
-      ts.first_position = std::min(ts.first_position, block_first_position_[static_cast<std::size_t>(b)]);
+    ts.first_position = std::min(ts.first_position, factor_first_position_[static_cast<std::size_t>(fi)]);
   }
   return ts;
 }
@@ -274,7 +284,7 @@ void FusedAnalysis::effectsInto(const FaultDirection* faults, std::size_t count,
     auto next = corrections.begin();
     for (int fi : ts.factors) {
       while (next != corrections.end() && next->factor < fi) ++next;
-      const int mf = static_cast<int>(sys.linearizedFactor(fi).b.size());
+      const int mf = factor_rows_[static_cast<std::size_t>(fi)];
       Y.assign(static_cast<std::size_t>(mf) * ks, 0.0);
       sys.addFactorJacobianTimesInterleaved(fi, Xt.data(), k, Y.data());  // the factor's rows of A X
       // S̃u = u − A x on the fault rows of this factor.
@@ -350,7 +360,7 @@ std::vector<double> FusedAnalysis::withinFactorNoncentrality(const std::vector<i
   for (std::size_t j = 0; j < rows.size(); ++j) {
     out[j] = r_[rows[j]] * r_[rows[j]];
     const int fi = row_factor_[static_cast<std::size_t>(rows[j])];
-    if (fi >= 0 && is_test[rows[j]] && sys.linearizedFactor(fi).b.size() >= 3) by_factor.emplace_back(fi, j);
+    if (fi >= 0 && is_test[rows[j]] && factor_rows_[static_cast<std::size_t>(fi)] >= 3) by_factor.emplace_back(fi, j);
   }
   std::sort(by_factor.begin(), by_factor.end());
   std::vector<double> gram;
@@ -483,7 +493,7 @@ std::vector<double> FusedAnalysis::sameIdNoncentrality(const std::vector<int>& r
     own.clear();
     const int f = row_factor_[static_cast<std::size_t>(m)];
     if (f < 0) continue;
-    for (int r = 0; r < static_cast<int>(sys.linearizedFactor(f).b.size()); ++r)
+    for (int r = 0; r < factor_rows_[static_cast<std::size_t>(f)]; ++r)
       if (is_test[static_cast<std::size_t>(sys.factorRowOffset(f) + r)]) own.push_back(sys.factorRowOffset(f) + r);
     out[j] = sameIdNoncentralityOf(m, own, scratch);
   }
@@ -569,7 +579,7 @@ Eigen::Vector3d FusedAnalysis::maxRowSlope(const std::vector<int>& rows, const s
     const int f = row_factor_[static_cast<std::size_t>(m)];
     if (info.id < 0 || f < 0) return false;
     // Factors of ≥ 3 rows have withinFactorNoncentrality, and their id is theirs (IMU intervals).
-    if (system().linearizedFactor(f).b.size() >= 3) return false;
+    if (factor_rows_[static_cast<std::size_t>(f)] >= 3) return false;
     if (!have_groups) {
       groups = idGroups(is_test);
       have_groups = true;

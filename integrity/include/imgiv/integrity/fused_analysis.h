@@ -176,6 +176,8 @@ class FusedAnalysis {
   std::vector<int> row_factor_;  // factor index of each row (−1: a row of an invalid factor)
   std::vector<long> factor_work_;  // rows × columns of each factor's Jacobian (0: invalid)
   std::vector<int> block_first_position_;  // per block, the first elimination position of its columns
+  // Per factor: its rows (0: invalid) and the first elimination position of the blocks it reads.
+  std::vector<int> factor_rows_, factor_first_position_;
   int g_first_position_ = 0;     // the first elimination position of a column G reads
   std::vector<int> g_columns_;   // the columns G reads (not all zero)
 };
