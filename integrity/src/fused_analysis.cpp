@@ -69,42 +69,47 @@ FusedAnalysis::FusedAnalysis(const Marginals& marginals, const Eigen::MatrixXd& 
   // One interleaved solve and one pass over A for four right-hand sides: X = H⁻¹ [Gᵀ Aᵀb]
   // (Aᵀb the gradient the linearization already accumulated) and Y = A X, whence
   //   P = G H⁻¹ Gᵀ,  K = (A H⁻¹ Gᵀ)ᵀ,  e = S̃ b = b − A H⁻¹ Aᵀ b.
-  // Each column gets exactly the arithmetic of its own solve and product.
-  Eigen::MatrixXd B(sys.dimension(), 4);
-  B.leftCols(3) = G.transpose();
-  B.col(3) = sys.gradient();
-  const Eigen::MatrixXd X = marginals.solve(B);
-  const Eigen::MatrixXd Y = sys.applyJacobianToColumns(X);
-  P_ = G * X.leftCols(3);
+  // Each column gets exactly the arithmetic of its own solve and product. Xt = Xᵀ and Yt = Yᵀ
+  // (4 × n, 4 × rows) are the interleaved layouts the solve and the products work in.
+  const int n = sys.dimension(), m = sys.rows();
+  Eigen::MatrixXd Xt(4, n);
+  Xt.topRows(3) = G;
+  Xt.row(3) = sys.gradient().transpose();
+  marginals.factorization().solveInterleavedInPlace(Xt.data(), 4);
+  Eigen::MatrixXd Yt = Eigen::MatrixXd::Zero(4, m);
+  for (int i = 0; i < static_cast<int>(sys.factorHandles().size()); ++i)
+    sys.addFactorJacobianTimesInterleaved(i, Xt.data(), 4, Yt.data() + static_cast<std::size_t>(sys.factorRowOffset(i)) * 4);
+  P_ = G * Xt.topRows(3).transpose();
   P_ = 0.5 * (P_ + P_.transpose()).eval();
-  K_ = Y.leftCols(3).transpose();
-  e_ = sys.whitenedErrors() - Y.col(3);
+  K_ = Yt.topRows(3);
+  e_ = sys.whitenedErrors() - Yt.row(3).transpose();
   h_ = marginals.leverages();
-  row_factor_.assign(static_cast<std::size_t>(sys.rows()), -1);
-  factor_work_.assign(sys.factorHandles().size(), 0);
-  for (int i = 0; i < static_cast<int>(sys.factorHandles().size()); ++i) {
-    const LinearizedFactor& lin = sys.linearizedFactor(i);
-    if (!lin.valid) continue;
-    int cols = 0;
-    for (int b : sys.factorBlocks(i)) cols += sys.blockDim(b);
-    factor_work_[static_cast<std::size_t>(i)] = static_cast<long>(lin.b.size()) * cols;
-    for (Eigen::Index j = 0; j < lin.b.size(); ++j) row_factor_[static_cast<std::size_t>(sys.factorRowOffset(i) + j)] = i;
-  }
   const CholmodFactorization& chol = marginals.factorization();
   block_first_position_.assign(static_cast<std::size_t>(sys.numBlocks()), sys.dimension());
   for (int b = 0; b < sys.numBlocks(); ++b)
     for (int c = 0; c < sys.blockDim(b); ++c)
       block_first_position_[static_cast<std::size_t>(b)] =
           std::min(block_first_position_[static_cast<std::size_t>(b)], chol.eliminationPosition(sys.blockOffset(b) + c));
-  factor_rows_.assign(sys.factorHandles().size(), 0);
-  factor_first_position_.assign(sys.factorHandles().size(), sys.dimension());
-  for (int i = 0; i < static_cast<int>(sys.factorHandles().size()); ++i) {
-    const LinearizedFactor& lin = sys.linearizedFactor(i);
+  // Per factor (one pass over them): the factor of each row, rows × columns, rows, and the
+  // first elimination position of its blocks.
+  const std::size_t nf = sys.factorHandles().size();
+  row_factor_.assign(static_cast<std::size_t>(sys.rows()), -1);
+  factor_work_.assign(nf, 0);
+  factor_rows_.assign(nf, 0);
+  factor_first_position_.assign(nf, sys.dimension());
+  for (std::size_t i = 0; i < nf; ++i) {
+    const LinearizedFactor& lin = sys.linearizedFactor(static_cast<int>(i));
     if (!lin.valid) continue;
-    factor_rows_[static_cast<std::size_t>(i)] = static_cast<int>(lin.b.size());
-    for (int b : sys.factorBlocks(i))
-      factor_first_position_[static_cast<std::size_t>(i)] =
-          std::min(factor_first_position_[static_cast<std::size_t>(i)], block_first_position_[static_cast<std::size_t>(b)]);
+    const int rows = static_cast<int>(lin.b.size()), r0 = sys.factorRowOffset(static_cast<int>(i));
+    int cols = 0, first = sys.dimension();
+    for (int b : sys.factorBlocks(static_cast<int>(i))) {
+      cols += sys.blockDim(b);
+      first = std::min(first, block_first_position_[static_cast<std::size_t>(b)]);
+    }
+    factor_work_[i] = static_cast<long>(rows) * cols;
+    factor_rows_[i] = rows;
+    factor_first_position_[i] = first;
+    std::fill(row_factor_.begin() + r0, row_factor_.begin() + r0 + rows, static_cast<int>(i));
   }
   g_first_position_ = sys.dimension();
   for (int c = 0; c < sys.dimension(); ++c)
