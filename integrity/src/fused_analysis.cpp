@@ -180,19 +180,16 @@ FusedAnalysis::TestSet FusedAnalysis::testSet(const std::vector<std::vector<int>
     }
   if (complement)
     for (std::uint8_t& bit : ts.mask) bit ^= 1u;
-  // The factors holding test rows, in order (rows are stored factor after factor), and the
-  // first elimination position of the blocks they read.
-  const SparseLinearSystem& sys = system();
+  // The factors holding test rows, in order (rows are stored factor after factor, so that a
+  // factor's rows are consecutive), and the first elimination position of the blocks they read.
   ts.first_position = g_first_position_;
-  const int nf = static_cast<int>(factor_rows_.size());
-  for (int fi = 0; fi < nf; ++fi) {
-    const int rows = factor_rows_[static_cast<std::size_t>(fi)];
-    if (rows == 0) continue;  // invalid: its rows are zero in A
-    const int r0 = sys.factorRowOffset(fi);
-    if (std::none_of(ts.mask.begin() + r0, ts.mask.begin() + r0 + rows, [](std::uint8_t bits) { return bits != 0; }))
-      continue;
+  int last = -1;
+  for (int r = 0; r < m; ++r) {
+    const int fi = row_factor_[static_cast<std::size_t>(r)];
+    if (fi < 0 || fi == last || !ts.mask[static_cast<std::size_t>(r)]) continue;  // fi < 0: a zero row of A
     ts.factors.push_back(fi);
     ts.first_position = std::min(ts.first_position, factor_first_position_[static_cast<std::size_t>(fi)]);
+    last = fi;
   }
   return ts;
 }
