@@ -30,17 +30,20 @@ struct RunsProblem {
   std::vector<Key> landmarks, states;
 };
 
+// An r × c matrix of normal entries drawn row by row.
+Eigen::MatrixXd randomMatrix(std::mt19937& rng, std::normal_distribution<double>& normal, int r, int c) {
+  Eigen::MatrixXd M(r, c);
+  for (int i = 0; i < r; ++i)
+    for (int j = 0; j < c; ++j) M(i, j) = normal(rng);
+  return M;
+}
+
 // reversed_landmark_keys: the landmark factors take their keys in the reverse order (with their
 // Jacobian blocks): the same H and rows, from factors whose blocks come in another order.
 RunsProblem makeRunsProblem(unsigned seed, bool reversed_landmark_keys = false) {
   std::mt19937 rng(seed);
   std::normal_distribution<double> normal(0.0, 1.0);
-  auto random = [&](int r, int c) {
-    Eigen::MatrixXd M(r, c);
-    for (int i = 0; i < r; ++i)
-      for (int j = 0; j < c; ++j) M(i, j) = normal(rng);
-    return M;
-  };
+  auto random = [&](int r, int c) { return randomMatrix(rng, normal, r, c); };
   RunsProblem p;
   const int frames = 8;
   auto P = [](int s) { return Symbol('p', s); };
@@ -432,12 +435,7 @@ TEST(SelectedInverseDenseBlock, PanelsOfEverySizeEqualDenseAndHaveTheSameBitsUnd
   for (int dense : {16, 17, 31, 32, 33, 50}) {
     std::mt19937 rng(static_cast<unsigned>(dense));
     std::normal_distribution<double> normal;
-    auto random = [&](int r, int c) {
-      Eigen::MatrixXd M(r, c);
-      for (int i = 0; i < r; ++i)
-        for (int j = 0; j < c; ++j) M(i, j) = normal(rng);
-      return M;
-    };
+    auto random = [&](int r, int c) { return randomMatrix(rng, normal, r, c); };
     FactorGraph graph;
     Values values;
     OrderingConstraints landmarks_first;
