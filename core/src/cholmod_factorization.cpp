@@ -343,7 +343,7 @@ void CholmodFactorization::computeSelectedInverse(int first_position) {
   // triangular inversion, then the product in panels of columns through denseProduct (the
   // selected inverse's runs use the same kernel). Written here rather than with Eigen's
   // triangular solve and rank update, which on a block of ~50 spent more on packing than on
-  // arithmetic (~30 µs of the reference window's ~100), or LAPACK's dpotri, whose rounding
+  // arithmetic (17 µs for the reference window's 47 columns; now 6), or LAPACK's dpotri, whose rounding
   // (and, with ATLAS, ~1 MB of scratch allocated per call) would depend on the BLAS the
   // system's alternatives select.
   int t = n_;
@@ -571,7 +571,7 @@ void CholmodFactorization::runStep(const InverseStep& step) {
   Eigen::Map<Eigen::MatrixXd> Lrj(lrj_.data(), nR, nJ), Srj(srj_.data(), nR, nJ);
   for (int c = 0; c < nJ; ++c) std::memcpy(lrj_.data() + static_cast<std::size_t>(c) * nRs, Lx + r_begin(c), sizeof(double) * nRs);
   // W = Σ_RR L_RJ: a small dense product, faster by hand than by Eigen's packing (and the same
-  // bits under both vector ISAs).
+  // bits under every vector ISA).
   detail::denseProduct(srr_.data(), nR, lrj_.data(), nR, srj_.data(), nR, nR, nR, nJ);
   if (independent) {
     for (int c = 0; c < nJ; ++c) {
@@ -761,9 +761,8 @@ void rowFormsOfBlock(const double* sel, const int* Lp, const int* position, cons
 // Σ(b_u, a_t) for b after a lies in column t of a, start[b] − t entries below its first row, and
 //   q_r = Σ_c a_rc (Σ_cc a_rc + 2 Σ_{k after c} Σ_kc a_rk)
 // runs column c of Σ_ff by column, each read once and contiguously, for the m rows at once
-// (M > 0 fixes m at compile time and keeps the running sums on the stack: q_out is only
-// stored at the end; it was never read, which after scalar stores would stall on store
-// forwarding).
+// (M > 0 fixes m at compile time and keeps the running sums local: q_out is written once at
+// the end, not zeroed and read back, which stalled on store forwarding).
 template <int M>
 void rowForms(const double* sel, const int* Lp, const int* position, const int* dims, const int* start,
               const double* const* A, int count, int m, double* q_out, double* work) {
