@@ -421,11 +421,15 @@ void CholmodFactorization::denseTrailingInverse(int t, int nT) {
     const int j0 = std::max(0, j1 - kPanel), nJ = j1 - j0, nR = nT - j1;
     const std::size_t nJs = static_cast<std::size_t>(nJ), nRs = static_cast<std::size_t>(nR);
     lrj_.resize(nRs * nJs);
-    for (int c = 0; c < nJ; ++c)  // rows j1.. of column j0 + c of L_TT
-      std::memcpy(lrj_.data() + static_cast<std::size_t>(c) * nRs, Lx + Lp[t + j0 + c] + (j1 - j0 - c), sizeof(double) * nRs);
+    for (int c = 0; c < nJ; ++c) {  // rows j1.. of column j0 + c of L_TT (none for the last panel)
+      const double* src = Lx + Lp[t + j0 + c] + (j1 - j0 - c);
+      std::copy(src, src + nRs, lrj_.data() + static_cast<std::size_t>(c) * nRs);
+    }
     srj_.resize(nRs * nJs);
-    const std::size_t rr = static_cast<std::size_t>(j1) * ns + static_cast<std::size_t>(j1);
-    detail::denseProduct(S + rr, nT, lrj_.data(), nR, srj_.data(), nR, nR, nR, nJ);  // W = Σ_RR L_RJ
+    if (nR > 0) {  // W = Σ_RR L_RJ
+      const std::size_t rr = static_cast<std::size_t>(j1) * ns + static_cast<std::size_t>(j1);
+      detail::denseProduct(S + rr, nT, lrj_.data(), nR, srj_.data(), nR, nR, nR, nJ);
+    }
     run_sigma_rj_.resize(nRs * nJs);
     run_sigma_jj_.resize(nJs * nJs);
     nestedRunInverse(t + j0, nJ, nR, srj_.data(), lrj_.data(), run_sigma_rj_.data(), run_sigma_jj_.data());
