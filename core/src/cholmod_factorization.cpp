@@ -531,19 +531,33 @@ bool CholmodFactorization::planRun(int j0, int nJ, bool independent, int* nR_out
   }
   // Σ_RR, both triangles, from the columns already computed (a block's columns share their
   // structure below it, so column t of a block starts another block's rows t entries before its
-  // first column does).
+  // first column does). Down each column of Σ_RR block after block, one copy for the blocks
+  // whose rows follow each other in the column of Σ too: most blocks have 3 rows, and a copy
+  // per block pair made the copies plan larger than Σ (8694 of 2.9 entries on the reference
+  // window) and the loop over them most of the gather.
+  const std::size_t first_copy = copies.size();
   for (std::size_t s1 = 0; s1 < segments_.size(); ++s1) {
     const Segment& c = segments_[s1];
     const int dc = block_dim_[c.block];
-    for (std::size_t s2 = s1; s2 < segments_.size(); ++s2) {
-      const Segment& r = segments_[s2];
-      const int dr = block_dim_[r.block];
-      const int start = (s1 == s2) ? 0 : blockPairStart(c.block, r.block);
-      if (start < 0) return false;
-      for (int tc = 0; tc < dc; ++tc) {
-        const int tr0 = (s1 == s2) ? tc : 0, ic = c.index + tc;
-        copies.push_back({Lp[c.position + tc] + (start - tc) + tr0, ic * nR + r.index + tr0, (r.index + tr0) * nR + ic,
-                          dr - tr0});
+    for (std::size_t s2 = s1; s2 < segments_.size(); ++s2)  // every pair first: a missing one goes scalar
+      if (s2 != s1 && blockPairStart(c.block, segments_[s2].block) < 0) return false;
+    for (int tc = 0; tc < dc; ++tc) {
+      const int ic = c.index + tc;
+      for (std::size_t s2 = s1; s2 < segments_.size(); ++s2) {
+        const Segment& r = segments_[s2];
+        const int start = (s1 == s2) ? 0 : blockPairStart(c.block, r.block);
+        const int tr0 = (s1 == s2) ? tc : 0;
+        const GatherCopy g{Lp[c.position + tc] + (start - tc) + tr0, ic * nR + r.index + tr0, (r.index + tr0) * nR + ic,
+                           block_dim_[r.block] - tr0};
+        if (copies.size() > first_copy) {
+          GatherCopy& last = copies.back();
+          if (last.src + last.length == g.src && last.dst_col + last.length == g.dst_col &&
+              last.dst_row + last.length * nR == g.dst_row) {
+            last.length += g.length;
+            continue;
+          }
+        }
+        copies.push_back(g);
       }
     }
   }
