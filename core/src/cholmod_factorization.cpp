@@ -882,7 +882,7 @@ void fewRowForms(const double* sel, const int* Lp, const int* position, const in
 
 // q = (a_rᵀ Σ_ff a_r)_r for the m rows, the blocks sorted (see rowForms).
 void sortedRowForms(const double* sel, const int* Lp, const int* position, const int* dims, const int* start,
-                    const double* const* sorted_A, int count, int m, double* q, std::vector<double>& work) {
+                    const double* const* sorted_A, int count, int m, double* q, CacheAlignedVector<double>& work) {
   switch (m) {
     case 1: fewRowForms<1>(sel, Lp, position, dims, start, sorted_A, count, q); break;
     case 2: fewRowForms<2>(sel, Lp, position, dims, start, sorted_A, count, q); break;

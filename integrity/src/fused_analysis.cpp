@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "imgiv/core/cache_aligned.h"
+
 namespace imgiv::integrity {
 
 namespace {
@@ -72,11 +74,12 @@ FusedAnalysis::FusedAnalysis(const Marginals& marginals, const Eigen::MatrixXd& 
   // Each column gets exactly the arithmetic of its own solve and product. Xt = Xᵀ and Yt = Yᵀ
   // (4 × n, 4 × rows) are the interleaved layouts the solve and the products work in.
   const int n = sys.dimension(), m = sys.rows();
-  Eigen::MatrixXd Xt(4, n);
+  // On cache lines (cache_aligned.h), as every buffer the interleaved kernels stream through.
+  CacheAlignedVector<double> xt(static_cast<std::size_t>(n) * 4), yt(static_cast<std::size_t>(m) * 4, 0.0);
+  Eigen::Map<Eigen::MatrixXd> Xt(xt.data(), 4, n), Yt(yt.data(), 4, m);
   Xt.topRows(3) = G;
   Xt.row(3) = sys.gradient().transpose();
   marginals.factorization().solveInterleavedInPlace(Xt.data(), 4);
-  Eigen::MatrixXd Yt = Eigen::MatrixXd::Zero(4, m);
   for (int i = 0; i < static_cast<int>(sys.factorHandles().size()); ++i)
     sys.addFactorJacobianTimesInterleaved(i, Xt.data(), 4, Yt.data() + static_cast<std::size_t>(sys.factorRowOffset(i)) * 4);
   P_ = G * Xt.topRows(3).transpose();
@@ -238,14 +241,14 @@ void FusedAnalysis::effectsInto(const FaultDirection* faults, std::size_t count,
     double value;
   };
   std::vector<Correction> corrections;
-  Eigen::MatrixXd Xt;
-  std::vector<double> Y, D;  // a factor's A X (k per row), Σ of squares (k per test)
+  CacheAlignedVector<double> xt, Y, D;  // X (k × n), a factor's A X (k per row), Σ of squares (k per test)
   Eigen::VectorXd u;  // fault values on rows of invalid factors (allocated when there are any)
   for (std::size_t c0 = 0; c0 < count; c0 += kChunk) {
     const int faults_in_chunk = static_cast<int>(std::min(kChunk, count - c0));
     const int k = paddedWidth(faults_in_chunk);  // faults_in_chunk ≤ j < k: zero padding
     const std::size_t ks = static_cast<std::size_t>(k);
-    Xt.setZero(k, n);
+    xt.assign(ks * static_cast<std::size_t>(n), 0.0);
+    Eigen::Map<Eigen::MatrixXd> Xt(xt.data(), k, n);
     corrections.clear();
     for (int j = 0; j < faults_in_chunk; ++j) {
       const FaultDirection& f = faults[c0 + static_cast<std::size_t>(j)];

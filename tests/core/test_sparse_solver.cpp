@@ -1,7 +1,9 @@
 // The sparse back end against dense linear algebra on random problems of VIO shape:
 // solution, covariance blocks (selected inversion and solves), leverages, hat rows, and the
 // reuse of the symbolic analysis.
+#include <cstdint>
 #include <iostream>
+#include <memory>
 #include <random>
 #include <string>
 
@@ -10,6 +12,7 @@
 #include <Eigen/Dense>
 
 #include "core_test_problems.h"
+#include "imgiv/core/cache_aligned.h"
 #include "imgiv/core/cholmod_factorization.h"
 #include "imgiv/core/marginals.h"
 #include "imgiv/core/sparse_linear_system.h"
@@ -334,5 +337,19 @@ TEST(RankDeficiency, NamesTheUnconstrainedVariables) {
     ASSERT_EQ(e.keys().size(), 1u);
     EXPECT_EQ(e.keys()[0], Symbol('x', 1));
     EXPECT_NE(std::string(e.what()).find("x1"), std::string::npos) << e.what();
+  }
+}
+
+TEST(CacheAlignedVector, StorageStartsOnACacheLineWhateverTheHeapHoldsBefore) {
+  // Odd-sized allocations in between shift where malloc's next block starts (16-byte aligned).
+  std::vector<std::unique_ptr<char[]>> clutter;
+  std::vector<CacheAlignedVector<double>> buffers;
+  for (std::size_t n = 1; n <= 600; n += 37) {
+    clutter.emplace_back(new char[n * 3 + 8]);
+    buffers.emplace_back(n, 1.0);
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(buffers.back().data()) % 64, 0u) << n << " doubles";
+    buffers.back().resize(3 * n + 5);  // regrowing keeps the alignment and the contents
+    EXPECT_EQ(reinterpret_cast<std::uintptr_t>(buffers.back().data()) % 64, 0u) << 3 * n + 5 << " doubles";
+    EXPECT_EQ(buffers.back()[n - 1], 1.0);
   }
 }

@@ -25,6 +25,7 @@
 
 #include <Eigen/Core>
 
+#include "imgiv/core/cache_aligned.h"
 #include "imgiv/core/key.h"
 #include "imgiv/core/ordering_constraints.h"
 #include "imgiv/core/sparse_linear_system.h"
@@ -167,12 +168,13 @@ class CholmodFactorization {
   // of each entry of the system's upper triangle.
   std::vector<int> permuted_col_ptr_, permuted_row_idx_, permuted_pos_;
   std::vector<double> permuted_values_;
-  std::vector<double> selected_;            // Σ on the pattern of L
-  mutable std::vector<double> work_;        // permuted right-hand side
-  mutable std::vector<double> panel_;       // permuted interleaved right-hand sides
+  // The buffers the vector kernels stream through are on cache lines (cache_aligned.h).
+  CacheAlignedVector<double> selected_;       // Σ on the pattern of L
+  mutable std::vector<double> work_;          // permuted right-hand side
+  mutable CacheAlignedVector<double> panel_;  // permuted interleaved right-hand sides
   // A nested run's U = L_JJ⁻¹ row-major and column-major, scratch, Σ_RJ, Σ_JJ, M; the dense
   // trailing block's Σ_TT.
-  std::vector<double> run_u_, run_ut_, run_scratch_, run_sigma_rj_, run_sigma_jj_, run_m_, dense_sigma_;
+  CacheAlignedVector<double> run_u_, run_ut_, run_scratch_, run_sigma_rj_, run_sigma_jj_, run_m_, dense_sigma_;
   // Natural block partition of the analyzed system, and for each block pair (r, c) with r
   // eliminated after c, the index in the first column of c where r's rows start.
   std::vector<int> block_offset_, block_dim_, column_block_;
@@ -224,11 +226,11 @@ class CholmodFactorization {
     int index, block, position;
   };
   std::vector<Segment> segments_;
-  std::vector<double> srr_, lcol_, w_, lrj_, srj_, jj_, lrt_, jj_product_;
-  mutable std::vector<double> form_work_;  // scratch of selectedInverseRowForms
+  CacheAlignedVector<double> srr_, lcol_, w_, lrj_, srj_, jj_, lrt_, jj_product_;
+  mutable CacheAlignedVector<double> form_work_;  // scratch of selectedInverseRowForms
   mutable std::vector<int> form_order_, form_position_, form_dims_, form_start_;
   mutable std::vector<const double*> form_A_;
-  mutable std::vector<double> gram_sigma_, gram_a_, gram_at_, gram_t_;  // scratch of selectedInverseFactorGram
+  mutable CacheAlignedVector<double> gram_sigma_, gram_a_, gram_at_, gram_t_;  // scratch of selectedInverseFactorGram
   // What selectedInverseRowForms works out per call, for every factor of a system at once
   // (factorRowForms): factor i's blocks in elimination order (order: indices into its keys;
   // position, dims) at the factor's own range of factor_blocks, [factor_block_begin[i],
