@@ -539,13 +539,12 @@ bool CholmodFactorization::planRun(int j0, int nJ, bool independent, int* nR_out
   for (std::size_t s1 = 0; s1 < segments_.size(); ++s1) {
     const Segment& c = segments_[s1];
     const int dc = block_dim_[c.block];
-    for (std::size_t s2 = s1; s2 < segments_.size(); ++s2)  // every pair first: a missing one goes scalar
-      if (s2 != s1 && blockPairStart(c.block, segments_[s2].block) < 0) return false;
     for (int tc = 0; tc < dc; ++tc) {
       const int ic = c.index + tc;
       for (std::size_t s2 = s1; s2 < segments_.size(); ++s2) {
         const Segment& r = segments_[s2];
         const int start = (s1 == s2) ? 0 : blockPairStart(c.block, r.block);
+        if (start < 0) return false;  // the caller drops the copies appended so far
         const int tr0 = (s1 == s2) ? tc : 0;
         const GatherCopy g{Lp[c.position + tc] + (start - tc) + tr0, ic * nR + r.index + tr0, (r.index + tr0) * nR + ic,
                            block_dim_[r.block] - tr0};
