@@ -825,11 +825,14 @@ namespace {
 template <int M>
 using RowVec = Eigen::Matrix<double, M, 1>;
 
+// DB = 0: the later block's dimension db given at run time.
 template <int M, int DA, int DB>
-inline void addLaterBlock(RowVec<M> (&v)[DA], const double* const (&col)[DA], int start, const double* Ab) {
+inline void addLaterBlock(RowVec<M> (&v)[DA], const double* const (&col)[DA], int start, const double* Ab,
+                          int db = DB) {
+  const int nb = DB > 0 ? DB : db;
   for (int t = 0; t < DA; ++t) {
     const double* cb = col[t] + start;  // cb[u] = Σ(b_u, a_t)
-    for (int u = 0; u < DB; ++u) v[t].noalias() += cb[u] * Eigen::Map<const RowVec<M>>(Ab + u * M);
+    for (int u = 0; u < nb; ++u) v[t].noalias() += cb[u] * Eigen::Map<const RowVec<M>>(Ab + u * M);
   }
 }
 
@@ -851,11 +854,7 @@ inline void blockRowForms(const double* sel, const int* Lp, const int* position,
       case 1: addLaterBlock<M, DA, 1>(v, col, sb, A[b]); break;
       case 3: addLaterBlock<M, DA, 3>(v, col, sb, A[b]); break;
       case 4: addLaterBlock<M, DA, 4>(v, col, sb, A[b]); break;
-      default:
-        for (int t = 0; t < DA; ++t) {
-          const double* cb = col[t] + sb;
-          for (int u = 0; u < dims[b]; ++u) v[t].noalias() += cb[u] * Column(A[b] + u * M);
-        }
+      default: addLaterBlock<M, DA, 0>(v, col, sb, A[b], dims[b]);
     }
   }
   for (int t = 0; t < DA; ++t) q.noalias() += 2.0 * Column(Aa + t * M).cwiseProduct(v[t]);
