@@ -1,8 +1,11 @@
 find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+include(GNUInstallDirs)
 # A subcommand is one file commands/<name>_command.cpp; a command whose module is not built
 # (see IMGIV_MODULES) is left out, so that a subset of the modules still gives an imgiv program.
 set(_command_modules "spp=gnss" "simulate=sim" "track=vision" "run=estimator"
-                     "table=integrity" "montecarlo=integrity")
+                     "table=integrity" "montecarlo=integrity"
+                     "consistency=estimator")
 file(GLOB _command_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*_command.cpp)
 set(_commands "")
 foreach(src IN LISTS _command_sources)
@@ -23,7 +26,10 @@ foreach(src IN LISTS _command_sources)
 endforeach()
 add_executable(imgiv imgiv_main.cpp ${_commands})
 target_include_directories(imgiv PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(imgiv PRIVATE CLI11::CLI11)
+target_link_libraries(imgiv PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json)
+# Where the commands find the plotting scripts: beside the sources, or installed.
+target_compile_definitions(imgiv PRIVATE IMGIV_TOOLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+                                         IMGIV_SHARE_DIR="${CMAKE_INSTALL_FULL_DATADIR}/imgiv")
 # Link every module that exists; a command uses only the public headers of the modules.
 foreach(module core factors gnss vision imu sim estimator integrity)
   if(TARGET imgiv::${module})
@@ -32,3 +38,4 @@ foreach(module core factors gnss vision imu sim estimator integrity)
 endforeach()
 imgiv_warnings(imgiv)
 install(TARGETS imgiv RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(PROGRAMS plot_integrity.py plot_consistency.py DESTINATION ${CMAKE_INSTALL_DATADIR}/imgiv)
