@@ -165,3 +165,96 @@ TEST(InverseDepthFactor, RefusesPointsAtInfinityOrBehindACamera) {
   EXPECT_FALSE(f.evaluateError(x, e, &H));
   EXPECT_TRUE(f.whitenedError(x).size() == 0);
 }
+
+// The anchor bearing as a state (x_i, y_i, λ): the same residual as the held bearing when the
+// state holds the observed one, zero for a consistent scene, Jacobians against central
+// differences (the bearing's columns included), in both units.
+TEST(InverseDepthFactor, EstimatedAnchorBearing) {
+  std::mt19937 rng(21);
+  std::normal_distribution<double> N(0.0, 1.0);
+  for (int draw = 0; draw < 8; ++draw) {
+    const Scene s = makeScene(rng);
+    InverseDepthFactor::Options o;
+    o.fx = 458.0;
+    o.fy = 457.0;
+    o.units = draw % 2 ? InverseDepthFactor::Units::kPixels : InverseDepthFactor::Units::kUnitPlane;
+    const Pose3 T_bc(Rot3(s.R_bc), s.t_bc);
+    InverseDepthFactor::Options ob = o;
+    ob.anchor_bearing_state = true;
+    const InverseDepthFactor held(P(0), Q(0), P(1), Q(1), L(7), s.uv_i, s.uv_j, T_bc, o, 7);
+    const InverseDepthFactor estimated(P(0), Q(0), P(1), Q(1), L(8), s.uv_i, s.uv_j, T_bc, ob, 7);
+    Values x = sceneValues(s);
+    x.insert(L(8), Eigen::Vector3d(s.uv_i.x(), s.uv_i.y(), s.lambda));
+    Eigen::VectorXd e(2), e_held(2);
+    ASSERT_TRUE(estimated.evaluateError(x, e, nullptr));
+    EXPECT_LT(e.norm(), 1e-9);
+    Eigen::Vector3d d(0.1 * N(rng), 0.1 * N(rng), 0.1 * N(rng));
+    x.retractInPlace(P(1), d.data());
+    ASSERT_TRUE(estimated.evaluateError(x, e, nullptr));
+    ASSERT_TRUE(held.evaluateError(x, e_held, nullptr));
+    EXPECT_LT((e - e_held).norm(), 1e-12);
+    // Move the bearing off the observation: the residual follows a re-projection of the moved ray.
+    x.update(L(8), Eigen::Vector3d(s.uv_i.x() + 0.01, s.uv_i.y() - 0.02, s.lambda * 1.1));
+    EXPECT_CORRECT_FACTOR_JACOBIANS(estimated, x, 1e-6);
+    const InverseDepthFactor moved(P(0), Q(0), P(1), Q(1), L(7), Eigen::Vector2d(s.uv_i.x() + 0.01, s.uv_i.y() - 0.02),
+                                   s.uv_j, T_bc, o, 7);
+    x.update(L(7), Vec1(s.lambda * 1.1));
+    ASSERT_TRUE(estimated.evaluateError(x, e, nullptr));
+    ASSERT_TRUE(moved.evaluateError(x, e_held, nullptr));
+    EXPECT_LT((e - e_held).norm(), 1e-12);
+  }
+}
+
+// The anchor observation: e = (x_i, y_i) − ū_i with an observation's noise; its Jacobian.
+TEST(InverseDepthAnchorFactor, ResidualNoiseAndJacobian) {
+  InverseDepthFactor::Options o;
+  o.fx = 450.0;
+  o.fy = 440.0;
+  o.sigma_px = 1.2;
+  o.anchor_bearing_state = true;
+  const Eigen::Vector2d uv(0.11, -0.07);
+  const InverseDepthAnchorFactor f(L(3), uv, o, 3);
+  Values x;
+  x.insert(L(3), Eigen::Vector3d(0.115, -0.072, 0.2));
+  Eigen::VectorXd e(2);
+  ASSERT_TRUE(f.evaluateError(x, e, nullptr));
+  EXPECT_NEAR(e(0), 0.005, 1e-15);
+  EXPECT_NEAR(e(1), -0.002, 1e-15);
+  EXPECT_NEAR(f.noiseModel().sigmas()[0], 1.2 / 450.0, 1e-15);
+  EXPECT_EQ(f.block(), SensorBlock::kVision);
+  EXPECT_EQ(f.blockId(), 3);
+  EXPECT_CORRECT_FACTOR_JACOBIANS(f, x, 1e-6);
+  x.update(L(3), Eigen::Vector3d(0.1, 0.0, -0.1));
+  EXPECT_FALSE(f.evaluateError(x, e, nullptr));  // λ ≤ 0, as the landmark's other factors
+}
+
+// With the projection Jacobian J of the observation, the unit-plane residual whitened by
+// σ² (JᵀJ)⁻¹ equals the pixel residual J e whitened by σ, for a J with skew and distortion.
+TEST(InverseDepthFactor, PixelJacobianNoise) {
+  std::mt19937 rng(4);
+  const Scene s = makeScene(rng);
+  Values x = sceneValues(s);
+  Eigen::Vector3d d(0.01, -0.02, 0.015);
+  x.retractInPlace(Q(1), d.data());
+  InverseDepthFactor::Options o;
+  o.fx = 450.0;
+  o.fy = 440.0;
+  o.sigma_px = 0.8;
+  Eigen::Matrix2d J;
+  J << 300.0, 40.0, -25.0, 350.0;
+  o.pixel_jacobian = J;
+  const Pose3 T_bc(Rot3(s.R_bc), s.t_bc);
+  const InverseDepthFactor plane(P(0), Q(0), P(1), Q(1), L(7), s.uv_i, s.uv_j, T_bc, o, 1);
+  o.units = InverseDepthFactor::Units::kPixels;
+  const InverseDepthFactor pixels(P(0), Q(0), P(1), Q(1), L(7), s.uv_i, s.uv_j, T_bc, o, 1);
+  Eigen::VectorXd e1(2), e2(2);
+  ASSERT_TRUE(plane.evaluateError(x, e1, nullptr));
+  ASSERT_TRUE(pixels.evaluateError(x, e2, nullptr));
+  EXPECT_LT((J * e1 - e2).norm(), 1e-9);
+  // Whitened norms agree: |L⁻¹ e1|² = e1ᵀ (σ² J⁻¹J⁻ᵀ)⁻¹ e1 = |J e1|² / σ².
+  EXPECT_NEAR(plane.whitenedError(x).squaredNorm(), (J * e1).squaredNorm() / (0.8 * 0.8), 1e-9);
+  EXPECT_NEAR(pixels.whitenedError(x).squaredNorm(), (J * e1).squaredNorm() / (0.8 * 0.8), 1e-9);
+  EXPECT_CORRECT_FACTOR_JACOBIANS(pixels, x, 1e-6);
+  o.pixel_jacobian = Eigen::Matrix2d::Zero();
+  EXPECT_THROW(InverseDepthFactor::noiseFor(o), std::invalid_argument);
+}

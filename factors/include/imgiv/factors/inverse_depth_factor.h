@@ -13,6 +13,18 @@
 // (tangent [δθ; δt], right perturbation). evaluateError returns false (never NaN) when
 // λ ≤ 0 (point at infinity or behind c_i) or the point is not in front of c_j.
 // Rows belong to SensorBlock::kVision with the feature id as block id.
+//
+// The anchor bearing: held at the observed ū_i (L_l a Vector1 λ, VINS-Mono's choice), or
+// estimated (Options::anchor_bearing_state: L_l = (x_i, y_i, λ), a Vector3) with the anchor
+// observation as its own factor, InverseDepthAnchorFactor: e = (x_i, y_i) − ū_i. Held, the
+// anchor's pixel noise enters every residual of the landmark at once, a correlated error that
+// independent factors cannot state; estimated, every factor of the landmark, the anchor's
+// included, carries exactly one observation's independent noise.
+//
+// Noise: the pixel noise σ_px mapped to the unit plane through the camera's projection at the
+// observation, e_px = J_π e with J_π = ∂(u, v)/∂(x, y) (Options::pixel_jacobian; away from the
+// image centre a lens' distortion makes it differ from diag(f_x, f_y)): covariance
+// σ_px² (J_πᵀ J_π)⁻¹ on the unit plane, or σ_px in pixels.
 #include <memory>
 #include <optional>
 
@@ -31,6 +43,11 @@ class InverseDepthFactor : public Factor {
     double fy = 1.0;
     double sigma_px = 1.0;  // pixel noise σ
     double min_depth_m = 1e-3;  // P_cj,z below this (in metres) is "not in front of c_j"
+    /// ∂(u, v)/∂(x, y) of the camera model at this observation (x, y on the unit plane);
+    /// not set: diag(f_x, f_y).
+    std::optional<Eigen::Matrix2d> pixel_jacobian;
+    /// The landmark key holds (x_i, y_i, λ) (Vector3): the anchor bearing is estimated.
+    bool anchor_bearing_state = false;
   };
 
   /// Fixed extrinsic T_bc.
@@ -48,6 +65,8 @@ class InverseDepthFactor : public Factor {
                      std::vector<Eigen::MatrixXd>* H) const override;
 
   bool estimatesExtrinsic() const { return !T_bc_fixed_.has_value(); }
+  /// The whitening of the observation's residual (unit plane or pixels, as Options says).
+  static NoiseModel::shared_ptr noiseFor(const Options& options);
   const Eigen::Vector2d& uvAnchor() const { return uv_i_; }
   const Eigen::Vector2d& uvObserved() const { return uv_j_; }
 
@@ -55,6 +74,22 @@ class InverseDepthFactor : public Factor {
   Eigen::Vector2d uv_i_, uv_j_;
   std::optional<Pose3> T_bc_fixed_;
   Options opt_;
+};
+
+/// The anchor observation of a landmark whose bearing is estimated (Options::anchor_bearing_state):
+/// e = (x_i, y_i) − ū_i for L_l = (x_i, y_i, λ), with the noise of an observation
+/// (InverseDepthFactor::noiseFor). Rows: SensorBlock::kVision, the feature id.
+class InverseDepthAnchorFactor : public Factor {
+ public:
+  InverseDepthAnchorFactor(Key landmark, const Eigen::Vector2d& uv_i, const InverseDepthFactor::Options& options,
+                           std::int64_t feature_id, RobustLoss::shared_ptr loss = nullptr);
+  bool evaluateError(const Values& values, Eigen::Ref<Eigen::VectorXd> error,
+                     std::vector<Eigen::MatrixXd>* H) const override;
+  const Eigen::Vector2d& uvAnchor() const { return uv_i_; }
+
+ private:
+  Eigen::Vector2d uv_i_;
+  Eigen::Matrix2d to_units_;  // the unit plane to the residual's units (I, or J_π in pixels)
 };
 
 }  // namespace imgiv::factors
