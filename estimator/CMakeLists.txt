@@ -11,6 +11,7 @@ imgiv_add_module(NAME estimator
     src/estimator_input.cpp
     src/excluded_factor.cpp
     src/correlated_error_factors.cpp
+    src/gnss_error_states.cpp
     src/integrity_evaluation.cpp
   DEPENDS imgiv::core imgiv::factors imgiv::gnss imgiv::vision imgiv::integrity
   PRIVATE_DEPENDS yaml-cpp)

@@ -1,5 +1,7 @@
 #include "imgiv/estimator/correlated_error_factors.h"
 
+#include <cmath>
+
 #include "imgiv/factors/satellite_measurement.h"
 
 namespace imgiv::estimator {
@@ -7,23 +9,26 @@ namespace imgiv::estimator {
 namespace {
 using Vector1 = Eigen::Matrix<double, 1, 1>;
 
-std::vector<Key> withKeys(std::vector<Key> keys, Key a, Key b) {
-  keys.push_back(a);
-  keys.push_back(b);
+std::vector<Key> withKeys(std::vector<Key> keys, const std::vector<CorrelatedPseudorangeFactor::ErrorTerm>& terms) {
+  for (const auto& t : terms) keys.push_back(t.key);
   return keys;
 }
 }  // namespace
 
 CorrelatedPseudorangeFactor::CorrelatedPseudorangeFactor(std::shared_ptr<const factors::PseudorangeFactor> pseudorange,
-                                                         Key multipath, Key atmosphere, double scale_multipath_m,
-                                                         double scale_atmosphere_m)
-    : Factor(withKeys(pseudorange->keys(), multipath, atmosphere),
+                                                         std::vector<ErrorTerm> terms)
+    : Factor(withKeys(pseudorange->keys(), terms),
              NoiseModel::Isotropic(1, pseudorange->noiseModel().sigmas()(0)), SensorBlock::kGnss,
              pseudorange->blockId()),
       pr_(std::move(pseudorange)),
       n_pr_keys_(pr_->keys().size()),
-      scale_multipath_m_(scale_multipath_m),
-      scale_atmosphere_m_(scale_atmosphere_m) {}
+      terms_(std::move(terms)) {}
+
+double CorrelatedPseudorangeFactor::correlatedSigma() const {
+  double v = 0.0;
+  for (const ErrorTerm& t : terms_) v += t.scale_m * t.scale_m;
+  return std::sqrt(v);
+}
 
 bool CorrelatedPseudorangeFactor::evaluateError(const Values& values, Eigen::Ref<Eigen::VectorXd> error,
                                                 std::vector<Eigen::MatrixXd>* H) const {
@@ -35,14 +40,12 @@ bool CorrelatedPseudorangeFactor::evaluateError(const Values& values, Eigen::Ref
     for (std::size_t i = 0; i < n_pr_keys_; ++i) inner[i].swap((*H)[i]);
     ok = pr_->evaluateError(values, error, &inner);
     for (std::size_t i = 0; i < n_pr_keys_; ++i) inner[i].swap((*H)[i]);
-    (*H)[n_pr_keys_].setConstant(scale_multipath_m_);
-    (*H)[n_pr_keys_ + 1].setConstant(scale_atmosphere_m_);
+    for (std::size_t i = 0; i < terms_.size(); ++i) (*H)[n_pr_keys_ + i].setConstant(terms_[i].scale_m);
   } else {
     ok = pr_->evaluateError(values, error, nullptr);
   }
   if (!ok) return false;
-  error(0) += scale_multipath_m_ * values.at<Vector1>(keys()[n_pr_keys_])(0) +
-              scale_atmosphere_m_ * values.at<Vector1>(keys()[n_pr_keys_ + 1])(0);
+  for (const ErrorTerm& t : terms_) error(0) += t.scale_m * values.at<Vector1>(t.key)(0);
   return true;
 }
 

@@ -195,6 +195,9 @@ RunSummary runDataset(const RunOptions& ro) {
         go.multipath_sigma_m = g["multipath_sigma_m"].as<double>(go.multipath_sigma_m);
         go.tropo_zenith_sigma_m = g["troposphere_zenith_residual_m"].as<double>(go.tropo_zenith_sigma_m);
         go.iono_relative_sigma = g["ionosphere_relative_residual"].as<double>(go.iono_relative_sigma);
+        go.multipath_tau_s = g["multipath_correlation_s"].as<double>(go.multipath_tau_s);
+        go.iono_tau_s = g["ionosphere_correlation_s"].as<double>(go.iono_tau_s);
+        go.tropo_tau_s = g["troposphere_correlation_s"].as<double>(go.tropo_tau_s);
         go.doppler_sigma_a_mps = g["doppler_sigma_a_mps"].as<double>(go.doppler_sigma_a_mps);
         go.doppler_sigma_b_mps = g["doppler_sigma_b_mps"].as<double>(go.doppler_sigma_b_mps);
         eo.clock_q_bias_m2_per_s = g["receiver_clock_q_bias_s2_per_s"].as<double>(eo.clock_q_bias_m2_per_s / (kC * kC)) * kC * kC;
@@ -248,9 +251,12 @@ RunSummary runDataset(const RunOptions& ro) {
     for (const auto& r : feature_rows) {
       const double tf = static_cast<double>(r.t_ns) * 1e-9;
       if (frames.empty() || frames.back().first != tf) frames.emplace_back(tf, std::vector<FeatureObservation>{});
-      Eigen::Vector2d xy;
+      Eigen::Vector2d xy, uv;
+      Eigen::Matrix<double, 2, 3> H;
       if (!camera->liftToUnitPlane(Eigen::Vector2d(r.u, r.v), &xy)) continue;
-      frames.back().second.push_back({static_cast<std::int64_t>(r.feature_id), xy});
+      // The projection's Jacobian at the lifted point maps the pixel noise to the unit plane.
+      if (!camera->project(xy.homogeneous(), &uv, &H)) continue;
+      frames.back().second.push_back({static_cast<std::int64_t>(r.feature_id), xy, H.leftCols<2>()});
     }
   }
 

@@ -25,6 +25,7 @@
 #include "imgiv/factors/inverse_depth_factor.h"
 #include "imgiv/factors/prior_factor.h"
 #include "imgiv/factors/pseudorange_factor.h"
+#include "gnss_error_states.h"
 #include "measurement_factors.h"
 
 namespace imgiv::estimator {
@@ -49,10 +50,6 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kStillAccel = 0.3;   // m/s², ~10σ of one 200 Hz sample of the sim's IMU
 constexpr double kStillGyro = 0.05;   // rad/s
 
-// Keys of the correlated GNSS error states: satellite id in the high bits, keyframe (or block).
-Key multipathKey(std::int64_t sat, std::uint64_t k) { return Symbol('m', (static_cast<std::uint64_t>(sat) << 40) | k); }
-Key atmosphereKey(std::int64_t sat, std::uint64_t j) { return Symbol('a', (static_cast<std::uint64_t>(sat) << 40) | j); }
-
 Eigen::Matrix3d rz(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
 
 Eigen::Matrix3d ecefToEnu(const Eigen::Vector3d& p_ecef) {
@@ -66,7 +63,9 @@ Estimator::Estimator(EstimatorOptions options)
       imu_params_(std::make_shared<factors::ImuParams>(opt_.imu)),
       first_imu_t_(kNaN),
       standstill_end_t_(kNaN),
-      init_time_s_(kNaN) {
+      init_time_s_(kNaN),
+      gnss_errors_(std::make_unique<GnssErrorStates>(
+          GnssErrorStates::Options{opt_.atmosphere_block_keyframes, opt_.gnss_error_min_correlation})) {
   if (opt_.window_size < 2) throw std::invalid_argument("EstimatorOptions: window_size must be >= 2");
   if (opt_.keyframe_interval_s <= 0.0)
     throw std::invalid_argument("EstimatorOptions: keyframe_interval_s must be > 0");
@@ -181,44 +180,52 @@ void Estimator::addVisionFactors(std::uint64_t k, double t) {
   if (!frame) return;
   for (const FeatureObservation& f : *frame)
     if (f.point.allFinite()) last_keyframe_features_[f.id] = f.point;
-  factors::InverseDepthFactor::Options fo;
-  fo.fx = opt_.camera.fx;
-  fo.fy = opt_.camera.fy;
-  // The anchor bearing is held fixed in the factor (eq. 3), so its own pixel noise enters every
-  // residual of the landmark: r_j ≈ n_j − M n_anchor with M ≈ I for nearby keyframes, variance
-  // ≈ 2σ² (the χ² of the vision rows was 2.2 per row with σ). The common part is treated as
-  // independent across the landmark's residuals: an approximation, as VINS-Mono's. See
-  // CameraOptions::sigma_scale.
-  fo.sigma_px = opt_.camera.sigma_px * opt_.camera.sigma_scale;
-  auto add = [&](std::int64_t id, const Track& tr, std::uint64_t j, const Eigen::Vector2d& uv_j) {
+  // Every factor of a landmark carries one observation's pixel noise, mapped to the unit plane
+  // through the camera's projection at that observation (inverse_depth_factor.h); the anchor
+  // bearing is a state observed by its own factor, so no noise is shared between factors.
+  auto options = [&](const Eigen::Matrix2d& pixel_jacobian) {
+    factors::InverseDepthFactor::Options fo;
+    fo.fx = opt_.camera.fx;
+    fo.fy = opt_.camera.fy;
+    fo.sigma_px = opt_.camera.sigma_px;
+    fo.anchor_bearing_state = true;
+    if (!pixel_jacobian.isZero()) fo.pixel_jacobian = pixel_jacobian;
+    return fo;
+  };
+  auto add = [&](std::int64_t id, const Track& tr, std::uint64_t j, const FeatureObservation& obs) {
     auto f = std::make_shared<factors::InverseDepthFactor>(P(tr.anchor), Q(tr.anchor), P(j), Q(j),
-                                                           L(static_cast<std::uint64_t>(id)), tr.anchor_uv, uv_j,
-                                                           opt_.camera.T_imu_cam, fo, id);
+                                                           L(static_cast<std::uint64_t>(id)), tr.anchor_uv, obs.point,
+                                                           opt_.camera.T_imu_cam, options(obs.pixel_jacobian), id);
     factor_keyframe_[f.get()] = j;
     graph_.add(std::move(f));
+  };
+  auto insertLandmark = [&](std::int64_t id, const Track& tr, double rho) {
+    values_.insert(L(static_cast<std::uint64_t>(id)), Eigen::Vector3d(tr.anchor_uv.x(), tr.anchor_uv.y(), rho));
+    auto a = std::make_shared<factors::InverseDepthAnchorFactor>(L(static_cast<std::uint64_t>(id)), tr.anchor_uv,
+                                                                 options(tr.anchor_jacobian), id);
+    factor_keyframe_[a.get()] = tr.anchor;
+    graph_.add(std::move(a));
   };
   for (const FeatureObservation& f : *frame) {
     if (!f.point.allFinite()) continue;
     auto it = tracks_.find(f.id);
     if (it == tracks_.end()) {
-      tracks_.emplace(f.id, Track{k, f.point, false, false, {}});
+      tracks_.emplace(f.id, Track{k, f.point, f.pixel_jacobian, false, false, {}});
       continue;
     }
     Track& tr = it->second;
     if (tr.dropped) continue;
     if (tr.in_window) {
-      add(f.id, tr, k, f.point);
+      add(f.id, tr, k, f);
       continue;
     }
-    tr.pending.emplace_back(k, f.point);
+    tr.pending.emplace_back(k, f);
     const std::optional<double> rho = triangulateInverseDepth(tr.anchor, tr.anchor_uv, k, f.point);
     if (!rho) continue;
-    Vector1 l;
-    l << *rho;
-    values_.insert(L(static_cast<std::uint64_t>(f.id)), l);
+    insertLandmark(f.id, tr, *rho);
     tr.in_window = true;
     ++landmarks_in_window_;
-    for (const auto& [j, uv] : tr.pending) add(f.id, tr, j, uv);
+    for (const auto& [j, obs] : tr.pending) add(f.id, tr, j, obs);
     tr.pending.clear();
   }
 }
@@ -299,9 +306,9 @@ std::optional<EpochResult> Estimator::processGnss(double t, const std::vector<fa
   graph_.add(std::make_shared<factors::ClockDriftFactor>(
       D(i), D(k), factors::ClockDriftFactor::noiseFromDensity(opt_.clock_q_drift_m2_per_s3, dt),
       static_cast<std::int64_t>(i)));
-  std::vector<std::int64_t> mp_sats = addGnssFactors(k, t, meas);
+  addGnssFactors(k, t, meas);
   addVisionFactors(k, t);
-  window_.push_back({k, t, static_cast<int>(meas.size()), std::move(mp_sats)});
+  window_.push_back({k, t, static_cast<int>(meas.size())});
   if (static_cast<int>(window_.size()) > opt_.window_size) marginalizeOldest();
   trimImuBuffer(t - 1.0);
   return solveAndReport(t, static_cast<int>(meas.size()), t0);
@@ -345,63 +352,28 @@ void Estimator::startWindow(double t, const std::vector<factors::SatelliteMeasur
   graph_.add(std::make_shared<PriorFactor<Vector1>>(D(k), d0, NoiseModel::Isotropic(1, 1.0)));
   // ψ is a gauge once the heading is in the state: held at 0 (w parallel to ENU at the anchor).
   graph_.add(std::make_shared<PriorFactor<Vector1>>(Y(0), y0, NoiseModel::Isotropic(1, 1e-3)));
-  std::vector<std::int64_t> mp_sats = addGnssFactors(k, t, meas);
+  addGnssFactors(k, t, meas);
   addVisionFactors(k, t);
-  window_.push_back({k, t, static_cast<int>(meas.size()), std::move(mp_sats)});
+  window_.push_back({k, t, static_cast<int>(meas.size())});
   window_started_ = true;
   init_time_s_ = t;
   trimImuBuffer(t - 1.0);
 }
 
-std::vector<std::int64_t> Estimator::addGnssFactors(std::uint64_t k, double t,
-                                                    const std::vector<factors::SatelliteMeasurement>& meas) {
-  std::vector<std::int64_t> mp_sats;
-  const bool has_prev = !window_.empty();
-  const std::uint64_t prev = has_prev ? window_.back().index : 0;
-  const double t_prev = has_prev ? window_.back().t : t;
-  const std::uint64_t block = k / static_cast<std::uint64_t>(std::max(1, opt_.atmosphere_block_keyframes));
+void Estimator::addGnssFactors(std::uint64_t k, double t, const std::vector<factors::SatelliteMeasurement>& meas) {
   auto keep = [&](Factor::shared_ptr f) {
     factor_keyframe_[f.get()] = k;
     graph_.add(std::move(f));
   };
+  std::vector<Factor::shared_ptr> links;
   for (const auto& m : meas) {
     auto pr = std::make_shared<factors::PseudorangeFactor>(factors::GnssStateKeys::single(P(k), C(k), Y(0)), m,
                                                            *anchor_);
-    if (opt_.gnss_error_states && m.sigma_multipath_m > 0.0 && m.sigma_atmosphere_m > 0.0) {
-      // Multipath: one state a keyframe, Gauss-Markov from the previous keyframe's state. The
-      // states are unit processes scaled by this epoch's σ in the pseudorange factor.
-      const Key mk = multipathKey(m.sat_id, k);
-      const auto last = last_multipath_kf_.find(m.sat_id);
-      Vector1 x0 = Vector1::Zero();
-      if (has_prev && last != last_multipath_kf_.end() && last->second == prev && values_.exists(multipathKey(m.sat_id, prev))) {
-        const double phi = std::exp(-(t - t_prev) / m.multipath_tau_s);
-        x0 = phi * values_.at<Vector1>(multipathKey(m.sat_id, prev));
-        values_.insert(mk, x0);
-        keep(std::make_shared<GaussMarkovFactor>(multipathKey(m.sat_id, prev), mk, phi, std::sqrt(1.0 - phi * phi),
-                                                 m.sat_id));
-      } else {
-        values_.insert(mk, x0);
-        keep(std::make_shared<StationaryPriorFactor>(mk, 1.0, m.sat_id));
-      }
-      last_multipath_kf_[m.sat_id] = k;
-      mp_sats.push_back(m.sat_id);
-      // Atmosphere: one state a block of keyframes.
-      const Key ak = atmosphereKey(m.sat_id, block);
-      if (!values_.exists(ak)) {
-        const Key a_prev = atmosphereKey(m.sat_id, block - 1);
-        const auto prev_it = atmosphere_states_.find({m.sat_id, block - 1});
-        if (block > 0 && prev_it != atmosphere_states_.end() && values_.exists(a_prev)) {
-          const double phi = std::exp(-(t - prev_it->second) / m.atmosphere_tau_s);
-          values_.insert(ak, Vector1(phi * values_.at<Vector1>(a_prev)));
-          keep(std::make_shared<GaussMarkovFactor>(a_prev, ak, phi, std::sqrt(1.0 - phi * phi), m.sat_id));
-        } else {
-          values_.insert(ak, Vector1::Zero().eval());
-          keep(std::make_shared<StationaryPriorFactor>(ak, 1.0, m.sat_id));
-        }
-        atmosphere_states_[{m.sat_id, block}] = t;
-      }
-      keep(std::make_shared<CorrelatedPseudorangeFactor>(std::move(pr), mk, ak, m.sigma_multipath_m,
-                                                         m.sigma_atmosphere_m));
+    if (opt_.gnss_error_states && GnssErrorStates::hasErrorModel(m)) {
+      links.clear();
+      auto terms = gnss_errors_->termsFor(m, k, t, values_, links);
+      for (auto& f : links) keep(std::move(f));
+      keep(std::make_shared<CorrelatedPseudorangeFactor>(std::move(pr), std::move(terms)));
     } else {
       keep(std::move(pr));
     }
@@ -411,24 +383,14 @@ std::vector<std::int64_t> Estimator::addGnssFactors(std::uint64_t k, double t,
       keep(std::make_shared<factors::DopplerFactor>(keys, m, *anchor_));
     }
   }
-  return mp_sats;
 }
 
 void Estimator::marginalizeOldest() {
   const std::uint64_t k = window_.front().index;
   std::vector<Key> keys{P(k), Q(k), V(k), B(k), C(k), D(k)};
-  // Its multipath states, and the atmosphere states of blocks older than the new oldest keyframe's.
-  for (std::int64_t sat : window_.front().multipath_sats) keys.push_back(multipathKey(sat, k));
-  const std::uint64_t oldest_block =
-      window_[1].index / static_cast<std::uint64_t>(std::max(1, opt_.atmosphere_block_keyframes));
-  for (auto it = atmosphere_states_.begin(); it != atmosphere_states_.end();) {
-    if (it->first.second < oldest_block) {
-      keys.push_back(atmosphereKey(it->first.first, it->first.second));
-      it = atmosphere_states_.erase(it);
-    } else {
-      ++it;
-    }
-  }
+  // The GNSS error states used only by keyframes up to k, but each chain's newest while it
+  // still correlates with what comes (gnss_error_states.h).
+  for (Key key : gnss_errors_->leaving(window_[1].index, window_.back().t)) keys.push_back(key);
   // The landmarks anchored in k are dropped with their factors (VINS-Mono's non-keyframe
   // scheme, not its keyframe one): marginalizing them into the prior made the prior
   // inconsistent with the later relinearized vision factors (χ² of the prior rows 1.0 per row
@@ -499,7 +461,7 @@ int Estimator::dropInvalidLandmarks() {
   for (const auto& [id, track] : tracks_) {
     if (!track.in_window) continue;
     const Key l = L(static_cast<std::uint64_t>(id));
-    if (values_.exists(l) && !(values_.at<Vector1>(l)(0) >= min_inverse_depth)) invalid.insert(id);
+    if (values_.exists(l) && !(values_.at<Eigen::Vector3d>(l)(2) >= min_inverse_depth)) invalid.insert(id);
   }
   for (const auto& f : graph_.slots()) {
     if (!f) continue;
@@ -593,15 +555,18 @@ EpochResult Estimator::predictBetweenKeyframes(double t, int satellites) {
   r.position_enu = ecefToEnu(origin_) * (r.position_ecef - origin_);
   r.velocity_enu = M * v_j;
   if (last_kf_cov_valid_) {
-    // p_j = p_i + v_i Δt + ½ g Δt² + R_i Δα: ∂/∂p_i = I, ∂/∂θ_i = −R_i [Δα]×, ∂/∂v_i = Δt I,
-    // ∂/∂ψ through the ENU rotation; plus the pre-integration noise of Δα, R_i Σ_α R_iᵀ.
+    // p_j = p_i + v_i Δt + ½ g Δt² + R_i Δα(b): ∂/∂p_i = I, ∂/∂θ_i = −R_i [Δα]×, ∂/∂v_i = Δt I,
+    // ∂/∂ψ through the ENU rotation, ∂/∂b = R_i ∂Δα/∂b (the bias estimate's uncertainty);
+    // plus the pre-integration noise of Δα, R_i Σ_α R_iᵀ.
     const double dt = pim.deltaT();
-    Eigen::Matrix<double, 3, 10> J = Eigen::Matrix<double, 3, 10>::Zero();
+    Eigen::Matrix<double, 3, 16> J = Eigen::Matrix<double, 3, 16>::Zero();
     J.block<3, 3>(0, 0) = M;
     J.block<3, 3>(0, 3) = -M * R_i.matrix() * skew(pim.deltaAlpha());
     J.block<3, 3>(0, 6) = M * dt;
     J.col(9) = M * Eigen::Vector3d(-p_j.y(), p_j.x(), 0.0);
     const Eigen::Matrix3d Ra = M * R_i.matrix();
+    J.block<3, 3>(0, 10) = Ra * pim.dAlphaDba();
+    J.block<3, 3>(0, 13) = Ra * pim.dAlphaDbg();
     r.covariance_enu = J * last_kf_cov_ * J.transpose() + Ra * pim.covariance().block<3, 3>(0, 0) * Ra.transpose();
   }
   r.status = last_kf_result_.status;
@@ -624,8 +589,8 @@ void Estimator::reportState(std::uint64_t k, EpochResult& r, const Marginals* ma
     const Eigen::MatrixXd G = positionMap(marginals->system(), k);
     const int op = marginals->system().blockOffset(marginals->system().blockIndex(P(k)));
     const int oy = marginals->system().blockOffset(marginals->system().blockIndex(Y(0)));
-    const Eigen::MatrixXd S = marginals->jointMarginalCovariance({P(k), Q(k), V(k), Y(0)});
-    Eigen::Matrix<double, 3, 10> J = Eigen::Matrix<double, 3, 10>::Zero();
+    const Eigen::MatrixXd S = marginals->jointMarginalCovariance({P(k), Q(k), V(k), Y(0), B(k)});
+    Eigen::Matrix<double, 3, 16> J = Eigen::Matrix<double, 3, 16>::Zero();
     J.leftCols<3>() = G.block(0, op, 3, 3);
     J.col(9) = G.col(oy);
     r.covariance_enu = J * S * J.transpose();
@@ -659,11 +624,11 @@ OptimizerParams Estimator::optimizerParams() const {
   // check's factorization, and a solve that stops on the model's decrease leaves the undamped
   // factorization at the solution for the covariance (two numeric factorizations a keyframe).
   params.undamped_lambda = 1e-6;
-  // The newest keyframe's P Q V and the yaw eliminated last: their joint covariance
-  // (reportState) is then the tail of the Takahashi recursion instead of all of it (issue 9).
+  // The newest keyframe's P Q V B and the yaw eliminated last: their joint covariance
+  // (reportState) is then the tail of the Takahashi recursion instead of all of it.
   if (!window_.empty()) {
     const std::uint64_t k = window_.back().index;
-    for (Key key : {P(k), Q(k), V(k), Y(0)}) params.ordering.groups[key] = 1;
+    for (Key key : {P(k), Q(k), V(k), Y(0), B(k)}) params.ordering.groups[key] = 1;
   }
   return params;
 }

@@ -51,12 +51,14 @@ std::string timeOrder(double dt) { return dt == 0.0 ? "a duplicate time" : "a ti
 
 bool pseudorangeValid(const factors::SatelliteMeasurement& m) {
   const double scalars[] = {m.pseudorange_m, m.sat_clock_bias_m, m.tgd_m, m.iono_m, m.tropo_m, m.sigma_pseudorange_m,
-                            m.sigma_multipath_m, m.multipath_tau_s, m.sigma_atmosphere_m, m.atmosphere_tau_s};
+                            m.sigma_multipath_m, m.multipath_tau_s, m.sigma_ionosphere_m, m.ionosphere_tau_s,
+                            m.sigma_troposphere_zenith_m, m.troposphere_mapping, m.troposphere_tau_s};
   for (double x : scalars)
     if (!std::isfinite(x)) return false;
   return m.sat_pos_ecef_m.allFinite() && m.sigma_pseudorange_m > 0.0 && m.system >= 0 && m.system <= 3 &&
-         m.sigma_multipath_m >= 0.0 && m.sigma_atmosphere_m >= 0.0 && m.multipath_tau_s > 0.0 &&
-         m.atmosphere_tau_s > 0.0;
+         m.sigma_multipath_m >= 0.0 && m.sigma_ionosphere_m >= 0.0 && m.sigma_troposphere_zenith_m >= 0.0 &&
+         m.troposphere_mapping > 0.0 && m.multipath_tau_s > 0.0 && m.ionosphere_tau_s > 0.0 &&
+         m.troposphere_tau_s > 0.0;
 }
 
 bool dopplerValid(const factors::SatelliteMeasurement& m) {

@@ -164,8 +164,7 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r, NonlinearOpti
           double scale = 1.0;
           if (auto* c = dynamic_cast<const CorrelatedPseudorangeFactor*>(f)) {
             const double sw = sys.rowInfo()[static_cast<std::size_t>(r0)].sigma;
-            scale = sw / std::sqrt(sw * sw + c->multipathScale() * c->multipathScale() +
-                                   c->atmosphereScale() * c->atmosphereScale());
+            scale = sw / std::hypot(sw, c->correlatedSigma());
           }
           wr.newest_pr_scale.push_back(scale);
           wr.newest_systems.insert(pr->measurement().system);

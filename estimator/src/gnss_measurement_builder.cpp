@@ -85,8 +85,12 @@ std::vector<factors::SatelliteMeasurement> GnssMeasurementBuilder::build(const g
         f * std::sqrt(var_w + opt_.correlated_inflation * var_mp + opt_.atmosphere_inflation * var_atm);
     m.sigma_multipath_m = f * std::sqrt(var_mp);
     m.multipath_tau_s = opt_.multipath_tau_s;
-    m.sigma_atmosphere_m = f * std::sqrt(var_atm);
-    m.atmosphere_tau_s = opt_.atmosphere_tau_s;
+    m.sigma_ionosphere_m = f * opt_.iono_relative_sigma * m.iono_m;
+    m.ionosphere_tau_s = opt_.iono_tau_s;
+    // The zenith troposphere residual is the receiver's, common to every satellite.
+    m.sigma_troposphere_zenith_m = opt_.tropo_zenith_sigma_m;
+    m.troposphere_mapping = 1.0 / sin_el;
+    m.troposphere_tau_s = opt_.tropo_tau_s;
     std::string d_code = code;
     d_code[0] = 'D';
     if (const gnss::ObservationValue* d = so.find(d_code); d != nullptr && d->value != 0.0) {

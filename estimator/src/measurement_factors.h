@@ -27,7 +27,8 @@ inline bool isGnssMeasurement(const Factor* f) {
 /// prior, process, clock model or excluded factor).
 inline bool isSensorMeasurement(const Factor* f) {
   return dynamic_cast<const factors::ImuFactor*>(f) != nullptr ||
-         dynamic_cast<const factors::InverseDepthFactor*>(f) != nullptr || isGnssMeasurement(f);
+         dynamic_cast<const factors::InverseDepthFactor*>(f) != nullptr ||
+         dynamic_cast<const factors::InverseDepthAnchorFactor*>(f) != nullptr || isGnssMeasurement(f);
 }
 
 }  // namespace imgiv::estimator

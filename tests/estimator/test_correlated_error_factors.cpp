@@ -28,6 +28,7 @@ struct Window {
     values.insert(Symbol('m', 1), Vec1(0.7));
     values.insert(Symbol('a', 1), Vec1(-1.3));
     values.insert(Symbol('m', 2), Vec1(0.4));
+    values.insert(Symbol('z', 1), Vec1(0.9));
     meas.sat_id = 7;
     meas.system = 2;
     meas.sat_pos_ecef_m = anchor.position() + Eigen::Vector3d(-9.0e6, 1.6e7, 1.1e7);
@@ -47,13 +48,14 @@ struct Window {
 TEST(CorrelatedPseudorangeFactor, AddsTheScaledStatesToThePseudorangeResidual) {
   const Window w;
   const auto pr = w.pseudorange();
-  const double s_mp = 0.55, s_atm = 0.83;
-  const CorrelatedPseudorangeFactor f(pr, Symbol('m', 1), Symbol('a', 1), s_mp, s_atm);
+  const double s_mp = 0.55, s_atm = 0.83, s_trop = 0.03 / std::sin(0.4);
+  const CorrelatedPseudorangeFactor f(pr, {{Symbol('m', 1), s_mp}, {Symbol('a', 1), s_atm}, {Symbol('z', 1), s_trop}});
   Eigen::VectorXd e_pr(1), e(1);
   ASSERT_TRUE(pr->evaluateError(w.values, e_pr, nullptr));
   ASSERT_TRUE(f.evaluateError(w.values, e, nullptr));
-  EXPECT_NEAR(e(0), e_pr(0) + s_mp * 0.7 + s_atm * (-1.3), 1e-6);
+  EXPECT_NEAR(e(0), e_pr(0) + s_mp * 0.7 + s_atm * (-1.3) + s_trop * 0.9, 1e-6);
   EXPECT_DOUBLE_EQ(f.noiseModel().sigmas()(0), 0.4);  // the white part only
+  EXPECT_NEAR(f.correlatedSigma(), std::sqrt(s_mp * s_mp + s_atm * s_atm + s_trop * s_trop), 1e-15);
   EXPECT_TRUE(imgiv::testing::factorJacobiansCorrect(f, w.values, 1e-6, 1e-3));
 }
 

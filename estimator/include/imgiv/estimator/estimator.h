@@ -30,10 +30,12 @@
 //
 // Vision (CameraOptions::enabled): the camera frame at a keyframe's time (within 2 ms) gives
 // the keyframe's feature observations; frames between keyframes are not used (as the GNSS
-// epochs between them). A feature is anchored in the first keyframe that sees it (inverse
-// depth L(id) in that camera, eqs. 3-4); its inverse depth enters the window once two-view
-// triangulation against a later keyframe has enough parallax (the observations before that
-// are kept and added then). Marginalizing the oldest keyframe drops the landmarks anchored in
+// epochs between them). A feature is anchored in the first keyframe that sees it: its
+// landmark L(id) = (x, y, λ) is the anchor bearing on the unit plane and the inverse depth in
+// that camera (eqs. 3-4), observed by the anchor's own InverseDepthAnchorFactor and by one
+// InverseDepthFactor at each later keyframe, each with one observation's pixel noise. It
+// enters the window once two-view triangulation against a later keyframe has enough parallax
+// (the observations before that are kept and added then). Marginalizing the oldest keyframe drops the landmarks anchored in
 // it with their factors (see marginalizeOldest for why they are not marginalized).
 #include <chrono>
 #include <deque>
@@ -65,21 +67,24 @@
 
 namespace imgiv::estimator {
 
+class GnssErrorStates;
+
 struct FeatureObservation {
   std::int64_t id = 0;
   Eigen::Vector2d point = Eigen::Vector2d::Zero();  // undistorted, on the normalized plane
+  /// ∂(u, v)/∂(x, y): the camera model's projection Jacobian at `point` (pixels per unit-plane
+  /// unit), which maps the pixel noise to the unit plane; zero: diag(f_x, f_y) of CameraOptions.
+  Eigen::Matrix2d pixel_jacobian = Eigen::Matrix2d::Zero();
 };
 
 struct CameraOptions {
   bool enabled = false;
   /// Camera → IMU: p_imu = R p_c + t.
   Pose3 T_imu_cam;
-  /// Focal lengths [px] and pixel noise σ: the unit-plane σ is σ_px / f.
+  /// Focal lengths [px] and pixel noise σ_px of each coordinate of a feature. An observation's
+  /// noise on the unit plane is σ_px² (J_πᵀ J_π)⁻¹ with J_π its FeatureObservation::pixel_jacobian
+  /// (diag(f_x, f_y) when not given).
   double fx = 1.0, fy = 1.0, sigma_px = 1.0;
-  /// The factor's σ is sigma_px · sigma_scale: √2 for the anchor's own noise, which the
-  /// inverse-depth factor holds fixed, times 1.2 for an excess of the vision χ² over its
-  /// degrees of freedom (≈ 1.4 on the sports field with √2 alone) that is not explained yet.
-  double sigma_scale = 1.7;
   /// Triangulation: the anchor and the current rays must differ by this angle, and the depth
   /// lie within [min_depth_m, max_depth_m].
   double min_parallax_rad = 0.02;
@@ -131,13 +136,17 @@ struct EstimatorOptions {
   bool compute_covariance = true;
   CameraOptions camera;
   IntegrityOptions integrity;
-  /// The correlated pseudorange errors (multipath, atmosphere residual) as Gauss-Markov
-  /// states (correlated_error_factors.h), from SatelliteMeasurement::sigma_multipath_m and
-  /// sigma_atmosphere_m; the pseudorange σ is then the white part alone. false: the caller's
-  /// σ carries them (GnssNoiseOptions' inflation).
+  /// The correlated pseudorange errors (multipath, ionosphere and zenith troposphere residuals)
+  /// as Gauss-Markov states (correlated_error_factors.h), from SatelliteMeasurement's σ and τ
+  /// of each; the pseudorange σ is then the white part alone. false: the caller's σ carries
+  /// them (GnssNoiseOptions' inflation).
   bool gnss_error_states = true;
-  /// Keyframes that share one atmosphere state (τ = 1800 s ≫ their span).
+  /// Keyframes that share one ionosphere / troposphere state (τ = 1800 s ≫ their span).
   int atmosphere_block_keyframes = 10;
+  /// A satellite's last error state stays in the window after its keyframes leave, so that its
+  /// Gauss-Markov chain goes on when the satellite returns, until its correlation with a later
+  /// state, exp(−age/τ), falls below this.
+  double gnss_error_min_correlation = 1e-4;
   /// Input checks (estimator_input.cpp): an IMU interval longer than this is a gap; a common
   /// offset of the pseudoranges against the predicted receiver clock beyond this is a clock jump.
   double max_imu_gap_s = 0.05;
@@ -187,7 +196,6 @@ class Estimator {
     std::uint64_t index;
     double t;
     int satellites;
-    std::vector<std::int64_t> multipath_sats;  // satellites with a multipath state at this keyframe
   };
   // Input checks and the status of what they found (estimator_input.cpp).
   bool acceptImu(const factors::ImuSample& s);
@@ -202,9 +210,7 @@ class Estimator {
   EpochResult notInitialized(double t, const std::string& reason) const;
   void startWindow(double t, const std::vector<factors::SatelliteMeasurement>& meas,
                    const SnapshotSolution& snap, double heading_correction);
-  /// Returns the satellites that got a multipath state.
-  std::vector<std::int64_t> addGnssFactors(std::uint64_t k, double t,
-                                           const std::vector<factors::SatelliteMeasurement>& meas);
+  void addGnssFactors(std::uint64_t k, double t, const std::vector<factors::SatelliteMeasurement>& meas);
   void addVisionFactors(std::uint64_t k, double t);
   /// Whether the GNSS epoch at t starts a keyframe (EstimatorOptions::keyframe_interval_s).
   bool isKeyframeEpoch(double t) const;
@@ -279,9 +285,10 @@ class Estimator {
   struct Track {
     std::uint64_t anchor;          // keyframe index
     Eigen::Vector2d anchor_uv;     // unit plane
+    Eigen::Matrix2d anchor_jacobian;  // FeatureObservation::pixel_jacobian of the anchor
     bool in_window = false;        // L(id) inserted
     bool dropped = false;          // removed by dropInvalidLandmarks: not observed again
-    std::vector<std::pair<std::uint64_t, Eigen::Vector2d>> pending;  // before triangulation
+    std::vector<std::pair<std::uint64_t, FeatureObservation>> pending;  // before triangulation
   };
   std::deque<std::pair<double, std::vector<FeatureObservation>>> frames_buffer_;
   std::unordered_map<std::int64_t, Eigen::Vector2d> last_keyframe_features_;  // of the newest keyframe's frame
@@ -289,13 +296,11 @@ class Estimator {
   // Keyframe of each sensor factor (GNSS: its epoch; IMU: the interval's end; vision: the
   // observing keyframe), for the windowed tests; pointers are stable across compaction.
   std::unordered_map<const Factor*, std::uint64_t> factor_keyframe_;
-  // Correlated GNSS error states: the keyframe of each satellite's newest multipath state,
-  // and the atmosphere states (satellite, block) with their creation time.
-  std::map<std::int64_t, std::uint64_t> last_multipath_kf_;
-  std::map<std::pair<std::int64_t, std::uint64_t>, double> atmosphere_states_;
-  // The last keyframe's joint covariance of [P, Q, V, Y] (10 × 10) and its integrity, for the
+  // The correlated GNSS error states and their Gauss-Markov chains.
+  std::unique_ptr<GnssErrorStates> gnss_errors_;
+  // The last keyframe's joint covariance of [P, Q, V, Y, B] (16 × 16) and its integrity, for the
   // predictions between keyframes.
-  Eigen::Matrix<double, 10, 10> last_kf_cov_ = Eigen::Matrix<double, 10, 10>::Zero();
+  Eigen::Matrix<double, 16, 16> last_kf_cov_ = Eigen::Matrix<double, 16, 16>::Zero();
   bool last_kf_cov_valid_ = false;
   EpochResult last_kf_result_;
   int landmarks_in_window_ = 0;

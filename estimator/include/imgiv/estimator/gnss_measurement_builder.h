@@ -25,8 +25,10 @@
 // naive n = 10 for both), while the mean horizontal error stays 0.54-0.60 m: it is
 // the atmosphere bias that SPP shares (SPP's mean ENU error over that run: −0.57, −0.09, +1.02 m).
 // The alternative the estimator uses by default (EstimatorOptions::gnss_error_states): the
-// multipath and atmosphere residual of each satellite as Gauss-Markov states, with the white
-// σ_w alone on the pseudorange; the builder fills sigma_multipath_m and sigma_atmosphere_m for it.
+// multipath and ionosphere residual of each satellite and the receiver's zenith troposphere
+// residual as Gauss-Markov states, with the white σ_w alone on the pseudorange; the builder
+// fills sigma_multipath_m, sigma_ionosphere_m, sigma_troposphere_zenith_m (with the mapping
+// 1/sin el) and the correlation times for it.
 // Range rate: σ_d² = a_d² + b_d²/sin²el, white.
 #include <optional>
 #include <vector>
@@ -46,8 +48,10 @@ struct GnssNoiseOptions {
   double multipath_sigma_m = 0.3;
   double tropo_zenith_sigma_m = 0.03;
   double iono_relative_sigma = 0.15;
+  /// Correlation times of the multipath, the ionosphere and the troposphere residuals [s].
   double multipath_tau_s = 15.0;
-  double atmosphere_tau_s = 1800.0;
+  double iono_tau_s = 1800.0;
+  double tropo_tau_s = 1800.0;
   /// Variance factors of the correlated errors in sigma_pseudorange_m (the inflation model
   /// above); 0 when the estimator carries them as states (EstimatorOptions::gnss_error_states).
   double correlated_inflation = 60.0;     // multipath (τ = 15 s): 2τ f at f = 2 Hz

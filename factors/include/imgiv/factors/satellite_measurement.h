@@ -41,14 +41,18 @@ struct SatelliteMeasurement {
 
   double pseudorange_m = 0.0;
   double sigma_pseudorange_m = 1.0;
-  /// The correlated parts of the pseudorange error, for an estimator that carries them as
-  /// states instead of in sigma_pseudorange_m (0: not given): multipath (Gauss-Markov,
-  /// correlation time multipath_tau_s) and atmosphere residual (troposphere + ionosphere,
-  /// atmosphere_tau_s).
+  /// The correlated parts of the pseudorange error, each a first-order Gauss-Markov process,
+  /// for an estimator that carries them as states instead of in sigma_pseudorange_m (σ 0: not
+  /// given): this satellite's multipath and ionosphere residual [m at this epoch], and the
+  /// receiver's zenith troposphere residual, common to every satellite, which reaches this
+  /// pseudorange times troposphere_mapping (1 / sin el). τ: correlation times [s].
   double sigma_multipath_m = 0.0;
   double multipath_tau_s = 15.0;
-  double sigma_atmosphere_m = 0.0;
-  double atmosphere_tau_s = 1800.0;
+  double sigma_ionosphere_m = 0.0;
+  double ionosphere_tau_s = 1800.0;
+  double sigma_troposphere_zenith_m = 0.0;
+  double troposphere_mapping = 1.0;
+  double troposphere_tau_s = 1800.0;
   bool has_doppler = false;
   double range_rate_mps = 0.0;  // −λ·D
   double sigma_range_rate_mps = 0.1;
