@@ -25,7 +25,7 @@
 #include "imgiv/factors/inverse_depth_factor.h"
 #include "imgiv/factors/prior_factor.h"
 #include "imgiv/factors/pseudorange_factor.h"
-#include "gnss_error_states.h"
+#include "imgiv/estimator/gnss_error_states.h"
 #include "measurement_factors.h"
 
 namespace imgiv::estimator {

@@ -1,4 +1,4 @@
-#include "gnss_error_states.h"
+#include "imgiv/estimator/gnss_error_states.h"
 
 #include <algorithm>
 #include <cmath>

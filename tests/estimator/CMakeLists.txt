@@ -10,3 +10,7 @@ imgiv_add_test(NAME test_correlated_error_factors SOURCES test_correlated_error_
                DEPENDS imgiv::estimator LABELS estimator)
 imgiv_add_test(NAME test_estimator_landmark_behind SOURCES test_estimator_landmark_behind.cpp
                DEPENDS imgiv::estimator imgiv::sim LABELS estimator vision)
+imgiv_add_test(NAME test_gnss_error_states SOURCES test_gnss_error_states.cpp
+               DEPENDS imgiv::estimator LABELS estimator)
+imgiv_add_test(NAME test_gnss_error_model SOURCES test_gnss_error_model.cpp
+               DEPENDS imgiv::estimator imgiv::sim LABELS estimator)

@@ -1,0 +1,57 @@
+// The estimator's model of the correlated pseudorange errors against the simulator's own
+// formula (sim/gnss_simulator.h): the troposphere residual of every satellite at an epoch is
+// one zenith value of the receiver times the builder's mapping 1/sin(el), so one state per
+// block spans it; and the builder's σ of the ionosphere and multipath states are the
+// simulator's scale factors (r_I · I_Klobuchar and σ_mp / sin el) at the same elevation.
+#include <cmath>
+#include <map>
+
+#include <gtest/gtest.h>
+
+#include "imgiv/estimator/gnss_measurement_builder.h"
+#include "imgiv/sim/simulator.h"
+
+using namespace imgiv;
+
+TEST(GnssErrorModel, TroposphereResidualIsOneZenithValueMappedByOneOverSinElevation) {
+  sim::SimulationOptions o;
+  o.duration_s = 20.0;
+  o.simulate_camera = false;
+  const sim::SimulationResult r = sim::runSimulation(o);
+  const sim::GnssNoiseModel noise;  // the defaults the simulation used
+  estimator::GnssNoiseOptions go;
+  go.multipath_sigma_m = noise.multipath_sigma_m;
+  go.tropo_zenith_sigma_m = noise.tropo_zenith_residual_m;
+  go.iono_relative_sigma = noise.iono_relative_residual;
+  go.elevation_mask_deg = 0.0;  // every simulated satellite
+  const estimator::GnssMeasurementBuilder builder(r.nav, r.gnss.header, go);
+  int epochs = 0, compared = 0;
+  double zenith_max = 0.0;
+  for (std::size_t e = 0; e < r.gnss.epochs.size(); e += 10) {
+    const sim::GnssEpochSim& ep = r.gnss.epochs[e];
+    const auto meas = builder.build(ep.epoch, ep.antenna_ecef);
+    std::map<std::int64_t, const factors::SatelliteMeasurement*> by_sat;
+    for (const auto& m : meas) by_sat[m.sat_id] = &m;
+    double zenith = NAN;
+    for (const sim::GnssObservationTruth& t : ep.truth) {
+      const auto it = by_sat.find(t.sat.toIndex());
+      ASSERT_NE(it, by_sat.end()) << t.sat.toString();
+      const factors::SatelliteMeasurement& m = *it->second;
+      // The zenith value this satellite implies; the same for all of them.
+      const double z = t.tropo_residual_m / m.troposphere_mapping;
+      if (std::isnan(zenith)) zenith = z;
+      EXPECT_NEAR(z, zenith, 1e-4 * std::fabs(zenith) + 1e-9) << t.sat.toString();
+      // The σ scales of the states: the simulator's, at the builder's elevation.
+      EXPECT_NEAR(m.sigma_troposphere_zenith_m, noise.tropo_zenith_residual_m, 1e-15);
+      EXPECT_NEAR(m.sigma_multipath_m, noise.multipath_sigma_m / std::sin(t.elevation_rad), 1e-4 * m.sigma_multipath_m);
+      EXPECT_NEAR(m.sigma_ionosphere_m, noise.iono_relative_residual * t.iono_model_m, 1e-3 * m.sigma_ionosphere_m);
+      EXPECT_EQ(m.ionosphere_tau_s, go.iono_tau_s);
+      ++compared;
+    }
+    zenith_max = std::max(zenith_max, std::fabs(zenith));
+    ++epochs;
+  }
+  EXPECT_GT(epochs, 15);
+  EXPECT_GT(compared, 15 * 8);
+  EXPECT_GT(zenith_max, 0.0);  // the residual was simulated
+}
