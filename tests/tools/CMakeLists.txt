@@ -6,3 +6,9 @@ imgiv_add_test(NAME test_tools_validation SOURCES test_validation_commands.cpp
                DEPENDS Boost::headers LABELS tools)
 target_compile_definitions(test_tools_validation PRIVATE IMGIV_BINARY="$<TARGET_FILE:imgiv>")
 add_dependencies(test_tools_validation imgiv)
+find_package(nlohmann_json 3 REQUIRED)
+imgiv_add_test(NAME test_tools_consistency SOURCES test_consistency_command.cpp
+               DEPENDS Eigen3::Eigen nlohmann_json::nlohmann_json LABELS tools)
+target_include_directories(test_tools_consistency PRIVATE ${PROJECT_SOURCE_DIR}/tools/commands)
+target_compile_definitions(test_tools_consistency PRIVATE IMGIV_BINARY="$<TARGET_FILE:imgiv>")
+add_dependencies(test_tools_consistency imgiv)

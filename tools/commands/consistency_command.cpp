@@ -56,7 +56,7 @@ struct SeedRun {
   cs::RunSums outage;       // the outage and the after_outage_s after it (with --gnss-outage)
   double h_mean = NAN, spp_h_mean = NAN;
   int h_epochs = 0, spp_epochs = 0;
-  long long no_estimate = 0;  // initialized epochs without a position (failed)
+  long long no_estimate = 0;  // initialized epochs without an estimate (failed)
   double wall_s = 0;
 };
 
@@ -164,8 +164,10 @@ void runSeed(const Opts& o, const fs::path& out, SeedRun& r) {
     return true;
   };
   ro.on_epoch = [&](const imgiv::estimator::EpochResult& e, const Eigen::Vector3d* truth) {
-    if (e.status == imgiv::estimator::EpochStatus::kNotInitialized || truth == nullptr) return;
-    if (!e.has_position) { ++r.no_estimate; return; }
+    using imgiv::estimator::EpochStatus;
+    if (e.status == EpochStatus::kNotInitialized || truth == nullptr) return;
+    const bool solved = e.status == EpochStatus::kOk || e.status == EpochStatus::kDegraded;
+    if (!solved || !e.has_position) { ++r.no_estimate; return; }
     const Eigen::Vector3d err = e.position_enu - *truth;
     r.all.add(err, e.covariance_enu);
     const double t = e.t_s - t_first;
