@@ -23,6 +23,8 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+
+#include "csv_split.h"
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
@@ -90,16 +92,7 @@ TEST(ConsistencyStatistics, RejectsCovariancesThatAreNotPositiveDefinite) {
 
 namespace {
 
-std::vector<std::string> splitCsv(const std::string& line) {
-  std::vector<std::string> out(1);
-  bool quoted = false;
-  for (char c : line) {
-    if (c == '"') quoted = !quoted;
-    else if (c == ',' && !quoted) out.emplace_back();
-    else out.back() += c;
-  }
-  return out;
-}
+using imgiv::testing::splitCsv;
 
 // The pooled sums recounted from the run's epochs.csv: rows that are solved (ok or degraded)
 // and have a truth.

@@ -20,22 +20,14 @@
 #include <boost/property_tree/ptree.hpp>
 #include <gtest/gtest.h>
 
+#include "csv_split.h"
+
 namespace {
 
 namespace fs = std::filesystem;
 using boost::property_tree::ptree;
 
-// One row of a CSV split at commas outside double quotes.
-std::vector<std::string> splitCsv(const std::string& line) {
-  std::vector<std::string> out(1);
-  bool quoted = false;
-  for (char c : line) {
-    if (c == '"') quoted = !quoted;
-    else if (c == ',' && !quoted) out.emplace_back();
-    else out.back() += c;
-  }
-  return out;
-}
+using imgiv::testing::splitCsv;
 
 struct Recount {
   long long epochs = 0, misleading = 0, misleading_available = 0, available = 0, misleading_paper = 0,

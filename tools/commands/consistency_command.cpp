@@ -60,14 +60,6 @@ struct SeedRun {
   double wall_s = 0;
 };
 
-std::pair<std::uint64_t, std::uint64_t> parseSeeds(const std::string& s) {
-  const auto colon = s.find(':');
-  if (colon == std::string::npos) throw std::invalid_argument("--seeds: expected A:B (seeds A..B-1), got '" + s + "'");
-  const std::uint64_t a = std::stoull(s.substr(0, colon)), b = std::stoull(s.substr(colon + 1));
-  if (b <= a) throw std::invalid_argument("--seeds A:B needs B > A (B is excluded)");
-  return {a, b};
-}
-
 json intervalJson(const cs::Interval& i) { return json::array({i.lo, i.hi}); }
 
 json figuresJson(const std::vector<cs::RunSums>& runs, int resamples) {
@@ -239,7 +231,7 @@ void plot(const Opts& o, const fs::path& out) {
 
 int run(const Opts& o) {
   const auto wall0 = std::chrono::steady_clock::now();
-  const auto [a, b] = parseSeeds(o.seeds);
+  const auto [a, b] = val::parseSeedRange(o.seeds);
   if (!o.outage.empty() && (o.outage.size() != 2 || !(o.outage[1] > o.outage[0])))
     throw std::invalid_argument("--gnss-outage: expected START END with END > START");
   if (o.nees_band.size() != 2 || o.ratio_band.size() != 2)

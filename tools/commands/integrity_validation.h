@@ -16,6 +16,7 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <boost/math/distributions/beta.hpp>
@@ -48,6 +49,24 @@ inline const PaperMode* findPaperMode(const std::string& mode) {
   for (const PaperMode& m : paperModes())
     if (mode == m.mode) return &m;
   return nullptr;
+}
+
+/// "A:B" → the seeds A, A+1, ..., B−1 as {A, B}; throws std::invalid_argument naming --seeds.
+inline std::pair<std::uint64_t, std::uint64_t> parseSeedRange(const std::string& s) {
+  const auto colon = s.find(':');
+  if (colon == std::string::npos) throw std::invalid_argument("--seeds: expected A:B (seeds A..B-1), got '" + s + "'");
+  std::size_t used_a = 0, used_b = 0;
+  std::uint64_t a = 0, b = 0;
+  try {
+    a = std::stoull(s.substr(0, colon), &used_a);
+    b = std::stoull(s.substr(colon + 1), &used_b);
+  } catch (const std::exception&) {
+    used_a = used_b = 0;
+  }
+  if (used_a != colon || used_b != s.size() - colon - 1 || colon == 0)
+    throw std::invalid_argument("--seeds: expected A:B with whole numbers, got '" + s + "'");
+  if (b <= a) throw std::invalid_argument("--seeds A:B needs B > A (B is excluded), got '" + s + "'");
+  return {a, b};
 }
 
 /// "a,b,c" → {a, b, c}; "all" → the six modes in Table I's order. Throws on an unknown mode.

@@ -219,10 +219,7 @@ int merge(const Opts& o) {
 int run(const Opts& o) {
   if (!o.merge.empty()) return merge(o);
   const auto wall0 = std::chrono::steady_clock::now();
-  const auto colon = o.seeds.find(':');
-  if (colon == std::string::npos) throw std::invalid_argument("--seeds: expected A:B (seeds A..B-1), got '" + o.seeds + "'");
-  const std::uint64_t a = std::stoull(o.seeds.substr(0, colon)), b = std::stoull(o.seeds.substr(colon + 1));
-  if (b <= a) throw std::invalid_argument("--seeds A:B needs B > A (B is excluded)");
+  const auto [a, b] = val::parseSeedRange(o.seeds);
   const std::vector<std::string> modes = val::parseModes(o.modes);
   const fs::path out(o.out);
   fs::create_directories(out / "faults");
