@@ -1,4 +1,5 @@
-# imgiv against Ceres on the same window (issue 9): the same factor code as ceres::CostFunctions.
+# imgiv against Ceres on the same window (the targets of benchmarks/README.md): the same factor
+# code as ceres::CostFunctions.
 find_package(Ceres QUIET)
 if(Ceres_FOUND AND TARGET imgiv::sim AND TARGET imgiv::factors AND TARGET imgiv::integrity)
   add_executable(ceres_comparison_benchmark ceres_comparison_benchmark.cpp imgiv_ceres_adapter.cpp

@@ -1,4 +1,5 @@
-// imgiv against Ceres 2.1 on the same reference window (issue 9), in one run:
+// imgiv against Ceres 2.1 on the same reference window (the targets of benchmarks/README.md),
+// in one run:
 //  * solve: 4 Gauss-Newton iterations from the same initial values; imgiv (CHOLMOD LDLᵀ,
 //    symbolic analysis reused, landmarks eliminated first) against Ceres' Levenberg-Marquardt
 //    with a 1e16 trust region (an undamped GN step to 1e-16) and DENSE_SCHUR or

@@ -1,4 +1,5 @@
-# The estimator's steady-state epoch on the sports-field simulation (issue 9).
+# The estimator's steady-state epoch on the sports-field simulation (the 2 ms keyframe target of
+# benchmarks/README.md).
 if(TARGET imgiv::sim)
   add_executable(estimator_epoch_benchmark estimator_epoch_benchmark.cpp)
   target_include_directories(estimator_epoch_benchmark PRIVATE ${PROJECT_SOURCE_DIR}/benchmarks/window)

@@ -1,5 +1,5 @@
-// The estimator's steady-state epoch (issue 9: "steady-state epoch in the estimator ≤ 2 ms p50
-// on 1 thread for the reference window, with its p99").
+// The estimator's steady-state epoch (the target of benchmarks/README.md: "steady-state epoch
+// in the estimator ≤ 2 ms p50 on 1 thread for the reference window, with its p99").
 //
 // Drives the real estimator::Estimator over the sports-field simulation (sim/, seed 1, no
 // fault, 60 s by default: `imgiv simulate --scenario sports-field --faults none --seed 1
@@ -16,7 +16,7 @@
 // Each Google Benchmark iteration is one pass over the whole stream with a fresh Estimator;
 // the percentiles pool the epochs of all passes. Three configurations: integrity off and on
 // as run for Table I (GNSS error states on), and integrity off with the GNSS error states off,
-// the shape of the reference window the issue's target names.
+// the shape of the reference window the target names.
 //
 // Options: --markdown=FILE appends the tables to FILE; --duration=S (60); --passes=N (3).
 // Threads: the estimator runs on the caller's thread; CHOLMOD's only threading is OpenMP
@@ -261,7 +261,7 @@ WindowShape shapeOf(const estimator::Estimator& est) {
   return w;
 }
 
-// The row of the reference window's shape (issue 9: 10 keyframes × 20 states + yaw, the
+// The row of the reference window's shape (the target's: 10 keyframes × 20 states + yaw, the
 // inverse depths, the pseudoranges; 351 unknowns there): the same estimator and stream with
 // the GNSS error states off. As run for Table I they add ~456 unknowns (a multipath state per
 // satellite and keyframe, the atmosphere states).

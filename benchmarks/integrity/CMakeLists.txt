@@ -1,4 +1,5 @@
-# The smoother epoch's stages on simulator windows (issue 9): reference shape and scaling.
+# The smoother epoch's stages on simulator windows: reference shape and scaling
+# (benchmarks/README.md).
 if(TARGET imgiv::sim AND TARGET imgiv::factors)
   add_executable(integrity_window_benchmark integrity_window_benchmark.cpp
                  ${PROJECT_SOURCE_DIR}/benchmarks/window/reference_window.cpp)

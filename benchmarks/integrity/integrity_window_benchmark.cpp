@@ -1,5 +1,5 @@
 // imgiv's smoother epoch, stage by stage, on windows built from the sports-field simulation
-// (benchmarks/window/reference_window.h; issue 9):
+// (benchmarks/window/reference_window.h; the targets of benchmarks/README.md):
 //  * Google Benchmark medians on the reference window (10 keyframes, 150 features, 30
 //    satellites): 4 linearizations, 4 × (factorization + solve + retract), the 4-iteration
 //    Gauss-Newton solve, marginalization of the oldest keyframe, the integrity quantities

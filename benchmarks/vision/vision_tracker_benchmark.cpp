@@ -2,7 +2,9 @@
 // EuRoC V1_01 excerpt held in memory. Each iteration tracks one frame; the sequence is played
 // forwards then backwards so the tracker always sees consecutive views. Counters: median and
 // p99 of the per-frame wall time over all iterations, features per frame.
-//   vision_tracker_benchmark [--benchmark_min_time=2]      (IMGIV_DATA overrides ../shared/data)
+//   vision_tracker_benchmark [--benchmark_min_time=2]
+// The excerpt is one of the real recordings: eurocDir() reads them from their default location,
+// overridden by $IMGIV_DATA.
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>

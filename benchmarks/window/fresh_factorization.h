@@ -1,6 +1,6 @@
 #pragma once
 // CholmodFactorization::factorize does not factorize the same values of the same system twice
-// (core, issue 9: the estimator's LM step and covariance reuse the factor). A benchmark that
+// (core: the estimator's LM step and covariance reuse the factor). A benchmark that
 // times repeated factorizations of one system must make each call a real one: factorizeAfresh
 // moves the first diagonal entry of H by one ulp, alternately up and down, before factorizing
 // (H changes by 1e-16 relative; no copy of the values, so nothing else is timed).

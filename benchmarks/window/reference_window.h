@@ -1,7 +1,8 @@
 #pragma once
 // A sliding window of the estimator's shape built from the sports-field simulation, for the
-// benchmarks (issue 9). It does not use estimator/ (which is being changed at the same time):
-// the states come from the simulator's truth, the measurements from its sensors:
+// benchmarks. It does not use estimator/, so that the window stays the same when the
+// estimator's model or options change: the states come from the simulator's truth, the
+// measurements from its sensors:
 //  * keyframes every dt_keyframe_s from t_start_s, states P Q V B C D (20 dims) + Y(0);
 //  * IMU: ImuFactor on the simulated IMU samples between consecutive keyframes (rig's
 //    config noise, the scenario's gravity);
