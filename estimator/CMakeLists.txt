@@ -1,4 +1,4 @@
-# imgiv::estimator — the GNSS/INS sliding-window smoother (issue 7) and its dataset runner.
+# imgiv::estimator — the GNSS/INS/Vision sliding-window smoother and its dataset runner.
 find_package(yaml-cpp REQUIRED)
 
 imgiv_add_module(NAME estimator

@@ -1,4 +1,4 @@
-# libFuzzer targets for the readers of untrusted input (issue 10). A separate clang build:
+# libFuzzer targets for the readers of untrusted input. A separate clang build:
 #   scripts/fuzz [seconds]   (configures build-fuzz, builds these, seeds and runs each target)
 # The module libraries are instrumented through IMGIV_SANITIZERS=fuzzer-no-link,address,undefined
 # (set by scripts/fuzz); the targets themselves link libFuzzer's main with -fsanitize=fuzzer.

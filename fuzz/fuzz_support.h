@@ -1,5 +1,5 @@
 #pragma once
-// Shared by the libFuzzer targets (issue 10). A reader given garbage must throw an exception
+// Shared by the libFuzzer targets. A reader given garbage must throw an exception
 // derived from std::exception: that is the expected outcome and the target swallows it. Any
 // other outcome — a crash, a sanitizer report, a hang, an exception not derived from
 // std::exception (it escapes and aborts) — is a bug that libFuzzer reports.

@@ -1,4 +1,4 @@
-# The integrity monitor (paper section III; ../shared/DESIGN.md, "Integrity"). Knows only
+# The integrity monitor (paper section III; docs/architecture.md, "Integrity"). Knows only
 # core/: blocks of rows of the linear system, never sensors' physics or the estimator.
 find_package(Boost REQUIRED)
 imgiv_package_dependency(Boost)

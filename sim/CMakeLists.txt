@@ -1,4 +1,4 @@
-# imgiv::sim — the sports-field scenario simulator with fault injection (issue 5).
+# imgiv::sim — the sports-field scenario simulator with fault injection.
 find_package(yaml-cpp REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Integrity figures from an `imgiv run --integrity` epochs.csv (issue 8).
+"""Integrity figures from an `imgiv run --integrity` epochs.csv.
 
 (a) HPE and HPEB over time with the injected fault windows shaded and the alert limit, in the
     style of the paper's Figs. 4-12 (the paper variant's HPEB dashed when the run has it:

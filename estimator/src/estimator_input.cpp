@@ -1,4 +1,4 @@
-// Input checks at the API boundary of Estimator (issue 10, degenerate conditions): what
+// Input checks at the API boundary of Estimator (degenerate conditions): what
 // addImu, addFeatures and addGnss drop or repair before the window sees it, and how the epoch's
 // status, reason and integrity say so.
 //  * IMU: a sample with a non-finite value, or whose time is not after the previous sample's

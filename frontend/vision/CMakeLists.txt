@@ -1,4 +1,4 @@
-# imgiv::vision — camera models and the OpenCV feature tracker (issue 6).
+# imgiv::vision — camera models and the OpenCV feature tracker.
 find_package(yaml-cpp REQUIRED)
 find_package(OpenCV REQUIRED COMPONENTS core imgproc video features2d calib3d imgcodecs)
 

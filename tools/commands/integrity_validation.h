@@ -1,5 +1,5 @@
 #pragma once
-// Shared by `imgiv table` and `imgiv montecarlo` (issue 8): the six fault modes of the paper's
+// Shared by `imgiv table` and `imgiv montecarlo`: the six fault modes of the paper's
 // section V in Table I's order with the paper's numbers, short fault schedules for runs shorter
 // than the 1500 s scenario, dataset simulation, parallel runs, the Clopper-Pearson bound and a
 // little JSON writing. Header only (the tools glob only *_command.cpp).

@@ -1,4 +1,4 @@
-// imgiv montecarlo: calibration of the integrity monitor by counting (issue 8). The paper's
+// imgiv montecarlo: calibration of the integrity monitor by counting. The paper's
 // risk (1e-7) cannot be checked by counting, so the monitor runs at a testable per-epoch risk
 // (default P_HMI 1e-3, P_MD 1e-2) over seeds A..B−1 of a short sports field per fault mode,
 // faults inside the run (integrity_validation.h, shortFaultYaml: one window per faulty sensor

@@ -1,4 +1,4 @@
-// imgiv run: the GNSS/INS sliding-window smoother over a dataset folder (issue 7); writes
+// imgiv run: the GNSS/INS/Vision sliding-window smoother over a dataset folder; writes
 // epochs.csv, trajectory.tum and summary.json into --out (estimator/dataset_runner.h).
 #include <cstdio>
 #include <iostream>

@@ -1,10 +1,10 @@
-// imgiv table: the paper's Table I (issue 8). Simulates the sports field in the six fault modes
+// imgiv table: the paper's Table I. Simulates the sports field in the six fault modes
 // of section V (or takes the datasets already in --datasets), runs the smoother with the
 // integrity monitor with and without exclusion, each run giving the fused PEB and the paper
 // variant's (eqs. 23–29) on the same solution (IntegrityOptions::paper_peb_alongside), and
 // prints Table I as Markdown with the paper's numbers beside ours, the before-FDE table, each
 // fault's detection and exclusion, false alarms against the expected count, and the checks of
-// the issue; writes table.md and table.json into --out.
+// docs/integrity-validation.md (PASS/FAIL); writes table.md and table.json into --out.
 #include <boost/math/distributions/poisson.hpp>
 
 #include <algorithm>
@@ -140,7 +140,7 @@ int run(const Opts& o) {
     throw std::logic_error("no run");
   };
 
-  // Checks of the issue.
+  // The checks of docs/integrity-validation.md.
   struct Check {
     std::string what;
     bool pass;
@@ -292,7 +292,7 @@ int run(const Opts& o) {
        << in.false_alarms << " | " << fixed(in.expected_false_alarms, 4) << " | "
        << fixed(poissonTail(in.false_alarms, in.expected_false_alarms), 3) << " |\n";
   }
-  md << "\n## Checks (issue 8, \"Must show\")\n\n";
+  md << "\n## Checks\n\n";
   for (const Check& c : checks) md << "* " << (c.pass ? "PASS" : "**FAIL**") << " " << c.what << ": " << c.detail << "\n";
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   md << "\n" << runs.size() << " runs, " << o.jobs << " jobs, " << fixed(wall, 0) << " s wall.\n";

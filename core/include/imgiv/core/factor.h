@@ -1,6 +1,4 @@
 #pragma once
-// Contributors: read CONTRIBUTING.md at the repository root (paths, build folders, commit rules,
-// the hard session deadline: commit by 20:35 UTC, stop by 20:40 UTC).
 // Factor: a residual over a few variables, as GTSAM's NoiseModelFactor. A derived factor
 // implements evaluateError (the unwhitened error and its Jacobians); whitening, robust
 // reweighting and the row metadata of the integrity layer are this base class's job.

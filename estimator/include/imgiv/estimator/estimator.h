@@ -1,5 +1,5 @@
 #pragma once
-// The GNSS/INS sliding-window smoother (issue 7), an embeddable object fed in time order:
+// The GNSS/INS/Vision sliding-window smoother, an embeddable object fed in time order:
 //   addImu(sample)            every IMU sample (time-ordered, before the GNSS epochs they cover)
 //   addGnss(t, measurements)  a GNSS epoch of already-corrected SatelliteMeasurements
 //   addFeatures(t, features)  a camera frame of (feature id, normalized-plane point)

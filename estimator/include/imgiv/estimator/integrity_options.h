@@ -1,6 +1,6 @@
 #pragma once
-// What the estimator's integrity step (issue 8; paper section III, ../shared/DESIGN.md
-// "Integrity") is asked to do at each keyframe, and what it reports.
+// What the estimator's integrity step (paper section III; docs/architecture.md, "Integrity")
+// is asked to do at each keyframe, and what it reports.
 //
 // At each keyframe, after the window is solved: the fused quantities of integrity/ from the
 // window's factorization (P = G H⁻¹ Gᵀ, K, leverages; G maps a state increment to the ENU

@@ -2,7 +2,7 @@
 // Fault detection per sensor block, eqs. (7)–(13): the statistic is the sum of squared
 // whitened post-fit residuals of the block's rows over the window (or the rows the caller
 // selects, e.g. the last M epochs); its degrees of freedom are the block's redundancy
-// Σ r_m rounded; the threshold is χ²⁻¹(1 − P_FA; dof) (../shared/DESIGN.md, "Integrity").
+// Σ r_m rounded; the threshold is χ²⁻¹(1 − P_FA; dof) (docs/architecture.md, "Integrity").
 #include <vector>
 
 #include <Eigen/Core>

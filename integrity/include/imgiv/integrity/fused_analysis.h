@@ -1,5 +1,5 @@
 #pragma once
-// The fused quantities of ../shared/DESIGN.md, "Integrity", from the smoother's
+// The fused quantities of docs/architecture.md, "Integrity", from the smoother's
 // factorization (no dense inverse): with A the whitened Jacobian, H = AᵀA and G the 3 × n
 // map from a state increment to the ENU position error of the newest epoch,
 //   P = G H⁻¹ Gᵀ                      position covariance (ξ_q = √P_qq, eq. 30),

@@ -1,5 +1,5 @@
 #pragma once
-// Fault modes and integrity-risk allocation, paper eqs. (14)–(20); ../shared/DESIGN.md,
+// Fault modes and integrity-risk allocation, paper eqs. (14)–(20); docs/architecture.md,
 // "Integrity". All probabilities are per epoch (see perEpochFromPerHour()).
 #include <array>
 #include <cstdint>

@@ -62,7 +62,7 @@ struct GnssNoiseModel {
   static GnssNoiseModel noiseFree();
 };
 
-/// What went into one observation (for tests and for the lead's diagnostics).
+/// What went into one observation (for tests and diagnostics).
 struct GnssObservationTruth {
   gnss::SatelliteId sat;
   double elevation_rad = 0, azimuth_rad = 0;

@@ -1,5 +1,5 @@
 #pragma once
-// All broadcast navigation data of a session: ephemerides of every constellation and the
+// All broadcast navigation data of a recording: ephemerides of every constellation and the
 // header data that matter (ionosphere coefficients, leap seconds). Several files merge into one.
 #include <array>
 #include <map>

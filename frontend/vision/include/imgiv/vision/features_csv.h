@@ -1,5 +1,5 @@
 #pragma once
-// cam0/features.csv of the dataset format (DESIGN.md): one row per observation,
+// cam0/features.csv of the dataset format (docs/dataset-format.md): one row per observation,
 //   t_ns,feature_id,u,v
 // t_ns integer nanoseconds (GPS time for simulated data; EuRoC stamps as they are), u, v the
 // distorted pixel coordinates.
