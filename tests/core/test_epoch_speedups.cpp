@@ -1,5 +1,5 @@
-// The back-end shortcuts of the estimator's keyframe epoch (issue 9) against dense linear
-// algebra: the Gram-matrix assembly of large factors, the factorization that skips values it
+// The back-end shortcuts of the estimator's keyframe epoch (benchmarks/README.md) against dense
+// linear algebra: the Gram-matrix assembly of large factors, the factorization that skips values it
 // has already factorized, the selected inverse computed only as far as a covariance request
 // needs, and Levenberg-Marquardt's undamped steps while λ is tiny.
 #include <memory>

@@ -1,4 +1,4 @@
-// imgiv run from images (issue 6): on a 40 s simulated dataset rendered with images, the
+// imgiv run from images: on a 40 s simulated dataset rendered with images, the
 // runner without cam0/features.csv tracks the images with the vision front end; its mean
 // horizontal error is within 20 % of the run from the simulator's features of the same
 // dataset (on the 90 s run: 0.483 m from images, 0.475 m from features).

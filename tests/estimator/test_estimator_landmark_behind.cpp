@@ -1,8 +1,11 @@
 // A landmark that ends up behind a camera of the window (a tracker mismatch: the track goes on
-// after its point has been passed). Its factor at that keyframe cannot be evaluated; before the
-// fixes of 090c5e0 and ce42847 every LM trial then cost ∞, λ grew to 1e10 and the window stayed
-// at its IMU predictions for the ~5 s the factor lived (on the 1500 s vision+imu run, a 2.4 m/s
-// velocity error and a 9.75 m horizontal error while every test passed).
+// after its point has been passed). Its factor at that keyframe cannot be evaluated. Two things
+// keep the window solving: LM prices a trial without the factors that could not be evaluated at
+// the linearization point, and the estimator drops a landmark with such a factor before each
+// solve (Estimator::dropInvalidLandmarks). Without them every LM trial costs ∞, λ grows to 1e10
+// and the window stays at its IMU predictions for the ~5 s the factor lives (on the 1500 s
+// vision+imu run, a 2.4 m/s velocity error and a 9.75 m horizontal error while every test
+// passes).
 //
 // Here one extra track is fed through the runner's feature tap on a fault-free simulated
 // sports field: the true unit-plane projection of a point 0.5 m right of and ahead of the
@@ -11,9 +14,9 @@
 // (Estimator::landmarksDropped), no epoch fails, every keyframe solve converges (the pending
 // Gauss-Newton step of the integrity report under 1 cm) and the horizontal error after the
 // mismatch stays below 1.5 m (0.47 m on this run).
-// With both fixes reverted this test fails: no landmark dropped and 6 keyframes stopped
-// unconverged (here the stall is short and the error stayed at 0.47 m; on the 1500 s run it
-// lasted ~30 s and the window drifted by metres).
+// Without both, this test fails: no landmark dropped and 6 keyframes stopped unconverged (here
+// the stall is short and the error stays at 0.47 m; on the 1500 s run it lasts ~30 s and the
+// window drifts by metres).
 #include <algorithm>
 #include <cmath>
 #include <filesystem>

@@ -1,10 +1,10 @@
 // End to end on a 120 s simulated sports field (seed 1, no faults): the smoother against
 // imgiv's own SPP on the same epochs, and the consistency of its ENU covariance.
-// Thresholds (looser than issue 7's, which are for the 1500 s run):
+// Thresholds (looser than those of the full 1500 s run):
 //  * initialization after the 10 s standstill, within 20 s of the first sample;
 //  * mean horizontal error < 1.0 m, and its mean, RMS and 95th percentile below SPP's at the
 //    same epochs (seed 1: 0.49 / 0.50 / 0.59 m against 0.57 / 0.62 / 1.01 m);
-//  * mean eᵀP⁻¹e of the 3-D error in [0.2, 6.0]. Issue 7's band [1.5, 4.5] is for the 1500 s run
+//  * mean eᵀP⁻¹e of the 3-D error in [0.2, 6.0]. The band [1.5, 4.5] is for the 1500 s run
 //    (3.3 there). A 120 s run sees one realization of the atmosphere residuals (τ = 1800 s) that
 //    dominate the error, so its mean is one sample of that bias: 0.39 for seed 1. The upper
 //    bound is the one that catches an overconfident smoother (22 with the naive σ model);

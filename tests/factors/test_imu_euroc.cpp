@@ -27,6 +27,7 @@ using namespace imgiv::factors;
 
 namespace {
 
+// The real recordings: $IMGIV_DATA, else their default location beside the source tree.
 std::string dataFolder() {
   const char* env = std::getenv("IMGIV_DATA");
   const std::string root = env ? env : IMGIV_SOURCE_DIR "/../shared/data";

@@ -16,6 +16,7 @@
 
 namespace imgiv::gnss::testing {
 
+// The real recordings: $IMGIV_DATA, else their default location beside the source tree.
 inline std::filesystem::path dataDir() {
   if (const char* env = std::getenv("IMGIV_DATA")) return std::filesystem::path(env) / "gnss";
   return std::filesystem::path(IMGIV_SOURCE_DIR) / ".." / "shared" / "data" / "gnss";

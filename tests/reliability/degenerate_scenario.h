@@ -1,5 +1,5 @@
 #pragma once
-// Degenerate-condition runs (issue 10): a short simulated sports field (tests/estimator's
+// Degenerate-condition runs: a short simulated sports field (tests/estimator's
 // sim_dataset.h, with camera) run by estimator::runDataset with integrity on, the condition
 // injected through the runner's taps (RunOptions::imu_filter, features_filter, gnss_filter:
 // the estimator's add* API in feed order) or by editing the dataset, and every result kept

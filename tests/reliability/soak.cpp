@@ -1,4 +1,4 @@
-// Soak run (issue 10), a tool rather than a CI test (a 1500 s run takes minutes): simulates the
+// Soak run, a tool rather than a CI test (a 1500 s run takes minutes): simulates the
 // sports field with every paper fault mode in sequence and a 60 s GNSS outage
 // (soak_faults.yaml) into DIR/data unless it is there, then, in a fresh process (the
 // simulation's freed heap would hide growth), runs estimator::runDataset with integrity on

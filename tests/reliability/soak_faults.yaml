@@ -1,6 +1,6 @@
-# The soak run's faults (issue 10): the paper's fault modes (section V, sim/src/fault_schedule.cpp's
+# The soak run's faults: the paper's fault modes (section V, sim/src/fault_schedule.cpp's
 # built-in magnitudes) one after the other on the 1500 s sports field, 20 s each with at least
-# 180 s of fault-free data between them, then a 60 s GNSS outage (issue 7's). Mode "none" is
+# 180 s of fault-free data between them, then a 60 s GNSS outage. Mode "none" is
 # the time between them.
 faults:
   # imu: accelerometer +0.15 m/s², gyroscope +0.02 rad/s, all axes

@@ -1,4 +1,4 @@
-// Degenerate conditions (issue 10) on a 36 s simulated sports field with camera (seed 1):
+// Degenerate conditions on a 36 s simulated sports field with camera (seed 1):
 // each condition injected at 20-25 s through the runner's taps (the estimator's add* API in
 // feed order) or by editing the dataset. For each, degenerate_scenario.h's checks: the run
 // ends without an exception, every GNSS epoch of obs.rnx has its EpochResult and epochs.csv
@@ -393,7 +393,7 @@ TEST(DegenerateConditions, UnrepairedClockJumpIsDegradedAndNeverMisleading) {
   EXPECT_EQ(other, 0);
 }
 
-// Issue 7's "failed" status: an epoch the estimator cannot compute. The IMU stream stops for
+// EpochResult's "failed" status: an epoch the estimator cannot compute. The IMU stream stops for
 // 2 s (a sensor dropout): the GNSS epochs past the last sample cannot be propagated or solved,
 // and say why; when the IMU comes back the window goes on (the first keyframe integrates across
 // the gap, degraded) and the keyframes are ok again.

@@ -1,4 +1,4 @@
-// Regression tests of the readers of untrusted input (issue 10). Each file of inputs/ is an
+// Regression tests of the readers of untrusted input. Each file of inputs/ is an
 // input that crashed a reader under the sanitizers (found by the fuzz/ targets, or by reading
 // the code where noted); the fixed reader must reject it with a precise exception. Before the
 // fix these inputs gave undefined behaviour (UBSan report, or a silent NaN/garbage result).

@@ -1,4 +1,4 @@
-// The GNSS outage fault of the fault YAML (`sensor: gnss, observable: outage`, issue 7): every
+// The GNSS outage fault of the fault YAML (`sensor: gnss, observable: outage`): every
 // satellite observation inside the window is gone from obs.rnx, the epochs stay (with no
 // satellite), everything outside the window is what the same seed gives without the fault,
 // and faults.yaml counts the removed observations (checked against the fault-free run).

@@ -55,6 +55,7 @@ TEST(SimImages, FramesInEurocLayoutWithCornersAtTheTrueProjections) {
   fs::remove_all(dir);
 }
 
+// The real recordings: $IMGIV_DATA, else their default location beside the source tree.
 fs::path dataDir() {
   if (const char* env = std::getenv("IMGIV_DATA")) return env;
   return fs::path(IMGIV_SOURCE_DIR) / ".." / "shared" / "data";

@@ -152,12 +152,14 @@ TEST(MonteCarloCommand, CountsAndBoundMatchAnIndependentRecount) {
   fs::remove(out.string() + ".log");
 }
 
-// The seed of the 50-seed Monte Carlo that stalled the solve (vision+imu, 120 s, faults 60–80 s,
-// with exclusion): the 5 px bias on every feature drove landmarks to infinity, every LM trial
-// then made one of them unevaluable, and the window stayed far from its optimum; 97 of 254 epochs
-// had HPE > HPEB before commit c0915e0. Counted from the run's epochs.csv against the truth: none
-// now, no solve stops more than 0.1 m from its optimum (the "not converged" reason; up to 58 m
-// before) and the largest horizontal error stays under the 6 m alert limit (48 m before).
+// A seed that stalls the solve unless far landmarks are dropped (vision+imu, 120 s, faults
+// 60–80 s, with exclusion): the 5 px bias on every feature drives landmarks to infinity, and
+// every LM trial then makes one of them unevaluable. The estimator drops a landmark past
+// CameraOptions::drop_depth_m and solves the window again (Estimator::optimizeWindow); without
+// that the window stays far from its optimum and 97 of 254 epochs have HPE > HPEB. Counted from
+// the run's epochs.csv against the truth: none, no solve stops more than 0.1 m from its optimum
+// (the "not converged" reason; up to 58 m without the drop) and the largest horizontal error
+// stays under the 6 m alert limit (48 m without it).
 TEST(MonteCarloCommand, TheSeedThatStalledTheVisionImuSolveIsBounded) {
   const fs::path out = scratch("montecarlo_stall");
   ASSERT_EQ(imgiv("montecarlo --seeds 23:24 --modes vision+imu --out " + out.string(), out.string() + ".log"), 0)
@@ -168,7 +170,7 @@ TEST(MonteCarloCommand, TheSeedThatStalledTheVisionImuSolveIsBounded) {
   EXPECT_EQ(c.misleading, 0);
   std::cout << "seed 23 vision+imu: " << c.misleading << " of " << c.epochs << " epochs HPE > HPEB, largest pending step "
             << c.pending_h_max << " m, max HPE " << c.hpe_max << " m\n";
-  EXPECT_LT(c.pending_h_max, 0.1);  // 58 m before the fix, 8 mm after it
+  EXPECT_LT(c.pending_h_max, 0.1);  // 58 m without the far-landmark drop, 8 mm with it
   EXPECT_LT(c.hpe_max, 6.0);
   fs::remove_all(out);
   fs::remove(out.string() + ".log");

@@ -26,6 +26,7 @@ using namespace imgiv::vision;
 
 namespace {
 
+// The real recordings: $IMGIV_DATA, else their default location beside the source tree.
 std::string dataDir() {
   const char* env = std::getenv("IMGIV_DATA");
   return env ? std::string(env) : std::string(IMGIV_SOURCE_DIR) + "/../shared/data";

@@ -29,6 +29,7 @@ cv::Mat syntheticImage() {
   return img;
 }
 
+// The real recordings: $IMGIV_DATA, else their default location beside the source tree.
 cv::Mat eurocFrame() {
   const char* env = std::getenv("IMGIV_DATA");
   const fs::path dir = fs::path(env ? std::string(env) : std::string(IMGIV_SOURCE_DIR) + "/../shared/data") /

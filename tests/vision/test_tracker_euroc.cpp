@@ -22,6 +22,7 @@ using namespace imgiv::vision;
 
 namespace {
 
+// The real recordings: $IMGIV_DATA, else their default location beside the source tree.
 fs::path eurocDir() {
   const char* env = std::getenv("IMGIV_DATA");
   return fs::path(env ? std::string(env) : std::string(IMGIV_SOURCE_DIR) + "/../shared/data") /
