@@ -57,8 +57,8 @@ TEST(EstimatorIntegrity, FaultFreeRunHasNoFalseAlarmAndBoundsTheError) {
 
 // A 15 m step on one GPS satellite's pseudorange from 40 to 50 s (the paper's GNSS fault,
 // shortened): detected within 1 s of its start (imgiv table's latency check), that satellite
-// excluded, and no misleading epoch. The simulator picks the satellite and writes it into faults.yaml; the
-// runner reads it for the evaluation only.
+// excluded, and no misleading epoch. The simulator picks the satellite and writes it into
+// faults.yaml; the runner reads it for the evaluation only.
 TEST(EstimatorIntegrity, GnssStepIsDetectedAndTheSatelliteExcluded) {
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / ("imgiv_integrity_gnss_" + std::to_string(::getpid()));
