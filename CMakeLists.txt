@@ -1,6 +1,5 @@
-# Contributors: read CONTRIBUTING.md at the repository root before changing anything
-# (your paths, your own build folder, commit rules, and the session deadline).
-cmake_minimum_required(VERSION 3.25)
+# 3.22: Ubuntu 22.04 / ROS 2 Humble; nothing newer is used.
+cmake_minimum_required(VERSION 3.22)
 project(imgiv VERSION 0.1.0 LANGUAGES CXX C)
 
 # imgiv: tightly-coupled GNSS/INS/Vision factor-graph smoother with integrity monitoring.

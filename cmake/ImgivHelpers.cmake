@@ -1,6 +1,3 @@
-# Contributors: read CONTRIBUTING.md at the repository root before changing anything
-# (your paths, your own build folder, commit rules, and the hard session deadline: commit by
-# 20:35 UTC today, stop by 20:40 UTC).
 # imgiv_add_module(NAME name SOURCES ... DEPENDS ...)
 #   A library imgiv_<name>, aliased imgiv::<name>, with public headers in include/,
 #   exported for find_package(imgiv), warnings on.

@@ -26,3 +26,8 @@ imgiv_add_module(NAME core
 # differ in their last bits (the tests of bit-identity between ISAs check this).
 set_source_files_properties(src/interleaved_kernels.cpp src/dense_product_kernels.cpp
   PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+# imgiv/core/version.h, from project()'s version, in the build tree and installed beside the
+# other headers.
+configure_file(version.h.in ${CMAKE_CURRENT_BINARY_DIR}/generated/imgiv/core/version.h @ONLY)
+target_include_directories(imgiv_core PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/imgiv/core/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/imgiv/core)

@@ -3,10 +3,12 @@
 #include <exception>
 #include <iostream>
 #include <map>
+#include <string>
 
 #include <CLI/CLI.hpp>
 
 #include "command_registry.h"
+#include "imgiv/core/version.h"
 
 namespace imgiv::tools {
 std::vector<CommandEntry>& commandRegistry() {
@@ -18,6 +20,7 @@ std::vector<CommandEntry>& commandRegistry() {
 int main(int argc, char** argv) {
   using namespace imgiv::tools;
   CLI::App app{"imgiv: tightly-coupled GNSS/INS/Vision smoothing with integrity monitoring"};
+  app.set_version_flag("--version", std::string("imgiv ") + imgiv::kVersion);
   app.require_subcommand(1);
   auto& registry = commandRegistry();
   std::sort(registry.begin(), registry.end(),

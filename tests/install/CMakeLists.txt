@@ -6,6 +6,7 @@ add_test(NAME install.ConsumerProjectBuildsAgainstInstalledPackage
     -DCONSUMER_SOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}/consumer
     -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/consumer-work
     -DBUILD_TYPE=$<CONFIG>
+    -DIMGIV_VERSION=${PROJECT_VERSION}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/run_consumer_test.cmake)
 set_tests_properties(install.ConsumerProjectBuildsAgainstInstalledPackage PROPERTIES
   LABELS install TIMEOUT 900 RUN_SERIAL TRUE)

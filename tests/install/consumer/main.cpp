@@ -6,6 +6,7 @@
 #include <imgiv/core/factor_graph.h>
 #include <imgiv/core/marginals.h>
 #include <imgiv/core/nonlinear_optimizer.h>
+#include <imgiv/core/version.h>
 
 using namespace imgiv;
 using Vec1 = Eigen::Matrix<double, 1, 1>;
@@ -46,6 +47,6 @@ int main() {
     std::cout << "consumer wrong: x3 = " << x3 << ", var = " << var << "\n";
     return 1;
   }
-  std::cout << "consumer ok: x3 = " << x3 << ", var(x3) = " << var << "\n";
+  std::cout << "consumer ok: x3 = " << x3 << ", var(x3) = " << var << ", imgiv " << kVersion << "\n";
   return 0;
 }
