@@ -1,3 +1,4 @@
+find_package(Boost REQUIRED)
 imgiv_add_module(NAME core
   SOURCES
     src/key.cpp
@@ -20,7 +21,10 @@ imgiv_add_module(NAME core
     src/nonlinear_optimizer.cpp
     src/linear_prior_factor.cpp
     src/schur_marginalization.cpp
-  DEPENDS Eigen3::Eigen CHOLMOD::CHOLMOD)
+    src/chi_square.cpp
+  DEPENDS Eigen3::Eigen CHOLMOD::CHOLMOD
+  PRIVATE_DEPENDS Boost::headers)
+imgiv_package_dependency(Boost)
 # The vector kernels must not contract products and sums into FMAs: target("avx512f") enables
 # FMA, and GCC's default -ffp-contract=fast would fuse them, so that the ISAs' results would
 # differ in their last bits (the tests of bit-identity between ISAs check this).

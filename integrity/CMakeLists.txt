@@ -4,7 +4,6 @@ find_package(Boost REQUIRED)
 imgiv_package_dependency(Boost)
 imgiv_add_module(NAME integrity
   SOURCES
-    src/statistics.cpp
     src/risk_allocation.cpp
     src/fused_analysis.cpp
     src/fault_detection.cpp

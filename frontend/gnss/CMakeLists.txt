@@ -16,7 +16,7 @@ imgiv_add_module(NAME gnss
     src/signal.cpp
     src/raim.cpp
     src/spp.cpp
-  DEPENDS Eigen3::Eigen
+  DEPENDS Eigen3::Eigen imgiv::core
   PRIVATE_DEPENDS Boost::boost)
 # Boost is private, but a static library's link interface still names Boost::boost, so
 # find_package(imgiv) must find Boost too.

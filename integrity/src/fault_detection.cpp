@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "imgiv/integrity/statistics.h"
+#include "imgiv/core/chi_square.h"
 
 namespace imgiv::integrity {
 

@@ -1,12 +1,21 @@
 #include "imgiv/integrity/risk_allocation.h"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <stdexcept>
 
-#include "imgiv/integrity/statistics.h"
+#include "imgiv/core/chi_square.h"
 
 namespace imgiv::integrity {
+
+double perEpochFromPerHour(double p_hour, double epochs_per_hour) {
+  if (!(p_hour >= 0.0 && p_hour < 1.0))
+    throw std::invalid_argument("perEpochFromPerHour: probability must be in [0, 1)");
+  if (!(epochs_per_hour >= 1.0))
+    throw std::invalid_argument("perEpochFromPerHour: epochs_per_hour must be ≥ 1");
+  return -std::expm1(std::log1p(-p_hour) / epochs_per_hour);
+}
 
 std::string FaultMode::name() const {
   if (faulty == 0) return "none";

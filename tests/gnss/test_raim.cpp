@@ -1,5 +1,6 @@
-// RAIM: chi-square thresholds and the missed-detection non-centrality against closed forms,
-// slopes against an injected bias solved densely, and exclusion of a fault injected into real data.
+// RAIM: the missed-detection non-centrality it uses (core's) against the closed form for one
+// degree of freedom, slopes against an injected bias solved densely, and exclusion of a fault
+// injected into real data. The χ² thresholds are tested with core (tests/core/test_chi_square.cpp).
 #include <gtest/gtest.h>
 
 #include <random>
@@ -7,6 +8,7 @@
 #include <Eigen/Dense>
 #include <boost/math/distributions/normal.hpp>
 
+#include <imgiv/core/chi_square.h>
 #include <imgiv/gnss/geodesy.h>
 #include <imgiv/gnss/raim.h>
 #include <imgiv/gnss/rinex_navigation_reader.h>
@@ -18,24 +20,15 @@
 namespace imgiv::gnss {
 namespace {
 
-TEST(Raim, ChiSquareThresholdsMatchTables) {
-  // Standard chi-square tables at alpha = 0.001 (also RTKLIB's chisqr[] table).
-  EXPECT_NEAR(chiSquareThreshold(1, 1e-3), 10.828, 1e-3);
-  EXPECT_NEAR(chiSquareThreshold(5, 1e-3), 20.515, 1e-3);
-  EXPECT_NEAR(chiSquareThreshold(10, 1e-3), 29.588, 1e-3);
-  EXPECT_NEAR(chiSquareThreshold(2, 0.05), -2.0 * std::log(0.05), 1e-9);  // chi2(2) is exponential
-}
-
 TEST(Raim, NoncentralityClosedFormForOneDof) {
   // chi2_nc(1, lambda) = (Z + sqrt(lambda))^2: P(< T) = Phi(sqrt T - sqrt l) - Phi(-sqrt T - sqrt l).
   const boost::math::normal n01;
   for (double p_md : {1e-2, 1e-3, 1e-5}) {
-    const double T = chiSquareThreshold(1, 1e-3);
-    const double l = missedDetectionNoncentrality(1, T, p_md);
+    const double T = chiSquareThreshold(1e-3, 1);
+    const double l = missedDetectionNonCentrality(T, 1, p_md);
     const double miss = boost::math::cdf(n01, std::sqrt(T) - std::sqrt(l)) - boost::math::cdf(n01, -std::sqrt(T) - std::sqrt(l));
     EXPECT_NEAR(miss / p_md, 1.0, 1e-5);
   }
-  EXPECT_NEAR(normalTwoSidedQuantile(0.05), 1.959964, 1e-6);
 }
 
 TEST(Raim, SlopesEqualBiasResponseOverTestStatistic) {

@@ -1,4 +1,4 @@
-imgiv_add_test(NAME test_integrity_statistics SOURCES test_statistics.cpp test_risk_allocation.cpp
+imgiv_add_test(NAME test_integrity_statistics SOURCES test_risk_allocation.cpp
                DEPENDS imgiv::integrity LABELS integrity)
 imgiv_add_test(NAME test_integrity_fused SOURCES test_fused_analysis.cpp
                DEPENDS imgiv::integrity LABELS integrity)

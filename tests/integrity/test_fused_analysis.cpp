@@ -13,7 +13,7 @@
 #include "imgiv/integrity/fused_analysis.h"
 #include "imgiv/integrity/integrity_monitor.h"
 #include "imgiv/integrity/protection_level.h"
-#include "imgiv/integrity/statistics.h"
+#include "imgiv/core/chi_square.h"
 #include "integrity_toy_window.h"
 
 using namespace imgiv;

@@ -7,7 +7,7 @@
 
 #include "imgiv/integrity/integrity_monitor.h"
 #include "imgiv/integrity/paper_mode.h"
-#include "imgiv/integrity/statistics.h"
+#include "imgiv/core/chi_square.h"
 #include "integrity_toy_window.h"
 
 using namespace imgiv;

@@ -4,8 +4,9 @@
 #include <gtest/gtest.h>
 
 #include "imgiv/integrity/risk_allocation.h"
-#include "imgiv/integrity/statistics.h"
+#include "imgiv/core/chi_square.h"
 
+using namespace imgiv;
 using namespace imgiv::integrity;
 
 namespace {
@@ -77,4 +78,20 @@ TEST(RiskAllocation, PerHourConversion) {
   EXPECT_NEAR(ep.p_imu, 1e-3 / 3600.0, 1e-3 * 1e-3 / 3600.0);
   // A per-epoch P_HMI of 2.8e-11 with the priors kept: the fault-free mode's K_md grows.
   EXPECT_GT(allocateRisk(e).modes[0].k_md_h, allocateRisk(h).modes[0].k_md_h);
+}
+
+TEST(RiskAllocation, PerHourToPerEpoch) {
+  // 1 − (1 − p)^(1/N): in long double for large p, by its binomial series for small p.
+  for (double n : {1.0, 3600.0, 36000.0}) {
+    for (double p : {0.01, 0.5}) {
+      const long double exact = 1.0L - std::pow(1.0L - static_cast<long double>(p), 1.0L / n);
+      EXPECT_NEAR(perEpochFromPerHour(p, n), static_cast<double>(exact), 1e-12 * static_cast<double>(exact));
+    }
+    const double p = 1e-7, a = 1.0 / n;
+    const double series = a * p + a * (1 - a) / 2 * p * p + a * (1 - a) * (2 - a) / 6 * p * p * p;
+    EXPECT_NEAR(perEpochFromPerHour(p, n), series, 1e-14 * series);
+  }
+  // ≈ p/N for small p (relative difference p (N − 1) / (2N)).
+  EXPECT_NEAR(perEpochFromPerHour(1e-7, 3600.0), 1e-7 / 3600.0, 1e-7 * 1e-7 / 3600.0);
+  EXPECT_THROW(perEpochFromPerHour(1e-7, 0.5), std::invalid_argument);
 }

@@ -1,3 +1,4 @@
+#include "imgiv/core/chi_square.h"
 #include "imgiv/gnss/spp.h"
 
 #include <algorithm>
@@ -66,7 +67,7 @@ SppSolver::SppSolver(const NavigationData& nav, const ObservationHeader& header,
 double SppSolver::lambdaFor(int dof) {
   auto it = lambda_cache_.find(dof);
   if (it != lambda_cache_.end()) return it->second;
-  const double l = missedDetectionNoncentrality(dof, chiSquareThreshold(dof, options_.raim.p_fa),
+  const double l = missedDetectionNonCentrality(chiSquareThreshold(options_.raim.p_fa, dof), dof,
                                                 options_.raim.p_md);
   lambda_cache_[dof] = l;
   return l;
@@ -277,7 +278,7 @@ SppSolution SppSolver::solve(const ObservationEpoch& epoch) {
     const Eigen::VectorXd dx = G.colPivHouseholderQr().solve(vw);
     const Eigen::VectorXd rw = vw - G * dx;
     sol.test_statistic = rw.squaredNorm();
-    sol.threshold = chiSquareThreshold(dof, options_.raim.p_fa);
+    sol.threshold = chiSquareThreshold(options_.raim.p_fa, dof);
     const SlopeResult slopes = computeSlopes(G);
     for (std::size_t i = 0; i < rows.size(); ++i) {
       rows[i]->residual = rw(i) * std::sqrt(rows[i]->variance);
@@ -320,7 +321,7 @@ SppSolution SppSolver::solve(const ObservationEpoch& epoch) {
     if (sol.integrity_available) {
       const SlopeResult slopes = computeSlopes(G);
       const double lambda = lambdaFor(sol.dof);
-      const double k_ff = normalTwoSidedQuantile(options_.raim.p_hmi);
+      const double k_ff = bilateralNormalQuantile(options_.raim.p_hmi);
       const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(sol.covariance_enu.topLeftCorner<2, 2>());
       const double sigma_major = std::sqrt(std::max(0.0, es.eigenvalues()(1)));
       sol.hpl = std::max(slopes.slope_h.maxCoeff() * std::sqrt(lambda), k_ff * sigma_major);

@@ -8,6 +8,11 @@
 
 namespace imgiv::integrity {
 
+/// A per-hour probability converted to per epoch, for epochs_per_hour independent epochs
+/// (not the measurement rate: epochs decorrelated by the smoother's window count once):
+/// p_epoch = 1 − (1 − p_hour)^(1 / epochs_per_hour)  (≈ p_hour / epochs_per_hour).
+double perEpochFromPerHour(double p_hour, double epochs_per_hour);
+
 /// One of the eight modes of eq. (14): which of GNSS (G), IMU (I), vision (V) is faulty.
 struct FaultMode {
   static constexpr std::uint8_t kGnss = 1, kImu = 2, kVision = 4;

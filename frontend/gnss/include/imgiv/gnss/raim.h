@@ -6,7 +6,8 @@
 //   the smallest lambda detected with probability 1 - P_MD solves P(chi2_nc(dof, lambda) < T_D) = P_MD
 //   slope_i = |A_pos,i| / sqrt(S_ii), A = (G'G)^-1 G'; PL = max_i slope_i sqrt(lambda)
 // (Walter & Enge 1995, "Weighted RAIM for precision approach"; Brown 1992 for the slope idea).
-// Quantiles come from Boost.Math (chi_squared, non_central_chi_squared).
+// The threshold, the missed-detection non-centrality and the normal quantile are core's
+// (imgiv/core/chi_square.h), shared with the integrity layer.
 #include <Eigen/Core>
 
 namespace imgiv::gnss {
@@ -18,15 +19,6 @@ struct RaimOptions {
   double p_hmi = 1e-7;        // integrity risk for the fault-free term of the protection level
   int max_exclusions = 8;     // at most this many satellites excluded an epoch
 };
-
-/// chi2 quantile at 1 - p_fa with dof degrees of freedom.
-double chiSquareThreshold(int dof, double p_fa);
-
-/// The non-centrality lambda with P(chi2_nc(dof, lambda) < threshold) = p_md.
-double missedDetectionNoncentrality(int dof, double threshold, double p_md);
-
-/// Two-sided normal quantile k with P(|N(0,1)| > k) = p.
-double normalTwoSidedQuantile(double p);
 
 struct SlopeResult {
   Eigen::VectorXd slope_h;  // per row

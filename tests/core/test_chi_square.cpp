@@ -1,4 +1,4 @@
-// Thresholds, λ_a, K_md and the per-hour conversion against closed forms and Boost directly.
+// Thresholds, λ_a and K_md against closed forms, χ² tables and Boost directly.
 #include <cmath>
 #include <limits>
 
@@ -7,11 +7,11 @@
 #include <boost/math/distributions/normal.hpp>
 #include <gtest/gtest.h>
 
-#include "imgiv/integrity/statistics.h"
+#include "imgiv/core/chi_square.h"
 
-using namespace imgiv::integrity;
+using namespace imgiv;
 
-TEST(Statistics, ChiSquareThresholdClosedForms) {
+TEST(ChiSquare, ChiSquareThresholdClosedForms) {
   // dof 1: T = (Φ⁻¹(1 − P_FA/2))²; tabulated 3.841458820694124 for 0.05.
   EXPECT_NEAR(chiSquareThreshold(0.05, 1), 3.841458820694124, 1e-12);
   // dof 2: the χ²(2) survival is exp(−T/2), so T = −2 ln P_FA.
@@ -22,7 +22,7 @@ TEST(Statistics, ChiSquareThresholdClosedForms) {
   EXPECT_TRUE(std::isinf(chiSquareThreshold(0.05, 0)));
 }
 
-TEST(Statistics, NonCentralityDof1ClosedForm) {
+TEST(ChiSquare, NonCentralityDof1ClosedForm) {
   // χ²(1, λ) = (z + √λ)²: P(< T) = Φ(√T − √λ) − Φ(−√T − √λ).
   const boost::math::normal n;
   for (double pfa : {0.05, 1e-3, 1e-5})
@@ -34,7 +34,7 @@ TEST(Statistics, NonCentralityDof1ClosedForm) {
     }
 }
 
-TEST(Statistics, NonCentralityAgainstBoostFindNonCentrality) {
+TEST(ChiSquare, NonCentralityAgainstBoostFindNonCentrality) {
   // Up to the block sizes of a sliding window (GNSS ~300 rows, vision ~1500), where the
   // bracket starts from the normal approximation.
   for (int dof : {1, 2, 5, 17, 60, 290, 1473})
@@ -54,7 +54,7 @@ TEST(Statistics, NonCentralityAgainstBoostFindNonCentrality) {
 // the dof of the blocks and beyond, thresholds from the median to P_FA 1e-9, λ from 0 to 2·10⁴
 // (the upper tail of the table, where the gammas underflow, included), and against the series
 // summed in 40-digit arithmetic (mpmath) at the λ_a of the reference window's blocks.
-TEST(Statistics, NonCentralCdfAtOneThresholdEqualsBoostAndTheSeries) {
+TEST(ChiSquare, NonCentralCdfAtOneThresholdEqualsBoostAndTheSeries) {
   for (int dof : {1, 2, 3, 5, 17, 60, 290, 1473, 5000})
     for (double pfa : {0.5, 1e-2, 1e-5, 1e-9}) {
       const double T = chiSquareThreshold(pfa, dof);
@@ -87,7 +87,7 @@ TEST(Statistics, NonCentralCdfAtOneThresholdEqualsBoostAndTheSeries) {
   EXPECT_THROW(NonCentralChiSquareCdfAt(3, std::numeric_limits<double>::infinity()), std::invalid_argument);
 }
 
-TEST(Statistics, BilateralNormalQuantile) {
+TEST(ChiSquare, BilateralNormalQuantile) {
   EXPECT_NEAR(bilateralNormalQuantile(0.05), 1.959963984540054, 1e-12);
   EXPECT_NEAR(bilateralNormalQuantile(std::erfc(1.0 / std::sqrt(2.0))), 1.0, 1e-12);  // P(|z| > 1)
   EXPECT_NEAR(bilateralNormalQuantile(std::erfc(5.0 / std::sqrt(2.0))), 5.0, 1e-9);
@@ -96,18 +96,10 @@ TEST(Statistics, BilateralNormalQuantile) {
   EXPECT_TRUE(std::isinf(bilateralNormalQuantile(0.0)));
 }
 
-TEST(Statistics, PerHourToPerEpoch) {
-  // 1 − (1 − p)^(1/N): in long double for large p, by its binomial series for small p.
-  for (double n : {1.0, 3600.0, 36000.0}) {
-    for (double p : {0.01, 0.5}) {
-      const long double exact = 1.0L - std::pow(1.0L - static_cast<long double>(p), 1.0L / n);
-      EXPECT_NEAR(perEpochFromPerHour(p, n), static_cast<double>(exact), 1e-12 * static_cast<double>(exact));
-    }
-    const double p = 1e-7, a = 1.0 / n;
-    const double series = a * p + a * (1 - a) / 2 * p * p + a * (1 - a) * (2 - a) / 6 * p * p * p;
-    EXPECT_NEAR(perEpochFromPerHour(p, n), series, 1e-14 * series);
-  }
-  // ≈ p/N for small p (relative difference p (N − 1) / (2N)).
-  EXPECT_NEAR(perEpochFromPerHour(1e-7, 3600.0), 1e-7 / 3600.0, 1e-7 * 1e-7 / 3600.0);
-  EXPECT_THROW(perEpochFromPerHour(1e-7, 0.5), std::invalid_argument);
+TEST(ChiSquare, ThresholdsMatchTables) {
+  // Standard chi-square tables at alpha = 0.001 (also RTKLIB's chisqr[] table).
+  EXPECT_NEAR(chiSquareThreshold(1e-3, 1), 10.828, 1e-3);
+  EXPECT_NEAR(chiSquareThreshold(1e-3, 5), 20.515, 1e-3);
+  EXPECT_NEAR(chiSquareThreshold(1e-3, 10), 29.588, 1e-3);
+  EXPECT_NEAR(bilateralNormalQuantile(0.05), 1.959964, 1e-6);
 }

@@ -1,4 +1,4 @@
-#include "imgiv/integrity/statistics.h"
+#include "imgiv/core/chi_square.h"
 
 #include <algorithm>
 #include <cmath>
@@ -13,7 +13,7 @@
 #include <boost/math/special_functions/gamma.hpp>
 #include <boost/math/tools/roots.hpp>
 
-namespace imgiv::integrity {
+namespace imgiv {
 
 namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
@@ -175,12 +175,4 @@ double bilateralNormalQuantile(double p) {
   return boost::math::quantile(boost::math::complement(boost::math::normal(), 0.5 * p));
 }
 
-double perEpochFromPerHour(double p_hour, double epochs_per_hour) {
-  if (!(p_hour >= 0.0 && p_hour < 1.0))
-    throw std::invalid_argument("perEpochFromPerHour: probability must be in [0, 1)");
-  if (!(epochs_per_hour >= 1.0))
-    throw std::invalid_argument("perEpochFromPerHour: epochs_per_hour must be ≥ 1");
-  return -std::expm1(std::log1p(-p_hour) / epochs_per_hour);
-}
-
-}  // namespace imgiv::integrity
+}  // namespace imgiv

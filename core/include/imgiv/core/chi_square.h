@@ -1,12 +1,14 @@
 #pragma once
-// The distributions behind detection thresholds, minimal detectable biases and K_md
-// (paper section III.A and III.C; ../shared/DESIGN.md, "Integrity"), on Boost.Math.
+// The distributions behind χ² detection thresholds, minimal detectable biases and normal
+// quantiles, on Boost.Math: the one implementation used by the GNSS front end's RAIM and by the
+// integrity layer (paper section III.A and III.C; docs/architecture.md, "Integrity").
 #include <limits>
 #include <vector>
 
-namespace imgiv::integrity {
+namespace imgiv {
 
-/// Detection threshold T = χ²⁻¹(1 − P_FA; dof) of a block test, eqs. (9)–(13).
+/// Detection threshold T = χ²⁻¹(1 − P_FA; dof) of a χ² test: a block test of eqs. (9)–(13),
+/// or a snapshot RAIM test.
 /// dof ≤ 0 (a block without redundancy cannot be tested): +∞.
 double chiSquareThreshold(double p_fa, int dof);
 
@@ -42,9 +44,4 @@ double missedDetectionNonCentrality(double p_fa, double p_md, int dof);
 /// P(|z| > K) = p, i.e. K = Φ⁻¹(1 − p/2) (eq. 30). p ≥ 1 gives 0; p ≤ 0 gives +∞.
 double bilateralNormalQuantile(double p);
 
-/// A per-hour probability converted to per epoch, for epochs_per_hour independent epochs
-/// (not the measurement rate: epochs decorrelated by the smoother's window count once):
-/// p_epoch = 1 − (1 − p_hour)^(1 / epochs_per_hour)  (≈ p_hour / epochs_per_hour).
-double perEpochFromPerHour(double p_hour, double epochs_per_hour);
-
-}  // namespace imgiv::integrity
+}  // namespace imgiv
