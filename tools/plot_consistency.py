@@ -71,7 +71,8 @@ def main():
     ax[0, 1].legend()
     ax[0, 2].axis("off")
     lines = [f"epochs {j['all']['epochs']}, runs {j['all']['runs']}",
-             f"mean H error {j['h_mean_m']:.3f} m (SPP {j['spp_h_mean_m']:.3f} m)"]
+             f"mean H error {j['h_mean_m']:.3f} m;",
+             f"  where SPP has a fix {j.get('h_mean_where_spp_m', math.nan):.3f} m (SPP {j['spp_h_mean_m']:.3f} m)"]
     for chk in j["checks"]:
         lines.append(f"{'pass' if chk['pass'] else 'FAIL'}  {chk['what']}: {chk['value']:.4g}")
     ax[0, 2].text(0.0, 1.0, "\n".join(lines), va="top", family="monospace", fontsize=9)

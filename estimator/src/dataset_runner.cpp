@@ -116,6 +116,7 @@ std::string toJson(const RunSummary& s) {
     << "\", \"skipped_frames\": " << s.skipped_frames << ", \"landmarks_dropped\": " << s.landmarks_dropped << "},\n";
   jsonStats(o, "smoother", s.smoother);
   jsonStats(o, "spp", s.spp);
+  jsonStats(o, "smoother_where_spp", s.smoother_where_spp);
   o << "  \"nees_mean_3d\": " << s.nees_mean << ",\n  \"fraction_beyond_3sigma\": {\"e\": " << s.frac_e_3sigma
     << ", \"n\": " << s.frac_n_3sigma << ", \"u\": " << s.frac_u_3sigma << "},\n  \"solve_time_s\": {\"p50\": "
     << s.solve_p50_s << ", \"p99\": " << s.solve_p99_s << ", \"max\": " << s.solve_max_s
@@ -319,7 +320,7 @@ RunSummary runDataset(const RunOptions& ro) {
   sum.has_truth = !truth.empty();
   sum.integrity_enabled = eo.integrity.enabled;
   IntegrityAccumulator integrity_stats;
-  std::vector<double> h_err, v_err, spp_h, spp_v, nees, solve;
+  std::vector<double> h_err, v_err, spp_h, spp_v, h_err_spp, v_err_spp, nees, solve;
   int beyond_e = 0, beyond_n = 0, beyond_u = 0;
   std::size_t imu_i = 0, frame_i = 0;
   const double t_first = imu_t.empty() ? 0.0 : static_cast<double>(imu_t.front()) * 1e-9;
@@ -416,6 +417,8 @@ RunSummary runDataset(const RunOptions& ro) {
         beyond_u += std::fabs(e.z()) > 3 * sig.z();
         if (sppsol.valid) {
           spp_h.push_back(spp_hpe);
+          h_err_spp.push_back(hpe);
+          v_err_spp.push_back(e.z());
           spp_v.push_back(gnss::ecefToEnu(sppsol.position_ecef, origin_ecef).z() - tr->z());
         }
       }
@@ -439,6 +442,7 @@ RunSummary runDataset(const RunOptions& ro) {
   sum.init_time_s = est.initialized() ? est.initializationTime() - est.firstSampleTime() : -1.0;
   sum.smoother = stats(h_err, v_err);
   sum.spp = stats(spp_h, spp_v);
+  sum.smoother_where_spp = stats(h_err_spp, v_err_spp);
   if (!nees.empty()) {
     double a = 0;
     for (double x : nees) a += x;

@@ -1,4 +1,4 @@
-# The validation commands of issue 8 (imgiv montecarlo, imgiv table) run as a user runs them,
+# The validation commands (imgiv montecarlo, imgiv table) run as a user runs them,
 # on a few seeds of a short scenario, and checked against an independent recount from the
 # epochs.csv they wrote and against Boost.Math directly.
 find_package(Boost REQUIRED)
@@ -12,3 +12,5 @@ imgiv_add_test(NAME test_tools_consistency SOURCES test_consistency_command.cpp
 target_include_directories(test_tools_consistency PRIVATE ${PROJECT_SOURCE_DIR}/tools/commands)
 target_compile_definitions(test_tools_consistency PRIVATE IMGIV_BINARY="$<TARGET_FILE:imgiv>")
 add_dependencies(test_tools_consistency imgiv)
+add_test(NAME tools.VersionFlag COMMAND imgiv --version)
+set_tests_properties(tools.VersionFlag PROPERTIES LABELS tools PASS_REGULAR_EXPRESSION "^imgiv ${PROJECT_VERSION}")

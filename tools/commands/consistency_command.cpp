@@ -54,7 +54,7 @@ struct SeedRun {
   std::uint64_t seed = 0;
   cs::RunSums all;          // every epoch of the run
   cs::RunSums outage;       // the outage and the after_outage_s after it (with --gnss-outage)
-  double h_mean = NAN, spp_h_mean = NAN;
+  double h_mean = NAN, spp_h_mean = NAN, h_mean_where_spp = NAN;
   int h_epochs = 0, spp_epochs = 0;
   long long no_estimate = 0;  // initialized epochs without an estimate (failed)
   double wall_s = 0;
@@ -170,6 +170,7 @@ void runSeed(const Opts& o, const fs::path& out, SeedRun& r) {
   r.h_mean = s.smoother.h_mean;
   r.h_epochs = s.smoother.epochs;
   r.spp_h_mean = s.spp.h_mean;
+  r.h_mean_where_spp = s.smoother_where_spp.h_mean;
   r.spp_epochs = s.spp.epochs;
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
@@ -178,19 +179,30 @@ json perSeedJson(const SeedRun& r) {
   const cs::Figures f = cs::figuresOf(r.all);
   return {{"seed", r.seed},          {"epochs", r.all.epochs},      {"nees_mean", f.nees_mean},
           {"nees_max", r.all.nees_max}, {"ratio", f.ratio},         {"beyond_3sigma", f.beyond3},
-          {"h_mean_m", r.h_mean},    {"spp_h_mean_m", r.spp_h_mean}, {"no_estimate", r.no_estimate},
+          {"h_mean_m", r.h_mean},    {"h_mean_where_spp_m", r.h_mean_where_spp},
+          {"spp_h_mean_m", r.spp_h_mean}, {"no_estimate", r.no_estimate},
           {"wall_time_s", r.wall_s}};
 }
 
-// Epoch-weighted mean horizontal error of the smoother and of SPP over the runs.
-std::pair<double, double> meanHorizontal(const std::vector<SeedRun>& runs) {
-  double h = 0, spp = 0;
+// Epoch-weighted mean horizontal errors over the runs: the smoother's over all its epochs, and
+// the smoother's and SPP's over the epochs where SPP has a fix.
+struct MeanHorizontal {
+  double smoother = NAN, smoother_where_spp = NAN, spp = NAN;
+};
+
+MeanHorizontal meanHorizontal(const std::vector<SeedRun>& runs) {
+  double h = 0, hs = 0, spp = 0;
   long long nh = 0, ns = 0;
   for (const SeedRun& r : runs) {
     if (r.h_epochs) { h += r.h_mean * r.h_epochs; nh += r.h_epochs; }
-    if (r.spp_epochs) { spp += r.spp_h_mean * r.spp_epochs; ns += r.spp_epochs; }
+    if (r.spp_epochs) {
+      spp += r.spp_h_mean * r.spp_epochs;
+      hs += r.h_mean_where_spp * r.spp_epochs;
+      ns += r.spp_epochs;
+    }
   }
-  return {nh ? h / static_cast<double>(nh) : NAN, ns ? spp / static_cast<double>(ns) : NAN};
+  const double n_h = static_cast<double>(nh), n_s = static_cast<double>(ns);
+  return {nh ? h / n_h : NAN, ns ? hs / n_s : NAN, ns ? spp / n_s : NAN};
 }
 
 void writeMarkdown(const fs::path& path, const Opts& o, const json& j, const std::vector<SeedRun>& runs) {
@@ -201,8 +213,9 @@ void writeMarkdown(const fs::path& path, const Opts& o, const json& j, const std
   writeFiguresMd(md, "All epochs", j["all"], j["checks"]);
   if (j.contains("outage"))
     writeFiguresMd(md, "The outage and the " + num(o.after_outage_s) + " s after it", j["outage"], j["outage_checks"]);
-  md << "Mean horizontal error: smoother " << num(j["h_mean_m"].get<double>()) << " m, imgiv SPP "
-     << num(j["spp_h_mean_m"].get<double>()) << " m on the same epochs (the paper's Table I: 0.64–0.67 m).\n\n";
+  md << "Mean horizontal error: smoother " << num(j["h_mean_m"].get<double>()) << " m over all its epochs; "
+     << num(j["h_mean_where_spp_m"].get<double>()) << " m against imgiv SPP's " << num(j["spp_h_mean_m"].get<double>())
+     << " m over the epochs where SPP has a fix (the paper's Table I: 0.64–0.67 m).\n\n";
   md << "| seed | epochs | mean NEES | max NEES | ratio E | N | U | beyond 3σ E | N | U | H mean [m] | SPP H mean [m] |\n";
   md << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const SeedRun& r : runs) {
@@ -272,9 +285,10 @@ int run(const Opts& o) {
     j["outage"] = figuresJson(outage, o.resamples);
     j["outage_checks"] = checksJson(j["outage"], o);
   }
-  const auto [h, spp] = meanHorizontal(runs);
-  j["h_mean_m"] = h;
-  j["spp_h_mean_m"] = spp;
+  const MeanHorizontal mh = meanHorizontal(runs);
+  j["h_mean_m"] = mh.smoother;
+  j["h_mean_where_spp_m"] = mh.smoother_where_spp;
+  j["spp_h_mean_m"] = mh.spp;
   for (const SeedRun& r : runs) j["per_seed"].push_back(perSeedJson(r));
   std::ofstream(out / "consistency.json") << j.dump(1) << "\n";
   writeMarkdown(out / "consistency.md", o, j, runs);

@@ -59,7 +59,8 @@ struct RunSummary {
   int landmarks_dropped = 0;           // landmarks behind a camera removed (Estimator::landmarksDropped)
   double init_time_s = 0;    // from the first IMU sample to the window start
   ErrorStats smoother;
-  ErrorStats spp;            // SPP at the same epochs (those with a valid SPP fix)
+  ErrorStats spp;            // SPP at the epochs of `smoother` where it has a valid fix
+  ErrorStats smoother_where_spp;  // the smoother at those same epochs
   double nees_mean = 0;      // mean of eᵀ P⁻¹ e, 3-D ENU position
   double frac_e_3sigma = 0, frac_n_3sigma = 0, frac_u_3sigma = 0;
   double solve_p50_s = 0, solve_p99_s = 0, solve_max_s = 0;  // over the solved keyframes
