@@ -66,6 +66,22 @@ Values sceneValues(const Scene& s) {
   return x;
 }
 
+// The scene's values with camera j turned by a few hundredths of a radian: a nonzero residual.
+Values turnedCameraJ(const Scene& s) {
+  Values x = sceneValues(s);
+  Eigen::Vector3d d(0.01, -0.02, 0.015);
+  x.retractInPlace(Q(1), d.data());
+  return x;
+}
+
+InverseDepthFactor::Options focalLengths(double sigma_px) {
+  InverseDepthFactor::Options o;
+  o.fx = 450.0;
+  o.fy = 440.0;
+  o.sigma_px = sigma_px;
+  return o;
+}
+
 }  // namespace
 
 TEST(InverseDepthFactor, ZeroResidualForAConsistentScene) {
@@ -120,13 +136,8 @@ TEST(InverseDepthFactor, JacobiansAtRandomStates) {
 TEST(InverseDepthFactor, PixelSigmaConversion) {
   std::mt19937 rng(3);
   const Scene s = makeScene(rng);
-  Values x = sceneValues(s);
-  Eigen::Vector3d d(0.01, -0.02, 0.015);
-  x.retractInPlace(Q(1), d.data());
-  InverseDepthFactor::Options o;
-  o.fx = 450.0;
-  o.fy = 440.0;
-  o.sigma_px = 1.5;
+  const Values x = turnedCameraJ(s);
+  InverseDepthFactor::Options o = focalLengths(1.5);
   const Pose3 T_bc(Rot3(s.R_bc), s.t_bc);
   const InverseDepthFactor plane(P(0), Q(0), P(1), Q(1), L(7), s.uv_i, s.uv_j, T_bc, o, 1);
   o.units = InverseDepthFactor::Units::kPixels;
@@ -233,13 +244,8 @@ TEST(InverseDepthAnchorFactor, ResidualNoiseAndJacobian) {
 TEST(InverseDepthFactor, PixelJacobianNoise) {
   std::mt19937 rng(4);
   const Scene s = makeScene(rng);
-  Values x = sceneValues(s);
-  Eigen::Vector3d d(0.01, -0.02, 0.015);
-  x.retractInPlace(Q(1), d.data());
-  InverseDepthFactor::Options o;
-  o.fx = 450.0;
-  o.fy = 440.0;
-  o.sigma_px = 0.8;
+  const Values x = turnedCameraJ(s);
+  InverseDepthFactor::Options o = focalLengths(0.8);
   Eigen::Matrix2d J;
   J << 300.0, 40.0, -25.0, 350.0;
   o.pixel_jacobian = J;
