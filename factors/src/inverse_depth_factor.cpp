@@ -13,8 +13,6 @@ Eigen::Matrix2d pixelJacobian(const InverseDepthFactor::Options& o) {
   if (o.pixel_jacobian) return *o.pixel_jacobian;
   return Eigen::Vector2d(o.fx, o.fy).asDiagonal();
 }
-
-NoiseModel::shared_ptr visionNoise(const InverseDepthFactor::Options& o) { return InverseDepthFactor::noiseFor(o); }
 }  // namespace
 
 NoiseModel::shared_ptr InverseDepthFactor::noiseFor(const Options& o) {
@@ -35,7 +33,7 @@ InverseDepthFactor::InverseDepthFactor(Key p_i, Key q_i, Key p_j, Key q_j, Key l
                                        const Eigen::Vector2d& uv_i, const Eigen::Vector2d& uv_j,
                                        const Pose3& T_bc, const Options& options,
                                        std::int64_t feature_id, RobustLoss::shared_ptr loss)
-    : Factor({p_i, q_i, p_j, q_j, lambda_l}, visionNoise(options), SensorBlock::kVision,
+    : Factor({p_i, q_i, p_j, q_j, lambda_l}, noiseFor(options), SensorBlock::kVision,
              feature_id, std::move(loss)),
       uv_i_(uv_i), uv_j_(uv_j), T_bc_fixed_(T_bc), opt_(options) {}
 
@@ -43,7 +41,7 @@ InverseDepthFactor::InverseDepthFactor(Key p_i, Key q_i, Key p_j, Key q_j, Key l
                                        Key T_bc_key, const Eigen::Vector2d& uv_i,
                                        const Eigen::Vector2d& uv_j, const Options& options,
                                        std::int64_t feature_id, RobustLoss::shared_ptr loss)
-    : Factor({p_i, q_i, p_j, q_j, lambda_l, T_bc_key}, visionNoise(options),
+    : Factor({p_i, q_i, p_j, q_j, lambda_l, T_bc_key}, noiseFor(options),
              SensorBlock::kVision, feature_id, std::move(loss)),
       uv_i_(uv_i), uv_j_(uv_j), opt_(options) {}
 
@@ -118,7 +116,7 @@ bool InverseDepthFactor::evaluateError(const Values& values, Eigen::Ref<Eigen::V
 InverseDepthAnchorFactor::InverseDepthAnchorFactor(Key landmark, const Eigen::Vector2d& uv_i,
                                                    const InverseDepthFactor::Options& options,
                                                    std::int64_t feature_id, RobustLoss::shared_ptr loss)
-    : Factor({landmark}, visionNoise(options), SensorBlock::kVision, feature_id, std::move(loss)),
+    : Factor({landmark}, InverseDepthFactor::noiseFor(options), SensorBlock::kVision, feature_id, std::move(loss)),
       uv_i_(uv_i),
       to_units_(options.units == InverseDepthFactor::Units::kPixels ? pixelJacobian(options)
                                                                      : Eigen::Matrix2d::Identity()) {}
