@@ -1,8 +1,8 @@
 #pragma once
-// Shared by `imgiv table` and `imgiv montecarlo`: the six fault modes of the paper's
-// section V in Table I's order with the paper's numbers, short fault schedules for runs shorter
-// than the 1500 s scenario, dataset simulation, parallel runs, the Clopper-Pearson bound and a
-// little JSON writing. Header only (the tools glob only *_command.cpp).
+// Shared by `imgiv table`, `imgiv montecarlo` and `imgiv consistency`: the six fault modes of
+// the paper's section V in Table I's order with the paper's numbers, short fault schedules for
+// runs shorter than the 1500 s scenario, the --seeds range, dataset simulation, parallel runs,
+// the Clopper-Pearson bound and a little JSON writing. Header only (the tools glob only *_command.cpp).
 #include <atomic>
 #include <cmath>
 #include <cstdint>
