@@ -8,6 +8,7 @@ imgiv_add_module(NAME estimator
     src/gnss_measurement_builder.cpp
     src/dataset_runner.cpp
     src/estimator_integrity.cpp
+    src/integrity_round.cpp
     src/estimator_input.cpp
     src/excluded_factor.cpp
     src/correlated_error_factors.cpp

@@ -234,6 +234,9 @@ class Estimator {
   /// r.integrity and, after exclusions, the re-solved estimate and covariance of r. solved: the
   /// optimizer of the keyframe's solve, whose system (at the solution) the first round reuses.
   void evaluateIntegrity(std::uint64_t k, EpochResult& r, NonlinearOptimizer& solved);
+  /// Replaces the measurement factors of these rows of system (the window's) by ExcludedFactors
+  /// (integrity_options.h); of a GNSS exclusion, the satellite's error-state process rows stay.
+  void excludeRows(const SparseLinearSystem& system, const std::vector<int>& rows, SensorBlock block);
   /// Position (ECEF and output ENU), velocity and ENU covariance of keyframe k into r.
   void reportState(std::uint64_t k, EpochResult& r, const Marginals* marginals);
   EpochResult predictBetweenKeyframes(double t, int satellites);

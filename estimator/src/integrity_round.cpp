@@ -1,0 +1,235 @@
+#include "integrity_round.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <boost/math/distributions/normal.hpp>
+
+#include "imgiv/gnss/satellite_id.h"
+#include "imgiv/integrity/exclusion.h"
+#include "imgiv/integrity/paper_mode.h"
+#include "measurement_factors.h"
+
+namespace imgiv::estimator {
+
+using namespace imgiv::symbol_shorthand;
+
+namespace {
+
+std::string satelliteName(std::int64_t id) {
+  try {
+    return gnss::SatelliteId::fromIndex(id).toString();
+  } catch (const std::exception&) {
+    return std::to_string(id);
+  }
+}
+
+// A step δa of the accelerometer (δω of the gyroscope) during interval [i, j] shifts the
+// pre-integrated measurements as a bias change would (Forster eq. 44): Δα += ∂Δα/∂b_a δa,
+// Δβ += ∂Δβ/∂b_a δa, ΔR ≈ ΔR Exp(∂Δθ/∂b_g δω), so the residual moves by minus those; the
+// bias rows do not move. Whitened with the factor's noise.
+void appendImuSteps(const factors::ImuFactor& f, int row0, std::vector<integrity::FaultDirection>& steps) {
+  const factors::ImuPreintegration& pim = f.preintegration();
+  for (int d = 0; d < 8; ++d) {
+    const bool gyro = d >= 4;
+    const Eigen::Vector3d axis = (d % 4 == 3) ? Eigen::Vector3d::Ones().eval() : Eigen::Vector3d::Unit(d % 4).eval();
+    Eigen::VectorXd u = Eigen::VectorXd::Zero(15);
+    if (!gyro) {
+      u.segment<3>(0) = -pim.dAlphaDba() * axis;
+      u.segment<3>(3) = -pim.dBetaDba() * axis;
+    } else {
+      u.segment<3>(0) = -pim.dAlphaDbg() * axis;
+      u.segment<3>(3) = -pim.dBetaDbg() * axis;
+      u.segment<3>(6) = -pim.dThetaDbg() * axis;
+    }
+    f.noiseModel().whitenInPlace(u);
+    integrity::FaultDirection& s = steps[static_cast<std::size_t>(d)];
+    const Eigen::Index n0 = s.values.size();
+    s.values.conservativeResize(n0 + 15);
+    s.values.tail(15) = u;
+    for (int r = 0; r < 15; ++r) s.rows.push_back(row0 + r);
+  }
+}
+
+}  // namespace
+
+IntegrityRound::IntegrityRound(const Marginals& marginals, const FactorGraph& graph, const FactorKeyframes& keyframe_of,
+                               std::uint64_t k, const Eigen::MatrixXd& G, const IntegrityOptions& options)
+    : marginals_(marginals),
+      system_(marginals.system()),
+      options_(options),
+      k_(k),
+      G_(G),
+      rows_(collectRows(graph, keyframe_of)),
+      analysis_(marginals, G_),
+      specs_(blockSpecs()),
+      allocation_(riskAllocation()) {}
+
+WindowRows IntegrityRound::collectRows(const FactorGraph& graph, const FactorKeyframes& keyframe_of) const {
+  const std::uint64_t window = static_cast<std::uint64_t>(options_.window_epochs);
+  const std::uint64_t k_min = k_ + 1 >= window ? k_ + 1 - window : 0;
+  WindowRows wr;
+  const auto& handles = system_.factorHandles();
+  // Satellites with a measurement (not excluded) in the test window. The error-state process
+  // rows of a satellite without one (all its rows excluded) are left out of the GNSS test and
+  // its fault candidates: the states are then seen only through the excluded factors, so such
+  // a row has no redundancy (d_u = 0) and a position effect at the excluded factors' 1e-8
+  // weight, a slope 0/0 that made the G mode's PEB infinite after every satellite exclusion.
+  std::set<std::int64_t> measured;
+  for (std::size_t i = 0; i < handles.size(); ++i) {
+    const Factor* f = graph.at(handles[i]).get();
+    const auto it = keyframe_of.find(f);
+    if (it != keyframe_of.end() && it->second >= k_min && isGnssMeasurement(f)) measured.insert(f->blockId());
+  }
+  for (std::size_t i = 0; i < handles.size(); ++i) {
+    const Factor* f = graph.at(handles[i]).get();
+    const auto it = keyframe_of.find(f);
+    if (it == keyframe_of.end() || it->second < k_min) continue;
+    if (f->block() == SensorBlock::kGnss && !isGnssMeasurement(f) && !measured.count(f->blockId())) continue;
+    const int r0 = system_.factorRowOffset(static_cast<int>(i));
+    for (int j = 0; j < f->dim(); ++j) {
+      wr.test_rows[f->block()].push_back(r0 + j);
+      if (it->second != k_) continue;
+      if (f->block() == SensorBlock::kVision) wr.newest_vision_rows.push_back(r0 + j);
+      if (f->block() == SensorBlock::kImu) wr.newest_imu_rows.push_back(r0 + j);
+    }
+    if (auto* imu = dynamic_cast<const factors::ImuFactor*>(f)) appendImuSteps(*imu, r0, wr.imu_steps);
+    if (const factors::PseudorangeFactor* pr = asPseudorange(f)) {
+      wr.satellite_pr_rows[f->blockId()].push_back(r0);
+      wr.satellites.insert(f->blockId());
+      if (it->second == k_) {
+        wr.newest_pr_rows.push_back(r0);
+        double scale = 1.0;
+        if (auto* c = dynamic_cast<const CorrelatedPseudorangeFactor*>(f)) {
+          const double sw = system_.rowInfo()[static_cast<std::size_t>(r0)].sigma;
+          scale = sw / std::hypot(sw, c->correlatedSigma());
+        }
+        wr.newest_pr_scale.push_back(scale);
+        wr.newest_systems.insert(pr->measurement().system);
+      }
+    }
+  }
+  return wr;
+}
+
+// Single-row faults of the test rows, and for GNSS a constant bias of each satellite over the
+// test window (a step that lasts); the IMU block's faults are its sensor steps.
+std::vector<integrity::BlockSpec> IntegrityRound::blockSpecs() const {
+  std::vector<integrity::BlockSpec> specs;
+  for (SensorBlock b : {SensorBlock::kGnss, SensorBlock::kImu, SensorBlock::kVision}) {
+    integrity::BlockSpec spec;
+    spec.block = b;
+    const auto rows = rows_.test_rows.find(b);
+    if (rows != rows_.test_rows.end()) spec.test_rows = rows->second;
+    spec.p_fa = options_.p_fa;
+    spec.p_md = options_.p_md;
+    spec.other_tests_detect = options_.other_tests_detect;
+    if (b == SensorBlock::kGnss)
+      for (const auto& [sat, sat_rows] : rows_.satellite_pr_rows)
+        if (sat_rows.size() > 1) spec.extra_faults.push_back(integrity::constantBiasFault(system_, sat_rows));
+    if (b == SensorBlock::kImu && !spec.test_rows.empty()) {
+      spec.single_row_faults = false;
+      spec.extra_faults = rows_.imu_steps;
+    }
+    specs.push_back(std::move(spec));
+  }
+  return specs;
+}
+
+integrity::RiskAllocation IntegrityRound::riskAllocation() const {
+  integrity::RiskConfig risk = options_.risk;
+  risk.num_satellites = std::max<int>(1, static_cast<int>(rows_.satellites.size()));
+  if (specs_[2].test_rows.empty()) risk.p_vision = 0.0;
+  return integrity::allocateRisk(risk);
+}
+
+integrity::EpochIntegrity IntegrityRound::evaluate(PebVariant variant) const {
+  if (variant == PebVariant::kPaper) return evaluatePaper();
+  return integrity::evaluateFused(analysis_, specs_, allocation_, options_.hal_m, options_.val_m);
+}
+
+// Eqs. (23)–(29): each sensor's newest rows solved alone for the states the paper names:
+// IMU → x_k (P Q V B of k), camera → p_k, pseudorange → [p_k, the clocks it uses].
+integrity::EpochIntegrity IntegrityRound::evaluatePaper() const {
+  auto columnsOf = [&](Key key) {
+    std::vector<int> c;
+    const int b = system_.blockIndex(key);
+    for (int j = 0; j < system_.blockDim(b); ++j) c.push_back(system_.blockOffset(b) + j);
+    return c;
+  };
+  auto gOf = [&](const std::vector<int>& cols) {
+    Eigen::MatrixXd g(3, static_cast<int>(cols.size()));
+    for (std::size_t j = 0; j < cols.size(); ++j) g.col(static_cast<int>(j)) = G_.col(cols[j]);
+    return g;
+  };
+  std::vector<integrity::PaperSensorModel> models;
+  if (!rows_.newest_imu_rows.empty()) {
+    std::vector<int> cols;
+    for (Key key : {P(k_), Q(k_), V(k_), B(k_)}) {
+      const auto c = columnsOf(key);
+      cols.insert(cols.end(), c.begin(), c.end());
+    }
+    models.push_back({SensorBlock::kImu, rows_.newest_imu_rows, cols, gOf(cols), {}});
+  }
+  if (rows_.newest_vision_rows.size() >= 4) {
+    const auto cols = columnsOf(P(k_));
+    models.push_back({SensorBlock::kVision, rows_.newest_vision_rows, cols, gOf(cols), {}});
+  }
+  std::vector<int> cols = columnsOf(P(k_));
+  const auto clk = columnsOf(C(k_));
+  for (int s : rows_.newest_systems) cols.push_back(clk[static_cast<std::size_t>(s)]);
+  // Solved alone, a pseudorange's noise is its whole error: the multipath and atmosphere that
+  // the smoother carries as states go back into its σ (row_weight_scale).
+  if (rows_.newest_pr_rows.size() >= cols.size())
+    models.push_back({SensorBlock::kGnss, rows_.newest_pr_rows, cols, gOf(cols), rows_.newest_pr_scale});
+  const integrity::PaperModeResult paper = integrity::paperMode(system_, models);
+  return integrity::evaluatePaper(analysis_, paper, specs_, allocation_, options_.hal_m, options_.val_m);
+}
+
+ExclusionChoice IntegrityRound::chooseExclusion(const integrity::BlockTest& worst) const {
+  ExclusionChoice out;
+  const Eigen::VectorXd& e = analysis_.residuals();
+  const Eigen::VectorXd& red = analysis_.redundancies();
+  if (worst.block == SensorBlock::kVision) {
+    const boost::math::normal unit;
+    const double w_threshold = boost::math::quantile(boost::math::complement(unit, options_.p_fa / 2.0));
+    std::vector<int> big;
+    for (int row : worst.rows)
+      if (red(row) > 1e-6 && std::fabs(e(row)) / std::sqrt(red(row)) > w_threshold) big.push_back(row);
+    int newest_big = 0;
+    for (int row : rows_.newest_vision_rows)
+      if (std::find(big.begin(), big.end(), row) != big.end()) ++newest_big;
+    if (!rows_.newest_vision_rows.empty() && 2 * newest_big > static_cast<int>(rows_.newest_vision_rows.size())) {
+      return {rows_.newest_vision_rows, "vision:frame " + std::to_string(k_)};
+    }
+    if (!big.empty()) return {big, "vision:" + std::to_string(big.size()) + " rows"};
+  }
+  const integrity::ExclusionCandidate c = integrity::largestNormalizedResidual(worst.rows, e, red, system_.rowInfo());
+  if (c.row < 0) return out;
+  if (worst.block == SensorBlock::kGnss) {
+    // The satellite: all its GNSS rows (pseudorange and Doppler) in the test window.
+    for (int row : worst.rows)
+      if (system_.rowInfo()[static_cast<std::size_t>(row)].id == c.id) out.rows.push_back(row);
+    out.what = "gnss:" + satelliteName(c.id);
+  } else if (worst.block == SensorBlock::kImu) {
+    out = {{c.row}, "imu:interval " + std::to_string(c.id)};
+  } else {
+    out = {c.group, "vision:feature " + std::to_string(c.id)};
+  }
+  return out;
+}
+
+Eigen::Vector3d IntegrityRound::pendingStep() const {
+  Eigen::VectorXd step = -system_.gradient();
+  marginals_.factorization().solveInPlace(step);
+  return G_ * step;
+}
+
+const integrity::BlockTest* worstFailedTest(const std::vector<integrity::BlockTest>& tests) {
+  const integrity::BlockTest* worst = nullptr;
+  for (const auto& t : tests)
+    if (t.failed && (!worst || t.statistic / t.threshold > worst->statistic / worst->threshold)) worst = &t;
+  return worst;
+}
+
+}  // namespace imgiv::estimator

@@ -1,0 +1,91 @@
+#pragma once
+// One round of the integrity step at a keyframe (integrity_options.h), on a solved window:
+// the rows of the test window by sensor block, the block specifications and the risk
+// allocation, the fused (30)–(42) or the paper's (23)–(29) evaluation, and, when a test fails,
+// which rows to exclude. It sees the window through its linear system, its factors and the
+// keyframe each factor belongs to; the loop of rounds (exclude, re-solve, evaluate again) is
+// the Estimator's (estimator_integrity.cpp).
+#include <cstdint>
+#include <map>
+#include <set>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "imgiv/core/factor_graph.h"
+#include "imgiv/core/marginals.h"
+#include "imgiv/estimator/epoch_result.h"
+#include "imgiv/estimator/integrity_options.h"
+#include "imgiv/integrity/fused_analysis.h"
+#include "imgiv/integrity/integrity_monitor.h"
+#include "imgiv/integrity/risk_allocation.h"
+
+namespace imgiv::estimator {
+
+/// The keyframe of each sensor factor of the window (GNSS: its epoch; IMU: the interval's end;
+/// vision: the observing keyframe).
+using FactorKeyframes = std::unordered_map<const Factor*, std::uint64_t>;
+
+/// Rows of the system per sensor block whose factor belongs to a keyframe of the test window.
+struct WindowRows {
+  std::map<SensorBlock, std::vector<int>> test_rows;
+  std::map<std::int64_t, std::vector<int>> satellite_pr_rows;  // pseudorange rows per satellite
+  std::set<std::int64_t> satellites;
+  std::vector<int> newest_vision_rows, newest_imu_rows;
+  std::vector<int> newest_pr_rows;      // pseudorange rows of the newest keyframe
+  std::vector<double> newest_pr_scale;  // σ_w / σ_total of each (paper variant: no error states)
+  std::set<int> newest_systems;         // their receiver clocks (0 G, 1 R, 2 E, 3 C)
+  // IMU sensor steps over the test window: accelerometer x, y, z, all; gyroscope x, y, z, all.
+  std::vector<integrity::FaultDirection> imu_steps = std::vector<integrity::FaultDirection>(8);
+};
+
+/// What an exclusion takes out: the rows (empty: no redundancy left to locate the fault) and
+/// its name in IntegrityReport::excluded ("gnss:G05", "imu:interval 12", "vision:frame 40", …).
+struct ExclusionChoice {
+  std::vector<int> rows;
+  std::string what;
+};
+
+class IntegrityRound {
+ public:
+  /// marginals: of the window's system at its solution (both must outlive the round); k: the
+  /// newest keyframe; G: the 3 × n map from the system's columns to its ENU position.
+  IntegrityRound(const Marginals& marginals, const FactorGraph& graph, const FactorKeyframes& keyframe_of,
+                 std::uint64_t k, const Eigen::MatrixXd& G, const IntegrityOptions& options);
+
+  /// The tests and the PEB of every mode; kPaper throws when the paper's per-sensor solutions
+  /// cannot be formed (too few rows of a sensor for its states).
+  integrity::EpochIntegrity evaluate(PebVariant variant) const;
+  /// The rows to exclude for the failed test `worst`: for vision the newest frame when most of
+  /// its rows are beyond the w-test threshold, else those rows; otherwise the largest normalized
+  /// residual's satellite (all its GNSS rows of the test window), IMU interval or feature.
+  ExclusionChoice chooseExclusion(const integrity::BlockTest& worst) const;
+  /// G H⁻¹(−g): how far the newest position is from the linearized optimum x̂ = x − H⁻¹ g at
+  /// which the tests and bounds hold.
+  Eigen::Vector3d pendingStep() const;
+
+  const WindowRows& rows() const { return rows_; }
+
+ private:
+  WindowRows collectRows(const FactorGraph& graph, const FactorKeyframes& keyframe_of) const;
+  std::vector<integrity::BlockSpec> blockSpecs() const;
+  integrity::RiskAllocation riskAllocation() const;
+  integrity::EpochIntegrity evaluatePaper() const;
+
+  const Marginals& marginals_;
+  const SparseLinearSystem& system_;
+  const IntegrityOptions& options_;
+  std::uint64_t k_;
+  Eigen::MatrixXd G_;
+  WindowRows rows_;
+  integrity::FusedAnalysis analysis_;
+  std::vector<integrity::BlockSpec> specs_;
+  integrity::RiskAllocation allocation_;
+};
+
+/// The largest test ratio statistic / threshold among the failed tests; nullptr when none failed.
+const integrity::BlockTest* worstFailedTest(const std::vector<integrity::BlockTest>& tests);
+
+}  // namespace imgiv::estimator
