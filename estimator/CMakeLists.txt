@@ -4,6 +4,7 @@ find_package(yaml-cpp REQUIRED)
 imgiv_add_module(NAME estimator
   SOURCES
     src/estimator.cpp
+    src/initializer.cpp
     src/snapshot_solution.cpp
     src/gnss_measurement_builder.cpp
     src/dataset_runner.cpp

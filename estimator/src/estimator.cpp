@@ -26,6 +26,7 @@
 #include "imgiv/factors/prior_factor.h"
 #include "imgiv/factors/pseudorange_factor.h"
 #include "imgiv/estimator/gnss_error_states.h"
+#include "local_frames.h"
 #include "measurement_factors.h"
 
 namespace imgiv::estimator {
@@ -47,14 +48,14 @@ const char* toString(EpochStatus status) {
 
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-constexpr double kStillAccel = 0.3;   // m/s², ~10σ of one 200 Hz sample of the sim's IMU
-constexpr double kStillGyro = 0.05;   // rad/s
 
-Eigen::Matrix3d rz(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
-
-Eigen::Matrix3d ecefToEnu(const Eigen::Vector3d& p_ecef) {
-  const factors::Geodetic g = factors::ecefToGeodetic(p_ecef);
-  return factors::rotationEnuToEcef(g.latitude_rad, g.longitude_rad).transpose();
+InitializerOptions initializerOptions(const EstimatorOptions& o) {
+  InitializerOptions io;
+  io.min_standstill_s = o.min_standstill_s;
+  io.yaw_init_speed_mps = o.yaw_init_speed_mps;
+  io.gravity_magnitude = o.gravity_magnitude;
+  io.enu_origin_ecef = o.enu_origin_ecef;
+  return io;
 }
 }  // namespace
 
@@ -62,7 +63,7 @@ Estimator::Estimator(EstimatorOptions options)
     : opt_(std::move(options)),
       imu_params_(std::make_shared<factors::ImuParams>(opt_.imu)),
       first_imu_t_(kNaN),
-      standstill_end_t_(kNaN),
+      initializer_(initializerOptions(opt_)),
       init_time_s_(kNaN),
       gnss_errors_(std::make_unique<GnssErrorStates>(
           GnssErrorStates::Options{opt_.atmosphere_block_keyframes, opt_.gnss_error_min_correlation})) {
@@ -76,42 +77,8 @@ Estimator::~Estimator() = default;
 void Estimator::addImu(const factors::ImuSample& s) {
   if (!acceptImu(s)) return;  // dropped, and said in the next results (estimator_input.cpp)
   if (imu_.empty()) first_imu_t_ = s.t_s;
-  if (!moving_) updateStandstill(s);
-  else if (!window_started_ && attitude_ready_ && !imu_.empty()) propagateInit(imu_.back(), s);
+  if (!window_started_) initializer_.addImu(imu_.empty() ? nullptr : &imu_.back(), s);
   imu_.push_back(s);
-}
-
-void Estimator::updateStandstill(const factors::ImuSample& s) {
-  if (still_count_ >= 20) {
-    const Eigen::Vector3d a_mean = acc_sum_ / still_count_, w_mean = gyr_sum_ / still_count_;
-    if ((s.acc - a_mean).norm() > kStillAccel || (s.gyr - w_mean).norm() > kStillGyro) {
-      moving_ = true;
-      standstill_end_t_ = imu_.back().t_s;
-      if (standstill_end_t_ - first_imu_t_ < opt_.min_standstill_s) return;  // too short: no attitude
-      // At rest the specific force is R_wbᵀ (0, 0, g): R_wb takes its direction to +z (yaw free).
-      R_init_ = Rot3(Eigen::Matrix3d(
-          Eigen::Quaterniond::FromTwoVectors(a_mean.normalized(), Eigen::Vector3d::UnitZ())));
-      bg_init_ = w_mean;
-      gravity_ = opt_.gravity_magnitude > 0.0 ? opt_.gravity_magnitude : a_mean.norm();
-      imu_params_->gravity_w = Eigen::Vector3d(0.0, 0.0, -gravity_);
-      v_init_.setZero();
-      attitude_ready_ = true;
-      propagateInit(imu_.back(), s);
-      return;
-    }
-  }
-  acc_sum_ += s.acc;
-  gyr_sum_ += s.gyr;
-  ++still_count_;
-}
-
-void Estimator::propagateInit(const factors::ImuSample& s0, const factors::ImuSample& s1) {
-  const double dt = s1.t_s - s0.t_s;
-  const Eigen::Vector3d w = 0.5 * (s0.gyr + s1.gyr) - bg_init_;
-  const Rot3 R1 = R_init_ * Rot3::Exp(w * dt);
-  const Eigen::Vector3d a = 0.5 * (R_init_.matrix() * s0.acc + R1.matrix() * s1.acc) + imu_params_->gravity_w;
-  v_init_ += a * dt;
-  R_init_ = R1;
 }
 
 void Estimator::addFeatures(double t, const std::vector<FeatureObservation>& features) {
@@ -230,39 +197,13 @@ void Estimator::addVisionFactors(std::uint64_t k, double t) {
   }
 }
 
-EpochResult Estimator::notInitialized(double t, const std::string& reason) const {
-  EpochResult r;
-  r.t_s = t;
-  r.status = EpochStatus::kNotInitialized;
-  r.reason = reason;
-  return r;
-}
-
 std::optional<EpochResult> Estimator::processGnss(double t, const std::vector<factors::SatelliteMeasurement>& meas) {
   if (!window_started_) {
-    if (imu_.empty() || imu_.back().t_s < t - 0.05) return notInitialized(t, "no IMU data up to the epoch");
-    const SnapshotSolution snap = solveSnapshot(meas, last_fix_.value_or(Eigen::Vector3d::Zero()));
-    if (!snap.valid) return notInitialized(t, "too few satellites for a snapshot fix");
-    last_fix_ = snap.position_ecef;
-    EpochResult r = notInitialized(t, "");
-    r.has_position = true;
-    r.position_ecef = snap.position_ecef;
-    const Eigen::Vector3d origin = opt_.enu_origin_ecef.value_or(snap.position_ecef);
-    const Eigen::Matrix3d Rne = ecefToEnu(origin);
-    r.position_enu = Rne * (snap.position_ecef - origin);
-    r.covariance_enu = Rne * snap.covariance_ecef * Rne.transpose();
-    r.satellites = snap.used;
-    if (!moving_) { r.reason = "standstill: yaw unobservable"; return r; }
-    if (!attitude_ready_) { r.reason = "no standstill at the start: cannot level"; return r; }
-    if (!snap.velocity_valid) { r.reason = "moving: no Doppler velocity for yaw"; return r; }
-    const Eigen::Vector3d v_enu = ecefToEnu(snap.position_ecef) * snap.velocity_ecef;
-    const double s_gnss = v_enu.head<2>().norm(), s_imu = v_init_.head<2>().norm();
-    if (s_gnss < opt_.yaw_init_speed_mps || s_imu < opt_.yaw_init_speed_mps) {
-      r.reason = "moving: waiting for speed to align yaw";
-      return r;
-    }
-    const double heading = std::atan2(v_enu.y(), v_enu.x()) - std::atan2(v_init_.y(), v_init_.x());
-    startWindow(t, meas, snap, heading);
+    if (imu_.empty() || imu_.back().t_s < t - 0.05) return notInitializedResult(t, "no IMU data up to the epoch");
+    EpochResult r;
+    const std::optional<Alignment> alignment = initializer_.tryAlign(t, meas, r);
+    if (!alignment) return r;
+    startWindow(t, meas, *alignment);
     return solveAndReport(t, static_cast<int>(meas.size()), std::chrono::steady_clock::now());
   }
   if (!isKeyframeEpoch(t)) return predictBetweenKeyframes(t, static_cast<int>(meas.size()));
@@ -315,21 +256,22 @@ std::optional<EpochResult> Estimator::processGnss(double t, const std::vector<fa
 }
 
 void Estimator::startWindow(double t, const std::vector<factors::SatelliteMeasurement>& meas,
-                            const SnapshotSolution& snap, double heading_correction) {
+                            const Alignment& alignment) {
+  const SnapshotSolution& snap = alignment.snapshot;
+  imu_params_->gravity_w = alignment.gravity_w;
   anchor_ = std::make_unique<factors::EcefAnchor>(snap.position_ecef);
   origin_ = opt_.enu_origin_ecef.value_or(snap.position_ecef);
   R_out_ = ecefToEnu(origin_) * anchor_->rotationEnuToEcef();
   const std::uint64_t k = next_index_++;
-  const Eigen::Matrix3d Rz = rz(heading_correction);
-  const Rot3 R0(Eigen::Matrix3d(Rz * R_init_.matrix()));
+  const Rot3 R0 = alignment.R_wb;
   Vector6 b0;
-  b0 << Eigen::Vector3d::Zero(), bg_init_;
+  b0 << Eigen::Vector3d::Zero(), alignment.gyro_bias;
   Vector1 d0;
   d0 << snap.drift_mps;
   Vector1 y0 = Vector1::Zero();
   values_.insert(P(k), Eigen::Vector3d::Zero().eval());
   values_.insert(Q(k), R0);
-  values_.insert(V(k), Eigen::Vector3d(Rz * v_init_));
+  values_.insert(V(k), alignment.v_w);
   values_.insert(B(k), b0);
   values_.insert(C(k), Vector4(snap.clocks_m));
   values_.insert(D(k), d0);
@@ -338,7 +280,7 @@ void Estimator::startWindow(double t, const std::vector<factors::SatelliteMeasur
   graph_.add(std::make_shared<PriorFactor<Eigen::Vector3d>>(
       P(k), Eigen::Vector3d::Zero(), NoiseModel::Isotropic(3, opt_.prior_position_m)));
   graph_.add(std::make_shared<PriorFactor<Eigen::Vector3d>>(
-      V(k), Eigen::Vector3d(Rz * v_init_), NoiseModel::Isotropic(3, opt_.prior_velocity_mps)));
+      V(k), alignment.v_w, NoiseModel::Isotropic(3, opt_.prior_velocity_mps)));
   // Attitude: roll/pitch from the standstill, heading from the Doppler alignment; the prior is
   // stated in w (δθ_w) and applied in the body tangent of PriorFactor<Rot3> (δθ_b = R_wbᵀ δθ_w).
   const Eigen::Vector3d s_w(opt_.prior_roll_pitch_rad, opt_.prior_roll_pitch_rad, opt_.prior_heading_rad);

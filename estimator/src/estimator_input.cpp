@@ -123,7 +123,7 @@ std::vector<factors::SatelliteMeasurement> Estimator::checkGnss(double t,
 
   // Receiver clock jump: the snapshot's clocks against the clocks the window predicts at t.
   if (!window_started_ || window_.empty() || meas.size() < 5) return meas;
-  const SnapshotSolution snap = solveSnapshot(meas, last_fix_.value_or(Eigen::Vector3d::Zero()));
+  const SnapshotSolution snap = solveSnapshot(meas, initializer_.lastFix().value_or(Eigen::Vector3d::Zero()));
   if (!snap.valid) return meas;
   const std::uint64_t i = window_.back().index;
   const Vector4 predicted =

@@ -5,15 +5,9 @@
 //   addFeatures(t, features)  a camera frame of (feature id, normalized-plane point)
 // No file I/O. Keys as factors/README.md: P Q V B C D per keyframe index, Y(0) the yaw offset.
 //
-// Initialization without truth:
-//  1. Standstill: while the IMU is still (|a − ā| < 0.3 m/s², |ω − ω̄| < 0.05 rad/s per
-//     sample), the means give the gravity direction (roll, pitch) and the gyro bias.
-//  2. After the first motion the attitude and velocity are propagated by the IMU (strapdown
-//     with the standstill gyro bias, accelerometer bias 0) in a w frame of arbitrary yaw.
-//  3. When the GNSS Doppler velocity (snapshot solution) and the IMU velocity both exceed
-//     yaw_init_speed_mps horizontally, their heading difference rotates the IMU state into a
-//     w frame parallel to ENU at the anchor (GVINS's yaw alignment), the anchor is the snapshot
-//     position of that epoch and the clocks its clocks: the window starts.
+// Initialization without truth (initializer.h): levelling at a standstill, strapdown while
+// moving, and the yaw aligned with the GNSS Doppler velocity; the window then starts at the
+// snapshot fix, in a w frame parallel to ENU there, with the snapshot's clocks.
 //  The yaw offset ψ = Y(0) is then a pure gauge (rotating w about the vertical and ψ together
 //  leaves every factor unchanged), held at 0 by a tight prior; the heading is the body's.
 //
@@ -58,6 +52,7 @@
 #include "imgiv/core/rot3.h"
 #include "imgiv/core/values.h"
 #include "imgiv/estimator/epoch_result.h"
+#include "imgiv/estimator/initializer.h"
 #include "imgiv/estimator/integrity_options.h"
 #include "imgiv/estimator/snapshot_solution.h"
 #include "imgiv/factors/gnss_receiver_model.h"
@@ -205,11 +200,7 @@ class Estimator {
   void finishEpoch(EpochResult& r, std::vector<std::string> notes);
   /// addGnss after the input checks.
   std::optional<EpochResult> processGnss(double t_s, const std::vector<factors::SatelliteMeasurement>& meas);
-  void updateStandstill(const factors::ImuSample& s);
-  void propagateInit(const factors::ImuSample& s0, const factors::ImuSample& s1);
-  EpochResult notInitialized(double t, const std::string& reason) const;
-  void startWindow(double t, const std::vector<factors::SatelliteMeasurement>& meas,
-                   const SnapshotSolution& snap, double heading_correction);
+  void startWindow(double t, const std::vector<factors::SatelliteMeasurement>& meas, const Alignment& alignment);
   void addGnssFactors(std::uint64_t k, double t, const std::vector<factors::SatelliteMeasurement>& meas);
   void addVisionFactors(std::uint64_t k, double t);
   /// Whether the GNSS epoch at t starts a keyframe (EstimatorOptions::keyframe_interval_s).
@@ -258,17 +249,8 @@ class Estimator {
   std::uint64_t running_imu_keyframe_ = 0;
   Revision running_imu_bias_ = 0;  // the stamp of that keyframe's bias it integrates about
   double first_imu_t_;
-  // Standstill and strapdown propagation before the window.
-  bool moving_ = false;
-  int still_count_ = 0;
-  Eigen::Vector3d acc_sum_ = Eigen::Vector3d::Zero(), gyr_sum_ = Eigen::Vector3d::Zero();
-  double standstill_end_t_;
-  bool attitude_ready_ = false;
-  Rot3 R_init_;
-  Eigen::Vector3d v_init_ = Eigen::Vector3d::Zero();
-  Eigen::Vector3d bg_init_ = Eigen::Vector3d::Zero();
-  double gravity_ = 9.81;
-  std::optional<Eigen::Vector3d> last_fix_;
+  // Standstill, strapdown propagation and the yaw alignment before the window.
+  Initializer initializer_;
   // The window.
   bool window_started_ = false;
   double init_time_s_;
