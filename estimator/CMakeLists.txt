@@ -5,6 +5,7 @@ imgiv_add_module(NAME estimator
   SOURCES
     src/estimator.cpp
     src/initializer.cpp
+    src/vision_landmarks.cpp
     src/snapshot_solution.cpp
     src/gnss_measurement_builder.cpp
     src/dataset_runner.cpp

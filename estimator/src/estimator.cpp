@@ -65,6 +65,7 @@ Estimator::Estimator(EstimatorOptions options)
       first_imu_t_(kNaN),
       initializer_(initializerOptions(opt_)),
       init_time_s_(kNaN),
+      vision_(opt_.camera),
       gnss_errors_(std::make_unique<GnssErrorStates>(
           GnssErrorStates::Options{opt_.atmosphere_block_keyframes, opt_.gnss_error_min_correlation})) {
   if (opt_.window_size < 2) throw std::invalid_argument("EstimatorOptions: window_size must be >= 2");
@@ -85,116 +86,16 @@ void Estimator::addFeatures(double t, const std::vector<FeatureObservation>& fea
   ++frames_;
   if (!opt_.camera.enabled) return;
   if (!acceptFrame(t, features)) return;  // dropped, and said in the next results
-  frames_buffer_.emplace_back(t, features);
   // Frames older than the last keyframe can no longer be a keyframe's frame.
-  const double t_keep = window_.empty() ? t - 1.0 : window_.back().t - opt_.camera.frame_tolerance_s;
-  while (frames_buffer_.size() > 1 && frames_buffer_.front().first < t_keep) frames_buffer_.pop_front();
-}
-
-std::optional<double> Estimator::triangulateInverseDepth(std::uint64_t a, const Eigen::Vector2d& uv_a,
-                                                         std::uint64_t k, const Eigen::Vector2d& uv_k) const {
-  const CameraOptions& cam = opt_.camera;
-  const Rot3 Ra = values_.at<Rot3>(Q(a)), Rk = values_.at<Rot3>(Q(k));
-  const Eigen::Matrix3d Rca = Ra.matrix() * cam.T_imu_cam.rotation().matrix();
-  const Eigen::Matrix3d Rck = Rk.matrix() * cam.T_imu_cam.rotation().matrix();
-  const Eigen::Vector3d pa = values_.at<Eigen::Vector3d>(P(a)) + Ra.matrix() * cam.T_imu_cam.translation();
-  const Eigen::Vector3d pk = values_.at<Eigen::Vector3d>(P(k)) + Rk.matrix() * cam.T_imu_cam.translation();
-  const Eigen::Vector3d da = Rca * uv_a.homogeneous(), dk = Rck * uv_k.homogeneous();
-  const double cos_parallax = da.normalized().dot(dk.normalized());
-  if (cos_parallax > std::cos(cam.min_parallax_rad)) return std::nullopt;
-  // Closest points of the two rays: pa + s da ≈ pk + u dk (least squares in s, u); s is the
-  // depth in the anchor camera because da's camera-frame z component is 1.
-  Eigen::Matrix<double, 3, 2> M;
-  M << da, -dk;
-  const Eigen::Vector2d su = (M.transpose() * M).ldlt().solve(M.transpose() * (pk - pa));
-  if (!(su(0) >= cam.min_depth_m && su(0) <= cam.max_depth_m && su(1) > 0.0)) return std::nullopt;
-  return 1.0 / su(0);
-}
-
-const std::vector<FeatureObservation>* Estimator::frameAt(double t) const {
-  const std::vector<FeatureObservation>* frame = nullptr;
-  for (const auto& [tf, obs] : frames_buffer_)
-    if (std::fabs(tf - t) < opt_.camera.frame_tolerance_s) frame = &obs;
-  return frame;
+  vision_.addFrame(t, features, window_.empty() ? t - 1.0 : window_.back().t - opt_.camera.frame_tolerance_s);
 }
 
 bool Estimator::isKeyframeEpoch(double t) const {
   const double elapsed = t - window_.back().t;
   if (elapsed >= opt_.keyframe_interval_s - 1e-6) return true;
-  if (!opt_.camera.enabled || opt_.keyframe_parallax_px <= 0.0 || elapsed < opt_.min_keyframe_interval_s - 1e-6 ||
-      last_keyframe_features_.empty())
+  if (!opt_.camera.enabled || opt_.keyframe_parallax_px <= 0.0 || elapsed < opt_.min_keyframe_interval_s - 1e-6)
     return false;
-  const std::vector<FeatureObservation>* frame = frameAt(t);
-  if (!frame) return false;
-  // Mean pixel displacement of the shared features (VINS-Mono's parallax, no rotation compensation).
-  double sum_px = 0.0;
-  int shared = 0;
-  for (const FeatureObservation& f : *frame) {
-    auto it = last_keyframe_features_.find(f.id);
-    if (it == last_keyframe_features_.end() || !f.point.allFinite()) continue;
-    const Eigen::Vector2d d = f.point - it->second;
-    sum_px += std::hypot(d.x() * opt_.camera.fx, d.y() * opt_.camera.fy);
-    ++shared;
-  }
-  if (shared < opt_.keyframe_min_tracked) return true;
-  return sum_px / shared >= opt_.keyframe_parallax_px;
-}
-
-void Estimator::addVisionFactors(std::uint64_t k, double t) {
-  if (!opt_.camera.enabled) return;
-  const std::vector<FeatureObservation>* frame = frameAt(t);
-  last_keyframe_features_.clear();
-  if (!frame) return;
-  for (const FeatureObservation& f : *frame)
-    if (f.point.allFinite()) last_keyframe_features_[f.id] = f.point;
-  // Every factor of a landmark carries one observation's pixel noise, mapped to the unit plane
-  // through the camera's projection at that observation (inverse_depth_factor.h); the anchor
-  // bearing is a state observed by its own factor, so no noise is shared between factors.
-  auto options = [&](const Eigen::Matrix2d& pixel_jacobian) {
-    factors::InverseDepthFactor::Options fo;
-    fo.fx = opt_.camera.fx;
-    fo.fy = opt_.camera.fy;
-    fo.sigma_px = opt_.camera.sigma_px;
-    fo.anchor_bearing_state = true;
-    if (!pixel_jacobian.isZero()) fo.pixel_jacobian = pixel_jacobian;
-    return fo;
-  };
-  auto add = [&](std::int64_t id, const Track& tr, std::uint64_t j, const FeatureObservation& obs) {
-    auto f = std::make_shared<factors::InverseDepthFactor>(P(tr.anchor), Q(tr.anchor), P(j), Q(j),
-                                                           L(static_cast<std::uint64_t>(id)), tr.anchor_uv, obs.point,
-                                                           opt_.camera.T_imu_cam, options(obs.pixel_jacobian), id);
-    factor_keyframe_[f.get()] = j;
-    graph_.add(std::move(f));
-  };
-  auto insertLandmark = [&](std::int64_t id, const Track& tr, double rho) {
-    values_.insert(L(static_cast<std::uint64_t>(id)), Eigen::Vector3d(tr.anchor_uv.x(), tr.anchor_uv.y(), rho));
-    auto a = std::make_shared<factors::InverseDepthAnchorFactor>(L(static_cast<std::uint64_t>(id)), tr.anchor_uv,
-                                                                 options(tr.anchor_jacobian), id);
-    factor_keyframe_[a.get()] = tr.anchor;
-    graph_.add(std::move(a));
-  };
-  for (const FeatureObservation& f : *frame) {
-    if (!f.point.allFinite()) continue;
-    auto it = tracks_.find(f.id);
-    if (it == tracks_.end()) {
-      tracks_.emplace(f.id, Track{k, f.point, f.pixel_jacobian, false, false, {}});
-      continue;
-    }
-    Track& tr = it->second;
-    if (tr.dropped) continue;
-    if (tr.in_window) {
-      add(f.id, tr, k, f);
-      continue;
-    }
-    tr.pending.emplace_back(k, f);
-    const std::optional<double> rho = triangulateInverseDepth(tr.anchor, tr.anchor_uv, k, f.point);
-    if (!rho) continue;
-    insertLandmark(f.id, tr, *rho);
-    tr.in_window = true;
-    ++landmarks_in_window_;
-    for (const auto& [j, obs] : tr.pending) add(f.id, tr, j, obs);
-    tr.pending.clear();
-  }
+  return vision_.parallaxReached(t, opt_.keyframe_parallax_px, opt_.keyframe_min_tracked);
 }
 
 std::optional<EpochResult> Estimator::processGnss(double t, const std::vector<factors::SatelliteMeasurement>& meas) {
@@ -248,7 +149,7 @@ std::optional<EpochResult> Estimator::processGnss(double t, const std::vector<fa
       D(i), D(k), factors::ClockDriftFactor::noiseFromDensity(opt_.clock_q_drift_m2_per_s3, dt),
       static_cast<std::int64_t>(i)));
   addGnssFactors(k, t, meas);
-  addVisionFactors(k, t);
+  if (opt_.camera.enabled) vision_.addKeyframe(k, t, windowGraph());
   window_.push_back({k, t, static_cast<int>(meas.size())});
   if (static_cast<int>(window_.size()) > opt_.window_size) marginalizeOldest();
   trimImuBuffer(t - 1.0);
@@ -295,7 +196,7 @@ void Estimator::startWindow(double t, const std::vector<factors::SatelliteMeasur
   // ψ is a gauge once the heading is in the state: held at 0 (w parallel to ENU at the anchor).
   graph_.add(std::make_shared<PriorFactor<Vector1>>(Y(0), y0, NoiseModel::Isotropic(1, 1e-3)));
   addGnssFactors(k, t, meas);
-  addVisionFactors(k, t);
+  if (opt_.camera.enabled) vision_.addKeyframe(k, t, windowGraph());
   window_.push_back({k, t, static_cast<int>(meas.size())});
   window_started_ = true;
   init_time_s_ = t;
@@ -333,28 +234,7 @@ void Estimator::marginalizeOldest() {
   // The GNSS error states used only by keyframes up to k, but each chain's newest while it
   // still correlates with what comes (gnss_error_states.h).
   for (Key key : gnss_errors_->leaving(window_[1].index, window_.back().t)) keys.push_back(key);
-  // The landmarks anchored in k are dropped with their factors (VINS-Mono's non-keyframe
-  // scheme, not its keyframe one): marginalizing them into the prior made the prior
-  // inconsistent with the later relinearized vision factors (χ² of the prior rows 1.0 per row
-  // instead of 0.2), the first-estimate problem of VINS. The tracks anchored in k that never
-  // reached the window are forgotten too.
-  std::vector<Key> dropped_landmarks;
-  for (auto it = tracks_.begin(); it != tracks_.end();) {
-    if (it->second.anchor != k) { ++it; continue; }
-    if (it->second.in_window) {
-      dropped_landmarks.push_back(L(static_cast<std::uint64_t>(it->first)));
-      --landmarks_in_window_;
-    }
-    it = tracks_.erase(it);
-  }
-  if (!dropped_landmarks.empty()) {
-    // Their factors in one pass over the graph (a pass per landmark was 5 % of a keyframe).
-    for (FactorHandle h : factorsTouching(graph_, dropped_landmarks)) {
-      factor_keyframe_.erase(graph_.at(h).get());
-      graph_.remove(h);
-    }
-    for (Key l : dropped_landmarks) values_.erase(l);
-  }
+  vision_.dropAnchoredIn(k, windowGraph());
   std::vector<FactorHandle> handles = factorsTouching(graph_, keys);
   if (!unresolved_fault_blocks_.empty()) {
     // A fault detected and not excluded is still in these measurements: marginalized, it would
@@ -392,55 +272,12 @@ void Estimator::marginalizeOldest() {
   ++marginalizations_;
 }
 
-int Estimator::dropInvalidLandmarks() {
-  // One pass over the graph: the landmarks of the factors on a landmark that cannot be evaluated
-  // (factorsTouching per landmark walked the whole graph once for each of them, every keyframe).
-  constexpr char kLandmark = symbolChr(L(0));
-  std::set<std::int64_t> invalid;
-  // Past drop_depth_m: the inverse depth is ~0 and LM steps towards λ ≤ 0 are all rejected (a
-  // 5 px bias on every feature pushed landmarks to 1e-6..3e-4 m⁻¹ and stalled the window for 10 s).
-  const double min_inverse_depth = 1.0 / opt_.camera.drop_depth_m;
-  for (const auto& [id, track] : tracks_) {
-    if (!track.in_window) continue;
-    const Key l = L(static_cast<std::uint64_t>(id));
-    if (values_.exists(l) && !(values_.at<Eigen::Vector3d>(l)(2) >= min_inverse_depth)) invalid.insert(id);
-  }
-  for (const auto& f : graph_.slots()) {
-    if (!f) continue;
-    const bool on_landmark = std::any_of(f->keys().begin(), f->keys().end(), [&](Key key) { return symbolChr(key) == kLandmark; });
-    if (!on_landmark || std::isfinite(f->error(values_))) continue;
-    for (Key key : f->keys())
-      if (symbolChr(key) == kLandmark) invalid.insert(static_cast<std::int64_t>(symbolIndex(key)));
-  }
-  int dropped = 0;
-  for (std::int64_t id : invalid) {
-    const auto it = tracks_.find(id);
-    if (it == tracks_.end() || !it->second.in_window) continue;
-    Track& track = it->second;
-    const Key l = L(static_cast<std::uint64_t>(id));
-    for (FactorHandle h : factorsTouching(graph_, {l})) {
-      factor_keyframe_.erase(graph_.at(h).get());
-      graph_.remove(h);
-    }
-    values_.erase(l);
-    // The track stays, out of the window: its later observations are not re-triangulated
-    // against an anchor whose bearing already failed.
-    track.in_window = false;
-    track.pending.clear();
-    track.dropped = true;
-    --landmarks_in_window_;
-    ++dropped;
-  }
-  landmarks_dropped_ += dropped;
-  return dropped;
-}
-
 OptimizerResult Estimator::optimizeWindow(NonlinearOptimizer& optimizer) {
-  dropInvalidLandmarks();
+  vision_.dropInvalid(windowGraph());
   OptimizerResult res = optimizer.optimize(graph_, values_);
   // A landmark driven to the boundary of its factors' domain makes LM reject steps, which
   // leaves λ above the undamped range: only then is the pass over the landmarks repeated.
-  if (res.final_lambda > optimizer.params().undamped_lambda && dropInvalidLandmarks() > 0)
+  if (res.final_lambda > optimizer.params().undamped_lambda && vision_.dropInvalid(windowGraph()) > 0)
     res = optimizer.optimize(graph_, values_);
   return res;
 }

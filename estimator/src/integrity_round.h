@@ -9,7 +9,6 @@
 #include <map>
 #include <set>
 #include <string>
-#include <unordered_map>
 #include <vector>
 
 #include <Eigen/Core>
@@ -18,15 +17,12 @@
 #include "imgiv/core/marginals.h"
 #include "imgiv/estimator/epoch_result.h"
 #include "imgiv/estimator/integrity_options.h"
+#include "imgiv/estimator/window_graph.h"
 #include "imgiv/integrity/fused_analysis.h"
 #include "imgiv/integrity/integrity_monitor.h"
 #include "imgiv/integrity/risk_allocation.h"
 
 namespace imgiv::estimator {
-
-/// The keyframe of each sensor factor of the window (GNSS: its epoch; IMU: the interval's end;
-/// vision: the observing keyframe).
-using FactorKeyframes = std::unordered_map<const Factor*, std::uint64_t>;
 
 /// Rows of the system per sensor block whose factor belongs to a keyframe of the test window.
 struct WindowRows {

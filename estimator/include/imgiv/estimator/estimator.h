@@ -22,15 +22,9 @@
 // oldest is marginalized (core's marginalize(): Schur complement into a LinearPriorFactor with
 // the first-estimate linearization held). A bounded number of LM iterations per epoch.
 //
-// Vision (CameraOptions::enabled): the camera frame at a keyframe's time (within 2 ms) gives
-// the keyframe's feature observations; frames between keyframes are not used (as the GNSS
-// epochs between them). A feature is anchored in the first keyframe that sees it: its
-// landmark L(id) = (x, y, λ) is the anchor bearing on the unit plane and the inverse depth in
-// that camera (eqs. 3-4), observed by the anchor's own InverseDepthAnchorFactor and by one
-// InverseDepthFactor at each later keyframe, each with one observation's pixel noise. It
-// enters the window once two-view triangulation against a later keyframe has enough parallax
-// (the observations before that are kept and added then). Marginalizing the oldest keyframe drops the landmarks anchored in
-// it with their factors (see marginalizeOldest for why they are not marginalized).
+// Vision (CameraOptions::enabled; vision_landmarks.h): the camera frame at a keyframe's time
+// gives the keyframe's feature observations, as inverse-depth landmarks anchored in the first
+// keyframe that sees them; marginalizing the oldest keyframe drops the landmarks anchored in it.
 #include <chrono>
 #include <deque>
 #include <limits>
@@ -55,6 +49,8 @@
 #include "imgiv/estimator/initializer.h"
 #include "imgiv/estimator/integrity_options.h"
 #include "imgiv/estimator/snapshot_solution.h"
+#include "imgiv/estimator/vision_landmarks.h"
+#include "imgiv/estimator/window_graph.h"
 #include "imgiv/factors/gnss_receiver_model.h"
 #include "imgiv/factors/imu_preintegration.h"
 #include "imgiv/factors/running_preintegration.h"
@@ -63,34 +59,6 @@
 namespace imgiv::estimator {
 
 class GnssErrorStates;
-
-struct FeatureObservation {
-  std::int64_t id = 0;
-  Eigen::Vector2d point = Eigen::Vector2d::Zero();  // undistorted, on the normalized plane
-  /// ∂(u, v)/∂(x, y): the camera model's projection Jacobian at `point` (pixels per unit-plane
-  /// unit), which maps the pixel noise to the unit plane; zero: diag(f_x, f_y) of CameraOptions.
-  Eigen::Matrix2d pixel_jacobian = Eigen::Matrix2d::Zero();
-};
-
-struct CameraOptions {
-  bool enabled = false;
-  /// Camera → IMU: p_imu = R p_c + t.
-  Pose3 T_imu_cam;
-  /// Focal lengths [px] and pixel noise σ_px of each coordinate of a feature. An observation's
-  /// noise on the unit plane is σ_px² (J_πᵀ J_π)⁻¹ with J_π its FeatureObservation::pixel_jacobian
-  /// (diag(f_x, f_y) when not given).
-  double fx = 1.0, fy = 1.0, sigma_px = 1.0;
-  /// Triangulation: the anchor and the current rays must differ by this angle, and the depth
-  /// lie within [min_depth_m, max_depth_m].
-  double min_parallax_rad = 0.02;
-  double min_depth_m = 0.5, max_depth_m = 300.0;
-  /// A landmark whose estimated depth passes this is dropped (dropInvalidLandmarks): its inverse
-  /// depth is then within a small step of 0, where its factors cannot be evaluated, and a
-  /// solve whose gradient pushes it there can only take vanishing steps (10 × max_depth_m).
-  double drop_depth_m = 3000.0;
-  /// A frame is the keyframe's frame when their times differ by less than this.
-  double frame_tolerance_s = 0.002;
-};
 
 struct EstimatorOptions {
   /// IMU noise densities and gravity (gravity_w = (0, 0, −g)); gravity_magnitude ≤ 0 takes
@@ -177,10 +145,10 @@ class Estimator {
   int marginalizations() const { return marginalizations_; }
   int frames() const { return frames_; }
   /// Landmarks (inverse depths) in the window.
-  int landmarksInWindow() const { return landmarks_in_window_; }
+  int landmarksInWindow() const { return vision_.inWindow(); }
   /// Landmarks removed so far because one of their factors could not be evaluated at the
-  /// window's values (behind a camera, at infinity): see dropInvalidLandmarks.
-  int landmarksDropped() const { return landmarks_dropped_; }
+  /// window's values (behind a camera, at infinity): see VisionLandmarks::dropInvalid.
+  int landmarksDropped() const { return vision_.dropped(); }
   /// Measurement factors left out of the marginalization prior because their block's test was
   /// failing (a fault detected and not excluded, e.g. with IntegrityOptions::exclusion off):
   /// marginalized, a fault's effect on the states would outlive its measurements in the window.
@@ -202,21 +170,12 @@ class Estimator {
   std::optional<EpochResult> processGnss(double t_s, const std::vector<factors::SatelliteMeasurement>& meas);
   void startWindow(double t, const std::vector<factors::SatelliteMeasurement>& meas, const Alignment& alignment);
   void addGnssFactors(std::uint64_t k, double t, const std::vector<factors::SatelliteMeasurement>& meas);
-  void addVisionFactors(std::uint64_t k, double t);
   /// Whether the GNSS epoch at t starts a keyframe (EstimatorOptions::keyframe_interval_s).
   bool isKeyframeEpoch(double t) const;
-  /// The buffered camera frame within frame_tolerance_s of t, or null.
-  const std::vector<FeatureObservation>* frameAt(double t) const;
-  std::optional<double> triangulateInverseDepth(std::uint64_t anchor, const Eigen::Vector2d& uv_a, std::uint64_t k,
-                                                const Eigen::Vector2d& uv_k) const;
   void marginalizeOldest();
-  /// Removes the landmarks any of whose factors (excluded ones too) cannot be evaluated at the
-  /// present values, or whose depth is beyond CameraOptions::drop_depth_m, with those factors;
-  /// returns how many. Such a factor is left out of the linear system but makes every LM
-  /// trial's cost infinite, so the solve could never accept a step (VINS-Mono drops its
-  /// landmarks of negative depth after each solve for the same reason).
-  int dropInvalidLandmarks();
-  /// optimizer.optimize on the window after dropInvalidLandmarks; when the solve ended damped
+  /// The graph, values and factor keyframes, as the sensor builders take them.
+  WindowGraph windowGraph() { return {graph_, values_, factor_keyframe_}; }
+  /// optimizer.optimize on the window after VisionLandmarks::dropInvalid; when the solve ended damped
   /// (λ above the undamped range: a step was rejected and λ did not shrink back) and a landmark
   /// became invalid or went past drop_depth_m during it, drops it and solves once more. Every
   /// window solve (the keyframe's, each re-solve after an exclusion) goes through here.
@@ -266,21 +225,10 @@ class Estimator {
   std::uint64_t next_index_ = 0;
   int marginalizations_ = 0;
   int frames_ = 0;
-  // Vision: buffered frames (time → observations) and the feature tracks seen at keyframes.
-  struct Track {
-    std::uint64_t anchor;          // keyframe index
-    Eigen::Vector2d anchor_uv;     // unit plane
-    Eigen::Matrix2d anchor_jacobian;  // FeatureObservation::pixel_jacobian of the anchor
-    bool in_window = false;        // L(id) inserted
-    bool dropped = false;          // removed by dropInvalidLandmarks: not observed again
-    std::vector<std::pair<std::uint64_t, FeatureObservation>> pending;  // before triangulation
-  };
-  std::deque<std::pair<double, std::vector<FeatureObservation>>> frames_buffer_;
-  std::unordered_map<std::int64_t, Eigen::Vector2d> last_keyframe_features_;  // of the newest keyframe's frame
-  std::map<std::int64_t, Track> tracks_;
-  // Keyframe of each sensor factor (GNSS: its epoch; IMU: the interval's end; vision: the
-  // observing keyframe), for the windowed tests; pointers are stable across compaction.
-  std::unordered_map<const Factor*, std::uint64_t> factor_keyframe_;
+  // Vision: buffered frames, feature tracks and landmarks.
+  VisionLandmarks vision_;
+  // Keyframe of each sensor factor, for the windowed tests; pointers are stable across compaction.
+  FactorKeyframes factor_keyframe_;
   // The correlated GNSS error states and their Gauss-Markov chains.
   std::unique_ptr<GnssErrorStates> gnss_errors_;
   // The last keyframe's joint covariance of [P, Q, V, Y, B] (16 × 16) and its integrity, for the
@@ -288,8 +236,6 @@ class Estimator {
   Eigen::Matrix<double, 16, 16> last_kf_cov_ = Eigen::Matrix<double, 16, 16>::Zero();
   bool last_kf_cov_valid_ = false;
   EpochResult last_kf_result_;
-  int landmarks_in_window_ = 0;
-  int landmarks_dropped_ = 0;
   // Blocks whose final test failed at the last evaluated keyframe (a fault detected and not
   // excluded): their measurements are dropped, not marginalized, while that lasts.
   std::set<SensorBlock> unresolved_fault_blocks_;

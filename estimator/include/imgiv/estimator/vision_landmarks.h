@@ -1,0 +1,110 @@
+#pragma once
+// The vision part of the window: camera frames buffered until their keyframe, feature tracks,
+// and the inverse-depth landmarks with their factors.
+//
+// The camera frame at a keyframe's time (within frame_tolerance_s) gives the keyframe's feature
+// observations; frames between keyframes are not used (as the GNSS epochs between them). A
+// feature is anchored in the first keyframe that sees it: its landmark L(id) = (x, y, λ) is the
+// anchor bearing on the unit plane and the inverse depth in that camera (eqs. 3-4), observed by
+// the anchor's own InverseDepthAnchorFactor and by one InverseDepthFactor at each later
+// keyframe, each with one observation's pixel noise. It enters the window once two-view
+// triangulation against a later keyframe has enough parallax (the observations before that are
+// kept and added then). When the anchor keyframe is marginalized, the landmarks anchored in it
+// are dropped with their factors (dropAnchoredIn says why they are not marginalized).
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <optional>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "imgiv/core/pose3.h"
+#include "imgiv/estimator/window_graph.h"
+
+namespace imgiv::estimator {
+
+struct FeatureObservation {
+  std::int64_t id = 0;
+  Eigen::Vector2d point = Eigen::Vector2d::Zero();  // undistorted, on the normalized plane
+  /// ∂(u, v)/∂(x, y): the camera model's projection Jacobian at `point` (pixels per unit-plane
+  /// unit), which maps the pixel noise to the unit plane; zero: diag(f_x, f_y) of CameraOptions.
+  Eigen::Matrix2d pixel_jacobian = Eigen::Matrix2d::Zero();
+};
+
+struct CameraOptions {
+  bool enabled = false;
+  /// Camera → IMU: p_imu = R p_c + t.
+  Pose3 T_imu_cam;
+  /// Focal lengths [px] and pixel noise σ_px of each coordinate of a feature. An observation's
+  /// noise on the unit plane is σ_px² (J_πᵀ J_π)⁻¹ with J_π its FeatureObservation::pixel_jacobian
+  /// (diag(f_x, f_y) when not given).
+  double fx = 1.0, fy = 1.0, sigma_px = 1.0;
+  /// Triangulation: the anchor and the current rays must differ by this angle, and the depth
+  /// lie within [min_depth_m, max_depth_m].
+  double min_parallax_rad = 0.02;
+  double min_depth_m = 0.5, max_depth_m = 300.0;
+  /// A landmark whose estimated depth passes this is dropped (dropInvalidLandmarks): its inverse
+  /// depth is then within a small step of 0, where its factors cannot be evaluated, and a
+  /// solve whose gradient pushes it there can only take vanishing steps (10 × max_depth_m).
+  double drop_depth_m = 3000.0;
+  /// A frame is the keyframe's frame when their times differ by less than this.
+  double frame_tolerance_s = 0.002;
+};
+
+class VisionLandmarks {
+ public:
+  explicit VisionLandmarks(CameraOptions options) : opt_(std::move(options)) {}
+
+  /// Buffers a frame; frames before t_keep are forgotten (they can no longer be a keyframe's).
+  void addFrame(double t, const std::vector<FeatureObservation>& features, double t_keep);
+  /// The buffered frame within frame_tolerance_s of t, or null.
+  const std::vector<FeatureObservation>* frameAt(double t) const;
+  /// VINS-Mono's parallax rule at a candidate keyframe time t: the mean pixel displacement of
+  /// the features shared with the last keyframe's frame reaches parallax_px, or fewer than
+  /// min_tracked are shared. False when there is no frame at t or no last keyframe frame.
+  bool parallaxReached(double t, double parallax_px, int min_tracked) const;
+
+  /// The observations of keyframe k's frame (at time t): new tracks, factors of the landmarks in
+  /// the window, and landmarks that triangulate now (with their earlier observations).
+  void addKeyframe(std::uint64_t k, double t, WindowGraph window);
+  /// Before keyframe k is marginalized: removes the landmarks anchored in k with their factors
+  /// and forgets the tracks anchored there.
+  void dropAnchoredIn(std::uint64_t k, WindowGraph window);
+  /// Removes the landmarks any of whose factors (excluded ones too) cannot be evaluated at the
+  /// present values, or whose depth is beyond CameraOptions::drop_depth_m, with those factors;
+  /// returns how many. Such a factor is left out of the linear system but makes every LM
+  /// trial's cost infinite, so the solve could never accept a step (VINS-Mono drops its
+  /// landmarks of negative depth after each solve for the same reason).
+  int dropInvalid(WindowGraph window);
+
+  /// Landmarks in the window, and those dropped so far by dropInvalid.
+  int inWindow() const { return in_window_; }
+  int dropped() const { return dropped_; }
+
+ private:
+  struct Track {
+    std::uint64_t anchor;             // keyframe index
+    Eigen::Vector2d anchor_uv;        // unit plane
+    Eigen::Matrix2d anchor_jacobian;  // FeatureObservation::pixel_jacobian of the anchor
+    bool in_window = false;           // L(id) inserted
+    bool dropped = false;             // removed by dropInvalid: not observed again
+    std::vector<std::pair<std::uint64_t, FeatureObservation>> pending;  // before triangulation
+  };
+  std::optional<double> triangulateInverseDepth(const Values& values, std::uint64_t anchor, const Eigen::Vector2d& uv_a,
+                                                std::uint64_t k, const Eigen::Vector2d& uv_k) const;
+  void addObservation(std::int64_t id, const Track& track, std::uint64_t k, const FeatureObservation& obs,
+                      WindowGraph& window) const;
+  void insertLandmark(std::int64_t id, const Track& track, double inverse_depth, WindowGraph& window) const;
+
+  CameraOptions opt_;
+  std::deque<std::pair<double, std::vector<FeatureObservation>>> frames_;
+  std::unordered_map<std::int64_t, Eigen::Vector2d> last_keyframe_features_;  // of the newest keyframe's frame
+  std::map<std::int64_t, Track> tracks_;
+  int in_window_ = 0;
+  int dropped_ = 0;
+};
+
+}  // namespace imgiv::estimator
