@@ -49,6 +49,15 @@ const char* toString(EpochStatus status) {
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+GnssFactorOptions gnssFactorOptions(const EstimatorOptions& o) {
+  GnssFactorOptions go;
+  go.error_states = o.gnss_error_states;
+  go.error_state_options = {o.atmosphere_block_keyframes, o.gnss_error_min_correlation};
+  go.clock_q_bias_m2_per_s = o.clock_q_bias_m2_per_s;
+  go.clock_q_drift_m2_per_s3 = o.clock_q_drift_m2_per_s3;
+  return go;
+}
+
 InitializerOptions initializerOptions(const EstimatorOptions& o) {
   InitializerOptions io;
   io.min_standstill_s = o.min_standstill_s;
@@ -66,8 +75,7 @@ Estimator::Estimator(EstimatorOptions options)
       initializer_(initializerOptions(opt_)),
       init_time_s_(kNaN),
       vision_(opt_.camera),
-      gnss_errors_(std::make_unique<GnssErrorStates>(
-          GnssErrorStates::Options{opt_.atmosphere_block_keyframes, opt_.gnss_error_min_correlation})) {
+      gnss_(gnssFactorOptions(opt_)) {
   if (opt_.window_size < 2) throw std::invalid_argument("EstimatorOptions: window_size must be >= 2");
   if (opt_.keyframe_interval_s <= 0.0)
     throw std::invalid_argument("EstimatorOptions: keyframe_interval_s must be > 0");
@@ -141,14 +149,8 @@ std::optional<EpochResult> Estimator::processGnss(double t, const std::vector<fa
     factor_keyframe_[imu.get()] = k;
     graph_.add(std::move(imu));
   }
-  graph_.add(std::make_shared<factors::ClockBiasFactor>(
-      C(i), C(k), D(i), dt,
-      factors::ClockBiasFactor::noiseFromDensities(opt_.clock_q_bias_m2_per_s, opt_.clock_q_drift_m2_per_s3, dt),
-      static_cast<std::int64_t>(i)));
-  graph_.add(std::make_shared<factors::ClockDriftFactor>(
-      D(i), D(k), factors::ClockDriftFactor::noiseFromDensity(opt_.clock_q_drift_m2_per_s3, dt),
-      static_cast<std::int64_t>(i)));
-  addGnssFactors(k, t, meas);
+  gnss_.addClockLinks(i, k, dt, windowGraph());
+  gnss_.addEpoch(k, t, meas, *anchor_, windowGraph());
   if (opt_.camera.enabled) vision_.addKeyframe(k, t, windowGraph());
   window_.push_back({k, t, static_cast<int>(meas.size())});
   if (static_cast<int>(window_.size()) > opt_.window_size) marginalizeOldest();
@@ -195,7 +197,7 @@ void Estimator::startWindow(double t, const std::vector<factors::SatelliteMeasur
   graph_.add(std::make_shared<PriorFactor<Vector1>>(D(k), d0, NoiseModel::Isotropic(1, 1.0)));
   // ψ is a gauge once the heading is in the state: held at 0 (w parallel to ENU at the anchor).
   graph_.add(std::make_shared<PriorFactor<Vector1>>(Y(0), y0, NoiseModel::Isotropic(1, 1e-3)));
-  addGnssFactors(k, t, meas);
+  gnss_.addEpoch(k, t, meas, *anchor_, windowGraph());
   if (opt_.camera.enabled) vision_.addKeyframe(k, t, windowGraph());
   window_.push_back({k, t, static_cast<int>(meas.size())});
   window_started_ = true;
@@ -203,37 +205,12 @@ void Estimator::startWindow(double t, const std::vector<factors::SatelliteMeasur
   trimImuBuffer(t - 1.0);
 }
 
-void Estimator::addGnssFactors(std::uint64_t k, double t, const std::vector<factors::SatelliteMeasurement>& meas) {
-  auto keep = [&](Factor::shared_ptr f) {
-    factor_keyframe_[f.get()] = k;
-    graph_.add(std::move(f));
-  };
-  std::vector<Factor::shared_ptr> links;
-  for (const auto& m : meas) {
-    auto pr = std::make_shared<factors::PseudorangeFactor>(factors::GnssStateKeys::single(P(k), C(k), Y(0)), m,
-                                                           *anchor_);
-    if (opt_.gnss_error_states && GnssErrorStates::hasErrorModel(m)) {
-      links.clear();
-      auto terms = gnss_errors_->termsFor(m, k, t, values_, links);
-      for (auto& f : links) keep(std::move(f));
-      keep(std::make_shared<CorrelatedPseudorangeFactor>(std::move(pr), std::move(terms)));
-    } else {
-      keep(std::move(pr));
-    }
-    if (m.has_doppler) {
-      factors::GnssStateKeys keys = factors::GnssStateKeys::single(P(k), D(k), Y(0));
-      keys.v_i = V(k);
-      keep(std::make_shared<factors::DopplerFactor>(keys, m, *anchor_));
-    }
-  }
-}
-
 void Estimator::marginalizeOldest() {
   const std::uint64_t k = window_.front().index;
   std::vector<Key> keys{P(k), Q(k), V(k), B(k), C(k), D(k)};
   // The GNSS error states used only by keyframes up to k, but each chain's newest while it
   // still correlates with what comes (gnss_error_states.h).
-  for (Key key : gnss_errors_->leaving(window_[1].index, window_.back().t)) keys.push_back(key);
+  for (Key key : gnss_.leavingStates(window_[1].index, window_.back().t)) keys.push_back(key);
   vision_.dropAnchoredIn(k, windowGraph());
   std::vector<FactorHandle> handles = factorsTouching(graph_, keys);
   if (!unresolved_fault_blocks_.empty()) {

@@ -46,6 +46,7 @@
 #include "imgiv/core/rot3.h"
 #include "imgiv/core/values.h"
 #include "imgiv/estimator/epoch_result.h"
+#include "imgiv/estimator/gnss_factor_builder.h"
 #include "imgiv/estimator/initializer.h"
 #include "imgiv/estimator/integrity_options.h"
 #include "imgiv/estimator/snapshot_solution.h"
@@ -57,8 +58,6 @@
 #include "imgiv/factors/satellite_measurement.h"
 
 namespace imgiv::estimator {
-
-class GnssErrorStates;
 
 struct EstimatorOptions {
   /// IMU noise densities and gravity (gravity_w = (0, 0, −g)); gravity_magnitude ≤ 0 takes
@@ -169,7 +168,6 @@ class Estimator {
   /// addGnss after the input checks.
   std::optional<EpochResult> processGnss(double t_s, const std::vector<factors::SatelliteMeasurement>& meas);
   void startWindow(double t, const std::vector<factors::SatelliteMeasurement>& meas, const Alignment& alignment);
-  void addGnssFactors(std::uint64_t k, double t, const std::vector<factors::SatelliteMeasurement>& meas);
   /// Whether the GNSS epoch at t starts a keyframe (EstimatorOptions::keyframe_interval_s).
   bool isKeyframeEpoch(double t) const;
   void marginalizeOldest();
@@ -229,8 +227,8 @@ class Estimator {
   VisionLandmarks vision_;
   // Keyframe of each sensor factor, for the windowed tests; pointers are stable across compaction.
   FactorKeyframes factor_keyframe_;
-  // The correlated GNSS error states and their Gauss-Markov chains.
-  std::unique_ptr<GnssErrorStates> gnss_errors_;
+  // The GNSS factors, with the correlated error states and their Gauss-Markov chains.
+  GnssFactorBuilder gnss_;
   // The last keyframe's joint covariance of [P, Q, V, Y, B] (16 × 16) and its integrity, for the
   // predictions between keyframes.
   Eigen::Matrix<double, 16, 16> last_kf_cov_ = Eigen::Matrix<double, 16, 16>::Zero();

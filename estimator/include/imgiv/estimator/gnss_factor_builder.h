@@ -1,0 +1,47 @@
+#pragma once
+// The GNSS part of the window: at each keyframe, a pseudorange factor per satellite (with its
+// correlated error states, gnss_error_states.h, when the measurement carries their σ and τ and
+// error states are on) and a Doppler factor where there is a Doppler; between consecutive
+// keyframes, the receiver clock's bias and drift process factors.
+#include <cstdint>
+#include <vector>
+
+#include "imgiv/core/key.h"
+#include "imgiv/estimator/gnss_error_states.h"
+#include "imgiv/estimator/window_graph.h"
+#include "imgiv/factors/gnss_receiver_model.h"
+#include "imgiv/factors/satellite_measurement.h"
+
+namespace imgiv::estimator {
+
+struct GnssFactorOptions {
+  /// The correlated pseudorange errors as Gauss-Markov states (EstimatorOptions::gnss_error_states).
+  bool error_states = true;
+  GnssErrorStates::Options error_state_options;
+  /// Receiver clock process noise (two-state model) in m²/s and m²/s³.
+  double clock_q_bias_m2_per_s = 1.0;
+  double clock_q_drift_m2_per_s3 = 0.1;
+};
+
+class GnssFactorBuilder {
+ public:
+  explicit GnssFactorBuilder(GnssFactorOptions options)
+      : opt_(options), error_states_(options.error_state_options) {}
+
+  /// The factors of keyframe k's GNSS epoch (time t) on P(k), V(k), C(k), D(k), Y(0), and the
+  /// error states they need (inserted into the window's values with their prediction).
+  void addEpoch(std::uint64_t k, double t, const std::vector<factors::SatelliteMeasurement>& meas,
+                const factors::EcefAnchor& anchor, WindowGraph window);
+  /// The clock bias and drift process factors from keyframe i to k, dt apart.
+  void addClockLinks(std::uint64_t i, std::uint64_t k, double dt, WindowGraph window) const;
+  /// The error states to marginalize when the keyframes before `oldest` leave at time t_now
+  /// (GnssErrorStates::leaving).
+  std::vector<Key> leavingStates(std::uint64_t oldest, double t_now) { return error_states_.leaving(oldest, t_now); }
+
+ private:
+  GnssFactorOptions opt_;
+  GnssErrorStates error_states_;
+  std::vector<Factor::shared_ptr> links_;  // scratch: the error states' new process factors
+};
+
+}  // namespace imgiv::estimator

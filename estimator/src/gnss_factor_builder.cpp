@@ -1,0 +1,42 @@
+#include "imgiv/estimator/gnss_factor_builder.h"
+
+#include "imgiv/estimator/correlated_error_factors.h"
+#include "imgiv/factors/clock_factors.h"
+#include "imgiv/factors/doppler_factor.h"
+#include "imgiv/factors/pseudorange_factor.h"
+
+namespace imgiv::estimator {
+
+using namespace imgiv::symbol_shorthand;
+
+void GnssFactorBuilder::addEpoch(std::uint64_t k, double t, const std::vector<factors::SatelliteMeasurement>& meas,
+                                 const factors::EcefAnchor& anchor, WindowGraph window) {
+  for (const auto& m : meas) {
+    auto pr = std::make_shared<factors::PseudorangeFactor>(factors::GnssStateKeys::single(P(k), C(k), Y(0)), m, anchor);
+    if (opt_.error_states && GnssErrorStates::hasErrorModel(m)) {
+      links_.clear();
+      auto terms = error_states_.termsFor(m, k, t, window.values, links_);
+      for (auto& f : links_) window.add(std::move(f), k);
+      window.add(std::make_shared<CorrelatedPseudorangeFactor>(std::move(pr), std::move(terms)), k);
+    } else {
+      window.add(std::move(pr), k);
+    }
+    if (m.has_doppler) {
+      factors::GnssStateKeys keys = factors::GnssStateKeys::single(P(k), D(k), Y(0));
+      keys.v_i = V(k);
+      window.add(std::make_shared<factors::DopplerFactor>(keys, m, anchor), k);
+    }
+  }
+}
+
+void GnssFactorBuilder::addClockLinks(std::uint64_t i, std::uint64_t k, double dt, WindowGraph window) const {
+  window.graph.add(std::make_shared<factors::ClockBiasFactor>(
+      C(i), C(k), D(i), dt,
+      factors::ClockBiasFactor::noiseFromDensities(opt_.clock_q_bias_m2_per_s, opt_.clock_q_drift_m2_per_s3, dt),
+      static_cast<std::int64_t>(i)));
+  window.graph.add(std::make_shared<factors::ClockDriftFactor>(
+      D(i), D(k), factors::ClockDriftFactor::noiseFromDensity(opt_.clock_q_drift_m2_per_s3, dt),
+      static_cast<std::int64_t>(i)));
+}
+
+}  // namespace imgiv::estimator
