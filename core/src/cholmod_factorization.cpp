@@ -99,16 +99,33 @@ void CholmodFactorization::release() {
   selected_inverse_ready_ = false;
 }
 
+namespace {
+// The rank of each block's constraint group among the system's groups (0 for the smallest):
+// CAMD's constraint array, which the analysis depends on, not the group numbers themselves.
+std::vector<int> groupRanks(const SparseLinearSystem& system, const OrderingConstraints& constraints) {
+  const int nb = system.numBlocks();
+  std::vector<int> groups(nb);
+  for (int b = 0; b < nb; ++b) groups[b] = constraints.groupOf(system.keys()[b]);
+  std::map<int, int> group_rank;
+  for (int g : groups) group_rank.emplace(g, 0);
+  int rank = 0;
+  for (auto& entry : group_rank) entry.second = rank++;
+  for (int& g : groups) g = group_rank[g];
+  return groups;
+}
+}  // namespace
+
 bool CholmodFactorization::prepare(const SparseLinearSystem& system,
                                    const OrderingConstraints& constraints) {
-  std::vector<int> groups;
-  groups.reserve(system.numBlocks());
-  for (Key k : system.keys()) groups.push_back(constraints.groupOf(k));
-  if (cholmod_->L && analyzed_keys_ == system.keys() && analyzed_groups_ == groups &&
+  // The analysis is a function of the block shape only (the blocks' dimensions, their
+  // neighbours in column order, their constraint ranks), not of the keys: a sliding window
+  // whose shape repeats with new keys reuses it, and gets the same ordering and pattern of L
+  // that a new analysis would compute.
+  if (cholmod_->L && static_cast<int>(analyzed_dims_.size()) == system.numBlocks() &&
       analyzed_neighbor_pointers_ == system.neighborPointers() && analyzed_neighbors_ == system.neighborIndices()) {
-    std::vector<int> dims(system.numBlocks());
-    for (int b = 0; b < system.numBlocks(); ++b) dims[b] = system.blockDim(b);
-    if (dims == analyzed_dims_) return false;
+    bool same_dims = true;
+    for (int b = 0; b < system.numBlocks() && same_dims; ++b) same_dims = system.blockDim(b) == analyzed_dims_[b];
+    if (same_dims && groupRanks(system, constraints) == analyzed_group_ranks_) return false;
   }
   analyze(system, constraints);
   return true;
@@ -121,14 +138,8 @@ void CholmodFactorization::analyze(const SparseLinearSystem& system,
   const int nb = system.numBlocks();
 
   // Block-level ordering: CAMD on the block adjacency graph with the constraint groups.
-  std::vector<int> groups(nb);
-  for (int b = 0; b < nb; ++b) groups[b] = constraints.groupOf(system.keys()[b]);
-  std::map<int, int> group_rank;
-  for (int g : groups) group_rank.emplace(g, 0);
-  int rank = 0;
-  for (auto& entry : group_rank) entry.second = rank++;
-  std::vector<int> C(nb), P(nb);
-  for (int b = 0; b < nb; ++b) C[b] = group_rank[groups[b]];
+  std::vector<int> C = groupRanks(system, constraints), P(nb);
+  const bool constrained = std::any_of(C.begin(), C.end(), [](int rank) { return rank > 0; });
   // The system's compressed block adjacency is CAMD's input as it is.
   const std::vector<int>& Ap = system.neighborPointers();
   const std::vector<int>& Ai = system.neighborIndices();
@@ -137,7 +148,7 @@ void CholmodFactorization::analyze(const SparseLinearSystem& system,
     double control[CAMD_CONTROL], info[CAMD_INFO];
     camd_defaults(control);
     const int status = camd_order(nb, Ap.data(), Ai.empty() ? &no_edges : Ai.data(), P.data(),
-                                  control, info, group_rank.size() > 1 ? C.data() : nullptr);
+                                  control, info, constrained ? C.data() : nullptr);
     if (status != CAMD_OK && status != CAMD_OK_BUT_JUMBLED)
       throw std::runtime_error("CholmodFactorization: CAMD ordering failed, status " +
                                std::to_string(status));
@@ -187,10 +198,9 @@ void CholmodFactorization::analyze(const SparseLinearSystem& system,
     throw std::runtime_error("CholmodFactorization: cholmod_analyze_p failed, status " +
                              std::to_string(cholmod_->common.status));
   ++analysis_count_;
-  analyzed_keys_ = system.keys();
   analyzed_neighbor_pointers_ = system.neighborPointers();
   analyzed_neighbors_ = system.neighborIndices();
-  analyzed_groups_ = groups;
+  analyzed_group_ranks_ = std::move(C);
   analyzed_dims_.resize(nb);
   for (int b = 0; b < nb; ++b) analyzed_dims_[b] = system.blockDim(b);
   work_.assign(n_, 0.0);

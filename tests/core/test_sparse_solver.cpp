@@ -312,6 +312,49 @@ TEST(SymbolicReuse, SecondFactorizationWithTheSameStructureSkipsAnalysis) {
   EXPECT_EQ(reused.analysisCount(), 2);
 }
 
+TEST(SymbolicReuse, ASystemOfTheSameShapeWithOtherKeysReusesTheAnalysis) {
+  // The same random problem with every key renamed (state s → s + 1000, landmark l → l + 1000):
+  // the same block shape, other keys. The reused analysis must solve it as a fresh one does.
+  RandomProblem p = makeVioShapedProblem(15, 60, 21);
+  auto rename = [](Key k) { return Symbol(symbolChr(k), symbolIndex(k) + 1000); };
+  FactorGraph renamed;
+  Values renamed_values;
+  for (Key k : p.values.keys()) insertZeroVector(renamed_values, rename(k), p.values.dim(k));
+  for (const auto& f : p.graph.slots()) {
+    const auto& lf = static_cast<const LinearFactor&>(*f);
+    std::vector<Key> keys;
+    for (Key k : lf.keys()) keys.push_back(rename(k));
+    renamed.emplace<LinearFactor>(keys, lf.A(), lf.z(), NoiseModel::Isotropic(lf.dim(), lf.noiseModel().sigmas()[0]));
+  }
+  SparseLinearSystem first(p.graph, p.values), second(renamed, renamed_values);
+  first.linearize(p.values);
+  second.linearize(renamed_values);
+  ASSERT_NE(first.keys(), second.keys());
+  CholmodFactorization reused;
+  EXPECT_TRUE(reused.prepare(first));
+  reused.factorize(first);
+  EXPECT_FALSE(reused.prepare(second));
+  EXPECT_EQ(reused.analysisCount(), 1);
+  reused.factorize(second);
+  CholmodFactorization fresh;
+  fresh.analyze(second);
+  fresh.factorize(second);
+  EXPECT_EQ(reused.permutation(), fresh.permutation());
+  const Eigen::VectorXd g = second.gradient();
+  EXPECT_EQ(reused.solve(g), fresh.solve(g));  // the same analysis: the same arithmetic
+  EXPECT_LT(relativeError(reused.solve(g), second.denseHessian().ldlt().solve(g)), 1e-9);
+  // Other constraint groups (the last state eliminated last) are another shape.
+  OrderingConstraints constraints;
+  constraints.groups[rename(p.states.back())] = 1;
+  EXPECT_TRUE(reused.prepare(second, constraints));
+  // The same groups under other numbers (ranks 0 and 1 either way) are the same shape.
+  OrderingConstraints renumbered;
+  renumbered.default_group = 5;
+  renumbered.groups[rename(p.states.back())] = 9;
+  EXPECT_FALSE(reused.prepare(second, renumbered));
+  EXPECT_EQ(reused.analysisCount(), 2);
+}
+
 TEST(RankDeficiency, NamesTheUnconstrainedVariables) {
   // x0 has a prior; x1 only appears in a factor that does not observe it (zero Jacobian),
   // so H is singular in x1's columns.

@@ -2,7 +2,7 @@
 // CholmodFactorization: a simplicial LDLᵀ factorization P H Pᵀ = L D Lᵀ by CHOLMOD of a
 // SparseLinearSystem's H, with
 //  * the symbolic analysis (ordering and pattern of L) done once and reused while the
-//    system's block structure is unchanged (analysisCount() counts the analyses);
+//    system's block shape is unchanged, whatever its keys (analysisCount() counts the analyses);
 //  * a block-level fill-reducing ordering by CAMD, constrained by OrderingConstraints;
 //  * rank-deficiency detection: a pivot d_k ≤ tolerance · H_kk names its variable;
 //  * solves with any number of right-hand sides, allocation-free for one vector;
@@ -53,8 +53,12 @@ class CholmodFactorization {
 
   /// Symbolic analysis of system's pattern. Always analyzes; see prepare().
   void analyze(const SparseLinearSystem& system, const OrderingConstraints& constraints = {});
-  /// Analyzes only when the system's structure differs from the one last analyzed.
-  /// Returns true when an analysis was done.
+  /// Analyzes only when the system's block shape differs from the one last analyzed: the
+  /// number of blocks, their dimensions, their neighbours (in column order) and the ranks of
+  /// their constraint groups. The keys are not compared: the analysis depends on the shape
+  /// only, so a sliding window whose shape repeats with new keys (the newest state in, the
+  /// oldest out) reuses it and gets exactly the ordering and pattern a new analysis would
+  /// compute. Returns true when an analysis was done.
   bool prepare(const SparseLinearSystem& system, const OrderingConstraints& constraints = {});
   int analysisCount() const { return analysis_count_; }
 
@@ -155,11 +159,10 @@ class CholmodFactorization {
   bool selected_inverse_ready_ = false;
   int selected_from_ = 0;
   std::vector<int> perm_, inverse_perm_;
-  // Structure of the analyzed system, to decide on reuse.
-  std::vector<Key> analyzed_keys_;
+  // Block shape of the analyzed system, to decide on reuse (prepare()).
   std::vector<int> analyzed_dims_;
   std::vector<int> analyzed_neighbor_pointers_, analyzed_neighbors_;
-  std::vector<int> analyzed_groups_;
+  std::vector<int> analyzed_group_ranks_;
   // What the present factor is of (factorize() skips the same values of the same system).
   const SparseLinearSystem* factorized_system_ = nullptr;
   int factorized_analysis_ = -1;
