@@ -36,6 +36,23 @@ void Values::erase(Key key) {
   values_.erase(it);
 }
 
+void Values::insert(const Values& other) {
+  for (const auto& entry : other.values_)
+    if (exists(entry.first))
+      throw ValuesError("Values::insert: key " + keyToString(entry.first) + " already exists");
+  // Both sorted by key: one merge.
+  std::vector<Entry> merged;
+  merged.reserve(values_.size() + other.values_.size());
+  auto mine = values_.begin();
+  for (const auto& [key, value] : other.values_) {
+    for (; mine != values_.end() && mine->first < key; ++mine) merged.push_back(std::move(*mine));
+    merged.emplace_back(key, value->clone());
+  }
+  for (; mine != values_.end(); ++mine) merged.push_back(std::move(*mine));
+  values_ = std::move(merged);
+  rebuildIndex();
+}
+
 std::vector<Key> Values::keys() const {
   std::vector<Key> keys;
   keys.reserve(values_.size());

@@ -112,6 +112,25 @@ TEST(Values, SortedStorageAfterInsertsAndErases) {
   EXPECT_TRUE(std::is_sorted(keys.begin(), keys.end()));
 }
 
+TEST(Values, InsertingAnotherValuesMergesItWithItsStampsOrNothing) {
+  Values v, more;
+  for (int i : {0, 2, 4}) v.insert(X(i), static_cast<double>(i));
+  for (int i : {1, 3, 5}) more.insert(X(i), static_cast<double>(i));
+  more.insert(L(0), Eigen::Vector2d(1.0, 2.0).eval());
+  v.insert(more);
+  EXPECT_EQ(v.keys(), (std::vector<Key>{L(0), X(0), X(1), X(2), X(3), X(4), X(5)}));
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(v.at<double>(X(i)), i);
+  EXPECT_EQ(v.at<Eigen::Vector2d>(L(0)), Eigen::Vector2d(1.0, 2.0));
+  EXPECT_EQ(v.revision(X(3)), more.revision(X(3)));  // the same content, the same stamp
+  // A key already present: nothing is inserted.
+  Values clash;
+  clash.insert(X(9), 9.0);
+  clash.insert(X(2), 20.0);
+  EXPECT_THROW(v.insert(clash), ValuesError);
+  EXPECT_FALSE(v.exists(X(9)));
+  EXPECT_EQ(v.at<double>(X(2)), 2.0);
+}
+
 // Assignment copies into the variables already held when the keys and types are the same, and
 // falls back to a fresh copy otherwise; either way the two stay independent.
 TEST(Values, AssignmentReusesOrReplacesTheVariables) {

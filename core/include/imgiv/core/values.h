@@ -62,6 +62,10 @@ class Values {
     return const_cast<Values*>(this)->typed<T>(key, "at");
   }
 
+  /// Inserts every variable of other (with its stamp), as GTSAM's Values::insert(Values);
+  /// throws ValuesError, inserting none, when a key of other already exists here.
+  void insert(const Values& other);
+
   bool exists(Key key) const { return indexFind(key) != nullptr; }
   void erase(Key key);
   std::size_t size() const { return values_.size(); }
