@@ -21,6 +21,7 @@ imgiv_add_module(NAME core
     src/nonlinear_optimizer.cpp
     src/linear_prior_factor.cpp
     src/schur_marginalization.cpp
+    src/fixed_lag_smoother.cpp
     src/chi_square.cpp
   DEPENDS Eigen3::Eigen CHOLMOD::CHOLMOD
   PRIVATE_DEPENDS Boost::headers)

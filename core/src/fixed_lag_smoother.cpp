@@ -1,0 +1,138 @@
+#include "imgiv/core/fixed_lag_smoother.h"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include "imgiv/core/schur_marginalization.h"
+
+namespace imgiv {
+
+void FixedLagSmootherParams::validate() const {
+  if (lag_s.has_value() == lag_keyframes.has_value())
+    throw std::invalid_argument(
+        "FixedLagSmootherParams: set exactly one of lag_s (seconds) and lag_keyframes (distinct timestamps)");
+  if (lag_s && !(std::isfinite(*lag_s) && *lag_s >= 0.0))
+    throw std::invalid_argument("FixedLagSmootherParams: lag_s must be finite and ≥ 0, got " + std::to_string(*lag_s));
+  if (lag_keyframes && *lag_keyframes < 1)
+    throw std::invalid_argument("FixedLagSmootherParams: lag_keyframes must be ≥ 1, got " +
+                                std::to_string(*lag_keyframes));
+  if (!(marginalization_eigenvalue_tolerance >= 0.0))
+    throw std::invalid_argument("FixedLagSmootherParams: marginalization_eigenvalue_tolerance must be ≥ 0");
+}
+
+FixedLagSmoother::FixedLagSmoother(FixedLagSmootherParams params)
+    : params_((params.validate(), std::move(params))), optimizer_(params_.optimizer) {}
+
+void FixedLagSmoother::checkInput(const FactorGraph& new_factors, const Values& new_values,
+                                  const KeyTimestamps& key_timestamps,
+                                  const std::vector<FactorHandle>& factors_to_remove) const {
+  auto fail = [](const std::string& what) { throw std::invalid_argument("FixedLagSmoother::update: " + what); };
+  for (Key k : new_values.keys()) {
+    if (values_.exists(k)) fail("the new value " + keyToString(k) + " is already in the window");
+    if (!key_timestamps.count(k)) fail("the new value " + keyToString(k) + " has no timestamp");
+  }
+  for (const auto& [k, t] : key_timestamps) {
+    if (!values_.exists(k) && !new_values.exists(k))
+      fail("a timestamp is given for " + keyToString(k) + ", which is neither a new value nor in the window");
+    if (!std::isfinite(t)) fail("the timestamp of " + keyToString(k) + " is not finite");
+  }
+  std::set<FactorHandle> removed;
+  for (FactorHandle h : factors_to_remove) {
+    if (!graph_.contains(h)) fail("factor handle " + std::to_string(h) + " to remove holds no factor");
+    if (!removed.insert(h).second) fail("factor handle " + std::to_string(h) + " is listed twice to remove");
+  }
+  for (const auto& f : new_factors.slots()) {
+    if (!f) continue;
+    for (Key k : f->keys())
+      if (!values_.exists(k) && !new_values.exists(k))
+        fail("a new factor references " + keyToString(k) + ", which has no value");
+  }
+}
+
+FixedLagSmootherResult FixedLagSmoother::update(const FactorGraph& new_factors, const Values& new_values,
+                                                const KeyTimestamps& key_timestamps,
+                                                const std::vector<FactorHandle>& factors_to_remove) {
+  checkInput(new_factors, new_values, key_timestamps, factors_to_remove);
+  FixedLagSmootherResult result;
+  solved_ = false;
+  for (FactorHandle h : factors_to_remove) graph_.remove(h);
+  values_.insert(new_values);
+  for (const auto& [k, t] : key_timestamps) timestamps_[k] = t;
+  for (const auto& f : new_factors.slots())
+    if (f) result.new_factor_handles.push_back(graph_.add(f));
+
+  marginalizeKeys(keysBehindLag(), result);
+  dropUntouchedKeys(result);
+
+  if (graph_.size() > 0) {
+    result.optimizer = optimizer_.optimize(graph_, values_);
+    solved_ = true;
+    result.analysis_reused = result.optimizer.analyses == 0;
+    analysis_reuses_ += result.analysis_reused ? 1 : 0;
+  }
+  result.analyses = optimizer_.factorization().analysisCount();
+  result.analysis_reuses = analysis_reuses_;
+  return result;
+}
+
+std::vector<Key> FixedLagSmoother::keysBehindLag() const {
+  if (timestamps_.empty()) return {};
+  double oldest_kept;
+  if (params_.lag_s) {
+    double newest = timestamps_.begin()->second;
+    for (const auto& entry : timestamps_) newest = std::max(newest, entry.second);
+    oldest_kept = newest - *params_.lag_s;
+  } else {
+    std::set<double> distinct;
+    for (const auto& entry : timestamps_) distinct.insert(entry.second);
+    const auto keep = static_cast<std::size_t>(*params_.lag_keyframes);
+    if (distinct.size() <= keep) return {};
+    oldest_kept = *std::prev(distinct.end(), static_cast<std::ptrdiff_t>(keep));
+  }
+  std::vector<Key> behind;
+  for (const auto& [k, t] : timestamps_)
+    if (t < oldest_kept) behind.push_back(k);
+  return behind;
+}
+
+void FixedLagSmoother::marginalizeKeys(const std::vector<Key>& keys, FixedLagSmootherResult& result) {
+  if (keys.empty()) return;
+  const std::vector<FactorHandle> handles = factorsTouching(graph_, keys);
+  if (!handles.empty()) {
+    MarginalizationResult marginal =
+        marginalize(graph_, values_, handles, keys, params_.marginalization_eigenvalue_tolerance);
+    for (FactorHandle h : handles) graph_.remove(h);
+    if (marginal.prior) graph_.add(marginal.prior);
+    result.dropped_directions = marginal.dropped_directions;
+  }
+  for (Key k : keys) {
+    values_.erase(k);
+    timestamps_.erase(k);
+  }
+  result.marginalized_keys = keys;
+}
+
+void FixedLagSmoother::dropUntouchedKeys(FixedLagSmootherResult& result) {
+  const std::set<Key> touched = graph_.keys();
+  for (Key k : values_.keys()) {
+    if (touched.count(k)) continue;
+    values_.erase(k);
+    timestamps_.erase(k);
+    result.dropped_keys.push_back(k);
+  }
+}
+
+Marginals FixedLagSmoother::marginals() {
+  if (!solved_ || optimizer_.system() == nullptr)
+    throw std::logic_error("FixedLagSmoother::marginals: no solve of the present window (call update() first)");
+  // The last LM step may have been factorized damped; the covariance is of the undamped H at
+  // the estimate (a no-op when that is the factor already held).
+  optimizer_.factorization().factorize(*optimizer_.system());
+  return Marginals(*optimizer_.system(), optimizer_.factorization());
+}
+
+}  // namespace imgiv
