@@ -1,5 +1,8 @@
 #include "imgiv/core/marginals.h"
 
+#include <algorithm>
+#include <stdexcept>
+
 namespace imgiv {
 
 Marginals::Marginals(const FactorGraph& graph, const Values& values,
@@ -88,6 +91,44 @@ Eigen::VectorXd Marginals::leverages() const {
   Eigen::VectorXd h = Eigen::VectorXd::Zero(system_->rows());
   factorization_->factorRowForms(*system_, h.data());
   return h;
+}
+
+int Marginals::firstPositionOf(std::span<const int> blocks) const {
+  // A block's columns are eliminated one after the other, its first column first.
+  int first = system_->dimension();
+  for (int b : blocks) first = std::min(first, factorization_->eliminationPosition(system_->blockOffset(b)));
+  return first;
+}
+
+void Marginals::factorHatBlock(int factor, double* out) const {
+  const LinearizedFactor& lin = system_->linearizedFactor(factor);
+  if (!lin.valid) throw std::invalid_argument("Marginals::factorHatBlock: the factor could not be evaluated");
+  const std::span<const int> blocks = system_->factorBlocks(factor);
+  ensureSelectedInverse(firstPositionOf(blocks));
+  std::vector<const double*> A;
+  A.reserve(lin.A.size());
+  for (const Eigen::MatrixXd& Aa : lin.A) A.push_back(Aa.data());
+  factorization_->selectedInverseFactorGram(blocks.data(), static_cast<int>(blocks.size()), A.data(),
+                                            static_cast<int>(lin.b.size()), out);
+}
+
+Eigen::MatrixXd Marginals::factorHatBlock(int factor) const {
+  const int m = static_cast<int>(system_->linearizedFactor(factor).b.size());
+  Eigen::MatrixXd out(m, m);
+  factorHatBlock(factor, out.data());
+  return out;
+}
+
+bool Marginals::hasCovarianceBlock(int a, int b) const {
+  const int pair[2] = {a, b};
+  ensureSelectedInverse(firstPositionOf(pair));
+  return factorization_->selectedInverseHasBlockPair(a, b);
+}
+
+void Marginals::addCovarianceTimes(std::span<const int> from, std::span<const int> to, const double* x,
+                                   double* y) const {
+  ensureSelectedInverse(std::min(firstPositionOf(from), firstPositionOf(to)));
+  factorization_->selectedInverseMultiply(from, to, x, y);
 }
 
 }  // namespace imgiv

@@ -267,8 +267,7 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r, NonlinearOpti
       // state is x. Where the solve stopped short of x̂ (a stalled LM), the newest position is
       // off x̂ by G H⁻¹ g, and |p − p_true| ≤ |p − p̂| + |p̂ − p_true|: that distance is added
       // to every bound (under 1 mm at a converged solve: 0.7 mm at most on the 60 s fault-free run).
-      Eigen::VectorXd step = -sys.gradient();
-      marginals.factorization().solveInPlace(step);
+      const Eigen::VectorXd step = marginals.solve(Eigen::VectorXd(-sys.gradient()));
       const Eigen::Vector3d pending = G * step;
       rep.pending_step_h_m = pending.head<2>().norm();
       rep.pending_step_v_m = std::fabs(pending(2));

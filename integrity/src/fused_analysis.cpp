@@ -79,7 +79,7 @@ FusedAnalysis::FusedAnalysis(const Marginals& marginals, const Eigen::MatrixXd& 
   Eigen::Map<Eigen::MatrixXd> Xt(xt.data(), 4, n), Yt(yt.data(), 4, m);
   Xt.topRows(3) = G;
   Xt.row(3) = sys.gradient().transpose();
-  marginals.factorization().solveInterleavedInPlace(Xt.data(), 4);
+  marginals.solveInterleavedInPlace(Xt.data(), 4);
   for (int i = 0; i < static_cast<int>(sys.factorHandles().size()); ++i)
     sys.addFactorJacobianTimesInterleaved(i, Xt.data(), 4, Yt.data() + static_cast<std::size_t>(sys.factorRowOffset(i)) * 4);
   P_ = G * Xt.topRows(3).transpose();
@@ -87,12 +87,11 @@ FusedAnalysis::FusedAnalysis(const Marginals& marginals, const Eigen::MatrixXd& 
   K_ = Yt.topRows(3);
   e_ = sys.whitenedErrors() - Yt.row(3).transpose();
   h_ = marginals.leverages();
-  const CholmodFactorization& chol = marginals.factorization();
   block_first_position_.assign(static_cast<std::size_t>(sys.numBlocks()), sys.dimension());
   for (int b = 0; b < sys.numBlocks(); ++b)
     for (int c = 0; c < sys.blockDim(b); ++c)
       block_first_position_[static_cast<std::size_t>(b)] =
-          std::min(block_first_position_[static_cast<std::size_t>(b)], chol.eliminationPosition(sys.blockOffset(b) + c));
+          std::min(block_first_position_[static_cast<std::size_t>(b)], marginals.eliminationPosition(sys.blockOffset(b) + c));
   // Per factor (one pass over them): the factor of each row, rows × columns, rows, and the
   // first elimination position of its blocks.
   const std::size_t nf = sys.factorHandles().size();
@@ -117,7 +116,7 @@ FusedAnalysis::FusedAnalysis(const Marginals& marginals, const Eigen::MatrixXd& 
   g_first_position_ = sys.dimension();
   for (int c = 0; c < sys.dimension(); ++c)
     if (!G.col(c).isZero()) {
-      g_first_position_ = std::min(g_first_position_, chol.eliminationPosition(c));
+      g_first_position_ = std::min(g_first_position_, marginals.eliminationPosition(c));
       g_columns_.push_back(c);
     }
   r_ = (Eigen::VectorXd::Ones(sys.rows()) - h_).cwiseMax(0.0);
@@ -134,7 +133,7 @@ Eigen::VectorXd FusedAnalysis::postFitResiduals(const Eigen::VectorXd& y) const 
 }
 
 Eigen::VectorXd FusedAnalysis::projectResiduals(const Eigen::VectorXd& y, const Eigen::VectorXd& At_y) const {
-  return y - system().applyJacobian(marginals_->factorization().solve(At_y));
+  return y - system().applyJacobian(marginals_->solve(At_y));
 }
 
 std::vector<int> FusedAnalysis::rowsOf(SensorBlock block, const RowFilter& filter) const {
@@ -272,7 +271,7 @@ void FusedAnalysis::effectsInto(const FaultDirection* faults, std::size_t count,
       }
     }
     // X = H⁻¹ Aᵀ U, on the unknowns that G and the test rows read.
-    marginals_->factorization().solveInterleavedInPlace(Xt.data(), k, ts.first_position);
+    marginals_->solveInterleavedInPlace(Xt.data(), k, ts.first_position);
     for (int j = 0; j < faults_in_chunk; ++j) {
       FaultEffect& fe = out[c0 + static_cast<std::size_t>(j)];
       // K u = G H⁻¹ Aᵀ u, over the columns G reads.
@@ -359,7 +358,6 @@ std::vector<double> FusedAnalysis::withinFactorNoncentrality(const std::vector<i
   if (is_test.size() != static_cast<std::size_t>(sys.rows()))
     throw std::invalid_argument("FusedAnalysis::withinFactorNoncentrality: is_test must have one flag per row (" +
                                 std::to_string(sys.rows()) + "), got " + std::to_string(is_test.size()));
-  const CholmodFactorization& chol = marginals_->factorization();
   std::vector<double> out(rows.size());
   std::vector<std::pair<int, std::size_t>> by_factor;  // (factor, index in rows) of multi-row factors
   for (std::size_t j = 0; j < rows.size(); ++j) {
@@ -369,17 +367,12 @@ std::vector<double> FusedAnalysis::withinFactorNoncentrality(const std::vector<i
   }
   std::sort(by_factor.begin(), by_factor.end());
   std::vector<double> gram;
-  std::vector<const double*> A;
   for (std::size_t k = 0; k < by_factor.size();) {
     const int fi = by_factor[k].first;
-    const LinearizedFactor& lin = sys.linearizedFactor(fi);
-    const std::span<const int> blocks = sys.factorBlocks(fi);
-    const int mf = static_cast<int>(lin.b.size()), r0 = sys.factorRowOffset(fi);
+    const int mf = static_cast<int>(sys.linearizedFactor(fi).b.size()), r0 = sys.factorRowOffset(fi);
     // S̃_F = I − A_F Σ_FF A_Fᵀ.
-    A.clear();
-    for (const Eigen::MatrixXd& Aa : lin.A) A.push_back(Aa.data());
     gram.resize(static_cast<std::size_t>(mf) * static_cast<std::size_t>(mf));
-    chol.selectedInverseFactorGram(blocks.data(), static_cast<int>(blocks.size()), A.data(), mf, gram.data());
+    marginals_->factorHatBlock(fi, gram.data());
     auto st = [&](int i, int l) {
       return (i == l ? 1.0 : 0.0) - gram[static_cast<std::size_t>(l) * static_cast<std::size_t>(mf) + static_cast<std::size_t>(i)];
     };
@@ -433,7 +426,6 @@ void FusedAnalysis::IdGroups::of(std::int64_t k, std::vector<int>& out) const {
 
 double FusedAnalysis::sameIdNoncentralityOf(int m, std::span<const int> group, GroupScratch& w) const {
   const SparseLinearSystem& sys = system();
-  const CholmodFactorization& chol = marginals_->factorization();
   const int f = row_factor_[static_cast<std::size_t>(m)];
   if (f < 0) return 0.0;
   const LinearizedFactor& lf = sys.linearizedFactor(f);
@@ -456,11 +448,11 @@ double FusedAnalysis::sameIdNoncentralityOf(int m, std::span<const int> group, G
     const std::span<const int> gb = sys.factorBlocks(g);
     bool available = true;
     for (std::size_t a = 0; available && a < fb.size(); ++a)
-      for (std::size_t b = 0; available && b < gb.size(); ++b) available = chol.selectedInverseHasBlockPair(fb[a], gb[b]);
+      for (std::size_t b = 0; available && b < gb.size(); ++b) available = marginals_->hasCovarianceBlock(fb[a], gb[b]);
     if (!available) continue;
     // y = (Σ a_m) on g's blocks, read in place; S̃_im = δ_im − a_iᵀ y for g's rows i.
     for (int b : gb) w.y.segment(sys.blockOffset(b), sys.blockDim(b)).setZero();
-    chol.selectedInverseMultiply(fb, gb, w.am.data(), w.y.data());
+    marginals_->addCovarianceTimes(fb, gb, w.am.data(), w.y.data());
     const LinearizedFactor& lg = sys.linearizedFactor(g);
     const int r0 = sys.factorRowOffset(g);
     for (std::size_t r = first; r < q; ++r) {

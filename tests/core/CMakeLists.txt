@@ -6,6 +6,7 @@ imgiv_add_test(NAME test_core_marginalization SOURCES test_marginalization.cpp D
 imgiv_add_test(NAME test_core_graph SOURCES test_factor_graph.cpp DEPENDS imgiv::core LABELS core)
 imgiv_add_test(NAME test_core_epoch_speedups SOURCES test_epoch_speedups.cpp DEPENDS imgiv::core LABELS core)
 imgiv_add_test(NAME test_core_linearization_reuse SOURCES test_linearization_reuse.cpp DEPENDS imgiv::core LABELS core)
+imgiv_add_test(NAME test_core_marginals SOURCES test_marginals.cpp DEPENDS imgiv::core LABELS core)
 imgiv_add_test(NAME test_core_fixed_lag_smoother SOURCES test_fixed_lag_smoother.cpp DEPENDS imgiv::core LABELS core)
 imgiv_add_test(NAME test_core_selected_inverse_runs SOURCES test_selected_inverse_runs.cpp DEPENDS imgiv::core LABELS core)
 find_package(Boost REQUIRED)
