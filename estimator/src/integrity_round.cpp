@@ -220,8 +220,7 @@ ExclusionChoice IntegrityRound::chooseExclusion(const integrity::BlockTest& wors
 }
 
 Eigen::Vector3d IntegrityRound::pendingStep() const {
-  Eigen::VectorXd step = -system_.gradient();
-  marginals_.factorization().solveInPlace(step);
+  const Eigen::VectorXd step = marginals_.solve(Eigen::VectorXd(-system_.gradient()));
   return G_ * step;
 }
 
