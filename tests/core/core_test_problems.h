@@ -2,6 +2,7 @@
 // Test problems for the core suites: a linear factor over vector variables of any size 1–15,
 // and random sparse least-squares problems of VIO shape (states in a chain, landmarks seen
 // by a few states, priors), built so that a dense solve can check every number.
+#include <algorithm>
 #include <map>
 #include <random>
 #include <set>
@@ -15,6 +16,11 @@
 #include "imgiv/core/values.h"
 
 namespace imgiv::testing {
+
+/// |a − b| / |b| in the Frobenius norm: how far a number is from its dense reference.
+inline double relativeError(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return (a - b).norm() / std::max(b.norm(), 1e-300);
+}
 
 /// Inserts a zero vector of runtime size n (1 ≤ n ≤ 15) as a fixed-size Eigen vector.
 inline void insertZeroVector(Values& values, Key key, int n) {

@@ -21,10 +21,6 @@ using namespace imgiv::testing;
 
 namespace {
 
-double relativeError(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
-  return (a - b).norm() / std::max(b.norm(), 1e-300);
-}
-
 Eigen::MatrixXd randomMatrix(std::mt19937& rng, int r, int c) {
   std::normal_distribution<double> normal(0.0, 1.0);
   Eigen::MatrixXd M(r, c);

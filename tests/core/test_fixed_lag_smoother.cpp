@@ -6,6 +6,7 @@
 #include <cmath>
 #include <iostream>
 #include <map>
+#include <optional>
 #include <random>
 #include <set>
 #include <stdexcept>
@@ -27,10 +28,6 @@ using symbol_shorthand::V;
 using symbol_shorthand::X;
 
 namespace {
-
-double relativeError(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
-  return (a - b).norm() / std::max(b.norm(), 1e-300);
-}
 
 // A linear factor with an isotropic σ, kept with the pieces the dense reference needs.
 struct LinearMeasurement {
@@ -108,8 +105,10 @@ class LinearChain {
   std::normal_distribution<double> normal_;
 };
 
-FixedLagSmootherParams gaussNewtonParams() {
+// Gauss-Newton to convergence (one step on a linear problem); the lag in keyframes when given.
+FixedLagSmootherParams gaussNewtonParams(std::optional<int> lag_keyframes = std::nullopt) {
   FixedLagSmootherParams p;
+  p.lag_keyframes = lag_keyframes;
   p.optimizer.method = OptimizerParams::Method::kGaussNewton;
   p.optimizer.max_iterations = 10;
   p.optimizer.relative_cost_tolerance = 1e-14;
@@ -126,9 +125,7 @@ FactorGraph graphOf(const std::vector<LinearMeasurement>& measurements) {
 }  // namespace
 
 TEST(FixedLagSmoother, LinearChainEqualsTheFullBatchSolutionAndCovariance) {
-  FixedLagSmootherParams params = gaussNewtonParams();
-  params.lag_keyframes = 4;
-  FixedLagSmoother smoother(params);
+  FixedLagSmoother smoother(gaussNewtonParams(4));
   LinearChain chain(5);
   std::vector<LinearMeasurement> all;
   for (int k = 0; k < 25; ++k) {
@@ -165,9 +162,7 @@ TEST(FixedLagSmoother, LinearChainEqualsTheFullBatchSolutionAndCovariance) {
 }
 
 TEST(FixedLagSmoother, ASlidingWindowOfTheSameShapeReusesTheSymbolicAnalysis) {
-  FixedLagSmootherParams params = gaussNewtonParams();
-  params.lag_keyframes = 4;
-  FixedLagSmoother smoother(params);
+  FixedLagSmoother smoother(gaussNewtonParams(4));
   LinearChain chain(6);
   FixedLagSmootherResult r;
   const int updates = 40;
@@ -283,9 +278,7 @@ TEST(FixedLagSmoother, NonlinearPoseChainIsCloseToTheFullBatchSolution) {
 }
 
 TEST(FixedLagSmoother, AVariableWhoseFactorsAllLeaveIsDropped) {
-  FixedLagSmootherParams params = gaussNewtonParams();
-  params.lag_keyframes = 10;
-  FixedLagSmoother smoother(params);
+  FixedLagSmoother smoother(gaussNewtonParams(10));
   LinearChain chain(8);
   std::vector<FactorHandle> landmark_factors;
   for (int k = 0; k < 3; ++k) {
@@ -337,9 +330,7 @@ TEST(FixedLagSmoother, LagInKeyframesCountsDistinctTimestampsAndLagInSecondsCoun
     for (int k : ks) out.push_back(X(k));
     return out;  // key order: 'v' before 'x'
   };
-  FixedLagSmootherParams by_keyframes = gaussNewtonParams();
-  by_keyframes.lag_keyframes = 3;
-  const auto kf = run(by_keyframes);
+  const auto kf = run(gaussNewtonParams(3));
   EXPECT_EQ(kf[1], keysAt({0, 1}));
   EXPECT_EQ(kf[2], keysAt({0, 1, 2}));
   EXPECT_EQ(kf[3], keysAt({1, 2, 3}));
@@ -372,9 +363,7 @@ TEST(FixedLagSmoother, RejectsBadParametersAndInputBeforeChangingAnything) {
     EXPECT_NE(std::string(e.what()).find("lag_s"), std::string::npos) << e.what();
   }
 
-  FixedLagSmootherParams params = gaussNewtonParams();
-  params.lag_keyframes = 3;
-  FixedLagSmoother smoother(params);
+  FixedLagSmoother smoother(gaussNewtonParams(3));
   EXPECT_THROW(smoother.marginals(), std::logic_error);  // nothing solved yet
   LinearChain chain(10);
   Values v0;

@@ -19,10 +19,6 @@ using namespace imgiv::testing;
 
 namespace {
 
-double relativeError(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
-  return (a - b).norm() / std::max(b.norm(), 1e-300);
-}
-
 class SmallProblem : public ::testing::Test {
  protected:
   void SetUp() override {

@@ -23,10 +23,6 @@ using namespace imgiv::testing;
 
 namespace {
 
-double relativeError(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
-  return (a - b).norm() / std::max(b.norm(), 1e-300);
-}
-
 class VioShapedProblem : public ::testing::Test {
  protected:
   // ≥ 500 blocks of sizes 1–15 and ≥ 2000 rows.
