@@ -38,7 +38,7 @@ find_package(CHOLMOD REQUIRED)
 
 # Each module is a folder with its own CMakeLists.txt; modules not written yet are skipped.
 # IMGIV_MODULES restricts the build to some of them (e.g. "core;factors"), for work on one module.
-set(IMGIV_MODULES "core;factors;frontend/gnss;frontend/vision;frontend/imu;sim;integrity;estimator"
+set(IMGIV_MODULES "core;factors;frontend/csv;frontend/gnss;frontend/vision;frontend/imu;sim;integrity;estimator;app"
     CACHE STRING "Modules to build")
 foreach(module IN LISTS IMGIV_MODULES)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)

@@ -20,7 +20,7 @@ imgiv_add_module(NAME sim
     src/image_renderer.cpp
     src/simulator.cpp
   DEPENDS Eigen3::Eigen imgiv::gnss imgiv::vision
-  PRIVATE_DEPENDS yaml-cpp ${OpenCV_LIBS})
+  PRIVATE_DEPENDS imgiv::csv yaml-cpp ${OpenCV_LIBS})
 # The library is static by default: its private dependencies are in its link interface.
 imgiv_package_dependency(yaml-cpp)
 imgiv_package_dependency(OpenCV COMPONENTS core imgproc imgcodecs)

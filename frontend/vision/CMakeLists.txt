@@ -17,6 +17,7 @@ imgiv_add_module(NAME vision
     src/gyro_integration.cpp
     src/image_sequence.cpp
     src/track_dataset.cpp
+  PRIVATE_DEPENDS imgiv::csv
   DEPENDS Eigen3::Eigen yaml-cpp opencv_core opencv_imgproc opencv_video opencv_features2d
           opencv_calib3d opencv_imgcodecs)
 imgiv_package_dependency(yaml-cpp)

@@ -1,12 +1,11 @@
 #include "imgiv/sim/dataset_csv.h"
 
-#include <cerrno>
 #include <cinttypes>
 #include <cstdio>
-#include <cstdlib>
-#include <fstream>
-#include <memory>
+#include <limits>
 #include <stdexcept>
+
+#include "imgiv/csv/csv_table.h"
 
 namespace imgiv::sim {
 namespace {
@@ -30,55 +29,25 @@ struct File {
   std::FILE* f_;
 };
 
-std::int64_t parseInt(const std::string& s, const std::string& path, std::size_t line) {
-  char* end = nullptr;
-  errno = 0;
-  const long long v = std::strtoll(s.c_str(), &end, 10);
-  if (end == s.c_str() || *end != '\0')
-    throw std::runtime_error(path + ":" + std::to_string(line) + ": '" + s + "' is not an integer");
-  if (errno == ERANGE)  // strtoll clamps to LLONG_MIN/MAX: a t_ns beyond ±292 years is garbage
-    throw std::runtime_error(path + ":" + std::to_string(line) + ": integer '" + s + "' out of range");
-  return v;
+// The columns of the tables this file reads (docs/dataset-format.md).
+const csv::TableFormat kImuFormat{{"t_ns", "w_x", "w_y", "w_z", "a_x", "a_y", "a_z"}};
+const csv::TableFormat kGroundTruthFormat{{"t_ns", "p_x", "p_y", "p_z", "q_w", "q_x", "q_y", "q_z", "v_x", "v_y",
+                                           "v_z", "b_g_x", "b_g_y", "b_g_z", "b_a_x", "b_a_y", "b_a_z"}};
+const csv::TableFormat kLandmarkFormat{{"landmark_id", "x", "y", "z", "kind"}};
+
+Eigen::Vector3d vector3(const csv::Row& r, std::size_t first) {
+  return {r.real(first), r.real(first + 1), r.real(first + 2)};
 }
-double parseDouble(const std::string& s, const std::string& path, std::size_t line) {
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (end == s.c_str() || *end != '\0')
-    throw std::runtime_error(path + ":" + std::to_string(line) + ": '" + s + "' is not a number");
-  return v;
+
+// An int field (ids, kinds): an integer within the range of int.
+int intField(const csv::Row& r, std::size_t column) {
+  const std::int64_t v = r.integer(column);
+  if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
+    r.fail(column, std::to_string(v) + " is out of the range of int");
+  return static_cast<int>(v);
 }
 
 }  // namespace
-
-std::vector<std::vector<std::string>> readCsvFields(const std::string& path, std::size_t columns) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open");
-  std::vector<std::vector<std::string>> rows;
-  std::string line;
-  std::size_t n = 0;
-  while (std::getline(in, line)) {
-    ++n;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty() || line[0] == '#') continue;
-    std::vector<std::string> f;
-    std::size_t start = 0;
-    while (true) {
-      const std::size_t comma = line.find(',', start);
-      std::string field = line.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-      // trim blanks
-      const auto a = field.find_first_not_of(" \t"), b = field.find_last_not_of(" \t");
-      f.push_back(a == std::string::npos ? "" : field.substr(a, b - a + 1));
-      if (comma == std::string::npos) break;
-      start = comma + 1;
-    }
-    if (f.size() != columns)
-      throw std::runtime_error(path + ":" + std::to_string(n) + ": expected " + std::to_string(columns) +
-                               " fields, found " + std::to_string(f.size()));
-    f.push_back(std::to_string(n));  // line number for the caller's messages
-    rows.push_back(std::move(f));
-  }
-  return rows;
-}
 
 void writeImuCsv(const std::string& path, const std::vector<ImuCsvRow>& rows) {
   File f(path);
@@ -91,18 +60,9 @@ void writeImuCsv(const std::string& path, const std::vector<ImuCsvRow>& rows) {
 }
 
 std::vector<ImuCsvRow> readImuCsv(const std::string& path) {
-  std::vector<ImuCsvRow> out;
-  for (const auto& f : readCsvFields(path, 7)) {
-    const std::size_t line = std::stoul(f[7]);
-    ImuCsvRow r;
-    r.t_ns = parseInt(f[0], path, line);
-    for (int k = 0; k < 3; ++k) {
-      r.gyro[k] = parseDouble(f[1 + k], path, line);
-      r.accel[k] = parseDouble(f[4 + k], path, line);
-    }
-    out.push_back(r);
-  }
-  return out;
+  return csv::readTable<ImuCsvRow>(path, kImuFormat, [](const csv::Row& r) {
+    return ImuCsvRow{r.integer(0), vector3(r, 1), vector3(r, 4)};
+  });
 }
 
 void writeGroundTruthCsv(const std::string& path, const std::vector<GroundTruthRow>& rows) {
@@ -122,21 +82,10 @@ void writeGroundTruthCsv(const std::string& path, const std::vector<GroundTruthR
 }
 
 std::vector<GroundTruthRow> readGroundTruthCsv(const std::string& path) {
-  std::vector<GroundTruthRow> out;
-  for (const auto& f : readCsvFields(path, 17)) {
-    const std::size_t line = std::stoul(f[17]);
-    double v[17];
-    for (int k = 1; k < 17; ++k) v[k] = parseDouble(f[k], path, line);
-    GroundTruthRow r;
-    r.t_ns = parseInt(f[0], path, line);
-    r.p_w = {v[1], v[2], v[3]};
-    r.q_wb = Eigen::Quaterniond(v[4], v[5], v[6], v[7]);
-    r.v_w = {v[8], v[9], v[10]};
-    r.b_g = {v[11], v[12], v[13]};
-    r.b_a = {v[14], v[15], v[16]};
-    out.push_back(r);
-  }
-  return out;
+  return csv::readTable<GroundTruthRow>(path, kGroundTruthFormat, [](const csv::Row& r) {
+    const Eigen::Quaterniond q_wb(r.real(4), r.real(5), r.real(6), r.real(7));
+    return GroundTruthRow{r.integer(0), vector3(r, 1), q_wb, vector3(r, 8), vector3(r, 11), vector3(r, 14)};
+  });
 }
 
 void writeLandmarksCsv(const std::string& path, const std::vector<LandmarkCsvRow>& rows) {
@@ -148,16 +97,9 @@ void writeLandmarksCsv(const std::string& path, const std::vector<LandmarkCsvRow
 }
 
 std::vector<LandmarkCsvRow> readLandmarksCsv(const std::string& path) {
-  std::vector<LandmarkCsvRow> out;
-  for (const auto& f : readCsvFields(path, 5)) {
-    const std::size_t line = std::stoul(f[5]);
-    LandmarkCsvRow r;
-    r.id = static_cast<int>(parseInt(f[0], path, line));
-    r.p_w = {parseDouble(f[1], path, line), parseDouble(f[2], path, line), parseDouble(f[3], path, line)};
-    r.kind = static_cast<int>(parseInt(f[4], path, line));
-    out.push_back(r);
-  }
-  return out;
+  return csv::readTable<LandmarkCsvRow>(path, kLandmarkFormat, [](const csv::Row& r) {
+    return LandmarkCsvRow{intField(r, 0), vector3(r, 1), intField(r, 4)};
+  });
 }
 
 }  // namespace imgiv::sim

@@ -6,6 +6,7 @@
 #include <map>
 #include <set>
 
+#include "imgiv/csv/csv_table.h"
 #include "imgiv/sim/dataset_csv.h"
 #include "imgiv/sim/simulator.h"
 #include "imgiv/vision/camera_model.h"
@@ -133,9 +134,9 @@ TEST_F(SimCamera, FeatureAndLandmarkFilesReadBackWithoutLoss) {
     ASSERT_NEAR(rows[i].u, r.features[i].uv.x(), 5e-7);
     ASSERT_NEAR(rows[i].v, r.features[i].uv.y(), 5e-7);
   }
-  const auto map = readCsvFields((dir / "cam0/feature_landmarks.csv").string(), 2);
-  std::map<std::int64_t, int> landmark_of;
-  for (const auto& f : map) landmark_of[std::stoll(f[0])] = std::stoi(f[1]);
+  std::map<std::int64_t, std::int64_t> landmark_of;
+  csv::forEachRow((dir / "cam0/feature_landmarks.csv").string(), csv::TableFormat{{"feature_id", "landmark_id"}},
+                  [&](const csv::Row& f) { landmark_of[f.integer(0)] = f.integer(1); });
   for (const auto& o : r.features) ASSERT_EQ(landmark_of.at(o.feature_id), o.landmark_id);
   const auto lms = readLandmarksCsv((dir / "cam0/landmarks.csv").string());
   ASSERT_EQ(lms.size(), r.scene.landmarks().size());

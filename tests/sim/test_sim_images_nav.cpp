@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <fstream>
 
+#include "imgiv/csv/csv_table.h"
 #include "imgiv/gnss/rinex_navigation_reader.h"
 #include "imgiv/sim/dataset_csv.h"
 #include "imgiv/sim/simulator.h"
@@ -29,7 +30,13 @@ TEST(SimImages, FramesInEurocLayoutWithCornersAtTheTrueProjections) {
   const auto list = vision::readEurocImageList((dir / "cam0").string());
   ASSERT_EQ(list.size(), 41u);
   EXPECT_EQ(list.front().t_ns, r.t0_ns);
-  const auto rows = readCsvFields((dir / "cam0/true_projections.csv").string(), 5);
+  struct Projection {
+    std::int64_t t_ns, landmark_id, feature_id;
+    double u, v;
+  };
+  const auto rows = csv::readTable<Projection>(
+      (dir / "cam0/true_projections.csv").string(), csv::TableFormat{{"t_ns", "landmark_id", "feature_id", "u", "v"}},
+      [](const csv::Row& f) { return Projection{f.integer(0), f.integer(1), f.integer(2), f.real(3), f.real(4)}; });
   ASSERT_GT(rows.size(), 1000u);
   // Around a drawn landmark the image has the contrast of a checker corner; the background
   // (sky/ground, blurred, 2 grey levels of noise) has none.
@@ -38,8 +45,8 @@ TEST(SimImages, FramesInEurocLayoutWithCornersAtTheTrueProjections) {
   ASSERT_EQ(img.rows, 480);
   int corners = 0, checked = 0;
   for (const auto& f : rows) {
-    if (std::stoll(f[0]) != list[20].t_ns) continue;
-    const int u = static_cast<int>(std::lround(std::stod(f[3]))), v = static_cast<int>(std::lround(std::stod(f[4])));
+    if (f.t_ns != list[20].t_ns) continue;
+    const int u = static_cast<int>(std::lround(f.u)), v = static_cast<int>(std::lround(f.v));
     if (u < 4 || v < 4 || u > 747 || v > 475) continue;
     cv::Scalar mean, sd;
     cv::meanStdDev(img(cv::Rect(u - 3, v - 3, 7, 7)), mean, sd);
@@ -50,7 +57,7 @@ TEST(SimImages, FramesInEurocLayoutWithCornersAtTheTrueProjections) {
   EXPECT_GT(static_cast<double>(corners) / checked, 0.9);
   // Tracked features are among the drawn landmarks, at their measured position ± noise.
   std::size_t tracked = 0;
-  for (const auto& f : rows) tracked += std::stoll(f[2]) >= 0;
+  for (const auto& f : rows) tracked += f.feature_id >= 0;
   EXPECT_EQ(tracked, r.features.size());
   fs::remove_all(dir);
 }

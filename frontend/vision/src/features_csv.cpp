@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <stdexcept>
 
-#include "csv_parsing.h"
+#include "imgiv/csv/csv_table.h"
 
 namespace imgiv::vision {
 
@@ -37,27 +37,10 @@ void writeFeaturesCsv(const std::string& path, const std::vector<FeatureObservat
 }
 
 std::vector<FeatureObservation> readFeaturesCsv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open features file");
-  std::vector<FeatureObservation> rows;
-  std::string line;
-  size_t line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    const std::string_view s = detail::trim(line);
-    if (s.empty() || s.front() == '#') continue;
-    if (line_no == 1 && s.substr(0, 4) == "t_ns") continue;
-    const auto f = detail::splitCommas(s);
-    if (f.size() != 4)
-      detail::csvFail(path, line_no, "expected 4 fields t_ns,feature_id,u,v, got " + std::to_string(f.size()));
-    FeatureObservation o;
-    o.t_ns = detail::parseInt<std::int64_t>(f[0], path, line_no, "t_ns");
-    o.feature_id = detail::parseInt<std::uint64_t>(f[1], path, line_no, "feature_id");
-    o.u = detail::parseDouble(f[2], path, line_no, "u");
-    o.v = detail::parseDouble(f[3], path, line_no, "v");
-    rows.push_back(o);
-  }
-  return rows;
+  static const csv::TableFormat format{{"t_ns", "feature_id", "u", "v"}};
+  return csv::readTable<FeatureObservation>(path, format, [](const csv::Row& r) {
+    return FeatureObservation{r.integer(0), r.unsignedInteger(1), r.real(2), r.real(3)};
+  });
 }
 
 }  // namespace imgiv::vision

@@ -1,12 +1,10 @@
 #include "imgiv/vision/gyro_integration.h"
 
 #include <algorithm>
-#include <fstream>
-#include <stdexcept>
 
 #include <Eigen/Geometry>
 
-#include "csv_parsing.h"
+#include "imgiv/csv/csv_table.h"
 
 namespace imgiv::vision {
 
@@ -42,26 +40,13 @@ Eigen::Matrix3d integrateGyro(const std::vector<GyroSample>& samples, std::int64
 }
 
 std::vector<GyroSample> readGyroCsv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": cannot open IMU file");
+  static const csv::TableFormat format{{"t_ns", "w_x", "w_y", "w_z", "a_x", "a_y", "a_z"}};
   std::vector<GyroSample> out;
-  std::string line;
-  size_t line_no = 0;
-  while (std::getline(in, line)) {
-    ++line_no;
-    const std::string_view s = detail::trim(line);
-    if (s.empty() || s.front() == '#' || (line_no == 1 && s.substr(0, 4) == "t_ns")) continue;
-    const auto f = detail::splitCommas(s);
-    if (f.size() < 4) detail::csvFail(path, line_no, "expected t_ns,w_x,w_y,w_z,...");
-    GyroSample g;
-    g.t_ns = detail::parseInt<std::int64_t>(f[0], path, line_no, "t_ns");
-    g.w = Eigen::Vector3d(detail::parseDouble(f[1], path, line_no, "w_x"),
-                          detail::parseDouble(f[2], path, line_no, "w_y"),
-                          detail::parseDouble(f[3], path, line_no, "w_z"));
-    if (!out.empty() && g.t_ns <= out.back().t_ns)
-      detail::csvFail(path, line_no, "timestamps must increase");
+  csv::forEachRow(path, format, [&](const csv::Row& r) {
+    const GyroSample g{r.integer(0), Eigen::Vector3d(r.real(1), r.real(2), r.real(3))};
+    if (!out.empty() && g.t_ns <= out.back().t_ns) r.fail(0, "time stamps must increase");
     out.push_back(g);
-  }
+  });
   return out;
 }
 

@@ -5,7 +5,9 @@
 //                    (p, v: %.6f; q: %.9f; biases: %.9f)
 //   cam0/landmarks.csv  landmark_id,x,y,z,kind            (w frame, %.6f)
 //   gnss/receiver_clock.csv  t_ns,bias_s,drift_sps,isb_R_s,isb_E_s,isb_C_s (t_ns = epoch tag)
-// Lines starting with '#' are comments/headers. Readers throw std::runtime_error (file:line).
+// Lines starting with '#' are comments/headers. The readers are imgiv/csv/csv_table.h's strict
+// tables: every row has all its columns, t_ns is integer nanoseconds; they throw
+// std::runtime_error naming the file, line and column.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -44,9 +46,5 @@ std::vector<GroundTruthRow> readGroundTruthCsv(const std::string& path);
 
 void writeLandmarksCsv(const std::string& path, const std::vector<LandmarkCsvRow>& rows);
 std::vector<LandmarkCsvRow> readLandmarksCsv(const std::string& path);
-
-/// Splits a CSV file into rows of numbers (comment lines skipped); each row must have `columns`
-/// fields. Integers that must stay exact (t_ns) are parsed separately by the readers.
-std::vector<std::vector<std::string>> readCsvFields(const std::string& path, std::size_t columns);
 
 }  // namespace imgiv::sim

@@ -19,7 +19,9 @@ Eigen::Matrix3d integrateGyro(const std::vector<GyroSample>& samples, std::int64
                               std::int64_t t1_ns,
                               const Eigen::Vector3d& bias = Eigen::Vector3d::Zero());
 
-// Reads the gyro columns of an EuRoC-order IMU CSV (t_ns, w_x, w_y, w_z, a_x, a_y, a_z).
+// Reads the gyro columns of an EuRoC-order IMU CSV (t_ns, w_x, w_y, w_z, a_x, a_y, a_z; all seven
+// columns in every row, time stamps increasing). Throws std::runtime_error naming the file, line
+// and column (imgiv/csv/csv_table.h).
 std::vector<GyroSample> readGyroCsv(const std::string& path);
 
 }  // namespace imgiv::vision
