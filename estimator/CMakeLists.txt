@@ -1,18 +1,13 @@
-# imgiv::estimator — the GNSS/INS/Vision sliding-window smoother and its dataset runner.
-find_package(yaml-cpp REQUIRED)
-
+# imgiv::estimator — the GNSS/INS/Vision sliding-window smoother (no file I/O: the dataset
+# runner that feeds it from files is app/).
 imgiv_add_module(NAME estimator
   SOURCES
     src/estimator.cpp
     src/snapshot_solution.cpp
     src/gnss_measurement_builder.cpp
-    src/dataset_runner.cpp
     src/estimator_integrity.cpp
     src/estimator_input.cpp
     src/excluded_factor.cpp
     src/correlated_error_factors.cpp
     src/gnss_error_states.cpp
-    src/integrity_evaluation.cpp
-  DEPENDS imgiv::core imgiv::factors imgiv::gnss imgiv::vision imgiv::integrity
-  PRIVATE_DEPENDS yaml-cpp)
-imgiv_package_dependency(yaml-cpp)
+  DEPENDS imgiv::core imgiv::factors imgiv::gnss imgiv::integrity)

@@ -1,14 +1,14 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 # One folder of suites per module; a suite is added when its folder and module exist.
-foreach(suite core factors gnss vision imu sim estimator integrity)
+foreach(suite core factors csv gnss vision imu sim estimator integrity app)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${suite}/CMakeLists.txt AND TARGET imgiv::${suite})
     add_subdirectory(${suite})
   endif()
 endforeach()
-# Cross-module suites: bad input and degenerate conditions (needs the estimator), and the
+# Cross-module suites: bad input and degenerate conditions (needs the dataset runner), and the
 # regression inputs found by the fuzzers.
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/reliability/CMakeLists.txt AND TARGET imgiv::estimator)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/reliability/CMakeLists.txt AND TARGET imgiv::app)
   add_subdirectory(reliability)
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tools/CMakeLists.txt AND TARGET imgiv)

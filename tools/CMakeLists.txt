@@ -3,9 +3,8 @@ find_package(nlohmann_json 3 REQUIRED)
 include(GNUInstallDirs)
 # A subcommand is one file commands/<name>_command.cpp; a command whose module is not built
 # (see IMGIV_MODULES) is left out, so that a subset of the modules still gives an imgiv program.
-set(_command_modules "spp=gnss" "simulate=sim" "track=vision" "run=estimator"
-                     "table=integrity" "montecarlo=integrity"
-                     "consistency=estimator")
+set(_command_modules "spp=gnss" "simulate=sim" "track=vision" "run=app"
+                     "table=app" "montecarlo=app" "consistency=app")
 file(GLOB _command_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*_command.cpp)
 set(_commands "")
 foreach(src IN LISTS _command_sources)
@@ -31,7 +30,7 @@ target_link_libraries(imgiv PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(imgiv PRIVATE IMGIV_TOOLS_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
                                          IMGIV_SHARE_DIR="${CMAKE_INSTALL_FULL_DATADIR}/imgiv")
 # Link every module that exists; a command uses only the public headers of the modules.
-foreach(module core factors gnss vision imu sim estimator integrity)
+foreach(module core factors csv gnss vision imu sim estimator integrity app)
   if(TARGET imgiv::${module})
     target_link_libraries(imgiv PRIVATE imgiv::${module})
   endif()

@@ -11,12 +11,12 @@ imgiv_add_test(NAME test_reliability_reader_regressions
 # (label 'degenerate', to leave them out of a sanitizer run with -LE degenerate if CI is short).
 imgiv_add_test(NAME test_reliability_degenerate
   SOURCES test_degenerate_conditions.cpp
-  DEPENDS imgiv::estimator imgiv::sim yaml-cpp
+  DEPENDS imgiv::app imgiv::sim yaml-cpp
   LABELS reliability degenerate)
 
 # The soak run: a tool, not a test (the 1500 s run takes minutes). Built with the
 # tests; run build/tests/reliability/reliability_soak [--duration S].
 add_executable(reliability_soak soak.cpp)
-target_link_libraries(reliability_soak PRIVATE imgiv::estimator imgiv::sim)
+target_link_libraries(reliability_soak PRIVATE imgiv::app imgiv::sim)
 target_compile_definitions(reliability_soak PRIVATE IMGIV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_options(reliability_soak PRIVATE -Wall -Wextra -Wpedantic)

@@ -1,6 +1,6 @@
 #pragma once
 // Degenerate-condition runs: a short simulated sports field (tests/estimator's
-// sim_dataset.h, with camera) run by estimator::runDataset with integrity on, the condition
+// sim_dataset.h, with camera) run by app::runDataset with integrity on, the condition
 // injected through the runner's taps (RunOptions::imu_filter, features_filter, gnss_filter:
 // the estimator's add* API in feed order) or by editing the dataset, and every result kept
 // with its truth. The checks every condition shares are here too.
@@ -17,7 +17,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "../estimator/sim_dataset.h"
-#include "imgiv/estimator/dataset_runner.h"
+#include "imgiv/app/dataset_runner.h"
 #include "imgiv/gnss/rinex_observation_reader.h"
 
 namespace imgiv::reliability::testing {
@@ -38,7 +38,7 @@ struct Row {
 };
 
 struct ScenarioRun {
-  estimator::RunSummary summary;
+  app::RunSummary summary;
   std::vector<Row> rows;
   int csv_rows = 0;   // data rows of epochs.csv
   int rinex_epochs = 0;  // observation epochs of obs.rnx within the run
@@ -66,7 +66,7 @@ inline double startTime(const std::string& data) {
 
 /// Runs `data` with the taps of `ro` (dataset, out_dir, integrity and the result tap are set
 /// here); times given to the taps are GPS seconds, `t0` converts.
-inline ScenarioRun runScenario(estimator::RunOptions ro, const std::string& data) {
+inline ScenarioRun runScenario(app::RunOptions ro, const std::string& data) {
   namespace fs = std::filesystem;
   const double t0 = startTime(data);
   ScenarioRun out;
@@ -80,7 +80,7 @@ inline ScenarioRun runScenario(estimator::RunOptions ro, const std::string& data
     if (truth) row.truth = *truth;
     out.rows.push_back(std::move(row));
   };
-  out.summary = estimator::runDataset(ro);
+  out.summary = app::runDataset(ro);
   std::ifstream in(fs::path(ro.out_dir) / "epochs.csv");
   for (std::string line; std::getline(in, line);) ++out.csv_rows;
   --out.csv_rows;  // header

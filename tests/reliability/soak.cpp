@@ -1,7 +1,7 @@
 // Soak run, a tool rather than a CI test (a 1500 s run takes minutes): simulates the
 // sports field with every paper fault mode in sequence and a 60 s GNSS outage
 // (soak_faults.yaml) into DIR/data unless it is there, then, in a fresh process (the
-// simulation's freed heap would hide growth), runs estimator::runDataset with integrity on
+// simulation's freed heap would hide growth), runs app::runDataset with integrity on
 // and samples the resident set size (VmRSS of /proc/self/status) every 100 GNSS epochs from the
 // runner's progress callback. Reports the peak (VmHWM, getrusage) and the growth of VmRSS after
 // the first minute of data: (max VmRSS after 60 s − VmRSS at 60 s) / VmRSS at 60 s (target ≤ 5 %).
@@ -21,7 +21,7 @@
 #include <string>
 #include <vector>
 
-#include "imgiv/estimator/dataset_runner.h"
+#include "imgiv/app/dataset_runner.h"
 #include "imgiv/sim/simulator.h"
 
 namespace {
@@ -91,7 +91,7 @@ int main(int argc, char** argv) {
     std::cout << "VmRSS before the run " << statusKb("VmRSS") / 1024.0 << " MiB" << std::endl;
 
     std::vector<Sample> samples;
-    imgiv::estimator::RunOptions ro;
+    imgiv::app::RunOptions ro;
     ro.dataset = data.string();
     ro.out_dir = (dir / "run").string();
     ro.estimator.integrity.enabled = true;
@@ -102,7 +102,7 @@ int main(int argc, char** argv) {
                   << " MiB" << std::endl;
     };
     const auto r0 = std::chrono::steady_clock::now();
-    const imgiv::estimator::RunSummary s = imgiv::estimator::runDataset(ro);
+    const imgiv::app::RunSummary s = imgiv::app::runDataset(ro);
     const double run_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();
     samples.push_back({duration, statusKb("VmRSS")});
 

@@ -21,7 +21,7 @@ namespace {
 
 using namespace testing;
 using estimator::FeatureObservation;
-using estimator::RunOptions;
+using app::RunOptions;
 using factors::ImuSample;
 using factors::SatelliteMeasurement;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();

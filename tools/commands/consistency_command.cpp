@@ -141,7 +141,7 @@ void runSeed(const Opts& o, const fs::path& out, SeedRun& r) {
   const auto t0 = std::chrono::steady_clock::now();
   const fs::path data = out / "datasets" / ("seed-" + std::to_string(r.seed));
   val::simulateIfMissing(data, o.faults, r.seed, o.duration);
-  imgiv::estimator::RunOptions ro = val::integrityRun(data.string(), (out / "runs" / ("seed-" + std::to_string(r.seed))).string(),
+  imgiv::app::RunOptions ro = val::integrityRun(data.string(), (out / "runs" / ("seed-" + std::to_string(r.seed))).string(),
                                                       o.duration, true, 1e3);
   ro.estimator.integrity.enabled = o.integrity;
   ro.estimator.integrity.paper_peb_alongside = false;
@@ -165,7 +165,7 @@ void runSeed(const Opts& o, const fs::path& out, SeedRun& r) {
     const double t = e.t_s - t_first;
     if (has_outage && t >= o.outage[0] && t < o.outage[1] + o.after_outage_s) r.outage.add(err, e.covariance_enu);
   };
-  const imgiv::estimator::RunSummary s = imgiv::estimator::runDataset(ro);
+  const imgiv::app::RunSummary s = imgiv::app::runDataset(ro);
   if (!o.keep_datasets) fs::remove_all(data);
   r.h_mean = s.smoother.h_mean;
   r.h_epochs = s.smoother.epochs;

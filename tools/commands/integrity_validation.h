@@ -2,13 +2,12 @@
 // Shared by `imgiv table`, `imgiv montecarlo` and `imgiv consistency`: the six fault modes of
 // the paper's section V in Table I's order with the paper's numbers, short fault schedules for
 // runs shorter than the 1500 s scenario, the --seeds range, dataset simulation, parallel runs,
-// the Clopper-Pearson bound and a little JSON writing. Header only (the tools glob only *_command.cpp).
+// and the Clopper-Pearson bound. Header only (the tools glob only *_command.cpp).
 #include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <exception>
 #include <filesystem>
-#include <fstream>
 #include <functional>
 #include <limits>
 #include <mutex>
@@ -21,7 +20,8 @@
 
 #include <boost/math/distributions/beta.hpp>
 
-#include <imgiv/estimator/dataset_runner.h>
+#include <imgiv/app/dataset_runner.h>
+#include <imgiv/sim/dataset_csv.h>
 #include <imgiv/sim/simulator.h>
 
 namespace imgiv::tools::validation {
@@ -131,11 +131,9 @@ inline bool simulateIfMissing(const std::filesystem::path& dir, const std::strin
 
 /// GPS seconds of a dataset's first IMU sample (the time origin of faults.yaml's start/end).
 inline double datasetStartGps(const std::filesystem::path& dir) {
-  std::ifstream in(dir / "imu.csv");
-  std::string line;
-  while (std::getline(in, line))
-    if (!line.empty() && line[0] != '#') return static_cast<double>(std::stoll(line.substr(0, line.find(',')))) * 1e-9;
-  throw std::runtime_error((dir / "imu.csv").string() + ": no sample");
+  const std::vector<sim::ImuCsvRow> imu = sim::readImuCsv((dir / "imu.csv").string());
+  if (imu.empty()) throw std::runtime_error((dir / "imu.csv").string() + ": no sample");
+  return static_cast<double>(imu.front().t_ns) * 1e-9;
 }
 
 /// Runs tasks[0..n) on `jobs` threads (each task is independent: its own dataset, estimator and
@@ -170,28 +168,10 @@ inline double clopperPearsonUpper(long long k, long long n, double confidence) {
   return boost::math::quantile(b, confidence);
 }
 
-inline std::string jsonNumber(double x) {
-  if (!std::isfinite(x)) return "null";
-  std::ostringstream o;
-  o.precision(10);
-  o << x;
-  return o.str();
-}
-
-inline std::string jsonString(const std::string& s) {
-  std::string o = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') o += '\\';
-    if (c == '\n') { o += "\\n"; continue; }
-    o += c;
-  }
-  return o + "\"";
-}
-
 /// RunOptions of an integrity run of the validation (paper variant alongside the fused PEB).
-inline estimator::RunOptions integrityRun(const std::string& dataset, const std::string& out, double duration_s,
+inline app::RunOptions integrityRun(const std::string& dataset, const std::string& out, double duration_s,
                                           bool exclusion, double time_budget_s) {
-  estimator::RunOptions ro;
+  app::RunOptions ro;
   ro.dataset = dataset;
   ro.out_dir = out;
   ro.max_duration_s = duration_s;

@@ -6,10 +6,10 @@
 // its one-sided Clopper-Pearson upper bound (Boost.Math beta quantile) and the allocated
 // horizontal risk horizontal_fraction · P_HMI, pass when the bound does not exceed it. Seeds are
 // independent: shards (--seeds 1:101, --seeds 101:201 ...) are combined with --merge.
-#include <boost/property_tree/json_parser.hpp>
-#include <boost/property_tree/ptree.hpp>
+#include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -20,6 +20,8 @@
 #include <string>
 #include <vector>
 
+#include <imgiv/app/json_numbers.h>
+
 #include "command_registry.h"
 #include "integrity_validation.h"
 
@@ -27,6 +29,9 @@ namespace {
 
 namespace fs = std::filesystem;
 namespace val = imgiv::tools::validation;
+using imgiv::app::jsonNumber;
+using imgiv::app::numberOrNaN;
+using nlohmann::ordered_json;
 
 struct Opts {
   std::string out = "out/montecarlo";
@@ -90,43 +95,64 @@ std::string fmt(double x, int digits = 4) {
   return o.str();
 }
 
+ordered_json configJson(const Config& c) {
+  return {{"duration_s", jsonNumber(c.duration)},
+          {"p_hmi", jsonNumber(c.p_hmi)},
+          {"p_md", jsonNumber(c.p_md)},
+          {"p_fa", jsonNumber(c.p_fa)},
+          {"unallocated_budget", jsonNumber(c.unallocated)},
+          {"horizontal_fraction", jsonNumber(c.horizontal_fraction)},
+          {"subtract_unallocated", c.subtract_unallocated},
+          {"exclusion", c.exclusion},
+          {"confidence", jsonNumber(c.confidence)},
+          {"allocated_horizontal_risk", jsonNumber(c.allocatedHorizontal())}};
+}
+
+ordered_json modeJson(const Config& c, const std::string& mode, const ModeTotals& t) {
+  const long long n = t.epochs, k = t.misleading;
+  const double upper = val::clopperPearsonUpper(k, n, c.confidence);
+  const double epochs = static_cast<double>(n);
+  return {{"mode", mode},
+          {"seeds", t.seeds},
+          {"epochs", n},
+          {"misleading", k},
+          {"misleading_available", t.misleading_available},
+          {"hazardous", t.hazardous},
+          {"rate", jsonNumber(n ? static_cast<double>(k) / epochs : 0.0)},
+          {"upper_bound", jsonNumber(upper)},
+          {"allocated_risk", jsonNumber(c.allocatedHorizontal())},
+          {"pass", upper <= c.allocatedHorizontal()},
+          {"availability", jsonNumber(n ? static_cast<double>(t.available) / epochs : 0.0)},
+          {"faults", t.faults},
+          {"faults_detected", t.detected}};
+}
+
+ordered_json seedJson(const SeedResult& r) {
+  return {{"mode", r.mode},
+          {"seed", r.seed},
+          {"epochs", r.epochs},
+          {"misleading", r.misleading},
+          {"misleading_available", r.misleading_available},
+          {"hazardous", r.hazardous},
+          {"available", r.available},
+          {"faults", r.faults},
+          {"faults_detected", r.detected},
+          {"hpeb_mean_m", jsonNumber(r.hpeb_mean)},
+          {"hpe_mean_m", jsonNumber(r.hpe_mean)},
+          {"wall_time_s", jsonNumber(r.wall_s)},
+          {"out", r.out}};
+}
+
+// montecarlo.json: the configuration, the totals of each mode run, and every seed's counts.
 std::string toJson(const Config& c, const std::vector<std::string>& modes, const std::vector<SeedResult>& results) {
-  std::ostringstream js;
-  js << "{\n  \"config\": {\"duration_s\": " << val::jsonNumber(c.duration) << ", \"p_hmi\": " << val::jsonNumber(c.p_hmi)
-     << ", \"p_md\": " << val::jsonNumber(c.p_md) << ", \"p_fa\": " << val::jsonNumber(c.p_fa)
-     << ", \"unallocated_budget\": " << val::jsonNumber(c.unallocated) << ", \"horizontal_fraction\": "
-     << val::jsonNumber(c.horizontal_fraction) << ", \"subtract_unallocated\": " << (c.subtract_unallocated ? "true" : "false")
-     << ", \"exclusion\": " << (c.exclusion ? "true" : "false") << ", \"confidence\": " << val::jsonNumber(c.confidence)
-     << ", \"allocated_horizontal_risk\": " << val::jsonNumber(c.allocatedHorizontal()) << "},\n  \"modes\": [";
-  bool first = true;
+  ordered_json mode_list = ordered_json::array(), seed_list = ordered_json::array();
   for (const std::string& m : modes) {
     const ModeTotals t = totalsOf(results, m);
-    if (!t.seeds) continue;
-    const long long n = t.epochs, k = t.misleading, ka = t.misleading_available, h = t.hazardous, a = t.available;
-    const int seeds = t.seeds, faults = t.faults, detected = t.detected;
-    const double upper = val::clopperPearsonUpper(k, n, c.confidence);
-    js << (first ? "\n    " : ",\n    ") << "{\"mode\": " << val::jsonString(m) << ", \"seeds\": " << seeds
-       << ", \"epochs\": " << n << ", \"misleading\": " << k << ", \"misleading_available\": " << ka
-       << ", \"hazardous\": " << h << ", \"rate\": "
-       << val::jsonNumber(n ? static_cast<double>(k) / static_cast<double>(n) : 0.0) << ", \"upper_bound\": "
-       << val::jsonNumber(upper) << ", \"allocated_risk\": " << val::jsonNumber(c.allocatedHorizontal())
-       << ", \"pass\": " << (upper <= c.allocatedHorizontal() ? "true" : "false") << ", \"availability\": "
-       << val::jsonNumber(n ? static_cast<double>(a) / static_cast<double>(n) : 0.0) << ", \"faults\": " << faults
-       << ", \"faults_detected\": " << detected << "}";
-    first = false;
+    if (t.seeds) mode_list.push_back(modeJson(c, m, t));
   }
-  js << "],\n  \"per_seed\": [";
-  for (std::size_t i = 0; i < results.size(); ++i) {
-    const SeedResult& r = results[i];
-    js << (i ? ",\n    " : "\n    ") << "{\"mode\": " << val::jsonString(r.mode) << ", \"seed\": " << r.seed
-       << ", \"epochs\": " << r.epochs << ", \"misleading\": " << r.misleading << ", \"misleading_available\": "
-       << r.misleading_available << ", \"hazardous\": " << r.hazardous
-       << ", \"available\": " << r.available << ", \"faults\": " << r.faults << ", \"faults_detected\": " << r.detected
-       << ", \"hpeb_mean_m\": " << val::jsonNumber(r.hpeb_mean) << ", \"hpe_mean_m\": " << val::jsonNumber(r.hpe_mean)
-       << ", \"wall_time_s\": " << val::jsonNumber(r.wall_s) << ", \"out\": " << val::jsonString(r.out) << "}";
-  }
-  js << "]\n}\n";
-  return js.str();
+  for (const SeedResult& r : results) seed_list.push_back(seedJson(r));
+  const ordered_json j = {{"config", configJson(c)}, {"modes", mode_list}, {"per_seed", seed_list}};
+  return j.dump(2) + "\n";
 }
 
 void printTable(const Config& c, const std::vector<std::string>& modes, const std::vector<SeedResult>& results) {
@@ -153,37 +179,44 @@ void printTable(const Config& c, const std::vector<std::string>& modes, const st
             << " per mode here.)\n";
 }
 
+// A shard's configuration and seeds. Its mean HPEB / HPE and wall time may be null (undefined):
+// they read back as NaN, and are written again as null by the merge.
 std::vector<SeedResult> readShard(const std::string& path, Config* config) {
-  boost::property_tree::ptree pt;
+  nlohmann::json j;
   try {
-    boost::property_tree::read_json(path, pt);
+    std::ifstream in(path);
+    if (!in) throw std::runtime_error("cannot open");
+    j = nlohmann::json::parse(in);
   } catch (const std::exception& e) {
     throw std::runtime_error(path + ": " + e.what());
   }
   try {
-    const auto& c = pt.get_child("config");
-    config->duration = c.get<double>("duration_s");
-    config->p_hmi = c.get<double>("p_hmi");
-    config->p_md = c.get<double>("p_md");
-    config->p_fa = c.get<double>("p_fa");
-    config->unallocated = c.get<double>("unallocated_budget");
-    config->horizontal_fraction = c.get<double>("horizontal_fraction");
-    config->subtract_unallocated = c.get<bool>("subtract_unallocated");
-    config->exclusion = c.get<bool>("exclusion");
-    config->confidence = c.get<double>("confidence");
+    const nlohmann::json& c = j.at("config");
+    config->duration = c.at("duration_s").get<double>();
+    config->p_hmi = c.at("p_hmi").get<double>();
+    config->p_md = c.at("p_md").get<double>();
+    config->p_fa = c.at("p_fa").get<double>();
+    config->unallocated = c.at("unallocated_budget").get<double>();
+    config->horizontal_fraction = c.at("horizontal_fraction").get<double>();
+    config->subtract_unallocated = c.at("subtract_unallocated").get<bool>();
+    config->exclusion = c.at("exclusion").get<bool>();
+    config->confidence = c.at("confidence").get<double>();
     std::vector<SeedResult> out;
-    for (const auto& [key, r] : pt.get_child("per_seed")) {
+    for (const nlohmann::json& r : j.at("per_seed")) {
       SeedResult s;
-      s.mode = r.get<std::string>("mode");
-      s.seed = r.get<std::uint64_t>("seed");
-      s.epochs = r.get<long long>("epochs");
-      s.misleading = r.get<long long>("misleading");
-      s.misleading_available = r.get<long long>("misleading_available");
-      s.hazardous = r.get<long long>("hazardous");
-      s.available = r.get<long long>("available");
-      s.faults = r.get<int>("faults");
-      s.detected = r.get<int>("faults_detected");
-      s.out = r.get<std::string>("out");
+      s.mode = r.at("mode").get<std::string>();
+      s.seed = r.at("seed").get<std::uint64_t>();
+      s.epochs = r.at("epochs").get<long long>();
+      s.misleading = r.at("misleading").get<long long>();
+      s.misleading_available = r.at("misleading_available").get<long long>();
+      s.hazardous = r.at("hazardous").get<long long>();
+      s.available = r.at("available").get<long long>();
+      s.faults = r.at("faults").get<int>();
+      s.detected = r.at("faults_detected").get<int>();
+      s.hpeb_mean = numberOrNaN(r, "hpeb_mean_m");
+      s.hpe_mean = numberOrNaN(r, "hpe_mean_m");
+      s.wall_s = numberOrNaN(r, "wall_time_s");
+      s.out = r.at("out").get<std::string>();
       out.push_back(s);
     }
     return out;
@@ -256,12 +289,12 @@ int run(const Opts& o) {
     const auto t = std::chrono::steady_clock::now();
     const fs::path data = out / "datasets" / r.mode / ("seed-" + std::to_string(r.seed));
     val::simulateIfMissing(data, (out / "faults" / (r.mode + ".yaml")).string(), r.seed, o.duration);
-    imgiv::estimator::RunOptions ro = val::integrityRun(data.string(), r.out, o.duration, !o.no_exclusion, o.time_budget);
+    imgiv::app::RunOptions ro = val::integrityRun(data.string(), r.out, o.duration, !o.no_exclusion, o.time_budget);
     ro.estimator.integrity.paper_peb_alongside = false;
     ro.estimator.integrity.risk = risk;
     ro.estimator.integrity.p_md = o.p_md;
     ro.estimator.integrity.p_fa = o.p_fa;
-    const imgiv::estimator::RunSummary s = imgiv::estimator::runDataset(ro);
+    const imgiv::app::RunSummary s = imgiv::app::runDataset(ro);
     if (!o.keep_datasets) fs::remove_all(data);
     const auto& in = s.integrity;
     r.epochs = in.evaluated_epochs;

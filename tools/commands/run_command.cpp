@@ -1,5 +1,5 @@
 // imgiv run: the GNSS/INS/Vision sliding-window smoother over a dataset folder; writes
-// epochs.csv, trajectory.tum and summary.json into --out (estimator/dataset_runner.h).
+// epochs.csv, trajectory.tum and summary.json into --out (app/dataset_runner.h).
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -8,7 +8,7 @@
 
 #include <unistd.h>
 
-#include <imgiv/estimator/dataset_runner.h>
+#include <imgiv/app/dataset_runner.h>
 
 #include "command_registry.h"
 
@@ -36,7 +36,7 @@ struct Opts {
 };
 
 int run(const Opts& o) {
-  imgiv::estimator::RunOptions ro;
+  imgiv::app::RunOptions ro;
   ro.dataset = o.dataset;
   ro.out_dir = o.out;
   ro.estimator.window_size = o.window;
@@ -68,9 +68,9 @@ int run(const Opts& o) {
   }
   if (isatty(STDERR_FILENO))
     ro.progress = [](double f) { std::fprintf(stderr, "\r[%-50s] %3d%%", std::string(static_cast<int>(50 * f), '#').c_str(), static_cast<int>(100 * f)); };
-  const imgiv::estimator::RunSummary s = imgiv::estimator::runDataset(ro);
+  const imgiv::app::RunSummary s = imgiv::app::runDataset(ro);
   if (ro.progress) std::fprintf(stderr, "\n");
-  std::cout << imgiv::estimator::toJson(s);
+  std::cout << imgiv::app::toJson(s);
   return 0;
 }
 

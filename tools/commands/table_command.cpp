@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <fstream>
 #include <cstdio>
 #include <iomanip>
 #include <iostream>
@@ -19,6 +20,10 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
+#include <imgiv/app/json_numbers.h>
+
 #include "command_registry.h"
 #include "integrity_validation.h"
 
@@ -26,7 +31,9 @@ namespace {
 
 namespace fs = std::filesystem;
 namespace val = imgiv::tools::validation;
-using imgiv::estimator::RunSummary;
+using imgiv::app::jsonNumber;
+using imgiv::app::RunSummary;
+using nlohmann::ordered_json;
 
 struct Opts {
   std::string out = "out/table";
@@ -64,11 +71,82 @@ double poissonTail(int k, double mu) {
   return boost::math::cdf(boost::math::complement(boost::math::poisson_distribution<>(mu), k - 1));
 }
 
-std::string faultName(const imgiv::estimator::FaultWindow& f) {
+std::string faultName(const imgiv::app::FaultWindow& f) {
   std::string n = f.sensor;
   if (!f.observable.empty()) n += "/" + f.observable;
   for (const auto& s : f.satellites) n += " " + s;
   return n;
+}
+
+struct Check {
+  std::string what;
+  bool pass;
+  std::string detail;
+};
+
+ordered_json runJson(const Run& r) {
+  const auto& in = r.s.integrity;
+  ordered_json faults = ordered_json::array();
+  for (const auto& f : in.faults)
+    faults.push_back({{"fault", faultName(f.fault)},
+                      {"start_s", jsonNumber(f.fault.start_s - r.t0)},
+                      {"end_s", jsonNumber(f.fault.end_s - r.t0)},
+                      {"detected", f.detected},
+                      {"latency_s", f.detected ? jsonNumber(f.latency_s) : ordered_json(nullptr)},
+                      {"right_satellite", f.right_satellite},
+                      {"excluded", f.excluded}});
+  return {{"mode", r.mode},
+          {"exclusion", r.exclusion},
+          {"dataset", r.dataset.string()},
+          {"out", r.out.string()},
+          {"wall_time_s", jsonNumber(r.wall_s)},
+          {"h_error_mean_m", jsonNumber(r.s.smoother.h_mean)},
+          {"h_error_max_m", jsonNumber(r.s.smoother.h_max)},
+          {"evaluated_epochs", in.evaluated_epochs},
+          {"fused",
+           {{"hpeb_mean_m", jsonNumber(in.hpeb_mean)},
+            {"availability", jsonNumber(in.availability)},
+            {"misleading", in.misleading},
+            {"misleading_available", in.misleading_available},
+            {"hazardous", in.hazardous}}},
+          {"paper_variant",
+           {{"epochs", in.paper_epochs},
+            {"hpeb_mean_m", jsonNumber(in.hpeb_paper_mean)},
+            {"availability", jsonNumber(in.availability_paper)},
+            {"misleading", in.misleading_paper},
+            {"misleading_available", in.misleading_paper_available},
+            {"hazardous", in.hazardous_paper}}},
+          {"detections", in.detections},
+          {"exclusions", in.excluded},
+          {"fault_free_epochs", in.fault_free_epochs},
+          {"false_alarms", in.false_alarms},
+          {"expected_false_alarms", jsonNumber(in.expected_false_alarms)},
+          {"faults", faults}};
+}
+
+// table.json: the options, the paper's numbers of each mode, every run and the checks.
+ordered_json tableJson(const Opts& o, const std::string& schedule, double wall_s, const std::vector<std::string>& modes,
+                       const std::vector<Run>& runs, const std::vector<Check>& checks) {
+  ordered_json paper = ordered_json::array(), run_list = ordered_json::array(), check_list = ordered_json::array();
+  for (const std::string& m : modes) {
+    const val::PaperMode* p = val::findPaperMode(m);
+    paper.push_back({{"mode", p->mode},
+                     {"label", p->label},
+                     {"avg_error_m", p->avg_error_m},
+                     {"avg_peb_m", p->avg_peb_m},
+                     {"availability_pct", p->availability_pct}});
+  }
+  for (const Run& r : runs) run_list.push_back(runJson(r));
+  for (const Check& c : checks) check_list.push_back({{"check", c.what}, {"pass", c.pass}, {"detail", c.detail}});
+  return {{"seed", o.seed},
+          {"duration_s", jsonNumber(o.duration)},
+          {"schedule", schedule},
+          {"time_budget_s", jsonNumber(o.time_budget)},
+          {"jobs", o.jobs},
+          {"wall_time_s", jsonNumber(wall_s)},
+          {"paper", paper},
+          {"runs", run_list},
+          {"checks", check_list}};
 }
 
 int run(const Opts& o) {
@@ -125,7 +203,7 @@ int run(const Opts& o) {
     Run& r = runs[i];
     r.t0 = val::datasetStartGps(r.dataset);
     const auto t = std::chrono::steady_clock::now();
-    r.s = imgiv::estimator::runDataset(
+    r.s = imgiv::app::runDataset(
         val::integrityRun(r.dataset.string(), r.out.string(), o.duration, r.exclusion, o.time_budget));
     r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
     const auto& in = r.s.integrity;
@@ -141,11 +219,6 @@ int run(const Opts& o) {
   };
 
   // The checks of docs/integrity-validation.md.
-  struct Check {
-    std::string what;
-    bool pass;
-    std::string detail;
-  };
   std::vector<Check> checks;
   {
     int mis = 0, mis_p = 0;
@@ -299,52 +372,7 @@ int run(const Opts& o) {
   std::cout << md.str();
   std::ofstream(out / "table.md") << md.str();
 
-  // JSON.
-  std::ostringstream js;
-  js << "{\n  \"seed\": " << o.seed << ", \"duration_s\": " << val::jsonNumber(o.duration) << ", \"schedule\": "
-     << val::jsonString(schedule) << ", \"time_budget_s\": " << val::jsonNumber(o.time_budget) << ", \"jobs\": " << o.jobs
-     << ", \"wall_time_s\": " << val::jsonNumber(wall) << ",\n  \"paper\": [";
-  for (std::size_t i = 0; i < modes.size(); ++i) {
-    const val::PaperMode* p = val::findPaperMode(modes[i]);
-    js << (i ? ", " : "") << "{\"mode\": " << val::jsonString(p->mode) << ", \"label\": " << val::jsonString(p->label)
-       << ", \"avg_error_m\": " << p->avg_error_m << ", \"avg_peb_m\": " << p->avg_peb_m << ", \"availability_pct\": "
-       << p->availability_pct << "}";
-  }
-  js << "],\n  \"runs\": [";
-  for (std::size_t i = 0; i < runs.size(); ++i) {
-    const Run& r = runs[i];
-    const auto& in = r.s.integrity;
-    js << (i ? ",\n    " : "\n    ") << "{\"mode\": " << val::jsonString(r.mode) << ", \"exclusion\": " << (r.exclusion ? "true" : "false")
-       << ", \"dataset\": " << val::jsonString(r.dataset.string()) << ", \"out\": " << val::jsonString(r.out.string())
-       << ", \"wall_time_s\": " << val::jsonNumber(r.wall_s) << ", \"h_error_mean_m\": " << val::jsonNumber(r.s.smoother.h_mean)
-       << ", \"h_error_max_m\": " << val::jsonNumber(r.s.smoother.h_max) << ", \"evaluated_epochs\": " << in.evaluated_epochs
-       << ", \"fused\": {\"hpeb_mean_m\": " << val::jsonNumber(in.hpeb_mean) << ", \"availability\": " << val::jsonNumber(in.availability)
-       << ", \"misleading\": " << in.misleading << ", \"misleading_available\": " << in.misleading_available
-       << ", \"hazardous\": " << in.hazardous << "}, \"paper_variant\": {\"epochs\": "
-       << in.paper_epochs << ", \"hpeb_mean_m\": " << val::jsonNumber(in.hpeb_paper_mean) << ", \"availability\": "
-       << val::jsonNumber(in.availability_paper) << ", \"misleading\": " << in.misleading_paper
-       << ", \"misleading_available\": " << in.misleading_paper_available << ", \"hazardous\": "
-       << in.hazardous_paper << "}, \"detections\": " << in.detections << ", \"exclusions\": " << in.excluded
-       << ", \"fault_free_epochs\": " << in.fault_free_epochs << ", \"false_alarms\": " << in.false_alarms
-       << ", \"expected_false_alarms\": " << val::jsonNumber(in.expected_false_alarms) << ", \"faults\": [";
-    for (std::size_t j = 0; j < in.faults.size(); ++j) {
-      const auto& f = in.faults[j];
-      js << (j ? ", " : "") << "{\"fault\": " << val::jsonString(faultName(f.fault)) << ", \"start_s\": "
-         << val::jsonNumber(f.fault.start_s - r.t0) << ", \"end_s\": " << val::jsonNumber(f.fault.end_s - r.t0)
-         << ", \"detected\": " << (f.detected ? "true" : "false") << ", \"latency_s\": "
-         << (f.detected ? val::jsonNumber(f.latency_s) : "null") << ", \"right_satellite\": "
-         << (f.right_satellite ? "true" : "false") << ", \"excluded\": [";
-      for (std::size_t q = 0; q < f.excluded.size(); ++q) js << (q ? ", " : "") << val::jsonString(f.excluded[q]);
-      js << "]}";
-    }
-    js << "]}";
-  }
-  js << "],\n  \"checks\": [";
-  for (std::size_t i = 0; i < checks.size(); ++i)
-    js << (i ? ",\n    " : "\n    ") << "{\"check\": " << val::jsonString(checks[i].what) << ", \"pass\": "
-       << (checks[i].pass ? "true" : "false") << ", \"detail\": " << val::jsonString(checks[i].detail) << "}";
-  js << "]\n}\n";
-  std::ofstream(out / "table.json") << js.str();
+  std::ofstream(out / "table.json") << tableJson(o, schedule, wall, modes, runs, checks).dump(2) << "\n";
   log("wrote " + (out / "table.md").string() + " and " + (out / "table.json").string());
   return 0;
 }

@@ -5,7 +5,7 @@ find_package(imgiv REQUIRED)
 add_executable(imgiv_consumer main.cpp)
 target_link_libraries(imgiv_consumer PRIVATE imgiv::core)
 # Every other installed module links too, proving that the package finds their dependencies.
-foreach(module factors gnss vision sim estimator integrity)
+foreach(module factors csv gnss vision sim estimator integrity app)
   if(TARGET imgiv::${module})
     target_link_libraries(imgiv_consumer PRIVATE imgiv::${module})
     message(STATUS "consumer links imgiv::${module}")

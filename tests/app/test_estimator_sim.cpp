@@ -20,14 +20,14 @@
 #include <unistd.h>
 #include <gtest/gtest.h>
 
-#include "imgiv/estimator/dataset_runner.h"
-#include "sim_dataset.h"
+#include "imgiv/app/dataset_runner.h"
+#include "../estimator/sim_dataset.h"
 
-namespace imgiv::estimator {
+namespace imgiv::app {
 namespace {
 
 TEST(EstimatorSim, SportsFieldBeatsSppAndIsConsistent) {
-  const std::string data = testing::simulatedDataset(120.0, false);
+  const std::string data = estimator::testing::simulatedDataset(120.0, false);
   RunOptions ro;
   ro.estimator.time_budget_s = 1e3;  // accuracy, not speed: a sanitizer build is ~10x slower
   ro.dataset = data;
@@ -62,7 +62,7 @@ TEST(EstimatorSim, GnssOutageKeepsRunningAndReconverges) {
   const std::filesystem::path yaml =
       std::filesystem::temp_directory_path() / ("imgiv_outage_" + std::to_string(::getpid()) + ".yaml");
   std::ofstream(yaml) << "faults:\n  - {sensor: gnss, observable: outage, start: 60, end: 120, magnitude: 0}\n";
-  const std::string data = testing::simulatedDataset(150.0, true, yaml.string(), "_outage");
+  const std::string data = estimator::testing::simulatedDataset(150.0, true, yaml.string(), "_outage");
   RunOptions ro;
   ro.estimator.time_budget_s = 1e3;  // accuracy, not speed: a sanitizer build is ~10x slower
   ro.dataset = data;
@@ -116,7 +116,7 @@ TEST(EstimatorSim, GnssOutageKeepsRunningAndReconverges) {
 
 // Status "degraded": every solved epoch with fewer satellites than min_satellites.
 TEST(EstimatorSim, DegradedBelowMinimumSatellites) {
-  const std::string data = testing::simulatedDataset(40.0, false);
+  const std::string data = estimator::testing::simulatedDataset(40.0, false);
   RunOptions ro;
   ro.estimator.time_budget_s = 1e3;  // accuracy, not speed: a sanitizer build is ~10x slower
   ro.dataset = data;
@@ -130,4 +130,4 @@ TEST(EstimatorSim, DegradedBelowMinimumSatellites) {
 }
 
 }  // namespace
-}  // namespace imgiv::estimator
+}  // namespace imgiv::app

@@ -7,7 +7,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-namespace imgiv::estimator {
+namespace imgiv::app {
 
 namespace {
 constexpr double kAfterFault = 5.0;  // s after a fault's end during which its effects may remain
@@ -47,13 +47,13 @@ void writeIntegrityColumns(std::ostream& os, const IntegrityReport& r, bool pape
   os << "," << r.evaluated << ",\"" << r.reason << "\"," << r.fault_detected << "," << r.fault_remaining << ",\""
      << excluded << "\"";
   for (const char* b : {"gnss", "imu", "vision"}) {
-    auto find = [&](const std::vector<BlockTestReport>& v) -> const BlockTestReport* {
+    auto find = [&](const std::vector<estimator::BlockTestReport>& v) -> const estimator::BlockTestReport* {
       for (const auto& t : v)
         if (t.block == b) return &t;
       return nullptr;
     };
-    const BlockTestReport* f = find(r.first_tests);
-    const BlockTestReport* t = find(r.tests);
+    const estimator::BlockTestReport* f = find(r.first_tests);
+    const estimator::BlockTestReport* t = find(r.tests);
     os << ",";
     if (f) os << f->statistic;
     os << ",";
@@ -93,7 +93,7 @@ IntegritySummary IntegrityAccumulator::finish(const std::vector<FaultWindow>& fa
   IntegritySummary s;
   double hpeb_sum = 0, vpeb_sum = 0, hpe_sum = 0, hpeb_paper_sum = 0, vpeb_paper_sum = 0;
   int hpeb_n = 0, vpeb_n = 0, hpe_n = 0, hpeb_paper_n = 0, vpeb_paper_n = 0;
-  s.paper_alongside = options.paper_peb_alongside || options.peb == PebVariant::kPaper;
+  s.paper_alongside = options.paper_peb_alongside || options.peb == estimator::PebVariant::kPaper;
   std::map<std::string, std::pair<double, int>> mode_sum;
   auto inFault = [&](double t) {
     return std::any_of(faults.begin(), faults.end(),
@@ -159,4 +159,4 @@ IntegritySummary IntegrityAccumulator::finish(const std::vector<FaultWindow>& fa
   return s;
 }
 
-}  // namespace imgiv::estimator
+}  // namespace imgiv::app

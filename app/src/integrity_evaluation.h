@@ -6,9 +6,14 @@
 #include <vector>
 
 #include "imgiv/estimator/epoch_result.h"
-#include "imgiv/estimator/integrity_summary.h"
+#include "imgiv/app/integrity_summary.h"
 
-namespace imgiv::estimator {
+namespace imgiv::app {
+
+using estimator::EpochResult;
+using estimator::IntegrityOptions;
+using estimator::IntegrityReport;
+using estimator::ModePebReport;
 
 /// The faults of a faults.yaml (none when the file does not exist). Throws naming the file.
 std::vector<FaultWindow> readFaultWindows(const std::filesystem::path& path);
@@ -39,4 +44,4 @@ class IntegrityAccumulator {
   std::vector<Row> rows_;
 };
 
-}  // namespace imgiv::estimator
+}  // namespace imgiv::app

@@ -9,10 +9,10 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include "imgiv/estimator/dataset_runner.h"
+#include "imgiv/app/dataset_runner.h"
 #include "imgiv/sim/simulator.h"
 
-namespace imgiv::estimator {
+namespace imgiv::app {
 namespace {
 
 TEST(EstimatorImages, RunFromImagesWithin20PercentOfTheRunFromFeatures) {
@@ -43,4 +43,4 @@ TEST(EstimatorImages, RunFromImagesWithin20PercentOfTheRunFromFeatures) {
 }
 
 }  // namespace
-}  // namespace imgiv::estimator
+}  // namespace imgiv::app

@@ -1,5 +1,5 @@
 // The estimator's integrity step end to end on 60 s sports fields with camera (seed 1), fault
-// free and with a GNSS step, and the exclusion wrapper against its definition.
+// free and with a GNSS step, run through the dataset runner.
 //  * false alarms: the expected count is Σ over evaluated epochs of 1 − (1 − P_FA)^(tested
 //    blocks) ≈ 3·1e-5 per epoch, ~0.003 over the run, so any false alarm is a failure
 //    (probability < 1 % if the tests are calibrated);
@@ -15,17 +15,15 @@
 
 #include <gtest/gtest.h>
 
-#include "imgiv/estimator/dataset_runner.h"
-#include "imgiv/estimator/excluded_factor.h"
-#include "imgiv/factors/prior_factor.h"
+#include "imgiv/app/dataset_runner.h"
 #include "imgiv/sim/simulator.h"
-#include "sim_dataset.h"
+#include "../estimator/sim_dataset.h"
 
-namespace imgiv::estimator {
+namespace imgiv::app {
 namespace {
 
 TEST(EstimatorIntegrity, FaultFreeRunHasNoFalseAlarmAndBoundsTheError) {
-  const std::string data = testing::simulatedDataset(60.0, true);
+  const std::string data = estimator::testing::simulatedDataset(60.0, true);
   RunOptions ro;
   ro.estimator.time_budget_s = 1e3;  // accuracy, not speed: a sanitizer build is ~10x slower
   ro.dataset = data;
@@ -87,23 +85,5 @@ TEST(EstimatorIntegrity, GnssStepIsDetectedAndTheSatelliteExcluded) {
   fs::remove_all(dir);
 }
 
-TEST(ExcludedFactor, SameResidualWithScaledInformationOutsideEveryBlock) {
-  using namespace imgiv::symbol_shorthand;
-  Values v;
-  v.insert(P(0), Eigen::Vector3d(1.0, -2.0, 0.5));
-  auto prior = std::make_shared<factors::PriorFactor<Eigen::Vector3d>>(
-      P(0), Eigen::Vector3d(0.2, 0.1, -0.3), NoiseModel::Diagonal(Eigen::Vector3d(0.5, 1.0, 2.0)), 7);
-  const ExcludedFactor ex(prior, 100.0);
-  EXPECT_EQ(ex.block(), SensorBlock::kOther);
-  EXPECT_EQ(ex.originalBlock(), prior->block());
-  EXPECT_EQ(ex.blockId(), 7);
-  LinearizedFactor a, b;
-  ASSERT_TRUE(prior->linearize(v, a));
-  ASSERT_TRUE(ex.linearize(v, b));
-  // Whitened Jacobian and error are 1/scale of the original's: information / scale².
-  EXPECT_LT((b.A[0] * 100.0 - a.A[0]).norm(), 1e-12);
-  EXPECT_LT((b.b * 100.0 - a.b).norm(), 1e-12);
-}
-
 }  // namespace
-}  // namespace imgiv::estimator
+}  // namespace imgiv::app

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-namespace imgiv::estimator {
+namespace imgiv::app {
 
 /// One injected fault of faults.yaml.
 struct FaultWindow {
@@ -55,4 +55,4 @@ struct IntegritySummary {
   std::vector<FaultDetectionReport> faults;
 };
 
-}  // namespace imgiv::estimator
+}  // namespace imgiv::app

@@ -12,15 +12,15 @@
 
 #include "imgiv/estimator/estimator.h"
 #include "imgiv/estimator/gnss_measurement_builder.h"
-#include "imgiv/estimator/integrity_summary.h"
+#include "imgiv/app/integrity_summary.h"
 
-namespace imgiv::estimator {
+namespace imgiv::app {
 
 struct RunOptions {
   std::string dataset;
   std::string out_dir;  // empty: write nothing
-  EstimatorOptions estimator;
-  GnssNoiseOptions gnss;
+  estimator::EstimatorOptions estimator;
+  estimator::GnssNoiseOptions gnss;
   bool read_config_noise = true;  // take IMU/GNSS noise and gravity from config.yaml
   /// cam0 of config.yaml with cam0/features.csv, or without it the images (cam0/data.csv)
   /// tracked by the vision front end.
@@ -34,10 +34,10 @@ struct RunOptions {
   /// conditions with them; an application can filter). A filter may change its input in place
   /// and returns false to leave it out; a GNSS epoch left out gets no row.
   std::function<bool(factors::ImuSample& sample)> imu_filter;
-  std::function<bool(double& t, std::vector<FeatureObservation>& features)> features_filter;
+  std::function<bool(double& t, std::vector<estimator::FeatureObservation>& features)> features_filter;
   std::function<bool(double& t, std::vector<factors::SatelliteMeasurement>& meas)> gnss_filter;
   /// Every result, with the truth ENU position at its time when there is one (else nullptr).
-  std::function<void(const EpochResult& result, const Eigen::Vector3d* truth_enu)> on_epoch;
+  std::function<void(const estimator::EpochResult& result, const Eigen::Vector3d* truth_enu)> on_epoch;
 };
 
 /// Error statistics of one solution over the evaluated epochs [m].
@@ -77,4 +77,4 @@ RunSummary runDataset(const RunOptions& options);
 /// The JSON text of a summary.
 std::string toJson(const RunSummary& s);
 
-}  // namespace imgiv::estimator
+}  // namespace imgiv::app

@@ -28,10 +28,10 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include "imgiv/estimator/dataset_runner.h"
+#include "imgiv/app/dataset_runner.h"
 #include "imgiv/sim/simulator.h"
 
-namespace imgiv::estimator {
+namespace imgiv::app {
 namespace {
 
 struct CameraPose {
@@ -71,12 +71,12 @@ TEST(EstimatorLandmarkBehindCamera, IsDroppedAndTheWindowKeepsConverging) {
   ro.dataset = dir.string();
   ro.estimator.time_budget_s = 1e3;  // accuracy, not speed: a sanitizer build is ~10x slower
   ro.estimator.integrity.enabled = true;
-  ro.features_filter = [&](double& t, std::vector<FeatureObservation>& features) {
+  ro.features_filter = [&](double& t, std::vector<estimator::FeatureObservation>& features) {
     const double ts = t - t0;
     if (ts < t_anchor || ts > t_anchor + 5.0) return true;
     const CameraPose c = cameraPose(sim, ts);
     const Eigen::Vector3d X_c = c.R_wc.transpose() * (X_w - c.p_wc);
-    FeatureObservation f;
+    estimator::FeatureObservation f;
     f.id = id;
     if (X_c.z() > 0.3 && (X_c.head<2>() / X_c.z()).cwiseAbs().maxCoeff() < 0.6) {
       f.point = X_c.head<2>() / X_c.z();
@@ -94,7 +94,7 @@ TEST(EstimatorLandmarkBehindCamera, IsDroppedAndTheWindowKeepsConverging) {
   };
   double h_max_after = 0.0;
   int keyframes_after = 0, unconverged = 0;
-  ro.on_epoch = [&](const EpochResult& r, const Eigen::Vector3d* truth_enu) {
+  ro.on_epoch = [&](const estimator::EpochResult& r, const Eigen::Vector3d* truth_enu) {
     if (!r.keyframe || !truth_enu || r.t_s - t0 < t_first_behind) return;
     ++keyframes_after;
     h_max_after = std::max(h_max_after, (r.position_enu - *truth_enu).head<2>().norm());
@@ -118,4 +118,4 @@ TEST(EstimatorLandmarkBehindCamera, IsDroppedAndTheWindowKeepsConverging) {
 }
 
 }  // namespace
-}  // namespace imgiv::estimator
+}  // namespace imgiv::app

@@ -1,4 +1,4 @@
-#include "imgiv/estimator/dataset_runner.h"
+#include "imgiv/app/dataset_runner.h"
 
 #include <algorithm>
 #include <chrono>
@@ -8,23 +8,33 @@
 #include <fstream>
 #include <iomanip>
 #include <optional>
-#include <sstream>
 #include <stdexcept>
 
 #include <Eigen/Geometry>
+#include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include "imgiv/app/json_numbers.h"
 #include "imgiv/gnss/geodesy.h"
 #include "imgiv/gnss/rinex_navigation_reader.h"
 #include "imgiv/gnss/rinex_observation_reader.h"
 #include "imgiv/gnss/spp.h"
+#include "imgiv/sim/dataset_csv.h"
 #include "integrity_evaluation.h"
 #include "imgiv/vision/camera_model.h"
 #include "imgiv/vision/features_csv.h"
 #include "imgiv/vision/track_dataset.h"
 
-namespace imgiv::estimator {
+namespace imgiv::app {
 namespace fs = std::filesystem;
+using estimator::EpochResult;
+using estimator::EpochStatus;
+using estimator::Estimator;
+using estimator::EstimatorOptions;
+using estimator::FeatureObservation;
+using estimator::GnssMeasurementBuilder;
+using estimator::GnssNoiseOptions;
+using estimator::IntegrityReport;
 
 namespace {
 
@@ -34,40 +44,6 @@ struct TruthRow {
   double t;
   Eigen::Vector3d p;
 };
-
-// "t_ns, f1, f2, ..." rows; '#' lines skipped. Throws naming file and line.
-std::vector<std::vector<double>> readCsv(const std::string& path, std::size_t min_fields,
-                                         std::vector<std::int64_t>* t_ns) {
-  std::ifstream is(path);
-  if (!is) throw std::runtime_error(path + ": cannot open");
-  std::vector<std::vector<double>> rows;
-  std::string line;
-  int n = 0;
-  while (std::getline(is, line)) {
-    ++n;
-    if (line.empty() || line[0] == '#') continue;
-    std::stringstream ss(line);
-    std::string field;
-    std::vector<double> row;
-    bool first = true;
-    while (std::getline(ss, field, ',')) {
-      try {
-        if (first) {
-          t_ns->push_back(std::stoll(field));
-          first = false;
-        } else {
-          row.push_back(std::stod(field));
-        }
-      } catch (const std::exception&) {
-        throw std::runtime_error(path + ":" + std::to_string(n) + ": not a number: '" + field + "'");
-      }
-    }
-    if (row.size() + 1 < min_fields)
-      throw std::runtime_error(path + ":" + std::to_string(n) + ": expected " + std::to_string(min_fields) + " fields");
-    rows.push_back(std::move(row));
-  }
-  return rows;
-}
 
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0.0;
@@ -96,68 +72,75 @@ ErrorStats stats(const std::vector<double>& h, const std::vector<double>& v) {
   return s;
 }
 
-void jsonStats(std::ostream& o, const char* name, const ErrorStats& s) {
-  o << "  \"" << name << "\": {\"epochs\": " << s.epochs << ", \"horizontal\": {\"mean\": " << s.h_mean
-    << ", \"rms\": " << s.h_rms << ", \"p95\": " << s.h_p95 << ", \"max\": " << s.h_max
-    << "}, \"vertical\": {\"mean\": " << s.v_mean << ", \"rms\": " << s.v_rms << ", \"p95\": " << s.v_p95
-    << ", \"max\": " << s.v_max << "}},\n";
+nlohmann::ordered_json statsJson(const ErrorStats& s) {
+  return {{"epochs", s.epochs},
+          {"horizontal", {{"mean", jsonNumber(s.h_mean)}, {"rms", jsonNumber(s.h_rms)}, {"p95", jsonNumber(s.h_p95)},
+                          {"max", jsonNumber(s.h_max)}}},
+          {"vertical", {{"mean", jsonNumber(s.v_mean)}, {"rms", jsonNumber(s.v_rms)}, {"p95", jsonNumber(s.v_p95)},
+                        {"max", jsonNumber(s.v_max)}}}};
+}
+
+nlohmann::ordered_json faultJson(const FaultDetectionReport& d) {
+  return {{"sensor", d.fault.sensor},          {"observable", d.fault.observable},
+          {"start_gps_s", jsonNumber(d.fault.start_s)}, {"end_gps_s", jsonNumber(d.fault.end_s)},
+          {"detected", d.detected},            {"latency_s", jsonNumber(d.latency_s)},
+          {"right_satellite", d.right_satellite}, {"excluded", d.excluded}};
+}
+
+nlohmann::ordered_json integrityJson(const IntegritySummary& i) {
+  nlohmann::ordered_json j = {
+      {"evaluated_epochs", i.evaluated_epochs}, {"available_epochs", i.available_epochs},
+      {"availability", jsonNumber(i.availability)}, {"hpeb_mean", jsonNumber(i.hpeb_mean)},
+      {"vpeb_mean", jsonNumber(i.vpeb_mean)},   {"hpe_mean", jsonNumber(i.hpe_mean)},
+      {"misleading", i.misleading},             {"misleading_available", i.misleading_available},
+      {"hazardous", i.hazardous},               {"unconverged_epochs", i.unconverged_epochs},
+      {"pending_step_h_max", jsonNumber(i.pending_step_h_max)}, {"detections", i.detections},
+      {"exclusions", i.excluded},               {"fault_free_epochs", i.fault_free_epochs},
+      {"false_alarms", i.false_alarms},         {"expected_false_alarms", jsonNumber(i.expected_false_alarms)}};
+  if (i.paper_alongside)
+    j["paper_variant"] = {{"epochs", i.paper_epochs},
+                          {"available_epochs", i.available_paper_epochs},
+                          {"availability", jsonNumber(i.availability_paper)},
+                          {"hpeb_mean", jsonNumber(i.hpeb_paper_mean)},
+                          {"vpeb_mean", jsonNumber(i.vpeb_paper_mean)},
+                          {"misleading", i.misleading_paper},
+                          {"misleading_available", i.misleading_paper_available},
+                          {"hazardous", i.hazardous_paper}};
+  nlohmann::ordered_json modes = nlohmann::ordered_json::object();
+  for (const auto& [m, v] : i.mode_hpeb_mean) modes[m] = jsonNumber(v);
+  j["mode_hpeb_mean"] = modes;
+  nlohmann::ordered_json faults = nlohmann::ordered_json::array();
+  for (const FaultDetectionReport& d : i.faults) faults.push_back(faultJson(d));
+  j["faults"] = faults;
+  return j;
 }
 
 }  // namespace
 
 std::string toJson(const RunSummary& s) {
-  std::ostringstream o;
-  o << std::setprecision(6) << "{\n";
-  o << "  \"gnss_epochs\": " << s.gnss_epochs << ",\n  \"output_epochs\": " << s.output_epochs
-    << ",\n  \"evaluated_epochs\": " << s.evaluated_epochs << ",\n  \"status\": {\"ok\": " << s.ok
-    << ", \"degraded\": " << s.degraded << ", \"not_initialized\": " << s.not_initialized
-    << ", \"failed\": " << s.failed << "},\n  \"has_truth\": " << (s.has_truth ? "true" : "false")
-    << ",\n  \"init_time_s\": " << s.init_time_s << ",\n  \"vision\": {\"source\": \"" << s.vision_source
-    << "\", \"skipped_frames\": " << s.skipped_frames << ", \"landmarks_dropped\": " << s.landmarks_dropped << "},\n";
-  jsonStats(o, "smoother", s.smoother);
-  jsonStats(o, "spp", s.spp);
-  jsonStats(o, "smoother_where_spp", s.smoother_where_spp);
-  o << "  \"nees_mean_3d\": " << s.nees_mean << ",\n  \"fraction_beyond_3sigma\": {\"e\": " << s.frac_e_3sigma
-    << ", \"n\": " << s.frac_n_3sigma << ", \"u\": " << s.frac_u_3sigma << "},\n  \"solve_time_s\": {\"p50\": "
-    << s.solve_p50_s << ", \"p99\": " << s.solve_p99_s << ", \"max\": " << s.solve_max_s
-    << "},\n  \"marginalizations\": " << s.marginalizations << ", \"measurements_dropped_at_marginalization\": "
-    << s.measurements_dropped_at_marginalization << ",\n  \"keyframes\": " << s.keyframes;
-  if (s.integrity_enabled) {
-    const IntegritySummary& i = s.integrity;
-    o << ",\n  \"integrity\": {\"evaluated_epochs\": " << i.evaluated_epochs << ", \"available_epochs\": "
-      << i.available_epochs << ", \"availability\": " << i.availability << ", \"hpeb_mean\": " << i.hpeb_mean
-      << ", \"vpeb_mean\": " << i.vpeb_mean << ", \"hpe_mean\": " << i.hpe_mean << ", \"misleading\": "
-      << i.misleading << ", \"misleading_available\": " << i.misleading_available << ", \"hazardous\": " << i.hazardous
-      << ", \"unconverged_epochs\": " << i.unconverged_epochs << ", \"pending_step_h_max\": " << i.pending_step_h_max
-      << ", \"detections\": " << i.detections
-      << ", \"exclusions\": " << i.excluded << ", \"fault_free_epochs\": " << i.fault_free_epochs
-      << ", \"false_alarms\": " << i.false_alarms << ", \"expected_false_alarms\": " << i.expected_false_alarms;
-    if (i.paper_alongside)
-      o << ",\n    \"paper_variant\": {\"epochs\": " << i.paper_epochs << ", \"available_epochs\": "
-        << i.available_paper_epochs << ", \"availability\": " << i.availability_paper << ", \"hpeb_mean\": "
-        << i.hpeb_paper_mean << ", \"vpeb_mean\": " << i.vpeb_paper_mean << ", \"misleading\": " << i.misleading_paper
-        << ", \"misleading_available\": " << i.misleading_paper_available << ", \"hazardous\": " << i.hazardous_paper << "}";
-    o << ",\n    \"mode_hpeb_mean\": {";
-    bool first = true;
-    for (const auto& [m, v] : i.mode_hpeb_mean) {
-      o << (first ? "" : ", ") << "\"" << m << "\": " << v;
-      first = false;
-    }
-    o << "},\n    \"faults\": [";
-    for (std::size_t j = 0; j < i.faults.size(); ++j) {
-      const FaultDetectionReport& d = i.faults[j];
-      o << (j ? ",\n      " : "\n      ") << "{\"sensor\": \"" << d.fault.sensor << "\", \"observable\": \""
-        << d.fault.observable << "\", \"start_gps_s\": " << std::setprecision(12) << d.fault.start_s
-        << ", \"end_gps_s\": " << d.fault.end_s << std::setprecision(6) << ", \"detected\": "
-        << (d.detected ? "true" : "false") << ", \"latency_s\": " << d.latency_s << ", \"right_satellite\": "
-        << (d.right_satellite ? "true" : "false") << ", \"excluded\": [";
-      for (std::size_t q = 0; q < d.excluded.size(); ++q) o << (q ? ", " : "") << "\"" << d.excluded[q] << "\"";
-      o << "]}";
-    }
-    o << "]}";
-  }
-  o << ",\n  \"wall_time_s\": " << s.wall_time_s << "\n}\n";
-  return o.str();
+  nlohmann::ordered_json j = {
+      {"gnss_epochs", s.gnss_epochs},
+      {"output_epochs", s.output_epochs},
+      {"evaluated_epochs", s.evaluated_epochs},
+      {"status", {{"ok", s.ok}, {"degraded", s.degraded}, {"not_initialized", s.not_initialized}, {"failed", s.failed}}},
+      {"has_truth", s.has_truth},
+      {"init_time_s", jsonNumber(s.init_time_s)},
+      {"vision",
+       {{"source", s.vision_source}, {"skipped_frames", s.skipped_frames}, {"landmarks_dropped", s.landmarks_dropped}}},
+      {"smoother", statsJson(s.smoother)},
+      {"spp", statsJson(s.spp)},
+      {"smoother_where_spp", statsJson(s.smoother_where_spp)},
+      {"nees_mean_3d", jsonNumber(s.nees_mean)},
+      {"fraction_beyond_3sigma",
+       {{"e", jsonNumber(s.frac_e_3sigma)}, {"n", jsonNumber(s.frac_n_3sigma)}, {"u", jsonNumber(s.frac_u_3sigma)}}},
+      {"solve_time_s",
+       {{"p50", jsonNumber(s.solve_p50_s)}, {"p99", jsonNumber(s.solve_p99_s)}, {"max", jsonNumber(s.solve_max_s)}}},
+      {"marginalizations", s.marginalizations},
+      {"measurements_dropped_at_marginalization", s.measurements_dropped_at_marginalization},
+      {"keyframes", s.keyframes}};
+  if (s.integrity_enabled) j["integrity"] = integrityJson(s.integrity);
+  j["wall_time_s"] = jsonNumber(s.wall_time_s);
+  return j.dump(2) + "\n";
 }
 
 RunSummary runDataset(const RunOptions& ro) {
@@ -262,8 +245,7 @@ RunSummary runDataset(const RunOptions& ro) {
   }
 
   // Inputs.
-  std::vector<std::int64_t> imu_t;
-  const auto imu_rows = readCsv(imu_path, 7, &imu_t);
+  const std::vector<sim::ImuCsvRow> imu_rows = sim::readImuCsv(imu_path);
   const gnss::NavigationData nav = gnss::readRinexNavigationFiles({nav_path});
   const gnss::ObservationData obs = gnss::readRinexObservation(obs_path);
   gnss::SppSolver spp(nav, obs.header);
@@ -274,12 +256,10 @@ RunSummary runDataset(const RunOptions& ro) {
   std::vector<TruthRow> truth;
   const fs::path gt_path = dir / "groundtruth.csv";
   if (fs::exists(gt_path) && origin) {
-    std::vector<std::int64_t> gt_t;
-    const auto gt = readCsv(gt_path.string(), 4, &gt_t);
+    const std::vector<sim::GroundTruthRow> gt = sim::readGroundTruthCsv(gt_path.string());
     const Eigen::Matrix3d Rz = Eigen::AngleAxisd(yaw_w_to_enu, Eigen::Vector3d::UnitZ()).toRotationMatrix();
     truth.reserve(gt.size());
-    for (std::size_t i = 0; i < gt.size(); ++i)
-      truth.push_back({static_cast<double>(gt_t[i]) * 1e-9, Rz * Eigen::Vector3d(gt[i][0], gt[i][1], gt[i][2])});
+    for (const sim::GroundTruthRow& row : gt) truth.push_back({static_cast<double>(row.t_ns) * 1e-9, Rz * row.p_w});
   }
   auto truthAt = [&](double t) -> std::optional<Eigen::Vector3d> {
     auto it = std::lower_bound(truth.begin(), truth.end(), t, [](const TruthRow& r, double x) { return r.t < x; });
@@ -323,7 +303,7 @@ RunSummary runDataset(const RunOptions& ro) {
   std::vector<double> h_err, v_err, spp_h, spp_v, h_err_spp, v_err_spp, nees, solve;
   int beyond_e = 0, beyond_n = 0, beyond_u = 0;
   std::size_t imu_i = 0, frame_i = 0;
-  const double t_first = imu_t.empty() ? 0.0 : static_cast<double>(imu_t.front()) * 1e-9;
+  const double t_first = imu_rows.empty() ? 0.0 : static_cast<double>(imu_rows.front().t_ns) * 1e-9;
   const Eigen::Vector3d origin_ecef = origin.value_or(Eigen::Vector3d::Zero());
   std::optional<Eigen::Vector3d> last_rx;
   for (std::size_t ei = 0; ei < obs.epochs.size(); ++ei) {
@@ -333,10 +313,9 @@ RunSummary runDataset(const RunOptions& ro) {
     if (ro.max_duration_s > 0 && t - t_first > ro.max_duration_s) break;
     // Every IMU sample up to and including the first one at or after the epoch: the
     // pre-integration interpolates at t and needs a sample on both sides.
-    while (imu_i < imu_rows.size() && (imu_i == 0 || static_cast<double>(imu_t[imu_i - 1]) * 1e-9 < t)) {
-      const auto& r = imu_rows[imu_i];
-      factors::ImuSample sample{static_cast<double>(imu_t[imu_i]) * 1e-9, Eigen::Vector3d(r[3], r[4], r[5]),
-                                Eigen::Vector3d(r[0], r[1], r[2])};
+    while (imu_i < imu_rows.size() && (imu_i == 0 || static_cast<double>(imu_rows[imu_i - 1].t_ns) * 1e-9 < t)) {
+      const sim::ImuCsvRow& r = imu_rows[imu_i];
+      factors::ImuSample sample{static_cast<double>(r.t_ns) * 1e-9, r.accel, r.gyro};
       if (!ro.imu_filter || ro.imu_filter(sample)) est.addImu(sample);
       ++imu_i;
     }
@@ -467,4 +446,4 @@ RunSummary runDataset(const RunOptions& ro) {
   return sum;
 }
 
-}  // namespace imgiv::estimator
+}  // namespace imgiv::app

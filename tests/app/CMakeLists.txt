@@ -1,0 +1,10 @@
+# The estimator end to end through the dataset runner: simulated datasets written to a
+# temporary folder, run by app::runDataset, its summary and epochs.csv checked.
+imgiv_add_test(NAME test_estimator_sim SOURCES test_estimator_sim.cpp
+               DEPENDS imgiv::app imgiv::sim LABELS app estimator)
+imgiv_add_test(NAME test_estimator_integrity SOURCES test_estimator_integrity.cpp
+               DEPENDS imgiv::app imgiv::sim LABELS app estimator)
+imgiv_add_test(NAME test_estimator_images SOURCES test_estimator_images.cpp
+               DEPENDS imgiv::app imgiv::sim LABELS app estimator vision)
+imgiv_add_test(NAME test_estimator_landmark_behind SOURCES test_estimator_landmark_behind.cpp
+               DEPENDS imgiv::app imgiv::sim LABELS app estimator vision)
