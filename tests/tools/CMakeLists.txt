@@ -2,11 +2,11 @@
 # on a few seeds of a short scenario, and checked against an independent recount from the
 # epochs.csv they wrote and against Boost.Math directly.
 find_package(Boost REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
 imgiv_add_test(NAME test_tools_validation SOURCES test_validation_commands.cpp
-               DEPENDS Boost::headers LABELS tools)
+               DEPENDS Boost::headers nlohmann_json::nlohmann_json LABELS tools)
 target_compile_definitions(test_tools_validation PRIVATE IMGIV_BINARY="$<TARGET_FILE:imgiv>")
 add_dependencies(test_tools_validation imgiv)
-find_package(nlohmann_json 3 REQUIRED)
 imgiv_add_test(NAME test_tools_consistency SOURCES test_consistency_command.cpp
                DEPENDS Eigen3::Eigen nlohmann_json::nlohmann_json LABELS tools)
 target_include_directories(test_tools_consistency PRIVATE ${PROJECT_SOURCE_DIR}/tools/commands)

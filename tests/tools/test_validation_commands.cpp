@@ -16,16 +16,15 @@
 
 #include <boost/math/distributions/binomial.hpp>
 #include <boost/math/special_functions/beta.hpp>
-#include <boost/property_tree/json_parser.hpp>
-#include <boost/property_tree/ptree.hpp>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "csv_split.h"
 
 namespace {
 
 namespace fs = std::filesystem;
-using boost::property_tree::ptree;
+using nlohmann::json;
 
 using imgiv::testing::splitCsv;
 
@@ -109,43 +108,44 @@ TEST(MonteCarloCommand, CountsAndBoundMatchAnIndependentRecount) {
                   out.string() + ".log"),
             0)
       << std::ifstream(out.string() + ".log").rdbuf();
-  ptree pt;
-  boost::property_tree::read_json((out / "montecarlo.json").string(), pt);
-  const double risk = pt.get<double>("config.allocated_horizontal_risk");
+  const json pt = json::parse(std::ifstream(out / "montecarlo.json"));
+  const double risk = pt.at("config").at("allocated_horizontal_risk").get<double>();
   EXPECT_DOUBLE_EQ(risk, 0.5 * 1e-3);  // horizontal half of P_HMI = 1e-3 (the paper's split)
   std::map<std::string, Recount> per_mode;
   int seeds = 0;
-  for (const auto& [k, r] : pt.get_child("per_seed")) {
+  for (const json& r : pt.at("per_seed")) {
     ++seeds;
-    const Recount c = recount(fs::path(r.get<std::string>("out")) / "epochs.csv");
-    EXPECT_GT(c.epochs, 30) << r.get<std::string>("out");
-    EXPECT_EQ(r.get<long long>("epochs"), c.epochs);
-    EXPECT_EQ(r.get<long long>("misleading"), c.misleading);
-    EXPECT_EQ(r.get<long long>("available"), c.available);
-    EXPECT_EQ(r.get<long long>("misleading_available"), c.misleading_available);
-    EXPECT_EQ(r.get<int>("faults"), r.get<std::string>("mode") == "imu" ? 2 : 1);  // accelerometer + gyroscope
-    Recount& m = per_mode[r.get<std::string>("mode")];
+    const std::string run_out = r.at("out").get<std::string>(), mode = r.at("mode").get<std::string>();
+    const Recount c = recount(fs::path(run_out) / "epochs.csv");
+    EXPECT_GT(c.epochs, 30) << run_out;
+    EXPECT_EQ(r.at("epochs").get<long long>(), c.epochs);
+    EXPECT_EQ(r.at("misleading").get<long long>(), c.misleading);
+    EXPECT_EQ(r.at("available").get<long long>(), c.available);
+    EXPECT_EQ(r.at("misleading_available").get<long long>(), c.misleading_available);
+    EXPECT_EQ(r.at("faults").get<int>(), mode == "imu" ? 2 : 1);  // accelerometer + gyroscope
+    Recount& m = per_mode[mode];
     m.epochs += c.epochs;
     m.misleading += c.misleading;
   }
   EXPECT_EQ(seeds, 4);
   int modes = 0;
-  for (const auto& [k, m] : pt.get_child("modes")) {
+  for (const json& m : pt.at("modes")) {
     ++modes;
-    const Recount& c = per_mode.at(m.get<std::string>("mode"));
-    const long long n = m.get<long long>("epochs"), x = m.get<long long>("misleading");
+    const std::string mode = m.at("mode").get<std::string>();
+    const Recount& c = per_mode.at(mode);
+    const long long n = m.at("epochs").get<long long>(), x = m.at("misleading").get<long long>();
     EXPECT_EQ(n, c.epochs);
     EXPECT_EQ(x, c.misleading);
     const double rate = static_cast<double>(c.misleading) / static_cast<double>(c.epochs);
-    EXPECT_NEAR(m.get<double>("rate"), rate, 1e-9 * rate);  // JSON keeps 10 digits
+    EXPECT_DOUBLE_EQ(m.at("rate").get<double>(), rate);  // the JSON keeps every digit
     // One-sided 95 % Clopper-Pearson: the p with P(X ≤ x | n, p) = 0.05.
     const double upper = boost::math::ibeta_inv(static_cast<double>(c.misleading + 1),
                                                 static_cast<double>(c.epochs - c.misleading), 0.95);
-    EXPECT_NEAR(m.get<double>("upper_bound"), upper, 1e-8 * upper);
+    EXPECT_NEAR(m.at("upper_bound").get<double>(), upper, 1e-8 * upper);
     const boost::math::binomial_distribution<> at_bound(static_cast<double>(n), upper);
     EXPECT_NEAR(boost::math::cdf(at_bound, static_cast<double>(x)), 0.05, 1e-6);
-    EXPECT_EQ(m.get<bool>("pass"), upper <= risk);
-    std::cout << m.get<std::string>("mode") << ": " << x << " of " << n << " epochs HPE > HPEB, bound " << upper << "\n";
+    EXPECT_EQ(m.at("pass").get<bool>(), upper <= risk);
+    std::cout << mode << ": " << x << " of " << n << " epochs HPE > HPEB, bound " << upper << "\n";
   }
   EXPECT_EQ(modes, 2);
   fs::remove_all(out);
@@ -183,28 +183,28 @@ TEST(TableCommand, JsonMatchesTheRunsEpochsCsv) {
   const fs::path out = scratch("table");
   ASSERT_EQ(imgiv("table --modes gnss --duration 40 --jobs 2 --out " + out.string(), out.string() + ".log"), 0)
       << std::ifstream(out.string() + ".log").rdbuf();
-  ptree pt;
-  boost::property_tree::read_json((out / "table.json").string(), pt);
-  EXPECT_EQ(pt.get<std::string>("schedule"), "short");
-  const ptree& paper = pt.get_child("paper").front().second;
-  EXPECT_EQ(paper.get<std::string>("mode"), "gnss");
-  EXPECT_DOUBLE_EQ(paper.get<double>("avg_error_m"), 0.65);  // Table I, GNSS column
-  EXPECT_DOUBLE_EQ(paper.get<double>("avg_peb_m"), 3.50);
+  const json pt = json::parse(std::ifstream(out / "table.json"));
+  EXPECT_EQ(pt.at("schedule").get<std::string>(), "short");
+  const json& paper = pt.at("paper").at(0);
+  EXPECT_EQ(paper.at("mode").get<std::string>(), "gnss");
+  EXPECT_DOUBLE_EQ(paper.at("avg_error_m").get<double>(), 0.65);  // Table I, GNSS column
+  EXPECT_DOUBLE_EQ(paper.at("avg_peb_m").get<double>(), 3.50);
   int runs = 0;
-  for (const auto& [k, r] : pt.get_child("runs")) {
+  for (const json& r : pt.at("runs")) {
     ++runs;
-    const Recount c = recount(fs::path(r.get<std::string>("out")) / "epochs.csv");
+    const Recount c = recount(fs::path(r.at("out").get<std::string>()) / "epochs.csv");
     ASSERT_GT(c.epochs, 30);
-    EXPECT_EQ(r.get<long long>("evaluated_epochs"), c.epochs);
-    EXPECT_EQ(r.get<long long>("fused.misleading"), c.misleading);
-    EXPECT_EQ(r.get<long long>("fused.misleading_available"), c.misleading_available);
-    EXPECT_EQ(r.get<long long>("paper_variant.misleading"), c.misleading_paper);
-    EXPECT_NEAR(r.get<double>("fused.availability"), static_cast<double>(c.available) / c.epochs, 1e-9);
-    EXPECT_NEAR(r.get<double>("paper_variant.availability"), static_cast<double>(c.available_paper) / c.epochs, 1e-9);
-    EXPECT_NEAR(r.get<double>("fused.hpeb_mean_m"), c.hpeb_sum / static_cast<double>(c.hpeb_n), 1e-6);
+    const json &fused = r.at("fused"), &paper_variant = r.at("paper_variant");
+    EXPECT_EQ(r.at("evaluated_epochs").get<long long>(), c.epochs);
+    EXPECT_EQ(fused.at("misleading").get<long long>(), c.misleading);
+    EXPECT_EQ(fused.at("misleading_available").get<long long>(), c.misleading_available);
+    EXPECT_EQ(paper_variant.at("misleading").get<long long>(), c.misleading_paper);
+    EXPECT_NEAR(fused.at("availability").get<double>(), static_cast<double>(c.available) / c.epochs, 1e-9);
+    EXPECT_NEAR(paper_variant.at("availability").get<double>(), static_cast<double>(c.available_paper) / c.epochs, 1e-9);
+    EXPECT_NEAR(fused.at("hpeb_mean_m").get<double>(), c.hpeb_sum / static_cast<double>(c.hpeb_n), 1e-6);
     // The GNSS step is in the run and was looked for.
-    ASSERT_EQ(r.get_child("faults").size(), 1u);
-    EXPECT_NEAR(r.get_child("faults").front().second.get<double>("start_s"), 20.0, 1e-6);
+    ASSERT_EQ(r.at("faults").size(), 1u);
+    EXPECT_NEAR(r.at("faults").at(0).at("start_s").get<double>(), 20.0, 1e-6);
   }
   EXPECT_EQ(runs, 2);  // with and without exclusion
   std::ifstream md(out / "table.md");
