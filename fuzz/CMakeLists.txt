@@ -24,6 +24,7 @@ endfunction()
 
 imgiv_add_fuzzer(fuzz_rinex_observation DEPENDS imgiv::gnss)
 imgiv_add_fuzzer(fuzz_rinex_navigation DEPENDS imgiv::gnss)
+imgiv_add_fuzzer(fuzz_csv_table DEPENDS imgiv::csv)
 imgiv_add_fuzzer(fuzz_imu_csv DEPENDS imgiv::sim imgiv::vision)
 imgiv_add_fuzzer(fuzz_groundtruth_csv DEPENDS imgiv::sim)
 imgiv_add_fuzzer(fuzz_features_csv DEPENDS imgiv::vision)
