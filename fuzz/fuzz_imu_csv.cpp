@@ -1,5 +1,6 @@
-// libFuzzer target: the two readers of an EuRoC-order IMU CSV (t_ns,w_xyz,a_xyz):
-// sim::readImuCsv (the dataset's imu.csv) and vision::readGyroCsv (the tracker's gyro aid).
+// libFuzzer target: the two readers of an EuRoC-order IMU CSV (t_ns,w_xyz,a_xyz), both on the
+// csv table (imgiv/csv/csv_table.h): sim::readImuCsv (the dataset's imu.csv) and
+// vision::readGyroCsv (the tracker's gyro aid).
 #include "fuzz_support.h"
 #include "imgiv/sim/dataset_csv.h"
 #include "imgiv/vision/gyro_integration.h"
