@@ -56,6 +56,12 @@ std::string errorOf(const std::string& name, const std::string& text) {
 
 bool has(const std::string& message, const std::string& part) { return message.find(part) != std::string::npos; }
 
+// Reading text must throw a message that contains expected.
+void expectError(const std::string& name, const std::string& text, const std::string& expected) {
+  const std::string message = errorOf(name, text);
+  EXPECT_TRUE(has(message, expected)) << message;
+}
+
 TEST(CsvTable, ReadsAValidFileExactly) {
   const std::string path = file("valid.csv",
                                 "t_ns,id,x\n"
@@ -83,43 +89,38 @@ TEST(CsvTable, ReadsAValidFileExactly) {
 }
 
 TEST(CsvTable, TimeInSecondsIsRejectedWithFileLineAndColumn) {
-  const std::string m = errorOf("seconds.csv", "#t_ns,id,x\n1403636579758000000,1,2.0\n1403636579.758,1,2.0\n");
-  EXPECT_TRUE(has(m, "seconds.csv:3:1: t_ns: '1403636579.758' has a decimal point")) << m;
-  EXPECT_TRUE(has(m, "integer nanoseconds")) << m;
-  const std::string e = errorOf("exponent.csv", "1,1,2.0\n14036365797e8,1,2.0\n");
-  EXPECT_TRUE(has(e, "exponent.csv:2:1: t_ns: '14036365797e8' has an exponent")) << e;
+  expectError("seconds.csv", "#t_ns,id,x\n1403636579758000000,1,2.0\n1403636579.758,1,2.0\n",
+              "seconds.csv:3:1: t_ns: '1403636579.758' has a decimal point: expected an integer (time stamps are "
+              "integer nanoseconds, not seconds)");
+  expectError("exponent.csv", "1,1,2.0\n14036365797e8,1,2.0\n",
+              "exponent.csv:2:1: t_ns: '14036365797e8' has an exponent");
 }
 
 TEST(CsvTable, TrailingJunkIsRejected) {
-  const std::string i = errorOf("junk_int.csv", "1,2,3.0\n  17ns, 2, 3.0\n");
-  EXPECT_TRUE(has(i, "junk_int.csv:2:3: t_ns: '17ns' has 'ns' after the integer")) << i;
-  const std::string u = errorOf("junk_id.csv", "1,2x,3.0\n");
-  EXPECT_TRUE(has(u, "junk_id.csv:1:3: id: '2x' has 'x' after the integer")) << u;
-  const std::string d = errorOf("junk_real.csv", "1,2,3.0.1\n");
-  EXPECT_TRUE(has(d, "junk_real.csv:1:5: x: '3.0.1' has '.1' after the number")) << d;
-  const std::string s = errorOf("signed_id.csv", "1,-2,3.0\n");
-  EXPECT_TRUE(has(s, "signed_id.csv:1:3: id: '-2' is not an unsigned 64-bit integer")) << s;
+  expectError("junk_int.csv", "1,2,3.0\n  17ns, 2, 3.0\n",
+              "junk_int.csv:2:3: t_ns: '17ns' has 'ns' after the integer");
+  expectError("junk_id.csv", "1,2x,3.0\n", "junk_id.csv:1:3: id: '2x' has 'x' after the integer");
+  expectError("junk_real.csv", "1,2,3.0.1\n", "junk_real.csv:1:5: x: '3.0.1' has '.1' after the number");
+  expectError("signed_id.csv", "1,-2,3.0\n", "signed_id.csv:1:3: id: '-2' is not an unsigned 64-bit integer");
 }
 
 TEST(CsvTable, MissingAndExtraColumnsAreRejected) {
-  const std::string m = errorOf("missing.csv", "1,2,3.0\n4,5\n");
-  EXPECT_TRUE(has(m, "missing.csv:2:4: x: missing; expected 3 fields (t_ns,id,x), found 2")) << m;
-  const std::string e = errorOf("empty.csv", "1,2,\n");
-  EXPECT_TRUE(has(e, "empty.csv:1:5: x: empty field")) << e;
-  const std::string x = errorOf("extra.csv", "1,2,3.0,4\n");
-  EXPECT_TRUE(has(x, "extra.csv:1:9: field 4: expected 3 fields (t_ns,id,x), found 4")) << x;
+  expectError("missing.csv", "1,2,3.0\n4,5\n",
+              "missing.csv:2:4: x: missing; expected 3 fields (t_ns,id,x), found 2");
+  expectError("empty.csv", "1,2,\n", "empty.csv:1:5: x: empty field");
+  expectError("extra.csv", "1,2,3.0,4\n", "extra.csv:1:9: field 4: expected 3 fields (t_ns,id,x), found 4");
 }
 
 TEST(CsvTable, OutOfRangeValuesAreRejected) {
-  const std::string i = errorOf("big_int.csv", "9223372036854775808,1,2.0\n");
-  EXPECT_TRUE(has(i, "big_int.csv:1:1: t_ns: '9223372036854775808' is out of the range of a 64-bit integer")) << i;
-  const std::string d = errorOf("big_real.csv", "1,1,-1e309\n");
-  EXPECT_TRUE(has(d, "big_real.csv:1:5: x: '-1e309' is beyond the range of a double")) << d;
+  expectError("big_int.csv", "9223372036854775808,1,2.0\n",
+              "big_int.csv:1:1: t_ns: '9223372036854775808' is out of the range of a 64-bit integer");
+  expectError("big_real.csv", "1,1,-1e309\n",
+              "big_real.csv:1:5: x: '-1e309' is beyond the range of a double");
 }
 
 TEST(CsvTable, OnlyTheFirstLineCanBeANamedHeader) {
-  const std::string m = errorOf("late_header.csv", "1,2,3.0\nt_ns,id,x\n");
-  EXPECT_TRUE(has(m, "late_header.csv:2:1: t_ns: 't_ns' is not a 64-bit integer")) << m;
+  expectError("late_header.csv", "1,2,3.0\nt_ns,id,x\n",
+              "late_header.csv:2:1: t_ns: 't_ns' is not a 64-bit integer");
 }
 
 TEST(CsvTable, MissingFileIsNamed) {
