@@ -140,7 +140,7 @@ std::string toJson(const RunSummary& s) {
       {"keyframes", s.keyframes}};
   if (s.integrity_enabled) j["integrity"] = integrityJson(s.integrity);
   j["wall_time_s"] = jsonNumber(s.wall_time_s);
-  return j.dump(2) + "\n";
+  return jsonText(j);
 }
 
 RunSummary runDataset(const RunOptions& ro) {

@@ -152,7 +152,7 @@ std::string toJson(const Config& c, const std::vector<std::string>& modes, const
   }
   for (const SeedResult& r : results) seed_list.push_back(seedJson(r));
   const ordered_json j = {{"config", configJson(c)}, {"modes", mode_list}, {"per_seed", seed_list}};
-  return j.dump(2) + "\n";
+  return imgiv::app::jsonText(j);
 }
 
 void printTable(const Config& c, const std::vector<std::string>& modes, const std::vector<SeedResult>& results) {

@@ -372,7 +372,7 @@ int run(const Opts& o) {
   std::cout << md.str();
   std::ofstream(out / "table.md") << md.str();
 
-  std::ofstream(out / "table.json") << tableJson(o, schedule, wall, modes, runs, checks).dump(2) << "\n";
+  std::ofstream(out / "table.json") << imgiv::app::jsonText(tableJson(o, schedule, wall, modes, runs, checks));
   log("wrote " + (out / "table.md").string() + " and " + (out / "table.json").string());
   return 0;
 }

@@ -18,6 +18,12 @@ inline nlohmann::ordered_json jsonNumber(double x) {
   return x;
 }
 
+/// The text of a JSON document, indented by 2; a string that is not valid UTF-8 (a path, say)
+/// has its bad bytes replaced by U+FFFD instead of making the dump throw.
+inline std::string jsonText(const nlohmann::ordered_json& j) {
+  return j.dump(2, ' ', false, nlohmann::ordered_json::error_handler_t::replace) + "\n";
+}
+
 /// The number at j[key], NaN when it is null; throws nlohmann::json::exception when the key is
 /// missing or holds something else.
 inline double numberOrNaN(const nlohmann::json& j, const std::string& key) {
