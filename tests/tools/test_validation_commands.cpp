@@ -152,6 +152,47 @@ TEST(MonteCarloCommand, CountsAndBoundMatchAnIndependentRecount) {
   fs::remove(out.string() + ".log");
 }
 
+// --merge on two hand-written shards: the totals are the sums of the shards' seeds, a seed's
+// numbers come back with every digit, an undefined mean (null) stays null, and a seed that is in
+// two shards is refused.
+TEST(MonteCarloCommand, MergeSumsTheShardsAndKeepsNullAndEveryDigit) {
+  const fs::path out = scratch("montecarlo_merge");
+  fs::create_directories(out);
+  json shard = {{"config",
+                 {{"duration_s", 40.0}, {"p_hmi", 1e-3}, {"p_md", 1e-2}, {"p_fa", 1e-5}, {"unallocated_budget", 5e-5},
+                  {"horizontal_fraction", 0.5}, {"subtract_unallocated", false}, {"exclusion", true},
+                  {"confidence", 0.95}, {"allocated_horizontal_risk", 5e-4}}},
+                {"modes", json::array()}};
+  auto seed = [](int s, long long epochs, long long misleading) {
+    return json{{"mode", "gnss"}, {"seed", s}, {"epochs", epochs}, {"misleading", misleading},
+                {"misleading_available", 0}, {"hazardous", 0}, {"available", epochs}, {"faults", 1},
+                {"faults_detected", 1}, {"hpeb_mean_m", nullptr}, {"hpe_mean_m", 0.1234567890123457},
+                {"wall_time_s", 3.5}, {"out", "runs/gnss/seed-" + std::to_string(s)}};
+  };
+  shard["per_seed"] = json::array({seed(1, 80, 1)});
+  std::ofstream(out / "a.json") << shard.dump();
+  shard["per_seed"] = json::array({seed(2, 120, 3)});
+  std::ofstream(out / "b.json") << shard.dump();
+  const std::string shards = (out / "a.json").string() + " " + (out / "b.json").string();
+  ASSERT_EQ(imgiv("montecarlo --merge " + shards + " --out " + (out / "merged").string(), out / "log"), 0)
+      << std::ifstream(out / "log").rdbuf();
+  const json merged = json::parse(std::ifstream(out / "merged" / "montecarlo.json"));
+  const json& mode = merged.at("modes").at(0);
+  EXPECT_EQ(mode.at("seeds").get<int>(), 2);
+  EXPECT_EQ(mode.at("epochs").get<long long>(), 200);
+  EXPECT_EQ(mode.at("misleading").get<long long>(), 4);
+  EXPECT_EQ(mode.at("rate").get<double>(), 4.0 / 200.0);
+  const json& first = merged.at("per_seed").at(0);
+  EXPECT_TRUE(first.at("hpeb_mean_m").is_null());
+  EXPECT_EQ(first.at("hpe_mean_m").get<double>(), 0.1234567890123457);
+  EXPECT_EQ(first.at("out").get<std::string>(), "runs/gnss/seed-1");
+  EXPECT_NE(imgiv("montecarlo --merge " + shards + " " + (out / "a.json").string() + " --out " +
+                      (out / "twice").string(),
+                  out / "log"),
+            0);
+  fs::remove_all(out);
+}
+
 // A seed that stalls the solve unless far landmarks are dropped (vision+imu, 120 s, faults
 // 60–80 s, with exclusion): the 5 px bias on every feature drives landmarks to infinity, and
 // every LM trial then makes one of them unevaluable. The estimator drops a landmark past
