@@ -1,5 +1,7 @@
 // libFuzzer target: csv::forEachRow, the reader under every dataset CSV reader, on tables of 1
-// to 17 columns (the first byte chooses), every field read as each type the readers ask for.
+// to 17 columns (the first byte chooses). Each field is read as one of the types the readers ask
+// for, chosen by its column and line (one conversion a field: a rejected field throws, and
+// exceptions are what costs time under the sanitizers).
 #include <string>
 
 #include "fuzz_support.h"
@@ -13,12 +15,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string& path = imgiv::fuzz::writeScratch(data + 1, size - 1, "-table.csv");
   imgiv::fuzz::expectCleanOutcome([&] {
     imgiv::csv::forEachRow(path, format, [&](const imgiv::csv::Row& row) {
-      for (std::size_t c = 0; c < columns; ++c) {
-        imgiv::fuzz::expectCleanOutcome([&] { (void)row.integer(c); });
-        imgiv::fuzz::expectCleanOutcome([&] { (void)row.unsignedInteger(c); });
-        imgiv::fuzz::expectCleanOutcome([&] { (void)row.real(c); });
-        imgiv::fuzz::expectCleanOutcome([&] { (void)row.text(c); });
-      }
+      for (std::size_t c = 0; c < columns; ++c)
+        imgiv::fuzz::expectCleanOutcome([&] {
+          switch ((c + row.line()) % 4) {
+            case 0: (void)row.integer(c); break;
+            case 1: (void)row.unsignedInteger(c); break;
+            case 2: (void)row.real(c); break;
+            default: (void)row.text(c); break;
+          }
+        });
     });
   });
   return 0;
