@@ -37,10 +37,16 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(CHOLMOD REQUIRED)
 
 # Each module is a folder with its own CMakeLists.txt; modules not written yet are skipped.
-# IMGIV_MODULES restricts the build to some of them (e.g. "core;factors"), for work on one module.
-set(IMGIV_MODULES "core;factors;frontend/csv;frontend/gnss;frontend/vision;frontend/imu;sim;integrity;estimator;app"
-    CACHE STRING "Modules to build")
-foreach(module IN LISTS IMGIV_MODULES)
+# IMGIV_MODULES restricts the build to some of them (e.g. "core;factors"), for work on one module;
+# empty (the default) builds all, so that a build folder configured before a module was added
+# gets it too.
+set(IMGIV_ALL_MODULES core factors frontend/csv frontend/gnss frontend/vision frontend/imu sim integrity estimator app)
+set(IMGIV_MODULES "" CACHE STRING "Modules to build (empty: all)")
+set(imgiv_modules ${IMGIV_MODULES})
+if(NOT imgiv_modules)
+  set(imgiv_modules ${IMGIV_ALL_MODULES})
+endif()
+foreach(module IN LISTS imgiv_modules)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()
