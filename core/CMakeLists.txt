@@ -22,6 +22,7 @@ imgiv_add_module(NAME core
     src/linear_prior_factor.cpp
     src/schur_marginalization.cpp
     src/chi_square.cpp
+    src/geodesy.cpp
   DEPENDS Eigen3::Eigen CHOLMOD::CHOLMOD
   PRIVATE_DEPENDS Boost::headers)
 imgiv_package_dependency(Boost)

@@ -1,6 +1,5 @@
 imgiv_add_module(NAME factors
   SOURCES
-    src/geodetic.cpp
     src/imu_preintegration.cpp
     src/running_preintegration.cpp
     src/imu_factor.cpp

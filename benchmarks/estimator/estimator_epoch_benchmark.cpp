@@ -84,7 +84,7 @@ Stream makeStream(double duration_s) {
   eo.imu.gyro_noise_density = imu.gyroscope_noise_density;
   eo.imu.gyro_random_walk = imu.gyroscope_random_walk;
   eo.gravity_magnitude = data.gravity_mps2;
-  eo.enu_origin_ecef = gnss::geodeticToEcef(data.origin);
+  eo.enu_origin_ecef = geodesy::geodeticToEcef(data.origin);
   const vision::CameraModel& camera = *data.rig.camera;
   eo.camera.enabled = true;
   eo.camera.T_imu_cam = Pose3(Rot3(Eigen::Matrix3d(camera.R_imu_cam())), camera.t_imu_cam());

@@ -13,7 +13,7 @@
 #include "imgiv/factors/inverse_depth_factor.h"
 #include "imgiv/factors/prior_factor.h"
 #include "imgiv/factors/pseudorange_factor.h"
-#include "imgiv/gnss/geodesy.h"
+#include "imgiv/core/geodesy.h"
 #include "imgiv/sim/simulator.h"
 #include "imgiv/vision/camera_model.h"
 
@@ -195,7 +195,7 @@ ReferenceWindow buildReferenceWindow(const WindowSpec& spec) {
   }
 
   // --- GNSS ---
-  const factors::EcefAnchor anchor(gnss::geodeticToEcef(r.origin));
+  const factors::EcefAnchor anchor(geodesy::geodeticToEcef(r.origin));
   const Vector3 up_e = anchor.rotationEnuToEcef().col(2);
   double sum_sq = 0;
   int n_real = 0;

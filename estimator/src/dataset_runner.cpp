@@ -14,7 +14,7 @@
 #include <Eigen/Geometry>
 #include <yaml-cpp/yaml.h>
 
-#include "imgiv/gnss/geodesy.h"
+#include "imgiv/core/geodesy.h"
 #include "imgiv/gnss/rinex_navigation_reader.h"
 #include "imgiv/gnss/rinex_observation_reader.h"
 #include "imgiv/gnss/spp.h"
@@ -403,7 +403,7 @@ RunSummary runDataset(const RunOptions& ro) {
       double q = std::numeric_limits<double>::quiet_NaN();
       double spp_hpe = q, spp_vpe = q;
       if (sppsol.valid) {
-        const Eigen::Vector3d es = gnss::ecefToEnu(sppsol.position_ecef, origin_ecef) - *tr;
+        const Eigen::Vector3d es = geodesy::ecefToEnu(sppsol.position_ecef, origin_ecef) - *tr;
         spp_hpe = es.head<2>().norm();
         spp_vpe = std::fabs(es.z());
       }
@@ -419,7 +419,7 @@ RunSummary runDataset(const RunOptions& ro) {
           spp_h.push_back(spp_hpe);
           h_err_spp.push_back(hpe);
           v_err_spp.push_back(e.z());
-          spp_v.push_back(gnss::ecefToEnu(sppsol.position_ecef, origin_ecef).z() - tr->z());
+          spp_v.push_back(geodesy::ecefToEnu(sppsol.position_ecef, origin_ecef).z() - tr->z());
         }
       }
       const IntegrityReport& ir = res->integrity;

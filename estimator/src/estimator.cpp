@@ -10,6 +10,7 @@
 
 #include <Eigen/Geometry>
 
+#include "imgiv/core/geodesy.h"
 #include "imgiv/core/linear_prior_factor.h"
 #include "imgiv/core/marginals.h"
 #include "imgiv/core/nonlinear_optimizer.h"
@@ -20,7 +21,6 @@
 #include "imgiv/estimator/snapshot_solution.h"
 #include "imgiv/factors/clock_factors.h"
 #include "imgiv/factors/doppler_factor.h"
-#include "imgiv/factors/geodetic.h"
 #include "imgiv/factors/imu_factor.h"
 #include "imgiv/factors/inverse_depth_factor.h"
 #include "imgiv/factors/prior_factor.h"
@@ -53,8 +53,7 @@ constexpr double kStillGyro = 0.05;   // rad/s
 Eigen::Matrix3d rz(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
 
 Eigen::Matrix3d ecefToEnu(const Eigen::Vector3d& p_ecef) {
-  const factors::Geodetic g = factors::ecefToGeodetic(p_ecef);
-  return factors::rotationEnuToEcef(g.latitude_rad, g.longitude_rad).transpose();
+  return geodesy::rotationEcefToEnu(geodesy::ecefToGeodetic(p_ecef));
 }
 }  // namespace
 

@@ -1,8 +1,10 @@
 #include "imgiv/estimator/gnss_measurement_builder.h"
 
 #include <cmath>
+#include <numbers>
 
-#include "imgiv/gnss/geodesy.h"
+#include "imgiv/core/geodesy.h"
+#include "imgiv/gnss/line_of_sight.h"
 #include "imgiv/gnss/ionosphere.h"
 #include "imgiv/gnss/satellite_state.h"
 #include "imgiv/gnss/signal.h"
@@ -27,9 +29,9 @@ GnssMeasurementBuilder::GnssMeasurementBuilder(const gnss::NavigationData& nav, 
 std::vector<factors::SatelliteMeasurement> GnssMeasurementBuilder::build(const gnss::ObservationEpoch& epoch,
                                                                           const Eigen::Vector3d& rx) const {
   std::vector<factors::SatelliteMeasurement> out;
-  const gnss::Geodetic g = gnss::ecefToGeodetic(rx);
+  const geodesy::Geodetic g = geodesy::ecefToGeodetic(rx);
   const gnss::KlobucharCoefficients klob = nav_.gps_klobuchar.value_or(gnss::KlobucharCoefficients{});
-  const double mask = opt_.elevation_mask_deg * gnss::kPi / 180.0;
+  const double mask = opt_.elevation_mask_deg * std::numbers::pi / 180.0;
   for (const auto& so : epoch.satellites) {
     auto cit = codes_.find(so.sat.system);
     if (cit == codes_.end()) continue;
@@ -46,7 +48,7 @@ std::vector<factors::SatelliteMeasurement> GnssMeasurementBuilder::build(const g
     }
     const double freq = gnss::carrierFrequency(so.sat.system, code[1], channel);
     if (freq <= 0.0) continue;
-    gnss::GnssTime t_tx = epoch.time - pr->value / gnss::kSpeedOfLight;
+    gnss::GnssTime t_tx = epoch.time - pr->value / geodesy::kSpeedOfLight;
     gnss::SatelliteState st;
     double tgd = 0.0;
     if (eph.kepler != nullptr) {
@@ -67,8 +69,8 @@ std::vector<factors::SatelliteMeasurement> GnssMeasurementBuilder::build(const g
     m.t_gps_s = epoch.time.gpsSeconds();
     m.sat_pos_ecef_m = st.position_m;
     m.sat_vel_ecef_mps = st.velocity_mps;
-    m.sat_clock_bias_m = gnss::kSpeedOfLight * st.clock_bias_s;
-    m.sat_clock_drift_mps = gnss::kSpeedOfLight * st.clock_drift_sps;
+    m.sat_clock_bias_m = geodesy::kSpeedOfLight * st.clock_bias_s;
+    m.sat_clock_drift_mps = geodesy::kSpeedOfLight * st.clock_drift_sps;
     // groupDelayMeters is what SPP subtracts from the pseudorange; the factor adds tgd_m to the prediction.
     m.tgd_m = tgd;
     const double s = gnss::kFrequencyL1 / freq;
@@ -95,7 +97,7 @@ std::vector<factors::SatelliteMeasurement> GnssMeasurementBuilder::build(const g
     d_code[0] = 'D';
     if (const gnss::ObservationValue* d = so.find(d_code); d != nullptr && d->value != 0.0) {
       m.has_doppler = true;
-      m.range_rate_mps = factors::SatelliteMeasurement::rangeRateFromDoppler(d->value, gnss::kSpeedOfLight / freq);
+      m.range_rate_mps = factors::SatelliteMeasurement::rangeRateFromDoppler(d->value, geodesy::kSpeedOfLight / freq);
       m.sigma_range_rate_mps = f * std::sqrt(opt_.doppler_sigma_a_mps * opt_.doppler_sigma_a_mps +
                                              opt_.doppler_sigma_b_mps * opt_.doppler_sigma_b_mps / (sin_el * sin_el));
     }

@@ -5,11 +5,11 @@
 
 #include <Eigen/Dense>
 
-#include "imgiv/factors/geodetic.h"
+#include "imgiv/core/geodesy.h"
 
 namespace imgiv::estimator {
 namespace {
-constexpr double kOmegaOverC = factors::wgs84::kEarthRotationRate / factors::wgs84::kSpeedOfLight;
+constexpr double kOmegaOverC = geodesy::kEarthRotationRate / geodesy::kSpeedOfLight;
 }
 
 SnapshotSolution solveSnapshot(const std::vector<factors::SatelliteMeasurement>& meas,

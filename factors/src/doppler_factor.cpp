@@ -5,6 +5,7 @@
 #include <string>
 
 #include "gnss_state_eval.h"
+#include "imgiv/core/geodesy.h"
 #include "imgiv/core/so3_jacobians.h"
 
 namespace imgiv::factors {
@@ -54,7 +55,7 @@ bool DopplerFactor::evaluateError(const Values& values, Eigen::Ref<Eigen::Vector
   const Eigen::Vector3d& ps = meas_.sat_pos_ecef_m;
   const Eigen::Vector3d& vs = meas_.sat_vel_ecef_mps;
   const Eigen::Vector3d dv = vs - v_r;
-  const double kw = opt_.apply_sagnac ? wgs84::kEarthRotationRate / wgs84::kSpeedOfLight : 0.0;
+  const double kw = opt_.apply_sagnac ? geodesy::kEarthRotationRate / geodesy::kSpeedOfLight : 0.0;
   const double sagnac_rate =
       kw * (vs.x() * p_r.y() + ps.x() * v_r.y() - vs.y() * p_r.x() - ps.y() * v_r.x());
 

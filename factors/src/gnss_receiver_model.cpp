@@ -7,8 +7,8 @@
 namespace imgiv::factors {
 
 EcefAnchor::EcefAnchor(const Eigen::Vector3d& p_anc_e) : p_anc_(p_anc_e) {
-  geo_ = ecefToGeodetic(p_anc_e);
-  R_ne_ = factors::rotationEnuToEcef(geo_.latitude_rad, geo_.longitude_rad);
+  geo_ = geodesy::ecefToGeodetic(p_anc_e);
+  R_ne_ = geodesy::rotationEnuToEcef(geo_);
 }
 
 namespace {

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "gnss_state_eval.h"
+#include "imgiv/core/geodesy.h"
 #include "imgiv/core/so3_jacobians.h"
 
 namespace imgiv::factors {
@@ -30,7 +31,7 @@ PseudorangeFactor::PseudorangeFactor(const GnssStateKeys& keys, const SatelliteM
   d0_norm_ = d0_.norm();
   const Eigen::Vector3d& ps = meas.sat_pos_ecef_m;
   const Eigen::Vector3d& pa = anchor.position();
-  const double sagnac0 = opt_.apply_sagnac ? wgs84::kEarthRotationRate / wgs84::kSpeedOfLight *
+  const double sagnac0 = opt_.apply_sagnac ? geodesy::kEarthRotationRate / geodesy::kSpeedOfLight *
                                                  (ps.x() * pa.y() - ps.y() * pa.x())
                                            : 0.0;
   constant_m_ = (d0_norm_ - meas.pseudorange_m) + sagnac0 - meas.sat_clock_bias_m + meas.tgd_m +
@@ -54,7 +55,7 @@ bool PseudorangeFactor::evaluateError(const Values& values, Eigen::Ref<Eigen::Ve
   // |d| − |d₀| = (|δ|² − 2 d₀·δ) / (|d| + |d₀|), exact and free of cancellation.
   const double dr = (delta.squaredNorm() - 2.0 * d0_.dot(delta)) / (r + d0_norm_);
   const Eigen::Vector3d& ps = meas_.sat_pos_ecef_m;
-  const double kw = opt_.apply_sagnac ? wgs84::kEarthRotationRate / wgs84::kSpeedOfLight : 0.0;
+  const double kw = opt_.apply_sagnac ? geodesy::kEarthRotationRate / geodesy::kSpeedOfLight : 0.0;
   const double dsagnac = kw * (ps.x() * delta.y() - ps.y() * delta.x());
 
   const int sys = meas_.system;

@@ -6,7 +6,7 @@ imgiv_add_module(NAME gnss
     src/satellite_id.cpp
     src/navigation_data.cpp
     src/satellite_state.cpp
-    src/geodesy.cpp
+    src/line_of_sight.cpp
     src/troposphere.cpp
     src/ionosphere.cpp
     src/rinex_observation_writer.cpp

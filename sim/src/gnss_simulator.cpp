@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "imgiv/gnss/ionosphere.h"
+#include "imgiv/gnss/line_of_sight.h"
 #include "imgiv/gnss/satellite_state.h"
 #include "imgiv/gnss/signal.h"
 #include "imgiv/gnss/troposphere.h"
@@ -14,7 +15,7 @@
 namespace imgiv::sim {
 namespace {
 using gnss::GnssSystem;
-constexpr double kC = gnss::kSpeedOfLight;
+constexpr double kC = geodesy::kSpeedOfLight;
 
 int systemIndex(GnssSystem s) {
   switch (s) {
@@ -59,8 +60,8 @@ GnssSimulation simulateGnss(const GnssSimulationInput& in) {
   const double duration = in.trajectory->duration();
   const auto n_epochs = static_cast<int>(std::floor(duration * nm.rate_hz + 1e-9)) + 1;
 
-  const Eigen::Vector3d origin_ecef = gnss::geodeticToEcef(in.origin);
-  const Eigen::Matrix3d R_enu_ecef = gnss::ecefToEnuRotation(in.origin);  // v_enu = R v_ecef
+  const Eigen::Vector3d origin_ecef = geodesy::geodeticToEcef(in.origin);
+  const Eigen::Matrix3d R_enu_ecef = geodesy::rotationEcefToEnu(in.origin);  // v_enu = R v_ecef
   const Eigen::Matrix3d R_ecef_enu = R_enu_ecef.transpose();
   const double mask = nm.elevation_mask_deg * std::numbers::pi / 180.0;
   const gnss::KlobucharCoefficients klob = in.nav->gps_klobuchar.value_or(gnss::KlobucharCoefficients{});
@@ -131,7 +132,7 @@ GnssSimulation simulateGnss(const GnssSimulationInput& in) {
     const Eigen::Vector3d v_ant_w = st.v_w + st.R_wb * st.omega_b.cross(in.lever_arm_b);
     const Eigen::Vector3d r_rx = origin_ecef + R_ecef_enu * p_ant_w;
     const Eigen::Vector3d v_rx = R_ecef_enu * v_ant_w;
-    const gnss::Geodetic geo_rx = gnss::ecefToGeodetic(r_rx);
+    const geodesy::Geodetic geo_rx = geodesy::ecefToGeodetic(r_rx);
 
     GnssEpochSim ep;
     ep.t_s = t_tag_s;
@@ -216,7 +217,7 @@ GnssSimulation simulateGnss(const GnssSimulationInput& in) {
       // Range rate: LOS projection of the relative velocity, the Sagnac term's rate, clocks.
       const Eigen::Vector3d& ps = ss.position_m;
       const Eigen::Vector3d& vs = ss.velocity_mps;
-      const double sagnac_rate = gnss::kOmegaEarth / kC *
+      const double sagnac_rate = geodesy::kEarthRotationRate / kC *
                                  (vs.x() * r_rx.y() + ps.x() * v_rx.y() - vs.y() * r_rx.x() - ps.y() * v_rx.x());
       tr.range_rate_mps = los_ecef.dot(vs - v_rx) + sagnac_rate + kC * (clk_drift - ss.clock_drift_sps);
       const double pr = tr.geometric_range_m + tr.receiver_clock_m - tr.satellite_clock_m + tr.group_delay_m +

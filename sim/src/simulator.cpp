@@ -78,7 +78,7 @@ SimulationResult runSimulation(const SimulationOptions& opt) {
   if (opt.camera_sigma_px) r.rig.camera->setSigmaPx(*opt.camera_sigma_px);
   if (opt.imu_noise) r.rig.imu_noise_true = *opt.imu_noise;
   r.origin = {opt.origin_lat_deg * kDeg, opt.origin_lon_deg * kDeg, opt.origin_h_m};
-  r.gravity_mps2 = normalGravity(r.origin.lat, r.origin.h);
+  r.gravity_mps2 = normalGravity(r.origin.latitude_rad, r.origin.height_m);
 
   gnss::NavigationData nav;
   gnss::GnssTime start = opt.start;
@@ -290,7 +290,7 @@ std::string datasetConfigYaml(const SimulationResult& r) {
   y << YAML::Key << "receiver_clock_q_drift_s2_per_s3" << YAML::Value << gn.clock_q_drift;
   y << YAML::EndMap;
 
-  const Eigen::Vector3d o_ecef = gnss::geodeticToEcef(r.origin);
+  const Eigen::Vector3d o_ecef = geodesy::geodeticToEcef(r.origin);
   const ImuNoiseModel& tn = r.rig.imu_noise_true;
   y << YAML::Key << "truth" << YAML::Value << YAML::BeginMap;
   y << YAML::Key << "groundtruth" << YAML::Value << "groundtruth.csv";

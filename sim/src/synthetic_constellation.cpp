@@ -7,7 +7,6 @@
 
 #include <Eigen/Geometry>
 
-#include "imgiv/gnss/geodesy.h"
 #include "imgiv/gnss/satellite_state.h"
 #include "imgiv/sim/random.h"
 

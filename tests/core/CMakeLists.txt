@@ -9,3 +9,4 @@ imgiv_add_test(NAME test_core_linearization_reuse SOURCES test_linearization_reu
 imgiv_add_test(NAME test_core_selected_inverse_runs SOURCES test_selected_inverse_runs.cpp DEPENDS imgiv::core LABELS core)
 find_package(Boost REQUIRED)
 imgiv_add_test(NAME test_core_chi_square SOURCES test_chi_square.cpp DEPENDS imgiv::core Boost::headers LABELS core)
+imgiv_add_test(NAME test_core_geodesy SOURCES test_geodesy.cpp DEPENDS imgiv::core GeographicLib::GeographicLib LABELS core)

@@ -7,7 +7,6 @@
 #include "factor_testing.h"
 #include "imgiv/core/key.h"
 #include "imgiv/estimator/correlated_error_factors.h"
-#include "imgiv/factors/geodetic.h"
 
 using namespace imgiv;
 using namespace imgiv::estimator;

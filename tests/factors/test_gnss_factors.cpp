@@ -7,9 +7,9 @@
 #include <gtest/gtest.h>
 
 #include "factor_testing.h"
+#include "imgiv/core/geodesy.h"
 #include "imgiv/core/key.h"
 #include "imgiv/factors/doppler_factor.h"
-#include "imgiv/factors/geodetic.h"
 #include "imgiv/factors/pseudorange_factor.h"
 
 using namespace imgiv;
@@ -104,20 +104,20 @@ struct Geometry {
 }  // namespace
 
 TEST(Geodetic, RoundTripAndKnownPoints) {
-  const Eigen::Vector3d eq = geodeticToEcef({0.0, 0.0, 0.0});
+  const Eigen::Vector3d eq = geodesy::geodeticToEcef({0.0, 0.0, 0.0});
   EXPECT_NEAR(eq.x(), 6378137.0, 1e-9);
-  const Eigen::Vector3d pole = geodeticToEcef({kPi / 2, 0.0, 0.0});
+  const Eigen::Vector3d pole = geodesy::geodeticToEcef({kPi / 2, 0.0, 0.0});
   EXPECT_NEAR(pole.z(), 6356752.314245, 1e-6);  // b of WGS-84
   std::mt19937 rng(1);
   std::uniform_real_distribution<double> U(-1.0, 1.0);
   for (int i = 0; i < 200; ++i) {
     const double lat = 1.55 * U(rng), lon = kPi * U(rng), h = 5000.0 * U(rng) + 3000.0;
     const Eigen::Vector3d p = llhToEcef(lat, lon, h);
-    const Geodetic g = ecefToGeodetic(p);
+    const geodesy::Geodetic g = geodesy::ecefToGeodetic(p);
     EXPECT_NEAR(g.latitude_rad, lat, 1e-12);
     EXPECT_NEAR(g.longitude_rad, lon, 1e-12);
     EXPECT_NEAR(g.height_m, h, 1e-6);
-    EXPECT_LT((rotationEnuToEcef(lat, lon) - enuToEcef(lat, lon)).norm(), 1e-14);
+    EXPECT_LT((geodesy::rotationEnuToEcef({lat, lon, h}) - enuToEcef(lat, lon)).norm(), 1e-14);
   }
 }
 

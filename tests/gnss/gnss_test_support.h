@@ -1,6 +1,7 @@
 #pragma once
 // Helpers of the GNSS suites: the data folder, running RTKLIB's rnx2rtkp, reading .pos files.
 #include <cmath>
+#include <numbers>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -12,7 +13,7 @@
 
 #include <Eigen/Core>
 
-#include <imgiv/gnss/geodesy.h>
+#include <imgiv/core/geodesy.h>
 
 namespace imgiv::gnss::testing {
 
@@ -78,7 +79,7 @@ inline std::vector<PosRecord> readPos(const std::string& path) {
     double lat, lon, h;
     int q;
     if (!(ss >> r.week >> r.tow >> lat >> lon >> h >> q >> r.ns)) continue;
-    r.ecef = geodeticToEcef({lat * kPi / 180.0, lon * kPi / 180.0, h});
+    r.ecef = geodesy::geodeticToEcef({lat * std::numbers::pi / 180.0, lon * std::numbers::pi / 180.0, h});
     out.push_back(r);
   }
   return out;

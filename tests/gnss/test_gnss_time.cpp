@@ -1,10 +1,12 @@
 // GPS time, time scales, satellite identifiers and WGS-84 geodesy against published values.
 #include <gtest/gtest.h>
 
+#include <numbers>
 #include <unordered_set>
 
-#include <imgiv/gnss/geodesy.h>
+#include <imgiv/core/geodesy.h>
 #include <imgiv/gnss/gnss_time.h>
+#include <imgiv/gnss/line_of_sight.h>
 #include <imgiv/gnss/satellite_id.h>
 
 namespace imgiv::gnss {
@@ -92,23 +94,23 @@ TEST(SatelliteId, ParsePrintOrderHash) {
 
 TEST(Geodesy, RoundTripAndEnu) {
   // Mosaic rover: lat/lon/h given in its README; round trip to 0.1 mm.
-  const Geodetic g{35.13469901 * kPi / 180.0, 136.97757549 * kPi / 180.0, 104.8626};
-  const Eigen::Vector3d p = geodeticToEcef(g);
-  const Geodetic back = ecefToGeodetic(p);
-  EXPECT_NEAR(back.lat, g.lat, 1e-11);
-  EXPECT_NEAR(back.lon, g.lon, 1e-11);
-  EXPECT_NEAR(back.h, g.h, 1e-4);
+  const geodesy::Geodetic g{35.13469901 * std::numbers::pi / 180.0, 136.97757549 * std::numbers::pi / 180.0, 104.8626};
+  const Eigen::Vector3d p = geodesy::geodeticToEcef(g);
+  const geodesy::Geodetic back = geodesy::ecefToGeodetic(p);
+  EXPECT_NEAR(back.latitude_rad, g.latitude_rad, 1e-11);
+  EXPECT_NEAR(back.longitude_rad, g.longitude_rad, 1e-11);
+  EXPECT_NEAR(back.height_m, g.height_m, 1e-4);
   // The equator/prime meridian point is (a, 0, 0).
-  EXPECT_NEAR((geodeticToEcef({0, 0, 0}) - Eigen::Vector3d(kWgs84A, 0, 0)).norm(), 0.0, 1e-6);
+  EXPECT_NEAR((geodesy::geodeticToEcef({0, 0, 0}) - Eigen::Vector3d(geodesy::kSemiMajorAxis, 0, 0)).norm(), 0.0, 1e-6);
   // A satellite straight up is at 90 deg; one due north on the horizon plane at azimuth 0.
-  const Eigen::Matrix3d R = ecefToEnuRotation(g);
+  const Eigen::Matrix3d R = geodesy::rotationEcefToEnu(g);
   const ElevationAzimuth up = elevationAzimuth(p, p + 2e7 * R.row(2).transpose());
-  EXPECT_NEAR(up.elevation, kPi / 2.0, 1e-9);
+  EXPECT_NEAR(up.elevation, std::numbers::pi / 2.0, 1e-9);
   const ElevationAzimuth north = elevationAzimuth(p, p + 2e7 * R.row(1).transpose());
   EXPECT_NEAR(north.elevation, 0.0, 1e-9);
   EXPECT_NEAR(north.azimuth, 0.0, 1e-9);
   const ElevationAzimuth east = elevationAzimuth(p, p + 2e7 * R.row(0).transpose());
-  EXPECT_NEAR(east.azimuth, kPi / 2.0, 1e-9);
+  EXPECT_NEAR(east.azimuth, std::numbers::pi / 2.0, 1e-9);
   EXPECT_TRUE(R.isUnitary(1e-12));
 }
 
@@ -117,8 +119,8 @@ TEST(Geodesy, SagnacMatchesRotatedFrame) {
   // rotated by omega_e * tau: |R_z(omega tau) r_s - r_r| (first order in omega tau).
   const Eigen::Vector3d rx(-3817680.9841, 3562840.0688, 3650158.4543);
   const Eigen::Vector3d sat(-17381764.628, 7667642.562, 18413972.102);
-  const double tau = (sat - rx).norm() / kSpeedOfLight;
-  const double a = kOmegaEarth * tau;
+  const double tau = (sat - rx).norm() / geodesy::kSpeedOfLight;
+  const double a = geodesy::kEarthRotationRate * tau;
   Eigen::Matrix3d Rz;
   Rz << std::cos(a), std::sin(a), 0, -std::sin(a), std::cos(a), 0, 0, 0, 1;
   const double exact = (Rz * sat - rx).norm();

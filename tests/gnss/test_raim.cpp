@@ -9,7 +9,6 @@
 #include <boost/math/distributions/normal.hpp>
 
 #include <imgiv/core/chi_square.h>
-#include <imgiv/gnss/geodesy.h>
 #include <imgiv/gnss/raim.h>
 #include <imgiv/gnss/rinex_navigation_reader.h>
 #include <imgiv/gnss/rinex_observation_reader.h>

@@ -96,7 +96,7 @@ void compare(const NavigationData& nav, const std::vector<TraceState>& states, d
     const SatelliteState st = sel.kepler ? computeSatelliteState(*sel.kepler, s.t_transmit)
                                          : computeSatelliteState(*sel.glonass, s.t_transmit);
     const double dp = (st.position_m - s.position).norm();
-    const double ddts_m = std::fabs(st.clock_bias_s * 1e9 - s.dts_ns) * 1e-9 * kSpeedOfLight;
+    const double ddts_m = std::fabs(st.clock_bias_s * 1e9 - s.dts_ns) * 1e-9 * geodesy::kSpeedOfLight;
     if (sel.glonass) {
       EXPECT_GE(std::fabs(s.t_transmit - sel.glonass->toe), min_glonass_age_s) << s.sat.toString();
       EXPECT_LT(dp, tol_glonass_m) << s.sat.toString() << " at " << s.t_transmit.toString();

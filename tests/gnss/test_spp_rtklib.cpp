@@ -5,8 +5,9 @@
 #include <chrono>
 #include <fstream>
 #include <iostream>
+#include <numbers>
 
-#include <imgiv/gnss/geodesy.h>
+#include <imgiv/core/geodesy.h>
 #include <imgiv/gnss/rinex_navigation_reader.h>
 #include <imgiv/gnss/rinex_navigation_writer.h>
 #include <imgiv/gnss/rinex_observation_reader.h>
@@ -39,7 +40,7 @@ Eigen::Vector3d truthOf(const DataSet& ds, const ObservationHeader& header) {
     std::ifstream is(dir / "rover_position.txt");
     double lat, lon, h;
     is >> lat >> lon >> h;
-    return geodeticToEcef({lat * kPi / 180.0, lon * kPi / 180.0, h});
+    return geodesy::geodeticToEcef({lat * std::numbers::pi / 180.0, lon * std::numbers::pi / 180.0, h});
   }
   if (ds.folder == "f9p-static-hongkong") {
     std::ifstream is(dir / "groundTruth_TST.csv");
@@ -49,7 +50,7 @@ Eigen::Vector3d truthOf(const DataSet& ds, const ObservationHeader& header) {
     char comma;
     std::istringstream ss(line);
     ss >> v[0] >> comma >> v[1] >> comma >> v[2] >> comma >> v[3] >> comma >> v[4];
-    return geodeticToEcef({v[2] * kPi / 180.0, v[3] * kPi / 180.0, v[4]});
+    return geodesy::geodeticToEcef({v[2] * std::numbers::pi / 180.0, v[3] * std::numbers::pi / 180.0, v[4]});
   }
   return header.approx_position_m;  // GEONET: the station coordinate
 }
@@ -84,7 +85,7 @@ TEST_P(SppAgainstRtklib, MatchesRtklibAndBoundsErrors) {
     double dtr = 0.0;
     if (!sol.clock_bias_m.empty())
       dtr = sol.clock_bias_m.count(GnssSystem::kGps) ? sol.clock_bias_m.at(GnssSystem::kGps) : sol.clock_bias_m.begin()->second;
-    const GnssTime t = sol.time - dtr / kSpeedOfLight;
+    const GnssTime t = sol.time - dtr / geodesy::kSpeedOfLight;
     ours[std::llround((t.week() * kSecondsPerWeek + t.tow()) * 10.0)] = std::move(sol);
   }
   const double lib_seconds = seconds(t_lib);
@@ -131,7 +132,7 @@ TEST_P(SppAgainstRtklib, MatchesRtklibAndBoundsErrors) {
   ASSERT_FALSE(rtk.empty()) << "RTKLIB solved no epoch";
 
   const Eigen::Vector3d truth = truthOf(ds, obs.header);
-  const Eigen::Matrix3d R = ecefToEnuRotation(ecefToGeodetic(truth));
+  const Eigen::Matrix3d R = geodesy::rotationEcefToEnu(geodesy::ecefToGeodetic(truth));
   std::vector<double> diff3d;
   double h2_ours = 0, v2_ours = 0, h2_rtk = 0, v2_rtk = 0;
   for (const auto& r : rtk) {

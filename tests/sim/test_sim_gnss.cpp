@@ -14,7 +14,7 @@
 #include <map>
 #include <numbers>
 
-#include "imgiv/gnss/geodesy.h"
+#include "imgiv/gnss/line_of_sight.h"
 #include "imgiv/gnss/ionosphere.h"
 #include "imgiv/gnss/rinex_navigation_reader.h"
 #include "imgiv/gnss/rinex_observation_reader.h"
@@ -49,8 +49,8 @@ struct Residual {
   double t_s, r_m, el, iono_model;
 };
 std::map<gnss::SatelliteId, std::vector<Residual>> residuals(const SimulationResult& r) {
-  const Eigen::Vector3d o_ecef = gnss::geodeticToEcef(r.origin);
-  const Eigen::Matrix3d R_ne = gnss::ecefToEnuRotation(r.origin);
+  const Eigen::Vector3d o_ecef = geodesy::geodeticToEcef(r.origin);
+  const Eigen::Matrix3d R_ne = geodesy::rotationEcefToEnu(r.origin);
   const auto& nm = *r.options.gnss_noise;
   const gnss::KlobucharCoefficients klob = *r.nav.gps_klobuchar;
   std::map<gnss::SatelliteId, std::vector<Residual>> out;
@@ -59,7 +59,7 @@ std::map<gnss::SatelliteId, std::vector<Residual>> residuals(const SimulationRes
     const gnss::GnssTime t_R = ep.epoch.time - b;
     const TrajectoryState st = r.trajectory->evaluate(std::clamp(ep.t_s - b, 0.0, r.options.duration_s));
     const Eigen::Vector3d rx = o_ecef + R_ne.transpose() * st.p_w;
-    const gnss::Geodetic g = gnss::ecefToGeodetic(rx);
+    const geodesy::Geodetic g = geodesy::ecefToGeodetic(rx);
     for (const auto& so : ep.epoch.satellites) {
       const std::string code = so.sat.system == GnssSystem::kBeidou ? "2I" : "1C";
       const double P = so.find("C" + code)->value;
@@ -205,8 +205,8 @@ TEST(SimGnss, ConstellationIsPlausibleAroundHongKong) {
   GnssNoiseModel nm;
   nm.rate_hz = 1.0;
   const SimulationResult r = runGnss(1500.0, nm);
-  const Eigen::Vector3d o_ecef = gnss::geodeticToEcef(r.origin);
-  const Eigen::Matrix3d R_ne = gnss::ecefToEnuRotation(r.origin);
+  const Eigen::Vector3d o_ecef = geodesy::geodeticToEcef(r.origin);
+  const Eigen::Matrix3d R_ne = geodesy::rotationEcefToEnu(r.origin);
   double sum[4] = {0, 0, 0, 0};
   int mn[4] = {1000, 1000, 1000, 1000}, mx[4] = {0, 0, 0, 0};
   double pdop_min = 1e9, pdop_max = 0, pdop_sum = 0;
@@ -266,10 +266,10 @@ TEST(SimGnss, BeidouGeoStaysPutAndIgsoCrossesNear118East) {
     for (double dt = 0; dt <= 3600; dt += 600) {
       const auto st = gnss::computeSatelliteState(nav, {GnssSystem::kBeidou, prn}, t0 + dt);
       ASSERT_TRUE(st);
-      const gnss::Geodetic g = gnss::ecefToGeodetic(st->position_m);
-      EXPECT_NEAR(g.lon * 180 / std::numbers::pi, geo_lon[prn - 1], 0.05) << "C0" << prn;
-      EXPECT_NEAR(g.lat * 180 / std::numbers::pi, 0.0, 0.05) << "C0" << prn;
-      EXPECT_NEAR(g.h, 35786e3, 20e3);
+      const geodesy::Geodetic g = geodesy::ecefToGeodetic(st->position_m);
+      EXPECT_NEAR(g.longitude_rad * 180 / std::numbers::pi, geo_lon[prn - 1], 0.05) << "C0" << prn;
+      EXPECT_NEAR(g.latitude_rad * 180 / std::numbers::pi, 0.0, 0.05) << "C0" << prn;
+      EXPECT_NEAR(g.height_m, 35786e3, 20e3);
     }
   // IGSO C06: over a day its ground track crosses the equator near 118° E.
   double best = 1e9, lon_at = 0;
@@ -278,12 +278,12 @@ TEST(SimGnss, BeidouGeoStaysPutAndIgsoCrossesNear118East) {
   const auto& recs = nav.kepler().at({GnssSystem::kBeidou, 6});
   for (double dt = 0; dt <= 86400; dt += 60) {
     const auto st = gnss::computeSatelliteState(recs.front(), t0 + dt);
-    const gnss::Geodetic g = gnss::ecefToGeodetic(st.position_m);
-    if (prev_lat && *prev_lat < 0 && g.lat >= 0) {
-      best = std::min(best, std::abs(g.lon * 180 / std::numbers::pi - 118.0));
-      lon_at = g.lon * 180 / std::numbers::pi;
+    const geodesy::Geodetic g = geodesy::ecefToGeodetic(st.position_m);
+    if (prev_lat && *prev_lat < 0 && g.latitude_rad >= 0) {
+      best = std::min(best, std::abs(g.longitude_rad * 180 / std::numbers::pi - 118.0));
+      lon_at = g.longitude_rad * 180 / std::numbers::pi;
     }
-    prev_lat = g.lat;
+    prev_lat = g.latitude_rad;
   }
   EXPECT_LT(best, 3.0) << "ascending node at " << lon_at;
 }
@@ -355,8 +355,8 @@ std::vector<double> rtklibHorizontalErrors(const SimulationResult& r, const std:
   const std::string cmd = "rnx2rtkp -k " + conf.string() + " -o " + pos.string() + " " + (dir / "gnss/obs.rnx").string() +
                           " " + (dir / "gnss/nav.rnx").string() + " > /dev/null 2>&1";
   EXPECT_EQ(std::system(cmd.c_str()), 0);
-  const Eigen::Vector3d o_ecef = gnss::geodeticToEcef(r.origin);
-  const Eigen::Matrix3d R_ne = gnss::ecefToEnuRotation(r.origin);
+  const Eigen::Vector3d o_ecef = geodesy::geodeticToEcef(r.origin);
+  const Eigen::Matrix3d R_ne = geodesy::rotationEcefToEnu(r.origin);
   std::ifstream in(pos);
   std::string line;
   std::vector<double> errs;

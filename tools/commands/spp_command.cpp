@@ -6,11 +6,12 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <numbers>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
-#include <imgiv/gnss/geodesy.h>
+#include <imgiv/core/geodesy.h>
 #include <imgiv/gnss/rinex_navigation_reader.h>
 #include <imgiv/gnss/rinex_observation_reader.h>
 #include <imgiv/gnss/spp.h>
@@ -47,7 +48,7 @@ int run(const Opts& o) {
     if (!s || c == ' ') throw std::runtime_error(std::string("--systems: unknown constellation letter '") + c + "' (use G R E C J)");
     options.systems.insert(*s);
   }
-  options.elevation_mask_rad = o.elevation_mask_deg * kPi / 180.0;
+  options.elevation_mask_rad = o.elevation_mask_deg * std::numbers::pi / 180.0;
   options.cn0_mask_dbhz = o.cn0_mask;
   options.raim.p_fa = o.p_fa;
   options.raim.p_md = o.p_md;
@@ -85,15 +86,17 @@ int run(const Opts& o) {
     if (!sol.clock_bias_m.empty())
       dtr_m = sol.clock_bias_m.count(GnssSystem::kGps) ? sol.clock_bias_m.at(GnssSystem::kGps)
                                                        : sol.clock_bias_m.begin()->second;
-    const GnssTime t = sol.time - dtr_m / kSpeedOfLight;
-    const Geodetic g = ecefToGeodetic(sol.position_ecef);
+    const GnssTime t = sol.time - dtr_m / imgiv::geodesy::kSpeedOfLight;
+    const imgiv::geodesy::Geodetic g = imgiv::geodesy::ecefToGeodetic(sol.position_ecef);
+    const double lat_deg = g.latitude_rad * 180.0 / std::numbers::pi;
+    const double lon_deg = g.longitude_rad * 180.0 / std::numbers::pi;
     if (sol.valid) ++solved;
     if (pos && sol.valid) {
       const Eigen::Matrix3d& c = sol.covariance_enu;
       char line[256];
       std::snprintf(line, sizeof line,
                     "%4d %10.3f %14.9f %14.9f %10.4f %3d %3d %8.4f %8.4f %8.4f %8.4f %8.4f %8.4f %6.2f %6.1f\n",
-                    t.week(), t.tow(), g.lat * 180.0 / kPi, g.lon * 180.0 / kPi, g.h, 5, sol.num_used,
+                    t.week(), t.tow(), lat_deg, lon_deg, g.height_m, 5, sol.num_used,
                     std::sqrt(c(1, 1)), std::sqrt(c(0, 0)), std::sqrt(c(2, 2)), signedSqrt(c(1, 0)),
                     signedSqrt(c(0, 2)), signedSqrt(c(2, 1)), 0.0, 0.0);
       *pos << line;
@@ -104,8 +107,8 @@ int run(const Opts& o) {
       char line[512];
       std::snprintf(line, sizeof line,
                     "%d,%.3f,%d,\"%s\",%.9f,%.9f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%.3f,%d,%s,%.4f,%.4f,%d,%.3f,%.3f\n",
-                    t.week(), t.tow(), sol.valid ? 1 : 0, sol.status.c_str(), g.lat * 180.0 / kPi,
-                    g.lon * 180.0 / kPi, g.h, sol.position_ecef.x(), sol.position_ecef.y(), sol.position_ecef.z(),
+                    t.week(), t.tow(), sol.valid ? 1 : 0, sol.status.c_str(), lat_deg,
+                    lon_deg, g.height_m, sol.position_ecef.x(), sol.position_ecef.y(), sol.position_ecef.z(),
                     sol.velocity_valid ? sol.velocity_ecef.x() : NAN, sol.velocity_valid ? sol.velocity_ecef.y() : NAN,
                     sol.velocity_valid ? sol.velocity_ecef.z() : NAN, sol.gdop, sol.pdop, sol.hdop, sol.vdop,
                     sol.num_used, excluded.c_str(), sol.test_statistic, sol.threshold, sol.dof, sol.hpl, sol.vpl);

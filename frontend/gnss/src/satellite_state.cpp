@@ -1,8 +1,9 @@
 #include "imgiv/gnss/satellite_state.h"
 
 #include <cmath>
+#include <numbers>
 
-#include "imgiv/gnss/geodesy.h"
+#include "imgiv/core/geodesy.h"
 
 namespace imgiv::gnss {
 namespace {
@@ -62,7 +63,8 @@ KeplerPosition keplerPosition(const KeplerEphemeris& eph, const GnssTime& t) {
     const double yg = x * so + y * cos_i * co;
     const double zg = y * std::sin(i);
     const double sino = std::sin(omge * tk), coso = std::cos(omge * tk);
-    const double s5 = std::sin(-5.0 * kPi / 180.0), c5 = std::cos(-5.0 * kPi / 180.0);
+    const double minus5 = -5.0 * std::numbers::pi / 180.0;
+    const double s5 = std::sin(minus5), c5 = std::cos(minus5);
     out.p = {xg * coso + yg * sino * c5 + zg * sino * s5,
              -xg * sino + yg * coso * c5 + zg * coso * s5,
              -yg * s5 + zg * c5};
@@ -129,7 +131,7 @@ SatelliteState computeSatelliteState(const KeplerEphemeris& eph, const GnssTime&
   s.velocity_mps = (p1 - p0) / (2.0 * kStep);
   const double dt = t - eph.toc;
   const double rel = -2.0 * std::sqrt(kp.mu * kp.a) * eph.e * kp.ecc_anomaly_sin /
-                     (kSpeedOfLight * kSpeedOfLight);
+                     (geodesy::kSpeedOfLight * geodesy::kSpeedOfLight);
   s.clock_bias_s = satelliteClockBias(eph, t) + rel;
   s.clock_drift_sps = eph.af1 + 2.0 * eph.af2 * dt;
   s.ura_m = eph.ura_m;

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "imgiv/gnss/geodesy.h"
+#include "imgiv/core/geodesy.h"
 
 namespace imgiv::gnss {
 
@@ -70,7 +70,7 @@ double groupDelayMeters(const KeplerEphemeris& eph, const std::string& code) {
       const double f = carrierFrequency(eph.sat.system, band);
       if (f <= 0.0) return 0.0;
       const double g = 1575.42e6 / f;
-      return kSpeedOfLight * eph.tgd[0] * g * g;
+      return geodesy::kSpeedOfLight * eph.tgd[0] * g * g;
     }
     case GnssSystem::kGalileo: {
       // Galileo OS SIS ICD 5.1.5: single-frequency E1 users apply BGD of the clock's pair.
@@ -78,14 +78,14 @@ double groupDelayMeters(const KeplerEphemeris& eph, const std::string& code) {
       const double bgd = fnav ? eph.tgd[0] : eph.tgd[1];
       const double f = carrierFrequency(eph.sat.system, band);
       if (f <= 0.0) return 0.0;
-      if (band == '1') return kSpeedOfLight * bgd;
+      if (band == '1') return geodesy::kSpeedOfLight * bgd;
       const double g = 1575.42e6 / f;
-      return kSpeedOfLight * bgd * g * g;
+      return geodesy::kSpeedOfLight * bgd * g * g;
     }
     case GnssSystem::kBeidou:
       // BDS-SIS-ICD-B1I 5.2.4.10: clocks refer to B3I; B1I uses TGD1, B2I TGD2.
-      if (band == '2') return kSpeedOfLight * eph.tgd[0];
-      if (band == '7') return kSpeedOfLight * eph.tgd[1];
+      if (band == '2') return geodesy::kSpeedOfLight * eph.tgd[0];
+      if (band == '7') return geodesy::kSpeedOfLight * eph.tgd[1];
       return 0.0;
     default: return 0.0;
   }

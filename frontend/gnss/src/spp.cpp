@@ -3,11 +3,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include <Eigen/Dense>
 
-#include "imgiv/gnss/geodesy.h"
 #include "imgiv/gnss/ionosphere.h"
+#include "imgiv/gnss/line_of_sight.h"
 #include "imgiv/gnss/satellite_state.h"
 #include "imgiv/gnss/signal.h"
 #include "imgiv/gnss/troposphere.h"
@@ -29,7 +30,7 @@ double uraVariance(GnssSystem system, double ura_m) {
 }
 
 namespace {
-constexpr double kMinElevationForError = 5.0 * kPi / 180.0;
+constexpr double kMinElevationForError = 5.0 * std::numbers::pi / 180.0;
 constexpr double kMaxEphemerisVariance = 300.0 * 300.0;
 
 int clockGroup(GnssSystem s) {
@@ -80,7 +81,7 @@ bool SppSolver::estimate(std::vector<Measurement>& meas, const GnssTime& t, Eige
   const KlobucharCoefficients gps_iono = nav_.gps_klobuchar.value_or(KlobucharCoefficients{});
   for (int iter = 0; iter < options_.max_iterations; ++iter) {
     const Eigen::Vector3d p = x.head<3>();
-    const Geodetic g = ecefToGeodetic(p);
+    const geodesy::Geodetic g = geodesy::ecefToGeodetic(p);
     // Linearize.
     cols.clear();
     int n = 0;
@@ -114,7 +115,7 @@ bool SppSolver::estimate(std::vector<Measurement>& meas, const GnssTime& t, Eige
       const double var_rx = fact * fact * (options_.sigma_a_m * options_.sigma_a_m +
                                            options_.sigma_b_m * options_.sigma_b_m / std::sin(el_err));
       m.variance = var_rx + m.ura_var + 0.3 * 0.3 + vion + vtrp;
-      m.residual = m.pseudorange - (r - kSpeedOfLight * m.state.clock_bias_s + dion + dtrp);
+      m.residual = m.pseudorange - (r - geodesy::kSpeedOfLight * m.state.clock_bias_s + dion + dtrp);
       m.active = true;
       if (!cols.count(m.group)) cols[m.group] = 3 + static_cast<int>(cols.size());
       ++n;
@@ -172,14 +173,14 @@ void SppSolver::estimateVelocity(const std::vector<Measurement>& meas, SppSoluti
     Eigen::VectorXd v(used.size());
     for (std::size_t i = 0; i < used.size(); ++i) {
       const Measurement& m = *used[i];
-      const double lam = kSpeedOfLight / m.frequency_hz;
+      const double lam = geodesy::kSpeedOfLight / m.frequency_hz;
       const Eigen::Vector3d& rs = m.state.position_m;
       const Eigen::Vector3d& vs = m.state.velocity_mps;
       const Eigen::Vector3d vr = x.head<3>();
       const Eigen::Vector3d e = m.los;
-      const double rate = e.dot(vs - vr) + kOmegaEarth / kSpeedOfLight *
+      const double rate = e.dot(vs - vr) + geodesy::kEarthRotationRate / geodesy::kSpeedOfLight *
                                               (vs.y() * rr.x() + rs.y() * vr.x() - vs.x() * rr.y() - rs.x() * vr.y());
-      v(i) = -lam * *m.doppler_hz - (rate + x(3) - kSpeedOfLight * m.state.clock_drift_sps);
+      v(i) = -lam * *m.doppler_hz - (rate + x(3) - geodesy::kSpeedOfLight * m.state.clock_drift_sps);
       H.block<1, 3>(i, 0) = -e.transpose();
       H(i, 3) = 1.0;
     }
@@ -224,7 +225,7 @@ SppSolution SppSolver::solve(const ObservationEpoch& epoch) {
     m.frequency_hz = carrierFrequency(so.sat.system, m.code[1], channel);
     if (m.frequency_hz <= 0.0) continue;
     // Transmission time: t_rx - P/c, then the satellite clock (IS-GPS-200 20.3.3.3.3.1).
-    GnssTime t_tx = epoch.time - pr->value / kSpeedOfLight;
+    GnssTime t_tx = epoch.time - pr->value / geodesy::kSpeedOfLight;
     if (eph.kepler != nullptr) {
       t_tx -= satelliteClockBias(*eph.kepler, t_tx);
       m.state = computeSatelliteState(*eph.kepler, t_tx);
@@ -246,8 +247,8 @@ SppSolution SppSolver::solve(const ObservationEpoch& epoch) {
   bool ok = estimate(meas, epoch.time, x, cols, status);
 
   auto buildWhitened = [&](Eigen::MatrixXd& G, Eigen::VectorXd& vw, std::vector<Measurement*>& rows) {
-    const Geodetic g = ecefToGeodetic(x.head<3>());
-    const Eigen::Matrix3d R = ecefToEnuRotation(g);
+    const geodesy::Geodetic g = geodesy::ecefToGeodetic(x.head<3>());
+    const Eigen::Matrix3d R = geodesy::rotationEcefToEnu(g);
     rows.clear();
     for (auto& m : meas)
       if (m.active) rows.push_back(&m);
@@ -307,7 +308,7 @@ SppSolution SppSolver::solve(const ObservationEpoch& epoch) {
   if (ok && G.rows() > 0) {
     const Eigen::MatrixXd Q = (G.transpose() * G).inverse();
     sol.covariance_enu = Q.topLeftCorner<3, 3>();
-    const Eigen::Matrix3d R = ecefToEnuRotation(ecefToGeodetic(sol.position_ecef));
+    const Eigen::Matrix3d R = geodesy::rotationEcefToEnu(geodesy::ecefToGeodetic(sol.position_ecef));
     sol.covariance_ecef = R.transpose() * sol.covariance_enu * R;
     // DOPs from the unweighted geometry.
     Eigen::MatrixXd Gu = G;

@@ -8,7 +8,7 @@
 
 #include "imgiv/core/key.h"
 #include "imgiv/core/rot3.h"
-#include "imgiv/factors/geodetic.h"
+#include "imgiv/core/geodesy.h"
 
 namespace imgiv::factors {
 
@@ -18,7 +18,7 @@ class EcefAnchor {
   explicit EcefAnchor(const Eigen::Vector3d& p_anc_e);
   const Eigen::Vector3d& position() const { return p_anc_; }
   const Eigen::Matrix3d& rotationEnuToEcef() const { return R_ne_; }
-  const Geodetic& geodetic() const { return geo_; }
+  const geodesy::Geodetic& geodetic() const { return geo_; }
   /// R_n^e Rz(ψ) x_w: a w-frame vector in ECEF axes. H_x = R_n^e Rz(ψ), H_ψ = H_x (e_z × x_w).
   Eigen::Vector3d rotateToEcef(const Eigen::Vector3d& x_w, double yaw_rad,
                                Eigen::Matrix3d* H_x = nullptr, Eigen::Vector3d* H_yaw = nullptr) const;
@@ -30,7 +30,7 @@ class EcefAnchor {
  private:
   Eigen::Vector3d p_anc_;
   Eigen::Matrix3d R_ne_;
-  Geodetic geo_;
+  geodesy::Geodetic geo_;
 };
 
 /// The variables a GNSS factor reads. Without interpolation only the *_i keys are used; with

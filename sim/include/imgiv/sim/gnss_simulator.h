@@ -24,7 +24,7 @@
 
 #include <Eigen/Core>
 
-#include "imgiv/gnss/geodesy.h"
+#include "imgiv/core/geodesy.h"
 #include "imgiv/gnss/gnss_time.h"
 #include "imgiv/gnss/navigation_data.h"
 #include "imgiv/gnss/observation.h"
@@ -99,7 +99,7 @@ struct GnssSimulationInput {
   const Scene* scene = nullptr;             // for blocked lines of sight (may be null)
   const gnss::NavigationData* nav = nullptr;
   gnss::GnssTime start;                     // GPS time of t = 0
-  gnss::Geodetic origin;                    // of the w (ENU) frame
+  geodesy::Geodetic origin;                    // of the w (ENU) frame
   Eigen::Vector3d lever_arm_b = Eigen::Vector3d::Zero();  // antenna in the body frame
   GnssNoiseModel noise;
   std::uint64_t seed = 1;

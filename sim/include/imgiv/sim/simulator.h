@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "imgiv/gnss/geodesy.h"
+#include "imgiv/core/geodesy.h"
 #include "imgiv/gnss/gnss_time.h"
 #include "imgiv/gnss/navigation_data.h"
 #include "imgiv/sim/fault_schedule.h"
@@ -53,7 +53,7 @@ struct SimulationResult {
   Rig rig;
   std::unique_ptr<SportsFieldTrajectory> trajectory;
   Scene scene;
-  gnss::Geodetic origin;
+  geodesy::Geodetic origin;
   std::int64_t t0_ns = 0;
   double gravity_mps2 = 0;
   ImuSimulation imu;
