@@ -9,8 +9,6 @@ imgiv_add_module(NAME estimator
     src/dataset_runner.cpp
     src/estimator_integrity.cpp
     src/estimator_input.cpp
-    src/excluded_factor.cpp
-    src/correlated_error_factors.cpp
     src/gnss_error_states.cpp
     src/integrity_evaluation.cpp
   DEPENDS imgiv::core imgiv::factors imgiv::gnss imgiv::vision imgiv::integrity

@@ -8,4 +8,6 @@ imgiv_add_module(NAME factors
     src/pseudorange_factor.cpp
     src/doppler_factor.cpp
     src/clock_factors.cpp
+    src/correlated_error_factors.cpp
+    src/excluded_factor.cpp
   DEPENDS imgiv::core)

@@ -16,11 +16,11 @@
 #include "imgiv/core/nonlinear_optimizer.h"
 #include "imgiv/core/schur_marginalization.h"
 #include "imgiv/core/so3_jacobians.h"
-#include "imgiv/estimator/correlated_error_factors.h"
-#include "imgiv/estimator/excluded_factor.h"
 #include "imgiv/estimator/snapshot_solution.h"
 #include "imgiv/factors/clock_factors.h"
+#include "imgiv/factors/correlated_error_factors.h"
 #include "imgiv/factors/doppler_factor.h"
+#include "imgiv/factors/excluded_factor.h"
 #include "imgiv/factors/imu_factor.h"
 #include "imgiv/factors/inverse_depth_factor.h"
 #include "imgiv/factors/prior_factor.h"
@@ -372,7 +372,7 @@ void Estimator::addGnssFactors(std::uint64_t k, double t, const std::vector<fact
       links.clear();
       auto terms = gnss_errors_->termsFor(m, k, t, values_, links);
       for (auto& f : links) keep(std::move(f));
-      keep(std::make_shared<CorrelatedPseudorangeFactor>(std::move(pr), std::move(terms)));
+      keep(std::make_shared<factors::CorrelatedPseudorangeFactor>(std::move(pr), std::move(terms)));
     } else {
       keep(std::move(pr));
     }
@@ -641,12 +641,12 @@ FactorCounts Estimator::countFactors() const {
     const Factor* p = f.get();
     const std::type_info& t = typeid(*p);
     if (t == typeid(factors::ImuFactor)) ++c.imu;
-    else if (t == typeid(factors::PseudorangeFactor) || t == typeid(CorrelatedPseudorangeFactor)) ++c.pseudorange;
-    else if (t == typeid(GaussMarkovFactor) || t == typeid(StationaryPriorFactor)) ++c.gnss_error;
+    else if (t == typeid(factors::PseudorangeFactor) || t == typeid(factors::CorrelatedPseudorangeFactor)) ++c.pseudorange;
+    else if (t == typeid(factors::GaussMarkovFactor) || t == typeid(factors::StationaryPriorFactor)) ++c.gnss_error;
     else if (t == typeid(factors::DopplerFactor)) ++c.doppler;
     else if (t == typeid(factors::ClockBiasFactor) || t == typeid(factors::ClockDriftFactor)) ++c.clock;
     else if (t == typeid(LinearPriorFactor)) ++c.marginal;
-    else if (t == typeid(ExcludedFactor)) ++c.excluded;
+    else if (t == typeid(factors::ExcludedFactor)) ++c.excluded;
     else if (p->block() == SensorBlock::kVision) ++c.vision;
     else ++c.prior;
   }

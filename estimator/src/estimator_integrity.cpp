@@ -10,9 +10,9 @@
 #include <boost/math/distributions/normal.hpp>
 
 #include "imgiv/core/nonlinear_optimizer.h"
-#include "imgiv/estimator/correlated_error_factors.h"
+#include "imgiv/factors/correlated_error_factors.h"
 #include "imgiv/estimator/estimator.h"
-#include "imgiv/estimator/excluded_factor.h"
+#include "imgiv/factors/excluded_factor.h"
 #include "imgiv/factors/imu_factor.h"
 #include "imgiv/factors/doppler_factor.h"
 #include "imgiv/factors/pseudorange_factor.h"
@@ -162,7 +162,7 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r, NonlinearOpti
         if (it->second == k) {
           wr.newest_pr_rows.push_back(r0);
           double scale = 1.0;
-          if (auto* c = dynamic_cast<const CorrelatedPseudorangeFactor*>(f)) {
+          if (auto* c = dynamic_cast<const factors::CorrelatedPseudorangeFactor*>(f)) {
             const double sw = sys.rowInfo()[static_cast<std::size_t>(r0)].sigma;
             scale = sw / std::hypot(sw, c->correlatedSigma());
           }
@@ -354,7 +354,7 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r, NonlinearOpti
       factor_keyframe_.erase(f.get());
       graph_.remove(h);
       const int kept_from = io.imu_exclusion_keeps_bias_rows && dynamic_cast<const factors::ImuFactor*>(f.get()) ? 9 : -1;
-      graph_.add(std::make_shared<ExcludedFactor>(std::move(f), io.exclusion_sigma_scale, kept_from));
+      graph_.add(std::make_shared<factors::ExcludedFactor>(std::move(f), io.exclusion_sigma_scale, kept_from));
     }
     rep.excluded.push_back(what);
     // Re-solve with the exclusion.

@@ -38,22 +38,22 @@ Key GnssErrorStates::stateFor(Kind kind, std::int64_t id, std::uint64_t epoch, d
   const Key key = keyOf(kind, id, epoch);
   if (chain.states.empty()) {
     values.insert(key, Vector1::Zero().eval());
-    new_factors.push_back(std::make_shared<StationaryPriorFactor>(key, 1.0, id));
+    new_factors.push_back(std::make_shared<factors::StationaryPriorFactor>(key, 1.0, id));
   } else {
     const State& prev = chain.states.back();
     const double phi = std::exp(-(t - prev.t) / tau);
     values.insert(key, Vector1(phi * values.at<Vector1>(prev.key)));
-    new_factors.push_back(std::make_shared<GaussMarkovFactor>(prev.key, key, phi, std::sqrt(1.0 - phi * phi), id));
+    new_factors.push_back(std::make_shared<factors::GaussMarkovFactor>(prev.key, key, phi, std::sqrt(1.0 - phi * phi), id));
   }
   chain.states.push_back({key, t, k, epoch});
   return key;
 }
 
-std::vector<CorrelatedPseudorangeFactor::ErrorTerm> GnssErrorStates::termsFor(
+std::vector<factors::CorrelatedPseudorangeFactor::ErrorTerm> GnssErrorStates::termsFor(
     const factors::SatelliteMeasurement& m, std::uint64_t k, double t, Values& values,
     std::vector<Factor::shared_ptr>& new_factors) {
   const std::uint64_t block = k / static_cast<std::uint64_t>(std::max(1, opt_.block_keyframes));
-  std::vector<CorrelatedPseudorangeFactor::ErrorTerm> terms;
+  std::vector<factors::CorrelatedPseudorangeFactor::ErrorTerm> terms;
   terms.push_back({stateFor(Kind::kMultipath, m.sat_id, k, m.multipath_tau_s, k, t, values, new_factors),
                    m.sigma_multipath_m});
   terms.push_back({stateFor(Kind::kIonosphere, m.sat_id, block, m.ionosphere_tau_s, k, t, values, new_factors),

@@ -3,7 +3,7 @@
 // integrity step's GNSS rows and fault candidates, and the measurements kept out of the
 // marginalization prior while their block's test fails.
 #include "imgiv/core/factor.h"
-#include "imgiv/estimator/correlated_error_factors.h"
+#include "imgiv/factors/correlated_error_factors.h"
 #include "imgiv/factors/doppler_factor.h"
 #include "imgiv/factors/imu_factor.h"
 #include "imgiv/factors/inverse_depth_factor.h"
@@ -14,7 +14,7 @@ namespace imgiv::estimator {
 /// The pseudorange of a plain or correlated-error pseudorange factor; nullptr for any other.
 inline const factors::PseudorangeFactor* asPseudorange(const Factor* f) {
   if (auto* p = dynamic_cast<const factors::PseudorangeFactor*>(f)) return p;
-  if (auto* c = dynamic_cast<const CorrelatedPseudorangeFactor*>(f)) return &c->pseudorange();
+  if (auto* c = dynamic_cast<const factors::CorrelatedPseudorangeFactor*>(f)) return &c->pseudorange();
   return nullptr;
 }
 

@@ -6,8 +6,6 @@ imgiv_add_test(NAME test_estimator_integrity SOURCES test_estimator_integrity.cp
                DEPENDS imgiv::estimator imgiv::sim LABELS estimator)
 imgiv_add_test(NAME test_estimator_images SOURCES test_estimator_images.cpp
                DEPENDS imgiv::estimator imgiv::sim LABELS estimator vision)
-imgiv_add_test(NAME test_correlated_error_factors SOURCES test_correlated_error_factors.cpp
-               DEPENDS imgiv::estimator LABELS estimator)
 imgiv_add_test(NAME test_estimator_landmark_behind SOURCES test_estimator_landmark_behind.cpp
                DEPENDS imgiv::estimator imgiv::sim LABELS estimator vision)
 imgiv_add_test(NAME test_gnss_error_states SOURCES test_gnss_error_states.cpp

@@ -1,5 +1,5 @@
 // The estimator's integrity step end to end on 60 s sports fields with camera (seed 1), fault
-// free and with a GNSS step, and the exclusion wrapper against its definition.
+// free and with a GNSS step.
 //  * false alarms: the expected count is Σ over evaluated epochs of 1 − (1 − P_FA)^(tested
 //    blocks) ≈ 3·1e-5 per epoch, ~0.003 over the run, so any false alarm is a failure
 //    (probability < 1 % if the tests are calibrated);
@@ -16,8 +16,6 @@
 #include <gtest/gtest.h>
 
 #include "imgiv/estimator/dataset_runner.h"
-#include "imgiv/estimator/excluded_factor.h"
-#include "imgiv/factors/prior_factor.h"
 #include "imgiv/sim/simulator.h"
 #include "sim_dataset.h"
 
@@ -85,24 +83,6 @@ TEST(EstimatorIntegrity, GnssStepIsDetectedAndTheSatelliteExcluded) {
   EXPECT_EQ(s.integrity.misleading, 0);
   EXPECT_EQ(s.integrity.false_alarms, 0);
   fs::remove_all(dir);
-}
-
-TEST(ExcludedFactor, SameResidualWithScaledInformationOutsideEveryBlock) {
-  using namespace imgiv::symbol_shorthand;
-  Values v;
-  v.insert(P(0), Eigen::Vector3d(1.0, -2.0, 0.5));
-  auto prior = std::make_shared<factors::PriorFactor<Eigen::Vector3d>>(
-      P(0), Eigen::Vector3d(0.2, 0.1, -0.3), NoiseModel::Diagonal(Eigen::Vector3d(0.5, 1.0, 2.0)), 7);
-  const ExcludedFactor ex(prior, 100.0);
-  EXPECT_EQ(ex.block(), SensorBlock::kOther);
-  EXPECT_EQ(ex.originalBlock(), prior->block());
-  EXPECT_EQ(ex.blockId(), 7);
-  LinearizedFactor a, b;
-  ASSERT_TRUE(prior->linearize(v, a));
-  ASSERT_TRUE(ex.linearize(v, b));
-  // Whitened Jacobian and error are 1/scale of the original's: information / scale².
-  EXPECT_LT((b.A[0] * 100.0 - a.A[0]).norm(), 1e-12);
-  EXPECT_LT((b.b * 100.0 - a.b).norm(), 1e-12);
 }
 
 }  // namespace

@@ -51,7 +51,7 @@ factors::SatelliteMeasurement measurement(int sat, int k) {
 // z = g c + Σ s_i x_i + ε: a pseudorange's constant and error-state parts.
 class ErrorSumFactor : public Factor {
  public:
-  ErrorSumFactor(double g, std::vector<CorrelatedPseudorangeFactor::ErrorTerm> terms, std::vector<Key> keys)
+  ErrorSumFactor(double g, std::vector<factors::CorrelatedPseudorangeFactor::ErrorTerm> terms, std::vector<Key> keys)
       : Factor(std::move(keys), NoiseModel::Isotropic(1, kSigmaWhite), SensorBlock::kGnss, 0), g_(g),
         terms_(std::move(terms)) {}
   bool evaluateError(const Values& values, Eigen::Ref<Eigen::VectorXd> e, std::vector<Eigen::MatrixXd>* H) const override {
@@ -66,7 +66,7 @@ class ErrorSumFactor : public Factor {
 
  private:
   double g_;
-  std::vector<CorrelatedPseudorangeFactor::ErrorTerm> terms_;
+  std::vector<factors::CorrelatedPseudorangeFactor::ErrorTerm> terms_;
 };
 
 class PriorC : public Factor {

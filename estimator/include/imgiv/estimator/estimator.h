@@ -137,7 +137,7 @@ struct EstimatorOptions {
   CameraOptions camera;
   IntegrityOptions integrity;
   /// The correlated pseudorange errors (multipath, ionosphere and zenith troposphere residuals)
-  /// as Gauss-Markov states (correlated_error_factors.h), from SatelliteMeasurement's σ and τ
+  /// as Gauss-Markov states (factors/correlated_error_factors.h), from SatelliteMeasurement's σ and τ
   /// of each; the pseudorange σ is then the white part alone. false: the caller's σ carries
   /// them (GnssNoiseOptions' inflation).
   bool gnss_error_states = true;

@@ -23,7 +23,7 @@
 
 #include "imgiv/core/factor.h"
 #include "imgiv/core/values.h"
-#include "imgiv/estimator/correlated_error_factors.h"
+#include "imgiv/factors/correlated_error_factors.h"
 #include "imgiv/factors/satellite_measurement.h"
 
 namespace imgiv::estimator {
@@ -42,7 +42,7 @@ class GnssErrorStates {
   /// The error terms of m's pseudorange at keyframe k (time t). States that do not exist yet
   /// are inserted into values with their prediction φ x_i, and their linking factor (or the
   /// first state's stationary prior) appended to new_factors.
-  std::vector<CorrelatedPseudorangeFactor::ErrorTerm> termsFor(const factors::SatelliteMeasurement& m,
+  std::vector<factors::CorrelatedPseudorangeFactor::ErrorTerm> termsFor(const factors::SatelliteMeasurement& m,
                                                                std::uint64_t k, double t, Values& values,
                                                                std::vector<Factor::shared_ptr>& new_factors);
 

@@ -1,5 +1,5 @@
 #pragma once
-// The correlated pseudorange errors as states (EstimatorOptions::gnss_error_states):
+// The correlated pseudorange errors as states:
 //   z = h(x) + Σ_i s_i(t) x_i + ε,   ε white (σ_w),
 // each x_i a unit first-order Gauss-Markov state and s_i(t) its σ at this epoch [m]: the
 // satellite's multipath at the keyframe (σ_mp / sin el), its ionosphere residual over a block
@@ -12,7 +12,7 @@
 #include "imgiv/core/factor.h"
 #include "imgiv/factors/pseudorange_factor.h"
 
-namespace imgiv::estimator {
+namespace imgiv::factors {
 
 /// The pseudorange factor plus its error states: e = e_pr(x) + Σ_i s_i x_i. Rows: the wrapped
 /// factor's (SensorBlock::kGnss, satellite id), noise its σ (the white part).
@@ -25,19 +25,19 @@ class CorrelatedPseudorangeFactor : public Factor {
     Key key;
     double scale_m;
   };
-  CorrelatedPseudorangeFactor(std::shared_ptr<const factors::PseudorangeFactor> pseudorange,
+  CorrelatedPseudorangeFactor(std::shared_ptr<const PseudorangeFactor> pseudorange,
                               std::vector<ErrorTerm> terms);
 
   bool evaluateError(const Values& values, Eigen::Ref<Eigen::VectorXd> error,
                      std::vector<Eigen::MatrixXd>* H) const override;
 
-  const factors::PseudorangeFactor& pseudorange() const { return *pr_; }
+  const PseudorangeFactor& pseudorange() const { return *pr_; }
   const std::vector<ErrorTerm>& errorTerms() const { return terms_; }
   /// The σ [m] of the correlated part of this pseudorange, sqrt(Σ s_i²).
   double correlatedSigma() const;
 
  private:
-  std::shared_ptr<const factors::PseudorangeFactor> pr_;
+  std::shared_ptr<const PseudorangeFactor> pr_;
   std::size_t n_pr_keys_;
   std::vector<ErrorTerm> terms_;
 };
@@ -61,4 +61,4 @@ class StationaryPriorFactor : public Factor {
                      std::vector<Eigen::MatrixXd>* H) const override;
 };
 
-}  // namespace imgiv::estimator
+}  // namespace imgiv::factors

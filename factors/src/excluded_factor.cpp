@@ -1,6 +1,6 @@
-#include "imgiv/estimator/excluded_factor.h"
+#include "imgiv/factors/excluded_factor.h"
 
-namespace imgiv::estimator {
+namespace imgiv::factors {
 
 namespace {
 NoiseModel::shared_ptr scaledNoise(const Factor& f, double scale, int kept_from) {
@@ -14,4 +14,4 @@ ExcludedFactor::ExcludedFactor(Factor::shared_ptr excluded, double scale, int ke
     : Factor(excluded->keys(), scaledNoise(*excluded, scale, kept_from), SensorBlock::kOther, excluded->blockId()),
       excluded_(std::move(excluded)) {}
 
-}  // namespace imgiv::estimator
+}  // namespace imgiv::factors

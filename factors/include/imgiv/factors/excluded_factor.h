@@ -11,7 +11,7 @@
 
 #include "imgiv/core/factor.h"
 
-namespace imgiv::estimator {
+namespace imgiv::factors {
 
 class ExcludedFactor : public Factor {
  public:
@@ -33,4 +33,4 @@ class ExcludedFactor : public Factor {
   Factor::shared_ptr excluded_;
 };
 
-}  // namespace imgiv::estimator
+}  // namespace imgiv::factors

@@ -1,10 +1,10 @@
-#include "imgiv/estimator/correlated_error_factors.h"
+#include "imgiv/factors/correlated_error_factors.h"
 
 #include <cmath>
 
 #include "imgiv/factors/satellite_measurement.h"
 
-namespace imgiv::estimator {
+namespace imgiv::factors {
 
 namespace {
 using Vector1 = Eigen::Matrix<double, 1, 1>;
@@ -15,7 +15,7 @@ std::vector<Key> withKeys(std::vector<Key> keys, const std::vector<CorrelatedPse
 }
 }  // namespace
 
-CorrelatedPseudorangeFactor::CorrelatedPseudorangeFactor(std::shared_ptr<const factors::PseudorangeFactor> pseudorange,
+CorrelatedPseudorangeFactor::CorrelatedPseudorangeFactor(std::shared_ptr<const PseudorangeFactor> pseudorange,
                                                          std::vector<ErrorTerm> terms)
     : Factor(withKeys(pseudorange->keys(), terms),
              NoiseModel::Isotropic(1, pseudorange->noiseModel().sigmas()(0)), SensorBlock::kGnss,
@@ -72,4 +72,4 @@ bool StationaryPriorFactor::evaluateError(const Values& values, Eigen::Ref<Eigen
   return true;
 }
 
-}  // namespace imgiv::estimator
+}  // namespace imgiv::factors

@@ -1,4 +1,4 @@
-// The correlated-error factors of the estimator: values against the closed forms of
+// The correlated-error factors: values against the closed forms of
 // correlated_error_factors.h and analytic Jacobians against central differences.
 #include <cmath>
 
@@ -6,10 +6,10 @@
 
 #include "factor_testing.h"
 #include "imgiv/core/key.h"
-#include "imgiv/estimator/correlated_error_factors.h"
+#include "imgiv/factors/correlated_error_factors.h"
 
-using namespace imgiv;
-using namespace imgiv::estimator;
+namespace imgiv::factors {
+
 using namespace imgiv::symbol_shorthand;
 
 namespace {
@@ -93,3 +93,5 @@ TEST(StationaryPriorFactor, ResidualAndJacobian) {
   EXPECT_DOUBLE_EQ(e(0), -1.3);
   EXPECT_TRUE(imgiv::testing::factorJacobiansCorrect(f, w.values));
 }
+
+}  // namespace imgiv::factors
