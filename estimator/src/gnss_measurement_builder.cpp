@@ -5,10 +5,8 @@
 
 #include "imgiv/core/geodesy.h"
 #include "imgiv/gnss/line_of_sight.h"
-#include "imgiv/gnss/ionosphere.h"
-#include "imgiv/gnss/satellite_state.h"
+#include "imgiv/gnss/pseudorange_corrections.h"
 #include "imgiv/gnss/signal.h"
-#include "imgiv/gnss/troposphere.h"
 
 namespace imgiv::estimator {
 
@@ -38,27 +36,11 @@ std::vector<factors::SatelliteMeasurement> GnssMeasurementBuilder::build(const g
     const std::string& code = cit->second;
     const gnss::ObservationValue* pr = so.find(code);
     if (pr == nullptr || pr->value <= 0.0) continue;
-    const gnss::SelectedEphemeris eph = nav_.select(so.sat, epoch.time);
-    if (!eph) continue;
-    int channel = 0;
-    if (eph.glonass != nullptr) {
-      channel = eph.glonass->frequency_channel;
-      auto hs = header_.glonass_slots.find(so.sat.prn);
-      if (hs != header_.glonass_slots.end()) channel = hs->second;
-    }
-    const double freq = gnss::carrierFrequency(so.sat.system, code[1], channel);
-    if (freq <= 0.0) continue;
-    gnss::GnssTime t_tx = epoch.time - pr->value / geodesy::kSpeedOfLight;
-    gnss::SatelliteState st;
-    double tgd = 0.0;
-    if (eph.kepler != nullptr) {
-      t_tx -= gnss::satelliteClockBias(*eph.kepler, t_tx);
-      st = gnss::computeSatelliteState(*eph.kepler, t_tx);
-      tgd = gnss::groupDelayMeters(*eph.kepler, code);
-    } else {
-      t_tx -= gnss::satelliteClockBias(*eph.glonass, t_tx);
-      st = gnss::computeSatelliteState(*eph.glonass, t_tx);
-    }
+    const std::optional<gnss::SatelliteAtTransmission> sat =
+        gnss::satelliteAtTransmission(nav_, header_, so.sat, code, epoch.time, pr->value);
+    if (!sat) continue;
+    const gnss::SatelliteState& st = sat->state;
+    const double freq = sat->frequency_hz;
     if (st.health != 0) continue;
     const gnss::ElevationAzimuth azel = gnss::elevationAzimuth(rx, st.position_m);
     if (azel.elevation < mask) continue;
@@ -72,10 +54,10 @@ std::vector<factors::SatelliteMeasurement> GnssMeasurementBuilder::build(const g
     m.sat_clock_bias_m = geodesy::kSpeedOfLight * st.clock_bias_s;
     m.sat_clock_drift_mps = geodesy::kSpeedOfLight * st.clock_drift_sps;
     // groupDelayMeters is what SPP subtracts from the pseudorange; the factor adds tgd_m to the prediction.
-    m.tgd_m = tgd;
-    const double s = gnss::kFrequencyL1 / freq;
-    m.iono_m = gnss::klobucharDelay(klob, epoch.time, g, azel) * s * s;
-    m.tropo_m = gnss::saastamoinenDelay(g, azel.elevation);
+    m.tgd_m = sat->group_delay_m;
+    const gnss::AtmosphericDelays atm = gnss::atmosphericDelays(&klob, true, epoch.time, g, azel, freq);
+    m.iono_m = atm.ionosphere_m;
+    m.tropo_m = atm.troposphere_m;
     m.pseudorange_m = pr->value;
     const double f = so.sat.system == GnssSystem::kGlonass ? opt_.glonass_factor : 1.0;
     const double var_w = opt_.code_sigma_a_m * opt_.code_sigma_a_m +

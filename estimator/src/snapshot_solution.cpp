@@ -6,6 +6,8 @@
 #include <Eigen/Dense>
 
 #include "imgiv/core/geodesy.h"
+#include "imgiv/gnss/line_of_sight.h"
+#include "imgiv/gnss/position_clock_step.h"
 
 namespace imgiv::estimator {
 namespace {
@@ -24,24 +26,21 @@ SnapshotSolution solveSnapshot(const std::vector<factors::SatelliteMeasurement>&
   if (n < nx + 1) return sol;  // one redundant measurement at least
   Eigen::VectorXd x = Eigen::VectorXd::Zero(nx);
   x.head<3>() = initial;
-  Eigen::MatrixXd H(n, nx);
-  Eigen::VectorXd r(n);
+  Eigen::MatrixXd H;
+  std::vector<gnss::LinearizedPseudorange> rows(n);
   bool converged = false;
   for (int iter = 0; iter < 12 && !converged; ++iter) {
-    H.setZero();
     const Eigen::Vector3d p = x.head<3>();
     for (int i = 0; i < n; ++i) {
       const auto& m = meas[i];
-      const Eigen::Vector3d d = m.sat_pos_ecef_m - p;
-      const double range = d.norm();
-      const double sagnac = kOmegaOverC * (m.sat_pos_ecef_m.x() * p.y() - m.sat_pos_ecef_m.y() * p.x());
-      const double pred = range + sagnac + x(cols.at(m.system)) - m.sat_clock_bias_m + m.tgd_m + m.iono_m + m.tropo_m;
+      Eigen::Vector3d los;
+      const double range = gnss::geometricRange(m.sat_pos_ecef_m, p, &los);  // Sagnac included
+      const int col = cols.at(m.system);
+      const double pred = range + x(col) - m.sat_clock_bias_m + m.tgd_m + m.iono_m + m.tropo_m;
       const double w = 1.0 / m.sigma_pseudorange_m;
-      r(i) = (m.pseudorange_m - pred) * w;
-      H.block<1, 3>(i, 0) = -(d / range).transpose() * w;
-      H(i, cols.at(m.system)) = w;
+      rows[i] = {los, col, w, (m.pseudorange_m - pred) * w};
     }
-    const Eigen::VectorXd dx = H.colPivHouseholderQr().solve(r);
+    const Eigen::VectorXd dx = gnss::positionClockStep(rows, nx, &H);
     x += dx;
     converged = dx.norm() < 1e-4;
   }
@@ -53,7 +52,12 @@ SnapshotSolution solveSnapshot(const std::vector<factors::SatelliteMeasurement>&
   sol.covariance_ecef = cov.topLeftCorner<3, 3>();
   for (const auto& [sys, col] : cols) sol.clocks_m(sys) = x(col);
 
-  // Velocity and drift from the range rates.
+  // Velocity and drift from the range rates, with the Doppler factor's model
+  // (factors/doppler_factor.h: weighted, the Sagnac rate as the derivative of the range's
+  // Sagnac term, and its partial in the Jacobian), so that the velocity that seeds the window
+  // agrees with the factors that constrain it. SPP's velocity (gnss/spp.h) is RTKLIB resdop's,
+  // unweighted and with resdop's sign of the Sagnac rate, for the comparison with rnx2rtkp;
+  // the two are kept apart for that reason.
   std::vector<const factors::SatelliteMeasurement*> dop;
   for (const auto& m : meas)
     if (m.has_doppler) dop.push_back(&m);

@@ -14,6 +14,8 @@ imgiv_add_module(NAME gnss
     src/rinex_observation_reader.cpp
     src/rinex_navigation_reader.cpp
     src/signal.cpp
+    src/pseudorange_corrections.cpp
+    src/position_clock_step.cpp
     src/raim.cpp
     src/spp.cpp
   DEPENDS Eigen3::Eigen imgiv::core

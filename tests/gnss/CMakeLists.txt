@@ -7,3 +7,4 @@ imgiv_add_test(NAME test_gnss_satellite_state SOURCES test_satellite_state_rtkli
 imgiv_add_test(NAME test_gnss_time SOURCES test_gnss_time.cpp DEPENDS imgiv::gnss LABELS gnss)
 imgiv_add_test(NAME test_gnss_rinex_io SOURCES test_rinex_io.cpp DEPENDS imgiv::gnss LABELS gnss)
 imgiv_add_test(NAME test_gnss_raim SOURCES test_raim.cpp DEPENDS imgiv::gnss LABELS gnss)
+imgiv_add_test(NAME test_gnss_position_clock_step SOURCES test_position_clock_step.cpp DEPENDS imgiv::gnss LABELS gnss)

@@ -9,7 +9,8 @@
 
 #include "imgiv/gnss/ionosphere.h"
 #include "imgiv/gnss/line_of_sight.h"
-#include "imgiv/gnss/satellite_state.h"
+#include "imgiv/gnss/position_clock_step.h"
+#include "imgiv/gnss/pseudorange_corrections.h"
 #include "imgiv/gnss/signal.h"
 #include "imgiv/gnss/troposphere.h"
 
@@ -93,23 +94,16 @@ bool SppSolver::estimate(std::vector<Measurement>& meas, const GnssTime& t, Eige
       m.elevation = azel.elevation;
       m.azimuth = azel.azimuth;
       if (azel.elevation < options_.elevation_mask_rad) continue;
-      double dion = 0.0, vion = 0.0, dtrp = 0.0, vtrp = 0.0;
-      if (options_.ionosphere) {
-        const KlobucharCoefficients& k =
-            (options_.beidou_klobuchar && m.sat.system == GnssSystem::kBeidou && nav_.beidou_klobuchar)
-                ? *nav_.beidou_klobuchar : gps_iono;
-        const double s = kFrequencyL1 / m.frequency_hz;
-        dion = klobucharDelay(k, t, g, azel) * s * s;
-        vion = klobucharVariance(dion / (s * s)) * s * s;  // as RTKLIB: variance scaled by (f1/f)^2
-      } else {
-        vion = 25.0;
-      }
-      if (options_.troposphere) {
-        dtrp = saastamoinenDelay(g, azel.elevation);
-        vtrp = saastamoinenVariance(azel.elevation);
-      } else {
-        vtrp = 9.0;
-      }
+      const KlobucharCoefficients* klobuchar = nullptr;
+      if (options_.ionosphere)
+        klobuchar = (options_.beidou_klobuchar && m.sat.system == GnssSystem::kBeidou && nav_.beidou_klobuchar)
+                        ? &*nav_.beidou_klobuchar : &gps_iono;
+      const AtmosphericDelays atm = atmosphericDelays(klobuchar, options_.troposphere, t, g, azel, m.frequency_hz);
+      const double dion = atm.ionosphere_m, dtrp = atm.troposphere_m;
+      const double s = kFrequencyL1 / m.frequency_hz;
+      // As RTKLIB: the Klobuchar variance scaled by (f1/f)^2; fixed variances without a model.
+      const double vion = options_.ionosphere ? klobucharVariance(dion / (s * s)) * s * s : 25.0;
+      const double vtrp = options_.troposphere ? saastamoinenVariance(azel.elevation) : 9.0;
       const double fact = m.sat.system == GnssSystem::kGlonass ? options_.glonass_factor : 1.0;
       const double el_err = std::max(azel.elevation, kMinElevationForError);
       const double var_rx = fact * fact * (options_.sigma_a_m * options_.sigma_a_m +
@@ -125,33 +119,21 @@ bool SppSolver::estimate(std::vector<Measurement>& meas, const GnssTime& t, Eige
       status = "lack of satellites (" + std::to_string(n) + " for " + std::to_string(nx) + " unknowns)";
       return false;
     }
-    // Map the clock state onto the new column layout.
-    Eigen::VectorXd clocks = Eigen::VectorXd::Zero(nx);
-    clocks.head<3>() = p;
-    Eigen::MatrixXd H(n, nx);
-    Eigen::VectorXd v(n);
-    H.setZero();
-    int row = 0;
+    // The clocks by group are kept in x beyond the position as x(3 + group); xc holds them
+    // in this linearization's column layout.
+    Eigen::VectorXd xc = Eigen::VectorXd::Zero(nx);
+    for (const auto& [grp, col] : cols) xc(col) = x.size() > 3 + grp ? x(3 + grp) : 0.0;
+    // Residuals against the clock estimate.
+    std::vector<LinearizedPseudorange> rows;
+    rows.reserve(n);
     for (auto& m : meas) {
       if (!m.active) continue;
       const double w = 1.0 / std::sqrt(m.variance);
-      H.block<1, 3>(row, 0) = -m.los.transpose() * w;
-      H(row, cols[m.group]) = w;
-      v(row) = m.residual * w;
-      ++row;
+      const int col = cols[m.group];
+      rows.push_back({m.los, col, w, m.residual * w - xc(col) / std::sqrt(m.variance)});
+      m.residual -= xc(col);
     }
-    // Clock values by group are kept in x beyond position as (group -> value) in x_clock_.
-    Eigen::VectorXd xc = Eigen::VectorXd::Zero(nx);
-    for (const auto& [grp, col] : cols) xc(col) = x.size() > 3 + grp ? x(3 + grp) : 0.0;
-    // Residual against the clock estimate.
-    row = 0;
-    for (auto& m : meas) {
-      if (!m.active) continue;
-      v(row) -= xc(cols[m.group]) / std::sqrt(m.variance);
-      m.residual -= xc(cols[m.group]);
-      ++row;
-    }
-    const Eigen::VectorXd dx = H.colPivHouseholderQr().solve(v);
+    const Eigen::VectorXd dx = positionClockStep(rows, nx);
     x.head<3>() += dx.head<3>();
     for (const auto& [grp, col] : cols) x(3 + grp) = xc(col) + dx(col);
     if (dx.norm() < 1e-4) return true;
@@ -214,27 +196,12 @@ SppSolution SppSolver::solve(const ObservationEpoch& epoch) {
     if (const ObservationValue* s = so.find(s_code)) m.cn0 = s->value;
     if (const ObservationValue* d = so.find(d_code)) m.doppler_hz = d->value;
     if (options_.cn0_mask_dbhz > 0.0 && m.cn0 > 0.0 && m.cn0 < options_.cn0_mask_dbhz) continue;
-    const SelectedEphemeris eph = nav_.select(so.sat, epoch.time);
-    if (!eph) continue;
-    int channel = 0;
-    if (eph.glonass != nullptr) {
-      channel = eph.glonass->frequency_channel;
-      auto hs = header_.glonass_slots.find(so.sat.prn);
-      if (hs != header_.glonass_slots.end()) channel = hs->second;
-    }
-    m.frequency_hz = carrierFrequency(so.sat.system, m.code[1], channel);
-    if (m.frequency_hz <= 0.0) continue;
-    // Transmission time: t_rx - P/c, then the satellite clock (IS-GPS-200 20.3.3.3.3.1).
-    GnssTime t_tx = epoch.time - pr->value / geodesy::kSpeedOfLight;
-    if (eph.kepler != nullptr) {
-      t_tx -= satelliteClockBias(*eph.kepler, t_tx);
-      m.state = computeSatelliteState(*eph.kepler, t_tx);
-      m.pseudorange = pr->value - groupDelayMeters(*eph.kepler, m.code);
-    } else {
-      t_tx -= satelliteClockBias(*eph.glonass, t_tx);
-      m.state = computeSatelliteState(*eph.glonass, t_tx);
-      m.pseudorange = pr->value;
-    }
+    const std::optional<SatelliteAtTransmission> sat =
+        satelliteAtTransmission(nav_, header_, so.sat, m.code, epoch.time, pr->value);
+    if (!sat) continue;
+    m.frequency_hz = sat->frequency_hz;
+    m.state = sat->state;
+    m.pseudorange = pr->value - sat->group_delay_m;
     m.ura_var = uraVariance(so.sat.system, m.state.ura_m);
     if (m.ura_var > kMaxEphemerisVariance) continue;
     meas.push_back(std::move(m));

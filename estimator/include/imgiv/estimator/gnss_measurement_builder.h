@@ -1,8 +1,9 @@
 #pragma once
-// From a RINEX observation epoch to the corrected SatelliteMeasurements of the factors:
-// satellite state at transmission (RTKLIB pntpos: t_tx = t_rx − P/c − dt_sat), TGD of the
-// code, Klobuchar ionosphere and Saastamoinen troposphere at an approximate receiver position,
-// elevation mask, and the σ of each pseudorange and range rate.
+// From a RINEX observation epoch to the corrected SatelliteMeasurements of the factors: SPP's
+// correction chain (gnss/pseudorange_corrections.h: satellite state at transmission
+// t_tx = t_rx − P/c − dt_sat, TGD of the code, Klobuchar ionosphere and Saastamoinen
+// troposphere at an approximate receiver position), elevation mask, and the σ of each
+// pseudorange and range rate.
 //
 // Noise model (what the simulator's errors justify; sim/src/gnss_simulator.cpp, config.yaml):
 //   white code noise           σ_w² = a² + b²/sin²el              (independent at every epoch)

@@ -2,7 +2,10 @@
 // Snapshot least squares on already-corrected SatelliteMeasurements (the SPP model of
 // factors/pseudorange_factor.h: the same terms, Sagnac included), for the estimator's
 // initialization: ECEF position, one clock per system present, then velocity and clock
-// drift from the range rates (RTKLIB resdop's model, as factors/doppler_factor.h).
+// drift from the range rates (the model of factors/doppler_factor.h). The position step is
+// SPP's (gnss/position_clock_step.h); unlike SPP (gnss/spp.h) it takes the corrections and
+// σ as the measurement builder fixed them at one receiver position, with no masks, variance
+// model or RAIM of its own, so that it solves the model the window's factors use.
 #include <vector>
 
 #include <Eigen/Core>
