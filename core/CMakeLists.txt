@@ -25,6 +25,7 @@ imgiv_add_module(NAME core
     src/schur_marginalization.cpp
     src/fixed_lag_smoother.cpp
     src/chi_square.cpp
+    src/geodesy.cpp
   DEPENDS Eigen3::Eigen CHOLMOD::CHOLMOD
   PRIVATE_DEPENDS Boost::headers)
 imgiv_package_dependency(Boost)

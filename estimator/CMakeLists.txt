@@ -11,7 +11,5 @@ imgiv_add_module(NAME estimator
     src/estimator_integrity.cpp
     src/integrity_round.cpp
     src/estimator_input.cpp
-    src/excluded_factor.cpp
-    src/correlated_error_factors.cpp
     src/gnss_error_states.cpp
   DEPENDS imgiv::core imgiv::factors imgiv::gnss imgiv::integrity)

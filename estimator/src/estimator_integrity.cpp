@@ -10,7 +10,7 @@
 
 #include "imgiv/core/nonlinear_optimizer.h"
 #include "imgiv/estimator/estimator.h"
-#include "imgiv/estimator/excluded_factor.h"
+#include "imgiv/factors/excluded_factor.h"
 #include "imgiv/factors/imu_factor.h"
 #include "imgiv/integrity/exclusion.h"
 #include "integrity_round.h"
@@ -159,7 +159,7 @@ void Estimator::excludeRows(const SparseLinearSystem& system, const std::vector<
     factor_keyframe_.erase(f.get());
     graph_.remove(h);
     const int kept_from = io.imu_exclusion_keeps_bias_rows && dynamic_cast<const factors::ImuFactor*>(f.get()) ? 9 : -1;
-    graph_.add(std::make_shared<ExcludedFactor>(std::move(f), io.exclusion_sigma_scale, kept_from));
+    graph_.add(std::make_shared<factors::ExcludedFactor>(std::move(f), io.exclusion_sigma_scale, kept_from));
   }
 }
 

@@ -1,6 +1,6 @@
 #include "imgiv/estimator/gnss_factor_builder.h"
 
-#include "imgiv/estimator/correlated_error_factors.h"
+#include "imgiv/factors/correlated_error_factors.h"
 #include "imgiv/factors/clock_factors.h"
 #include "imgiv/factors/doppler_factor.h"
 #include "imgiv/factors/pseudorange_factor.h"
@@ -17,7 +17,7 @@ void GnssFactorBuilder::addEpoch(std::uint64_t k, double t, const std::vector<fa
       links_.clear();
       auto terms = error_states_.termsFor(m, k, t, window.values, links_);
       for (auto& f : links_) window.add(std::move(f), k);
-      window.add(std::make_shared<CorrelatedPseudorangeFactor>(std::move(pr), std::move(terms)), k);
+      window.add(std::make_shared<factors::CorrelatedPseudorangeFactor>(std::move(pr), std::move(terms)), k);
     } else {
       window.add(std::move(pr), k);
     }

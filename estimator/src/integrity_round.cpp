@@ -100,7 +100,7 @@ WindowRows IntegrityRound::collectRows(const FactorGraph& graph, const FactorKey
       if (it->second == k_) {
         wr.newest_pr_rows.push_back(r0);
         double scale = 1.0;
-        if (auto* c = dynamic_cast<const CorrelatedPseudorangeFactor*>(f)) {
+        if (auto* c = dynamic_cast<const factors::CorrelatedPseudorangeFactor*>(f)) {
           const double sw = system_.rowInfo()[static_cast<std::size_t>(r0)].sigma;
           scale = sw / std::hypot(sw, c->correlatedSigma());
         }

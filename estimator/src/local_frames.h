@@ -3,14 +3,13 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "imgiv/factors/geodetic.h"
+#include "imgiv/core/geodesy.h"
 
 namespace imgiv::estimator {
 
 /// ECEF → ENU at p_ecef: rows are the east, north and up unit vectors there.
 inline Eigen::Matrix3d ecefToEnu(const Eigen::Vector3d& p_ecef) {
-  const factors::Geodetic g = factors::ecefToGeodetic(p_ecef);
-  return factors::rotationEnuToEcef(g.latitude_rad, g.longitude_rad).transpose();
+  return geodesy::rotationEcefToEnu(geodesy::ecefToGeodetic(p_ecef));
 }
 
 /// A rotation by a about the vertical (z) axis.

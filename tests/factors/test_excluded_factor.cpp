@@ -1,20 +1,21 @@
-// ExcludedFactor against its definition: the original factor's residual with its information
-// divided by scale², outside every block test.
+// ExcludedFactor against its definition: the wrapped factor's residual with its information
+// scaled by scale⁻², and its rows outside every sensor block.
 #include <memory>
 
 #include <gtest/gtest.h>
 
-#include "imgiv/estimator/excluded_factor.h"
+#include "imgiv/core/key.h"
+#include "imgiv/factors/excluded_factor.h"
 #include "imgiv/factors/prior_factor.h"
 
-namespace imgiv::estimator {
+namespace imgiv::factors {
 namespace {
 
 TEST(ExcludedFactor, SameResidualWithScaledInformationOutsideEveryBlock) {
   using namespace imgiv::symbol_shorthand;
   Values v;
   v.insert(P(0), Eigen::Vector3d(1.0, -2.0, 0.5));
-  auto prior = std::make_shared<factors::PriorFactor<Eigen::Vector3d>>(
+  auto prior = std::make_shared<PriorFactor<Eigen::Vector3d>>(
       P(0), Eigen::Vector3d(0.2, 0.1, -0.3), NoiseModel::Diagonal(Eigen::Vector3d(0.5, 1.0, 2.0)), 7);
   const ExcludedFactor ex(prior, 100.0);
   EXPECT_EQ(ex.block(), SensorBlock::kOther);
@@ -29,4 +30,4 @@ TEST(ExcludedFactor, SameResidualWithScaledInformationOutsideEveryBlock) {
 }
 
 }  // namespace
-}  // namespace imgiv::estimator
+}  // namespace imgiv::factors
