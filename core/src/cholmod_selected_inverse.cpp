@@ -60,7 +60,7 @@ void CholmodFactorization::computeSelectedInverse(int first_position) {
   // triangular inversion, then the product in panels of columns through denseProduct (the
   // selected inverse's runs use the same kernel). Written here rather than with Eigen's
   // triangular solve and rank update, which on a block of ~50 spent more on packing than on
-  // arithmetic (17 µs for the reference window's 47 columns; now 6), or LAPACK's dpotri, whose rounding
+  // arithmetic (17 µs for the reference window's 47 columns against 6 µs here), or LAPACK's dpotri, whose rounding
   // (and, with ATLAS, ~1 MB of scratch allocated per call) would depend on the BLAS the
   // system's alternatives select.
   int t = n_;
