@@ -6,6 +6,8 @@ find_package(nlohmann_json 3 REQUIRED)
 imgiv_add_module(NAME app
   SOURCES
     src/dataset_runner.cpp
+    src/dataset_inputs.cpp
+    src/run_outputs.cpp
     src/integrity_evaluation.cpp
   DEPENDS imgiv::estimator imgiv::gnss imgiv::vision imgiv::sim nlohmann_json::nlohmann_json
   PRIVATE_DEPENDS yaml-cpp)

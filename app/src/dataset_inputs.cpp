@@ -1,0 +1,148 @@
+#include "dataset_inputs.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <Eigen/Geometry>
+#include <yaml-cpp/yaml.h>
+
+#include "imgiv/core/geodesy.h"
+#include "imgiv/sim/dataset_csv.h"
+#include "imgiv/vision/camera_model.h"
+#include "imgiv/vision/features_csv.h"
+#include "imgiv/vision/track_dataset.h"
+
+namespace imgiv::app {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kC = geodesy::kSpeedOfLight;
+
+YAML::Node loadYaml(const fs::path& path) {
+  try {
+    return YAML::LoadFile(path.string());
+  } catch (const std::exception& e) {
+    throw std::runtime_error(path.string() + ": " + e.what());
+  }
+}
+
+void readImuNoise(const YAML::Node& imu, estimator::EstimatorOptions& eo) {
+  eo.imu.accel_noise_density = imu["accelerometer_noise_density"].as<double>(eo.imu.accel_noise_density);
+  eo.imu.accel_random_walk = imu["accelerometer_random_walk"].as<double>(eo.imu.accel_random_walk);
+  eo.imu.gyro_noise_density = imu["gyroscope_noise_density"].as<double>(eo.imu.gyro_noise_density);
+  eo.imu.gyro_random_walk = imu["gyroscope_random_walk"].as<double>(eo.imu.gyro_random_walk);
+  eo.gravity_magnitude = imu["gravity_magnitude"].as<double>(eo.gravity_magnitude);
+}
+
+void readGnssNoise(const YAML::Node& g, estimator::GnssNoiseOptions& go, estimator::EstimatorOptions& eo) {
+  go.elevation_mask_deg = g["elevation_mask_deg"].as<double>(go.elevation_mask_deg);
+  go.code_sigma_a_m = g["pseudorange_sigma_a_m"].as<double>(go.code_sigma_a_m);
+  go.code_sigma_b_m = g["pseudorange_sigma_b_m"].as<double>(go.code_sigma_b_m);
+  go.multipath_sigma_m = g["multipath_sigma_m"].as<double>(go.multipath_sigma_m);
+  go.tropo_zenith_sigma_m = g["troposphere_zenith_residual_m"].as<double>(go.tropo_zenith_sigma_m);
+  go.iono_relative_sigma = g["ionosphere_relative_residual"].as<double>(go.iono_relative_sigma);
+  go.multipath_tau_s = g["multipath_correlation_s"].as<double>(go.multipath_tau_s);
+  go.iono_tau_s = g["ionosphere_correlation_s"].as<double>(go.iono_tau_s);
+  go.tropo_tau_s = g["troposphere_correlation_s"].as<double>(go.tropo_tau_s);
+  go.doppler_sigma_a_mps = g["doppler_sigma_a_mps"].as<double>(go.doppler_sigma_a_mps);
+  go.doppler_sigma_b_mps = g["doppler_sigma_b_mps"].as<double>(go.doppler_sigma_b_mps);
+  // The receiver clock's process noise is stated in s²/s and s²/s³, the estimator's in metres.
+  eo.clock_q_bias_m2_per_s = g["receiver_clock_q_bias_s2_per_s"].as<double>(eo.clock_q_bias_m2_per_s / (kC * kC)) * kC * kC;
+  eo.clock_q_drift_m2_per_s3 =
+      g["receiver_clock_q_drift_s2_per_s3"].as<double>(eo.clock_q_drift_m2_per_s3 / (kC * kC)) * kC * kC;
+}
+
+}  // namespace
+
+DatasetConfig readDatasetConfig(const RunOptions& ro) {
+  const fs::path dir(ro.dataset);
+  DatasetConfig c;
+  c.estimator = ro.estimator;
+  c.gnss = ro.gnss;
+  c.obs_path = (dir / "gnss/obs.rnx").string();
+  c.nav_path = (dir / "gnss/nav.rnx").string();
+  c.imu_path = (dir / "imu.csv").string();
+  const fs::path config = dir / "config.yaml";
+  if (!fs::exists(config)) return c;
+  const YAML::Node y = loadYaml(config);
+  if (ro.read_config_noise && y["imu"]) readImuNoise(y["imu"], c.estimator);
+  if (y["gnss"]) {
+    const YAML::Node g = y["gnss"];
+    if (g["observations"]) c.obs_path = (dir / g["observations"].as<std::string>()).string();
+    if (g["navigation"]) c.nav_path = (dir / g["navigation"].as<std::string>()).string();
+    if (ro.read_config_noise) readGnssNoise(g, c.gnss, c.estimator);
+  }
+  if (y["truth"] && y["truth"]["origin_ecef_m"]) {
+    const auto o = y["truth"]["origin_ecef_m"].as<std::vector<double>>();
+    if (o.size() == 3) c.origin = Eigen::Vector3d(o[0], o[1], o[2]);
+    c.yaw_w_to_enu = y["truth"]["yaw_w_to_enu_rad"].as<double>(0.0);
+  }
+  return c;
+}
+
+CameraFrames loadCameraFrames(const fs::path& dir, bool use_vision, estimator::CameraOptions& cam) {
+  CameraFrames out;
+  const fs::path config = dir / "config.yaml", features_path = dir / "cam0/features.csv";
+  if (!use_vision || !fs::exists(config)) return out;
+  // The model lifts the distorted pixels of features.csv to the unit plane. Without a features
+  // file, the vision front end tracks the images (cam0/data.csv) in memory.
+  std::shared_ptr<const vision::CameraModel> camera;
+  std::vector<vision::FeatureObservation> rows;
+  const YAML::Node y = YAML::LoadFile(config.string());
+  if (y["cam0"] && fs::exists(features_path)) {
+    camera = vision::loadCameraModel(y["cam0"]);
+    rows = vision::readFeaturesCsv(features_path.string());
+    out.source = "features";
+  } else if (y["cam0"] && vision::datasetHasImages(dir.string())) {
+    vision::TrackDatasetResult tracked = vision::trackDatasetImages(dir.string(), vision::datasetTrackOptions(dir.string()));
+    camera = tracked.camera;
+    rows = std::move(tracked.features);
+    out.source = "images";
+    out.skipped_frames = static_cast<int>(tracked.skipped.size());
+  }
+  if (!camera) return out;
+  const std::vector<double> k = camera->parameters();
+  cam.enabled = true;
+  cam.T_imu_cam = Pose3(Rot3(Eigen::Matrix3d(camera->R_imu_cam())), camera->t_imu_cam());
+  // Focal lengths: the first two intrinsics (fx, fy; MEI's gamma1, gamma2).
+  cam.fx = k.at(0);
+  cam.fy = k.at(1);
+  if (camera->sigmaPx() > 0.0) cam.sigma_px = camera->sigmaPx();
+  for (const auto& r : rows) {
+    const double tf = static_cast<double>(r.t_ns) * 1e-9;
+    if (out.frames.empty() || out.frames.back().first != tf)
+      out.frames.emplace_back(tf, std::vector<estimator::FeatureObservation>{});
+    Eigen::Vector2d xy, uv;
+    Eigen::Matrix<double, 2, 3> H;
+    if (!camera->liftToUnitPlane(Eigen::Vector2d(r.u, r.v), &xy)) continue;
+    // The projection's Jacobian at the lifted point maps the pixel noise to the unit plane.
+    if (!camera->project(xy.homogeneous(), &uv, &H)) continue;
+    out.frames.back().second.push_back({static_cast<std::int64_t>(r.feature_id), xy, H.leftCols<2>()});
+  }
+  return out;
+}
+
+Truth::Truth(const fs::path& dir, const std::optional<Eigen::Vector3d>& origin, double yaw_w_to_enu) {
+  const fs::path gt_path = dir / "groundtruth.csv";
+  if (!fs::exists(gt_path) || !origin) return;
+  const std::vector<sim::GroundTruthRow> gt = sim::readGroundTruthCsv(gt_path.string());
+  const Eigen::Matrix3d Rz = Eigen::AngleAxisd(yaw_w_to_enu, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  rows_.reserve(gt.size());
+  for (const sim::GroundTruthRow& row : gt) rows_.push_back({static_cast<double>(row.t_ns) * 1e-9, Rz * row.p_w});
+}
+
+std::optional<Eigen::Vector3d> Truth::at(double t) const {
+  auto it = std::lower_bound(rows_.begin(), rows_.end(), t, [](const Row& r, double x) { return r.t < x; });
+  if (it == rows_.end() || it == rows_.begin()) {
+    if (it != rows_.end() && std::fabs(it->t - t) < 1e-6) return it->p;
+    return std::nullopt;
+  }
+  const Row& b = *it;
+  const Row& a = *(it - 1);
+  const double s = (t - a.t) / (b.t - a.t);
+  return Eigen::Vector3d((1 - s) * a.p + s * b.p);
+}
+
+}  // namespace imgiv::app
