@@ -79,23 +79,24 @@ DatasetConfig readDatasetConfig(const RunOptions& ro) {
     if (o.size() == 3) c.origin = Eigen::Vector3d(o[0], o[1], o[2]);
     c.yaw_w_to_enu = y["truth"]["yaw_w_to_enu_rad"].as<double>(0.0);
   }
+  if (y["cam0"]) c.cam0 = y["cam0"];
   return c;
 }
 
-CameraFrames loadCameraFrames(const fs::path& dir, bool use_vision, estimator::CameraOptions& cam) {
+CameraFrames loadCameraFrames(const fs::path& dir, const YAML::Node& cam0, bool use_vision,
+                              estimator::CameraOptions& cam) {
   CameraFrames out;
-  const fs::path config = dir / "config.yaml", features_path = dir / "cam0/features.csv";
-  if (!use_vision || !fs::exists(config)) return out;
+  const fs::path features_path = dir / "cam0/features.csv";
+  if (!use_vision || !cam0) return out;
   // The model lifts the distorted pixels of features.csv to the unit plane. Without a features
   // file, the vision front end tracks the images (cam0/data.csv) in memory.
   std::shared_ptr<const vision::CameraModel> camera;
   std::vector<vision::FeatureObservation> rows;
-  const YAML::Node y = YAML::LoadFile(config.string());
-  if (y["cam0"] && fs::exists(features_path)) {
-    camera = vision::loadCameraModel(y["cam0"]);
+  if (fs::exists(features_path)) {
+    camera = vision::loadCameraModel(cam0);
     rows = vision::readFeaturesCsv(features_path.string());
     out.source = "features";
-  } else if (y["cam0"] && vision::datasetHasImages(dir.string())) {
+  } else if (vision::datasetHasImages(dir.string())) {
     vision::TrackDatasetResult tracked = vision::trackDatasetImages(dir.string(), vision::datasetTrackOptions(dir.string()));
     camera = tracked.camera;
     rows = std::move(tracked.features);

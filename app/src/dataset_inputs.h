@@ -9,6 +9,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <yaml-cpp/yaml.h>
 
 #include "imgiv/app/dataset_runner.h"
 
@@ -22,6 +23,8 @@ struct DatasetConfig {
   /// yaw from the simulator's w frame to ENU there.
   std::optional<Eigen::Vector3d> origin;
   double yaw_w_to_enu = 0.0;
+  /// config.yaml's cam0 section (undefined when there is none): the camera model.
+  YAML::Node cam0;
 };
 
 /// RunOptions' estimator and GNSS noise options, with config.yaml's noise over them when
@@ -36,9 +39,11 @@ struct CameraFrames {
   int skipped_frames = 0;       // images the tracker reported and skipped
 };
 
-/// The camera frames of the dataset when use_vision and config.yaml has a cam0; sets
-/// camera.enabled, T_imu_cam, the focal lengths and σ_px of `camera` from its model then.
-CameraFrames loadCameraFrames(const std::filesystem::path& dir, bool use_vision, estimator::CameraOptions& camera);
+/// The camera frames of the dataset when use_vision and config.yaml has a cam0 (`cam0`, from
+/// DatasetConfig); sets camera.enabled, T_imu_cam, the focal lengths and σ_px of `camera` from
+/// its model then.
+CameraFrames loadCameraFrames(const std::filesystem::path& dir, const YAML::Node& cam0, bool use_vision,
+                              estimator::CameraOptions& camera);
 
 /// groundtruth.csv in the output ENU frame, linearly interpolated.
 class Truth {

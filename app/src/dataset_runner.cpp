@@ -277,7 +277,7 @@ RunSummary runDataset(const RunOptions& ro) {
     cfg.gnss.atmosphere_inflation = 0.0;
   }
   RunSummary sum;
-  const CameraFrames camera = loadCameraFrames(dir, ro.use_vision, eo.camera);
+  const CameraFrames camera = loadCameraFrames(dir, cfg.cam0, ro.use_vision, eo.camera);
   sum.vision_source = camera.source;
   sum.skipped_frames = camera.skipped_frames;
 
