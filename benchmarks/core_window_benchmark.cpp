@@ -24,6 +24,7 @@
 #include "core_test_problems.h"
 #include "imgiv/core/cholmod_factorization.h"
 #include "imgiv/core/marginals.h"
+#include "imgiv/core/selected_inverse.h"
 #include "imgiv/core/sparse_linear_system.h"
 
 using namespace imgiv;
@@ -109,6 +110,7 @@ struct Fixture {
   Window window = makeReferenceWindow();
   SparseLinearSystem system{window.graph, window.values};
   CholmodFactorization chol;
+  SelectedInverse selected{chol};
   Fixture() {
     system.linearize(window.values);
     chol.analyze(system, window.ordering);
@@ -157,16 +159,16 @@ void BM_Solve(benchmark::State& state) {
 void BM_SelectedInversionNewestKeyframe(benchmark::State& state) {
   Fixture& f = fixture();
   const int first = f.newestFirstPosition();
-  for (auto _ : state) f.chol.computeSelectedInverse(first);
+  for (auto _ : state) f.selected.compute(first);
 }
 void BM_FullSelectedInversion(benchmark::State& state) {
   Fixture& f = fixture();
-  for (auto _ : state) f.chol.computeSelectedInverse();
+  for (auto _ : state) f.selected.compute();
 }
 void BM_LeveragesFromSelectedInverse(benchmark::State& state) {
   Fixture& f = fixture();
-  f.chol.computeSelectedInverse();
-  Marginals marginals(f.system, f.chol);
+  f.selected.compute();
+  Marginals marginals(f.system, f.selected);
   for (auto _ : state) {
     Eigen::VectorXd h = marginals.leverages();
     benchmark::DoNotOptimize(h.data());
@@ -175,8 +177,8 @@ void BM_LeveragesFromSelectedInverse(benchmark::State& state) {
 void BM_AllLeverages(benchmark::State& state) {
   Fixture& f = fixture();
   for (auto _ : state) {
-    f.chol.computeSelectedInverse();
-    Marginals marginals(f.system, f.chol);
+    f.selected.compute();
+    Marginals marginals(f.system, f.selected);
     Eigen::VectorXd h = marginals.leverages();
     benchmark::DoNotOptimize(h.data());
   }
@@ -235,10 +237,10 @@ int main(int argc, char** argv) {
       auto t0 = Clock::now();
       bench::factorizeAfresh(f.chol, f.system);
       auto t1 = Clock::now();
-      f.chol.computeSelectedInverse(first);
+      f.selected.compute(first);
       auto t2 = Clock::now();
-      f.chol.computeSelectedInverse();
-      Eigen::VectorXd h = Marginals(f.system, f.chol).leverages();
+      f.selected.compute();
+      Eigen::VectorXd h = Marginals(f.system, f.selected).leverages();
       benchmark::DoNotOptimize(h.data());
       auto t3 = Clock::now();
       fact.push_back(seconds(t0, t1));

@@ -14,8 +14,8 @@ imgiv_add_module(NAME core
     src/factor_graph.cpp
     src/sparse_linear_system.cpp
     src/cholmod_factorization.cpp
-    src/cholmod_selected_inverse.cpp
-    src/cholmod_row_forms.cpp
+    src/selected_inverse.cpp
+    src/selected_inverse_reads.cpp
     src/interleaved_kernels.cpp
     src/dense_product_kernels.cpp
     src/vector_isa.cpp

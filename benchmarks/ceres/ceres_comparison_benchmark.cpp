@@ -194,7 +194,7 @@ std::string checkAgreement(Fixture& f) {
   f.imgiv.prepareIntegrity();
   integrity::EpochIntegrity ei;
   f.imgiv.integrity(&ei);
-  Marginals marginals(f.imgiv.system(), f.imgiv.factorization());
+  Marginals marginals(f.imgiv.system(), f.imgiv.selectedInverse());
   const Eigen::MatrixXd P_imgiv = marginals.marginalCovariance(f.window.newest_position);
   const Eigen::VectorXd h_imgiv = marginals.leverages();
   const Eigen::Matrix3d P_qr = ceresCovariance(f, ceres::SPARSE_QR, 1);

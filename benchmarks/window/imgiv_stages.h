@@ -19,6 +19,7 @@
 #include "fresh_factorization.h"
 #include "imgiv/core/cholmod_factorization.h"
 #include "imgiv/core/marginals.h"
+#include "imgiv/core/selected_inverse.h"
 #include "imgiv/core/nonlinear_optimizer.h"
 #include "imgiv/core/schur_marginalization.h"
 #include "imgiv/core/sparse_linear_system.h"
@@ -81,8 +82,8 @@ class ImgivStages {
 
   /// Everything the integrity monitor needs from the factorization; returns the HPEB.
   double integrity(integrity::EpochIntegrity* out = nullptr) {
-    chol_.computeSelectedInverse();
-    Marginals marginals(system_, chol_);
+    selected_.compute();
+    Marginals marginals(system_, selected_);
     integrity::FusedAnalysis fa(marginals, G_);
     std::vector<integrity::BlockSpec> specs;
     for (SensorBlock b : {SensorBlock::kGnss, SensorBlock::kImu, SensorBlock::kVision}) {
@@ -100,8 +101,8 @@ class ImgivStages {
   /// The same with the conservative slope bounds |K_qm| / r_m (FusedAnalysis::rowSlopeBounds,
   /// no solves) in place of the exact max slopes: block tests, λ_a, PEB; returns the HPEB.
   double integrityWithSlopeBounds(integrity::ProtectionLevels* out = nullptr) {
-    chol_.computeSelectedInverse();
-    Marginals marginals(system_, chol_);
+    selected_.compute();
+    Marginals marginals(system_, selected_);
     integrity::FusedAnalysis fa(marginals, G_);
     std::vector<integrity::SensorFaultTerm> terms;
     for (SensorBlock b : {SensorBlock::kGnss, SensorBlock::kImu, SensorBlock::kVision}) {
@@ -132,6 +133,7 @@ class ImgivStages {
   const Values& values() const { return values_; }
   const SparseLinearSystem& system() const { return system_; }
   CholmodFactorization& factorization() { return chol_; }
+  SelectedInverse& selectedInverse() { return selected_; }
   const Eigen::MatrixXd& G() const { return G_; }
   int iterations() const { return iterations_; }
 
@@ -141,6 +143,7 @@ class ImgivStages {
   Values values_;
   SparseLinearSystem system_;
   CholmodFactorization chol_;
+  SelectedInverse selected_{chol_};
   Eigen::MatrixXd G_;
   integrity::RiskAllocation allocation_;
   std::vector<FactorHandle> touching_;

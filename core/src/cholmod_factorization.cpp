@@ -1,7 +1,6 @@
 // CholmodFactorization's CHOLMOD wrapper: the block CAMD ordering and symbolic analysis (reused
 // while the block shape holds), the numeric LDLᵀ factorization with its rank-deficiency
-// report, and the solves. The selected inverse is in cholmod_selected_inverse.cpp, what is
-// read from it in cholmod_row_forms.cpp.
+// report, and the solves.
 #include "imgiv/core/cholmod_factorization.h"
 
 #include <algorithm>
@@ -17,10 +16,33 @@
 #include <camd.h>
 #include <cholmod.h>
 
-#include "cholmod_state.h"
 #include "interleaved_kernels.h"
 
 namespace imgiv {
+
+// The CHOLMOD workspace and the simplicial LDLᵀ factor.
+struct CholmodFactorization::Cholmod {
+  cholmod_common common;
+  cholmod_factor* L = nullptr;
+  Cholmod() {
+    cholmod_start(&common);
+    common.supernodal = CHOLMOD_SIMPLICIAL;  // explicit columns for the Takahashi recursion
+    common.final_ll = 0;                     // keep L D Lᵀ
+    common.nmethods = 1;
+    // Our block-level CAMD ordering is applied before CHOLMOD sees the matrix (P H Pᵀ, see
+    // analyze()): CHOLMOD factors it in its natural order, which spares the two permuted
+    // transposes (and their allocations) its simplicial path makes at every factorization.
+    common.method[0].ordering = CHOLMOD_NATURAL;
+    common.postorder = 0;                       // keep the constrained order as given
+    common.print = 0;
+    common.error_handler = nullptr;
+  }
+  ~Cholmod() {
+    if (L) cholmod_free_factor(&L, &common);
+    cholmod_finish(&common);
+  }
+};
+
 
 namespace {
 
@@ -52,7 +74,6 @@ CholmodFactorization::~CholmodFactorization() = default;
 void CholmodFactorization::release() {
   if (cholmod_->L) cholmod_free_factor(&cholmod_->L, &cholmod_->common);
   factorized_ = false;
-  selected_inverse_ready_ = false;
 }
 
 namespace {
@@ -160,15 +181,6 @@ void CholmodFactorization::analyze(const SparseLinearSystem& system,
   analyzed_dims_.resize(nb);
   for (int b = 0; b < nb; ++b) analyzed_dims_[b] = system.blockDim(b);
   work_.assign(n_, 0.0);
-  block_offset_.resize(nb);
-  block_dim_.resize(nb);
-  column_block_.assign(n_, 0);
-  for (int b = 0; b < nb; ++b) {
-    block_offset_[b] = system.blockOffset(b);
-    block_dim_[b] = system.blockDim(b);
-    for (int d = 0; d < block_dim_[b]; ++d) column_block_[block_offset_[b] + d] = b;
-  }
-  block_rows_ready_ = false;
 }
 
 void CholmodFactorization::factorize(const SparseLinearSystem& system,
@@ -184,10 +196,9 @@ void CholmodFactorization::factorize(const SparseLinearSystem& system,
   if (factorized_ && factorized_system_ == &system && factorized_analysis_ == analysis_count_ &&
       factorized_values_ == x)
     return;
-  // block_rows_ (the block structure of L's columns) stays: it depends on the analysis only.
   factorized_ = false;
-  selected_inverse_ready_ = false;
   factorized_system_ = nullptr;
+  ++factorization_count_;  // whatever was read from the factor before is of another one now
   for (std::size_t p = 0; p < x.size(); ++p) permuted_values_[permuted_pos_[p]] = x[p];
   cholmod_sparse A = wrapUpper(n_, permuted_col_ptr_, permuted_row_idx_, permuted_values_.data());
   cholmod_factorize(&A, cholmod_->L, &cholmod_->common);
@@ -292,6 +303,13 @@ void CholmodFactorization::solveInterleavedInPlace(double* X, int k, int first_p
   detail::interleavedLdlSolve(Lp, Li, Lnz, Lx, n_, Y, k, first_position);
   for (int i = first_position; i < n_; ++i)
     std::memcpy(X + static_cast<std::size_t>(perm_[i]) * ks, Y + static_cast<std::size_t>(i) * ks, ks * sizeof(double));
+}
+
+CholmodFactorization::FactorColumns CholmodFactorization::factorColumns() const {
+  if (!factorized_) throw std::logic_error("CholmodFactorization::factorColumns: not factorized");
+  const cholmod_factor* L = cholmod_->L;
+  return {n_, static_cast<const int*>(L->p), static_cast<const int*>(L->i), static_cast<const int*>(L->nz),
+          static_cast<const double*>(L->x), L->nzmax};
 }
 
 long CholmodFactorization::factorNonZeros() const {

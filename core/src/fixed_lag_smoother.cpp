@@ -132,7 +132,7 @@ Marginals FixedLagSmoother::marginals() {
   // The last LM step may have been factorized damped; the covariance is of the undamped H at
   // the estimate (a no-op when that is the factor already held).
   optimizer_.factorization().factorize(*optimizer_.system());
-  return Marginals(*optimizer_.system(), optimizer_.factorization());
+  return Marginals(*optimizer_.system(), optimizer_.selectedInverse());
 }
 
 }  // namespace imgiv

@@ -9,15 +9,26 @@ Marginals::Marginals(const FactorGraph& graph, const Values& values,
                      const OrderingConstraints& constraints)
     : owned_system_(std::make_unique<SparseLinearSystem>(graph, values)),
       owned_factorization_(std::make_unique<CholmodFactorization>()),
+      owned_selected_(std::make_unique<SelectedInverse>(*owned_factorization_)),
       system_(owned_system_.get()),
-      factorization_(owned_factorization_.get()) {
+      factorization_(owned_factorization_.get()),
+      selected_(owned_selected_.get()) {
   owned_system_->linearize(values);
   owned_factorization_->analyze(*owned_system_, constraints);
   owned_factorization_->factorize(*owned_system_);
 }
 
-Marginals::Marginals(const SparseLinearSystem& system, CholmodFactorization& factorization)
-    : system_(&system), factorization_(&factorization) {
+Marginals::Marginals(const SparseLinearSystem& system, SelectedInverse& selected_inverse)
+    : system_(&system), factorization_(&selected_inverse.factorization()), selected_(&selected_inverse) {
+  if (!factorization_->factorized())
+    throw std::logic_error("Marginals: the factorization has not been computed");
+}
+
+Marginals::Marginals(const SparseLinearSystem& system, const CholmodFactorization& factorization)
+    : owned_selected_(std::make_unique<SelectedInverse>(factorization)),
+      system_(&system),
+      factorization_(&factorization),
+      selected_(owned_selected_.get()) {
   if (!factorization.factorized())
     throw std::logic_error("Marginals: the factorization has not been computed");
 }
@@ -26,8 +37,7 @@ void Marginals::ensureSelectedInverse(int first_position) const {
   // The Takahashi recursion runs from the last eliminated column down: the entries of the
   // columns eliminated at or after first_position need only that part of it. The estimator
   // asks for the newest keyframe's block, ordered last, before (or instead of) the leverages.
-  if (!factorization_->hasSelectedInverse() || factorization_->selectedInverseFrom() > first_position)
-    factorization_->computeSelectedInverse(first_position);
+  if (!selected_->ready() || selected_->from() > first_position) selected_->compute(first_position);
 }
 
 std::vector<int> Marginals::columnsOf(const std::vector<Key>& keys) const {
@@ -48,7 +58,7 @@ Eigen::MatrixXd Marginals::jointMarginalCovariance(const std::vector<Key>& keys)
   const int m = static_cast<int>(cols.size());
   bool in_pattern = true;
   for (int a = 0; a < m && in_pattern; ++a)
-    for (int b = 0; b <= a && in_pattern; ++b) in_pattern = factorization_->inPattern(cols[a], cols[b]);
+    for (int b = 0; b <= a && in_pattern; ++b) in_pattern = selected_->inPattern(cols[a], cols[b]);
   Eigen::MatrixXd S(m, m);
   if (in_pattern) {
     // The first elimination position among the columns: the recursion is needed from there on.
@@ -63,7 +73,7 @@ Eigen::MatrixXd Marginals::jointMarginalCovariance(const std::vector<Key>& keys)
       }
     ensureSelectedInverse(first);
     for (int a = 0; a < m; ++a)
-      for (int b = 0; b <= a; ++b) S(a, b) = S(b, a) = factorization_->selectedInverse(cols[a], cols[b]);
+      for (int b = 0; b <= a; ++b) S(a, b) = S(b, a) = selected_->entry(cols[a], cols[b]);
     return S;
   }
   // Blocks outside the pattern of L: columns of H⁻¹ by solves with unit vectors.
@@ -89,7 +99,7 @@ Eigen::VectorXd Marginals::leverages() const {
   // a_m the row of the factor's stacked Jacobian, all rows of a factor in one pass over Σ_ff.
   ensureSelectedInverse(0);
   Eigen::VectorXd h = Eigen::VectorXd::Zero(system_->rows());
-  factorization_->factorRowForms(*system_, h.data());
+  selected_->factorRowForms(*system_, h.data());
   return h;
 }
 
@@ -108,8 +118,8 @@ void Marginals::factorHatBlock(int factor, double* out) const {
   std::vector<const double*> A;
   A.reserve(lin.A.size());
   for (const Eigen::MatrixXd& Aa : lin.A) A.push_back(Aa.data());
-  factorization_->selectedInverseFactorGram(blocks.data(), static_cast<int>(blocks.size()), A.data(),
-                                            static_cast<int>(lin.b.size()), out);
+  selected_->factorGram(blocks.data(), static_cast<int>(blocks.size()), A.data(), static_cast<int>(lin.b.size()),
+                        out);
 }
 
 Eigen::MatrixXd Marginals::factorHatBlock(int factor) const {
@@ -122,13 +132,13 @@ Eigen::MatrixXd Marginals::factorHatBlock(int factor) const {
 bool Marginals::hasCovarianceBlock(int a, int b) const {
   const int pair[2] = {a, b};
   ensureSelectedInverse(firstPositionOf(pair));
-  return factorization_->selectedInverseHasBlockPair(a, b);
+  return selected_->hasBlockPair(a, b);
 }
 
 void Marginals::addCovarianceTimes(std::span<const int> from, std::span<const int> to, const double* x,
                                    double* y) const {
   ensureSelectedInverse(std::min(firstPositionOf(from), firstPositionOf(to)));
-  factorization_->selectedInverseMultiply(from, to, x, y);
+  selected_->multiply(from, to, x, y);
 }
 
 }  // namespace imgiv

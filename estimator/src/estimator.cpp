@@ -430,7 +430,7 @@ EpochResult Estimator::solveAndReport(double t, int satellites, std::chrono::ste
       std::unique_ptr<Marginals> marginals;
       if (opt_.compute_covariance && optimizer.system() != nullptr) {
         optimizer.factorization().factorize(*optimizer.system());
-        marginals = std::make_unique<Marginals>(*optimizer.system(), optimizer.factorization());
+        marginals = std::make_unique<Marginals>(*optimizer.system(), optimizer.selectedInverse());
       }
       reportState(k, r, marginals.get());
     }  // else the integrity step reports the state from its own Marginals

@@ -104,7 +104,7 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r, NonlinearOpti
     std::unique_ptr<Marginals> owned_marginals;
     if (last_solve->system() != nullptr) {
       last_solve->factorization().factorize(*last_solve->system());
-      owned_marginals = std::make_unique<Marginals>(*last_solve->system(), last_solve->factorization());
+      owned_marginals = std::make_unique<Marginals>(*last_solve->system(), last_solve->selectedInverse());
     } else {
       owned_marginals = std::make_unique<Marginals>(graph_, values_);
     }

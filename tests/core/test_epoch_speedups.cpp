@@ -4,6 +4,7 @@
 // needs, and Levenberg-Marquardt's undamped steps while λ is tiny.
 #include <memory>
 #include <random>
+#include <stdexcept>
 
 #include <gtest/gtest.h>
 
@@ -13,6 +14,7 @@
 #include "imgiv/core/cholmod_factorization.h"
 #include "imgiv/core/linear_prior_factor.h"
 #include "imgiv/core/marginals.h"
+#include "imgiv/core/selected_inverse.h"
 #include "imgiv/core/nonlinear_optimizer.h"
 #include "imgiv/core/sparse_linear_system.h"
 
@@ -163,6 +165,7 @@ TEST(EpochSpeedups, FactorizationOfTheSameValuesIsReusedAndOfOthersRedone) {
   const Eigen::MatrixXd H = s.denseHessian();
   const Eigen::VectorXd g = s.gradient();
   CholmodFactorization chol;
+  SelectedInverse sel(chol);
   chol.analyze(s);
   chol.factorize(s);
   EXPECT_LT(relativeError(chol.solve(g), H.ldlt().solve(g)), 1e-10);
@@ -180,12 +183,19 @@ TEST(EpochSpeedups, FactorizationOfTheSameValuesIsReusedAndOfOthersRedone) {
   chol.factorize(s);
   EXPECT_LT(relativeError(chol.solve(g), H.ldlt().solve(g)), 1e-10);
   // The selected inverse survives a factorization of the same values.
-  chol.computeSelectedInverse();
+  sel.compute();
   chol.factorize(s);
-  ASSERT_TRUE(chol.hasSelectedInverse());
+  ASSERT_TRUE(sel.ready());
   const Eigen::MatrixXd Sigma = H.inverse();
   const int j = s.blockOffset(s.blockIndex(p.states.back()));
-  EXPECT_NEAR(chol.selectedInverse(j, j), Sigma(j, j), 1e-10 * std::abs(Sigma(j, j)));
+  EXPECT_NEAR(sel.entry(j, j), Sigma(j, j), 1e-10 * std::abs(Sigma(j, j)));
+  // Other values: what was computed is of another factor, and is not read.
+  chol.factorize(s, damped);
+  EXPECT_FALSE(sel.ready());
+  EXPECT_THROW(sel.entry(j, j), std::logic_error);
+  chol.factorize(s);
+  sel.compute();
+  EXPECT_NEAR(sel.entry(j, j), Sigma(j, j), 1e-10 * std::abs(Sigma(j, j)));
   // Relinearized at other values: factorized again.
   Values moved = p.values;
   Eigen::VectorXd delta = Eigen::VectorXd::Constant(s.dimension(), 0.3);
@@ -206,17 +216,18 @@ TEST(EpochSpeedups, CovarianceOfTheLastOrderedStateNeedsOnlyTheTailOfTheRecursio
   const Key newest = p.states.back(), previous = p.states[p.states.size() - 2];
   last.groups[newest] = last.groups[previous] = 1;
   CholmodFactorization chol;
+  SelectedInverse sel(chol);
   chol.analyze(s, last);
   chol.factorize(s);
-  Marginals m(s, chol);
-  EXPECT_FALSE(chol.hasSelectedInverse());  // nothing computed before it is asked for
+  Marginals m(s, sel);
+  EXPECT_FALSE(sel.ready());  // nothing computed before it is asked for
   const std::vector<int> cols = columnsOf(s, {newest, previous});
   Eigen::MatrixXd expected(cols.size(), cols.size());
   for (std::size_t a = 0; a < cols.size(); ++a)
     for (std::size_t b = 0; b < cols.size(); ++b) expected(a, b) = Sigma(cols[a], cols[b]);
   EXPECT_LT(relativeError(m.jointMarginalCovariance({newest, previous}), expected), 1e-9);
-  ASSERT_TRUE(chol.hasSelectedInverse());
-  EXPECT_EQ(chol.selectedInverseFrom(), s.dimension() - static_cast<int>(cols.size()));
+  ASSERT_TRUE(sel.ready());
+  EXPECT_EQ(sel.from(), s.dimension() - static_cast<int>(cols.size()));
   // A key eliminated earlier, then the leverages: the recursion is extended as needed.
   const std::vector<int> c0 = columnsOf(s, {p.states[3]});
   Eigen::MatrixXd e0(c0.size(), c0.size());
@@ -226,7 +237,7 @@ TEST(EpochSpeedups, CovarianceOfTheLastOrderedStateNeedsOnlyTheTailOfTheRecursio
   const Eigen::VectorXd h = m.leverages();
   const Eigen::VectorXd h_dense = (J * Sigma * J.transpose()).diagonal();
   EXPECT_LT(relativeError(h, h_dense), 1e-9);
-  EXPECT_EQ(chol.selectedInverseFrom(), 0);
+  EXPECT_EQ(sel.from(), 0);
 }
 
 TEST(EpochSpeedups, UndampedStepsReachTheDenseLeastSquaresSolution) {
@@ -252,7 +263,7 @@ TEST(EpochSpeedups, UndampedStepsReachTheDenseLeastSquaresSolution) {
   EXPECT_LT(relativeError(got, x), 1e-9);
   // The optimizer's factorization is of the undamped H (at the solution, H of a linear
   // problem): Marginals from it give the dense covariance.
-  Marginals m(*opt.system(), opt.factorization());
+  Marginals m(*opt.system(), opt.selectedInverse());
   const std::vector<int> cols = columnsOf(s, {p.states[7]});
   const Eigen::MatrixXd Sigma = H.inverse();
   Eigen::MatrixXd expected(cols.size(), cols.size());

@@ -16,6 +16,7 @@
 #include "core_test_problems.h"
 #include "imgiv/core/cholmod_factorization.h"
 #include "imgiv/core/marginals.h"
+#include "imgiv/core/selected_inverse.h"
 #include "imgiv/core/sparse_linear_system.h"
 #include "imgiv/core/vector_isa.h"
 
@@ -101,16 +102,17 @@ class SelectedInverseRuns : public ::testing::Test {
     for (Key s : p_.states) landmarks_first_.groups[s] = 1;
   }
   // Every entry of the selected inverse from elimination position `from` on against dense.
-  int expectPatternEqualsDense(const CholmodFactorization& chol, int from) const {
-    return expectPatternEquals(chol, from, Sigma_);
+  int expectPatternEqualsDense(const SelectedInverse& sel, int from) const {
+    return expectPatternEquals(sel, from, Sigma_);
   }
-  int expectPatternEquals(const CholmodFactorization& chol, int from, const Eigen::MatrixXd& Sigma) const {
+  int expectPatternEquals(const SelectedInverse& sel, int from, const Eigen::MatrixXd& Sigma) const {
+    const CholmodFactorization& chol = sel.factorization();
     int checked = 0;
     const int n = system_->dimension();
     for (int j = 0; j < n; ++j)
       for (int i = j; i < n; ++i)
-        if (chol.inPattern(i, j) && std::min(chol.eliminationPosition(i), chol.eliminationPosition(j)) >= from) {
-          EXPECT_NEAR(chol.selectedInverse(i, j), Sigma(i, j), 1e-10 * std::sqrt(Sigma(i, i) * Sigma(j, j)))
+        if (sel.inPattern(i, j) && std::min(chol.eliminationPosition(i), chol.eliminationPosition(j)) >= from) {
+          EXPECT_NEAR(sel.entry(i, j), Sigma(i, j), 1e-10 * std::sqrt(Sigma(i, i) * Sigma(j, j)))
               << "(" << i << ", " << j << ")";
           ++checked;
         }
@@ -126,16 +128,17 @@ class SelectedInverseRuns : public ::testing::Test {
 
 TEST_F(SelectedInverseRuns, LandmarksFirstTakeTheIndependentAndNestedRunsAndEqualDense) {
   CholmodFactorization chol;
+  SelectedInverse sel(chol);
   chol.analyze(*system_, landmarks_first_);
   chol.factorize(*system_);
-  chol.computeSelectedInverse();
-  const auto& stats = chol.selectedInverseStats();
+  sel.compute();
+  const auto& stats = sel.stats();
   // 60 landmarks in 4 runs of identical rows, the 8 × 7 state columns in nested runs.
   EXPECT_EQ(stats.independent_columns, 60);
   EXPECT_GT(stats.nested_columns, 0);
   EXPECT_EQ(stats.dense_columns + stats.nested_columns + stats.independent_columns + stats.scalar_columns,
             system_->dimension());
-  EXPECT_EQ(expectPatternEqualsDense(chol, 0), chol.factorNonZeros());
+  EXPECT_EQ(expectPatternEqualsDense(sel, 0), chol.factorNonZeros());
 }
 
 // The runs' dense products (W = Σ_RR L_RJ) have AVX and AVX-512 versions, chosen at run time;
@@ -147,25 +150,26 @@ TEST_F(SelectedInverseRuns, SelectedInverseHasTheSameBitsUnderEveryVectorIsa) {
   if (supported == VectorIsa::kBaseline) GTEST_SKIP() << "this CPU (or build) has only the baseline kernels";
   for (bool first : {true, false}) {
     CholmodFactorization chol;
+    SelectedInverse sel(chol);
     if (first) chol.analyze(*system_, landmarks_first_);
     else chol.analyze(*system_);
     chol.factorize(*system_);
     auto entries = [&](VectorIsa isa) {
       EXPECT_EQ(setVectorIsa(isa), isa);
-      chol.computeSelectedInverse();
+      sel.compute();
       std::vector<double> out;
       const int n = system_->dimension();
       for (int j = 0; j < n; ++j)
         for (int i = j; i < n; ++i)
-          if (chol.inPattern(i, j)) out.push_back(chol.selectedInverse(i, j));
+          if (sel.inPattern(i, j)) out.push_back(sel.entry(i, j));
       return out;
     };
     const std::vector<double> base = entries(VectorIsa::kBaseline);
-    EXPECT_EQ(expectPatternEqualsDense(chol, 0), chol.factorNonZeros());
+    EXPECT_EQ(expectPatternEqualsDense(sel, 0), chol.factorNonZeros());
     for (VectorIsa isa : {VectorIsa::kAvx, VectorIsa::kAvx512}) {
       if (isa > supported) continue;
       const std::vector<double> vec = entries(isa);
-      EXPECT_GT(chol.selectedInverseStats().nested_columns + chol.selectedInverseStats().independent_columns, 0);
+      EXPECT_GT(sel.stats().nested_columns + sel.stats().independent_columns, 0);
       ASSERT_EQ(vec.size(), base.size());
       std::size_t differing = 0;
       for (std::size_t e = 0; e < base.size(); ++e) differing += vec[e] != base[e];
@@ -177,32 +181,35 @@ TEST_F(SelectedInverseRuns, SelectedInverseHasTheSameBitsUnderEveryVectorIsa) {
 
 TEST_F(SelectedInverseRuns, DefaultOrderingEqualsDense) {
   CholmodFactorization chol;
+  SelectedInverse sel(chol);
   chol.analyze(*system_);
   chol.factorize(*system_);
-  chol.computeSelectedInverse();
-  EXPECT_EQ(expectPatternEqualsDense(chol, 0), chol.factorNonZeros());
+  sel.compute();
+  EXPECT_EQ(expectPatternEqualsDense(sel, 0), chol.factorNonZeros());
 }
 
 TEST_F(SelectedInverseRuns, RecursionStartingInsideARunEqualsDense) {
   CholmodFactorization chol;
+  SelectedInverse sel(chol);
   chol.analyze(*system_, landmarks_first_);
   chol.factorize(*system_);
   // Position 70: past the 60 landmarks, inside the state columns; 30: inside a landmark run.
   for (int from : {70, 30}) {
-    chol.computeSelectedInverse(from);
-    EXPECT_EQ(chol.selectedInverseFrom(), from);
-    EXPECT_GT(expectPatternEqualsDense(chol, from), 0);
+    sel.compute(from);
+    EXPECT_EQ(sel.from(), from);
+    EXPECT_GT(expectPatternEqualsDense(sel, from), 0);
   }
 }
 
 TEST_F(SelectedInverseRuns, RowFormsOfEveryFactorEqualDenseInAnyBlockOrder) {
   for (bool first : {true, false}) {
     CholmodFactorization chol;
+    SelectedInverse sel(chol);
     if (first) chol.analyze(*system_, landmarks_first_);
     else chol.analyze(*system_);
     chol.factorize(*system_);
-    EXPECT_THROW(chol.selectedInverseRowForms(nullptr, 0, nullptr, 0, nullptr), std::logic_error);
-    chol.computeSelectedInverse();
+    EXPECT_THROW(sel.rowForms(nullptr, 0, nullptr, 0, nullptr), std::logic_error);
+    sel.compute();
     const Eigen::VectorXd h_dense = (A_ * Sigma_ * A_.transpose()).diagonal();
     for (int i = 0; i < static_cast<int>(system_->factorHandles().size()); ++i) {
       const LinearizedFactor& lin = system_->linearizedFactor(i);
@@ -218,13 +225,13 @@ TEST_F(SelectedInverseRuns, RowFormsOfEveryFactorEqualDenseInAnyBlockOrder) {
           std::reverse(A.begin(), A.end());
         }
         std::vector<double> h(m, -1.0);
-        chol.selectedInverseRowForms(order.data(), static_cast<int>(order.size()), A.data(), m, h.data());
+        sel.rowForms(order.data(), static_cast<int>(order.size()), A.data(), m, h.data());
         for (int r = 0; r < m; ++r)
           ASSERT_NEAR(h[r], h_dense[system_->factorRowOffset(i) + r], 1e-10 * std::max(h_dense[system_->factorRowOffset(i) + r], 1e-3))
               << "factor " << i << " row " << r << (reversed ? " reversed" : "");
       }
     }
-    Marginals marginals(*system_, chol);
+    Marginals marginals(*system_, sel);
     EXPECT_LT((marginals.leverages() - h_dense).norm(), 1e-10 * h_dense.norm());
   }
 }
@@ -236,13 +243,14 @@ TEST_F(SelectedInverseRuns, RowFormsOfEveryFactorEqualDenseInAnyBlockOrder) {
 // whose keys come in another order, does not reuse the old block orders.
 TEST_F(SelectedInverseRuns, FactorRowFormsFollowTheValuesAndTheSystem) {
   CholmodFactorization chol;
+  SelectedInverse sel(chol);
   chol.analyze(*system_, landmarks_first_);
   chol.factorize(*system_);
-  chol.computeSelectedInverse();
-  EXPECT_GE(chol.selectedInverseStats().dense_columns, 16);  // the dense trailing block is taken
+  sel.compute();
+  EXPECT_GE(sel.stats().dense_columns, 16);  // the dense trailing block is taken
   const Eigen::VectorXd h_dense = (A_ * Sigma_ * A_.transpose()).diagonal();
   Eigen::VectorXd h = Eigen::VectorXd::Zero(system_->rows());
-  chol.factorRowForms(*system_, h.data());
+  sel.factorRowForms(*system_, h.data());
   EXPECT_LT((h - h_dense).norm(), 1e-10 * h_dense.norm());
 
   const int n = system_->dimension();
@@ -253,11 +261,11 @@ TEST_F(SelectedInverseRuns, FactorRowFormsFollowTheValuesAndTheSystem) {
     H2(c, c) += 0.5 + 0.1 * c;
   }
   chol.factorize(*system_, shifted);
-  chol.computeSelectedInverse();
+  sel.compute();
   const Eigen::MatrixXd Sigma2 = H2.inverse();
-  EXPECT_EQ(expectPatternEquals(chol, 0, Sigma2), chol.factorNonZeros());
+  EXPECT_EQ(expectPatternEquals(sel, 0, Sigma2), chol.factorNonZeros());
   const Eigen::VectorXd h2_dense = (A_ * Sigma2 * A_.transpose()).diagonal();
-  chol.factorRowForms(*system_, h.data());
+  sel.factorRowForms(*system_, h.data());
   EXPECT_LT((h - h2_dense).norm(), 1e-10 * h2_dense.norm());
   EXPECT_GT((h2_dense - h_dense).norm(), 1e-3 * h_dense.norm());  // the shift changed them
 
@@ -269,9 +277,9 @@ TEST_F(SelectedInverseRuns, FactorRowFormsFollowTheValuesAndTheSystem) {
     ASSERT_EQ(other->rows(), system_->rows());
     EXPECT_FALSE(chol.prepare(*other, landmarks_first_)) << "the same structure: no new analysis";
     chol.factorize(*other);
-    chol.computeSelectedInverse();
+    sel.compute();
     h.setZero();
-    chol.factorRowForms(*other, h.data());
+    sel.factorRowForms(*other, h.data());
     EXPECT_LT((h - h_dense).norm(), 1e-10 * h_dense.norm()) << (reversed ? "reversed keys" : "same keys");
   }
 }
@@ -281,9 +289,10 @@ TEST_F(SelectedInverseRuns, FactorRowFormsFollowTheValuesAndTheSystem) {
 TEST_F(SelectedInverseRuns, FactorGramEqualsDenseAndHasTheSameBitsUnderEveryVectorIsa) {
   const VectorIsa supported = supportedVectorIsa();
   CholmodFactorization chol;
+  SelectedInverse sel(chol);
   chol.analyze(*system_, landmarks_first_);
   chol.factorize(*system_);
-  chol.computeSelectedInverse();
+  sel.compute();
   const Eigen::MatrixXd hat = A_ * Sigma_ * A_.transpose();
   for (int i = 0; i < static_cast<int>(system_->factorHandles().size()); ++i) {
     const LinearizedFactor& lin = system_->linearizedFactor(i);
@@ -294,14 +303,14 @@ TEST_F(SelectedInverseRuns, FactorGramEqualsDenseAndHasTheSameBitsUnderEveryVect
     auto gram = [&](VectorIsa isa) {
       setVectorIsa(isa);
       Eigen::MatrixXd G(m, m);
-      chol.selectedInverseFactorGram(blocks.data(), static_cast<int>(blocks.size()), A.data(), m, G.data());
+      sel.factorGram(blocks.data(), static_cast<int>(blocks.size()), A.data(), m, G.data());
       return G;
     };
     const Eigen::MatrixXd base = gram(VectorIsa::kBaseline);
     EXPECT_LT((base - hat.block(r0, r0, m, m)).norm(), 1e-10 * std::max(hat.block(r0, r0, m, m).norm(), 1e-3))
         << "factor " << i;
     std::vector<double> h(m);
-    chol.selectedInverseRowForms(blocks.data(), static_cast<int>(blocks.size()), A.data(), m, h.data());
+    sel.rowForms(blocks.data(), static_cast<int>(blocks.size()), A.data(), m, h.data());
     for (int r = 0; r < m; ++r) EXPECT_NEAR(base(r, r), h[r], 1e-12 * std::max(h[r], 1e-3)) << "factor " << i;
     for (VectorIsa isa : {VectorIsa::kAvx, VectorIsa::kAvx512}) {
       if (isa <= supported) {
@@ -314,9 +323,10 @@ TEST_F(SelectedInverseRuns, FactorGramEqualsDenseAndHasTheSameBitsUnderEveryVect
 
 TEST_F(SelectedInverseRuns, RowFormsRefuseBlocksBeforeTheComputedPart) {
   CholmodFactorization chol;
+  SelectedInverse sel(chol);
   chol.analyze(*system_, landmarks_first_);
   chol.factorize(*system_);
-  chol.computeSelectedInverse(60);  // the states only
+  sel.compute(60);  // the states only
   const int i = [&] {
     for (int f = 0; f < static_cast<int>(system_->factorHandles().size()); ++f)
       if (system_->linearizedFactor(f).b.size() == 2) return f;  // a landmark's factor
@@ -327,7 +337,7 @@ TEST_F(SelectedInverseRuns, RowFormsRefuseBlocksBeforeTheComputedPart) {
   std::vector<const double*> A;
   for (const Eigen::MatrixXd& Aa : lin.A) A.push_back(Aa.data());
   double h[2];
-  EXPECT_THROW(chol.selectedInverseRowForms(system_->factorBlocks(i).data(), 3, A.data(), 2, h), std::out_of_range);
+  EXPECT_THROW(sel.rowForms(system_->factorBlocks(i).data(), 3, A.data(), 2, h), std::out_of_range);
 }
 
 // selectedInverseMultiply: y_b += Σ_ba x_a for every pair of blocks the pattern holds, against the
@@ -338,11 +348,12 @@ TEST_F(SelectedInverseRuns, SelectedInverseMultiplyEqualsDenseOnThePattern) {
   std::normal_distribution<double> normal(0.0, 1.0);
   for (bool first : {true, false}) {
     CholmodFactorization chol;
+    SelectedInverse sel(chol);
     if (first) chol.analyze(*system_, landmarks_first_);
     else chol.analyze(*system_);
     chol.factorize(*system_);
-    EXPECT_FALSE(chol.selectedInverseHasBlockPair(0, 0));  // nothing computed yet
-    chol.computeSelectedInverse();
+    EXPECT_FALSE(sel.hasBlockPair(0, 0));  // nothing computed yet
+    sel.compute();
     const int n = system_->dimension(), nb = system_->numBlocks();
     int refused = 0, products = 0;
     for (int i = 0; i < static_cast<int>(system_->factorHandles().size()); ++i) {
@@ -350,12 +361,12 @@ TEST_F(SelectedInverseRuns, SelectedInverseMultiplyEqualsDenseOnThePattern) {
       std::vector<int> to;
       for (int b = 0; b < nb; ++b) {
         bool all = true;
-        for (int a : from) all = all && chol.selectedInverseHasBlockPair(a, b);
+        for (int a : from) all = all && sel.hasBlockPair(a, b);
         if (all) to.push_back(b);
         else if (refused < 3) {
           std::vector<int> one{b};
           Eigen::VectorXd x = Eigen::VectorXd::Zero(n), y = Eigen::VectorXd::Zero(n);
-          EXPECT_THROW(chol.selectedInverseMultiply(from, one, x.data(), y.data()), std::out_of_range);
+          EXPECT_THROW(sel.multiply(from, one, x.data(), y.data()), std::out_of_range);
           ++refused;
         }
       }
@@ -364,7 +375,7 @@ TEST_F(SelectedInverseRuns, SelectedInverseMultiplyEqualsDenseOnThePattern) {
       for (int a : from)
         for (int c = 0; c < system_->blockDim(a); ++c) x[system_->blockOffset(a) + c] = normal(rng);
       Eigen::VectorXd y = Eigen::VectorXd::Constant(n, 0.5);  // it adds to y
-      chol.selectedInverseMultiply(from, to, x.data(), y.data());
+      sel.multiply(from, to, x.data(), y.data());
       const Eigen::VectorXd dense = Sigma_ * x;
       for (int b : to)
         for (int c = 0; c < system_->blockDim(b); ++c) {
@@ -418,6 +429,7 @@ TEST(SelectedInverseRowForms, AFactorOfManyBlocksAsAMarginalizationPriorEqualsDe
   const Eigen::MatrixXd A = system.denseJacobian();
   const Eigen::VectorXd h_dense = (A * (A.transpose() * A).inverse() * A.transpose()).diagonal();
   CholmodFactorization chol;
+  SelectedInverse sel(chol);
   chol.analyze(system);
   chol.factorize(system);
   Marginals marginals(system, chol);
@@ -467,26 +479,27 @@ TEST(SelectedInverseDenseBlock, PanelsOfEverySizeEqualDenseAndHaveTheSameBitsUnd
     const Eigen::MatrixXd A = system.denseJacobian();
     const Eigen::MatrixXd Sigma = (A.transpose() * A).inverse();
     CholmodFactorization chol;
+    SelectedInverse sel(chol);
     chol.analyze(system, landmarks_first);
     chol.factorize(system);
     auto entries = [&](VectorIsa isa) {
       EXPECT_EQ(setVectorIsa(isa), isa);
-      chol.computeSelectedInverse();
+      sel.compute();
       std::vector<double> out;
       const int n = system.dimension();
       for (int j = 0; j < n; ++j)
         for (int i = j; i < n; ++i)
-          if (chol.inPattern(i, j)) out.push_back(chol.selectedInverse(i, j));
+          if (sel.inPattern(i, j)) out.push_back(sel.entry(i, j));
       return out;
     };
     const std::vector<double> base = entries(VectorIsa::kBaseline);
-    EXPECT_EQ(chol.selectedInverseStats().dense_columns, dense) << dense << " dense columns";
+    EXPECT_EQ(sel.stats().dense_columns, dense) << dense << " dense columns";
     const int n = system.dimension();
     int checked = 0;
     for (int j = 0; j < n; ++j)
       for (int i = j; i < n; ++i)
-        if (chol.inPattern(i, j)) {
-          EXPECT_NEAR(chol.selectedInverse(i, j), Sigma(i, j), 1e-10 * std::sqrt(Sigma(i, i) * Sigma(j, j)))
+        if (sel.inPattern(i, j)) {
+          EXPECT_NEAR(sel.entry(i, j), Sigma(i, j), 1e-10 * std::sqrt(Sigma(i, i) * Sigma(j, j)))
               << "(" << i << ", " << j << "), " << dense << " dense columns";
           ++checked;
         }

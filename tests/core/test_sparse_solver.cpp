@@ -15,6 +15,7 @@
 #include "imgiv/core/cache_aligned.h"
 #include "imgiv/core/cholmod_factorization.h"
 #include "imgiv/core/marginals.h"
+#include "imgiv/core/selected_inverse.h"
 #include "imgiv/core/sparse_linear_system.h"
 #include "imgiv/core/vector_isa.h"
 
@@ -63,6 +64,7 @@ TEST_F(VioShapedProblem, AssembledNormalEquationsEqualDense) {
 
 TEST_F(VioShapedProblem, SolutionEqualsDenseSolve) {
   CholmodFactorization chol;
+  SelectedInverse sel(chol);
   chol.analyze(*system_);
   chol.factorize(*system_);
   const Eigen::VectorXd x = chol.solve(Eigen::VectorXd(-system_->gradient()));
@@ -78,6 +80,7 @@ TEST_F(VioShapedProblem, SolutionEqualsDenseSolve) {
 // skips their zero rows), a column of zeros, and widths from 2 to 37.
 TEST_F(VioShapedProblem, InterleavedSolveOfManyRightHandSidesEqualsDense) {
   CholmodFactorization chol;
+  SelectedInverse sel(chol);
   chol.analyze(*system_);
   chol.factorize(*system_);
   const int n = system_->dimension();
@@ -135,6 +138,7 @@ TEST_F(VioShapedProblem, VectorKernelsGiveTheBaselineBitForBit) {
   if (supported == VectorIsa::kBaseline) GTEST_SKIP() << "this CPU (or build) has no AVX kernels: only the baseline ones ran";
   if (supported == VectorIsa::kAvx) std::cout << "this CPU has no AVX-512: the AVX kernels only\n";
   CholmodFactorization chol;
+  SelectedInverse sel(chol);
   chol.analyze(*system_);
   chol.factorize(*system_);
   const int n = system_->dimension(), m = system_->rows();
@@ -222,14 +226,15 @@ TEST_F(VioShapedProblem, CovarianceBlocksAndLeveragesEqualDenseInverse) {
 
 TEST_F(VioShapedProblem, EverySelectedInverseEntryEqualsDense) {
   CholmodFactorization chol;
+  SelectedInverse sel(chol);
   chol.analyze(*system_);
   chol.factorize(*system_);
-  chol.computeSelectedInverse();
+  sel.compute();
   int checked = 0;
   for (int j = 0; j < system_->dimension(); ++j)
     for (int i = j; i < system_->dimension(); ++i)
-      if (chol.inPattern(i, j)) {
-        ASSERT_NEAR(chol.selectedInverse(i, j), Sigma_(i, j), 1e-8 * std::sqrt(Sigma_(i, i) * Sigma_(j, j)));
+      if (sel.inPattern(i, j)) {
+        ASSERT_NEAR(sel.entry(i, j), Sigma_(i, j), 1e-8 * std::sqrt(Sigma_(i, i) * Sigma_(j, j)));
         ++checked;
       }
   EXPECT_GE(checked, chol.factorNonZeros());
@@ -251,6 +256,7 @@ TEST_F(VioShapedProblem, ConstrainedOrderingPutsGroupsInOrder) {
   for (Key s : problem_.states) constraints.groups[s] = 1;
   constraints.groups[problem_.states.back()] = 2;
   CholmodFactorization chol;
+  SelectedInverse sel(chol);
   chol.analyze(*system_, constraints);
   const auto& perm = chol.permutation();
   int last_group = 0;
@@ -368,6 +374,7 @@ TEST(RankDeficiency, NamesTheUnconstrainedVariables) {
   SparseLinearSystem system(graph, values);
   system.linearize(values);
   CholmodFactorization chol;
+  SelectedInverse sel(chol);
   chol.analyze(system);
   try {
     chol.factorize(system);

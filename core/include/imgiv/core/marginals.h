@@ -12,7 +12,8 @@
 //      the whole block A_F Σ_FF A_Fᵀ of the hat matrix on a factor's rows (factorHatBlock());
 //  (d) Σ x on a few variable blocks read from the selected inverse (addCovarianceTimes()).
 // Unlike GTSAM's Marginals for more than two keys, nothing is re-eliminated. The selected
-// inverse is computed on demand, from the first elimination position a request needs.
+// inverse (selected_inverse.h) is computed on demand, from the first elimination position a
+// request needs.
 #include <memory>
 #include <span>
 #include <vector>
@@ -22,6 +23,7 @@
 #include "imgiv/core/cholmod_factorization.h"
 #include "imgiv/core/factor_graph.h"
 #include "imgiv/core/ordering_constraints.h"
+#include "imgiv/core/selected_inverse.h"
 #include "imgiv/core/sparse_linear_system.h"
 #include "imgiv/core/values.h"
 
@@ -32,10 +34,16 @@ class Marginals {
   /// Linearizes graph at values and factorizes (the selected inverse on demand, as below).
   Marginals(const FactorGraph& graph, const Values& values,
             const OrderingConstraints& constraints = {});
-  /// Uses a linearized system and its (undamped) numeric factorization. Both must outlive
-  /// this object. The selected inverse is computed on demand, only from the first
-  /// elimination position a request needs (all of it for leverages()).
-  Marginals(const SparseLinearSystem& system, CholmodFactorization& factorization);
+  /// Uses a linearized system and a SelectedInverse of its (undamped) numeric factorization,
+  /// selected_inverse.factorization(); all must outlive this object. The selected inverse is
+  /// computed on demand, only from the first elimination position a request needs (all of it
+  /// for leverages()), and stays in selected_inverse: a caller that keeps one beside its
+  /// factorization (NonlinearOptimizer::selectedInverse()) has the recursion's plan replayed
+  /// from one Marginals to the next while the analysis holds.
+  Marginals(const SparseLinearSystem& system, SelectedInverse& selected_inverse);
+  /// The same with a SelectedInverse of its own, over factorization (which must outlive this
+  /// object).
+  Marginals(const SparseLinearSystem& system, const CholmodFactorization& factorization);
 
   /// Covariance of one variable in its tangent space.
   Eigen::MatrixXd marginalCovariance(Key key) const;
@@ -93,8 +101,10 @@ class Marginals {
 
   std::unique_ptr<SparseLinearSystem> owned_system_;
   std::unique_ptr<CholmodFactorization> owned_factorization_;
+  std::unique_ptr<SelectedInverse> owned_selected_;
   const SparseLinearSystem* system_;
-  CholmodFactorization* factorization_;
+  const CholmodFactorization* factorization_;
+  SelectedInverse* selected_;
 };
 
 }  // namespace imgiv

@@ -14,6 +14,7 @@
 #include <string>
 
 #include "imgiv/core/cholmod_factorization.h"
+#include "imgiv/core/selected_inverse.h"
 #include "imgiv/core/sparse_linear_system.h"
 #include "imgiv/core/factor_graph.h"
 #include "imgiv/core/ordering_constraints.h"
@@ -82,6 +83,9 @@ class NonlinearOptimizer {
   /// The factorization of the last call (of the undamped H at the final values when the
   /// method is Gauss-Newton and it converged; re-factorize for Marginals otherwise).
   CholmodFactorization& factorization() { return factorization_; }
+  /// The selected inverse of factorization(), kept with it so that its plan carries over from
+  /// one solve's Marginals to the next (Marginals(system(), selectedInverse())).
+  SelectedInverse& selectedInverse() { return selected_inverse_; }
   /// The linear system of the last call, linearized at the values it returned (null before
   /// the first call). With factorization() re-factorized undamped it gives Marginals without
   /// a second build and symbolic analysis.
@@ -94,6 +98,7 @@ class NonlinearOptimizer {
  private:
   OptimizerParams params_;
   CholmodFactorization factorization_;
+  SelectedInverse selected_inverse_{factorization_};
   std::unique_ptr<SparseLinearSystem> system_;
 };
 

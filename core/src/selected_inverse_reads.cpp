@@ -1,16 +1,14 @@
-// What CholmodFactorization reads from its selected inverse for the integrity layer: the row
+// What is read from a SelectedInverse (selected_inverse.h) for the integrity layer: the row
 // forms a_rᵀ Σ_ff a_r of a factor's rows (leverages), planned once per analysis for every
 // factor of a system, the factor's block A_F Σ_FF A_Fᵀ of the hat matrix, and Σ x on a few
 // variable blocks.
-#include "imgiv/core/cholmod_factorization.h"
+#include "imgiv/core/selected_inverse.h"
 
 #include <algorithm>
 #include <stdexcept>
 
 #include <Eigen/Core>
-#include <cholmod.h>
 
-#include "cholmod_state.h"
 #include "dense_product_kernels.h"
 
 namespace imgiv {
@@ -65,11 +63,12 @@ void rowForms(const double* sel, const int* Lp, const int* position, const int* 
 
 }  // namespace
 
-void CholmodFactorization::sortFormBlocks(const int* blocks, int count, int* order, int* position, int* dims,
+void SelectedInverse::sortFormBlocks(const int* blocks, int count, int* order, int* position, int* dims,
                                           int* start) const {
+  const std::vector<int>& inverse_perm = factorization_.inversePermutation();
   // Insertion sort: a factor has a few blocks.
   for (int a = 0; a < count; ++a) {
-    const int p = inverse_perm_[block_offset_[blocks[a]]];
+    const int p = inverse_perm[block_offset_[blocks[a]]];
     int i = a;
     for (; i > 0 && position[i - 1] > p; --i) {
       position[i] = position[i - 1];
@@ -83,7 +82,7 @@ void CholmodFactorization::sortFormBlocks(const int* blocks, int count, int* ord
   for (int a = 0; a < count; ++a)
     for (int b = a + 1; b < count; ++b) {
       const int s = blockPairStart(blocks[order[a]], blocks[order[b]]);
-      if (s < 0) throw std::out_of_range("CholmodFactorization: block pair outside the pattern of L");
+      if (s < 0) throw std::out_of_range("SelectedInverse: block pair outside the pattern of L");
       start[b * count + a] = s;
     }
 }
@@ -167,11 +166,10 @@ void sortedRowForms(const double* sel, const int* Lp, const int* position, const
 
 }  // namespace
 
-void CholmodFactorization::selectedInverseRowForms(const int* blocks, int count, const double* const* A, int m,
+void SelectedInverse::rowForms(const int* blocks, int count, const double* const* A, int m,
                                                    double* out) const {
-  if (!selected_inverse_ready_)
-    throw std::logic_error("CholmodFactorization: call computeSelectedInverse() first");
-  if (!block_rows_ready_) buildBlockRows();
+  requireReady();
+  ensureBlockStructure();
   // Scratch buffers that grow to the largest factor (a marginalization prior can have dozens
   // of blocks).
   const std::size_t nc = static_cast<std::size_t>(count);
@@ -180,21 +178,20 @@ void CholmodFactorization::selectedInverseRowForms(const int* blocks, int count,
   int* order = form_order_.data();
   int* position = form_position_.data();
   sortFormBlocks(blocks, count, order, position, form_dims_.data(), form_start_.data());
-  if (count > 0 && position[0] < selected_from_)
-    throw std::out_of_range("CholmodFactorization: block outside the computed part of the inverse");
+  if (count > 0 && position[0] < from_)
+    throw std::out_of_range("SelectedInverse: block outside the computed part of the inverse");
   for (int a = 0; a < count; ++a) form_A_[static_cast<std::size_t>(a)] = A[order[a]];
-  sortedRowForms(selected_.data(), static_cast<const int*>(cholmod_->L->p), position, form_dims_.data(),
+  sortedRowForms(selected_.data(), factorization_.factorColumns().p, position, form_dims_.data(),
                  form_start_.data(), form_A_.data(), count, m, out, form_work_);
 }
 
-void CholmodFactorization::factorRowForms(const SparseLinearSystem& system, double* h) const {
-  if (!selected_inverse_ready_)
-    throw std::logic_error("CholmodFactorization: call computeSelectedInverse() first");
-  if (system.dimension() != n_ || system.numBlocks() != static_cast<int>(block_dim_.size()))
-    throw std::invalid_argument("CholmodFactorization::factorRowForms: not the analyzed system");
-  if (!block_rows_ready_) buildBlockRows();
+void SelectedInverse::factorRowForms(const SparseLinearSystem& system, double* h) const {
+  requireReady();
+  ensureBlockStructure();
+  if (system.dimension() != factorization_.dimension() || system.numBlocks() != static_cast<int>(block_dim_.size()))
+    throw std::invalid_argument("SelectedInverse::factorRowForms: not the analyzed system");
   RowFormPlan& plan = form_plan_;
-  if (plan.system != &system || plan.analysis != analysis_count_ ||
+  if (plan.system != &system || plan.analysis != factorization_.analysisCount() ||
       plan.factor_block_begin != system.factorBlockBegin() || plan.factor_blocks != system.concatenatedFactorBlocks()) {
     plan = {};
     plan.factor_blocks = system.concatenatedFactorBlocks();
@@ -216,17 +213,17 @@ void CholmodFactorization::factorRowForms(const SparseLinearSystem& system, doub
                      plan.position.data() + b0, plan.dims.data() + b0, plan.start.data() + plan.start_begin[i]);
     }
     plan.system = &system;
-    plan.analysis = analysis_count_;
+    plan.analysis = factorization_.analysisCount();
   }
-  const int* Lp = static_cast<const int*>(cholmod_->L->p);
+  const int* Lp = factorization_.factorColumns().p;
   const std::vector<int>& begin = plan.factor_block_begin;
   const int nf = static_cast<int>(begin.size()) - 1;
   for (int i = 0; i < nf; ++i) {
     const LinearizedFactor& lin = system.linearizedFactor(i);
     if (!lin.valid) continue;
     const int b0 = begin[i], count = begin[i + 1] - b0;
-    if (count > 0 && plan.position[b0] < selected_from_)
-      throw std::out_of_range("CholmodFactorization: block outside the computed part of the inverse");
+    if (count > 0 && plan.position[b0] < from_)
+      throw std::out_of_range("SelectedInverse: block outside the computed part of the inverse");
     if (form_A_.size() < static_cast<std::size_t>(count)) form_A_.resize(static_cast<std::size_t>(count));
     for (int a = 0; a < count; ++a) form_A_[static_cast<std::size_t>(a)] = lin.A[plan.order[b0 + a]].data();
     sortedRowForms(selected_.data(), Lp, plan.position.data() + b0, plan.dims.data() + b0,
@@ -235,13 +232,13 @@ void CholmodFactorization::factorRowForms(const SparseLinearSystem& system, doub
   }
 }
 
-void CholmodFactorization::selectedInverseFactorGram(const int* blocks, int count, const double* const* A, int m,
+void SelectedInverse::factorGram(const int* blocks, int count, const double* const* A, int m,
                                                      double* out) const {
   int d = 0;
   for (int a = 0; a < count; ++a) d += block_dim_[blocks[a]];
   const std::size_t ds = static_cast<std::size_t>(d), ms = static_cast<std::size_t>(m);
   gram_sigma_.resize(ds * ds);
-  selectedInverseJointBlock(blocks, count, gram_sigma_.data());
+  jointBlock(blocks, count, gram_sigma_.data());
   for (std::size_t c = 0; c < ds; ++c)  // the upper triangle from the lower
     for (std::size_t r = c + 1; r < ds; ++r) gram_sigma_[r * ds + c] = gram_sigma_[c * ds + r];
   // A_F (m × d) and A_Fᵀ (d × m), then T = Σ_FF A_Fᵀ and out = A_F T.
@@ -259,28 +256,29 @@ void CholmodFactorization::selectedInverseFactorGram(const int* blocks, int coun
   detail::denseProduct(gram_a_.data(), m, gram_t_.data(), d, out, m, m, d, m);
 }
 
-bool CholmodFactorization::selectedInverseHasBlockPair(int a, int b) const {
-  if (!selected_inverse_ready_) return false;
-  if (!block_rows_ready_) buildBlockRows();
-  const int pa = inverse_perm_[block_offset_[a]], pb = inverse_perm_[block_offset_[b]];
-  if (std::min(pa, pb) < selected_from_) return false;
+bool SelectedInverse::hasBlockPair(int a, int b) const {
+  if (!ready()) return false;
+  ensureBlockStructure();
+  const std::vector<int>& inverse_perm = factorization_.inversePermutation();
+  const int pa = inverse_perm[block_offset_[a]], pb = inverse_perm[block_offset_[b]];
+  if (std::min(pa, pb) < from_) return false;
   return a == b || (pa < pb ? blockPairStart(a, b) : blockPairStart(b, a)) >= 0;
 }
 
-void CholmodFactorization::selectedInverseMultiply(std::span<const int> from, std::span<const int> to, const double* x,
+void SelectedInverse::multiply(std::span<const int> from, std::span<const int> to, const double* x,
                                                    double* y) const {
-  if (!selected_inverse_ready_)
-    throw std::logic_error("CholmodFactorization: call computeSelectedInverse() first");
-  if (!block_rows_ready_) buildBlockRows();
-  const int* Lp = static_cast<const int*>(cholmod_->L->p);
+  requireReady();
+  ensureBlockStructure();
+  const std::vector<int>& inverse_perm = factorization_.inversePermutation();
+  const int* Lp = factorization_.factorColumns().p;
   const double* sel = selected_.data();
   for (int a : from) {
-    const int da = block_dim_[a], pa = inverse_perm_[block_offset_[a]];
+    const int da = block_dim_[a], pa = inverse_perm[block_offset_[a]];
     const double* xa = x + block_offset_[a];
     for (int b : to) {
-      const int db = block_dim_[b], pb = inverse_perm_[block_offset_[b]];
-      if (std::min(pa, pb) < selected_from_)
-        throw std::out_of_range("CholmodFactorization: block outside the computed part of the inverse");
+      const int db = block_dim_[b], pb = inverse_perm[block_offset_[b]];
+      if (std::min(pa, pb) < from_)
+        throw std::out_of_range("SelectedInverse: block outside the computed part of the inverse");
       double* yb = y + block_offset_[b];
       if (a == b) {
         for (int t = 0; t < da; ++t) {  // column t of the block: Σ(a_u, a_t) for u ≥ t
@@ -296,7 +294,7 @@ void CholmodFactorization::selectedInverseMultiply(std::span<const int> from, st
       }
       const bool a_first = pa < pb;
       const int start = a_first ? blockPairStart(a, b) : blockPairStart(b, a);
-      if (start < 0) throw std::out_of_range("CholmodFactorization: block pair outside the pattern of L");
+      if (start < 0) throw std::out_of_range("SelectedInverse: block pair outside the pattern of L");
       if (a_first) {
         for (int t = 0; t < da; ++t) {
           const double* col = sel + Lp[pa + t] + (start - t);  // col[u] = Σ(b_u, a_t)

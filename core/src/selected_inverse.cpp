@@ -1,17 +1,15 @@
-// CholmodFactorization's selected inversion: the Takahashi recursion over the pattern of L
-// (cholmod_factorization.h), from the dense trailing block down by runs of columns that share
+// SelectedInverse's recursion: the Takahashi recursion over the pattern of L
+// (selected_inverse.h), from the dense trailing block down by runs of columns that share
 // their rows below the run, with the plan of the runs and their gathers kept per analysis; and
 // the entries and joint blocks read from it.
-#include "imgiv/core/cholmod_factorization.h"
+#include "imgiv/core/selected_inverse.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
 
-#include <cholmod.h>
 
-#include "cholmod_state.h"
 #include "dense_product_kernels.h"
 
 namespace imgiv {
@@ -45,15 +43,27 @@ void unitLowerInverse(const int* Lp, const double* Lx, int j0, int n, double* U,
 }
 }  // namespace
 
-void CholmodFactorization::computeSelectedInverse(int first_position) {
-  if (!factorized_) throw std::logic_error("CholmodFactorization: not factorized");
-  const cholmod_factor* L = cholmod_->L;
-  const int* Lnz = static_cast<const int*>(L->nz);
+SelectedInverse::SelectedInverse(const CholmodFactorization& factorization) : factorization_(factorization) {}
+
+bool SelectedInverse::ready() const {
+  return factorization_.factorized() && computed_factorization_ == factorization_.factorizationCount();
+}
+
+void SelectedInverse::requireReady() const {
+  if (!ready()) throw std::logic_error("SelectedInverse: call compute() on the present factor first");
+}
+
+void SelectedInverse::compute(int first_position) {
+  if (!factorization_.factorized()) throw std::logic_error("SelectedInverse::compute: the factorization is not factorized");
+  const CholmodFactorization::FactorColumns L = factorization_.factorColumns();
+  const int n = L.n;
+  computed_factorization_ = -1;
+  const int* Lnz = L.nz;
   // Every entry of the columns from first_position on is written below; the others are never
-  // read (selectedInverse() refuses them).
-  selected_.resize(L->nzmax);
-  first_position = std::clamp(first_position, 0, n_);
-  if (!block_rows_ready_) buildBlockRows();
+  // read (entry() refuses them).
+  selected_.resize(L.nzmax);
+  first_position = std::clamp(first_position, 0, n);
+  ensureBlockStructure();
 
   // The trailing columns whose part of L is dense form a dense Schur complement
   // S_T = L_TT D_T L_TTᵀ, and Σ_TT = S_T⁻¹ = Uᵀ D_T⁻¹ U with U = L_TT⁻¹ (unit lower): a
@@ -63,15 +73,15 @@ void CholmodFactorization::computeSelectedInverse(int first_position) {
   // arithmetic (17 µs for the reference window's 47 columns against 6 µs here), or LAPACK's dpotri, whose rounding
   // (and, with ATLAS, ~1 MB of scratch allocated per call) would depend on the BLAS the
   // system's alternatives select.
-  int t = n_;
-  while (t > 0 && Lnz[t - 1] == n_ - t + 1) --t;
-  const int nT = n_ - t;
-  int j = n_ - 1;
-  selected_stats_ = {};
+  int t = n;
+  while (t > 0 && Lnz[t - 1] == n - t + 1) --t;
+  const int nT = n - t;
+  int j = n - 1;
+  stats_ = {};
   if (nT >= 16 && first_position <= t) {
     denseTrailingInverse(t, nT);
     j = t - 1;
-    selected_stats_.dense_columns = nT;
+    stats_.dense_columns = nT;
   }
 
   // Above it, run by run of columns that share their rows below the run, R (supernodes),
@@ -84,49 +94,49 @@ void CholmodFactorization::computeSelectedInverse(int first_position) {
   //    diagonal of Σ_JJ is in the pattern, Σ_jj = 1/d_j − L_Rjᵀ Σ_Rj.
   // Both are the block form of the column recursion below, with the same sums grouped.
   // Columns that fit neither fall back to the scalar recursion.
-  lcol_.assign(n_, 0.0);
-  w_.assign(n_, 0.0);
+  lcol_.assign(n, 0.0);
+  w_.assign(n, 0.0);
   auto count = [&](const InverseStep& step) {
-    (step.kind == 0 ? selected_stats_.scalar_columns
-                    : step.kind == 2 ? selected_stats_.independent_columns : selected_stats_.nested_columns) += step.nJ;
+    (step.kind == 0 ? stats_.scalar_columns
+                    : step.kind == 2 ? stats_.independent_columns : stats_.nested_columns) += step.nJ;
   };
-  if (inverse_plan_.analysis == analysis_count_ && inverse_plan_.first_position == first_position) {
-    for (const InverseStep& step : inverse_plan_.steps) {
-      if (step.kind == 0) selectedInverseScalarColumn(step.j0);
+  if (plan_.analysis == factorization_.analysisCount() && plan_.first_position == first_position) {
+    for (const InverseStep& step : plan_.steps) {
+      if (step.kind == 0) scalarColumn(step.j0);
       else runStep(step);
       count(step);
     }
   } else {
     // Work the steps out, and record them (valid once complete).
-    inverse_plan_ = {};
+    plan_ = {};
     while (j >= first_position) {
       bool independent = false;
       const int j0 = runStart(j, first_position, &independent);
-      const std::size_t copies_before = inverse_plan_.copies.size();
+      const std::size_t copies_before = plan_.copies.size();
       int nR = 0;
       InverseStep step{j, 1, 0, 0, copies_before, copies_before};
-      if (j0 < j && planRun(j0, j - j0 + 1, independent, &nR, inverse_plan_.copies)) {
-        step = {j0, j - j0 + 1, nR, independent ? 2 : 1, copies_before, inverse_plan_.copies.size()};
+      if (j0 < j && planRun(j0, j - j0 + 1, independent, &nR, plan_.copies)) {
+        step = {j0, j - j0 + 1, nR, independent ? 2 : 1, copies_before, plan_.copies.size()};
         runStep(step);
       } else {
-        inverse_plan_.copies.resize(copies_before);
-        selectedInverseScalarColumn(j);
+        plan_.copies.resize(copies_before);
+        scalarColumn(j);
       }
       count(step);
-      inverse_plan_.steps.push_back(step);
+      plan_.steps.push_back(step);
       j = step.j0 - 1;
     }
-    inverse_plan_.analysis = analysis_count_;
-    inverse_plan_.first_position = first_position;
+    plan_.analysis = factorization_.analysisCount();
+    plan_.first_position = first_position;
   }
-  selected_inverse_ready_ = true;
-  selected_from_ = first_position;
+  computed_factorization_ = factorization_.factorizationCount();
+  from_ = first_position;
 }
 
-void CholmodFactorization::denseTrailingInverse(int t, int nT) {
-  const cholmod_factor* L = cholmod_->L;
-  const int* Lp = static_cast<const int*>(L->p);
-  const double* Lx = static_cast<const double*>(L->x);
+void SelectedInverse::denseTrailingInverse(int t, int nT) {
+  const CholmodFactorization::FactorColumns L = factorization_.factorColumns();
+  const int* Lp = L.p;
+  const double* Lx = L.x;
   // Panels J of kPanel columns from the last: each a nested run whose rows R below it are the
   // rest of the block (every column of the block holds every row below it), with Σ_RR read in
   // place from Σ_TT, kept whole (both triangles, column-major) as the panels fill it.
@@ -167,12 +177,12 @@ void CholmodFactorization::denseTrailingInverse(int t, int nT) {
   }
 }
 
-void CholmodFactorization::selectedInverseScalarColumn(int j) {
-  const cholmod_factor* L = cholmod_->L;
-  const int* Lp = static_cast<const int*>(L->p);
-  const int* Li = static_cast<const int*>(L->i);
-  const int* Lnz = static_cast<const int*>(L->nz);
-  const double* Lx = static_cast<const double*>(L->x);
+void SelectedInverse::scalarColumn(int j) {
+  const CholmodFactorization::FactorColumns L = factorization_.factorColumns();
+  const int* Lp = L.p;
+  const int* Li = L.i;
+  const int* Lnz = L.nz;
+  const double* Lx = L.x;
   // lcol holds column j of L scattered (zero outside S_j), w the sums w_i; entries of w
   // outside S_j receive harmless garbage, which keeps the inner loop free of branches.
   double* lcol = lcol_.data();
@@ -206,11 +216,11 @@ void CholmodFactorization::selectedInverseScalarColumn(int j) {
   for (int p = p0 + 1; p < p1; ++p) lcol[Li[p]] = 0.0;
 }
 
-int CholmodFactorization::runStart(int j, int first_position, bool* independent) const {
-  const cholmod_factor* L = cholmod_->L;
-  const int* Lp = static_cast<const int*>(L->p);
-  const int* Li = static_cast<const int*>(L->i);
-  const int* Lnz = static_cast<const int*>(L->nz);
+int SelectedInverse::runStart(int j, int first_position, bool* independent) const {
+  const CholmodFactorization::FactorColumns L = factorization_.factorColumns();
+  const int* Lp = L.p;
+  const int* Li = L.i;
+  const int* Lnz = L.nz;
   // Nested: column j0 − 1 holds row j0 − 1 (its diagonal), then exactly the rows of column j0.
   int j0 = j;
   while (j0 - 1 >= first_position && Lnz[j0 - 1] == Lnz[j0] + 1 &&
@@ -227,11 +237,13 @@ int CholmodFactorization::runStart(int j, int first_position, bool* independent)
   return j0;
 }
 
-bool CholmodFactorization::planRun(int j0, int nJ, bool independent, int* nR_out, std::vector<GatherCopy>& copies) {
-  const cholmod_factor* L = cholmod_->L;
-  const int* Lp = static_cast<const int*>(L->p);
-  const int* Li = static_cast<const int*>(L->i);
-  const int* Lnz = static_cast<const int*>(L->nz);
+bool SelectedInverse::planRun(int j0, int nJ, bool independent, int* nR_out, std::vector<GatherCopy>& copies) {
+  const std::vector<int>& perm = factorization_.permutation();
+  const std::vector<int>& inverse_perm = factorization_.inversePermutation();
+  const CholmodFactorization::FactorColumns L = factorization_.factorColumns();
+  const int* Lp = L.p;
+  const int* Li = L.i;
+  const int* Lnz = L.nz;
   // Where R starts in column j0: after the run's rows (nested), or after the diagonal.
   const int r0 = Lp[j0] + (independent ? 1 : nJ);
   const int nR = Lnz[j0] - (r0 - Lp[j0]);
@@ -240,8 +252,8 @@ bool CholmodFactorization::planRun(int j0, int nJ, bool independent, int* nR_out
   // R as whole variable blocks: (index in R, natural block, its first position).
   segments_.clear();
   for (int r = 0; r < nR;) {
-    const int rb = column_block_[perm_[R[r]]];
-    const int pos = inverse_perm_[block_offset_[rb]];
+    const int rb = column_block_[perm[R[r]]];
+    const int pos = inverse_perm[block_offset_[rb]];
     if (R[r] != pos || r + block_dim_[rb] > nR || R[r + block_dim_[rb] - 1] != pos + block_dim_[rb] - 1) return false;
     segments_.push_back({r, rb, pos});
     r += block_dim_[rb];
@@ -281,17 +293,17 @@ bool CholmodFactorization::planRun(int j0, int nJ, bool independent, int* nR_out
   return true;
 }
 
-void CholmodFactorization::runStep(const InverseStep& step) {
-  const cholmod_factor* L = cholmod_->L;
-  const int* Lp = static_cast<const int*>(L->p);
-  const double* Lx = static_cast<const double*>(L->x);
+void SelectedInverse::runStep(const InverseStep& step) {
+  const CholmodFactorization::FactorColumns L = factorization_.factorColumns();
+  const int* Lp = L.p;
+  const double* Lx = L.x;
   const int j0 = step.j0, nJ = step.nJ, nR = step.nR;
   const bool independent = step.kind == 2;
   auto r_begin = [&](int c) { return Lp[j0 + c] + (independent ? 1 : nJ - c); };
   const std::size_t nRs = static_cast<std::size_t>(nR);
   srr_.resize(nRs * nRs);
   for (std::size_t q = step.copy_begin; q < step.copy_end; ++q) {
-    const GatherCopy& g = inverse_plan_.copies[q];
+    const GatherCopy& g = plan_.copies[q];
     const double* src = selected_.data() + g.src;
     double* col = srr_.data() + g.dst_col;
     double* row = srr_.data() + g.dst_row;
@@ -329,14 +341,14 @@ void CholmodFactorization::runStep(const InverseStep& step) {
   }
 }
 
-void CholmodFactorization::nestedRunInverse(int j0, int nJ, int nR, const double* W, const double* lrj, double* srj,
+void SelectedInverse::nestedRunInverse(int j0, int nJ, int nR, const double* W, const double* lrj, double* srj,
                                             double* sjj) {
   // With U = L_JJ⁻¹ (unit lower; column c of the run holds L_JJ(c.., c) from its diagonal on):
   //   Σ_RJ = −W U,   Σ_JJ = Uᵀ M with M = D⁻¹ U − L_RJᵀ Σ_RJ,
   // as small dense products (the terms with U's zeros above its diagonal add exact zeros).
-  const cholmod_factor* L = cholmod_->L;
-  const int* Lp = static_cast<const int*>(L->p);
-  const double* Lx = static_cast<const double*>(L->x);
+  const CholmodFactorization::FactorColumns L = factorization_.factorColumns();
+  const int* Lp = L.p;
+  const double* Lx = L.x;
   const std::size_t nJs = static_cast<std::size_t>(nJ), nRs = static_cast<std::size_t>(nR);
   run_u_.resize(nJs * nJs);
   run_ut_.resize(nJs * nJs);
@@ -362,14 +374,16 @@ void CholmodFactorization::nestedRunInverse(int j0, int nJ, int nR, const double
     for (std::size_t u = c; u < nJs; ++u) sjj[c * nJs + u] = sjj[u * nJs + c] = 0.5 * (jj_[c * nJs + u] + jj_[u * nJs + c]);
 }
 
-long CholmodFactorization::find(int i, int j) const {
-  if (!cholmod_->L || i < 0 || j < 0 || i >= n_ || j >= n_) return -1;
-  int pi = inverse_perm_[i], pj = inverse_perm_[j];
+long SelectedInverse::find(int i, int j) const {
+  const int n = factorization_.dimension();
+  if (!factorization_.factorized() || i < 0 || j < 0 || i >= n || j >= n) return -1;
+  const std::vector<int>& inverse_perm = factorization_.inversePermutation();
+  int pi = inverse_perm[i], pj = inverse_perm[j];
   if (pi < pj) std::swap(pi, pj);  // row pi ≥ column pj
-  const cholmod_factor* L = cholmod_->L;
-  const int* Lp = static_cast<const int*>(L->p);
-  const int* Li = static_cast<const int*>(L->i);
-  const int* Lnz = static_cast<const int*>(L->nz);
+  const CholmodFactorization::FactorColumns L = factorization_.factorColumns();
+  const int* Lp = L.p;
+  const int* Li = L.i;
+  const int* Lnz = L.nz;
   const int* begin = Li + Lp[pj];
   const int* end = begin + Lnz[pj];
   const int* it = std::lower_bound(begin, end, pi);
@@ -377,31 +391,41 @@ long CholmodFactorization::find(int i, int j) const {
   return static_cast<long>(it - Li);
 }
 
-double CholmodFactorization::selectedInverse(int i, int j) const {
-  if (!selected_inverse_ready_)
-    throw std::logic_error("CholmodFactorization: call computeSelectedInverse() first");
+double SelectedInverse::entry(int i, int j) const {
+  requireReady();
+  const std::vector<int>& inverse_perm = factorization_.inversePermutation();
   const long p = find(i, j);
-  if (p >= 0 && std::min(inverse_perm_[i], inverse_perm_[j]) < selected_from_)
-    throw std::out_of_range("CholmodFactorization: entry (" + std::to_string(i) + ", " +
+  if (p >= 0 && std::min(inverse_perm[i], inverse_perm[j]) < from_)
+    throw std::out_of_range("SelectedInverse: entry (" + std::to_string(i) + ", " +
                             std::to_string(j) + ") precedes the computed part of the inverse");
   if (p < 0)
-    throw std::out_of_range("CholmodFactorization: entry (" + std::to_string(i) + ", " +
+    throw std::out_of_range("SelectedInverse: entry (" + std::to_string(i) + ", " +
                             std::to_string(j) + ") is outside the pattern of L");
   return selected_[p];
 }
 
-void CholmodFactorization::buildBlockRows() const {
-  const cholmod_factor* L = cholmod_->L;
-  const int* Lp = static_cast<const int*>(L->p);
-  const int* Li = static_cast<const int*>(L->i);
-  const int* Lnz = static_cast<const int*>(L->nz);
+void SelectedInverse::ensureBlockStructure() const {
+  if (structure_analysis_ == factorization_.analysisCount()) return;
+  const std::vector<int>& perm = factorization_.permutation();
+  const std::vector<int>& inverse_perm = factorization_.inversePermutation();
+  block_dim_ = factorization_.analyzedBlockDims();
   const int nb = static_cast<int>(block_dim_.size());
+  block_offset_.resize(nb);
+  column_block_.assign(factorization_.dimension(), 0);
+  for (int b = 0, offset = 0; b < nb; offset += block_dim_[b], ++b) {
+    block_offset_[b] = offset;
+    for (int d = 0; d < block_dim_[b]; ++d) column_block_[offset + d] = b;
+  }
+  const CholmodFactorization::FactorColumns L = factorization_.factorColumns();
+  const int* Lp = L.p;
+  const int* Li = L.i;
+  const int* Lnz = L.nz;
   block_rows_.assign(nb, {});
   for (int c = 0; c < nb; ++c) {
-    const int pc = inverse_perm_[block_offset_[c]];
+    const int pc = inverse_perm[block_offset_[c]];
     int last = -1;
     for (int q = 0; q < Lnz[pc]; ++q) {
-      const int r = column_block_[perm_[Li[Lp[pc] + q]]];
+      const int r = column_block_[perm[Li[Lp[pc] + q]]];
       if (r != last) block_rows_[c].emplace_back(r, q);
       last = r;
     }
@@ -414,21 +438,21 @@ void CholmodFactorization::buildBlockRows() const {
     for (int c = 0; c < nb; ++c)
       for (const auto& [r, q] : block_rows_[c]) block_pair_table_[static_cast<std::size_t>(c) * nb + r] = q;
   }
-  block_rows_ready_ = true;
+  structure_analysis_ = factorization_.analysisCount();
 }
 
-void CholmodFactorization::selectedInverseJointBlock(const int* blocks, int count, double* out) const {
-  if (!selected_inverse_ready_)
-    throw std::logic_error("CholmodFactorization: call computeSelectedInverse() first");
-  if (!block_rows_ready_) buildBlockRows();
-  const int* Lp = static_cast<const int*>(cholmod_->L->p);
+void SelectedInverse::jointBlock(const int* blocks, int count, double* out) const {
+  requireReady();
+  ensureBlockStructure();
+  const std::vector<int>& inverse_perm = factorization_.inversePermutation();
+  const int* Lp = factorization_.factorColumns().p;
   int d = 0;
   for (int a = 0; a < count; ++a) d += block_dim_[blocks[a]];
   for (int a = 0, oa = 0; a < count; oa += block_dim_[blocks[a]], ++a) {
     const int ba = blocks[a], da = block_dim_[ba];
-    const int pa = inverse_perm_[block_offset_[ba]];
-    if (pa < selected_from_)
-      throw std::out_of_range("CholmodFactorization: block outside the computed part of the inverse");
+    const int pa = inverse_perm[block_offset_[ba]];
+    if (pa < from_)
+      throw std::out_of_range("SelectedInverse: block outside the computed part of the inverse");
     // The diagonal block: column t of the block holds rows t.. of it (lower triangle).
     for (int t = 0; t < da; ++t) {
       const double* col = selected_.data() + Lp[pa + t];
@@ -436,14 +460,14 @@ void CholmodFactorization::selectedInverseJointBlock(const int* blocks, int coun
     }
     for (int b = a + 1, ob = oa + da; b < count; ob += block_dim_[blocks[b]], ++b) {
       const int bb = blocks[b], db = block_dim_[bb];
-      const int pb = inverse_perm_[block_offset_[bb]];
+      const int pb = inverse_perm[block_offset_[bb]];
       // Σ_ba (rows of b, columns of a: below the diagonal of out) is stored in the columns of
       // the block eliminated first, in the rows of the other; a block's columns share their
       // structure below it, so column t of a block starts the other block's rows t entries
       // before its first column does.
       const bool a_first = pa < pb;
       const int start = a_first ? blockPairStart(ba, bb) : blockPairStart(bb, ba);
-      if (start < 0) throw std::out_of_range("CholmodFactorization: block pair outside the pattern of L");
+      if (start < 0) throw std::out_of_range("SelectedInverse: block pair outside the pattern of L");
       if (a_first) {
         for (int t = 0; t < da; ++t) {
           const double* col = selected_.data() + Lp[pa + t] + (start - t);  // Σ(b_u, a_t)
