@@ -11,5 +11,6 @@ imgiv_add_module(NAME estimator
     src/estimator_integrity.cpp
     src/integrity_round.cpp
     src/estimator_input.cpp
+    src/input_guard.cpp
     src/gnss_error_states.cpp
   DEPENDS imgiv::core imgiv::factors imgiv::gnss imgiv::integrity)

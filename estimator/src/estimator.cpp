@@ -75,7 +75,8 @@ Estimator::Estimator(EstimatorOptions options)
       initializer_(initializerOptions(opt_)),
       init_time_s_(kNaN),
       vision_(opt_.camera),
-      gnss_(gnssFactorOptions(opt_)) {
+      gnss_(gnssFactorOptions(opt_)),
+      input_guard_({opt_.max_imu_gap_s, opt_.clock_jump_threshold_m}) {
   if (opt_.window_size < 2) throw std::invalid_argument("EstimatorOptions: window_size must be >= 2");
   if (opt_.keyframe_interval_s <= 0.0)
     throw std::invalid_argument("EstimatorOptions: keyframe_interval_s must be > 0");
@@ -84,7 +85,7 @@ Estimator::Estimator(EstimatorOptions options)
 Estimator::~Estimator() = default;
 
 void Estimator::addImu(const factors::ImuSample& s) {
-  if (!acceptImu(s)) return;  // dropped, and said in the next results (estimator_input.cpp)
+  if (!input_guard_.acceptImu(s, imu_.empty() ? nullptr : &imu_.back())) return;  // said in the next results
   if (imu_.empty()) first_imu_t_ = s.t_s;
   if (!window_started_) initializer_.addImu(imu_.empty() ? nullptr : &imu_.back(), s);
   imu_.push_back(s);
@@ -93,7 +94,7 @@ void Estimator::addImu(const factors::ImuSample& s) {
 void Estimator::addFeatures(double t, const std::vector<FeatureObservation>& features) {
   ++frames_;
   if (!opt_.camera.enabled) return;
-  if (!acceptFrame(t, features)) return;  // dropped, and said in the next results
+  if (!input_guard_.acceptFrame(t, features)) return;  // dropped, and said in the next results
   // Frames older than the last keyframe can no longer be a keyframe's frame.
   vision_.addFrame(t, features, window_.empty() ? t - 1.0 : window_.back().t - opt_.camera.frame_tolerance_s);
 }

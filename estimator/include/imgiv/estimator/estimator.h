@@ -48,6 +48,7 @@
 #include "imgiv/estimator/epoch_result.h"
 #include "imgiv/estimator/gnss_factor_builder.h"
 #include "imgiv/estimator/initializer.h"
+#include "imgiv/estimator/input_guard.h"
 #include "imgiv/estimator/integrity_options.h"
 #include "imgiv/estimator/snapshot_solution.h"
 #include "imgiv/estimator/vision_landmarks.h"
@@ -109,7 +110,7 @@ struct EstimatorOptions {
   /// Gauss-Markov chain goes on when the satellite returns, until its correlation with a later
   /// state, exp(−age/τ), falls below this.
   double gnss_error_min_correlation = 1e-4;
-  /// Input checks (estimator_input.cpp): an IMU interval longer than this is a gap; a common
+  /// Input checks (input_guard.h): an IMU interval longer than this is a gap; a common
   /// offset of the pseudoranges against the predicted receiver clock beyond this is a clock jump.
   double max_imu_gap_s = 0.05;
   double clock_jump_threshold_m = 1000.0;
@@ -120,7 +121,7 @@ class Estimator {
   explicit Estimator(EstimatorOptions options = {});
   ~Estimator();
 
-  /// Inputs are checked at this boundary (estimator_input.cpp): a sample, frame or
+  /// Inputs are checked at this boundary (input_guard.h): a sample, frame or
   /// measurement with a non-finite value or a time not after the previous one is dropped, and
   /// the next results say so (status degraded, reason "input: ..."; an epoch whose own time is
   /// not after the previous one is answered with status failed). Nothing throws on bad data.
@@ -159,11 +160,7 @@ class Estimator {
     double t;
     int satellites;
   };
-  // Input checks and the status of what they found (estimator_input.cpp).
-  bool acceptImu(const factors::ImuSample& s);
-  bool acceptFrame(double t, const std::vector<FeatureObservation>& features);
-  std::vector<factors::SatelliteMeasurement> checkGnss(double t, const std::vector<factors::SatelliteMeasurement>& raw,
-                                                       std::vector<std::string>& notes);
+  /// The input guard's notes on r (input_guard.h), with the camera's at a keyframe.
   void finishEpoch(EpochResult& r, std::vector<std::string> notes);
   /// addGnss after the input checks.
   std::optional<EpochResult> processGnss(double t_s, const std::vector<factors::SatelliteMeasurement>& meas);
@@ -238,12 +235,8 @@ class Estimator {
   // excluded): their measurements are dropped, not marginalized, while that lasts.
   std::set<SensorBlock> unresolved_fault_blocks_;
   int measurements_dropped_at_marginalization_ = 0;
-  // Input checks: what was dropped or repaired since the last keyframe (what → count), the
-  // last accepted GNSS epoch and camera frame times, the clock jumps repaired so far [m].
-  std::map<std::string, int> input_notes_;
-  double last_gnss_t_ = std::numeric_limits<double>::quiet_NaN();
-  double last_frame_t_ = std::numeric_limits<double>::quiet_NaN();
-  double clock_repair_m_ = 0.0;
+  // The input checks, and what they found since the last keyframe.
+  InputGuard input_guard_;
 };
 
 }  // namespace imgiv::estimator
