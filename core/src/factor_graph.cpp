@@ -7,8 +7,14 @@ namespace imgiv {
 
 FactorHandle FactorGraph::add(Factor::shared_ptr factor) {
   if (!factor) throw std::invalid_argument("FactorGraph::add: null factor");
-  factors_.push_back(std::move(factor));
   ++count_;
+  if (!free_.empty()) {
+    const FactorHandle h = free_.top();
+    free_.pop();
+    factors_[h] = std::move(factor);
+    return h;
+  }
+  factors_.push_back(std::move(factor));
   return factors_.size() - 1;
 }
 
@@ -17,6 +23,7 @@ void FactorGraph::remove(FactorHandle handle) {
     throw std::out_of_range("FactorGraph::remove: handle " + std::to_string(handle) +
                             " holds no factor");
   factors_[handle].reset();
+  free_.push(handle);
   --count_;
 }
 

@@ -39,6 +39,30 @@ TEST(FactorGraph, RemoveKeepsOtherHandlesValid) {
   EXPECT_EQ(graph.rows(), 3);
 }
 
+TEST(FactorGraph, AddFillsTheLowestEmptySlotFirst) {
+  FactorGraph graph;
+  auto factor = [](int i) {
+    return std::make_shared<LinearFactor>(std::vector<Key>{X(i)}, std::vector<Eigen::MatrixXd>{Eigen::MatrixXd::Identity(1, 1)},
+                                          Eigen::VectorXd::Constant(1, i), NoiseModel::Isotropic(1, 1.0));
+  };
+  for (int i = 0; i < 5; ++i) graph.add(factor(i));
+  graph.remove(3);
+  graph.remove(1);
+  EXPECT_EQ(graph.add(factor(10)), 1u);
+  EXPECT_EQ(graph.add(factor(11)), 3u);
+  EXPECT_EQ(graph.add(factor(12)), 5u);  // none empty: a new slot
+  EXPECT_EQ(graph.capacity(), 6u);
+  EXPECT_EQ(graph.size(), 6u);
+  EXPECT_EQ(graph.at(1)->keys()[0], X(10));
+  EXPECT_EQ(graph.at(3)->keys()[0], X(11));
+  // A sliding use: as many removals as additions keeps the slots.
+  for (int i = 0; i < 100; ++i) {
+    graph.remove(static_cast<FactorHandle>(i % 6));
+    graph.add(factor(20 + i));
+  }
+  EXPECT_EQ(graph.capacity(), 6u);
+}
+
 TEST(Values, TypedAccessAndClearErrors) {
   Values v;
   v.insert(X(0), Eigen::Vector3d(1, 2, 3));

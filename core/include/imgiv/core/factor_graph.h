@@ -1,7 +1,14 @@
 #pragma once
 // FactorGraph: a container of factors addressed by stable handles. Removing a factor leaves
-// its slot empty, so the handles of the others stay valid.
+// its slot empty, so the handles of the others stay valid; add() fills the lowest empty slot
+// before it appends one (iSAM2's findUnusedFactorSlots), so a graph whose factors come and go,
+// a sliding window, holds no more slots than the most factors it ever held at once. A handle
+// names its factor while that factor is in the graph: after remove() the slot may hold a
+// later factor. (SparseLinearSystem keeps a linearization across systems by handle and by the
+// factor's own revision stamp, so a slot taken by another factor is linearized afresh.)
 #include <cstddef>
+#include <functional>
+#include <queue>
 #include <set>
 #include <vector>
 
@@ -13,6 +20,7 @@ using FactorHandle = std::size_t;
 
 class FactorGraph {
  public:
+  /// Adds a factor in the lowest empty slot, or a new slot when none is empty.
   FactorHandle add(Factor::shared_ptr factor);
   template <class F, class... Args>
   FactorHandle emplace(Args&&... args) {
@@ -43,6 +51,8 @@ class FactorGraph {
  private:
   std::vector<Factor::shared_ptr> factors_;
   std::size_t count_ = 0;
+  // The empty slots, lowest first.
+  std::priority_queue<FactorHandle, std::vector<FactorHandle>, std::greater<>> free_;
 };
 
 }  // namespace imgiv
