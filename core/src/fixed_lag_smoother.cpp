@@ -29,19 +29,20 @@ FixedLagSmoother::FixedLagSmoother(FixedLagSmootherParams params)
 
 void FixedLagSmoother::checkInput(const FactorGraph& new_factors, const Values& new_values,
                                   const KeyTimestamps& key_timestamps,
-                                  const std::vector<FactorHandle>& factors_to_remove) const {
+                                  const FixedLagSmootherUpdateParams& params) const {
   auto fail = [](const std::string& what) { throw std::invalid_argument("FixedLagSmoother::update: " + what); };
-  for (Key k : new_values.keys()) {
+  for (Key k : new_values.keys())
     if (values_.exists(k)) fail("the new value " + keyToString(k) + " is already in the window");
-    if (!key_timestamps.count(k)) fail("the new value " + keyToString(k) + " has no timestamp");
-  }
   for (const auto& [k, t] : key_timestamps) {
     if (!values_.exists(k) && !new_values.exists(k))
       fail("a timestamp is given for " + keyToString(k) + ", which is neither a new value nor in the window");
     if (!std::isfinite(t)) fail("the timestamp of " + keyToString(k) + " is not finite");
   }
+  for (Key k : params.marginalize_keys)
+    if (!values_.exists(k) && !new_values.exists(k))
+      fail("the key to marginalize " + keyToString(k) + " is neither a new value nor in the window");
   std::set<FactorHandle> removed;
-  for (FactorHandle h : factors_to_remove) {
+  for (FactorHandle h : params.factors_to_remove) {
     if (!graph_.contains(h)) fail("factor handle " + std::to_string(h) + " to remove holds no factor");
     if (!removed.insert(h).second) fail("factor handle " + std::to_string(h) + " is listed twice to remove");
   }
@@ -55,20 +56,20 @@ void FixedLagSmoother::checkInput(const FactorGraph& new_factors, const Values& 
 
 FixedLagSmootherResult FixedLagSmoother::update(const FactorGraph& new_factors, const Values& new_values,
                                                 const KeyTimestamps& key_timestamps,
-                                                const std::vector<FactorHandle>& factors_to_remove) {
-  checkInput(new_factors, new_values, key_timestamps, factors_to_remove);
+                                                const FixedLagSmootherUpdateParams& params) {
+  checkInput(new_factors, new_values, key_timestamps, params);
   FixedLagSmootherResult result;
   solved_ = false;
-  for (FactorHandle h : factors_to_remove) graph_.remove(h);
+  for (FactorHandle h : params.factors_to_remove) graph_.remove(h);
   values_.insert(new_values);
   for (const auto& [k, t] : key_timestamps) timestamps_[k] = t;
   for (const auto& f : new_factors.slots())
     if (f) result.new_factor_handles.push_back(graph_.add(f));
 
-  marginalizeKeys(keysBehindLag(), result);
+  marginalizeKeys(keysToMarginalize(params.marginalize_keys), result);
   dropUntouchedKeys(result);
 
-  if (graph_.size() > 0) {
+  if (params.solve && graph_.size() > 0) {
     result.optimizer = optimizer_.optimize(graph_, values_);
     solved_ = true;
     result.analysis_reused = result.optimizer.analyses == 0;
@@ -79,8 +80,15 @@ FixedLagSmootherResult FixedLagSmoother::update(const FactorGraph& new_factors, 
   return result;
 }
 
-std::vector<Key> FixedLagSmoother::keysBehindLag() const {
-  if (timestamps_.empty()) return {};
+void FixedLagSmoother::setOptimizerParams(OptimizerParams params) {
+  params_.optimizer = std::move(params);
+  optimizer_.setParams(params_.optimizer);
+}
+
+std::vector<Key> FixedLagSmoother::keysToMarginalize(const std::vector<Key>& named) const {
+  std::set<Key> keys(named.begin(), named.end());
+  auto sorted = [&keys] { return std::vector<Key>(keys.begin(), keys.end()); };
+  if (timestamps_.empty()) return sorted();
   double oldest_kept;
   if (params_.lag_s) {
     double newest = timestamps_.begin()->second;
@@ -90,13 +98,12 @@ std::vector<Key> FixedLagSmoother::keysBehindLag() const {
     std::set<double> distinct;
     for (const auto& entry : timestamps_) distinct.insert(entry.second);
     const auto keep = static_cast<std::size_t>(*params_.lag_keyframes);
-    if (distinct.size() <= keep) return {};
+    if (distinct.size() <= keep) return sorted();
     oldest_kept = *std::prev(distinct.end(), static_cast<std::ptrdiff_t>(keep));
   }
-  std::vector<Key> behind;
   for (const auto& [k, t] : timestamps_)
-    if (t < oldest_kept) behind.push_back(k);
-  return behind;
+    if (t < oldest_kept) keys.insert(k);
+  return sorted();
 }
 
 void FixedLagSmoother::marginalizeKeys(const std::vector<Key>& keys, FixedLagSmootherResult& result) {
@@ -105,7 +112,11 @@ void FixedLagSmoother::marginalizeKeys(const std::vector<Key>& keys, FixedLagSmo
   if (!handles.empty()) {
     MarginalizationResult marginal =
         marginalize(graph_, values_, handles, keys, params_.marginalization_eigenvalue_tolerance);
-    for (FactorHandle h : handles) graph_.remove(h);
+    result.marginalized_factors.reserve(handles.size());
+    for (FactorHandle h : handles) {
+      result.marginalized_factors.push_back(graph_.at(h));
+      graph_.remove(h);
+    }
     if (marginal.prior) graph_.add(marginal.prior);
     result.dropped_directions = marginal.dropped_directions;
   }

@@ -1,7 +1,10 @@
 // FixedLagSmoother against full batch solutions of the whole graph (never marginalized):
 // exact on a linear-Gaussian chain (marginalization of a linear problem is exact), close on a
 // nonlinear Pose3 chain; dropping of variables without factors, the two kinds of lag, input
-// errors, and the reuse of the symbolic analysis by a window whose shape repeats.
+// errors, and the reuse of the symbolic analysis by a window whose shape repeats. The update
+// controls against dense batch solutions too: variables without a timestamp and
+// marginalize_keys, factors removed in the update that marginalizes, updates that do not
+// solve, optimizer parameters changed between updates; and the graph's slots over a long run.
 #include <algorithm>
 #include <cmath>
 #include <iostream>
@@ -373,7 +376,6 @@ TEST(FixedLagSmoother, RejectsBadParametersAndInputBeforeChangingAnything) {
   Values v1;
   v1.insert(X(1), chain.initialGuess());
   const FactorGraph step1 = graphOf(chain.step(1));
-  EXPECT_THROW(smoother.update(step1, v1, {}), std::invalid_argument);                              // no timestamp
   EXPECT_THROW(smoother.update(step1, v1, {{X(1), 1.0}, {X(7), 1.0}}), std::invalid_argument);      // unknown key
   EXPECT_THROW(smoother.update(step1, v1, {{X(1), std::nan("")}}), std::invalid_argument);          // not finite
   EXPECT_THROW(smoother.update(FactorGraph(), v0, {{X(0), 1.0}}), std::invalid_argument);           // already there
@@ -381,10 +383,180 @@ TEST(FixedLagSmoother, RejectsBadParametersAndInputBeforeChangingAnything) {
   EXPECT_THROW(smoother.update(step1, v1, {{X(1), 1.0}}, {999}), std::invalid_argument);            // no such factor
   const FactorHandle h = first.new_factor_handles.front();
   EXPECT_THROW(smoother.update(step1, v1, {{X(1), 1.0}}, {h, h}), std::invalid_argument);           // twice
+  FixedLagSmootherUpdateParams unknown_marginal;
+  unknown_marginal.marginalize_keys = {X(7)};
+  EXPECT_THROW(smoother.update(step1, v1, {{X(1), 1.0}}, unknown_marginal), std::invalid_argument);  // no such key
   EXPECT_EQ(smoother.graph().size(), factors);
   EXPECT_EQ(smoother.values().size(), values);
   EXPECT_NO_THROW(smoother.marginals());  // the earlier solve is still the window's
   // A timestamp of a variable in the window can be updated.
   EXPECT_NO_THROW(smoother.update(step1, v1, {{X(1), 1.0}, {X(0), 0.5}}));
   EXPECT_EQ(smoother.timestamps().at(X(0)), 0.5);
+}
+
+namespace {
+
+// The marginal covariance and estimate of the window against the dense solution of `kept`.
+void expectWindowEqualsBatch(FixedLagSmoother& smoother, const std::vector<LinearMeasurement>& kept) {
+  const DenseSolution batch = denseSolve(kept);
+  Marginals marginals = smoother.marginals();
+  const std::vector<Key> window = smoother.values().keys();
+  for (Key key : window) {
+    const Eigen::Vector2d x = smoother.calculateEstimate<Eigen::Vector2d>(key);
+    EXPECT_LT((x - batch.at(key)).norm(), 1e-9 * std::max(1.0, batch.at(key).norm())) << keyToString(key);
+  }
+  EXPECT_LT(relativeError(marginals.jointMarginalCovariance(window), batch.covarianceOf(window)), 1e-9);
+}
+
+}  // namespace
+
+TEST(FixedLagSmoother, AVariableWithoutTimestampStaysUntilNamedInMarginalizeKeys) {
+  // A linear chain with lag 3 and a variable V(0) without a timestamp (a calibration) that
+  // every x_k's measurement also sees: it stays past the lag; named at update 12, it is
+  // marginalized with the variable that leaves by the lag, into the prior.
+  FixedLagSmoother smoother(gaussNewtonParams(3));
+  LinearChain chain(21);
+  std::vector<LinearMeasurement> all;
+  for (int k = 0; k < 16; ++k) {
+    std::vector<LinearMeasurement> arrived = chain.step(k);
+    arrived.push_back({{X(k), V(0)}, {Eigen::Matrix2d::Identity(), 0.5 * Eigen::Matrix2d::Identity()}, Eigen::Vector2d(0.1 * k, -0.2), 0.7});
+    if (k > 12) arrived.pop_back();  // V(0) has left: nothing observes it any more
+    all.insert(all.end(), arrived.begin(), arrived.end());
+    Values v;
+    v.insert(X(k), chain.initialGuess());
+    if (k == 0) v.insert(V(0), Eigen::Vector2d(0.0, 0.0));
+    FixedLagSmootherUpdateParams params;
+    if (k == 12) params.marginalize_keys = {V(0)};
+    const FixedLagSmootherResult r = smoother.update(graphOf(arrived), v, {{X(k), 1.0 * k}}, params);
+    ASSERT_TRUE(r.optimizer.converged());
+    EXPECT_FALSE(smoother.timestamps().count(V(0)));
+    EXPECT_EQ(smoother.values().exists(V(0)), k < 12) << k;
+    if (k == 12) {
+      EXPECT_EQ(r.marginalized_keys, (std::vector<Key>{V(0), X(9)}));
+    } else if (k >= 3) {
+      EXPECT_EQ(r.marginalized_keys, std::vector<Key>{X(k - 3)});
+    }
+    // Marginalization of a linear problem is exact: the window's marginals are the batch's.
+    expectWindowEqualsBatch(smoother, all);
+  }
+}
+
+TEST(FixedLagSmoother, FactorsRemovedInTheMarginalizingUpdateLeaveNoInformationInThePrior) {
+  // Each update removes the 1-row measurement of the variable that leaves by the lag in it:
+  // the window then equals the batch of every measurement but the removed ones.
+  FixedLagSmoother smoother(gaussNewtonParams(3));
+  LinearChain chain(22);
+  std::vector<LinearMeasurement> kept;
+  std::vector<int> one_row_of;     // per measurement of kept: k when it is x_k's 1-row one, else -1
+  std::map<int, FactorHandle> one_row;  // x_k's 1-row measurement in the graph
+  for (int k = 0; k < 12; ++k) {
+    const std::vector<LinearMeasurement> arrived = chain.step(k);
+    FixedLagSmootherUpdateParams params;
+    if (k >= 3) {
+      params.factors_to_remove = {one_row.at(k - 3)};
+      const auto it = std::find(one_row_of.begin(), one_row_of.end(), k - 3);
+      kept.erase(kept.begin() + (it - one_row_of.begin()));
+      one_row_of.erase(it);
+    }
+    for (std::size_t i = 0; i < arrived.size(); ++i) {
+      kept.push_back(arrived[i]);
+      one_row_of.push_back(i == 1 ? k : -1);  // step(k)'s second measurement
+    }
+    Values v;
+    v.insert(X(k), chain.initialGuess());
+    const FixedLagSmootherResult r = smoother.update(graphOf(arrived), v, {{X(k), 1.0 * k}}, params);
+    one_row[k] = r.new_factor_handles[1];
+    if (k >= 3) {
+      EXPECT_EQ(r.marginalized_keys, std::vector<Key>{X(k - 3)});
+      EXPECT_FALSE(r.marginalized_factors.empty());
+    }
+    expectWindowEqualsBatch(smoother, kept);
+  }
+}
+
+TEST(FixedLagSmoother, AnUpdateThatDoesNotSolveIsSolvedByTheNext) {
+  // Two smoothers over one chain: one update each keyframe, or an unsolved update with the
+  // keyframe and an empty one that solves. Same window, same estimate.
+  FixedLagSmoother once(gaussNewtonParams(3)), twice(gaussNewtonParams(3));
+  LinearChain chain(23);
+  std::vector<LinearMeasurement> all;
+  for (int k = 0; k < 8; ++k) {
+    const std::vector<LinearMeasurement> arrived = chain.step(k);
+    all.insert(all.end(), arrived.begin(), arrived.end());
+    Values v;
+    v.insert(X(k), chain.initialGuess());
+    once.update(graphOf(arrived), v, {{X(k), 1.0 * k}});
+    FixedLagSmootherUpdateParams unsolved;
+    unsolved.solve = false;
+    const FixedLagSmootherResult r = twice.update(graphOf(arrived), v, {{X(k), 1.0 * k}}, unsolved);
+    EXPECT_EQ(r.optimizer.iterations, 0);
+    EXPECT_TRUE(twice.values().at<Eigen::Vector2d>(X(k)).isApprox(v.at<Eigen::Vector2d>(X(k))));  // as given
+    EXPECT_THROW(twice.marginals(), std::logic_error);
+    const FixedLagSmootherResult solved = twice.update(FactorGraph(), Values(), {});
+    EXPECT_TRUE(solved.marginalized_keys.empty());  // nothing new: nothing behind the lag
+    ASSERT_TRUE(solved.optimizer.converged());
+    ASSERT_EQ(once.values().keys(), twice.values().keys());
+    for (Key key : once.values().keys())
+      EXPECT_LT((once.calculateEstimate<Eigen::Vector2d>(key) - twice.calculateEstimate<Eigen::Vector2d>(key)).norm(), 1e-12);
+    expectWindowEqualsBatch(twice, all);
+  }
+}
+
+TEST(FixedLagSmoother, OptimizerParamsSetBetweenUpdatesAreThoseOfTheNextSolves) {
+  // Gauss-Newton limited to 0 iterations leaves the given values; set to Levenberg-Marquardt
+  // with the newest variable eliminated last, the next solve reaches the batch solution.
+  FixedLagSmootherParams params = gaussNewtonParams(4);
+  params.optimizer.max_iterations = 0;
+  FixedLagSmoother smoother(params);
+  LinearChain chain(24);
+  std::vector<LinearMeasurement> all;
+  for (int k = 0; k < 10; ++k) {
+    const std::vector<LinearMeasurement> arrived = chain.step(k);
+    all.insert(all.end(), arrived.begin(), arrived.end());
+    Values v;
+    v.insert(X(k), chain.initialGuess());
+    if (k == 5) {
+      OptimizerParams lm;
+      lm.method = OptimizerParams::Method::kLevenbergMarquardt;
+      lm.max_iterations = 50;
+      lm.relative_cost_tolerance = 1e-15;
+      lm.step_tolerance = 1e-13;
+      lm.initial_lambda = 1e-9;
+      lm.undamped_lambda = 1e-6;  // the estimator's: undamped steps while λ stays that small
+      lm.ordering.groups[X(k)] = 1;
+      smoother.setOptimizerParams(lm);
+    }
+    const FixedLagSmootherResult r = smoother.update(graphOf(arrived), v, {{X(k), 1.0 * k}});
+    if (k < 5) {
+      EXPECT_EQ(r.optimizer.iterations, 0);
+      EXPECT_TRUE(smoother.values().at<Eigen::Vector2d>(X(k)).isApprox(v.at<Eigen::Vector2d>(X(k))));
+    } else {
+      EXPECT_GT(r.optimizer.iterations, 0);
+      EXPECT_EQ(smoother.params().optimizer.method, OptimizerParams::Method::kLevenbergMarquardt);
+    }
+  }
+  // From update 5 on the solves converge; the prior of the unsolved ones was linear anyway
+  // (first-estimate Jacobians of a linear problem are exact), so the window is the batch's.
+  expectWindowEqualsBatch(smoother, all);
+}
+
+TEST(FixedLagSmoother, ALongRunReusesTheEmptySlotsOfItsGraph) {
+  // 300 updates of a window of 5: the graph's slots stay at the largest window's factor count
+  // (marginalized factors, removed factors and priors leave slots that later factors take).
+  FixedLagSmoother smoother(gaussNewtonParams(5));
+  LinearChain chain(25);
+  std::size_t most = 0;
+  std::vector<FactorHandle> previous_one_row;
+  for (int k = 0; k < 300; ++k) {
+    Values v;
+    v.insert(X(k), chain.initialGuess());
+    FixedLagSmootherUpdateParams params;
+    if (k % 7 == 3 && !previous_one_row.empty()) params.factors_to_remove = previous_one_row;  // now and then a removal
+    const FixedLagSmootherResult r = smoother.update(graphOf(chain.step(k)), v, {{X(k), 1.0 * k}}, params);
+    previous_one_row = {r.new_factor_handles[1]};
+    most = std::max(most, smoother.graph().size() + r.marginalized_factors.size() + params.factors_to_remove.size());
+    for (FactorHandle h : r.new_factor_handles) EXPECT_TRUE(smoother.graph().contains(h));
+  }
+  EXPECT_LE(smoother.graph().capacity(), most);
+  EXPECT_LE(smoother.graph().capacity(), 20u);
 }
