@@ -58,6 +58,14 @@ GnssFactorOptions gnssFactorOptions(const EstimatorOptions& o) {
   return go;
 }
 
+// The window: a lag of window_size keyframes (every keyframe's states carry its time).
+FixedLagSmootherParams smootherParams(const EstimatorOptions& o) {
+  if (o.window_size < 2) throw std::invalid_argument("EstimatorOptions: window_size must be >= 2");
+  FixedLagSmootherParams sp;
+  sp.lag_keyframes = o.window_size;
+  return sp;
+}
+
 InitializerOptions initializerOptions(const EstimatorOptions& o) {
   InitializerOptions io;
   io.min_standstill_s = o.min_standstill_s;
@@ -74,9 +82,9 @@ Estimator::Estimator(EstimatorOptions options)
       first_imu_t_(kNaN),
       initializer_(initializerOptions(opt_)),
       init_time_s_(kNaN),
+      smoother_(smootherParams(opt_)),
       vision_(opt_.camera),
       gnss_(gnssFactorOptions(opt_)) {
-  if (opt_.window_size < 2) throw std::invalid_argument("EstimatorOptions: window_size must be >= 2");
   if (opt_.keyframe_interval_s <= 0.0)
     throw std::invalid_argument("EstimatorOptions: keyframe_interval_s must be > 0");
 }
@@ -120,7 +128,7 @@ std::optional<EpochResult> Estimator::processGnss(double t, const std::vector<fa
   const Keyframe& last = window_.back();
   const std::uint64_t i = last.index, k = next_index_++;
   const double dt = t - last.t;
-  const Vector6 bias_i = values_.at<Vector6>(B(i));
+  const Vector6 bias_i = values().at<Vector6>(B(i));
   factors::ImuPreintegration pim(imu_params_, bias_i);
   try {
     pim = preintegrateFromNewest(t);
@@ -134,26 +142,25 @@ std::optional<EpochResult> Estimator::processGnss(double t, const std::vector<fa
   }
   Eigen::Vector3d p_j, v_j;
   Rot3 R_j;
-  pim.predict(values_.at<Eigen::Vector3d>(P(i)), values_.at<Rot3>(Q(i)), values_.at<Eigen::Vector3d>(V(i)),
+  pim.predict(values().at<Eigen::Vector3d>(P(i)), values().at<Rot3>(Q(i)), values().at<Eigen::Vector3d>(V(i)),
               bias_i, &p_j, &R_j, &v_j);
-  values_.insert(P(k), p_j);
-  values_.insert(Q(k), R_j);
-  values_.insert(V(k), v_j);
-  values_.insert(B(k), bias_i);
-  const Vector1 d_i = values_.at<Vector1>(D(i));
-  values_.insert(C(k), Vector4(values_.at<Vector4>(C(i)) + Vector4::Constant(d_i(0) * dt)));
-  values_.insert(D(k), d_i);
-  {
-    auto imu = std::make_shared<factors::ImuFactor>(P(i), Q(i), V(i), B(i), P(k), Q(k), V(k), B(k), std::move(pim),
-                                                    static_cast<std::int64_t>(k));
-    factor_keyframe_[imu.get()] = k;
-    graph_.add(std::move(imu));
-  }
-  gnss_.addClockLinks(i, k, dt, windowGraph());
-  gnss_.addEpoch(k, t, meas, *anchor_, windowGraph());
-  if (opt_.camera.enabled) vision_.addKeyframe(k, t, windowGraph());
+  WindowUpdate update = newUpdate();
+  update.insert(P(k), p_j, t);
+  update.insert(Q(k), R_j, t);
+  update.insert(V(k), v_j, t);
+  update.insert(B(k), bias_i, t);
+  const Vector1 d_i = values().at<Vector1>(D(i));
+  update.insert(C(k), Vector4(values().at<Vector4>(C(i)) + Vector4::Constant(d_i(0) * dt)), t);
+  update.insert(D(k), d_i, t);
+  update.add(std::make_shared<factors::ImuFactor>(P(i), Q(i), V(i), B(i), P(k), Q(k), V(k), B(k), std::move(pim),
+                                                  static_cast<std::int64_t>(k)),
+             k);
+  gnss_.addClockLinks(i, k, dt, update);
+  gnss_.addEpoch(k, t, meas, *anchor_, update);
+  if (opt_.camera.enabled) vision_.addKeyframe(k, t, update);
   window_.push_back({k, t, static_cast<int>(meas.size())});
-  if (static_cast<int>(window_.size()) > opt_.window_size) marginalizeOldest();
+  if (static_cast<int>(window_.size()) > opt_.window_size) leaveOldest(update);
+  update.apply(false);
   trimImuBuffer(t - 1.0);
   return solveAndReport(t, static_cast<int>(meas.size()), t0);
 }
@@ -172,99 +179,85 @@ void Estimator::startWindow(double t, const std::vector<factors::SatelliteMeasur
   Vector1 d0;
   d0 << snap.drift_mps;
   Vector1 y0 = Vector1::Zero();
-  values_.insert(P(k), Eigen::Vector3d::Zero().eval());
-  values_.insert(Q(k), R0);
-  values_.insert(V(k), alignment.v_w);
-  values_.insert(B(k), b0);
-  values_.insert(C(k), Vector4(snap.clocks_m));
-  values_.insert(D(k), d0);
-  values_.insert(Y(0), y0);
+  WindowUpdate update = newUpdate();
+  update.insert(P(k), Eigen::Vector3d::Zero().eval(), t);
+  update.insert(Q(k), R0, t);
+  update.insert(V(k), alignment.v_w, t);
+  update.insert(B(k), b0, t);
+  update.insert(C(k), Vector4(snap.clocks_m), t);
+  update.insert(D(k), d0, t);
+  update.insert(Y(0), y0);  // no timestamp: never behind the lag
   using factors::PriorFactor;
-  graph_.add(std::make_shared<PriorFactor<Eigen::Vector3d>>(
+  update.add(std::make_shared<PriorFactor<Eigen::Vector3d>>(
       P(k), Eigen::Vector3d::Zero(), NoiseModel::Isotropic(3, opt_.prior_position_m)));
-  graph_.add(std::make_shared<PriorFactor<Eigen::Vector3d>>(
+  update.add(std::make_shared<PriorFactor<Eigen::Vector3d>>(
       V(k), alignment.v_w, NoiseModel::Isotropic(3, opt_.prior_velocity_mps)));
   // Attitude: roll/pitch from the standstill, heading from the Doppler alignment; the prior is
   // stated in w (δθ_w) and applied in the body tangent of PriorFactor<Rot3> (δθ_b = R_wbᵀ δθ_w).
   const Eigen::Vector3d s_w(opt_.prior_roll_pitch_rad, opt_.prior_roll_pitch_rad, opt_.prior_heading_rad);
   const Eigen::Matrix3d cov_w = s_w.array().square().matrix().asDiagonal();
-  graph_.add(std::make_shared<PriorFactor<Rot3>>(
+  update.add(std::make_shared<PriorFactor<Rot3>>(
       Q(k), R0, NoiseModel::Gaussian(R0.matrix().transpose() * cov_w * R0.matrix())));
   Vector6 sb;
   sb << Eigen::Vector3d::Constant(opt_.prior_accel_bias_mps2), Eigen::Vector3d::Constant(opt_.prior_gyro_bias_radps);
-  graph_.add(std::make_shared<PriorFactor<Vector6>>(B(k), b0, NoiseModel::Diagonal(sb)));
-  graph_.add(std::make_shared<PriorFactor<Vector4>>(C(k), Vector4(snap.clocks_m), NoiseModel::Isotropic(4, 30.0)));
-  graph_.add(std::make_shared<PriorFactor<Vector1>>(D(k), d0, NoiseModel::Isotropic(1, 1.0)));
+  update.add(std::make_shared<PriorFactor<Vector6>>(B(k), b0, NoiseModel::Diagonal(sb)));
+  update.add(std::make_shared<PriorFactor<Vector4>>(C(k), Vector4(snap.clocks_m), NoiseModel::Isotropic(4, 30.0)));
+  update.add(std::make_shared<PriorFactor<Vector1>>(D(k), d0, NoiseModel::Isotropic(1, 1.0)));
   // ψ is a gauge once the heading is in the state: held at 0 (w parallel to ENU at the anchor).
-  graph_.add(std::make_shared<PriorFactor<Vector1>>(Y(0), y0, NoiseModel::Isotropic(1, 1e-3)));
-  gnss_.addEpoch(k, t, meas, *anchor_, windowGraph());
-  if (opt_.camera.enabled) vision_.addKeyframe(k, t, windowGraph());
+  update.add(std::make_shared<PriorFactor<Vector1>>(Y(0), y0, NoiseModel::Isotropic(1, 1e-3)));
+  gnss_.addEpoch(k, t, meas, *anchor_, update);
+  if (opt_.camera.enabled) vision_.addKeyframe(k, t, update);
+  update.apply(false);
   window_.push_back({k, t, static_cast<int>(meas.size())});
   window_started_ = true;
   init_time_s_ = t;
   trimImuBuffer(t - 1.0);
 }
 
-void Estimator::marginalizeOldest() {
+void Estimator::leaveOldest(WindowUpdate& update) {
   const std::uint64_t k = window_.front().index;
-  std::vector<Key> keys{P(k), Q(k), V(k), B(k), C(k), D(k)};
+  std::vector<Key> keys{P(k), Q(k), V(k), B(k), C(k), D(k)};  // behind the lag in this update
   // The GNSS error states used only by keyframes up to k, but each chain's newest while it
   // still correlates with what comes (gnss_error_states.h).
-  for (Key key : gnss_.leavingStates(window_[1].index, window_.back().t)) keys.push_back(key);
-  vision_.dropAnchoredIn(k, windowGraph());
-  std::vector<FactorHandle> handles = factorsTouching(graph_, keys);
+  for (Key key : gnss_.leavingStates(window_[1].index, window_.back().t)) {
+    update.marginalize(key);
+    keys.push_back(key);
+  }
+  vision_.dropAnchoredIn(k, update);
   if (!unresolved_fault_blocks_.empty()) {
     // A fault detected and not excluded is still in these measurements: marginalized, it would
     // stay in the prior after its rows leave the window (with detection only, an IMU step left
-    // the window 7 m off, every test passing, for the rest of a 1500 s run). Dropped, the prior
-    // keeps only the other blocks' information.
-    std::vector<FactorHandle> kept;
-    for (FactorHandle h : handles) {
-      const Factor* f = graph_.at(h).get();
-      if (unresolved_fault_blocks_.count(f->block()) && isSensorMeasurement(f)) {
-        factor_keyframe_.erase(f);
-        graph_.remove(h);
-        ++measurements_dropped_at_marginalization_;
-      } else {
-        kept.push_back(h);
-      }
+    // the window 7 m off, every test passing, for the rest of a 1500 s run). Removed in the
+    // update that marginalizes (before it does), the prior keeps only the other blocks'
+    // information.
+    for (FactorHandle h : factorsTouching(graph(), keys)) {
+      const Factor* f = graph().at(h).get();
+      if (update.removing(h) || !unresolved_fault_blocks_.count(f->block()) || !isSensorMeasurement(f)) continue;
+      update.remove(h);
+      ++measurements_dropped_at_marginalization_;
     }
-    handles = std::move(kept);
-  }
-  MarginalizationResult res = marginalize(graph_, values_, handles, keys);
-  for (FactorHandle h : handles) {
-    factor_keyframe_.erase(graph_.at(h).get());
-    graph_.remove(h);
-  }
-  for (Key key : keys) values_.erase(key);
-  if (res.prior) graph_.add(res.prior);
-  // Removed factors leave empty slots that every linearization walks: compact now and then.
-  if (graph_.capacity() > 4 * graph_.size() + 64) {
-    FactorGraph compact;
-    for (const auto& f : graph_.slots())
-      if (f) compact.add(f);
-    graph_ = std::move(compact);
   }
   window_.pop_front();
   ++marginalizations_;
 }
 
-OptimizerResult Estimator::optimizeWindow(NonlinearOptimizer& optimizer) {
-  vision_.dropInvalid(windowGraph());
-  OptimizerResult res = optimizer.optimize(graph_, values_);
+OptimizerResult Estimator::optimizeWindow() {
+  WindowUpdate update = newUpdate();
+  vision_.dropInvalid(update);
+  OptimizerResult res = update.apply(true).optimizer;
   // A landmark driven to the boundary of its factors' domain makes LM reject steps, which
   // leaves λ above the undamped range: only then is the pass over the landmarks repeated.
-  if (res.final_lambda > optimizer.params().undamped_lambda && vision_.dropInvalid(windowGraph()) > 0)
-    res = optimizer.optimize(graph_, values_);
+  if (res.final_lambda > smoother_.params().optimizer.undamped_lambda && vision_.dropInvalid(update) > 0)
+    res = update.apply(true).optimizer;
   return res;
 }
 
 factors::ImuPreintegration Estimator::preintegrateFromNewest(double t) {
   const Keyframe& last = window_.back();
-  const Revision bias_stamp = values_.revision(B(last.index));
+  const Revision bias_stamp = values().revision(B(last.index));
   if (!running_imu_ || running_imu_keyframe_ != last.index || running_imu_bias_ != bias_stamp ||
       running_imu_->startTime() != last.t) {
-    running_imu_ = std::make_unique<factors::RunningPreintegration>(imu_params_, values_.at<Vector6>(B(last.index)), last.t);
+    running_imu_ = std::make_unique<factors::RunningPreintegration>(imu_params_, values().at<Vector6>(B(last.index)), last.t);
     running_imu_keyframe_ = last.index;
     running_imu_bias_ = bias_stamp;
   }
@@ -290,7 +283,7 @@ EpochResult Estimator::predictBetweenKeyframes(double t, int satellites) {
     r.reason = "between keyframes: the last keyframe failed";
     return r;
   }
-  const Vector6 bias = values_.at<Vector6>(B(i));
+  const Vector6 bias = values().at<Vector6>(B(i));
   factors::ImuPreintegration pim(imu_params_, bias);
   try {
     pim = preintegrateFromNewest(t);
@@ -299,12 +292,12 @@ EpochResult Estimator::predictBetweenKeyframes(double t, int satellites) {
     r.reason = std::string("between keyframes: IMU does not cover the prediction: ") + e.what();
     return r;
   }
-  const Eigen::Vector3d p_i = values_.at<Eigen::Vector3d>(P(i)), v_i = values_.at<Eigen::Vector3d>(V(i));
-  const Rot3 R_i = values_.at<Rot3>(Q(i));
+  const Eigen::Vector3d p_i = values().at<Eigen::Vector3d>(P(i)), v_i = values().at<Eigen::Vector3d>(V(i));
+  const Rot3 R_i = values().at<Rot3>(Q(i));
   Eigen::Vector3d p_j, v_j;
   Rot3 R_j;
   pim.predict(p_i, R_i, v_i, bias, &p_j, &R_j, &v_j);
-  const double psi = values_.at<Vector1>(Y(0))(0);
+  const double psi = values().at<Vector1>(Y(0))(0);
   const Eigen::Matrix3d M = R_out_ * rz(psi);
   r.has_position = true;
   r.position_ecef = anchor_->toEcef(p_j, psi);
@@ -335,12 +328,12 @@ EpochResult Estimator::predictBetweenKeyframes(double t, int satellites) {
 }
 
 void Estimator::reportState(std::uint64_t k, EpochResult& r, const Marginals* marginals) {
-  const Eigen::Vector3d p_w = values_.at<Eigen::Vector3d>(P(k));
-  const double psi = values_.at<Vector1>(Y(0))(0);
+  const Eigen::Vector3d p_w = values().at<Eigen::Vector3d>(P(k));
+  const double psi = values().at<Vector1>(Y(0))(0);
   r.has_position = true;
   r.position_ecef = anchor_->toEcef(p_w, psi);
   r.position_enu = ecefToEnu(origin_) * (r.position_ecef - origin_);
-  r.velocity_enu = R_out_ * rz(psi) * values_.at<Eigen::Vector3d>(V(k));
+  r.velocity_enu = R_out_ * rz(psi) * values().at<Eigen::Vector3d>(V(k));
   if (marginals) {
     const Eigen::MatrixXd G = positionMap(marginals->system(), k);
     const int op = marginals->system().blockOffset(marginals->system().blockIndex(P(k)));
@@ -358,8 +351,8 @@ void Estimator::reportState(std::uint64_t k, EpochResult& r, const Marginals* ma
 Eigen::MatrixXd Estimator::positionMap(const SparseLinearSystem& system, std::uint64_t k) const {
   // ENU position of keyframe k: R_out R_z(ψ) p_w (anchor_->toEcef); d/dp = R_out R_z(ψ),
   // d/dψ = R_out R_z(ψ) [−p_y, p_x, 0]ᵀ.
-  const Eigen::Vector3d p_w = values_.at<Eigen::Vector3d>(P(k));
-  const Eigen::Matrix3d M = R_out_ * rz(values_.at<Vector1>(Y(0))(0));
+  const Eigen::Vector3d p_w = values().at<Eigen::Vector3d>(P(k));
+  const Eigen::Matrix3d M = R_out_ * rz(values().at<Vector1>(Y(0))(0));
   Eigen::MatrixXd G = Eigen::MatrixXd::Zero(3, system.dimension());
   G.block(0, system.blockOffset(system.blockIndex(P(k))), 3, 3) = M;
   G.col(system.blockOffset(system.blockIndex(Y(0)))) = M * Eigen::Vector3d(-p_w.y(), p_w.x(), 0.0);
@@ -393,7 +386,7 @@ FactorCounts Estimator::countFactors() const {
   FactorCounts c;
   // By exact type (the estimator creates these classes, none of them derived further): one
   // typeid a factor instead of a chain of up to nine dynamic_casts (3 % of a keyframe).
-  for (const auto& f : graph_.slots()) {
+  for (const auto& f : graph().slots()) {
     if (!f) continue;
     const Factor* p = f.get();
     const std::type_info& t = typeid(*p);
@@ -415,24 +408,17 @@ EpochResult Estimator::solveAndReport(double t, int satellites, std::chrono::ste
   r.t_s = t;
   r.satellites = satellites;
   const std::uint64_t k = window_.back().index;
-  // One optimizer for the whole run: each keyframe's system takes over the last one's storage.
-  if (!optimizer_)
-    optimizer_ = std::make_unique<NonlinearOptimizer>(optimizerParams());
-  else
-    optimizer_->setParams(optimizerParams());
-  NonlinearOptimizer& optimizer = *optimizer_;
+  // The newest keyframe's states last in the elimination (optimizerParams).
+  smoother_.setOptimizerParams(optimizerParams());
   try {
-    const OptimizerResult res = optimizeWindow(optimizer);
+    const OptimizerResult res = optimizeWindow();
     r.iterations = res.iterations;
     if (!opt_.integrity.enabled) {
-      // Covariance from the optimizer's own system, linearized at the solution: one build and
-      // one symbolic analysis a keyframe instead of two (the LM factorization was damped).
-      std::unique_ptr<Marginals> marginals;
-      if (opt_.compute_covariance && optimizer.system() != nullptr) {
-        optimizer.factorization().factorize(*optimizer.system());
-        marginals = std::make_unique<Marginals>(*optimizer.system(), optimizer.factorization());
-      }
-      reportState(k, r, marginals.get());
+      // Covariance from the smoother's last system, linearized at the solution: one build and
+      // one symbolic analysis a keyframe instead of two.
+      std::optional<Marginals> marginals;
+      if (opt_.compute_covariance) marginals.emplace(smoother_.marginals());
+      reportState(k, r, marginals ? &*marginals : nullptr);
     }  // else the integrity step reports the state from its own Marginals
     r.keyframe = true;
     if (res.termination == OptimizerResult::Termination::kDiverged ||
@@ -453,7 +439,7 @@ EpochResult Estimator::solveAndReport(double t, int satellites, std::chrono::ste
       if (r.status == EpochStatus::kFailed) {
         r.integrity.reason = "estimate failed";
       } else {
-        evaluateIntegrity(k, r, optimizer);
+        evaluateIntegrity(k, r);
       }
     }
   } catch (const std::exception& e) {

@@ -127,7 +127,7 @@ std::vector<factors::SatelliteMeasurement> Estimator::checkGnss(double t,
   if (!snap.valid) return meas;
   const std::uint64_t i = window_.back().index;
   const Vector4 predicted =
-      values_.at<Vector4>(C(i)) + Vector4::Constant(values_.at<Vector1>(D(i))(0) * (t - window_.back().t));
+      values().at<Vector4>(C(i)) + Vector4::Constant(values().at<Vector1>(D(i))(0) * (t - window_.back().t));
   std::vector<double> jumps;
   std::set<int> systems;
   for (const auto& m : meas) systems.insert(m.system);

@@ -8,7 +8,6 @@
 #include <string>
 #include <vector>
 
-#include "imgiv/core/nonlinear_optimizer.h"
 #include "imgiv/estimator/estimator.h"
 #include "imgiv/factors/excluded_factor.h"
 #include "imgiv/factors/imu_factor.h"
@@ -82,12 +81,12 @@ void reportBounds(const IntegrityRound& round, const integrity::EpochIntegrity& 
 
 }  // namespace
 
-void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r, NonlinearOptimizer& solved) {
+void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r) {
   const IntegrityOptions& io = opt_.integrity;
   IntegrityReport& rep = r.integrity;
   std::vector<integrity::BlockTest> first;
   // The final tests of the keyframe; a block that still fails keeps its measurements out of the
-  // marginalization prior (marginalizeOldest).
+  // marginalization prior (leaveOldest).
   auto recordFinalTests = [&](const std::vector<integrity::BlockTest>& tests) {
     rep.evaluated = true;
     for (const auto& t : first) rep.first_tests.push_back(toReport(t));
@@ -96,72 +95,64 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r, NonlinearOpti
     for (const auto& t : tests)
       if (t.failed) unresolved_fault_blocks_.insert(t.block);
   };
-  // Each round's system is the last solve's (linearized at its solution; the LM factorization
-  // was damped, so it is factorized again undamped): no second build and symbolic analysis.
-  NonlinearOptimizer* last_solve = &solved;
-  std::unique_ptr<NonlinearOptimizer> resolve;
   for (int round = 0;; ++round) {
-    std::unique_ptr<Marginals> owned_marginals;
-    if (last_solve->system() != nullptr) {
-      last_solve->factorization().factorize(*last_solve->system());
-      owned_marginals = std::make_unique<Marginals>(*last_solve->system(), last_solve->factorization());
-    } else {
-      owned_marginals = std::make_unique<Marginals>(graph_, values_);
+    WindowUpdate excluded = newUpdate();
+    {
+      // The last solve's system (linearized at its solution), factorized undamped: no second
+      // build and symbolic analysis. Valid until the re-solve below.
+      const Marginals marginals = smoother_.marginals();
+      const IntegrityRound step(marginals, graph(), factor_keyframe_, k, positionMap(marginals.system(), k), io);
+      integrity::EpochIntegrity ei;
+      try {
+        ei = step.evaluate(io.peb);
+      } catch (const std::exception& e) {
+        if (io.peb != PebVariant::kPaper) throw;
+        rep.reason = std::string("paper variant: ") + e.what();
+        reportState(k, r, &marginals);
+        return;
+      }
+      if (round == 0) {
+        first = ei.tests;
+        rep.fault_detected = ei.anyFailed();
+      }
+      // FDE: the failed block with the largest statistic / threshold.
+      const integrity::BlockTest* worst = worstFailedTest(ei.tests);
+      if (!worst || !io.exclusion || round >= io.max_exclusions) {
+        recordFinalTests(ei.tests);
+        rep.fault_remaining = ei.anyFailed();
+        reportBounds(step, ei, io, rep);
+        reportState(k, r, &marginals);
+        return;
+      }
+      const ExclusionChoice exclusion = step.chooseExclusion(*worst);
+      if (exclusion.rows.empty()) {
+        // No redundancy left to locate the fault: report it, no exclusion.
+        recordFinalTests(ei.tests);
+        rep.fault_remaining = true;
+        rep.reason = "fault detected, no redundancy to exclude it";
+        reportState(k, r, &marginals);
+        return;
+      }
+      excludeRows(marginals.system(), exclusion.rows, worst->block, excluded);
+      rep.excluded.push_back(exclusion.what);
     }
-    const Marginals& marginals = *owned_marginals;
-    const IntegrityRound step(marginals, graph_, factor_keyframe_, k, positionMap(marginals.system(), k), io);
-    integrity::EpochIntegrity ei;
-    try {
-      ei = step.evaluate(io.peb);
-    } catch (const std::exception& e) {
-      if (io.peb != PebVariant::kPaper) throw;
-      rep.reason = std::string("paper variant: ") + e.what();
-      reportState(k, r, &marginals);
-      return;
-    }
-    if (round == 0) {
-      first = ei.tests;
-      rep.fault_detected = ei.anyFailed();
-    }
-    // FDE: the failed block with the largest statistic / threshold.
-    const integrity::BlockTest* worst = worstFailedTest(ei.tests);
-    if (!worst || !io.exclusion || round >= io.max_exclusions) {
-      recordFinalTests(ei.tests);
-      rep.fault_remaining = ei.anyFailed();
-      reportBounds(step, ei, io, rep);
-      reportState(k, r, &marginals);
-      return;
-    }
-    const ExclusionChoice exclusion = step.chooseExclusion(*worst);
-    if (exclusion.rows.empty()) {
-      // No redundancy left to locate the fault: report it, no exclusion.
-      recordFinalTests(ei.tests);
-      rep.fault_remaining = true;
-      rep.reason = "fault detected, no redundancy to exclude it";
-      reportState(k, r, &marginals);
-      return;
-    }
-    excludeRows(marginals.system(), exclusion.rows, worst->block);
-    rep.excluded.push_back(exclusion.what);
-    // Re-solve with the exclusion.
-    resolve = std::make_unique<NonlinearOptimizer>(optimizerParams());
-    optimizeWindow(*resolve);
-    last_solve = resolve.get();
+    // Re-solve with the exclusion: an update without new variables marginalizes nothing.
+    excluded.apply(false);
+    optimizeWindow();
   }
 }
 
-void Estimator::excludeRows(const SparseLinearSystem& system, const std::vector<int>& rows, SensorBlock block) {
+void Estimator::excludeRows(const SparseLinearSystem& system, const std::vector<int>& rows, SensorBlock block,
+                            WindowUpdate& update) {
   const IntegrityOptions& io = opt_.integrity;
   for (FactorHandle h : integrity::factorsOfRows(system, rows)) {
-    Factor::shared_ptr f = graph_.at(h);
+    Factor::shared_ptr f = graph().at(h);
     // A satellite's error-state process rows are not measurements: they stay.
     if (block == SensorBlock::kGnss && !isGnssMeasurement(f.get())) continue;
-    factor_keyframe_.erase(f.get());
-    graph_.remove(h);
+    update.remove(h);
     const int kept_from = io.imu_exclusion_keeps_bias_rows && dynamic_cast<const factors::ImuFactor*>(f.get()) ? 9 : -1;
-    graph_.add(std::make_shared<factors::ExcludedFactor>(std::move(f), io.exclusion_sigma_scale, kept_from));
+    update.add(std::make_shared<factors::ExcludedFactor>(std::move(f), io.exclusion_sigma_scale, kept_from));
   }
 }
-
 
 }  // namespace imgiv::estimator

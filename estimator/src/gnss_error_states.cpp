@@ -27,7 +27,7 @@ Key GnssErrorStates::keyOf(Kind kind, std::int64_t id, std::uint64_t epoch) {
 }
 
 Key GnssErrorStates::stateFor(Kind kind, std::int64_t id, std::uint64_t epoch, double tau, std::uint64_t k, double t,
-                              Values& values, std::vector<Factor::shared_ptr>& new_factors) {
+                              const Values& window, Values& new_values, std::vector<Factor::shared_ptr>& new_factors) {
   Chain& chain = chains_[{kind, id}];
   chain.tau = tau;
   if (!chain.states.empty() && chain.states.back().epoch == epoch) {
@@ -37,12 +37,12 @@ Key GnssErrorStates::stateFor(Kind kind, std::int64_t id, std::uint64_t epoch, d
   }
   const Key key = keyOf(kind, id, epoch);
   if (chain.states.empty()) {
-    values.insert(key, Vector1::Zero().eval());
+    new_values.insert(key, Vector1::Zero().eval());
     new_factors.push_back(std::make_shared<factors::StationaryPriorFactor>(key, 1.0, id));
   } else {
     const State& prev = chain.states.back();
     const double phi = std::exp(-(t - prev.t) / tau);
-    values.insert(key, Vector1(phi * values.at<Vector1>(prev.key)));
+    new_values.insert(key, Vector1(phi * window.at<Vector1>(prev.key)));
     new_factors.push_back(std::make_shared<factors::GaussMarkovFactor>(prev.key, key, phi, std::sqrt(1.0 - phi * phi), id));
   }
   chain.states.push_back({key, t, k, epoch});
@@ -50,16 +50,16 @@ Key GnssErrorStates::stateFor(Kind kind, std::int64_t id, std::uint64_t epoch, d
 }
 
 std::vector<factors::CorrelatedPseudorangeFactor::ErrorTerm> GnssErrorStates::termsFor(
-    const factors::SatelliteMeasurement& m, std::uint64_t k, double t, Values& values,
+    const factors::SatelliteMeasurement& m, std::uint64_t k, double t, const Values& window, Values& new_values,
     std::vector<Factor::shared_ptr>& new_factors) {
   const std::uint64_t block = k / static_cast<std::uint64_t>(std::max(1, opt_.block_keyframes));
   std::vector<factors::CorrelatedPseudorangeFactor::ErrorTerm> terms;
-  terms.push_back({stateFor(Kind::kMultipath, m.sat_id, k, m.multipath_tau_s, k, t, values, new_factors),
+  terms.push_back({stateFor(Kind::kMultipath, m.sat_id, k, m.multipath_tau_s, k, t, window, new_values, new_factors),
                    m.sigma_multipath_m});
-  terms.push_back({stateFor(Kind::kIonosphere, m.sat_id, block, m.ionosphere_tau_s, k, t, values, new_factors),
+  terms.push_back({stateFor(Kind::kIonosphere, m.sat_id, block, m.ionosphere_tau_s, k, t, window, new_values, new_factors),
                    m.sigma_ionosphere_m});
   if (m.sigma_troposphere_zenith_m > 0.0)
-    terms.push_back({stateFor(Kind::kTroposphere, kReceiverId, block, m.troposphere_tau_s, k, t, values, new_factors),
+    terms.push_back({stateFor(Kind::kTroposphere, kReceiverId, block, m.troposphere_tau_s, k, t, window, new_values, new_factors),
                      m.sigma_troposphere_zenith_m * m.troposphere_mapping});
   return terms;
 }

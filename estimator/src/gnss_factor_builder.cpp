@@ -10,31 +10,33 @@ namespace imgiv::estimator {
 using namespace imgiv::symbol_shorthand;
 
 void GnssFactorBuilder::addEpoch(std::uint64_t k, double t, const std::vector<factors::SatelliteMeasurement>& meas,
-                                 const factors::EcefAnchor& anchor, WindowGraph window) {
+                                 const factors::EcefAnchor& anchor, WindowUpdate& update) {
+  new_states_ = Values();
   for (const auto& m : meas) {
     auto pr = std::make_shared<factors::PseudorangeFactor>(factors::GnssStateKeys::single(P(k), C(k), Y(0)), m, anchor);
     if (opt_.error_states && GnssErrorStates::hasErrorModel(m)) {
       links_.clear();
-      auto terms = error_states_.termsFor(m, k, t, window.values, links_);
-      for (auto& f : links_) window.add(std::move(f), k);
-      window.add(std::make_shared<factors::CorrelatedPseudorangeFactor>(std::move(pr), std::move(terms)), k);
+      auto terms = error_states_.termsFor(m, k, t, update.window().values(), new_states_, links_);
+      for (auto& f : links_) update.add(std::move(f), k);
+      update.add(std::make_shared<factors::CorrelatedPseudorangeFactor>(std::move(pr), std::move(terms)), k);
     } else {
-      window.add(std::move(pr), k);
+      update.add(std::move(pr), k);
     }
     if (m.has_doppler) {
       factors::GnssStateKeys keys = factors::GnssStateKeys::single(P(k), D(k), Y(0));
       keys.v_i = V(k);
-      window.add(std::make_shared<factors::DopplerFactor>(keys, m, anchor), k);
+      update.add(std::make_shared<factors::DopplerFactor>(keys, m, anchor), k);
     }
   }
+  update.insert(new_states_);
 }
 
-void GnssFactorBuilder::addClockLinks(std::uint64_t i, std::uint64_t k, double dt, WindowGraph window) const {
-  window.graph.add(std::make_shared<factors::ClockBiasFactor>(
+void GnssFactorBuilder::addClockLinks(std::uint64_t i, std::uint64_t k, double dt, WindowUpdate& update) const {
+  update.add(std::make_shared<factors::ClockBiasFactor>(
       C(i), C(k), D(i), dt,
       factors::ClockBiasFactor::noiseFromDensities(opt_.clock_q_bias_m2_per_s, opt_.clock_q_drift_m2_per_s3, dt),
       static_cast<std::int64_t>(i)));
-  window.graph.add(std::make_shared<factors::ClockDriftFactor>(
+  update.add(std::make_shared<factors::ClockDriftFactor>(
       D(i), D(k), factors::ClockDriftFactor::noiseFromDensity(opt_.clock_q_drift_m2_per_s3, dt),
       static_cast<std::int64_t>(i)));
 }

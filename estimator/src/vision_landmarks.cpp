@@ -63,7 +63,7 @@ bool VisionLandmarks::parallaxReached(double t, double parallax_px, int min_trac
   return sum_px / shared >= parallax_px;
 }
 
-std::optional<double> VisionLandmarks::triangulateInverseDepth(const Values& values, std::uint64_t a,
+std::optional<double> VisionLandmarks::triangulateInverseDepth(const WindowUpdate& values, std::uint64_t a,
                                                                const Eigen::Vector2d& uv_a, std::uint64_t k,
                                                                const Eigen::Vector2d& uv_k) const {
   const Rot3 Ra = values.at<Rot3>(Q(a)), Rk = values.at<Rot3>(Q(k));
@@ -84,22 +84,22 @@ std::optional<double> VisionLandmarks::triangulateInverseDepth(const Values& val
 }
 
 void VisionLandmarks::addObservation(std::int64_t id, const Track& track, std::uint64_t k,
-                                     const FeatureObservation& obs, WindowGraph& window) const {
-  window.add(std::make_shared<factors::InverseDepthFactor>(P(track.anchor), Q(track.anchor), P(k), Q(k),
+                                     const FeatureObservation& obs, WindowUpdate& update) const {
+  update.add(std::make_shared<factors::InverseDepthFactor>(P(track.anchor), Q(track.anchor), P(k), Q(k),
                                                            landmarkKey(id), track.anchor_uv, obs.point,
                                                            opt_.T_imu_cam, factorOptions(opt_, obs.pixel_jacobian), id),
              k);
 }
 
 void VisionLandmarks::insertLandmark(std::int64_t id, const Track& track, double inverse_depth,
-                                     WindowGraph& window) const {
-  window.values.insert(landmarkKey(id), Eigen::Vector3d(track.anchor_uv.x(), track.anchor_uv.y(), inverse_depth));
-  window.add(std::make_shared<factors::InverseDepthAnchorFactor>(landmarkKey(id), track.anchor_uv,
+                                     WindowUpdate& update) const {
+  update.insert(landmarkKey(id), Eigen::Vector3d(track.anchor_uv.x(), track.anchor_uv.y(), inverse_depth));
+  update.add(std::make_shared<factors::InverseDepthAnchorFactor>(landmarkKey(id), track.anchor_uv,
                                                                  factorOptions(opt_, track.anchor_jacobian), id),
              track.anchor);
 }
 
-void VisionLandmarks::addKeyframe(std::uint64_t k, double t, WindowGraph window) {
+void VisionLandmarks::addKeyframe(std::uint64_t k, double t, WindowUpdate& update) {
   const std::vector<FeatureObservation>* frame = frameAt(t);
   last_keyframe_features_.clear();
   if (!frame) return;
@@ -115,21 +115,21 @@ void VisionLandmarks::addKeyframe(std::uint64_t k, double t, WindowGraph window)
     Track& tr = it->second;
     if (tr.dropped) continue;
     if (tr.in_window) {
-      addObservation(f.id, tr, k, f, window);
+      addObservation(f.id, tr, k, f, update);
       continue;
     }
     tr.pending.emplace_back(k, f);
-    const std::optional<double> rho = triangulateInverseDepth(window.values, tr.anchor, tr.anchor_uv, k, f.point);
+    const std::optional<double> rho = triangulateInverseDepth(update, tr.anchor, tr.anchor_uv, k, f.point);
     if (!rho) continue;
-    insertLandmark(f.id, tr, *rho, window);
+    insertLandmark(f.id, tr, *rho, update);
     tr.in_window = true;
     ++in_window_;
-    for (const auto& [j, obs] : tr.pending) addObservation(f.id, tr, j, obs, window);
+    for (const auto& [j, obs] : tr.pending) addObservation(f.id, tr, j, obs, update);
     tr.pending.clear();
   }
 }
 
-void VisionLandmarks::dropAnchoredIn(std::uint64_t k, WindowGraph window) {
+void VisionLandmarks::dropAnchoredIn(std::uint64_t k, WindowUpdate& update) {
   // The landmarks anchored in k are dropped with their factors (VINS-Mono's non-keyframe
   // scheme, not its keyframe one): marginalizing them into the prior made the prior
   // inconsistent with the later relinearized vision factors (χ² of the prior rows 1.0 per row
@@ -146,11 +146,12 @@ void VisionLandmarks::dropAnchoredIn(std::uint64_t k, WindowGraph window) {
   }
   if (dropped_landmarks.empty()) return;
   // Their factors in one pass over the graph (a pass per landmark was 5 % of a keyframe).
-  for (FactorHandle h : factorsTouching(window.graph, dropped_landmarks)) window.remove(h);
-  for (Key l : dropped_landmarks) window.values.erase(l);
+  update.removeTouching(dropped_landmarks);
 }
 
-int VisionLandmarks::dropInvalid(WindowGraph window) {
+int VisionLandmarks::dropInvalid(WindowUpdate& update) {
+  const FactorGraph& graph = update.window().graph();
+  const Values& values = update.window().values();
   // One pass over the graph: the landmarks of the factors on a landmark that cannot be evaluated
   // (factorsTouching per landmark walked the whole graph once for each of them, every keyframe).
   constexpr char kLandmark = symbolChr(L(0));
@@ -161,13 +162,13 @@ int VisionLandmarks::dropInvalid(WindowGraph window) {
   for (const auto& [id, track] : tracks_) {
     if (!track.in_window) continue;
     const Key l = landmarkKey(id);
-    if (window.values.exists(l) && !(window.values.at<Eigen::Vector3d>(l)(2) >= min_inverse_depth)) invalid.insert(id);
+    if (values.exists(l) && !(values.at<Eigen::Vector3d>(l)(2) >= min_inverse_depth)) invalid.insert(id);
   }
-  for (const auto& f : window.graph.slots()) {
+  for (const auto& f : graph.slots()) {
     if (!f) continue;
     const bool on_landmark =
         std::any_of(f->keys().begin(), f->keys().end(), [&](Key key) { return symbolChr(key) == kLandmark; });
-    if (!on_landmark || std::isfinite(f->error(window.values))) continue;
+    if (!on_landmark || std::isfinite(f->error(values))) continue;
     for (Key key : f->keys())
       if (symbolChr(key) == kLandmark) invalid.insert(static_cast<std::int64_t>(symbolIndex(key)));
   }
@@ -177,8 +178,8 @@ int VisionLandmarks::dropInvalid(WindowGraph window) {
     if (it == tracks_.end() || !it->second.in_window) continue;
     Track& track = it->second;
     const Key l = landmarkKey(id);
-    for (FactorHandle h : factorsTouching(window.graph, {l})) window.remove(h);
-    window.values.erase(l);
+    // Its value leaves the window with its last factor.
+    for (FactorHandle h : factorsTouching(graph, {l})) update.remove(h);
     // The track stays, out of the window: its later observations are not re-triangulated
     // against an anchor whose bearing already failed.
     track.in_window = false;

@@ -96,7 +96,7 @@ Answer slidingWindow(double min_correlation) {
     for (int sat : {1, 2}) {
       if (!visible(sat, k)) continue;
       std::vector<Factor::shared_ptr> links;
-      auto terms = states.termsFor(measurement(sat, k), static_cast<std::uint64_t>(k), t, values, links);
+      auto terms = states.termsFor(measurement(sat, k), static_cast<std::uint64_t>(k), t, values, values, links);
       for (auto& f : links) graph.add(f);
       std::vector<Key> keys{kC};
       for (const auto& term : terms) keys.push_back(term.key);
@@ -199,7 +199,7 @@ TEST(GnssErrorStates, AStateIsForgottenWhenItsCorrelationHasFaded) {
   GnssErrorStates states(GnssErrorStates::Options{kBlock, 1e-4});
   Values values;
   std::vector<Factor::shared_ptr> links;
-  states.termsFor(measurement(1, 0), 0, 0.0, values, links);
+  states.termsFor(measurement(1, 0), 0, 0.0, values, values, links);
   EXPECT_EQ(states.size(), 3u);  // multipath, ionosphere, troposphere
   EXPECT_EQ(links.size(), 3u);   // their stationary priors
   // 100 s later (6.7 τ_mp): every state is still the newest of its chain and correlated.

@@ -18,9 +18,16 @@
 // dominant error, is correlated over 15 s: the states of the keyframes carry it); they are
 // output as IMU predictions from the last keyframe.
 // Each keyframe has its own GNSS factors (pseudorange + Doppler, no interpolation), an
-// ImuFactor and clock factors to the previous keyframe. Past window_size keyframes the
-// oldest is marginalized (core's marginalize(): Schur complement into a LinearPriorFactor with
-// the first-estimate linearization held). A bounded number of LM iterations per epoch.
+// ImuFactor and clock factors to the previous keyframe. The window is core's FixedLagSmoother
+// (fixed_lag_smoother.h) with a lag of window_size keyframes: a keyframe's states carry its
+// time, so past window_size keyframes the oldest is marginalized (Schur complement into a
+// LinearPriorFactor with the first-estimate linearization held). The yaw offset, the GNSS
+// error states (gnss_error_states.h) and the landmarks have no timestamp: the yaw stays, the
+// error states leave when their chains say (WindowUpdate::marginalize), the landmarks with
+// their last factor. The sensor builders write each keyframe into a WindowUpdate
+// (window_update.h), handed to the smoother unsolved; the solve is a second update that first
+// drops the landmarks that cannot be evaluated (optimizeWindow). A bounded number of LM
+// iterations per epoch, the newest keyframe's states eliminated last (optimizerParams).
 //
 // Vision (CameraOptions::enabled; vision_landmarks.h): the camera frame at a keyframe's time
 // gives the keyframe's feature observations, as inverse-depth landmarks anchored in the first
@@ -39,6 +46,7 @@
 #include <Eigen/Core>
 
 #include "imgiv/core/factor_graph.h"
+#include "imgiv/core/fixed_lag_smoother.h"
 #include "imgiv/core/marginals.h"
 #include "imgiv/core/nonlinear_optimizer.h"
 #include "imgiv/core/sparse_linear_system.h"
@@ -52,6 +60,7 @@
 #include "imgiv/estimator/snapshot_solution.h"
 #include "imgiv/estimator/vision_landmarks.h"
 #include "imgiv/estimator/window_graph.h"
+#include "imgiv/estimator/window_update.h"
 #include "imgiv/factors/gnss_receiver_model.h"
 #include "imgiv/factors/imu_preintegration.h"
 #include "imgiv/factors/running_preintegration.h"
@@ -138,8 +147,8 @@ class Estimator {
   double initializationTime() const { return init_time_s_; }
   double firstSampleTime() const { return first_imu_t_; }
   const factors::EcefAnchor* anchor() const { return anchor_.get(); }
-  const FactorGraph& graph() const { return graph_; }
-  const Values& values() const { return values_; }
+  const FactorGraph& graph() const { return smoother_.graph(); }
+  const Values& values() const { return smoother_.values(); }
   int keyframesInWindow() const { return static_cast<int>(window_.size()); }
   int marginalizations() const { return marginalizations_; }
   int frames() const { return frames_; }
@@ -170,21 +179,28 @@ class Estimator {
   void startWindow(double t, const std::vector<factors::SatelliteMeasurement>& meas, const Alignment& alignment);
   /// Whether the GNSS epoch at t starts a keyframe (EstimatorOptions::keyframe_interval_s).
   bool isKeyframeEpoch(double t) const;
-  void marginalizeOldest();
-  /// The graph, values and factor keyframes, as the sensor builders take them.
-  WindowGraph windowGraph() { return {graph_, values_, factor_keyframe_}; }
-  /// optimizer.optimize on the window after VisionLandmarks::dropInvalid; when the solve ended damped
-  /// (λ above the undamped range: a step was rejected and λ did not shrink back) and a landmark
-  /// became invalid or went past drop_depth_m during it, drops it and solves once more. Every
-  /// window solve (the keyframe's, each re-solve after an exclusion) goes through here.
-  OptimizerResult optimizeWindow(NonlinearOptimizer& optimizer);
+  /// In the update of the keyframe that makes the window longer than window_size: what leaves
+  /// with the oldest keyframe besides its states (which the lag takes): the GNSS error states
+  /// the chains let go, the landmarks anchored in it, and the measurements of an unresolved
+  /// fault's blocks (removed, not marginalized).
+  void leaveOldest(WindowUpdate& update);
+  /// A new WindowUpdate over the window.
+  WindowUpdate newUpdate() { return WindowUpdate(smoother_, factor_keyframe_); }
+  /// Solves the window (an update that first removes VisionLandmarks::dropInvalid's landmarks);
+  /// when the solve ended damped (λ above the undamped range: a step was rejected and λ did not
+  /// shrink back) and a landmark became invalid or went past drop_depth_m during it, drops it and
+  /// solves once more. Every window solve (the keyframe's, each re-solve after an exclusion)
+  /// goes through here, after an unsolved update that changed the window.
+  OptimizerResult optimizeWindow();
   /// The integrity step at keyframe k (integrity_options.h): tests, FDE loop, PEB. Fills
-  /// r.integrity and, after exclusions, the re-solved estimate and covariance of r. solved: the
-  /// optimizer of the keyframe's solve, whose system (at the solution) the first round reuses.
-  void evaluateIntegrity(std::uint64_t k, EpochResult& r, NonlinearOptimizer& solved);
-  /// Replaces the measurement factors of these rows of system (the window's) by ExcludedFactors
-  /// (integrity_options.h); of a GNSS exclusion, the satellite's error-state process rows stay.
-  void excludeRows(const SparseLinearSystem& system, const std::vector<int>& rows, SensorBlock block);
+  /// r.integrity and, after exclusions, the re-solved estimate and covariance of r. Each round
+  /// reads the last solve's system (at its solution) through the smoother's marginals().
+  void evaluateIntegrity(std::uint64_t k, EpochResult& r);
+  /// Replaces (in update) the measurement factors of these rows of system (the window's) by
+  /// ExcludedFactors (integrity_options.h); of a GNSS exclusion, the satellite's error-state
+  /// process rows stay.
+  void excludeRows(const SparseLinearSystem& system, const std::vector<int>& rows, SensorBlock block,
+                   WindowUpdate& update);
   /// Position (ECEF and output ENU), velocity and ENU covariance of keyframe k into r.
   void reportState(std::uint64_t k, EpochResult& r, const Marginals* marginals);
   EpochResult predictBetweenKeyframes(double t, int satellites);
@@ -214,18 +230,16 @@ class Estimator {
   std::unique_ptr<factors::EcefAnchor> anchor_;
   Eigen::Matrix3d R_out_ = Eigen::Matrix3d::Identity();  // anchor ENU → output ENU
   Eigen::Vector3d origin_ = Eigen::Vector3d::Zero();
-  FactorGraph graph_;
-  Values values_;
-  // The window's optimizer, kept across keyframes (its system hands its storage on); after
-  // graph_ so that it goes first.
-  std::unique_ptr<NonlinearOptimizer> optimizer_;
+  // The window: factors, values, the lag, and the optimizer kept across keyframes (its system
+  // hands its storage on).
+  FixedLagSmoother smoother_;
   std::deque<Keyframe> window_;
   std::uint64_t next_index_ = 0;
   int marginalizations_ = 0;
   int frames_ = 0;
   // Vision: buffered frames, feature tracks and landmarks.
   VisionLandmarks vision_;
-  // Keyframe of each sensor factor, for the windowed tests; pointers are stable across compaction.
+  // Keyframe of each sensor factor in the window, for the windowed tests.
   FactorKeyframes factor_keyframe_;
   // The GNSS factors, with the correlated error states and their Gauss-Markov chains.
   GnssFactorBuilder gnss_;

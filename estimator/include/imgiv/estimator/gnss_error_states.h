@@ -40,10 +40,12 @@ class GnssErrorStates {
   static bool hasErrorModel(const factors::SatelliteMeasurement& m);
 
   /// The error terms of m's pseudorange at keyframe k (time t). States that do not exist yet
-  /// are inserted into values with their prediction φ x_i, and their linking factor (or the
-  /// first state's stationary prior) appended to new_factors.
+  /// are inserted into new_values with their prediction φ x_i (x_i, the chain's newest state
+  /// of an earlier keyframe, read from window), and their linking factor (or the first state's
+  /// stationary prior) appended to new_factors. window and new_values may be one object.
   std::vector<factors::CorrelatedPseudorangeFactor::ErrorTerm> termsFor(const factors::SatelliteMeasurement& m,
-                                                               std::uint64_t k, double t, Values& values,
+                                                               std::uint64_t k, double t, const Values& window,
+                                                               Values& new_values,
                                                                std::vector<Factor::shared_ptr>& new_factors);
 
   /// The states to marginalize when the keyframes before `oldest` have left the window at time
@@ -69,7 +71,7 @@ class GnssErrorStates {
   /// The state of chain (kind, id) for `epoch` at keyframe k: the newest one when it has that
   /// epoch, else a new one linked to the newest (or with the stationary prior).
   Key stateFor(Kind kind, std::int64_t id, std::uint64_t epoch, double tau, std::uint64_t k, double t,
-               Values& values, std::vector<Factor::shared_ptr>& new_factors);
+               const Values& window, Values& new_values, std::vector<Factor::shared_ptr>& new_factors);
   static Key keyOf(Kind kind, std::int64_t id, std::uint64_t epoch);
 
   Options opt_;

@@ -8,7 +8,7 @@
 
 #include "imgiv/core/key.h"
 #include "imgiv/estimator/gnss_error_states.h"
-#include "imgiv/estimator/window_graph.h"
+#include "imgiv/estimator/window_update.h"
 #include "imgiv/factors/gnss_receiver_model.h"
 #include "imgiv/factors/satellite_measurement.h"
 
@@ -29,19 +29,22 @@ class GnssFactorBuilder {
       : opt_(options), error_states_(options.error_state_options) {}
 
   /// The factors of keyframe k's GNSS epoch (time t) on P(k), V(k), C(k), D(k), Y(0), and the
-  /// error states they need (inserted into the window's values with their prediction).
+  /// error states they need (new variables of the update, without timestamps, with their
+  /// prediction: leavingStates decides when they leave).
   void addEpoch(std::uint64_t k, double t, const std::vector<factors::SatelliteMeasurement>& meas,
-                const factors::EcefAnchor& anchor, WindowGraph window);
+                const factors::EcefAnchor& anchor, WindowUpdate& update);
   /// The clock bias and drift process factors from keyframe i to k, dt apart.
-  void addClockLinks(std::uint64_t i, std::uint64_t k, double dt, WindowGraph window) const;
+  void addClockLinks(std::uint64_t i, std::uint64_t k, double dt, WindowUpdate& update) const;
   /// The error states to marginalize when the keyframes before `oldest` leave at time t_now
-  /// (GnssErrorStates::leaving).
+  /// (GnssErrorStates::leaving), for WindowUpdate::marginalize.
   std::vector<Key> leavingStates(std::uint64_t oldest, double t_now) { return error_states_.leaving(oldest, t_now); }
 
  private:
   GnssFactorOptions opt_;
   GnssErrorStates error_states_;
-  std::vector<Factor::shared_ptr> links_;  // scratch: the error states' new process factors
+  // Scratch: the error states' new process factors and new states.
+  std::vector<Factor::shared_ptr> links_;
+  Values new_states_;
 };
 
 }  // namespace imgiv::estimator

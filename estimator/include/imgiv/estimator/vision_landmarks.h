@@ -11,6 +11,8 @@
 // triangulation against a later keyframe has enough parallax (the observations before that are
 // kept and added then). When the anchor keyframe is marginalized, the landmarks anchored in it
 // are dropped with their factors (dropAnchoredIn says why they are not marginalized).
+// Landmarks are variables without a timestamp of the smoother: they leave the window with
+// their last factor.
 #include <cstdint>
 #include <deque>
 #include <map>
@@ -22,7 +24,7 @@
 #include <Eigen/Core>
 
 #include "imgiv/core/pose3.h"
-#include "imgiv/estimator/window_graph.h"
+#include "imgiv/estimator/window_update.h"
 
 namespace imgiv::estimator {
 
@@ -67,18 +69,21 @@ class VisionLandmarks {
   /// min_tracked are shared. False when there is no frame at t or no last keyframe frame.
   bool parallaxReached(double t, double parallax_px, int min_tracked) const;
 
-  /// The observations of keyframe k's frame (at time t): new tracks, factors of the landmarks in
-  /// the window, and landmarks that triangulate now (with their earlier observations).
-  void addKeyframe(std::uint64_t k, double t, WindowGraph window);
-  /// Before keyframe k is marginalized: removes the landmarks anchored in k with their factors
-  /// and forgets the tracks anchored there.
-  void dropAnchoredIn(std::uint64_t k, WindowGraph window);
-  /// Removes the landmarks any of whose factors (excluded ones too) cannot be evaluated at the
-  /// present values, or whose depth is beyond CameraOptions::drop_depth_m, with those factors;
-  /// returns how many. Such a factor is left out of the linear system but makes every LM
-  /// trial's cost infinite, so the solve could never accept a step (VINS-Mono drops its
-  /// landmarks of negative depth after each solve for the same reason).
-  int dropInvalid(WindowGraph window);
+  /// The observations of keyframe k's frame (at time t) into the update: new tracks, factors of
+  /// the landmarks in the window, and landmarks that triangulate now (with their earlier
+  /// observations). Keyframe k's pose is the update's.
+  void addKeyframe(std::uint64_t k, double t, WindowUpdate& update);
+  /// In the update that marginalizes keyframe k (after addKeyframe of the new keyframe): removes
+  /// the landmarks anchored in k with their factors, of the window and of the update, and
+  /// forgets the tracks anchored there.
+  void dropAnchoredIn(std::uint64_t k, WindowUpdate& update);
+  /// Removes (in the update) the landmarks of the window any of whose factors (excluded ones
+  /// too) cannot be evaluated at the window's values, or whose depth is beyond
+  /// CameraOptions::drop_depth_m, with those factors; returns how many. Such a factor is left
+  /// out of the linear system but makes every LM trial's cost infinite, so the solve could
+  /// never accept a step (VINS-Mono drops its landmarks of negative depth after each solve for
+  /// the same reason).
+  int dropInvalid(WindowUpdate& update);
 
   /// Landmarks in the window, and those dropped so far by dropInvalid.
   int inWindow() const { return in_window_; }
@@ -93,11 +98,12 @@ class VisionLandmarks {
     bool dropped = false;             // removed by dropInvalid: not observed again
     std::vector<std::pair<std::uint64_t, FeatureObservation>> pending;  // before triangulation
   };
-  std::optional<double> triangulateInverseDepth(const Values& values, std::uint64_t anchor, const Eigen::Vector2d& uv_a,
-                                                std::uint64_t k, const Eigen::Vector2d& uv_k) const;
+  std::optional<double> triangulateInverseDepth(const WindowUpdate& update, std::uint64_t anchor,
+                                                const Eigen::Vector2d& uv_a, std::uint64_t k,
+                                                const Eigen::Vector2d& uv_k) const;
   void addObservation(std::int64_t id, const Track& track, std::uint64_t k, const FeatureObservation& obs,
-                      WindowGraph& window) const;
-  void insertLandmark(std::int64_t id, const Track& track, double inverse_depth, WindowGraph& window) const;
+                      WindowUpdate& update) const;
+  void insertLandmark(std::int64_t id, const Track& track, double inverse_depth, WindowUpdate& update) const;
 
   CameraOptions opt_;
   std::deque<std::pair<double, std::vector<FeatureObservation>>> frames_;
