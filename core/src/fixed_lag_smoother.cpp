@@ -60,14 +60,23 @@ FixedLagSmootherResult FixedLagSmoother::update(const FactorGraph& new_factors, 
   checkInput(new_factors, new_values, key_timestamps, params);
   FixedLagSmootherResult result;
   solved_ = false;
-  for (FactorHandle h : params.factors_to_remove) graph_.remove(h);
+  // The variables that may have no factor after this update: those of the factors that leave
+  // and the new ones (every other variable of the window keeps the factors it had).
+  std::vector<Key> candidates = new_values.keys();
+  for (FactorHandle h : params.factors_to_remove) {
+    const std::vector<Key>& keys = graph_.at(h)->keys();
+    candidates.insert(candidates.end(), keys.begin(), keys.end());
+    graph_.remove(h);
+  }
   values_.insert(new_values);
   for (const auto& [k, t] : key_timestamps) timestamps_[k] = t;
   for (const auto& f : new_factors.slots())
     if (f) result.new_factor_handles.push_back(graph_.add(f));
 
   marginalizeKeys(keysToMarginalize(params.marginalize_keys), result);
-  dropUntouchedKeys(result);
+  for (const Factor::shared_ptr& f : result.marginalized_factors)
+    candidates.insert(candidates.end(), f->keys().begin(), f->keys().end());
+  dropUntouchedKeys(std::move(candidates), result);
 
   if (params.solve && graph_.size() > 0) {
     result.optimizer = optimizer_.optimize(graph_, values_);
@@ -127,13 +136,26 @@ void FixedLagSmoother::marginalizeKeys(const std::vector<Key>& keys, FixedLagSmo
   result.marginalized_keys = keys;
 }
 
-void FixedLagSmoother::dropUntouchedKeys(FixedLagSmootherResult& result) {
-  const std::set<Key> touched = graph_.keys();
-  for (Key k : values_.keys()) {
-    if (touched.count(k)) continue;
-    values_.erase(k);
-    timestamps_.erase(k);
-    result.dropped_keys.push_back(k);
+void FixedLagSmoother::dropUntouchedKeys(std::vector<Key> candidates, FixedLagSmootherResult& result) {
+  std::sort(candidates.begin(), candidates.end());
+  candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
+  std::erase_if(candidates, [this](Key k) { return !values_.exists(k); });  // marginalized
+  if (candidates.empty()) return;
+  // One pass over the graph, marking the candidates a factor touches (a set of every key of
+  // the graph cost 0.1 ms a call on the estimator's window).
+  std::vector<char> touched(candidates.size(), 0);
+  for (const auto& f : graph_.slots()) {
+    if (!f) continue;
+    for (Key k : f->keys()) {
+      const auto it = std::lower_bound(candidates.begin(), candidates.end(), k);
+      if (it != candidates.end() && *it == k) touched[static_cast<std::size_t>(it - candidates.begin())] = 1;
+    }
+  }
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    if (touched[i]) continue;
+    values_.erase(candidates[i]);
+    timestamps_.erase(candidates[i]);
+    result.dropped_keys.push_back(candidates[i]);
   }
 }
 

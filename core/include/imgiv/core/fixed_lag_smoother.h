@@ -165,7 +165,8 @@ class FixedLagSmoother {
   /// The variables behind the lag and those named, in key order.
   std::vector<Key> keysToMarginalize(const std::vector<Key>& named) const;
   void marginalizeKeys(const std::vector<Key>& keys, FixedLagSmootherResult& result);
-  void dropUntouchedKeys(FixedLagSmootherResult& result);
+  /// Drops the candidates still in the window that no factor touches, in key order.
+  void dropUntouchedKeys(std::vector<Key> candidates, FixedLagSmootherResult& result);
 
   FixedLagSmootherParams params_;
   FactorGraph graph_;
