@@ -13,4 +13,5 @@ imgiv_add_module(NAME estimator
     src/estimator_input.cpp
     src/input_guard.cpp
     src/gnss_error_states.cpp
+    src/window_update.cpp
   DEPENDS imgiv::core imgiv::factors imgiv::gnss imgiv::integrity)

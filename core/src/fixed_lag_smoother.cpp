@@ -29,19 +29,20 @@ FixedLagSmoother::FixedLagSmoother(FixedLagSmootherParams params)
 
 void FixedLagSmoother::checkInput(const FactorGraph& new_factors, const Values& new_values,
                                   const KeyTimestamps& key_timestamps,
-                                  const std::vector<FactorHandle>& factors_to_remove) const {
+                                  const FixedLagSmootherUpdateParams& params) const {
   auto fail = [](const std::string& what) { throw std::invalid_argument("FixedLagSmoother::update: " + what); };
-  for (Key k : new_values.keys()) {
+  for (Key k : new_values.keys())
     if (values_.exists(k)) fail("the new value " + keyToString(k) + " is already in the window");
-    if (!key_timestamps.count(k)) fail("the new value " + keyToString(k) + " has no timestamp");
-  }
   for (const auto& [k, t] : key_timestamps) {
     if (!values_.exists(k) && !new_values.exists(k))
       fail("a timestamp is given for " + keyToString(k) + ", which is neither a new value nor in the window");
     if (!std::isfinite(t)) fail("the timestamp of " + keyToString(k) + " is not finite");
   }
+  for (Key k : params.marginalize_keys)
+    if (!values_.exists(k) && !new_values.exists(k))
+      fail("the key to marginalize " + keyToString(k) + " is neither a new value nor in the window");
   std::set<FactorHandle> removed;
-  for (FactorHandle h : factors_to_remove) {
+  for (FactorHandle h : params.factors_to_remove) {
     if (!graph_.contains(h)) fail("factor handle " + std::to_string(h) + " to remove holds no factor");
     if (!removed.insert(h).second) fail("factor handle " + std::to_string(h) + " is listed twice to remove");
   }
@@ -55,20 +56,29 @@ void FixedLagSmoother::checkInput(const FactorGraph& new_factors, const Values& 
 
 FixedLagSmootherResult FixedLagSmoother::update(const FactorGraph& new_factors, const Values& new_values,
                                                 const KeyTimestamps& key_timestamps,
-                                                const std::vector<FactorHandle>& factors_to_remove) {
-  checkInput(new_factors, new_values, key_timestamps, factors_to_remove);
+                                                const FixedLagSmootherUpdateParams& params) {
+  checkInput(new_factors, new_values, key_timestamps, params);
   FixedLagSmootherResult result;
   solved_ = false;
-  for (FactorHandle h : factors_to_remove) graph_.remove(h);
+  // The variables that may have no factor after this update: those of the factors that leave
+  // and the new ones (every other variable of the window keeps the factors it had).
+  std::vector<Key> candidates = new_values.keys();
+  for (FactorHandle h : params.factors_to_remove) {
+    const std::vector<Key>& keys = graph_.at(h)->keys();
+    candidates.insert(candidates.end(), keys.begin(), keys.end());
+    graph_.remove(h);
+  }
   values_.insert(new_values);
   for (const auto& [k, t] : key_timestamps) timestamps_[k] = t;
   for (const auto& f : new_factors.slots())
     if (f) result.new_factor_handles.push_back(graph_.add(f));
 
-  marginalizeKeys(keysBehindLag(), result);
-  dropUntouchedKeys(result);
+  marginalizeKeys(keysToMarginalize(params.marginalize_keys), result);
+  for (const Factor::shared_ptr& f : result.marginalized_factors)
+    candidates.insert(candidates.end(), f->keys().begin(), f->keys().end());
+  dropUntouchedKeys(std::move(candidates), result);
 
-  if (graph_.size() > 0) {
+  if (params.solve && graph_.size() > 0) {
     result.optimizer = optimizer_.optimize(graph_, values_);
     solved_ = true;
     result.analysis_reused = result.optimizer.analyses == 0;
@@ -79,8 +89,15 @@ FixedLagSmootherResult FixedLagSmoother::update(const FactorGraph& new_factors, 
   return result;
 }
 
-std::vector<Key> FixedLagSmoother::keysBehindLag() const {
-  if (timestamps_.empty()) return {};
+void FixedLagSmoother::setOptimizerParams(OptimizerParams params) {
+  params_.optimizer = std::move(params);
+  optimizer_.setParams(params_.optimizer);
+}
+
+std::vector<Key> FixedLagSmoother::keysToMarginalize(const std::vector<Key>& named) const {
+  std::set<Key> keys(named.begin(), named.end());
+  auto sorted = [&keys] { return std::vector<Key>(keys.begin(), keys.end()); };
+  if (timestamps_.empty()) return sorted();
   double oldest_kept;
   if (params_.lag_s) {
     double newest = timestamps_.begin()->second;
@@ -90,13 +107,12 @@ std::vector<Key> FixedLagSmoother::keysBehindLag() const {
     std::set<double> distinct;
     for (const auto& entry : timestamps_) distinct.insert(entry.second);
     const auto keep = static_cast<std::size_t>(*params_.lag_keyframes);
-    if (distinct.size() <= keep) return {};
+    if (distinct.size() <= keep) return sorted();
     oldest_kept = *std::prev(distinct.end(), static_cast<std::ptrdiff_t>(keep));
   }
-  std::vector<Key> behind;
   for (const auto& [k, t] : timestamps_)
-    if (t < oldest_kept) behind.push_back(k);
-  return behind;
+    if (t < oldest_kept) keys.insert(k);
+  return sorted();
 }
 
 void FixedLagSmoother::marginalizeKeys(const std::vector<Key>& keys, FixedLagSmootherResult& result) {
@@ -105,7 +121,11 @@ void FixedLagSmoother::marginalizeKeys(const std::vector<Key>& keys, FixedLagSmo
   if (!handles.empty()) {
     MarginalizationResult marginal =
         marginalize(graph_, values_, handles, keys, params_.marginalization_eigenvalue_tolerance);
-    for (FactorHandle h : handles) graph_.remove(h);
+    result.marginalized_factors.reserve(handles.size());
+    for (FactorHandle h : handles) {
+      result.marginalized_factors.push_back(graph_.at(h));
+      graph_.remove(h);
+    }
     if (marginal.prior) graph_.add(marginal.prior);
     result.dropped_directions = marginal.dropped_directions;
   }
@@ -116,13 +136,26 @@ void FixedLagSmoother::marginalizeKeys(const std::vector<Key>& keys, FixedLagSmo
   result.marginalized_keys = keys;
 }
 
-void FixedLagSmoother::dropUntouchedKeys(FixedLagSmootherResult& result) {
-  const std::set<Key> touched = graph_.keys();
-  for (Key k : values_.keys()) {
-    if (touched.count(k)) continue;
-    values_.erase(k);
-    timestamps_.erase(k);
-    result.dropped_keys.push_back(k);
+void FixedLagSmoother::dropUntouchedKeys(std::vector<Key> candidates, FixedLagSmootherResult& result) {
+  std::sort(candidates.begin(), candidates.end());
+  candidates.erase(std::unique(candidates.begin(), candidates.end()), candidates.end());
+  std::erase_if(candidates, [this](Key k) { return !values_.exists(k); });  // marginalized
+  if (candidates.empty()) return;
+  // One pass over the graph, marking the candidates a factor touches (a set of every key of
+  // the graph cost 0.1 ms a call on the estimator's window).
+  std::vector<char> touched(candidates.size(), 0);
+  for (const auto& f : graph_.slots()) {
+    if (!f) continue;
+    for (Key k : f->keys()) {
+      const auto it = std::lower_bound(candidates.begin(), candidates.end(), k);
+      if (it != candidates.end() && *it == k) touched[static_cast<std::size_t>(it - candidates.begin())] = 1;
+    }
+  }
+  for (std::size_t i = 0; i < candidates.size(); ++i) {
+    if (touched[i]) continue;
+    values_.erase(candidates[i]);
+    timestamps_.erase(candidates[i]);
+    result.dropped_keys.push_back(candidates[i]);
   }
 }
 

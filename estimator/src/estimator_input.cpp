@@ -21,7 +21,7 @@ std::optional<EpochResult> Estimator::addGnss(double t, const std::vector<factor
     // The receiver clocks the window predicts at t, from the newest keyframe's clocks and drift.
     const std::uint64_t i = window_.back().index;
     const Vector4 predicted =
-        values_.at<Vector4>(C(i)) + Vector4::Constant(values_.at<Vector1>(D(i))(0) * (t - window_.back().t));
+        values().at<Vector4>(C(i)) + Vector4::Constant(values().at<Vector1>(D(i))(0) * (t - window_.back().t));
     input_guard_.repairClockJump(meas, predicted, initializer_.lastFix().value_or(Eigen::Vector3d::Zero()), notes);
   }
   std::optional<EpochResult> res = processGnss(t, meas);
