@@ -11,4 +11,5 @@ imgiv_add_module(NAME integrity
     src/exclusion.cpp
     src/paper_mode.cpp
     src/integrity_monitor.cpp
+    src/fault_subspace.cpp
   DEPENDS imgiv::core Boost::headers)

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <array>
 #include <cstdint>
+#include <map>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -14,15 +16,8 @@ bool EpochIntegrity::anyFailed() const {
 }
 
 namespace {
-void runTests(const FusedAnalysis& analysis, const std::vector<BlockSpec>& blocks, EpochIntegrity& out) {
-  for (const BlockSpec& b : blocks) {
-    out.tests.push_back(testBlock(b.block, b.test_rows, analysis.residuals(), analysis.redundancies(), b.p_fa));
-    SensorFaultTerm t;
-    t.block = b.block;
-    t.lambda_a = minimumDetectableNonCentrality(out.tests.back(), b.p_md);
-    out.terms.push_back(t);
-  }
-}
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::uint8_t bitOf(SensorBlock b) {
   switch (b) {
@@ -33,52 +28,150 @@ std::uint8_t bitOf(SensorBlock b) {
   }
 }
 
-// Block i's extra faults against every block's test (BlockSpec::other_tests_detect). Into
-// max_slope (which holds the single-row slopes): their own-test slopes, for a mode that holds
-// no other block fault-free. Into with_other_tests, for each set of other blocks a mode can hold
-// fault-free: max_u |K u|_q min_t √(λ_a,t / d_u,t) over the own test and theirs, and at least
-// the single-row term of the own test.
-void addOtherTestTerms(const FusedAnalysis& analysis, const std::vector<BlockSpec>& blocks, std::size_t i,
-                       Eigen::Vector3d& max_slope, EpochIntegrity& out) {
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  std::vector<std::vector<int>> tests;
-  for (const BlockSpec& b : blocks) tests.push_back(b.test_rows);
-  const std::vector<FaultDirection>& faults = blocks[i].extra_faults;
-  const std::vector<FaultEffect> effects = analysis.faultEffects(faults, tests);
-  SensorFaultTerm single_rows = out.terms[i];
-  single_rows.max_slope = max_slope;
-  const Eigen::Vector3d single_row_term = single_rows.term();
-  // slopes[j][t]: fault j against test t. Only the axes a fault moves count (as before).
-  std::vector<std::vector<FaultSlope>> slopes(effects.size());
-  for (std::size_t j = 0; j < effects.size(); ++j)
-    for (std::size_t t = 0; t < blocks.size(); ++t) slopes[j].push_back(analysis.slopeOf(effects[j], t, faults[j]));
-  auto moves = [&](std::size_t j, int q) {
-    return analysis.movesPosition(std::abs(effects[j].position_effect[q]), q, faults[j]);
-  };
-  // slope · √λ_a,t: the position error at the bias that test t detects with probability 1 − P_MD.
-  auto termOf = [&](std::size_t j, std::size_t t, int q) {
-    const double slope = slopes[j][t].slope[q], lambda = out.terms[t].lambda_a;
-    return slope == 0.0 || lambda == 0.0 ? 0.0 : slope * std::sqrt(lambda);
-  };
-  for (std::size_t j = 0; j < effects.size(); ++j)
-    for (int q = 0; q < 3; ++q)
-      if (moves(j, q)) max_slope[q] = std::max(max_slope[q], slopes[j][i].slope[q]);
-  const std::uint8_t own = bitOf(blocks[i].block);
-  for (std::uint8_t others = 1; others < 8; ++others) {
-    if (others & own) continue;
-    std::vector<std::size_t> usable{i};
-    for (std::size_t t = 0; t < blocks.size(); ++t)
-      if (t != i && (bitOf(blocks[t].block) & others)) usable.push_back(t);
-    Eigen::Vector3d term = single_row_term;
-    for (std::size_t j = 0; j < effects.size(); ++j)
-      for (int q = 0; q < 3; ++q) {
-        if (!moves(j, q)) continue;
-        double best = kInf;
-        for (std::size_t t : usable) best = std::min(best, termOf(j, t, q));
-        term[q] = std::max(term[q], best);
-      }
-    out.terms[i].with_other_tests.emplace_back(others, term);
+// What a block's faults give before λ_a: per-axis max slopes against the block's own test, and,
+// with BlockSpec::other_tests_detect, the multi-row faults' slopes against every test.
+struct BlockFaults {
+  Eigen::Vector3d single_rows = Eigen::Vector3d::Zero();  // the single-row max slope
+  Eigen::Vector3d max_slope = Eigen::Vector3d::Zero();    // single rows and the multi-row faults
+  bool other_tests = false;
+  std::vector<std::vector<FaultSlope>> slopes;            // [fault][test]
+  std::vector<std::array<bool, 3>> moves;                 // [fault][axis]
+};
+
+// The P_MDs the allocated modes with a faulty sensor use, ascending.
+std::vector<double> modePmds(const RiskAllocation& allocation) {
+  std::vector<double> p;
+  for (const ModeAllocation& m : allocation.modes)
+    if (m.allocated && m.mode.faulty != 0) {
+      p.push_back(m.p_md_h);
+      p.push_back(m.p_md_v);
+    }
+  std::sort(p.begin(), p.end());
+  p.erase(std::unique(p.begin(), p.end()), p.end());
+  return p;
+}
+
+class TermBuilder {
+ public:
+  TermBuilder(const std::vector<BlockSpec>& blocks, const std::vector<BlockTest>& tests,
+              const std::vector<BlockFaults>& faults)
+      : blocks_(blocks), tests_(tests), faults_(faults) {}
+
+  double lambda(std::size_t t, double p_md) {
+    const double p = std::min(p_md, blocks_[t].p_md);
+    const auto key = std::make_pair(t, p);
+    const auto it = cache_.find(key);
+    if (it != cache_.end()) return it->second;
+    // P_MD = 1: the mode's conditional budget is ≥ 1, no fault needs detecting (λ_a = 0).
+    return cache_[key] = p >= 1.0 ? 0.0 : minimumDetectableNonCentrality(tests_[t], p);
   }
+
+  // The terms at one P_MD: max_slope √λ_a of the own test, and for the multi-row faults that
+  // other tests may detect, max_u |K u|_q min_t √(λ_a,t / d_u,t) per set of fault-free blocks.
+  std::vector<SensorFaultTerm> at(double p_md) {
+    std::vector<SensorFaultTerm> out;
+    for (std::size_t i = 0; i < blocks_.size(); ++i) {
+      SensorFaultTerm t;
+      t.block = blocks_[i].block;
+      t.max_slope = faults_[i].max_slope;
+      t.lambda_a = lambda(i, p_md);
+      if (faults_[i].other_tests) addOtherTestTerms(i, p_md, t);
+      out.push_back(std::move(t));
+    }
+    return out;
+  }
+
+ private:
+  // BlockSpec::other_tests_detect: for each set of other blocks a mode can hold fault-free, the
+  // term over the own test and theirs, at least the single-row term of the own test. slope ·
+  // √λ_a,t is the position error at the bias that test t detects with probability 1 − P_MD.
+  void addOtherTestTerms(std::size_t i, double p_md, SensorFaultTerm& out) {
+    const BlockFaults& f = faults_[i];
+    SensorFaultTerm single = out;
+    single.max_slope = f.single_rows;
+    const Eigen::Vector3d single_row_term = single.term();
+    auto termOf = [&](std::size_t j, std::size_t t, int q) {
+      const double slope = f.slopes[j][t].slope[q], l = lambda(t, p_md);
+      return slope == 0.0 || l == 0.0 ? 0.0 : slope * std::sqrt(l);
+    };
+    const std::uint8_t own = bitOf(blocks_[i].block);
+    for (std::uint8_t others = 1; others < 8; ++others) {
+      if (others & own) continue;
+      std::vector<std::size_t> usable{i};
+      for (std::size_t t = 0; t < blocks_.size(); ++t)
+        if (t != i && (bitOf(blocks_[t].block) & others)) usable.push_back(t);
+      Eigen::Vector3d term = single_row_term;
+      for (std::size_t j = 0; j < f.slopes.size(); ++j)
+        for (int q = 0; q < 3; ++q) {
+          if (!f.moves[j][static_cast<std::size_t>(q)]) continue;
+          double best = kInf;
+          for (std::size_t t : usable) best = std::min(best, termOf(j, t, q));
+          term[q] = std::max(term[q], best);
+        }
+      out.with_other_tests.emplace_back(others, term);
+    }
+  }
+
+  const std::vector<BlockSpec>& blocks_;
+  const std::vector<BlockTest>& tests_;
+  const std::vector<BlockFaults>& faults_;
+  std::map<std::pair<std::size_t, double>, double> cache_;
+};
+
+// Block i's faults: the single rows and the multi-row faults against the own test, and with
+// other_tests_detect the multi-row faults against every block's test.
+BlockFaults blockFaults(const FusedAnalysis& analysis, const std::vector<BlockSpec>& blocks, std::size_t i) {
+  const BlockSpec& b = blocks[i];
+  BlockFaults out;
+  const auto& candidates = b.fault_rows.empty() ? b.test_rows : b.fault_rows;
+  if (b.single_row_faults) out.single_rows = analysis.maxRowSlope(candidates, b.test_rows);
+  out.max_slope = out.single_rows;
+  if (b.extra_faults.empty()) return out;
+  if (!b.other_tests_detect) {
+    out.max_slope = out.max_slope.cwiseMax(maxSlope(analysis.slopes(b.extra_faults, b.test_rows)));
+    return out;
+  }
+  out.other_tests = true;
+  std::vector<std::vector<int>> tests;
+  for (const BlockSpec& s : blocks) tests.push_back(s.test_rows);
+  const std::vector<FaultEffect> effects = analysis.faultEffects(b.extra_faults, tests);
+  for (std::size_t j = 0; j < effects.size(); ++j) {
+    std::vector<FaultSlope> sl;
+    for (std::size_t t = 0; t < blocks.size(); ++t) sl.push_back(analysis.slopeOf(effects[j], t, b.extra_faults[j]));
+    std::array<bool, 3> mv{};
+    for (int q = 0; q < 3; ++q) {
+      mv[static_cast<std::size_t>(q)] =
+          analysis.movesPosition(std::abs(effects[j].position_effect[q]), q, b.extra_faults[j]);
+      if (mv[static_cast<std::size_t>(q)]) out.max_slope[q] = std::max(out.max_slope[q], sl[i].slope[q]);
+    }
+    out.slopes.push_back(std::move(sl));
+    out.moves.push_back(mv);
+  }
+  return out;
+}
+
+std::vector<BlockTest> runTests(const FusedAnalysis& analysis, const std::vector<BlockSpec>& blocks) {
+  std::vector<BlockTest> tests;
+  for (const BlockSpec& b : blocks)
+    tests.push_back(testBlock(b.block, b.test_rows, analysis.residuals(), analysis.redundancies(), b.p_fa));
+  return tests;
+}
+
+// The terms at every P_MD of the allocation, and the levels from them.
+void finishLevels(const std::vector<BlockSpec>& blocks, const std::vector<BlockFaults>& faults,
+                  const RiskAllocation& allocation, const Eigen::Vector3d& xi, double hal, double val,
+                  EpochIntegrity& out) {
+  TermBuilder builder(blocks, out.tests, faults);
+  std::vector<double> pmds = modePmds(allocation);
+  if (pmds.empty()) pmds.push_back(1.0);
+  for (double p : pmds) out.terms_at_p_md.emplace_back(p, builder.at(p));
+  out.terms = out.terms_at_p_md.front().second;
+  const FaultTermsAt terms_at = [&](double p_md) -> const std::vector<SensorFaultTerm>& {
+    for (const auto& [p, t] : out.terms_at_p_md)
+      if (p == p_md) return t;
+    throw std::logic_error("evaluateFused: no terms at P_MD " + std::to_string(p_md));
+  };
+  out.levels = computeProtectionLevels(allocation, xi, terms_at, hal, val);
 }
 
 }  // namespace
@@ -86,17 +179,11 @@ void addOtherTestTerms(const FusedAnalysis& analysis, const std::vector<BlockSpe
 EpochIntegrity evaluateFused(const FusedAnalysis& analysis, const std::vector<BlockSpec>& blocks,
                              const RiskAllocation& allocation, double hal, double val) {
   EpochIntegrity out;
-  runTests(analysis, blocks, out);
-  for (std::size_t i = 0; i < blocks.size(); ++i) {
-    const BlockSpec& b = blocks[i];
-    const auto& candidates = b.fault_rows.empty() ? b.test_rows : b.fault_rows;
-    Eigen::Vector3d m = b.single_row_faults ? analysis.maxRowSlope(candidates, b.test_rows) : Eigen::Vector3d::Zero();
-    if (!b.extra_faults.empty() && !b.other_tests_detect) m = m.cwiseMax(maxSlope(analysis.slopes(b.extra_faults, b.test_rows)));
-    if (!b.extra_faults.empty() && b.other_tests_detect) addOtherTestTerms(analysis, blocks, i, m, out);
-    out.terms[i].max_slope = m;
-  }
+  out.tests = runTests(analysis, blocks);
+  std::vector<BlockFaults> faults;
+  for (std::size_t i = 0; i < blocks.size(); ++i) faults.push_back(blockFaults(analysis, blocks, i));
   out.covariance = analysis.positionCovariance();
-  out.levels = computeProtectionLevels(allocation, analysis.positionSigma(), out.terms, hal, val);
+  finishLevels(blocks, faults, allocation, analysis.positionSigma(), hal, val, out);
   return out;
 }
 
@@ -104,16 +191,17 @@ EpochIntegrity evaluatePaper(const FusedAnalysis& analysis, const PaperModeResul
                              const std::vector<BlockSpec>& blocks, const RiskAllocation& allocation, double hal,
                              double val) {
   EpochIntegrity out;
-  runTests(analysis, blocks, out);
+  out.tests = runTests(analysis, blocks);
+  std::vector<BlockFaults> faults(blocks.size());
   for (std::size_t i = 0; i < blocks.size(); ++i) {
     const auto it = std::find_if(paper.sensors.begin(), paper.sensors.end(),
                                  [&](const PaperSensorResult& s) { return s.block == blocks[i].block; });
     if (it == paper.sensors.end())
       throw std::invalid_argument("evaluatePaper: no paper-mode result for block " + std::string(toString(blocks[i].block)));
-    out.terms[i].max_slope = it->max_slope;
+    faults[i].max_slope = it->max_slope;
   }
   out.covariance = paper.covariance;
-  out.levels = computeProtectionLevels(allocation, paper.positionSigma(), out.terms, hal, val);
+  finishLevels(blocks, faults, allocation, paper.positionSigma(), hal, val, out);
   return out;
 }
 

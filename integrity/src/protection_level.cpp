@@ -8,7 +8,7 @@ namespace imgiv::integrity {
 
 Eigen::Vector3d SensorFaultTerm::term() const {
   Eigen::Vector3d t;
-  for (int q = 0; q < 3; ++q) t[q] = max_slope[q] == 0.0 ? 0.0 : max_slope[q] * std::sqrt(lambda_a);
+  for (int q = 0; q < 3; ++q) t[q] = max_slope[q] == 0.0 || lambda_a == 0.0 ? 0.0 : max_slope[q] * std::sqrt(lambda_a);
   return t;
 }
 
@@ -19,14 +19,21 @@ Eigen::Vector3d SensorFaultTerm::term(std::uint8_t other_tests) const {
 }
 
 ProtectionLevels computeProtectionLevels(const RiskAllocation& allocation, const Eigen::Vector3d& xi,
-                                         const std::vector<SensorFaultTerm>& terms, double hal, double val) {
-  auto termOf = [&](SensorBlock block, const FaultMode& mode) -> Eigen::Vector3d {
+                                         const FaultTermsAt& terms_at, double hal, double val) {
+  auto termOf = [&](SensorBlock block, const FaultMode& mode, double p_md) -> Eigen::Vector3d {
     // Blocks the mode holds fault-free: their tests see this sensor's fault with no fault of theirs.
     const std::uint8_t fault_free = static_cast<std::uint8_t>(~mode.faulty & (FaultMode::kGnss | FaultMode::kImu | FaultMode::kVision));
-    for (const auto& t : terms)
+    for (const auto& t : terms_at(p_md))
       if (t.block == block) return t.term(fault_free);
     throw std::invalid_argument("computeProtectionLevels: mode " + mode.name() + " needs a fault term for block " +
                                 std::string(toString(block)));
+  };
+  auto faultTerm = [&](const FaultMode& mode, double p_md) {
+    Eigen::Vector3d f = Eigen::Vector3d::Zero();
+    if (mode.gnss()) f += termOf(SensorBlock::kGnss, mode, p_md);      // (38), (41)
+    if (mode.imu()) f += termOf(SensorBlock::kImu, mode, p_md);        // (36), (41), (42)
+    if (mode.vision()) f += termOf(SensorBlock::kVision, mode, p_md);  // (40), (42)
+    return f;
   };
   ProtectionLevels out;
   bool first = true;
@@ -36,9 +43,11 @@ ProtectionLevels computeProtectionLevels(const RiskAllocation& allocation, const
     m.mode = a.mode;
     m.k_md_h = a.k_md_h;
     m.k_md_v = a.k_md_v;
-    if (a.mode.gnss()) m.fault_term += termOf(SensorBlock::kGnss, a.mode);    // (38), (41)
-    if (a.mode.imu()) m.fault_term += termOf(SensorBlock::kImu, a.mode);      // (36), (41), (42)
-    if (a.mode.vision()) m.fault_term += termOf(SensorBlock::kVision, a.mode);  // (40), (42)
+    if (a.mode.faulty != 0) {
+      const Eigen::Vector3d fh = faultTerm(a.mode, a.p_md_h);
+      m.fault_term.head<2>() = fh.head<2>();
+      m.fault_term[2] = a.p_md_v == a.p_md_h ? fh[2] : faultTerm(a.mode, a.p_md_v)[2];
+    }
     m.peb_axes.head<2>() = a.k_md_h * xi.head<2>() + m.fault_term.head<2>();  // (30) + fault terms
     m.peb_axes[2] = a.k_md_v * xi[2] + m.fault_term[2];
     m.hpeb = std::hypot(m.peb_axes[0], m.peb_axes[1]);
@@ -51,6 +60,12 @@ ProtectionLevels computeProtectionLevels(const RiskAllocation& allocation, const
   if (out.modes.empty()) throw std::invalid_argument("computeProtectionLevels: no allocated mode");
   out.available = out.hpeb < hal && out.vpeb < val;
   return out;
+}
+
+ProtectionLevels computeProtectionLevels(const RiskAllocation& allocation, const Eigen::Vector3d& xi,
+                                         const std::vector<SensorFaultTerm>& terms, double hal, double val) {
+  return computeProtectionLevels(
+      allocation, xi, [&](double) -> const std::vector<SensorFaultTerm>& { return terms; }, hal, val);
 }
 
 }  // namespace imgiv::integrity

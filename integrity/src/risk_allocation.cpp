@@ -42,6 +42,7 @@ RiskConfig RiskConfig::paper() {
   c.p_vision = 1e-4;
   c.unallocated_budget = 5e-9;
   c.subtract_unallocated = false;
+  c.p_md_limit = 1.0;
   return c;
 }
 
@@ -68,16 +69,43 @@ std::vector<ModeAllocation> RiskAllocation::allocated() const {
   return out;
 }
 
-std::array<double, 8> faultModePriors(const RiskConfig& c) {
-  const double pg = c.num_satellites * c.p_satellite;
-  for (double p : {pg, c.p_imu, c.p_vision})
+namespace {
+void checkSensorPriors(const RiskConfig& c) {
+  for (double p : {c.p_satellite, c.p_imu, c.p_vision})
     if (!(p >= 0.0 && p <= 1.0))
-      throw std::invalid_argument("faultModePriors: a sensor prior (N_sat·P(G), P(I), P(V)) is outside [0, 1]");
+      throw std::invalid_argument("faultModePriors: a sensor prior (P(G), P(I), P(V)) is outside [0, 1]");
+  if (c.num_satellites < 0) throw std::invalid_argument("faultModePriors: num_satellites must be ≥ 0");
+}
+}  // namespace
+
+std::array<double, 8> faultModePriors(const RiskConfig& c) {
+  checkSensorPriors(c);
+  const double n = c.num_satellites, p = c.p_satellite;
+  // (1 − p)^N and N p (1 − p)^(N − 1), through log1p for small p.
+  const double none_g = n == 0 ? 1.0 : std::exp(n * std::log1p(-p));
+  const double one_g = n == 0 ? 0.0 : (p == 1.0 ? (n == 1 ? 1.0 : 0.0) : n * p * std::exp((n - 1) * std::log1p(-p)));
   std::array<double, 8> priors{};
   for (const FaultMode& m : allFaultModes())  // eq. (18), independent faults
-    priors[m.faulty] = (m.gnss() ? pg : 1.0 - pg) * (m.imu() ? c.p_imu : 1.0 - c.p_imu) *
+    priors[m.faulty] = (m.gnss() ? one_g : none_g) * (m.imu() ? c.p_imu : 1.0 - c.p_imu) *
                        (m.vision() ? c.p_vision : 1.0 - c.p_vision);
   return priors;
+}
+
+double multiSatellitePrior(const RiskConfig& c) {
+  checkSensorPriors(c);
+  if (c.num_satellites < 2 || c.p_satellite == 0.0) return 0.0;
+  // Σ_{k ≥ 2} C(N, k) p^k (1 − p)^(N − k), term by term (1 − P(0) − P(1) would cancel).
+  const int n = c.num_satellites;
+  const double p = c.p_satellite;
+  if (p == 1.0) return 1.0;
+  double sum = 0.0, log_choose = std::log(0.5 * n * (n - 1));
+  for (int k = 2; k <= n; ++k) {
+    if (k > 2) log_choose += std::log(static_cast<double>(n - k + 1) / k);
+    const double term = std::exp(log_choose + k * std::log(p) + (n - k) * std::log1p(-p));
+    sum += term;
+    if (term < 1e-18 * sum) break;
+  }
+  return std::min(1.0, sum);
 }
 
 RiskAllocation allocateRisk(const RiskConfig& c) {
@@ -86,13 +114,19 @@ RiskAllocation allocateRisk(const RiskConfig& c) {
     throw std::invalid_argument("allocateRisk: horizontal_fraction must be in (0, 1)");
   if (!(c.unallocated_budget >= 0.0 && c.unallocated_budget < c.p_hmi))
     throw std::invalid_argument("allocateRisk: unallocated_budget must be in [0, P_HMI)");
+  if (!(c.p_md_limit > 0.0 && c.p_md_limit <= 1.0)) throw std::invalid_argument("allocateRisk: p_md_limit must be in (0, 1]");
   const auto priors = faultModePriors(c);
   RiskAllocation out;
+  out.p_hmi = c.p_hmi;
+  out.num_satellites = c.num_satellites;
   for (const FaultMode& m : allFaultModes()) {
     out.modes[m.faulty].mode = m;
     out.modes[m.faulty].prior = priors[m.faulty];
     out.modes[m.faulty].allocated = true;
   }
+  // Two or more satellites at once are not monitored: their prior is spent first.
+  out.multi_satellite_prior = multiSatellitePrior(c);
+  out.unallocated_prior = out.multi_satellite_prior;
   // Leave modes unmonitored, smallest prior first, while their total stays within the
   // unallocated budget (eqs. 17–20: a mode whose P(HMI, F_i) ≤ P(F_i) is negligible).
   std::array<int, 8> order;
@@ -103,21 +137,60 @@ RiskAllocation allocateRisk(const RiskConfig& c) {
     out.unallocated_prior += priors[i];
     out.modes[i].allocated = false;
   }
+  const double spent = c.subtract_unallocated ? std::max(c.unallocated_budget, out.unallocated_prior) : out.unallocated_prior;
+  const double shared = c.p_hmi - spent;
+  if (!(shared > 0.0))
+    throw std::invalid_argument("allocateRisk: the unmonitored modes' priors (two or more satellites: " +
+                                std::to_string(out.multi_satellite_prior) + ") leave nothing of P_HMI " +
+                                std::to_string(c.p_hmi));
   const int n = out.allocatedCount();
   if (n == 0) return out;
-  const double shared = c.subtract_unallocated ? c.p_hmi - c.unallocated_budget : c.p_hmi;
   const double per_mode_h = c.horizontal_fraction * shared / n;
   const double per_mode_v = (1.0 - c.horizontal_fraction) * shared / n;
   for (auto& m : out.modes) {
     if (!m.allocated) continue;
     m.p_hmi_h = per_mode_h;
     m.p_hmi_v = per_mode_v;
-    m.p_hmi_given_h = std::min(1.0, per_mode_h / m.prior);
-    m.p_hmi_given_v = std::min(1.0, per_mode_v / m.prior);
-    m.k_md_h = bilateralNormalQuantile(m.p_hmi_given_h);
+    m.p_hmi_given_h = m.prior > 0.0 ? std::min(1.0, per_mode_h / m.prior) : 1.0;
+    m.p_hmi_given_v = m.prior > 0.0 ? std::min(1.0, per_mode_v / m.prior) : 1.0;
+    m.p_md_h = std::min(m.p_hmi_given_h, c.p_md_limit);
+    m.p_md_v = std::min(m.p_hmi_given_v, c.p_md_limit);
+    m.k_md_h = bilateralNormalQuantile(m.p_hmi_given_h / 2.0);  // half per horizontal axis
     m.k_md_v = bilateralNormalQuantile(m.p_hmi_given_v);
   }
   return out;
+}
+
+RiskBudget riskBudget(const RiskAllocation& a) {
+  RiskBudget b;
+  b.p_hmi = a.p_hmi;
+  for (const ModeAllocation& m : a.modes) {
+    BudgetLine l;
+    l.mode = m.mode.name();
+    l.prior = m.prior;
+    l.monitored = m.allocated;
+    if (m.allocated) {
+      l.risk = m.p_hmi_h + m.p_hmi_v;
+      l.p_hmi_given_h = m.p_hmi_given_h;
+      l.p_hmi_given_v = m.p_hmi_given_v;
+      l.p_md_h = m.p_md_h;
+      l.p_md_v = m.p_md_v;
+      l.k_h = m.k_md_h;
+      l.k_v = m.k_md_v;
+    } else {
+      l.risk = m.prior;
+      l.note = "prior within the unallocated budget";
+    }
+    b.lines.push_back(l);
+  }
+  BudgetLine gg;
+  gg.mode = "GG";
+  gg.prior = a.multi_satellite_prior;
+  gg.risk = a.multi_satellite_prior;
+  gg.note = "two or more satellites: no pair hypothesis is monitored";
+  b.lines.push_back(gg);
+  for (const BudgetLine& l : b.lines) b.total += l.risk;
+  return b;
 }
 
 }  // namespace imgiv::integrity

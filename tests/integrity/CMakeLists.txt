@@ -15,3 +15,6 @@ target_include_directories(test_integrity_exclusion PRIVATE ${PROJECT_SOURCE_DIR
 imgiv_add_test(NAME test_integrity_scaling SOURCES test_scaling.cpp
                DEPENDS imgiv::integrity LABELS integrity)
 target_include_directories(test_integrity_scaling PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
+imgiv_add_test(NAME test_integrity_fault_subspace SOURCES test_fault_subspace.cpp
+               DEPENDS imgiv::integrity LABELS integrity)
+target_include_directories(test_integrity_fault_subspace PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)

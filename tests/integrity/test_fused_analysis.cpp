@@ -6,6 +6,7 @@
 #include <random>
 #include <tuple>
 
+#include <boost/math/distributions/non_central_chi_squared.hpp>
 #include <gtest/gtest.h>
 
 #include "imgiv/integrity/exclusion.h"
@@ -200,41 +201,58 @@ TEST(ProtectionLevel, PerModeFormula) {
   RiskConfig rc;
   rc.num_satellites = 6;
   const RiskAllocation alloc = allocateRisk(rc);
-  std::vector<SensorFaultTerm> terms;
+  // λ_a of each block at a mode's own P_MD (capped by the specs' 1e-3 below), solved here by
+  // bisection on Boost's non-central χ² CDF.
+  std::vector<BlockTest> block_tests;
+  std::vector<Eigen::Vector3d> block_slopes;
   for (SensorBlock b : {SensorBlock::kGnss, SensorBlock::kImu, SensorBlock::kVision}) {
     const auto rows = fa.rowsOf(b);
-    const BlockTest t = testBlock(b, rows, fa.residuals(), fa.redundancies(), 1e-5);
-    terms.push_back({b, maxSlope(fa.rowSlopes(rows, rows)), minimumDetectableNonCentrality(t, 1e-3), {}});
+    block_tests.push_back(testBlock(b, rows, fa.residuals(), fa.redundancies(), 1e-5));
+    block_slopes.push_back(maxSlope(fa.rowSlopes(rows, rows)));
   }
+  auto lambdaAt = [&](int t, double p_md) {
+    const BlockTest& bt = block_tests[static_cast<std::size_t>(t)];
+    double lo = 0, hi = 1;
+    while (boost::math::cdf(boost::math::non_central_chi_squared(bt.dof, hi), bt.threshold) > p_md) hi *= 2;
+    for (int it = 0; it < 200 && hi - lo > 1e-10 * hi; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      (boost::math::cdf(boost::math::non_central_chi_squared(bt.dof, mid), bt.threshold) > p_md ? lo : hi) = mid;
+    }
+    return 0.5 * (lo + hi);
+  };
+  std::vector<SensorFaultTerm> terms;
+  for (int t = 0; t < 3; ++t)
+    terms.push_back({block_tests[static_cast<std::size_t>(t)].block, block_slopes[static_cast<std::size_t>(t)],
+                     minimumDetectableNonCentrality(block_tests[static_cast<std::size_t>(t)], 1e-3), {}});
   const Eigen::Vector3d xi = fa.positionSigma();
-  const ProtectionLevels pl = computeProtectionLevels(alloc, xi, terms, 6.0);
+  const ProtectionLevels pl = computeProtectionLevels(alloc, xi, terms, 6.0);  // one P_MD for all
   ASSERT_EQ(static_cast<int>(pl.modes.size()), alloc.allocatedCount());
-  double hmax = 0, vmax = 0;
-  for (const ModeProtection& m : pl.modes) {
-    const ModeAllocation& a = alloc.modes[m.mode.faulty];
-    Eigen::Vector3d f = Eigen::Vector3d::Zero();
-    if (m.mode.gnss()) f += terms[0].max_slope * std::sqrt(terms[0].lambda_a);
-    if (m.mode.imu()) f += terms[1].max_slope * std::sqrt(terms[1].lambda_a);
-    if (m.mode.vision()) f += terms[2].max_slope * std::sqrt(terms[2].lambda_a);
-    const double e = a.k_md_h * xi[0] + f[0], n = a.k_md_h * xi[1] + f[1];
-    EXPECT_NEAR(m.hpeb, std::sqrt(e * e + n * n), 1e-12 * m.hpeb);
-    EXPECT_NEAR(m.vpeb, a.k_md_v * xi[2] + f[2], 1e-12 * m.vpeb);
-    hmax = std::max(hmax, m.hpeb);
-    vmax = std::max(vmax, m.vpeb);
-  }
-  EXPECT_DOUBLE_EQ(pl.hpeb, hmax);
-  EXPECT_DOUBLE_EQ(pl.vpeb, vmax);
-  EXPECT_EQ(pl.available, pl.hpeb < 6.0);
-  EXPECT_GT(pl.hpeb, 0.0);
-  // The one-call monitor gives the same levels.
   std::vector<BlockSpec> specs;
   for (SensorBlock b : {SensorBlock::kGnss, SensorBlock::kImu, SensorBlock::kVision})
     specs.push_back({b, fa.rowsOf(b), {}, {}, 1e-5, 1e-3});
   const EpochIntegrity ei = evaluateFused(fa, specs, alloc, 6.0);
-  EXPECT_DOUBLE_EQ(ei.levels.hpeb, pl.hpeb);
-  EXPECT_DOUBLE_EQ(ei.levels.vpeb, pl.vpeb);
+  ASSERT_EQ(ei.levels.modes.size(), pl.modes.size());
+  double hmax = 0, vmax = 0;
+  for (std::size_t i = 0; i < ei.levels.modes.size(); ++i) {
+    const ModeProtection& m = ei.levels.modes[i];
+    const ModeAllocation& a = alloc.modes[m.mode.faulty];
+    // Each mode at min(its P_MD, 1e-3); never below the bound with 1e-3 for all.
+    const double p_md = std::min(a.p_md_h, 1e-3);
+    Eigen::Vector3d f = Eigen::Vector3d::Zero();
+    for (int t = 0; t < 3; ++t)
+      if (m.mode.faulty & (1 << t)) f += block_slopes[static_cast<std::size_t>(t)] * std::sqrt(lambdaAt(t, p_md));
+    EXPECT_GE(m.hpeb, pl.modes[i].hpeb * (1 - 1e-12));
+    const double e = a.k_md_h * xi[0] + f[0], n = a.k_md_h * xi[1] + f[1];
+    EXPECT_NEAR(m.hpeb, std::sqrt(e * e + n * n), 1e-7 * m.hpeb);
+    EXPECT_NEAR(m.vpeb, a.k_md_v * xi[2] + f[2], 1e-7 * m.vpeb);
+    hmax = std::max(hmax, m.hpeb);
+    vmax = std::max(vmax, m.vpeb);
+  }
+  EXPECT_DOUBLE_EQ(ei.levels.hpeb, hmax);
+  EXPECT_DOUBLE_EQ(ei.levels.vpeb, vmax);
+  EXPECT_EQ(ei.levels.available, ei.levels.hpeb < 6.0);
+  EXPECT_GT(ei.levels.hpeb, 0.0);
   ASSERT_EQ(ei.tests.size(), 3u);
-  for (int i = 0; i < 3; ++i) EXPECT_DOUBLE_EQ(ei.terms[i].lambda_a, terms[i].lambda_a);
   // A multi-row fault with a larger slope raises its sensor's term: satellite 101's
   // pseudoranges over the window.
   std::vector<int> sat;
@@ -293,9 +311,23 @@ TEST(FusedAnalysis, FaultsSeenByOtherBlocksTests) {
   const EpochIntegrity with = evaluateFused(fa, specs, alloc, 6.0);
   // Without fault-free blocks (mode GIV) the term is the own test's, as before.
   EXPECT_TRUE(with.terms[1].max_slope.isApprox(own.terms[1].max_slope));
-  const double lambda[3] = {with.terms[0].lambda_a, with.terms[1].lambda_a, with.terms[2].lambda_a};
   for (const ModeProtection& m : with.levels.modes) {
     if (!m.mode.imu()) continue;
+    // The terms at the mode's P_MD (min of its own and the specs' 1e-3).
+    const ModeAllocation& am = alloc.modes[m.mode.faulty];
+    const std::vector<SensorFaultTerm>* at = nullptr;
+    for (const auto& [p, t] : with.terms_at_p_md)
+      if (p == am.p_md_h) at = &t;
+    ASSERT_NE(at, nullptr);
+    const double p_md = std::min(am.p_md_h, 1e-3);
+    double lambda[3];
+    for (int t = 0; t < 3; ++t) {
+      lambda[t] = (*at)[static_cast<std::size_t>(t)].lambda_a;
+      if (std::isfinite(lambda[t]) && lambda[t] > 0) {
+        EXPECT_NEAR(boost::math::cdf(boost::math::non_central_chi_squared(with.tests[t].dof, lambda[t]), with.tests[t].threshold),
+                    p_md, 1e-6 * p_md);
+      }
+    }
     std::vector<int> usable{1};
     if (!m.mode.gnss()) usable.push_back(0);
     if (!m.mode.vision()) usable.push_back(2);
@@ -306,8 +338,8 @@ TEST(FusedAnalysis, FaultsSeenByOtherBlocksTests) {
       term = term.cwiseMax((k_dense[j].cwiseAbs() * beta).eval());
     }
     Eigen::Vector3d f = term;
-    if (m.mode.gnss()) f += with.terms[0].term();
-    if (m.mode.vision()) f += with.terms[2].term();
+    if (m.mode.gnss()) f += (*at)[0].term();
+    if (m.mode.vision()) f += (*at)[2].term();
     const ModeAllocation& a = alloc.modes[m.mode.faulty];
     const Eigen::Vector3d xi = fa.positionSigma();
     EXPECT_NEAR(m.hpeb, std::hypot(a.k_md_h * xi[0] + f[0], a.k_md_h * xi[1] + f[1]), 1e-9 * m.hpeb) << m.mode.name();
@@ -529,4 +561,29 @@ TEST(FusedAnalysis, MaxRowSlopeWithSameIdBoundsMatchesDense) {
   }
   EXPECT_GT(tightened, 0);
   EXPECT_GT(settled, 0);
+}
+
+// A monitored mode whose prior is below its share (conditional budget c ≥ 1, P_MD = 1) needs no
+// detection: λ_a = 0, no fault term even where a slope is infinite, and the bound is K ξ alone.
+TEST(ProtectionLevel, ModeWithConditionalBudgetOneHasNoFaultTerm) {
+  auto w = makeToyWindow(5, 4, 19);
+  FusedAnalysis fa(*w->marginals, w->G);
+  RiskConfig rc;
+  rc.num_satellites = 1;
+  rc.unallocated_budget = 0.0;  // every mode monitored; GIV's prior 1e-12 is far below its share
+  const RiskAllocation alloc = allocateRisk(rc);
+  ASSERT_TRUE(alloc.modes[FaultMode::kGnss | FaultMode::kImu | FaultMode::kVision].allocated);
+  ASSERT_EQ(alloc.modes[7].p_md_h, 1.0);
+  std::vector<BlockSpec> specs;
+  for (SensorBlock b : {SensorBlock::kGnss, SensorBlock::kImu, SensorBlock::kVision})
+    specs.push_back({b, fa.rowsOf(b), {}, {}, 1e-5, 1.0});
+  specs[1].test_rows.clear();  // the IMU test untestable: its slopes are infinite
+  specs[1].fault_rows = fa.rowsOf(SensorBlock::kImu);
+  const EpochIntegrity ei = evaluateFused(fa, specs, alloc, 6.0);
+  const Eigen::Vector3d xi = fa.positionSigma();
+  for (const ModeProtection& m : ei.levels.modes) {
+    if (m.mode.faulty != 7) continue;
+    EXPECT_NEAR(m.hpeb, alloc.modes[7].k_md_h * std::hypot(xi[0], xi[1]), 1e-12 * m.hpeb);
+    EXPECT_TRUE(std::isfinite(m.hpeb));
+  }
 }

@@ -1,5 +1,6 @@
 // The paper variant against a literal dense implementation of eqs. (23)–(29) and (35) in
 // unwhitened units (J, W = Σ⁻¹).
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 
@@ -80,7 +81,7 @@ TEST(PaperMode, MatchesLiteralDenseEquations) {
   const Eigen::Matrix3d Pf = w->G * w->Hinv * w->G.transpose();
   EXPECT_LT(Pf.trace(), r.covariance.trace());
 
-  // evaluatePaper: the fused tests' λ_a with the paper's ξ and slopes, eqs. (30)–(42).
+  // evaluatePaper: the fused tests' λ_a (at each mode's P_MD) with the paper's ξ and slopes, eqs. (30)–(42).
   FusedAnalysis fa(*w->marginals, w->G);
   std::vector<BlockSpec> specs;
   for (const auto& sm : sensors) specs.push_back({sm.block, fa.rowsOf(sm.block), {}, {}, 1e-5, 1e-3});
@@ -96,7 +97,9 @@ TEST(PaperMode, MatchesLiteralDenseEquations) {
       const bool faulty = (sensors[s].block == SensorBlock::kGnss && m.mode.gnss()) ||
                           (sensors[s].block == SensorBlock::kImu && m.mode.imu()) ||
                           (sensors[s].block == SensorBlock::kVision && m.mode.vision());
-      if (faulty) f += r.sensors[s].max_slope * std::sqrt(missedDetectionNonCentrality(paper.tests[s].threshold, paper.tests[s].dof, 1e-3));
+      // λ_a at the mode's P_MD, capped by the specs' 1e-3.
+      const double p_md = std::min(alloc.modes[m.mode.faulty].p_md_h, 1e-3);
+      if (faulty) f += r.sensors[s].max_slope * std::sqrt(missedDetectionNonCentrality(paper.tests[s].threshold, paper.tests[s].dof, p_md));
     }
     const double k = alloc.modes[m.mode.faulty].k_md_h;
     EXPECT_NEAR(m.hpeb, std::hypot(k * xi[0] + f[0], k * xi[1] + f[1]), 1e-9 * m.hpeb) << m.mode.name();

@@ -1,5 +1,9 @@
-// Risk allocation (eqs. 14–20) against the paper's numbers and closed forms.
+// Risk allocation (eqs. 14–20) against the paper's numbers and closed forms, and the budget's
+// total against a sum computed here.
+#include <algorithm>
 #include <cmath>
+#include <iostream>
+#include <random>
 
 #include <gtest/gtest.h>
 
@@ -33,17 +37,21 @@ TEST(RiskAllocation, PaperAllocatesSixModes) {
   EXPECT_EQ(a.allocatedCount(), 6);
   for (int m : {0, V, G, I, I | V, G | I}) EXPECT_TRUE(a.modes[m].allocated) << FaultMode{static_cast<std::uint8_t>(m)}.name();
   for (int m : {G | V, G | I | V}) EXPECT_FALSE(a.modes[m].allocated) << FaultMode{static_cast<std::uint8_t>(m)}.name();
-  EXPECT_NEAR(a.unallocated_prior, 1e-5 * 0.999 * 1e-4 + 1e-12, 1e-18);
-  // The horizontal half shared equally by six modes, as the paper.
+  const double unmonitored = 1e-5 * 0.999 * 1e-4 + 1e-12;
+  EXPECT_NEAR(a.unallocated_prior, unmonitored, 1e-18);
+  EXPECT_EQ(a.multi_satellite_prior, 0.0);  // one satellite
+  // The horizontal half of P_HMI less the unmonitored priors, shared equally by six modes.
   for (const auto& m : a.allocated()) {
-    EXPECT_DOUBLE_EQ(m.p_hmi_h, 0.5 * 1e-7 / 6);
+    EXPECT_NEAR(m.p_hmi_h, 0.5 * (1e-7 - unmonitored) / 6, 1e-22);
     const double cond = std::min(1.0, m.p_hmi_h / m.prior);
     EXPECT_DOUBLE_EQ(m.p_hmi_given_h, cond);
-    EXPECT_DOUBLE_EQ(m.k_md_h, bilateralNormalQuantile(cond));
+    EXPECT_DOUBLE_EQ(m.p_md_h, cond);
+    // Half of the conditional budget per horizontal axis: P(|z| > K) = c / 2.
+    EXPECT_NEAR(std::erfc(m.k_md_h / std::sqrt(2.0)), cond / 2, 1e-9 * cond);
+    EXPECT_NEAR(std::erfc(m.k_md_v / std::sqrt(2.0)), m.p_hmi_given_v, 1e-9 * m.p_hmi_given_v);
   }
-  // Fault-free mode: P(HMI | F0) = (1e-7 / 12) / 0.9989 → K ≈ 5.76.
-  EXPECT_NEAR(a.modes[0].k_md_h, bilateralNormalQuantile(1e-7 / 12 / ((1 - 1e-5) * (1 - 1e-3) * (1 - 1e-4))), 1e-9);
-  EXPECT_NEAR(a.modes[0].k_md_h, 5.76, 0.01);
+  // Fault-free mode: P(HMI | F0) = (1e-7 / 12) / 0.9989, half per axis → K ≈ 5.88.
+  EXPECT_NEAR(a.modes[0].k_md_h, 5.88, 0.01);
   // GI: prior ≈ 1e-8 > its budget 8.3e-9 … P(HMI | GI) ≈ 0.83, a small K_md.
   EXPECT_GT(a.modes[G | I].p_hmi_given_h, 0.8);
 }
@@ -54,9 +62,15 @@ TEST(RiskAllocation, SatelliteCountAndSubtractedBudget) {
   c.num_satellites = 10;
   c.unallocated_budget = 5e-9;
   const auto p = faultModePriors(c);
-  EXPECT_NEAR(p[G], 10 * 1e-5 * (1 - 1e-3) * (1 - 1e-4), 1e-18);
+  // Exactly one of ten satellites: 10 p (1 − p)^9.
+  EXPECT_NEAR(p[G], 10 * 1e-5 * std::pow(1 - 1e-5, 9) * (1 - 1e-3) * (1 - 1e-4), 1e-18);
+  EXPECT_NEAR(p[0], std::pow(1 - 1e-5, 10) * (1 - 1e-3) * (1 - 1e-4), 1e-15);
+  // Two or more: C(10, 2) p² to first order (4.5e-9), within the 5e-9 budget on its own.
+  const double gg = 1.0L - std::pow(1.0L - 1e-5L, 10) - 10 * 1e-5L * std::pow(1.0L - 1e-5L, 9);
   const RiskAllocation a = allocateRisk(c);
-  // Sorted priors: GIV 1e-11, GV ≈ 1e-8 (with N_sat = 10), … : GIV + GV > 5e-9, so only GIV is left out.
+  EXPECT_NEAR(a.multi_satellite_prior, gg, 1e-9 * gg);  // gg cancels to ~1e-19
+  EXPECT_NEAR(a.multi_satellite_prior, 45 * 1e-10, 45 * 1e-10 * 1e-4);
+  // GG spent first; GIV (1e-11) still fits, GV ≈ 1e-8 does not.
   EXPECT_FALSE(a.modes[G | I | V].allocated);
   EXPECT_TRUE(a.modes[G | V].allocated);
   EXPECT_EQ(a.allocatedCount(), 7);
@@ -94,4 +108,103 @@ TEST(RiskAllocation, PerHourToPerEpoch) {
   // ≈ p/N for small p (relative difference p (N − 1) / (2N)).
   EXPECT_NEAR(perEpochFromPerHour(1e-7, 3600.0), 1e-7 / 3600.0, 1e-7 * 1e-7 / 3600.0);
   EXPECT_THROW(perEpochFromPerHour(1e-7, 0.5), std::invalid_argument);
+}
+
+namespace {
+
+// The priors computed here, independently of faultModePriors: the 3 × 2 × 2 sensor states
+// (no satellite, exactly one, two or more; I; V) by enumeration in long double.
+struct IndependentPriors {
+  long double mode[8] = {};
+  long double multi = 0;  // two or more satellites, any I, V
+};
+IndependentPriors independentPriors(const RiskConfig& c) {
+  IndependentPriors out;
+  const long double p = c.p_satellite, n = c.num_satellites;
+  const long double g0 = std::pow(1.0L - p, n), g1 = n * p * std::pow(1.0L - p, n - 1);
+  for (int m = 0; m < 8; ++m)
+    out.mode[m] = ((m & G) ? g1 : g0) * ((m & I) ? c.p_imu : 1.0L - c.p_imu) * ((m & V) ? c.p_vision : 1.0L - c.p_vision);
+  // Σ_{k ≥ 2} C(n, k) p^k (1 − p)^(n − k) as a direct sum.
+  long double choose = 1;
+  for (int k = 0; k <= c.num_satellites; ++k) {
+    if (k > 0) choose = choose * (n - k + 1) / k;
+    if (k >= 2) out.multi += choose * std::pow(p, static_cast<long double>(k)) * std::pow(1.0L - p, n - k);
+  }
+  return out;
+}
+
+// Σ monitored P_HMI,H,i + P_HMI,V,i + Σ unmonitored priors, the priors from independentPriors.
+long double independentTotal(const RiskConfig& c, const RiskAllocation& a) {
+  const IndependentPriors ip = independentPriors(c);
+  long double total = ip.multi;
+  for (int m = 0; m < 8; ++m) total += a.modes[m].allocated ? a.modes[m].p_hmi_h + a.modes[m].p_hmi_v : ip.mode[m];
+  return total;
+}
+
+}  // namespace
+
+TEST(RiskBudget, PaperNumbersCloseForEverySatelliteCount) {
+  for (int n = 1; n <= 40; ++n) {
+    RiskConfig c = RiskConfig::paper();
+    c.num_satellites = n;
+    const RiskAllocation a = allocateRisk(c);
+    const RiskBudget b = riskBudget(a);
+    const long double total = independentTotal(c, a);
+    EXPECT_LE(total, 1e-7L * (1 + 1e-12L)) << n << " satellites";
+    EXPECT_NEAR(static_cast<double>(total), b.total, 1e-12 * b.total) << n;
+    EXPECT_LE(b.total, b.p_hmi * (1 + 1e-12));
+    ASSERT_EQ(b.lines.size(), 9u);
+    EXPECT_EQ(b.lines.back().mode, "GG");
+    EXPECT_FALSE(b.lines.back().monitored);
+    // C(n, 2) P(G)² bounds the two-satellite prior from above and is close at these numbers.
+    EXPECT_LE(b.lines.back().prior, 0.5 * n * (n - 1) * 1e-10 * (1 + 1e-12));
+    // Each monitored mode's P_MD is within its conditional budget.
+    for (const BudgetLine& l : b.lines)
+      if (l.monitored) {
+        EXPECT_LE(l.p_md_h, l.p_hmi_given_h);
+        EXPECT_LE(l.p_md_v, l.p_hmi_given_v);
+      }
+  }
+}
+
+TEST(RiskBudget, RandomConfigurationsClose) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  auto logUniform = [&](double lo, double hi) { return std::pow(10.0, std::log10(lo) + u(rng) * (std::log10(hi) - std::log10(lo))); };
+  int checked = 0, refused = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    RiskConfig c;
+    c.p_hmi = logUniform(1e-10, 1e-2);
+    c.horizontal_fraction = 0.05 + 0.9 * u(rng);
+    c.p_satellite = logUniform(1e-9, 1e-3);
+    c.num_satellites = 1 + static_cast<int>(u(rng) * 60);
+    c.p_imu = logUniform(1e-7, 1e-1);
+    c.p_vision = u(rng) < 0.2 ? 0.0 : logUniform(1e-7, 1e-1);
+    c.unallocated_budget = u(rng) * 0.9 * c.p_hmi;
+    c.subtract_unallocated = u(rng) < 0.5;
+    c.p_md_limit = u(rng) < 0.5 ? 1.0 : logUniform(1e-6, 1.0);
+    const IndependentPriors ip = independentPriors(c);
+    RiskAllocation a;
+    try {
+      a = allocateRisk(c);
+    } catch (const std::invalid_argument&) {
+      // Refused only when the two-satellite prior leaves nothing of P_HMI.
+      EXPECT_GE(ip.multi, c.p_hmi * (1 - 1e-9L)) << trial;
+      ++refused;
+      continue;
+    }
+    ++checked;
+    const long double total = independentTotal(c, a);
+    EXPECT_LE(total, c.p_hmi * (1 + 1e-12L)) << trial;
+    EXPECT_NEAR(static_cast<double>(ip.multi), a.multi_satellite_prior, 1e-9 * a.multi_satellite_prior + 1e-300) << trial;
+    for (const ModeAllocation& m : a.modes) {
+      if (!m.allocated) continue;
+      EXPECT_LE(m.p_md_h, std::min(m.p_hmi_given_h, c.p_md_limit)) << trial;
+      EXPECT_LE(m.p_md_v, std::min(m.p_hmi_given_v, c.p_md_limit)) << trial;
+      // The noise outside the horizontal box: ≤ 2 · P(|z| > K_h) = c_h.
+      EXPECT_LE(2 * std::erfc(m.k_md_h / std::sqrt(2.0)), m.p_hmi_given_h * (1 + 1e-9)) << trial;
+    }
+  }
+  EXPECT_GT(checked, 1500);
+  std::cout << "[budget] " << checked << " configurations closed, " << refused << " refused\n";
 }

@@ -1,8 +1,10 @@
 #pragma once
 // One epoch of the monitor in one call: the block tests (eqs. 7–13), each faulty sensor's
-// max slope and λ_a, and the PEB of every allocated mode (eqs. 30–42), in the fused variant
+// max slope, its λ_a at each allocated mode's P_MD (ModeAllocation::p_md_h, p_md_v), and the
+// PEB of every allocated mode (eqs. 30–42), in the fused variant
 // (default) or the paper variant (eqs. 23–29) with the same detector.
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -27,7 +29,8 @@ struct BlockSpec {
   /// Multi-row faults (a satellite over the window, a bias step) besides the single rows.
   std::vector<FaultDirection> extra_faults;
   double p_fa = 1e-5;
-  double p_md = 1e-3;
+  /// Upper limit of the P_MD this block's λ_a is computed at: a mode uses min(its own P_MD, this).
+  double p_md = 1.0;
   /// false: the block's fault model is extra_faults only (e.g. an IMU fault is a sensor step,
   /// which moves all rows of an interval together; a fault of one pre-integration row alone,
   /// a bias random-walk row say, is not a physical IMU fault).
@@ -42,7 +45,10 @@ struct BlockSpec {
 
 struct EpochIntegrity {
   std::vector<BlockTest> tests;         // one per spec, in order
-  std::vector<SensorFaultTerm> terms;   // one per spec, in order
+  /// One per spec, in order, at the smallest P_MD of a mode with a faulty sensor (the largest λ_a).
+  std::vector<SensorFaultTerm> terms;
+  /// The terms at every P_MD the allocated modes use, by P_MD (ascending).
+  std::vector<std::pair<double, std::vector<SensorFaultTerm>>> terms_at_p_md;
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // fused P or the paper's eq. (29)
   ProtectionLevels levels;
   bool anyFailed() const;

@@ -1,0 +1,39 @@
+#pragma once
+// The worst fault of a subspace (docs/integrity.md, "Fault subspaces"). A fault that can be any
+// u = U c, c ∈ ℝᵖ (U: p whitened basis directions, e.g. an accelerometer and a gyroscope step on
+// each axis over the test window), moves axis q by (K u)_q = k_qᵀ c and puts d_u = cᵀ D c into the
+// test, D = (S̃U)_Tᵀ (S̃U)_T over the test rows T. Its worst slope per axis is
+//   slope_q² = max_c (k_qᵀ c)² / (cᵀ D c),
+// the largest eigenvalue of the generalized problem k_q k_qᵀ c = μ D c, which has rank one:
+// with W the D-eigenvectors in the metric R = UᵀU (Wᵀ R W = I, Wᵀ D W = diag(m)),
+//   slope_q² = Σ_j (k_qᵀ w_j)² / m_j,   argmax c ∝ Σ_j w_j (k_qᵀ w_j) / m_j;
+// a direction with m_j ≤ 1e-12 (the test sees almost none of it) that moves the position by more
+// than round-off (FusedAnalysis::movesPosition) makes the slope ∞. Directions of U that are
+// linearly dependent (R singular) are dropped first. D comes from faultEffects of the basis and
+// of the pairwise sums u_a + u_b (d_{a+b} = d_a + d_b + 2 D_ab).
+#include <array>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "imgiv/integrity/fused_analysis.h"
+
+namespace imgiv::integrity {
+
+struct SubspaceSlope {
+  Eigen::Vector3d slope = Eigen::Vector3d::Zero();  // per axis E, N, U
+  /// Per axis, the coefficients c of the worst direction u = U c (zero where slope is 0 or ∞).
+  std::array<Eigen::VectorXd, 3> argmax;
+  Eigen::MatrixXd noncentrality;  // D (p × p)
+  Eigen::MatrixXd effects;        // K U (3 × p)
+};
+
+/// u_a + u_b on the union of their rows.
+FaultDirection sumOfFaults(const FaultDirection& a, const FaultDirection& b);
+/// Σ_j c_j basis_j on the union of their rows.
+FaultDirection combineFaults(const std::vector<FaultDirection>& basis, const Eigen::VectorXd& c);
+
+SubspaceSlope subspaceSlope(const FusedAnalysis& analysis, const std::vector<FaultDirection>& basis,
+                            const std::vector<int>& test_rows);
+
+}  // namespace imgiv::integrity

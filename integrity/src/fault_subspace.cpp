@@ -1,0 +1,103 @@
+#include "imgiv/integrity/fault_subspace.h"
+
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include <Eigen/Eigenvalues>
+
+namespace imgiv::integrity {
+
+FaultDirection combineFaults(const std::vector<FaultDirection>& basis, const Eigen::VectorXd& c) {
+  std::map<int, double> v;
+  for (std::size_t j = 0; j < basis.size(); ++j)
+    for (std::size_t i = 0; i < basis[j].rows.size(); ++i)
+      v[basis[j].rows[i]] += c[static_cast<Eigen::Index>(j)] * basis[j].values[static_cast<Eigen::Index>(i)];
+  FaultDirection out;
+  out.values.resize(static_cast<Eigen::Index>(v.size()));
+  Eigen::Index k = 0;
+  for (const auto& [row, x] : v) {
+    out.rows.push_back(row);
+    out.values[k++] = x;
+  }
+  return out;
+}
+
+FaultDirection sumOfFaults(const FaultDirection& a, const FaultDirection& b) {
+  return combineFaults({a, b}, Eigen::Vector2d::Ones());
+}
+
+SubspaceSlope subspaceSlope(const FusedAnalysis& analysis, const std::vector<FaultDirection>& basis,
+                            const std::vector<int>& test_rows) {
+  const int p = static_cast<int>(basis.size());
+  SubspaceSlope out;
+  out.noncentrality = Eigen::MatrixXd::Zero(p, p);
+  out.effects = Eigen::MatrixXd::Zero(3, p);
+  for (auto& a : out.argmax) a = Eigen::VectorXd::Zero(p);
+  if (p == 0) return out;
+  // d of the basis and of the pairwise sums: one faultEffects call.
+  std::vector<FaultDirection> faults = basis;
+  for (int a = 0; a < p; ++a)
+    for (int b = a + 1; b < p; ++b) faults.push_back(sumOfFaults(basis[static_cast<std::size_t>(a)], basis[static_cast<std::size_t>(b)]));
+  const std::vector<FaultEffect> eff = analysis.faultEffects(faults, {test_rows});
+  for (int a = 0; a < p; ++a) {
+    out.noncentrality(a, a) = eff[static_cast<std::size_t>(a)].noncentrality[0];
+    out.effects.col(a) = eff[static_cast<std::size_t>(a)].position_effect;
+  }
+  std::size_t k = static_cast<std::size_t>(p);
+  for (int a = 0; a < p; ++a)
+    for (int b = a + 1; b < p; ++b, ++k)
+      out.noncentrality(a, b) = out.noncentrality(b, a) =
+          0.5 * (eff[k].noncentrality[0] - out.noncentrality(a, a) - out.noncentrality(b, b));
+  // R = UᵀU, and an R-orthonormal basis T of the span (dependent directions dropped).
+  Eigen::MatrixXd R = Eigen::MatrixXd::Zero(p, p);
+  {
+    Eigen::MatrixXd dense;
+    const FaultDirection all = combineFaults(basis, Eigen::VectorXd::Zero(p));  // the union of the rows
+    std::map<int, Eigen::Index> index;
+    for (std::size_t i = 0; i < all.rows.size(); ++i) index[all.rows[i]] = static_cast<Eigen::Index>(i);
+    dense = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(all.rows.size()), p);
+    for (int j = 0; j < p; ++j)
+      for (std::size_t i = 0; i < basis[static_cast<std::size_t>(j)].rows.size(); ++i)
+        dense(index[basis[static_cast<std::size_t>(j)].rows[i]], j) += basis[static_cast<std::size_t>(j)].values[static_cast<Eigen::Index>(i)];
+    R = dense.transpose() * dense;
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> re(R);
+  const double rmax = re.eigenvalues().maxCoeff();
+  if (!(rmax > 0.0)) return out;
+  std::vector<int> keep;
+  for (int j = 0; j < p; ++j)
+    if (re.eigenvalues()[j] > 1e-12 * rmax) keep.push_back(j);
+  Eigen::MatrixXd T(p, static_cast<Eigen::Index>(keep.size()));
+  for (std::size_t j = 0; j < keep.size(); ++j)
+    T.col(static_cast<Eigen::Index>(j)) = re.eigenvectors().col(keep[j]) / std::sqrt(re.eigenvalues()[keep[j]]);
+  // In the R-orthonormal coordinates a: c = T a, ‖U c‖ = ‖a‖, d = aᵀ (Tᵀ D T) a ∈ [0, ‖a‖²].
+  const Eigen::MatrixXd Dt = T.transpose() * out.noncentrality * T;
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> de(0.5 * (Dt + Dt.transpose()));
+  const Eigen::MatrixXd W = T * de.eigenvectors();  // c-coordinates of the eigen-directions, ‖U w_j‖ = 1
+  const Eigen::VectorXd& m = de.eigenvalues();
+  const Eigen::Vector3d xi = analysis.positionSigma();
+  for (int q = 0; q < 3; ++q) {
+    const Eigen::VectorXd g = W.transpose() * out.effects.row(q).transpose();  // k_qᵀ w_j
+    double s2 = 0.0;
+    bool infinite = false;
+    Eigen::VectorXd c = Eigen::VectorXd::Zero(p);
+    for (Eigen::Index j = 0; j < m.size(); ++j) {
+      if (m[j] <= 1e-12) {
+        if (std::abs(g[j]) > 1e-8 * xi[q]) infinite = true;  // ‖U w_j‖ = 1: movesPosition's rule
+        continue;
+      }
+      s2 += g[j] * g[j] / m[j];
+      c += W.col(j) * (g[j] / m[j]);
+    }
+    if (infinite) {
+      out.slope[q] = std::numeric_limits<double>::infinity();
+      continue;
+    }
+    out.slope[q] = std::sqrt(s2);
+    if (s2 > 0.0) out.argmax[static_cast<std::size_t>(q)] = c;
+  }
+  return out;
+}
+
+}  // namespace imgiv::integrity
