@@ -78,10 +78,40 @@ nlohmann::ordered_json faultJson(const FaultDetectionReport& d) {
           {"right_satellite", d.right_satellite}, {"excluded", d.excluded}};
 }
 
+nlohmann::ordered_json budgetJson(const IntegritySummary& i) {
+  nlohmann::ordered_json lines = nlohmann::ordered_json::array();
+  for (const integrity::BudgetLine& l : i.budget.lines) {
+    nlohmann::ordered_json x = {{"mode", l.mode}, {"prior", jsonNumber(l.prior)}, {"monitored", l.monitored},
+                                {"risk", jsonNumber(l.risk)}};
+    if (l.monitored) {
+      x["p_hmi_given_h"] = jsonNumber(l.p_hmi_given_h);
+      x["p_hmi_given_v"] = jsonNumber(l.p_hmi_given_v);
+      x["p_md_h"] = jsonNumber(l.p_md_h);
+      x["p_md_v"] = jsonNumber(l.p_md_v);
+      x["k_h"] = jsonNumber(l.k_h);
+      x["k_v"] = jsonNumber(l.k_v);
+    } else {
+      x["note"] = l.note;
+    }
+    lines.push_back(x);
+  }
+  return {{"num_satellites", i.num_satellites_max},
+          {"num_satellites_min", i.num_satellites_min},
+          {"modes", lines},
+          {"total", jsonNumber(i.budget.total)},
+          {"p_hmi", jsonNumber(i.budget.p_hmi)},
+          {"closed", i.budget.total <= i.budget.p_hmi * (1 + 1e-12)},
+          {"epoch_total_max", jsonNumber(i.risk_total_max)}};
+}
+
 nlohmann::ordered_json integrityJson(const IntegritySummary& i) {
+  nlohmann::ordered_json reasons = nlohmann::ordered_json::object();
+  for (const auto& [why, n] : i.unavailable_reasons) reasons[why] = n;
   nlohmann::ordered_json j = {
-      {"evaluated_epochs", i.evaluated_epochs}, {"available_epochs", i.available_epochs},
-      {"availability", jsonNumber(i.availability)}, {"hpeb_mean", jsonNumber(i.hpeb_mean)},
+      {"integrity_epochs", i.integrity_epochs}, {"evaluated_epochs", i.evaluated_epochs},
+      {"available_epochs", i.available_epochs}, {"availability", jsonNumber(i.availability)},
+      {"availability_evaluated", jsonNumber(i.availability_evaluated)}, {"unavailable", reasons},
+      {"between_keyframes", i.between_keyframes}, {"hpeb_mean", jsonNumber(i.hpeb_mean)},
       {"vpeb_mean", jsonNumber(i.vpeb_mean)},   {"hpe_mean", jsonNumber(i.hpe_mean)},
       {"misleading", i.misleading},             {"misleading_available", i.misleading_available},
       {"hazardous", i.hazardous},               {"unconverged_epochs", i.unconverged_epochs},
@@ -100,6 +130,13 @@ nlohmann::ordered_json integrityJson(const IntegritySummary& i) {
   nlohmann::ordered_json modes = nlohmann::ordered_json::object();
   for (const auto& [m, v] : i.mode_hpeb_mean) modes[m] = jsonNumber(v);
   j["mode_hpeb_mean"] = modes;
+  j["risk"] = {{"unit", i.risk.unit},
+               {"error_correlation_s", jsonNumber(i.risk.error_correlation_s)},
+               {"samples_per_hour", jsonNumber(i.risk.samples_per_hour)},
+               {"priors_converted", i.risk.priors_converted},
+               {"p_hmi_per_epoch", jsonNumber(i.risk.p_hmi_per_epoch)},
+               {"p_hmi_per_hour", jsonNumber(i.risk.p_hmi_per_hour)}};
+  j["risk_budget"] = budgetJson(i);
   nlohmann::ordered_json faults = nlohmann::ordered_json::array();
   for (const FaultDetectionReport& d : i.faults) faults.push_back(faultJson(d));
   j["faults"] = faults;
@@ -195,14 +232,14 @@ struct RunEvaluation {
       const IntegrityReport& ir = r.integrity;
       const bool misleading = ir.evaluated && hpe > ir.hpeb;
       const bool hazardous = ir.evaluated && hpe > io.hal_m && io.hal_m >= ir.hpeb;
-      if (io.enabled && solved) integrity.add(t, r, hpe, misleading, hazardous);
+      if (io.enabled) integrity.add(t, r, hpe, misleading, hazardous);
       const TruthColumns columns{*tr, e, hpe, vpe, q, spp_e ? spp_e->head<2>().norm() : nan,
                                  spp_e ? std::fabs(spp_e->z()) : nan, misleading, hazardous};
       outputs.writeTruth(&columns);
     } else {
       outputs.writeTruth(nullptr);
     }
-    if (io.enabled && solved && !tr) integrity.add(t, r, -1.0, false, false);
+    if (io.enabled && !(tr && r.has_position)) integrity.add(t, r, -1.0, false, false);
   }
 };
 
@@ -318,9 +355,13 @@ RunSummary runDataset(const RunOptions& ro) {
     double t_in = t;
     if (ro.gnss_filter && !ro.gnss_filter(t_in, meas)) continue;
     ++sum.gnss_epochs;
+    const bool started = est.initialized();
     std::optional<EpochResult> res = est.addGnss(t_in, meas);
     if (ro.progress && ei % 100 == 0) ro.progress(static_cast<double>(ei) / static_cast<double>(obs.epochs.size()));
-    if (!res) continue;
+    if (!res) {
+      if (started && eo.integrity.enabled) evaluation.integrity.addSkipped(t, "no estimator output");
+      continue;
+    }
     if (!no_ephemeris.empty()) res->reason += "; no ephemeris for " + no_ephemeris + " (not used)";
     countStatus(*res, sum);
     const bool solved = res->status == EpochStatus::kOk || res->status == EpochStatus::kDegraded;

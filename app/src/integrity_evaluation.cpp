@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <set>
+#include <limits>
 #include <stdexcept>
 
 #include <yaml-cpp/yaml.h>
@@ -78,14 +79,54 @@ void writeIntegrityColumns(std::ostream& os, const IntegrityReport& r, bool pape
   }
 }
 
-void IntegrityAccumulator::add(double t, const EpochResult& r, double hpe, bool misleading, bool hazardous) {
+namespace {
+// Why an output epoch is not available ("" when it is): its status, the integrity step's
+// reason, a fault left in, or the bound beyond the alert limit.
+std::string unavailableReason(const EpochResult& r, bool evaluated) {
   const IntegrityReport& ir = r.integrity;
-  if (!ir.evaluated) return;
+  if (r.status == estimator::EpochStatus::kFailed) return "failed: " + r.reason.substr(0, r.reason.find(':'));
+  if (!evaluated) return "not evaluated: " + (ir.reason.empty() ? std::string("no integrity step") : ir.reason);
+  if (ir.available) return "";
+  if (ir.fault_remaining) return "fault detected and not excluded";
+  return "bound beyond the alert limit";
+}
+}  // namespace
+
+RiskReading riskReading(const IntegrityOptions& io) {
+  RiskReading r;
+  r.unit = io.risk_unit == estimator::RiskUnit::kPerHour ? "per_hour" : "per_epoch";
+  r.error_correlation_s = io.error_correlation_s;
+  r.samples_per_hour = io.samplesPerHour();
+  r.priors_converted = io.risk_unit == estimator::RiskUnit::kPerHour && io.convert_priors;
+  r.p_hmi_per_epoch = io.perEpochRisk().p_hmi;
+  r.p_hmi_per_hour = -std::expm1(r.samples_per_hour * std::log1p(-r.p_hmi_per_epoch));
+  return r;
+}
+
+void IntegrityAccumulator::add(double t, const EpochResult& r, double hpe, bool misleading, bool hazardous) {
+  if (r.status == estimator::EpochStatus::kNotInitialized) return;
+  const IntegrityReport& ir = r.integrity;
+  if (!r.keyframe && r.status != estimator::EpochStatus::kFailed && !ir.evaluated) {
+    ++between_keyframes_;  // an IMU prediction between keyframes
+    return;
+  }
   int tested = 0;
   for (const auto& b : ir.first_tests) tested += b.dof > 0;
-  rows_.push_back({t, ir.fault_detected, ir.available, ir.hpeb, ir.vpeb, hpe, misleading, hazardous, ir.excluded,
+  const bool evaluated =
+      ir.evaluated && (r.status == estimator::EpochStatus::kOk || r.status == estimator::EpochStatus::kDegraded);
+  rows_.push_back({t, evaluated, unavailableReason(r, evaluated), ir.fault_detected, evaluated && ir.available, ir.hpeb,
+                   ir.vpeb, evaluated ? hpe : -1.0, evaluated && misleading, evaluated && hazardous, ir.excluded,
                    ir.modes, tested, ir.paper_evaluated, ir.available_paper, ir.hpeb_paper, ir.vpeb_paper,
-                   ir.pending_step_h_m});
+                   ir.pending_step_h_m, ir.num_satellites, ir.risk_total});
+}
+
+void IntegrityAccumulator::addSkipped(double t, const std::string& reason) {
+  Row row{};
+  row.t = t;
+  row.unavailable = "skipped: " + reason;
+  row.hpeb = row.vpeb = row.hpeb_paper = row.vpeb_paper = std::numeric_limits<double>::infinity();
+  row.hpe = -1.0;
+  rows_.push_back(std::move(row));
 }
 
 IntegritySummary IntegrityAccumulator::finish(const std::vector<FaultWindow>& faults,
@@ -99,9 +140,18 @@ IntegritySummary IntegrityAccumulator::finish(const std::vector<FaultWindow>& fa
     return std::any_of(faults.begin(), faults.end(),
                        [&](const FaultWindow& f) { return t >= f.start_s - 1e-6 && t <= f.end_s + kAfterFault; });
   };
+  s.between_keyframes = between_keyframes_;
+  bool first_n = true;
   for (const Row& r : rows_) {
+    ++s.integrity_epochs;
+    if (!r.unavailable.empty()) ++s.unavailable_reasons[r.unavailable];
+    if (!r.evaluated) continue;
     ++s.evaluated_epochs;
     s.available_epochs += r.available;
+    s.num_satellites_min = first_n ? r.num_satellites : std::min(s.num_satellites_min, r.num_satellites);
+    s.num_satellites_max = first_n ? r.num_satellites : std::max(s.num_satellites_max, r.num_satellites);
+    s.risk_total_max = std::max(s.risk_total_max, r.risk_total);
+    first_n = false;
     if (std::isfinite(r.hpeb)) { hpeb_sum += r.hpeb; ++hpeb_n; }
     if (std::isfinite(r.vpeb)) { vpeb_sum += r.vpeb; ++vpeb_n; }
     if (r.hpe >= 0) { hpe_sum += r.hpe; ++hpe_n; }
@@ -131,20 +181,29 @@ IntegritySummary IntegrityAccumulator::finish(const std::vector<FaultWindow>& fa
       s.expected_false_alarms += 1.0 - std::pow(1.0 - options.p_fa, r.tested_blocks);
     }
   }
-  s.availability = s.evaluated_epochs ? static_cast<double>(s.available_epochs) / s.evaluated_epochs : 0.0;
+  s.availability = s.integrity_epochs ? static_cast<double>(s.available_epochs) / s.integrity_epochs : 0.0;
+  s.availability_evaluated = s.evaluated_epochs ? static_cast<double>(s.available_epochs) / s.evaluated_epochs : 0.0;
   s.hpeb_mean = hpeb_n ? hpeb_sum / hpeb_n : 0.0;
   s.vpeb_mean = vpeb_n ? vpeb_sum / vpeb_n : 0.0;
   s.hpe_mean = hpe_n ? hpe_sum / hpe_n : 0.0;
-  s.availability_paper = s.evaluated_epochs ? static_cast<double>(s.available_paper_epochs) / s.evaluated_epochs : 0.0;
+  s.availability_paper = s.integrity_epochs ? static_cast<double>(s.available_paper_epochs) / s.integrity_epochs : 0.0;
   s.hpeb_paper_mean = hpeb_paper_n ? hpeb_paper_sum / hpeb_paper_n : 0.0;
   s.vpeb_paper_mean = vpeb_paper_n ? vpeb_paper_sum / vpeb_paper_n : 0.0;
   for (const auto& [m, v] : mode_sum) s.mode_hpeb_mean[m] = v.first / v.second;
+  s.risk = riskReading(options);
+  integrity::RiskConfig rc = options.perEpochRisk();
+  rc.num_satellites = std::max(1, s.num_satellites_max);
+  try {
+    s.budget = integrity::riskBudget(integrity::allocateRisk(rc));
+  } catch (const std::invalid_argument&) {
+    // The epochs' own allocation failed the same way; their reasons say so.
+  }
   for (const FaultWindow& f : faults) {
     FaultDetectionReport d;
     d.fault = f;
     std::set<std::string> ex;
     for (const Row& r : rows_) {
-      if (r.t < f.start_s - 1e-6 || r.t > f.end_s + kAfterFault) continue;
+      if (!r.evaluated || r.t < f.start_s - 1e-6 || r.t > f.end_s + kAfterFault) continue;
       if (r.detected && !d.detected && r.t <= f.end_s) {
         d.detected = true;
         d.latency_s = r.t - f.start_s;

@@ -22,15 +22,22 @@ std::vector<FaultWindow> readFaultWindows(const std::filesystem::path& path);
 /// paper_columns: also hpeb_paper, vpeb_paper, available_paper (paper_peb_alongside).
 void writeIntegrityColumns(std::ostream& os, const IntegrityReport& r, bool paper_columns = false);
 
+/// The risk reading of the options: the unit, the exposure, P_HMI per epoch and per hour.
+RiskReading riskReading(const IntegrityOptions& options);
+
 class IntegrityAccumulator {
  public:
-  /// hpe < 0: no truth at the epoch.
+  /// Every output epoch of the run. hpe < 0: no truth (or no position) at the epoch.
   void add(double t, const EpochResult& r, double hpe, bool misleading, bool hazardous);
+  /// A GNSS epoch after the window started that the estimator gave no output for.
+  void addSkipped(double t, const std::string& reason);
   IntegritySummary finish(const std::vector<FaultWindow>& faults, const IntegrityOptions& options) const;
 
  private:
   struct Row {
     double t;
+    bool evaluated;
+    std::string unavailable;  // why not available ("" when available)
     bool detected, available;
     double hpeb, vpeb, hpe;
     bool misleading, hazardous;
@@ -40,8 +47,11 @@ class IntegrityAccumulator {
     bool paper_evaluated, available_paper;
     double hpeb_paper, vpeb_paper;
     double pending_step_h;
+    int num_satellites;
+    double risk_total;
   };
   std::vector<Row> rows_;
+  int between_keyframes_ = 0;
 };
 
 }  // namespace imgiv::app

@@ -56,6 +56,8 @@ void reportBounds(const IntegrityRound& round, const integrity::EpochIntegrity& 
   rep.available = ei.levels.available && within_limits && !rep.fault_remaining;
   for (const auto& m : ei.levels.modes)
     rep.modes.push_back({m.mode.name(), m.hpeb + rep.pending_step_h_m, m.vpeb + rep.pending_step_v_m});
+  rep.num_satellites = round.allocation().num_satellites;
+  rep.risk_total = integrity::riskBudget(round.allocation()).total;
   if (io.peb == PebVariant::kPaper) {
     rep.paper_evaluated = true;
     rep.hpeb_paper = rep.hpeb;

@@ -122,7 +122,6 @@ std::vector<integrity::BlockSpec> IntegrityRound::blockSpecs() const {
     const auto rows = rows_.test_rows.find(b);
     if (rows != rows_.test_rows.end()) spec.test_rows = rows->second;
     spec.p_fa = options_.p_fa;
-    spec.p_md = options_.p_md;
     spec.other_tests_detect = options_.other_tests_detect;
     if (b == SensorBlock::kGnss)
       for (const auto& [sat, sat_rows] : rows_.satellite_pr_rows)
@@ -137,7 +136,7 @@ std::vector<integrity::BlockSpec> IntegrityRound::blockSpecs() const {
 }
 
 integrity::RiskAllocation IntegrityRound::riskAllocation() const {
-  integrity::RiskConfig risk = options_.risk;
+  integrity::RiskConfig risk = options_.perEpochRisk();
   risk.num_satellites = std::max<int>(1, static_cast<int>(rows_.satellites.size()));
   if (specs_[2].test_rows.empty()) risk.p_vision = 0.0;
   return integrity::allocateRisk(risk);

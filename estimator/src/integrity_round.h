@@ -63,6 +63,8 @@ class IntegrityRound {
   Eigen::Vector3d pendingStep() const;
 
   const WindowRows& rows() const { return rows_; }
+  /// The risk allocation of the round (IntegrityOptions::perEpochRisk(), N_sat of the test window).
+  const integrity::RiskAllocation& allocation() const { return allocation_; }
 
  private:
   WindowRows collectRows(const FactorGraph& graph, const FactorKeyframes& keyframe_of) const;

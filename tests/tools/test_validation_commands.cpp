@@ -37,6 +37,9 @@ struct Recount {
   // The largest horizontal distance to the linearized optimum named by a "solve not converged:
   // the position is X m (H), ..." reason (written when the pending step passes 1 cm).
   double pending_h_max = 0;
+  // Every keyframe after the start (evaluated or not; a failed one too): the availability's
+  // denominator, and of them the available ones.
+  long long integrity_epochs = 0, available_all = 0, available_paper_all = 0;
 };
 
 double number(const std::string& s) {
@@ -61,6 +64,12 @@ Recount recount(const fs::path& csv) {
     if (f.size() != header.size()) {
       ADD_FAILURE() << csv << ": row with " << f.size() << " fields, header " << header.size();
       continue;
+    }
+    const std::string& status = f[col["status"]];
+    if (status != "not_initialized" && (f[col["keyframe"]] != "0" || status == "failed" || f[col["integrity_evaluated"]] == "1")) {
+      ++r.integrity_epochs;
+      r.available_all += f[col["integrity_evaluated"]] == "1" && f[col["available"]] == "1";
+      r.available_paper_all += paper && f[col["integrity_evaluated"]] == "1" && f[col["available_paper"]] == "1";
     }
     if (f[col["integrity_evaluated"]] != "1" || f[col["hpe"]].empty()) continue;
     const double hpe = number(f[col["hpe"]]), hpeb = number(f[col["hpeb"]]);
@@ -240,8 +249,11 @@ TEST(TableCommand, JsonMatchesTheRunsEpochsCsv) {
     EXPECT_EQ(fused.at("misleading").get<long long>(), c.misleading);
     EXPECT_EQ(fused.at("misleading_available").get<long long>(), c.misleading_available);
     EXPECT_EQ(paper_variant.at("misleading").get<long long>(), c.misleading_paper);
-    EXPECT_NEAR(fused.at("availability").get<double>(), static_cast<double>(c.available) / c.epochs, 1e-9);
-    EXPECT_NEAR(paper_variant.at("availability").get<double>(), static_cast<double>(c.available_paper) / c.epochs, 1e-9);
+    // Availability over every keyframe after the start, evaluated or not.
+    EXPECT_EQ(r.at("integrity_epochs").get<long long>(), c.integrity_epochs);
+    EXPECT_NEAR(fused.at("availability").get<double>(), static_cast<double>(c.available_all) / c.integrity_epochs, 1e-9);
+    EXPECT_NEAR(paper_variant.at("availability").get<double>(),
+                static_cast<double>(c.available_paper_all) / c.integrity_epochs, 1e-9);
     EXPECT_NEAR(fused.at("hpeb_mean_m").get<double>(), c.hpeb_sum / static_cast<double>(c.hpeb_n), 1e-6);
     // The GNSS step is in the run and was looked for.
     ASSERT_EQ(r.at("faults").size(), 1u);

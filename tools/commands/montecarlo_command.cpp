@@ -330,7 +330,7 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
   app.add_option("--modes", o->modes, "comma-separated modes (none,gnss,gnss+imu,vision,vision+imu,imu) or all")
       ->capture_default_str();
   app.add_option("--p-hmi", o->p_hmi, "total integrity risk per epoch")->capture_default_str();
-  app.add_option("--p-md", o->p_md, "missed-detection probability")->capture_default_str();
+  app.add_option("--p-md", o->p_md, "upper limit of every mode's missed-detection probability (each mode: min(this, its P(HMI | F)))")->capture_default_str();
   app.add_option("--p-fa", o->p_fa, "false-alarm probability of each block test")->capture_default_str();
   app.add_option("--unallocated-fraction", o->unallocated_fraction,
                  "budget of the modes left unmonitored, as a fraction of P_HMI (the paper: 5e-9 of 1e-7)")

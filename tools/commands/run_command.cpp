@@ -28,8 +28,11 @@ struct Opts {
   std::vector<double> outage;
   bool no_vision = false;
   bool integrity = false;
-  double al = 6.0, p_hmi = 1e-7, p_fa = 1e-5, p_md = 1e-3, p_sat = 1e-5, p_imu = 1e-3, p_vision = 1e-4;
+  double al = 6.0, p_hmi = 1e-7, p_fa = 1e-5, p_md = 1.0, p_sat = 1e-5, p_imu = 1e-3, p_vision = 1e-4;
   int integrity_window = 5;
+  std::string risk_per = "epoch";
+  double error_correlation = 1.0;
+  bool convert_priors = false;
   bool no_exclusion = false;
   bool other_tests_detect = false;
   std::string peb = "fused";
@@ -57,6 +60,9 @@ int run(const Opts& o) {
   io.risk.p_vision = o.p_vision;
   io.p_fa = o.p_fa;
   io.p_md = o.p_md;
+  io.risk_unit = o.risk_per == "hour" ? imgiv::estimator::RiskUnit::kPerHour : imgiv::estimator::RiskUnit::kPerEpoch;
+  io.error_correlation_s = o.error_correlation;
+  io.convert_priors = o.convert_priors;
   io.window_epochs = o.integrity_window;
   io.exclusion = !o.no_exclusion;
   io.other_tests_detect = o.other_tests_detect;
@@ -97,12 +103,22 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
   app.add_option("--gnss-outage", o->outage, "START END: drop every GNSS measurement in [START, END) s from the start")
       ->expected(2);
   app.add_flag("--no-vision", o->no_vision, "ignore cam0 (GNSS/INS only)");
-  auto* g = "Integrity (per-epoch probabilities; defaults: the paper's Table I numbers read per epoch)";
+  auto* g = "Integrity (defaults: the paper's Table I numbers, given per hour there, read per epoch; --risk-per hour converts)";
   app.add_flag("--integrity", o->integrity, "run the integrity monitor (tests, FDE, PEB per fault mode)")->group(g);
   app.add_option("--al", o->al, "horizontal alert limit [m]")->capture_default_str()->group(g);
   app.add_option("--p-hmi", o->p_hmi, "total integrity risk P_HMI")->capture_default_str()->group(g);
   app.add_option("--p-fa", o->p_fa, "false-alarm probability of each block test")->capture_default_str()->group(g);
-  app.add_option("--p-md", o->p_md, "missed-detection probability")->capture_default_str()->group(g);
+  app.add_option("--p-md", o->p_md,
+                 "upper limit of every mode's missed-detection probability (1: each mode's own P(HMI | F))")
+      ->capture_default_str()->check(CLI::Range(1e-300, 1.0))->group(g);
+  app.add_option("--risk-per", o->risk_per,
+                 "the unit of --p-hmi (and of the priors with --convert-priors): epoch, or hour converted to "
+                 "per epoch over 3600 / --error-correlation independent samples")
+      ->check(CLI::IsMember({"epoch", "hour"}))->capture_default_str()->group(g);
+  app.add_option("--error-correlation", o->error_correlation,
+                 "correlation time of the errors [s]: the exposure that converts per hour to per epoch")
+      ->check(CLI::PositiveNumber)->capture_default_str()->group(g);
+  app.add_flag("--convert-priors", o->convert_priors, "with --risk-per hour: the priors are per hour too")->group(g);
   app.add_option("--p-sat", o->p_sat, "prior of a fault of one satellite P(G)")->capture_default_str()->group(g);
   app.add_option("--p-imu", o->p_imu, "prior of an IMU fault P(I)")->capture_default_str()->group(g);
   app.add_option("--p-vision", o->p_vision, "prior of a vision fault P(V)")->capture_default_str()->group(g);

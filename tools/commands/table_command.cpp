@@ -102,7 +102,11 @@ ordered_json runJson(const Run& r) {
           {"wall_time_s", jsonNumber(r.wall_s)},
           {"h_error_mean_m", jsonNumber(r.s.smoother.h_mean)},
           {"h_error_max_m", jsonNumber(r.s.smoother.h_max)},
+          {"integrity_epochs", in.integrity_epochs},
           {"evaluated_epochs", in.evaluated_epochs},
+          {"unavailable", in.unavailable_reasons},
+          {"risk_total_max", jsonNumber(in.risk_total_max)},
+          {"num_satellites", {in.num_satellites_min, in.num_satellites_max}},
           {"fused",
            {{"hpeb_mean_m", jsonNumber(in.hpeb_mean)},
             {"availability", jsonNumber(in.availability)},
@@ -302,6 +306,20 @@ int run(const Opts& o) {
       checks.push_back({"false alarms on the fault-free mode consistent with P_FA (P(X >= observed) >= 1 % for X ~ "
                         "Poisson(expected), both runs)",
                         tail >= 0.01, std::to_string(fa) + " observed, " + fixed(exp, 4) + " expected, P = " + fixed(tail, 4)});
+    {
+      bool closed = true;
+      std::string open_runs;
+      for (const Run& r : runs) {
+        const auto& in = r.s.integrity;
+        if (!(in.risk_total_max <= in.risk.p_hmi_per_epoch * (1 + 1e-12)) ||
+            !(in.budget.total <= in.budget.p_hmi * (1 + 1e-12))) {
+          closed = false;
+          open_runs += " " + r.mode + (r.exclusion ? "/fde" : "/no-fde");
+        }
+      }
+      checks.push_back({"risk budget closed in every epoch (monitored shares + unmonitored priors <= P_HMI)", closed,
+                        open_runs.empty() ? "all" : open_runs});
+    }
     ok = true;
     std::string big;
     for (const Run& r : runs)
@@ -316,7 +334,8 @@ int run(const Opts& o) {
   // Markdown.
   std::ostringstream md;
   md << "## Table I: after fault detection and exclusion (seed " << o.seed << ", " << fixed(o.duration, 0)
-     << " s, " << schedule << " fault schedule; AL 6 m, per-epoch P_HMI 1e-7, P_FA 1e-5, P_MD 1e-3)\n\n";
+     << " s, " << schedule << " fault schedule; AL 6 m, per-epoch P_HMI 1e-7, P_FA 1e-5, each mode's P_MD its P(HMI | F); "
+        "availability over every keyframe after the start)\n\n";
   md << "| Fault mode | Paper | Avg H error (m) paper | ours | Avg HPEB (m) paper | ours fused | ours paper variant"
         " | Availability (%) paper | ours fused | ours paper variant | Misleading fused / paper variant (of which available) | Epochs |\n";
   md << "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
@@ -328,7 +347,38 @@ int run(const Opts& o) {
        << " | " << fixed(p->avg_peb_m, 2) << " | " << fixed(in.hpeb_mean, 2) << " | " << fixed(in.hpeb_paper_mean, 2)
        << " | " << fixed(p->availability_pct, 0) << " | " << pct(in.availability) << " | " << pct(in.availability_paper)
        << " | " << in.misleading << " (" << in.misleading_available << ") / " << in.misleading_paper << " ("
-       << in.misleading_paper_available << ") | " << in.evaluated_epochs << " |\n";
+       << in.misleading_paper_available << ") | " << in.integrity_epochs << " |\n";
+  }
+  md << "\n## Risk budget (per epoch; the run of the largest N_sat)\n\n";
+  {
+    const Run* widest = &runs.front();
+    for (const Run& r : runs)
+      if (r.s.integrity.num_satellites_max > widest->s.integrity.num_satellites_max) widest = &r;
+    const auto& in = widest->s.integrity;
+    md << "P_HMI " << in.risk.p_hmi_per_epoch << " per epoch (" << in.risk.p_hmi_per_hour << " per hour over "
+       << in.risk.samples_per_hour << " independent samples, error correlation " << in.risk.error_correlation_s
+       << " s; the options were given " << in.risk.unit << "); N_sat " << in.num_satellites_min << "–"
+       << in.num_satellites_max << " (" << widest->mode << "), the budget at " << in.num_satellites_max << ":\n\n";
+    md << "| Mode | Prior | Monitored | Risk | P(HMI\\|F) H | P_MD H | K H | K V | Note |\n|---|---|---|---|---|---|---|---|---|\n";
+    auto sci = [](double x) {
+      std::ostringstream os;
+      os << std::setprecision(3) << x;
+      return os.str();
+    };
+    for (const auto& l : in.budget.lines)
+      md << "| " << l.mode << " | " << sci(l.prior) << " | " << (l.monitored ? "yes" : "no") << " | " << sci(l.risk)
+         << " | " << (l.monitored ? sci(l.p_hmi_given_h) : "–") << " | " << (l.monitored ? sci(l.p_md_h) : "–") << " | "
+         << (l.monitored ? fixed(l.k_h, 2) : "–") << " | " << (l.monitored ? fixed(l.k_v, 2) : "–") << " | " << l.note
+         << " |\n";
+    md << "| **sum** | | | " << sci(in.budget.total) << " | | | | | ≤ P_HMI " << sci(in.budget.p_hmi) << " |\n";
+  }
+  md << "\n## Unavailable epochs (after exclusion)\n\n| Fault mode | Keyframes | Available | Unavailable: reason (count) |\n|---|---|---|---|\n";
+  for (const std::string& m : modes) {
+    const auto& in = find(m, true).s.integrity;
+    std::string why;
+    for (const auto& [w, n] : in.unavailable_reasons) why += (why.empty() ? "" : "; ") + w + " (" + std::to_string(n) + ")";
+    md << "| " << m << " | " << in.integrity_epochs << " | " << in.available_epochs << " | " << (why.empty() ? "–" : why)
+       << " |\n";
   }
   md << "\n## Before exclusion (--no-exclusion; the paper's \"before FDE\" figures, no table in the paper)\n\n";
   md << "| Fault mode | Avg H error (m) | Max H error (m) | Avg HPEB fused (m) | Avg HPEB paper variant (m) | Availability fused (%)"

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "imgiv/integrity/risk_allocation.h"
+
 namespace imgiv::app {
 
 /// One injected fault of faults.yaml.
@@ -24,10 +26,27 @@ struct FaultDetectionReport {
   bool right_satellite = false;        // GNSS: one of fault.satellites was excluded
 };
 
+/// How the run read its risk numbers (IntegrityOptions::risk_unit) and both readings of P_HMI.
+struct RiskReading {
+  std::string unit;                    // "per_epoch" or "per_hour": how the options were given
+  double error_correlation_s = 0.0;
+  double samples_per_hour = 0.0;       // 3600 / error_correlation_s: the exposure of an hour
+  bool priors_converted = false;
+  double p_hmi_per_epoch = 0.0;        // what the monitor uses
+  double p_hmi_per_hour = 0.0;         // 1 − (1 − p_epoch)^samples_per_hour
+};
+
 struct IntegritySummary {
+  /// Every keyframe output after the window started (solved, failed or rejected), and the GNSS
+  /// epochs after it that gave no output: the denominator of the availability. Each is
+  /// available or has a reason in unavailable_reasons.
+  int integrity_epochs = 0;
+  std::map<std::string, int> unavailable_reasons;
+  int between_keyframes = 0;           // predictions between keyframes (no bound; not counted)
   int evaluated_epochs = 0;            // keyframes with an integrity evaluation
   int available_epochs = 0;
-  double availability = 0.0;           // available / evaluated
+  double availability = 0.0;           // available / integrity_epochs
+  double availability_evaluated = 0.0; // available / evaluated
   double hpeb_mean = 0.0, vpeb_mean = 0.0;  // over evaluated epochs with a finite bound
   double hpe_mean = 0.0;               // over the evaluated epochs with truth
   int misleading = 0;                  // HPE > HPEB
@@ -53,6 +72,12 @@ struct IntegritySummary {
   int misleading_paper_available = 0;  // of those, available in the paper variant
   int hazardous_paper = 0;             // HPE > HAL ≥ HPEB_paper
   std::vector<FaultDetectionReport> faults;
+  RiskReading risk;
+  /// The budget at the largest N_sat of the run (the largest two-satellite prior), the range of
+  /// N_sat over the evaluated epochs, and the largest per-epoch total the monitor reported.
+  integrity::RiskBudget budget;
+  int num_satellites_min = 0, num_satellites_max = 0;
+  double risk_total_max = 0.0;
 };
 
 }  // namespace imgiv::app

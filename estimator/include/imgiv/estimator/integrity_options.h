@@ -15,6 +15,7 @@
 // its information is negligible) and leaves its block's test. Then re-solve and re-test, at
 // most `max_exclusions` times. The PEB of every allocated mode (eqs. 30–42) is computed on
 // the final solution, in the fused variant (default) or the paper's (eqs. 23–29).
+#include <algorithm>
 #include <limits>
 #include <string>
 #include <vector>
@@ -25,15 +26,31 @@ namespace imgiv::estimator {
 
 enum class PebVariant { kFused, kPaper };
 
+/// How the numbers of IntegrityOptions::risk are read.
+enum class RiskUnit {
+  kPerEpoch,  // as they are: probabilities per keyframe evaluation
+  kPerHour,   // per hour, converted to per epoch over the independent samples of an hour
+};
+
 struct IntegrityOptions {
   bool enabled = false;
   double hal_m = 6.0;                                       // horizontal alert limit
   double val_m = std::numeric_limits<double>::infinity();   // vertical (not used by default)
-  /// Per-epoch risk numbers. Default: the paper's Table I values read as per epoch
-  /// (P_HMI 1e-7, P(G) 1e-5 per satellite, P(I) 1e-3, P(V) 1e-4): RiskConfig::paper().
+  /// The risk numbers, read per `risk_unit`. Default: the paper's Table I values (P_HMI 1e-7,
+  /// P(G) 1e-5 per satellite, P(I) 1e-3, P(V) 1e-4: RiskConfig::paper()), which the paper gives
+  /// per hour, read as per epoch (kPerEpoch).
   integrity::RiskConfig risk = integrity::RiskConfig::paper();
+  RiskUnit risk_unit = RiskUnit::kPerEpoch;
+  /// The correlation time of the errors: an hour holds 3600 / error_correlation_s independent
+  /// samples (the exposure, as ARAIM counts it), what converts per hour to per epoch and back.
+  double error_correlation_s = 1.0;
+  /// kPerHour: the priors P(G), P(I), P(V) are fault rates per hour, converted too (otherwise
+  /// they are per-epoch probabilities already; only P_HMI and the unallocated budget convert).
+  bool convert_priors = false;
   double p_fa = 1e-5;  // per block test and epoch
-  double p_md = 1e-3;
+  /// Upper limit of every mode's P_MD (1: each mode's P_MD is its own conditional budget
+  /// P_HMI,i / P(F_i), integrity/risk_allocation.h); lower only makes the bounds larger.
+  double p_md = 1.0;
   int window_epochs = 5;  // M: keyframes whose rows form each block's statistic
   bool exclusion = true;
   int max_exclusions = 6;
@@ -64,6 +81,16 @@ struct IntegrityOptions {
   /// the main one (IntegrityReport::hpeb_paper ...). The tests, the FDE loop and the solution do
   /// not depend on the variant (the detector is the same), so one run gives both: imgiv table.
   bool paper_peb_alongside = false;
+
+  /// Independent samples per hour, 3600 / error_correlation_s (at least 1).
+  double samplesPerHour() const { return std::max(1.0, 3600.0 / error_correlation_s); }
+  /// The risk numbers per epoch, as the monitor uses them: `risk` (kPerEpoch) or `risk`
+  /// converted with samplesPerHour() (kPerHour); the P_MD limit `p_md` set into it.
+  integrity::RiskConfig perEpochRisk() const {
+    integrity::RiskConfig r = risk_unit == RiskUnit::kPerHour ? risk.perEpochFromPerHour(samplesPerHour(), convert_priors) : risk;
+    r.p_md_limit = p_md;
+    return r;
+  }
 };
 
 struct BlockTestReport {
@@ -88,6 +115,8 @@ struct IntegrityReport {
   bool fault_remaining = false;           // some final test still fails
   std::vector<std::string> excluded;      // "gnss:G07", "imu:123", "vision:frame 456" / "vision:17 features"
   std::vector<ModePebReport> modes;       // allocated modes
+  int num_satellites = 0;                 // N_sat of the risk allocation (satellites of the test window)
+  double risk_total = 0.0;                // integrity::riskBudget(allocation).total, per epoch
   double hpeb = std::numeric_limits<double>::infinity();
   double vpeb = std::numeric_limits<double>::infinity();
   bool available = false;                 // evaluated and HPEB < HAL (and VPEB < VAL)
