@@ -69,6 +69,7 @@ WindowRows IntegrityRound::collectRows(const FactorGraph& graph, const FactorKey
   const std::uint64_t window = static_cast<std::uint64_t>(options_.window_epochs);
   const std::uint64_t k_min = k_ + 1 >= window ? k_ + 1 - window : 0;
   WindowRows wr;
+  std::map<std::uint64_t, std::vector<integrity::FaultDirection>> imu_by_keyframe;
   const auto& handles = system_.factorHandles();
   // Satellites with a measurement (not excluded) in the test window. The error-state process
   // rows of a satellite without one (all its rows excluded) are left out of the GNSS test and
@@ -93,7 +94,12 @@ WindowRows IntegrityRound::collectRows(const FactorGraph& graph, const FactorKey
       if (f->block() == SensorBlock::kVision) wr.newest_vision_rows.push_back(r0 + j);
       if (f->block() == SensorBlock::kImu) wr.newest_imu_rows.push_back(r0 + j);
     }
-    if (auto* imu = dynamic_cast<const factors::ImuFactor*>(f)) appendImuSteps(*imu, r0, wr.imu_steps);
+    if (auto* imu = dynamic_cast<const factors::ImuFactor*>(f)) {
+      appendImuSteps(*imu, r0, wr.imu_steps);
+      auto& mine = imu_by_keyframe[it->second];
+      if (mine.empty()) mine.resize(8);
+      appendImuSteps(*imu, r0, mine);
+    }
     if (const factors::PseudorangeFactor* pr = asPseudorange(f)) {
       wr.satellite_pr_rows[f->blockId()].push_back(r0);
       wr.satellites.insert(f->blockId());
@@ -109,11 +115,31 @@ WindowRows IntegrityRound::collectRows(const FactorGraph& graph, const FactorKey
       }
     }
   }
+  addImuStepSubspaces(imu_by_keyframe, wr);
   return wr;
 }
 
+void IntegrityRound::addImuStepSubspaces(
+    const std::map<std::uint64_t, std::vector<integrity::FaultDirection>>& by_keyframe, WindowRows& wr) {
+  constexpr int kAxes[6] = {0, 1, 2, 4, 5, 6};  // of appendImuSteps' eight: the single axes
+  for (auto start = by_keyframe.begin(); start != by_keyframe.end(); ++start) {
+    std::vector<integrity::FaultDirection> basis(6);
+    for (auto it = start; it != by_keyframe.end(); ++it)
+      for (int a = 0; a < 6; ++a) {
+        const integrity::FaultDirection& piece = it->second[static_cast<std::size_t>(kAxes[a])];
+        integrity::FaultDirection& b = basis[static_cast<std::size_t>(a)];
+        const Eigen::Index n0 = b.values.size();
+        b.values.conservativeResize(n0 + piece.values.size());
+        b.values.tail(piece.values.size()) = piece.values;
+        b.rows.insert(b.rows.end(), piece.rows.begin(), piece.rows.end());
+      }
+    wr.imu_step_subspaces.push_back(std::move(basis));
+  }
+}
+
 // Single-row faults of the test rows, and for GNSS a constant bias of each satellite over the
-// test window (a step that lasts); the IMU block's faults are its sensor steps.
+// test window (a step that lasts); the IMU block's faults are its sensor steps: any combination
+// of accelerometer and gyroscope axes, starting at any keyframe of the test window.
 std::vector<integrity::BlockSpec> IntegrityRound::blockSpecs() const {
   std::vector<integrity::BlockSpec> specs;
   for (SensorBlock b : {SensorBlock::kGnss, SensorBlock::kImu, SensorBlock::kVision}) {
@@ -128,7 +154,10 @@ std::vector<integrity::BlockSpec> IntegrityRound::blockSpecs() const {
         if (sat_rows.size() > 1) spec.extra_faults.push_back(integrity::constantBiasFault(system_, sat_rows));
     if (b == SensorBlock::kImu && !spec.test_rows.empty()) {
       spec.single_row_faults = false;
-      spec.extra_faults = rows_.imu_steps;
+      // The worst step of each subspace; with other_tests_detect, the eight fixed steps (whose
+      // terms over several tests are per direction).
+      if (options_.other_tests_detect) spec.extra_faults = rows_.imu_steps;
+      else spec.fault_subspaces = rows_.imu_step_subspaces;
     }
     specs.push_back(std::move(spec));
   }

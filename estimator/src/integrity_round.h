@@ -35,6 +35,10 @@ struct WindowRows {
   std::set<int> newest_systems;         // their receiver clocks (0 G, 1 R, 2 E, 3 C)
   // IMU sensor steps over the test window: accelerometer x, y, z, all; gyroscope x, y, z, all.
   std::vector<integrity::FaultDirection> imu_steps = std::vector<integrity::FaultDirection>(8);
+  // The IMU step subspaces: per keyframe s of the test window, the accelerometer x, y, z and
+  // gyroscope x, y, z steps over the intervals from s on (a step of any axes and of both sensors
+  // at once is a combination of the six; one starting inside the window, one of those from a later s).
+  std::vector<std::vector<integrity::FaultDirection>> imu_step_subspaces;
 };
 
 /// What an exclusion takes out: the rows (empty: no redundancy left to locate the fault) and
@@ -68,6 +72,8 @@ class IntegrityRound {
 
  private:
   WindowRows collectRows(const FactorGraph& graph, const FactorKeyframes& keyframe_of) const;
+  static void addImuStepSubspaces(const std::map<std::uint64_t, std::vector<integrity::FaultDirection>>& by_keyframe,
+                                  WindowRows& wr);
   std::vector<integrity::BlockSpec> blockSpecs() const;
   integrity::RiskAllocation riskAllocation() const;
   integrity::EpochIntegrity evaluatePaper() const;

@@ -31,7 +31,7 @@ std::uint8_t bitOf(SensorBlock b) {
 // What a block's faults give before λ_a: per-axis max slopes against the block's own test, and,
 // with BlockSpec::other_tests_detect, the multi-row faults' slopes against every test.
 struct BlockFaults {
-  Eigen::Vector3d single_rows = Eigen::Vector3d::Zero();  // the single-row max slope
+  Eigen::Vector3d single_rows = Eigen::Vector3d::Zero();  // the single rows' and subspaces' max slope
   Eigen::Vector3d max_slope = Eigen::Vector3d::Zero();    // single rows and the multi-row faults
   bool other_tests = false;
   std::vector<std::vector<FaultSlope>> slopes;            // [fault][test]
@@ -125,6 +125,10 @@ BlockFaults blockFaults(const FusedAnalysis& analysis, const std::vector<BlockSp
   BlockFaults out;
   const auto& candidates = b.fault_rows.empty() ? b.test_rows : b.fault_rows;
   if (b.single_row_faults) out.single_rows = analysis.maxRowSlope(candidates, b.test_rows);
+  out.max_slope = out.single_rows;
+  // The subspaces' worst directions against the own test (with other_tests_detect too: the floor).
+  for (const auto& basis : b.fault_subspaces)
+    out.single_rows = out.single_rows.cwiseMax(subspaceSlope(analysis, basis, b.test_rows).slope);
   out.max_slope = out.single_rows;
   if (b.extra_faults.empty()) return out;
   if (!b.other_tests_detect) {

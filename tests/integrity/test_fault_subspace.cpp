@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "imgiv/integrity/fault_subspace.h"
+#include "imgiv/integrity/integrity_monitor.h"
 #include "integrity_toy_window.h"
 
 using namespace imgiv;
@@ -97,4 +98,36 @@ TEST(FaultSubspace, UndetectableDirectionThatMovesThePositionIsInfinite) {
   // The empty subspace moves nothing.
   const SubspaceSlope none = subspaceSlope(fa, {}, imu);
   EXPECT_EQ(none.slope, Eigen::Vector3d::Zero());
+}
+
+// In the monitor: a block whose faults are a subspace gets a max slope at least that of any fixed
+// directions inside it (the basis, their sum), the way the IMU steps were taken one by one.
+TEST(FaultSubspace, MonitorTakesTheWorstDirectionOfTheSubspace) {
+  auto w = imgiv::integrity::testing::makeToyWindow(5, 4, 31);
+  FusedAnalysis fa(*w->marginals, w->G);
+  std::mt19937 rng(3);
+  const std::vector<int> imu = fa.rowsOf(SensorBlock::kImu);
+  const std::vector<FaultDirection> basis = randomBasis(imu, 3, rng, false);
+  std::vector<FaultDirection> fixed = basis;
+  fixed.push_back(combineFaults(basis, Eigen::Vector3d::Ones()));
+  RiskConfig rc;
+  rc.num_satellites = 6;
+  const RiskAllocation alloc = allocateRisk(rc);
+  std::vector<BlockSpec> specs;
+  for (SensorBlock b : {SensorBlock::kGnss, SensorBlock::kImu, SensorBlock::kVision})
+    specs.push_back({b, fa.rowsOf(b), {}, {}, 1e-5, 1.0});
+  specs[1].single_row_faults = false;
+  specs[1].extra_faults = fixed;
+  const EpochIntegrity by_direction = evaluateFused(fa, specs, alloc, 6.0);
+  specs[1].extra_faults.clear();
+  specs[1].fault_subspaces = {basis};
+  const EpochIntegrity by_subspace = evaluateFused(fa, specs, alloc, 6.0);
+  const Dense d = denseOf(*w, basis, imu);
+  for (int q = 0; q < 3; ++q) {
+    EXPECT_GE(by_subspace.terms[1].max_slope[q], by_direction.terms[1].max_slope[q] * (1 - 1e-9)) << q;
+    // Dense: √(k_qᵀ D⁻¹ k_q).
+    const Eigen::VectorXd k = d.KU.row(q).transpose();
+    EXPECT_NEAR(by_subspace.terms[1].max_slope[q], std::sqrt(k.dot(d.D.ldlt().solve(k))), 1e-7 * by_subspace.terms[1].max_slope[q]);
+  }
+  EXPECT_GE(by_subspace.levels.hpeb, by_direction.levels.hpeb * (1 - 1e-12));
 }

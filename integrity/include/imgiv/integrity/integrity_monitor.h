@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 
 #include "imgiv/integrity/fault_detection.h"
+#include "imgiv/integrity/fault_subspace.h"
 #include "imgiv/integrity/fused_analysis.h"
 #include "imgiv/integrity/paper_mode.h"
 #include "imgiv/integrity/protection_level.h"
@@ -41,6 +42,9 @@ struct BlockSpec {
   /// β² d_u,t ≥ λ_a,t. So the term of u there is |K u|_q min_t √(λ_a,t / d_u,t) over its own
   /// test and those (what keeps an IMU step bounded when the IMU block alone has no redundancy).
   bool other_tests_detect = false;
+  /// Fault subspaces (fault_subspace.h): a fault may be any combination of each one's basis; its
+  /// worst direction's slope against this block's test (subspaceSlope) enters the max slope.
+  std::vector<std::vector<FaultDirection>> fault_subspaces{};
 };
 
 struct EpochIntegrity {
