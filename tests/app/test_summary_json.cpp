@@ -10,6 +10,7 @@
 
 #include "imgiv/app/dataset_runner.h"
 #include "imgiv/app/json_numbers.h"
+#include "imgiv/estimator/integrity_options.h"
 
 namespace imgiv::app {
 namespace {
@@ -69,6 +70,54 @@ TEST(SummaryJson, KeysNestingAndUndefinedValues) {
                           "fraction_beyond_3sigma", "solve_time_s", "marginalizations",
                           "measurements_dropped_at_marginalization", "keyframes", "wall_time_s"})
     EXPECT_TRUE(j.contains(key)) << key;
+}
+
+// The risk budget and both risk readings in summary.json: every mode's line, the total equal to
+// the sum of the lines' risks (added up here) and ≤ P_HMI.
+TEST(SummaryJson, RiskBudgetAndReading) {
+  RunSummary s;
+  s.integrity_enabled = true;
+  integrity::RiskConfig rc = integrity::RiskConfig::paper();
+  rc.num_satellites = 20;
+  s.integrity.budget = integrity::riskBudget(integrity::allocateRisk(rc));
+  s.integrity.num_satellites_max = 20;
+  s.integrity.risk = {"per_hour", 10.0, 360.0, false, 2.5e-10, 9e-8};
+  const json in = json::parse(toJson(s)).at("integrity");
+  const json& b = in.at("risk_budget");
+  ASSERT_EQ(b.at("modes").size(), 9u);
+  long double sum = 0;
+  for (const json& l : b.at("modes")) {
+    sum += l.at("risk").get<double>();
+    if (l.at("monitored").get<bool>()) {
+      EXPECT_LE(l.at("p_md_h").get<double>(), l.at("p_hmi_given_h").get<double>());
+      EXPECT_TRUE(l.contains("k_h"));
+    } else {
+      EXPECT_TRUE(l.contains("note"));
+    }
+  }
+  EXPECT_EQ(b.at("modes").back().at("mode").get<std::string>(), "GG");
+  EXPECT_NEAR(static_cast<double>(sum), b.at("total").get<double>(), 1e-12 * b.at("total").get<double>());
+  EXPECT_LE(sum, 1e-7L * (1 + 1e-12L));
+  EXPECT_TRUE(b.at("closed").get<bool>());
+  EXPECT_EQ(in.at("risk").at("unit").get<std::string>(), "per_hour");
+  EXPECT_EQ(in.at("risk").at("samples_per_hour").get<double>(), 360.0);
+}
+
+// Per hour → per epoch over 3600 / error_correlation_s independent samples, closed form.
+TEST(IntegrityOptions, PerHourRiskConvertsWithTheExposure) {
+  estimator::IntegrityOptions io;
+  EXPECT_EQ(io.perEpochRisk().p_hmi, 1e-7);  // default: the paper's values read per epoch
+  io.risk_unit = estimator::RiskUnit::kPerHour;
+  io.error_correlation_s = 10.0;
+  EXPECT_EQ(io.samplesPerHour(), 360.0);
+  const integrity::RiskConfig r = io.perEpochRisk();
+  const long double expect = 1.0L - std::pow(1.0L - 1e-7L, 1.0L / 360.0L);
+  EXPECT_NEAR(r.p_hmi, static_cast<double>(expect), 1e-9 * static_cast<double>(expect));
+  EXPECT_EQ(r.p_imu, io.risk.p_imu);  // priors per epoch unless converted
+  io.convert_priors = true;
+  EXPECT_NEAR(io.perEpochRisk().p_imu, 1e-3 / 360.0, 1e-3 / 360.0 * 1e-3);
+  io.p_md = 1e-4;
+  EXPECT_EQ(io.perEpochRisk().p_md_limit, 1e-4);
 }
 
 }  // namespace
