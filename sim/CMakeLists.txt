@@ -18,6 +18,7 @@ imgiv_add_module(NAME sim
     src/gnss_simulator.cpp
     src/dataset_csv.cpp
     src/image_renderer.cpp
+    src/handheld_carrier.cpp
     src/simulator.cpp
   DEPENDS Eigen3::Eigen imgiv::gnss imgiv::vision
   PRIVATE_DEPENDS imgiv::csv yaml-cpp ${OpenCV_LIBS})

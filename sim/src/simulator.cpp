@@ -68,6 +68,42 @@ std::string fmtDouble(double v, const char* f = "%.10g") {
 
 }  // namespace
 
+void simulateCamera(SimulationResult* result) {
+  SimulationResult& r = *result;
+  const SimulationOptions& opt = r.options;
+  FeatureTrackerParams tp = opt.tracker;
+  tp.sigma_px = r.rig.camera->sigmaPx();
+  FeatureTrackSimulator tracker(r.scene, *r.rig.camera, tp, opt.seed);
+  const auto step_ns = static_cast<std::int64_t>(std::llround(1e9 / r.rig.camera_rate_hz));
+  const Eigen::Matrix3d R_bc = r.rig.camera->R_imu_cam();
+  const Eigen::Vector3d t_bc = r.rig.camera->t_imu_cam();
+  for (std::int64_t k = 0;; ++k) {
+    const double t = static_cast<double>(k * step_ns) * 1e-9;
+    if (t > opt.duration_s + 1e-9) break;
+    const TrajectoryState st = r.trajectory->evaluate(t);
+    const std::int64_t t_ns = r.t0_ns + k * step_ns;
+    r.camera_frames_ns.push_back(t_ns);
+    tracker.step(t_ns, st.R_wb * R_bc, st.p_w + st.R_wb * t_bc, &r.features);
+  }
+  for (auto& f : r.faults.faults) {
+    if (f.sensor != FaultSensor::kVision) continue;
+    for (auto& o : r.features) {
+      const double v = f.valueAt(static_cast<double>(o.t_ns - r.t0_ns) * 1e-9);
+      if (v == 0.0 || !f.appliesToFeature(o.feature_id, opt.seed)) continue;
+      if (f.axes[0]) o.uv.x() += v;
+      if (f.axes[1]) o.uv.y() += v;
+      ++f.affected_measurements;
+    }
+  }
+  // With images, the tracks follow only the landmarks the frames show (sim/image_renderer).
+  if (opt.images)
+    logLine(opt, "camera: " + std::to_string(restrictFeaturesToDrawn(&r)) +
+                     " observations of landmarks hidden in the rendered frames dropped");
+  logLine(opt, "camera: " + std::to_string(r.camera_frames_ns.size()) + " frames, " +
+                   std::to_string(r.features.size()) + " observations, " +
+                   std::to_string(tracker.featuresBorn()) + " tracks");
+}
+
 SimulationResult runSimulation(const SimulationOptions& opt) {
   if (opt.scenario != "sports-field")
     throw std::invalid_argument("unknown scenario '" + opt.scenario + "' (sports-field)");
@@ -124,39 +160,7 @@ SimulationResult runSimulation(const SimulationOptions& opt) {
   logLine(opt, "imu: " + std::to_string(r.imu.samples.size()) + " samples");
 
   // Camera.
-  if (opt.simulate_camera) {
-    FeatureTrackerParams tp = opt.tracker;
-    tp.sigma_px = r.rig.camera->sigmaPx();
-    FeatureTrackSimulator tracker(r.scene, *r.rig.camera, tp, opt.seed);
-    const auto step_ns = static_cast<std::int64_t>(std::llround(1e9 / r.rig.camera_rate_hz));
-    const Eigen::Matrix3d R_bc = r.rig.camera->R_imu_cam();
-    const Eigen::Vector3d t_bc = r.rig.camera->t_imu_cam();
-    for (std::int64_t k = 0;; ++k) {
-      const double t = static_cast<double>(k * step_ns) * 1e-9;
-      if (t > opt.duration_s + 1e-9) break;
-      const TrajectoryState st = r.trajectory->evaluate(t);
-      const std::int64_t t_ns = r.t0_ns + k * step_ns;
-      r.camera_frames_ns.push_back(t_ns);
-      tracker.step(t_ns, st.R_wb * R_bc, st.p_w + st.R_wb * t_bc, &r.features);
-    }
-    for (auto& f : r.faults.faults) {
-      if (f.sensor != FaultSensor::kVision) continue;
-      for (auto& o : r.features) {
-        const double v = f.valueAt(static_cast<double>(o.t_ns - r.t0_ns) * 1e-9);
-        if (v == 0.0 || !f.appliesToFeature(o.feature_id, opt.seed)) continue;
-        if (f.axes[0]) o.uv.x() += v;
-        if (f.axes[1]) o.uv.y() += v;
-        ++f.affected_measurements;
-      }
-    }
-    // With images, the tracks follow only the landmarks the frames show (sim/image_renderer).
-    if (opt.images)
-      logLine(opt, "camera: " + std::to_string(restrictFeaturesToDrawn(&r)) +
-                       " observations of landmarks hidden in the rendered frames dropped");
-    logLine(opt, "camera: " + std::to_string(r.camera_frames_ns.size()) + " frames, " +
-                     std::to_string(r.features.size()) + " observations, " +
-                     std::to_string(tracker.featuresBorn()) + " tracks");
-  }
+  if (opt.simulate_camera) simulateCamera(&r);
 
   // GNSS.
   r.gnss_fault_satellites.assign(r.faults.faults.size(), "");
@@ -385,6 +389,10 @@ std::string faultsYaml(const SimulationResult& r) {
 }
 
 void writeDataset(const SimulationResult& r, const std::string& out_dir) {
+  writeDataset(r, out_dir, datasetConfigYaml(r));
+}
+
+void writeDataset(const SimulationResult& r, const std::string& out_dir, const std::string& config_yaml) {
   namespace fs = std::filesystem;
   fs::create_directories(fs::path(out_dir) / "cam0");
   fs::create_directories(fs::path(out_dir) / "gnss");
@@ -394,7 +402,7 @@ void writeDataset(const SimulationResult& r, const std::string& out_dir) {
     o << text;
     if (!o) throw std::runtime_error(p + ": write failed");
   };
-  writeText(path("config.yaml"), datasetConfigYaml(r));
+  writeText(path("config.yaml"), config_yaml);
   writeText(path("faults.yaml"), faultsYaml(r));
 
   std::vector<ImuCsvRow> imu;

@@ -5,6 +5,7 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "imgiv/sim/handheld_carrier.h"
 #include "imgiv/sim/random.h"
 
 namespace imgiv::sim {
@@ -24,16 +25,7 @@ SportsFieldTrajectory::SportsFieldTrajectory(const SportsFieldGeometry& geometry
                                              const Eigen::Matrix3d& R_imu_cam, std::uint64_t seed)
     : geometry_(geometry), motion_(motion) {
   if (!(motion_.duration_s > 0.0)) throw std::invalid_argument("SportsFieldTrajectory: duration must be > 0");
-  // Mounting: camera forward and level in the carrier frame (see the header).
-  Eigen::Matrix3d R_c_cam;
-  R_c_cam.col(0) = -Eigen::Vector3d::UnitY();
-  R_c_cam.col(1) = -Eigen::Vector3d::UnitZ();
-  R_c_cam.col(2) = Eigen::Vector3d::UnitX();
-  R_cb_ = R_c_cam * R_imu_cam.transpose();
-  {  // re-orthonormalize (R_imu_cam from a calibration file is orthonormal to ~1e-9 only)
-    Eigen::Quaterniond q(R_cb_);
-    R_cb_ = q.normalized().toRotationMatrix();
-  }
+  R_cb_ = handheldMounting(R_imu_cam);  // camera forward and level in the carrier frame
 
   Rng rng = makeRng(seed, RngStream::kTrajectory);
   for (double& ph : phase_) ph = rng.uniform(0.0, kTwoPi);
@@ -108,25 +100,7 @@ TrajectoryState SportsFieldTrajectory::evaluate(double t_s) const {
                           0.5 * motion_.pitch_sway_rad * sin(kTwoPi * t / 17.0 + phase_[7]));
   const Jet2 roll = e * motion_.roll_sway_rad * sin(std::numbers::pi * fs * t + phase_[6] + 1.0);
 
-  TrajectoryState st;
-  st.t_s = t_s;
-  st.p_w = {x.v, y.v, z.v};
-  st.v_w = {x.d, y.d, z.d};
-  st.a_w = {x.dd, y.dd, z.dd};
-
-  const double cy = std::cos(yaw.v), sy = std::sin(yaw.v);
-  const double cp = std::cos(pitch.v), sp = std::sin(pitch.v);
-  const double cr = std::cos(roll.v), sr = std::sin(roll.v);
-  Eigen::Matrix3d R_wc;
-  R_wc << cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr,  //
-      sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr,      //
-      -sp, cp * sr, cp * cr;
-  // ZYX kinematics: ω_c = [φ' - ψ' sinθ, θ' cosφ + ψ' sinφ cosθ, -θ' sinφ + ψ' cosφ cosθ].
-  const Eigen::Vector3d omega_c(roll.d - yaw.d * sp, pitch.d * cr + yaw.d * sr * cp,
-                                -pitch.d * sr + yaw.d * cr * cp);
-  st.R_wb = R_wc * R_cb_;
-  st.omega_b = R_cb_.transpose() * omega_c;
-  return st;
+  return carrierState(t_s, x, y, z, yaw, pitch, roll, R_cb_);
 }
 
 }  // namespace imgiv::sim

@@ -51,7 +51,7 @@ struct SimulationOptions {
 struct SimulationResult {
   SimulationOptions options;
   Rig rig;
-  std::unique_ptr<SportsFieldTrajectory> trajectory;
+  std::unique_ptr<Trajectory> trajectory;  // the sports field's, or a replay's (replay.h)
   Scene scene;
   geodesy::Geodetic origin;
   std::int64_t t0_ns = 0;
@@ -72,6 +72,14 @@ SimulationResult runSimulation(const SimulationOptions& options);
 /// cam0/features.csv, cam0/feature_landmarks.csv, cam0/landmarks.csv, gnss/obs.rnx, gnss/nav.rnx, gnss/receiver_clock.csv
 /// and, with images, cam0/data.csv, cam0/data/<t_ns>.png, cam0/true_projections.csv.
 void writeDataset(const SimulationResult& result, const std::string& out_dir);
+/// The same with config.yaml's text given (a replay's, replay.h); without GNSS
+/// (options.simulate_gnss false) gnss/ is left to the caller.
+void writeDataset(const SimulationResult& result, const std::string& out_dir, const std::string& config_yaml);
+
+/// The camera of result->options along result->trajectory from 0 to options.duration_s at the
+/// rig's rate: camera_frames_ns, features (vision faults applied; with images, restricted to the
+/// landmarks the frames draw).
+void simulateCamera(SimulationResult* result);
 
 /// The config.yaml text of a result (also used by the tests).
 std::string datasetConfigYaml(const SimulationResult& result);
