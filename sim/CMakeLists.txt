@@ -19,6 +19,8 @@ imgiv_add_module(NAME sim
     src/dataset_csv.cpp
     src/image_renderer.cpp
     src/handheld_carrier.cpp
+    src/replay_trajectory.cpp
+    src/truth_file.cpp
     src/simulator.cpp
   DEPENDS Eigen3::Eigen imgiv::gnss imgiv::vision
   PRIVATE_DEPENDS imgiv::csv yaml-cpp ${OpenCV_LIBS})
