@@ -54,6 +54,38 @@ void readGnssNoise(const YAML::Node& g, estimator::GnssNoiseOptions& go, estimat
       g["receiver_clock_q_drift_s2_per_s3"].as<double>(eo.clock_q_drift_m2_per_s3 / (kC * kC)) * kC * kC;
 }
 
+// A recorded GNSS (a replay dataset): the noise the runner assumes for the receiver, stated in
+// full under gnss.receiver_noise, since the defaults are the simulator's own σ.
+void readReceiverNoise(const fs::path& config, const YAML::Node& g, estimator::GnssNoiseOptions& go,
+                       estimator::EstimatorOptions& eo) {
+  static const char* const kKeys[] = {"pseudorange_sigma_a_m", "pseudorange_sigma_b_m", "multipath_sigma_m",
+                                      "multipath_correlation_s", "doppler_sigma_a_mps", "doppler_sigma_b_mps",
+                                      "troposphere_zenith_residual_m", "troposphere_correlation_s",
+                                      "ionosphere_relative_residual", "ionosphere_correlation_s",
+                                      "receiver_clock_q_bias_s2_per_s", "receiver_clock_q_drift_s2_per_s3"};
+  const YAML::Node n = g["receiver_noise"];
+  if (!n || !n.IsMap())
+    throw std::runtime_error(config.string() +
+                             ": gnss.source is recorded and gnss.receiver_noise is missing: imgiv run has no noise "
+                             "model of a real receiver yet and will not use the simulator's σ for it; state "
+                             "gnss.receiver_noise (pseudorange_sigma_a_m, pseudorange_sigma_b_m, multipath_sigma_m, "
+                             "multipath_correlation_s, doppler_sigma_a_mps, doppler_sigma_b_mps, "
+                             "troposphere_zenith_residual_m, troposphere_correlation_s, ionosphere_relative_residual, "
+                             "ionosphere_correlation_s, receiver_clock_q_bias_s2_per_s, "
+                             "receiver_clock_q_drift_s2_per_s3; docs/dataset-format.md), e.g. with imgiv simulate "
+                             "--receiver-noise FILE");
+  for (const char* k : kKeys) {
+    if (!n[k]) throw std::runtime_error(config.string() + ": gnss.receiver_noise." + k + ": missing");
+    try {
+      (void)n[k].as<double>();
+    } catch (const std::exception&) {
+      throw std::runtime_error(config.string() + ": gnss.receiver_noise." + k + ": not a number");
+    }
+  }
+  if (g["elevation_mask_deg"]) go.elevation_mask_deg = g["elevation_mask_deg"].as<double>();
+  readGnssNoise(n, go, eo);
+}
+
 }  // namespace
 
 DatasetConfig readDatasetConfig(const RunOptions& ro) {
@@ -62,7 +94,7 @@ DatasetConfig readDatasetConfig(const RunOptions& ro) {
   c.estimator = ro.estimator;
   c.gnss = ro.gnss;
   c.obs_path = (dir / "gnss/obs.rnx").string();
-  c.nav_path = (dir / "gnss/nav.rnx").string();
+  c.nav_paths = {(dir / "gnss/nav.rnx").string()};
   c.imu_path = (dir / "imu.csv").string();
   const fs::path config = dir / "config.yaml";
   if (!fs::exists(config)) return c;
@@ -71,8 +103,15 @@ DatasetConfig readDatasetConfig(const RunOptions& ro) {
   if (y["gnss"]) {
     const YAML::Node g = y["gnss"];
     if (g["observations"]) c.obs_path = (dir / g["observations"].as<std::string>()).string();
-    if (g["navigation"]) c.nav_path = (dir / g["navigation"].as<std::string>()).string();
-    if (ro.read_config_noise) readGnssNoise(g, c.gnss, c.estimator);
+    if (g["navigation"] && g["navigation"].IsSequence()) {
+      c.nav_paths.clear();
+      for (const YAML::Node& n : g["navigation"]) c.nav_paths.push_back((dir / n.as<std::string>()).string());
+    } else if (g["navigation"]) {
+      c.nav_paths = {(dir / g["navigation"].as<std::string>()).string()};
+    }
+    const bool recorded = g["source"] && g["source"].as<std::string>() == "recorded";
+    if (ro.read_config_noise && recorded) readReceiverNoise(config, g, c.gnss, c.estimator);
+    else if (ro.read_config_noise) readGnssNoise(g, c.gnss, c.estimator);
   }
   if (y["truth"] && y["truth"]["origin_ecef_m"]) {
     const auto o = y["truth"]["origin_ecef_m"].as<std::vector<double>>();

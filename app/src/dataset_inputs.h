@@ -18,7 +18,9 @@ namespace imgiv::app {
 struct DatasetConfig {
   estimator::EstimatorOptions estimator;
   estimator::GnssNoiseOptions gnss;
-  std::string obs_path, nav_path, imu_path;
+  std::string obs_path, imu_path;
+  /// gnss.navigation: one file or a list (a replay's recording has one a constellation).
+  std::vector<std::string> nav_paths;
   /// truth.origin_ecef_m: the origin of the output ENU frame (not a state of the truth), and the
   /// yaw from the simulator's w frame to ENU there.
   std::optional<Eigen::Vector3d> origin;
@@ -29,6 +31,10 @@ struct DatasetConfig {
 
 /// RunOptions' estimator and GNSS noise options, with config.yaml's noise over them when
 /// ro.read_config_noise; throws std::runtime_error naming config.yaml when it does not parse.
+/// With `gnss.source: recorded` (a replay dataset) the GNSS noise is read from
+/// gnss.receiver_noise, every key of it required: there is no noise model of a real receiver
+/// yet, and the GnssNoiseOptions defaults are the simulator's σ; without the section it throws
+/// an error that says so (unless ro.read_config_noise is off: RunOptions' values are used).
 DatasetConfig readDatasetConfig(const RunOptions& ro);
 
 /// The frames of cam0/features.csv (or of the images tracked in memory when there is none),

@@ -282,7 +282,7 @@ RunSummary runDataset(const RunOptions& ro) {
   sum.skipped_frames = camera.skipped_frames;
 
   const std::vector<sim::ImuCsvRow> imu_rows = sim::readImuCsv(cfg.imu_path);
-  const gnss::NavigationData nav = gnss::readRinexNavigationFiles({cfg.nav_path});
+  const gnss::NavigationData nav = gnss::readRinexNavigationFiles(cfg.nav_paths);
   const gnss::ObservationData obs = gnss::readRinexObservation(cfg.obs_path);
   gnss::SppSolver spp(nav, obs.header);
   GnssMeasurementBuilder builder(nav, obs.header, cfg.gnss);
@@ -296,6 +296,8 @@ RunSummary runDataset(const RunOptions& ro) {
   std::vector<double> solve;
   SensorFeed feed(ro, imu_rows, camera, est);
   const double t_first = imu_rows.empty() ? 0.0 : static_cast<double>(imu_rows.front().t_ns) * 1e-9;
+  // A replay's recording may go on after its IMU (--duration): the run ends with the IMU.
+  const double t_last_imu = imu_rows.empty() ? 0.0 : static_cast<double>(imu_rows.back().t_ns) * 1e-9;
   const Eigen::Vector3d origin_ecef = cfg.origin.value_or(Eigen::Vector3d::Zero());
   std::optional<Eigen::Vector3d> last_rx;
   for (std::size_t ei = 0; ei < obs.epochs.size(); ++ei) {
@@ -303,6 +305,7 @@ RunSummary runDataset(const RunOptions& ro) {
     if (epoch.flag > 1) continue;
     const double t = epoch.time.gpsSeconds();
     if (ro.max_duration_s > 0 && t - t_first > ro.max_duration_s) break;
+    if (!imu_rows.empty() && t > t_last_imu + 1e-6) break;
     feed.feedUntil(t);
     const gnss::SppSolution sppsol = spp.solve(epoch);
     if (sppsol.valid) last_rx = sppsol.position_ecef;
