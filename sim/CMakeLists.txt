@@ -21,6 +21,7 @@ imgiv_add_module(NAME sim
     src/handheld_carrier.cpp
     src/replay_trajectory.cpp
     src/truth_file.cpp
+    src/replay.cpp
     src/simulator.cpp
   DEPENDS Eigen3::Eigen imgiv::gnss imgiv::vision
   PRIVATE_DEPENDS imgiv::csv yaml-cpp ${OpenCV_LIBS})

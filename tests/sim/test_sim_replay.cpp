@@ -1,0 +1,161 @@
+// Replay datasets end to end (imgiv simulate --replay-gnss) on the u-blox F9P static recording
+// of $IMGIV_DATA/gnss/f9p-static-hongkong, 60 s: gnss/ holds the recording byte for byte, the
+// IMU and the camera cover the replayed epochs, groundtruth.csv is the static point, and
+// imgiv run completes on the dataset; without gnss.receiver_noise it stops with an error that
+// says so. Skipped when the data are absent.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include "imgiv/core/geodesy.h"
+#include "imgiv/csv/csv_table.h"
+#include "imgiv/gnss/rinex_observation_reader.h"
+#include "imgiv/sim/dataset_csv.h"
+#include "imgiv/sim/replay.h"
+#include "sim_test_support.h"
+
+#ifndef IMGIV_CLI
+#define IMGIV_CLI ""
+#endif
+
+namespace {
+namespace fs = std::filesystem;
+using namespace imgiv;
+
+fs::path dataDir() {
+  if (const char* env = std::getenv("IMGIV_DATA")) return fs::path(env) / "gnss";
+  return fs::path(IMGIV_SOURCE_DIR) / ".." / "shared" / "data" / "gnss";
+}
+
+const fs::path kNoise = fs::path(IMGIV_SOURCE_DIR) / "tests/sim/data/receiver_noise_rtklib_spp.yaml";
+
+std::vector<std::string> f9pNav(const fs::path& d) {
+  std::vector<std::string> nav;
+  for (const char* h : {"c", "d"})
+    for (const char* s : {"n", "g", "l", "b"}) nav.push_back((d / (std::string("hksc155") + h + ".20" + s)).string());
+  return nav;
+}
+
+int cli(const std::string& args, const fs::path& log) {
+  const std::string cmd = std::string(IMGIV_CLI) + " " + args + " > " + log.string() + " 2>&1";
+  return std::system(cmd.c_str());
+}
+
+class F9pReplay : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    d_ = dataDir() / "f9p-static-hongkong";
+    if (!fs::exists(d_ / "2020_06_03_TST_03.obs")) GTEST_SKIP() << "F9P recording not found in " << d_ << " (set IMGIV_DATA)";
+  }
+  fs::path d_;
+};
+
+TEST_F(F9pReplay, GnssIsTheRecordingAndTheSimulatedSensorsCoverItsEpochs) {
+  const fs::path out = sim::testing::scratchDir("replay_f9p");
+  sim::ReplayOptions o;
+  o.observations = (d_ / "2020_06_03_TST_03.obs").string();
+  o.navigation = f9pNav(d_);
+  o.truth = (d_ / "groundTruth_TST.csv").string();
+  o.duration_s = 60.0;
+  o.static_motion = sim::StaticMotion::kRigid;
+  o.receiver_noise = kNoise.string();
+  const sim::ReplayResult r = sim::runReplay(o);
+  sim::writeReplayDataset(r, out.string());
+
+  // gnss/: the recording's files under their own names, byte for byte.
+  std::vector<std::string> files{o.observations};
+  files.insert(files.end(), o.navigation.begin(), o.navigation.end());
+  for (const std::string& f : files) {
+    const fs::path copy = out / "gnss" / fs::path(f).filename();
+    ASSERT_TRUE(fs::exists(copy)) << copy;
+    EXPECT_TRUE(sim::testing::readBytes(copy) == sim::testing::readBytes(f)) << copy;
+  }
+  const YAML::Node cfg = YAML::LoadFile((out / "config.yaml").string());
+  EXPECT_EQ(cfg["gnss"]["source"].as<std::string>(), "recorded");
+  EXPECT_EQ(cfg["gnss"]["observations"].as<std::string>(), "gnss/2020_06_03_TST_03.obs");
+  EXPECT_EQ(cfg["gnss"]["navigation"].size(), 8u);
+  EXPECT_FALSE(cfg["gnss"]["pseudorange_sigma_a_m"]) << "no simulated GNSS error parameters";
+  EXPECT_FALSE(cfg["gnss"]["multipath_sigma_m"]);
+  EXPECT_TRUE(cfg["gnss"]["receiver_noise"]["pseudorange_sigma_a_m"]);
+
+  // The replayed epochs: the recording's first minute (03:02:27.004 to 03:03:27.004 GPST).
+  const gnss::ObservationData obs = gnss::readRinexObservation(o.observations);
+  const std::int64_t first_ns = obs.epochs.front().time.nanoseconds();
+  const std::int64_t last_ns = (obs.epochs.front().time + 60.0).nanoseconds();
+  EXPECT_EQ(first_ns, gnss::GnssTime::fromCalendar(2020, 6, 3, 3, 2, 27.004).nanoseconds());
+  EXPECT_EQ(cfg["dataset"]["start_t_ns"].as<std::int64_t>(), first_ns);
+  EXPECT_EQ(r.epochs_replayed, 61);
+
+  // IMU: from the first epoch, every 5 ms, up to a sample at or after the last replayed epoch.
+  const auto imu = sim::readImuCsv((out / "imu.csv").string());
+  ASSERT_FALSE(imu.empty());
+  EXPECT_EQ(imu.front().t_ns, first_ns);
+  EXPECT_GE(imu.back().t_ns, last_ns);
+  EXPECT_LT(imu.back().t_ns, last_ns + 5000000 + 1);
+  for (std::size_t i = 1; i < imu.size(); ++i) ASSERT_EQ(imu[i].t_ns - imu[i - 1].t_ns, 5000000);
+  // At rest: the specific force is gravity (≈ 9.79 m/s² at 22° N), the rates the gyro bias.
+  EXPECT_NEAR(imu[100].accel.norm(), 9.79, 0.15);
+
+  // Camera: frames at 20 Hz from the first epoch to the last; every epoch has a frame.
+  std::vector<std::int64_t> frames;
+  csv::forEachRow((out / "cam0/features.csv").string(), csv::TableFormat{{"t_ns", "feature_id", "u", "v"}},
+                  [&](const csv::Row& row) {
+                    const std::int64_t t = row.integer(0);
+                    if (frames.empty() || frames.back() != t) frames.push_back(t);
+                  });
+  ASSERT_FALSE(frames.empty());
+  EXPECT_EQ(frames.front(), first_ns);
+  EXPECT_EQ(frames.back(), last_ns);
+  EXPECT_EQ(frames.size(), 1201u);
+
+  // groundtruth.csv: the static point of groundTruth_TST.csv (22.299915404° N, 114.177707462° E,
+  // 4.89 m) at every sample, through the origin of config.yaml.
+  const auto o_ecef = cfg["truth"]["origin_ecef_m"].as<std::vector<double>>();
+  const Eigen::Vector3d origin(o_ecef[0], o_ecef[1], o_ecef[2]);
+  const Eigen::Matrix3d R = geodesy::rotationEnuToEcef(geodesy::ecefToGeodetic(origin));
+  const Eigen::Vector3d antenna = geodesy::geodeticToEcef(
+      {22.299915404 * M_PI / 180.0, 114.177707462 * M_PI / 180.0, 4.89});
+  const auto gt = sim::readGroundTruthCsv((out / "groundtruth.csv").string());
+  ASSERT_EQ(gt.size(), imu.size());
+  for (std::size_t i = 0; i < gt.size(); i += 997) EXPECT_LT((origin + R * gt[i].p_w - antenna).norm(), 1e-4) << i;
+  fs::remove_all(out);
+}
+
+TEST_F(F9pReplay, ImgivRunCompletesOnTheReplayAndRefusesAMissingReceiverNoise) {
+  if (std::string(IMGIV_CLI).empty()) GTEST_SKIP() << "the imgiv program is not built";
+  const fs::path out = sim::testing::scratchDir("replay_f9p_cli");
+  std::string nav;
+  for (const std::string& n : f9pNav(d_)) nav += " --nav " + n;
+  const std::string replay = "simulate --quiet --replay-gnss " + (d_ / "2020_06_03_TST_03.obs").string() + nav +
+                             " --duration 60";
+  const std::string common = replay + " --truth " + (d_ / "groundTruth_TST.csv").string();
+  ASSERT_EQ(cli(common + " --receiver-noise " + kNoise.string() + " --out " + (out / "ds").string(), out / "sim.log"), 0)
+      << sim::testing::readBytes(out / "sim.log");
+  ASSERT_EQ(cli("run " + (out / "ds").string() + " --integrity --out " + (out / "run").string(), out / "run.log"), 0)
+      << sim::testing::readBytes(out / "run.log");
+  const auto summary = nlohmann::json::parse(sim::testing::readBytes(out / "run" / "summary.json"));
+  EXPECT_EQ(summary["gnss_epochs"].get<int>(), 61);
+  EXPECT_EQ(summary["output_epochs"].get<int>(), 61);
+  EXPECT_TRUE(summary["has_truth"].get<bool>());
+
+  // The same replay without gnss.receiver_noise: imgiv run says what is missing.
+  ASSERT_EQ(cli(common + " --out " + (out / "bare").string(), out / "sim2.log"), 0);
+  EXPECT_NE(cli("run " + (out / "bare").string() + " --out " + (out / "run2").string(), out / "run2.log"), 0);
+  const std::string err = sim::testing::readBytes(out / "run2.log");
+  EXPECT_NE(err.find("gnss.receiver_noise is missing"), std::string::npos) << err;
+  // The truth file's error reaches the command line with its file and line.
+  std::ofstream(out / "bad.csv") << "270149,270149,22.3,114.2,4.9\n270150,270150,22.3,east,4.9\n";
+  EXPECT_NE(cli(replay + " --truth " + (out / "bad.csv").string() + " --out " + (out / "x").string(), out / "bad.log"), 0);
+  const std::string bad = sim::testing::readBytes(out / "bad.log");
+  EXPECT_NE(bad.find("bad.csv:2:"), std::string::npos) << bad;
+  fs::remove_all(out);
+}
+
+}  // namespace
