@@ -28,8 +28,17 @@ struct Opts {
   bool quiet = false;
 };
 
-int runReplay(const Opts& o, bool duration_given) {
+// Runs write() and says how long it took.
+template <typename Write>
+int timed(const Opts& o, Write&& write) {
   const auto t0 = std::chrono::steady_clock::now();
+  write();
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!o.quiet) std::cerr << "wrote " << o.out << " in " << s << " s\n";
+  return 0;
+}
+
+int runReplay(const Opts& o, bool duration_given) {
   imgiv::sim::ReplayOptions ro;
   ro.observations = o.replay_gnss;
   ro.navigation = o.nav;
@@ -41,15 +50,10 @@ int runReplay(const Opts& o, bool duration_given) {
   ro.receiver_noise = o.receiver_noise;
   ro.seed = o.seed;
   ro.log = o.quiet ? nullptr : &std::cerr;
-  const imgiv::sim::ReplayResult result = imgiv::sim::runReplay(ro);
-  imgiv::sim::writeReplayDataset(result, o.out);
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (!o.quiet) std::cerr << "wrote " << o.out << " in " << s << " s\n";
-  return 0;
+  return timed(o, [&] { imgiv::sim::writeReplayDataset(imgiv::sim::runReplay(ro), o.out); });
 }
 
 int run(const Opts& o) {
-  const auto t0 = std::chrono::steady_clock::now();
   if (o.nav.size() > 1) throw std::invalid_argument("--nav: one file without --replay-gnss");
   imgiv::sim::SimulationOptions so;
   so.scenario = o.scenario;
@@ -60,11 +64,7 @@ int run(const Opts& o) {
   so.nav_file = o.nav.empty() ? std::string() : o.nav.front();
   so.images = o.images;
   so.log = o.quiet ? nullptr : &std::cerr;
-  const imgiv::sim::SimulationResult result = imgiv::sim::runSimulation(so);
-  imgiv::sim::writeDataset(result, o.out);
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (!o.quiet) std::cerr << "wrote " << o.out << " in " << s << " s\n";
-  return 0;
+  return timed(o, [&] { imgiv::sim::writeDataset(imgiv::sim::runSimulation(so), o.out); });
 }
 
 imgiv::tools::CommandRun setup(CLI::App& app) {
@@ -101,7 +101,7 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
       ->needs(replay);
   app.add_option("--receiver-noise", o->receiver_noise,
                  "With --replay-gnss: a YAML map copied into config.yaml's gnss.receiver_noise (the pseudorange, "
-                 "multipath, Doppler, atmosphere and clock noise imgiv run assumes for the receiver)")
+                 "multipath, Doppler, atmosphere and clock noise imgiv run assumes for the receiver; imgiv run requires it for a recorded GNSS)")
       ->check(CLI::ExistingFile)
       ->needs(replay);
   app.add_flag("--images", o->images, "Also render grayscale frames into cam0/data/");
@@ -117,7 +117,10 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
   };
 }
 
-const imgiv::tools::CommandRegistration kReg{"simulate", "Simulate the sports-field dataset with fault injection",
-                                             setup};
+const imgiv::tools::CommandRegistration kReg{
+    "simulate",
+    "Simulate the sports-field dataset with fault injection, or replay a real GNSS recording (--replay-gnss) "
+    "with a simulated IMU and camera",
+    setup};
 
 }  // namespace
