@@ -158,4 +158,81 @@ TEST_F(F9pReplay, ImgivRunCompletesOnTheReplayAndRefusesAMissingReceiverNoise) {
   fs::remove_all(out);
 }
 
+// The other two recordings of $IMGIV_DATA/gnss, replayed with a static truth given on the
+// command line: gnss/ is byte-identical and imgiv run goes through every replayed epoch.
+struct OtherRecording {
+  const char* folder;
+  const char* obs;
+  const char* nav;
+  const char* truth;
+  const char* duration;
+  int epochs;  // replayed: 1 Hz for 60 s; 30 s for 601 s (its epochs drift to .001 s)
+};
+
+class OtherReplay : public ::testing::TestWithParam<OtherRecording> {};
+
+TEST_P(OtherReplay, GnssIsTheRecordingAndImgivRunCompletes) {
+  if (std::string(IMGIV_CLI).empty()) GTEST_SKIP() << "the imgiv program is not built";
+  const OtherRecording& rec = GetParam();
+  const fs::path d = dataDir() / rec.folder;
+  if (!fs::exists(d / rec.obs)) GTEST_SKIP() << "recording not found in " << d << " (set IMGIV_DATA)";
+  const fs::path out = sim::testing::scratchDir(std::string("replay_") + rec.folder);
+  ASSERT_EQ(cli("simulate --quiet --replay-gnss " + (d / rec.obs).string() + " --nav " + (d / rec.nav).string() +
+                    " --truth " + rec.truth + " --duration " + rec.duration + " --static-motion rigid --receiver-noise " +
+                    kNoise.string() + " --out " + (out / "ds").string(),
+                out / "sim.log"),
+            0)
+      << sim::testing::readBytes(out / "sim.log");
+  for (const char* f : {rec.obs, rec.nav})
+    EXPECT_TRUE(sim::testing::readBytes(out / "ds/gnss" / f) == sim::testing::readBytes(d / f)) << f;
+  ASSERT_EQ(cli("run " + (out / "ds").string() + " --integrity --out " + (out / "run").string(), out / "run.log"), 0)
+      << sim::testing::readBytes(out / "run.log");
+  const auto summary = nlohmann::json::parse(sim::testing::readBytes(out / "run" / "summary.json"));
+  EXPECT_EQ(summary["output_epochs"].get<int>(), rec.epochs);
+  fs::remove_all(out);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Recordings, OtherReplay,
+    ::testing::Values(OtherRecording{"mosaic-x5-static", "rover.obs", "base.nav", "static:35.13469901,136.97757549,104.8626",
+                                     "60", 61},
+                      OtherRecording{"geonet-static", "07590920.05o", "07590920.05n",
+                                     "static-ecef:-3976219.5082,3382372.5671,3652512.9849", "601", 21}),
+    [](const ::testing::TestParamInfo<OtherRecording>& i) { return std::string(i.param.folder[0] == 'm' ? "mosaic" : "geonet"); });
+
+// A moving truth: a simulated sports-field run replayed through its own obs.rnx, nav.rnx and
+// groundtruth.csv (with the simulator's GNSS noise stated as the receiver's) gives the original's
+// figures within the noise of a new IMU and camera realization: the replay path adds no error.
+TEST(SimulatedReplay, AMovingRunReplayedGivesTheOriginalFigures) {
+  if (std::string(IMGIV_CLI).empty()) GTEST_SKIP() << "the imgiv program is not built";
+  const fs::path out = sim::testing::scratchDir("replay_moving");
+  ASSERT_EQ(cli("simulate --quiet --duration 60 --out " + (out / "sim").string(), out / "a.log"), 0);
+  std::ofstream(out / "noise.yaml") << "pseudorange_sigma_a_m: 0.25\npseudorange_sigma_b_m: 0.25\nmultipath_sigma_m: 0.3\n"
+                                       "multipath_correlation_s: 15\ndoppler_sigma_a_mps: 0.03\ndoppler_sigma_b_mps: 0.03\n"
+                                       "troposphere_zenith_residual_m: 0.03\ntroposphere_correlation_s: 1800\n"
+                                       "ionosphere_relative_residual: 0.15\nionosphere_correlation_s: 1800\n"
+                                       "receiver_clock_q_bias_s2_per_s: 1.0e-19\nreceiver_clock_q_drift_s2_per_s3: 1.0e-20\n";
+  ASSERT_EQ(cli("simulate --quiet --replay-gnss " + (out / "sim/gnss/obs.rnx").string() + " --nav " +
+                    (out / "sim/gnss/nav.rnx").string() + " --truth " + (out / "sim/groundtruth.csv").string() +
+                    " --receiver-noise " + (out / "noise.yaml").string() + " --out " + (out / "replay").string(),
+                out / "b.log"),
+            0)
+      << sim::testing::readBytes(out / "b.log");
+  const YAML::Node cfg = YAML::LoadFile((out / "replay/config.yaml").string());
+  EXPECT_EQ(cfg["truth"]["replay_truth_kind"].as<std::string>(), "moving");
+  for (const char* d : {"sim", "replay"})
+    ASSERT_EQ(cli(std::string("run ") + (out / d).string() + " --out " + (out / (std::string("run_") + d)).string(),
+                  out / "run.log"),
+              0)
+        << sim::testing::readBytes(out / "run.log");
+  const auto a = nlohmann::json::parse(sim::testing::readBytes(out / "run_sim/summary.json"));
+  const auto b = nlohmann::json::parse(sim::testing::readBytes(out / "run_replay/summary.json"));
+  const int ok_a = a["status"]["ok"].get<int>(), ok_b = b["status"]["ok"].get<int>();
+  EXPECT_GT(ok_a, 300);
+  EXPECT_NEAR(ok_b, ok_a, 0.05 * ok_a);
+  const double h_a = a["smoother"]["horizontal"]["rms"].get<double>(), h_b = b["smoother"]["horizontal"]["rms"].get<double>();
+  EXPECT_LT(h_b, 1.5 * h_a + 0.2) << "original " << h_a << " m, replay " << h_b << " m";
+  fs::remove_all(out);
+}
+
 }  // namespace
