@@ -39,7 +39,9 @@ class ConstantVelocityFactor final : public Factor {
   ConstantVelocityFactor(Key i, Key j, double dt, double q, std::int64_t interval = -1)
       : Factor({i, j}, NoiseModel::Gaussian(ConstantVelocityModel::processCovariance(dt, q)), SensorBlock::kImu,
                interval),
-        F_(ConstantVelocityModel::transition(dt)) {}
+        F_(ConstantVelocityModel::transition(dt)) {
+    setRole(RowRole::kProcess);
+  }
 
   bool evaluateError(const Values& values, Eigen::Ref<Eigen::VectorXd> error,
                      std::vector<Eigen::MatrixXd>* H) const override {

@@ -8,7 +8,11 @@ namespace imgiv {
 
 Factor::Factor(std::vector<Key> keys, NoiseModel::shared_ptr noise, SensorBlock block,
                std::int64_t block_id, RobustLoss::shared_ptr loss)
-    : keys_(std::move(keys)), noise_(std::move(noise)), block_(block), block_id_(block_id),
+    : keys_(std::move(keys)),
+      noise_(std::move(noise)),
+      block_(block),
+      block_id_(block_id),
+      role_(block == SensorBlock::kPrior ? RowRole::kPrior : RowRole::kMeasurement),
       loss_(std::move(loss)) {
   if (!noise_) throw std::invalid_argument("Factor: a noise model is required");
   if (keys_.empty()) throw std::invalid_argument("Factor: a factor needs at least one key");

@@ -13,4 +13,14 @@ std::string_view toString(SensorBlock block) {
   return "OTHER";
 }
 
+std::string_view toString(RowRole role) {
+  switch (role) {
+    case RowRole::kMeasurement: return "measurement";
+    case RowRole::kProcess: return "process";
+    case RowRole::kPrior: return "prior";
+    case RowRole::kExcluded: return "excluded";
+  }
+  return "measurement";
+}
+
 }  // namespace imgiv

@@ -152,7 +152,8 @@ void Estimator::excludeRows(const SparseLinearSystem& system, const std::vector<
     // A satellite's error-state process rows are not measurements: they stay.
     if (block == SensorBlock::kGnss && !isGnssMeasurement(f.get())) continue;
     update.remove(h);
-    const int kept_from = io.imu_exclusion_keeps_bias_rows && dynamic_cast<const factors::ImuFactor*>(f.get()) ? 9 : -1;
+    // An IMU interval excluded keeps its bias random-walk rows (integrity_options.h).
+    const int kept_from = io.imu_exclusion_keeps_bias_rows && f->block() == SensorBlock::kImu ? 9 : -1;
     update.add(std::make_shared<factors::ExcludedFactor>(std::move(f), io.exclusion_sigma_scale, kept_from));
   }
 }

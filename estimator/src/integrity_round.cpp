@@ -5,6 +5,7 @@
 
 #include <boost/math/distributions/normal.hpp>
 
+#include "imgiv/factors/imu_factor.h"
 #include "imgiv/gnss/satellite_id.h"
 #include "imgiv/integrity/exclusion.h"
 #include "imgiv/integrity/paper_mode.h"

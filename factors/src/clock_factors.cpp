@@ -8,6 +8,7 @@ namespace imgiv::factors {
 ClockBiasFactor::ClockBiasFactor(Key c_i, Key c_j, Key d_i, double dt_s,
                                  NoiseModel::shared_ptr noise, std::int64_t block_id)
     : Factor({c_i, c_j, d_i}, std::move(noise), SensorBlock::kOther, block_id), dt_(dt_s) {
+  setRole(RowRole::kProcess);
   if (dim() != 4) throw std::invalid_argument("ClockBiasFactor: the noise model must have 4 rows");
 }
 
@@ -33,6 +34,7 @@ bool ClockBiasFactor::evaluateError(const Values& values, Eigen::Ref<Eigen::Vect
 ClockDriftFactor::ClockDriftFactor(Key d_i, Key d_j, NoiseModel::shared_ptr noise,
                                    std::int64_t block_id)
     : Factor({d_i, d_j}, std::move(noise), SensorBlock::kOther, block_id) {
+  setRole(RowRole::kProcess);
   if (dim() != 1) throw std::invalid_argument("ClockDriftFactor: the noise model must have 1 row");
 }
 

@@ -50,7 +50,9 @@ bool CorrelatedPseudorangeFactor::evaluateError(const Values& values, Eigen::Ref
 }
 
 GaussMarkovFactor::GaussMarkovFactor(Key x_i, Key x_j, double phi, double sigma_process, std::int64_t satellite_id)
-    : Factor({x_i, x_j}, NoiseModel::Isotropic(1, sigma_process), SensorBlock::kGnss, satellite_id), phi_(phi) {}
+    : Factor({x_i, x_j}, NoiseModel::Isotropic(1, sigma_process), SensorBlock::kGnss, satellite_id), phi_(phi) {
+  setRole(RowRole::kProcess);
+}
 
 bool GaussMarkovFactor::evaluateError(const Values& values, Eigen::Ref<Eigen::VectorXd> error,
                                       std::vector<Eigen::MatrixXd>* H) const {
@@ -63,7 +65,9 @@ bool GaussMarkovFactor::evaluateError(const Values& values, Eigen::Ref<Eigen::Ve
 }
 
 StationaryPriorFactor::StationaryPriorFactor(Key x, double sigma, std::int64_t satellite_id)
-    : Factor({x}, NoiseModel::Isotropic(1, sigma), SensorBlock::kGnss, satellite_id) {}
+    : Factor({x}, NoiseModel::Isotropic(1, sigma), SensorBlock::kGnss, satellite_id) {
+  setRole(RowRole::kProcess);  // the process's stationary distribution at its first state
+}
 
 bool StationaryPriorFactor::evaluateError(const Values& values, Eigen::Ref<Eigen::VectorXd> error,
                                           std::vector<Eigen::MatrixXd>* H) const {

@@ -12,6 +12,8 @@ NoiseModel::shared_ptr scaledNoise(const Factor& f, double scale, int kept_from)
 
 ExcludedFactor::ExcludedFactor(Factor::shared_ptr excluded, double scale, int kept_from)
     : Factor(excluded->keys(), scaledNoise(*excluded, scale, kept_from), SensorBlock::kOther, excluded->blockId()),
-      excluded_(std::move(excluded)) {}
+      excluded_(std::move(excluded)) {
+  setRole(RowRole::kExcluded);
+}
 
 }  // namespace imgiv::factors

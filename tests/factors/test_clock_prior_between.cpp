@@ -37,12 +37,15 @@ TEST(ClockFactors, ValuesAndJacobians) {
   EXPECT_LT((e - Eigen::Vector4d(0.0, 0.1, 0.2, 0.0)).norm(), 1e-12);
   EXPECT_NEAR(fb.noiseModel().sigmas()[0], std::sqrt(0.1 * 2.0 + 0.01 * 8.0 / 3.0), 1e-15);
   EXPECT_EQ(fb.block(), SensorBlock::kOther);
+  EXPECT_EQ(fb.role(), RowRole::kProcess);  // a clock model, not a measurement
+  EXPECT_EQ(fb.row(3).role, RowRole::kProcess);
   EXPECT_CORRECT_FACTOR_JACOBIANS(fb, x, 1e-6);
   const ClockDriftFactor fd(D(0), D(1), ClockDriftFactor::noiseFromDensity(0.01, dt), 0);
   Eigen::VectorXd e1(1);
   ASSERT_TRUE(fd.evaluateError(x, e1, nullptr));
   EXPECT_NEAR(e1[0], 0.05, 1e-15);
   EXPECT_NEAR(fd.noiseModel().sigmas()[0], std::sqrt(0.02), 1e-15);
+  EXPECT_EQ(fd.role(), RowRole::kProcess);
   EXPECT_CORRECT_FACTOR_JACOBIANS(fd, x, 1e-6);
 }
 

@@ -54,6 +54,7 @@ TEST(CorrelatedPseudorangeFactor, AddsTheScaledStatesToThePseudorangeResidual) {
   ASSERT_TRUE(f.evaluateError(w.values, e, nullptr));
   EXPECT_NEAR(e(0), e_pr(0) + s_mp * 0.7 + s_atm * (-1.3) + s_trop * 0.9, 1e-6);
   EXPECT_DOUBLE_EQ(f.noiseModel().sigmas()(0), 0.4);  // the white part only
+  EXPECT_EQ(f.role(), RowRole::kMeasurement);
   EXPECT_NEAR(f.correlatedSigma(), std::sqrt(s_mp * s_mp + s_atm * s_atm + s_trop * s_trop), 1e-15);
   EXPECT_TRUE(imgiv::testing::factorJacobiansCorrect(f, w.values, 1e-6, 1e-3));
 }
@@ -66,6 +67,8 @@ TEST(GaussMarkovFactor, ResidualAndJacobians) {
   ASSERT_TRUE(f.evaluateError(w.values, e, nullptr));
   EXPECT_NEAR(e(0), 0.4 - phi * 0.7, 1e-15);
   EXPECT_NEAR(f.noiseModel().sigmas()(0), std::sqrt(1.0 - phi * phi), 1e-15);
+  EXPECT_EQ(f.role(), RowRole::kProcess);  // the GNSS block's rows, but not a measurement
+  EXPECT_EQ(f.row(0).block, SensorBlock::kGnss);
   EXPECT_TRUE(imgiv::testing::factorJacobiansCorrect(f, w.values));
 }
 
@@ -91,6 +94,7 @@ TEST(StationaryPriorFactor, ResidualAndJacobian) {
   Eigen::VectorXd e(1);
   ASSERT_TRUE(f.evaluateError(w.values, e, nullptr));
   EXPECT_DOUBLE_EQ(e(0), -1.3);
+  EXPECT_EQ(f.role(), RowRole::kProcess);
   EXPECT_TRUE(imgiv::testing::factorJacobiansCorrect(f, w.values));
 }
 

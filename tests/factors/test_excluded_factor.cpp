@@ -21,6 +21,9 @@ TEST(ExcludedFactor, SameResidualWithScaledInformationOutsideEveryBlock) {
   EXPECT_EQ(ex.block(), SensorBlock::kOther);
   EXPECT_EQ(ex.originalBlock(), prior->block());
   EXPECT_EQ(ex.blockId(), 7);
+  EXPECT_EQ(prior->role(), RowRole::kPrior);  // the role of SensorBlock::kPrior
+  EXPECT_EQ(ex.role(), RowRole::kExcluded);
+  EXPECT_EQ(ex.row(0).role, RowRole::kExcluded);
   LinearizedFactor a, b;
   ASSERT_TRUE(prior->linearize(v, a));
   ASSERT_TRUE(ex.linearize(v, b));

@@ -47,8 +47,11 @@ class Factor {
   const RobustLoss* robustLoss() const { return loss_.get(); }
   SensorBlock block() const { return block_; }
   std::int64_t blockId() const { return block_id_; }
+  /// What the rows state (row_info.h): a prior for SensorBlock::kPrior, a measurement otherwise,
+  /// unless the factor says other (setRole).
+  RowRole role() const { return role_; }
   /// Metadata of row i (0 ≤ i < dim()).
-  RowInfo row(int i) const { return RowInfo{block_, block_id_, noise_->sigmas()[i]}; }
+  RowInfo row(int i) const { return RowInfo{block_, block_id_, noise_->sigmas()[i], role_}; }
 
   /// The unwhitened error e(x) = h(x) − z; when H is not null, also its Jacobians with
   /// respect to the tangent space of each key, in the order of keys(). H arrives sized
@@ -81,12 +84,16 @@ class Factor {
   /// A subclass that changes what evaluateError computes after construction (its measurement,
   /// its pre-integration, or state it points to) calls this, or stale linearizations stay in use.
   void markModified() { revision_ = newRevision(); }
+  /// For a factor whose rows are not what its block says by default (a process model, an
+  /// excluded measurement): called in its constructor.
+  void setRole(RowRole role) { role_ = role; }
 
  private:
   std::vector<Key> keys_;
   NoiseModel::shared_ptr noise_;
   SensorBlock block_;
   std::int64_t block_id_;
+  RowRole role_;
   RobustLoss::shared_ptr loss_;
   Revision revision_ = newRevision();
 };

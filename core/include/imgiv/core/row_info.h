@@ -10,6 +10,15 @@ enum class SensorBlock : std::uint8_t { kGnss, kImu, kVision, kPrior, kOther };
 
 std::string_view toString(SensorBlock block);
 
+/// What a row states: a sensor's measurement (a pseudorange, a reprojection, an IMU
+/// pre-integration), a model of how states evolve (a Gauss-Markov error state, a receiver
+/// clock), a prior (an initial or a marginalization prior), or an excluded measurement kept at
+/// a negligible weight. The integrity layer tests and excludes measurements; the other rows
+/// shape the solution only.
+enum class RowRole : std::uint8_t { kMeasurement, kProcess, kPrior, kExcluded };
+
+std::string_view toString(RowRole role);
+
 /// Metadata of one residual row.
 struct RowInfo {
   SensorBlock block = SensorBlock::kOther;
@@ -18,6 +27,7 @@ struct RowInfo {
   /// The row's standard deviation in the units of the unwhitened residual (for a full
   /// covariance, the square root of its diagonal entry).
   double sigma = 1.0;
+  RowRole role = RowRole::kMeasurement;
 };
 
 }  // namespace imgiv
