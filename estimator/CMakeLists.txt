@@ -12,6 +12,7 @@ imgiv_add_module(NAME estimator
     src/integrity_round.cpp
     src/estimator_input.cpp
     src/input_guard.cpp
+    src/imu_factor_builder.cpp
     src/gnss_error_states.cpp
     src/window_update.cpp
   DEPENDS imgiv::core imgiv::factors imgiv::gnss imgiv::integrity)

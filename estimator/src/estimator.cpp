@@ -78,7 +78,7 @@ InitializerOptions initializerOptions(const EstimatorOptions& o) {
 
 Estimator::Estimator(EstimatorOptions options)
     : opt_(std::move(options)),
-      imu_params_(std::make_shared<factors::ImuParams>(opt_.imu)),
+      imu_(opt_.imu),
       first_imu_t_(kNaN),
       initializer_(initializerOptions(opt_)),
       init_time_s_(kNaN),
@@ -93,10 +93,10 @@ Estimator::Estimator(EstimatorOptions options)
 Estimator::~Estimator() = default;
 
 void Estimator::addImu(const factors::ImuSample& s) {
-  if (!input_guard_.acceptImu(s, imu_.empty() ? nullptr : &imu_.back())) return;  // said in the next results
-  if (imu_.empty()) first_imu_t_ = s.t_s;
-  if (!window_started_) initializer_.addImu(imu_.empty() ? nullptr : &imu_.back(), s);
-  imu_.push_back(s);
+  if (!input_guard_.acceptImu(s, imu_.lastSample())) return;  // said in the next results
+  if (!imu_.lastSample()) first_imu_t_ = s.t_s;
+  if (!window_started_) initializer_.addImu(imu_.lastSample(), s);
+  imu_.addSample(s);
 }
 
 void Estimator::addFeatures(double t, const std::vector<FeatureObservation>& features) {
@@ -117,7 +117,8 @@ bool Estimator::isKeyframeEpoch(double t) const {
 
 std::optional<EpochResult> Estimator::processGnss(double t, const std::vector<factors::SatelliteMeasurement>& meas) {
   if (!window_started_) {
-    if (imu_.empty() || imu_.back().t_s < t - 0.05) return notInitializedResult(t, "no IMU data up to the epoch");
+    if (!imu_.lastSample() || imu_.lastSample()->t_s < t - 0.05)
+      return notInitializedResult(t, "no IMU data up to the epoch");
     EpochResult r;
     const std::optional<Alignment> alignment = initializer_.tryAlign(t, meas, r);
     if (!alignment) return r;
@@ -129,10 +130,9 @@ std::optional<EpochResult> Estimator::processGnss(double t, const std::vector<fa
   const Keyframe& last = window_.back();
   const std::uint64_t i = last.index, k = next_index_++;
   const double dt = t - last.t;
-  const Vector6 bias_i = values().at<Vector6>(B(i));
-  factors::ImuPreintegration pim(imu_params_, bias_i);
+  std::optional<factors::ImuPreintegration> pim;
   try {
-    pim = preintegrateFromNewest(t);
+    pim = imu_.preintegrate(i, last.t, values(), t);
   } catch (const std::invalid_argument& e) {
     EpochResult r;
     r.t_s = t;
@@ -141,35 +141,25 @@ std::optional<EpochResult> Estimator::processGnss(double t, const std::vector<fa
     --next_index_;
     return r;
   }
-  Eigen::Vector3d p_j, v_j;
-  Rot3 R_j;
-  pim.predict(values().at<Eigen::Vector3d>(P(i)), values().at<Rot3>(Q(i)), values().at<Eigen::Vector3d>(V(i)),
-              bias_i, &p_j, &R_j, &v_j);
   WindowUpdate update = newUpdate();
-  update.insert(P(k), p_j, t);
-  update.insert(Q(k), R_j, t);
-  update.insert(V(k), v_j, t);
-  update.insert(B(k), bias_i, t);
+  imu_.addKeyframe(i, k, t, std::move(*pim), update);
   const Vector1 d_i = values().at<Vector1>(D(i));
   update.insert(C(k), Vector4(values().at<Vector4>(C(i)) + Vector4::Constant(d_i(0) * dt)), t);
   update.insert(D(k), d_i, t);
-  update.add(std::make_shared<factors::ImuFactor>(P(i), Q(i), V(i), B(i), P(k), Q(k), V(k), B(k), std::move(pim),
-                                                  static_cast<std::int64_t>(k)),
-             k);
   gnss_.addClockLinks(i, k, dt, update);
   gnss_.addEpoch(k, t, meas, *anchor_, update);
   if (opt_.camera.enabled) vision_.addKeyframe(k, t, update);
   window_.push_back({k, t, static_cast<int>(meas.size())});
   if (static_cast<int>(window_.size()) > opt_.window_size) leaveOldest(update);
   update.apply(false);
-  trimImuBuffer(t - 1.0);
+  imu_.trim(t - 1.0);
   return solveAndReport(t, static_cast<int>(meas.size()), t0);
 }
 
 void Estimator::startWindow(double t, const std::vector<factors::SatelliteMeasurement>& meas,
                             const Alignment& alignment) {
   const SnapshotSolution& snap = alignment.snapshot;
-  imu_params_->gravity_w = alignment.gravity_w;
+  imu_.setGravity(alignment.gravity_w);
   anchor_ = std::make_unique<factors::EcefAnchor>(snap.position_ecef);
   origin_ = opt_.enu_origin_ecef.value_or(snap.position_ecef);
   R_out_ = ecefToEnu(origin_) * anchor_->rotationEnuToEcef();
@@ -212,7 +202,7 @@ void Estimator::startWindow(double t, const std::vector<factors::SatelliteMeasur
   window_.push_back({k, t, static_cast<int>(meas.size())});
   window_started_ = true;
   init_time_s_ = t;
-  trimImuBuffer(t - 1.0);
+  imu_.trim(t - 1.0);
 }
 
 void Estimator::leaveOldest(WindowUpdate& update) {
@@ -253,24 +243,6 @@ OptimizerResult Estimator::optimizeWindow() {
   return res;
 }
 
-factors::ImuPreintegration Estimator::preintegrateFromNewest(double t) {
-  const Keyframe& last = window_.back();
-  const Revision bias_stamp = values().revision(B(last.index));
-  if (!running_imu_ || running_imu_keyframe_ != last.index || running_imu_bias_ != bias_stamp ||
-      running_imu_->startTime() != last.t) {
-    running_imu_ = std::make_unique<factors::RunningPreintegration>(imu_params_, values().at<Vector6>(B(last.index)), last.t);
-    running_imu_keyframe_ = last.index;
-    running_imu_bias_ = bias_stamp;
-  }
-  return running_imu_->until(imu_, t);
-}
-
-void Estimator::trimImuBuffer(double t_keep) {
-  std::size_t n = 0;
-  while (n + 1 < imu_.size() && imu_[n + 1].t_s < t_keep) ++n;
-  if (n > 1000) imu_.erase(imu_.begin(), imu_.begin() + static_cast<std::ptrdiff_t>(n));
-}
-
 EpochResult Estimator::predictBetweenKeyframes(double t, int satellites) {
   const auto t0 = std::chrono::steady_clock::now();
   EpochResult r;
@@ -285,14 +257,15 @@ EpochResult Estimator::predictBetweenKeyframes(double t, int satellites) {
     return r;
   }
   const Vector6 bias = values().at<Vector6>(B(i));
-  factors::ImuPreintegration pim(imu_params_, bias);
+  std::optional<factors::ImuPreintegration> preintegrated;
   try {
-    pim = preintegrateFromNewest(t);
+    preintegrated = imu_.preintegrate(i, last.t, values(), t);
   } catch (const std::invalid_argument& e) {
     r.status = EpochStatus::kFailed;
     r.reason = std::string("between keyframes: IMU does not cover the prediction: ") + e.what();
     return r;
   }
+  const factors::ImuPreintegration& pim = *preintegrated;
   const Eigen::Vector3d p_i = values().at<Eigen::Vector3d>(P(i)), v_i = values().at<Eigen::Vector3d>(V(i));
   const Rot3 R_i = values().at<Rot3>(Q(i));
   Eigen::Vector3d p_j, v_j;

@@ -55,6 +55,7 @@
 #include "imgiv/core/values.h"
 #include "imgiv/estimator/epoch_result.h"
 #include "imgiv/estimator/gnss_factor_builder.h"
+#include "imgiv/estimator/imu_factor_builder.h"
 #include "imgiv/estimator/initializer.h"
 #include "imgiv/estimator/input_guard.h"
 #include "imgiv/estimator/integrity_options.h"
@@ -201,23 +202,15 @@ class Estimator {
   /// Position (ECEF and output ENU), velocity and ENU covariance of keyframe k into r.
   void reportState(std::uint64_t k, EpochResult& r, const Marginals* marginals);
   EpochResult predictBetweenKeyframes(double t, int satellites);
-  /// The pre-integration from the newest keyframe to t, about its bias estimate (throws
-  /// std::invalid_argument when the IMU does not cover it): continued from the last epoch's
-  /// while the keyframe and its bias are the same, so each sample is integrated once.
-  factors::ImuPreintegration preintegrateFromNewest(double t);
   Eigen::MatrixXd positionMap(const SparseLinearSystem& system, std::uint64_t k) const;
   EpochResult solveAndReport(double t, int satellites, std::chrono::steady_clock::time_point t0);
   FactorCounts countFactors() const;
   /// The LM settings of every window solve (the epoch's and the re-solves after exclusions).
   OptimizerParams optimizerParams() const;
-  void trimImuBuffer(double t_keep);
 
   EstimatorOptions opt_;
-  std::shared_ptr<factors::ImuParams> imu_params_;
-  std::vector<factors::ImuSample> imu_;
-  std::unique_ptr<factors::RunningPreintegration> running_imu_;  // from the newest keyframe
-  std::uint64_t running_imu_keyframe_ = 0;
-  Revision running_imu_bias_ = 0;  // the stamp of that keyframe's bias it integrates about
+  // The IMU samples, the pre-integration from the newest keyframe and the IMU factors.
+  ImuFactorBuilder imu_;
   double first_imu_t_;
   // Standstill, strapdown propagation and the yaw alignment before the window.
   Initializer initializer_;
