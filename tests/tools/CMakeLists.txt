@@ -14,3 +14,7 @@ target_compile_definitions(test_tools_consistency PRIVATE IMGIV_BINARY="$<TARGET
 add_dependencies(test_tools_consistency imgiv)
 add_test(NAME tools.VersionFlag COMMAND imgiv --version)
 set_tests_properties(tools.VersionFlag PROPERTIES LABELS tools PASS_REGULAR_EXPRESSION "^imgiv ${PROJECT_VERSION}")
+# tools/cluster: a Slurm array on a single-node cluster started by the test, and GNU parallel.
+add_test(NAME tools.ClusterCampaign
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_cluster_campaign.sh $<TARGET_FILE:imgiv> ${PROJECT_SOURCE_DIR})
+set_tests_properties(tools.ClusterCampaign PROPERTIES LABELS "tools;cluster" SKIP_RETURN_CODE 77 TIMEOUT 600 RUN_SERIAL TRUE)
