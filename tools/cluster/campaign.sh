@@ -53,6 +53,7 @@ campaign_write() {
 # campaign_montecarlo_args, campaign_shards (number of shards).
 campaign_load() {
   [[ -f "$1/campaign.env" ]] || campaign_die "$1: no campaign.env (not a campaign folder)"
+  campaign_montecarlo_args=()
   # shellcheck disable=SC1091
   source "$1/campaign.env"
   campaign_shards=$(((campaign_seeds_end - campaign_seeds_begin + campaign_size - 1) / campaign_size))
