@@ -14,11 +14,6 @@ constexpr double kTwoPi = 2.0 * std::numbers::pi;
 constexpr double kKnotSpacingS = 1.0;
 constexpr double kMovingSpeedMps = 0.2;
 
-// The time at which control point k weighs most: UniformBSpline5 evaluates segment i on the
-// control points i..i+5 with weights (1, 26, 66, 26, 1, 0)/120 at its start t = iΔ, so c_k is
-// centred at (k − 2)Δ (and a linear sequence of control points gives that line exactly).
-double controlTime(int k, double dt) { return (k - 2.0) * dt; }
-
 // Sway of a rig held still: amplitudes and frequencies.
 constexpr double kSwayPositionM = 0.003;
 constexpr double kSwayAttitudeRad = 0.005;  // ≈0.3°
@@ -61,7 +56,7 @@ ReplayTrajectory ReplayTrajectory::fitted(const std::vector<double>& t_s, const 
   std::vector<double> xs(n), ys(n), zs(n), hs(n);
   std::vector<bool> moving(n, false);
   for (int k = 0; k < n; ++k) {
-    const double tk = controlTime(k, dt);
+    const double tk = UniformBSpline5::controlTime(k, dt);
     const Eigen::Vector3d p = interpolate(t_s, p_w, tk);
     xs[k] = p.x();
     ys[k] = p.y();

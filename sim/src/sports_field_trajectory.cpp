@@ -38,10 +38,13 @@ SportsFieldTrajectory::SportsFieldTrajectory(const SportsFieldGeometry& geometry
   s_of_k_.assign(n, 0.0);
   // Walked distance: integrate the speed profile with a fine trapezoid rule (it only places
   // control points; the derivatives come from the spline itself).
-  double s = 0.0, t_prev = UniformBSpline5::controlTime(0, dt);
+  // Each control point takes the track's value half a knot before its centre: a placement (the
+  // spline smooths the track either way) that every simulated sports-field dataset depends on.
+  const auto placement_time = [dt](int k) { return UniformBSpline5::controlTime(k, dt) - 0.5 * dt; };
+  double s = 0.0, t_prev = placement_time(0);
   double v_prev = speedAt(t_prev);
   for (int k = 0; k < n; ++k) {
-    const double tk = UniformBSpline5::controlTime(k, dt);
+    const double tk = placement_time(k);
     const int sub = 20;
     for (int j = 1; j <= sub && k > 0; ++j) {
       const double t = t_prev + (tk - t_prev) * j / sub;

@@ -12,6 +12,7 @@
 #include "imgiv/sim/imu_simulator.h"
 #include "imgiv/sim/simulator.h"
 #include "imgiv/sim/sports_field_trajectory.h"
+#include "imgiv/sim/uniform_bspline.h"
 #include "sim_test_support.h"
 
 namespace imgiv::sim {
@@ -21,6 +22,25 @@ SportsFieldTrajectory makeTrajectory(double duration) {
   SportsFieldMotion m;
   m.duration_s = duration;
   return SportsFieldTrajectory(SportsFieldGeometry{}, m, Eigen::Matrix3d::Identity(), 7);
+}
+
+// controlTime against the basis itself: a line through the control points at their times is
+// reproduced exactly, and a single non-zero control point weighs most at its time (66/120).
+TEST(UniformBSpline5, ControlPointsAreCentredAtTheirControlTime) {
+  const double dt = 0.5;
+  std::vector<double> line(20), spike(20, 0.0);
+  for (int k = 0; k < 20; ++k) line[k] = 3.0 - 2.0 * UniformBSpline5::controlTime(k, dt);
+  spike[9] = 1.0;
+  const UniformBSpline5 f(dt, line), g(dt, spike);
+  for (double t = 0.0; t < f.endTime(); t += 0.37) {
+    EXPECT_NEAR(f.evaluate(t).v, 3.0 - 2.0 * t, 1e-12) << t;
+    EXPECT_NEAR(f.evaluate(t).d, -2.0, 1e-12) << t;
+  }
+  const double t9 = UniformBSpline5::controlTime(9, dt);
+  EXPECT_NEAR(g.evaluate(t9).v, 66.0 / 120.0, 1e-15);
+  EXPECT_NEAR(g.evaluate(t9).d, 0.0, 1e-12);
+  EXPECT_LT(g.evaluate(t9 - 0.1).v, g.evaluate(t9).v);
+  EXPECT_LT(g.evaluate(t9 + 0.1).v, g.evaluate(t9).v);
 }
 
 TEST(SportsFieldTrajectory, AnalyticDerivativesMatchCentralDifferences) {
