@@ -29,8 +29,6 @@ factors::InverseDepthFactor::Options factorOptions(const CameraOptions& cam, con
   return fo;
 }
 
-Key landmarkKey(std::int64_t id) { return L(static_cast<std::uint64_t>(id)); }
-
 }  // namespace
 
 void VisionLandmarks::addFrame(double t, const std::vector<FeatureObservation>& features, double t_keep) {
@@ -85,18 +83,25 @@ std::optional<double> VisionLandmarks::triangulateInverseDepth(const WindowUpdat
 
 void VisionLandmarks::addObservation(std::int64_t id, const Track& track, std::uint64_t k,
                                      const FeatureObservation& obs, WindowUpdate& update) const {
-  update.add(std::make_shared<factors::InverseDepthFactor>(P(track.anchor), Q(track.anchor), P(k), Q(k),
-                                                           landmarkKey(id), track.anchor_uv, obs.point,
-                                                           opt_.T_imu_cam, factorOptions(opt_, obs.pixel_jacobian), id),
+  update.add(std::make_shared<factors::InverseDepthFactor>(P(track.anchor), Q(track.anchor), P(k), Q(k), track.key,
+                                                           track.anchor_uv, obs.point, opt_.T_imu_cam,
+                                                           factorOptions(opt_, obs.pixel_jacobian), id),
              k);
 }
 
-void VisionLandmarks::insertLandmark(std::int64_t id, const Track& track, double inverse_depth,
-                                     WindowUpdate& update) const {
-  update.insert(landmarkKey(id), Eigen::Vector3d(track.anchor_uv.x(), track.anchor_uv.y(), inverse_depth));
-  update.add(std::make_shared<factors::InverseDepthAnchorFactor>(landmarkKey(id), track.anchor_uv,
+void VisionLandmarks::insertLandmark(std::int64_t id, Track& track, const Eigen::Vector3d& value,
+                                     WindowUpdate& update) {
+  // A new key each time: the smoother's values cannot be overwritten, and the key of a
+  // re-anchored landmark leaves with its last factor in the same update.
+  track.key = L(next_landmark_++);
+  feature_of_[track.key] = id;
+  update.insert(track.key, value);
+  update.add(std::make_shared<factors::InverseDepthAnchorFactor>(track.key, track.anchor_uv,
                                                                  factorOptions(opt_, track.anchor_jacobian), id),
              track.anchor);
+  for (const auto& [j, obs] : track.later) addObservation(id, track, j, obs, update);
+  track.in_window = true;
+  ++in_window_;
 }
 
 void VisionLandmarks::addKeyframe(std::uint64_t k, double t, WindowUpdate& update) {
@@ -109,44 +114,79 @@ void VisionLandmarks::addKeyframe(std::uint64_t k, double t, WindowUpdate& updat
     if (!f.point.allFinite()) continue;
     auto it = tracks_.find(f.id);
     if (it == tracks_.end()) {
-      tracks_.emplace(f.id, Track{k, f.point, f.pixel_jacobian, false, false, {}});
+      tracks_.emplace(f.id, Track{k, f.point, f.pixel_jacobian, 0, false, false, {}});
       continue;
     }
     Track& tr = it->second;
     if (tr.dropped) continue;
+    tr.later.emplace_back(k, f);
     if (tr.in_window) {
       addObservation(f.id, tr, k, f, update);
       continue;
     }
-    tr.pending.emplace_back(k, f);
     const std::optional<double> rho = triangulateInverseDepth(update, tr.anchor, tr.anchor_uv, k, f.point);
-    if (!rho) continue;
-    insertLandmark(f.id, tr, *rho, update);
-    tr.in_window = true;
-    ++in_window_;
-    for (const auto& [j, obs] : tr.pending) addObservation(f.id, tr, j, obs, update);
-    tr.pending.clear();
+    if (rho) insertLandmark(f.id, tr, Eigen::Vector3d(tr.anchor_uv.x(), tr.anchor_uv.y(), *rho), update);
   }
 }
 
-void VisionLandmarks::dropAnchoredIn(std::uint64_t k, WindowUpdate& update) {
-  // The landmarks anchored in k are dropped with their factors (VINS-Mono's non-keyframe
-  // scheme, not its keyframe one): marginalizing them into the prior made the prior
-  // inconsistent with the later relinearized vision factors (χ² of the prior rows 1.0 per row
-  // instead of 0.2), the first-estimate problem of VINS. The tracks anchored in k that never
-  // reached the window are forgotten too.
-  std::vector<Key> dropped_landmarks;
-  for (auto it = tracks_.begin(); it != tracks_.end();) {
-    if (it->second.anchor != k) { ++it; continue; }
-    if (it->second.in_window) {
-      dropped_landmarks.push_back(landmarkKey(it->first));
-      --in_window_;
-    }
-    it = tracks_.erase(it);
+bool VisionLandmarks::reanchor(std::int64_t id, Track& track, WindowUpdate& update, std::vector<Key>& leaving) {
+  if (track.later.empty()) return false;
+  const auto [j, obs_j] = track.later.front();
+  std::optional<Eigen::Vector3d> value;  // (x, y, λ) in the new anchor's camera
+  if (track.in_window) {
+    // The point at the present estimate, in the world and then in camera j.
+    const Eigen::Vector3d l = update.at<Eigen::Vector3d>(track.key);
+    const Pose3 T_wca = Pose3(update.at<Rot3>(Q(track.anchor)), update.at<Eigen::Vector3d>(P(track.anchor))) *
+                        opt_.T_imu_cam;
+    const Pose3 T_wcj = Pose3(update.at<Rot3>(Q(j)), update.at<Eigen::Vector3d>(P(j))) * opt_.T_imu_cam;
+    const Eigen::Vector3d p_cj = T_wcj.transformTo(T_wca.transformFrom(Eigen::Vector3d(l.x(), l.y(), 1.0) / l.z()));
+    if (p_cj.z() > opt_.min_depth_m) value = Eigen::Vector3d(p_cj.x() / p_cj.z(), p_cj.y() / p_cj.z(), 1.0 / p_cj.z());
+    leaving.push_back(track.key);
+    feature_of_.erase(track.key);
+    track.in_window = false;
+    --in_window_;
+    // Behind (or at) the new anchor's camera: not representable there, the track is forgotten.
+    if (!value) return false;
   }
-  if (dropped_landmarks.empty()) return;
-  // Their factors in one pass over the graph (a pass per landmark was 5 % of a keyframe).
-  update.removeTouching(dropped_landmarks);
+  track.anchor = j;
+  track.anchor_uv = obs_j.point;
+  track.anchor_jacobian = obs_j.pixel_jacobian;
+  track.later.erase(track.later.begin());
+  // With the new anchor's observation alone the inverse depth is unobserved: the track waits,
+  // out of the window, for a later keyframe to triangulate it again.
+  if (value && !track.later.empty()) {
+    insertLandmark(id, track, *value, update);
+    ++reanchored_;
+  }
+  return true;
+}
+
+void VisionLandmarks::dropAnchoredIn(std::uint64_t k, WindowUpdate& update) {
+  // The landmarks anchored in k are re-anchored, not marginalized: marginalizing them into the
+  // prior made the prior inconsistent with the later relinearized vision factors (χ² of the
+  // prior rows 1.0 per row instead of 0.2), the first-estimate problem of VINS. Only the
+  // observation in k is lost.
+  std::vector<Key> leaving;  // the old keys, whose factors leave in one pass over the graph
+  for (auto it = tracks_.begin(); it != tracks_.end();) {
+    Track& track = it->second;
+    if (track.anchor != k) { ++it; continue; }
+    if (!opt_.reanchor_landmarks) {
+      // The landmark leaves with its factors, and the track is forgotten.
+      if (track.in_window) {
+        leaving.push_back(track.key);
+        feature_of_.erase(track.key);
+        --in_window_;
+      }
+      it = tracks_.erase(it);
+      continue;
+    }
+    if (track.dropped || !reanchor(it->first, track, update, leaving))
+      it = tracks_.erase(it);
+    else
+      ++it;
+  }
+  // A pass per landmark was 5 % of a keyframe. The new keys' factors are not touched.
+  if (!leaving.empty()) update.removeTouching(leaving);
 }
 
 int VisionLandmarks::dropInvalid(WindowUpdate& update) {
@@ -161,8 +201,8 @@ int VisionLandmarks::dropInvalid(WindowUpdate& update) {
   const double min_inverse_depth = 1.0 / opt_.drop_depth_m;
   for (const auto& [id, track] : tracks_) {
     if (!track.in_window) continue;
-    const Key l = landmarkKey(id);
-    if (values.exists(l) && !(values.at<Eigen::Vector3d>(l)(2) >= min_inverse_depth)) invalid.insert(id);
+    if (values.exists(track.key) && !(values.at<Eigen::Vector3d>(track.key)(2) >= min_inverse_depth))
+      invalid.insert(id);
   }
   for (const auto& f : graph.slots()) {
     if (!f) continue;
@@ -170,20 +210,20 @@ int VisionLandmarks::dropInvalid(WindowUpdate& update) {
         std::any_of(f->keys().begin(), f->keys().end(), [&](Key key) { return symbolChr(key) == kLandmark; });
     if (!on_landmark || std::isfinite(f->error(values))) continue;
     for (Key key : f->keys())
-      if (symbolChr(key) == kLandmark) invalid.insert(static_cast<std::int64_t>(symbolIndex(key)));
+      if (symbolChr(key) == kLandmark && feature_of_.count(key)) invalid.insert(feature_of_.at(key));
   }
   int dropped = 0;
   for (std::int64_t id : invalid) {
     const auto it = tracks_.find(id);
     if (it == tracks_.end() || !it->second.in_window) continue;
     Track& track = it->second;
-    const Key l = landmarkKey(id);
     // Its value leaves the window with its last factor.
-    for (FactorHandle h : factorsTouching(graph, {l})) update.remove(h);
+    for (FactorHandle h : factorsTouching(graph, {track.key})) update.remove(h);
+    feature_of_.erase(track.key);
     // The track stays, out of the window: its later observations are not re-triangulated
     // against an anchor whose bearing already failed.
     track.in_window = false;
-    track.pending.clear();
+    track.later.clear();
     track.dropped = true;
     --in_window_;
     ++dropped;

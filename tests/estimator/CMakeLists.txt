@@ -6,3 +6,5 @@ imgiv_add_test(NAME test_gnss_error_model SOURCES test_gnss_error_model.cpp
                DEPENDS imgiv::estimator imgiv::sim LABELS estimator)
 imgiv_add_test(NAME test_input_guard SOURCES test_input_guard.cpp
                DEPENDS imgiv::estimator LABELS estimator)
+imgiv_add_test(NAME test_vision_reanchoring SOURCES test_vision_reanchoring.cpp
+               DEPENDS imgiv::estimator LABELS estimator)

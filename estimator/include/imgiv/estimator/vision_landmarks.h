@@ -4,13 +4,32 @@
 //
 // The camera frame at a keyframe's time (within frame_tolerance_s) gives the keyframe's feature
 // observations; frames between keyframes are not used (as the GNSS epochs between them). A
-// feature is anchored in the first keyframe that sees it: its landmark L(id) = (x, y, λ) is the
-// anchor bearing on the unit plane and the inverse depth in that camera (eqs. 3-4), observed by
-// the anchor's own InverseDepthAnchorFactor and by one InverseDepthFactor at each later
-// keyframe, each with one observation's pixel noise. It enters the window once two-view
-// triangulation against a later keyframe has enough parallax (the observations before that are
-// kept and added then). When the anchor keyframe is marginalized, the landmarks anchored in it
-// are dropped with their factors (dropAnchoredIn says why they are not marginalized).
+// feature is anchored in the first keyframe that sees it: its landmark (x, y, λ) is the anchor
+// bearing on the unit plane and the inverse depth in that camera (eqs. 3-4), observed by the
+// anchor's own InverseDepthAnchorFactor and by one InverseDepthFactor at each later keyframe,
+// each with one observation's pixel noise. It enters the window once two-view triangulation
+// against a later keyframe has enough parallax (the observations before that are kept and
+// added then).
+//
+// When the anchor keyframe is marginalized, the landmark is re-anchored in its next observing
+// keyframe j (dropAnchoredIn): its point at the present estimate, seen from camera j, becomes
+// (x, y, λ) of a new variable (a new key: the smoother's values are not overwritten), with j's
+// observation as the anchor factor and the later observations' factors anchored in j; the old
+// variable leaves with its factors in the same update, and the observation in the leaving
+// keyframe is dropped. The point and every remaining residual are unchanged at the present
+// estimate. Landmarks never enter the marginalization prior, so there are no first-estimate
+// Jacobians to hold: marginalizing them made the prior inconsistent with the relinearized
+// vision factors (χ² of the prior rows 1.0 per row instead of 0.2). A track left with only its
+// new anchor's observation leaves the window and waits for a later keyframe to triangulate it
+// again; a track with none is forgotten. So a feature lives as long as it is tracked, not one
+// window. It is off by default (CameraOptions::reanchor_landmarks; off, the landmarks leave
+// with their anchor and their tracks are forgotten): over 20 simulated 300 s walks with GNSS
+// removed at 100-160 s it brought the horizontal error at the end of the outage from a median
+// 5.5 % (worst 18.3 %) of the distance walked to 5.1 % (worst 15.0 %), the median peak from
+// 11.3 m to 10.0 m, with the covariance as consistent (RMS error / RMS σ 0.92, 0.99, 0.88 in
+// E, N, U against 0.89, 1.00, 0.87), but with 1.7 times the vision factors a keyframe's solve
+// took 7.8 ms p50 and 122 ms p99 against 6.6 ms and 24 ms, and two fault-free integrity runs
+// of the test suite then ended with unconverged epochs.
 // Landmarks are variables without a timestamp of the smoother: they leave the window with
 // their last factor.
 #include <cstdint>
@@ -23,6 +42,7 @@
 
 #include <Eigen/Core>
 
+#include "imgiv/core/key.h"
 #include "imgiv/core/pose3.h"
 #include "imgiv/estimator/window_update.h"
 
@@ -52,6 +72,9 @@ struct CameraOptions {
   /// depth is then within a small step of 0, where its factors cannot be evaluated, and a
   /// solve whose gradient pushes it there can only take vanishing steps (10 × max_depth_m).
   double drop_depth_m = 3000.0;
+  /// Re-anchor the landmarks whose anchor keyframe leaves (the file comment); false: drop them
+  /// with their factors and forget their tracks.
+  bool reanchor_landmarks = false;
   /// A frame is the keyframe's frame when their times differ by less than this.
   double frame_tolerance_s = 0.002;
 };
@@ -73,9 +96,10 @@ class VisionLandmarks {
   /// the landmarks in the window, and landmarks that triangulate now (with their earlier
   /// observations). Keyframe k's pose is the update's.
   void addKeyframe(std::uint64_t k, double t, WindowUpdate& update);
-  /// In the update that marginalizes keyframe k (after addKeyframe of the new keyframe): removes
-  /// the landmarks anchored in k with their factors, of the window and of the update, and
-  /// forgets the tracks anchored there.
+  /// In the update that marginalizes keyframe k (after addKeyframe of the new keyframe): the
+  /// tracks anchored in k are re-anchored in their next observing keyframe (the landmarks of the
+  /// window under a new key, their factors of the window and of the update replaced); a track
+  /// with no later observation is forgotten.
   void dropAnchoredIn(std::uint64_t k, WindowUpdate& update);
   /// Removes (in the update) the landmarks of the window any of whose factors (excluded ones
   /// too) cannot be evaluated at the window's values, or whose depth is beyond
@@ -88,29 +112,43 @@ class VisionLandmarks {
   /// Landmarks in the window, and those dropped so far by dropInvalid.
   int inWindow() const { return in_window_; }
   int dropped() const { return dropped_; }
+  /// Landmarks re-anchored so far (dropAnchoredIn).
+  int reanchored() const { return reanchored_; }
 
  private:
   struct Track {
     std::uint64_t anchor;             // keyframe index
     Eigen::Vector2d anchor_uv;        // unit plane
     Eigen::Matrix2d anchor_jacobian;  // FeatureObservation::pixel_jacobian of the anchor
-    bool in_window = false;           // L(id) inserted
+    Key key = 0;                      // the landmark's variable while in_window
+    bool in_window = false;
     bool dropped = false;             // removed by dropInvalid: not observed again
-    std::vector<std::pair<std::uint64_t, FeatureObservation>> pending;  // before triangulation
+    /// The observations at keyframes after the anchor, oldest first: waiting for triangulation
+    /// (not in_window), or each with its InverseDepthFactor (in_window).
+    std::vector<std::pair<std::uint64_t, FeatureObservation>> later;
   };
   std::optional<double> triangulateInverseDepth(const WindowUpdate& update, std::uint64_t anchor,
                                                 const Eigen::Vector2d& uv_a, std::uint64_t k,
                                                 const Eigen::Vector2d& uv_k) const;
   void addObservation(std::int64_t id, const Track& track, std::uint64_t k, const FeatureObservation& obs,
                       WindowUpdate& update) const;
-  void insertLandmark(std::int64_t id, const Track& track, double inverse_depth, WindowUpdate& update) const;
+  /// Inserts the landmark under a new key with its anchor factor and a factor per later observation.
+  void insertLandmark(std::int64_t id, Track& track, const Eigen::Vector3d& value, WindowUpdate& update);
+  /// Moves the track's anchor to its oldest later observation; returns false (the track is to
+  /// be forgotten) when it has none. A landmark of the window is re-inserted there (see the file
+  /// comment), or leaves the window when it has no observation left after the new anchor's; the
+  /// old key, whose factors are to be removed, is appended to leaving.
+  bool reanchor(std::int64_t id, Track& track, WindowUpdate& update, std::vector<Key>& leaving);
 
   CameraOptions opt_;
   std::deque<std::pair<double, std::vector<FeatureObservation>>> frames_;
   std::unordered_map<std::int64_t, Eigen::Vector2d> last_keyframe_features_;  // of the newest keyframe's frame
   std::map<std::int64_t, Track> tracks_;
+  std::unordered_map<Key, std::int64_t> feature_of_;  // landmark key → feature id, in the window
+  std::uint64_t next_landmark_ = 0;                    // the index of the next landmark key
   int in_window_ = 0;
   int dropped_ = 0;
+  int reanchored_ = 0;
 };
 
 }  // namespace imgiv::estimator
