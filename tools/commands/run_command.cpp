@@ -1,6 +1,8 @@
 // imgiv run: the GNSS/INS/Vision sliding-window smoother over a dataset folder; writes
 // epochs.csv, trajectory.tum and summary.json into --out (app/dataset_runner.h).
 #include <cstdio>
+#include <limits>
+#include <optional>
 #include <iostream>
 #include <memory>
 #include <string>
@@ -26,6 +28,8 @@ struct Opts {
   double duration = 0.0;
   double time_budget = imgiv::estimator::EstimatorOptions{}.time_budget_s;
   std::vector<double> outage;
+  std::optional<double> no_gnss_after;
+  bool reanchor = false;
   bool no_vision = false;
   bool integrity = false;
   double al = 6.0, p_hmi = 1e-7, p_fa = 1e-5, p_md = 1.0, p_sat = 1e-5, p_imu = 1e-3, p_vision = 1e-4;
@@ -45,6 +49,7 @@ int run(const Opts& o) {
   ro.estimator.window_size = o.window;
   ro.estimator.keyframe_interval_s = o.keyframe_interval;
   ro.estimator.keyframe_parallax_px = o.keyframe_parallax;
+  ro.estimator.camera.reanchor_landmarks = o.reanchor;
   ro.estimator.max_iterations = o.iterations;
   ro.estimator.time_budget_s = o.time_budget;
   ro.gnss.correlated_inflation = o.inflation;
@@ -71,6 +76,11 @@ int run(const Opts& o) {
   if (o.outage.size() == 2) {
     ro.outage_start_s = o.outage[0];
     ro.outage_end_s = o.outage[1];
+  }
+  // The same mechanism as --gnss-outage: an outage that never ends.
+  if (o.no_gnss_after) {
+    ro.outage_start_s = *o.no_gnss_after;
+    ro.outage_end_s = std::numeric_limits<double>::infinity();
   }
   if (isatty(STDERR_FILENO))
     ro.progress = [](double f) { std::fprintf(stderr, "\r[%-50s] %3d%%", std::string(static_cast<int>(50 * f), '#').c_str(), static_cast<int>(100 * f)); };
@@ -102,6 +112,14 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
   app.add_option("--duration", o->duration, "stop after this many seconds of data (0: all)")->capture_default_str();
   app.add_option("--gnss-outage", o->outage, "START END: drop every GNSS measurement in [START, END) s from the start")
       ->expected(2);
+  app.add_option("--no-gnss-after", o->no_gnss_after,
+                 "SECONDS: from this many seconds after the start on, no GNSS measurement reaches the estimator "
+                 "(visual-inertial drift tests)")
+      ->check(CLI::NonNegativeNumber)
+      ->excludes("--gnss-outage");
+  app.add_flag("--reanchor-landmarks", o->reanchor,
+               "re-anchor a landmark in its next observing keyframe when its anchor leaves the window, "
+               "instead of dropping it (estimator/README.md has its cost)");
   app.add_flag("--no-vision", o->no_vision, "ignore cam0 (GNSS/INS only)");
   auto* g = "Integrity (defaults: the paper's Table I numbers, given per hour there, read per epoch; --risk-per hour converts)";
   app.add_flag("--integrity", o->integrity, "run the integrity monitor (tests, FDE, PEB per fault mode)")->group(g);

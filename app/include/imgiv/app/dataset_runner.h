@@ -27,7 +27,8 @@ struct RunOptions {
   bool use_vision = true;
   double max_duration_s = 0.0;    // > 0: stop after this many seconds of data
   /// A simulated GNSS outage [s from the first IMU sample]: the epochs in [start, end) reach the
-  /// estimator with no measurements (end ≤ start: none).
+  /// estimator with no measurements (end ≤ start: none; end infinite: none from start on, as
+  /// `imgiv run --no-gnss-after` sets it).
   double outage_start_s = 0.0, outage_end_s = 0.0;
   std::function<void(double fraction)> progress;
   /// Taps between the files and the estimator, in feed order (tests inject degenerate
