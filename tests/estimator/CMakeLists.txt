@@ -8,3 +8,5 @@ imgiv_add_test(NAME test_input_guard SOURCES test_input_guard.cpp
                DEPENDS imgiv::estimator LABELS estimator)
 imgiv_add_test(NAME test_vision_reanchoring SOURCES test_vision_reanchoring.cpp
                DEPENDS imgiv::estimator LABELS estimator)
+imgiv_add_test(NAME test_imu_factor_builder SOURCES test_imu_factor_builder.cpp
+               DEPENDS imgiv::estimator LABELS estimator)
