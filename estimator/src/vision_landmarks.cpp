@@ -61,17 +61,24 @@ bool VisionLandmarks::parallaxReached(double t, double parallax_px, int min_trac
   return sum_px / shared >= parallax_px;
 }
 
+double VisionLandmarks::parallaxCos(const WindowUpdate& values, std::uint64_t a, const Eigen::Vector2d& uv_a,
+                                    std::uint64_t k, const Eigen::Vector2d& uv_k) const {
+  const Eigen::Matrix3d R_ic = opt_.T_imu_cam.rotation().matrix();
+  const Eigen::Vector3d da = values.at<Rot3>(Q(a)).matrix() * R_ic * uv_a.homogeneous();
+  const Eigen::Vector3d dk = values.at<Rot3>(Q(k)).matrix() * R_ic * uv_k.homogeneous();
+  return da.normalized().dot(dk.normalized());
+}
+
 std::optional<double> VisionLandmarks::triangulateInverseDepth(const WindowUpdate& values, std::uint64_t a,
                                                                const Eigen::Vector2d& uv_a, std::uint64_t k,
                                                                const Eigen::Vector2d& uv_k) const {
+  if (parallaxCos(values, a, uv_a, k, uv_k) > std::cos(opt_.min_parallax_rad)) return std::nullopt;
   const Rot3 Ra = values.at<Rot3>(Q(a)), Rk = values.at<Rot3>(Q(k));
   const Eigen::Matrix3d Rca = Ra.matrix() * opt_.T_imu_cam.rotation().matrix();
   const Eigen::Matrix3d Rck = Rk.matrix() * opt_.T_imu_cam.rotation().matrix();
   const Eigen::Vector3d pa = values.at<Eigen::Vector3d>(P(a)) + Ra.matrix() * opt_.T_imu_cam.translation();
   const Eigen::Vector3d pk = values.at<Eigen::Vector3d>(P(k)) + Rk.matrix() * opt_.T_imu_cam.translation();
   const Eigen::Vector3d da = Rca * uv_a.homogeneous(), dk = Rck * uv_k.homogeneous();
-  const double cos_parallax = da.normalized().dot(dk.normalized());
-  if (cos_parallax > std::cos(opt_.min_parallax_rad)) return std::nullopt;
   // Closest points of the two rays: pa + s da ≈ pk + u dk (least squares in s, u); s is the
   // depth in the anchor camera because da's camera-frame z component is 1.
   Eigen::Matrix<double, 3, 2> M;
@@ -79,6 +86,13 @@ std::optional<double> VisionLandmarks::triangulateInverseDepth(const WindowUpdat
   const Eigen::Vector2d su = (M.transpose() * M).ldlt().solve(M.transpose() * (pk - pa));
   if (!(su(0) >= opt_.min_depth_m && su(0) <= opt_.max_depth_m && su(1) > 0.0)) return std::nullopt;
   return 1.0 / su(0);
+}
+
+bool VisionLandmarks::hasParallax(const WindowUpdate& values, const Track& track) const {
+  const double cos_min = std::cos(opt_.min_parallax_rad);
+  return std::any_of(track.later.begin(), track.later.end(), [&](const auto& obs) {
+    return parallaxCos(values, track.anchor, track.anchor_uv, obs.first, obs.second.point) <= cos_min;
+  });
 }
 
 void VisionLandmarks::addObservation(std::int64_t id, const Track& track, std::uint64_t k,
@@ -91,9 +105,10 @@ void VisionLandmarks::addObservation(std::int64_t id, const Track& track, std::u
 
 void VisionLandmarks::insertLandmark(std::int64_t id, Track& track, const Eigen::Vector3d& value,
                                      WindowUpdate& update) {
-  // A new key each time: the smoother's values cannot be overwritten, and the key of a
-  // re-anchored landmark leaves with its last factor in the same update.
-  track.key = L(next_landmark_++);
+  // Re-anchoring: a new key each time (the smoother's values cannot be overwritten, and the key
+  // of a re-anchored landmark leaves with its last factor in the same update). Without it a
+  // feature enters the window once, under its id.
+  track.key = opt_.reanchor_landmarks ? L(next_landmark_++) : L(static_cast<std::uint64_t>(id));
   feature_of_[track.key] = id;
   update.insert(track.key, value);
   update.add(std::make_shared<factors::InverseDepthAnchorFactor>(track.key, track.anchor_uv,
@@ -152,9 +167,11 @@ bool VisionLandmarks::reanchor(std::int64_t id, Track& track, WindowUpdate& upda
   track.anchor_uv = obs_j.point;
   track.anchor_jacobian = obs_j.pixel_jacobian;
   track.later.erase(track.later.begin());
-  // With the new anchor's observation alone the inverse depth is unobserved: the track waits,
-  // out of the window, for a later keyframe to triangulate it again.
-  if (value && !track.later.empty()) {
+  // With the new anchor's observation alone, or later ones within min_parallax_rad of it, the
+  // inverse depth is unobserved or nearly so: LM then wanders along it (20 iterations without
+  // converging, λ driven to 0 and the landmark dropped). The track waits, out of the window, for
+  // a later keyframe to triangulate it again, as a new track does.
+  if (value && hasParallax(update, track)) {
     insertLandmark(id, track, *value, update);
     ++reanchored_;
   }

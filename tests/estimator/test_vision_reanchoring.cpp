@@ -150,3 +150,64 @@ TEST(VisionReanchoring, KeepsTheWorldPointAndTheResiduals) {
     }
   }
 }
+
+// A landmark whose remaining observations are all within min_parallax_rad of its new anchor's
+// ray has an (almost) unobserved inverse depth there: it leaves the window instead of being
+// re-anchored, and its track, anchored in keyframe 1 now, is triangulated again when a later
+// keyframe sees it with enough parallax. Keyframes 1 and 2 are 5 cm apart (0.003 rad at 15 m),
+// keyframe 3 is 2 m on; the point comes back at its true depth in camera 1 (exact observations).
+TEST(VisionReanchoring, WaitsForParallaxBeforeTheLandmarkReturns) {
+  CameraOptions cam;
+  cam.enabled = true;
+  cam.T_imu_cam = Pose3(Rot3(kRbc), kTbc);
+  cam.fx = cam.fy = 400.0;
+  cam.reanchor_landmarks = true;
+  VisionLandmarks vision(cam);
+
+  FixedLagSmootherParams params;
+  params.lag_keyframes = 10;
+  FixedLagSmoother smoother(params);
+  FactorKeyframes keyframe_of;
+
+  const std::vector<Eigen::Vector3d> p_wb{{0.0, 0.0, 0.0}, {1.5, 0.3, 0.0}, {1.55, 0.3, 0.0}, {3.5, 0.6, 0.0}};
+  const Eigen::Matrix3d R_wb = Eigen::Matrix3d::Identity();
+  const Camera c0 = camera(R_wb, p_wb[0]);
+  const Eigen::Vector3d point = c0.R_wc * Eigen::Vector3d(0.2, -0.1, 1.0) * 15.0 + c0.p_wc;
+  auto addKeyframe = [&](int k) {
+    WindowUpdate update(smoother, keyframe_of);
+    update.insert(P(k), p_wb[k], static_cast<double>(k));
+    update.insert(Q(k), Rot3(R_wb), static_cast<double>(k));
+    update.add(std::make_shared<factors::PriorFactor<Eigen::Vector3d>>(P(k), p_wb[k], NoiseModel::Isotropic(3, 1.0)));
+    update.add(std::make_shared<factors::PriorFactor<Rot3>>(Q(k), Rot3(R_wb), NoiseModel::Isotropic(3, 0.1)));
+    vision.addFrame(k, {{7, project(camera(R_wb, p_wb[k]), point), Eigen::Matrix2d::Zero()}}, k - 1.0);
+    vision.addKeyframe(static_cast<std::uint64_t>(k), k, update);
+    update.apply(false);
+  };
+  // The ray angle between cameras 1 and 2 at the point (closed form: the baseline subtends it).
+  const Eigen::Vector3d r1 = point - camera(R_wb, p_wb[1]).p_wc, r2 = point - camera(R_wb, p_wb[2]).p_wc;
+  ASSERT_LT(std::acos(r1.normalized().dot(r2.normalized())), cam.min_parallax_rad);
+
+  for (int k = 0; k < 3; ++k) addKeyframe(k);
+  ASSERT_EQ(vision.inWindow(), 1);
+  {
+    WindowUpdate update(smoother, keyframe_of);
+    vision.dropAnchoredIn(0, update);
+    update.apply(false);
+  }
+  EXPECT_EQ(vision.inWindow(), 0);
+  EXPECT_EQ(vision.reanchored(), 0);
+  EXPECT_TRUE(landmarkKeys(smoother.values()).empty());
+  EXPECT_EQ(smoother.graph().size(), 6u);  // the poses' priors only
+
+  addKeyframe(3);
+  ASSERT_EQ(vision.inWindow(), 1);
+  const std::vector<Key> keys = landmarkKeys(smoother.values());
+  ASSERT_EQ(keys.size(), 1u);
+  const Eigen::Vector3d p_c1 = inCamera(camera(R_wb, p_wb[1]), point);
+  const Eigen::Vector3d expected(p_c1.x() / p_c1.z(), p_c1.y() / p_c1.z(), 1.0 / p_c1.z());
+  EXPECT_LT((smoother.values().at<Eigen::Vector3d>(keys[0]) - expected).norm(), 1e-9);
+  // Its factors: the anchor's in keyframe 1 and one each at keyframes 2 and 3, anchored in 1.
+  const std::map<std::uint64_t, Eigen::Vector2d> r = residuals(smoother, keys[0], 1);
+  EXPECT_EQ(r.size(), 3u);
+  for (std::uint64_t k : {1u, 2u, 3u}) EXPECT_TRUE(r.count(k)) << "keyframe " << k;
+}

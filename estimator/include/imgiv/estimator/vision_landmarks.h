@@ -127,6 +127,11 @@ class VisionLandmarks {
     /// (not in_window), or each with its InverseDepthFactor (in_window).
     std::vector<std::pair<std::uint64_t, FeatureObservation>> later;
   };
+  /// cos of the angle between the rays of uv_a in camera a and uv_k in camera k (rotations only).
+  double parallaxCos(const WindowUpdate& values, std::uint64_t a, const Eigen::Vector2d& uv_a, std::uint64_t k,
+                     const Eigen::Vector2d& uv_k) const;
+  /// Whether a later observation's ray is min_parallax_rad or more from the anchor's.
+  bool hasParallax(const WindowUpdate& values, const Track& track) const;
   std::optional<double> triangulateInverseDepth(const WindowUpdate& update, std::uint64_t anchor,
                                                 const Eigen::Vector2d& uv_a, std::uint64_t k,
                                                 const Eigen::Vector2d& uv_k) const;
