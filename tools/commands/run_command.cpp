@@ -29,7 +29,7 @@ struct Opts {
   double time_budget = imgiv::estimator::EstimatorOptions{}.time_budget_s;
   std::vector<double> outage;
   std::optional<double> no_gnss_after;
-  bool reanchor = false;
+  bool reanchor = imgiv::estimator::CameraOptions{}.reanchor_landmarks;
   bool no_vision = false;
   bool integrity = false;
   double al = 6.0, p_hmi = 1e-7, p_fa = 1e-5, p_md = 1.0, p_sat = 1e-5, p_imu = 1e-3, p_vision = 1e-4;
@@ -117,9 +117,10 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
                  "(visual-inertial drift tests)")
       ->check(CLI::NonNegativeNumber)
       ->excludes("--gnss-outage");
-  app.add_flag("--reanchor-landmarks", o->reanchor,
+  app.add_flag("--reanchor-landmarks,!--no-reanchor-landmarks", o->reanchor,
                "re-anchor a landmark in its next observing keyframe when its anchor leaves the window, "
-               "instead of dropping it (estimator/README.md has its cost)");
+               "or drop it with its factors (estimator/README.md has the figures of both)")
+      ->capture_default_str();
   app.add_flag("--no-vision", o->no_vision, "ignore cam0 (GNSS/INS only)");
   auto* g = "Integrity (defaults: the paper's Table I numbers, given per hour there, read per epoch; --risk-per hour converts)";
   app.add_flag("--integrity", o->integrity, "run the integrity monitor (tests, FDE, PEB per fault mode)")->group(g);

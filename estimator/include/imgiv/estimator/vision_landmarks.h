@@ -21,15 +21,12 @@
 // Jacobians to hold: marginalizing them made the prior inconsistent with the relinearized
 // vision factors (χ² of the prior rows 1.0 per row instead of 0.2). A track left with only its
 // new anchor's observation leaves the window and waits for a later keyframe to triangulate it
-// again; a track with none is forgotten. So a feature lives as long as it is tracked, not one
-// window. It is off by default (CameraOptions::reanchor_landmarks; off, the landmarks leave
-// with their anchor and their tracks are forgotten): over 20 simulated 300 s walks with GNSS
-// removed at 100-160 s it brought the horizontal error at the end of the outage from a median
-// 5.5 % (worst 18.3 %) of the distance walked to 5.1 % (worst 15.0 %), the median peak from
-// 11.3 m to 10.0 m, with the covariance as consistent (RMS error / RMS σ 0.92, 0.99, 0.88 in
-// E, N, U against 0.89, 1.00, 0.87), but with 1.7 times the vision factors a keyframe's solve
-// took 7.8 ms p50 and 122 ms p99 against 6.6 ms and 24 ms, and two fault-free integrity runs
-// of the test suite then ended with unconverged epochs.
+// again, and so does one whose remaining observations are all within min_parallax_rad of the
+// new anchor's ray (its inverse depth would be almost unobserved: LM walked along it without
+// converging and drove it past drop_depth_m); a track with none is forgotten. So a feature lives
+// as long as it is tracked, not one window. On by default (CameraOptions::reanchor_landmarks; off,
+// the landmarks leave with their anchor, their tracks are forgotten and a landmark's key is its
+// feature id). docs/vision.md has the figures.
 // Landmarks are variables without a timestamp of the smoother: they leave the window with
 // their last factor.
 #include <cstdint>
@@ -73,8 +70,8 @@ struct CameraOptions {
   /// solve whose gradient pushes it there can only take vanishing steps (10 × max_depth_m).
   double drop_depth_m = 3000.0;
   /// Re-anchor the landmarks whose anchor keyframe leaves (the file comment); false: drop them
-  /// with their factors and forget their tracks.
-  bool reanchor_landmarks = false;
+  /// with their factors and forget their tracks (docs/vision.md compares the two).
+  bool reanchor_landmarks = true;
   /// A frame is the keyframe's frame when their times differ by less than this.
   double frame_tolerance_s = 0.002;
 };
