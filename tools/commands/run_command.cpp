@@ -119,7 +119,7 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
       ->excludes("--gnss-outage");
   app.add_flag("--reanchor-landmarks,!--no-reanchor-landmarks", o->reanchor,
                "re-anchor a landmark in its next observing keyframe when its anchor leaves the window, "
-               "or drop it with its factors (estimator/README.md has the figures of both)")
+               "(the default), or drop it with its factors (docs/vision.md has the figures of both)")
       ->capture_default_str();
   app.add_flag("--no-vision", o->no_vision, "ignore cam0 (GNSS/INS only)");
   auto* g = "Integrity (defaults: the paper's Table I numbers, given per hour there, read per epoch; --risk-per hour converts)";
