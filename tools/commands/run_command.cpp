@@ -118,7 +118,7 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
       ->check(CLI::NonNegativeNumber)
       ->excludes("--gnss-outage");
   app.add_flag("--reanchor-landmarks,!--no-reanchor-landmarks", o->reanchor,
-               "re-anchor a landmark in its next observing keyframe when its anchor leaves the window, "
+               "re-anchor a landmark in its next observing keyframe when its anchor leaves the window "
                "(the default), or drop it with its factors (docs/vision.md has the figures of both)")
       ->capture_default_str();
   app.add_flag("--no-vision", o->no_vision, "ignore cam0 (GNSS/INS only)");
