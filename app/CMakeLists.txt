@@ -9,6 +9,7 @@ imgiv_add_module(NAME app
     src/dataset_inputs.cpp
     src/run_outputs.cpp
     src/integrity_evaluation.cpp
+    src/yaw_unobservable_solution.cpp
   DEPENDS imgiv::estimator imgiv::gnss imgiv::vision imgiv::sim nlohmann_json::nlohmann_json
   PRIVATE_DEPENDS yaml-cpp)
 imgiv_package_dependency(yaml-cpp)

@@ -22,6 +22,7 @@
 #include "dataset_inputs.h"
 #include "integrity_evaluation.h"
 #include "run_outputs.h"
+#include "yaw_unobservable_solution.h"
 
 namespace imgiv::app {
 namespace fs = std::filesystem;
@@ -167,6 +168,9 @@ std::string toJson(const RunSummary& s) {
       {"measurements_dropped_at_marginalization", s.measurements_dropped_at_marginalization},
       {"keyframes", s.keyframes}};
   if (s.integrity_enabled) j["integrity"] = integrityJson(s.integrity);
+  nlohmann::ordered_json held = {{"epochs", s.yaw_unobservable_epochs}, {"errors", statsJson(s.yaw_unobservable)}};
+  if (s.integrity_enabled) held["integrity"] = integrityJson(s.yaw_unobservable_integrity);
+  j["yaw_unobservable"] = held;
   j["wall_time_s"] = jsonNumber(s.wall_time_s);
   return jsonText(j);
 }
@@ -210,14 +214,16 @@ struct ErrorAccumulator {
 
 // Each epoch against the truth: the errors and NEES of the solved epochs, the integrity
 // accounting (misleading: HPE > HPEB; hazardous: HPE > AL ≥ HPEB), and the row's truth columns.
+// The epochs answered by the SPP while the yaw is unobservable (`held`) are accounted apart.
 struct RunEvaluation {
   const estimator::IntegrityOptions& io;
   RunOutputs& outputs;
-  ErrorAccumulator errors;
-  IntegrityAccumulator integrity;
+  ErrorAccumulator errors, held_errors;
+  IntegrityAccumulator integrity, held_integrity;
 
-  void addEpoch(double t, const EpochResult& r, bool solved, const Eigen::Vector3d& sig,
+  void addEpoch(double t, const EpochResult& r, bool solved, bool held, const Eigen::Vector3d& sig,
                 const std::optional<Eigen::Vector3d>& tr, const std::optional<Eigen::Vector3d>& spp_enu) {
+    IntegrityAccumulator& monitor = held ? held_integrity : integrity;
     if (tr && r.has_position) {
       const Eigen::Vector3d e = r.position_enu - *tr;
       const double hpe = e.head<2>().norm(), vpe = std::fabs(e.z());
@@ -227,19 +233,19 @@ struct RunEvaluation {
       if (spp_enu) spp_e = *spp_enu - *tr;
       if (solved) {
         q = e.dot(r.covariance_enu.ldlt().solve(e));
-        errors.add(e, sig, q, spp_e);
+        (held ? held_errors : errors).add(e, sig, q, spp_e);
       }
       const IntegrityReport& ir = r.integrity;
       const bool misleading = ir.evaluated && hpe > ir.hpeb;
       const bool hazardous = ir.evaluated && hpe > io.hal_m && io.hal_m >= ir.hpeb;
-      if (io.enabled) integrity.add(t, r, hpe, misleading, hazardous);
+      if (io.enabled) monitor.add(t, r, hpe, misleading, hazardous);
       const TruthColumns columns{*tr, e, hpe, vpe, q, spp_e ? spp_e->head<2>().norm() : nan,
                                  spp_e ? std::fabs(spp_e->z()) : nan, misleading, hazardous};
       outputs.writeTruth(&columns);
     } else {
       outputs.writeTruth(nullptr);
     }
-    if (io.enabled && !(tr && r.has_position)) integrity.add(t, r, -1.0, false, false);
+    if (io.enabled && !(tr && r.has_position)) monitor.add(t, r, -1.0, false, false);
   }
 };
 
@@ -322,6 +328,9 @@ RunSummary runDataset(const RunOptions& ro) {
   const gnss::NavigationData nav = gnss::readRinexNavigationFiles(cfg.nav_paths);
   const gnss::ObservationData obs = gnss::readRinexObservation(cfg.obs_path);
   gnss::SppSolver spp(nav, obs.header);
+  // The answer while the yaw is unobservable, with the run's integrity numbers (its own
+  // solver: the one above stays the baseline and the models' approximate position).
+  gnss::SppSolver spp_held(nav, obs.header, yawUnobservableSppOptions(eo.integrity));
   GnssMeasurementBuilder builder(nav, obs.header, cfg.gnss);
   Estimator est(eo);
   const Truth truth(dir, cfg.origin, cfg.yaw_w_to_enu);  // for the evaluation only
@@ -329,13 +338,13 @@ RunSummary runDataset(const RunOptions& ro) {
 
   sum.has_truth = !truth.empty();
   sum.integrity_enabled = eo.integrity.enabled;
-  RunEvaluation evaluation{eo.integrity, outputs, {}, {}};
+  RunEvaluation evaluation{eo.integrity, outputs, {}, {}, {}, {}};
   std::vector<double> solve;
   SensorFeed feed(ro, imu_rows, camera, est);
   const double t_first = imu_rows.empty() ? 0.0 : static_cast<double>(imu_rows.front().t_ns) * 1e-9;
   // A replay's recording may go on after its IMU (--duration): the run ends with the IMU.
   const double t_last_imu = imu_rows.empty() ? 0.0 : static_cast<double>(imu_rows.back().t_ns) * 1e-9;
-  const Eigen::Vector3d origin_ecef = cfg.origin.value_or(Eigen::Vector3d::Zero());
+  std::optional<Eigen::Vector3d> origin_ecef = cfg.origin;
   std::optional<Eigen::Vector3d> last_rx;
   for (std::size_t ei = 0; ei < obs.epochs.size(); ++ei) {
     const gnss::ObservationEpoch& epoch = obs.epochs[ei];
@@ -365,6 +374,13 @@ RunSummary runDataset(const RunOptions& ro) {
       if (started && eo.integrity.enabled) evaluation.integrity.addSkipped(t, "no estimator output");
       continue;
     }
+    bool held = false;
+    if (waitsForYaw(*res)) {
+      const gnss::SppSolution held_fix = spp_held.solve(epoch);
+      if (!origin_ecef && held_fix.num_used > 0) origin_ecef = held_fix.position_ecef;
+      held = origin_ecef && answerWithSpp(held_fix, *origin_ecef, eo.integrity, *res);
+      sum.yaw_unobservable_epochs += held;
+    }
     if (!no_ephemeris.empty()) res->reason += "; no ephemeris for " + no_ephemeris + " (not used)";
     countStatus(*res, sum);
     const bool solved = res->status == EpochStatus::kOk || res->status == EpochStatus::kDegraded;
@@ -373,9 +389,9 @@ RunSummary runDataset(const RunOptions& ro) {
     outputs.writeEpoch(t, *res, sig);
     const std::optional<Eigen::Vector3d> tr = truth.empty() ? std::nullopt : truth.at(t);
     std::optional<Eigen::Vector3d> spp_enu;
-    if (sppsol.valid) spp_enu = geodesy::ecefToEnu(sppsol.position_ecef, origin_ecef);
-    evaluation.addEpoch(t, *res, solved, sig, tr, spp_enu);
-    if (ro.on_epoch) ro.on_epoch(*res, tr ? &*tr : nullptr);
+    if (sppsol.valid) spp_enu = geodesy::ecefToEnu(sppsol.position_ecef, origin_ecef.value_or(Eigen::Vector3d::Zero()));
+    evaluation.addEpoch(t, *res, solved, held, sig, tr, spp_enu);
+    if (ro.on_epoch && !held) ro.on_epoch(*res, tr ? &*tr : nullptr);
     outputs.endRow();
   }
   evaluation.errors.fill(sum);
@@ -386,7 +402,12 @@ RunSummary runDataset(const RunOptions& ro) {
   sum.marginalizations = est.marginalizations();
   sum.measurements_dropped_at_marginalization = est.measurementsDroppedAtMarginalization();
   sum.landmarks_dropped = est.landmarksDropped();
-  if (eo.integrity.enabled) sum.integrity = evaluation.integrity.finish(readFaultWindows(dir / "faults.yaml"), eo.integrity);
+  sum.yaw_unobservable = stats(evaluation.held_errors.h_err, evaluation.held_errors.v_err);
+  if (eo.integrity.enabled) {
+    const std::vector<FaultWindow> faults = readFaultWindows(dir / "faults.yaml");
+    sum.integrity = evaluation.integrity.finish(faults, eo.integrity);
+    sum.yaw_unobservable_integrity = evaluation.held_integrity.finish(faults, eo.integrity);
+  }
   sum.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   if (!ro.out_dir.empty()) {
     std::ofstream js(fs::path(ro.out_dir) / "summary.json");

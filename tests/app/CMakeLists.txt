@@ -9,3 +9,5 @@ imgiv_add_test(NAME test_estimator_images SOURCES test_estimator_images.cpp
 imgiv_add_test(NAME test_estimator_landmark_behind SOURCES test_estimator_landmark_behind.cpp
                DEPENDS imgiv::app imgiv::sim LABELS app estimator vision)
 imgiv_add_test(NAME test_summary_json SOURCES test_summary_json.cpp DEPENDS imgiv::app LABELS app)
+imgiv_add_test(NAME test_yaw_unobservable SOURCES test_yaw_unobservable.cpp
+               DEPENDS imgiv::app imgiv::sim imgiv::gnss yaml-cpp LABELS app estimator)

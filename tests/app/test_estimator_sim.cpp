@@ -124,8 +124,10 @@ TEST(EstimatorSim, DegradedBelowMinimumSatellites) {
   const RunSummary s = runDataset(ro);
   std::cout << "ok " << s.ok << ", degraded " << s.degraded << ", not initialized " << s.not_initialized << "\n";
   EXPECT_EQ(s.ok, 0);
-  EXPECT_GT(s.degraded, 20);
-  EXPECT_GT(s.not_initialized, 20);
+  EXPECT_GT(s.degraded - s.yaw_unobservable_epochs, 20);
+  // The standstill's epochs: the SPP's answers while the yaw is unobservable.
+  EXPECT_GT(s.yaw_unobservable_epochs, 20);
+  EXPECT_EQ(s.not_initialized, 0);
   std::filesystem::remove_all(data);
 }
 

@@ -144,6 +144,14 @@ TEST_F(F9pReplay, ImgivRunCompletesOnTheReplayAndRefusesAMissingReceiverNoise) {
   EXPECT_EQ(summary["gnss_epochs"].get<int>(), 61);
   EXPECT_EQ(summary["output_epochs"].get<int>(), 61);
   EXPECT_TRUE(summary["has_truth"].get<bool>());
+  // Standing still, the yaw is never observable: every epoch is the SPP's degraded answer, with
+  // its RAIM bound, and no epoch declared available has a horizontal error above its bound.
+  EXPECT_EQ(summary["status"]["not_initialized"].get<int>(), 0);
+  EXPECT_EQ(summary["status"]["degraded"].get<int>(), 61);
+  EXPECT_EQ(summary["yaw_unobservable"]["epochs"].get<int>(), 61);
+  EXPECT_EQ(summary["yaw_unobservable"]["errors"]["epochs"].get<int>(), 61);
+  EXPECT_EQ(summary["yaw_unobservable"]["integrity"]["misleading_available"].get<int>(), 0);
+  EXPECT_EQ(summary["integrity"]["integrity_epochs"].get<int>(), 0) << "the fused monitor never ran";
 
   // The same replay without gnss.receiver_noise: imgiv run says what is missing.
   ASSERT_EQ(cli(common + " --out " + (out / "bare").string(), out / "sim2.log"), 0);
@@ -189,6 +197,9 @@ TEST_P(OtherReplay, GnssIsTheRecordingAndImgivRunCompletes) {
       << sim::testing::readBytes(out / "run.log");
   const auto summary = nlohmann::json::parse(sim::testing::readBytes(out / "run" / "summary.json"));
   EXPECT_EQ(summary["output_epochs"].get<int>(), rec.epochs);
+  EXPECT_EQ(summary["status"]["not_initialized"].get<int>(), 0);
+  EXPECT_EQ(summary["yaw_unobservable"]["epochs"].get<int>(), rec.epochs);
+  EXPECT_EQ(summary["yaw_unobservable"]["integrity"]["misleading_available"].get<int>(), 0);
   fs::remove_all(out);
 }
 

@@ -66,6 +66,8 @@ Recount recount(const fs::path& csv) {
       continue;
     }
     const std::string& status = f[col["status"]];
+    // Before the yaw is aligned the SPP answers (summary.json's yaw_unobservable, not the monitor's).
+    if (f[col["reason"]].find("yaw unobservable") != std::string::npos) continue;
     if (status != "not_initialized" && (f[col["keyframe"]] != "0" || status == "failed" || f[col["integrity_evaluated"]] == "1")) {
       ++r.integrity_epochs;
       r.available_all += f[col["integrity_evaluated"]] == "1" && f[col["available"]] == "1";

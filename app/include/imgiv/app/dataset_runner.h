@@ -36,7 +36,9 @@ struct RunOptions {
   std::function<bool(factors::ImuSample& sample)> imu_filter;
   std::function<bool(double& t, std::vector<estimator::FeatureObservation>& features)> features_filter;
   std::function<bool(double& t, std::vector<factors::SatelliteMeasurement>& meas)> gnss_filter;
-  /// Every result, with the truth ENU position at its time when there is one (else nullptr).
+  /// Every result of the estimator, with the truth ENU position at its time when there is one
+  /// (else nullptr). The SPP's answers while the yaw is unobservable are not the estimator's:
+  /// they go to epochs.csv and to RunSummary::yaw_unobservable only.
   std::function<void(const estimator::EpochResult& result, const Eigen::Vector3d* truth_enu)> on_epoch;
 };
 
@@ -69,6 +71,12 @@ struct RunSummary {
   int measurements_dropped_at_marginalization = 0;  // Estimator::measurementsDroppedAtMarginalization
   bool integrity_enabled = false;
   IntegritySummary integrity;
+  /// The epochs before the yaw was aligned, answered by the SPP with RAIM (status degraded,
+  /// "yaw unobservable": app/src/yaw_unobservable_solution.h), apart from the smoother's
+  /// figures above: their count, errors against the truth and the RAIM bound's accounting.
+  int yaw_unobservable_epochs = 0;
+  ErrorStats yaw_unobservable;
+  IntegritySummary yaw_unobservable_integrity;
 };
 
 /// Runs the dataset; throws std::runtime_error naming the file on a read error.

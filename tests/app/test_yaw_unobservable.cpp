@@ -1,0 +1,118 @@
+// Before the yaw is observable (the simulated sports field's 10 s standstill) the runner answers
+// each epoch with imgiv's SPP and its RAIM bound, status degraded, reason "yaw unobservable";
+// when the motion aligns the yaw the estimator's window takes over. The answer is checked
+// against an SppSolver run by the test over the dataset's own files (same P_FA, P_HMI), the
+// bound against the truth.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include "imgiv/app/dataset_runner.h"
+#include "imgiv/core/geodesy.h"
+#include "imgiv/gnss/rinex_navigation_reader.h"
+#include "imgiv/gnss/rinex_observation_reader.h"
+#include "imgiv/gnss/spp.h"
+#include "../estimator/sim_dataset.h"
+
+namespace imgiv::app {
+namespace {
+namespace fs = std::filesystem;
+
+// One epochs.csv row split on the commas outside double quotes.
+std::vector<std::string> splitQuoted(const std::string& line) {
+  std::vector<std::string> f(1);
+  bool quoted = false;
+  for (char c : line) {
+    if (c == '"') quoted = !quoted;
+    else if (c == ',' && !quoted) f.emplace_back();
+    else f.back() += c;
+  }
+  return f;
+}
+
+// The SPP solution of every epoch of the dataset, by time, with the run's RAIM numbers.
+std::map<long long, gnss::SppSolution> independentSpp(const fs::path& dir) {
+  const gnss::NavigationData nav = gnss::readRinexNavigationFiles({(dir / "gnss/nav.rnx").string()});
+  const gnss::ObservationData obs = gnss::readRinexObservation((dir / "gnss/obs.rnx").string());
+  gnss::SppOptions o;
+  o.raim.p_fa = 1e-5;   // IntegrityOptions::p_fa
+  o.raim.p_hmi = 1e-7;  // the paper's P_HMI, per epoch
+  gnss::SppSolver spp(nav, obs.header, o);
+  std::map<long long, gnss::SppSolution> out;
+  for (const auto& e : obs.epochs) out[std::llround(e.time.gpsSeconds() * 1e3)] = spp.solve(e);
+  return out;
+}
+
+TEST(YawUnobservable, TheStandstillIsAnsweredBySppWithItsRaimBoundThenTheWindowTakesOver) {
+  const std::string data = estimator::testing::simulatedDataset(40.0, false);
+  RunOptions ro;
+  ro.estimator.time_budget_s = 1e3;
+  ro.estimator.integrity.enabled = true;
+  ro.dataset = data;
+  ro.out_dir = (fs::path(data) / "run_yaw").string();
+  const RunSummary s = runDataset(ro);
+  ASSERT_TRUE(s.has_truth);
+
+  const YAML::Node cfg = YAML::LoadFile((fs::path(data) / "config.yaml").string());
+  const auto o = cfg["truth"]["origin_ecef_m"].as<std::vector<double>>();
+  const Eigen::Vector3d origin(o[0], o[1], o[2]);
+  const std::map<long long, gnss::SppSolution> spp = independentSpp(data);
+
+  std::ifstream in(fs::path(ro.out_dir) / "epochs.csv");
+  std::string line;
+  std::getline(in, line);
+  std::map<std::string, std::size_t> col;
+  const std::vector<std::string> header = splitQuoted(line);
+  for (std::size_t i = 0; i < header.size(); ++i) col[header[i]] = i;
+  int held = 0, after = 0, held_after_window = 0, not_initialized = 0, bounded = 0;
+  bool window = false;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> f = splitQuoted(line);
+    ASSERT_EQ(f.size(), header.size()) << line;
+    const std::string& status = f[col["status"]];
+    const bool is_held = f[col["reason"]].find("yaw unobservable") != std::string::npos;
+    not_initialized += status == "not_initialized";
+    if (!is_held) {
+      window = window || status == "ok";
+      after += window;
+      continue;
+    }
+    held_after_window += window;
+    ++held;
+    EXPECT_EQ(status, "degraded");
+    const gnss::SppSolution& sol = spp.at(std::llround(std::stod(f[col["t_gps_s"]]) * 1e3));
+    ASSERT_TRUE(sol.valid) << line;
+    const Eigen::Vector3d enu = geodesy::ecefToEnu(sol.position_ecef, origin);
+    EXPECT_NEAR(std::stod(f[col["e"]]), enu.x(), 1e-3);
+    EXPECT_NEAR(std::stod(f[col["n"]]), enu.y(), 1e-3);
+    EXPECT_NEAR(std::stod(f[col["u"]]), enu.z(), 1e-3);
+    EXPECT_NEAR(std::stod(f[col["hpeb"]]), sol.hpl, 1e-3 * sol.hpl);
+    EXPECT_NEAR(std::stod(f[col["sigma_e"]]), std::sqrt(sol.covariance_enu(0, 0)), 1e-4);
+    EXPECT_EQ(f[col["available"]] == "1", sol.hpl <= 6.0);
+    // The error against the truth, recomputed from the truth columns.
+    const double hpe = std::hypot(enu.x() - std::stod(f[col["truth_e"]]), enu.y() - std::stod(f[col["truth_n"]]));
+    bounded += hpe <= sol.hpl;
+  }
+  std::cout << held << " epochs answered by the SPP, " << after << " by the window; HPE <= HPEB on " << bounded << "\n";
+  EXPECT_GE(held, 9);  // the 10 s standstill at 1 Hz at least
+  EXPECT_EQ(held, s.yaw_unobservable_epochs);
+  EXPECT_EQ(held_after_window, 0) << "the window, once started, answers every epoch";
+  EXPECT_GT(after, 50);
+  EXPECT_EQ(not_initialized, 0);
+  EXPECT_EQ(bounded, held);
+  // Their accounting is apart from the fused monitor's.
+  EXPECT_EQ(s.yaw_unobservable_integrity.integrity_epochs, held);
+  EXPECT_EQ(s.yaw_unobservable.epochs, held);
+  EXPECT_GT(s.init_time_s, 9.9);
+  fs::remove_all(ro.out_dir);
+}
+
+}  // namespace
+}  // namespace imgiv::app
