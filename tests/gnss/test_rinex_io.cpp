@@ -2,12 +2,14 @@
 // counted skip), and read(write(x)) == x for observations and navigation data.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <sstream>
 
 #include <imgiv/gnss/rinex_navigation_reader.h>
 #include <imgiv/gnss/rinex_navigation_writer.h>
 #include <imgiv/gnss/rinex_observation_reader.h>
 #include <imgiv/gnss/rinex_observation_writer.h>
+#include <imgiv/gnss/satellite_state.h>
 
 #include "gnss_test_support.h"
 
@@ -304,5 +306,64 @@ TEST(RinexNavigationReader, MergesPerSystemFiles) {
   EXPECT_NEAR(c01.toe.tow() - c01.toe_sow, 14.0, 1e-9);
 }
 
+
+// RINEX 4.00 navigation: tests/gnss/data/mixed_v400.nav holds the ephemerides of
+// mixed_v305.nav (GPS and QZSS LNAV, Galileo INAV, BeiDou D2 GEO and D1, GLONASS FDMA, from a
+// mosaic-X5 base file) under '> EPH' lines, the 3.05 header's Klobuchar and NeQuick
+// coefficients as '> ION' records, and records to skip (STO, a GPS CNAV ephemeris, EOP). Every
+// satellite's position and clock from the two files agree to 1 mm over ±1 h of its toe.
+TEST(RinexNavigationReader, Version400EphemeridesEqualTheVersion305Ones) {
+  const std::string dir = std::string(IMGIV_SOURCE_DIR) + "/tests/gnss/data/";
+  NavigationReadStats s3, s4;
+  const NavigationData v3 = readRinexNavigation(dir + "mixed_v305.nav", &s3);
+  const NavigationData v4 = readRinexNavigation(dir + "mixed_v400.nav", &s4);
+  EXPECT_EQ(s3.records, 6);
+  EXPECT_EQ(s4.records, 6);
+  EXPECT_EQ(s4.skipped_unknown_system, 3);  // STO, CNAV, EOP
+  ASSERT_EQ(v3.size(), 6u);
+  ASSERT_EQ(v4.size(), v3.size());
+  ASSERT_TRUE(v3.gps_klobuchar && v4.gps_klobuchar);
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_NEAR(v4.gps_klobuchar->alpha[i], v3.gps_klobuchar->alpha[i], 1e-4 * std::fabs(v3.gps_klobuchar->alpha[i]));
+    EXPECT_NEAR(v4.gps_klobuchar->beta[i], v3.gps_klobuchar->beta[i], 1e-4 * std::fabs(v3.gps_klobuchar->beta[i]));
+  }
+  ASSERT_TRUE(v3.galileo_nequick && v4.galileo_nequick);
+  EXPECT_NEAR((*v4.galileo_nequick)[0], 161.75, 1e-9);
+  int compared = 0;
+  for (const auto& [sat, ephs] : v3.kepler()) {
+    ASSERT_EQ(v4.kepler().count(sat), 1u) << sat.toString();
+    const KeplerEphemeris& a = ephs.front();
+    const KeplerEphemeris& b = v4.kepler().at(sat).front();
+    EXPECT_EQ(a.source, b.source) << sat.toString();
+    for (double dt = -3600.0; dt <= 3600.0; dt += 600.0) {
+      const SatelliteState pa = computeSatelliteState(a, a.toe + dt), pb = computeSatelliteState(b, a.toe + dt);
+      EXPECT_LT((pa.position_m - pb.position_m).norm(), 1e-3) << sat.toString() << " " << dt;
+      EXPECT_NEAR(pa.clock_bias_s, pb.clock_bias_s, 1e-12);
+      ++compared;
+    }
+  }
+  EXPECT_EQ(v4.kepler().at({GnssSystem::kBeidou, 1}).front().source, EphemerisSource::kBeidouD2);
+  EXPECT_EQ(v4.kepler().at({GnssSystem::kBeidou, 6}).front().source, EphemerisSource::kBeidouD1);
+  for (const auto& [sat, ephs] : v3.glonass()) {
+    ASSERT_EQ(v4.glonass().count(sat), 1u) << sat.toString();
+    const GlonassEphemeris& a = ephs.front();
+    for (double dt = -900.0; dt <= 900.0; dt += 300.0) {
+      const SatelliteState pa = computeSatelliteState(a, a.toe + dt);
+      const SatelliteState pb = computeSatelliteState(v4.glonass().at(sat).front(), a.toe + dt);
+      EXPECT_LT((pa.position_m - pb.position_m).norm(), 1e-3) << sat.toString() << " " << dt;
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 5 * 13 + 7);
+}
+
+// A RINEX 4.00 body line that is not a '>' record line is an error naming the file and line.
+TEST(RinexNavigationReader, Version400RecordWithoutItsLineIsAnError) {
+  const std::string head = rinexHeaderLine("     4.00           N: GNSS NAV DATA    M: MIXED", "RINEX VERSION / TYPE");
+  std::istringstream is(head + kEnd + "G05 2024 06 24 10 00 00-1.774230040610E-04-1.364242052659E-12 0.0\n");
+  const std::string err = errorOf([&] { readRinexNavigation(is, "v4.nav"); });
+  EXPECT_NE(err.find("v4.nav:3:"), std::string::npos) << err;
+  EXPECT_NE(err.find("'> EPH G05 LNAV'"), std::string::npos) << err;
+}
 }  // namespace
 }  // namespace imgiv::gnss

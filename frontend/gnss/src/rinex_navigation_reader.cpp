@@ -47,7 +47,7 @@ class Reader : detail::RinexLineSource {
       const std::string label{trim(column(line, 60, 20))};
       if (first) {
         first = false;
-        version_ = parseVersionLine(line, label);
+        version_ = parseVersionLine(line, label, true);
         const char type = line.size() > 20 ? line[20] : ' ';
         if (version_ < 3.0) {
           if (type == 'N') file_system_ = 'G';
@@ -104,55 +104,128 @@ class Reader : detail::RinexLineSource {
     std::string line;
     while (next(line)) {
       if (isBlank(line)) continue;
-      ++(stats_ ? stats_->records : dummy_);
-      SatelliteId sat;
-      CalendarTime c;
-      std::size_t col0;
-      std::size_t orbit_col;
-      if (version_ >= 3.0) {
-        const char letter = line[0];
-        auto sys = systemFromLetter(letter);
-        if (!sys || letter == ' ') fail(std::string("expected a satellite (e.g. G05) at the start of a record, got '") + line.substr(0, 3) + "'");
-        auto s = SatelliteId::parse(column(line, 0, 3));
-        if (!s) fail("expected a satellite number in columns 2-3, got '" + line.substr(0, 3) + "'");
-        sat = *s;
-        if (sat.system == GnssSystem::kSbas || sat.system == GnssSystem::kIrnss) {
-          ++(stats_ ? stats_->skipped_unknown_system : dummy_);
-          skipRecord(sat.system == GnssSystem::kSbas ? 3 : 7);
-          continue;
-        }
-        c.year = requireInt(column(line, 4, 4), name_, line_no_, "record year (columns 5-8)");
-        c.month = requireInt(column(line, 9, 2), name_, line_no_, "record month");
-        c.day = requireInt(column(line, 12, 2), name_, line_no_, "record day");
-        c.hour = requireInt(column(line, 15, 2), name_, line_no_, "record hour");
-        c.minute = requireInt(column(line, 18, 2), name_, line_no_, "record minute");
-        c.second = requireInt(column(line, 21, 2), name_, line_no_, "record second");
-        col0 = 23;
-        orbit_col = 4;
-      } else {
-        const int prn = requireInt(column(line, 0, 2), name_, line_no_, "satellite PRN (columns 1-2)");
-        sat = {file_system_ == 'R' ? GnssSystem::kGlonass : (file_system_ == 'E' ? GnssSystem::kGalileo : GnssSystem::kGps), prn};
-        c.year = detail::fullYear(requireInt(column(line, 3, 2), name_, line_no_, "record year (columns 4-5)"));
-        c.month = requireInt(column(line, 6, 2), name_, line_no_, "record month");
-        c.day = requireInt(column(line, 9, 2), name_, line_no_, "record day");
-        c.hour = requireInt(column(line, 12, 2), name_, line_no_, "record hour");
-        c.minute = requireInt(column(line, 15, 2), name_, line_no_, "record minute");
-        c.second = requireDouble(column(line, 17, 5), name_, line_no_, "record second");
-        col0 = 22;
-        orbit_col = 3;
+      if (version_ >= 4.0) readVersion4Record(line);
+      else readRecord(line);
+    }
+  }
+
+  // One ephemeris record of RINEX 2/3 (the body of a RINEX 4 '> EPH' record), from its first line.
+  void readRecord(const std::string& line) {
+    ++(stats_ ? stats_->records : dummy_);
+    SatelliteId sat;
+    CalendarTime c;
+    std::size_t col0;
+    std::size_t orbit_col;
+    if (version_ >= 3.0) {
+      const char letter = line[0];
+      auto sys = systemFromLetter(letter);
+      if (!sys || letter == ' ') fail(std::string("expected a satellite (e.g. G05) at the start of a record, got '") + line.substr(0, 3) + "'");
+      auto s = SatelliteId::parse(column(line, 0, 3));
+      if (!s) fail("expected a satellite number in columns 2-3, got '" + line.substr(0, 3) + "'");
+      sat = *s;
+      if (sat.system == GnssSystem::kSbas || sat.system == GnssSystem::kIrnss) {
+        ++(stats_ ? stats_->skipped_unknown_system : dummy_);
+        skipRecord(sat.system == GnssSystem::kSbas ? 3 : 7);
+        return;
       }
-      if (c.month < 1 || c.month > 12 || c.day < 1 || c.day > 31) fail("record date out of range");
-      std::vector<double> v;
-      for (int i = 0; i < 3; ++i)
-        v.push_back(parseDoubleOr(column(line, col0 + 19 * i, 19), 0.0, name_, line_no_, "clock value (D19.12)"));
-      if (sat.system == GnssSystem::kGlonass) {
-        readOrbitLines(version_ >= 3.05 ? 4 : 3, orbit_col, v);
-        addGlonass(sat, c, v);
-      } else {
-        readOrbitLines(7, orbit_col, v);
-        addKepler(sat, c, v);
+      c.year = requireInt(column(line, 4, 4), name_, line_no_, "record year (columns 5-8)");
+      c.month = requireInt(column(line, 9, 2), name_, line_no_, "record month");
+      c.day = requireInt(column(line, 12, 2), name_, line_no_, "record day");
+      c.hour = requireInt(column(line, 15, 2), name_, line_no_, "record hour");
+      c.minute = requireInt(column(line, 18, 2), name_, line_no_, "record minute");
+      c.second = requireInt(column(line, 21, 2), name_, line_no_, "record second");
+      col0 = 23;
+      orbit_col = 4;
+    } else {
+      const int prn = requireInt(column(line, 0, 2), name_, line_no_, "satellite PRN (columns 1-2)");
+      sat = {file_system_ == 'R' ? GnssSystem::kGlonass : (file_system_ == 'E' ? GnssSystem::kGalileo : GnssSystem::kGps), prn};
+      c.year = detail::fullYear(requireInt(column(line, 3, 2), name_, line_no_, "record year (columns 4-5)"));
+      c.month = requireInt(column(line, 6, 2), name_, line_no_, "record month");
+      c.day = requireInt(column(line, 9, 2), name_, line_no_, "record day");
+      c.hour = requireInt(column(line, 12, 2), name_, line_no_, "record hour");
+      c.minute = requireInt(column(line, 15, 2), name_, line_no_, "record minute");
+      c.second = requireDouble(column(line, 17, 5), name_, line_no_, "record second");
+      col0 = 22;
+      orbit_col = 3;
+    }
+    if (c.month < 1 || c.month > 12 || c.day < 1 || c.day > 31) fail("record date out of range");
+    std::vector<double> v;
+    for (int i = 0; i < 3; ++i)
+      v.push_back(parseDoubleOr(column(line, col0 + 19 * i, 19), 0.0, name_, line_no_, "clock value (D19.12)"));
+    if (sat.system == GnssSystem::kGlonass) {
+      readOrbitLines(version_ >= 3.05 ? 4 : 3, orbit_col, v);
+      addGlonass(sat, c, v);
+    } else {
+      readOrbitLines(7, orbit_col, v);
+      addKepler(sat, c, v);
+    }
+  }
+
+  // The messages of RINEX 4.00 whose records are those of RINEX 3.05 (Table A5 of 4.00):
+  // GPS/QZSS LNAV, Galileo INAV/FNAV, BeiDou D1/D2, GLONASS FDMA.
+  static bool legacyMessage(GnssSystem system, const std::string& message) {
+    switch (system) {
+      case GnssSystem::kGps:
+      case GnssSystem::kQzss: return message == "LNAV";
+      case GnssSystem::kGalileo: return message == "INAV" || message == "FNAV";
+      case GnssSystem::kBeidou: return message == "D1" || message == "D2";
+      case GnssSystem::kGlonass: return message == "FDMA";
+      default: return false;
+    }
+  }
+
+  // The '> ION' messages read (RINEX 4.00 Tables A32-A34): GPS/QZSS LNAV Klobuchar, Galileo
+  // IFNV NeQuick G, BeiDou D1D2 Klobuchar.
+  static bool klobucharOrNequickMessage(GnssSystem system, const std::string& message) {
+    return (system == GnssSystem::kGps && message == "LNAV") || (system == GnssSystem::kGalileo && message == "IFNV") ||
+           (system == GnssSystem::kBeidou && message == "D1D2");
+  }
+
+  // RINEX 4.00: '> EPH sat message' ephemerides of the legacy messages, '> ION sat message'
+  // Klobuchar (GPS LNAV, BeiDou D1D2) and NeQuick (Galileo IFNV) coefficients; every other record
+  // (CNAV, CNV1-3, L1OC, SBAS, IRNSS, STO, EOP) skipped and counted, up to the next '>' line.
+  void readVersion4Record(const std::string& header) {
+    if (header[0] != '>') fail("expected a RINEX 4 record line ('> EPH G05 LNAV'), got '" + header.substr(0, 12) + "'");
+    const std::string type{trim(column(header, 2, 3))}, message{trim(column(header, 10, 4))};
+    const std::optional<SatelliteId> sat = SatelliteId::parse(column(header, 6, 3));
+    std::string line;
+    const bool legacy = sat && legacyMessage(sat->system, message);
+    if (type == "EPH" && legacy) {
+      if (!next(line)) fail("truncated navigation record: nothing after '" + header + "'");
+      readRecord(line);
+    } else if (type == "ION" && sat && klobucharOrNequickMessage(sat->system, message)) {
+      readIonosphereRecord(sat->system);
+    } else {
+      ++(stats_ ? stats_->skipped_unknown_system : dummy_);
+    }
+    while (next(line)) {  // the lines of the record not read above
+      if (!line.empty() && line[0] == '>') {
+        unread(std::move(line));
+        return;
       }
     }
+  }
+
+  // A '> ION' record of RINEX 4.00 (Tables A32-A34): the transmission time and three
+  // values, then 4 values a line: GPS/BeiDou α0-α3 β0-β3, Galileo a_i0-a_i2.
+  void readIonosphereRecord(GnssSystem system) {
+    std::string line;
+    if (!next(line)) fail("truncated ionosphere record");
+    std::vector<double> v;
+    for (int i = 0; i < 3; ++i)
+      v.push_back(parseDoubleOr(column(line, 23 + 19 * i, 19), 0.0, name_, line_no_, "ionosphere value (D19.12)"));
+    if (system == GnssSystem::kGalileo) {
+      nav_.galileo_nequick = std::array<double, 3>{v[0], v[1], v[2]};
+      return;
+    }
+    readOrbitLines(2, 4, v);
+    KlobucharCoefficients k;
+    for (int i = 0; i < 4; ++i) {
+      k.alpha[i] = v[i];
+      k.beta[i] = v[4 + i];
+    }
+    if (system == GnssSystem::kBeidou) nav_.beidou_klobuchar = k;
+    else nav_.gps_klobuchar = k;
   }
 
   void skipRecord(int n) {

@@ -85,26 +85,40 @@ class RinexLineSource {
  protected:
   /// The next line without its CR (files written on Windows); false at the end.
   bool next(std::string& line) {
+    if (pending_) {
+      line = std::move(*pending_);
+      pending_.reset();
+      ++line_no_;
+      return true;
+    }
     if (!std::getline(is_, line)) return false;
     if (!line.empty() && line.back() == '\r') line.pop_back();
     ++line_no_;
     return true;
   }
+  /// The line `next` returned last is read again by the following `next`.
+  void unread(std::string line) {
+    pending_ = std::move(line);
+    --line_no_;
+  }
   [[noreturn]] void fail(const std::string& what) const { throw RinexError(name_, line_no_, what); }
   /// The version of the first header line, whose label (columns 61-80) must be
-  /// "RINEX VERSION / TYPE"; only 2.10-3.05 are read.
-  double parseVersionLine(const std::string& line, const std::string& label) const {
+  /// "RINEX VERSION / TYPE"; only 2.10-3.05 are read, and 4.00 when allow_4 (navigation).
+  double parseVersionLine(const std::string& line, const std::string& label, bool allow_4 = false) const {
     if (label != "RINEX VERSION / TYPE")
       fail("expected 'RINEX VERSION / TYPE' in columns 61-80 of the first line, got '" + label + "'");
     const double version = requireDouble(column(line, 0, 9), name_, line_no_, "RINEX version (columns 1-9)");
-    if (version < 2.0 || version >= 3.06)
-      fail("unsupported RINEX version " + std::string(trim(column(line, 0, 9))) + " (expected 2.10-3.05)");
+    const bool v4 = allow_4 && version >= 4.0 && version < 4.005;
+    if (!v4 && (version < 2.0 || version >= 3.06))
+      fail("unsupported RINEX version " + std::string(trim(column(line, 0, 9))) +
+           (allow_4 ? " (expected 2.10-3.05 or 4.00)" : " (expected 2.10-3.05)"));
     return version;
   }
 
   std::istream& is_;
   std::string name_;
   int line_no_ = 0;
+  std::optional<std::string> pending_;
 };
 
 /// Two-digit years of RINEX 2: 80-99 -> 19xx, 00-79 -> 20xx.

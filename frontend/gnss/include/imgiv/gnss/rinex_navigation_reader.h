@@ -1,8 +1,12 @@
 #pragma once
-// RINEX navigation file reading, versions 2.10-3.05: GPS ('N') and GLONASS ('G') files of
-// RINEX 2, per-system and mixed files of RINEX 3 (GPS, GLONASS, Galileo, BeiDou, QZSS;
+// RINEX navigation file reading, versions 2.10-3.05 and 4.00: GPS ('N') and GLONASS ('G') files
+// of RINEX 2, per-system and mixed files of RINEX 3 (GPS, GLONASS, Galileo, BeiDou, QZSS;
 // IRNSS and SBAS records are skipped and counted). Header: ION ALPHA/BETA, IONOSPHERIC CORR
-// (GPSA/GPSB/BDSA/BDSB/GAL), LEAP SECONDS. Malformed input throws RinexError.
+// (GPSA/GPSB/BDSA/BDSB/GAL), LEAP SECONDS. RINEX 4.00: the '> EPH' records of GPS/QZSS LNAV,
+// Galileo INAV/FNAV, BeiDou D1/D2 and GLONASS FDMA (the 3.05 records under a '>' line), and the
+// '> ION' records of GPS LNAV, Galileo IFNV and BeiDou D1D2; the other messages (CNAV, CNV1-3,
+// SBAS, IRNSS) and the STO and EOP records are skipped and counted in skipped_unknown_system.
+// Malformed input throws RinexError.
 #include <istream>
 #include <string>
 #include <vector>
