@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <initializer_list>
+#include <set>
 #include <stdexcept>
 
 #include <Eigen/Geometry>
@@ -19,6 +21,9 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr double kC = geodesy::kSpeedOfLight;
+// A TCXO receiver clock's process noise [s²/s, s²/s³]: round numbers, an assumption.
+constexpr double kRecordedClockQBias = 1.0e-19;
+constexpr double kRecordedClockQDrift = 4.0e-19;
 
 YAML::Node loadYaml(const fs::path& path) {
   try {
@@ -40,6 +45,7 @@ void readGnssNoise(const YAML::Node& g, estimator::GnssNoiseOptions& go, estimat
   go.elevation_mask_deg = g["elevation_mask_deg"].as<double>(go.elevation_mask_deg);
   go.code_sigma_a_m = g["pseudorange_sigma_a_m"].as<double>(go.code_sigma_a_m);
   go.code_sigma_b_m = g["pseudorange_sigma_b_m"].as<double>(go.code_sigma_b_m);
+  go.code_cn0_coefficient_m2hz = g["pseudorange_cn0_coefficient_m2hz"].as<double>(go.code_cn0_coefficient_m2hz);
   go.multipath_sigma_m = g["multipath_sigma_m"].as<double>(go.multipath_sigma_m);
   go.tropo_zenith_sigma_m = g["troposphere_zenith_residual_m"].as<double>(go.tropo_zenith_sigma_m);
   go.iono_relative_sigma = g["ionosphere_relative_residual"].as<double>(go.iono_relative_sigma);
@@ -54,36 +60,63 @@ void readGnssNoise(const YAML::Node& g, estimator::GnssNoiseOptions& go, estimat
       g["receiver_clock_q_drift_s2_per_s3"].as<double>(eo.clock_q_drift_m2_per_s3 / (kC * kC)) * kC * kC;
 }
 
-// A recorded GNSS (a replay dataset): the noise the runner assumes for the receiver, stated in
-// full under gnss.receiver_noise, since the defaults are the simulator's own σ.
+// A recorded GNSS (a replay dataset): the documented noise of a u-blox-class receiver
+// (estimator::recordedReceiverNoise, and the TCXO clock below), with gnss.receiver_noise's
+// values over it, never the simulator's σ. A key of gnss.receiver_noise that is not one of these
+// or not a number is an error naming it.
 void readReceiverNoise(const fs::path& config, const YAML::Node& g, estimator::GnssNoiseOptions& go,
                        estimator::EstimatorOptions& eo) {
-  static const char* const kKeys[] = {"pseudorange_sigma_a_m", "pseudorange_sigma_b_m", "multipath_sigma_m",
-                                      "multipath_correlation_s", "doppler_sigma_a_mps", "doppler_sigma_b_mps",
-                                      "troposphere_zenith_residual_m", "troposphere_correlation_s",
-                                      "ionosphere_relative_residual", "ionosphere_correlation_s",
-                                      "receiver_clock_q_bias_s2_per_s", "receiver_clock_q_drift_s2_per_s3"};
+  static const std::set<std::string> kKeys = {
+      "pseudorange_sigma_a_m", "pseudorange_sigma_b_m", "pseudorange_cn0_coefficient_m2hz", "multipath_sigma_m",
+      "multipath_correlation_s", "doppler_sigma_a_mps", "doppler_sigma_b_mps", "troposphere_zenith_residual_m",
+      "troposphere_correlation_s", "ionosphere_relative_residual", "ionosphere_correlation_s",
+      "receiver_clock_q_bias_s2_per_s", "receiver_clock_q_drift_s2_per_s3", "elevation_mask_deg"};
+  const double correlated = go.correlated_inflation, atmosphere = go.atmosphere_inflation, glonass = go.glonass_factor;
+  go = estimator::recordedReceiverNoise();
+  go.correlated_inflation = correlated;
+  go.atmosphere_inflation = atmosphere;
+  go.glonass_factor = glonass;
+  eo.clock_q_bias_m2_per_s = kRecordedClockQBias * kC * kC;
+  eo.clock_q_drift_m2_per_s3 = kRecordedClockQDrift * kC * kC;
+  if (g["elevation_mask_deg"]) go.elevation_mask_deg = g["elevation_mask_deg"].as<double>();
   const YAML::Node n = g["receiver_noise"];
-  if (!n || !n.IsMap())
-    throw std::runtime_error(config.string() +
-                             ": gnss.source is recorded and gnss.receiver_noise is missing: imgiv run has no noise "
-                             "model of a real receiver yet and will not use the simulator's σ for it; state "
-                             "gnss.receiver_noise (pseudorange_sigma_a_m, pseudorange_sigma_b_m, multipath_sigma_m, "
-                             "multipath_correlation_s, doppler_sigma_a_mps, doppler_sigma_b_mps, "
-                             "troposphere_zenith_residual_m, troposphere_correlation_s, ionosphere_relative_residual, "
-                             "ionosphere_correlation_s, receiver_clock_q_bias_s2_per_s, "
-                             "receiver_clock_q_drift_s2_per_s3; docs/dataset-format.md), e.g. with imgiv simulate "
-                             "--receiver-noise FILE");
-  for (const char* k : kKeys) {
-    if (!n[k]) throw std::runtime_error(config.string() + ": gnss.receiver_noise." + k + ": missing");
+  if (!n) return;
+  if (!n.IsMap()) throw std::runtime_error(config.string() + ": gnss.receiver_noise: not a map");
+  for (const auto& kv : n) {
+    const std::string k = kv.first.as<std::string>();
+    if (!kKeys.count(k)) throw std::runtime_error(config.string() + ": gnss.receiver_noise." + k + ": unknown key");
     try {
-      (void)n[k].as<double>();
+      (void)kv.second.as<double>();
     } catch (const std::exception&) {
       throw std::runtime_error(config.string() + ": gnss.receiver_noise." + k + ": not a number");
     }
   }
-  if (g["elevation_mask_deg"]) go.elevation_mask_deg = g["elevation_mask_deg"].as<double>();
   readGnssNoise(n, go, eo);
+}
+
+// Without --defaults (RunOptions::defaults) every key the runner reads from a section must be
+// there: a key left out would silently be the simulator's value.
+void requireKeys(const fs::path& config, const YAML::Node& y, const char* section,
+                 std::initializer_list<const char*> keys) {
+  const YAML::Node node = y[section];
+  std::string missing;
+  for (const char* k : keys)
+    if (!node || !node[k]) missing += std::string(missing.empty() ? "" : ", ") + section + "." + k;
+  if (!missing.empty())
+    throw std::runtime_error(config.string() + ": missing " + missing +
+                             " (state them, or run with --defaults to take imgiv's defaults)");
+}
+
+void requireNoiseKeys(const fs::path& config, const YAML::Node& y, bool recorded) {
+  requireKeys(config, y, "imu",
+              {"accelerometer_noise_density", "accelerometer_random_walk", "gyroscope_noise_density",
+               "gyroscope_random_walk"});
+  if (recorded) return;  // a recorded receiver's defaults are documented (readReceiverNoise)
+  requireKeys(config, y, "gnss",
+              {"pseudorange_sigma_a_m", "pseudorange_sigma_b_m", "multipath_sigma_m", "multipath_correlation_s",
+               "doppler_sigma_a_mps", "doppler_sigma_b_mps", "troposphere_zenith_residual_m",
+               "troposphere_correlation_s", "ionosphere_relative_residual", "ionosphere_correlation_s",
+               "receiver_clock_q_bias_s2_per_s", "receiver_clock_q_drift_s2_per_s3"});
 }
 
 }  // namespace
@@ -97,8 +130,14 @@ DatasetConfig readDatasetConfig(const RunOptions& ro) {
   c.nav_paths = {(dir / "gnss/nav.rnx").string()};
   c.imu_path = (dir / "imu.csv").string();
   const fs::path config = dir / "config.yaml";
-  if (!fs::exists(config)) return c;
+  if (!fs::exists(config)) {
+    if (ro.defaults) return c;
+    throw std::runtime_error(config.string() + ": missing (a dataset states its sensors' noise in config.yaml, "
+                             "docs/dataset-format.md; run with --defaults to take imgiv's defaults)");
+  }
   const YAML::Node y = loadYaml(config);
+  const bool recorded = y["gnss"] && y["gnss"]["source"] && y["gnss"]["source"].as<std::string>() == "recorded";
+  if (ro.read_config_noise && !ro.defaults) requireNoiseKeys(config, y, recorded);
   if (ro.read_config_noise && y["imu"]) readImuNoise(y["imu"], c.estimator);
   if (y["gnss"]) {
     const YAML::Node g = y["gnss"];
@@ -109,7 +148,6 @@ DatasetConfig readDatasetConfig(const RunOptions& ro) {
     } else if (g["navigation"]) {
       c.nav_paths = {(dir / g["navigation"].as<std::string>()).string()};
     }
-    const bool recorded = g["source"] && g["source"].as<std::string>() == "recorded";
     if (ro.read_config_noise && recorded) readReceiverNoise(config, g, c.gnss, c.estimator);
     else if (ro.read_config_noise) readGnssNoise(g, c.gnss, c.estimator);
   }

@@ -31,10 +31,10 @@ struct DatasetConfig {
 
 /// RunOptions' estimator and GNSS noise options, with config.yaml's noise over them when
 /// ro.read_config_noise; throws std::runtime_error naming config.yaml when it does not parse.
-/// With `gnss.source: recorded` (a replay dataset) the GNSS noise is read from
-/// gnss.receiver_noise, every key of it required: there is no noise model of a real receiver
-/// yet, and the GnssNoiseOptions defaults are the simulator's σ; without the section it throws
-/// an error that says so (unless ro.read_config_noise is off: RunOptions' values are used).
+/// With `gnss.source: recorded` (a replay dataset) the GNSS noise is the documented u-blox-class
+/// model (estimator::recordedReceiverNoise; clock 1e-19 s²/s, 4e-19 s²/s³) with the values of
+/// gnss.receiver_noise over it; the GnssNoiseOptions defaults, the simulator's σ, are never used
+/// for it (unless ro.read_config_noise is off: RunOptions' values are used).
 DatasetConfig readDatasetConfig(const RunOptions& ro);
 
 /// The frames of cam0/features.csv (or of the images tracked in memory when there is none),

@@ -12,6 +12,34 @@ namespace imgiv::estimator {
 
 using gnss::GnssSystem;
 
+GnssNoiseOptions recordedReceiverNoise() {
+  GnssNoiseOptions o;
+  o.elevation_mask_deg = 15.0;
+  o.code_sigma_a_m = 0.3;
+  o.code_sigma_b_m = 0.3;
+  o.code_cn0_coefficient_m2hz = 7900.0;
+  o.multipath_sigma_m = 1.0;
+  o.multipath_tau_s = 15.0;
+  o.tropo_zenith_sigma_m = 0.3;
+  o.tropo_tau_s = 1800.0;
+  o.iono_relative_sigma = 0.5;
+  o.iono_tau_s = 1800.0;
+  o.doppler_sigma_a_mps = 0.1;
+  o.doppler_sigma_b_mps = 0.1;
+  return o;
+}
+
+namespace {
+// c·10^(−C/N0/10) of the code's C/N0 (its S observable), 0 without one or without the term.
+double cn0Variance(const gnss::SatelliteObservation& so, const std::string& code, double c) {
+  if (c <= 0.0) return 0.0;
+  std::string s_code = code;
+  s_code[0] = 'S';
+  const gnss::ObservationValue* s = so.find(s_code);
+  return s != nullptr && s->value > 0.0 ? c * std::pow(10.0, -s->value / 10.0) : 0.0;
+}
+}  // namespace
+
 GnssMeasurementBuilder::GnssMeasurementBuilder(const gnss::NavigationData& nav, const gnss::ObservationHeader& header,
                                                GnssNoiseOptions options)
     : nav_(nav), header_(header), opt_(options) {
@@ -61,7 +89,8 @@ std::vector<factors::SatelliteMeasurement> GnssMeasurementBuilder::build(const g
     m.pseudorange_m = pr->value;
     const double f = so.sat.system == GnssSystem::kGlonass ? opt_.glonass_factor : 1.0;
     const double var_w = opt_.code_sigma_a_m * opt_.code_sigma_a_m +
-                         opt_.code_sigma_b_m * opt_.code_sigma_b_m / (sin_el * sin_el);
+                         opt_.code_sigma_b_m * opt_.code_sigma_b_m / (sin_el * sin_el) +
+                         cn0Variance(so, code, opt_.code_cn0_coefficient_m2hz);
     const double var_mp = opt_.multipath_sigma_m * opt_.multipath_sigma_m / (sin_el * sin_el);
     const double var_atm = opt_.tropo_zenith_sigma_m * opt_.tropo_zenith_sigma_m / (sin_el * sin_el) +
                            std::pow(opt_.iono_relative_sigma * m.iono_m, 2);

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "imgiv/estimator/gnss_measurement_builder.h"
+#include "imgiv/gnss/line_of_sight.h"
 #include "imgiv/sim/simulator.h"
 
 using namespace imgiv;
@@ -54,4 +55,44 @@ TEST(GnssErrorModel, TroposphereResidualIsOneZenithValueMappedByOneOverSinElevat
   EXPECT_GT(epochs, 15);
   EXPECT_GT(compared, 15 * 8);
   EXPECT_GT(zenith_max, 0.0);  // the residual was simulated
+}
+
+// The C/N0 term of the white code noise: with c > 0, each pseudorange's σ² is
+// a² + b²/sin²el + c·10^(−C/N0/10) with the C/N0 of the code's S observable in the epoch, the
+// elevation recomputed here from the receiver and the satellite (inflations off: the white
+// part alone); recordedReceiverNoise() states the documented u-blox-class numbers.
+TEST(GnssErrorModel, WhiteCodeNoiseAddsTheCn0TermOfTheCodesSObservable) {
+  sim::SimulationOptions o;
+  o.duration_s = 5.0;
+  o.simulate_camera = false;
+  const sim::SimulationResult r = sim::runSimulation(o);
+  const estimator::GnssNoiseOptions go = [] {
+    estimator::GnssNoiseOptions x = estimator::recordedReceiverNoise();
+    x.correlated_inflation = 0.0;
+    x.atmosphere_inflation = 0.0;
+    return x;
+  }();
+  EXPECT_DOUBLE_EQ(go.code_cn0_coefficient_m2hz, 7900.0);
+  EXPECT_DOUBLE_EQ(go.code_sigma_a_m, 0.3);
+  EXPECT_DOUBLE_EQ(go.elevation_mask_deg, 15.0);
+  const estimator::GnssMeasurementBuilder builder(r.nav, r.gnss.header, go);
+  int compared = 0;
+  double cn0_share_max = 0.0;
+  for (const sim::GnssEpochSim& ep : r.gnss.epochs) {
+    for (const auto& m : builder.build(ep.epoch, ep.antenna_ecef)) {
+      const gnss::SatelliteObservation* so = ep.epoch.find(gnss::SatelliteId::fromIndex(m.sat_id));
+      ASSERT_NE(so, nullptr);
+      double cn0 = 0.0;
+      for (const auto& [code, v] : so->values)
+        if (code[0] == 'S') cn0 = v.value;
+      ASSERT_GT(cn0, 10.0);
+      const double el = gnss::elevationAzimuth(ep.antenna_ecef, m.sat_pos_ecef_m).elevation;
+      const double s2 = 0.09 + 0.09 / std::pow(std::sin(el), 2) + 7900.0 * std::pow(10.0, -cn0 / 10.0);
+      EXPECT_NEAR(m.sigma_pseudorange_m * m.sigma_pseudorange_m, s2, 1e-6 * s2);
+      cn0_share_max = std::max(cn0_share_max, 7900.0 * std::pow(10.0, -cn0 / 10.0) / s2);
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 100);
+  EXPECT_GT(cn0_share_max, 0.1);  // the term is not negligible on these satellites
 }

@@ -1,8 +1,8 @@
 // Replay datasets end to end (imgiv simulate --replay-gnss) on the u-blox F9P static recording
 // of $IMGIV_DATA/gnss/f9p-static-hongkong, 60 s: gnss/ holds the recording byte for byte, the
 // IMU and the camera cover the replayed epochs, groundtruth.csv is the static point, and
-// imgiv run completes on the dataset; without gnss.receiver_noise it stops with an error that
-// says so. Skipped when the data are absent.
+// imgiv run completes on the dataset; without gnss.receiver_noise it takes the documented
+// receiver defaults, and an unknown key there is an error naming it. Skipped when the data are absent.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -128,7 +128,7 @@ TEST_F(F9pReplay, GnssIsTheRecordingAndTheSimulatedSensorsCoverItsEpochs) {
   fs::remove_all(out);
 }
 
-TEST_F(F9pReplay, ImgivRunCompletesOnTheReplayAndRefusesAMissingReceiverNoise) {
+TEST_F(F9pReplay, ImgivRunCompletesOnTheReplayWithOrWithoutReceiverNoise) {
   if (std::string(IMGIV_CLI).empty()) GTEST_SKIP() << "the imgiv program is not built";
   const fs::path out = sim::testing::scratchDir("replay_f9p_cli");
   std::string nav;
@@ -153,11 +153,20 @@ TEST_F(F9pReplay, ImgivRunCompletesOnTheReplayAndRefusesAMissingReceiverNoise) {
   EXPECT_EQ(summary["yaw_unobservable"]["integrity"]["misleading_available"].get<int>(), 0);
   EXPECT_EQ(summary["integrity"]["integrity_epochs"].get<int>(), 0) << "the fused monitor never ran";
 
-  // The same replay without gnss.receiver_noise: imgiv run says what is missing.
+  // The same replay without gnss.receiver_noise: the u-blox-class defaults, and the same epochs.
   ASSERT_EQ(cli(common + " --out " + (out / "bare").string(), out / "sim2.log"), 0);
-  EXPECT_NE(cli("run " + (out / "bare").string() + " --out " + (out / "run2").string(), out / "run2.log"), 0);
-  const std::string err = sim::testing::readBytes(out / "run2.log");
-  EXPECT_NE(err.find("gnss.receiver_noise is missing"), std::string::npos) << err;
+  ASSERT_EQ(cli("run " + (out / "bare").string() + " --out " + (out / "run2").string(), out / "run2.log"), 0)
+      << sim::testing::readBytes(out / "run2.log");
+  const auto bare = nlohmann::json::parse(sim::testing::readBytes(out / "run2" / "summary.json"));
+  EXPECT_EQ(bare["output_epochs"].get<int>(), 61);
+  // A key that is not a receiver-noise key is named.
+  std::ofstream(out / "typo.yaml") << "pseudorange_sigma_x_m: 0.3\n";
+  ASSERT_EQ(cli(common + " --receiver-noise " + (out / "typo.yaml").string() + " --out " + (out / "typo").string(),
+                out / "sim3.log"),
+            0);
+  EXPECT_NE(cli("run " + (out / "typo").string() + " --out " + (out / "run3").string(), out / "run3.log"), 0);
+  const std::string err = sim::testing::readBytes(out / "run3.log");
+  EXPECT_NE(err.find("gnss.receiver_noise.pseudorange_sigma_x_m: unknown key"), std::string::npos) << err;
   // The truth file's error reaches the command line with its file and line.
   std::ofstream(out / "bad.csv") << "270149,270149,22.3,114.2,4.9\n270150,270150,22.3,east,4.9\n";
   EXPECT_NE(cli(replay + " --truth " + (out / "bad.csv").string() + " --out " + (out / "x").string(), out / "bad.log"), 0);

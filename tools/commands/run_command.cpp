@@ -27,6 +27,7 @@ struct Opts {
   double time_budget = imgiv::estimator::EstimatorOptions{}.time_budget_s;
   std::vector<double> outage;
   bool no_vision = false;
+  bool defaults = false;
   bool integrity = false;
   double al = 6.0, p_hmi = 1e-7, p_fa = 1e-5, p_md = 1.0, p_sat = 1e-5, p_imu = 1e-3, p_vision = 1e-4;
   int integrity_window = 5;
@@ -51,6 +52,7 @@ int run(const Opts& o) {
   ro.gnss.atmosphere_inflation = o.atmosphere_inflation;
   ro.max_duration_s = o.duration;
   ro.use_vision = !o.no_vision;
+  ro.defaults = o.defaults;
   auto& io = ro.estimator.integrity;
   io.enabled = o.integrity;
   io.hal_m = o.al;
@@ -103,6 +105,8 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
   app.add_option("--gnss-outage", o->outage, "START END: drop every GNSS measurement in [START, END) s from the start")
       ->expected(2);
   app.add_flag("--no-vision", o->no_vision, "ignore cam0 (GNSS/INS only)");
+  app.add_flag("--defaults", o->defaults,
+               "take imgiv's defaults for a missing config.yaml or noise key (otherwise an error naming it)");
   auto* g = "Integrity (defaults: the paper's Table I numbers, given per hour there, read per epoch; --risk-per hour converts)";
   app.add_flag("--integrity", o->integrity, "run the integrity monitor (tests, FDE, PEB per fault mode)")->group(g);
   app.add_option("--al", o->al, "horizontal alert limit [m]")->capture_default_str()->group(g);

@@ -22,6 +22,9 @@ struct RunOptions {
   estimator::EstimatorOptions estimator;
   estimator::GnssNoiseOptions gnss;
   bool read_config_noise = true;  // take IMU/GNSS noise and gravity from config.yaml
+  /// Without config.yaml, or with one of its noise keys missing, take the defaults of
+  /// `estimator` and `gnss` (imgiv run --defaults); otherwise that is an error naming it.
+  bool defaults = false;
   /// cam0 of config.yaml with cam0/features.csv, or without it the images (cam0/data.csv)
   /// tracked by the vision front end.
   bool use_vision = true;
@@ -56,6 +59,10 @@ struct RunSummary {
   int evaluated_epochs = 0;  // initialized, with truth
   int ok = 0, degraded = 0, not_initialized = 0, failed = 0;
   bool has_truth = false;
+  /// The origin of every ENU output: config.yaml's truth.origin_ecef_m ("config"), else the
+  /// recording's first SPP fix ("first SPP fix"), else its RINEX header's APPROX POSITION XYZ.
+  Eigen::Vector3d enu_origin_ecef = Eigen::Vector3d::Zero();
+  std::string enu_origin_source;
   std::string vision_source = "none";  // "features" (cam0/features.csv), "images" (tracked), "none"
   int skipped_frames = 0;              // images the tracker reported and skipped
   int landmarks_dropped = 0;           // landmarks behind a camera removed (Estimator::landmarksDropped)

@@ -6,7 +6,9 @@
 // pseudorange and range rate.
 //
 // Noise model (what the simulator's errors justify; sim/src/gnss_simulator.cpp, config.yaml):
-//   white code noise           σ_w² = a² + b²/sin²el              (independent at every epoch)
+//   white code noise           σ_w² = a² + b²/sin²el + c·10^(−C/N0/10)   (independent at every epoch;
+//                              the C/N0 term, the DLL tracking jitter's 1/(C/N0) law, when c > 0
+//                              and the epoch has the code's S observable, in dB-Hz)
 //   multipath                  σ_mp/sin el, Gauss-Markov, τ = 15 s
 //   troposphere residual       σ_T/sin el (zenith σ_T), τ = 1800 s
 //   ionosphere residual        r_I · I_Klobuchar, τ = 1800 s
@@ -46,6 +48,8 @@ struct GnssNoiseOptions {
   double elevation_mask_deg = 10.0;
   double code_sigma_a_m = 0.25;
   double code_sigma_b_m = 0.25;
+  /// c of the C/N0 term of σ_w² [m²·Hz]; 0: no C/N0 term (the simulator's model has none).
+  double code_cn0_coefficient_m2hz = 0.0;
   double multipath_sigma_m = 0.3;
   double tropo_zenith_sigma_m = 0.03;
   double iono_relative_sigma = 0.15;
@@ -61,6 +65,15 @@ struct GnssNoiseOptions {
   double doppler_sigma_b_mps = 0.03;
   double glonass_factor = 1.0;  // σ scale for GLONASS
 };
+
+/// The noise of a real u-blox-class receiver (single-frequency code, TCXO), the defaults of a
+/// recorded GNSS (config.yaml gnss.source: recorded) where gnss.receiver_noise does not state a
+/// value: an assumption, not a measurement of any receiver. Code σ_w² = 0.3² + 0.3²/sin²el
+/// (RTKLIB's single-point default, error ratio 100 × 0.003 m) + 7900·10^(−C/N0/10) m² (0.5 m at
+/// 45 dB-Hz, 1.6 m at 35, 2.8 m at 30 dB-Hz); multipath 1 m/sin el, τ 15 s; Saastamoinen
+/// residual 0.3 m zenith and Klobuchar residual 50 % (RTKLIB's), τ 1800 s; Doppler 0.1 m/s
+/// (a and b); elevation mask 15° (SPP's, gnss/spp.h).
+GnssNoiseOptions recordedReceiverNoise();
 
 class GnssMeasurementBuilder {
  public:
