@@ -9,6 +9,8 @@
 #include <iomanip>
 #include <optional>
 #include <stdexcept>
+#include <tuple>
+#include <utility>
 
 #include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
@@ -144,6 +146,16 @@ nlohmann::ordered_json integrityJson(const IntegritySummary& i) {
   return j;
 }
 
+nlohmann::ordered_json originJson(const RunSummary& s) {
+  const geodesy::Geodetic g = geodesy::ecefToGeodetic(s.enu_origin_ecef);
+  constexpr double kDeg = 180.0 / 3.14159265358979323846;
+  return {{"source", s.enu_origin_source},
+          {"ecef_m", {jsonNumber(s.enu_origin_ecef.x()), jsonNumber(s.enu_origin_ecef.y()), jsonNumber(s.enu_origin_ecef.z())}},
+          {"lat_deg", jsonNumber(g.latitude_rad * kDeg)},
+          {"lon_deg", jsonNumber(g.longitude_rad * kDeg)},
+          {"h_m", jsonNumber(g.height_m)}};
+}
+
 }  // namespace
 
 std::string toJson(const RunSummary& s) {
@@ -153,6 +165,7 @@ std::string toJson(const RunSummary& s) {
       {"evaluated_epochs", s.evaluated_epochs},
       {"status", {{"ok", s.ok}, {"degraded", s.degraded}, {"not_initialized", s.not_initialized}, {"failed", s.failed}}},
       {"has_truth", s.has_truth},
+      {"enu_origin", originJson(s)},
       {"init_time_s", jsonNumber(s.init_time_s)},
       {"vision",
        {{"source", s.vision_source}, {"skipped_frames", s.skipped_frames}, {"landmarks_dropped", s.landmarks_dropped}}},
@@ -306,6 +319,20 @@ std::string satellitesWithoutEphemeris(const gnss::ObservationEpoch& epoch, cons
   return out;
 }
 
+// The output ENU origin (RunSummary::enu_origin_ecef): fixed before the run so that every
+// output, before and after the window starts, is in one frame.
+std::pair<Eigen::Vector3d, std::string> outputOrigin(const DatasetConfig& cfg, const gnss::ObservationData& obs,
+                                                     const gnss::NavigationData& nav) {
+  if (cfg.origin) return {*cfg.origin, "config"};
+  gnss::SppSolver spp(nav, obs.header);
+  for (const gnss::ObservationEpoch& e : obs.epochs) {
+    if (e.flag > 1) continue;
+    const gnss::SppSolution fix = spp.solve(e);
+    if (fix.valid) return {fix.position_ecef, "first SPP fix"};
+  }
+  return {obs.header.approx_position_m, "RINEX header"};
+}
+
 }  // namespace
 
 RunSummary runDataset(const RunOptions& ro) {
@@ -313,7 +340,6 @@ RunSummary runDataset(const RunOptions& ro) {
   const fs::path dir(ro.dataset);
   DatasetConfig cfg = readDatasetConfig(ro);
   EstimatorOptions& eo = cfg.estimator;
-  eo.enu_origin_ecef = cfg.origin;
   if (eo.gnss_error_states) {
     // The correlated errors are states: the pseudorange σ is the white part alone.
     cfg.gnss.correlated_inflation = 0.0;
@@ -327,6 +353,8 @@ RunSummary runDataset(const RunOptions& ro) {
   const std::vector<sim::ImuCsvRow> imu_rows = sim::readImuCsv(cfg.imu_path);
   const gnss::NavigationData nav = gnss::readRinexNavigationFiles(cfg.nav_paths);
   const gnss::ObservationData obs = gnss::readRinexObservation(cfg.obs_path);
+  std::tie(sum.enu_origin_ecef, sum.enu_origin_source) = outputOrigin(cfg, obs, nav);
+  eo.enu_origin_ecef = sum.enu_origin_ecef;
   gnss::SppSolver spp(nav, obs.header);
   // The answer while the yaw is unobservable, with the run's integrity numbers (its own
   // solver: the one above stays the baseline and the models' approximate position).
@@ -334,7 +362,7 @@ RunSummary runDataset(const RunOptions& ro) {
   GnssMeasurementBuilder builder(nav, obs.header, cfg.gnss);
   Estimator est(eo);
   const Truth truth(dir, cfg.origin, cfg.yaw_w_to_enu);  // for the evaluation only
-  RunOutputs outputs(ro.out_dir, eo.integrity, !truth.empty());
+  RunOutputs outputs(ro.out_dir, eo.integrity, !truth.empty(), sum.enu_origin_ecef);
 
   sum.has_truth = !truth.empty();
   sum.integrity_enabled = eo.integrity.enabled;
@@ -344,7 +372,7 @@ RunSummary runDataset(const RunOptions& ro) {
   const double t_first = imu_rows.empty() ? 0.0 : static_cast<double>(imu_rows.front().t_ns) * 1e-9;
   // A replay's recording may go on after its IMU (--duration): the run ends with the IMU.
   const double t_last_imu = imu_rows.empty() ? 0.0 : static_cast<double>(imu_rows.back().t_ns) * 1e-9;
-  std::optional<Eigen::Vector3d> origin_ecef = cfg.origin;
+  const Eigen::Vector3d& origin_ecef = sum.enu_origin_ecef;
   std::optional<Eigen::Vector3d> last_rx;
   for (std::size_t ei = 0; ei < obs.epochs.size(); ++ei) {
     const gnss::ObservationEpoch& epoch = obs.epochs[ei];
@@ -377,8 +405,7 @@ RunSummary runDataset(const RunOptions& ro) {
     bool held = false;
     if (waitsForYaw(*res)) {
       const gnss::SppSolution held_fix = spp_held.solve(epoch);
-      if (!origin_ecef && held_fix.num_used > 0) origin_ecef = held_fix.position_ecef;
-      held = origin_ecef && answerWithSpp(held_fix, *origin_ecef, eo.integrity, *res);
+      held = answerWithSpp(held_fix, origin_ecef, eo.integrity, *res);
       sum.yaw_unobservable_epochs += held;
     }
     if (!no_ephemeris.empty()) res->reason += "; no ephemeris for " + no_ephemeris + " (not used)";
@@ -389,7 +416,7 @@ RunSummary runDataset(const RunOptions& ro) {
     outputs.writeEpoch(t, *res, sig);
     const std::optional<Eigen::Vector3d> tr = truth.empty() ? std::nullopt : truth.at(t);
     std::optional<Eigen::Vector3d> spp_enu;
-    if (sppsol.valid) spp_enu = geodesy::ecefToEnu(sppsol.position_ecef, origin_ecef.value_or(Eigen::Vector3d::Zero()));
+    if (sppsol.valid) spp_enu = geodesy::ecefToEnu(sppsol.position_ecef, origin_ecef);
     evaluation.addEpoch(t, *res, solved, held, sig, tr, spp_enu);
     if (ro.on_epoch && !held) ro.on_epoch(*res, tr ? &*tr : nullptr);
     outputs.endRow();

@@ -1,7 +1,10 @@
 #pragma once
 // The per-epoch files of a run (docs/dataset-format.md, "Outputs"): epochs.csv, one row per GNSS
-// epoch with the estimate, its σ, the factor counts, the integrity columns and, with a truth,
-// the errors; trajectory.tum, the positions in TUM format.
+// epoch with the estimate, its σ, the factor counts, the integrity columns, with a truth the
+// errors, and last the ECEF and geodetic position; trajectory.tum, the ENU positions in TUM
+// format (with the attitude when the window holds it); trajectory.pos, the solution in
+// RTKLIB's .pos layout with the attitude in three more columns. The ENU origin heads
+// trajectory.tum and trajectory.pos.
 #include <fstream>
 #include <string>
 
@@ -24,7 +27,8 @@ class RunOutputs {
  public:
   /// Opens and heads both files in out_dir (created); with an empty out_dir nothing is written.
   /// Throws std::runtime_error when they cannot be written.
-  RunOutputs(const std::string& out_dir, const estimator::IntegrityOptions& integrity, bool has_truth);
+  RunOutputs(const std::string& out_dir, const estimator::IntegrityOptions& integrity, bool has_truth,
+             const Eigen::Vector3d& origin_ecef);
 
   /// An epoch's row up to the truth columns, and its TUM line when it has a position.
   void writeEpoch(double t, const estimator::EpochResult& r, const Eigen::Vector3d& sigma_enu);
@@ -33,7 +37,11 @@ class RunOutputs {
   void endRow();
 
  private:
-  std::ofstream epochs_, tum_;
+  void writePos(double t, const estimator::EpochResult& r);
+
+  std::ofstream epochs_, tum_, pos_;
+  Eigen::Vector3d row_ecef_ = Eigen::Vector3d::Zero();
+  bool row_has_position_ = false;
   const estimator::IntegrityOptions& integrity_;
   bool has_truth_;
 };

@@ -277,6 +277,8 @@ EpochResult Estimator::predictBetweenKeyframes(double t, int satellites) {
   r.position_ecef = anchor_->toEcef(p_j, psi);
   r.position_enu = ecefToEnu(origin_) * (r.position_ecef - origin_);
   r.velocity_enu = M * v_j;
+  r.has_attitude = true;
+  r.R_enu_body = M * R_j.matrix();
   if (last_kf_cov_valid_) {
     // p_j = p_i + v_i Δt + ½ g Δt² + R_i Δα(b): ∂/∂p_i = I, ∂/∂θ_i = −R_i [Δα]×, ∂/∂v_i = Δt I,
     // ∂/∂ψ through the ENU rotation, ∂/∂b = R_i ∂Δα/∂b (the bias estimate's uncertainty);
@@ -308,6 +310,8 @@ void Estimator::reportState(std::uint64_t k, EpochResult& r, const Marginals* ma
   r.position_ecef = anchor_->toEcef(p_w, psi);
   r.position_enu = ecefToEnu(origin_) * (r.position_ecef - origin_);
   r.velocity_enu = R_out_ * rz(psi) * values().at<Eigen::Vector3d>(V(k));
+  r.has_attitude = true;
+  r.R_enu_body = R_out_ * rz(psi) * values().at<Rot3>(Q(k)).matrix();
   if (marginals) {
     const Eigen::MatrixXd G = positionMap(marginals->system(), k);
     const int op = marginals->system().blockOffset(marginals->system().blockIndex(P(k)));

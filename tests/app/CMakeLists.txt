@@ -11,3 +11,5 @@ imgiv_add_test(NAME test_estimator_landmark_behind SOURCES test_estimator_landma
 imgiv_add_test(NAME test_summary_json SOURCES test_summary_json.cpp DEPENDS imgiv::app LABELS app)
 imgiv_add_test(NAME test_yaw_unobservable SOURCES test_yaw_unobservable.cpp
                DEPENDS imgiv::app imgiv::sim imgiv::gnss yaml-cpp LABELS app estimator)
+imgiv_add_test(NAME test_run_outputs SOURCES test_run_outputs.cpp
+               DEPENDS imgiv::app imgiv::sim yaml-cpp LABELS app)

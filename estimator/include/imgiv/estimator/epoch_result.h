@@ -37,6 +37,10 @@ struct EpochResult {
   /// Marginal covariance of position_enu [m²] (from core's Marginals, ψ included).
   Eigen::Matrix3d covariance_enu = Eigen::Matrix3d::Zero();
   Eigen::Vector3d velocity_enu = Eigen::Vector3d::Zero();
+  /// Attitude of the IMU body in the output ENU frame, R_enu_b (ψ included), when the window
+  /// holds it (has_attitude; not before the yaw is aligned).
+  bool has_attitude = false;
+  Eigen::Matrix3d R_enu_body = Eigen::Matrix3d::Identity();
   double solve_time_s = 0.0;     // optimization + marginalization + marginals of this epoch
   int iterations = 0;
   int satellites = 0;            // pseudoranges used at this epoch
