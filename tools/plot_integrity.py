@@ -15,10 +15,18 @@
     (the runner's `misleading` column is HPE > HPEB whatever the availability; `hazardous` is
     HPE > AL >= HPEB).
 
+(c) the trajectory, east against north, coloured by the epochs' status.
+The time series also draws the horizontal σ (√(σ_e² + σ_n²)) and, in a strip below, each
+epoch's status (ok, degraded, not_initialized, failed).
+
+Without a truth (no hpe column: the dataset had no groundtruth.csv) every figure but the
+Stanford diagram is drawn: HPEB, σ, statuses and the trajectory. Without the integrity columns
+(a run without --integrity) the time series has σ and the statuses alone.
+
 Usage: tools/plot_integrity.py RUN/epochs.csv [--faults DATASET/faults.yaml] [--al 6]
                                [--out PREFIX] [--title TEXT]
-Writes PREFIX_timeseries.png and PREFIX_stanford.png (default PREFIX: RUN/integrity) and
-prints their paths.
+Writes PREFIX_timeseries.png, PREFIX_trajectory.png and, with a truth, PREFIX_stanford.png
+(default PREFIX: RUN/integrity) and prints their paths.
 """
 import argparse
 import csv
@@ -43,23 +51,28 @@ def number(s):
     return float(s)
 
 
+STATUS_COLOURS = {"ok": "tab:green", "degraded": "tab:orange", "not_initialized": "tab:grey", "failed": "tab:red"}
+
+
 def read_epochs(path):
     with open(path, newline="") as f:
         reader = csv.DictReader(f)
-        need = {"t_gps_s", "integrity_evaluated", "hpeb"}
+        need = {"t_gps_s", "status", "e", "n", "sigma_e", "sigma_n"}
         missing = need - set(reader.fieldnames or [])
         if missing:
-            sys.exit(f"{path}: not an `imgiv run --integrity` epochs.csv (missing {', '.join(sorted(missing))})")
-        if "hpe" not in reader.fieldnames:
-            sys.exit(f"{path}: no hpe column (the dataset has no groundtruth.csv)")
+            sys.exit(f"{path}: not an `imgiv run` epochs.csv (missing {', '.join(sorted(missing))})")
         rows = list(reader)
+        fields = set(reader.fieldnames)
     cols = {}
-    for name in ("t_gps_s", "hpe", "hpeb", "hpeb_paper"):
+    for name in ("t_gps_s", "hpe", "hpeb", "hpeb_paper", "e", "n", "sigma_e", "sigma_n"):
         cols[name] = np.array([number(r.get(name)) for r in rows])
-    cols["evaluated"] = np.array([r["integrity_evaluated"] == "1" for r in rows])
+    cols["status"] = np.array([r["status"] for r in rows])
+    cols["has_integrity"] = "integrity_evaluated" in fields
+    cols["has_truth"] = "hpe" in fields
+    cols["evaluated"] = np.array([r.get("integrity_evaluated") == "1" for r in rows])
     cols["available"] = np.array([r.get("available") == "1" for r in rows])
     cols["available_paper"] = np.array([r.get("available_paper") == "1" for r in rows])
-    cols["has_paper"] = "hpeb_paper" in reader.fieldnames
+    cols["has_paper"] = "hpeb_paper" in fields
     return cols
 
 
@@ -99,10 +112,20 @@ def stanford_counts(hpe, hpeb, available, al):
     return int(nominal), int(misleading), int(hazardous), int(unavailable), int(unavailable_mi)
 
 
+def plot_statuses(ax, t, status):
+    for name, c in STATUS_COLOURS.items():
+        sel = status == name
+        if np.any(sel):
+            ax.vlines(t[sel], 0, 1, color=c, lw=1.0, label=f"{name} ({int(sel.sum())})")
+    ax.set_yticks([])
+    ax.set_ylim(0, 1)
+    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -1.6), ncol=4, fontsize=8, frameon=False)
+
+
 def plot_timeseries(ep, faults, t0, al, title, path):
     t = ep["t_gps_s"] - t0
     ev = ep["evaluated"]
-    fig, ax = plt.subplots(figsize=(10, 4.2))
+    fig, (ax, strip) = plt.subplots(2, 1, figsize=(10, 4.8), sharex=True, gridspec_kw={"height_ratios": [6, 1]})
     colours = plt.cm.Set2.colors
     windows = {}  # faults of the same window (accelerometer + gyroscope) shaded once
     for label, a, b in faults:
@@ -113,16 +136,22 @@ def plot_timeseries(ep, faults, t0, al, title, path):
         c = seen.get(label, colours[len(seen) % len(colours)])
         ax.axvspan(a - t0, b - t0, color=c, alpha=0.3, lw=0, label=None if label in seen else f"fault: {label}")
         seen[label] = c
-    ax.plot(t, ep["hpe"], color="tab:blue", lw=0.8, label="HPE")
+    if ep["has_truth"]:
+        ax.plot(t, ep["hpe"], color="tab:blue", lw=0.8, label="HPE")
+    sigma_h = np.hypot(ep["sigma_e"], ep["sigma_n"])
+    solved = np.isin(ep["status"], ("ok", "degraded"))
+    ax.plot(t, np.where(solved, sigma_h, np.nan), color="tab:green", lw=0.8, label="σ_h")
     hpeb = np.where(ev, ep["hpeb"], np.nan)
     finite = np.isfinite(hpeb)
-    ax.plot(t[ev], np.where(finite, hpeb, np.nan)[ev], color="tab:red", lw=1.0, label="HPEB (fused)")
+    ax.plot(t[ev], np.where(finite, hpeb, np.nan)[ev], color="tab:red", lw=1.0, label="HPEB")
     if ep["has_paper"]:
         hp = np.where(ev, ep["hpeb_paper"], np.nan)
         ax.plot(t[ev], np.where(np.isfinite(hp), hp, np.nan)[ev], color="tab:purple", lw=0.9, ls="--",
                 label="HPEB (paper variant)")
     inf_t = t[ev & ~np.isfinite(ep["hpeb"])]
-    top = max(2.0 * al, np.nanmax(np.where(np.isfinite(ep["hpe"]), ep["hpe"], np.nan)) * 1.05 if np.any(np.isfinite(ep["hpe"])) else al)
+    drawn = np.concatenate([ep["hpe"], np.where(ev, ep["hpeb"], np.nan), np.where(solved, sigma_h, np.nan)])
+    drawn = drawn[np.isfinite(drawn)]
+    top = max(2.0 * al, drawn.max() * 1.05 if drawn.size else al)
     top = min(top, 10.0 * al)
     if inf_t.size:
         ax.plot(inf_t, np.full(inf_t.shape, top * 0.98), "|", color="grey", ms=6, label="HPEB ∞ (unavailable)")
@@ -133,11 +162,31 @@ def plot_timeseries(ep, faults, t0, al, title, path):
     ax.axhline(al, color="k", ls=":", lw=1, label=f"AL {al:g} m")
     ax.set_ylim(0, top)
     ax.set_xlim(np.nanmin(t), np.nanmax(t))
-    ax.set_xlabel("time since the start of the dataset [s]" if t0 != ep["t_gps_s"][0] else "time [s]")
+    strip.set_xlabel("time since the start of the dataset [s]" if t0 != ep["t_gps_s"][0] else "time [s]")
     ax.set_ylabel("horizontal [m]")
-    ax.set_title(title)
+    ax.set_title(title if ep["has_truth"] else f"{title} (no truth)")
     ax.grid(alpha=0.3)
     ax.legend(loc="upper right", fontsize=8, ncol=2)
+    plot_statuses(strip, t, ep["status"])
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def plot_trajectory(ep, title, path):
+    fig, ax = plt.subplots(figsize=(6.4, 6.0))
+    has = np.isfinite(ep["e"]) & np.isfinite(ep["n"]) & np.isin(ep["status"], ("ok", "degraded"))
+    for name, c in STATUS_COLOURS.items():
+        sel = has & (ep["status"] == name)
+        if np.any(sel):
+            ax.plot(ep["e"][sel], ep["n"][sel], ".", color=c, ms=2, label=f"{name} ({int(sel.sum())})")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("east [m]")
+    ax.set_ylabel("north [m]")
+    ax.set_title(f"{title}: trajectory (ENU at the run's origin)", fontsize=10)
+    ax.grid(alpha=0.3)
+    if np.any(has):
+        ax.legend(loc="best", fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -187,17 +236,23 @@ def main():
     ap.add_argument("--title", default=None)
     a = ap.parse_args()
     ep = read_epochs(a.epochs_csv)
-    if not np.any(ep["evaluated"]):
-        sys.exit(f"{a.epochs_csv}: no epoch with an integrity evaluation")
     faults, start = read_faults(a.faults)
     t0 = start if start is not None else ep["t_gps_s"][0]
     prefix = a.out or os.path.join(os.path.dirname(os.path.abspath(a.epochs_csv)), "integrity")
     title = a.title or os.path.relpath(os.path.dirname(os.path.abspath(a.epochs_csv)))
     ts = prefix + "_timeseries.png"
-    st = prefix + "_stanford.png"
+    tr = prefix + "_trajectory.png"
     plot_timeseries(ep, faults, t0, a.al, title, ts)
-    counts = plot_stanford(ep, a.al, title, st)
+    plot_trajectory(ep, title, tr)
     print(ts)
+    print(tr)
+    if not ep["has_integrity"] or not np.any(ep["evaluated"]):
+        print(f"  {title}: no epoch with an integrity evaluation: no HPEB drawn", file=sys.stderr)
+    if not ep["has_truth"]:
+        print(f"  {title}: no truth (no hpe column): no HPE and no Stanford diagram", file=sys.stderr)
+        return
+    st = prefix + "_stanford.png"
+    counts = plot_stanford(ep, a.al, title, st)
     print(st)
     if ep["has_paper"]:
         stp = prefix + "_stanford_paper.png"
