@@ -418,7 +418,7 @@ RunSummary runDataset(const RunOptions& ro) {
     std::optional<Eigen::Vector3d> spp_enu;
     if (sppsol.valid) spp_enu = geodesy::ecefToEnu(sppsol.position_ecef, origin_ecef);
     evaluation.addEpoch(t, *res, solved, held, sig, tr, spp_enu);
-    if (ro.on_epoch && !held) ro.on_epoch(*res, tr ? &*tr : nullptr);
+    if (ro.on_epoch) ro.on_epoch(*res, tr ? &*tr : nullptr);
     outputs.endRow();
   }
   evaluation.errors.fill(sum);

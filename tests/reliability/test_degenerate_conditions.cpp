@@ -97,7 +97,9 @@ TEST(DegenerateConditions, OneConstellationOnly) {
   EXPECT_EQ(r.summary.failed, 0);
   for (const Row& w : r.rows) {
     if (w.r.status == estimator::EpochStatus::kDegraded) {
-      EXPECT_TRUE(contains(w.r.reason, "few satellites")) << w.t_rel << ": " << w.r.reason;
+      // Before the yaw is aligned, the SPP's answer (app/src/yaw_unobservable_solution.h).
+      EXPECT_TRUE(contains(w.r.reason, "few satellites") || contains(w.r.reason, "yaw unobservable"))
+          << w.t_rel << ": " << w.r.reason;
     }
   }
   expectCommon(r, 0, max_sats >= 6, false);

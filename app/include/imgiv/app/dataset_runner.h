@@ -39,9 +39,9 @@ struct RunOptions {
   std::function<bool(factors::ImuSample& sample)> imu_filter;
   std::function<bool(double& t, std::vector<estimator::FeatureObservation>& features)> features_filter;
   std::function<bool(double& t, std::vector<factors::SatelliteMeasurement>& meas)> gnss_filter;
-  /// Every result of the estimator, with the truth ENU position at its time when there is one
-  /// (else nullptr). The SPP's answers while the yaw is unobservable are not the estimator's:
-  /// they go to epochs.csv and to RunSummary::yaw_unobservable only.
+  /// Every result, with the truth ENU position at its time when there is one (else nullptr);
+  /// the SPP's answers while the yaw is unobservable among them (status degraded, reason
+  /// starting "yaw unobservable").
   std::function<void(const estimator::EpochResult& result, const Eigen::Vector3d* truth_enu)> on_epoch;
 };
 
