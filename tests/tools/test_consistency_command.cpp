@@ -117,6 +117,7 @@ void recount(const fs::path& csv, Recount& r) {
     const auto f = splitCsv(line);
     const std::string& status = f[col.at("status")];
     if ((status != "ok" && status != "degraded") || f[col.at("nees")].empty()) continue;
+    if (f[col.at("reason")].find("yaw unobservable") != std::string::npos) continue;  // the SPP's answer
     ++r.epochs;
     r.nees += std::stod(f[col.at("nees")]);
     for (int a = 0; a < 3; ++a) {
