@@ -12,4 +12,5 @@ imgiv_add_module(NAME integrity
     src/paper_mode.cpp
     src/integrity_monitor.cpp
     src/fault_subspace.cpp
+    src/all_rows_subspace.cpp
   DEPENDS imgiv::core Boost::headers)

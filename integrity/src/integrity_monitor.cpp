@@ -124,7 +124,13 @@ BlockFaults blockFaults(const FusedAnalysis& analysis, const std::vector<BlockSp
   const BlockSpec& b = blocks[i];
   BlockFaults out;
   const auto& candidates = b.fault_rows.empty() ? b.test_rows : b.fault_rows;
-  if (b.single_row_faults) out.single_rows = analysis.maxRowSlope(candidates, b.test_rows);
+  if (b.all_rows_fault) {
+    out.single_rows = allRowsSlope(analysis, b.test_rows).slope;
+    if (b.single_row_faults && !b.fault_rows.empty())
+      out.single_rows = out.single_rows.cwiseMax(analysis.maxRowSlope(b.fault_rows, b.test_rows));
+  } else if (b.single_row_faults) {
+    out.single_rows = analysis.maxRowSlope(candidates, b.test_rows);
+  }
   out.max_slope = out.single_rows;
   // The subspaces' worst directions against the own test (with other_tests_detect too: the floor).
   for (const auto& basis : b.fault_subspaces)

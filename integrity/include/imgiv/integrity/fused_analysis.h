@@ -62,6 +62,8 @@ class FusedAnalysis {
 
   const SparseLinearSystem& system() const { return marginals_->system(); }
   const Eigen::Matrix3d& positionCovariance() const { return P_; }
+  /// G (3 × dimension()).
+  const Eigen::MatrixXd& positionMap() const { return G_; }
   /// ξ_q = √P_qq.
   Eigen::Vector3d positionSigma() const { return P_.diagonal().cwiseSqrt(); }
   /// K (3 × rows), whitened.

@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include "imgiv/integrity/all_rows_subspace.h"
 #include "imgiv/integrity/fault_detection.h"
 #include "imgiv/integrity/fault_subspace.h"
 #include "imgiv/integrity/fused_analysis.h"
@@ -45,6 +46,10 @@ struct BlockSpec {
   /// Fault subspaces (fault_subspace.h): a fault may be any combination of each one's basis; its
   /// worst direction's slope against this block's test (subspaceSlope) enters the max slope.
   std::vector<std::vector<FaultDirection>> fault_subspaces{};
+  /// The fault may be any vector on test_rows (all_rows_subspace.h: the paper's vision fault
+  /// moves every feature). It contains every single test row, feature and frame, so the single
+  /// rows of test_rows are not searched; those of fault_rows outside it still are.
+  bool all_rows_fault = false;
 };
 
 struct EpochIntegrity {

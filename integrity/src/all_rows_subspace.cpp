@@ -1,0 +1,220 @@
+#include "imgiv/integrity/all_rows_subspace.h"
+
+#include <cmath>
+#include <limits>
+#include <map>
+#include <span>
+#include <numeric>
+
+#include <Eigen/QR>
+#include <Eigen/SparseCholesky>
+
+namespace imgiv::integrity {
+
+namespace {
+
+// Which rows are tested, which blocks the rows of O read, and the compact index of their columns.
+struct Split {
+  std::vector<char> is_test;        // per row
+  std::vector<char> read_by_others; // per block: read by a row of O (not tested, not excluded)
+  std::vector<int> column;          // per column of the system: index among O's columns, or −1
+  std::vector<int> row_factor;      // per row: its factor (−1: a row of an invalid factor)
+  int o_columns = 0;
+};
+
+Split splitOf(const SparseLinearSystem& sys, const std::vector<int>& test_rows) {
+  Split s;
+  s.is_test.assign(static_cast<std::size_t>(sys.rows()), 0);
+  for (int r : test_rows) s.is_test.at(static_cast<std::size_t>(r)) = 1;
+  s.read_by_others.assign(static_cast<std::size_t>(sys.numBlocks()), 0);
+  s.row_factor.assign(static_cast<std::size_t>(sys.rows()), -1);
+  for (int i = 0; i < static_cast<int>(sys.factorHandles().size()); ++i) {
+    const LinearizedFactor& lin = sys.linearizedFactor(i);
+    if (!lin.valid) continue;
+    const int r0 = sys.factorRowOffset(i);
+    std::fill(s.row_factor.begin() + r0, s.row_factor.begin() + r0 + static_cast<int>(lin.b.size()), i);
+    bool other = false;
+    for (int r = 0; r < static_cast<int>(lin.b.size()) && !other; ++r)
+      other = !s.is_test[static_cast<std::size_t>(r0 + r)] && sys.rowInfo()[static_cast<std::size_t>(r0 + r)].role != RowRole::kExcluded;
+    if (other)
+      for (int b : sys.factorBlocks(i)) s.read_by_others[static_cast<std::size_t>(b)] = 1;
+  }
+  s.column.assign(static_cast<std::size_t>(sys.dimension()), -1);
+  for (int b = 0; b < sys.numBlocks(); ++b)
+    if (s.read_by_others[static_cast<std::size_t>(b)])
+      for (int c = 0; c < sys.blockDim(b); ++c) s.column[static_cast<std::size_t>(sys.blockOffset(b) + c)] = s.o_columns++;
+  return s;
+}
+
+// H_O = A_OᵀA_O on O's columns, plus ε diag so that a direction no row of O sees in them gives
+// a huge w (a huge, conservative slope) instead of a failed factorization.
+Eigen::SparseMatrix<double> othersInformation(const SparseLinearSystem& sys, const Split& s) {
+  std::vector<Eigen::Triplet<double>> entries;
+  std::vector<int> rows, cols;  // a factor's rows in O, and O's index of each of its columns
+  Eigen::MatrixXd J;
+  for (int i = 0; i < static_cast<int>(sys.factorHandles().size()); ++i) {
+    const LinearizedFactor& lin = sys.linearizedFactor(i);
+    if (!lin.valid) continue;
+    const int r0 = sys.factorRowOffset(i), m = static_cast<int>(lin.b.size());
+    rows.clear();
+    for (int r = 0; r < m; ++r) {
+      const std::size_t row = static_cast<std::size_t>(r0 + r);
+      if (!s.is_test[row] && sys.rowInfo()[row].role != RowRole::kExcluded) rows.push_back(r);
+    }
+    if (rows.empty()) continue;
+    const std::span<const int> blocks = sys.factorBlocks(i);
+    cols.clear();
+    for (int b : blocks)
+      for (int c = 0; c < sys.blockDim(b); ++c) cols.push_back(s.column[static_cast<std::size_t>(sys.blockOffset(b) + c)]);
+    J.resize(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(cols.size()));
+    for (std::size_t j = 0; j < rows.size(); ++j)
+      for (std::size_t a = 0, c0 = 0; a < blocks.size(); c0 += static_cast<std::size_t>(sys.blockDim(blocks[a])), ++a)
+        J.block(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(c0), 1, sys.blockDim(blocks[a])) = lin.A[a].row(rows[j]);
+    const Eigen::MatrixXd JtJ = J.transpose() * J;  // the factor's O rows' information, dense
+    for (Eigen::Index b = 0; b < JtJ.cols(); ++b)
+      for (Eigen::Index a = b; a < JtJ.rows(); ++a)  // the lower triangle, as SimplicialLDLT reads
+        if (JtJ(a, b) != 0.0) {
+          const int ca = cols[static_cast<std::size_t>(a)], cb = cols[static_cast<std::size_t>(b)];
+          entries.emplace_back(std::max(ca, cb), std::min(ca, cb), JtJ(a, b));
+        }
+  }
+  Eigen::SparseMatrix<double> h(s.o_columns, s.o_columns);
+  h.setFromTriplets(entries.begin(), entries.end());
+  const Eigen::VectorXd diag = h.diagonal();
+  const double scale = diag.size() ? diag.maxCoeff() : 1.0;
+  for (int c = 0; c < s.o_columns; ++c) h.coeffRef(c, c) += 1e-12 * std::max(diag[c], 1e-6 * scale);
+  return h;
+}
+
+// Y = A_T X on the test rows (in test_rows' order), X on O's columns (o_columns × 3).
+Eigen::MatrixXd testRowsTimes(const SparseLinearSystem& sys, const Split& s, const std::vector<int>& test_rows,
+                              const Eigen::MatrixXd& X) {
+  Eigen::MatrixXd Y = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(test_rows.size()), X.cols());
+  for (std::size_t t = 0; t < test_rows.size(); ++t) {
+    const int r = test_rows[t];
+    const int fi = s.row_factor[static_cast<std::size_t>(r)];
+    if (fi < 0) continue;
+    const LinearizedFactor& lin = sys.linearizedFactor(fi);
+    const int lr = r - sys.factorRowOffset(fi);
+    const std::span<const int> blocks = sys.factorBlocks(fi);
+    for (std::size_t a = 0; a < blocks.size(); ++a) {
+      if (!s.read_by_others[static_cast<std::size_t>(blocks[a])]) continue;
+      const int c0 = s.column[static_cast<std::size_t>(sys.blockOffset(blocks[a]))];
+      Y.row(static_cast<Eigen::Index>(t)) += lin.A[a].row(lr) * X.middleRows(c0, sys.blockDim(blocks[a]));
+    }
+  }
+  return Y;
+}
+
+// Xᵀ-side: A_Tᵀ Z on O's columns for Z on the test rows.
+Eigen::MatrixXd testRowsTransposeTimes(const SparseLinearSystem& sys, const Split& s, const std::vector<int>& test_rows,
+                                       const Eigen::MatrixXd& Z) {
+  Eigen::MatrixXd X = Eigen::MatrixXd::Zero(s.o_columns, Z.cols());
+  for (std::size_t t = 0; t < test_rows.size(); ++t) {
+    const int r = test_rows[t];
+    const int fi = s.row_factor[static_cast<std::size_t>(r)];
+    if (fi < 0) continue;
+    const LinearizedFactor& lin = sys.linearizedFactor(fi);
+    const int lr = r - sys.factorRowOffset(fi);
+    const std::span<const int> blocks = sys.factorBlocks(fi);
+    for (std::size_t a = 0; a < blocks.size(); ++a) {
+      if (!s.read_by_others[static_cast<std::size_t>(blocks[a])]) continue;
+      const int c0 = s.column[static_cast<std::size_t>(sys.blockOffset(blocks[a]))];
+      X.middleRows(c0, sys.blockDim(blocks[a])) += lin.A[a].row(lr).transpose() * Z.row(static_cast<Eigen::Index>(t));
+    }
+  }
+  return X;
+}
+
+int findRoot(std::vector<int>& parent, int x) {
+  while (parent[static_cast<std::size_t>(x)] != x) x = parent[static_cast<std::size_t>(x)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(x)])];
+  return x;
+}
+
+// Y − A_T,N (A_T,N⁺ Y): the test rows' part that no change of the free columns N (read by no row
+// of O) explains, per group of free blocks tied together by the test rows.
+void projectOffFreeColumns(const SparseLinearSystem& sys, const Split& s, const std::vector<int>& test_rows,
+                           Eigen::MatrixXd& Y) {
+  std::vector<int> parent(static_cast<std::size_t>(sys.numBlocks()));
+  std::iota(parent.begin(), parent.end(), 0);
+  auto freeBlocks = [&](int r, std::vector<int>& out) {
+    out.clear();
+    const int fi = s.row_factor[static_cast<std::size_t>(r)];
+    if (fi < 0) return;
+    for (int b : sys.factorBlocks(fi))
+      if (!s.read_by_others[static_cast<std::size_t>(b)]) out.push_back(b);
+  };
+  std::vector<int> fb;
+  for (int r : test_rows) {
+    freeBlocks(r, fb);
+    for (std::size_t j = 1; j < fb.size(); ++j) parent[static_cast<std::size_t>(findRoot(parent, fb[j]))] = findRoot(parent, fb[0]);
+  }
+  std::map<int, std::vector<std::size_t>> rows_of_group;  // root → positions in test_rows
+  for (std::size_t t = 0; t < test_rows.size(); ++t) {
+    freeBlocks(test_rows[t], fb);
+    if (!fb.empty()) rows_of_group[findRoot(parent, fb[0])].push_back(t);
+  }
+  for (const auto& [root, rows] : rows_of_group) {
+    std::map<int, int> col_of_block;  // the group's free blocks → first column in the group
+    int cols = 0;
+    for (std::size_t t : rows) {
+      freeBlocks(test_rows[t], fb);
+      for (int b : fb)
+        if (col_of_block.emplace(b, cols).second) cols += sys.blockDim(b);
+    }
+    Eigen::MatrixXd An = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(rows.size()), cols);
+    Eigen::MatrixXd Yg(static_cast<Eigen::Index>(rows.size()), Y.cols());
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      const int r = test_rows[rows[i]], fi = s.row_factor[static_cast<std::size_t>(r)];
+      const LinearizedFactor& lin = sys.linearizedFactor(fi);
+      const std::span<const int> blocks = sys.factorBlocks(fi);
+      for (std::size_t a = 0; a < blocks.size(); ++a) {
+        const auto it = col_of_block.find(blocks[a]);
+        if (it != col_of_block.end())
+          An.block(static_cast<Eigen::Index>(i), it->second, 1, sys.blockDim(blocks[a])) = lin.A[a].row(r - sys.factorRowOffset(fi));
+      }
+      Yg.row(static_cast<Eigen::Index>(i)) = Y.row(static_cast<Eigen::Index>(rows[i]));
+    }
+    const Eigen::MatrixXd projected = Yg - An * An.completeOrthogonalDecomposition().solve(Yg);
+    for (std::size_t i = 0; i < rows.size(); ++i) Y.row(static_cast<Eigen::Index>(rows[i])) = projected.row(static_cast<Eigen::Index>(i));
+  }
+}
+
+}  // namespace
+
+AllRowsSlope allRowsSlope(const FusedAnalysis& analysis, const std::vector<int>& test_rows) {
+  const SparseLinearSystem& sys = analysis.system();
+  AllRowsSlope out;
+  if (test_rows.empty()) return out;
+  const Split s = splitOf(sys, test_rows);
+  const Eigen::MatrixXd& G = analysis.positionMap();
+  // g_q on O's columns; a position that a column no row of O reads moves is not bounded.
+  Eigen::MatrixXd g = Eigen::MatrixXd::Zero(s.o_columns, 3);
+  for (int c = 0; c < sys.dimension(); ++c) {
+    if (G.col(c).isZero()) continue;
+    const int oc = s.column[static_cast<std::size_t>(c)];
+    if (oc < 0) {
+      out.slope.setConstant(std::numeric_limits<double>::infinity());
+      return out;
+    }
+    g.row(oc) = G.col(c).transpose();
+  }
+  const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ho(othersInformation(sys, s));
+  if (ho.info() != Eigen::Success) {
+    out.slope.setConstant(std::numeric_limits<double>::infinity());
+    return out;
+  }
+  Eigen::MatrixXd Z = testRowsTimes(sys, s, test_rows, ho.solve(g));  // A_T w_q
+  projectOffFreeColumns(sys, s, test_rows, Z);                       // z_q = A_T (w_q + n_q)
+  const Eigen::MatrixXd U = Z + testRowsTimes(sys, s, test_rows, ho.solve(testRowsTransposeTimes(sys, s, test_rows, Z)));
+  const Eigen::Vector3d xi = analysis.positionSigma();
+  for (int q = 0; q < 3; ++q) {
+    const double slope = Z.col(q).norm();
+    if (!(slope > 1e-12 * xi[q])) continue;
+    out.slope[q] = slope;
+    out.argmax[static_cast<std::size_t>(q)] = {test_rows, U.col(q)};
+  }
+  return out;
+}
+
+}  // namespace imgiv::integrity
