@@ -2,12 +2,14 @@
 
 #include <cmath>
 #include <limits>
-#include <map>
 #include <span>
 #include <numeric>
 
-#include <Eigen/QR>
+#include <Eigen/Eigenvalues>
+#include <Eigen/OrderingMethods>
 #include <Eigen/SparseCholesky>
+
+#include "imgiv/core/marginals.h"
 
 namespace imgiv::integrity {
 
@@ -22,7 +24,10 @@ struct Split {
   int o_columns = 0;
 };
 
-Split splitOf(const SparseLinearSystem& sys, const std::vector<int>& test_rows) {
+// O's columns are numbered in the smoother's elimination order (a fill-reducing order for H, so
+// for H_O too: its pattern is H's on them), which spares the factorization an ordering of its own.
+Split splitOf(const Marginals& marginals, const std::vector<int>& test_rows) {
+  const SparseLinearSystem& sys = marginals.system();
   Split s;
   s.is_test.assign(static_cast<std::size_t>(sys.rows()), 0);
   for (int r : test_rows) s.is_test.at(static_cast<std::size_t>(r)) = 1;
@@ -39,10 +44,14 @@ Split splitOf(const SparseLinearSystem& sys, const std::vector<int>& test_rows) 
     if (other)
       for (int b : sys.factorBlocks(i)) s.read_by_others[static_cast<std::size_t>(b)] = 1;
   }
-  s.column.assign(static_cast<std::size_t>(sys.dimension()), -1);
+  std::vector<int> by_position(static_cast<std::size_t>(sys.dimension()), -1);  // position → column of O
   for (int b = 0; b < sys.numBlocks(); ++b)
     if (s.read_by_others[static_cast<std::size_t>(b)])
-      for (int c = 0; c < sys.blockDim(b); ++c) s.column[static_cast<std::size_t>(sys.blockOffset(b) + c)] = s.o_columns++;
+      for (int c = sys.blockOffset(b); c < sys.blockOffset(b) + sys.blockDim(b); ++c)
+        by_position[static_cast<std::size_t>(marginals.eliminationPosition(c))] = c;
+  s.column.assign(static_cast<std::size_t>(sys.dimension()), -1);
+  for (int c : by_position)
+    if (c >= 0) s.column[static_cast<std::size_t>(c)] = s.o_columns++;
   return s;
 }
 
@@ -50,6 +59,7 @@ Split splitOf(const SparseLinearSystem& sys, const std::vector<int>& test_rows) 
 // a huge w (a huge, conservative slope) instead of a failed factorization.
 Eigen::SparseMatrix<double> othersInformation(const SparseLinearSystem& sys, const Split& s) {
   std::vector<Eigen::Triplet<double>> entries;
+  entries.reserve(static_cast<std::size_t>(s.o_columns) * 32);
   std::vector<int> rows, cols;  // a factor's rows in O, and O's index of each of its columns
   Eigen::MatrixXd J;
   for (int i = 0; i < static_cast<int>(sys.factorHandles().size()); ++i) {
@@ -86,10 +96,11 @@ Eigen::SparseMatrix<double> othersInformation(const SparseLinearSystem& sys, con
   return h;
 }
 
-// Y = A_T X on the test rows (in test_rows' order), X on O's columns (o_columns × 3).
+// Y = A_T X on the test rows (in test_rows' order), X on O's columns (o_columns × 3); plain loops
+// (the rows are short: Eigen's dynamic products cost more than their arithmetic here).
 Eigen::MatrixXd testRowsTimes(const SparseLinearSystem& sys, const Split& s, const std::vector<int>& test_rows,
                               const Eigen::MatrixXd& X) {
-  Eigen::MatrixXd Y = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(test_rows.size()), X.cols());
+  Eigen::MatrixXd Y = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(test_rows.size()), 3);
   for (std::size_t t = 0; t < test_rows.size(); ++t) {
     const int r = test_rows[t];
     const int fi = s.row_factor[static_cast<std::size_t>(r)];
@@ -97,19 +108,24 @@ Eigen::MatrixXd testRowsTimes(const SparseLinearSystem& sys, const Split& s, con
     const LinearizedFactor& lin = sys.linearizedFactor(fi);
     const int lr = r - sys.factorRowOffset(fi);
     const std::span<const int> blocks = sys.factorBlocks(fi);
+    double y[3] = {0.0, 0.0, 0.0};
     for (std::size_t a = 0; a < blocks.size(); ++a) {
       if (!s.read_by_others[static_cast<std::size_t>(blocks[a])]) continue;
       const int c0 = s.column[static_cast<std::size_t>(sys.blockOffset(blocks[a]))];
-      Y.row(static_cast<Eigen::Index>(t)) += lin.A[a].row(lr) * X.middleRows(c0, sys.blockDim(blocks[a]));
+      for (int c = 0; c < sys.blockDim(blocks[a]); ++c) {
+        const double v = lin.A[a](lr, c);
+        for (int q = 0; q < 3; ++q) y[q] += v * X(c0 + c, q);
+      }
     }
+    for (int q = 0; q < 3; ++q) Y(static_cast<Eigen::Index>(t), q) = y[q];
   }
   return Y;
 }
 
-// Xᵀ-side: A_Tᵀ Z on O's columns for Z on the test rows.
+// A_Tᵀ Z on O's columns for Z on the test rows (|T| × 3).
 Eigen::MatrixXd testRowsTransposeTimes(const SparseLinearSystem& sys, const Split& s, const std::vector<int>& test_rows,
                                        const Eigen::MatrixXd& Z) {
-  Eigen::MatrixXd X = Eigen::MatrixXd::Zero(s.o_columns, Z.cols());
+  Eigen::MatrixXd X = Eigen::MatrixXd::Zero(s.o_columns, 3);
   for (std::size_t t = 0; t < test_rows.size(); ++t) {
     const int r = test_rows[t];
     const int fi = s.row_factor[static_cast<std::size_t>(r)];
@@ -117,10 +133,14 @@ Eigen::MatrixXd testRowsTransposeTimes(const SparseLinearSystem& sys, const Spli
     const LinearizedFactor& lin = sys.linearizedFactor(fi);
     const int lr = r - sys.factorRowOffset(fi);
     const std::span<const int> blocks = sys.factorBlocks(fi);
+    const double z[3] = {Z(static_cast<Eigen::Index>(t), 0), Z(static_cast<Eigen::Index>(t), 1), Z(static_cast<Eigen::Index>(t), 2)};
     for (std::size_t a = 0; a < blocks.size(); ++a) {
       if (!s.read_by_others[static_cast<std::size_t>(blocks[a])]) continue;
       const int c0 = s.column[static_cast<std::size_t>(sys.blockOffset(blocks[a]))];
-      X.middleRows(c0, sys.blockDim(blocks[a])) += lin.A[a].row(lr).transpose() * Z.row(static_cast<Eigen::Index>(t));
+      for (int c = 0; c < sys.blockDim(blocks[a]); ++c) {
+        const double v = lin.A[a](lr, c);
+        for (int q = 0; q < 3; ++q) X(c0 + c, q) += v * z[q];
+      }
     }
   }
   return X;
@@ -132,61 +152,78 @@ int findRoot(std::vector<int>& parent, int x) {
 }
 
 // Y − A_T,N (A_T,N⁺ Y): the test rows' part that no change of the free columns N (read by no row
-// of O) explains, per group of free blocks tied together by the test rows.
+// of O) explains, per group of free blocks tied together by the test rows (a landmark's rows).
 void projectOffFreeColumns(const SparseLinearSystem& sys, const Split& s, const std::vector<int>& test_rows,
                            Eigen::MatrixXd& Y) {
   std::vector<int> parent(static_cast<std::size_t>(sys.numBlocks()));
   std::iota(parent.begin(), parent.end(), 0);
-  auto freeBlocks = [&](int r, std::vector<int>& out) {
-    out.clear();
-    const int fi = s.row_factor[static_cast<std::size_t>(r)];
-    if (fi < 0) return;
-    for (int b : sys.factorBlocks(fi))
-      if (!s.read_by_others[static_cast<std::size_t>(b)]) out.push_back(b);
-  };
-  std::vector<int> fb;
-  for (int r : test_rows) {
-    freeBlocks(r, fb);
-    for (std::size_t j = 1; j < fb.size(); ++j) parent[static_cast<std::size_t>(findRoot(parent, fb[j]))] = findRoot(parent, fb[0]);
-  }
-  std::map<int, std::vector<std::size_t>> rows_of_group;  // root → positions in test_rows
+  auto isFree = [&](int b) { return !s.read_by_others[static_cast<std::size_t>(b)]; };
+  std::vector<int> first_free(test_rows.size(), -1);  // per test row: a free block it reads, or −1
   for (std::size_t t = 0; t < test_rows.size(); ++t) {
-    freeBlocks(test_rows[t], fb);
-    if (!fb.empty()) rows_of_group[findRoot(parent, fb[0])].push_back(t);
-  }
-  for (const auto& [root, rows] : rows_of_group) {
-    std::map<int, int> col_of_block;  // the group's free blocks → first column in the group
-    int cols = 0;
-    for (std::size_t t : rows) {
-      freeBlocks(test_rows[t], fb);
-      for (int b : fb)
-        if (col_of_block.emplace(b, cols).second) cols += sys.blockDim(b);
+    const int fi = s.row_factor[static_cast<std::size_t>(test_rows[t])];
+    if (fi < 0) continue;
+    for (int b : sys.factorBlocks(fi)) {
+      if (!isFree(b)) continue;
+      if (first_free[t] < 0) first_free[t] = b;
+      else parent[static_cast<std::size_t>(findRoot(parent, b))] = findRoot(parent, first_free[t]);
     }
-    Eigen::MatrixXd An = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(rows.size()), cols);
-    Eigen::MatrixXd Yg(static_cast<Eigen::Index>(rows.size()), Y.cols());
+  }
+  std::vector<int> group_of_root(static_cast<std::size_t>(sys.numBlocks()), -1);
+  std::vector<std::vector<std::size_t>> groups;  // positions in test_rows, per group
+  for (std::size_t t = 0; t < test_rows.size(); ++t) {
+    if (first_free[t] < 0) continue;
+    int& g = group_of_root[static_cast<std::size_t>(findRoot(parent, first_free[t]))];
+    if (g < 0) {
+      g = static_cast<int>(groups.size());
+      groups.emplace_back();
+    }
+    groups[static_cast<std::size_t>(g)].push_back(t);
+  }
+  std::vector<int> col_of_block(static_cast<std::size_t>(sys.numBlocks()), -1);  // in the group's An
+  std::vector<int> used;
+  Eigen::MatrixXd An, Yg;
+  for (const std::vector<std::size_t>& rows : groups) {
+    int cols = 0;
+    used.clear();
+    for (std::size_t t : rows)
+      for (int b : sys.factorBlocks(s.row_factor[static_cast<std::size_t>(test_rows[t])]))
+        if (isFree(b) && col_of_block[static_cast<std::size_t>(b)] < 0) {
+          col_of_block[static_cast<std::size_t>(b)] = cols;
+          cols += sys.blockDim(b);
+          used.push_back(b);
+        }
+    An.setZero(static_cast<Eigen::Index>(rows.size()), cols);
+    Yg.resize(static_cast<Eigen::Index>(rows.size()), Y.cols());
     for (std::size_t i = 0; i < rows.size(); ++i) {
       const int r = test_rows[rows[i]], fi = s.row_factor[static_cast<std::size_t>(r)];
       const LinearizedFactor& lin = sys.linearizedFactor(fi);
       const std::span<const int> blocks = sys.factorBlocks(fi);
-      for (std::size_t a = 0; a < blocks.size(); ++a) {
-        const auto it = col_of_block.find(blocks[a]);
-        if (it != col_of_block.end())
-          An.block(static_cast<Eigen::Index>(i), it->second, 1, sys.blockDim(blocks[a])) = lin.A[a].row(r - sys.factorRowOffset(fi));
-      }
+      for (std::size_t a = 0; a < blocks.size(); ++a)
+        if (isFree(blocks[a]))
+          An.block(static_cast<Eigen::Index>(i), col_of_block[static_cast<std::size_t>(blocks[a])], 1, sys.blockDim(blocks[a])) =
+              lin.A[a].row(r - sys.factorRowOffset(fi));
       Yg.row(static_cast<Eigen::Index>(i)) = Y.row(static_cast<Eigen::Index>(rows[i]));
     }
-    const Eigen::MatrixXd projected = Yg - An * An.completeOrthogonalDecomposition().solve(Yg);
+    for (int b : used) col_of_block[static_cast<std::size_t>(b)] = -1;
+    // Orthogonal projection off An's column space, through the pseudo-inverse of AnᵀAn (a few
+    // columns: an inverse depth, a landmark's position), rank-deficient directions dropped.
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> gram(An.transpose() * An);
+    const Eigen::VectorXd& ev = gram.eigenvalues();
+    const Eigen::MatrixXd V = An * gram.eigenvectors();  // orthogonal columns, ‖V_j‖² = ev_j
+    Eigen::MatrixXd projected = Yg;
+    for (Eigen::Index j = 0; j < ev.size(); ++j)
+      if (ev[j] > 1e-12 * ev.maxCoeff()) projected -= V.col(j) * (V.col(j).transpose() * Yg) / ev[j];
     for (std::size_t i = 0; i < rows.size(); ++i) Y.row(static_cast<Eigen::Index>(rows[i])) = projected.row(static_cast<Eigen::Index>(i));
   }
 }
 
 }  // namespace
 
-AllRowsSlope allRowsSlope(const FusedAnalysis& analysis, const std::vector<int>& test_rows) {
+AllRowsSlope allRowsSlope(const FusedAnalysis& analysis, const std::vector<int>& test_rows, bool with_argmax) {
   const SparseLinearSystem& sys = analysis.system();
   AllRowsSlope out;
   if (test_rows.empty()) return out;
-  const Split s = splitOf(sys, test_rows);
+  const Split s = splitOf(analysis.marginals(), test_rows);
   const Eigen::MatrixXd& G = analysis.positionMap();
   // g_q on O's columns; a position that a column no row of O reads moves is not bounded.
   Eigen::MatrixXd g = Eigen::MatrixXd::Zero(s.o_columns, 3);
@@ -199,21 +236,20 @@ AllRowsSlope allRowsSlope(const FusedAnalysis& analysis, const std::vector<int>&
     }
     g.row(oc) = G.col(c).transpose();
   }
-  const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ho(othersInformation(sys, s));
+  const Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::NaturalOrdering<int>> ho(othersInformation(sys, s));
   if (ho.info() != Eigen::Success) {
     out.slope.setConstant(std::numeric_limits<double>::infinity());
     return out;
   }
   Eigen::MatrixXd Z = testRowsTimes(sys, s, test_rows, ho.solve(g));  // A_T w_q
   projectOffFreeColumns(sys, s, test_rows, Z);                       // z_q = A_T (w_q + n_q)
-  const Eigen::MatrixXd U = Z + testRowsTimes(sys, s, test_rows, ho.solve(testRowsTransposeTimes(sys, s, test_rows, Z)));
   const Eigen::Vector3d xi = analysis.positionSigma();
-  for (int q = 0; q < 3; ++q) {
-    const double slope = Z.col(q).norm();
-    if (!(slope > 1e-12 * xi[q])) continue;
-    out.slope[q] = slope;
-    out.argmax[static_cast<std::size_t>(q)] = {test_rows, U.col(q)};
-  }
+  for (int q = 0; q < 3; ++q)
+    if (const double slope = Z.col(q).norm(); slope > 1e-12 * xi[q]) out.slope[q] = slope;
+  if (!with_argmax) return out;
+  const Eigen::MatrixXd U = Z + testRowsTimes(sys, s, test_rows, ho.solve(testRowsTransposeTimes(sys, s, test_rows, Z)));
+  for (int q = 0; q < 3; ++q)
+    if (out.slope[q] > 0.0) out.argmax[static_cast<std::size_t>(q)] = {test_rows, U.col(q)};
   return out;
 }
 

@@ -47,7 +47,7 @@ TEST(AllRowsSubspace, MatchesDenseAndBoundsEveryVisionFault) {
     auto w = imgiv::integrity::testing::makeToyWindow(5, 4, seed);
     FusedAnalysis fa(*w->marginals, w->G);
     const std::vector<int> vision = fa.rowsOf(SensorBlock::kVision);
-    const AllRowsSlope s = allRowsSlope(fa, vision);
+    const AllRowsSlope s = allRowsSlope(fa, vision, true);
     const DenseTest d = denseOf(*w, vision);
     const Eigen::MatrixXd D = d.S_TT * d.S_TT;
     const Eigen::MatrixXd Dpinv = D.completeOrthogonalDecomposition().pseudoInverse();

@@ -27,11 +27,12 @@ namespace imgiv::integrity {
 
 struct AllRowsSlope {
   Eigen::Vector3d slope = Eigen::Vector3d::Zero();  // per axis E, N, U (+∞: H_O singular where G reads)
-  /// Per axis, the worst fault u_q on the test rows (empty where the slope is 0 or ∞).
+  /// Per axis, the worst fault u_q on the test rows (with_argmax only; empty where the slope is 0 or ∞).
   std::array<FaultDirection, 3> argmax;
 };
 
 /// The worst fault of every direction on test_rows, against the test over test_rows.
-AllRowsSlope allRowsSlope(const FusedAnalysis& analysis, const std::vector<int>& test_rows);
+/// with_argmax: also the worst faults (one more pair of solves; the monitor needs the slopes only).
+AllRowsSlope allRowsSlope(const FusedAnalysis& analysis, const std::vector<int>& test_rows, bool with_argmax = false);
 
 }  // namespace imgiv::integrity

@@ -61,6 +61,7 @@ class FusedAnalysis {
   FusedAnalysis(const Marginals& marginals, const Eigen::MatrixXd& G);
 
   const SparseLinearSystem& system() const { return marginals_->system(); }
+  const Marginals& marginals() const { return *marginals_; }
   const Eigen::Matrix3d& positionCovariance() const { return P_; }
   /// G (3 × dimension()).
   const Eigen::MatrixXd& positionMap() const { return G_; }
