@@ -78,10 +78,15 @@ WindowRows IntegrityRound::collectRows(const FactorGraph& graph, const FactorKey
   // a row has no redundancy (d_u = 0) and a position effect at the excluded factors' 1e-8
   // weight, a slope 0/0 that made the G mode's PEB infinite after every satellite exclusion.
   std::set<std::int64_t> measured;
+  // A satellite's pseudoranges older than the test window: its constant bias covers all its rows
+  // in the smoother's window (docs/integrity.md, "Fault hypotheses").
+  std::map<std::int64_t, std::vector<int>> older_pr_rows;
   for (std::size_t i = 0; i < handles.size(); ++i) {
     const Factor* f = graph.at(handles[i]).get();
     const auto it = keyframe_of.find(f);
     if (it != keyframe_of.end() && it->second >= k_min && isGnssMeasurement(f)) measured.insert(f->blockId());
+    if (it != keyframe_of.end() && it->second < k_min && asPseudorange(f))
+      older_pr_rows[f->blockId()].push_back(system_.factorRowOffset(static_cast<int>(i)));
   }
   for (std::size_t i = 0; i < handles.size(); ++i) {
     const Factor* f = graph.at(handles[i]).get();
@@ -116,6 +121,10 @@ WindowRows IntegrityRound::collectRows(const FactorGraph& graph, const FactorKey
       }
     }
   }
+  for (auto& [sat, rows] : wr.satellite_pr_rows) {
+    const auto older = older_pr_rows.find(sat);
+    if (older != older_pr_rows.end()) rows.insert(rows.begin(), older->second.begin(), older->second.end());
+  }
   addImuStepSubspaces(imu_by_keyframe, wr);
   return wr;
 }
@@ -138,8 +147,8 @@ void IntegrityRound::addImuStepSubspaces(
   }
 }
 
-// Single-row faults of the test rows, and for GNSS a constant bias of each satellite over the
-// test window (a step that lasts); the IMU block's faults are its sensor steps: any combination
+// Single-row faults of the test rows, and for GNSS a constant bias of each satellite measured in
+// the test window over all its pseudoranges in the smoother's window (a step that lasts); the IMU block's faults are its sensor steps: any combination
 // of accelerometer and gyroscope axes, starting at any keyframe of the test window.
 std::vector<integrity::BlockSpec> IntegrityRound::blockSpecs() const {
   std::vector<integrity::BlockSpec> specs;
