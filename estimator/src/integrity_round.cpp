@@ -85,7 +85,7 @@ WindowRows IntegrityRound::collectRows(const FactorGraph& graph, const FactorKey
     const Factor* f = graph.at(handles[i]).get();
     const auto it = keyframe_of.find(f);
     if (it != keyframe_of.end() && it->second >= k_min && isGnssMeasurement(f)) measured.insert(f->blockId());
-    if (it != keyframe_of.end() && it->second < k_min && asPseudorange(f))
+    if (options_.satellite_bias_over_window && it != keyframe_of.end() && it->second < k_min && asPseudorange(f))
       older_pr_rows[f->blockId()].push_back(system_.factorRowOffset(static_cast<int>(i)));
   }
   for (std::size_t i = 0; i < handles.size(); ++i) {
