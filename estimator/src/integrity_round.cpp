@@ -147,8 +147,9 @@ void IntegrityRound::addImuStepSubspaces(
   }
 }
 
-// Single-row faults of the test rows, and for GNSS a constant bias of each satellite measured in
-// the test window over all its pseudoranges in the smoother's window (a step that lasts); the IMU block's faults are its sensor steps: any combination
+// Single-row faults of the test rows, and for GNSS a constant bias of each satellite over the
+// test window (with satellite_bias_over_window, over all its pseudoranges in the smoother's
+// window: a step that lasts); the IMU block's faults are its sensor steps: any combination
 // of accelerometer and gyroscope axes, starting at any keyframe of the test window.
 std::vector<integrity::BlockSpec> IntegrityRound::blockSpecs() const {
   std::vector<integrity::BlockSpec> specs;

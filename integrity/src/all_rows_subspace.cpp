@@ -18,7 +18,7 @@ namespace {
 // Which rows are tested, which blocks the rows of O read, and the compact index of their columns.
 struct Split {
   std::vector<char> is_test;        // per row
-  std::vector<char> read_by_others; // per block: read by a row of O (not tested, not excluded)
+  std::vector<char> read_by_others; // per block: read by a row of O (not tested)
   std::vector<int> column;          // per column of the system: index among O's columns, or −1
   std::vector<int> row_factor;      // per row: its factor (−1: a row of an invalid factor)
   int o_columns = 0;
@@ -40,7 +40,7 @@ Split splitOf(const Marginals& marginals, const std::vector<int>& test_rows) {
     std::fill(s.row_factor.begin() + r0, s.row_factor.begin() + r0 + static_cast<int>(lin.b.size()), i);
     bool other = false;
     for (int r = 0; r < static_cast<int>(lin.b.size()) && !other; ++r)
-      other = !s.is_test[static_cast<std::size_t>(r0 + r)] && sys.rowInfo()[static_cast<std::size_t>(r0 + r)].role != RowRole::kExcluded;
+      other = !s.is_test[static_cast<std::size_t>(r0 + r)];
     if (other)
       for (int b : sys.factorBlocks(i)) s.read_by_others[static_cast<std::size_t>(b)] = 1;
   }
@@ -69,7 +69,7 @@ Eigen::SparseMatrix<double> othersInformation(const SparseLinearSystem& sys, con
     rows.clear();
     for (int r = 0; r < m; ++r) {
       const std::size_t row = static_cast<std::size_t>(r0 + r);
-      if (!s.is_test[row] && sys.rowInfo()[row].role != RowRole::kExcluded) rows.push_back(r);
+      if (!s.is_test[row]) rows.push_back(r);
     }
     if (rows.empty()) continue;
     const std::span<const int> blocks = sys.factorBlocks(i);

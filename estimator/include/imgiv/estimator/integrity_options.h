@@ -54,10 +54,10 @@ struct IntegrityOptions {
   int window_epochs = 5;  // M: keyframes whose rows form each block's statistic
   /// A satellite's constant bias (the G mode's multi-row fault) covers all its pseudoranges in
   /// the smoother's window, not only those of the last M keyframes (docs/integrity.md, "Fault
-  /// hypotheses"). On the 300 s sports field it raises the G mode's mean HPEB 2.23 → 2.82 m and
-  /// takes the fault-free availability 99.5 → 98.0 %; off, the older rows rely on having been
-  /// tested when their keyframes were the newest M.
-  bool satellite_bias_over_window = true;
+  /// hypotheses"). Off by default: on the 300 s sports field it raises the G mode's mean HPEB
+  /// 2.23 → 2.82 m (20 m while the window fills) and takes the fault-free availability 99.5 →
+  /// 98.0 %; off, the older rows rely on having been tested when their keyframes were the newest M.
+  bool satellite_bias_over_window = false;
   bool exclusion = true;
   int max_exclusions = 6;
   double exclusion_sigma_scale = 1e4;

@@ -14,8 +14,9 @@
 // rows read them), so n_q is a least-squares projection per group of landmarks tied by rows,
 // and H_O is one sparse factorization over the other columns. The worst fault itself:
 // u_q = z_q + A_T w'_q with H_O w'_q = A_Tᵀ z_q (S̃_TT u_q = z_q, ratio ‖z_q‖²).
-// Rows of O kept at the excluded factors' negligible weight (RowRole::kExcluded) are left out of
-// H_O: they would make the landmark columns they read nearly singular instead of free.
+// Rows of O kept at the excluded factors' negligible weight (RowRole::kExcluded) stay in H_O, so
+// that H = H_O + A_TᵀA_T holds exactly (left out, the states only they tie to the rest would be
+// held by the ε of the factorization instead).
 #include <array>
 #include <vector>
 
