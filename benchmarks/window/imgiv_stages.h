@@ -90,7 +90,6 @@ class ImgivStages {
       integrity::BlockSpec s;
       s.block = b;
       s.test_rows = fa.rowsOf(b);
-      s.all_rows_fault = b == SensorBlock::kVision;  // as the estimator: any vector on the vision rows
       specs.push_back(std::move(s));
     }
     integrity::EpochIntegrity ei = integrity::evaluateFused(fa, specs, allocation_, 10.0);

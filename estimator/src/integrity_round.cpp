@@ -163,8 +163,9 @@ std::vector<integrity::BlockSpec> IntegrityRound::blockSpecs() const {
     if (b == SensorBlock::kGnss)
       for (const auto& [sat, sat_rows] : rows_.satellite_pr_rows)
         if (sat_rows.size() > 1) spec.extra_faults.push_back(integrity::constantBiasFault(system_, sat_rows));
-    // The paper's vision fault moves every feature: any vector on the vision test rows.
-    spec.all_rows_fault = b == SensorBlock::kVision;
+    // With vision_fault_all_rows, the paper's vision fault that moves every feature: any vector
+    // on the vision test rows; otherwise single-row faults.
+    spec.all_rows_fault = b == SensorBlock::kVision && options_.vision_fault_all_rows;
     if (b == SensorBlock::kImu && !spec.test_rows.empty()) {
       spec.single_row_faults = false;
       // The worst step of each subspace; with other_tests_detect, the eight fixed steps (whose

@@ -40,6 +40,7 @@ struct Opts {
   bool convert_priors = false;
   bool no_exclusion = false;
   bool other_tests_detect = false;
+  bool vision_fault_all_rows = false;
   std::string peb = "fused";
 };
 
@@ -73,6 +74,7 @@ int run(const Opts& o) {
   io.window_epochs = o.integrity_window;
   io.exclusion = !o.no_exclusion;
   io.other_tests_detect = o.other_tests_detect;
+  io.vision_fault_all_rows = o.vision_fault_all_rows;
   io.peb = o.peb == "paper" ? imgiv::estimator::PebVariant::kPaper : imgiv::estimator::PebVariant::kFused;
   io.paper_peb_alongside = o.peb == "both";
   if (o.outage.size() == 2) {
@@ -151,6 +153,10 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
   app.add_flag("--other-tests-detect", o->other_tests_detect,
                "bound satellite-bias and IMU-step faults by the other blocks' tests too (IntegrityOptions::"
                "other_tests_detect; off by default, see docs/integrity.md)")
+      ->group(g);
+  app.add_flag("--vision-fault-all-rows", o->vision_fault_all_rows,
+               "the vision fault is any vector on the vision test rows, every feature and frame at once "
+               "(IntegrityOptions::vision_fault_all_rows; off: single rows; docs/integrity.md)")
       ->group(g);
   app.add_option("--peb", o->peb, "PEB variant (both: fused, and the paper variant on the same solution beside it)")
       ->check(CLI::IsMember({"fused", "paper", "both"}))->capture_default_str()->group(g);

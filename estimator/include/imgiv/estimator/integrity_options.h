@@ -58,6 +58,13 @@ struct IntegrityOptions {
   /// 2.23 → 2.82 m (20 m while the window fills) and takes the fault-free availability 99.5 →
   /// 98.0 %; off, the older rows rely on having been tested when their keyframes were the newest M.
   bool satellite_bias_over_window = false;
+  /// The vision fault is any vector on the vision test rows (every feature and frame at once,
+  /// integrity/all_rows_subspace.h) instead of one row at a time. Off by default: on the 300 s
+  /// sports field it raises the V mode's mean HPEB 1.90 → 2.42 m, and after an IMU or vision
+  /// exclusion the V bounds reach kilometres (all features moving together mimic a pose change
+  /// that only the excluded rows contradicted), so the fused average HPEB of the exclusion
+  /// modes goes 2.66 → 5.5–8.3 m and their availability 98.4 → 97.7 % (docs/integrity.md).
+  bool vision_fault_all_rows = false;
   bool exclusion = true;
   int max_exclusions = 6;
   double exclusion_sigma_scale = 1e4;
