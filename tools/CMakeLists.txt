@@ -4,7 +4,7 @@ include(GNUInstallDirs)
 # A subcommand is one file commands/<name>_command.cpp; a command whose module is not built
 # (see IMGIV_MODULES) is left out, so that a subset of the modules still gives an imgiv program.
 set(_command_modules "spp=gnss" "simulate=sim" "track=vision" "run=app"
-                     "table=app" "montecarlo=app" "consistency=app")
+                     "table=app" "montecarlo=app" "consistency=app" "sweep=app")
 file(GLOB _command_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/commands/*_command.cpp)
 set(_commands "")
 foreach(src IN LISTS _command_sources)

@@ -209,8 +209,11 @@ FaultSchedule loadFaultFile(const std::string& path) {
             if (f.feature_fraction < 0 || f.feature_fraction > 1) fail(path, i, "features.fraction must be in [0, 1]");
           } else if (fe["ids"]) {
             for (const auto& id : fe["ids"]) f.feature_ids.push_back(id.as<std::int64_t>());
+          } else if (fe["count"]) {
+            f.feature_count = fe["count"].as<int>();
+            if (f.feature_count < 1) fail(path, i, "features.count must be at least 1");
           } else {
-            fail(path, i, "features must be 'all', {fraction: x} or {ids: [...]}");
+            fail(path, i, "features must be 'all', {fraction: x}, {ids: [...]} or {count: n}");
           }
         }
       } else {

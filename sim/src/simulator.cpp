@@ -60,6 +60,21 @@ std::vector<std::string> chooseFaultSatellites(const GnssSimulation& g, const Fa
   return out;
 }
 
+// The feature ids chosen for an automatic vision fault: the f.feature_count tracks with the most
+// observations inside the window (ties to the lower id).
+std::vector<std::int64_t> chooseFaultFeatures(const std::vector<FeatureObservation>& features, const FaultSpec& f,
+                                              std::int64_t t0_ns) {
+  std::map<std::int64_t, int> seen;
+  for (const auto& o : features)
+    if (f.activeAt(static_cast<double>(o.t_ns - t0_ns) * 1e-9)) ++seen[o.feature_id];
+  std::vector<std::pair<int, std::int64_t>> ranked;
+  for (const auto& [id, n] : seen) ranked.push_back({-n, id});
+  std::sort(ranked.begin(), ranked.end());
+  std::vector<std::int64_t> out;
+  for (int k = 0; k < f.feature_count && k < static_cast<int>(ranked.size()); ++k) out.push_back(ranked[k].second);
+  return out;
+}
+
 std::string fmtDouble(double v, const char* f = "%.10g") {
   char buf[64];
   std::snprintf(buf, sizeof buf, f, v);
@@ -87,6 +102,7 @@ void simulateCamera(SimulationResult* result) {
   }
   for (auto& f : r.faults.faults) {
     if (f.sensor != FaultSensor::kVision) continue;
+    if (f.feature_count > 0 && f.feature_ids.empty()) f.feature_ids = chooseFaultFeatures(r.features, f, r.t0_ns);
     for (auto& o : r.features) {
       const double v = f.valueAt(static_cast<double>(o.t_ns - r.t0_ns) * 1e-9);
       if (v == 0.0 || !f.appliesToFeature(o.feature_id, opt.seed)) continue;

@@ -5,8 +5,11 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <fstream>
+#include <map>
 #include <set>
+#include <vector>
 
 #include "imgiv/sim/dataset_csv.h"
 #include "imgiv/sim/simulator.h"
@@ -215,6 +218,45 @@ TEST(SimDataset, FaultFileGivesRampsSubsetsAndSatellites) {
   }
   EXPECT_THROW(loadFaults("imu+gnss+vision"), std::invalid_argument);
   fs::remove_all(dir);
+}
+
+// features: {count: 2}: exactly the two ids with the most observations inside the window
+// (counted here from the fault-free run), shifted by the magnitude there and nowhere else.
+TEST(SimDataset, VisionFaultOnTheLongestTracksInTheWindow) {
+  const auto dir = testing::scratchDir("fault_count");
+  SimulationOptions o = shortRun(20.0);
+  const SimulationResult n = runSimulation(o);
+  std::map<std::int64_t, int> seen;
+  for (const auto& obs : n.features) {
+    const double t = (obs.t_ns - n.t0_ns) * 1e-9;
+    if (t >= 5 && t < 12) ++seen[obs.feature_id];
+  }
+  std::vector<std::pair<int, std::int64_t>> ranked;
+  for (const auto& [id, k] : seen) ranked.push_back({-k, id});
+  std::sort(ranked.begin(), ranked.end());
+  ASSERT_GE(ranked.size(), 3u);
+  const std::set<std::int64_t> expect{ranked[0].second, ranked[1].second};
+  std::ofstream(dir / "faults.yaml") << "faults:\n  - {sensor: vision, features: {count: 2}, start: 5, end: 12, magnitude: 4}\n";
+  o.faults = (dir / "faults.yaml").string();
+  const SimulationResult f = runSimulation(o);
+  ASSERT_EQ(f.faults.faults.size(), 1u);
+  const auto& ids = f.faults.faults[0].feature_ids;
+  EXPECT_EQ(std::set<std::int64_t>(ids.begin(), ids.end()), expect);
+  std::set<std::int64_t> shifted;
+  long long count = 0;
+  for (std::size_t i = 0; i < f.features.size(); ++i) {
+    const Eigen::Vector2d d = f.features[i].uv - n.features[i].uv;
+    if (d.norm() == 0.0) continue;
+    const double t = (f.features[i].t_ns - f.t0_ns) * 1e-9;
+    EXPECT_TRUE(t >= 5 && t < 12) << t;
+    EXPECT_NEAR(d.x(), 4.0, 1e-9);
+    EXPECT_NEAR(d.y(), 4.0, 1e-9);
+    shifted.insert(f.features[i].feature_id);
+    ++count;
+  }
+  EXPECT_EQ(shifted, expect);
+  EXPECT_EQ(count, -ranked[0].first - ranked[1].first);
+  EXPECT_EQ(f.faults.faults[0].affected_measurements, count);
 }
 
 TEST(SimDataset, FilesReadBackWithoutLossAndConfigIsComplete) {

@@ -14,3 +14,8 @@ target_compile_definitions(test_tools_consistency PRIVATE IMGIV_BINARY="$<TARGET
 add_dependencies(test_tools_consistency imgiv)
 add_test(NAME tools.VersionFlag COMMAND imgiv --version)
 set_tests_properties(tools.VersionFlag PROPERTIES LABELS tools PASS_REGULAR_EXPRESSION "^imgiv ${PROJECT_VERSION}")
+imgiv_add_test(NAME test_tools_sweep SOURCES test_sweep_command.cpp
+               DEPENDS imgiv::app imgiv::sim nlohmann_json::nlohmann_json Boost::headers LABELS tools)
+target_include_directories(test_tools_sweep PRIVATE ${PROJECT_SOURCE_DIR}/tools/commands)
+target_compile_definitions(test_tools_sweep PRIVATE IMGIV_BINARY="$<TARGET_FILE:imgiv>")
+add_dependencies(test_tools_sweep imgiv)

@@ -35,9 +35,12 @@ struct FaultSpec {
   int select_count = 0;
   std::string observable = "pseudorange";  // or "doppler", or "outage" (every satellite removed)
 
-  // Vision: all features (fraction 1), a random fraction of the feature ids, or explicit ids.
+  // Vision: all features (fraction 1), a random fraction of the feature ids, explicit ids, or
+  // an automatic choice of feature_count ids (the tracks with the most observations inside the
+  // window; the choice is written to faults.yaml as feature_ids).
   double feature_fraction = 1.0;
   std::vector<std::int64_t> feature_ids;
+  int feature_count = 0;
 
   // Filled by the simulator: what was actually corrupted.
   std::int64_t affected_measurements = 0;

@@ -1,0 +1,209 @@
+// imgiv sweep run as a user runs it (the imgiv binary, 2 magnitudes × 2 seeds of a 40 s sports
+// field), every count checked against an independent recount from the epochs.csv each run wrote
+// and the faults.yaml of its dataset; and the one-sided Clopper-Pearson bound
+// (validation::clopperPearsonUpper) against closed forms and a bisection on the binomial tail.
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "csv_split.h"
+#include "integrity_validation.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using imgiv::testing::splitCsv;
+using imgiv::tools::validation::clopperPearsonUpper;
+using nlohmann::json;
+
+// P(X ≤ k) for X ~ Binomial(n, p), summed term by term in logs.
+double binomialCdf(long long k, long long n, double p) {
+  double sum = 0;
+  for (long long i = 0; i <= k; ++i)
+    sum += std::exp(std::lgamma(n + 1.0) - std::lgamma(i + 1.0) - std::lgamma(n - i + 1.0) + i * std::log(p) +
+                    (n - i) * std::log1p(-p));
+  return sum;
+}
+
+// The p with P(X ≤ k | n, p) = 1 − c, by bisection (the tail falls with p).
+double upperByBisection(long long k, long long n, double c) {
+  double lo = 0, hi = 1;
+  for (int it = 0; it < 200; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (binomialCdf(k, n, mid) > 1 - c ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+TEST(ClopperPearson, MatchesClosedFormsAndTheBinomialTail) {
+  for (long long n : {1LL, 7LL, 100LL, 5000LL, 1000000LL}) {
+    // 0 of n: (1 − p)^n = 1 − c.
+    EXPECT_NEAR(clopperPearsonUpper(0, n, 0.95), 1 - std::pow(0.05, 1.0 / n), 1e-12) << n;
+    EXPECT_NEAR(clopperPearsonUpper(0, n, 0.99), 1 - std::pow(0.01, 1.0 / n), 1e-12) << n;
+    // n − 1 of n: 1 − p^n = 1 − c.
+    if (n > 1) {
+      EXPECT_NEAR(clopperPearsonUpper(n - 1, n, 0.95), std::pow(0.95, 1.0 / n), 1e-10) << n;
+    }
+    EXPECT_EQ(clopperPearsonUpper(n, n, 0.95), 1.0);
+  }
+  EXPECT_NEAR(clopperPearsonUpper(0, 5000, 0.95), 5.990e-4, 1e-7);  // the "rule of three", 3 / n
+  for (auto [k, n] : {std::pair{1LL, 10LL}, {3LL, 50LL}, {2LL, 2000LL}, {17LL, 400LL}}) {
+    const double expect = upperByBisection(k, n, 0.95);
+    EXPECT_NEAR(clopperPearsonUpper(k, n, 0.95), expect, 1e-9 * expect) << k << " of " << n;
+  }
+  EXPECT_EQ(clopperPearsonUpper(0, 0, 0.95), 1.0);
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("imgiv_tools_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  return d;
+}
+
+int imgiv(const std::string& args, const fs::path& log) {
+  const std::string cmd = std::string(IMGIV_BINARY) + " " + args + " > " + log.string() + " 2>&1";
+  return std::system(cmd.c_str());
+}
+
+// A value of faults.yaml's fault entries, "  key: value" (the first one).
+double yamlNumber(const fs::path& file, const std::string& key) {
+  std::ifstream in(file);
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto at = line.find(key + ": ");
+    if (at != std::string::npos && line.find_first_not_of(" -") == at) return std::stod(line.substr(at + key.size() + 2));
+  }
+  ADD_FAILURE() << file << ": no " << key;
+  return NAN;
+}
+
+struct Recount {
+  long long epochs = 0, misleading = 0, hmi = 0, available = 0, detections = 0, exclusions = 0;
+  long long fault_epochs = 0, fault_misleading = 0, fault_hmi = 0, fault_alarms = 0;
+  double hpe_max = 0, hpeb_min = INFINITY;
+};
+
+// The evaluated epochs of epochs.csv, the fault's epochs being start ≤ t < end + 5 s.
+Recount recount(const fs::path& csv, double start_gps, double end_gps) {
+  std::ifstream in(csv);
+  EXPECT_TRUE(in.good()) << csv;
+  std::string line;
+  std::getline(in, line);
+  const std::vector<std::string> header = splitCsv(line);
+  std::map<std::string, std::size_t> col;
+  for (std::size_t i = 0; i < header.size(); ++i) col[header[i]] = i;
+  Recount r;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> f = splitCsv(line);
+    if (f[col.at("integrity_evaluated")] != "1" || f[col.at("hpe")].empty()) continue;
+    const std::string hpeb_text = f[col.at("hpeb")];
+    const double hpe = std::stod(f[col.at("hpe")]), hpeb = hpeb_text == "inf" ? INFINITY : std::stod(hpeb_text);
+    const bool available = f[col.at("available")] == "1", misleading = hpe > hpeb;
+    ++r.epochs;
+    r.misleading += misleading;
+    r.hmi += misleading && available;
+    r.available += available;
+    r.detections += f[col.at("fault_detected")] == "1";
+    const std::string excluded = f[col.at("excluded")];
+    if (!excluded.empty()) r.exclusions += 1 + std::count(excluded.begin(), excluded.end(), ';');
+    r.hpe_max = std::max(r.hpe_max, hpe);
+    r.hpeb_min = std::min(r.hpeb_min, hpeb);
+    const double t = std::stod(f[col.at("t_gps_s")]);
+    if (t < start_gps - 1e-6 || t >= end_gps + 5.0 - 1e-6) continue;
+    ++r.fault_epochs;
+    r.fault_misleading += misleading;
+    r.fault_hmi += misleading && available;
+    r.fault_alarms += f[col.at("fault_remaining")] == "1";
+  }
+  return r;
+}
+
+void expectCounts(const json& j, const Recount& c, const std::string& where) {
+  EXPECT_EQ(j.at("epochs").get<long long>(), c.epochs) << where;
+  EXPECT_EQ(j.at("misleading").get<long long>(), c.misleading) << where;
+  EXPECT_EQ(j.at("hazardously_misleading").get<long long>(), c.hmi) << where;
+  EXPECT_EQ(j.at("available").get<long long>(), c.available) << where;
+  EXPECT_EQ(j.at("detections").get<long long>(), c.detections) << where;
+  EXPECT_EQ(j.at("exclusions").get<long long>(), c.exclusions) << where;
+  EXPECT_EQ(j.at("fault_epochs").get<long long>(), c.fault_epochs) << where;
+  EXPECT_EQ(j.at("fault_misleading").get<long long>(), c.fault_misleading) << where;
+  EXPECT_EQ(j.at("fault_hazardously_misleading").get<long long>(), c.fault_hmi) << where;
+  EXPECT_EQ(j.at("fault_alarms").get<long long>(), c.fault_alarms) << where;
+  EXPECT_NEAR(j.at("hpe_max_m").get<double>(), c.hpe_max, 1e-8 * (1 + c.hpe_max)) << where;
+  EXPECT_NEAR(j.at("hpeb_min_m").get<double>(), c.hpeb_min, 1e-8 * (1 + c.hpeb_min)) << where;
+}
+
+// IMU, every axis of the accelerometer and the gyroscope, 0 and 0.6 m/s² (0.06 rad/s), a step
+// at 20-30 s of 40 s, at P_HMI 1e-3 per epoch. Per run and per magnitude (the sums of the runs),
+// every count equals the recount; the fault is the one asked for; the bound is the bisection's.
+TEST(SweepCommand, CountsMatchAnIndependentRecountOfEachRun) {
+  const fs::path out = scratch("sweep");
+  ASSERT_EQ(imgiv("sweep --mode imu --direction accel+gyro --magnitudes 0,0.6 --seeds 1:3 --duration 40 "
+                  "--fault-window 20:30 --p-hmi 1e-3 --keep-datasets --jobs 2 --out " + out.string(),
+                  out.string() + ".log"),
+            0)
+      << std::ifstream(out.string() + ".log").rdbuf();
+  const json sweep = json::parse(std::ifstream(out / "sweep.json"));
+  std::map<double, Recount> per_magnitude;
+  int runs = 0;
+  for (const json& r : sweep.at("runs")) {
+    ++runs;
+    const fs::path run_out = r.at("out").get<std::string>();
+    const double magnitude = r.at("magnitude").get<double>();
+    const fs::path dataset = out / "datasets" / fs::relative(run_out, out / "runs");
+    const fs::path faults = dataset / "faults.yaml";
+    EXPECT_NEAR(yamlNumber(faults, "magnitude"), magnitude, 1e-12);
+    EXPECT_NEAR(yamlNumber(faults, "start"), 20.0, 1e-12);
+    const Recount c = recount(run_out / "epochs.csv", yamlNumber(faults, "start_gps_s"), yamlNumber(faults, "end_gps_s"));
+    EXPECT_GT(c.epochs, 40) << run_out;
+    EXPECT_GT(c.fault_epochs, 20) << run_out;
+    expectCounts(r, c, run_out.string());
+    Recount& m = per_magnitude[magnitude];
+    for (auto [sum, one] : {std::pair{&m.epochs, c.epochs}, {&m.misleading, c.misleading}, {&m.hmi, c.hmi},
+                            {&m.available, c.available}, {&m.detections, c.detections}, {&m.exclusions, c.exclusions},
+                            {&m.fault_epochs, c.fault_epochs}, {&m.fault_misleading, c.fault_misleading},
+                            {&m.fault_hmi, c.fault_hmi}, {&m.fault_alarms, c.fault_alarms}})
+      *sum += one;
+    m.hpe_max = std::max(m.hpe_max, c.hpe_max);
+    m.hpeb_min = std::min(m.hpeb_min, c.hpeb_min);
+  }
+  EXPECT_EQ(runs, 4);
+  EXPECT_GT(per_magnitude.at(0.6).detections, 0);  // 0.6 m/s² is seen
+  int cells = 0;
+  for (const json& m : sweep.at("results")) {
+    ++cells;
+    const Recount& c = per_magnitude.at(m.at("magnitude").get<double>());
+    expectCounts(m, c, "magnitude " + m.at("magnitude").dump());
+    const double upper = upperByBisection(c.fault_hmi, c.fault_epochs, 0.95);
+    EXPECT_NEAR(m.at("p_hmi_given_fault_upper").get<double>(), upper, 1e-8 * upper);
+    const double allocated = m.at("allocated_p_hmi_given_fault").get<double>();
+    EXPECT_GT(allocated, 0.0);
+    EXPECT_LT(allocated, 1.0);
+    EXPECT_EQ(m.at("pass").get<bool>(), upper <= allocated);
+    std::cout << "magnitude " << m.at("magnitude") << ": " << c.fault_hmi << " HMI of " << c.fault_epochs
+              << " fault epochs, bound " << upper << ", allocated " << allocated << ", max HPE " << c.hpe_max
+              << ", min HPEB " << c.hpeb_min << "\n";
+  }
+  EXPECT_EQ(cells, 2);
+  // The CSV of a magnitude: one row per seed.
+  std::ifstream csv(out / "magnitude-0.6.csv");
+  std::string line;
+  int rows = -1;
+  while (std::getline(csv, line)) ++rows;
+  EXPECT_EQ(rows, 2);
+  fs::remove_all(out);
+  fs::remove(out.string() + ".log");
+}
+
+}  // namespace

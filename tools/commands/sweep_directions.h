@@ -1,0 +1,92 @@
+#pragma once
+// The fault directions of `imgiv sweep`, per mode, as fault files of sim/fault_schedule.h
+// (docs/dataset-format.md): GNSS, every pseudorange of one satellite of each constellation (the
+// simulator chooses it: tracked throughout the window, highest minimum elevation); IMU, each
+// accelerometer and gyroscope axis alone and all axes of both together (the paper's fault);
+// vision, one feature (the track with the most observations in the window), half of the
+// feature ids, every feature, on u and v. Header only (the tools glob only *_command.cpp).
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace imgiv::tools::sweep {
+
+struct FaultWindowSpec {
+  double start_s = 60.0, end_s = 80.0;
+  std::string shape = "step";  // or "ramp": 0 at start to the magnitude at end
+};
+
+struct Direction {
+  const char* mode;  // "gnss", "imu", "vision"
+  const char* name;
+  const char* what;
+};
+
+inline const std::vector<Direction>& directions() {
+  static const std::vector<Direction> all = {
+      {"gnss", "G", "one GPS satellite, every pseudorange"},
+      {"gnss", "C", "one BeiDou satellite, every pseudorange"},
+      {"gnss", "E", "one Galileo satellite, every pseudorange"},
+      {"gnss", "R", "one GLONASS satellite, every pseudorange"},
+      {"imu", "accel-x", "accelerometer x"},
+      {"imu", "accel-y", "accelerometer y"},
+      {"imu", "accel-z", "accelerometer z"},
+      {"imu", "gyro-x", "gyroscope x (magnitude x gyro-per-accel)"},
+      {"imu", "gyro-y", "gyroscope y (magnitude x gyro-per-accel)"},
+      {"imu", "gyro-z", "gyroscope z (magnitude x gyro-per-accel)"},
+      {"imu", "accel+gyro", "every accelerometer and gyroscope axis (gyroscope: magnitude x gyro-per-accel)"},
+      {"vision", "one", "one feature: the track with the most observations in the window, u and v"},
+      {"vision", "half", "half of the feature ids, u and v"},
+      {"vision", "all", "every feature, u and v"}};
+  return all;
+}
+
+/// "all" → every direction of the mode; else a comma-separated list of its directions' names.
+inline std::vector<Direction> parseDirections(const std::string& mode, const std::string& list) {
+  std::vector<Direction> out;
+  std::stringstream ss(list);
+  std::string name;
+  while (std::getline(ss, name, ',')) {
+    bool found = false;
+    for (const Direction& d : directions()) {
+      if (d.mode != mode || (list != "all" && name != d.name)) continue;
+      out.push_back(d);
+      found = true;
+    }
+    if (!found) throw std::invalid_argument("--direction: '" + name + "' is not a direction of mode " + mode);
+  }
+  if (out.empty()) throw std::invalid_argument("--direction: none given");
+  return out;
+}
+
+/// The fault file of one direction at one magnitude (m, m/s² or px; gyroscope rad/s =
+/// magnitude · gyro_per_accel).
+inline std::string faultYaml(const Direction& d, double magnitude, double gyro_per_accel, const FaultWindowSpec& w) {
+  std::ostringstream y;
+  y.precision(17);
+  y << "# imgiv sweep: mode " << d.mode << ", direction " << d.name << ", magnitude " << magnitude << "\nfaults:\n";
+  std::ostringstream tail;
+  tail.precision(17);
+  tail << ", shape: " << w.shape << ", start: " << w.start_s << ", end: " << w.end_s << "}\n";
+  const std::string name = d.name, mode = d.mode;
+  if (mode == "gnss") {
+    y << "  - {sensor: gnss, observable: pseudorange, select: {system: " << name << ", count: 1}, magnitude: " << magnitude
+      << tail.str();
+  } else if (mode == "imu") {
+    const bool accel = name.rfind("accel", 0) == 0, gyro = name.find("gyro") != std::string::npos;
+    const std::string axis = name.size() > 2 && name[name.size() - 2] == '-' ? std::string(1, name.back()) : "";
+    const std::string axes = axis.empty() ? "[x, y, z]" : "[" + axis + "]";
+    if (accel)
+      y << "  - {sensor: imu, component: accelerometer, axes: " << axes << ", magnitude: " << magnitude << tail.str();
+    if (gyro)
+      y << "  - {sensor: imu, component: gyroscope, axes: " << axes << ", magnitude: " << magnitude * gyro_per_accel
+        << tail.str();
+  } else {
+    const std::string features = name == "one" ? "{count: 1}" : name == "half" ? "{fraction: 0.5}" : "all";
+    y << "  - {sensor: vision, features: " << features << ", magnitude: " << magnitude << tail.str();
+  }
+  return y.str();
+}
+
+}  // namespace imgiv::tools::sweep
