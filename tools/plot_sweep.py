@@ -2,8 +2,8 @@
 """Figure of `imgiv sweep` results: maximum HPE and minimum HPEB against the fault magnitude.
 
 One panel per sweep.json given (a mode, a shape, a risk level), one colour per fault direction:
-the largest HPE over the seeds' evaluated epochs (solid, dots) and the smallest HPEB (dashed,
-squares). A magnitude with an epoch of HPE > HPEB and no alarm (hazardously misleading) is
+the largest HPE over the seeds' fault epochs (the fault window and the 5 s after it; solid, dots)
+and the smallest HPEB there (dashed, squares). A magnitude with an epoch of HPE > HPEB and no alarm (hazardously misleading) is
 marked with a red cross at its maximum HPE, and the panel's title gives the total HMI count.
 
 Usage: tools/plot_sweep.py SWEEP/sweep.json [MORE/sweep.json ...] [--out FILE.png] [--al 6]
@@ -36,12 +36,12 @@ def panel(ax, sweep, al):
         rows.sort(key=lambda r: r["magnitude"])
         m = [r["magnitude"] for r in rows]
         colour = f"C{i}"
-        ax.plot(m, [number(r["hpe_max_m"]) for r in rows], "o-", color=colour, label=f"{direction}: max HPE")
-        ax.plot(m, [number(r["hpeb_min_m"]) for r in rows], "s--", color=colour, label=f"{direction}: min HPEB")
+        ax.plot(m, [number(r["fault_hpe_max_m"]) for r in rows], "o-", color=colour, label=f"{direction}: max HPE")
+        ax.plot(m, [number(r["fault_hpeb_min_m"]) for r in rows], "s--", color=colour, label=f"{direction}: min HPEB")
         for r in rows:
             hmi_total += r["hazardously_misleading"]
             if r["hazardously_misleading"] > 0:
-                ax.plot(r["magnitude"], number(r["hpe_max_m"]), "x", color="red", markersize=12, mew=2)
+                ax.plot(r["magnitude"], number(r["fault_hpe_max_m"]), "x", color="red", markersize=12, mew=2)
     if al:
         ax.axhline(al, color="grey", lw=0.8, ls=":", label=f"AL {al:g} m")
     unit = UNITS.get(cfg["mode"], "")

@@ -91,7 +91,7 @@ double yamlNumber(const fs::path& file, const std::string& key) {
 struct Recount {
   long long epochs = 0, misleading = 0, hmi = 0, available = 0, detections = 0, exclusions = 0;
   long long fault_epochs = 0, fault_misleading = 0, fault_hmi = 0, fault_alarms = 0;
-  double hpe_max = 0, hpeb_min = INFINITY;
+  double hpe_max = 0, hpeb_min = INFINITY, fault_hpe_max = 0, fault_hpeb_min = INFINITY;
 };
 
 // The evaluated epochs of epochs.csv, the fault's epochs being start ≤ t < end + 5 s.
@@ -125,6 +125,8 @@ Recount recount(const fs::path& csv, double start_gps, double end_gps) {
     r.fault_misleading += misleading;
     r.fault_hmi += misleading && available;
     r.fault_alarms += f[col.at("fault_remaining")] == "1";
+    r.fault_hpe_max = std::max(r.fault_hpe_max, hpe);
+    r.fault_hpeb_min = std::min(r.fault_hpeb_min, hpeb);
   }
   return r;
 }
@@ -142,6 +144,8 @@ void expectCounts(const json& j, const Recount& c, const std::string& where) {
   EXPECT_EQ(j.at("fault_alarms").get<long long>(), c.fault_alarms) << where;
   EXPECT_NEAR(j.at("hpe_max_m").get<double>(), c.hpe_max, 1e-8 * (1 + c.hpe_max)) << where;
   EXPECT_NEAR(j.at("hpeb_min_m").get<double>(), c.hpeb_min, 1e-8 * (1 + c.hpeb_min)) << where;
+  EXPECT_NEAR(j.at("fault_hpe_max_m").get<double>(), c.fault_hpe_max, 1e-8 * (1 + c.fault_hpe_max)) << where;
+  EXPECT_NEAR(j.at("fault_hpeb_min_m").get<double>(), c.fault_hpeb_min, 1e-8 * (1 + c.fault_hpeb_min)) << where;
 }
 
 // IMU, every axis of the accelerometer and the gyroscope, 0 and 0.6 m/s² (0.06 rad/s), a step
@@ -177,6 +181,8 @@ TEST(SweepCommand, CountsMatchAnIndependentRecountOfEachRun) {
       *sum += one;
     m.hpe_max = std::max(m.hpe_max, c.hpe_max);
     m.hpeb_min = std::min(m.hpeb_min, c.hpeb_min);
+    m.fault_hpe_max = std::max(m.fault_hpe_max, c.fault_hpe_max);
+    m.fault_hpeb_min = std::min(m.fault_hpeb_min, c.fault_hpeb_min);
   }
   EXPECT_EQ(runs, 4);
   EXPECT_GT(per_magnitude.at(0.6).detections, 0);  // 0.6 m/s² is seen
@@ -192,8 +198,8 @@ TEST(SweepCommand, CountsMatchAnIndependentRecountOfEachRun) {
     EXPECT_LT(allocated, 1.0);
     EXPECT_EQ(m.at("pass").get<bool>(), upper <= allocated);
     std::cout << "magnitude " << m.at("magnitude") << ": " << c.fault_hmi << " HMI of " << c.fault_epochs
-              << " fault epochs, bound " << upper << ", allocated " << allocated << ", max HPE " << c.hpe_max
-              << ", min HPEB " << c.hpeb_min << "\n";
+              << " fault epochs, bound " << upper << ", allocated " << allocated << ", fault epochs' max HPE "
+              << c.fault_hpe_max << ", min HPEB " << c.fault_hpeb_min << "\n";
   }
   EXPECT_EQ(cells, 2);
   // The CSV of a magnitude: one row per seed.

@@ -68,6 +68,7 @@ struct Counts {
   long long epochs = 0, misleading = 0, hmi = 0, available = 0, detections = 0, exclusions = 0;
   long long fault_epochs = 0, fault_misleading = 0, fault_hmi = 0, fault_alarms = 0;
   double hpe_max = 0, hpeb_min = std::numeric_limits<double>::infinity(), ratio_max = 0;
+  double fault_hpe_max = 0, fault_hpeb_min = std::numeric_limits<double>::infinity(), fault_ratio_max = 0;
   double allocated = std::numeric_limits<double>::infinity();  // the mode's P(HMI | F) (horizontal)
   std::vector<HmiEpoch> hmi_epochs;
   void add(const Counts& c) {
@@ -77,6 +78,8 @@ struct Counts {
     fault_alarms += c.fault_alarms;
     hpe_max = std::max(hpe_max, c.hpe_max), hpeb_min = std::min(hpeb_min, c.hpeb_min);
     ratio_max = std::max(ratio_max, c.ratio_max), allocated = std::min(allocated, c.allocated);
+    fault_hpe_max = std::max(fault_hpe_max, c.fault_hpe_max), fault_hpeb_min = std::min(fault_hpeb_min, c.fault_hpeb_min);
+    fault_ratio_max = std::max(fault_ratio_max, c.fault_ratio_max);
     hmi_epochs.insert(hmi_epochs.end(), c.hmi_epochs.begin(), c.hmi_epochs.end());
   }
 };
@@ -170,6 +173,9 @@ void runOne(const Opts& o, const sw::FaultWindowSpec& w, SweepRun* r) {
     c.fault_misleading += hpe > ir.hpeb;
     c.fault_hmi += hpe > ir.hpeb && ir.available;
     c.fault_alarms += ir.fault_remaining;
+    c.fault_hpe_max = std::max(c.fault_hpe_max, hpe);
+    c.fault_hpeb_min = std::min(c.fault_hpeb_min, ir.hpeb);
+    c.fault_ratio_max = std::max(c.fault_ratio_max, hpe / ir.hpeb);
   };
   const imgiv::app::RunSummary s = imgiv::app::runDataset(ro);
   if (!o.keep_datasets) {
@@ -205,6 +211,9 @@ ordered_json countsJson(const Counts& c, double confidence) {
           {"hpe_max_m", jsonNumber(c.hpe_max)},
           {"hpeb_min_m", jsonNumber(c.hpeb_min)},
           {"hpe_over_hpeb_max", jsonNumber(c.ratio_max)},
+          {"fault_hpe_max_m", jsonNumber(c.fault_hpe_max)},
+          {"fault_hpeb_min_m", jsonNumber(c.fault_hpeb_min)},
+          {"fault_hpe_over_hpeb_max", jsonNumber(c.fault_ratio_max)},
           {"p_hmi_given_fault_upper", jsonNumber(upper)},
           {"allocated_p_hmi_given_fault", jsonNumber(c.allocated)},
           {"pass", upper <= c.allocated},
@@ -271,7 +280,7 @@ void writeOutputs(const Opts& o, const sw::FaultWindowSpec& w, const std::vector
     std::ofstream csv(fs::path(o.out) / ("magnitude-" + fmt(m, 6) + ".csv"));
     csv << "direction,magnitude,seed,epochs,misleading,hazardously_misleading,available,detections,exclusions,"
            "fault_epochs,fault_misleading,fault_hazardously_misleading,fault_alarms,hpe_max_m,hpeb_min_m,hpe_over_hpeb_max,"
-           "allocated_p_hmi_given_fault,out\n";
+           "fault_hpe_max_m,fault_hpeb_min_m,fault_hpe_over_hpeb_max,allocated_p_hmi_given_fault,out\n";
     csv << std::setprecision(10);
     for (const SweepRun& r : runs) {
       if (r.magnitude != m) continue;
@@ -279,7 +288,8 @@ void writeOutputs(const Opts& o, const sw::FaultWindowSpec& w, const std::vector
       csv << r.direction.name << "," << r.magnitude << "," << r.seed << "," << c.epochs << "," << c.misleading << ","
           << c.hmi << "," << c.available << "," << c.detections << "," << c.exclusions << "," << c.fault_epochs << ","
           << c.fault_misleading << "," << c.fault_hmi << "," << c.fault_alarms << "," << c.hpe_max << "," << c.hpeb_min
-          << "," << c.ratio_max << "," << c.allocated << "," << r.out.string() << "\n";
+          << "," << c.ratio_max << "," << c.fault_hpe_max << "," << c.fault_hpeb_min << "," << c.fault_ratio_max << ","
+          << c.allocated << "," << r.out.string() << "\n";
     }
   }
 }
@@ -297,14 +307,15 @@ void printTable(const Opts& o, const sw::FaultWindowSpec& w, const std::vector<C
             << fmt(100 * o.confidence) << " % Clopper-Pearson bound of P(HMI | fault) over the fault epochs ("
             << fmt(w.start_s) << "-" << fmt(w.end_s + kAfterFaultS) << " s)\n\n";
   std::cout << "| Direction | Magnitude | Epochs | HPE > HPEB | HMI | Fault epochs | Fault HMI | Alarms | Exclusions "
-               "| Max HPE (m) | Min HPEB (m) | Max HPE/HPEB | CP bound | Allocated | Pass |\n";
-  std::cout << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+               "| Max HPE (m) | Min HPEB (m) | Max HPE/HPEB | Fault: max HPE | min HPEB | max HPE/HPEB | CP bound | Allocated | Pass |\n";
+  std::cout << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const Cell& c : cells) {
     const Counts& s = c.sum;
     const double upper = val::clopperPearsonUpper(s.fault_hmi, s.fault_epochs, o.confidence);
     std::cout << "| " << c.direction.name << " | " << fmt(c.magnitude) << " | " << s.epochs << " | " << s.misleading << " | "
               << s.hmi << " | " << s.fault_epochs << " | " << s.fault_hmi << " | " << s.fault_alarms << " | " << s.exclusions
               << " | " << fmt(s.hpe_max, 3) << " | " << fmt(s.hpeb_min, 3) << " | " << fmt(s.ratio_max, 3) << " | "
+              << fmt(s.fault_hpe_max, 3) << " | " << fmt(s.fault_hpeb_min, 3) << " | " << fmt(s.fault_ratio_max, 3) << " | "
               << fmt(upper, 3) << " | " << fmt(s.allocated, 3) << " | " << verdict(s.fault_hmi, upper, s.allocated) << " |\n";
   }
   for (const Cell& c : cells)
