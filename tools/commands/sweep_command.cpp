@@ -365,7 +365,7 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
   app.add_option("--mode", o->mode, "the faulty sensor")->capture_default_str()->check(CLI::IsMember({"gnss", "imu", "vision"}));
   app.add_option("--direction", o->directions,
                  "comma-separated directions or all; gnss: G,C,E,R (one satellite of the constellation); imu: accel-x,"
-                 "accel-y,accel-z,gyro-x,gyro-y,gyro-z,accel+gyro; vision: one,half,all (features)")
+                 "accel-y,accel-z,gyro-x,gyro-y,gyro-z,accel+gyro; vision: one,half,every (features)")
       ->capture_default_str();
   app.add_option("--magnitudes", o->magnitudes, "fault magnitudes: m (gnss), m/s² (imu), px (vision)")
       ->delimiter(',')->capture_default_str();

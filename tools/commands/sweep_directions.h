@@ -4,7 +4,8 @@
 // simulator chooses it: tracked throughout the window, highest minimum elevation); IMU, each
 // accelerometer and gyroscope axis alone and all axes of both together (the paper's fault);
 // vision, one feature (the track with the most observations in the window), half of the
-// feature ids, every feature, on u and v. Header only (the tools glob only *_command.cpp).
+// feature ids, every feature, on u and v ("all" names every direction of a mode). Header only
+// (the tools glob only *_command.cpp).
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -38,7 +39,7 @@ inline const std::vector<Direction>& directions() {
       {"imu", "accel+gyro", "every accelerometer and gyroscope axis (gyroscope: magnitude x gyro-per-accel)"},
       {"vision", "one", "one feature: the track with the most observations in the window, u and v"},
       {"vision", "half", "half of the feature ids, u and v"},
-      {"vision", "all", "every feature, u and v"}};
+      {"vision", "every", "every feature, u and v"}};
   return all;
 }
 
