@@ -3,6 +3,7 @@
 #include <cmath>
 #include <string>
 
+#include "imgiv/app/dataset_runner.h"
 #include "imgiv/core/geodesy.h"
 
 namespace imgiv::app {
@@ -43,13 +44,15 @@ estimator::IntegrityReport raimReport(const gnss::SppSolution& spp, const estima
 }
 }  // namespace
 
+bool answeredBeforeYawAlignment(const EpochResult& r) { return r.reason.rfind(kYawUnobservablePrefix, 0) == 0; }
+
 bool answerWithSpp(const gnss::SppSolution& spp, const Eigen::Vector3d& origin_ecef,
                    const estimator::IntegrityOptions& io, EpochResult& r) {
   if (spp.num_used == 0 || !spp.position_ecef.allFinite() || spp.position_ecef.norm() < 1e6) return false;
   const std::string why = r.reason;
   r.status = EpochStatus::kDegraded;
   // No commas: epochs.csv quotes the reason, but its simplest readers split on every comma.
-  r.reason = "yaw unobservable: SPP with RAIM (" + why + ")";
+  r.reason = std::string(kYawUnobservablePrefix) + " SPP with RAIM (" + why + ")";
   if (!spp.valid) r.reason += "; SPP: " + spp.status;
   r.has_position = true;
   r.keyframe = false;

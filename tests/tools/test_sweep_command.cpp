@@ -107,6 +107,8 @@ Recount recount(const fs::path& csv, double start_gps, double end_gps) {
   while (std::getline(in, line)) {
     const std::vector<std::string> f = splitCsv(line);
     if (f[col.at("integrity_evaluated")] != "1" || f[col.at("hpe")].empty()) continue;
+    // Before the yaw is aligned the SPP answers (summary.json's yaw_unobservable, not the monitor's).
+    if (f[col.at("reason")].find("yaw unobservable") != std::string::npos) continue;
     const std::string hpeb_text = f[col.at("hpeb")];
     const double hpe = std::stod(f[col.at("hpe")]), hpeb = hpeb_text == "inf" ? INFINITY : std::stod(hpeb_text);
     const bool available = f[col.at("available")] == "1", misleading = hpe > hpeb;

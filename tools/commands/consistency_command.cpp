@@ -159,7 +159,7 @@ void runSeed(const Opts& o, const fs::path& out, SeedRun& r) {
     using imgiv::estimator::EpochStatus;
     if (e.status == EpochStatus::kNotInitialized || truth == nullptr) return;
     // Before the yaw is aligned the SPP answers (app/src/yaw_unobservable_solution.h): not the smoother.
-    if (e.reason.rfind("yaw unobservable", 0) == 0) return;
+    if (imgiv::app::answeredBeforeYawAlignment(e)) return;
     const bool solved = e.status == EpochStatus::kOk || e.status == EpochStatus::kDegraded;
     if (!solved || !e.has_position) { ++r.no_estimate; return; }
     const Eigen::Vector3d err = e.position_enu - *truth;

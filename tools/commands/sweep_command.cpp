@@ -163,6 +163,7 @@ void runOne(const Opts& o, const sw::FaultWindowSpec& w, SweepRun* r) {
     const auto& ir = e.integrity;
     const bool solved = e.status == EpochStatus::kOk || e.status == EpochStatus::kDegraded;
     if (!ir.evaluated || !solved || !truth || !e.has_position) return;  // as IntegrityAccumulator counts
+    if (imgiv::app::answeredBeforeYawAlignment(e)) return;  // the SPP's, apart (summary.json)
     const double hpe = (e.position_enu - *truth).head<2>().norm(), since = e.t_s - t0;
     c.hpe_max = std::max(c.hpe_max, hpe);
     c.hpeb_min = std::min(c.hpeb_min, ir.hpeb);

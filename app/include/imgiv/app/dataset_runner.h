@@ -87,6 +87,11 @@ struct RunSummary {
   IntegritySummary yaw_unobservable_integrity;
 };
 
+/// The reason with which an epoch answered by the SPP before the yaw is aligned begins.
+inline constexpr const char* kYawUnobservablePrefix = "yaw unobservable:";
+/// Whether a result (RunOptions::on_epoch) is such an answer, not the smoother's.
+bool answeredBeforeYawAlignment(const estimator::EpochResult& r);
+
 /// Runs the dataset; throws std::runtime_error naming the file on a read error.
 RunSummary runDataset(const RunOptions& options);
 
