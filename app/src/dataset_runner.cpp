@@ -333,6 +333,53 @@ std::pair<Eigen::Vector3d, std::string> outputOrigin(const DatasetConfig& cfg, c
   return {obs.header.approx_position_m, "RINEX header"};
 }
 
+// An epoch's SPP (the models' approximate position, kept in last_rx) and its measurements: none
+// in a simulated outage, and none before the first SPP fix, when there is no position for the
+// elevation mask and the models (the epoch still reaches the estimator and gets its row). The
+// satellites without an ephemeris are said in the reason (they are never used, so the status
+// and the integrity are unchanged).
+struct EpochInputs {
+  gnss::SppSolution spp;
+  std::vector<factors::SatelliteMeasurement> measurements;
+  std::string no_ephemeris;
+};
+
+EpochInputs epochInputs(const gnss::ObservationEpoch& epoch, bool outage, gnss::SppSolver& spp,
+                        const GnssMeasurementBuilder& builder, const gnss::NavigationData& nav,
+                        std::optional<Eigen::Vector3d>& last_rx) {
+  EpochInputs in;
+  in.spp = spp.solve(epoch);
+  if (in.spp.valid) last_rx = in.spp.position_ecef;
+  if (!outage && last_rx) in.measurements = builder.build(epoch, *last_rx);
+  if (!outage) in.no_ephemeris = satellitesWithoutEphemeris(epoch, nav);
+  return in;
+}
+
+// The run's figures after its last epoch, and summary.json in the output folder.
+void finishSummary(const RunOptions& ro, const fs::path& dir, const Estimator& est,
+                   const estimator::IntegrityOptions& io, RunEvaluation& evaluation, std::vector<double>& solve,
+                   double wall_time_s, RunSummary& sum) {
+  evaluation.errors.fill(sum);
+  sum.init_time_s = est.initialized() ? est.initializationTime() - est.firstSampleTime() : -1.0;
+  sum.solve_p50_s = percentile(solve, 0.5);
+  sum.solve_p99_s = percentile(solve, 0.99);
+  sum.solve_max_s = solve.empty() ? 0.0 : *std::max_element(solve.begin(), solve.end());
+  sum.marginalizations = est.marginalizations();
+  sum.measurements_dropped_at_marginalization = est.measurementsDroppedAtMarginalization();
+  sum.landmarks_dropped = est.landmarksDropped();
+  sum.yaw_unobservable = stats(evaluation.held_errors.h_err, evaluation.held_errors.v_err);
+  if (io.enabled) {
+    const std::vector<FaultWindow> faults = readFaultWindows(dir / "faults.yaml");
+    sum.integrity = evaluation.integrity.finish(faults, io);
+    sum.yaw_unobservable_integrity = evaluation.held_integrity.finish(faults, io);
+  }
+  sum.wall_time_s = wall_time_s;
+  if (!ro.out_dir.empty()) {
+    std::ofstream js(fs::path(ro.out_dir) / "summary.json");
+    js << toJson(sum);
+  }
+}
+
 }  // namespace
 
 RunSummary runDataset(const RunOptions& ro) {
@@ -381,17 +428,10 @@ RunSummary runDataset(const RunOptions& ro) {
     if (ro.max_duration_s > 0 && t - t_first > ro.max_duration_s) break;
     if (!imu_rows.empty() && t > t_last_imu + 1e-6) break;
     feed.feedUntil(t);
-    const gnss::SppSolution sppsol = spp.solve(epoch);
-    if (sppsol.valid) last_rx = sppsol.position_ecef;
     const bool outage = ro.outage_end_s > ro.outage_start_s && t - t_first >= ro.outage_start_s &&
                         t - t_first < ro.outage_end_s;
-    // Before the first SPP fix there is no position for the elevation mask and the models: the
-    // epoch reaches the estimator without measurements (it still gets its row).
-    std::vector<factors::SatelliteMeasurement> meas;
-    if (!outage && last_rx) meas = builder.build(epoch, *last_rx);
-    // Satellites without an ephemeris are said in the reason (they are never used, so the
-    // status and the integrity are unchanged).
-    const std::string no_ephemeris = outage ? std::string() : satellitesWithoutEphemeris(epoch, nav);
+    EpochInputs in = epochInputs(epoch, outage, spp, builder, nav, last_rx);
+    std::vector<factors::SatelliteMeasurement>& meas = in.measurements;
     double t_in = t;
     if (ro.gnss_filter && !ro.gnss_filter(t_in, meas)) continue;
     ++sum.gnss_epochs;
@@ -408,7 +448,7 @@ RunSummary runDataset(const RunOptions& ro) {
       held = answerWithSpp(held_fix, origin_ecef, eo.integrity, *res);
       sum.yaw_unobservable_epochs += held;
     }
-    if (!no_ephemeris.empty()) res->reason += "; no ephemeris for " + no_ephemeris + " (not used)";
+    if (!in.no_ephemeris.empty()) res->reason += "; no ephemeris for " + in.no_ephemeris + " (not used)";
     countStatus(*res, sum);
     const bool solved = res->status == EpochStatus::kOk || res->status == EpochStatus::kDegraded;
     if (solved && res->keyframe) solve.push_back(res->solve_time_s);
@@ -416,30 +456,13 @@ RunSummary runDataset(const RunOptions& ro) {
     outputs.writeEpoch(t, *res, sig);
     const std::optional<Eigen::Vector3d> tr = truth.empty() ? std::nullopt : truth.at(t);
     std::optional<Eigen::Vector3d> spp_enu;
-    if (sppsol.valid) spp_enu = geodesy::ecefToEnu(sppsol.position_ecef, origin_ecef);
+    if (in.spp.valid) spp_enu = geodesy::ecefToEnu(in.spp.position_ecef, origin_ecef);
     evaluation.addEpoch(t, *res, solved, held, sig, tr, spp_enu);
     if (ro.on_epoch) ro.on_epoch(*res, tr ? &*tr : nullptr);
     outputs.endRow();
   }
-  evaluation.errors.fill(sum);
-  sum.init_time_s = est.initialized() ? est.initializationTime() - est.firstSampleTime() : -1.0;
-  sum.solve_p50_s = percentile(solve, 0.5);
-  sum.solve_p99_s = percentile(solve, 0.99);
-  sum.solve_max_s = solve.empty() ? 0.0 : *std::max_element(solve.begin(), solve.end());
-  sum.marginalizations = est.marginalizations();
-  sum.measurements_dropped_at_marginalization = est.measurementsDroppedAtMarginalization();
-  sum.landmarks_dropped = est.landmarksDropped();
-  sum.yaw_unobservable = stats(evaluation.held_errors.h_err, evaluation.held_errors.v_err);
-  if (eo.integrity.enabled) {
-    const std::vector<FaultWindow> faults = readFaultWindows(dir / "faults.yaml");
-    sum.integrity = evaluation.integrity.finish(faults, eo.integrity);
-    sum.yaw_unobservable_integrity = evaluation.held_integrity.finish(faults, eo.integrity);
-  }
-  sum.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  if (!ro.out_dir.empty()) {
-    std::ofstream js(fs::path(ro.out_dir) / "summary.json");
-    js << toJson(sum);
-  }
+  finishSummary(ro, dir, est, eo.integrity, evaluation, solve,
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count(), sum);
   return sum;
 }
 
