@@ -96,11 +96,11 @@ Eigen::SparseMatrix<double> othersInformation(const SparseLinearSystem& sys, con
   return h;
 }
 
-// Y = A_T X on the test rows (in test_rows' order), X on O's columns (o_columns × 3); plain loops
-// (the rows are short: Eigen's dynamic products cost more than their arithmetic here).
-Eigen::MatrixXd testRowsTimes(const SparseLinearSystem& sys, const Split& s, const std::vector<int>& test_rows,
-                              const Eigen::MatrixXd& X) {
-  Eigen::MatrixXd Y = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(test_rows.size()), 3);
+// visit(t, c, v) for every entry v of A_T in column c of O, t the index in test_rows; plain
+// loops (the rows are short: Eigen's dynamic products cost more than their arithmetic here).
+template <typename Visit>
+void forEachTestRowEntry(const SparseLinearSystem& sys, const Split& s, const std::vector<int>& test_rows,
+                         Visit&& visit) {
   for (std::size_t t = 0; t < test_rows.size(); ++t) {
     const int r = test_rows[t];
     const int fi = s.row_factor[static_cast<std::size_t>(r)];
@@ -108,17 +108,21 @@ Eigen::MatrixXd testRowsTimes(const SparseLinearSystem& sys, const Split& s, con
     const LinearizedFactor& lin = sys.linearizedFactor(fi);
     const int lr = r - sys.factorRowOffset(fi);
     const std::span<const int> blocks = sys.factorBlocks(fi);
-    double y[3] = {0.0, 0.0, 0.0};
     for (std::size_t a = 0; a < blocks.size(); ++a) {
       if (!s.read_by_others[static_cast<std::size_t>(blocks[a])]) continue;
       const int c0 = s.column[static_cast<std::size_t>(sys.blockOffset(blocks[a]))];
-      for (int c = 0; c < sys.blockDim(blocks[a]); ++c) {
-        const double v = lin.A[a](lr, c);
-        for (int q = 0; q < 3; ++q) y[q] += v * X(c0 + c, q);
-      }
+      for (int c = 0; c < sys.blockDim(blocks[a]); ++c) visit(static_cast<Eigen::Index>(t), c0 + c, lin.A[a](lr, c));
     }
-    for (int q = 0; q < 3; ++q) Y(static_cast<Eigen::Index>(t), q) = y[q];
   }
+}
+
+// Y = A_T X on the test rows (in test_rows' order), X on O's columns (o_columns × 3).
+Eigen::MatrixXd testRowsTimes(const SparseLinearSystem& sys, const Split& s, const std::vector<int>& test_rows,
+                              const Eigen::MatrixXd& X) {
+  Eigen::MatrixXd Y = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(test_rows.size()), 3);
+  forEachTestRowEntry(sys, s, test_rows, [&](Eigen::Index t, int c, double v) {
+    for (int q = 0; q < 3; ++q) Y(t, q) += v * X(c, q);
+  });
   return Y;
 }
 
@@ -126,23 +130,9 @@ Eigen::MatrixXd testRowsTimes(const SparseLinearSystem& sys, const Split& s, con
 Eigen::MatrixXd testRowsTransposeTimes(const SparseLinearSystem& sys, const Split& s, const std::vector<int>& test_rows,
                                        const Eigen::MatrixXd& Z) {
   Eigen::MatrixXd X = Eigen::MatrixXd::Zero(s.o_columns, 3);
-  for (std::size_t t = 0; t < test_rows.size(); ++t) {
-    const int r = test_rows[t];
-    const int fi = s.row_factor[static_cast<std::size_t>(r)];
-    if (fi < 0) continue;
-    const LinearizedFactor& lin = sys.linearizedFactor(fi);
-    const int lr = r - sys.factorRowOffset(fi);
-    const std::span<const int> blocks = sys.factorBlocks(fi);
-    const double z[3] = {Z(static_cast<Eigen::Index>(t), 0), Z(static_cast<Eigen::Index>(t), 1), Z(static_cast<Eigen::Index>(t), 2)};
-    for (std::size_t a = 0; a < blocks.size(); ++a) {
-      if (!s.read_by_others[static_cast<std::size_t>(blocks[a])]) continue;
-      const int c0 = s.column[static_cast<std::size_t>(sys.blockOffset(blocks[a]))];
-      for (int c = 0; c < sys.blockDim(blocks[a]); ++c) {
-        const double v = lin.A[a](lr, c);
-        for (int q = 0; q < 3; ++q) X(c0 + c, q) += v * z[q];
-      }
-    }
-  }
+  forEachTestRowEntry(sys, s, test_rows, [&](Eigen::Index t, int c, double v) {
+    for (int q = 0; q < 3; ++q) X(c, q) += v * Z(t, q);
+  });
   return X;
 }
 
