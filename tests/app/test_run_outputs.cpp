@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include "csv_split.h"
 #include "imgiv/app/dataset_runner.h"
 #include "imgiv/core/geodesy.h"
 #include "imgiv/sim/dataset_csv.h"
@@ -27,16 +28,7 @@ namespace {
 namespace fs = std::filesystem;
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-std::vector<std::string> splitQuoted(const std::string& line) {
-  std::vector<std::string> f(1);
-  bool quoted = false;
-  for (char c : line) {
-    if (c == '"') quoted = !quoted;
-    else if (c == ',' && !quoted) f.emplace_back();
-    else f.back() += c;
-  }
-  return f;
-}
+using imgiv::testing::splitCsv;
 
 struct Row {
   std::string status;
@@ -64,12 +56,12 @@ TEST(RunOutputs, OriginGeodeticEcefAndPosAgreeWithTheEnuSolution) {
   std::string line;
   std::getline(in, line);
   std::map<std::string, std::size_t> col;
-  const auto header = splitQuoted(line);
+  const auto header = splitCsv(line);
   for (std::size_t i = 0; i < header.size(); ++i) col[header[i]] = i;
   std::map<long long, Row> rows;
   int checked = 0;
   while (std::getline(in, line)) {
-    const auto f = splitQuoted(line);
+    const auto f = splitCsv(line);
     ASSERT_EQ(f.size(), header.size());
     if (f[col["x_ecef"]].empty()) continue;
     const Eigen::Vector3d enu(std::stod(f[col["e"]]), std::stod(f[col["n"]]), std::stod(f[col["u"]]));

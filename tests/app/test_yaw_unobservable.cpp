@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include "csv_split.h"
 #include "imgiv/app/dataset_runner.h"
 #include "imgiv/core/geodesy.h"
 #include "imgiv/gnss/rinex_navigation_reader.h"
@@ -25,17 +26,7 @@ namespace imgiv::app {
 namespace {
 namespace fs = std::filesystem;
 
-// One epochs.csv row split on the commas outside double quotes.
-std::vector<std::string> splitQuoted(const std::string& line) {
-  std::vector<std::string> f(1);
-  bool quoted = false;
-  for (char c : line) {
-    if (c == '"') quoted = !quoted;
-    else if (c == ',' && !quoted) f.emplace_back();
-    else f.back() += c;
-  }
-  return f;
-}
+using imgiv::testing::splitCsv;
 
 // The SPP solution of every epoch of the dataset, by time, with the run's RAIM numbers.
 std::map<long long, gnss::SppSolution> independentSpp(const fs::path& dir) {
@@ -69,12 +60,12 @@ TEST(YawUnobservable, TheStandstillIsAnsweredBySppWithItsRaimBoundThenTheWindowT
   std::string line;
   std::getline(in, line);
   std::map<std::string, std::size_t> col;
-  const std::vector<std::string> header = splitQuoted(line);
+  const std::vector<std::string> header = splitCsv(line);
   for (std::size_t i = 0; i < header.size(); ++i) col[header[i]] = i;
   int held = 0, after = 0, held_after_window = 0, not_initialized = 0, bounded = 0;
   bool window = false;
   while (std::getline(in, line)) {
-    const std::vector<std::string> f = splitQuoted(line);
+    const std::vector<std::string> f = splitCsv(line);
     ASSERT_EQ(f.size(), header.size()) << line;
     const std::string& status = f[col["status"]];
     const bool is_held = f[col["reason"]].find("yaw unobservable") != std::string::npos;

@@ -12,11 +12,11 @@
 #include <string>
 #include <vector>
 
-#include <unistd.h>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "command_test_support.h"
 #include "csv_split.h"
 #include "integrity_validation.h"
 
@@ -65,16 +65,8 @@ TEST(ClopperPearson, MatchesClosedFormsAndTheBinomialTail) {
   EXPECT_EQ(clopperPearsonUpper(0, 0, 0.95), 1.0);
 }
 
-fs::path scratch(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("imgiv_tools_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  return d;
-}
-
-int imgiv(const std::string& args, const fs::path& log) {
-  const std::string cmd = std::string(IMGIV_BINARY) + " " + args + " > " + log.string() + " 2>&1";
-  return std::system(cmd.c_str());
-}
+using imgiv::testing::imgiv;
+using imgiv::testing::scratch;
 
 // A value of faults.yaml's fault entries, "  key: value" (the first one).
 double yamlNumber(const fs::path& file, const std::string& key) {

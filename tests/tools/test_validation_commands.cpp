@@ -12,13 +12,13 @@
 #include <string>
 #include <vector>
 
-#include <unistd.h>
 
 #include <boost/math/distributions/binomial.hpp>
 #include <boost/math/special_functions/beta.hpp>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "command_test_support.h"
 #include "csv_split.h"
 
 namespace {
@@ -98,16 +98,8 @@ Recount recount(const fs::path& csv) {
   return r;
 }
 
-fs::path scratch(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("imgiv_tools_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  return d;
-}
-
-int imgiv(const std::string& args, const fs::path& log) {
-  const std::string cmd = std::string(IMGIV_BINARY) + " " + args + " > " + log.string() + " 2>&1";
-  return std::system(cmd.c_str());
-}
+using imgiv::testing::imgiv;
+using imgiv::testing::scratch;
 
 // Two seeds of a 40 s run of two modes, detection only (so that the IMU step, not excluded,
 // can drive the solution away and give epochs with HPE > HPEB to count), at the command's
