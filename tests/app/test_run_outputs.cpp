@@ -28,6 +28,7 @@ namespace {
 namespace fs = std::filesystem;
 constexpr double kDeg = std::numbers::pi / 180.0;
 
+using imgiv::testing::csvColumns;
 using imgiv::testing::splitCsv;
 
 struct Row {
@@ -55,9 +56,8 @@ TEST(RunOutputs, OriginGeodeticEcefAndPosAgreeWithTheEnuSolution) {
   std::ifstream in(fs::path(ro.out_dir) / "epochs.csv");
   std::string line;
   std::getline(in, line);
-  std::map<std::string, std::size_t> col;
-  const auto header = splitCsv(line);
-  for (std::size_t i = 0; i < header.size(); ++i) col[header[i]] = i;
+  const std::vector<std::string> header = splitCsv(line);
+  std::map<std::string, std::size_t> col = csvColumns(line);
   std::map<long long, Row> rows;
   int checked = 0;
   while (std::getline(in, line)) {

@@ -26,6 +26,7 @@ namespace imgiv::app {
 namespace {
 namespace fs = std::filesystem;
 
+using imgiv::testing::csvColumns;
 using imgiv::testing::splitCsv;
 
 // The SPP solution of every epoch of the dataset, by time, with the run's RAIM numbers.
@@ -59,9 +60,8 @@ TEST(YawUnobservable, TheStandstillIsAnsweredBySppWithItsRaimBoundThenTheWindowT
   std::ifstream in(fs::path(ro.out_dir) / "epochs.csv");
   std::string line;
   std::getline(in, line);
-  std::map<std::string, std::size_t> col;
   const std::vector<std::string> header = splitCsv(line);
-  for (std::size_t i = 0; i < header.size(); ++i) col[header[i]] = i;
+  std::map<std::string, std::size_t> col = csvColumns(line);
   int held = 0, after = 0, held_after_window = 0, not_initialized = 0, bounded = 0;
   bool window = false;
   while (std::getline(in, line)) {

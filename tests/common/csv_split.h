@@ -1,6 +1,8 @@
 #pragma once
 // One row of a CSV split at the commas outside double quotes (epochs.csv quotes its reasons),
-// for the tests that recount what a command wrote.
+// and a header's column indices, for the tests that recount what a command wrote.
+#include <cstddef>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -15,6 +17,14 @@ inline std::vector<std::string> splitCsv(const std::string& line) {
     else out.back() += c;
   }
   return out;
+}
+
+/// The column index of each name in a CSV header line.
+inline std::map<std::string, std::size_t> csvColumns(const std::string& header_line) {
+  const std::vector<std::string> names = splitCsv(header_line);
+  std::map<std::string, std::size_t> col;
+  for (std::size_t i = 0; i < names.size(); ++i) col[names[i]] = i;
+  return col;
 }
 
 }  // namespace imgiv::testing

@@ -52,6 +52,16 @@ std::vector<Key> landmarkKeys(const Values& values) {
   return keys;
 }
 
+// The test rig's camera, re-anchoring its landmarks.
+CameraOptions reanchoringCamera() {
+  CameraOptions cam;
+  cam.enabled = true;
+  cam.T_imu_cam = Pose3(Rot3(kRbc), kTbc);
+  cam.fx = cam.fy = 400.0;
+  cam.reanchor_landmarks = true;
+  return cam;
+}
+
 // The unwhitened residual of each factor on landmark l, by observing keyframe (the anchor
 // factor at its anchor, given by the caller).
 std::map<std::uint64_t, Eigen::Vector2d> residuals(const FixedLagSmoother& s, Key l, std::uint64_t anchor) {
@@ -69,11 +79,7 @@ std::map<std::uint64_t, Eigen::Vector2d> residuals(const FixedLagSmoother& s, Ke
 }  // namespace
 
 TEST(VisionReanchoring, KeepsTheWorldPointAndTheResiduals) {
-  CameraOptions cam;
-  cam.enabled = true;
-  cam.T_imu_cam = Pose3(Rot3(kRbc), kTbc);
-  cam.fx = cam.fy = 400.0;
-  cam.reanchor_landmarks = true;
+  const CameraOptions cam = reanchoringCamera();
   VisionLandmarks vision(cam);
 
   FixedLagSmootherParams params;
@@ -157,11 +163,7 @@ TEST(VisionReanchoring, KeepsTheWorldPointAndTheResiduals) {
 // keyframe sees it with enough parallax. Keyframes 1 and 2 are 5 cm apart (0.003 rad at 15 m),
 // keyframe 3 is 2 m on; the point comes back at its true depth in camera 1 (exact observations).
 TEST(VisionReanchoring, WaitsForParallaxBeforeTheLandmarkReturns) {
-  CameraOptions cam;
-  cam.enabled = true;
-  cam.T_imu_cam = Pose3(Rot3(kRbc), kTbc);
-  cam.fx = cam.fy = 400.0;
-  cam.reanchor_landmarks = true;
+  const CameraOptions cam = reanchoringCamera();
   VisionLandmarks vision(cam);
 
   FixedLagSmootherParams params;

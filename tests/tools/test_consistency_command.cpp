@@ -92,6 +92,7 @@ TEST(ConsistencyStatistics, RejectsCovariancesThatAreNotPositiveDefinite) {
 
 namespace {
 
+using imgiv::testing::csvColumns;
 using imgiv::testing::splitCsv;
 
 // The pooled sums recounted from the run's epochs.csv: rows that are solved (ok or degraded)
@@ -108,9 +109,7 @@ void recount(const fs::path& csv, Recount& r) {
   ASSERT_TRUE(in.good()) << csv;
   std::string line;
   std::getline(in, line);
-  std::map<std::string, std::size_t> col;
-  const auto header = splitCsv(line);
-  for (std::size_t i = 0; i < header.size(); ++i) col[header[i]] = i;
+  std::map<std::string, std::size_t> col = csvColumns(line);
   const char* err[3] = {"err_e", "err_n", "err_u"};
   const char* sig[3] = {"sigma_e", "sigma_n", "sigma_u"};
   while (std::getline(in, line)) {

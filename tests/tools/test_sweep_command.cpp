@@ -23,6 +23,7 @@
 namespace {
 
 namespace fs = std::filesystem;
+using imgiv::testing::csvColumns;
 using imgiv::testing::splitCsv;
 using imgiv::tools::validation::clopperPearsonUpper;
 using nlohmann::json;
@@ -92,9 +93,7 @@ Recount recount(const fs::path& csv, double start_gps, double end_gps) {
   EXPECT_TRUE(in.good()) << csv;
   std::string line;
   std::getline(in, line);
-  const std::vector<std::string> header = splitCsv(line);
-  std::map<std::string, std::size_t> col;
-  for (std::size_t i = 0; i < header.size(); ++i) col[header[i]] = i;
+  std::map<std::string, std::size_t> col = csvColumns(line);
   Recount r;
   while (std::getline(in, line)) {
     const std::vector<std::string> f = splitCsv(line);

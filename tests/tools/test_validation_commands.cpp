@@ -26,6 +26,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
+using imgiv::testing::csvColumns;
 using imgiv::testing::splitCsv;
 
 struct Recount {
@@ -54,8 +55,7 @@ Recount recount(const fs::path& csv) {
   std::string line;
   std::getline(in, line);
   const std::vector<std::string> header = splitCsv(line);
-  std::map<std::string, std::size_t> col;
-  for (std::size_t i = 0; i < header.size(); ++i) col[header[i]] = i;
+  std::map<std::string, std::size_t> col = csvColumns(line);
   for (const char* c : {"integrity_evaluated", "hpe", "hpeb", "available"}) EXPECT_TRUE(col.count(c)) << c;
   const bool paper = col.count("hpeb_paper") > 0;
   Recount r;
