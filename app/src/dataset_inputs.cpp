@@ -2,8 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
-#include <initializer_list>
+#include <iterator>
 #include <set>
+#include <span>
 #include <stdexcept>
 
 #include <Eigen/Geometry>
@@ -24,6 +25,14 @@ constexpr double kC = geodesy::kSpeedOfLight;
 // A TCXO receiver clock's process noise [s²/s, s²/s³]: round numbers, an assumption.
 constexpr double kRecordedClockQBias = 1.0e-19;
 constexpr double kRecordedClockQDrift = 4.0e-19;
+// The noise keys of the gnss section that readGnssNoise reads and a simulated dataset states.
+constexpr const char* kGnssNoiseKeys[] = {
+    "pseudorange_sigma_a_m", "pseudorange_sigma_b_m", "multipath_sigma_m", "multipath_correlation_s",
+    "doppler_sigma_a_mps", "doppler_sigma_b_mps", "troposphere_zenith_residual_m", "troposphere_correlation_s",
+    "ionosphere_relative_residual", "ionosphere_correlation_s", "receiver_clock_q_bias_s2_per_s",
+    "receiver_clock_q_drift_s2_per_s3"};
+constexpr const char* kImuNoiseKeys[] = {"accelerometer_noise_density", "accelerometer_random_walk",
+                                         "gyroscope_noise_density", "gyroscope_random_walk"};
 
 YAML::Node loadYaml(const fs::path& path) {
   try {
@@ -66,11 +75,11 @@ void readGnssNoise(const YAML::Node& g, estimator::GnssNoiseOptions& go, estimat
 // or not a number is an error naming it.
 void readReceiverNoise(const fs::path& config, const YAML::Node& g, estimator::GnssNoiseOptions& go,
                        estimator::EstimatorOptions& eo) {
-  static const std::set<std::string> kKeys = {
-      "pseudorange_sigma_a_m", "pseudorange_sigma_b_m", "pseudorange_cn0_coefficient_m2hz", "multipath_sigma_m",
-      "multipath_correlation_s", "doppler_sigma_a_mps", "doppler_sigma_b_mps", "troposphere_zenith_residual_m",
-      "troposphere_correlation_s", "ionosphere_relative_residual", "ionosphere_correlation_s",
-      "receiver_clock_q_bias_s2_per_s", "receiver_clock_q_drift_s2_per_s3", "elevation_mask_deg"};
+  static const std::set<std::string> kKeys = [] {
+    std::set<std::string> keys(std::begin(kGnssNoiseKeys), std::end(kGnssNoiseKeys));
+    keys.insert({"pseudorange_cn0_coefficient_m2hz", "elevation_mask_deg"});
+    return keys;
+  }();
   const double correlated = go.correlated_inflation, atmosphere = go.atmosphere_inflation, glonass = go.glonass_factor;
   go = estimator::recordedReceiverNoise();
   go.correlated_inflation = correlated;
@@ -97,7 +106,7 @@ void readReceiverNoise(const fs::path& config, const YAML::Node& g, estimator::G
 // Without --defaults (RunOptions::defaults) every key the runner reads from a section must be
 // there: a key left out would silently be the simulator's value.
 void requireKeys(const fs::path& config, const YAML::Node& y, const char* section,
-                 std::initializer_list<const char*> keys) {
+                 std::span<const char* const> keys) {
   const YAML::Node node = y[section];
   std::string missing;
   for (const char* k : keys)
@@ -108,15 +117,9 @@ void requireKeys(const fs::path& config, const YAML::Node& y, const char* sectio
 }
 
 void requireNoiseKeys(const fs::path& config, const YAML::Node& y, bool recorded) {
-  requireKeys(config, y, "imu",
-              {"accelerometer_noise_density", "accelerometer_random_walk", "gyroscope_noise_density",
-               "gyroscope_random_walk"});
+  requireKeys(config, y, "imu", kImuNoiseKeys);
   if (recorded) return;  // a recorded receiver's defaults are documented (readReceiverNoise)
-  requireKeys(config, y, "gnss",
-              {"pseudorange_sigma_a_m", "pseudorange_sigma_b_m", "multipath_sigma_m", "multipath_correlation_s",
-               "doppler_sigma_a_mps", "doppler_sigma_b_mps", "troposphere_zenith_residual_m",
-               "troposphere_correlation_s", "ionosphere_relative_residual", "ionosphere_correlation_s",
-               "receiver_clock_q_bias_s2_per_s", "receiver_clock_q_drift_s2_per_s3"});
+  requireKeys(config, y, "gnss", kGnssNoiseKeys);
 }
 
 }  // namespace
