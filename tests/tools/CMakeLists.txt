@@ -31,3 +31,7 @@ target_compile_definitions(test_tools_import_bag PRIVATE IMGIV_BINARY="$<TARGET_
 add_dependencies(test_tools_import_bag imgiv)
 add_test(NAME tools.ImportBagTables COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/import_bag/test_import_tables.py)
 set_tests_properties(tools.ImportBagTables PROPERTIES LABELS tools)
+imgiv_add_test(NAME test_tools_run_camera_flags SOURCES test_run_camera_flags.cpp
+               DEPENDS nlohmann_json::nlohmann_json LABELS tools)
+target_compile_definitions(test_tools_run_camera_flags PRIVATE IMGIV_BINARY="$<TARGET_FILE:imgiv>")
+add_dependencies(test_tools_run_camera_flags imgiv)

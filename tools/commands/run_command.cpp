@@ -30,6 +30,8 @@ struct Opts {
   std::vector<double> outage;
   std::optional<double> no_gnss_after;
   bool reanchor = imgiv::estimator::CameraOptions{}.reanchor_landmarks;
+  double camera_max_offset = imgiv::estimator::CameraOptions{}.max_frame_offset_s;
+  double camera_image_acceleration = imgiv::estimator::CameraOptions{}.image_acceleration_rad_s2;
   bool gnss_between = imgiv::estimator::EstimatorOptions{}.gnss_between_keyframes;
   double gnss_between_interval = imgiv::estimator::EstimatorOptions{}.gnss_between_interval_s;
   bool no_vision = false;
@@ -56,6 +58,8 @@ int run(const Opts& o) {
   ro.estimator.keyframe_interval_s = o.keyframe_interval;
   ro.estimator.keyframe_parallax_px = o.keyframe_parallax;
   ro.estimator.camera.reanchor_landmarks = o.reanchor;
+  ro.estimator.camera.max_frame_offset_s = o.camera_max_offset;
+  ro.estimator.camera.image_acceleration_rad_s2 = o.camera_image_acceleration;
   ro.estimator.gnss_between_keyframes = o.gnss_between;
   ro.estimator.gnss_between_interval_s = o.gnss_between_interval;
   ro.estimator.max_iterations = o.iterations;
@@ -133,6 +137,16 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
                "re-anchor a landmark in its next observing keyframe when its anchor leaves the window "
                "(the default), or drop it with its factors (docs/vision.md has the figures of both)")
       ->capture_default_str();
+  app.add_option("--camera-max-offset", o->camera_max_offset,
+                 "seconds: a keyframe takes the camera frame nearest its time within this, its features moved "
+                 "to the keyframe's time by their image velocity (more than half the camera's frame interval)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--camera-image-acceleration", o->camera_image_acceleration,
+                 "rad/s²: the image's angular acceleration the moved features' extra noise is given for "
+                 "(0: no extra noise)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_flag("--gnss-between-keyframes,!--no-gnss-between-keyframes", o->gnss_between,
                "attach the GNSS epochs between keyframes to the earlier keyframe through the IMU "
                "(otherwise only the keyframe epochs' measurements are used)")
