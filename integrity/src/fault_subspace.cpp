@@ -27,15 +27,12 @@ FaultDirection sumOfFaults(const FaultDirection& a, const FaultDirection& b) {
   return combineFaults({a, b}, Eigen::Vector2d::Ones());
 }
 
-SubspaceSlope subspaceSlope(const FusedAnalysis& analysis, const std::vector<FaultDirection>& basis,
-                            const std::vector<int>& test_rows) {
+namespace {
+// D of more directions than one chunk of solves holds: d of the basis and of the pairwise sums
+// (one faultEffects call), D_ab = (d_{a+b} − d_a − d_b) / 2.
+void noncentralityFromPairs(const FusedAnalysis& analysis, const std::vector<FaultDirection>& basis,
+                            const std::vector<int>& test_rows, SubspaceSlope& out) {
   const int p = static_cast<int>(basis.size());
-  SubspaceSlope out;
-  out.noncentrality = Eigen::MatrixXd::Zero(p, p);
-  out.effects = Eigen::MatrixXd::Zero(3, p);
-  for (auto& a : out.argmax) a = Eigen::VectorXd::Zero(p);
-  if (p == 0) return out;
-  // d of the basis and of the pairwise sums: one faultEffects call.
   std::vector<FaultDirection> faults = basis;
   for (int a = 0; a < p; ++a)
     for (int b = a + 1; b < p; ++b) faults.push_back(sumOfFaults(basis[static_cast<std::size_t>(a)], basis[static_cast<std::size_t>(b)]));
@@ -49,6 +46,25 @@ SubspaceSlope subspaceSlope(const FusedAnalysis& analysis, const std::vector<Fau
     for (int b = a + 1; b < p; ++b, ++k)
       out.noncentrality(a, b) = out.noncentrality(b, a) =
           0.5 * (eff[k].noncentrality[0] - out.noncentrality(a, a) - out.noncentrality(b, b));
+}
+}  // namespace
+
+SubspaceSlope subspaceSlope(const FusedAnalysis& analysis, const std::vector<FaultDirection>& basis,
+                            const std::vector<int>& test_rows) {
+  const int p = static_cast<int>(basis.size());
+  SubspaceSlope out;
+  out.noncentrality = Eigen::MatrixXd::Zero(p, p);
+  out.effects = Eigen::MatrixXd::Zero(3, p);
+  for (auto& a : out.argmax) a = Eigen::VectorXd::Zero(p);
+  if (p == 0) return out;
+  if (basis.size() <= FusedAnalysis::kGramFaults) {
+    // D from the test residuals of the basis directions: one chunk of solves.
+    FaultGram gram = analysis.faultGram(basis, test_rows);
+    out.noncentrality = std::move(gram.noncentrality);
+    out.effects = std::move(gram.effects);
+  } else {
+    noncentralityFromPairs(analysis, basis, test_rows, out);
+  }
   // R = UᵀU, and an R-orthonormal basis T of the span (dependent directions dropped).
   Eigen::MatrixXd R = Eigen::MatrixXd::Zero(p, p);
   {

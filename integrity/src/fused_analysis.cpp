@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <stdexcept>
 #include <string>
 
@@ -223,8 +224,21 @@ std::vector<FaultEffect> FusedAnalysis::faultEffects(const std::vector<FaultDire
   return out;
 }
 
+FaultGram FusedAnalysis::faultGram(const std::vector<FaultDirection>& faults, const std::vector<int>& test_rows) const {
+  if (faults.size() > kGramFaults)
+    throw std::invalid_argument("FusedAnalysis::faultGram: at most " + std::to_string(kGramFaults) + " faults, got " +
+                                std::to_string(faults.size()));
+  const TestSet ts = testSet({test_rows});
+  std::vector<FaultEffect> effects(faults.size());
+  FaultGram out;
+  effectsInto(faults.data(), faults.size(), ts, effects.data(), &out.noncentrality);
+  out.effects.resize(3, static_cast<Eigen::Index>(faults.size()));
+  for (std::size_t a = 0; a < faults.size(); ++a) out.effects.col(static_cast<Eigen::Index>(a)) = effects[a].position_effect;
+  return out;
+}
+
 void FusedAnalysis::effectsInto(const FaultDirection* faults, std::size_t count, const TestSet& ts,
-                                FaultEffect* out) const {
+                                FaultEffect* out, Eigen::MatrixXd* gram) const {
   // For a chunk of k faults at once (the arithmetic of each is that of one fault alone):
   //   X = H⁻¹ Aᵀ [u_1 … u_k]   one interleaved solve, Aᵀu_j from the fault rows' factors only,
   //   K u_j = G x_j,
@@ -234,7 +248,9 @@ void FusedAnalysis::effectsInto(const FaultDirection* faults, std::size_t count,
   const SparseLinearSystem& sys = system();
   const int n = sys.dimension(), m = sys.rows();
   const std::size_t nt = ts.count;
-  constexpr std::size_t kChunk = 32;
+  constexpr std::size_t kChunk = kGramFaults;
+  if (gram && count > kChunk) throw std::logic_error("FusedAnalysis::effectsInto: a Gram matrix of one chunk only");
+  if (gram) *gram = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(count), static_cast<Eigen::Index>(count));
   struct Correction {
     int factor, row, fault;  // the fault's local index in the chunk
     double value;
@@ -291,14 +307,15 @@ void FusedAnalysis::effectsInto(const FaultDirection* faults, std::size_t count,
       const int mf = factor_rows_[static_cast<std::size_t>(fi)];
       Y.assign(static_cast<std::size_t>(mf) * ks, 0.0);
       sys.addFactorJacobianTimesInterleaved(fi, Xt.data(), k, Y.data());  // the factor's rows of A X
-      // S̃u = u − A x on the fault rows of this factor.
+      // Y = A x − u = −S̃u: u subtracted on the fault rows of this factor (the sign of every row
+      // the same, so that the Gram matrix's cross products are those of S̃u).
       for (; next != corrections.end() && next->factor == fi; ++next) {
         double uv = next->value;
         while (next + 1 != corrections.end() && (next + 1)->factor == fi && (next + 1)->row == next->row &&
                (next + 1)->fault == next->fault)
           uv += (++next)->value;
         double& y = Y[static_cast<std::size_t>(next->row) * ks + static_cast<std::size_t>(next->fault)];
-        y = uv - y;
+        y -= uv;
       }
       const int r0 = sys.factorRowOffset(fi);
       for (int lr = 0; lr < mf; ++lr) {
@@ -309,6 +326,10 @@ void FusedAnalysis::effectsInto(const FaultDirection* faults, std::size_t count,
           if (!(mask & (1u << t))) continue;
           double* __restrict d = D.data() + t * ks;
           addSquares(y, d, k);
+        }
+        if (gram && (mask & 1u)) {
+          const Eigen::Map<const Eigen::VectorXd> yv(y, faults_in_chunk);
+          gram->selfadjointView<Eigen::Lower>().rankUpdate(yv);
         }
       }
     }
@@ -330,7 +351,27 @@ void FusedAnalysis::effectsInto(const FaultDirection* faults, std::size_t count,
       }
       for (int r : f.rows) u[r] = 0.0;
     }
+    if (gram) addInvalidRowsToGram(faults, faults_in_chunk, ts, *gram);
   }
+  if (gram) {
+    const Eigen::MatrixXd full = gram->selfadjointView<Eigen::Lower>();
+    *gram = full;
+  }
+}
+
+// The test-0 rows of invalid factors (zero rows of A) in the faults: S̃u = u there, so they add
+// Σ_i u_a,i u_b,i to the Gram matrix.
+void FusedAnalysis::addInvalidRowsToGram(const FaultDirection* faults, int count, const TestSet& ts,
+                                         Eigen::MatrixXd& gram) const {
+  std::map<int, Eigen::VectorXd> values;  // row → the faults' values on it
+  for (int a = 0; a < count; ++a)
+    for (std::size_t i = 0; i < faults[a].rows.size(); ++i) {
+      const int r = faults[a].rows[i];
+      if (row_factor_[static_cast<std::size_t>(r)] >= 0 || !(ts.mask[static_cast<std::size_t>(r)] & 1u)) continue;
+      auto [it, inserted] = values.try_emplace(r, Eigen::VectorXd::Zero(count));
+      it->second[a] += faults[a].values[static_cast<Eigen::Index>(i)];
+    }
+  for (const auto& [r, v] : values) gram.selfadjointView<Eigen::Lower>().rankUpdate(v);
 }
 
 std::vector<FaultSlope> FusedAnalysis::rowSlopes(const std::vector<int>& rows, const std::vector<int>& test_rows) const {

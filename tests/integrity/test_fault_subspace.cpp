@@ -50,6 +50,40 @@ std::vector<FaultDirection> randomBasis(const std::vector<int>& rows, int p, std
 
 }  // namespace
 
+// The Gram matrix of faults whose rows differ (single test rows, satellites' biases, a direction
+// on rows outside the test): D_ab = (S̃u_a)ᵀ(S̃u_b) over the test rows against dense algebra, where
+// a test row is a fault row of some faults and not of others; and a subspace of more directions
+// than one chunk of solves (the pairwise sums) against the same.
+TEST(FaultSubspace, GramOfFaultsOnDifferentRowsMatchesDense) {
+  auto w = imgiv::integrity::testing::makeToyWindow(5, 4, 13, 3.0, true);
+  FusedAnalysis fa(*w->marginals, w->G);
+  const std::vector<int> gnss = fa.rowsOf(SensorBlock::kGnss);
+  const std::vector<int> imu = fa.rowsOf(SensorBlock::kImu);
+  std::mt19937 rng(11);
+  std::vector<FaultDirection> faults;
+  for (std::size_t i = 0; i < gnss.size() && faults.size() < 5; i += 3) faults.push_back(unitRowFault(gnss[i]));
+  std::map<int, std::vector<int>> by_sat;
+  for (int r : gnss)
+    if (w->system->rowInfo()[static_cast<std::size_t>(r)].id >= 0) by_sat[w->system->rowInfo()[static_cast<std::size_t>(r)].id].push_back(r);
+  for (auto it = by_sat.begin(); it != by_sat.end() && faults.size() < 7; ++it)
+    faults.push_back(constantBiasFault(*w->system, it->second));
+  const std::vector<FaultDirection> off_test = randomBasis(imu, 1, rng, false);
+  faults.push_back(off_test[0]);
+  const FaultGram g = fa.faultGram(faults, gnss);
+  const Dense d = denseOf(*w, faults, gnss);
+  EXPECT_LT((g.noncentrality - d.D).norm(), 1e-9 * d.D.norm());
+  EXPECT_LT((g.effects - d.KU).norm(), 1e-9 * d.KU.norm());
+
+  std::vector<FaultDirection> many;
+  for (std::size_t i = 0; i < gnss.size() && many.size() < FusedAnalysis::kGramFaults + 8; ++i)
+    many.push_back(unitRowFault(gnss[i]));
+  ASSERT_GT(many.size(), FusedAnalysis::kGramFaults);
+  EXPECT_THROW(fa.faultGram(many, gnss), std::invalid_argument);
+  const SubspaceSlope s = subspaceSlope(fa, many, gnss);
+  const Dense dm = denseOf(*w, many, gnss);
+  EXPECT_LT((s.noncentrality - dm.D).norm(), 1e-8 * dm.D.norm());
+}
+
 TEST(FaultSubspace, WorstDirectionBoundsEverySampledDirection) {
   auto w = imgiv::integrity::testing::makeToyWindow(5, 4, 23);
   FusedAnalysis fa(*w->marginals, w->G);

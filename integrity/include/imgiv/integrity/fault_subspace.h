@@ -9,8 +9,9 @@
 //   slope_q² = Σ_j (k_qᵀ w_j)² / m_j,   argmax c ∝ Σ_j w_j (k_qᵀ w_j) / m_j;
 // a direction with m_j ≤ 1e-12 (the test sees almost none of it) that moves the position by more
 // than round-off (FusedAnalysis::movesPosition) makes the slope ∞. Directions of U that are
-// linearly dependent (R singular) are dropped first. D comes from faultEffects of the basis and
-// of the pairwise sums u_a + u_b (d_{a+b} = d_a + d_b + 2 D_ab).
+// linearly dependent (R singular) are dropped first. D is the Gram matrix of the basis' test
+// residuals (FusedAnalysis::faultGram: one chunk of solves for up to 32 directions); for more,
+// from faultEffects of the basis and of the pairwise sums u_a + u_b (d_{a+b} = d_a + d_b + 2 D_ab).
 #include <array>
 #include <vector>
 

@@ -49,6 +49,11 @@ struct FaultEffect {
   std::vector<double> noncentrality;                          // d_u,t over the rows of test t
 };
 
+struct FaultGram {
+  Eigen::MatrixXd effects;        // 3 × p: K u_a
+  Eigen::MatrixXd noncentrality;  // p × p: D_ab = (S̃ u_a)ᵀ (S̃ u_b) over the test rows
+};
+
 /// Per-axis max of slopes (the Max(Slope_mq) of eqs. 36, 38, 40); 0 for an empty list.
 Eigen::Vector3d maxSlope(const std::vector<FaultSlope>& slopes);
 
@@ -88,6 +93,11 @@ class FusedAnalysis {
   /// for all of them): what a fault puts into every block's statistic, not only its own.
   std::vector<FaultEffect> faultEffects(const std::vector<FaultDirection>& faults,
                                         const std::vector<std::vector<int>>& tests) const;
+  /// For at most kGramFaults faults: their K u (3 × p) and the Gram matrix of their test
+  /// residuals, D_ab = Σ_{i in test_rows} (S̃ u_a)_i (S̃ u_b)_i (p × p; d_u of Σ c_a u_a is cᵀ D c),
+  /// from one chunk of interleaved solves: what a fault subspace's slope needs (fault_subspace.h).
+  FaultGram faultGram(const std::vector<FaultDirection>& faults, const std::vector<int>& test_rows) const;
+  static constexpr std::size_t kGramFaults = 32;
   /// Whether a fault's position effect |K_q u| on axis q is more than round-off: > 1e-8 ξ_q ‖u‖
   /// (the largest it can be is ξ_q ‖u‖). An undetectable fault (d_u ≈ 0) that moves the position
   /// has an infinite slope; one that does not, slope 0 (e.g. an IMU step that the interval's bias
@@ -178,7 +188,10 @@ class FusedAnalysis {
   /// S̃ y = y − A H⁻¹ (Aᵀ y), given Aᵀ y.
   Eigen::VectorXd projectResiduals(const Eigen::VectorXd& y, const Eigen::VectorXd& At_y) const;
   /// faultEffects of faults[0, count) into out[0, count), in chunks of interleaved solves.
-  void effectsInto(const FaultDirection* faults, std::size_t count, const TestSet& tests, FaultEffect* out) const;
+  /// With gram (count ≤ kChunk faults): also Σ over test 0's rows of (S̃u_a)(S̃u_b) into it.
+  void effectsInto(const FaultDirection* faults, std::size_t count, const TestSet& tests, FaultEffect* out,
+                   Eigen::MatrixXd* gram = nullptr) const;
+  void addInvalidRowsToGram(const FaultDirection* faults, int count, const TestSet& tests, Eigen::MatrixXd& gram) const;
 
   const Marginals* marginals_;
   Eigen::MatrixXd G_;
