@@ -101,6 +101,8 @@ WindowRows IntegrityRound::collectRows(const FactorGraph& graph, const FactorKey
       if (f->block() == SensorBlock::kImu) wr.newest_imu_rows.push_back(r0 + j);
     }
     if (f->block() == SensorBlock::kVision) addVisionRows(*f, r0, it->second, wr);
+    if (f->block() == SensorBlock::kGnss && isGnssMeasurement(f))
+      for (int j = 0; j < f->dim(); ++j) wr.satellite_test_rows[f->blockId()].push_back(r0 + j);
     if (auto* imu = dynamic_cast<const factors::ImuFactor*>(f)) {
       appendImuSteps(*imu, r0, wr.imu_steps);
       auto& mine = imu_by_keyframe[it->second];
@@ -166,10 +168,12 @@ void IntegrityRound::addImuStepSubspaces(
   }
 }
 
-// Single-row faults of the test rows, and for GNSS a constant bias of each satellite over the
-// test window (with satellite_bias_over_window, over all its pseudoranges in the smoother's
-// window: a step that lasts); the IMU block's faults are its sensor steps: any combination
-// of accelerometer and gyroscope axes, starting at any keyframe of the test window.
+// Single-row faults of the test rows; for GNSS any vector on one satellite's measurement rows
+// of the test window (with satellite_fault_single_rows, its single rows only) and a constant
+// bias of each satellite over the test window (with satellite_bias_over_window, over all its
+// pseudoranges in the smoother's window: a step that lasts); the IMU block's faults are its
+// sensor steps: any combination of accelerometer and gyroscope axes, starting at any keyframe
+// of the test window.
 std::vector<integrity::BlockSpec> IntegrityRound::blockSpecs() const {
   std::vector<integrity::BlockSpec> specs;
   for (SensorBlock b : {SensorBlock::kGnss, SensorBlock::kImu, SensorBlock::kVision}) {
@@ -179,6 +183,8 @@ std::vector<integrity::BlockSpec> IntegrityRound::blockSpecs() const {
     if (rows != rows_.test_rows.end()) spec.test_rows = rows->second;
     spec.p_fa = options_.p_fa;
     spec.other_tests_detect = options_.other_tests_detect;
+    if (b == SensorBlock::kGnss && !options_.satellite_fault_single_rows)
+      for (const auto& [sat, sat_rows] : rows_.satellite_test_rows) spec.row_groups.push_back(sat_rows);
     if (b == SensorBlock::kGnss)
       for (const auto& [sat, sat_rows] : rows_.satellite_pr_rows) {
         spec.satellite_faults.push_back(integrity::constantBiasFault(system_, sat_rows));  // pairs of them: GG

@@ -28,6 +28,9 @@ namespace imgiv::estimator {
 struct WindowRows {
   std::map<SensorBlock, std::vector<int>> test_rows;
   std::map<std::int64_t, std::vector<int>> satellite_pr_rows;  // pseudorange rows per satellite
+  // Every measurement row (pseudorange, Doppler) of each satellite in the test window: the G
+  // mode's fault is any vector on them (docs/integrity.md, "Fault hypotheses").
+  std::map<std::int64_t, std::vector<int>> satellite_test_rows;
   std::set<std::int64_t> satellites;
   std::vector<int> newest_vision_rows, newest_imu_rows;
   std::vector<int> newest_pr_rows;      // pseudorange rows of the newest keyframe

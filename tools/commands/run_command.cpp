@@ -47,6 +47,7 @@ struct Opts {
   bool vision_fault_all_rows = false;
   bool solution_separation = false;
   bool vision_fault_single_rows = false;
+  bool satellite_fault_single_rows = false;
   std::string peb = "fused";
 };
 
@@ -87,6 +88,7 @@ int run(const Opts& o) {
   io.vision_fault_all_rows = o.vision_fault_all_rows;
   io.solution_separation = o.solution_separation;
   io.vision_fault_single_rows = o.vision_fault_single_rows;
+  io.satellite_fault_single_rows = o.satellite_fault_single_rows;
   io.peb = o.peb == "paper" ? imgiv::estimator::PebVariant::kPaper : imgiv::estimator::PebVariant::kFused;
   io.paper_peb_alongside = o.peb == "both";
   if (o.outage.size() == 2) {
@@ -193,6 +195,10 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
   app.add_flag("--vision-fault-single-rows", o->vision_fault_single_rows,
                "the vision fault is one row at a time (IntegrityOptions::vision_fault_single_rows; the "
                "former default; off: one feature, one frame, one frame's common offset)")
+      ->group(g);
+  app.add_flag("--satellite-fault-single-rows", o->satellite_fault_single_rows,
+               "the GNSS fault is one row or one satellite's constant bias (IntegrityOptions::"
+               "satellite_fault_single_rows; the former default; off: any vector on one satellite's rows)")
       ->group(g);
   app.add_flag("--solution-separation", o->solution_separation,
                "also ARAIM's solution-separation HPL/VPL beside the PEB (epochs.csv hpl_ss, vpl_ss, available_ss, "

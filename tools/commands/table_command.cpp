@@ -45,6 +45,7 @@ struct Opts {
   std::string schedule = "auto";
   double time_budget = 1e3;
   bool vision_fault_single_rows = false;
+  bool satellite_fault_single_rows = false;
   bool solution_separation = false;
 };
 
@@ -158,6 +159,7 @@ ordered_json tableJson(const Opts& o, const std::string& schedule, double wall_s
           {"schedule", schedule},
           {"time_budget_s", jsonNumber(o.time_budget)},
           {"vision_fault_single_rows", o.vision_fault_single_rows},
+          {"satellite_fault_single_rows", o.satellite_fault_single_rows},
           {"solution_separation", o.solution_separation},
           {"jobs", o.jobs},
           {"wall_time_s", jsonNumber(wall_s)},
@@ -241,6 +243,7 @@ int run(const Opts& o) {
     const auto t = std::chrono::steady_clock::now();
     imgiv::app::RunOptions ro = val::integrityRun(r.dataset.string(), r.out.string(), o.duration, r.exclusion, o.time_budget);
     ro.estimator.integrity.vision_fault_single_rows = o.vision_fault_single_rows;
+    ro.estimator.integrity.satellite_fault_single_rows = o.satellite_fault_single_rows;
     ro.estimator.integrity.solution_separation = o.solution_separation;
     r.s = imgiv::app::runDataset(ro);
     r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
@@ -500,6 +503,9 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
   app.add_flag("--vision-fault-single-rows", o->vision_fault_single_rows,
                "the vision fault one row at a time (IntegrityOptions::vision_fault_single_rows; default: one "
                "feature, one frame, one frame's common offset)");
+  app.add_flag("--satellite-fault-single-rows", o->satellite_fault_single_rows,
+               "the GNSS fault one row or one satellite's constant bias (IntegrityOptions::"
+               "satellite_fault_single_rows; default: any vector on one satellite's rows)");
   return [o] { return run(*o); };
 }
 

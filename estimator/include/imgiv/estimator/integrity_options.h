@@ -58,6 +58,10 @@ struct IntegrityOptions {
   /// 2.23 → 2.82 m (20 m while the window fills) and takes the fault-free availability 99.5 →
   /// 98.0 %; off, the older rows rely on having been tested when their keyframes were the newest M.
   bool satellite_bias_over_window = false;
+  /// The G mode's fault is a single GNSS row or a satellite's constant bias (the former
+  /// default) instead of any vector on one satellite's pseudorange and Doppler rows of the test
+  /// window (a ramp, a step that starts inside the window, a Doppler fault with it).
+  bool satellite_fault_single_rows = false;
   /// The vision fault is any vector on the vision test rows (every feature and frame at once,
   /// integrity/all_rows_subspace.h) instead of one feature, one frame or one frame's common
   /// offset (the default, vision_fault_single_rows below). Off by default: on the 300 s
