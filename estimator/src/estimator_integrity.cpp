@@ -99,6 +99,8 @@ void reportBounds(const IntegrityRound& round, const integrity::EpochIntegrity& 
   else if (rep.pending_step_h_m > io.pending_step_note_m || rep.pending_step_v_m > io.pending_step_note_m)
     rep.reason = "solve not converged: the position is " + fixedMetres(rep.pending_step_h_m) + " (H), " +
                  fixedMetres(rep.pending_step_v_m) + " (V) from the linearized optimum, added to the bounds";
+  else if (rep.num_satellites == 0 && rep.reason.empty())
+    rep.reason = "no GNSS row in the test window: the GNSS modes absent";
 }
 
 }  // namespace

@@ -50,6 +50,14 @@ void withholdProtectionLevels(EpochResult& r) {
   ir.reason = "protection level withheld: " + r.reason;
 }
 
+// Few satellites and no GNSS row in the test window: the bound was formed without the GNSS
+// modes (IntegrityReport::num_satellites 0), from the IMU and vision blocks and the prior, so
+// the missing satellites are outside what it assumes.
+bool boundWithoutGnss(const EpochResult& r) {
+  return r.status == EpochStatus::kDegraded && r.reason.starts_with("few satellites (") && r.integrity.evaluated &&
+         r.integrity.num_satellites == 0;
+}
+
 }  // namespace
 
 bool InputGuard::acceptImu(const factors::ImuSample& s, const factors::ImuSample* previous) {
@@ -145,7 +153,7 @@ void InputGuard::repairClockJump(std::vector<factors::SatelliteMeasurement>& mea
 }
 
 void InputGuard::finishEpoch(EpochResult& r, std::vector<std::string> notes) {
-  const bool only_time_budget = r.status == EpochStatus::kDegraded && r.reason == "time budget reached";
+  const bool bound_kept = (r.status == EpochStatus::kDegraded && r.reason == "time budget reached") || boundWithoutGnss(r);
   for (const auto& [what, n] : notes_) notes.push_back(n > 1 ? what + " (" + std::to_string(n) + "x)" : what);
   // A fault the monitor detected and could not exclude is in the estimate: not ok, and its
   // PEB (computed as if the solution were fault free) is not a bound (an unrepaired 1 ms clock
@@ -167,7 +175,7 @@ void InputGuard::finishEpoch(EpochResult& r, std::vector<std::string> notes) {
       r.reason += "; " + text;
     }
   }
-  if (r.status != EpochStatus::kOk && (!notes.empty() || !only_time_budget || fault_remaining))
+  if (r.status != EpochStatus::kOk && (!notes.empty() || !bound_kept || fault_remaining))
     withholdProtectionLevels(r);
 }
 

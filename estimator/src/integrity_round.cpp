@@ -208,9 +208,13 @@ void IntegrityRound::addVisionHypotheses(integrity::BlockSpec& spec) const {
   for (const auto& [kf, offset] : rows_.vision_frame_offsets) spec.fault_subspaces.push_back(offset);
 }
 
+// A sensor with no row in the test window has no fault mode: without GNSS (an outage) N_sat is
+// 0, so the modes G, GI, GV, GIV have prior 0 and are left out of the allocation, and the
+// budget is shared by the fault-free mode, I, V and IV alone; without vision, P(V) = 0 alike.
 integrity::RiskAllocation IntegrityRound::riskAllocation() const {
   integrity::RiskConfig risk = options_.perEpochRisk();
-  risk.num_satellites = std::max<int>(1, static_cast<int>(rows_.satellites.size()));
+  risk.num_satellites =
+      specs_[0].test_rows.empty() ? 0 : std::max<int>(1, static_cast<int>(rows_.satellites.size()));
   if (specs_[2].test_rows.empty()) risk.p_vision = 0.0;
   return integrity::allocateRisk(risk);
 }

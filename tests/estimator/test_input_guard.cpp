@@ -166,5 +166,39 @@ TEST(InputGuard, WithholdsTheProtectionLevelsOfAnEpochThatIsNotOk) {
   EXPECT_TRUE(slow.integrity.available);
 }
 
+// Few satellites: withheld while the test window has GNSS rows (N_sat > 0: the allocation's GNSS
+// modes assume satellites that are missing); kept when it has none (N_sat 0, a GNSS outage: the
+// bound of the IMU and vision modes alone), unless a note or a remaining fault comes with it.
+TEST(InputGuard, KeepsTheBoundFormedWithoutGnssInAnOutage) {
+  auto fewSatellites = [](int test_window_satellites) {
+    EpochResult r;
+    r.keyframe = true;
+    r.status = EpochStatus::kDegraded;
+    r.reason = "few satellites (0)";
+    r.integrity.evaluated = true;
+    r.integrity.num_satellites = test_window_satellites;
+    r.integrity.hpeb = 4.0;
+    r.integrity.available = true;
+    return r;
+  };
+  InputGuard guard;
+  EpochResult outage = fewSatellites(0);
+  guard.finishEpoch(outage, {});
+  EXPECT_EQ(outage.integrity.hpeb, 4.0);
+  EXPECT_TRUE(outage.integrity.available);
+  EpochResult rows_before_outage = fewSatellites(12);
+  guard.finishEpoch(rows_before_outage, {});
+  EXPECT_TRUE(std::isinf(rows_before_outage.integrity.hpeb));
+  EXPECT_FALSE(rows_before_outage.integrity.available);
+  EpochResult with_note = fewSatellites(0);
+  guard.finishEpoch(with_note, {"1 pseudorange(s) with a non-finite or invalid value dropped"});
+  EXPECT_TRUE(std::isinf(with_note.integrity.hpeb));
+  EpochResult with_fault = fewSatellites(0);
+  with_fault.integrity.fault_remaining = true;
+  guard.finishEpoch(with_fault, {});
+  EXPECT_TRUE(std::isinf(with_fault.integrity.hpeb));
+  EXPECT_FALSE(with_fault.integrity.available);
+}
+
 }  // namespace
 }  // namespace imgiv::estimator

@@ -38,7 +38,10 @@ double firstKeyframe(const ScenarioRun& r, double t) {
 
 TEST(DegenerateConditions, GnssOutageFromTheFaultYaml) {
   // The simulator's outage fault (every satellite removed, epochs kept): obs.rnx has the epochs
-  // with no satellite, the estimator goes on with IMU + vision, degraded, PEB withheld.
+  // with no satellite, the estimator goes on with IMU + vision, degraded. The PEB is withheld
+  // while the test window still holds GNSS rows from before the outage; once it holds none, the
+  // keyframes have the bound of the IMU and vision modes alone (no GNSS mode), and no finite
+  // bound is below the error (expectCommon).
   namespace fs = std::filesystem;
   const fs::path dir = fs::temp_directory_path() / ("imgiv_reliability_outage_" + std::to_string(::getpid()));
   fs::create_directories(dir);
@@ -54,7 +57,22 @@ TEST(DegenerateConditions, GnssOutageFromTheFaultYaml) {
   expectCommon(r);
   const double kf = firstKeyframe(r, kConditionStart);
   EXPECT_LT(kf, kConditionStart + 0.6);
-  expectReported(r, kf, kConditionEnd, "few satellites (0)");
+  int withheld = 0, without_gnss = 0;
+  for (const Row& w : r.rows) {
+    if (w.t_rel < kf || w.t_rel >= kConditionEnd) continue;
+    EXPECT_NE(w.r.status, estimator::EpochStatus::kOk) << "at " << w.t_rel << " s";
+    EXPECT_TRUE(contains(w.r.reason, "few satellites (0)")) << "at " << w.t_rel << " s: " << w.r.reason;
+    if (!w.r.keyframe) continue;
+    const bool gnss_modes_absent = w.r.integrity.num_satellites == 0;
+    EXPECT_EQ(pebFinite(w.r), gnss_modes_absent) << "at " << w.t_rel << " s: HPEB " << w.r.integrity.hpeb;
+    withheld += !gnss_modes_absent;
+    without_gnss += gnss_modes_absent;
+    if (!gnss_modes_absent) continue;
+    for (const auto& m : w.r.integrity.modes)
+      EXPECT_EQ(m.mode.find('G'), std::string::npos) << "at " << w.t_rel << " s: " << m.mode;
+  }
+  EXPECT_GT(withheld, 0);
+  EXPECT_GT(without_gnss, 0);
   const auto [zero, others] = count(r, kConditionStart, kConditionEnd, [](const Row& w) { return w.r.satellites == 0; });
   EXPECT_EQ(zero, 50);
   EXPECT_EQ(others, 0);

@@ -19,9 +19,11 @@
 // not exclude ("integrity: fault detected and not excluded"). Integrity: the protection levels
 // are withheld (HPEB = VPEB = ∞, unavailable; the tests and exclusions stay reported) on every
 // epoch that is not ok, except "time budget reached" alone, a property of the computation
-// rather than of the inputs: with few satellites, a gap, a repaired input or a remaining fault
-// the fault-mode allocation behind the PEB does not cover what happened, so a finite PEB could
-// fail to bound the error.
+// rather than of the inputs, and "few satellites" alone when the test window holds no GNSS row
+// (a GNSS outage: the PEB is then formed from the IMU and vision modes alone, without GNSS
+// modes, IntegrityReport::num_satellites 0): with few satellites in the test window, a gap, a
+// repaired input or a remaining fault the fault-mode allocation behind the PEB does not cover
+// what happened, so a finite PEB could fail to bound the error.
 #include <limits>
 #include <map>
 #include <optional>

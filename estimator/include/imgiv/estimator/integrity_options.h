@@ -137,7 +137,9 @@ struct IntegrityReport {
   bool fault_remaining = false;           // some final test still fails
   std::vector<std::string> excluded;      // "gnss:G07", "imu:123", "vision:frame 456" / "vision:17 features"
   std::vector<ModePebReport> modes;       // allocated modes
-  int num_satellites = 0;                 // N_sat of the risk allocation (satellites of the test window)
+  /// N_sat of the risk allocation: the satellites of the test window; 0 when it has no GNSS row
+  /// (an outage), and then no GNSS mode is allocated (modes: none, I, V, IV).
+  int num_satellites = 0;
   double risk_total = 0.0;                // integrity::riskBudget(allocation).total, per epoch
   double hpeb = std::numeric_limits<double>::infinity();
   double vpeb = std::numeric_limits<double>::infinity();
