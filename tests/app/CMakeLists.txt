@@ -19,3 +19,5 @@ imgiv_add_test(NAME test_solution_separation_run SOURCES test_solution_separatio
                DEPENDS imgiv::app imgiv::sim LABELS app estimator integrity)
 imgiv_add_test(NAME test_satellite_fault_groups SOURCES test_satellite_fault_groups.cpp
                DEPENDS imgiv::app imgiv::sim LABELS app estimator integrity)
+imgiv_add_test(NAME test_integrity_outage SOURCES test_integrity_outage.cpp
+               DEPENDS imgiv::app imgiv::sim LABELS app estimator integrity)
