@@ -16,5 +16,6 @@ imgiv_add_module(NAME integrity
     src/row_split.cpp
     src/solution_separation.cpp
     src/separation_protection_level.cpp
+    src/separation_exclusion.cpp
     src/row_group_subspace.cpp
   DEPENDS imgiv::core Boost::headers)

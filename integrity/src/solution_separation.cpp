@@ -68,7 +68,30 @@ struct Downdate {
   bool observable = false;
   Eigen::Vector3d shift = Eigen::Vector3d::Zero();
   Eigen::Matrix3d added = Eigen::Matrix3d::Zero();
+  double chi_square_drop = 0.0;  // e_Fᵀ S⁺ e_F: what the rows' removal takes out of the RSS
+  int rank = 0;                  // rank(S): the degrees of freedom the removal takes
 };
+
+// A fit's χ² over the window and its degrees of freedom (the base a removal is taken from).
+struct Fit {
+  double chi_square = 0.0;
+  int dof = 0;
+};
+
+// Rows at the excluded factors' negligible weight carry no information and no residual: not counted.
+int activeRows(const SparseLinearSystem& sys, const std::vector<char>* left_out = nullptr) {
+  int n = 0;
+  for (int r = 0; r < sys.rows(); ++r) {
+    const std::size_t i = static_cast<std::size_t>(r);
+    n += sys.rowInfo()[i].role != RowRole::kExcluded && !(left_out && (*left_out)[i]);
+  }
+  return n;
+}
+
+// The window's own fit: Σ e² over the rows, rows − n degrees of freedom (H has full rank: it is factorized).
+Fit windowFit(const FusedAnalysis& analysis) {
+  return {analysis.residuals().squaredNorm(), activeRows(analysis.system()) - analysis.system().dimension()};
+}
 
 // No rows removed.
 Downdate nothingRemoved() {
@@ -91,20 +114,25 @@ Downdate downdate(const Eigen::MatrixXd& K_F, Eigen::MatrixXd S, const Eigen::Ve
     inv(i) = null_direction ? 0.0 : 1.0 / lambda(i);
   }
   d.observable = true;
-  d.shift = -KV * inv.asDiagonal() * (eig.eigenvectors().transpose() * e_F);
+  const Eigen::VectorXd v_e = eig.eigenvectors().transpose() * e_F;
+  d.shift = -KV * inv.asDiagonal() * v_e;
+  d.chi_square_drop = v_e.cwiseAbs2().dot(inv);
+  d.rank = static_cast<int>((inv.array() > 0.0).count());
   d.added = KV * inv.asDiagonal() * KV.transpose();
   d.added = 0.5 * (d.added + d.added.transpose()).eval();
   return d;
 }
 
 SubSolution fromDowndate(const Downdate& d, const Eigen::Vector3d& base_separation, const Eigen::Matrix3d& base_covariance,
-                         const Eigen::Matrix3d& full_covariance) {
+                         const Eigen::Matrix3d& full_covariance, const Fit& base_fit) {
   SubSolution out;
   if (!d.observable) return out;
   out.position_observable = true;
   out.separation = base_separation + d.shift;
   out.covariance = base_covariance + d.added;
   out.separation_covariance = out.covariance - full_covariance;
+  out.chi_square = std::max(0.0, base_fit.chi_square - d.chi_square_drop);
+  out.dof = base_fit.dof - d.rank;
   return out;
 }
 
@@ -122,7 +150,7 @@ SubSolution byWoodbury(const FusedAnalysis& analysis, const std::vector<int>& re
   }
   const Eigen::Matrix3d& P = analysis.positionCovariance();
   return fromDowndate(downdate(K_F, Eigen::MatrixXd::Identity(m, m) - At.transpose() * X, e_F), Eigen::Vector3d::Zero(),
-                      P, P);
+                      P, P, windowFit(analysis));
 }
 
 // The window without the common rows C, from a factorization of the other rows' information
@@ -160,6 +188,11 @@ class ReducedProblem {
     });
     delta_ = solve(rhs);
     separation_ = g_.transpose() * delta_ - analysis.positionChange(b_);
+    // RSS_O = b_Oᵀb_O − rhsᵀ H_O⁻¹ rhs over the rows of O; H_O has full rank on its columns.
+    double b_o = 0.0;
+    for (int r = 0; r < sys_.rows(); ++r)
+      if (!split_.in_t[static_cast<std::size_t>(r)]) b_o += b_(r) * b_(r);
+    fit_ = {std::max(0.0, b_o - rhs.dot(delta_)), activeRows(sys_, &split_.in_t) - split_.o_columns};
     observable_ = true;
   }
 
@@ -167,7 +200,7 @@ class ReducedProblem {
   SubSolution without(const std::vector<int>& extra) const {
     const Eigen::Matrix3d& P_full = analysis_.positionCovariance();
     if (!observable_) return {};
-    if (extra.empty()) return fromDowndate(nothingRemoved(), separation_, P_, P_full);
+    if (extra.empty()) return fromDowndate(nothingRemoved(), separation_, P_, P_full, fit_);
     for (int r : extra)
       if (split_.in_t[static_cast<std::size_t>(r)])
         throw std::invalid_argument("subSolutions: row " + std::to_string(r) + " is among the common rows");
@@ -180,7 +213,7 @@ class ReducedProblem {
     const Eigen::VectorXd a_delta = At.transpose() * delta_;
     for (Eigen::Index j = 0; j < m; ++j) e(j) = b_(extra[static_cast<std::size_t>(j)]) - a_delta(j);
     const Downdate d = downdate(W_.transpose() * At, Eigen::MatrixXd::Identity(m, m) - At.transpose() * X, e);
-    return fromDowndate(d, separation_, P_, P_full);
+    return fromDowndate(d, separation_, P_, P_full, fit_);
   }
 
  private:
@@ -208,6 +241,7 @@ class ReducedProblem {
   detail::OthersFactorization ho_;
   Eigen::Matrix3d P_ = Eigen::Matrix3d::Zero();
   Eigen::Vector3d separation_ = Eigen::Vector3d::Zero();
+  Fit fit_;
   bool observable_ = false;
 };
 
@@ -223,7 +257,7 @@ SubSolution subSolution(const FusedAnalysis& analysis, const std::vector<int>& r
                         SubSolutionMethod method) {
   checkRows(analysis.system(), removed_rows);
   if (removed_rows.empty()) return fromDowndate(nothingRemoved(), Eigen::Vector3d::Zero(), analysis.positionCovariance(),
-                                                analysis.positionCovariance());
+                                                analysis.positionCovariance(), windowFit(analysis));
   if (method == SubSolutionMethod::kAuto)
     method = removed_rows.size() <= 256 ? SubSolutionMethod::kWoodbury : SubSolutionMethod::kRefactorize;
   return method == SubSolutionMethod::kWoodbury ? byWoodbury(analysis, removed_rows)

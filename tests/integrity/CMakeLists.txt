@@ -27,3 +27,6 @@ target_include_directories(test_integrity_solution_separation PRIVATE ${PROJECT_
 imgiv_add_test(NAME test_integrity_row_group_subspace SOURCES test_row_group_subspace.cpp
                DEPENDS imgiv::integrity LABELS integrity)
 target_include_directories(test_integrity_row_group_subspace PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
+imgiv_add_test(NAME test_integrity_separation_exclusion SOURCES test_separation_exclusion.cpp
+               DEPENDS imgiv::integrity LABELS integrity)
+target_include_directories(test_integrity_separation_exclusion PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)

@@ -25,6 +25,12 @@ struct SubSolution {
   Eigen::Vector3d separation = Eigen::Vector3d::Zero();       // Δ_F = x̂_F − x̂ (E, N, U)
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();       // P_F
   Eigen::Matrix3d separation_covariance = Eigen::Matrix3d::Zero();  // P_F − P
+  /// The sub-solution's own χ² over the window: the sum of its squared whitened post-fit
+  /// residuals on the rows it keeps, RSS − e_Fᵀ S̃_FF⁺ e_F, and its degrees of freedom, the kept
+  /// rows (those at the excluded factors' weight not counted) less the rank of the information
+  /// (the window's n, less rank(S̃_FF) rows) — its consistency (separation_exclusion.h).
+  double chi_square = 0.0;
+  int dof = 0;
 };
 
 /// How a sub-solution is formed. kWoodbury: |F| right-hand sides of the window's factorization
