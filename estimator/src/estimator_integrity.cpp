@@ -39,16 +39,32 @@ BlockTestReport toReport(const integrity::BlockTest& t) {
   return {blockName(t.block), t.statistic, t.threshold, t.dof, t.failed};
 }
 
+// A round's solution separation, or why it could not be formed.
+struct SeparationOutcome {
+  bool evaluated = false;
+  SeparationRound round;
+  std::string error;
+};
+
+SeparationOutcome separationOf(const IntegrityRound& round, const IntegrityOptions& io) {
+  SeparationOutcome out;
+  try {
+    out.round = solutionSeparation(round, io);
+    out.evaluated = true;
+  } catch (const std::exception& e) {
+    out.error = e.what();
+  }
+  return out;
+}
+
 // Solution separation's bound on the final round, the pending step added as to the PEB; a
 // failure leaves it not evaluated, with its reason, and the keyframe as it is.
-void reportSeparation(const IntegrityRound& round, const IntegrityOptions& io, IntegrityReport& rep) {
-  integrity::SeparationLevels ss;
-  try {
-    ss = solutionSeparation(round, io);
-  } catch (const std::exception& e) {
-    rep.reason = std::string("solution separation: ") + e.what();
+void reportSeparation(const SeparationOutcome& outcome, const IntegrityOptions& io, IntegrityReport& rep) {
+  if (!outcome.evaluated) {
+    rep.reason = "solution separation: " + outcome.error;
     return;
   }
+  const integrity::SeparationLevels& ss = outcome.round.levels;
   rep.separation_evaluated = true;
   rep.separation_modes = static_cast<int>(ss.thresholds.size());
   rep.hpl_ss = ss.hpl + rep.pending_step_h_m;
@@ -58,9 +74,10 @@ void reportSeparation(const IntegrityRound& round, const IntegrityOptions& io, I
 }
 
 // The bounds of the final round into rep: each mode's PEB plus the distance from the reported
-// state to the linearized optimum, and the paper's variant beside it when asked.
+// state to the linearized optimum, and the paper's variant and solution separation (ss, when
+// the round has it already) beside it when asked.
 void reportBounds(const IntegrityRound& round, const integrity::EpochIntegrity& ei, const IntegrityOptions& io,
-                  IntegrityReport& rep) {
+                  IntegrityReport& rep, const SeparationOutcome* ss = nullptr) {
   // The tests and bounds are those of the linearized optimum x̂ = x − H⁻¹g; the reported state
   // is x. Where the solve stopped short of x̂ (a stalled LM), the newest position is off x̂ by
   // G H⁻¹ g, and |p − p_true| ≤ |p − p̂| + |p̂ − p_true|: that distance is added to every bound
@@ -94,11 +111,26 @@ void reportBounds(const IntegrityRound& round, const integrity::EpochIntegrity& 
       rep.reason = std::string("paper variant: ") + e.what();
     }
   }
-  if (io.solution_separation) reportSeparation(round, io, rep);
+  if (ss) reportSeparation(*ss, io, rep);
+  else if (io.solution_separation) reportSeparation(separationOf(round, io), io, rep);
   if (rep.fault_remaining) rep.reason = "fault detected and not excluded";
   else if (rep.pending_step_h_m > io.pending_step_note_m || rep.pending_step_v_m > io.pending_step_note_m)
     rep.reason = "solve not converged: the position is " + fixedMetres(rep.pending_step_h_m) + " (H), " +
                  fixedMetres(rep.pending_step_v_m) + " (V) from the linearized optimum, added to the bounds";
+}
+
+// What a round excludes, and from which block: by the χ² rule, the worst failed test's culprit;
+// by separation, the consistent candidate (none: rows empty).
+struct RoundExclusion {
+  ExclusionChoice choice;
+  SensorBlock block = SensorBlock::kOther;
+};
+
+RoundExclusion roundExclusion(const IntegrityRound& step, const integrity::BlockTest* worst, const SeparationOutcome& ss,
+                              const IntegrityOptions& io) {
+  if (io.exclusion_rule == ExclusionRule::kChiSquare) return {step.chooseExclusion(*worst), worst->block};
+  const SeparationCandidate* c = separationExclusion(ss.round, io);
+  return c ? RoundExclusion{c->exclusion, c->block} : RoundExclusion{};
 }
 
 }  // namespace
@@ -106,6 +138,7 @@ void reportBounds(const IntegrityRound& round, const integrity::EpochIntegrity& 
 void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r) {
   const IntegrityOptions& io = opt_.integrity;
   IntegrityReport& rep = r.integrity;
+  const bool by_separation = io.exclusion_rule == ExclusionRule::kSeparation;
   std::vector<integrity::BlockTest> first;
   // The final tests of the keyframe; a block that still fails keeps its measurements out of the
   // marginalization prior (leaveOldest).
@@ -133,30 +166,35 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r) {
         reportState(k, r, &marginals);
         return;
       }
+      // With exclusion by separation, every round's sub-solutions: its alarm and its candidates.
+      const SeparationOutcome ss = by_separation ? separationOf(step, io) : SeparationOutcome{};
+      const bool ss_alarm = ss.evaluated && ss.round.levels.fault_detected;
       if (round == 0) {
         first = ei.tests;
-        rep.fault_detected = ei.anyFailed();
+        rep.fault_detected = ei.anyFailed() || ss_alarm;
       }
-      // FDE: the failed block with the largest statistic / threshold.
+      // FDE: the failed block with the largest statistic / threshold, or the separation alarm.
       const integrity::BlockTest* worst = worstFailedTest(ei.tests);
-      if (!worst || !io.exclusion || round >= io.max_exclusions) {
+      if (!(by_separation ? ss_alarm : worst != nullptr) || !io.exclusion || round >= io.max_exclusions) {
         recordFinalTests(ei.tests);
         rep.fault_remaining = ei.anyFailed();
-        reportBounds(step, ei, io, rep);
+        reportBounds(step, ei, io, rep, by_separation ? &ss : nullptr);
         reportState(k, r, &marginals);
         return;
       }
-      const ExclusionChoice exclusion = step.chooseExclusion(*worst);
-      if (exclusion.rows.empty()) {
-        // No redundancy left to locate the fault: report it, no exclusion.
+      const RoundExclusion exclusion = roundExclusion(step, worst, ss, io);
+      if (exclusion.choice.rows.empty()) {
+        // No redundancy left to locate the fault (no consistent sub-solution): report it, no exclusion.
         recordFinalTests(ei.tests);
         rep.fault_remaining = true;
-        rep.reason = "fault detected, no redundancy to exclude it";
+        if (by_separation) reportBounds(step, ei, io, rep, &ss);
+        rep.reason = by_separation ? "separation alarm, no consistent sub-solution to exclude"
+                                   : "fault detected, no redundancy to exclude it";
         reportState(k, r, &marginals);
         return;
       }
-      excludeRows(marginals.system(), exclusion.rows, worst->block, excluded);
-      rep.excluded.push_back(exclusion.what);
+      excludeRows(marginals.system(), exclusion.choice.rows, exclusion.block, excluded);
+      rep.excluded.push_back(exclusion.choice.what);
     }
     // Re-solve with the exclusion: an update without new variables marginalizes nothing.
     excluded.apply(false);

@@ -15,8 +15,6 @@ namespace imgiv::estimator {
 
 using namespace imgiv::symbol_shorthand;
 
-namespace {
-
 std::string satelliteName(std::int64_t id) {
   try {
     return gnss::SatelliteId::fromIndex(id).toString();
@@ -24,6 +22,8 @@ std::string satelliteName(std::int64_t id) {
     return std::to_string(id);
   }
 }
+
+namespace {
 
 // A step δa of the accelerometer (δω of the gyroscope) during interval [i, j] shifts the
 // pre-integrated measurements as a bias change would (Forster eq. 44): Δα += ∂Δα/∂b_a δa,

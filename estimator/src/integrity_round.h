@@ -99,6 +99,9 @@ class IntegrityRound {
   integrity::RiskAllocation allocation_;
 };
 
+/// "G05" for a satellite's RowInfo::id (the number itself when it names none).
+std::string satelliteName(std::int64_t id);
+
 /// The largest test ratio statistic / threshold among the failed tests; nullptr when none failed.
 const integrity::BlockTest* worstFailedTest(const std::vector<integrity::BlockTest>& tests);
 

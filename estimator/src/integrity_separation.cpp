@@ -1,8 +1,11 @@
 #include "integrity_separation.h"
 
+#include <algorithm>
 #include <map>
 #include <stdexcept>
 #include <vector>
+
+#include "imgiv/integrity/separation_exclusion.h"
 
 namespace imgiv::estimator {
 namespace {
@@ -22,20 +25,28 @@ std::vector<int> joined(std::vector<int> a, const std::vector<int>& b) {
   return a;
 }
 
-}  // namespace
-
-integrity::SeparationLevels solutionSeparation(const IntegrityRound& round, const IntegrityOptions& options) {
+// The measurement rows of the test window's IMU factors.
+std::vector<int> imuTestRows(const IntegrityRound& round) {
   const integrity::FusedAnalysis& fa = round.analysis();
-  const integrity::RiskAllocation& allocation = round.allocation();
-  if (allocation.pairs.allocated)
-    throw std::invalid_argument("the satellite pairs are monitored (P(2+ satellites) > P_THRES) and have no sub-solutions");
-  const auto satellites = satelliteRows(fa);
   const auto imu_it = round.rows().test_rows.find(SensorBlock::kImu);
   std::vector<int> imu;
   if (imu_it != round.rows().test_rows.end())
     for (int r : imu_it->second)
       if (isMeasurement(fa.system().rowInfo()[static_cast<std::size_t>(r)])) imu.push_back(r);
+  return imu;
+}
+
+}  // namespace
+
+SeparationRound solutionSeparation(const IntegrityRound& round, const IntegrityOptions& options) {
+  const integrity::FusedAnalysis& fa = round.analysis();
+  const integrity::RiskAllocation& allocation = round.allocation();
+  if (allocation.pairs.allocated)
+    throw std::invalid_argument("the satellite pairs are monitored (P(2+ satellites) > P_THRES) and have no sub-solutions");
+  const auto satellites = satelliteRows(fa);
+  const std::vector<int> imu = imuTestRows(round);
   const std::vector<int> vision = fa.rowsOf(SensorBlock::kVision, [](int, const RowInfo& i) { return isMeasurement(i); });
+  SeparationRound out;
   std::vector<integrity::SeparationMode> modes;
   integrity::SeparationRisk risk{0.0, 0.0, options.p_fa, options.p_fa};
   const int n_sat = std::max(1, allocation.num_satellites);
@@ -50,13 +61,29 @@ integrity::SeparationLevels solutionSeparation(const IntegrityRound& round, cons
     if (m.mode.vision()) rows = joined(rows, vision);
     if (!m.mode.gnss()) {
       modes.push_back({m.prior, integrity::subSolution(fa, rows)});
+      const bool single = m.mode.imu() != m.mode.vision();
+      if (single && m.mode.imu()) out.candidates.push_back({{imu, "imu:test window"}, SensorBlock::kImu, modes.back().sub});
+      if (single && m.mode.vision()) out.candidates.push_back({{vision, "vision:all rows"}, SensorBlock::kVision, modes.back().sub});
       continue;
     }
     // One satellite at a time on top of the mode's other rows: one factorization for them all.
-    for (integrity::SubSolution& sub : integrity::subSolutions(fa, rows, each_satellite))
-      modes.push_back({m.prior / n_sat, std::move(sub)});
+    const std::vector<integrity::SubSolution> subs = integrity::subSolutions(fa, rows, each_satellite);
+    auto sat = satellites.begin();
+    for (std::size_t j = 0; j < subs.size(); ++j, ++sat) {
+      modes.push_back({m.prior / n_sat, subs[j]});
+      if (rows.empty())
+        out.candidates.push_back({{sat->second, "gnss:" + satelliteName(sat->first)}, SensorBlock::kGnss, subs[j]});
+    }
   }
-  return integrity::separationProtectionLevels(fa.positionSigma(), modes, risk, options.hal_m, options.val_m);
+  out.levels = integrity::separationProtectionLevels(fa.positionSigma(), modes, risk, options.hal_m, options.val_m);
+  return out;
+}
+
+const SeparationCandidate* separationExclusion(const SeparationRound& ss, const IntegrityOptions& options) {
+  std::vector<integrity::SubSolution> subs;
+  for (const SeparationCandidate& c : ss.candidates) subs.push_back(c.sub);
+  const int k = integrity::consistentCandidate(subs, options.p_fa);
+  return k < 0 ? nullptr : &ss.candidates[static_cast<std::size_t>(k)];
 }
 
 }  // namespace imgiv::estimator

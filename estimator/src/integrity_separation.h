@@ -1,5 +1,5 @@
 #pragma once
-// Solution separation on the final round's window (IntegrityOptions::solution_separation;
+// Solution separation on a round's window (IntegrityOptions::solution_separation;
 // integrity/separation_protection_level.h): one sub-solution per monitored fault mode of the
 // round's risk allocation, with that mode's measurement rows removed —
 //   G: one satellite, all its pseudorange and Doppler rows in the window (one sub-mode per
@@ -10,12 +10,32 @@
 // budgets (the same as the PEB's) and P_FA of the run for each domain. Throws
 // std::invalid_argument when the allocation monitors the satellite pairs (GG): their C(N_sat, 2)
 // sub-solutions are not formed, and the level would leave their share unbounded.
+// The single-sensor sub-solutions (each satellite, I, V) are also the exclusion candidates of
+// IntegrityOptions::ExclusionRule::kSeparation (integrity/separation_exclusion.h).
+#include <vector>
+
 #include "imgiv/estimator/integrity_options.h"
 #include "imgiv/integrity/separation_protection_level.h"
 #include "integrity_round.h"
 
 namespace imgiv::estimator {
 
-integrity::SeparationLevels solutionSeparation(const IntegrityRound& round, const IntegrityOptions& options);
+/// A mode that exclusion by separation may take out: its rows, its name and its sub-solution.
+struct SeparationCandidate {
+  ExclusionChoice exclusion;
+  SensorBlock block = SensorBlock::kOther;
+  integrity::SubSolution sub;
+};
+
+struct SeparationRound {
+  integrity::SeparationLevels levels;
+  std::vector<SeparationCandidate> candidates;  // each satellite (G), I, V, as the allocation monitors them
+};
+
+SeparationRound solutionSeparation(const IntegrityRound& round, const IntegrityOptions& options);
+
+/// The candidate to exclude after a separation alarm (integrity::consistentCandidate over the
+/// round's candidates, P_FA of the run); nullptr when no candidate is consistent.
+const SeparationCandidate* separationExclusion(const SeparationRound& ss, const IntegrityOptions& options);
 
 }  // namespace imgiv::estimator

@@ -17,3 +17,5 @@ imgiv_add_test(NAME test_unaligned_camera SOURCES test_unaligned_camera.cpp
                DEPENDS imgiv::app imgiv::sim LABELS app estimator vision)
 imgiv_add_test(NAME test_solution_separation_run SOURCES test_solution_separation_run.cpp
                DEPENDS imgiv::app imgiv::sim LABELS app estimator integrity)
+imgiv_add_test(NAME test_separation_exclusion_run SOURCES test_separation_exclusion_run.cpp
+               DEPENDS imgiv::app imgiv::sim LABELS app estimator integrity)

@@ -44,6 +44,7 @@ struct Opts {
   bool other_tests_detect = false;
   bool vision_fault_all_rows = false;
   bool solution_separation = false;
+  std::string exclusion_rule = "chi2";
   bool vision_fault_single_rows = false;
   std::string peb = "fused";
 };
@@ -81,7 +82,9 @@ int run(const Opts& o) {
   io.exclusion = !o.no_exclusion;
   io.other_tests_detect = o.other_tests_detect;
   io.vision_fault_all_rows = o.vision_fault_all_rows;
-  io.solution_separation = o.solution_separation;
+  io.exclusion_rule = o.exclusion_rule == "separation" ? imgiv::estimator::ExclusionRule::kSeparation
+                                                       : imgiv::estimator::ExclusionRule::kChiSquare;
+  io.solution_separation = o.solution_separation || io.exclusion_rule == imgiv::estimator::ExclusionRule::kSeparation;
   io.vision_fault_single_rows = o.vision_fault_single_rows;
   io.peb = o.peb == "paper" ? imgiv::estimator::PebVariant::kPaper : imgiv::estimator::PebVariant::kFused;
   io.paper_peb_alongside = o.peb == "both";
@@ -184,6 +187,11 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
                "also ARAIM's solution-separation HPL/VPL beside the PEB (epochs.csv hpl_ss, vpl_ss, available_ss, "
                "alarm_ss; IntegrityOptions::solution_separation; docs/integrity.md)")
       ->group(g);
+  app.add_option("--exclusion", o->exclusion_rule,
+                 "what detects and chooses an exclusion: chi2, the block tests' largest normalized residual; "
+                 "separation, a separation alarm and the mode whose sub-solution is consistent (implies "
+                 "--solution-separation; IntegrityOptions::exclusion_rule; docs/integrity.md)")
+      ->check(CLI::IsMember({"chi2", "separation"}))->capture_default_str()->group(g);
   app.add_option("--peb", o->peb, "PEB variant (both: fused, and the paper variant on the same solution beside it)")
       ->check(CLI::IsMember({"fused", "paper", "both"}))->capture_default_str()->group(g);
   return [o] { return run(*o); };

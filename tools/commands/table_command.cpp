@@ -46,6 +46,7 @@ struct Opts {
   double time_budget = 1e3;
   bool vision_fault_single_rows = false;
   bool solution_separation = false;
+  std::string exclusion_rule = "chi2";
 };
 
 struct Run {
@@ -159,6 +160,7 @@ ordered_json tableJson(const Opts& o, const std::string& schedule, double wall_s
           {"time_budget_s", jsonNumber(o.time_budget)},
           {"vision_fault_single_rows", o.vision_fault_single_rows},
           {"solution_separation", o.solution_separation},
+          {"exclusion", o.exclusion_rule},
           {"jobs", o.jobs},
           {"wall_time_s", jsonNumber(wall_s)},
           {"paper", paper},
@@ -241,6 +243,9 @@ int run(const Opts& o) {
     const auto t = std::chrono::steady_clock::now();
     imgiv::app::RunOptions ro = val::integrityRun(r.dataset.string(), r.out.string(), o.duration, r.exclusion, o.time_budget);
     ro.estimator.integrity.vision_fault_single_rows = o.vision_fault_single_rows;
+    ro.estimator.integrity.exclusion_rule = o.exclusion_rule == "separation"
+                                                ? imgiv::estimator::ExclusionRule::kSeparation
+                                                : imgiv::estimator::ExclusionRule::kChiSquare;
     ro.estimator.integrity.solution_separation = o.solution_separation;
     r.s = imgiv::app::runDataset(ro);
     r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
@@ -378,7 +383,8 @@ int run(const Opts& o) {
   // Markdown.
   std::ostringstream md;
   md << "## Table I: after fault detection and exclusion (seed " << o.seed << ", " << fixed(o.duration, 0)
-     << " s, " << schedule << " fault schedule; AL 6 m, per-epoch P_HMI 1e-7, P_FA 1e-5, each mode's P_MD its P(HMI | F); "
+     << " s, " << schedule << " fault schedule; exclusion by " << (o.exclusion_rule == "separation" ? "solution separation" : "the χ² tests")
+     << "; AL 6 m, per-epoch P_HMI 1e-7, P_FA 1e-5, each mode's P_MD its P(HMI | F); "
         "availability over every keyframe after the start)\n\n";
   md << "| Fault mode | Paper | Avg H error (m) paper | ours | Avg HPEB (m) paper | ours fused | ours paper variant"
         " | Availability (%) paper | ours fused | ours paper variant | Misleading fused / paper variant (of which available) | Epochs |\n";
@@ -497,10 +503,17 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
   app.add_flag("--solution-separation", o->solution_separation,
                "also ARAIM's solution-separation HPL beside the PEB in every run, and a table of both "
                "(IntegrityOptions::solution_separation)");
+  app.add_option("--exclusion", o->exclusion_rule,
+                 "what detects and chooses the exclusions of the FDE runs: chi2 or separation (implies "
+                 "--solution-separation; IntegrityOptions::exclusion_rule)")
+      ->check(CLI::IsMember({"chi2", "separation"}))->capture_default_str();
   app.add_flag("--vision-fault-single-rows", o->vision_fault_single_rows,
                "the vision fault one row at a time (IntegrityOptions::vision_fault_single_rows; default: one "
                "feature, one frame, one frame's common offset)");
-  return [o] { return run(*o); };
+  return [o] {
+    o->solution_separation = o->solution_separation || o->exclusion_rule == "separation";
+    return run(*o);
+  };
 }
 
 const imgiv::tools::CommandRegistration kTable{"table", "The paper's Table I over the six fault modes", setup};

@@ -26,6 +26,12 @@ namespace imgiv::estimator {
 
 enum class PebVariant { kFused, kPaper };
 
+/// What detects and chooses an exclusion in the FDE loop.
+enum class ExclusionRule {
+  kChiSquare,   // a failed block test; its largest normalized residual's satellite, interval or feature
+  kSeparation,  // a separation alarm; the mode whose sub-solution is consistent (integrity/separation_exclusion.h)
+};
+
 /// How the numbers of IntegrityOptions::risk are read.
 enum class RiskUnit {
   kPerEpoch,  // as they are: probabilities per keyframe evaluation
@@ -103,6 +109,15 @@ struct IntegrityOptions {
   /// (IntegrityReport::hpl_ss ...): one sub-solution per satellite of the G-faulty modes and one
   /// per I, V, IV mode (estimator/src/integrity_separation.h), with the PEB's risk allocation.
   bool solution_separation = false;
+  /// kSeparation (`--exclusion separation`): the FDE loop excludes by solution separation
+  /// instead of the χ² tests (estimator/src/integrity_separation.h; implies
+  /// solution_separation). A separation alarm of a round makes its candidates — each
+  /// satellite (all its measurement rows in the window), the test window's IMU rows, every
+  /// vision row — be tested on their own χ², and the consistent one is excluded the way the χ²
+  /// exclusion excludes rows; the level after exclusion is the next round's, with the rows
+  /// gone from the modes. The χ² tests are still evaluated and reported, and a failed one
+  /// still makes the PEB unavailable.
+  ExclusionRule exclusion_rule = ExclusionRule::kChiSquare;
 
   /// Independent samples per hour, 3600 / error_correlation_s (at least 1).
   double samplesPerHour() const { return std::max(1.0, 3600.0 / error_correlation_s); }
