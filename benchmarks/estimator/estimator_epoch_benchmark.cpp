@@ -51,6 +51,7 @@
 #include "imgiv/estimator/gnss_measurement_builder.h"
 #include "imgiv/gnss/spp.h"
 #include "imgiv/sim/simulator.h"
+#include "separation_cost.h"
 
 using namespace imgiv;
 
@@ -248,6 +249,7 @@ FactorizationDiagnostics diagnose(const estimator::Estimator& est) {
 }
 
 FactorizationDiagnostics g_diag;
+bench::SeparationCost g_separation;  // at the 40th steady keyframe of the first integrity-on pass
 
 struct Collected {
   std::vector<Sample> all, keyframe, between, filling;
@@ -344,6 +346,8 @@ void runPass(const Stream& s, bool integrity, bool error_states, Collected& out)
       if (!seen_shapes.insert(w.block_shape).second) ++out.shape_seen_before;
       shapes.push_back(std::move(w));
       if (!g_diag.done && !integrity && error_states && out.keyframe.size() == 40) g_diag = diagnose(est);
+      if (!g_separation.done && integrity && error_states && out.keyframe.size() == 40)
+        g_separation = bench::separationCost(est, eo.integrity.window_epochs);
     } else {
       out.between.push_back(sm);
     }
@@ -483,6 +487,17 @@ int main(int argc, char** argv) {
        << "; CHOLMOD's scalar AMD on the same H: analysis " << fmt(d.analyze_amd * 1e3) << " ms, nnz(L) "
        << d.nnz_l_amd << ", simplicial factorization " << fmt(d.factorize_amd_simplicial * 1e3)
        << " ms, supernodal " << fmt(d.factorize_amd_supernodal * 1e3) << " ms.\n";
+  }
+  if (g_separation.done) {
+    const bench::SeparationCost& c = g_separation;
+    md << "\nSolution separation on one steady keyframe's window (the 40th, integrity on; "
+       << "benchmarks/estimator/separation_cost.h): " << c.unknowns << " unknowns, " << c.rows << " rows, "
+       << c.satellites << " satellites, " << c.modes << " sub-solutions (G, GI, GV, GIV per satellite; I, V, IV), "
+       << "CPU medians of 5 rounds: all of them by `subSolutions` (a reduced factorization per common block, a "
+       << "Woodbury downdate per satellite) " << fmt(c.shared_s * 1e3, 1) << " ms, against a re-solve "
+       << "(`kRefactorize`: assembly, factorization and solve of the other rows' information) per mode "
+       << fmt(c.resolve_s * 1e3, 1) << " ms: ratio " << fmt(c.resolve_s / c.shared_s, 1)
+       << "; largest difference of the separations " << c.max_difference_m << " m.\n";
   }
   // The target is stated for the reference window: its verdict is read on that row; the row
   // as run for Table I (GNSS error states on, twice the unknowns) is given beside it.
