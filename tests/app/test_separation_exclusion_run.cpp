@@ -13,26 +13,20 @@
 #include <unistd.h>
 
 #include "imgiv/app/dataset_runner.h"
-#include "imgiv/sim/simulator.h"
+#include "../estimator/sim_dataset.h"
 
 namespace imgiv::app {
 namespace {
 
 TEST(SeparationExclusionRun, GnssStepIsExcludedBySeparationAndTheLevelBoundsTheError) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / ("imgiv_separation_fde_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  const fs::path yaml = dir / "faults_in.yaml";
+  const fs::path yaml = fs::temp_directory_path() / ("imgiv_separation_fde_" + std::to_string(::getpid()) + ".yaml");
   std::ofstream(yaml) << "faults:\n  - {sensor: gnss, observable: pseudorange, magnitude: 15, start: 40, end: 50}\n";
-  sim::SimulationOptions o;
-  o.duration_s = 60.0;
-  o.seed = 1;
-  o.faults = yaml.string();
-  sim::writeDataset(sim::runSimulation(o), (dir / "data").string());
+  const std::string data = estimator::testing::simulatedDataset(60.0, true, yaml.string(), "_gnss_step");
   RunOptions ro;
   ro.estimator.time_budget_s = 1e3;
-  ro.dataset = (dir / "data").string();
-  ro.out_dir = (dir / "out").string();
+  ro.dataset = data;
+  ro.out_dir = (fs::path(data) / "run_separation_fde").string();
   ro.estimator.integrity.enabled = true;
   ro.estimator.integrity.solution_separation = true;
   ro.estimator.integrity.exclusion_rule = estimator::ExclusionRule::kSeparation;
@@ -61,7 +55,7 @@ TEST(SeparationExclusionRun, GnssStepIsExcludedBySeparationAndTheLevelBoundsTheE
   EXPECT_GT(after_exclusion, 0);
   EXPECT_EQ(bounded_after_exclusion, after_exclusion);
   EXPECT_EQ(s.integrity.separation_bound.misleading, 0);
-  fs::remove_all(dir);
+  fs::remove(yaml);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <memory>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -144,6 +145,20 @@ inline std::unique_ptr<ToyWindow> makeToyWindow(int epochs, int n_landmarks, uns
   w->Hinv = (w->A.transpose() * w->A).inverse();
   w->S = Eigen::MatrixXd::Identity(w->A.rows(), w->A.rows()) - w->A * w->Hinv * w->A.transpose();
   return w;
+}
+
+// The toy window's dense A and b without the rows `removed` (each once): a dense re-solve's inputs.
+inline std::pair<Eigen::MatrixXd, Eigen::VectorXd> withoutRows(const ToyWindow& w, const std::vector<int>& removed) {
+  std::vector<char> drop(static_cast<std::size_t>(w.A.rows()), 0);
+  for (int r : removed) drop[static_cast<std::size_t>(r)] = 1;
+  Eigen::MatrixXd A_O(w.A.rows() - static_cast<Eigen::Index>(removed.size()), w.A.cols());
+  Eigen::VectorXd b_O(A_O.rows());
+  for (Eigen::Index r = 0, o = 0; r < w.A.rows(); ++r)
+    if (!drop[static_cast<std::size_t>(r)]) {
+      A_O.row(o) = w.A.row(r);
+      b_O(o++) = w.b(r);
+    }
+  return {A_O, b_O};
 }
 
 // The monitor's inputs on the toy window: the risk allocation of its six satellites and one

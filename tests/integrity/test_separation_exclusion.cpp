@@ -58,15 +58,7 @@ struct DenseFit {
 
 // min ‖b_O − A_O x‖² and rows_O − rank(A_OᵀA_O), densely.
 DenseFit denseFit(const ToyWindow& w, const std::vector<int>& removed) {
-  std::vector<char> drop(static_cast<std::size_t>(w.A.rows()), 0);
-  for (int r : removed) drop[static_cast<std::size_t>(r)] = 1;
-  Eigen::MatrixXd A_O(w.A.rows() - static_cast<Eigen::Index>(removed.size()), w.A.cols());
-  Eigen::VectorXd b_O(A_O.rows());
-  for (Eigen::Index r = 0, o = 0; r < w.A.rows(); ++r)
-    if (!drop[static_cast<std::size_t>(r)]) {
-      A_O.row(o) = w.A.row(r);
-      b_O(o++) = w.b(r);
-    }
+  const auto [A_O, b_O] = imgiv::integrity::testing::withoutRows(w, removed);
   const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(A_O);
   return {(b_O - A_O * cod.solve(b_O)).squaredNorm(), static_cast<int>(A_O.rows()) - static_cast<int>(cod.rank())};
 }

@@ -30,15 +30,7 @@ struct DenseSub {
 // x̂ = argmin ‖b − A x‖ with and without the rows; the position G x̂ is unique when G is
 // orthogonal to the null space of the reduced information (checked through the projector).
 DenseSub denseResolve(const imgiv::integrity::testing::ToyWindow& w, const std::vector<int>& removed) {
-  std::vector<char> drop(static_cast<std::size_t>(w.A.rows()), 0);
-  for (int r : removed) drop[static_cast<std::size_t>(r)] = 1;
-  Eigen::MatrixXd A_O(w.A.rows() - static_cast<Eigen::Index>(removed.size()), w.A.cols());
-  Eigen::VectorXd b_O(A_O.rows());
-  for (Eigen::Index r = 0, o = 0; r < w.A.rows(); ++r)
-    if (!drop[static_cast<std::size_t>(r)]) {
-      A_O.row(o) = w.A.row(r);
-      b_O(o++) = w.b(r);
-    }
+  const auto [A_O, b_O] = imgiv::integrity::testing::withoutRows(w, removed);
   const Eigen::MatrixXd H_O = A_O.transpose() * A_O;
   const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(H_O);
   const Eigen::MatrixXd H_O_pinv = cod.pseudoInverse();
