@@ -21,3 +21,5 @@ imgiv_add_test(NAME test_satellite_fault_groups SOURCES test_satellite_fault_gro
                DEPENDS imgiv::app imgiv::sim LABELS app estimator integrity)
 imgiv_add_test(NAME test_integrity_outage SOURCES test_integrity_outage.cpp
                DEPENDS imgiv::app imgiv::sim LABELS app estimator integrity)
+imgiv_add_test(NAME test_separation_exclusion_run SOURCES test_separation_exclusion_run.cpp
+               DEPENDS imgiv::app imgiv::sim LABELS app estimator integrity)

@@ -47,6 +47,7 @@ struct Opts {
   bool vision_fault_single_rows = false;
   bool satellite_fault_single_rows = false;
   bool solution_separation = false;
+  std::string exclusion_rule = "chi2";
 };
 
 struct Run {
@@ -161,6 +162,7 @@ ordered_json tableJson(const Opts& o, const std::string& schedule, double wall_s
           {"vision_fault_single_rows", o.vision_fault_single_rows},
           {"satellite_fault_single_rows", o.satellite_fault_single_rows},
           {"solution_separation", o.solution_separation},
+          {"exclusion", o.exclusion_rule},
           {"jobs", o.jobs},
           {"wall_time_s", jsonNumber(wall_s)},
           {"paper", paper},
@@ -244,6 +246,9 @@ int run(const Opts& o) {
     imgiv::app::RunOptions ro = val::integrityRun(r.dataset.string(), r.out.string(), o.duration, r.exclusion, o.time_budget);
     ro.estimator.integrity.vision_fault_single_rows = o.vision_fault_single_rows;
     ro.estimator.integrity.satellite_fault_single_rows = o.satellite_fault_single_rows;
+    ro.estimator.integrity.exclusion_rule = o.exclusion_rule == "separation"
+                                                ? imgiv::estimator::ExclusionRule::kSeparation
+                                                : imgiv::estimator::ExclusionRule::kChiSquare;
     ro.estimator.integrity.solution_separation = o.solution_separation;
     r.s = imgiv::app::runDataset(ro);
     r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
@@ -381,7 +386,8 @@ int run(const Opts& o) {
   // Markdown.
   std::ostringstream md;
   md << "## Table I: after fault detection and exclusion (seed " << o.seed << ", " << fixed(o.duration, 0)
-     << " s, " << schedule << " fault schedule; AL 6 m, per-epoch P_HMI 1e-7, P_FA 1e-5, each mode's P_MD its P(HMI | F); "
+     << " s, " << schedule << " fault schedule; exclusion by " << (o.exclusion_rule == "separation" ? "solution separation" : "the χ² tests")
+     << "; AL 6 m, per-epoch P_HMI 1e-7, P_FA 1e-5, each mode's P_MD its P(HMI | F); "
         "availability over every keyframe after the start)\n\n";
   md << "| Fault mode | Paper | Avg H error (m) paper | ours | Avg HPEB (m) paper | ours fused | ours paper variant"
         " | Availability (%) paper | ours fused | ours paper variant | Misleading fused / paper variant (of which available) | Epochs |\n";
@@ -500,13 +506,20 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
   app.add_flag("--solution-separation", o->solution_separation,
                "also ARAIM's solution-separation HPL beside the PEB in every run, and a table of both "
                "(IntegrityOptions::solution_separation)");
+  app.add_option("--exclusion", o->exclusion_rule,
+                 "what detects and chooses the exclusions of the FDE runs: chi2 or separation (implies "
+                 "--solution-separation; IntegrityOptions::exclusion_rule)")
+      ->check(CLI::IsMember({"chi2", "separation"}))->capture_default_str();
   app.add_flag("--vision-fault-single-rows", o->vision_fault_single_rows,
                "the vision fault one row at a time (IntegrityOptions::vision_fault_single_rows; default: one "
                "feature, one frame, one frame's common offset)");
   app.add_flag("--satellite-fault-single-rows", o->satellite_fault_single_rows,
                "the GNSS fault one row or one satellite's constant bias (IntegrityOptions::"
                "satellite_fault_single_rows; default: any vector on one satellite's rows)");
-  return [o] { return run(*o); };
+  return [o] {
+    o->solution_separation = o->solution_separation || o->exclusion_rule == "separation";
+    return run(*o);
+  };
 }
 
 const imgiv::tools::CommandRegistration kTable{"table", "The paper's Table I over the six fault modes", setup};
