@@ -210,7 +210,9 @@ std::string toJson(const RunSummary& s) {
       {"measurements_dropped_at_marginalization", s.measurements_dropped_at_marginalization},
       {"keyframes", s.keyframes}};
   if (s.integrity_enabled) j["integrity"] = integrityJson(s.integrity);
-  nlohmann::ordered_json held = {{"epochs", s.yaw_unobservable_epochs}, {"errors", statsJson(s.yaw_unobservable)}};
+  nlohmann::ordered_json held = {{"epochs", s.yaw_unobservable_epochs},
+                                 {"yaw_held_epochs", s.yaw_held_epochs},
+                                 {"errors", statsJson(s.yaw_unobservable)}};
   if (s.integrity_enabled) held["integrity"] = integrityJson(s.yaw_unobservable_integrity);
   j["yaw_unobservable"] = held;
   j["wall_time_s"] = jsonNumber(s.wall_time_s);
@@ -256,7 +258,7 @@ struct ErrorAccumulator {
 
 // Each epoch against the truth: the errors and NEES of the solved epochs, the integrity
 // accounting (misleading: HPE > HPEB; hazardous: HPE > AL ≥ HPEB), and the row's truth columns.
-// The epochs answered by the SPP while the yaw is unobservable (`held`) are accounted apart.
+// The epochs before the yaw is aligned (`held`: the yaw-held window's and the SPP's) are accounted apart.
 struct RunEvaluation {
   const estimator::IntegrityOptions& io;
   RunOutputs& outputs;
@@ -478,12 +480,13 @@ RunSummary runDataset(const RunOptions& ro) {
       if (started && eo.integrity.enabled) evaluation.integrity.addSkipped(t, "no estimator output");
       continue;
     }
-    bool held = false;
+    bool held = answeredBeforeYawAlignment(*res);  // the yaw-held window's
+    sum.yaw_held_epochs += held;
     if (waitsForYaw(*res)) {
       const gnss::SppSolution held_fix = spp_held.solve(epoch);
       held = answerWithSpp(held_fix, origin_ecef, eo.integrity, *res);
-      sum.yaw_unobservable_epochs += held;
     }
+    sum.yaw_unobservable_epochs += held;
     if (!in.no_ephemeris.empty()) res->reason += "; no ephemeris for " + in.no_ephemeris + " (not used)";
     countStatus(*res, sum);
     const bool solved = res->status == EpochStatus::kOk || res->status == EpochStatus::kDegraded;

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <set>
 #include <stdexcept>
 #include <typeinfo>
@@ -49,6 +50,8 @@ const char* toString(EpochStatus status) {
 
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// σ of the prior that fixes a yaw gauge (ψ once aligned, the heading in w while held) [rad].
+constexpr double kGaugeSigmaRad = 1e-3;
 
 GnssFactorOptions gnssFactorOptions(const EstimatorOptions& o) {
   GnssFactorOptions go;
@@ -72,6 +75,7 @@ InitializerOptions initializerOptions(const EstimatorOptions& o) {
   io.min_standstill_s = o.min_standstill_s;
   io.yaw_init_speed_mps = o.yaw_init_speed_mps;
   io.gravity_magnitude = o.gravity_magnitude;
+  io.hold_yaw = o.hold_yaw_before_alignment;
   io.enu_origin_ecef = o.enu_origin_ecef;
   return io;
 }
@@ -96,7 +100,7 @@ Estimator::~Estimator() = default;
 void Estimator::addImu(const factors::ImuSample& s) {
   if (!input_guard_.acceptImu(s, imu_.lastSample())) return;  // said in the next results
   if (!imu_.lastSample()) first_imu_t_ = s.t_s;
-  if (!window_started_) initializer_.addImu(imu_.lastSample(), s);
+  if (!window_started_ || yaw_held_) initializer_.addImu(imu_.lastSample(), s);
   imu_.addSample(s);
 }
 
@@ -117,14 +121,8 @@ bool Estimator::isKeyframeEpoch(double t) const {
 }
 
 std::optional<EpochResult> Estimator::processGnss(double t, const std::vector<factors::SatelliteMeasurement>& meas) {
-  if (!window_started_) {
-    if (!imu_.lastSample() || imu_.lastSample()->t_s < t - 0.05)
-      return notInitializedResult(t, "no IMU data up to the epoch");
-    EpochResult r;
-    const std::optional<Alignment> alignment = initializer_.tryAlign(t, meas, r);
-    if (!alignment) return r;
-    startWindow(t, meas, *alignment);
-    return solveAndReport(t, static_cast<int>(meas.size()), std::chrono::steady_clock::now());
+  if (!window_started_ || yaw_held_) {
+    if (std::optional<EpochResult> r = initializeAt(t, meas)) return r;
   }
   if (!isKeyframeEpoch(t)) {
     EpochResult r = predictBetweenKeyframes(t, static_cast<int>(meas.size()));
@@ -180,6 +178,42 @@ bool Estimator::attachBetweenKeyframes(double t, const std::vector<factors::Sate
   return true;
 }
 
+std::optional<EpochResult> Estimator::initializeAt(double t, const std::vector<factors::SatelliteMeasurement>& meas) {
+  const bool imu_covers = imu_.lastSample() && imu_.lastSample()->t_s >= t - 0.05;
+  if (!window_started_ && !imu_covers) return notInitializedResult(t, "no IMU data up to the epoch");
+  EpochResult r;
+  const std::optional<Alignment> alignment = imu_covers ? initializer_.tryAlign(t, meas, r) : std::nullopt;
+  if (!alignment) {
+    if (window_started_) return std::nullopt;
+    return r;
+  }
+  if (window_started_) {
+    if (alignment->yaw_held) return std::nullopt;
+    forgetWindow();
+  }
+  startWindow(t, meas, *alignment);
+  return solveAndReport(t, static_cast<int>(meas.size()), std::chrono::steady_clock::now());
+}
+
+void Estimator::forgetWindow() {
+  // The smoother (not assignable: its optimizer holds the factorizations) made anew in place.
+  std::destroy_at(&smoother_);
+  std::construct_at(&smoother_, smootherParams(opt_));
+  window_.clear();
+  next_index_ = 0;
+  factor_keyframe_.clear();
+  vision_.forgetWindow();
+  gnss_ = GnssFactorBuilder(gnssFactorOptions(opt_));
+  imu_.forgetKeyframes();
+  anchor_.reset();
+  last_kf_cov_valid_ = false;
+  last_kf_result_ = EpochResult();
+  unresolved_fault_blocks_.clear();
+  last_gnss_in_window_t_ = -std::numeric_limits<double>::infinity();
+  window_started_ = false;
+  yaw_held_ = false;
+}
+
 void Estimator::startWindow(double t, const std::vector<factors::SatelliteMeasurement>& meas,
                             const Alignment& alignment) {
   const SnapshotSolution& snap = alignment.snapshot;
@@ -209,7 +243,11 @@ void Estimator::startWindow(double t, const std::vector<factors::SatelliteMeasur
       V(k), alignment.v_w, NoiseModel::Isotropic(3, opt_.prior_velocity_mps)));
   // Attitude: roll/pitch from the standstill, heading from the Doppler alignment; the prior is
   // stated in w (δθ_w) and applied in the body tangent of PriorFactor<Rot3> (δθ_b = R_wbᵀ δθ_w).
-  const Eigen::Vector3d s_w(opt_.prior_roll_pitch_rad, opt_.prior_roll_pitch_rad, opt_.prior_heading_rad);
+  // Yaw held: the heading in w is the gauge, and ψ carries the yaw's uncertainty (estimator.h).
+  yaw_held_ = alignment.yaw_held;
+  const double heading_sigma = yaw_held_ ? kGaugeSigmaRad : opt_.prior_heading_rad;
+  const double psi_sigma = yaw_held_ ? opt_.prior_held_yaw_rad : kGaugeSigmaRad;
+  const Eigen::Vector3d s_w(opt_.prior_roll_pitch_rad, opt_.prior_roll_pitch_rad, heading_sigma);
   const Eigen::Matrix3d cov_w = s_w.array().square().matrix().asDiagonal();
   update.add(std::make_shared<PriorFactor<Rot3>>(
       Q(k), R0, NoiseModel::Gaussian(R0.matrix().transpose() * cov_w * R0.matrix())));
@@ -219,7 +257,7 @@ void Estimator::startWindow(double t, const std::vector<factors::SatelliteMeasur
   update.add(std::make_shared<PriorFactor<Vector4>>(C(k), Vector4(snap.clocks_m), NoiseModel::Isotropic(4, 30.0)));
   update.add(std::make_shared<PriorFactor<Vector1>>(D(k), d0, NoiseModel::Isotropic(1, 1.0)));
   // ψ is a gauge once the heading is in the state: held at 0 (w parallel to ENU at the anchor).
-  update.add(std::make_shared<PriorFactor<Vector1>>(Y(0), y0, NoiseModel::Isotropic(1, 1e-3)));
+  update.add(std::make_shared<PriorFactor<Vector1>>(Y(0), y0, NoiseModel::Isotropic(1, psi_sigma)));
   gnss_.addEpoch(k, t, meas, *anchor_, update);
   last_gnss_in_window_t_ = t;
   if (opt_.camera.enabled) vision_.addKeyframe(k, t, update);
@@ -446,6 +484,13 @@ EpochResult Estimator::solveAndReport(double t, int satellites, std::chrono::ste
       } else {
         evaluateIntegrity(k, r);
       }
+    }
+    if (yaw_held_ && r.status == EpochStatus::kOk) {
+      // The bound stays (InputGuard::finishEpoch): the covariance carries ψ's σ.
+      r.status = EpochStatus::kDegraded;
+      r.reason = std::string(kYawHeldReason);
+      if (last_kf_cov_valid_)
+        r.reason += " (sigma " + std::to_string(static_cast<int>(std::lround(std::sqrt(last_kf_cov_(9, 9)) * 180.0 / M_PI))) + " deg)";
     }
   } catch (const std::exception& e) {
     r.status = EpochStatus::kFailed;

@@ -13,6 +13,11 @@ namespace {
 constexpr double kStillAccel = 0.3;  // m/s², ~10σ of one 200 Hz sample of the sim's IMU
 constexpr double kStillGyro = 0.05;  // rad/s
 constexpr int kMinStillSamples = 20;
+
+// At rest the specific force is R_wbᵀ (0, 0, g): R_wb takes its direction to +z (yaw free).
+Rot3 levelled(const Eigen::Vector3d& acc_mean) {
+  return Rot3(Eigen::Matrix3d(Eigen::Quaterniond::FromTwoVectors(acc_mean.normalized(), Eigen::Vector3d::UnitZ())));
+}
 }  // namespace
 
 EpochResult notInitializedResult(double t, const std::string& reason) {
@@ -24,10 +29,13 @@ EpochResult notInitializedResult(double t, const std::string& reason) {
 }
 
 Initializer::Initializer(InitializerOptions options)
-    : opt_(std::move(options)), first_t_(std::numeric_limits<double>::quiet_NaN()) {}
+    : opt_(std::move(options)),
+      first_t_(std::numeric_limits<double>::quiet_NaN()),
+      last_t_(std::numeric_limits<double>::quiet_NaN()) {}
 
 void Initializer::addImu(const factors::ImuSample* previous, const factors::ImuSample& s) {
   if (!previous) first_t_ = s.t_s;
+  last_t_ = s.t_s;
   if (!moving_) updateStandstill(previous, s);
   else if (attitude_ready_ && previous) propagate(*previous, s);
 }
@@ -38,8 +46,7 @@ void Initializer::updateStandstill(const factors::ImuSample* previous, const fac
     if ((s.acc - a_mean).norm() > kStillAccel || (s.gyr - w_mean).norm() > kStillGyro) {
       moving_ = true;
       if (previous->t_s - first_t_ < opt_.min_standstill_s) return;  // too short: no attitude
-      // At rest the specific force is R_wbᵀ (0, 0, g): R_wb takes its direction to +z (yaw free).
-      R_wb_ = Rot3(Eigen::Matrix3d(Eigen::Quaterniond::FromTwoVectors(a_mean.normalized(), Eigen::Vector3d::UnitZ())));
+      R_wb_ = levelled(a_mean);
       gyro_bias_ = w_mean;
       const double g = opt_.gravity_magnitude > 0.0 ? opt_.gravity_magnitude : a_mean.norm();
       gravity_w_ = Eigen::Vector3d(0.0, 0.0, -g);
@@ -77,14 +84,14 @@ std::optional<Alignment> Initializer::tryAlign(double t, const std::vector<facto
   r.position_enu = Rne * (snap.position_ecef - origin);
   r.covariance_enu = Rne * snap.covariance_ecef * Rne.transpose();
   r.satellites = snap.used;
-  if (!moving_) { r.reason = "standstill: yaw unobservable"; return std::nullopt; }
+  if (!moving_) { r.reason = "standstill: yaw unobservable"; return heldAlignment(snap); }
   if (!attitude_ready_) { r.reason = "no standstill at the start: cannot level"; return std::nullopt; }
-  if (!snap.velocity_valid) { r.reason = "moving: no Doppler velocity for yaw"; return std::nullopt; }
+  if (!snap.velocity_valid) { r.reason = "moving: no Doppler velocity for yaw"; return heldAlignment(snap); }
   const Eigen::Vector3d v_enu = ecefToEnu(snap.position_ecef) * snap.velocity_ecef;
   const double s_gnss = v_enu.head<2>().norm(), s_imu = v_w_.head<2>().norm();
   if (s_gnss < opt_.yaw_init_speed_mps || s_imu < opt_.yaw_init_speed_mps) {
     r.reason = "moving: waiting for speed to align yaw";
-    return std::nullopt;
+    return heldAlignment(snap);
   }
   const double heading = std::atan2(v_enu.y(), v_enu.x()) - std::atan2(v_w_.y(), v_w_.x());
   const Eigen::Matrix3d Rz = rz(heading);
@@ -94,6 +101,26 @@ std::optional<Alignment> Initializer::tryAlign(double t, const std::vector<facto
   a.v_w = Rz * v_w_;
   a.gyro_bias = gyro_bias_;
   a.gravity_w = gravity_w_;
+  return a;
+}
+
+std::optional<Alignment> Initializer::heldAlignment(const SnapshotSolution& snap) const {
+  if (!opt_.hold_yaw) return std::nullopt;
+  Alignment a;
+  a.snapshot = snap;
+  a.yaw_held = true;
+  if (attitude_ready_) {  // moving after the standstill: the strapdown state
+    a.R_wb = R_wb_;
+    a.v_w = v_w_;
+    a.gyro_bias = gyro_bias_;
+    a.gravity_w = gravity_w_;
+    return a;
+  }
+  if (moving_ || still_count_ < kMinStillSamples || last_t_ - first_t_ < opt_.min_standstill_s) return std::nullopt;
+  const Eigen::Vector3d a_mean = acc_sum_ / still_count_;
+  a.R_wb = levelled(a_mean);
+  a.gyro_bias = gyr_sum_ / still_count_;
+  a.gravity_w = Eigen::Vector3d(0.0, 0.0, -(opt_.gravity_magnitude > 0.0 ? opt_.gravity_magnitude : a_mean.norm()));
   return a;
 }
 

@@ -145,7 +145,10 @@ void InputGuard::repairClockJump(std::vector<factors::SatelliteMeasurement>& mea
 }
 
 void InputGuard::finishEpoch(EpochResult& r, std::vector<std::string> notes) {
-  const bool only_time_budget = r.status == EpochStatus::kDegraded && r.reason == "time budget reached";
+  // Degraded for a reason the covariance states (a solve cut short; the yaw held, whose σ is in
+  // it): the protection levels stay.
+  const bool bound_stated = r.status == EpochStatus::kDegraded &&
+                                (r.reason == "time budget reached" || r.reason.rfind(kYawHeldReason, 0) == 0);
   for (const auto& [what, n] : notes_) notes.push_back(n > 1 ? what + " (" + std::to_string(n) + "x)" : what);
   // A fault the monitor detected and could not exclude is in the estimate: not ok, and its
   // PEB (computed as if the solution were fault free) is not a bound (an unrepaired 1 ms clock
@@ -167,7 +170,7 @@ void InputGuard::finishEpoch(EpochResult& r, std::vector<std::string> notes) {
       r.reason += "; " + text;
     }
   }
-  if (r.status != EpochStatus::kOk && (!notes.empty() || !only_time_budget || fault_remaining))
+  if (r.status != EpochStatus::kOk && (!notes.empty() || !bound_stated || fault_remaining))
     withholdProtectionLevels(r);
 }
 

@@ -258,4 +258,12 @@ int VisionLandmarks::dropInvalid(WindowUpdate& update) {
   return dropped;
 }
 
+void VisionLandmarks::forgetWindow() {
+  last_keyframe_features_.clear();
+  tracks_.clear();
+  feature_of_.clear();
+  next_landmark_ = 0;
+  in_window_ = 0;
+}
+
 }  // namespace imgiv::estimator

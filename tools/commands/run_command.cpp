@@ -32,6 +32,7 @@ struct Opts {
   bool reanchor = imgiv::estimator::CameraOptions{}.reanchor_landmarks;
   bool gnss_between = imgiv::estimator::EstimatorOptions{}.gnss_between_keyframes;
   double gnss_between_interval = imgiv::estimator::EstimatorOptions{}.gnss_between_interval_s;
+  bool hold_yaw = imgiv::estimator::EstimatorOptions{}.hold_yaw_before_alignment;
   bool no_vision = false;
   bool defaults = false;
   bool integrity = false;
@@ -58,6 +59,7 @@ int run(const Opts& o) {
   ro.estimator.camera.reanchor_landmarks = o.reanchor;
   ro.estimator.gnss_between_keyframes = o.gnss_between;
   ro.estimator.gnss_between_interval_s = o.gnss_between_interval;
+  ro.estimator.hold_yaw_before_alignment = o.hold_yaw;
   ro.estimator.max_iterations = o.iterations;
   ro.estimator.time_budget_s = o.time_budget;
   ro.gnss.correlated_inflation = o.inflation;
@@ -141,6 +143,10 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
                  "with --gnss-between-keyframes: seconds from the last GNSS epoch in the window before another "
                  "is attached (0: every epoch)")
       ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_flag("--hold-yaw,!--no-hold-yaw", o->hold_yaw,
+               "before the yaw is aligned, a GNSS/IMU(/vision) window with the yaw held at the levelling's guess "
+               "and its σ in the bound, status degraded (estimator.h, 'Held yaw'); otherwise the SPP with RAIM")
       ->capture_default_str();
   app.add_flag("--no-vision", o->no_vision, "ignore cam0 (GNSS/INS only)");
   app.add_flag("--defaults", o->defaults,

@@ -83,17 +83,20 @@ struct RunSummary {
   int measurements_dropped_at_marginalization = 0;  // Estimator::measurementsDroppedAtMarginalization
   bool integrity_enabled = false;
   IntegritySummary integrity;
-  /// The epochs before the yaw was aligned, answered by the SPP with RAIM (status degraded,
-  /// "yaw unobservable": app/src/yaw_unobservable_solution.h), apart from the smoother's
-  /// figures above: their count, errors against the truth and the RAIM bound's accounting.
+  /// The epochs before the yaw was aligned (status degraded, "yaw unobservable"), apart from
+  /// the smoother's figures above: their count, errors against the truth and their bound's
+  /// accounting. yaw_held_epochs of them are the estimator's yaw-held window's (estimator.h,
+  /// "Held yaw"), the others the SPP's with RAIM (app/src/yaw_unobservable_solution.h).
   int yaw_unobservable_epochs = 0;
+  int yaw_held_epochs = 0;
   ErrorStats yaw_unobservable;
   IntegritySummary yaw_unobservable_integrity;
 };
 
-/// The reason with which an epoch answered by the SPP before the yaw is aligned begins.
+/// The reason with which an epoch before the yaw is aligned begins: the SPP's answer, or the
+/// yaw-held window's (estimator::kYawHeldReason).
 inline constexpr const char* kYawUnobservablePrefix = "yaw unobservable:";
-/// Whether a result (RunOptions::on_epoch) is such an answer, not the smoother's.
+/// Whether a result (RunOptions::on_epoch) is such an answer, not the aligned smoother's.
 bool answeredBeforeYawAlignment(const estimator::EpochResult& r);
 
 /// Runs the dataset; throws std::runtime_error naming the file on a read error.

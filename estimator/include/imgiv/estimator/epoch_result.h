@@ -10,6 +10,9 @@ namespace imgiv::estimator {
 
 enum class EpochStatus { kOk, kDegraded, kNotInitialized, kFailed };
 const char* toString(EpochStatus status);
+/// The reason of a degraded epoch of the yaw-held window (estimator.h, "Held yaw"), which keeps
+/// its protection levels.
+inline constexpr const char* kYawHeldReason = "yaw unobservable: yaw held at the levelling's guess";
 
 /// Number of factors of each sensor block in the window at the epoch.
 struct FactorCounts {

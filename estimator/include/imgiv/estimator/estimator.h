@@ -11,6 +11,16 @@
 //  The yaw offset ψ = Y(0) is then a pure gauge (rotating w about the vertical and ψ together
 //  leaves every factor unchanged), held at 0 by a tight prior; the heading is the body's.
 //
+// Held yaw (hold_yaw_before_alignment, off by default; imgiv run --hold-yaw): before the alignment, at the first
+// epoch with a snapshot fix after min_standstill_s of standstill, the window starts in the w
+// frame of the levelling (roll and pitch from gravity, the yaw arbitrary). The roles of the two
+// yaw priors swap: the body's heading in w is the gauge (1e-3 rad) and ψ, the yaw of w against
+// ENU, gets prior_held_yaw_rad (the σ of a yaw uniform over the circle): its covariance, through
+// the lever arms, the position map's ∂/∂ψ and the vision factors, is in every covariance and
+// protection level. Such epochs are degraded, reason "yaw unobservable: yaw held …", with their
+// bound. The initializer keeps running; when it aligns the yaw the window is started again,
+// aligned, at that epoch: from there the run is the one without the held start.
+//
 // Window: keyframes are GNSS epochs, chosen by time and parallax as VINS-Mono does: one at
 // least every keyframe_interval_s (default 0.5 s), earlier (≥ min_keyframe_interval_s) when
 // the features moved by keyframe_parallax_px on average since the last keyframe or tracking is
@@ -104,6 +114,10 @@ struct EstimatorOptions {
   double time_budget_s = 0.1;
   double min_standstill_s = 1.0;
   double yaw_init_speed_mps = 0.8;
+  /// Before the yaw is aligned, a yaw-held window (file comment) instead of no answer.
+  bool hold_yaw_before_alignment = false;
+  /// σ of ψ in the yaw-held window [rad]: π/√3, the σ of a yaw uniform on (−π, π].
+  double prior_held_yaw_rad = 1.8138;
   int min_satellites = 6;  // below: degraded
   /// Receiver clock process noise (two-state model) in m²/s and m²/s³.
   double clock_q_bias_m2_per_s = 1.0;
@@ -190,6 +204,12 @@ class Estimator {
   /// addGnss after the input checks.
   std::optional<EpochResult> processGnss(double t_s, const std::vector<factors::SatelliteMeasurement>& meas);
   void startWindow(double t, const std::vector<factors::SatelliteMeasurement>& meas, const Alignment& alignment);
+  /// The epoch before the window or in its yaw-held part: the initializer's answer, and the
+  /// window started (again, aligned) when it has an alignment; nullopt: a yaw-held window goes on.
+  std::optional<EpochResult> initializeAt(double t, const std::vector<factors::SatelliteMeasurement>& meas);
+  /// Forgets the yaw-held window (its states, factors, landmarks; not the IMU samples, the
+  /// camera frames or the counts) before the aligned start.
+  void forgetWindow();
   /// Whether the GNSS epoch at t starts a keyframe (EstimatorOptions::keyframe_interval_s).
   bool isKeyframeEpoch(double t) const;
   /// In the update of the keyframe that makes the window longer than window_size: what leaves
@@ -234,6 +254,8 @@ class Estimator {
   Initializer initializer_;
   // The window.
   bool window_started_ = false;
+  // The window is yaw-held (file comment): the initializer still runs.
+  bool yaw_held_ = false;
   double init_time_s_;
   std::unique_ptr<factors::EcefAnchor> anchor_;
   Eigen::Matrix3d R_out_ = Eigen::Matrix3d::Identity();  // anchor ENU → output ENU

@@ -39,6 +39,8 @@ class ImuFactorBuilder {
   /// ImuFactor between them (a sensor factor of keyframe k, block id k), into update.
   void addKeyframe(std::uint64_t i, std::uint64_t k, double t, factors::ImuPreintegration pim,
                    WindowUpdate& update) const;
+  /// Forgets the running pre-integration (the window is started again); the samples stay.
+  void forgetKeyframes() { running_.reset(); }
   /// Forgets the samples before t_keep, when more than a thousand are (the buffer is cut
   /// seldom, not at every keyframe).
   void trim(double t_keep);

@@ -7,6 +7,9 @@
 //  3. at a GNSS epoch where the Doppler velocity of the snapshot solution and the IMU velocity
 //     both exceed yaw_init_speed_mps horizontally, their heading difference rotates the IMU
 //     state into a w frame parallel to ENU at the snapshot position (GVINS's yaw alignment).
+// Before step 3, with hold_yaw, a GNSS epoch with a snapshot fix and a levelled attitude (a
+// standstill of min_standstill_s, or the strapdown after it) gives a yaw-held start: the
+// attitude in a w frame whose yaw is the levelling's arbitrary one (estimator.h, "Held yaw").
 #include <optional>
 #include <string>
 #include <vector>
@@ -28,6 +31,8 @@ struct InitializerOptions {
   double yaw_init_speed_mps = 0.8;
   /// |g| [m/s²]; ≤ 0: |ā| of the standstill.
   double gravity_magnitude = 0.0;
+  /// A yaw-held start (Alignment::yaw_held) before the yaw can be aligned.
+  bool hold_yaw = false;
   /// Output origin of the not-initialized results' ENU position; the snapshot fix when not set.
   std::optional<Eigen::Vector3d> enu_origin_ecef;
 };
@@ -40,6 +45,8 @@ struct Alignment {
   Eigen::Vector3d gyro_bias = Eigen::Vector3d::Zero();
   /// (0, 0, −|g|).
   Eigen::Vector3d gravity_w = Eigen::Vector3d::Zero();
+  /// The yaw is not aligned: w has the levelling's arbitrary yaw, not ENU's.
+  bool yaw_held = false;
 };
 
 class Initializer {
@@ -48,9 +55,10 @@ class Initializer {
 
   /// Every accepted IMU sample in time order; previous: the sample before it (null for the first).
   void addImu(const factors::ImuSample* previous, const factors::ImuSample& sample);
-  /// At a GNSS epoch (the IMU covering it): the alignment when the yaw can be aligned, and
-  /// otherwise nullopt with `result` the epoch's answer: status not initialized, the snapshot
-  /// fix when there is one, and the reason.
+  /// At a GNSS epoch (the IMU covering it): the alignment when the yaw can be aligned; else,
+  /// with hold_yaw and a levelled attitude, a yaw-held alignment; else nullopt. `result` is the
+  /// epoch's answer without a window: status not initialized, the snapshot fix when there is
+  /// one, and the reason the yaw is not aligned.
   std::optional<Alignment> tryAlign(double t, const std::vector<factors::SatelliteMeasurement>& meas,
                                     EpochResult& result);
 
@@ -61,9 +69,12 @@ class Initializer {
  private:
   void updateStandstill(const factors::ImuSample* previous, const factors::ImuSample& s);
   void propagate(const factors::ImuSample& s0, const factors::ImuSample& s1);
+  /// The yaw-held start at the snapshot: the standstill's levelling, or the strapdown state.
+  std::optional<Alignment> heldAlignment(const SnapshotSolution& snap) const;
 
   InitializerOptions opt_;
   double first_t_;
+  double last_t_;
   bool moving_ = false;
   int still_count_ = 0;
   Eigen::Vector3d acc_sum_ = Eigen::Vector3d::Zero(), gyr_sum_ = Eigen::Vector3d::Zero();

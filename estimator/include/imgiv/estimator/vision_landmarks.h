@@ -128,6 +128,9 @@ class VisionLandmarks {
   int dropInvalid(WindowUpdate& update);
 
   /// Landmarks in the window, and those dropped so far by dropInvalid.
+  /// Forgets the tracks and landmarks (the window is started again); the buffered frames and
+  /// the counts stay.
+  void forgetWindow();
   int inWindow() const { return in_window_; }
   int dropped() const { return dropped_; }
   /// Landmarks re-anchored so far (dropAnchoredIn).
