@@ -106,5 +106,53 @@ TEST(YawUnobservable, TheStandstillIsAnsweredBySppWithItsRaimBoundThenTheWindowT
   fs::remove_all(ro.out_dir);
 }
 
+// With --hold-yaw the standstill is the estimator's yaw-held window's (degraded, its fused bound
+// with ψ's σ in it), and the aligned window takes over when the motion aligns the yaw: no epoch
+// with a finite bound has a horizontal error above it, before, at and after the switch.
+TEST(YawUnobservable, WithTheYawHeldTheStandstillIsFusedAndTheBoundCoversTheSwitch) {
+  const std::string data = estimator::testing::simulatedDataset(40.0, false);
+  RunOptions ro;
+  ro.estimator.time_budget_s = 1e3;
+  ro.estimator.integrity.enabled = true;
+  ro.estimator.hold_yaw_before_alignment = true;
+  ro.dataset = data;
+  struct Row {
+    double t, hpe, hpeb;
+    bool held, ok;
+  };
+  std::vector<Row> rows;
+  ro.on_epoch = [&](const estimator::EpochResult& r, const Eigen::Vector3d* truth) {
+    if (!truth || !r.has_position) return;
+    const bool held = r.reason.rfind(estimator::kYawHeldReason, 0) == 0;
+    rows.push_back({r.t_s, (r.position_enu - *truth).head<2>().norm(), r.integrity.hpeb, held,
+                    r.status == estimator::EpochStatus::kOk});
+  };
+  const RunSummary s = runDataset(ro);
+  int held = 0, switch_at = -1, bounded = 0, covered = 0, held_bounded = 0;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    held += rows[i].held;
+    if (switch_at < 0 && rows[i].ok) switch_at = static_cast<int>(i);
+    if (switch_at >= 0) EXPECT_FALSE(rows[i].held) << "yaw held again at " << rows[i].t;
+    if (!std::isfinite(rows[i].hpeb)) continue;
+    ++bounded;
+    held_bounded += rows[i].held;
+    covered += rows[i].hpe <= rows[i].hpeb;
+    EXPECT_LE(rows[i].hpe, rows[i].hpeb) << "at " << rows[i].t << (rows[i].held ? " (yaw held)" : "");
+  }
+  std::cout << held << " yaw-held epochs, aligned from row " << switch_at << "; HPE <= HPEB on " << covered << " of "
+            << bounded << " bounded (" << held_bounded << " held)\n";
+  EXPECT_GE(held, 7);  // the 10 s standstill at 1 Hz, less the levelling's first second and the SPP's
+  EXPECT_EQ(s.yaw_held_epochs, held);
+  ASSERT_GT(switch_at, 0);
+  EXPECT_TRUE(rows[switch_at - 1].held) << "the aligned window follows the yaw-held one";
+  // The switch: the held bound before it and the aligned bound after it are finite.
+  EXPECT_TRUE(std::isfinite(rows[switch_at].hpeb));
+  EXPECT_GT(s.init_time_s, 9.9) << "the initialization time is the alignment's";
+  // Most held keyframes have no finite bound (an IMU fault is not bounded standing still), but
+  // some do, and so do the aligned keyframes.
+  EXPECT_GE(held_bounded, 1);
+  EXPECT_GT(bounded - held_bounded, 5);
+}
+
 }  // namespace
 }  // namespace imgiv::app
