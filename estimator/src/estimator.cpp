@@ -485,12 +485,13 @@ EpochResult Estimator::solveAndReport(double t, int satellites, std::chrono::ste
         evaluateIntegrity(k, r);
       }
     }
-    if (yaw_held_ && r.status == EpochStatus::kOk) {
+    if (yaw_held_ && r.status != EpochStatus::kFailed) {
       // The bound stays (InputGuard::finishEpoch): the covariance carries ψ's σ.
-      r.status = EpochStatus::kDegraded;
-      r.reason = std::string(kYawHeldReason);
+      std::string held = kYawHeldReason;
       if (last_kf_cov_valid_)
-        r.reason += " (sigma " + std::to_string(static_cast<int>(std::lround(std::sqrt(last_kf_cov_(9, 9)) * 180.0 / M_PI))) + " deg)";
+        held += " (sigma " + std::to_string(std::lround(std::sqrt(last_kf_cov_(9, 9)) * 180.0 / M_PI)) + " deg)";
+      r.reason = r.status == EpochStatus::kOk ? held : held + "; " + r.reason;
+      r.status = EpochStatus::kDegraded;
     }
   } catch (const std::exception& e) {
     r.status = EpochStatus::kFailed;

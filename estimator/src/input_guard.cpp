@@ -38,6 +38,18 @@ bool dopplerValid(const factors::SatelliteMeasurement& m) {
          std::isfinite(m.sigma_range_rate_mps) && m.sigma_range_rate_mps > 0.0;
 }
 
+// Degraded for a reason the covariance states: a solve cut short, or the yaw held (its σ is in
+// the covariance), or both; the protection levels stay.
+bool boundStated(const EpochResult& r) {
+  if (r.status != EpochStatus::kDegraded) return false;
+  std::string why = r.reason;
+  if (why.rfind(kYawHeldReason, 0) == 0) {
+    const std::size_t more = why.find("; ");
+    why = more == std::string::npos ? "" : why.substr(more + 2);
+  }
+  return why.empty() || why == "time budget reached";
+}
+
 // The protection levels of r withheld (the tests and exclusions stay reported).
 void withholdProtectionLevels(EpochResult& r) {
   IntegrityReport& ir = r.integrity;
@@ -145,10 +157,7 @@ void InputGuard::repairClockJump(std::vector<factors::SatelliteMeasurement>& mea
 }
 
 void InputGuard::finishEpoch(EpochResult& r, std::vector<std::string> notes) {
-  // Degraded for a reason the covariance states (a solve cut short; the yaw held, whose σ is in
-  // it): the protection levels stay.
-  const bool bound_stated = r.status == EpochStatus::kDegraded &&
-                                (r.reason == "time budget reached" || r.reason.rfind(kYawHeldReason, 0) == 0);
+  const bool bound_stated = boundStated(r);
   for (const auto& [what, n] : notes_) notes.push_back(n > 1 ? what + " (" + std::to_string(n) + "x)" : what);
   // A fault the monitor detected and could not exclude is in the estimate: not ok, and its
   // PEB (computed as if the solution were fault free) is not a bound (an unrepaired 1 ms clock

@@ -7,7 +7,9 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <cmath>
 #include <fstream>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -19,6 +21,7 @@
 #include "imgiv/gnss/rinex_observation_reader.h"
 #include "imgiv/sim/dataset_csv.h"
 #include "imgiv/sim/replay.h"
+#include "csv_split.h"
 #include "sim_test_support.h"
 
 #ifndef IMGIV_CLI
@@ -219,6 +222,54 @@ INSTANTIATE_TEST_SUITE_P(
                       OtherRecording{"geonet-static", "07590920.05o", "07590920.05n",
                                      "static-ecef:-3976219.5082,3382372.5671,3652512.9849", "601", 21}),
     [](const ::testing::TestParamInfo<OtherRecording>& i) { return std::string(i.param.folder[0] == 'm' ? "mosaic" : "geonet"); });
+
+// The mosaic recording replayed still (the hand-held sway), with --hold-yaw: from its second epoch every
+// epoch is the yaw-held window's (degraded, "yaw unobservable: yaw held"), the camera frames are
+// used, and no epoch with a finite fused bound has a horizontal error above it (epochs.csv's
+// hpe, recomputed from its err_e and err_n columns).
+TEST(HeldYawReplay, AStaticReceiverIsFusedFromItsFirstSecondsWithItsBoundAboveTheError) {
+  if (std::string(IMGIV_CLI).empty()) GTEST_SKIP() << "the imgiv program is not built";
+  const fs::path d = dataDir() / "mosaic-x5-static";
+  if (!fs::exists(d / "rover.obs")) GTEST_SKIP() << "recording not found in " << d << " (set IMGIV_DATA)";
+  const fs::path out = sim::testing::scratchDir("replay_held_yaw");
+  ASSERT_EQ(cli("simulate --quiet --replay-gnss " + (d / "rover.obs").string() + " --nav " + (d / "base.nav").string() +
+                    " --truth static:35.13469901,136.97757549,104.8626 --duration 60 --out " +
+                    (out / "ds").string(),
+                out / "sim.log"),
+            0)
+      << sim::testing::readBytes(out / "sim.log");
+  ASSERT_EQ(cli("run " + (out / "ds").string() + " --integrity --hold-yaw --out " + (out / "run").string(), out / "run.log"),
+            0)
+      << sim::testing::readBytes(out / "run.log");
+  std::ifstream in(out / "run" / "epochs.csv");
+  std::string line = imgiv::testing::csvHeaderLine(in);
+  std::map<std::string, std::size_t> col = imgiv::testing::csvColumns(line);
+  int row = 0, first_held = -1, held = 0, bounded = 0;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> f = imgiv::testing::splitCsv(line);
+    ASSERT_EQ(f.size(), col.size()) << line;
+    const bool is_held = f[col["reason"]].find("yaw unobservable: yaw held") != std::string::npos;
+    if (is_held && first_held < 0) first_held = row;
+    held += is_held;
+    ++row;
+    if (!is_held) continue;
+    EXPECT_EQ(f[col["status"]], "degraded");
+    const double hpe = std::hypot(std::stod(f[col["err_e"]]), std::stod(f[col["err_n"]]));
+    const double hpeb = f[col["hpeb"]] == "inf" || f[col["hpeb"]].empty() ? INFINITY : std::stod(f[col["hpeb"]]);
+    if (!std::isfinite(hpeb)) continue;
+    ++bounded;
+    EXPECT_LE(hpe, hpeb) << line;
+  }
+  const auto summary = nlohmann::json::parse(sim::testing::readBytes(out / "run" / "summary.json"));
+  std::cout << held << " yaw-held epochs of " << row << ", from row " << first_held << "; " << bounded << " bounded\n";
+  EXPECT_GE(first_held, 0);
+  EXPECT_LE(first_held, 2) << "held from the first seconds (1 s of standstill levels)";
+  EXPECT_EQ(held, row - first_held) << "every epoch from then on";
+  EXPECT_EQ(summary["yaw_unobservable"]["yaw_held_epochs"].get<int>(), held);
+  EXPECT_GE(bounded, 5);  // most have none: an IMU fault is not bounded standing still
+  EXPECT_GT(summary["vision"]["frames_taken"].get<int>(), 20);
+  fs::remove_all(out);
+}
 
 // A moving truth: a simulated sports-field run replayed through its own obs.rnx, nav.rnx and
 // groundtruth.csv (with the simulator's GNSS noise stated as the receiver's) gives the original's
