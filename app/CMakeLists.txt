@@ -8,6 +8,7 @@ imgiv_add_module(NAME app
     src/dataset_runner.cpp
     src/dataset_inputs.cpp
     src/run_outputs.cpp
+    src/worst_directions_csv.cpp
     src/integrity_evaluation.cpp
     src/yaw_unobservable_solution.cpp
   DEPENDS imgiv::estimator imgiv::gnss imgiv::vision imgiv::sim nlohmann_json::nlohmann_json

@@ -11,6 +11,7 @@ imgiv_add_module(NAME estimator
     src/gnss_measurement_builder.cpp
     src/estimator_integrity.cpp
     src/integrity_round.cpp
+    src/imu_worst_step.cpp
     src/integrity_separation.cpp
     src/estimator_input.cpp
     src/input_guard.cpp

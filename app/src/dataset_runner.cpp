@@ -24,6 +24,7 @@
 #include "dataset_inputs.h"
 #include "integrity_evaluation.h"
 #include "run_outputs.h"
+#include "worst_directions_csv.h"
 #include "yaw_unobservable_solution.h"
 
 namespace imgiv::app {
@@ -446,6 +447,7 @@ RunSummary runDataset(const RunOptions& ro) {
   Estimator est(eo);
   const Truth truth(dir, cfg.origin, cfg.yaw_w_to_enu);  // for the evaluation only
   RunOutputs outputs(ro.out_dir, eo.integrity, !truth.empty(), sum.enu_origin_ecef);
+  WorstDirectionsCsv worst_directions(ro.out_dir, ro.worst_directions && eo.integrity.enabled);
 
   sum.has_truth = !truth.empty();
   sum.integrity_enabled = eo.integrity.enabled;
@@ -490,6 +492,7 @@ RunSummary runDataset(const RunOptions& ro) {
     if (solved && res->keyframe) solve.push_back(res->solve_time_s);
     const Eigen::Vector3d sig = res->covariance_enu.diagonal().cwiseMax(0.0).cwiseSqrt();
     outputs.writeEpoch(t, *res, sig);
+    worst_directions.write(t, *res);
     const std::optional<Eigen::Vector3d> tr = truth.empty() ? std::nullopt : truth.at(t);
     std::optional<Eigen::Vector3d> spp_enu;
     if (in.spp.valid) spp_enu = geodesy::ecefToEnu(in.spp.position_ecef, origin_ecef);

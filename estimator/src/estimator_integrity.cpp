@@ -12,6 +12,7 @@
 #include "imgiv/factors/excluded_factor.h"
 #include "imgiv/factors/imu_factor.h"
 #include "imgiv/integrity/exclusion.h"
+#include "imu_worst_step.h"
 #include "integrity_round.h"
 #include "integrity_separation.h"
 #include "measurement_factors.h"
@@ -60,7 +61,7 @@ void reportSeparation(const IntegrityRound& round, const IntegrityOptions& io, I
 // The bounds of the final round into rep: each mode's PEB plus the distance from the reported
 // state to the linearized optimum, and the paper's variant beside it when asked.
 void reportBounds(const IntegrityRound& round, const integrity::EpochIntegrity& ei, const IntegrityOptions& io,
-                  IntegrityReport& rep) {
+                  std::uint64_t k, IntegrityReport& rep) {
   // The tests and bounds are those of the linearized optimum x̂ = x − H⁻¹g; the reported state
   // is x. Where the solve stopped short of x̂ (a stalled LM), the newest position is off x̂ by
   // G H⁻¹ g, and |p − p_true| ≤ |p − p̂| + |p̂ − p_true|: that distance is added to every bound
@@ -76,6 +77,7 @@ void reportBounds(const IntegrityRound& round, const integrity::EpochIntegrity& 
     rep.modes.push_back({m.mode.name(), m.hpeb + rep.pending_step_h_m, m.vpeb + rep.pending_step_v_m});
   rep.num_satellites = round.allocation().num_satellites;
   rep.risk_total = integrity::riskBudget(round.allocation()).total;
+  reportImuWorstSteps(round, ei, k, rep);
   if (io.peb == PebVariant::kPaper) {
     rep.paper_evaluated = true;
     rep.hpeb_paper = rep.hpeb;
@@ -142,7 +144,7 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r) {
       if (!worst || !io.exclusion || round >= io.max_exclusions) {
         recordFinalTests(ei.tests);
         rep.fault_remaining = ei.anyFailed();
-        reportBounds(step, ei, io, rep);
+        reportBounds(step, ei, io, k, rep);
         reportState(k, r, &marginals);
         return;
       }

@@ -163,6 +163,7 @@ void IntegrityRound::addImuStepSubspaces(
         b.rows.insert(b.rows.end(), piece.rows.begin(), piece.rows.end());
       }
     wr.imu_step_subspaces.push_back(std::move(basis));
+    wr.imu_step_starts.push_back(start->first);
   }
 }
 

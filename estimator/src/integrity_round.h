@@ -39,6 +39,7 @@ struct WindowRows {
   // gyroscope x, y, z steps over the intervals from s on (a step of any axes and of both sensors
   // at once is a combination of the six; one starting inside the window, one of those from a later s).
   std::vector<std::vector<integrity::FaultDirection>> imu_step_subspaces;
+  std::vector<std::uint64_t> imu_step_starts;  // the keyframe each subspace starts at
   // The vision hypotheses (docs/integrity.md, "Fault hypotheses"): the test rows of each feature
   // and of each keyframe (any vector on them), and per keyframe a common offset of all its
   // observations (a 2-vector added to each: the x rows and the y rows, whitened).

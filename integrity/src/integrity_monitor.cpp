@@ -37,7 +37,18 @@ struct BlockFaults {
   bool other_tests = false;
   std::vector<std::vector<FaultSlope>> slopes;            // [fault][test]
   std::vector<std::array<bool, 3>> moves;                 // [fault][axis]
+  WorstFault worst;                                       // among the fault subspaces
+  std::vector<WorstFault> subspace_worst;                 // of each fault subspace
 };
+
+// The subspace's worst horizontal direction into worst when its slope is the largest so far.
+void keepWorst(const SubspaceSlope& s, int index, WorstFault& worst) {
+  for (int q = 0; q < 2; ++q) {
+    const Eigen::VectorXd& c = s.argmax[static_cast<std::size_t>(q)];
+    if (!std::isfinite(s.slope[q]) || !(s.slope[q] > worst.slope) || !(c.norm() > 0.0)) continue;
+    worst = {index, q, s.slope[q], c.normalized()};
+  }
+}
 
 // The P_MDs the allocated modes with a faulty sensor use, ascending.
 std::vector<double> modePmds(const RiskAllocation& allocation) {
@@ -157,8 +168,13 @@ BlockFaults blockFaults(const FusedAnalysis& analysis, const std::vector<BlockSp
   }
   out.max_slope = out.single_rows;
   // The subspaces' worst directions against the own test (with other_tests_detect too: the floor).
-  for (const auto& basis : b.fault_subspaces)
-    out.single_rows = out.single_rows.cwiseMax(subspaceSlope(analysis, basis, b.test_rows).slope);
+  for (std::size_t j = 0; j < b.fault_subspaces.size(); ++j) {
+    const SubspaceSlope s = subspaceSlope(analysis, b.fault_subspaces[j], b.test_rows);
+    out.single_rows = out.single_rows.cwiseMax(s.slope);
+    keepWorst(s, static_cast<int>(j), out.worst);
+    out.subspace_worst.emplace_back();
+    keepWorst(s, static_cast<int>(j), out.subspace_worst.back());
+  }
   out.max_slope = out.single_rows;
   if (b.extra_faults.empty()) return out;
   if (!b.other_tests_detect) {
@@ -217,6 +233,10 @@ EpochIntegrity evaluateFused(const FusedAnalysis& analysis, const std::vector<Bl
   std::vector<BlockFaults> faults;
   for (std::size_t i = 0; i < blocks.size(); ++i)
     faults.push_back(blockFaults(analysis, blocks, i, allocation.pairs.allocated));
+  for (const BlockFaults& f : faults) {
+    out.worst_faults.push_back(f.worst);
+    out.subspace_worst_faults.push_back(f.subspace_worst);
+  }
   out.covariance = analysis.positionCovariance();
   finishLevels(blocks, faults, allocation, analysis.positionSigma(), hal, val, out);
   return out;

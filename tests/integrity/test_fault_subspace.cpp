@@ -128,6 +128,65 @@ TEST(FaultSubspace, MonitorTakesTheWorstDirectionOfTheSubspace) {
   EXPECT_GE(by_subspace.levels.hpeb, by_direction.levels.hpeb * (1 - 1e-12));
 }
 
+// The monitor's reported worst direction (EpochIntegrity::worst_faults) over several subspaces,
+// shaped as the estimator's IMU step subspaces (six directions over the intervals from a start
+// on): pushed through dense algebra it attains the block's horizontal max slope, and no random
+// direction of any subspace does better.
+TEST(FaultSubspace, ReportedWorstDirectionAttainsTheSlopeAndBeatsRandomOnes) {
+  auto w = imgiv::integrity::testing::makeToyWindow(6, 4, 37);
+  FusedAnalysis fa(*w->marginals, w->G);
+  const std::vector<int> imu = fa.rowsOf(SensorBlock::kImu);
+  ASSERT_EQ(imu.size(), 30u);  // 5 intervals of 6 rows
+  std::mt19937 rng(11);
+  std::normal_distribution<double> n01;
+  std::vector<std::vector<FaultDirection>> subspaces;
+  for (std::size_t start = 0; start < 4; ++start)
+    subspaces.push_back(randomBasis(std::vector<int>(imu.begin() + 6 * static_cast<long>(start), imu.end()), 6, rng, false));
+  auto [alloc, specs] = imgiv::integrity::testing::toyMonitor(fa);
+  specs[1].single_row_faults = false;
+  specs[1].fault_subspaces = subspaces;
+  const EpochIntegrity ei = evaluateFused(fa, specs, alloc, 6.0);
+  ASSERT_EQ(ei.worst_faults.size(), 3u);
+  EXPECT_EQ(ei.worst_faults[0].subspace, -1);  // no subspace in the GNSS block
+  const WorstFault& worst = ei.worst_faults[1];
+  ASSERT_GE(worst.subspace, 0);
+  ASSERT_TRUE(worst.axis == 0 || worst.axis == 1);
+  EXPECT_NEAR(worst.coefficients.norm(), 1.0, 1e-12);
+  const double horizontal = std::max(ei.terms[1].max_slope[0], ei.terms[1].max_slope[1]);
+  EXPECT_NEAR(worst.slope, horizontal, 1e-12 * horizontal);
+  auto ratio = [&](const Dense& d, int q, const Eigen::VectorXd& c) {
+    return std::abs(d.KU.row(q).dot(c)) / std::sqrt(c.dot(d.D * c));
+  };
+  const Dense dw = denseOf(*w, subspaces[static_cast<std::size_t>(worst.subspace)], imu);
+  EXPECT_NEAR(ratio(dw, worst.axis, worst.coefficients), worst.slope, 1e-7 * worst.slope);
+  double sampled = 0.0;
+  for (const auto& basis : subspaces) {
+    const Dense d = denseOf(*w, basis, imu);
+    for (int t = 0; t < 5000; ++t) {
+      const Eigen::VectorXd c = Eigen::VectorXd::NullaryExpr(6, [&] { return n01(rng); });
+      for (int q = 0; q < 2; ++q) sampled = std::max(sampled, ratio(d, q, c));
+    }
+  }
+  EXPECT_GE(worst.slope, sampled * (1 - 1e-9));
+  // Each subspace's own worst (EpochIntegrity::subspace_worst_faults) attains its dense slope
+  // √(k_qᵀ D⁻¹ k_q), and the overall worst is the largest of them.
+  ASSERT_EQ(ei.subspace_worst_faults.size(), 3u);
+  ASSERT_EQ(ei.subspace_worst_faults[1].size(), subspaces.size());
+  double largest = 0.0;
+  for (std::size_t j = 0; j < subspaces.size(); ++j) {
+    const WorstFault& own = ei.subspace_worst_faults[1][j];
+    ASSERT_EQ(own.subspace, static_cast<int>(j));
+    const Dense d = denseOf(*w, subspaces[j], imu);
+    const Eigen::VectorXd k = d.KU.row(own.axis).transpose();
+    EXPECT_NEAR(own.slope, std::sqrt(k.dot(d.D.ldlt().solve(k))), 1e-7 * own.slope) << j;
+    EXPECT_NEAR(ratio(d, own.axis, own.coefficients), own.slope, 1e-7 * own.slope) << j;
+    largest = std::max(largest, own.slope);
+  }
+  EXPECT_EQ(largest, worst.slope);
+  EXPECT_GT(sampled, 0.5 * worst.slope);  // the search is in the right range
+  EXPECT_EQ(ei.worst_faults[2].subspace, -1);  // nor in the vision block
+}
+
 // Two satellites at once (worstPairSlope): the max over the pairs of the dense k_abᵀ D_ab⁻¹ k_ab,
 // at least every sampled ratio of random combinations of the worst pair and the worst single
 // satellite's slope; and the monitor's pair term uses it only when the pairs are monitored.

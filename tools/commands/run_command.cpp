@@ -44,6 +44,7 @@ struct Opts {
   bool other_tests_detect = false;
   bool vision_fault_all_rows = false;
   bool solution_separation = false;
+  bool worst_directions = false;
   bool vision_fault_single_rows = false;
   std::string peb = "fused";
 };
@@ -65,6 +66,7 @@ int run(const Opts& o) {
   ro.max_duration_s = o.duration;
   ro.use_vision = !o.no_vision;
   ro.defaults = o.defaults;
+  ro.worst_directions = o.worst_directions;
   auto& io = ro.estimator.integrity;
   io.enabled = o.integrity;
   io.hal_m = o.al;
@@ -183,6 +185,10 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
   app.add_flag("--solution-separation", o->solution_separation,
                "also ARAIM's solution-separation HPL/VPL beside the PEB (epochs.csv hpl_ss, vpl_ss, available_ss, "
                "alarm_ss; IntegrityOptions::solution_separation; docs/integrity.md)")
+      ->group(g);
+  app.add_flag("--worst-directions", o->worst_directions,
+               "also worst_directions.csv: per keyframe the monitor's worst IMU step (accelerometer and "
+               "gyroscope 6-vector, body frame; docs/integrity.md, \"Worst-case directions\")")
       ->group(g);
   app.add_option("--peb", o->peb, "PEB variant (both: fused, and the paper variant on the same solution beside it)")
       ->check(CLI::IsMember({"fused", "paper", "both"}))->capture_default_str()->group(g);

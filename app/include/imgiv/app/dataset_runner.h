@@ -29,6 +29,9 @@ struct RunOptions {
   /// tracked by the vision front end.
   bool use_vision = true;
   double max_duration_s = 0.0;    // > 0: stop after this many seconds of data
+  /// Also worst_directions.csv: per keyframe, the monitor's worst IMU fault direction
+  /// (IntegrityReport::imu_worst; docs/dataset-format.md).
+  bool worst_directions = false;
   /// A simulated GNSS outage [s from the first IMU sample]: the epochs in [start, end) reach the
   /// estimator with no measurements (end ≤ start: none; end infinite: none from start on, as
   /// `imgiv run --no-gnss-after` sets it).

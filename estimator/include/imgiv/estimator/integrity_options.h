@@ -16,6 +16,7 @@
 // most `max_exclusions` times. The PEB of every allocated mode (eqs. 30–42) is computed on
 // the final solution, in the fused variant (default) or the paper's (eqs. 23–29).
 #include <algorithm>
+#include <array>
 #include <limits>
 #include <string>
 #include <vector>
@@ -128,6 +129,20 @@ struct ModePebReport {
   double hpeb = 0.0, vpeb = 0.0;
 };
 
+/// The I mode's worst IMU fault at a keyframe (integrity::WorstFault of the IMU block's step
+/// subspaces, fused variant; docs/integrity.md, "Worst-case directions"): a constant step of the
+/// accelerometer and gyroscope in the IMU body frame over the intervals from keyframes_back
+/// keyframes before the newest to the newest, the direction that maximizes |(K u)_q|² / d_u on
+/// the horizontal axis q of the largest slope. vector: accelerometer x, y, z [m/s²] and gyroscope
+/// x, y, z [rad/s] scaled to Euclidean norm 1 (its sign is arbitrary: −vector is as bad).
+struct ImuWorstStep {
+  bool valid = false;  // false: no finite worst (the I mode not bounded by subspaces, or ∞)
+  std::array<double, 6> vector{};
+  int keyframes_back = 0;  // 0: the step is in the newest interval only
+  char axis = 'E';         // 'E' or 'N'
+  double slope = 0.0;      // |(K u)_q| / √d_u of the unit step
+};
+
 struct IntegrityReport {
   bool evaluated = false;
   std::string reason;                     // why not evaluated
@@ -158,6 +173,10 @@ struct IntegrityReport {
   bool alarm_ss = false;      // some sub-solution's separation beyond its threshold
   bool available_ss = false;  // HPL_ss < HAL (and VPL_ss < VAL), no separation alarm
   int separation_modes = 0;   // sub-solutions formed
+  // On the final round: the worst IMU step over every start in the test window, and the worst
+  // of the step over the whole test window (from its oldest keyframe: a fault that lasts).
+  ImuWorstStep imu_worst;
+  ImuWorstStep imu_worst_window;
 };
 
 }  // namespace imgiv::estimator

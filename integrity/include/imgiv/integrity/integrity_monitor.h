@@ -61,12 +61,28 @@ struct BlockSpec {
   std::vector<FaultDirection> satellite_faults{};
 };
 
+/// A block's worst fault direction among its fault subspaces (BlockSpec::fault_subspaces), for
+/// a user who tests the bound along it (imgiv sweep --direction worst): the subspace and the
+/// horizontal axis (E or N) of the largest slope, and the coefficients c of u = U c there (the
+/// argmax of |(K u)_q|² / d_u, SubspaceSlope::argmax), scaled to ‖c‖ = 1; the ratio is
+/// scale-free, so c attains the slope. subspace −1: no subspace, or none with a finite slope > 0.
+struct WorstFault {
+  int subspace = -1;
+  int axis = -1;       // 0 E, 1 N
+  double slope = 0.0;  // the horizontal slope there
+  Eigen::VectorXd coefficients;
+};
+
 struct EpochIntegrity {
   std::vector<BlockTest> tests;         // one per spec, in order
   /// One per spec, in order, at the smallest P_MD of a mode with a faulty sensor (the largest λ_a).
   std::vector<SensorFaultTerm> terms;
   /// The terms at every P_MD the allocated modes use, by P_MD (ascending).
   std::vector<std::pair<double, std::vector<SensorFaultTerm>>> terms_at_p_md;
+  /// One per spec, in order (the fused variant; the paper variant leaves them empty).
+  std::vector<WorstFault> worst_faults;
+  /// Per spec, each of its fault subspaces' own worst horizontal direction (subspace = its index).
+  std::vector<std::vector<WorstFault>> subspace_worst_faults;
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // fused P or the paper's eq. (29)
   ProtectionLevels levels;
   bool anyFailed() const;
