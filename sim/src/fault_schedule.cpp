@@ -1,5 +1,6 @@
 #include "imgiv/sim/fault_schedule.h"
 
+#include <cmath>
 #include <filesystem>
 #include <ostream>
 #include <sstream>
@@ -58,12 +59,39 @@ std::uint64_t mix(std::uint64_t x) {
   throw std::runtime_error(path + ": faults[" + std::to_string(entry) + "]: " + what);
 }
 
+// component: vector: 'vector', six numbers (accelerometer x, y, z, gyroscope x, y, z); no 'axes'.
+void readImuVector(const std::string& path, std::size_t entry, const YAML::Node& n, FaultSpec& f) {
+  const YAML::Node v = n["vector"];
+  if (!v) fail(path, entry, "component: vector needs 'vector' (accelerometer x, y, z [m/s^2], gyroscope x, y, z [rad/s])");
+  if (!v.IsSequence() || v.size() != 6)
+    fail(path, entry, "vector: expected 6 numbers (accelerometer x, y, z, gyroscope x, y, z)");
+  if (n["axes"]) fail(path, entry, "component: vector takes no 'axes'");
+  for (std::size_t a = 0; a < 6; ++a) {
+    f.imu_vector[a] = v[a].as<double>();
+    if (!std::isfinite(f.imu_vector[a])) fail(path, entry, "vector[" + std::to_string(a) + "] is not a finite number");
+  }
+}
+
 }  // namespace
 
 double FaultSpec::valueAt(double t_s) const {
   if (!activeAt(t_s)) return 0.0;
   if (shape == FaultShape::kStep) return magnitude;
   return magnitude * (t_s - start_s) / (end_s - start_s);
+}
+
+std::array<double, 3> FaultSpec::imuOffsetAt(double t_s, bool gyroscope) const {
+  std::array<double, 3> out{};
+  const double v = valueAt(t_s);
+  if (v == 0.0 || sensor != FaultSensor::kImu) return out;
+  if (component == "vector") {
+    for (int a = 0; a < 3; ++a) out[static_cast<std::size_t>(a)] = v * imu_vector[static_cast<std::size_t>(a + (gyroscope ? 3 : 0))];
+    return out;
+  }
+  if ((component == "gyroscope") != gyroscope) return out;
+  for (int a = 0; a < 3; ++a)
+    if (axes[static_cast<std::size_t>(a)]) out[static_cast<std::size_t>(a)] = v;
+  return out;
 }
 
 bool FaultSpec::appliesToFeature(std::int64_t id, std::uint64_t seed) const {
@@ -175,8 +203,10 @@ FaultSchedule loadFaultFile(const std::string& path) {
       if (sensor == "imu") {
         f.sensor = FaultSensor::kImu;
         f.component = n["component"] ? n["component"].as<std::string>() : "accelerometer";
-        if (f.component != "accelerometer" && f.component != "gyroscope")
-          fail(path, i, "component '" + f.component + "' is not accelerometer or gyroscope");
+        if (f.component != "accelerometer" && f.component != "gyroscope" && f.component != "vector")
+          fail(path, i, "component '" + f.component + "' is not accelerometer, gyroscope or vector");
+        if (f.component == "vector") readImuVector(path, i, n, f);
+        else if (n["vector"]) fail(path, i, "'vector' needs component: vector");
         readAxes("xyz");
       } else if (sensor == "gnss") {
         f.sensor = FaultSensor::kGnss;

@@ -168,11 +168,12 @@ SimulationResult runSimulation(const SimulationOptions& opt) {
     if (f.sensor != FaultSensor::kImu) continue;
     for (auto& s : r.imu.samples) {
       const double t = static_cast<double>(s.t_ns - r.t0_ns) * 1e-9;
-      const double v = f.valueAt(t);
-      if (v == 0.0) continue;
-      Eigen::Vector3d& target = f.component == "gyroscope" ? s.gyro : s.accel;
-      for (int a = 0; a < 3; ++a)
-        if (f.axes[a]) target[a] += v;
+      if (f.valueAt(t) == 0.0) continue;
+      const std::array<double, 3> da = f.imuOffsetAt(t, false), dw = f.imuOffsetAt(t, true);
+      for (int a = 0; a < 3; ++a) {
+        s.accel[a] += da[static_cast<std::size_t>(a)];
+        s.gyro[a] += dw[static_cast<std::size_t>(a)];
+      }
       ++f.affected_measurements;
     }
   }
@@ -359,11 +360,16 @@ std::string faultsYaml(const SimulationResult& r) {
     y << YAML::Key << "sensor" << YAML::Value << toString(f.sensor);
     if (f.sensor == FaultSensor::kImu) {
       y << YAML::Key << "component" << YAML::Value << f.component;
-      std::vector<std::string> axes;
-      for (int a = 0; a < 3; ++a)
-        if (f.axes[a]) axes.push_back(std::string(1, "xyz"[a]));
-      y << YAML::Key << "axes" << YAML::Value << YAML::Flow << axes;
-      y << YAML::Key << "unit" << YAML::Value << (f.component == "gyroscope" ? "rad/s" : "m/s^2");
+      if (f.component == "vector") {
+        y << YAML::Key << "vector" << YAML::Value << YAML::Flow << std::vector<double>(f.imu_vector.begin(), f.imu_vector.end());
+        y << YAML::Key << "unit" << YAML::Value << "magnitude x vector: m/s^2 (accelerometer x y z), rad/s (gyroscope x y z)";
+      } else {
+        std::vector<std::string> axes;
+        for (int a = 0; a < 3; ++a)
+          if (f.axes[a]) axes.push_back(std::string(1, "xyz"[a]));
+        y << YAML::Key << "axes" << YAML::Value << YAML::Flow << axes;
+        y << YAML::Key << "unit" << YAML::Value << (f.component == "gyroscope" ? "rad/s" : "m/s^2");
+      }
     } else if (f.sensor == FaultSensor::kGnss) {
       y << YAML::Key << "observable" << YAML::Value << f.observable;
       y << YAML::Key << "satellites" << YAML::Value << YAML::Flow << f.satellites;

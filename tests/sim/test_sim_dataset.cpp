@@ -6,6 +6,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <array>
 #include <fstream>
 #include <map>
 #include <set>
@@ -217,6 +218,68 @@ TEST(SimDataset, FaultFileGivesRampsSubsetsAndSatellites) {
     EXPECT_NE(std::string(e.what()).find("sawtooth"), std::string::npos) << e.what();
   }
   EXPECT_THROW(loadFaults("imu+gnss+vision"), std::invalid_argument);
+  fs::remove_all(dir);
+}
+
+// component: vector: each sample inside the window carries exactly valueAt(t) · the vector (a
+// step and a ramp of both sensors on every axis at once), nothing outside it; faults.yaml gives
+// the vector back; a wrong vector is refused with the file, the entry and the field named.
+TEST(SimDataset, ImuFaultVectorOnBothSensorsEveryAxis) {
+  const auto dir = testing::scratchDir("imu_vector");
+  const auto file = dir / "faults.yaml";
+  SimulationOptions o = shortRun(12.0);
+  o.simulate_camera = false;
+  o.simulate_gnss = false;
+  const SimulationResult n = runSimulation(o);
+  const std::array<double, 6> v{0.3, -0.2, 0.1, 0.01, -0.03, 0.02};
+  {
+    std::ofstream os(file);
+    os << "faults:\n"
+          "  - {sensor: imu, component: vector, vector: [0.3, -0.2, 0.1, 0.01, -0.03, 0.02], magnitude: 2, start: 2, end: 5}\n"
+          "  - {sensor: imu, component: vector, vector: [0.3, -0.2, 0.1, 0.01, -0.03, 0.02], shape: ramp, magnitude: 0.5, "
+          "start: 7, end: 11}\n";
+  }
+  o.faults = file.string();
+  const SimulationResult f = runSimulation(o);
+  ASSERT_EQ(f.imu.samples.size(), n.imu.samples.size());
+  std::size_t in_step = 0;
+  for (std::size_t k = 0; k < f.imu.samples.size(); ++k) {
+    const double t = (f.imu.samples[k].t_ns - f.t0_ns) * 1e-9;
+    const double scale = (t >= 2 && t < 5) ? 2.0 : (t >= 7 && t < 11) ? 0.5 * (t - 7) / 4 : 0.0;
+    in_step += t >= 2 && t < 5;
+    const Eigen::Vector3d da = f.imu.samples[k].accel - n.imu.samples[k].accel;
+    const Eigen::Vector3d dg = f.imu.samples[k].gyro - n.imu.samples[k].gyro;
+    for (int a = 0; a < 3; ++a) {
+      ASSERT_NEAR(da[a], scale * v[static_cast<std::size_t>(a)], 1e-12) << "t=" << t << " accel " << a;
+      ASSERT_NEAR(dg[a], scale * v[static_cast<std::size_t>(a + 3)], 1e-12) << "t=" << t << " gyro " << a;
+    }
+  }
+  EXPECT_EQ(in_step, 600u);  // 3 s at 200 Hz
+  const YAML::Node y = YAML::Load(faultsYaml(f));
+  ASSERT_EQ(y["faults"].size(), 2u);
+  EXPECT_EQ(y["faults"][0]["component"].as<std::string>(), "vector");
+  ASSERT_EQ(y["faults"][0]["vector"].size(), 6u);
+  for (std::size_t a = 0; a < 6; ++a) EXPECT_DOUBLE_EQ(y["faults"][0]["vector"][a].as<double>(), v[a]);
+  EXPECT_EQ(y["faults"][0]["affected_measurements"].as<int>(), 600);
+  // Refused: five numbers, and a vector with axes; each naming the file, the entry and the field.
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"  - {sensor: imu, component: vector, vector: [1, 2, 3, 4, 5], magnitude: 1, start: 1, end: 2}\n", "vector"},
+      {"  - {sensor: imu, component: vector, vector: [1, 2, 3, 4, 5, 6], axes: [x], magnitude: 1, start: 1, end: 2}\n",
+       "axes"},
+      {"  - {sensor: imu, component: vector, magnitude: 1, start: 1, end: 2}\n", "vector"},
+      {"  - {sensor: imu, vector: [1, 2, 3, 4, 5, 6], magnitude: 1, start: 1, end: 2}\n", "vector"}};
+  for (const auto& [entry, field] : bad) {
+    std::ofstream(dir / "bad.yaml") << "faults:\n  - {sensor: gnss, start: 1, end: 2, magnitude: 3}\n" << entry;
+    try {
+      loadFaults((dir / "bad.yaml").string());
+      ADD_FAILURE() << "accepted: " << entry;
+    } catch (const std::runtime_error& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("bad.yaml"), std::string::npos) << what;
+      EXPECT_NE(what.find("faults[1]"), std::string::npos) << what;
+      EXPECT_NE(what.find(field), std::string::npos) << what;
+    }
+  }
   fs::remove_all(dir);
 }
 

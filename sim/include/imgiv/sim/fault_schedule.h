@@ -24,8 +24,11 @@ struct FaultSpec {
                            // m/s (Doppler, as range rate), px (vision)
 
   // IMU: "accelerometer" or "gyroscope"; axes x, y, z.  Vision: axes u, v (first two).
+  // IMU "vector": any step of both sensors, imu_vector · valueAt(t) added to each sample
+  // (accelerometer x, y, z [m/s²], gyroscope x, y, z [rad/s], body frame); axes unused.
   std::string component = "accelerometer";
   std::array<bool, 3> axes{true, true, true};
+  std::array<double, 6> imu_vector{};
 
   // GNSS: explicit satellites ("G05"), or an automatic choice of select_count satellites of
   // select_system (the ones with the highest minimum elevation over the window, among those
@@ -52,6 +55,8 @@ struct FaultSpec {
   bool appliesToFeature(std::int64_t id, std::uint64_t seed) const;
   /// "imu/accelerometer", "gnss/pseudorange", "vision".
   std::string label() const;
+  /// IMU: the offset of an accelerometer (gyroscope = false) or gyroscope sample at t_s.
+  std::array<double, 3> imuOffsetAt(double t_s, bool gyroscope) const;
 };
 
 struct FaultSchedule {
