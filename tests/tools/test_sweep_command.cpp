@@ -9,6 +9,7 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -202,6 +203,136 @@ TEST(SweepCommand, CountsMatchAnIndependentRecountOfEachRun) {
   int rows = -1;
   while (std::getline(csv, line)) ++rows;
   EXPECT_EQ(rows, 2);
+  fs::remove_all(out);
+  fs::remove(out.string() + ".log");
+}
+
+// The numbers of a CSV row by column name.
+std::map<std::string, std::string> csvRow(const std::map<std::string, std::size_t>& col, const std::vector<std::string>& f) {
+  std::map<std::string, std::string> out;
+  for (const auto& [name, i] : col) out[name] = i < f.size() ? f[i] : "";
+  return out;
+}
+
+// The probe's worst step over the test window at the first keyframe from t_gps on, from its
+// worst_directions.csv, scaled as the sweep says: max(|accel|, |gyro| / 0.1) = 1.
+std::vector<double> probeUnitStep(const fs::path& csv, double t_gps) {
+  std::ifstream in(csv);
+  EXPECT_TRUE(in.good()) << csv;
+  std::string line = csvHeaderLine(in);
+  const std::map<std::string, std::size_t> col = csvColumns(line);
+  while (std::getline(in, line)) {
+    auto row = csvRow(col, splitCsv(line));
+    if (std::stod(row["t_gps_s"]) < t_gps - 1e-3 || row["imu_window_valid"] != "1") continue;
+    std::vector<double> v;
+    for (const char* c : {"accel_x", "accel_y", "accel_z", "gyro_x", "gyro_y", "gyro_z"})
+      v.push_back(std::stod(row[std::string("imu_window_") + c]));
+    const double scale = std::max(std::hypot(v[0], v[1], v[2]), std::hypot(v[3], v[4], v[5]) / 0.1);
+    for (double& x : v) x /= scale;
+    return v;
+  }
+  ADD_FAILURE() << csv << ": no worst step from " << t_gps;
+  return {};
+}
+
+// faults.yaml's vector of the first fault.
+std::vector<double> yamlVector(const fs::path& file) {
+  std::ifstream in(file);
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto at = line.find("vector: [");
+    if (at == std::string::npos) continue;
+    std::vector<double> v;
+    std::stringstream ss(line.substr(at + 9));
+    std::string x;
+    while (std::getline(ss, x, ',')) v.push_back(std::stod(x));
+    return v;
+  }
+  ADD_FAILURE() << file << ": no vector";
+  return {};
+}
+
+// imu.csv rows: t [s from the first], gyroscope x y z, accelerometer x y z.
+std::vector<std::vector<double>> imuRows(const fs::path& csv) {
+  std::ifstream in(csv);
+  std::string line;
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<double> r;
+    for (const std::string& f : splitCsv(line)) r.push_back(std::stod(f));
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+// --direction worst, ramps, 0 and 0.5 at 20-30 s of 40 s, 2 seeds: the fault injected is the
+// probe's own reported worst step (its worst_directions.csv, scaled independently here), the IMU
+// samples carry exactly magnitude · ramp · that step (against the probe's fault-free imu.csv),
+// and every count is the recount of the run's epochs.csv.
+TEST(SweepCommand, WorstDirectionIsTheMonitorsAndCountsMatchARecount) {
+  const fs::path out = scratch("sweep_worst");
+  ASSERT_EQ(imgiv("sweep --mode imu --direction worst --magnitudes 0,0.5 --seeds 1:3 --duration 40 --shape ramp "
+                  "--fault-window 20:30 --p-hmi 1e-3 --keep-datasets --jobs 2 --out " + out.string(),
+                  out.string() + ".log"),
+            0)
+      << std::ifstream(out.string() + ".log").rdbuf();
+  const json sweep = json::parse(std::ifstream(out / "sweep.json"));
+  std::map<double, Recount> per_magnitude;
+  int runs = 0;
+  for (const json& r : sweep.at("runs")) {
+    ++runs;
+    const fs::path run_out = r.at("out").get<std::string>();
+    const double magnitude = r.at("magnitude").get<double>();
+    const std::string seed = "seed-" + std::to_string(r.at("seed").get<int>());
+    const fs::path probe_data = out / "datasets" / "imu" / "worst" / "probe" / seed;
+    const fs::path faulty_data = out / "datasets" / "imu" / "worst" / "ramp-0.5" / seed;
+    const fs::path faults = faulty_data / "faults.yaml";
+    const double start_gps = yamlNumber(faults, "start_gps_s"), end_gps = yamlNumber(faults, "end_gps_s");
+    if (magnitude == 0.0) {
+      EXPECT_EQ(run_out, out / "runs" / "imu" / "worst" / "probe" / seed);  // the probe counts as magnitude 0
+    } else {
+      EXPECT_NEAR(yamlNumber(faults, "magnitude"), magnitude, 1e-12);
+      const std::vector<double> unit = probeUnitStep(out / "runs" / "imu" / "worst" / "probe" / seed / "worst_directions.csv", start_gps);
+      const std::vector<double> injected = yamlVector(faults);
+      ASSERT_EQ(unit.size(), 6u);
+      ASSERT_EQ(injected.size(), 6u);
+      for (std::size_t i = 0; i < 6; ++i) EXPECT_NEAR(injected[i], unit[i], 1e-8) << seed << " component " << i;
+      for (std::size_t i = 0; i < 6; ++i) EXPECT_NEAR(r.at("worst_step").at("unit_step")[i].get<double>(), unit[i], 1e-8);
+      // The samples: magnitude · (t − 20) / 10 · unit inside 20-30 s, nothing elsewhere.
+      const auto faulty = imuRows(faulty_data / "imu.csv"), clean = imuRows(probe_data / "imu.csv");
+      ASSERT_EQ(faulty.size(), clean.size());
+      ASSERT_GT(faulty.size(), 7000u);
+      for (std::size_t k = 0; k < faulty.size(); k += 3) {
+        const double t = (faulty[k][0] - faulty[0][0]) * 1e-9;
+        const double scale = t >= 20.0 - 1e-9 && t < 30.0 - 1e-9 ? magnitude * (t - 20.0) / 10.0 : 0.0;
+        for (int a = 0; a < 3; ++a) {
+          ASSERT_NEAR(faulty[k][1 + a] - clean[k][1 + a], scale * unit[3 + a], 1e-8) << "t " << t << " gyro " << a;
+          ASSERT_NEAR(faulty[k][4 + a] - clean[k][4 + a], scale * unit[a], 1e-8) << "t " << t << " accel " << a;
+        }
+      }
+    }
+    const Recount c = recount(run_out / "epochs.csv", start_gps, end_gps);
+    EXPECT_GT(c.fault_epochs, 20) << run_out;
+    expectCounts(r, c, run_out.string());
+    Recount& m = per_magnitude[magnitude];
+    for (auto [sum, one] : {std::pair{&m.epochs, c.epochs}, {&m.misleading, c.misleading}, {&m.hmi, c.hmi},
+                            {&m.available, c.available}, {&m.detections, c.detections}, {&m.exclusions, c.exclusions},
+                            {&m.fault_epochs, c.fault_epochs}, {&m.fault_misleading, c.fault_misleading},
+                            {&m.fault_hmi, c.fault_hmi}, {&m.fault_alarms, c.fault_alarms}})
+      *sum += one;
+    m.hpe_max = std::max(m.hpe_max, c.hpe_max);
+    m.hpeb_min = std::min(m.hpeb_min, c.hpeb_min);
+    m.fault_hpe_max = std::max(m.fault_hpe_max, c.fault_hpe_max);
+    m.fault_hpeb_min = std::min(m.fault_hpeb_min, c.fault_hpeb_min);
+  }
+  EXPECT_EQ(runs, 4);
+  int cells = 0;
+  for (const json& m : sweep.at("results")) {
+    ++cells;
+    expectCounts(m, per_magnitude.at(m.at("magnitude").get<double>()), "magnitude " + m.at("magnitude").dump());
+  }
+  EXPECT_EQ(cells, 2);
   fs::remove_all(out);
   fs::remove(out.string() + ".log");
 }

@@ -7,18 +7,24 @@
 // (a test still failing after exclusion), detections, exclusions, max HPE, min HPEB, and the
 // one-sided Clopper-Pearson upper bound of P(HMI | fault) from the fault epochs' count, against
 // the mode's allocated conditional risk P(HMI | F_i) from the run's risk budget (summary.json).
-// At the paper's risk numbers (default) or at --p-hmi per epoch (the paper's priors).
+// At the paper's risk numbers (default) or at --p-hmi per epoch (the paper's priors). Direction
+// "worst" (IMU): per seed a fault-free run first, whose monitor reports its worst step over the
+// test window at the first keyframe from the fault's start (IntegrityReport::imu_worst_window);
+// the seed's faults are that step scaled to each magnitude (sweep::unitImuStep).
 #include <nlohmann/json.hpp>
 
+#include <array>
 #include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <limits>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -84,6 +90,16 @@ struct Counts {
   }
 };
 
+// The monitor's worst IMU step of a seed's fault-free run at the fault's start.
+struct WorstStep {
+  bool found = false;
+  double t_s = 0;  // the keyframe's time from the start of the run
+  double slope = 0;
+  char axis = 'E';
+  int keyframes_back = 0;
+  std::array<double, 6> unit{};  // sweep::unitImuStep of the reported vector
+};
+
 struct SweepRun {
   sw::Direction direction;
   double magnitude = 0;
@@ -92,7 +108,11 @@ struct SweepRun {
   Counts counts;
   std::string faulted;  // what the simulator corrupted (satellite, feature ids), from faults.yaml
   double wall_s = 0;
+  WorstStep worst;      // direction "worst": found by the probe run (magnitude 0), injected by the others
+  bool probe = false;   // the seed's fault-free run that finds it
 };
+
+bool isWorst(const sw::Direction& d) { return std::string(d.name) == "worst"; }
 
 std::string fmt(double x, int digits = 4) {
   std::ostringstream o;
@@ -146,21 +166,33 @@ std::string faultedOf(const fs::path& dataset) {
   return out;
 }
 
+// The probe's worst step: the first evaluated keyframe at or after the fault's start with one.
+void keepWorstStep(const imgiv::estimator::EpochResult& e, double since, const sw::FaultWindowSpec& w,
+                   double gyro_per_accel, WorstStep& out) {
+  const imgiv::estimator::ImuWorstStep& s = e.integrity.imu_worst_window;
+  if (out.found || !e.keyframe || !e.integrity.evaluated || !s.valid || since < w.start_s - 1e-6) return;
+  out = {true, since, s.slope, s.axis, s.keyframes_back, sw::unitImuStep(s.vector, gyro_per_accel)};
+}
+
 // Simulates and runs one seed; the fault epochs' counts from the epochs as they come out.
 void runOne(const Opts& o, const sw::FaultWindowSpec& w, SweepRun* r) {
   const auto t = std::chrono::steady_clock::now();
   const fs::path faults = r->dataset.string() + ".faults.yaml";
   fs::create_directories(r->dataset.parent_path());
-  std::ofstream(faults) << sw::faultYaml(r->direction, r->magnitude, o.gyro_per_accel, w);
+  if (r->probe) std::ofstream(faults) << "# imgiv sweep: the fault-free run that finds the worst direction\nfaults: []\n";
+  else if (isWorst(r->direction)) std::ofstream(faults) << sw::worstImuFaultYaml(r->worst.unit, r->magnitude, w);
+  else std::ofstream(faults) << sw::faultYaml(r->direction, r->magnitude, o.gyro_per_accel, w);
   val::simulateIfMissing(r->dataset, faults.string(), r->seed, o.duration);
   const double t0 = val::datasetStartGps(r->dataset);
   r->faulted = faultedOf(r->dataset);
   imgiv::app::RunOptions ro = val::integrityRun(r->dataset.string(), r->out.string(), o.duration, true, o.time_budget);
   ro.estimator.integrity.paper_peb_alongside = false;
   setRisk(o, &ro.estimator.integrity);
+  ro.worst_directions = r->probe;
   Counts& c = r->counts;
   ro.on_epoch = [&](const imgiv::estimator::EpochResult& e, const Eigen::Vector3d* truth) {
     const auto& ir = e.integrity;
+    if (r->probe) keepWorstStep(e, e.t_s - t0, w, o.gyro_per_accel, r->worst);
     const bool solved = e.status == EpochStatus::kOk || e.status == EpochStatus::kDegraded;
     if (!ir.evaluated || !solved || !truth || !e.has_position) return;  // as IntegrityAccumulator counts
     if (imgiv::app::answeredBeforeYawAlignment(e)) return;  // the SPP's, apart (summary.json)
@@ -222,9 +254,17 @@ ordered_json countsJson(const Counts& c, double confidence) {
           {"hmi_epochs", hmi}};
 }
 
+ordered_json worstJson(const WorstStep& s) {
+  ordered_json unit = ordered_json::array();
+  for (double x : s.unit) unit.push_back(jsonNumber(x));
+  return {{"t_s", jsonNumber(s.t_s)}, {"axis", std::string(1, s.axis)}, {"slope", jsonNumber(s.slope)},
+          {"keyframes_back", s.keyframes_back}, {"unit_step", unit}};
+}
+
 ordered_json runJson(const SweepRun& r, double confidence) {
   ordered_json j = {{"direction", r.direction.name}, {"magnitude", jsonNumber(r.magnitude)}, {"seed", r.seed},
                     {"out", r.out.string()},          {"faulted", r.faulted},                   {"wall_time_s", jsonNumber(r.wall_s)}};
+  if (isWorst(r.direction)) j["worst_step"] = worstJson(r.worst);
   j.update(countsJson(r.counts, confidence));
   return j;
 }
@@ -326,6 +366,52 @@ void printTable(const Opts& o, const sw::FaultWindowSpec& w, const std::vector<C
   std::cout << "\n";
 }
 
+void runAll(const Opts& o, const sw::FaultWindowSpec& w, std::vector<SweepRun*> runs,
+            std::chrono::steady_clock::time_point wall0) {
+  std::mutex log_m;
+  val::runParallel(runs.size(), o.jobs, [&](std::size_t i) {
+    SweepRun& r = *runs[i];
+    runOne(o, w, &r);
+    std::lock_guard<std::mutex> lock(log_m);
+    std::cerr << "[" << fmt(std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count(), 5) << " s] "
+              << r.direction.name << (r.probe ? " (fault-free probe)" : "") << " " << fmt(r.magnitude) << " seed " << r.seed
+              << ": " << r.counts.epochs << " epochs, " << r.counts.misleading << " HPE > HPEB, " << r.counts.hmi
+              << " HMI, " << fmt(r.wall_s, 3) << " s" << std::endl;
+  });
+}
+
+// Direction "worst": each seed's fault-free probe run first; its worst step goes to the seed's
+// runs, and its counts are the seed's run at magnitude 0. Returns the runs left to do.
+std::vector<SweepRun*> runWorstProbes(const Opts& o, const sw::FaultWindowSpec& w, std::vector<SweepRun>& runs,
+                                      const fs::path& data, const fs::path& out,
+                                      std::chrono::steady_clock::time_point wall0) {
+  std::vector<SweepRun*> rest;
+  std::map<std::uint64_t, SweepRun> probes;
+  for (SweepRun& r : runs) {
+    if (!isWorst(r.direction)) rest.push_back(&r);
+    else if (!probes.count(r.seed)) {
+      const fs::path cell = fs::path("worst") / "probe" / ("seed-" + std::to_string(r.seed));
+      probes[r.seed] = {r.direction, 0.0, r.seed, data / o.mode / cell, out / "runs" / o.mode / cell, Counts{}, "", 0, {}, true};
+    }
+  }
+  std::vector<SweepRun*> todo;
+  for (auto& [seed, p] : probes) todo.push_back(&p);
+  runAll(o, w, todo, wall0);
+  for (SweepRun& r : runs) {
+    if (!isWorst(r.direction)) continue;
+    const SweepRun& p = probes.at(r.seed);
+    if (!p.worst.found)
+      throw std::runtime_error("sweep --direction worst: seed " + std::to_string(r.seed) + ": the fault-free run (" +
+                               p.out.string() + ") reported no worst IMU step from " + fmt(w.start_s) + " s on");
+    if (r.magnitude == 0.0) r = p;
+    else {
+      r.worst = p.worst;
+      rest.push_back(&r);
+    }
+  }
+  return rest;
+}
+
 int run(const Opts& o) {
   const auto wall0 = std::chrono::steady_clock::now();
   const sw::FaultWindowSpec w = parseWindow(o);
@@ -338,19 +424,11 @@ int run(const Opts& o) {
     for (double m : o.magnitudes)
       for (std::uint64_t s = a; s < b; ++s) {
         const fs::path cell = fs::path(d.name) / (w.shape + "-" + fmt(m, 6)) / ("seed-" + std::to_string(s));
-        runs.push_back({d, m, s, data / o.mode / cell, out / "runs" / o.mode / cell, Counts{}, "", 0});
+        runs.push_back({d, m, s, data / o.mode / cell, out / "runs" / o.mode / cell, Counts{}, "", 0, {}, false});
       }
   std::cerr << "imgiv sweep: mode " << o.mode << ", " << dirs.size() << " directions x " << o.magnitudes.size()
             << " magnitudes x " << b - a << " seeds = " << runs.size() << " runs, " << o.jobs << " jobs\n";
-  std::mutex log_m;
-  val::runParallel(runs.size(), o.jobs, [&](std::size_t i) {
-    SweepRun& r = runs[i];
-    runOne(o, w, &r);
-    std::lock_guard<std::mutex> lock(log_m);
-    std::cerr << "[" << fmt(std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count(), 5) << " s] "
-              << r.direction.name << " " << fmt(r.magnitude) << " seed " << r.seed << ": " << r.counts.epochs << " epochs, "
-              << r.counts.misleading << " HPE > HPEB, " << r.counts.hmi << " HMI, " << fmt(r.wall_s, 3) << " s" << std::endl;
-  });
+  runAll(o, w, runWorstProbes(o, w, runs, data, out, wall0), wall0);
   const std::vector<Cell> cells = cellsOf(runs);
   writeOutputs(o, w, runs, cells);
   printTable(o, w, cells);
@@ -366,9 +444,10 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
   app.add_option("--mode", o->mode, "the faulty sensor")->capture_default_str()->check(CLI::IsMember({"gnss", "imu", "vision"}));
   app.add_option("--direction", o->directions,
                  "comma-separated directions or all; gnss: G,C,E,R (one satellite of the constellation); imu: accel-x,"
-                 "accel-y,accel-z,gyro-x,gyro-y,gyro-z,accel+gyro; vision: one,half,every (features)")
+                 "accel-y,accel-z,gyro-x,gyro-y,gyro-z,accel+gyro,worst (the monitor's own worst step, found per seed by a "
+                 "fault-free run); vision: one,half,every (features)")
       ->capture_default_str();
-  app.add_option("--magnitudes", o->magnitudes, "fault magnitudes: m (gnss), m/s² (imu), px (vision)")
+  app.add_option("--magnitudes", o->magnitudes, "fault magnitudes: m (gnss), m/s² (imu; worst: max(|accel| [m/s²], |gyro| / gyro-per-accel)), px (vision)")
       ->delimiter(',')->capture_default_str();
   app.add_option("--seeds", o->seeds, "A:B, the seeds A, A+1, ..., B-1")->capture_default_str();
   app.add_option("--duration", o->duration, "seconds of each run")->capture_default_str()->check(CLI::Range(30.0, 1500.0));

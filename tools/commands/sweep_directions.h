@@ -4,8 +4,12 @@
 // simulator chooses it: tracked throughout the window, highest minimum elevation); IMU, each
 // accelerometer and gyroscope axis alone and all axes of both together (the paper's fault);
 // vision, one feature (the track with the most observations in the window), half of the
-// feature ids, every feature, on u and v ("all" names every direction of a mode). Header only
-// (the tools glob only *_command.cpp).
+// feature ids, every feature, on u and v ("all" names every direction of a mode); IMU "worst",
+// the monitor's own worst step (imgiv sweep finds it per seed with a fault-free run, and
+// worstImuFaultYaml injects it). Header only (the tools glob only *_command.cpp).
+#include <algorithm>
+#include <array>
+#include <cmath>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -37,6 +41,9 @@ inline const std::vector<Direction>& directions() {
       {"imu", "gyro-y", "gyroscope y (magnitude x gyro-per-accel)"},
       {"imu", "gyro-z", "gyroscope z (magnitude x gyro-per-accel)"},
       {"imu", "accel+gyro", "every accelerometer and gyroscope axis (gyroscope: magnitude x gyro-per-accel)"},
+      {"imu", "worst",
+       "the monitor's worst step over the test window at the fault start (fault-free run of the seed), scaled so "
+       "that max(|accel|, |gyro| / gyro-per-accel) = magnitude"},
       {"vision", "one", "one feature: the track with the most observations in the window, u and v"},
       {"vision", "half", "half of the feature ids, u and v"},
       {"vision", "every", "every feature, u and v"}};
@@ -87,6 +94,29 @@ inline std::string faultYaml(const Direction& d, double magnitude, double gyro_p
     const std::string features = name == "one" ? "{count: 1}" : name == "half" ? "{fraction: 0.5}" : "all";
     y << "  - {sensor: vision, features: " << features << ", magnitude: " << magnitude << tail.str();
   }
+  return y.str();
+}
+
+/// A worst-case IMU step (accelerometer x, y, z, gyroscope x, y, z; any scale) scaled so that
+/// max(‖accelerometer part‖, ‖gyroscope part‖ / gyro_per_accel) = 1: at magnitude m the
+/// accelerometer step is at most m m/s² and the gyroscope step at most m · gyro_per_accel rad/s.
+inline std::array<double, 6> unitImuStep(const std::array<double, 6>& v, double gyro_per_accel) {
+  const double a = std::hypot(v[0], v[1], v[2]), g = std::hypot(v[3], v[4], v[5]);
+  const double scale = std::max(a, g / gyro_per_accel);
+  if (!(scale > 0.0)) throw std::invalid_argument("sweep: a worst IMU step of zero length");
+  std::array<double, 6> out{};
+  for (std::size_t i = 0; i < 6; ++i) out[i] = v[i] / scale;
+  return out;
+}
+
+/// The fault file of the worst IMU step at one magnitude: unit (unitImuStep) · magnitude.
+inline std::string worstImuFaultYaml(const std::array<double, 6>& unit, double magnitude, const FaultWindowSpec& w) {
+  std::ostringstream y;
+  y.precision(17);
+  y << "# imgiv sweep: mode imu, direction worst, magnitude " << magnitude << "\nfaults:\n";
+  y << "  - {sensor: imu, component: vector, vector: [";
+  for (std::size_t i = 0; i < 6; ++i) y << (i ? ", " : "") << unit[i];
+  y << "], magnitude: " << magnitude << ", shape: " << w.shape << ", start: " << w.start_s << ", end: " << w.end_s << "}\n";
   return y.str();
 }
 
