@@ -48,6 +48,7 @@ struct Opts {
   bool vision_fault_all_rows = false;
   bool solution_separation = false;
   std::string exclusion_rule = "chi2";
+  bool worst_directions = false;
   bool vision_fault_single_rows = false;
   bool satellite_fault_single_rows = false;
   std::string peb = "fused";
@@ -73,6 +74,7 @@ int run(const Opts& o) {
   ro.max_duration_s = o.duration;
   ro.use_vision = !o.no_vision;
   ro.defaults = o.defaults;
+  ro.worst_directions = o.worst_directions;
   auto& io = ro.estimator.integrity;
   io.enabled = o.integrity;
   io.hal_m = o.al;
@@ -218,6 +220,10 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
                  "separation, a separation alarm and the mode whose sub-solution is consistent (implies "
                  "--solution-separation; IntegrityOptions::exclusion_rule; docs/integrity.md)")
       ->check(CLI::IsMember({"chi2", "separation"}))->capture_default_str()->group(g);
+  app.add_flag("--worst-directions", o->worst_directions,
+               "also worst_directions.csv: per keyframe the monitor's worst IMU step (accelerometer and "
+               "gyroscope 6-vector, body frame; docs/integrity.md, \"Worst-case directions\")")
+      ->group(g);
   app.add_option("--peb", o->peb, "PEB variant (both: fused, and the paper variant on the same solution beside it)")
       ->check(CLI::IsMember({"fused", "paper", "both"}))->capture_default_str()->group(g);
   return [o] { return run(*o); };
