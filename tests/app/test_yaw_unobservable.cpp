@@ -132,7 +132,9 @@ TEST(YawUnobservable, WithTheYawHeldTheStandstillIsFusedAndTheBoundCoversTheSwit
   for (std::size_t i = 0; i < rows.size(); ++i) {
     held += rows[i].held;
     if (switch_at < 0 && rows[i].ok) switch_at = static_cast<int>(i);
-    if (switch_at >= 0) EXPECT_FALSE(rows[i].held) << "yaw held again at " << rows[i].t;
+    if (switch_at >= 0) {
+      EXPECT_FALSE(rows[i].held) << "yaw held again at " << rows[i].t;
+    }
     if (!std::isfinite(rows[i].hpeb)) continue;
     ++bounded;
     held_bounded += rows[i].held;
