@@ -18,6 +18,7 @@
 #include "imgiv/app/dataset_runner.h"
 #include "imgiv/sim/simulator.h"
 #include "../estimator/sim_dataset.h"
+#include "one_satellite_fault.h"
 
 namespace imgiv::app {
 namespace {
@@ -75,12 +76,7 @@ TEST(EstimatorIntegrity, GnssStepIsDetectedAndTheSatelliteExcluded) {
   ro.estimator.integrity.enabled = true;
   const RunSummary s = runDataset(ro);
   std::cout << toJson(s);
-  ASSERT_EQ(s.integrity.faults.size(), 1u);
-  const FaultDetectionReport& f = s.integrity.faults[0];
-  ASSERT_EQ(f.fault.satellites.size(), 1u);
-  EXPECT_TRUE(f.detected);
-  EXPECT_LE(f.latency_s, 1.0);
-  EXPECT_TRUE(f.right_satellite);
+  ASSERT_NO_FATAL_FAILURE(testing::expectTheSatelliteFaultDetected(s));
   EXPECT_EQ(s.integrity.misleading, 0);
   EXPECT_EQ(s.integrity.false_alarms, 0);
   fs::remove_all(dir);

@@ -14,6 +14,7 @@
 
 #include "imgiv/app/dataset_runner.h"
 #include "../estimator/sim_dataset.h"
+#include "one_satellite_fault.h"
 
 namespace imgiv::app {
 namespace {
@@ -44,12 +45,8 @@ TEST(SeparationExclusionRun, GnssStepIsExcludedBySeparationAndTheLevelBoundsTheE
   const RunSummary s = runDataset(ro);
   std::cout << "alarms " << alarms << ", keyframes after an exclusion " << after_exclusion << ", HPL_ss mean "
             << s.integrity.separation_bound.hpl_mean << " m\n";
-  ASSERT_EQ(s.integrity.faults.size(), 1u);
+  ASSERT_NO_FATAL_FAILURE(testing::expectTheSatelliteFaultDetected(s));
   const FaultDetectionReport& f = s.integrity.faults[0];
-  ASSERT_EQ(f.fault.satellites.size(), 1u);
-  EXPECT_TRUE(f.detected);
-  EXPECT_LE(f.latency_s, 1.0);
-  EXPECT_TRUE(f.right_satellite);
   EXPECT_EQ(excluded, std::set<std::string>{"gnss:" + f.fault.satellites[0]});
   EXPECT_GT(alarms, 0);
   EXPECT_GT(after_exclusion, 0);

@@ -1,10 +1,11 @@
 // InputGuard: what it drops, what it repairs (against the closed form of a whole-millisecond
 // clock step) and what the results then say.
-#include <gtest/gtest.h>
-
 #include <cmath>
 #include <limits>
+#include <string>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "imgiv/core/geodesy.h"
 #include "imgiv/estimator/input_guard.h"
@@ -138,29 +139,29 @@ TEST(InputGuard, RepairsAJumpOfNoWholeMillisecondByTheSnapshotAndIgnoresSmallOff
   for (std::size_t s = 0; s < half.size(); ++s) EXPECT_NEAR(half[s].pseudorange_m, clean[s].pseudorange_m, 1e-3);
 }
 
-TEST(InputGuard, WithholdsTheProtectionLevelsOfAnEpochThatIsNotOk) {
-  InputGuard guard;
+// A keyframe whose integrity step was evaluated and gave an available bound.
+EpochResult boundedKeyframe(EpochStatus status, const std::string& reason, double hpeb) {
   EpochResult r;
   r.keyframe = true;
-  r.status = EpochStatus::kOk;
-  r.reason = "ok";
+  r.status = status;
+  r.reason = reason;
   r.integrity.evaluated = true;
-  r.integrity.fault_remaining = true;
-  r.integrity.hpeb = 3.0;
+  r.integrity.hpeb = hpeb;
   r.integrity.available = true;
+  return r;
+}
+
+TEST(InputGuard, WithholdsTheProtectionLevelsOfAnEpochThatIsNotOk) {
+  InputGuard guard;
+  EpochResult r = boundedKeyframe(EpochStatus::kOk, "ok", 3.0);
+  r.integrity.fault_remaining = true;
   guard.finishEpoch(r, {});
   EXPECT_EQ(r.status, EpochStatus::kDegraded);
   EXPECT_EQ(r.reason, "integrity: fault detected and not excluded");
   EXPECT_TRUE(std::isinf(r.integrity.hpeb));
   EXPECT_FALSE(r.integrity.available);
   // "time budget reached" alone keeps them.
-  EpochResult slow;
-  slow.keyframe = true;
-  slow.status = EpochStatus::kDegraded;
-  slow.reason = "time budget reached";
-  slow.integrity.evaluated = true;
-  slow.integrity.hpeb = 3.0;
-  slow.integrity.available = true;
+  EpochResult slow = boundedKeyframe(EpochStatus::kDegraded, "time budget reached", 3.0);
   guard.finishEpoch(slow, {});
   EXPECT_EQ(slow.integrity.hpeb, 3.0);
   EXPECT_TRUE(slow.integrity.available);
@@ -171,14 +172,8 @@ TEST(InputGuard, WithholdsTheProtectionLevelsOfAnEpochThatIsNotOk) {
 // bound of the IMU and vision modes alone), unless a note or a remaining fault comes with it.
 TEST(InputGuard, KeepsTheBoundFormedWithoutGnssInAnOutage) {
   auto fewSatellites = [](int test_window_satellites) {
-    EpochResult r;
-    r.keyframe = true;
-    r.status = EpochStatus::kDegraded;
-    r.reason = "few satellites (0)";
-    r.integrity.evaluated = true;
+    EpochResult r = boundedKeyframe(EpochStatus::kDegraded, "few satellites (0)", 4.0);
     r.integrity.num_satellites = test_window_satellites;
-    r.integrity.hpeb = 4.0;
-    r.integrity.available = true;
     return r;
   };
   InputGuard guard;

@@ -143,17 +143,37 @@ void expectCounts(const json& j, const Recount& c, const std::string& where) {
   EXPECT_NEAR(j.at("fault_hpeb_min_m").get<double>(), c.fault_hpeb_min, 1e-8 * (1 + c.fault_hpeb_min)) << where;
 }
 
+// A magnitude's cell is the sum of its runs: the counts add, the extremes are the extremes.
+void addRecount(Recount& m, const Recount& c) {
+  for (auto [sum, one] : {std::pair{&m.epochs, c.epochs}, {&m.misleading, c.misleading}, {&m.hmi, c.hmi},
+                          {&m.available, c.available}, {&m.detections, c.detections}, {&m.exclusions, c.exclusions},
+                          {&m.fault_epochs, c.fault_epochs}, {&m.fault_misleading, c.fault_misleading},
+                          {&m.fault_hmi, c.fault_hmi}, {&m.fault_alarms, c.fault_alarms}})
+    *sum += one;
+  m.hpe_max = std::max(m.hpe_max, c.hpe_max);
+  m.hpeb_min = std::min(m.hpeb_min, c.hpeb_min);
+  m.fault_hpe_max = std::max(m.fault_hpe_max, c.fault_hpe_max);
+  m.fault_hpeb_min = std::min(m.fault_hpeb_min, c.fault_hpeb_min);
+}
+
+// Runs `imgiv sweep ARGS --out OUT` as a user does and reads its sweep.json (no runs, and the
+// log in the failure, when the command fails).
+json sweepJson(const std::string& args, const fs::path& out) {
+  const int rc = imgiv("sweep " + args + " --out " + out.string(), out.string() + ".log");
+  EXPECT_EQ(rc, 0) << std::ifstream(out.string() + ".log").rdbuf();
+  if (rc != 0) return json{{"runs", json::array()}};
+  return json::parse(std::ifstream(out / "sweep.json"));
+}
+
 // IMU, every axis of the accelerometer and the gyroscope, 0 and 0.6 m/s² (0.06 rad/s), a step
 // at 20-30 s of 40 s, at P_HMI 1e-3 per epoch. Per run and per magnitude (the sums of the runs),
 // every count equals the recount; the fault is the one asked for; the bound is the bisection's.
 TEST(SweepCommand, CountsMatchAnIndependentRecountOfEachRun) {
   const fs::path out = scratch("sweep");
-  ASSERT_EQ(imgiv("sweep --mode imu --direction accel+gyro --magnitudes 0,0.6 --seeds 1:3 --duration 40 "
-                  "--fault-window 20:30 --p-hmi 1e-3 --keep-datasets --jobs 2 --out " + out.string(),
-                  out.string() + ".log"),
-            0)
-      << std::ifstream(out.string() + ".log").rdbuf();
-  const json sweep = json::parse(std::ifstream(out / "sweep.json"));
+  const json sweep = sweepJson("--mode imu --direction accel+gyro --magnitudes 0,0.6 --seeds 1:3 --duration 40 "
+                               "--fault-window 20:30 --p-hmi 1e-3 --keep-datasets --jobs 2",
+                               out);
+  ASSERT_FALSE(sweep.at("runs").empty());
   std::map<double, Recount> per_magnitude;
   int runs = 0;
   for (const json& r : sweep.at("runs")) {
@@ -168,16 +188,7 @@ TEST(SweepCommand, CountsMatchAnIndependentRecountOfEachRun) {
     EXPECT_GT(c.epochs, 40) << run_out;
     EXPECT_GT(c.fault_epochs, 20) << run_out;
     expectCounts(r, c, run_out.string());
-    Recount& m = per_magnitude[magnitude];
-    for (auto [sum, one] : {std::pair{&m.epochs, c.epochs}, {&m.misleading, c.misleading}, {&m.hmi, c.hmi},
-                            {&m.available, c.available}, {&m.detections, c.detections}, {&m.exclusions, c.exclusions},
-                            {&m.fault_epochs, c.fault_epochs}, {&m.fault_misleading, c.fault_misleading},
-                            {&m.fault_hmi, c.fault_hmi}, {&m.fault_alarms, c.fault_alarms}})
-      *sum += one;
-    m.hpe_max = std::max(m.hpe_max, c.hpe_max);
-    m.hpeb_min = std::min(m.hpeb_min, c.hpeb_min);
-    m.fault_hpe_max = std::max(m.fault_hpe_max, c.fault_hpe_max);
-    m.fault_hpeb_min = std::min(m.fault_hpeb_min, c.fault_hpeb_min);
+    addRecount(per_magnitude[magnitude], c);
   }
   EXPECT_EQ(runs, 4);
   EXPECT_GT(per_magnitude.at(0.6).detections, 0);  // 0.6 m/s² is seen
@@ -272,12 +283,10 @@ std::vector<std::vector<double>> imuRows(const fs::path& csv) {
 // and every count is the recount of the run's epochs.csv.
 TEST(SweepCommand, WorstDirectionIsTheMonitorsAndCountsMatchARecount) {
   const fs::path out = scratch("sweep_worst");
-  ASSERT_EQ(imgiv("sweep --mode imu --direction worst --magnitudes 0,0.5 --seeds 1:3 --duration 40 --shape ramp "
-                  "--fault-window 20:30 --p-hmi 1e-3 --keep-datasets --jobs 2 --out " + out.string(),
-                  out.string() + ".log"),
-            0)
-      << std::ifstream(out.string() + ".log").rdbuf();
-  const json sweep = json::parse(std::ifstream(out / "sweep.json"));
+  const json sweep = sweepJson("--mode imu --direction worst --magnitudes 0,0.5 --seeds 1:3 --duration 40 "
+                               "--shape ramp --fault-window 20:30 --p-hmi 1e-3 --keep-datasets --jobs 2",
+                               out);
+  ASSERT_FALSE(sweep.at("runs").empty());
   std::map<double, Recount> per_magnitude;
   int runs = 0;
   for (const json& r : sweep.at("runs")) {
@@ -315,16 +324,7 @@ TEST(SweepCommand, WorstDirectionIsTheMonitorsAndCountsMatchARecount) {
     const Recount c = recount(run_out / "epochs.csv", start_gps, end_gps);
     EXPECT_GT(c.fault_epochs, 20) << run_out;
     expectCounts(r, c, run_out.string());
-    Recount& m = per_magnitude[magnitude];
-    for (auto [sum, one] : {std::pair{&m.epochs, c.epochs}, {&m.misleading, c.misleading}, {&m.hmi, c.hmi},
-                            {&m.available, c.available}, {&m.detections, c.detections}, {&m.exclusions, c.exclusions},
-                            {&m.fault_epochs, c.fault_epochs}, {&m.fault_misleading, c.fault_misleading},
-                            {&m.fault_hmi, c.fault_hmi}, {&m.fault_alarms, c.fault_alarms}})
-      *sum += one;
-    m.hpe_max = std::max(m.hpe_max, c.hpe_max);
-    m.hpeb_min = std::min(m.hpeb_min, c.hpeb_min);
-    m.fault_hpe_max = std::max(m.fault_hpe_max, c.fault_hpe_max);
-    m.fault_hpeb_min = std::min(m.fault_hpeb_min, c.fault_hpeb_min);
+    addRecount(per_magnitude[magnitude], c);
   }
   EXPECT_EQ(runs, 4);
   int cells = 0;
