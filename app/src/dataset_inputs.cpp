@@ -55,6 +55,7 @@ void readGnssNoise(const YAML::Node& g, estimator::GnssNoiseOptions& go, estimat
   go.code_sigma_a_m = g["pseudorange_sigma_a_m"].as<double>(go.code_sigma_a_m);
   go.code_sigma_b_m = g["pseudorange_sigma_b_m"].as<double>(go.code_sigma_b_m);
   go.code_cn0_coefficient_m2hz = g["pseudorange_cn0_coefficient_m2hz"].as<double>(go.code_cn0_coefficient_m2hz);
+  go.cn0_mask_dbhz = g["cn0_mask_dbhz"].as<double>(go.cn0_mask_dbhz);
   go.multipath_sigma_m = g["multipath_sigma_m"].as<double>(go.multipath_sigma_m);
   go.tropo_zenith_sigma_m = g["troposphere_zenith_residual_m"].as<double>(go.tropo_zenith_sigma_m);
   go.iono_relative_sigma = g["ionosphere_relative_residual"].as<double>(go.iono_relative_sigma);
@@ -77,7 +78,7 @@ void readReceiverNoise(const fs::path& config, const YAML::Node& g, estimator::G
                        estimator::EstimatorOptions& eo) {
   static const std::set<std::string> kKeys = [] {
     std::set<std::string> keys(std::begin(kGnssNoiseKeys), std::end(kGnssNoiseKeys));
-    keys.insert({"pseudorange_cn0_coefficient_m2hz", "elevation_mask_deg"});
+    keys.insert({"pseudorange_cn0_coefficient_m2hz", "cn0_mask_dbhz", "elevation_mask_deg"});
     return keys;
   }();
   const double correlated = go.correlated_inflation, atmosphere = go.atmosphere_inflation, glonass = go.glonass_factor;

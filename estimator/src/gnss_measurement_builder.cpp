@@ -18,8 +18,9 @@ GnssNoiseOptions recordedReceiverNoise() {
   o.code_sigma_a_m = 0.3;
   o.code_sigma_b_m = 0.3;
   o.code_cn0_coefficient_m2hz = 7900.0;
+  o.cn0_mask_dbhz = 35.0;
   o.multipath_sigma_m = 1.0;
-  o.multipath_tau_s = 15.0;
+  o.multipath_tau_s = 60.0;
   o.tropo_zenith_sigma_m = 0.3;
   o.tropo_tau_s = 1800.0;
   o.iono_relative_sigma = 0.5;
@@ -30,13 +31,16 @@ GnssNoiseOptions recordedReceiverNoise() {
 }
 
 namespace {
-// c·10^(−C/N0/10) of the code's C/N0 (its S observable), 0 without one or without the term.
-double cn0Variance(const gnss::SatelliteObservation& so, const std::string& code, double c) {
-  if (c <= 0.0) return 0.0;
+// The C/N0 [dB-Hz] of the code (its S observable), 0 without one.
+double codeCn0(const gnss::SatelliteObservation& so, const std::string& code) {
   std::string s_code = code;
   s_code[0] = 'S';
   const gnss::ObservationValue* s = so.find(s_code);
-  return s != nullptr && s->value > 0.0 ? c * std::pow(10.0, -s->value / 10.0) : 0.0;
+  return s != nullptr && s->value > 0.0 ? s->value : 0.0;
+}
+// c·10^(−C/N0/10) of the code's C/N0, 0 without one or without the term.
+double cn0Variance(double cn0_dbhz, double c) {
+  return c > 0.0 && cn0_dbhz > 0.0 ? c * std::pow(10.0, -cn0_dbhz / 10.0) : 0.0;
 }
 }  // namespace
 
@@ -64,6 +68,9 @@ std::vector<factors::SatelliteMeasurement> GnssMeasurementBuilder::build(const g
     const std::string& code = cit->second;
     const gnss::ObservationValue* pr = so.find(code);
     if (pr == nullptr || pr->value <= 0.0) continue;
+    // Below the C/N0 mask (SPP's rule, gnss/spp.h: a code without C/N0 is kept).
+    const double cn0 = codeCn0(so, code);
+    if (opt_.cn0_mask_dbhz > 0.0 && cn0 > 0.0 && cn0 < opt_.cn0_mask_dbhz) continue;
     const std::optional<gnss::SatelliteAtTransmission> sat =
         gnss::satelliteAtTransmission(nav_, header_, so.sat, code, epoch.time, pr->value);
     if (!sat) continue;
@@ -90,7 +97,7 @@ std::vector<factors::SatelliteMeasurement> GnssMeasurementBuilder::build(const g
     const double f = so.sat.system == GnssSystem::kGlonass ? opt_.glonass_factor : 1.0;
     const double var_w = opt_.code_sigma_a_m * opt_.code_sigma_a_m +
                          opt_.code_sigma_b_m * opt_.code_sigma_b_m / (sin_el * sin_el) +
-                         cn0Variance(so, code, opt_.code_cn0_coefficient_m2hz);
+                         cn0Variance(cn0, opt_.code_cn0_coefficient_m2hz);
     const double var_mp = opt_.multipath_sigma_m * opt_.multipath_sigma_m / (sin_el * sin_el);
     const double var_atm = opt_.tropo_zenith_sigma_m * opt_.tropo_zenith_sigma_m / (sin_el * sin_el) +
                            std::pow(opt_.iono_relative_sigma * m.iono_m, 2);

@@ -3,8 +3,10 @@
 // one zenith value of the receiver times the builder's mapping 1/sin(el), so one state per
 // block spans it; and the builder's σ of the ionosphere and multipath states are the
 // simulator's scale factors (r_I · I_Klobuchar and σ_mp / sin el) at the same elevation.
+#include <algorithm>
 #include <cmath>
 #include <map>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -95,4 +97,36 @@ TEST(GnssErrorModel, WhiteCodeNoiseAddsTheCn0TermOfTheCodesSObservable) {
   }
   EXPECT_GT(compared, 100);
   EXPECT_GT(cn0_share_max, 0.1);  // the term is not negligible on these satellites
+}
+
+// The C/N0 mask: the builder with cn0_mask_dbhz keeps exactly the pseudoranges of the builder
+// without it whose code's S observable is at or above the mask (counted here from the epoch's
+// S values); recordedReceiverNoise() states 35 dB-Hz and a multipath τ of 60 s.
+TEST(GnssErrorModel, Cn0MaskDropsThePseudorangesBelowIt) {
+  sim::SimulationOptions o;
+  o.duration_s = 5.0;
+  o.simulate_camera = false;
+  const sim::SimulationResult r = sim::runSimulation(o);
+  EXPECT_DOUBLE_EQ(estimator::recordedReceiverNoise().cn0_mask_dbhz, 35.0);
+  EXPECT_DOUBLE_EQ(estimator::recordedReceiverNoise().multipath_tau_s, 60.0);
+  const estimator::GnssNoiseOptions no_mask;
+  const estimator::GnssMeasurementBuilder all(r.nav, r.gnss.header, no_mask);
+  int kept = 0, expected = 0, dropped = 0;
+  for (const sim::GnssEpochSim& ep : r.gnss.epochs) {
+    // The epoch's median C/N0 as the mask, so that both sides of it are met.
+    std::vector<double> cn0s;
+    for (const auto& m : all.build(ep.epoch, ep.antenna_ecef))
+      for (const auto& [code, v] : ep.epoch.find(gnss::SatelliteId::fromIndex(m.sat_id))->values)
+        if (code[0] == 'S') cn0s.push_back(v.value);
+    ASSERT_FALSE(cn0s.empty());
+    std::vector<double> sorted = cn0s;
+    std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+    estimator::GnssNoiseOptions masked;
+    masked.cn0_mask_dbhz = sorted[sorted.size() / 2];
+    for (double c : cn0s) (c >= masked.cn0_mask_dbhz ? expected : dropped) += 1;
+    const estimator::GnssMeasurementBuilder builder(r.nav, r.gnss.header, masked);
+    kept += static_cast<int>(builder.build(ep.epoch, ep.antenna_ecef).size());
+  }
+  EXPECT_EQ(kept, expected);
+  EXPECT_GT(dropped, 20);
 }

@@ -178,6 +178,66 @@ TEST_F(F9pReplay, ImgivRunCompletesOnTheReplayWithOrWithoutReceiverNoise) {
   fs::remove_all(out);
 }
 
+// The F9P recording's first minute in Hong Kong (non-line-of-sight satellites biased by 40-120 m
+// at C/N0 below 35 dB-Hz) with --hold-yaw and the recorded receiver's default noise: the fused
+// (yaw-held) epochs are at least as accurate as imgiv spp with RAIM over the same minute, both
+// against the README's static point, and no fused epoch has a horizontal error above a finite
+// bound. With every satellite used (no C/N0 mask, τ 15 s) the fused mean was 13.0 m against
+// the SPP's 3.4 m, and 10 epochs had their error above the bound.
+TEST_F(F9pReplay, HeldYawFusedSolutionIsAsAccurateAsSppAndBounded) {
+  if (std::string(IMGIV_CLI).empty()) GTEST_SKIP() << "the imgiv program is not built";
+  const fs::path out = sim::testing::scratchDir("replay_f9p_held");
+  std::string nav;
+  for (const std::string& n : f9pNav(d_)) nav += " --nav " + n;
+  const std::string obs = (d_ / "2020_06_03_TST_03.obs").string();
+  ASSERT_EQ(cli("simulate --quiet --replay-gnss " + obs + nav + " --duration 60 --static-motion rigid --truth " +
+                    (d_ / "groundTruth_TST.csv").string() + " --out " + (out / "ds").string(),
+                out / "sim.log"),
+            0)
+      << sim::testing::readBytes(out / "sim.log");
+  ASSERT_EQ(cli("run " + (out / "ds").string() + " --integrity --hold-yaw --out " + (out / "run").string(), out / "run.log"),
+            0)
+      << sim::testing::readBytes(out / "run.log");
+  ASSERT_EQ(cli("spp --obs " + obs + nav + " --csv " + (out / "spp.csv").string(), out / "spp.log"), 0)
+      << sim::testing::readBytes(out / "spp.log");
+  const Eigen::Vector3d antenna =
+      geodesy::geodeticToEcef({22.299915404 * M_PI / 180.0, 114.177707462 * M_PI / 180.0, 4.89});
+  const Eigen::Matrix3d R_enu_ecef = geodesy::rotationEnuToEcef(geodesy::ecefToGeodetic(antenna)).transpose();
+
+  std::ifstream spp_in(out / "spp.csv");
+  std::string line = imgiv::testing::csvHeaderLine(spp_in);
+  std::map<std::string, std::size_t> col = imgiv::testing::csvColumns(line);
+  double spp_sum = 0;
+  int spp_n = 0;
+  while (std::getline(spp_in, line) && spp_n < 61) {
+    const std::vector<std::string> f = imgiv::testing::splitCsv(line);
+    const Eigen::Vector3d x(std::stod(f[col["x_m"]]), std::stod(f[col["y_m"]]), std::stod(f[col["z_m"]]));
+    spp_sum += (R_enu_ecef * (x - antenna)).head<2>().norm();
+    ++spp_n;
+  }
+  std::ifstream in(out / "run" / "epochs.csv");
+  line = imgiv::testing::csvHeaderLine(in);
+  col = imgiv::testing::csvColumns(line);
+  double fused_sum = 0;
+  int fused_n = 0, misleading = 0;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> f = imgiv::testing::splitCsv(line);
+    if (f[col["reason"]].find("yaw held") == std::string::npos) continue;
+    const double hpe = std::hypot(std::stod(f[col["err_e"]]), std::stod(f[col["err_n"]]));
+    fused_sum += hpe;
+    ++fused_n;
+    const double hpeb = f[col["hpeb"]] == "inf" || f[col["hpeb"]].empty() ? INFINITY : std::stod(f[col["hpeb"]]);
+    if (hpe > hpeb) ++misleading;
+  }
+  ASSERT_EQ(spp_n, 61);
+  ASSERT_GE(fused_n, 55);
+  const double fused_mean = fused_sum / fused_n, spp_mean = spp_sum / spp_n;
+  std::cout << "fused H mean " << fused_mean << " m over " << fused_n << " epochs, SPP " << spp_mean << " m\n";
+  EXPECT_LE(fused_mean, spp_mean);
+  EXPECT_EQ(misleading, 0);
+  fs::remove_all(out);
+}
+
 // The other two recordings of $IMGIV_DATA/gnss, replayed with a static truth given on the
 // command line: gnss/ is byte-identical and imgiv run goes through every replayed epoch.
 struct OtherRecording {

@@ -50,6 +50,9 @@ struct GnssNoiseOptions {
   double code_sigma_b_m = 0.25;
   /// c of the C/N0 term of σ_w² [m²·Hz]; 0: no C/N0 term (the simulator's model has none).
   double code_cn0_coefficient_m2hz = 0.0;
+  /// A pseudorange whose code's C/N0 is below this [dB-Hz] is not used (as SPP's cn0_mask_dbhz,
+  /// gnss/spp.h; a code without C/N0 is kept); 0: no mask.
+  double cn0_mask_dbhz = 0.0;
   double multipath_sigma_m = 0.3;
   double tropo_zenith_sigma_m = 0.03;
   double iono_relative_sigma = 0.15;
@@ -68,11 +71,16 @@ struct GnssNoiseOptions {
 
 /// The noise of a real u-blox-class receiver (single-frequency code, TCXO), the defaults of a
 /// recorded GNSS (config.yaml gnss.source: recorded) where gnss.receiver_noise does not state a
-/// value: an assumption, not a measurement of any receiver. Code σ_w² = 0.3² + 0.3²/sin²el
+/// value: an assumption, not a calibration of any receiver. Code σ_w² = 0.3² + 0.3²/sin²el
 /// (RTKLIB's single-point default, error ratio 100 × 0.003 m) + 7900·10^(−C/N0/10) m² (0.5 m at
-/// 45 dB-Hz, 1.6 m at 35, 2.8 m at 30 dB-Hz); multipath 1 m/sin el, τ 15 s; Saastamoinen
-/// residual 0.3 m zenith and Klobuchar residual 50 % (RTKLIB's), τ 1800 s; Doppler 0.1 m/s
-/// (a and b); elevation mask 15° (SPP's, gnss/spp.h).
+/// 45 dB-Hz, 1.3 m at 35 dB-Hz); C/N0 mask 35 dB-Hz; multipath 1 m/sin el, τ 60 s;
+/// Saastamoinen residual 0.3 m zenith and Klobuchar residual 50 % (RTKLIB's), τ 1800 s; Doppler
+/// 0.1 m/s (a and b); elevation mask 15° (SPP's, gnss/spp.h).
+/// The mask and τ are measured on the urban static F9P recording (docs/gnss.md, "Pseudorange
+/// errors of a recorded receiver"): below 35 dB-Hz the pseudoranges are non-line-of-sight,
+/// biased by tens of metres for minutes, which no Gauss-Markov σ of a few metres states; above
+/// it, a satellite's error keeps a part correlated over the minutes a static receiver sees it,
+/// which τ 15 s would average away.
 GnssNoiseOptions recordedReceiverNoise();
 
 class GnssMeasurementBuilder {
