@@ -339,7 +339,7 @@ TEST(SimulatedReplay, AMovingRunReplayedGivesTheOriginalFigures) {
   const fs::path out = sim::testing::scratchDir("replay_moving");
   ASSERT_EQ(cli("simulate --quiet --duration 60 --out " + (out / "sim").string(), out / "a.log"), 0);
   std::ofstream(out / "noise.yaml") << "pseudorange_sigma_a_m: 0.25\npseudorange_sigma_b_m: 0.25\nmultipath_sigma_m: 0.3\n"
-                                       "multipath_correlation_s: 15\ndoppler_sigma_a_mps: 0.03\ndoppler_sigma_b_mps: 0.03\n"
+                                       "multipath_correlation_s: 15\ncn0_mask_dbhz: 0\ndoppler_sigma_a_mps: 0.03\ndoppler_sigma_b_mps: 0.03\n"
                                        "troposphere_zenith_residual_m: 0.03\ntroposphere_correlation_s: 1800\n"
                                        "ionosphere_relative_residual: 0.15\nionosphere_correlation_s: 1800\n"
                                        "receiver_clock_q_bias_s2_per_s: 1.0e-19\nreceiver_clock_q_drift_s2_per_s3: 1.0e-20\n";

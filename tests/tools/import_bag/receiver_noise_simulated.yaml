@@ -3,6 +3,7 @@
 pseudorange_sigma_a_m: 0.25
 pseudorange_sigma_b_m: 0.25
 pseudorange_cn0_coefficient_m2hz: 0
+cn0_mask_dbhz: 0
 multipath_sigma_m: 0.3
 multipath_correlation_s: 15
 doppler_sigma_a_mps: 0.03
