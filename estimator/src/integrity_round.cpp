@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include <boost/math/distributions/normal.hpp>
 
@@ -263,8 +265,12 @@ integrity::EpochIntegrity IntegrityRound::evaluatePaper() const {
   for (int s : rows_.newest_systems) cols.push_back(clk[static_cast<std::size_t>(s)]);
   // Solved alone, a pseudorange's noise is its whole error: the multipath and atmosphere that
   // the smoother carries as states go back into its σ (row_weight_scale).
-  if (rows_.newest_pr_rows.size() >= cols.size())
-    models.push_back({SensorBlock::kGnss, rows_.newest_pr_rows, cols, gOf(cols), rows_.newest_pr_scale});
+  // Without the GNSS sub-problem the sum (29) is no position covariance: the IMU and camera
+  // sub-problems hold p_k only against the window's other states, which they take as known.
+  if (rows_.newest_pr_rows.size() < cols.size())
+    throw std::runtime_error("no bound without the GNSS sub-problem (" + std::to_string(rows_.newest_pr_rows.size()) +
+                             " pseudoranges in the newest epoch for " + std::to_string(cols.size()) + " unknowns)");
+  models.push_back({SensorBlock::kGnss, rows_.newest_pr_rows, cols, gOf(cols), rows_.newest_pr_scale});
   const integrity::PaperModeResult paper = integrity::paperMode(system_, models);
   return integrity::evaluatePaper(analysis_, paper, specs_, allocation_, options_.hal_m, options_.val_m);
 }

@@ -10,7 +10,10 @@
 //    the GNSS modes silently kept (one satellite's prior, six modes monitored) K is 1.2 % larger
 //    (5.879 against 5.810), which the 1e-4 tolerance tells apart;
 //  * the keyframes whose test window still holds the GNSS rows from before the outage keep
-//    their protection levels withheld ("few satellites").
+//    their protection levels withheld ("few satellites");
+//  * the paper variant, asked for alongside, gives no bound there and says why: without the
+//    GNSS sub-problem its covariance (29) holds the newest position only against the window's
+//    other states (a bound of centimetres under metres of error, were it taken).
 #include <cmath>
 #include <filesystem>
 #include <iostream>
@@ -47,6 +50,7 @@ TEST(IntegrityOutage, OutageKeyframesAreBoundedByTheImuAndVisionModesAlone) {
   ro.estimator.time_budget_s = 1e3;  // accuracy, not speed: a sanitizer build is ~10x slower
   ro.dataset = data;
   ro.estimator.integrity.enabled = true;
+  ro.estimator.integrity.paper_peb_alongside = true;
   ro.outage_start_s = 30.0;
   ro.outage_end_s = 45.0;
   std::vector<OutageKeyframe> without_gnss;
@@ -77,6 +81,10 @@ TEST(IntegrityOutage, OutageKeyframesAreBoundedByTheImuAndVisionModesAlone) {
     for (const auto& m : ir.modes) modes.insert(m.mode);
     EXPECT_EQ(modes, expected_modes) << o.r.t_s;
     EXPECT_NE(o.r.reason.find("few satellites (0)"), std::string::npos) << o.r.reason;
+    EXPECT_FALSE(ir.paper_evaluated) << o.r.t_s;
+    // (A note of an unconverged solve takes the reason's place.)
+    if (ir.reason.rfind("solve not converged", 0) != 0)
+      EXPECT_NE(ir.reason.find("paper variant: no bound without the GNSS sub-problem"), std::string::npos) << ir.reason;
     for (const auto& m : ir.modes) {
       if (m.mode != "none") continue;
       const double xi_h = std::hypot(std::sqrt(o.r.covariance_enu(0, 0)), std::sqrt(o.r.covariance_enu(1, 1)));
