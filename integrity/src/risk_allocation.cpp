@@ -185,7 +185,12 @@ RiskAllocation allocateRisk(const RiskConfig& c) {
   std::array<int, 8> order;
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return priors[a] < priors[b]; });
+  // A mode of prior 0 (no vision row: P(V) = 0; no satellite) cannot occur and takes no share,
+  // even when the unmonitored multi-satellite prior alone exceeds the unallocated budget.
+  for (int i : order)
+    if (priors[i] == 0.0) out.modes[i].allocated = false;
   for (int i : order) {
+    if (priors[i] == 0.0) continue;
     if (out.unallocated_prior + priors[i] > c.unallocated_budget) break;
     out.unallocated_prior += priors[i];
     out.modes[i].allocated = false;
@@ -235,7 +240,7 @@ RiskBudget riskBudget(const RiskAllocation& a) {
   b.pair_count = a.pair_count;
   for (const ModeAllocation& m : a.modes) {
     b.lines.push_back(budgetLine(m));
-    if (!m.allocated) b.lines.back().note = "prior within the unallocated budget";
+    if (!m.allocated) b.lines.back().note = m.prior == 0.0 ? "prior 0: the sensor has no rows" : "prior within the unallocated budget";
   }
   const std::string pairs = std::to_string(a.pair_count) + " pairs";
   if (a.pairs.allocated) {

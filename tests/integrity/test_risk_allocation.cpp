@@ -81,6 +81,25 @@ TEST(RiskAllocation, SatelliteCountAndSubtractedBudget) {
   EXPECT_DOUBLE_EQ(a.modes[0].p_hmi_h, 0.5 * (1e-6 - 5e-9) / 7);
 }
 
+// No vision row (P(V) = 0) and 40 satellites: the pairs' prior C(40, 2) p² ≈ 7.8e-8 alone exceeds
+// the 5e-9 unallocated budget, so no mode fits in it; the four vision modes, of prior 0, still
+// take no share: P_HMI less the pairs' prior is shared by none, G, I and GI alone.
+TEST(RiskAllocation, ModesOfPriorZeroTakeNoShare) {
+  RiskConfig c = RiskConfig::paper();
+  c.p_vision = 0.0;
+  c.num_satellites = 40;
+  const RiskAllocation a = allocateRisk(c);
+  ASSERT_GT(a.multi_satellite_prior, c.unallocated_budget);
+  for (int m : {V, G | V, I | V, G | I | V}) EXPECT_FALSE(a.modes[m].allocated) << m;
+  for (int m : {0, G, I, G | I}) EXPECT_TRUE(a.modes[m].allocated) << m;
+  EXPECT_EQ(a.allocatedCount(), 4);
+  const double shared = c.p_hmi - a.multi_satellite_prior;
+  EXPECT_NEAR(a.modes[0].p_hmi_h, 0.5 * shared / 4, 1e-12 * shared);
+  const RiskBudget b = riskBudget(a);
+  EXPECT_LE(b.total, c.p_hmi * (1 + 1e-12));
+  EXPECT_NEAR(b.total, c.p_hmi, 1e-12 * c.p_hmi);
+}
+
 TEST(RiskAllocation, PerHourConversion) {
   const RiskConfig h = RiskConfig::paper();
   const RiskConfig e = h.perEpochFromPerHour(3600.0, false);
