@@ -1,5 +1,8 @@
 #include "imu_worst_step.h"
 
+#include <algorithm>
+#include <cstddef>
+
 namespace imgiv::estimator {
 
 namespace {
@@ -20,12 +23,21 @@ ImuWorstStep toStep(const integrity::WorstFault& w, const std::vector<std::uint6
 void reportImuWorstSteps(const IntegrityRound& round, const integrity::EpochIntegrity& ei, std::uint64_t k,
                          IntegrityReport& rep) {
   const auto& starts = round.rows().imu_step_starts;
-  for (std::size_t i = 0; i < ei.tests.size() && i < ei.worst_faults.size(); ++i) {
+  const std::size_t keyframe_starts = round.rows().imu_inside_start_from;
+  for (std::size_t i = 0; i < ei.tests.size() && i < ei.subspace_worst_faults.size(); ++i) {
     if (ei.tests[i].block != SensorBlock::kImu) continue;
-    rep.imu_worst = toStep(ei.worst_faults[i], starts, k);
-    // The subspaces are in keyframe order: the first starts at the test window's oldest keyframe.
-    if (i < ei.subspace_worst_faults.size() && !ei.subspace_worst_faults[i].empty())
-      rep.imu_worst_window = toStep(ei.subspace_worst_faults[i].front(), starts, k);
+    const std::vector<integrity::WorstFault>& each = ei.subspace_worst_faults[i];
+    // The steps from a keyframe (the first keyframe_starts subspaces, in keyframe order: the
+    // first from the test window's oldest): a physical step of the six axes. The subspaces of a
+    // step starting inside an interval after them hold free interval rows, not a step vector.
+    const std::size_t n = std::min(keyframe_starts, each.size());
+    if (n == 0) continue;
+    const auto worst = std::max_element(each.begin(), each.begin() + static_cast<std::ptrdiff_t>(n),
+                                        [](const integrity::WorstFault& a, const integrity::WorstFault& b) {
+                                          return a.slope < b.slope;
+                                        });
+    rep.imu_worst = toStep(*worst, starts, k);
+    rep.imu_worst_window = toStep(each.front(), starts, k);
   }
 }
 

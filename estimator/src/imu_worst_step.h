@@ -12,7 +12,8 @@
 
 namespace imgiv::estimator {
 
-/// Into rep: the worst over every start and the worst of the step over the whole test window
+/// Into rep: the worst over every start at a keyframe (WindowRows::imu_step_subspaces before
+/// imu_inside_start_from) and the worst of the step over the whole test window
 /// (the subspace from its oldest keyframe). k: the round's newest keyframe. Not valid where the
 /// IMU block has no finite worst subspace direction (other_tests_detect, no IMU rows, ∞).
 void reportImuWorstSteps(const IntegrityRound& round, const integrity::EpochIntegrity& ei, std::uint64_t k,

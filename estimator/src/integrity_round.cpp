@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 #include <stdexcept>
 #include <string>
 
@@ -51,6 +52,31 @@ void appendImuSteps(const factors::ImuFactor& f, int row0, std::vector<integrity
     s.values.conservativeResize(n0 + 15);
     s.values.tail(15) = u;
     for (int r = 0; r < 15; ++r) s.rows.push_back(row0 + r);
+  }
+}
+
+// Unit vectors of the interval's pre-integrated Δα, Δβ, ΔR (its 9 measurement rows before the
+// bias rows), whitened with the factor's noise: with them any change of the interval's
+// increments, such as a sensor step that starts inside it (docs/integrity.md, "Fault hypotheses").
+void appendImuIntervalRows(const factors::ImuFactor& f, int row0, std::vector<integrity::FaultDirection>& basis) {
+  for (int d = 0; d < 9; ++d) {
+    Eigen::VectorXd u = Eigen::VectorXd::Unit(15, d);
+    f.noiseModel().whitenInPlace(u);
+    integrity::FaultDirection s;
+    s.values = u;
+    for (int r = 0; r < 15; ++r) s.rows.push_back(row0 + r);
+    basis.push_back(std::move(s));
+  }
+}
+
+// Each FaultDirection of more into the one of the same index in into (rows concatenated).
+void extendDirections(std::vector<integrity::FaultDirection>& into, const std::vector<integrity::FaultDirection>& more) {
+  for (std::size_t a = 0; a < into.size(); ++a) {
+    integrity::FaultDirection& b = into[a];
+    const Eigen::Index n0 = b.values.size();
+    b.values.conservativeResize(n0 + more[a].values.size());
+    b.values.tail(more[a].values.size()) = more[a].values;
+    b.rows.insert(b.rows.end(), more[a].rows.begin(), more[a].rows.end());
   }
 }
 
@@ -108,8 +134,11 @@ WindowRows IntegrityRound::collectRows(const FactorGraph& graph, const FactorKey
     if (auto* imu = dynamic_cast<const factors::ImuFactor*>(f)) {
       appendImuSteps(*imu, r0, wr.imu_steps);
       auto& mine = imu_by_keyframe[it->second];
+      // The eight steps over the keyframe's IMU factors (one, the interval from the previous
+      // keyframe), then the 9 interval rows of each.
       if (mine.empty()) mine.resize(8);
       appendImuSteps(*imu, r0, mine);
+      appendImuIntervalRows(*imu, r0, mine);
     }
     if (const factors::PseudorangeFactor* pr = asPseudorange(f)) {
       wr.satellite_pr_rows[f->blockId()].push_back(r0);
@@ -130,7 +159,7 @@ WindowRows IntegrityRound::collectRows(const FactorGraph& graph, const FactorKey
     const auto older = older_pr_rows.find(sat);
     if (older != older_pr_rows.end()) rows.insert(rows.begin(), older->second.begin(), older->second.end());
   }
-  addImuStepSubspaces(imu_by_keyframe, wr);
+  addImuStepSubspaces(imu_by_keyframe, options_.imu_step_inside_intervals, wr);
   return wr;
 }
 
@@ -153,19 +182,28 @@ void IntegrityRound::addVisionRows(const Factor& f, int r0, std::uint64_t keyfra
 }
 
 void IntegrityRound::addImuStepSubspaces(
-    const std::map<std::uint64_t, std::vector<integrity::FaultDirection>>& by_keyframe, WindowRows& wr) {
+    const std::map<std::uint64_t, std::vector<integrity::FaultDirection>>& by_keyframe, bool inside_intervals,
+    WindowRows& wr) {
   constexpr int kAxes[6] = {0, 1, 2, 4, 5, 6};  // of appendImuSteps' eight: the single axes
-  for (auto start = by_keyframe.begin(); start != by_keyframe.end(); ++start) {
+  auto axesFrom = [&](auto from) {  // the six single-axis steps over the intervals from `from` on
     std::vector<integrity::FaultDirection> basis(6);
-    for (auto it = start; it != by_keyframe.end(); ++it)
-      for (int a = 0; a < 6; ++a) {
-        const integrity::FaultDirection& piece = it->second[static_cast<std::size_t>(kAxes[a])];
-        integrity::FaultDirection& b = basis[static_cast<std::size_t>(a)];
-        const Eigen::Index n0 = b.values.size();
-        b.values.conservativeResize(n0 + piece.values.size());
-        b.values.tail(piece.values.size()) = piece.values;
-        b.rows.insert(b.rows.end(), piece.rows.begin(), piece.rows.end());
-      }
+    for (auto it = from; it != by_keyframe.end(); ++it) {
+      std::vector<integrity::FaultDirection> piece;
+      for (int a : kAxes) piece.push_back(it->second[static_cast<std::size_t>(a)]);
+      extendDirections(basis, piece);
+    }
+    return basis;
+  };
+  for (auto start = by_keyframe.begin(); start != by_keyframe.end(); ++start) {
+    wr.imu_step_subspaces.push_back(axesFrom(start));
+    wr.imu_step_starts.push_back(start->first);
+  }
+  wr.imu_inside_start_from = wr.imu_step_subspaces.size();
+  if (!inside_intervals) return;
+  for (auto start = by_keyframe.begin(); start != by_keyframe.end(); ++start) {
+    std::vector<integrity::FaultDirection> basis(start->second.begin() + 8, start->second.end());
+    if (std::next(start) != by_keyframe.end())
+      for (integrity::FaultDirection& d : axesFrom(std::next(start))) basis.push_back(std::move(d));
     wr.imu_step_subspaces.push_back(std::move(basis));
     wr.imu_step_starts.push_back(start->first);
   }
@@ -176,7 +214,7 @@ void IntegrityRound::addImuStepSubspaces(
 // bias of each satellite over the test window (with satellite_bias_over_window, over all its
 // pseudoranges in the smoother's window: a step that lasts); the IMU block's faults are its
 // sensor steps: any combination of accelerometer and gyroscope axes, starting at any keyframe
-// of the test window.
+// of the test window (with imu_step_inside_intervals, or inside any interval of it).
 std::vector<integrity::BlockSpec> IntegrityRound::blockSpecs() const {
   std::vector<integrity::BlockSpec> specs;
   for (SensorBlock b : {SensorBlock::kGnss, SensorBlock::kImu, SensorBlock::kVision}) {

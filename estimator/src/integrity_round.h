@@ -41,8 +41,12 @@ struct WindowRows {
   // The IMU step subspaces: per keyframe s of the test window, the accelerometer x, y, z and
   // gyroscope x, y, z steps over the intervals from s on (a step of any axes and of both sensors
   // at once is a combination of the six; one starting inside the window, one of those from a later s).
+  // After those (from index imu_inside_start_from on), per interval of the test window, a step
+  // that starts inside it: any vector on its Δα, Δβ, ΔR rows and the six steps over the later
+  // intervals (15 directions; 9 for the newest interval).
   std::vector<std::vector<integrity::FaultDirection>> imu_step_subspaces;
   std::vector<std::uint64_t> imu_step_starts;  // the keyframe each subspace starts at
+  std::size_t imu_inside_start_from = 0;
   // The vision hypotheses (docs/integrity.md, "Fault hypotheses"): the test rows of each feature
   // and of each keyframe (any vector on them), and per keyframe a common offset of all its
   // observations (a 2-vector added to each: the x rows and the y rows, whitened).
@@ -86,7 +90,7 @@ class IntegrityRound {
   WindowRows collectRows(const FactorGraph& graph, const FactorKeyframes& keyframe_of) const;
   void addVisionRows(const Factor& f, int r0, std::uint64_t keyframe, WindowRows& wr) const;
   static void addImuStepSubspaces(const std::map<std::uint64_t, std::vector<integrity::FaultDirection>>& by_keyframe,
-                                  WindowRows& wr);
+                                  bool inside_intervals, WindowRows& wr);
   std::vector<integrity::BlockSpec> blockSpecs() const;
   void addVisionHypotheses(integrity::BlockSpec& spec) const;
   integrity::RiskAllocation riskAllocation() const;

@@ -51,6 +51,7 @@ struct Opts {
   bool worst_directions = false;
   bool vision_fault_single_rows = false;
   bool satellite_fault_single_rows = false;
+  bool imu_step_inside_intervals = false;
   std::string peb = "fused";
 };
 
@@ -96,6 +97,7 @@ int run(const Opts& o) {
   io.solution_separation = o.solution_separation || io.exclusion_rule == imgiv::estimator::ExclusionRule::kSeparation;
   io.vision_fault_single_rows = o.vision_fault_single_rows;
   io.satellite_fault_single_rows = o.satellite_fault_single_rows;
+  io.imu_step_inside_intervals = o.imu_step_inside_intervals;
   io.peb = o.peb == "paper" ? imgiv::estimator::PebVariant::kPaper : imgiv::estimator::PebVariant::kFused;
   io.paper_peb_alongside = o.peb == "both";
   if (o.outage.size() == 2) {
@@ -210,6 +212,11 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
   app.add_flag("--satellite-fault-single-rows", o->satellite_fault_single_rows,
                "the GNSS fault is one row or one satellite's constant bias (IntegrityOptions::"
                "satellite_fault_single_rows; the former default; off: any vector on one satellite's rows)")
+      ->group(g);
+  app.add_flag("--imu-step-inside-intervals", o->imu_step_inside_intervals,
+               "the IMU fault may also start inside an interval of the test window: any vector on its pre-integrated "
+               "rows with the step continuing after it (IntegrityOptions::imu_step_inside_intervals; loose: about twice "
+               "the I mode's bound)")
       ->group(g);
   app.add_flag("--solution-separation", o->solution_separation,
                "also ARAIM's solution-separation HPL/VPL beside the PEB (epochs.csv hpl_ss, vpl_ss, available_ss, "

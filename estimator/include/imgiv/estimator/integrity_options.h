@@ -69,6 +69,12 @@ struct IntegrityOptions {
   /// default) instead of any vector on one satellite's pseudorange and Doppler rows of the test
   /// window (a ramp, a step that starts inside the window, a Doppler fault with it).
   bool satellite_fault_single_rows = false;
+  /// The I mode's steps may also start inside an interval of the test window, not only at its
+  /// keyframes: bounded by any vector on that interval's pre-integrated Δα, Δβ, ΔR rows with the
+  /// step continuing on the later intervals (15 directions per start; docs/integrity.md, "Fault
+  /// hypotheses"). Off by default: that superset of the steps is loose, on the sports field it
+  /// doubles the I mode's bound.
+  bool imu_step_inside_intervals = false;
   /// The vision fault is any vector on the vision test rows (every feature and frame at once,
   /// integrity/all_rows_subspace.h) instead of one feature, one frame or one frame's common
   /// offset (the default, vision_fault_single_rows below). Off by default: on the 300 s
