@@ -36,6 +36,8 @@
 #include <ceres/ceres.h>
 
 #include "bench_report.h"
+#include "estimator_window.h"
+#include "imgiv/core/linear_prior_factor.h"
 #include "imgiv_ceres_adapter.h"
 #include "imgiv_stages.h"
 #include "reference_window.h"
@@ -48,8 +50,9 @@ namespace {
 using SpMat = Eigen::SparseMatrix<double>;
 
 struct Fixture {
-  explicit Fixture(const WindowSpec& spec = {})
-      : window(buildReferenceWindow(spec)), imgiv(window), ceres(window), native(window, CeresCosts::kNative) {}
+  explicit Fixture(const WindowSpec& spec = {}) : Fixture(buildReferenceWindow(spec)) {}
+  explicit Fixture(ReferenceWindow w)
+      : window(std::move(w)), imgiv(window), ceres(window), native(window, CeresCosts::kNative) {}
   ReferenceWindow window;
   ImgivStages imgiv;
   CeresWindow ceres;   // the adapter: imgiv's factors as ceres::CostFunctions
@@ -58,6 +61,11 @@ struct Fixture {
 };
 Fixture& fixture() {
   static Fixture f;
+  return f;
+}
+// The estimator's own window (estimator_window.h: GNSS error states on).
+Fixture& estimatorFixture() {
+  static Fixture f(recordEstimatorWindow());
   return f;
 }
 
@@ -217,6 +225,8 @@ std::string checkNativeCostFunctions(Fixture& f) {
   f.ceres.reset();
   f.native.reset();
   double worst_r = 0, worst_j = 0, cost_a = 0, cost_n = 0;
+  int priors_at_points = 0;
+  const std::vector<FactorHandle> handles = f.window.graph.handles();  // the residual blocks' order
   const auto& ids_a = f.ceres.residualBlocks();
   const auto& ids_n = f.native.residualBlocks();
   for (std::size_t b = 0; b < ids_n.size(); ++b) {
@@ -232,7 +242,20 @@ std::string checkNativeCostFunctions(Fixture& f) {
     worst_r = std::max(worst_r, (ra - rn).cwiseAbs().maxCoeff() / std::max(1.0, ra.cwiseAbs().maxCoeff()));
     cost_a += 0.5 * ra.squaredNorm();
     cost_n += 0.5 * rn.squaredNorm();
+    // The marginalization prior's first-estimate Jacobian is the derivative at its linearization
+    // points only: it is checked there.
+    const auto* prior = dynamic_cast<const LinearPriorFactor*>(f.window.graph.at(handles[b]).get());
+    std::vector<std::vector<double>> saved;
+    if (prior) {
+      for (std::size_t i = 0; i < pn.size(); ++i) {
+        const Key k = prior->keys()[i];
+        saved.emplace_back(pn[i], pn[i] + f.native.problem().ParameterBlockSize(pn[i]));
+        toParameters(prior->linearizationPoints(), k, f.window.kinds.at(k), pn[i]);
+      }
+      ++priors_at_points;
+    }
     const TangentJacobians J = tangentJacobians(f.native.problem(), ids_n[b]);
+    for (std::size_t i = 0; i < saved.size(); ++i) std::copy(saved[i].begin(), saved[i].end(), pn[i]);
     worst_j = std::max(worst_j, (J.analytic - J.numeric).cwiseAbs().maxCoeff() /
                                     std::max(1.0, J.analytic.cwiseAbs().maxCoeff()));
   }
@@ -240,14 +263,21 @@ std::string checkNativeCostFunctions(Fixture& f) {
   log << std::setprecision(3) << "native cost functions at the start: cost " << std::setprecision(12) << cost_n
       << " (adapter " << cost_a << ")" << std::setprecision(3) << ", largest residual difference " << worst_r
       << " (relative to max(1, |r|)), largest analytic − central-difference tangent Jacobian " << worst_j
-      << " (relative to max(1, |J|)), " << ids_n.size() << " residual blocks\n";
+      << " (relative to max(1, |J|)), " << ids_n.size() << " residual blocks";
+  if (priors_at_points > 0)
+    log << " (the Jacobian of " << priors_at_points << " marginalization prior at its linearization points)";
+  log << "\n";
+  const double graph_cost = f.window.graph.error(f.window.initial);
+  if (!(std::abs(cost_n - graph_cost) <= 1e-9 * graph_cost))
+    fail("native cost at the start " + std::to_string(cost_n) + " differs from the graph's " + std::to_string(graph_cost));
   if (!(worst_r <= 1e-9)) fail("native residuals differ from the factors' by " + std::to_string(worst_r));
   if (!(worst_j <= 1e-5)) fail("native Jacobians differ from central differences by " + std::to_string(worst_j));
   return log.str();
 }
 
-// Both solvers from the same start must agree before anything is timed.
-std::string checkAgreement(Fixture& f) {
+// Both solvers from the same start must agree before anything is timed: the native cost
+// functions at the start, then every Ceres solve against imgiv's.
+std::string checkSolves(Fixture& f) {
   std::ostringstream log;
   log << std::setprecision(3);
   const double imgiv_cost = f.imgiv.gaussNewton();
@@ -289,7 +319,14 @@ std::string checkAgreement(Fixture& f) {
     if (!(dcost <= 1e-6)) fail(name + ": costs differ by " + std::to_string(dcost));
     if (!(worst <= 1e-6)) fail(name + ": " + keyToString(worst_key) + " differs by " + std::to_string(worst));
   }
-  // Integrity quantities at the solution: Ceres' covariance, Eigen's leverages, imgiv's.
+  return log.str();
+}
+
+// The solves, then the integrity quantities at the solution: Ceres' covariance, Eigen's
+// leverages, imgiv's.
+std::string checkAgreement(Fixture& f) {
+  std::ostringstream log;
+  log << checkSolves(f) << std::setprecision(3);
   f.imgiv.prepareIntegrity();
   integrity::EpochIntegrity ei;
   f.imgiv.integrity(&ei);
@@ -378,7 +415,26 @@ void BM_Eigen_HatRowsLeverages(benchmark::State& state) {
     benchmark::DoNotOptimize(eigenIntegrity(f, algebra, static_cast<int>(state.range(1))).h.data());
 }
 
+// The 4-iteration solves on the estimator's recorded window.
+void BM_EstimatorWindow_Imgiv_GaussNewton4(benchmark::State& state) {
+  Fixture& f = estimatorFixture();
+  for (auto _ : state) benchmark::DoNotOptimize(f.imgiv.gaussNewton());
+}
+void BM_EstimatorWindow_Ceres_GaussNewton4(benchmark::State& state) {
+  Fixture& f = estimatorFixture();
+  const auto type = static_cast<ceres::LinearSolverType>(state.range(0));
+  const auto costs = static_cast<CeresCosts>(state.range(1));
+  for (auto _ : state) benchmark::DoNotOptimize(ceresSolve(f, type, 1, costs).final_cost);
+}
+
 BENCHMARK(BM_Imgiv_GaussNewton4)->Unit(benchmark::kMicrosecond)->MeasureProcessCPUTime();
+BENCHMARK(BM_EstimatorWindow_Imgiv_GaussNewton4)->Unit(benchmark::kMicrosecond)->MeasureProcessCPUTime();
+BENCHMARK(BM_EstimatorWindow_Ceres_GaussNewton4)
+    ->ArgsProduct({{ceres::DENSE_SCHUR, ceres::SPARSE_NORMAL_CHOLESKY},
+                   {static_cast<int>(CeresCosts::kAdapter), static_cast<int>(CeresCosts::kNative)}})
+    ->ArgNames({"solver", "native"})
+    ->Unit(benchmark::kMicrosecond)
+    ->MeasureProcessCPUTime();
 BENCHMARK(BM_Ceres_GaussNewton4)
     ->ArgsProduct({{ceres::DENSE_SCHUR, ceres::SPARSE_NORMAL_CHOLESKY},
                    {1, 2},
@@ -502,6 +558,67 @@ std::string interleaved(Fixture& f, int rounds) {
   return o.str();
 }
 
+// The estimator's window: the 4-iteration solves from Google Benchmark's medians and from
+// interleaved rounds, with the check's log.
+std::string estimatorWindowSection(Fixture& f, const std::string& check, const MedianCollector& reporter,
+                                   int rounds) {
+  auto key = [](ceres::LinearSolverType type, CeresCosts costs) {
+    return "BM_EstimatorWindow_Ceres_GaussNewton4/solver:" + std::to_string(type) +
+           "/native:" + std::to_string(static_cast<int>(costs));
+  };
+  auto at = [](const std::map<std::string, double>& m, const std::string& k) { return m.count(k) ? m.at(k) : 0.0; };
+  const std::string gn = "BM_EstimatorWindow_Imgiv_GaussNewton4";
+  std::ostringstream o;
+  o << "\n### imgiv vs Ceres " << CERES_VERSION_STRING << " on the estimator's recorded window (GNSS error states on)\n\n"
+    << "Window (benchmarks/window/estimator_window.h: the estimator's 40th steady keyframe on the sports field, "
+    << "seed 1, integrity off): " << f.window.describe() << ".\n\n```\n" << check << "```\n\n"
+    << "Google Benchmark medians of 11, 1 thread (imgiv's 4 Gauss-Newton iterations against Ceres' 4):\n\n"
+    << "| Ceres solve | imgiv CPU [ms] | Ceres CPU [ms] | Ceres / imgiv CPU | imgiv wall [ms] | Ceres wall [ms] | "
+       "Ceres / imgiv wall |\n|---|---|---|---|---|---|---|\n";
+  const double ic = at(reporter.cpu_medians, gn), iw = at(reporter.medians, gn);
+  for (auto [costs, type] : {std::pair{CeresCosts::kNative, ceres::DENSE_SCHUR},
+                             std::pair{CeresCosts::kNative, ceres::SPARSE_NORMAL_CHOLESKY},
+                             std::pair{CeresCosts::kAdapter, ceres::DENSE_SCHUR},
+                             std::pair{CeresCosts::kAdapter, ceres::SPARSE_NORMAL_CHOLESKY}}) {
+    const double cc = at(reporter.cpu_medians, key(type, costs)), cw = at(reporter.medians, key(type, costs));
+    o << "| " << (costs == CeresCosts::kNative ? "native " : "adapter ")
+      << (type == ceres::DENSE_SCHUR ? "DENSE_SCHUR" : "SPARSE_NORMAL_CHOLESKY") << " | " << ms(ic) << " | " << ms(cc)
+      << " | " << (ic > 0 && cc > 0 ? ratio(cc / ic) : "") << " | " << ms(iw) << " | " << ms(cw) << " | "
+      << (iw > 0 && cw > 0 ? ratio(cw / iw) : "") << " |\n";
+  }
+  // Interleaved rounds: the same solves in turn, CPU medians (robust to load that comes and goes).
+  std::vector<double> t[5];
+  for (int r = 0; r < rounds; ++r) {
+    double c0 = cpuSeconds();
+    auto lap = [&](int i) {
+      const double c1 = cpuSeconds();
+      t[i].push_back(c1 - c0);
+      c0 = c1;
+    };
+    f.imgiv.gaussNewton();
+    lap(0);
+    ceresSolve(f, ceres::DENSE_SCHUR, 1, CeresCosts::kNative);
+    lap(1);
+    ceresSolve(f, ceres::SPARSE_NORMAL_CHOLESKY, 1, CeresCosts::kNative);
+    lap(2);
+    ceresSolve(f, ceres::DENSE_SCHUR, 1, CeresCosts::kAdapter);
+    lap(3);
+    ceresSolve(f, ceres::SPARSE_NORMAL_CHOLESKY, 1, CeresCosts::kAdapter);
+    lap(4);
+  }
+  double m[5];
+  for (int i = 0; i < 5; ++i) m[i] = median(t[i]);
+  o << "\nInterleaved rounds (" << rounds << ", CPU medians, ms): imgiv " << ms(m[0]) << "; native DENSE_SCHUR "
+    << ms(m[1]) << " (" << ratio(m[1] / m[0]) << "), native SPARSE_NORMAL_CHOLESKY " << ms(m[2]) << " ("
+    << ratio(m[2] / m[0]) << "); adapter DENSE_SCHUR " << ms(m[3]) << " (" << ratio(m[3] / m[0])
+    << "), adapter SPARSE_NORMAL_CHOLESKY " << ms(m[4]) << " (" << ratio(m[4] / m[0]) << ").\n\n"
+    << "Target (4-iteration solve ≥ 2× native DENSE_SCHUR on the estimator's window): "
+    << ratio(m[1] / m[0]) << " in the interleaved rounds, "
+    << (ic > 0 ? ratio(at(reporter.cpu_medians, key(ceres::DENSE_SCHUR, CeresCosts::kNative)) / ic) : "?")
+    << " in the Google Benchmark medians → " << (m[1] / m[0] >= 2 ? "**met**" : "**missed**") << ".\n";
+  return o.str();
+}
+
 // The compared stages as the window grows: CPU medians of interleaved rounds, with the
 // fitted exponents, after checking that both solvers still agree.
 std::string scaling() {
@@ -602,6 +719,11 @@ int main(int argc, char** argv) {
   std::cout << "reference window: " << f.window.describe() << "\n";
   const std::string check = checkAgreement(f);
   std::cout << check << "agreement check passed (cost and estimates ≤ 1e-6 relative)\n" << std::flush;
+  Fixture& est = estimatorFixture();
+  std::cout << "estimator's window: " << est.window.describe() << "\n";
+  const std::string est_check = checkSolves(est);
+  std::cout << est_check << "estimator's window: agreement check passed (cost and estimates ≤ 1e-6 relative)\n"
+            << std::flush;
   if (check_only) return 0;
   MedianCollector reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
@@ -663,6 +785,7 @@ int main(int argc, char** argv) {
   row("total: solve + integrity incl. relin. (exact) vs native DENSE_SCHUR + SPARSE_QR + SimplicialLDLT",
       {gn, integr}, {nds1, qr1, lev});
   md << interleaved(f, 51);
+  md << estimatorWindowSection(est, est_check, reporter, 21);
   if (with_scaling) md << scaling();
   std::cout << md.str();
   if (!markdown.empty()) {

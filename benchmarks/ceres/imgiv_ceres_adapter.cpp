@@ -3,6 +3,8 @@
 #include <stdexcept>
 
 #include "imgiv/core/rot3.h"
+#include "imgiv/factors/correlated_error_factors.h"
+#include "imgiv/factors/pseudorange_factor.h"
 #include "native_cost_functions.h"
 
 namespace imgiv::bench {
@@ -32,6 +34,21 @@ void insert(Values& v, Key key, VariableKind kind, const double* p) {
     case VariableKind::kRot3: v.insert(key, Rot3(Eigen::Quaterniond(Eigen::Map<const Eigen::Quaterniond>(p)))); break;
   }
 }
+// The window's camera extrinsic, variable kinds and ECEF anchor (that of its first
+// pseudorange: the estimator has one anchor for the whole run).
+NativeContext nativeContext(const ReferenceWindow& w) {
+  NativeContext c;
+  c.T_bc = w.T_bc;
+  c.kinds = &w.kinds;
+  for (FactorHandle h : w.graph.handles()) {
+    const Factor* f = w.graph.at(h).get();
+    if (auto* pr = dynamic_cast<const factors::PseudorangeFactor*>(f)) c.anchor = pr->anchor();
+    if (auto* cp = dynamic_cast<const factors::CorrelatedPseudorangeFactor*>(f)) c.anchor = cp->pseudorange().anchor();
+    if (c.anchor) break;
+  }
+  return c;
+}
+
 void copyOut(const Values& v, Key key, VariableKind kind, double* p) {
   switch (kind) {
     case VariableKind::kVector1: {
@@ -62,6 +79,8 @@ void copyOut(const Values& v, Key key, VariableKind kind, double* p) {
   }
 }
 }  // namespace
+
+void toParameters(const Values& v, Key key, VariableKind kind, double* p) { copyOut(v, key, kind, p); }
 
 int ambientSize(VariableKind kind) {
   switch (kind) {
@@ -160,12 +179,13 @@ CeresWindow::CeresWindow(const ReferenceWindow& window, CeresCosts costs) : w_(w
       problem_->AddParameterBlock(block(k), ambientSize(kind));
     keys_.push_back(k);
   }
+  const NativeContext context = nativeContext(w_);
   for (FactorHandle h : w_.graph.handles()) {
     const Factor::shared_ptr& f = w_.graph.at(h);
     if (f->robustLoss() != nullptr) throw std::runtime_error("CeresWindow: robust losses are not wrapped");
     std::vector<double*> blocks;
     for (Key k : f->keys()) blocks.push_back(block(k));
-    ceres::CostFunction* cost = costs == CeresCosts::kNative ? makeNativeCostFunction(f, w_.initial, w_.T_bc)
+    ceres::CostFunction* cost = costs == CeresCosts::kNative ? makeNativeCostFunction(f, w_.initial, context)
                                                              : new ImgivCostFunction(f, w_.kinds, w_.initial);
     residual_blocks_.push_back(problem_->AddResidualBlock(cost, nullptr, blocks));
   }

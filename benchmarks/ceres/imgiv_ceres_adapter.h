@@ -19,6 +19,8 @@ namespace imgiv::bench {
 
 int ambientSize(VariableKind kind);
 int tangentSize(VariableKind kind);
+/// A variable of `v` into its Ceres parameter storage (a rotation as Eigen's x, y, z, w).
+void toParameters(const Values& v, Key key, VariableKind kind, double* p);
 
 /// Rot3's retraction on Eigen-ordered unit quaternions.
 class Rot3Manifold final : public ceres::Manifold {

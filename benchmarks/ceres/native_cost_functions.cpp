@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "native_cost_detail.h"
+
 #include "imgiv/core/geodesy.h"
 #include "imgiv/core/rot3.h"
 #include "imgiv/core/so3_jacobians.h"
@@ -15,39 +17,7 @@ namespace imgiv::bench {
 
 namespace {
 
-template <int N>
-using Vec = Eigen::Matrix<double, N, 1>;
-using Mat3 = Eigen::Matrix3d;
-using Vec3 = Eigen::Vector3d;
-// Ceres' Jacobian block: rows × parameter-block size, row-major (a column when the size is 1).
-template <int M, int S>
-using JacMap = Eigen::Map<Eigen::Matrix<double, M, S, (S == 1 ? Eigen::ColMajor : Eigen::RowMajor)>>;
-
-// Writable views of Ceres' arrays (a function, so that `view(p) = …` is not a declaration).
-template <int M, int S>
-JacMap<M, S> jacobian(double* p) {
-  return JacMap<M, S>(p);
-}
-template <int N>
-Eigen::Map<Vec<N>> residual(double* p) {
-  return Eigen::Map<Vec<N>>(p);
-}
-
-Rot3 rotation(const double* q) { return Rot3(Eigen::Quaterniond(Eigen::Map<const Eigen::Quaterniond>(q))); }
-
-template <int M>
-Eigen::Matrix<double, M, M> sqrtInformation(const NoiseModel& noise) {
-  Eigen::MatrixXd W = Eigen::MatrixXd::Identity(M, M);
-  noise.whitenRowsInPlace(W);
-  return W;
-}
-
-/// Writes W·J_θ·∂θ/∂q into a quaternion block's Jacobian.
-template <int M>
-void writeRotation(const Eigen::Matrix<double, M, M>& W, const Eigen::Matrix<double, M, 3>& J_theta, const double* q,
-                   double* out) {
-  jacobian<M, 4>(out) = W * J_theta * rightTangentToQuaternion(q);
-}
+using namespace native;
 
 // ImuFactor, residual (2) of the paper: keys P_i Q_i V_i B_i P_j Q_j V_j B_j.
 class ImuCost final : public ceres::SizedCostFunction<15, 3, 4, 3, 6, 3, 4, 3, 6> {
@@ -114,8 +84,10 @@ class ImuCost final : public ceres::SizedCostFunction<15, 3, 4, 3, 6, 3, 4, 3, 6
   Eigen::Matrix<double, 15, 15> W_;
 };
 
-// InverseDepthFactor, eqs. (3)-(4), unit plane, fixed T_bc: keys P_i Q_i P_j Q_j λ.
-class InverseDepthCost final : public ceres::SizedCostFunction<2, 3, 4, 3, 4, 1> {
+// InverseDepthFactor, eqs. (3)-(4), unit plane, fixed T_bc: keys P_i Q_i P_j Q_j L, the
+// landmark λ (L = 1) or, with the anchor bearing estimated, (x_i, y_i, λ) (L = 3).
+template <int L>
+class InverseDepthCost final : public ceres::SizedCostFunction<2, 3, 4, 3, 4, L> {
  public:
   InverseDepthCost(const factors::InverseDepthFactor& f, const Pose3& T_bc)
       : uv_i_(f.uvAnchor()), uv_j_(f.uvObserved()), R_bc_(T_bc.rotation().matrix()), t_bc_(T_bc.translation()),
@@ -124,10 +96,11 @@ class InverseDepthCost final : public ceres::SizedCostFunction<2, 3, 4, 3, 4, 1>
   bool Evaluate(double const* const* x, double* residuals, double** jacobians) const override {
     const Eigen::Map<const Vec3> p_i(x[0]), p_j(x[2]);
     const Mat3 R_i = rotation(x[1]).matrix(), R_j = rotation(x[3]).matrix();
-    const double lambda = x[4][0];
+    const double lambda = x[4][L - 1];
+    const Vec3 u_i = L == 3 ? Vec3(x[4][0], x[4][1], 1.0) : Vec3(uv_i_.x(), uv_i_.y(), 1.0);
     if (!(lambda > 0.0) || !std::isfinite(lambda)) return false;
     // λ P_cj = R_bcᵀ (R_jᵀ w − λ t_bc), w = R_i (R_bc ū_i + λ t_bc) + λ (p_i − p_j).
-    const Vec3 v = R_bc_ * Vec3(uv_i_.x(), uv_i_.y(), 1.0) + lambda * t_bc_;
+    const Vec3 v = R_bc_ * u_i + lambda * t_bc_;
     const Vec3 w = R_i * v + lambda * (p_i - p_j);
     const Mat3 Rjt = R_j.transpose(), Rcb = R_bc_.transpose();
     const Vec3 wj = Rjt * w;
@@ -145,7 +118,12 @@ class InverseDepthCost final : public ceres::SizedCostFunction<2, 3, 4, 3, 4, 1>
     if (jacobians[1]) writeRotation<2>(I2, Wdpi * (-(A * R_i) * skew(v)), x[1], jacobians[1]);
     if (jacobians[2]) jacobian<2, 3>(jacobians[2]) = Wdpi * (-lambda * A);
     if (jacobians[3]) writeRotation<2>(I2, Wdpi * (Rcb * skew(wj)), x[3], jacobians[3]);
-    if (jacobians[4]) jacobian<2, 1>(jacobians[4]) = Wdpi * (Rcb * (Rjt * (R_i * t_bc_ + p_i - p_j) - t_bc_));
+    if (jacobians[4]) {
+      Eigen::Matrix<double, 2, L> J;
+      J.col(L - 1) = Wdpi * (Rcb * (Rjt * (R_i * t_bc_ + p_i - p_j) - t_bc_));  // λ
+      if constexpr (L == 3) J.template leftCols<2>() = Wdpi * (A * R_i * R_bc_.leftCols<2>());  // through R_bc ū_i
+      jacobian<2, L>(jacobians[4]) = J;
+    }
     return true;
   }
 
@@ -161,45 +139,28 @@ class InverseDepthCost final : public ceres::SizedCostFunction<2, 3, 4, 3, 4, 1>
 class PseudorangeCost final : public ceres::SizedCostFunction<1, 3, 4, 1> {
  public:
   explicit PseudorangeCost(const factors::PseudorangeFactor& f)
-      : anchor_(f.anchor()), ps_(f.measurement().sat_pos_ecef_m), system_(f.measurement().system),
-        inv_sigma_(1.0 / f.measurement().sigma_pseudorange_m) {
-    const factors::SatelliteMeasurement& m = f.measurement();
-    d0_ = ps_ - anchor_.position();
-    d0_norm_ = d0_.norm();
-    const Vec3& pa = anchor_.position();
-    constant_m_ = (d0_norm_ - m.pseudorange_m) + kw_ * (ps_.x() * pa.y() - ps_.y() * pa.x()) - m.sat_clock_bias_m +
-                  m.tgd_m + m.iono_m + m.tropo_m;
-  }
+      : geometry_(f), inv_sigma_(1.0 / f.measurement().sigma_pseudorange_m) {}
 
   bool Evaluate(double const* const* x, double* residuals, double** jacobians) const override {
-    Mat3 M;
-    Vec3 H_yaw;
-    const Vec3 delta = anchor_.rotateToEcef(Eigen::Map<const Vec3>(x[0]), x[2][0], &M, &H_yaw);  // p_r − p_anc
-    const Vec3 d = d0_ - delta;
-    const double r = d.norm();
-    if (!(r > 0.0)) return false;
-    // |d| − |d₀| without cancellation, as the factor evaluates it.
-    const double dr = (delta.squaredNorm() - 2.0 * d0_.dot(delta)) / (r + d0_norm_);
-    const double sagnac = kw_ * (ps_.x() * delta.y() - ps_.y() * delta.x());
-    residuals[0] = inv_sigma_ * (constant_m_ + dr + sagnac + x[1][system_]);
-    if (jacobians == nullptr) return true;
-    const Eigen::RowVector3d de_ddelta = -(d / r).transpose() + kw_ * Eigen::RowVector3d(-ps_.y(), ps_.x(), 0.0);
-    if (jacobians[0]) jacobian<1, 3>(jacobians[0]) = inv_sigma_ * de_ddelta * M;
+    Eigen::RowVector3d de_dp;
+    double de_dyaw = 0;
+    const bool with_jacobians = jacobians != nullptr;
+    if (!geometry_.evaluate(x[0], x[1], x[2], residuals, with_jacobians ? &de_dp : nullptr, &de_dyaw)) return false;
+    residuals[0] *= inv_sigma_;
+    if (!with_jacobians) return true;
+    if (jacobians[0]) jacobian<1, 3>(jacobians[0]) = inv_sigma_ * de_dp;
     if (jacobians[1]) {
       JacMap<1, 4> J(jacobians[1]);
       J.setZero();
-      J(0, system_) = inv_sigma_;
+      J(0, geometry_.system()) = inv_sigma_;
     }
-    if (jacobians[2]) jacobians[2][0] = inv_sigma_ * de_ddelta.dot(H_yaw);
+    if (jacobians[2]) jacobians[2][0] = inv_sigma_ * de_dyaw;
     return true;
   }
 
  private:
-  static constexpr double kw_ = geodesy::kEarthRotationRate / geodesy::kSpeedOfLight;  // Sagnac
-  factors::EcefAnchor anchor_;
-  Vec3 ps_, d0_;
-  int system_;
-  double inv_sigma_, d0_norm_ = 0, constant_m_ = 0;
+  PseudorangeGeometry geometry_;
+  double inv_sigma_;
 };
 
 // ClockBiasFactor: e = c_j − c_i − d_i Δt 1₄; keys C_i C_j D_i.
@@ -292,6 +253,39 @@ ceres::CostFunction* vectorPrior(const Factor& f, const Values& initial) {
 
 }  // namespace
 
+namespace native {
+
+PseudorangeGeometry::PseudorangeGeometry(const factors::PseudorangeFactor& f)
+    : anchor_(f.anchor()), ps_(f.measurement().sat_pos_ecef_m), system_(f.measurement().system) {
+  const factors::SatelliteMeasurement& m = f.measurement();
+  d0_ = ps_ - anchor_.position();
+  d0_norm_ = d0_.norm();
+  const Vec3& pa = anchor_.position();
+  constant_m_ = (d0_norm_ - m.pseudorange_m) + kw_ * (ps_.x() * pa.y() - ps_.y() * pa.x()) - m.sat_clock_bias_m +
+                m.tgd_m + m.iono_m + m.tropo_m;
+}
+
+bool PseudorangeGeometry::evaluate(const double* p, const double* clocks, const double* yaw, double* e,
+                                   Eigen::RowVector3d* de_dp, double* de_dyaw) const {
+  Mat3 M;
+  Vec3 H_yaw;
+  const Vec3 delta = anchor_.rotateToEcef(Eigen::Map<const Vec3>(p), yaw[0], &M, &H_yaw);  // p_r − p_anc
+  const Vec3 d = d0_ - delta;
+  const double r = d.norm();
+  if (!(r > 0.0)) return false;
+  // |d| − |d₀| without cancellation, as the factor evaluates it.
+  const double dr = (delta.squaredNorm() - 2.0 * d0_.dot(delta)) / (r + d0_norm_);
+  const double sagnac = kw_ * (ps_.x() * delta.y() - ps_.y() * delta.x());
+  *e = constant_m_ + dr + sagnac + clocks[system_];
+  if (de_dp == nullptr) return true;
+  const Eigen::RowVector3d de_ddelta = -(d / r).transpose() + kw_ * Eigen::RowVector3d(-ps_.y(), ps_.x(), 0.0);
+  *de_dp = de_ddelta * M;
+  *de_dyaw = de_ddelta.dot(H_yaw);
+  return true;
+}
+
+}  // namespace native
+
 Eigen::Matrix<double, 3, 4> rightTangentToQuaternion(const double* q) {
   // q ⊗ (v, 0) = (w v + q_v × v, −q_v·v); q' = q ⊗ (θ/2, 1) to first order, and Q_R has
   // orthonormal columns, so 2 Q_Rᵀ inverts ∂q/∂θ = Q_R / 2 on the tangent space.
@@ -303,13 +297,15 @@ Eigen::Matrix<double, 3, 4> rightTangentToQuaternion(const double* q) {
 }
 
 ceres::CostFunction* makeNativeCostFunction(const Factor::shared_ptr& factor, const Values& initial,
-                                            const Pose3& T_bc) {
+                                            const NativeContext& context) {
   const Factor& f = *factor;
   if (auto imu = std::dynamic_pointer_cast<const factors::ImuFactor>(factor)) return new ImuCost(imu);
   if (auto vis = dynamic_cast<const factors::InverseDepthFactor*>(&f)) {
     if (vis->estimatesExtrinsic() || f.keys().size() != 5) throw std::invalid_argument("native: extrinsic not fixed");
-    return new InverseDepthCost(*vis, T_bc);
+    if (initial.dim(f.keys()[4]) == 3) return new InverseDepthCost<3>(*vis, context.T_bc);
+    return new InverseDepthCost<1>(*vis, context.T_bc);
   }
+  if (ceres::CostFunction* cost = native::estimatorCostFunction(f, initial, context)) return cost;
   if (auto pr = dynamic_cast<const factors::PseudorangeFactor*>(&f)) {
     if (f.keys().size() != 3) throw std::invalid_argument("native: pseudorange between keyframes or with lever arm");
     return new PseudorangeCost(*pr);

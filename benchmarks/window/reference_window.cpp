@@ -64,10 +64,38 @@ std::string ReferenceWindow::describe() const {
   s << " in " << vision_factors << " observations (" << oldest_landmarks.size() << " anchored in the oldest keyframe), "
     << pseudorange_factors << " pseudoranges";
   if (synthetic_satellite_rows > 0) s << " (" << synthetic_satellite_rows << " of rotated copies)";
+  if (correlated_factors > 0)
+    s << " (" << correlated_factors << " with " << error_state_unknowns << " multipath/atmosphere states, "
+      << error_state_factors << " Gauss-Markov links and stationary priors)";
   if (doppler_factors > 0) s << ", " << doppler_factors << " Dopplers";
+  if (anchor_factors > 0) s << ", " << anchor_factors << " landmark anchor factors";
+  if (marginal_prior_factors > 0) s << ", " << marginal_prior_factors << " marginalization prior";
   s << ", " << imu_factors << " IMU, " << clock_factors << " clock, " << prior_factors << " prior factors: "
     << unknowns() << " unknowns, " << rows() << " rows";
   return s.str();
+}
+
+void perturbKeyframeStates(const std::vector<std::uint64_t>& keyframes, const Values& from, std::mt19937_64& rng,
+                           std::normal_distribution<double>& normal, Values& to) {
+  auto randn3 = [&](double s) { return Vector3(s * normal(rng), s * normal(rng), s * normal(rng)); };
+  // A common offset of the window plus small per-keyframe errors: the errors an estimator's
+  // prediction leaves, large enough for Gauss-Newton to need several iterations.
+  const Vector3 dp_common = randn3(0.3);
+  const double dc_common = 3.0 * normal(rng);
+  for (const std::uint64_t k : keyframes) {
+    to.update(P(k), Vector3(from.at<Vector3>(P(k)) + dp_common + randn3(0.03)));
+    const Vector3 dq = randn3(0.003);
+    to.update(Q(k), from.at<Rot3>(Q(k)).retract(dq));
+    to.update(V(k), Vector3(from.at<Vector3>(V(k)) + randn3(0.02)));
+    Vector6 db;
+    db << randn3(0.005), randn3(0.0005);
+    to.update(B(k), Vector6(from.at<Vector6>(B(k)) + db));
+    Vector4 dc = Vector4::Constant(dc_common);
+    for (int s = 0; s < 4; ++s) dc[s] += 0.1 * normal(rng);
+    to.update(C(k), Vector4(from.at<Vector4>(C(k)) + dc));
+    to.update(D(k), Vector1(from.at<Vector1>(D(k))[0] + 0.05 * normal(rng)));
+  }
+  to.update(Y(0), Vector1(from.at<Vector1>(Y(0))[0] + 0.005 * normal(rng)));
 }
 
 ReferenceWindow buildReferenceWindow(const WindowSpec& spec) {
@@ -81,7 +109,6 @@ ReferenceWindow buildReferenceWindow(const WindowSpec& spec) {
   w.spec = spec;
   std::mt19937_64 rng(spec.seed);
   std::normal_distribution<double> normal(0.0, 1.0);
-  auto randn3 = [&](double s) { return Vector3(s * normal(rng), s * normal(rng), s * normal(rng)); };
 
   const vision::CameraModel& cam = *r.rig.camera;
   const Eigen::Matrix3d R_bc = cam.R_imu_cam();
@@ -130,25 +157,10 @@ ReferenceWindow buildReferenceWindow(const WindowSpec& spec) {
   w.kinds[Y(0)] = VariableKind::kVector1;
 
   // --- initial values: the truth perturbed ---
+  std::vector<std::uint64_t> keyframes(K);
+  for (int k = 0; k < K; ++k) keyframes[k] = static_cast<std::uint64_t>(k);
   w.initial = w.truth;
-  // A common offset of the window plus small per-keyframe errors: the errors an estimator's
-  // prediction leaves, large enough for Gauss-Newton to need several iterations.
-  const Vector3 dp_common = randn3(0.3);
-  const double dc_common = 3.0 * normal(rng);
-  for (int k = 0; k < K; ++k) {
-    w.initial.update(P(k), Vector3(w.truth.at<Vector3>(P(k)) + dp_common + randn3(0.03)));
-    const Vector3 dq = randn3(0.003);
-    w.initial.update(Q(k), w.truth.at<Rot3>(Q(k)).retract(dq));
-    w.initial.update(V(k), Vector3(w.truth.at<Vector3>(V(k)) + randn3(0.02)));
-    Vector6 db;
-    db << randn3(0.005), randn3(0.0005);
-    w.initial.update(B(k), Vector6(w.truth.at<Vector6>(B(k)) + db));
-    Vector4 dc = Vector4::Constant(dc_common);
-    for (int s = 0; s < 4; ++s) dc[s] += 0.1 * normal(rng);
-    w.initial.update(C(k), Vector4(w.truth.at<Vector4>(C(k)) + dc));
-    w.initial.update(D(k), Vector1(w.truth.at<Vector1>(D(k))[0] + 0.05 * normal(rng)));
-  }
-  w.initial.update(Y(0), Vector1(0.005 * normal(rng)));
+  perturbKeyframeStates(keyframes, w.truth, rng, normal, w.initial);
 
   // --- priors on the first keyframe and the yaw offset ---
   w.graph.emplace<factors::PriorFactor<Vector3>>(P(0), w.truth.at<Vector3>(P(0)), NoiseModel::Isotropic(3, 1.0));

@@ -22,6 +22,7 @@
 // Initial values: the truth perturbed (seeded), so that Gauss-Newton needs iterations.
 #include <cstdint>
 #include <map>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -62,6 +63,11 @@ struct ReferenceWindow {
   Pose3 T_bc;                       // the camera in the body frame (fixed in the visual factors)
   int imu_factors = 0, vision_factors = 0, pseudorange_factors = 0, doppler_factors = 0,
       clock_factors = 0, prior_factors = 0;
+  // The estimator's window only (estimator_window.h): pseudoranges with error states (counted
+  // in pseudorange_factors too), the error states' Gauss-Markov links and stationary priors,
+  // landmark anchor factors, marginalization priors, and the error states' unknowns.
+  int correlated_factors = 0, error_state_factors = 0, anchor_factors = 0, marginal_prior_factors = 0,
+      error_state_unknowns = 0;
   int synthetic_satellite_rows = 0;  // pseudoranges of rotated copies (see above)
   int synthetic_features = 0;        // features beyond the simulated tracks (see above)
   double truth_pseudorange_rms_m = 0;  // pseudorange residual RMS at the truth (sanity)
@@ -70,6 +76,12 @@ struct ReferenceWindow {
   int rows() const { return graph.rows(); }
   std::string describe() const;
 };
+
+/// Perturbs the P Q V B C D of `keyframes` and Y(0) of `from` into `to` (seeded by the caller's
+/// generator): a common offset of the window plus small per-keyframe errors, as an estimator's
+/// prediction leaves them.
+void perturbKeyframeStates(const std::vector<std::uint64_t>& keyframes, const Values& from, std::mt19937_64& rng,
+                           std::normal_distribution<double>& normal, Values& to);
 
 /// Builds the window (the simulation for a tracker budget is run once and cached).
 /// Throws std::runtime_error when the simulation cannot supply the requested shape.
