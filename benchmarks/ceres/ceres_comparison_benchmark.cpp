@@ -558,6 +558,14 @@ std::string interleaved(Fixture& f, int rounds) {
   return o.str();
 }
 
+// The columns of DENSE_SCHUR's reduced system: the tangent sizes of every variable but the landmarks.
+int schurColumns(const Fixture& f) {
+  int n = 0;
+  for (const auto& [k, kind] : f.window.kinds)
+    if (f.window.ordering.groupOf(k) != 0) n += tangentSize(kind);
+  return n;
+}
+
 // The estimator's window: the 4-iteration solves from Google Benchmark's medians and from
 // interleaved rounds, with the check's log.
 std::string estimatorWindowSection(Fixture& f, const std::string& check, const MedianCollector& reporter,
@@ -587,7 +595,7 @@ std::string estimatorWindowSection(Fixture& f, const std::string& check, const M
       << (iw > 0 && cw > 0 ? ratio(cw / iw) : "") << " |\n";
   }
   // Interleaved rounds: the same solves in turn, CPU medians (robust to load that comes and goes).
-  std::vector<double> t[5];
+  std::vector<double> t[5], native_jac, native_lin;
   for (int r = 0; r < rounds; ++r) {
     double c0 = cpuSeconds();
     auto lap = [&](int i) {
@@ -597,8 +605,10 @@ std::string estimatorWindowSection(Fixture& f, const std::string& check, const M
     };
     f.imgiv.gaussNewton();
     lap(0);
-    ceresSolve(f, ceres::DENSE_SCHUR, 1, CeresCosts::kNative);
+    const ceres::Solver::Summary sn = ceresSolve(f, ceres::DENSE_SCHUR, 1, CeresCosts::kNative);
     lap(1);
+    native_jac.push_back(sn.jacobian_evaluation_time_in_seconds);
+    native_lin.push_back(sn.linear_solver_time_in_seconds);
     ceresSolve(f, ceres::SPARSE_NORMAL_CHOLESKY, 1, CeresCosts::kNative);
     lap(2);
     ceresSolve(f, ceres::DENSE_SCHUR, 1, CeresCosts::kAdapter);
@@ -611,7 +621,10 @@ std::string estimatorWindowSection(Fixture& f, const std::string& check, const M
   o << "\nInterleaved rounds (" << rounds << ", CPU medians, ms): imgiv " << ms(m[0]) << "; native DENSE_SCHUR "
     << ms(m[1]) << " (" << ratio(m[1] / m[0]) << "), native SPARSE_NORMAL_CHOLESKY " << ms(m[2]) << " ("
     << ratio(m[2] / m[0]) << "); adapter DENSE_SCHUR " << ms(m[3]) << " (" << ratio(m[3] / m[0])
-    << "), adapter SPARSE_NORMAL_CHOLESKY " << ms(m[4]) << " (" << ratio(m[4] / m[0]) << ").\n\n"
+    << "), adapter SPARSE_NORMAL_CHOLESKY " << ms(m[4]) << " (" << ratio(m[4] / m[0]) << "). Ceres' Summary of the "
+    << "native DENSE_SCHUR solve (wall medians): Jacobian evaluation " << ms(median(native_jac)) << " ms, linear solver "
+    << ms(median(native_lin)) << " ms (its reduced system, dense, has the " << schurColumns(f)
+    << " tangent columns left after the landmarks).\n\n"
     << "Target (4-iteration solve ≥ 2× native DENSE_SCHUR on the estimator's window): "
     << ratio(m[1] / m[0]) << " in the interleaved rounds, "
     << (ic > 0 ? ratio(at(reporter.cpu_medians, key(ceres::DENSE_SCHUR, CeresCosts::kNative)) / ic) : "?")
