@@ -45,9 +45,9 @@
 #include <cholmod.h>
 
 #include "bench_report.h"
+#include "estimator_stream.h"
 #include "imgiv/core/cholmod_factorization.h"
 #include "imgiv/core/sparse_linear_system.h"
-#include "estimator_stream.h"
 #include "imgiv/estimator/estimator.h"
 #include "separation_cost.h"
 
