@@ -1,14 +1,11 @@
 #pragma once
 // What the native cost functions (native_cost_functions.cpp, native_estimator_costs.cpp) share:
-// views of Ceres' raw arrays, a noise model's square-root information, the quaternion block's
-// Jacobian, and the pseudorange geometry of eq. (6) that the plain and the error-state
-// pseudoranges both evaluate.
+// views of Ceres' raw arrays, a noise model's square-root information and the quaternion
+// block's Jacobian.
 #include <Eigen/Core>
 
-#include "imgiv/core/geodesy.h"
 #include "imgiv/core/noise_model.h"
 #include "imgiv/core/rot3.h"
-#include "imgiv/factors/pseudorange_factor.h"
 #include "native_cost_functions.h"
 
 namespace imgiv::bench::native {
@@ -47,24 +44,7 @@ void writeRotation(const Eigen::Matrix<double, M, M>& W, const Eigen::Matrix<dou
   jacobian<M, 4>(out) = W * J_theta * rightTangentToQuaternion(q);
 }
 
-/// The pseudorange of eq. (6) at a keyframe without lever arm, unwhitened, from the raw
-/// position, clock (4 systems) and yaw arrays: e and its Jacobians (any of them nullptr).
-class PseudorangeGeometry {
- public:
-  explicit PseudorangeGeometry(const factors::PseudorangeFactor& f);
-  bool evaluate(const double* p, const double* clocks, const double* yaw, double* e, Eigen::RowVector3d* de_dp,
-                double* de_dyaw) const;
-  int system() const { return system_; }
-
- private:
-  static constexpr double kw_ = geodesy::kEarthRotationRate / geodesy::kSpeedOfLight;  // Sagnac
-  factors::EcefAnchor anchor_;
-  Vec3 ps_, d0_;
-  int system_;
-  double d0_norm_ = 0, constant_m_ = 0;
-};
-
-/// The native cost functions of the factors only the estimator's window has
+/// The native cost functions of the GNSS factors and of those only the estimator's window has
 /// (native_estimator_costs.cpp); nullptr for any other factor.
 ceres::CostFunction* estimatorCostFunction(const Factor& f, const Values& initial, const NativeContext& context);
 

@@ -4,14 +4,12 @@
 
 #include "native_cost_detail.h"
 
-#include "imgiv/core/geodesy.h"
 #include "imgiv/core/rot3.h"
 #include "imgiv/core/so3_jacobians.h"
 #include "imgiv/factors/clock_factors.h"
 #include "imgiv/factors/imu_factor.h"
 #include "imgiv/factors/inverse_depth_factor.h"
 #include "imgiv/factors/prior_factor.h"
-#include "imgiv/factors/pseudorange_factor.h"
 
 namespace imgiv::bench {
 
@@ -135,34 +133,6 @@ class InverseDepthCost final : public ceres::SizedCostFunction<2, 3, 4, 3, 4, L>
   Eigen::Matrix2d W_;
 };
 
-// PseudorangeFactor, eq. (6), at a keyframe, no lever arm: keys P, C, Y.
-class PseudorangeCost final : public ceres::SizedCostFunction<1, 3, 4, 1> {
- public:
-  explicit PseudorangeCost(const factors::PseudorangeFactor& f)
-      : geometry_(f), inv_sigma_(1.0 / f.measurement().sigma_pseudorange_m) {}
-
-  bool Evaluate(double const* const* x, double* residuals, double** jacobians) const override {
-    Eigen::RowVector3d de_dp;
-    double de_dyaw = 0;
-    const bool with_jacobians = jacobians != nullptr;
-    if (!geometry_.evaluate(x[0], x[1], x[2], residuals, with_jacobians ? &de_dp : nullptr, &de_dyaw)) return false;
-    residuals[0] *= inv_sigma_;
-    if (!with_jacobians) return true;
-    if (jacobians[0]) jacobian<1, 3>(jacobians[0]) = inv_sigma_ * de_dp;
-    if (jacobians[1]) {
-      JacMap<1, 4> J(jacobians[1]);
-      J.setZero();
-      J(0, geometry_.system()) = inv_sigma_;
-    }
-    if (jacobians[2]) jacobians[2][0] = inv_sigma_ * de_dyaw;
-    return true;
-  }
-
- private:
-  PseudorangeGeometry geometry_;
-  double inv_sigma_;
-};
-
 // ClockBiasFactor: e = c_j − c_i − d_i Δt 1₄; keys C_i C_j D_i.
 class ClockBiasCost final : public ceres::SizedCostFunction<4, 4, 4, 1> {
  public:
@@ -253,39 +223,6 @@ ceres::CostFunction* vectorPrior(const Factor& f, const Values& initial) {
 
 }  // namespace
 
-namespace native {
-
-PseudorangeGeometry::PseudorangeGeometry(const factors::PseudorangeFactor& f)
-    : anchor_(f.anchor()), ps_(f.measurement().sat_pos_ecef_m), system_(f.measurement().system) {
-  const factors::SatelliteMeasurement& m = f.measurement();
-  d0_ = ps_ - anchor_.position();
-  d0_norm_ = d0_.norm();
-  const Vec3& pa = anchor_.position();
-  constant_m_ = (d0_norm_ - m.pseudorange_m) + kw_ * (ps_.x() * pa.y() - ps_.y() * pa.x()) - m.sat_clock_bias_m +
-                m.tgd_m + m.iono_m + m.tropo_m;
-}
-
-bool PseudorangeGeometry::evaluate(const double* p, const double* clocks, const double* yaw, double* e,
-                                   Eigen::RowVector3d* de_dp, double* de_dyaw) const {
-  Mat3 M;
-  Vec3 H_yaw;
-  const Vec3 delta = anchor_.rotateToEcef(Eigen::Map<const Vec3>(p), yaw[0], &M, &H_yaw);  // p_r − p_anc
-  const Vec3 d = d0_ - delta;
-  const double r = d.norm();
-  if (!(r > 0.0)) return false;
-  // |d| − |d₀| without cancellation, as the factor evaluates it.
-  const double dr = (delta.squaredNorm() - 2.0 * d0_.dot(delta)) / (r + d0_norm_);
-  const double sagnac = kw_ * (ps_.x() * delta.y() - ps_.y() * delta.x());
-  *e = constant_m_ + dr + sagnac + clocks[system_];
-  if (de_dp == nullptr) return true;
-  const Eigen::RowVector3d de_ddelta = -(d / r).transpose() + kw_ * Eigen::RowVector3d(-ps_.y(), ps_.x(), 0.0);
-  *de_dp = de_ddelta * M;
-  *de_dyaw = de_ddelta.dot(H_yaw);
-  return true;
-}
-
-}  // namespace native
-
 Eigen::Matrix<double, 3, 4> rightTangentToQuaternion(const double* q) {
   // q ⊗ (v, 0) = (w v + q_v × v, −q_v·v); q' = q ⊗ (θ/2, 1) to first order, and Q_R has
   // orthonormal columns, so 2 Q_Rᵀ inverts ∂q/∂θ = Q_R / 2 on the tangent space.
@@ -306,10 +243,6 @@ ceres::CostFunction* makeNativeCostFunction(const Factor::shared_ptr& factor, co
     return new InverseDepthCost<1>(*vis, context.T_bc);
   }
   if (ceres::CostFunction* cost = native::estimatorCostFunction(f, initial, context)) return cost;
-  if (auto pr = dynamic_cast<const factors::PseudorangeFactor*>(&f)) {
-    if (f.keys().size() != 3) throw std::invalid_argument("native: pseudorange between keyframes or with lever arm");
-    return new PseudorangeCost(*pr);
-  }
   if (auto cb = dynamic_cast<const factors::ClockBiasFactor*>(&f)) return new ClockBiasCost(*cb);
   if (auto cd = dynamic_cast<const factors::ClockDriftFactor*>(&f)) return new ClockDriftCost(*cd);
   if (dynamic_cast<const factors::PriorFactor<Rot3>*>(&f))

@@ -1,20 +1,23 @@
-// The native cost functions of the factors the estimator's window has and the reference window
-// lacks (native_cost_functions.h): the landmark's anchor observation, the pseudorange with its
+// The native cost functions of the GNSS factors and of the factors the estimator's window has and
+// the reference window lacks (native_cost_functions.h): the pseudorange, alone or with its
 // multipath / atmosphere error states, the Doppler, the error states' Gauss-Markov links and
-// stationary priors, and the marginalization prior. Each is the residual of the factor it
+// stationary priors, the landmark's anchor observation and the marginalization prior. Each is the residual of the factor it
 // replaces (the factor's header states it), whitened by the factor's noise model.
+#include <array>
 #include <map>
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "imgiv/core/geodesy.h"
 #include "imgiv/core/key.h"
 #include "imgiv/core/linear_prior_factor.h"
 #include "imgiv/core/so3_jacobians.h"
 #include "imgiv/factors/correlated_error_factors.h"
 #include "imgiv/factors/doppler_factor.h"
 #include "imgiv/factors/inverse_depth_factor.h"
+#include "imgiv/factors/pseudorange_factor.h"
 #include "native_cost_detail.h"
 
 namespace imgiv::bench::native {
@@ -43,18 +46,62 @@ class AnchorBearingCost final : public ceres::SizedCostFunction<2, 3> {
   Eigen::Matrix2d W_;
 };
 
+// The pseudorange of eq. (6) at a keyframe without lever arm, unwhitened, from the raw position,
+// clock (4 systems) and yaw arrays: e and its Jacobians (none when de_dp is nullptr).
+class PseudorangeGeometry {
+ public:
+  explicit PseudorangeGeometry(const factors::PseudorangeFactor& f)
+      : anchor_(f.anchor()), ps_(f.measurement().sat_pos_ecef_m), system_(f.measurement().system) {
+    const factors::SatelliteMeasurement& m = f.measurement();
+    d0_ = ps_ - anchor_.position();
+    d0_norm_ = d0_.norm();
+    const Vec3& pa = anchor_.position();
+    constant_m_ = (d0_norm_ - m.pseudorange_m) + kw_ * (ps_.x() * pa.y() - ps_.y() * pa.x()) - m.sat_clock_bias_m +
+                  m.tgd_m + m.iono_m + m.tropo_m;
+  }
+
+  bool evaluate(const double* p, const double* clocks, const double* yaw, double* e, Eigen::RowVector3d* de_dp,
+                double* de_dyaw) const {
+    Mat3 M;
+    Vec3 H_yaw;
+    const Vec3 delta = anchor_.rotateToEcef(Eigen::Map<const Vec3>(p), yaw[0], &M, &H_yaw);  // p_r − p_anc
+    const Vec3 d = d0_ - delta;
+    const double r = d.norm();
+    if (!(r > 0.0)) return false;
+    // |d| − |d₀| without cancellation, as the factor evaluates it.
+    const double dr = (delta.squaredNorm() - 2.0 * d0_.dot(delta)) / (r + d0_norm_);
+    const double sagnac = kw_ * (ps_.x() * delta.y() - ps_.y() * delta.x());
+    *e = constant_m_ + dr + sagnac + clocks[system_];
+    if (de_dp == nullptr) return true;
+    const Eigen::RowVector3d de_ddelta = -(d / r).transpose() + kw_ * Eigen::RowVector3d(-ps_.y(), ps_.x(), 0.0);
+    *de_dp = de_ddelta * M;
+    *de_dyaw = de_ddelta.dot(H_yaw);
+    return true;
+  }
+  int system() const { return system_; }
+
+ private:
+  static constexpr double kw_ = geodesy::kEarthRotationRate / geodesy::kSpeedOfLight;  // Sagnac
+  factors::EcefAnchor anchor_;
+  Vec3 ps_, d0_;
+  int system_;
+  double d0_norm_ = 0, constant_m_ = 0;
+};
+
 // The fixed-size base of a pseudorange with N error states: keys P, C, Y, x_1 … x_N.
 template <std::size_t... I>
-auto correlatedBase(std::index_sequence<I...>) -> ceres::SizedCostFunction<1, 3, 4, 1, (static_cast<void>(I), 1)...>;
+auto pseudorangeBase(std::index_sequence<I...>) -> ceres::SizedCostFunction<1, 3, 4, 1, (static_cast<void>(I), 1)...>;
 template <int N>
-using CorrelatedBase = decltype(correlatedBase(std::make_index_sequence<N>()));
+using PseudorangeBase = decltype(pseudorangeBase(std::make_index_sequence<N>()));
 
-// CorrelatedPseudorangeFactor around a keyframe's pseudorange: e = e_pr(P, C, Y) + Σ s_i x_i,
-// σ the white part (correlated_error_factors.h).
+// A keyframe's PseudorangeFactor (N = 0: keys P, C, Y), or the CorrelatedPseudorangeFactor
+// around one: e = e_pr(P, C, Y) + Σ s_i x_i, σ the white part (correlated_error_factors.h).
 template <int N>
-class CorrelatedPseudorangeCost final : public CorrelatedBase<N> {
+class PseudorangeCost final : public PseudorangeBase<N> {
  public:
-  explicit CorrelatedPseudorangeCost(const factors::CorrelatedPseudorangeFactor& f)
+  explicit PseudorangeCost(const factors::PseudorangeFactor& f)
+      : geometry_(f), inv_sigma_(1.0 / f.measurement().sigma_pseudorange_m) {}
+  explicit PseudorangeCost(const factors::CorrelatedPseudorangeFactor& f)
       : geometry_(f.pseudorange()), inv_sigma_(sqrtInformation<1>(f.noiseModel())(0, 0)) {
     for (int i = 0; i < N; ++i) scale_m_[i] = f.errorTerms()[static_cast<std::size_t>(i)].scale_m;
   }
@@ -82,7 +129,7 @@ class CorrelatedPseudorangeCost final : public CorrelatedBase<N> {
  private:
   PseudorangeGeometry geometry_;
   double inv_sigma_;
-  double scale_m_[N] = {};
+  std::array<double, N> scale_m_{};
 };
 
 // DopplerFactor at a keyframe, no lever arm (doppler_factor.h): keys P, V, D, Y;
@@ -236,7 +283,7 @@ class MarginalPriorCost final : public ceres::CostFunction {
 
 template <int N>
 ceres::CostFunction* correlated(const factors::CorrelatedPseudorangeFactor& f) {
-  return new CorrelatedPseudorangeCost<N>(f);
+  return new PseudorangeCost<N>(f);
 }
 
 // The Doppler's keys in the order DopplerCost reads them (P, V, D, Y), as the factor lays them out.
@@ -250,6 +297,10 @@ bool isKeyframeDoppler(const Factor& f) {
 
 ceres::CostFunction* estimatorCostFunction(const Factor& f, const Values& initial, const NativeContext& context) {
   if (auto a = dynamic_cast<const factors::InverseDepthAnchorFactor*>(&f)) return new AnchorBearingCost(*a);
+  if (auto pr = dynamic_cast<const factors::PseudorangeFactor*>(&f)) {
+    if (f.keys().size() != 3) throw std::invalid_argument("native: pseudorange between keyframes or with lever arm");
+    return new PseudorangeCost<0>(*pr);
+  }
   if (auto c = dynamic_cast<const factors::CorrelatedPseudorangeFactor*>(&f)) {
     const std::size_t n = c->errorTerms().size();
     if (f.keys().size() != 3 + n) throw std::invalid_argument("native: error-state pseudorange between keyframes");
