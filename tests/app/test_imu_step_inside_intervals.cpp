@@ -12,36 +12,17 @@
 
 #include <gtest/gtest.h>
 
-#include "imgiv/app/dataset_runner.h"
 #include "../estimator/sim_dataset.h"
+#include "keyframe_bounds.h"
 
 namespace imgiv::app {
 namespace {
 
-struct KeyframeBounds {
-  std::map<std::string, double> hpeb_of_mode;
-  double hpeb = 0.0, hpe = 0.0;
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();
-};
+using testing::KeyframeBounds;
 
 std::map<long long, KeyframeBounds> modeBounds(const std::string& data, bool inside_intervals) {
-  RunOptions ro;
-  ro.estimator.time_budget_s = 1e3;
-  ro.dataset = data;
-  ro.out_dir = data + (inside_intervals ? "/run_inside" : "/run_keyframes");
-  ro.estimator.integrity.enabled = true;
-  ro.estimator.integrity.imu_step_inside_intervals = inside_intervals;
-  std::map<long long, KeyframeBounds> out;
-  ro.on_epoch = [&](const estimator::EpochResult& r, const Eigen::Vector3d* truth) {
-    if (!r.keyframe || !r.integrity.evaluated || !truth) return;
-    KeyframeBounds& b = out[std::llround(r.t_s * 10.0)];
-    for (const estimator::ModePebReport& m : r.integrity.modes) b.hpeb_of_mode[m.mode] = m.hpeb;
-    b.hpeb = r.integrity.hpeb;
-    b.hpe = (r.position_enu - *truth).head<2>().norm();
-    b.position = r.position_enu;
-  };
-  runDataset(ro);
-  return out;
+  return testing::keyframeBounds(data, inside_intervals ? "run_inside" : "run_keyframes",
+                                 [&](estimator::IntegrityOptions& io) { io.imu_step_inside_intervals = inside_intervals; });
 }
 
 TEST(ImuStepInsideIntervals, ContainsTheKeyframeStepsAndBoundsTheError) {

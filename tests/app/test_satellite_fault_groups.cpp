@@ -10,36 +10,17 @@
 
 #include <gtest/gtest.h>
 
-#include "imgiv/app/dataset_runner.h"
 #include "../estimator/sim_dataset.h"
+#include "keyframe_bounds.h"
 
 namespace imgiv::app {
 namespace {
 
-struct KeyframeBound {
-  double hpeb_g = 0.0, hpeb = 0.0, hpe = 0.0;
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();
-};
+using testing::KeyframeBounds;
 
-std::map<long long, KeyframeBound> gModeBounds(const std::string& data, bool single_rows) {
-  RunOptions ro;
-  ro.estimator.time_budget_s = 1e3;
-  ro.dataset = data;
-  ro.out_dir = data + (single_rows ? "/run_single_rows" : "/run_groups");
-  ro.estimator.integrity.enabled = true;
-  ro.estimator.integrity.satellite_fault_single_rows = single_rows;
-  std::map<long long, KeyframeBound> out;
-  ro.on_epoch = [&](const estimator::EpochResult& r, const Eigen::Vector3d* truth) {
-    if (!r.keyframe || !r.integrity.evaluated || !truth) return;
-    KeyframeBound& b = out[std::llround(r.t_s * 10.0)];
-    for (const estimator::ModePebReport& m : r.integrity.modes)
-      if (m.mode == "G") b.hpeb_g = m.hpeb;
-    b.hpeb = r.integrity.hpeb;
-    b.hpe = (r.position_enu - *truth).head<2>().norm();
-    b.position = r.position_enu;
-  };
-  runDataset(ro);
-  return out;
+std::map<long long, KeyframeBounds> gModeBounds(const std::string& data, bool single_rows) {
+  return testing::keyframeBounds(data, single_rows ? "run_single_rows" : "run_groups",
+                                 [&](estimator::IntegrityOptions& io) { io.satellite_fault_single_rows = single_rows; });
 }
 
 TEST(SatelliteFaultGroups, TheGBoundContainsTheSingleRowsAndBiasAndBoundsTheError) {
@@ -50,13 +31,14 @@ TEST(SatelliteFaultGroups, TheGBoundContainsTheSingleRowsAndBiasAndBoundsTheErro
   ASSERT_EQ(groups.size(), single.size());
   int above = 0, finite = 0;
   for (const auto& [t, g] : groups) {
-    const KeyframeBound& s = single.at(t);
+    const KeyframeBounds& s = single.at(t);
     EXPECT_LT((g.position - s.position).norm(), 1e-9) << t;
     EXPECT_LE(g.hpe, g.hpeb) << t;
-    if (!std::isfinite(s.hpeb_g)) continue;
+    const double g_groups = g.modeHpeb("G"), g_single = s.modeHpeb("G");
+    if (!std::isfinite(g_single)) continue;
     ++finite;
-    EXPECT_GE(g.hpeb_g, s.hpeb_g * (1.0 - 1e-9)) << t;
-    above += g.hpeb_g > s.hpeb_g * (1.0 + 1e-6);
+    EXPECT_GE(g_groups, g_single * (1.0 - 1e-9)) << t;
+    above += g_groups > g_single * (1.0 + 1e-6);
   }
   ASSERT_GT(finite, 20);
   // A multi-epoch satellite fault of free shape is worse than its constant bias at most keyframes.
