@@ -17,7 +17,18 @@ WorstDirectionsCsv::WorstDirectionsCsv(const std::string& out_dir, bool enabled)
     for (const char* c : {"valid", "axis", "slope", "keyframes_back", "accel_x", "accel_y", "accel_z", "gyro_x", "gyro_y",
                           "gyro_z"})
       csv_ << "," << p << "_" << c;
+  for (const char* p : {"gnss", "vision"})
+    for (const char* c : {"valid", "group", "axis", "slope", "profile"}) csv_ << "," << p << "_" << c;
   csv_ << "\n" << std::setprecision(10);
+}
+
+// t_gps_s:kind:id:value:whitened per row, rows separated by spaces.
+void WorstDirectionsCsv::writeProfile(const std::vector<estimator::WorstFaultRow>& rows) {
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const estimator::WorstFaultRow& r = rows[i];
+    csv_ << (i ? " " : "") << std::fixed << std::setprecision(3) << r.t_s << std::defaultfloat << std::setprecision(10)
+         << ":" << r.kind << ":" << r.id << ":" << r.value << ":" << r.whitened;
+  }
 }
 
 void WorstDirectionsCsv::write(double t_gps_s, const estimator::EpochResult& r) {
@@ -31,6 +42,15 @@ void WorstDirectionsCsv::write(double t_gps_s, const estimator::EpochResult& r) 
     }
     csv_ << "," << w->axis << "," << w->slope << "," << w->keyframes_back;
     for (double x : w->vector) csv_ << "," << x;
+  }
+  for (const estimator::MeasurementWorstFault* w : {&r.integrity.gnss_worst, &r.integrity.vision_worst}) {
+    csv_ << "," << (w->valid ? 1 : 0);
+    if (!w->valid) {
+      csv_ << ",,,,";
+      continue;
+    }
+    csv_ << "," << w->group << "," << w->axis << "," << w->slope << ",";
+    writeProfile(w->rows);
   }
   csv_ << "\n";
 }

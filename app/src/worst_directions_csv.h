@@ -4,9 +4,15 @@
 // (estimator::ImuWorstStep; imu_: over every start, imu_window_: the step over the whole test
 // window): the horizontal axis and slope, how many keyframes before the newest it starts, and
 // the unit 6-vector accelerometer x, y, z [m/s²], gyroscope x, y, z [rad/s] in the body frame;
-// empty values where the I mode has no finite worst direction.
+// empty values where the I mode has no finite worst direction. Then the G and V modes' worst
+// measurement faults (estimator::MeasurementWorstFault; gnss_, vision_): valid, the group (a
+// satellite "G05"; "feature 17", "frame T", "frame offset T" with T its keyframe's time), the
+// horizontal axis and slope, and the profile: per row of u, t_gps_s:kind:id:value:whitened
+// (kind p pseudorange [m], d Doppler [m/s], x or y of a vision observation; id the satellite
+// or feature; value u σ; rows separated by spaces).
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "imgiv/estimator/epoch_result.h"
 
@@ -21,6 +27,7 @@ class WorstDirectionsCsv {
   void write(double t_gps_s, const estimator::EpochResult& r);
 
  private:
+  void writeProfile(const std::vector<estimator::WorstFaultRow>& rows);
   std::ofstream csv_;
 };
 

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -13,6 +14,7 @@
 #include "imgiv/factors/imu_factor.h"
 #include "imgiv/integrity/exclusion.h"
 #include "imu_worst_step.h"
+#include "measurement_worst_fault.h"
 #include "integrity_round.h"
 #include "integrity_separation.h"
 #include "measurement_factors.h"
@@ -78,7 +80,8 @@ void reportSeparation(const SeparationOutcome& outcome, const IntegrityOptions& 
 // state to the linearized optimum, and the paper's variant and solution separation (ss, when
 // the round has it already) beside it when asked.
 void reportBounds(const IntegrityRound& round, const integrity::EpochIntegrity& ei, const IntegrityOptions& io,
-                  std::uint64_t k, IntegrityReport& rep, const SeparationOutcome* ss = nullptr) {
+                  std::uint64_t k, const std::map<std::uint64_t, double>& keyframe_t, IntegrityReport& rep,
+                  const SeparationOutcome* ss = nullptr) {
   // The tests and bounds are those of the linearized optimum x̂ = x − H⁻¹g; the reported state
   // is x. Where the solve stopped short of x̂ (a stalled LM), the newest position is off x̂ by
   // G H⁻¹ g, and |p − p_true| ≤ |p − p̂| + |p̂ − p_true|: that distance is added to every bound
@@ -95,6 +98,7 @@ void reportBounds(const IntegrityRound& round, const integrity::EpochIntegrity& 
   rep.num_satellites = round.allocation().num_satellites;
   rep.risk_total = integrity::riskBudget(round.allocation()).total;
   reportImuWorstSteps(round, ei, k, rep);
+  reportMeasurementWorstFaults(round, ei, keyframe_t, rep);
   if (io.peb == PebVariant::kPaper) {
     rep.paper_evaluated = true;
     rep.hpeb_paper = rep.hpeb;
@@ -144,6 +148,8 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r) {
   IntegrityReport& rep = r.integrity;
   const bool by_separation = io.exclusion_rule == ExclusionRule::kSeparation;
   std::vector<integrity::BlockTest> first;
+  std::map<std::uint64_t, double> keyframe_t;  // for the worst faults' profiles
+  for (const Keyframe& kf : window_) keyframe_t[kf.index] = kf.t;
   // The final tests of the keyframe; a block that still fails keeps its measurements out of the
   // marginalization prior (leaveOldest).
   auto recordFinalTests = [&](const std::vector<integrity::BlockTest>& tests) {
@@ -182,7 +188,7 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r) {
       if (!(by_separation ? ss_alarm : worst != nullptr) || !io.exclusion || round >= io.max_exclusions) {
         recordFinalTests(ei.tests);
         rep.fault_remaining = ei.anyFailed();
-        reportBounds(step, ei, io, k, rep, by_separation ? &ss : nullptr);
+        reportBounds(step, ei, io, k, keyframe_t, rep, by_separation ? &ss : nullptr);
         reportState(k, r, &marginals);
         return;
       }
@@ -191,7 +197,7 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r) {
         // No redundancy left to locate the fault (no consistent sub-solution): report it, no exclusion.
         recordFinalTests(ei.tests);
         rep.fault_remaining = true;
-        if (by_separation) reportBounds(step, ei, io, k, rep, &ss);
+        if (by_separation) reportBounds(step, ei, io, k, keyframe_t, rep, &ss);
         rep.reason = by_separation ? "separation alarm, no consistent sub-solution to exclude"
                                    : "fault detected, no redundancy to exclude it";
         reportState(k, r, &marginals);

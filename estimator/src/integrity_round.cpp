@@ -102,7 +102,11 @@ WindowRows IntegrityRound::collectRows(const FactorGraph& graph, const FactorKey
     }
     if (f->block() == SensorBlock::kVision) addVisionRows(*f, r0, it->second, wr);
     if (f->block() == SensorBlock::kGnss && isGnssMeasurement(f))
-      for (int j = 0; j < f->dim(); ++j) wr.satellite_test_rows[f->blockId()].push_back(r0 + j);
+      for (int j = 0; j < f->dim(); ++j) {
+        wr.satellite_test_rows[f->blockId()].push_back(r0 + j);
+        wr.row_keyframe[r0 + j] = it->second;
+        wr.row_kind[r0 + j] = asPseudorange(f) ? 'p' : 'd';
+      }
     if (auto* imu = dynamic_cast<const factors::ImuFactor*>(f)) {
       appendImuSteps(*imu, r0, wr.imu_steps);
       auto& mine = imu_by_keyframe[it->second];
@@ -138,6 +142,8 @@ void IntegrityRound::addVisionRows(const Factor& f, int r0, std::uint64_t keyfra
   for (int j = 0; j < f.dim(); ++j) {
     wr.vision_feature_rows[system_.rowInfo()[static_cast<std::size_t>(r0 + j)].id].push_back(r0 + j);
     wr.vision_frame_rows[keyframe].push_back(r0 + j);
+    wr.row_keyframe[r0 + j] = keyframe;
+    wr.row_kind[r0 + j] = j % 2 == 0 ? 'x' : 'y';
   }
   if (f.dim() != 2) return;
   auto& offset = wr.vision_frame_offsets[keyframe];

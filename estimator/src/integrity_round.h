@@ -49,6 +49,11 @@ struct WindowRows {
   std::map<std::int64_t, std::vector<int>> vision_feature_rows;
   std::map<std::uint64_t, std::vector<int>> vision_frame_rows;
   std::map<std::uint64_t, std::vector<integrity::FaultDirection>> vision_frame_offsets;
+  // Per GNSS and vision measurement row of the test window: its keyframe and what it measures
+  // ('p' pseudorange, 'd' Doppler; vision 'x', 'y'), for the worst faults' profiles
+  // (IntegrityReport::gnss_worst, vision_worst).
+  std::map<int, std::uint64_t> row_keyframe;
+  std::map<int, char> row_kind;
 };
 
 /// What an exclusion takes out: the rows (empty: no redundancy left to locate the fault) and

@@ -39,6 +39,7 @@ struct BlockFaults {
   std::vector<std::array<bool, 3>> moves;                 // [fault][axis]
   WorstFault worst;                                       // among the fault subspaces
   std::vector<WorstFault> subspace_worst;                 // of each fault subspace
+  WorstGroupFault group_worst;                            // among the row groups
 };
 
 // The subspace's worst horizontal direction into worst when its slope is the largest so far.
@@ -160,7 +161,9 @@ BlockFaults blockFaults(const FusedAnalysis& analysis, const std::vector<BlockSp
     if (b.single_row_faults && !b.fault_rows.empty())
       out.single_rows = out.single_rows.cwiseMax(analysis.maxRowSlope(b.fault_rows, b.test_rows));
   } else if (b.single_row_faults && !b.row_groups.empty()) {
-    out.single_rows = rowGroupSlope(analysis, b.row_groups, b.test_rows).slope;
+    RowGroupSlope groups = rowGroupSlope(analysis, b.row_groups, b.test_rows);
+    out.single_rows = groups.slope;
+    out.group_worst = std::move(groups.worst);
     const std::vector<int> rest = rowsInNoGroup(candidates, b.row_groups);
     if (!rest.empty()) out.single_rows = out.single_rows.cwiseMax(analysis.maxRowSlope(rest, b.test_rows));
   } else if (b.single_row_faults) {
@@ -236,6 +239,7 @@ EpochIntegrity evaluateFused(const FusedAnalysis& analysis, const std::vector<Bl
   for (const BlockFaults& f : faults) {
     out.worst_faults.push_back(f.worst);
     out.subspace_worst_faults.push_back(f.subspace_worst);
+    out.worst_groups.push_back(f.group_worst);
   }
   out.covariance = analysis.positionCovariance();
   finishLevels(blocks, faults, allocation, analysis.positionSigma(), hal, val, out);

@@ -42,6 +42,15 @@ std::vector<FaultDirection> unitRows(const std::vector<int>& group) {
   for (int r : group) basis.push_back(unitRowFault(r));
   return basis;
 }
+// The group's horizontal worst into worst when its slope is the largest so far: over unit rows
+// (independent, R = I) the coefficients are u's values on the rows.
+void keepWorstGroup(const SubspaceSlope& s, int index, const std::vector<int>& group, WorstGroupFault& worst) {
+  for (int q = 0; q < 2; ++q) {
+    const Eigen::VectorXd& c = s.argmax[static_cast<std::size_t>(q)];
+    if (!std::isfinite(s.slope[q]) || !(s.slope[q] > worst.slope) || !(c.norm() > 0.0)) continue;
+    worst = {index, q, s.slope[q], {group, c.normalized()}};
+  }
+}
 }  // namespace
 
 Eigen::Vector3d rowGroupSlopeBound(const FusedAnalysis& analysis, const std::vector<int>& group) {
@@ -75,7 +84,9 @@ RowGroupSlope rowGroupSlope(const FusedAnalysis& analysis, const std::vector<std
       ++out.bounded;
       continue;
     }
-    out.slope = out.slope.cwiseMax(subspaceSlope(analysis, unitRows(groups[g]), test_rows).slope);
+    const SubspaceSlope exact = subspaceSlope(analysis, unitRows(groups[g]), test_rows);
+    out.slope = out.slope.cwiseMax(exact.slope);
+    keepWorstGroup(exact, static_cast<int>(g), groups[g], out.worst);
     ++out.exact;
   }
   return out;

@@ -5,6 +5,7 @@
 // directions in each group, attained by the dense argmax of the worst group, at least the largest
 // single-row slope it replaces, and at most the all-rows slope.
 #include <cmath>
+#include <map>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -146,5 +147,52 @@ TEST(RowGroupSubspace, MonitorTakesTheGroupsSlope) {
     EXPECT_EQ(grouped.terms[2].max_slope[q], s.slope[q]) << q;
     EXPECT_GT(grouped.terms[2].max_slope[q], by_row.terms[2].max_slope[q]) << q;
     EXPECT_EQ(grouped.terms[0].max_slope[q], by_row.terms[0].max_slope[q]) << q;
+  }
+}
+
+// The monitor's reported worst fault among a block's row groups (EpochIntegrity::worst_groups),
+// for the GNSS block's satellites (each satellite's rows of the window: pseudorange and Doppler)
+// and the vision block's features and frames: its u pushed through the dense S̃ and K attains
+// the reported slope, which is the groups' horizontal max slope, and no random direction on any
+// group's rows does better.
+TEST(RowGroupSubspace, ReportedWorstGroupFaultAttainsTheSlopeAndBeatsRandomOnes) {
+  for (const unsigned seed : {23u, 41u}) {
+    auto w = imgiv::integrity::testing::makeToyWindow(5, 4, seed);
+    FusedAnalysis fa(*w->marginals, w->G);
+    auto [alloc, specs] = imgiv::integrity::testing::toyMonitor(fa);
+    const auto& info = w->system->rowInfo();
+    std::map<std::int64_t, std::vector<int>> by_satellite;
+    for (int r : specs[0].test_rows) by_satellite[info[static_cast<std::size_t>(r)].id].push_back(r);
+    for (const auto& [sat, rows] : by_satellite) specs[0].row_groups.push_back(rows);
+    ASSERT_GE(specs[0].row_groups.size(), 4u);
+    specs[2].row_groups = visionGroups(*w, specs[2].test_rows, 4);
+    const EpochIntegrity ei = evaluateFused(fa, specs, alloc, 6.0);
+    ASSERT_EQ(ei.worst_groups.size(), 3u);
+    EXPECT_EQ(ei.worst_groups[1].group, -1);  // no groups in the IMU block
+    std::mt19937 rng(seed);
+    std::normal_distribution<double> n01;
+    for (std::size_t b : {std::size_t{0}, std::size_t{2}}) {
+      const WorstGroupFault& worst = ei.worst_groups[b];
+      const auto& groups = specs[b].row_groups;
+      const auto& test = specs[b].test_rows;
+      ASSERT_GE(worst.group, 0) << b;
+      ASSERT_TRUE(worst.axis == 0 || worst.axis == 1) << b;
+      EXPECT_EQ(worst.fault.rows, groups[static_cast<std::size_t>(worst.group)]) << b;
+      EXPECT_NEAR(worst.fault.values.norm(), 1.0, 1e-12) << b;
+      const double horizontal = rowGroupSlope(fa, groups, test).slope.head<2>().maxCoeff();
+      EXPECT_NEAR(worst.slope, horizontal, 1e-12 * horizontal) << b;
+      const DenseGroup dw = denseOf(*w, test, worst.fault.rows);
+      EXPECT_NEAR(ratio(dw, worst.axis, worst.fault.values), worst.slope, 1e-7 * worst.slope) << b;
+      double sampled = 0.0;
+      for (const auto& g : groups) {
+        const DenseGroup d = denseOf(*w, test, g);
+        for (int i = 0; i < 3000; ++i) {
+          const Eigen::VectorXd u = Eigen::VectorXd::NullaryExpr(static_cast<Eigen::Index>(g.size()), [&] { return n01(rng); });
+          for (int q = 0; q < 2; ++q) sampled = std::max(sampled, ratio(d, q, u));
+        }
+      }
+      EXPECT_GE(worst.slope, sampled * (1 - 1e-9)) << b;
+      EXPECT_GT(sampled, 0.5 * worst.slope) << b;  // the search is in the right range
+    }
   }
 }

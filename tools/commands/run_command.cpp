@@ -222,7 +222,8 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
       ->check(CLI::IsMember({"chi2", "separation"}))->capture_default_str()->group(g);
   app.add_flag("--worst-directions", o->worst_directions,
                "also worst_directions.csv: per keyframe the monitor's worst IMU step (accelerometer and "
-               "gyroscope 6-vector, body frame; docs/integrity.md, \"Worst-case directions\")")
+               "gyroscope 6-vector, body frame) and its worst satellite and vision faults with their per-row "
+               "profiles (docs/integrity.md, \"Worst-case directions\")")
       ->group(g);
   app.add_option("--peb", o->peb, "PEB variant (both: fused, and the paper variant on the same solution beside it)")
       ->check(CLI::IsMember({"fused", "paper", "both"}))->capture_default_str()->group(g);

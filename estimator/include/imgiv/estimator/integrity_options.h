@@ -17,6 +17,7 @@
 // the final solution, in the fused variant (default) or the paper's (eqs. 23–29).
 #include <algorithm>
 #include <array>
+#include <cstdint>
 #include <limits>
 #include <string>
 #include <vector>
@@ -162,6 +163,29 @@ struct ImuWorstStep {
   double slope = 0.0;      // |(K u)_q| / √d_u of the unit step
 };
 
+/// One row of a measurement fault's profile (MeasurementWorstFault).
+struct WorstFaultRow {
+  double t_s = 0.0;       // the row's keyframe time (GPS seconds, as the epoch's time)
+  char kind = 'p';        // GNSS: 'p' pseudorange, 'd' Doppler; vision: 'x', 'y' of an observation
+  std::int64_t id = -1;   // GNSS: the satellite (RowInfo::id); vision: the feature
+  double whitened = 0.0;  // u on the row (‖u‖ = 1 over the rows)
+  double value = 0.0;     // u σ of the row: m (pseudorange), m/s (Doppler, range rate); vision: the residual's units
+};
+
+/// The G or V mode's worst measurement fault at a keyframe (integrity::WorstGroupFault, and for
+/// V also the frames' common offsets' WorstFault; fused variant; docs/integrity.md, "Worst-case
+/// directions"): the group of rows (a satellite's pseudorange and Doppler rows of the test
+/// window; a feature's rows, a frame's, or a frame's common offset) and the whitened u on them
+/// that maximizes |(K u)_q|² / d_u on the horizontal axis q of the largest slope, ‖u‖ = 1 (its
+/// sign arbitrary: −u is as bad).
+struct MeasurementWorstFault {
+  bool valid = false;  // false: no finite worst (no group solved exactly, or ∞)
+  std::string group;   // "G05"; "feature 17", "frame 1234.500", "frame offset 1234.500" (keyframe time)
+  char axis = 'E';     // 'E' or 'N'
+  double slope = 0.0;  // |(K u)_q| / √d_u of the unit u
+  std::vector<WorstFaultRow> rows;  // in row order
+};
+
 struct IntegrityReport {
   bool evaluated = false;
   std::string reason;                     // why not evaluated
@@ -198,6 +222,10 @@ struct IntegrityReport {
   // of the step over the whole test window (from its oldest keyframe: a fault that lasts).
   ImuWorstStep imu_worst;
   ImuWorstStep imu_worst_window;
+  // The G mode's worst fault (one satellite, any vector on its rows of the test window) and the V
+  // mode's (one feature, one frame or one frame's common offset).
+  MeasurementWorstFault gnss_worst;
+  MeasurementWorstFault vision_worst;
 };
 
 }  // namespace imgiv::estimator

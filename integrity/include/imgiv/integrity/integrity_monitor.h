@@ -83,6 +83,9 @@ struct EpochIntegrity {
   std::vector<WorstFault> worst_faults;
   /// Per spec, each of its fault subspaces' own worst horizontal direction (subspace = its index).
   std::vector<std::vector<WorstFault>> subspace_worst_faults;
+  /// One per spec, in order: the worst fault among its row groups (BlockSpec::row_groups; group
+  /// −1 where it has none, or the paper variant).
+  std::vector<WorstGroupFault> worst_groups;
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // fused P or the paper's eq. (29)
   ProtectionLevels levels;
   bool anyFailed() const;

@@ -20,8 +20,21 @@
 
 namespace imgiv::integrity {
 
+/// The worst horizontal fault among the groups solved exactly (a user tests the bound along it:
+/// IntegrityReport::gnss_worst, vision_worst): the group's index, the axis (0 E, 1 N) of the
+/// largest slope, and u on the group's rows (the argmax of (k_Jᵀ u)² / d_u, subspaceSlope over
+/// its unit rows), scaled to ‖u‖ = 1 (its sign arbitrary: −u is as bad). Groups over exact_limit
+/// rows have a bound, not an argmax, and are not candidates. group −1: none with a finite slope > 0.
+struct WorstGroupFault {
+  int group = -1;
+  int axis = -1;
+  double slope = 0.0;    // |(K u)_q| / √d_u of the unit u
+  FaultDirection fault;  // rows: the group's, in its order
+};
+
 struct RowGroupSlope {
   Eigen::Vector3d slope = Eigen::Vector3d::Zero();  // per axis E, N, U: the max over the groups
+  WorstGroupFault worst;
   int exact = 0;         // groups solved exactly (subspaceSlope)
   int bounded = 0;       // groups whose bound could not beat the running max (never solved)
   int large_groups = 0;  // groups over exact_limit rows (the bound of a test over the group alone)

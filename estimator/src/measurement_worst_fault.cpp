@@ -1,0 +1,96 @@
+#include "measurement_worst_fault.h"
+
+#include <cstdio>
+#include <iterator>
+
+namespace imgiv::estimator {
+
+namespace {
+
+std::string timeName(double t_s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f", t_s);
+  return buf;
+}
+
+// The key of a map's n-th entry.
+template <class Map>
+typename Map::key_type nthKey(const Map& m, int n) {
+  return std::next(m.begin(), n)->first;
+}
+
+double timeOf(const std::map<std::uint64_t, double>& keyframe_t, std::uint64_t k) {
+  const auto it = keyframe_t.find(k);
+  return it == keyframe_t.end() ? 0.0 : it->second;
+}
+
+// The profile of u on its rows: each row's keyframe time, kind, id and u σ.
+std::vector<WorstFaultRow> profileOf(const IntegrityRound& round, const integrity::FaultDirection& u,
+                                     const std::map<std::uint64_t, double>& keyframe_t) {
+  const WindowRows& wr = round.rows();
+  const auto& info = round.analysis().system().rowInfo();
+  std::vector<WorstFaultRow> out;
+  for (std::size_t i = 0; i < u.rows.size(); ++i) {
+    const int r = u.rows[i];
+    WorstFaultRow row;
+    const auto k = wr.row_keyframe.find(r);
+    if (k != wr.row_keyframe.end()) row.t_s = timeOf(keyframe_t, k->second);
+    const auto kind = wr.row_kind.find(r);
+    if (kind != wr.row_kind.end()) row.kind = kind->second;
+    row.id = info[static_cast<std::size_t>(r)].id;
+    row.whitened = u.values[static_cast<Eigen::Index>(i)];
+    row.value = row.whitened * info[static_cast<std::size_t>(r)].sigma;
+    out.push_back(row);
+  }
+  return out;
+}
+
+MeasurementWorstFault fromGroup(const IntegrityRound& round, const integrity::WorstGroupFault& w, std::string group,
+                                const std::map<std::uint64_t, double>& keyframe_t) {
+  MeasurementWorstFault out;
+  out.valid = true;
+  out.group = std::move(group);
+  out.axis = w.axis == 0 ? 'E' : 'N';
+  out.slope = w.slope;
+  out.rows = profileOf(round, w.fault, keyframe_t);
+  return out;
+}
+
+// The V mode's worst: of the feature and frame groups, or of a frame's common offset, the larger.
+MeasurementWorstFault visionWorst(const IntegrityRound& round, const integrity::WorstGroupFault& g,
+                                  const integrity::WorstFault& offset, const std::map<std::uint64_t, double>& keyframe_t) {
+  const WindowRows& wr = round.rows();
+  const int features = static_cast<int>(wr.vision_feature_rows.size());
+  const bool group_valid = g.group >= 0 && g.group < features + static_cast<int>(wr.vision_frame_rows.size());
+  const bool offset_valid = offset.subspace >= 0 && offset.subspace < static_cast<int>(wr.vision_frame_offsets.size()) &&
+                            offset.coefficients.size() == 2;
+  if (offset_valid && (!group_valid || offset.slope > g.slope)) {
+    const std::uint64_t kf = nthKey(wr.vision_frame_offsets, offset.subspace);
+    const auto& basis = wr.vision_frame_offsets.at(kf);
+    integrity::WorstGroupFault as_group{0, offset.axis, offset.slope, integrity::combineFaults(basis, offset.coefficients)};
+    as_group.fault.values /= as_group.fault.values.norm();
+    return fromGroup(round, as_group, "frame offset " + timeName(timeOf(keyframe_t, kf)), keyframe_t);
+  }
+  if (!group_valid) return {};
+  const std::string name = g.group < features
+                               ? "feature " + std::to_string(nthKey(wr.vision_feature_rows, g.group))
+                               : "frame " + timeName(timeOf(keyframe_t, nthKey(wr.vision_frame_rows, g.group - features)));
+  return fromGroup(round, g, name, keyframe_t);
+}
+
+}  // namespace
+
+void reportMeasurementWorstFaults(const IntegrityRound& round, const integrity::EpochIntegrity& ei,
+                                  const std::map<std::uint64_t, double>& keyframe_t, IntegrityReport& rep) {
+  const WindowRows& wr = round.rows();
+  for (std::size_t i = 0; i < ei.tests.size() && i < ei.worst_groups.size() && i < ei.worst_faults.size(); ++i) {
+    const integrity::WorstGroupFault& g = ei.worst_groups[i];
+    if (ei.tests[i].block == SensorBlock::kGnss && g.group >= 0 &&
+        g.group < static_cast<int>(wr.satellite_test_rows.size()))
+      rep.gnss_worst = fromGroup(round, g, satelliteName(nthKey(wr.satellite_test_rows, g.group)), keyframe_t);
+    if (ei.tests[i].block == SensorBlock::kVision)
+      rep.vision_worst = visionWorst(round, g, ei.worst_faults[i], keyframe_t);
+  }
+}
+
+}  // namespace imgiv::estimator
