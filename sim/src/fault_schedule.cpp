@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <functional>
 #include <ostream>
 #include <sstream>
 #include <stdexcept>
@@ -72,7 +74,91 @@ void readImuVector(const std::string& path, std::size_t entry, const YAML::Node&
   }
 }
 
+[[noreturn]] void failLine(const std::string& path, std::size_t line, const std::string& what) {
+  throw std::runtime_error(path + ":" + std::to_string(line) + ": " + what);
+}
+
+// Entry times must increase and every value be finite (what names where they came from).
+void checkProfile(const std::vector<GnssProfileEntry>& p, const std::function<void(std::size_t, const std::string&)>& bad) {
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (!std::isfinite(p[i].t_s) || !std::isfinite(p[i].pseudorange_m) || !std::isfinite(p[i].doppler_mps))
+      bad(i, "not a finite number");
+    if (p[i].t_s < 0) bad(i, "t_s is negative (times count from the fault's start)");
+    if (i > 0 && !(p[i].t_s > p[i - 1].t_s)) bad(i, "t_s does not increase");
+  }
+}
+
+// observable: profile: exactly one of 'profile' ([[t_s, pseudorange_m, doppler_mps], ...]) and
+// 'profile_file' (relative to the YAML file's folder), and named satellites.
+void readGnssProfile(const std::string& path, std::size_t entry, const YAML::Node& n, FaultSpec& f) {
+  if (!n["satellites"]) fail(path, entry, "observable: profile needs 'satellites' (the faulty ones, e.g. [G05])");
+  if (n["profile"] && n["profile_file"]) fail(path, entry, "give 'profile' or 'profile_file', not both");
+  if (n["profile_file"]) {
+    std::filesystem::path file = n["profile_file"].as<std::string>();
+    if (file.is_relative()) file = std::filesystem::path(path).parent_path() / file;
+    f.profile = loadGnssProfile(file.string());
+  } else if (const YAML::Node p = n["profile"]) {
+    if (!p.IsSequence()) fail(path, entry, "profile: expected a list of [t_s, pseudorange_m, doppler_mps]");
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (!p[i].IsSequence() || p[i].size() != 3)
+        fail(path, entry, "profile[" + std::to_string(i) + "]: expected [t_s, pseudorange_m, doppler_mps]");
+      f.profile.push_back({p[i][0].as<double>(), p[i][1].as<double>(), p[i][2].as<double>()});
+    }
+  } else {
+    fail(path, entry, "observable: profile needs 'profile' or 'profile_file'");
+  }
+  if (f.profile.empty()) fail(path, entry, "profile: no entry");
+  checkProfile(f.profile, [&](std::size_t i, const std::string& what) {
+    fail(path, entry, "profile[" + std::to_string(i) + "]: " + what);
+  });
+}
+
 }  // namespace
+
+std::vector<GnssProfileEntry> loadGnssProfile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path + ": cannot read the GNSS fault profile");
+  std::string line;
+  if (!std::getline(in, line)) failLine(path, 1, "empty (expected the header t_s,pseudorange_m,doppler_mps)");
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  if (line != "t_s,pseudorange_m,doppler_mps") failLine(path, 1, "header '" + line + "' is not t_s,pseudorange_m,doppler_mps");
+  std::vector<GnssProfileEntry> out;
+  static const char* kFields[3] = {"t_s", "pseudorange_m", "doppler_mps"};
+  for (std::size_t n = 2; std::getline(in, line); ++n) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    std::stringstream ss(line);
+    std::string cell;
+    double v[3];
+    for (int c = 0; c < 3; ++c) {
+      if (!std::getline(ss, cell, ',')) failLine(path, n, std::string("missing ") + kFields[c]);
+      try {
+        std::size_t used = 0;
+        v[c] = std::stod(cell, &used);
+        if (used != cell.size()) throw std::invalid_argument(cell);
+      } catch (const std::exception&) {
+        failLine(path, n, std::string(kFields[c]) + " '" + cell + "' is not a number");
+      }
+    }
+    if (std::getline(ss, cell, ',')) failLine(path, n, "more than 3 fields");
+    out.push_back({v[0], v[1], v[2]});
+    checkProfile(out, [&](std::size_t, const std::string& what) { failLine(path, n, what); });
+  }
+  if (out.empty()) failLine(path, 2, "no entry");
+  return out;
+}
+
+double FaultSpec::gnssOffsetAt(double t_s, bool doppler) const {
+  const double v = valueAt(t_s);
+  if (v == 0.0 || sensor != FaultSensor::kGnss) return 0.0;
+  if (observable != "profile") return observable == (doppler ? "doppler" : "pseudorange") ? v : 0.0;
+  // The latest entry at or before t_s (a tolerance of 1 µs against the epochs' rounding).
+  const GnssProfileEntry* at = nullptr;
+  for (const GnssProfileEntry& e : profile)
+    if (e.t_s <= t_s - start_s + 1e-6) at = &e;
+  if (!at) return 0.0;
+  return v * (doppler ? at->doppler_mps : at->pseudorange_m);
+}
 
 double FaultSpec::valueAt(double t_s) const {
   if (!activeAt(t_s)) return 0.0;
@@ -211,8 +297,11 @@ FaultSchedule loadFaultFile(const std::string& path) {
       } else if (sensor == "gnss") {
         f.sensor = FaultSensor::kGnss;
         f.observable = n["observable"] ? n["observable"].as<std::string>() : "pseudorange";
-        if (f.observable != "pseudorange" && f.observable != "doppler" && f.observable != "outage")
-          fail(path, i, "observable '" + f.observable + "' is not pseudorange, doppler or outage");
+        if (f.observable != "pseudorange" && f.observable != "doppler" && f.observable != "profile" &&
+            f.observable != "outage")
+          fail(path, i, "observable '" + f.observable + "' is not pseudorange, doppler, profile or outage");
+        if (f.observable == "profile") readGnssProfile(path, i, n, f);
+        else if (n["profile"] || n["profile_file"]) fail(path, i, "'profile' needs observable: profile");
         if (outage) {
           if (n["satellites"] || n["select"]) fail(path, i, "an outage removes every satellite: no 'satellites' or 'select'");
           f.select_count = 0;

@@ -215,11 +215,14 @@ SimulationResult runSimulation(const SimulationOptions& opt) {
         if (!id) throw std::invalid_argument("fault satellite '" + s + "' is not a RINEX satellite id");
         ids.push_back(*id);
       }
-      f.affected_measurements = applyGnssFault(&r.gnss, f.observable == "doppler",
-                                               [&](const gnss::SatelliteId& sat, double t) {
-                                                 if (std::find(ids.begin(), ids.end(), sat) == ids.end()) return 0.0;
-                                                 return f.valueAt(t);
-                                               });
+      // A profile offsets both observables of its satellites; the others one each.
+      for (const bool doppler : {false, true}) {
+        if (f.observable != "profile" && (f.observable == "doppler") != doppler) continue;
+        f.affected_measurements += applyGnssFault(&r.gnss, doppler, [&](const gnss::SatelliteId& sat, double t) {
+          if (std::find(ids.begin(), ids.end(), sat) == ids.end()) return 0.0;
+          return f.gnssOffsetAt(t, doppler);
+        });
+      }
     }
     std::size_t n_obs = 0;
     for (const auto& e : r.gnss.epochs) n_obs += e.epoch.satellites.size();
@@ -377,7 +380,17 @@ std::string faultsYaml(const SimulationResult& r) {
         y << YAML::Key << "selected" << YAML::Value
           << ("automatically: " + std::to_string(f.select_count) + " of system " + std::string(1, f.select_system) +
               ", tracked throughout the window, highest minimum elevation");
-      y << YAML::Key << "unit" << YAML::Value << (f.observable == "doppler" ? "m/s" : f.observable == "outage" ? "none" : "m");
+      if (f.observable == "profile") {
+        y << YAML::Key << "profile" << YAML::Value << YAML::BeginSeq;
+        for (const GnssProfileEntry& e : f.profile)
+          y << YAML::Flow << std::vector<double>{e.t_s, e.pseudorange_m, e.doppler_mps};
+        y << YAML::EndSeq;
+      }
+      y << YAML::Key << "unit" << YAML::Value
+        << (f.observable == "doppler" ? "m/s"
+            : f.observable == "outage" ? "none"
+            : f.observable == "profile" ? "magnitude x profile: m (pseudorange), m/s (Doppler); profile times s from start"
+                                        : "m");
     } else {
       std::vector<std::string> axes;
       for (int a = 0; a < 2; ++a)

@@ -283,6 +283,110 @@ TEST(SimDataset, ImuFaultVectorOnBothSensorsEveryAxis) {
   fs::remove_all(dir);
 }
 
+// observable: profile: one satellite's pseudoranges and Dopplers offset by the profile's latest
+// entry at or before each epoch times the step's magnitude (from a profile file) or the ramp's
+// value (inline), every other observation untouched (against the same seed's fault-free run,
+// within the RINEX rounding of 1 mm and 1e-3 Hz); bad files and entries refused by name.
+TEST(SimDataset, GnssFaultProfileOnOneSatelliteBothObservables) {
+  const auto dir = testing::scratchDir("gnss_profile");
+  SimulationOptions o = shortRun(12.0);
+  o.simulate_camera = false;
+  GnssNoiseModel gm;
+  gm.rate_hz = 2.0;
+  o.gnss_noise = gm;
+  const SimulationResult n = runSimulation(o);
+  std::string sat, other;
+  for (const auto& so : n.gnss.epochs.front().epoch.satellites)
+    if (so.sat.system == gnss::GnssSystem::kGps) (sat.empty() ? sat : other) = so.sat.toString();
+  ASSERT_FALSE(sat.empty());
+  ASSERT_FALSE(other.empty());
+  const std::vector<std::array<double, 3>> profile = {{0.0, 1.5, 0.2}, {1.5, -2.0, 0.0}, {3.0, 4.0, -0.5}};
+  {
+    std::ofstream(dir / "profile.csv") << "t_s,pseudorange_m,doppler_mps\n0,1.5,0.2\n1.5,-2,0\n3,4,-0.5\n";
+    std::ofstream(dir / "faults.yaml")
+        << "faults:\n"
+           "  - {sensor: gnss, observable: profile, satellites: [" << sat
+        << "], profile_file: profile.csv, magnitude: 2, start: 2, end: 7}\n"
+           "  - {sensor: gnss, observable: profile, satellites: [" << other
+        << "], profile: [[0, 1, -1], [2, 3, 0.5]], shape: ramp, magnitude: 1, start: 8, end: 12}\n";
+  }
+  o.faults = (dir / "faults.yaml").string();
+  const SimulationResult f = runSimulation(o);
+  // The expected offsets, recomputed here.
+  auto expected = [&](const std::string& s, double t, int column) {
+    const bool first = s == sat;
+    if (!first && s != other) return 0.0;
+    const double start = first ? 2.0 : 8.0, end = first ? 7.0 : 12.0;
+    if (!(t >= start && t < end)) return 0.0;
+    const double scale = first ? 2.0 : (t - start) / (end - start);
+    const std::vector<std::array<double, 3>> p = first ? profile : std::vector<std::array<double, 3>>{{0, 1, -1}, {2, 3, 0.5}};
+    double v = 0.0;
+    for (const auto& e : p)
+      if (e[0] <= t - start + 1e-9) v = e[static_cast<std::size_t>(column)];
+    return scale * v;
+  };
+  ASSERT_EQ(f.gnss.epochs.size(), n.gnss.epochs.size());
+  int changed_pr = 0, changed_dop = 0;
+  for (std::size_t k = 0; k < f.gnss.epochs.size(); ++k) {
+    const auto& ef = f.gnss.epochs[k];
+    const auto& en = n.gnss.epochs[k];
+    ASSERT_EQ(ef.epoch.satellites.size(), en.epoch.satellites.size());
+    for (std::size_t i = 0; i < ef.epoch.satellites.size(); ++i) {
+      const auto& sf = ef.epoch.satellites[i];
+      const bool bds = sf.sat.system == gnss::GnssSystem::kBeidou;
+      const std::string code = bds ? "C2I" : "C1C", dcode = bds ? "D2I" : "D1C";
+      const double dp = sf.find(code)->value - en.epoch.satellites[i].find(code)->value;
+      const double lambda = ef.truth[i].wavelength_m;
+      const double drr = -lambda * (sf.find(dcode)->value - en.epoch.satellites[i].find(dcode)->value);
+      const std::string name = sf.sat.toString();
+      ASSERT_NEAR(dp, expected(name, ef.t_s, 1), 6e-4) << name << " t=" << ef.t_s;
+      ASSERT_NEAR(drr, expected(name, ef.t_s, 2), 6e-4 * lambda) << name << " t=" << ef.t_s;
+      changed_pr += std::abs(dp) > 1e-2;
+      changed_dop += std::abs(drr) > 1e-2;
+    }
+  }
+  EXPECT_GT(changed_pr, 15);  // 10 epochs of the step and most of the ramp's 8 (the first at 0)
+  EXPECT_GT(changed_dop, 10);
+  const YAML::Node y = YAML::Load(faultsYaml(f));
+  ASSERT_EQ(y["faults"].size(), 2u);
+  EXPECT_EQ(y["faults"][0]["observable"].as<std::string>(), "profile");
+  ASSERT_EQ(y["faults"][0]["profile"].size(), 3u);
+  EXPECT_DOUBLE_EQ(y["faults"][0]["profile"][2][1].as<double>(), 4.0);
+  EXPECT_EQ(y["faults"][0]["affected_measurements"].as<int>(), 17);  // 10 pseudoranges, 7 non-zero Dopplers
+  // Refused, naming the file and the entry (YAML) or the line (CSV) and the field.
+  const std::vector<std::pair<std::string, std::string>> bad = {
+      {"  - {sensor: gnss, observable: profile, profile: [[0, 1, 1]], magnitude: 1, start: 1, end: 2}\n", "satellites"},
+      {"  - {sensor: gnss, observable: profile, satellites: [G01], magnitude: 1, start: 1, end: 2}\n", "profile"},
+      {"  - {sensor: gnss, observable: profile, satellites: [G01], profile: [[0, 1]], magnitude: 1, start: 1, end: 2}\n",
+       "profile[0]"},
+      {"  - {sensor: gnss, observable: profile, satellites: [G01], profile: [[1, 1, 1], [0, 1, 1]], magnitude: 1, start: 1, "
+       "end: 2}\n",
+       "increase"},
+      {"  - {sensor: gnss, satellites: [G01], profile: [[0, 1, 1]], magnitude: 1, start: 1, end: 2}\n", "observable"}};
+  for (const auto& [entry, field] : bad) {
+    std::ofstream(dir / "bad.yaml") << "faults:\n  - {sensor: gnss, start: 1, end: 2, magnitude: 3}\n" << entry;
+    try {
+      loadFaults((dir / "bad.yaml").string());
+      ADD_FAILURE() << "accepted: " << entry;
+    } catch (const std::runtime_error& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("bad.yaml"), std::string::npos) << what;
+      EXPECT_NE(what.find("faults[1]"), std::string::npos) << what;
+      EXPECT_NE(what.find(field), std::string::npos) << what;
+    }
+  }
+  std::ofstream(dir / "bad.csv") << "t_s,pseudorange_m,doppler_mps\n0,1,1\n1,x,1\n";
+  try {
+    loadGnssProfile((dir / "bad.csv").string());
+    ADD_FAILURE() << "accepted bad.csv";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("bad.csv:3"), std::string::npos) << what;
+    EXPECT_NE(what.find("pseudorange_m"), std::string::npos) << what;
+  }
+  fs::remove_all(dir);
+}
+
 // features: {count: 2}: exactly the two ids with the most observations inside the window
 // (counted here from the fault-free run), shifted by the magnitude there and nowhere else.
 TEST(SimDataset, VisionFaultOnTheLongestTracksInTheWindow) {

@@ -15,6 +15,12 @@ namespace imgiv::sim {
 enum class FaultSensor { kImu, kGnss, kVision };
 enum class FaultShape { kStep, kRamp };
 
+struct GnssProfileEntry {
+  double t_s = 0.0;  // from the fault's start
+  double pseudorange_m = 0.0;
+  double doppler_mps = 0.0;
+};
+
 struct FaultSpec {
   FaultSensor sensor = FaultSensor::kImu;
   double start_s = 0.0;
@@ -36,7 +42,12 @@ struct FaultSpec {
   std::vector<std::string> satellites;
   char select_system = 'G';
   int select_count = 0;
-  std::string observable = "pseudorange";  // or "doppler", or "outage" (every satellite removed)
+  std::string observable = "pseudorange";  // or "doppler", "profile", or "outage" (every satellite removed)
+  // GNSS "profile": per-epoch pseudorange [m] and Doppler [m/s, as range rate] offsets of the
+  // satellites named (e.g. a monitor's worst fault: IntegrityReport::gnss_worst), each entry at a
+  // time from start [s]; an epoch takes the latest entry at or before it (none before the
+  // first), times valueAt(t) (step: magnitude; ramp: 0 at start to magnitude at end).
+  std::vector<GnssProfileEntry> profile;
 
   // Vision: all features (fraction 1), a random fraction of the feature ids, explicit ids, or
   // an automatic choice of feature_count ids (the tracks with the most observations inside the
@@ -57,6 +68,9 @@ struct FaultSpec {
   std::string label() const;
   /// IMU: the offset of an accelerometer (gyroscope = false) or gyroscope sample at t_s.
   std::array<double, 3> imuOffsetAt(double t_s, bool gyroscope) const;
+  /// GNSS: the offset at t_s of the pseudorange (doppler = false) or the Doppler [m/s] of a
+  /// faulty satellite: valueAt(t_s), times the profile's entry for a "profile".
+  double gnssOffsetAt(double t_s, bool doppler) const;
 };
 
 struct FaultSchedule {
@@ -73,7 +87,13 @@ FaultSchedule faultsForMode(const std::string& mode);
 /// A mode name, or else the path of a YAML fault file.
 FaultSchedule loadFaults(const std::string& mode_or_file);
 /// Reads a YAML fault file (throws std::runtime_error naming the file, entry and field).
+/// A GNSS profile's `profile_file` (a path relative to the YAML file's folder) is read by
+/// loadGnssProfile.
 FaultSchedule loadFaultFile(const std::string& path);
+
+/// A GNSS profile file: CSV with the header t_s,pseudorange_m,doppler_mps and one entry a line,
+/// times increasing (throws std::runtime_error naming the file, line and field).
+std::vector<GnssProfileEntry> loadGnssProfile(const std::string& path);
 
 /// Drops faults that start at or after duration_s and clips those that end after it, with a
 /// warning each (kept in schedule->warnings and printed to *warn when given).
