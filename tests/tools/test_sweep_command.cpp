@@ -3,6 +3,7 @@
 // and the faults.yaml of its dataset; and the one-sided Clopper-Pearson bound
 // (validation::clopperPearsonUpper) against closed forms and a bisection on the binomial tail.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -18,6 +19,7 @@
 #include <nlohmann/json.hpp>
 
 #include "command_test_support.h"
+#include "imgiv/gnss/rinex_observation_reader.h"
 #include "csv_split.h"
 #include "integrity_validation.h"
 
@@ -320,6 +322,124 @@ TEST(SweepCommand, WorstDirectionIsTheMonitorsAndCountsMatchARecount) {
           ASSERT_NEAR(faulty[k][4 + a] - clean[k][4 + a], scale * unit[a], 1e-8) << "t " << t << " accel " << a;
         }
       }
+    }
+    const Recount c = recount(run_out / "epochs.csv", start_gps, end_gps);
+    EXPECT_GT(c.fault_epochs, 20) << run_out;
+    expectCounts(r, c, run_out.string());
+    addRecount(per_magnitude[magnitude], c);
+  }
+  EXPECT_EQ(runs, 4);
+  int cells = 0;
+  for (const json& m : sweep.at("results")) {
+    ++cells;
+    expectCounts(m, per_magnitude.at(m.at("magnitude").get<double>()), "magnitude " + m.at("magnitude").dump());
+  }
+  EXPECT_EQ(cells, 2);
+  fs::remove_all(out);
+  fs::remove(out.string() + ".log");
+}
+
+// The probe's worst satellite fault at the first keyframe from t_gps on, from its
+// worst_directions.csv: the satellite, and per keyframe (time from the first) the pseudorange
+// and Doppler values of its rows, scaled so that the largest |pseudorange| is 1.
+struct UnitProfile {
+  std::string satellite;
+  std::vector<std::array<double, 3>> entries;  // t_s, pseudorange, Doppler
+};
+
+UnitProfile probeUnitProfile(const fs::path& csv, double t_gps) {
+  std::ifstream in(csv);
+  EXPECT_TRUE(in.good()) << csv;
+  std::string line = csvHeaderLine(in);
+  const std::map<std::string, std::size_t> col = csvColumns(line);
+  while (std::getline(in, line)) {
+    auto row = csvRow(col, splitCsv(line));
+    if (std::stod(row["t_gps_s"]) < t_gps - 1e-3 || row["gnss_valid"] != "1") continue;
+    UnitProfile out{row["gnss_group"], {}};
+    std::map<double, std::array<double, 3>> by_time;
+    std::stringstream rows(row["gnss_profile"]);
+    std::string one;
+    while (rows >> one) {
+      std::vector<std::string> f;
+      std::stringstream fields(one);
+      std::string x;
+      while (std::getline(fields, x, ':')) f.push_back(x);
+      EXPECT_EQ(f.size(), 5u) << one;
+      if (f.size() != 5) continue;
+      by_time[std::stod(f[0])][f[1] == "p" ? 1 : 2] += std::stod(f[3]);
+    }
+    double largest = 0.0;
+    for (const auto& [t, e] : by_time) largest = std::max(largest, std::abs(e[1]));
+    EXPECT_GT(largest, 0.0) << csv;
+    for (auto [t, e] : by_time) out.entries.push_back({t - by_time.begin()->first, e[1] / largest, e[2] / largest});
+    return out;
+  }
+  ADD_FAILURE() << csv << ": no worst satellite fault from " << t_gps;
+  return {};
+}
+
+// The offset of a profile at t [s from the fault's start]: the latest entry at or before it.
+double profileAt(const UnitProfile& p, double t, int column) {
+  double v = 0.0;
+  for (const auto& e : p.entries)
+    if (e[0] <= t + 1e-6) v = e[static_cast<std::size_t>(column)];
+  return v;
+}
+
+// --mode gnss --direction worst, steps, 0 and 20 m at 20-30 s of 40 s, 2 seeds: the satellite
+// and profile injected are the probe's own reported worst satellite fault (its
+// worst_directions.csv, scaled independently here), the observations carry exactly 20 m times
+// that profile on that satellite (pseudorange, and the Doppler as range rate) and nothing else
+// (against the probe's fault-free gnss/obs.rnx), and every count is the recount of epochs.csv.
+TEST(SweepCommand, GnssWorstDirectionIsTheMonitorsAndCountsMatchARecount) {
+  const fs::path out = scratch("sweep_gnss_worst");
+  const json sweep = sweepJson("--mode gnss --direction worst --magnitudes 0,20 --seeds 1:3 --duration 40 "
+                               "--fault-window 20:30 --p-hmi 1e-3 --keep-datasets --jobs 2",
+                               out);
+  ASSERT_FALSE(sweep.at("runs").empty());
+  std::map<double, Recount> per_magnitude;
+  int runs = 0;
+  for (const json& r : sweep.at("runs")) {
+    ++runs;
+    const fs::path run_out = r.at("out").get<std::string>();
+    const double magnitude = r.at("magnitude").get<double>();
+    const std::string seed = "seed-" + std::to_string(r.at("seed").get<int>());
+    const fs::path probe_data = out / "datasets" / "gnss" / "worst" / "probe" / seed;
+    const fs::path faulty_data = out / "datasets" / "gnss" / "worst" / "step-20" / seed;
+    const fs::path faults = faulty_data / "faults.yaml";
+    const double start_gps = yamlNumber(faults, "start_gps_s"), end_gps = yamlNumber(faults, "end_gps_s");
+    if (magnitude != 0.0) {
+      const UnitProfile unit = probeUnitProfile(out / "runs" / "gnss" / "worst" / "probe" / seed / "worst_directions.csv", start_gps);
+      ASSERT_GE(unit.entries.size(), 2u) << seed;
+      const json& reported = r.at("worst_step");
+      EXPECT_EQ(reported.at("satellite").get<std::string>(), unit.satellite);
+      ASSERT_EQ(reported.at("unit_profile").size(), unit.entries.size());
+      for (std::size_t i = 0; i < unit.entries.size(); ++i)
+        for (std::size_t c = 0; c < 3; ++c)
+          EXPECT_NEAR(reported.at("unit_profile")[i][c].get<double>(), unit.entries[i][c], 1e-8) << seed << " " << i;
+      const auto faulty = imgiv::gnss::readRinexObservation((faulty_data / "gnss" / "obs.rnx").string());
+      const auto clean = imgiv::gnss::readRinexObservation((probe_data / "gnss" / "obs.rnx").string());
+      ASSERT_EQ(faulty.epochs.size(), clean.epochs.size());
+      int offset_epochs = 0;
+      for (std::size_t k = 0; k < faulty.epochs.size(); ++k) {
+        const double t = faulty.epochs[k].time.gpsSeconds() - start_gps;
+        const bool inside = t >= -1e-6 && t < end_gps - start_gps - 1e-6;
+        for (const auto& so : faulty.epochs[k].satellites) {
+          const auto* sc = clean.epochs[k].find(so.sat);
+          ASSERT_NE(sc, nullptr);
+          const bool bds = so.sat.system == imgiv::gnss::GnssSystem::kBeidou;
+          const std::string code = bds ? "C2I" : "C1C", dcode = bds ? "D2I" : "D1C";
+          const bool mine = so.sat.toString() == unit.satellite && inside;
+          const double dp = so.find(code)->value - sc->find(code)->value;
+          ASSERT_NEAR(dp, mine ? magnitude * profileAt(unit, t, 1) : 0.0, 6e-4) << so.sat.toString() << " t " << t;
+          offset_epochs += mine && std::abs(dp) > 1e-2;
+          if (so.sat.system == imgiv::gnss::GnssSystem::kGlonass) continue;  // FDMA: λ per channel
+          const double lambda = 299792458.0 / (bds ? 1561.098e6 : 1575.42e6);
+          const double drr = -lambda * (so.find(dcode)->value - sc->find(dcode)->value);
+          ASSERT_NEAR(drr, mine ? magnitude * profileAt(unit, t, 2) : 0.0, 6e-4 * lambda) << so.sat.toString() << " t " << t;
+        }
+      }
+      EXPECT_GT(offset_epochs, 10) << seed;  // the step's epochs of that satellite
     }
     const Recount c = recount(run_out / "epochs.csv", start_gps, end_gps);
     EXPECT_GT(c.fault_epochs, 20) << run_out;

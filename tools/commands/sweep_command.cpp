@@ -10,7 +10,10 @@
 // At the paper's risk numbers (default) or at --p-hmi per epoch (the paper's priors). Direction
 // "worst" (IMU): per seed a fault-free run first, whose monitor reports its worst step over the
 // test window at the first keyframe from the fault's start (IntegrityReport::imu_worst_window);
-// the seed's faults are that step scaled to each magnitude (sweep::unitImuStep).
+// the seed's faults are that step scaled to each magnitude (sweep::unitImuStep). Direction
+// "worst" (GNSS): the probe's worst satellite fault there (IntegrityReport::gnss_worst), its
+// per-keyframe pseudorange and Doppler profile injected from the fault's start, scaled so that
+// its largest pseudorange offset is the magnitude in metres (sweep::unitSatelliteProfile).
 #include <nlohmann/json.hpp>
 
 #include <array>
@@ -90,7 +93,8 @@ struct Counts {
   }
 };
 
-// The monitor's worst IMU step of a seed's fault-free run at the fault's start.
+// The monitor's worst fault of a seed's fault-free run at the fault's start: the IMU step, or
+// the satellite fault (mode gnss).
 struct WorstStep {
   bool found = false;
   double t_s = 0;  // the keyframe's time from the start of the run
@@ -98,6 +102,8 @@ struct WorstStep {
   char axis = 'E';
   int keyframes_back = 0;
   std::array<double, 6> unit{};  // sweep::unitImuStep of the reported vector
+  std::string satellite;                   // gnss: the faulty satellite
+  std::vector<sw::ProfileEntry> profile;   // gnss: sweep::unitSatelliteProfile of the reported fault
 };
 
 struct SweepRun {
@@ -166,12 +172,41 @@ std::string faultedOf(const fs::path& dataset) {
   return out;
 }
 
-// The probe's worst step: the first evaluated keyframe at or after the fault's start with one.
-void keepWorstStep(const imgiv::estimator::EpochResult& e, double since, const sw::FaultWindowSpec& w,
-                   double gyro_per_accel, WorstStep& out) {
+// A worst satellite fault's rows as a profile: per keyframe (from the first) its pseudorange
+// and Doppler offsets.
+std::vector<sw::ProfileEntry> profileOf(const imgiv::estimator::MeasurementWorstFault& f) {
+  std::map<double, sw::ProfileEntry> by_time;
+  for (const imgiv::estimator::WorstFaultRow& r : f.rows) {
+    sw::ProfileEntry& e = by_time[r.t_s];
+    (r.kind == 'p' ? e.pseudorange_m : e.doppler_mps) += r.value;
+  }
+  std::vector<sw::ProfileEntry> out;
+  for (auto& [t, e] : by_time) {
+    e.t_s = t - by_time.begin()->first;
+    out.push_back(e);
+  }
+  return sw::unitSatelliteProfile(out);
+}
+
+// The probe's worst fault: the first evaluated keyframe at or after the fault's start with one
+// (imu: the step over the whole test window; gnss: the satellite fault).
+void keepWorstStep(const imgiv::estimator::EpochResult& e, double since, const sw::FaultWindowSpec& w, const Opts& o,
+                   WorstStep& out) {
+  if (out.found || !e.keyframe || !e.integrity.evaluated || since < w.start_s - 1e-6) return;
+  if (o.mode == "gnss") {
+    const imgiv::estimator::MeasurementWorstFault& g = e.integrity.gnss_worst;
+    if (!g.valid) return;
+    out.found = true;
+    out.t_s = since;
+    out.slope = g.slope;
+    out.axis = g.axis;
+    out.satellite = g.group;
+    out.profile = profileOf(g);
+    return;
+  }
   const imgiv::estimator::ImuWorstStep& s = e.integrity.imu_worst_window;
-  if (out.found || !e.keyframe || !e.integrity.evaluated || !s.valid || since < w.start_s - 1e-6) return;
-  out = {true, since, s.slope, s.axis, s.keyframes_back, sw::unitImuStep(s.vector, gyro_per_accel)};
+  if (!s.valid) return;
+  out = {true, since, s.slope, s.axis, s.keyframes_back, sw::unitImuStep(s.vector, o.gyro_per_accel), "", {}};
 }
 
 // Simulates and runs one seed; the fault epochs' counts from the epochs as they come out.
@@ -180,6 +215,8 @@ void runOne(const Opts& o, const sw::FaultWindowSpec& w, SweepRun* r) {
   const fs::path faults = r->dataset.string() + ".faults.yaml";
   fs::create_directories(r->dataset.parent_path());
   if (r->probe) std::ofstream(faults) << "# imgiv sweep: the fault-free run that finds the worst direction\nfaults: []\n";
+  else if (isWorst(r->direction) && o.mode == "gnss")
+    std::ofstream(faults) << sw::worstGnssFaultYaml(r->worst.satellite, r->worst.profile, r->magnitude, w);
   else if (isWorst(r->direction)) std::ofstream(faults) << sw::worstImuFaultYaml(r->worst.unit, r->magnitude, w);
   else std::ofstream(faults) << sw::faultYaml(r->direction, r->magnitude, o.gyro_per_accel, w);
   val::simulateIfMissing(r->dataset, faults.string(), r->seed, o.duration);
@@ -192,7 +229,7 @@ void runOne(const Opts& o, const sw::FaultWindowSpec& w, SweepRun* r) {
   Counts& c = r->counts;
   ro.on_epoch = [&](const imgiv::estimator::EpochResult& e, const Eigen::Vector3d* truth) {
     const auto& ir = e.integrity;
-    if (r->probe) keepWorstStep(e, e.t_s - t0, w, o.gyro_per_accel, r->worst);
+    if (r->probe) keepWorstStep(e, e.t_s - t0, w, o, r->worst);
     const bool solved = e.status == EpochStatus::kOk || e.status == EpochStatus::kDegraded;
     if (!ir.evaluated || !solved || !truth || !e.has_position) return;  // as IntegrityAccumulator counts
     if (imgiv::app::answeredBeforeYawAlignment(e)) return;  // the SPP's, apart (summary.json)
@@ -255,10 +292,20 @@ ordered_json countsJson(const Counts& c, double confidence) {
 }
 
 ordered_json worstJson(const WorstStep& s) {
+  ordered_json j = {{"t_s", jsonNumber(s.t_s)}, {"axis", std::string(1, s.axis)}, {"slope", jsonNumber(s.slope)}};
+  if (!s.satellite.empty()) {
+    ordered_json profile = ordered_json::array();
+    for (const sw::ProfileEntry& e : s.profile)
+      profile.push_back({jsonNumber(e.t_s), jsonNumber(e.pseudorange_m), jsonNumber(e.doppler_mps)});
+    j["satellite"] = s.satellite;
+    j["unit_profile"] = profile;  // [t_s from the first keyframe, pseudorange m, Doppler m/s] at magnitude 1
+    return j;
+  }
   ordered_json unit = ordered_json::array();
   for (double x : s.unit) unit.push_back(jsonNumber(x));
-  return {{"t_s", jsonNumber(s.t_s)}, {"axis", std::string(1, s.axis)}, {"slope", jsonNumber(s.slope)},
-          {"keyframes_back", s.keyframes_back}, {"unit_step", unit}};
+  j["keyframes_back"] = s.keyframes_back;
+  j["unit_step"] = unit;
+  return j;
 }
 
 ordered_json runJson(const SweepRun& r, double confidence) {
@@ -402,7 +449,8 @@ std::vector<SweepRun*> runWorstProbes(const Opts& o, const sw::FaultWindowSpec& 
     const SweepRun& p = probes.at(r.seed);
     if (!p.worst.found)
       throw std::runtime_error("sweep --direction worst: seed " + std::to_string(r.seed) + ": the fault-free run (" +
-                               p.out.string() + ") reported no worst IMU step from " + fmt(w.start_s) + " s on");
+                               p.out.string() + ") reported no worst " + (o.mode == "gnss" ? "satellite fault" : "IMU step") +
+                               " from " + fmt(w.start_s) + " s on");
     if (r.magnitude == 0.0) r = p;
     else {
       r.worst = p.worst;
@@ -443,11 +491,14 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
   app.add_option("--datasets", o->datasets, "where the simulated datasets go (default OUT/datasets; kept ones are reused)");
   app.add_option("--mode", o->mode, "the faulty sensor")->capture_default_str()->check(CLI::IsMember({"gnss", "imu", "vision"}));
   app.add_option("--direction", o->directions,
-                 "comma-separated directions or all; gnss: G,C,E,R (one satellite of the constellation); imu: accel-x,"
+                 "comma-separated directions or all; gnss: G,C,E,R (one satellite of the constellation),worst (the "
+                 "monitor's own worst satellite fault, found per seed by a fault-free run); imu: accel-x,"
                  "accel-y,accel-z,gyro-x,gyro-y,gyro-z,accel+gyro,worst (the monitor's own worst step, found per seed by a "
                  "fault-free run); vision: one,half,every (features)")
       ->capture_default_str();
-  app.add_option("--magnitudes", o->magnitudes, "fault magnitudes: m (gnss), m/s² (imu; worst: max(|accel| [m/s²], |gyro| / gyro-per-accel)), px (vision)")
+  app.add_option("--magnitudes", o->magnitudes,
+                 "fault magnitudes: m (gnss; worst: the largest pseudorange offset), m/s² (imu; worst: max(|accel| "
+                 "[m/s²], |gyro| / gyro-per-accel)), px (vision)")
       ->delimiter(',')->capture_default_str();
   app.add_option("--seeds", o->seeds, "A:B, the seeds A, A+1, ..., B-1")->capture_default_str();
   app.add_option("--duration", o->duration, "seconds of each run")->capture_default_str()->check(CLI::Range(30.0, 1500.0));

@@ -6,7 +6,8 @@
 // vision, one feature (the track with the most observations in the window), half of the
 // feature ids, every feature, on u and v ("all" names every direction of a mode); IMU "worst",
 // the monitor's own worst step (imgiv sweep finds it per seed with a fault-free run, and
-// worstImuFaultYaml injects it). Header only (the tools glob only *_command.cpp).
+// worstImuFaultYaml injects it); GNSS "worst", the monitor's own worst satellite fault, its
+// per-keyframe pseudorange and Doppler profile (worstGnssFaultYaml). Header only (the tools glob only *_command.cpp).
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -44,11 +45,21 @@ inline const std::vector<Direction>& directions() {
       {"imu", "worst",
        "the monitor's worst step over the test window at the fault start (fault-free run of the seed), scaled so "
        "that max(|accel|, |gyro| / gyro-per-accel) = magnitude"},
+      {"gnss", "worst",
+       "the monitor's worst satellite fault over the test window at the fault start (fault-free run of the seed): "
+       "its satellite and per-keyframe pseudorange and Doppler profile, scaled so that the largest pseudorange offset "
+       "= magnitude"},
       {"vision", "one", "one feature: the track with the most observations in the window, u and v"},
       {"vision", "half", "half of the feature ids, u and v"},
       {"vision", "every", "every feature, u and v"}};
   return all;
 }
+
+/// One keyframe of a worst satellite fault's profile: its time from the profile's first keyframe
+/// [s] and the pseudorange [m] and Doppler [m/s, range rate] offsets there.
+struct ProfileEntry {
+  double t_s = 0.0, pseudorange_m = 0.0, doppler_mps = 0.0;
+};
 
 /// "all" → every direction of the mode; else a comma-separated list of its directions' names.
 inline std::vector<Direction> parseDirections(const std::string& mode, const std::string& list) {
@@ -107,6 +118,33 @@ inline std::array<double, 6> unitImuStep(const std::array<double, 6>& v, double 
   std::array<double, 6> out{};
   for (std::size_t i = 0; i < 6; ++i) out[i] = v[i] / scale;
   return out;
+}
+
+/// A worst satellite fault's profile scaled so that its largest |pseudorange offset| is 1 m: at
+/// magnitude m the pseudorange offsets reach m metres, the Dopplers scaled alike.
+inline std::vector<ProfileEntry> unitSatelliteProfile(std::vector<ProfileEntry> p) {
+  double scale = 0.0;
+  for (const ProfileEntry& e : p) scale = std::max(scale, std::abs(e.pseudorange_m));
+  if (!(scale > 0.0)) throw std::invalid_argument("sweep: a worst satellite fault with no pseudorange offset");
+  for (ProfileEntry& e : p) {
+    e.pseudorange_m /= scale;
+    e.doppler_mps /= scale;
+  }
+  return p;
+}
+
+/// The fault file of the worst satellite fault at one magnitude: the satellite's profile
+/// (unitSatelliteProfile) times the magnitude, from the fault's start (sim: observable profile).
+inline std::string worstGnssFaultYaml(const std::string& satellite, const std::vector<ProfileEntry>& unit,
+                                      double magnitude, const FaultWindowSpec& w) {
+  std::ostringstream y;
+  y.precision(17);
+  y << "# imgiv sweep: mode gnss, direction worst, magnitude " << magnitude << "\nfaults:\n";
+  y << "  - {sensor: gnss, observable: profile, satellites: [" << satellite << "], profile: [";
+  for (std::size_t i = 0; i < unit.size(); ++i)
+    y << (i ? ", " : "") << "[" << unit[i].t_s << ", " << unit[i].pseudorange_m << ", " << unit[i].doppler_mps << "]";
+  y << "], magnitude: " << magnitude << ", shape: " << w.shape << ", start: " << w.start_s << ", end: " << w.end_s << "}\n";
+  return y.str();
 }
 
 /// The fault file of the worst IMU step at one magnitude: unit (unitImuStep) · magnitude.
