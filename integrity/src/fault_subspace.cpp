@@ -23,6 +23,16 @@ FaultDirection combineFaults(const std::vector<FaultDirection>& basis, const Eig
   return out;
 }
 
+int worseHorizontalAxis(const SubspaceSlope& s, double above) {
+  int axis = -1;
+  for (int q = 0; q < 2; ++q) {
+    if (!std::isfinite(s.slope[q]) || !(s.slope[q] > above) || !(s.argmax[static_cast<std::size_t>(q)].norm() > 0.0)) continue;
+    axis = q;
+    above = s.slope[q];
+  }
+  return axis;
+}
+
 FaultDirection sumOfFaults(const FaultDirection& a, const FaultDirection& b) {
   return combineFaults({a, b}, Eigen::Vector2d::Ones());
 }

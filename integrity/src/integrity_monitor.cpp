@@ -44,11 +44,8 @@ struct BlockFaults {
 
 // The subspace's worst horizontal direction into worst when its slope is the largest so far.
 void keepWorst(const SubspaceSlope& s, int index, WorstFault& worst) {
-  for (int q = 0; q < 2; ++q) {
-    const Eigen::VectorXd& c = s.argmax[static_cast<std::size_t>(q)];
-    if (!std::isfinite(s.slope[q]) || !(s.slope[q] > worst.slope) || !(c.norm() > 0.0)) continue;
-    worst = {index, q, s.slope[q], c.normalized()};
-  }
+  const int q = worseHorizontalAxis(s, worst.slope);
+  if (q >= 0) worst = {index, q, s.slope[q], s.argmax[static_cast<std::size_t>(q)].normalized()};
 }
 
 // The P_MDs the allocated modes with a faulty sensor use, ascending.

@@ -45,11 +45,8 @@ std::vector<FaultDirection> unitRows(const std::vector<int>& group) {
 // The group's horizontal worst into worst when its slope is the largest so far: over unit rows
 // (independent, R = I) the coefficients are u's values on the rows.
 void keepWorstGroup(const SubspaceSlope& s, int index, const std::vector<int>& group, WorstGroupFault& worst) {
-  for (int q = 0; q < 2; ++q) {
-    const Eigen::VectorXd& c = s.argmax[static_cast<std::size_t>(q)];
-    if (!std::isfinite(s.slope[q]) || !(s.slope[q] > worst.slope) || !(c.norm() > 0.0)) continue;
-    worst = {index, q, s.slope[q], {group, c.normalized()}};
-  }
+  const int q = worseHorizontalAxis(s, worst.slope);
+  if (q >= 0) worst = {index, q, s.slope[q], {group, s.argmax[static_cast<std::size_t>(q)].normalized()}};
 }
 }  // namespace
 

@@ -29,6 +29,10 @@ struct SubspaceSlope {
   Eigen::MatrixXd effects;        // K U (3 × p)
 };
 
+/// The horizontal axis (0 E, 1 N) of s's largest finite slope above `above` with a non-zero
+/// argmax; −1 when neither is (a block's worst direction so far: WorstFault, WorstGroupFault).
+int worseHorizontalAxis(const SubspaceSlope& s, double above);
+
 /// u_a + u_b on the union of their rows.
 FaultDirection sumOfFaults(const FaultDirection& a, const FaultDirection& b);
 /// Σ_j c_j basis_j on the union of their rows.
