@@ -39,15 +39,13 @@ struct BlockFaults {
   std::vector<std::array<bool, 3>> moves;                 // [fault][axis]
   WorstFault worst;                                       // among the fault subspaces
   std::vector<WorstFault> subspace_worst;                 // of each fault subspace
+  WorstGroupFault group_worst;                            // among the row groups
 };
 
 // The subspace's worst horizontal direction into worst when its slope is the largest so far.
 void keepWorst(const SubspaceSlope& s, int index, WorstFault& worst) {
-  for (int q = 0; q < 2; ++q) {
-    const Eigen::VectorXd& c = s.argmax[static_cast<std::size_t>(q)];
-    if (!std::isfinite(s.slope[q]) || !(s.slope[q] > worst.slope) || !(c.norm() > 0.0)) continue;
-    worst = {index, q, s.slope[q], c.normalized()};
-  }
+  const int q = worseHorizontalAxis(s, worst.slope);
+  if (q >= 0) worst = {index, q, s.slope[q], s.argmax[static_cast<std::size_t>(q)].normalized()};
 }
 
 // The P_MDs the allocated modes with a faulty sensor use, ascending.
@@ -160,7 +158,9 @@ BlockFaults blockFaults(const FusedAnalysis& analysis, const std::vector<BlockSp
     if (b.single_row_faults && !b.fault_rows.empty())
       out.single_rows = out.single_rows.cwiseMax(analysis.maxRowSlope(b.fault_rows, b.test_rows));
   } else if (b.single_row_faults && !b.row_groups.empty()) {
-    out.single_rows = rowGroupSlope(analysis, b.row_groups, b.test_rows).slope;
+    RowGroupSlope groups = rowGroupSlope(analysis, b.row_groups, b.test_rows);
+    out.single_rows = groups.slope;
+    out.group_worst = std::move(groups.worst);
     const std::vector<int> rest = rowsInNoGroup(candidates, b.row_groups);
     if (!rest.empty()) out.single_rows = out.single_rows.cwiseMax(analysis.maxRowSlope(rest, b.test_rows));
   } else if (b.single_row_faults) {
@@ -236,6 +236,7 @@ EpochIntegrity evaluateFused(const FusedAnalysis& analysis, const std::vector<Bl
   for (const BlockFaults& f : faults) {
     out.worst_faults.push_back(f.worst);
     out.subspace_worst_faults.push_back(f.subspace_worst);
+    out.worst_groups.push_back(f.group_worst);
   }
   out.covariance = analysis.positionCovariance();
   finishLevels(blocks, faults, allocation, analysis.positionSigma(), hal, val, out);
