@@ -83,8 +83,9 @@ TEST(IntegrityOutage, OutageKeyframesAreBoundedByTheImuAndVisionModesAlone) {
     EXPECT_NE(o.r.reason.find("few satellites (0)"), std::string::npos) << o.r.reason;
     EXPECT_FALSE(ir.paper_evaluated) << o.r.t_s;
     // (A note of an unconverged solve takes the reason's place.)
-    if (ir.reason.rfind("solve not converged", 0) != 0)
+    if (ir.reason.rfind("solve not converged", 0) != 0) {
       EXPECT_NE(ir.reason.find("paper variant: no bound without the GNSS sub-problem"), std::string::npos) << ir.reason;
+    }
     for (const auto& m : ir.modes) {
       if (m.mode != "none") continue;
       const double xi_h = std::hypot(std::sqrt(o.r.covariance_enu(0, 0)), std::sqrt(o.r.covariance_enu(1, 1)));
