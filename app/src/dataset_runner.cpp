@@ -501,6 +501,7 @@ RunSummary runDataset(const RunOptions& ro) {
     if (in.spp.valid) spp_enu = geodesy::ecefToEnu(in.spp.position_ecef, origin_ecef);
     evaluation.addEpoch(t, *res, solved, held, sig, tr, spp_enu);
     if (ro.on_epoch) ro.on_epoch(*res, tr ? &*tr : nullptr);
+    if (ro.on_window) ro.on_window(est, *res);
     outputs.endRow();
   }
   finishSummary(ro, dir, est, eo.integrity, evaluation, solve,

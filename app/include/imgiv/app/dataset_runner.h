@@ -47,6 +47,9 @@ struct RunOptions {
   /// the SPP's answers while the yaw is unobservable among them (status degraded, reason
   /// starting "yaw unobservable").
   std::function<void(const estimator::EpochResult& result, const Eigen::Vector3d* truth_enu)> on_epoch;
+  /// After every result, the estimator itself (its window's graph and values), for diagnostics
+  /// that look inside the window (tools/window_dump).
+  std::function<void(const estimator::Estimator& est, const estimator::EpochResult& result)> on_window;
 };
 
 /// Error statistics of one solution over the evaluated epochs [m].
