@@ -108,7 +108,7 @@ void VisionLandmarks::insertLandmark(std::int64_t id, Track& track, const Eigen:
   // Re-anchoring: a new key each time (the smoother's values cannot be overwritten, and the key
   // of a re-anchored landmark leaves with its last factor in the same update). Without it a
   // feature enters the window once, under its id.
-  track.key = opt_.reanchor_landmarks ? L(next_landmark_++) : L(static_cast<std::uint64_t>(id));
+  track.key = opt_.reanchor_landmarks || opt_.marginalize_landmarks ? L(next_landmark_++) : L(static_cast<std::uint64_t>(id));
   feature_of_[track.key] = id;
   update.insert(track.key, value);
   update.add(std::make_shared<factors::InverseDepthAnchorFactor>(track.key, track.anchor_uv,
@@ -188,14 +188,23 @@ bool VisionLandmarks::reanchor(std::int64_t id, Track& track, WindowUpdate& upda
 }
 
 void VisionLandmarks::dropAnchoredIn(std::uint64_t k, WindowUpdate& update) {
-  // The landmarks anchored in k are re-anchored, not marginalized: marginalizing them into the
-  // prior made the prior inconsistent with the later relinearized vision factors (χ² of the
-  // prior rows 1.0 per row instead of 0.2), the first-estimate problem of VINS. Only the
-  // observation in k is lost.
+  // The landmarks anchored in k are marginalized with it (marginalize_landmarks), re-anchored
+  // (only the observation in k is lost, and with it vision's hold on the gyro bias: the file
+  // comment of the header) or dropped.
   std::vector<Key> leaving;  // the old keys, whose factors leave in one pass over the graph
   for (auto it = tracks_.begin(); it != tracks_.end();) {
     Track& track = it->second;
     if (track.anchor != k) { ++it; continue; }
+    if (opt_.marginalize_landmarks) {
+      // Into the prior with the keyframe; the feature's next observation starts a new track.
+      if (track.in_window) {
+        update.marginalize(track.key);
+        feature_of_.erase(track.key);
+        --in_window_;
+      }
+      it = tracks_.erase(it);
+      continue;
+    }
     if (!opt_.reanchor_landmarks) {
       // The landmark leaves with its factors, and the track is forgotten.
       if (track.in_window) {

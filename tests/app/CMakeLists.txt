@@ -23,3 +23,5 @@ imgiv_add_test(NAME test_integrity_outage SOURCES test_integrity_outage.cpp
                DEPENDS imgiv::app imgiv::sim LABELS app estimator integrity)
 imgiv_add_test(NAME test_separation_exclusion_run SOURCES test_separation_exclusion_run.cpp
                DEPENDS imgiv::app imgiv::sim LABELS app estimator integrity)
+imgiv_add_test(NAME test_vision_outage_heading SOURCES test_vision_outage_heading.cpp
+               DEPENDS imgiv::app imgiv::sim LABELS app estimator vision)

@@ -30,6 +30,7 @@ struct Opts {
   std::vector<double> outage;
   std::optional<double> no_gnss_after;
   bool reanchor = imgiv::estimator::CameraOptions{}.reanchor_landmarks;
+  bool marginalize_landmarks = imgiv::estimator::CameraOptions{}.marginalize_landmarks;
   double camera_max_offset = imgiv::estimator::CameraOptions{}.max_frame_offset_s;
   double camera_image_acceleration = imgiv::estimator::CameraOptions{}.image_acceleration_rad_s2;
   bool gnss_between = imgiv::estimator::EstimatorOptions{}.gnss_between_keyframes;
@@ -62,6 +63,7 @@ int run(const Opts& o) {
   ro.estimator.keyframe_interval_s = o.keyframe_interval;
   ro.estimator.keyframe_parallax_px = o.keyframe_parallax;
   ro.estimator.camera.reanchor_landmarks = o.reanchor;
+  ro.estimator.camera.marginalize_landmarks = o.marginalize_landmarks;
   ro.estimator.camera.max_frame_offset_s = o.camera_max_offset;
   ro.estimator.camera.image_acceleration_rad_s2 = o.camera_image_acceleration;
   ro.estimator.gnss_between_keyframes = o.gnss_between;
@@ -145,6 +147,10 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
   app.add_flag("--reanchor-landmarks,!--no-reanchor-landmarks", o->reanchor,
                "re-anchor a landmark in its next observing keyframe when its anchor leaves the window "
                "(the default), or drop it with its factors (docs/vision.md has the figures of both)")
+      ->capture_default_str();
+  app.add_flag("--marginalize-landmarks,!--no-marginalize-landmarks", o->marginalize_landmarks,
+               "marginalize the landmarks anchored in the leaving keyframe into the prior with it (their "
+               "tracks start again), instead of re-anchoring or dropping them (docs/vision.md)")
       ->capture_default_str();
   app.add_option("--camera-max-offset", o->camera_max_offset,
                  "seconds: a keyframe takes the camera frame nearest its time within this, its features moved "

@@ -16,12 +16,14 @@
 #include <typeinfo>
 #include <vector>
 
+#include <Eigen/Cholesky>
 #include <Eigen/QR>
 
 #include "imgiv/app/dataset_runner.h"
 #include "imgiv/core/linear_prior_factor.h"
 #include "imgiv/core/rot3.h"
 #include "imgiv/core/schur_marginalization.h"
+#include "imgiv/core/sparse_linear_system.h"
 
 namespace {
 
@@ -54,6 +56,7 @@ struct Row {
   int shared = 0;
   double dpsi_oldest = 0, dpsi_newest = 0, dpsi_min = 1e9, dpsi_max = -1e9;
   double dp_oldest = 0, dp_newest = 0;
+  double dbias_z_oldest = 0;  // change of the oldest shared keyframe's gyro bias about the world vertical [rad/s]
   int prior_q = 0, prior_p = 0, prior_l = 0, prior_other = 0, priors = 0;
   double prior_rot_max = 0, prior_psi_max = 0, prior_p_max = 0;
   double prior_cost_before = NAN, prior_cost_after = NAN, graph_cost = NAN;
@@ -92,7 +95,13 @@ void solveMotion(const Values& before, const Values& after, Row& row) {
     const double d = headingChange(before.at<Rot3>(k), after.at<Rot3>(k)) * kDeg;
     const Key pk = P(imgiv::symbolIndex(k));
     const double dp = (after.at<Eigen::Vector3d>(pk) - before.at<Eigen::Vector3d>(pk)).head<2>().norm();
-    if (first) row.dpsi_oldest = d, row.dp_oldest = dp, first = false;
+    if (first) {
+      using Vector6 = Eigen::Matrix<double, 6, 1>;
+      const Key bk = B(imgiv::symbolIndex(k));
+      const Eigen::Vector3d up = after.at<Rot3>(k).matrix().transpose() * Eigen::Vector3d::UnitZ();
+      row.dbias_z_oldest = up.dot((after.at<Vector6>(bk) - before.at<Vector6>(bk)).tail<3>());
+      row.dpsi_oldest = d, row.dp_oldest = dp, first = false;
+    }
     row.dpsi_newest = d, row.dp_newest = dp;
     row.dpsi_min = std::min(row.dpsi_min, d);
     row.dpsi_max = std::max(row.dpsi_max, d);
@@ -142,7 +151,12 @@ void trialMarginalization(const imgiv::FactorGraph& graph, const Values& values,
     if (imgiv::symbolChr(k) == 'q') oldest = std::min(oldest, imgiv::symbolIndex(k));
   std::vector<Key> keys{P(oldest), Q(oldest), V(oldest), B(oldest), C(oldest), D(oldest)};
   std::erase_if(keys, [&](Key k) { return !values.exists(k); });
-  const std::vector<imgiv::FactorHandle> handles = imgiv::factorsTouching(graph, keys);
+  std::vector<imgiv::FactorHandle> handles = imgiv::factorsTouching(graph, keys);
+  // The estimator re-anchors the landmarks anchored in the leaving keyframe first: their
+  // factors are not in its marginalization.
+  std::erase_if(handles, [&](imgiv::FactorHandle h) {
+    return imgiv::symbolChr(graph.at(h)->keys().back()) == 'l' || imgiv::symbolChr(graph.at(h)->keys().front()) == 'l';
+  });
   std::map<std::string, int> types;
   const imgiv::LinearPriorFactor* old_prior = nullptr;
   for (imgiv::FactorHandle h : handles) {
@@ -159,6 +173,67 @@ void trialMarginalization(const imgiv::FactorGraph& graph, const Values& values,
       << " sigma_new " << priorYawSigma(*m.prior, Q(next), true) << " dropped " << m.dropped_directions << " |";
   for (const auto& [name, n] : types) log << " " << name << "×" << n;
   log << "\n";
+  if (old_prior) {
+    // σ of the gyro bias about the world vertical and its correlation with the heading, in the
+    // prior of the oldest pose (Y(0) held).
+    const Values& lin = old_prior->linearizationPoints();
+    int off = 0, q_col = -1, b_col = -1;
+    std::vector<int> cols;
+    for (Key k : old_prior->keys()) {
+      if (k == Q(oldest)) q_col = static_cast<int>(cols.size());
+      if (k == B(oldest)) b_col = static_cast<int>(cols.size()) + 3;
+      for (int d = 0; d < lin.dim(k); ++d)
+        if (imgiv::symbolChr(k) != 'y') cols.push_back(off + d);
+      off += lin.dim(k);
+    }
+    if (q_col >= 0 && b_col >= 0) {
+      Eigen::MatrixXd r(old_prior->R().rows(), static_cast<Eigen::Index>(cols.size()));
+      for (std::size_t j = 0; j < cols.size(); ++j) r.col(static_cast<Eigen::Index>(j)) = old_prior->R().col(cols[j]);
+      const Eigen::MatrixXd cov = (r.transpose() * r).completeOrthogonalDecomposition().pseudoInverse();
+      const Eigen::Vector3d d = lin.at<Rot3>(Q(oldest)).matrix().transpose() * Eigen::Vector3d::UnitZ();
+      const double vq = d.dot(cov.block<3, 3>(q_col, q_col) * d), vb = d.dot(cov.block<3, 3>(b_col, b_col) * d);
+      const double c = d.dot(cov.block<3, 3>(q_col, b_col) * d);
+      // The prior's hold on a rotation of the oldest state about the world vertical (Q and V
+      // rotated, about the keyframe's position or about any point: P shifted freely), every other
+      // variable held: the window's factors are blind to that rotation of the whole window.
+      Eigen::MatrixXd dir = Eigen::MatrixXd::Zero(old_prior->R().cols(), 3);
+      int o2 = 0;
+      for (Key k : old_prior->keys()) {
+        if (k == Q(oldest)) dir.block<3, 1>(o2, 0) = d;
+        if (k == V(oldest)) dir.block<3, 1>(o2, 0) = Eigen::Vector3d::UnitZ().cross(values.at<Eigen::Vector3d>(k));
+        if (k == P(oldest)) dir.block<3, 2>(o2, 1) = Eigen::Matrix<double, 3, 2>::Identity();
+        o2 += lin.dim(k);
+      }
+      const Eigen::MatrixXd jd = old_prior->R() * dir;
+      const Eigen::Matrix3d info3 = jd.transpose() * jd;
+      log << "   yaw hold: sigma about the keyframe " << kDeg / std::sqrt(info3(0, 0)) << " deg, about any point "
+          << kDeg * std::sqrt(info3.inverse()(0, 0)) << " deg\n";
+      log << "   bias_z_sigma " << std::sqrt(vb) << " rad/s, corr(heading, bias_z) " << c / std::sqrt(vq * vb)
+          << ", bias sigmas (body) " << cov.block<3, 3>(b_col, b_col).diagonal().cwiseSqrt().transpose() << "\n";
+    }
+  }
+}
+
+// The window's own covariance (dense inverse of its Hessian at the estimate): σ of the
+// heading of the oldest and newest poses, of the oldest's gyro bias about the vertical, and the
+// correlation of the oldest's heading with that bias.
+void windowMarginals(const imgiv::FactorGraph& graph, const Values& values, std::ostream& log, double t) {
+  using namespace imgiv::symbol_shorthand;
+  std::uint64_t oldest = ~0ull, newest = 0;
+  for (Key k : values.keys())
+    if (imgiv::symbolChr(k) == 'q') oldest = std::min(oldest, imgiv::symbolIndex(k)), newest = std::max(newest, imgiv::symbolIndex(k));
+  imgiv::SparseLinearSystem system(graph, values);
+  system.linearize(values);
+  const Eigen::MatrixXd h = system.denseHessian();
+  const Eigen::MatrixXd cov = h.ldlt().solve(Eigen::MatrixXd::Identity(h.rows(), h.cols()));
+  auto col = [&](Key k) { return system.blockOffset(system.blockIndex(k)); };
+  auto up = [&](std::uint64_t i) { return Eigen::Vector3d(values.at<Rot3>(Q(i)).matrix().transpose() * Eigen::Vector3d::UnitZ()); };
+  const Eigen::Vector3d uo = up(oldest), un = up(newest);
+  const int qo = col(Q(oldest)), qn = col(Q(newest)), bo = col(B(oldest)) + 3;
+  const double vqo = uo.dot(cov.block<3, 3>(qo, qo) * uo), vqn = un.dot(cov.block<3, 3>(qn, qn) * un);
+  const double vb = uo.dot(cov.block<3, 3>(bo, bo) * uo), c = uo.dot(cov.block<3, 3>(qo, bo) * uo);
+  log << t << " window: sigma heading oldest " << std::sqrt(vqo) * kDeg << " newest " << std::sqrt(vqn) * kDeg
+      << " deg, sigma bias_z " << std::sqrt(vb) << " rad/s, corr " << c / std::sqrt(vqo * vb) << "\n";
 }
 
 }  // namespace
@@ -177,6 +252,8 @@ int main(int argc, char** argv) {
       ro.outage_start_s = std::atof(argv[i + 1]);
       ro.outage_end_s = std::atof(argv[i + 2]);
       i += 2;
+    } else if (a == "--marginalize-landmarks") {
+      ro.estimator.camera.marginalize_landmarks = true;
     } else if (a == "--window" && i + 1 < argc) {
       ro.estimator.window_size = std::atoi(argv[++i]);
     }
@@ -184,8 +261,11 @@ int main(int argc, char** argv) {
   std::ofstream out(argv[2]);
   out << "t_gps_s,shared,dpsi_oldest_deg,dpsi_newest_deg,dpsi_min_deg,dpsi_max_deg,dp_oldest_m,dp_newest_m,"
          "priors,prior_q,prior_p,prior_l,prior_other,prior_rot_max_deg,prior_psi_max_deg,prior_p_max_m,"
-         "prior_cost_before,prior_cost_after,graph_cost,prior_rows,prior_cols,prior_yaw_sigma_deg,prior_yaw_sigma_given_y_deg\n";
+         "prior_cost_before,prior_cost_after,graph_cost,prior_rows,prior_cols,prior_yaw_sigma_deg,prior_yaw_sigma_given_y_deg,dbias_z_oldest\n";
   Values last;
+  // WINDOW_DUMP_MARGINALS=FROM,TO (GPS seconds): the window's dense covariance in that span.
+  double window_from = 0, window_to = 0;
+  if (const char* span = std::getenv("WINDOW_DUMP_MARGINALS")) std::sscanf(span, "%lf,%lf", &window_from, &window_to);
   std::unique_ptr<std::ofstream> trial_log;
   if (std::getenv("WINDOW_DUMP_TRIAL")) trial_log = std::make_unique<std::ofstream>(std::getenv("WINDOW_DUMP_TRIAL"));
   ro.on_window = [&](const imgiv::estimator::Estimator& est, const imgiv::estimator::EpochResult& r) {
@@ -201,15 +281,16 @@ int main(int argc, char** argv) {
     }
     row.graph_cost = est.graph().error(now);
     char line[640];
-    std::snprintf(line, sizeof line, "%.3f,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%d,%d,%d,%d,%d,%.4f,%.4f,%.4f,%.6g,%.6g,%.6g,%d,%d,%.5g,%.5g\n",
+    std::snprintf(line, sizeof line, "%.3f,%d,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%d,%d,%d,%d,%d,%.4f,%.4f,%.4f,%.6g,%.6g,%.6g,%d,%d,%.5g,%.5g,%.4g\n",
                   row.t, row.shared, row.dpsi_oldest, row.dpsi_newest, row.dpsi_min, row.dpsi_max, row.dp_oldest,
                   row.dp_newest, row.priors, row.prior_q, row.prior_p, row.prior_l, row.prior_other,
                   row.prior_rot_max, row.prior_psi_max, row.prior_p_max, row.prior_cost_before,
                   row.prior_cost_after, row.graph_cost, row.prior_rows, row.prior_cols, row.prior_yaw_sigma_deg,
-                  row.prior_yaw_sigma_given_y_deg);
+                  row.prior_yaw_sigma_given_y_deg, row.dbias_z_oldest);
     out << line;
     last = now;
     if (trial_log) trialMarginalization(est.graph(), now, *trial_log, r.t_s);
+    if (trial_log && r.t_s >= window_from && r.t_s < window_to) windowMarginals(est.graph(), now, *trial_log, r.t_s);
   };
   imgiv::app::runDataset(ro);
   return 0;

@@ -19,16 +19,23 @@
 // observation as the anchor factor and the later observations' factors anchored in j; the old
 // variable leaves with its factors in the same update, and the observation in the leaving
 // keyframe is dropped. The point and every remaining residual are unchanged at the present
-// estimate. Landmarks never enter the marginalization prior, so there are no first-estimate
-// Jacobians to hold: marginalizing them made the prior inconsistent with the relinearized
-// vision factors (χ² of the prior rows 1.0 per row instead of 0.2). A track left with only its
-// new anchor's observation leaves the window and waits for a later keyframe to triangulate it
-// again, and so does one whose remaining observations are all within min_parallax_rad of the
-// new anchor's ray (its inverse depth would be almost unobserved: LM walked along it without
-// converging and drove it past drop_depth_m); a track with none is forgotten. So a feature lives
+// estimate. A track left with only its new anchor's observation leaves the window and waits
+// for a later keyframe to triangulate it again, and so does one whose remaining observations
+// are all within min_parallax_rad of the new anchor's ray (its inverse depth would be almost
+// unobserved: LM walked along it without converging and drove it past drop_depth_m); a track
+// with none is forgotten. So a feature lives
 // as long as it is tracked, not one window. On by default (CameraOptions::reanchor_landmarks; off,
 // the landmarks leave with their anchor, their tracks are forgotten and a landmark's key is its
-// feature id). docs/vision.md has the figures.
+// feature id). Either way the vision information of the leaving keyframe is lost: the prior
+// never holds vision's share of the gyro bias about the vertical, and in a GNSS outage, where
+// the prior alone holds the window's heading (through the bias since GNSS left), each solve
+// re-estimates that bias from the window's few seconds of vision and turns the whole window
+// with it (degrees in one solve).
+// With CameraOptions::marginalize_landmarks (off by default; imgiv run --marginalize-landmarks)
+// the landmarks anchored in the leaving keyframe are marginalized into the prior with it, as
+// VINS-Mono does: the prior then spans the poses that observed them, with their first-estimate
+// linearization held (LinearPriorFactor), and the tracks start again at the next keyframe that
+// sees them. docs/vision.md has the figures of the three.
 // Landmarks are variables without a timestamp of the smoother: they leave the window with
 // their last factor.
 #include <cstdint>
@@ -67,6 +74,10 @@ struct CameraOptions {
   /// Re-anchor the landmarks whose anchor keyframe leaves (the file comment); false: drop them
   /// with their factors and forget their tracks (docs/vision.md compares the two).
   bool reanchor_landmarks = true;
+  /// Marginalize the landmarks anchored in the leaving keyframe with it (their observations'
+  /// information into the prior, as VINS-Mono does), their tracks started again at the next
+  /// keyframe that sees them; takes precedence over reanchor_landmarks.
+  bool marginalize_landmarks = false;
   /// A frame is the keyframe's frame as it is when their times differ by less than this.
   double frame_tolerance_s = 0.002;
   /// A keyframe takes the nearest frame within this of its time, its features moved to the
