@@ -140,6 +140,51 @@ void priorDistance(const imgiv::FactorGraph& graph, const Values& values, Row& r
   }
 }
 
+// The hold of the prior on the oldest pose k: its heading about the world vertical alone and
+// with the position free, and the gyro bias about the vertical with its correlation to the
+// heading (Y(0) held).
+void logPriorHold(const imgiv::LinearPriorFactor& prior, const Values& values, std::uint64_t oldest, std::ostream& log) {
+  using namespace imgiv::symbol_shorthand;
+  const imgiv::LinearPriorFactor* old_prior = &prior;
+  // σ of the gyro bias about the world vertical and its correlation with the heading, in the
+  // prior of the oldest pose (Y(0) held).
+  const Values& lin = old_prior->linearizationPoints();
+  int off = 0, q_col = -1, b_col = -1;
+  std::vector<int> cols;
+  for (Key k : old_prior->keys()) {
+    if (k == Q(oldest)) q_col = static_cast<int>(cols.size());
+    if (k == B(oldest)) b_col = static_cast<int>(cols.size()) + 3;
+    for (int d = 0; d < lin.dim(k); ++d)
+      if (imgiv::symbolChr(k) != 'y') cols.push_back(off + d);
+    off += lin.dim(k);
+  }
+  if (q_col >= 0 && b_col >= 0) {
+    Eigen::MatrixXd r(old_prior->R().rows(), static_cast<Eigen::Index>(cols.size()));
+    for (std::size_t j = 0; j < cols.size(); ++j) r.col(static_cast<Eigen::Index>(j)) = old_prior->R().col(cols[j]);
+    const Eigen::MatrixXd cov = (r.transpose() * r).completeOrthogonalDecomposition().pseudoInverse();
+    const Eigen::Vector3d d = lin.at<Rot3>(Q(oldest)).matrix().transpose() * Eigen::Vector3d::UnitZ();
+    const double vq = d.dot(cov.block<3, 3>(q_col, q_col) * d), vb = d.dot(cov.block<3, 3>(b_col, b_col) * d);
+    const double c = d.dot(cov.block<3, 3>(q_col, b_col) * d);
+    // The prior's hold on a rotation of the oldest state about the world vertical (Q and V
+    // rotated, about the keyframe's position or about any point: P shifted freely), every other
+    // variable held: the window's factors are blind to that rotation of the whole window.
+    Eigen::MatrixXd dir = Eigen::MatrixXd::Zero(old_prior->R().cols(), 3);
+    int o2 = 0;
+    for (Key k : old_prior->keys()) {
+      if (k == Q(oldest)) dir.block<3, 1>(o2, 0) = d;
+      if (k == V(oldest)) dir.block<3, 1>(o2, 0) = Eigen::Vector3d::UnitZ().cross(values.at<Eigen::Vector3d>(k));
+      if (k == P(oldest)) dir.block<3, 2>(o2, 1) = Eigen::Matrix<double, 3, 2>::Identity();
+      o2 += lin.dim(k);
+    }
+    const Eigen::MatrixXd jd = old_prior->R() * dir;
+    const Eigen::Matrix3d info3 = jd.transpose() * jd;
+    log << "   yaw hold: sigma about the keyframe " << kDeg / std::sqrt(info3(0, 0)) << " deg, about any point "
+        << kDeg * std::sqrt(info3.inverse()(0, 0)) << " deg\n";
+    log << "   bias_z_sigma " << std::sqrt(vb) << " rad/s, corr(heading, bias_z) " << c / std::sqrt(vq * vb)
+        << ", bias sigmas (body) " << cov.block<3, 3>(b_col, b_col).diagonal().cwiseSqrt().transpose() << "\n";
+  }
+}
+
 // What the next marginalization will do to the heading: the oldest keyframe's states
 // marginalized now (core's marginalize over the factors touching them), the factors that
 // touch them by type, and the heading σ of the next keyframe's pose in the resulting prior
@@ -173,45 +218,7 @@ void trialMarginalization(const imgiv::FactorGraph& graph, const Values& values,
       << " sigma_new " << priorYawSigma(*m.prior, Q(next), true) << " dropped " << m.dropped_directions << " |";
   for (const auto& [name, n] : types) log << " " << name << "×" << n;
   log << "\n";
-  if (old_prior) {
-    // σ of the gyro bias about the world vertical and its correlation with the heading, in the
-    // prior of the oldest pose (Y(0) held).
-    const Values& lin = old_prior->linearizationPoints();
-    int off = 0, q_col = -1, b_col = -1;
-    std::vector<int> cols;
-    for (Key k : old_prior->keys()) {
-      if (k == Q(oldest)) q_col = static_cast<int>(cols.size());
-      if (k == B(oldest)) b_col = static_cast<int>(cols.size()) + 3;
-      for (int d = 0; d < lin.dim(k); ++d)
-        if (imgiv::symbolChr(k) != 'y') cols.push_back(off + d);
-      off += lin.dim(k);
-    }
-    if (q_col >= 0 && b_col >= 0) {
-      Eigen::MatrixXd r(old_prior->R().rows(), static_cast<Eigen::Index>(cols.size()));
-      for (std::size_t j = 0; j < cols.size(); ++j) r.col(static_cast<Eigen::Index>(j)) = old_prior->R().col(cols[j]);
-      const Eigen::MatrixXd cov = (r.transpose() * r).completeOrthogonalDecomposition().pseudoInverse();
-      const Eigen::Vector3d d = lin.at<Rot3>(Q(oldest)).matrix().transpose() * Eigen::Vector3d::UnitZ();
-      const double vq = d.dot(cov.block<3, 3>(q_col, q_col) * d), vb = d.dot(cov.block<3, 3>(b_col, b_col) * d);
-      const double c = d.dot(cov.block<3, 3>(q_col, b_col) * d);
-      // The prior's hold on a rotation of the oldest state about the world vertical (Q and V
-      // rotated, about the keyframe's position or about any point: P shifted freely), every other
-      // variable held: the window's factors are blind to that rotation of the whole window.
-      Eigen::MatrixXd dir = Eigen::MatrixXd::Zero(old_prior->R().cols(), 3);
-      int o2 = 0;
-      for (Key k : old_prior->keys()) {
-        if (k == Q(oldest)) dir.block<3, 1>(o2, 0) = d;
-        if (k == V(oldest)) dir.block<3, 1>(o2, 0) = Eigen::Vector3d::UnitZ().cross(values.at<Eigen::Vector3d>(k));
-        if (k == P(oldest)) dir.block<3, 2>(o2, 1) = Eigen::Matrix<double, 3, 2>::Identity();
-        o2 += lin.dim(k);
-      }
-      const Eigen::MatrixXd jd = old_prior->R() * dir;
-      const Eigen::Matrix3d info3 = jd.transpose() * jd;
-      log << "   yaw hold: sigma about the keyframe " << kDeg / std::sqrt(info3(0, 0)) << " deg, about any point "
-          << kDeg * std::sqrt(info3.inverse()(0, 0)) << " deg\n";
-      log << "   bias_z_sigma " << std::sqrt(vb) << " rad/s, corr(heading, bias_z) " << c / std::sqrt(vq * vb)
-          << ", bias sigmas (body) " << cov.block<3, 3>(b_col, b_col).diagonal().cwiseSqrt().transpose() << "\n";
-    }
-  }
+  if (old_prior) logPriorHold(*old_prior, values, oldest, log);
 }
 
 // The window's own covariance (dense inverse of its Hessian at the estimate): σ of the
