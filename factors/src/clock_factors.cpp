@@ -53,4 +53,34 @@ bool ClockDriftFactor::evaluateError(const Values& values, Eigen::Ref<Eigen::Vec
   return true;
 }
 
+InterSystemBiasPriorFactor::InterSystemBiasPriorFactor(Key c_k, std::vector<int> systems, int reference,
+                                                       const Vector4& prior, double sigma_m)
+    : Factor({c_k}, NoiseModel::Isotropic(static_cast<int>(systems.size()), sigma_m), SensorBlock::kPrior),
+      systems_(std::move(systems)),
+      reference_(reference),
+      prior_(prior) {
+  if (systems_.empty()) throw std::invalid_argument("InterSystemBiasPriorFactor: no system");
+  if (reference_ < 0 || reference_ > 3)
+    throw std::invalid_argument("InterSystemBiasPriorFactor: reference index outside G R E C");
+  for (int s : systems_)
+    if (s < 0 || s > 3 || s == reference_)
+      throw std::invalid_argument("InterSystemBiasPriorFactor: system index outside G R E C or the reference");
+}
+
+bool InterSystemBiasPriorFactor::evaluateError(const Values& values, Eigen::Ref<Eigen::VectorXd> error,
+                                               std::vector<Eigen::MatrixXd>* H) const {
+  const Vector4& c = values.at<Vector4>(keys()[0]);
+  if (H) (*H)[0].setZero();
+  for (std::size_t r = 0; r < systems_.size(); ++r) {
+    const int s = systems_[r];
+    const auto row = static_cast<Eigen::Index>(r);
+    error[row] = (c[s] - c[reference_]) - (prior_[s] - prior_[reference_]);
+    if (H) {
+      (*H)[0](row, s) = 1.0;
+      (*H)[0](row, reference_) = -1.0;
+    }
+  }
+  return true;
+}
+
 }  // namespace imgiv::factors

@@ -49,6 +49,31 @@ TEST(ClockFactors, ValuesAndJacobians) {
   EXPECT_CORRECT_FACTOR_JACOBIANS(fd, x, 1e-6);
 }
 
+TEST(ClockFactors, InterSystemBiasPriorOnTheOffsetsFromTheReference) {
+  Values x;
+  x.insert(C(3), Vec4(10.0, -20.0, 30.0, 5.0));
+  const Vec4 prior(11.0, -18.0, 33.0, 1.0);
+  const InterSystemBiasPriorFactor f(C(3), {1, 3}, 0, prior, 1000.0);
+  ASSERT_EQ(f.dim(), 2);
+  Eigen::VectorXd e(2);
+  ASSERT_TRUE(f.evaluateError(x, e, nullptr));
+  // R − G and C − G against the prior's: (−30 − (−29), −5 − (−10)); E is not touched.
+  EXPECT_NEAR(e[0], -1.0, 1e-15);
+  EXPECT_NEAR(e[1], 5.0, 1e-15);
+  // A common shift of every clock (a drift) changes nothing.
+  x.update(C(3), Vec4(x.at<Vec4>(C(3)) + Vec4::Constant(1.25e4)));
+  Eigen::VectorXd e_shifted(2);
+  ASSERT_TRUE(f.evaluateError(x, e_shifted, nullptr));
+  EXPECT_LT((e_shifted - e).norm(), 1e-9);
+  EXPECT_NEAR(f.noiseModel().sigmas()[1], 1000.0, 1e-12);
+  EXPECT_EQ(f.block(), SensorBlock::kPrior);
+  EXPECT_EQ(f.role(), RowRole::kPrior);
+  EXPECT_CORRECT_FACTOR_JACOBIANS(f, x, 1e-6);
+  EXPECT_THROW(InterSystemBiasPriorFactor(C(3), {}, 0, prior, 1.0), std::invalid_argument);
+  EXPECT_THROW(InterSystemBiasPriorFactor(C(3), {4}, 0, prior, 1.0), std::invalid_argument);
+  EXPECT_THROW(InterSystemBiasPriorFactor(C(3), {0}, 0, prior, 1.0), std::invalid_argument);
+}
+
 TEST(PriorFactor, EveryVariableType) {
   std::mt19937 rng(3);
   for (int draw = 0; draw < 5; ++draw) {

@@ -5,10 +5,15 @@
 //   ClockBiasFactor:  e = δt_j − δt_i − ḋt_i Δt · 1₄   (4 rows, one per system G R E C,
 //                     all sharing the one drift), keys C_i (Vector4 [m]), C_j, D_i (Vector1 [m/s])
 //   ClockDriftFactor: e = ḋt_j − ḋt_i                  (1 row), keys D_i, D_j
+//   InterSystemBiasPriorFactor: e_r = (δt_k[s_r] − δt_k[ref]) − (prior[s_r] − prior[ref])
+//                     (a row per listed system s_r), key C_k: a loose prior on the offsets
+//                     from an observed system's clock of the clocks no pseudorange of
+//                     keyframe k reaches (GnssFactorBuilder::addEpoch)
 // Units are metres and metres per second (clock × c). These are process models, not
 // measurements that can fail: their rows belong to SensorBlock::kOther (block id: the
 // index of keyframe i), so the integrity monitor does not test them as a sensor.
 #include <memory>
+#include <vector>
 
 #include "imgiv/core/factor.h"
 
@@ -43,6 +48,27 @@ class ClockDriftFactor : public Factor {
 
   bool evaluateError(const Values& values, Eigen::Ref<Eigen::VectorXd> error,
                      std::vector<Eigen::MatrixXd>* H) const override;
+};
+
+/// A loose prior on the inter-system biases δt[s] − δt[reference] of a keyframe's clock vector
+/// (systems and reference: indices into G R E C), rows in SensorBlock::kPrior. A clock no
+/// pseudorange reaches is tied to the other keyframes only by the ClockBiasFactor chain; this
+/// gives it the little information that keeps the window's system full rank. On the offset
+/// from an observed clock, not on the clock itself: both follow the one drift, so the prior
+/// says nothing of the drift, whatever the drift its mean was predicted with.
+class InterSystemBiasPriorFactor : public Factor {
+ public:
+  InterSystemBiasPriorFactor(Key c_k, std::vector<int> systems, int reference, const Vector4& prior, double sigma_m);
+  const std::vector<int>& systems() const { return systems_; }
+  int reference() const { return reference_; }
+
+  bool evaluateError(const Values& values, Eigen::Ref<Eigen::VectorXd> error,
+                     std::vector<Eigen::MatrixXd>* H) const override;
+
+ private:
+  std::vector<int> systems_;
+  int reference_;
+  Vector4 prior_;
 };
 
 }  // namespace imgiv::factors
