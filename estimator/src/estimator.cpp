@@ -150,10 +150,12 @@ std::optional<EpochResult> Estimator::processGnss(double t, const std::vector<fa
   WindowUpdate update = newUpdate();
   imu_.addKeyframe(i, k, t, std::move(*pim), update);
   const Vector1 d_i = values().at<Vector1>(D(i));
-  update.insert(C(k), Vector4(values().at<Vector4>(C(i)) + Vector4::Constant(d_i(0) * dt)), t);
+  const Vector4 c_k = values().at<Vector4>(C(i)) + Vector4::Constant(d_i(0) * dt);
+  update.insert(C(k), c_k, t);
   update.insert(D(k), d_i, t);
   gnss_.addClockLinks(i, k, dt, update);
-  gnss_.addEpoch(k, t, meas, *anchor_, update);
+  gnss_.addEpoch(k, t, meas, *anchor_, c_k, update);
+  if (!meas.empty()) drift_unmeasured_ = false;  // two keyframes' clocks give the drift
   last_gnss_in_window_t_ = t;
   if (opt_.camera.enabled) vision_.addKeyframe(k, t, update);
   window_.push_back({k, t, static_cast<int>(meas.size())});
@@ -212,6 +214,7 @@ void Estimator::forgetWindow() {
   last_gnss_in_window_t_ = -std::numeric_limits<double>::infinity();
   window_started_ = false;
   yaw_held_ = false;
+  drift_unmeasured_ = false;
 }
 
 void Estimator::startWindow(double t, const std::vector<factors::SatelliteMeasurement>& meas,
@@ -255,10 +258,12 @@ void Estimator::startWindow(double t, const std::vector<factors::SatelliteMeasur
   sb << Eigen::Vector3d::Constant(opt_.prior_accel_bias_mps2), Eigen::Vector3d::Constant(opt_.prior_gyro_bias_radps);
   update.add(std::make_shared<PriorFactor<Vector6>>(B(k), b0, NoiseModel::Diagonal(sb)));
   update.add(std::make_shared<PriorFactor<Vector4>>(C(k), Vector4(snap.clocks_m), NoiseModel::Isotropic(4, 30.0)));
-  update.add(std::make_shared<PriorFactor<Vector1>>(D(k), d0, NoiseModel::Isotropic(1, 1.0)));
+  drift_unmeasured_ = !snap.velocity_valid;
+  const double drift_sigma = drift_unmeasured_ ? opt_.prior_drift_without_doppler_mps : opt_.prior_drift_mps;
+  update.add(std::make_shared<PriorFactor<Vector1>>(D(k), d0, NoiseModel::Isotropic(1, drift_sigma)));
   // ψ is a gauge once the heading is in the state: held at 0 (w parallel to ENU at the anchor).
   update.add(std::make_shared<PriorFactor<Vector1>>(Y(0), y0, NoiseModel::Isotropic(1, psi_sigma)));
-  gnss_.addEpoch(k, t, meas, *anchor_, update);
+  gnss_.addEpoch(k, t, meas, *anchor_, Vector4(snap.clocks_m), update);
   last_gnss_in_window_t_ = t;
   if (opt_.camera.enabled) vision_.addKeyframe(k, t, update);
   update.apply(false);

@@ -22,7 +22,10 @@ std::optional<EpochResult> Estimator::addGnss(double t, const std::vector<factor
     const std::uint64_t i = window_.back().index;
     const Vector4 predicted =
         values().at<Vector4>(C(i)) + Vector4::Constant(values().at<Vector1>(D(i))(0) * (t - window_.back().t));
-    input_guard_.repairClockJump(meas, predicted, initializer_.lastFix().value_or(Eigen::Vector3d::Zero()), notes);
+    const double prediction_sigma =
+        drift_unmeasured_ ? opt_.prior_drift_without_doppler_mps * (t - window_.back().t) : 0.0;
+    input_guard_.repairClockJump(meas, predicted, initializer_.lastFix().value_or(Eigen::Vector3d::Zero()), notes,
+                                 prediction_sigma);
   }
   std::optional<EpochResult> res = processGnss(t, meas);
   if (res) finishEpoch(*res, std::move(notes));

@@ -1,5 +1,7 @@
 #include "imgiv/estimator/gnss_factor_builder.h"
 
+#include <algorithm>
+
 #include "imgiv/factors/correlated_error_factors.h"
 #include "imgiv/factors/clock_factors.h"
 #include "imgiv/factors/doppler_factor.h"
@@ -11,9 +13,12 @@ namespace imgiv::estimator {
 using namespace imgiv::symbol_shorthand;
 
 void GnssFactorBuilder::addEpoch(std::uint64_t k, double t, const std::vector<factors::SatelliteMeasurement>& meas,
-                                 const factors::EcefAnchor& anchor, WindowUpdate& update) {
+                                 const factors::EcefAnchor& anchor, const factors::Vector4& clock_k,
+                                 WindowUpdate& update) {
   new_states_ = Values();
+  bool observed[4] = {false, false, false, false};
   for (const auto& m : meas) {
+    if (m.system >= 0 && m.system < 4) observed[m.system] = true;
     auto pr = std::make_shared<factors::PseudorangeFactor>(factors::GnssStateKeys::single(P(k), C(k), Y(0)), m, anchor);
     if (opt_.error_states && GnssErrorStates::hasErrorModel(m)) {
       links_.clear();
@@ -30,6 +35,16 @@ void GnssFactorBuilder::addEpoch(std::uint64_t k, double t, const std::vector<fa
     }
   }
   update.insert(new_states_);
+  // The clocks no pseudorange reaches: a loose prior on their offset from the first observed
+  // one (none without any pseudorange: the links alone carry the clocks through an outage).
+  const int reference = static_cast<int>(std::find(observed, observed + 4, true) - observed);
+  std::vector<int> unobserved;
+  for (int s = 0; s < 4 && reference < 4; ++s)
+    if (!observed[s]) unobserved.push_back(s);
+  if (!unobserved.empty())
+    update.add(std::make_shared<factors::InterSystemBiasPriorFactor>(C(k), std::move(unobserved), reference, clock_k,
+                                                                     opt_.unobserved_clock_sigma_m),
+               k);
 }
 
 void GnssFactorBuilder::addBetweenEpoch(std::uint64_t i, double t_i, double t,

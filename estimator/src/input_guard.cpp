@@ -143,7 +143,8 @@ std::vector<factors::SatelliteMeasurement> InputGuard::validMeasurements(
 }
 
 void InputGuard::repairClockJump(std::vector<factors::SatelliteMeasurement>& meas, const Eigen::Vector4d& predicted,
-                                 const Eigen::Vector3d& last_fix, std::vector<std::string>& notes) {
+                                 const Eigen::Vector3d& last_fix, std::vector<std::string>& notes,
+                                 double prediction_sigma_m) {
   if (meas.size() < 5) return;
   const SnapshotSolution snap = solveSnapshot(meas, last_fix);
   if (!snap.valid) return;
@@ -154,7 +155,7 @@ void InputGuard::repairClockJump(std::vector<factors::SatelliteMeasurement>& mea
   for (int s : systems) jumps.push_back(snap.clocks_m(s) - predicted(s));
   std::nth_element(jumps.begin(), jumps.begin() + static_cast<std::ptrdiff_t>(jumps.size() / 2), jumps.end());
   const double jump = jumps[jumps.size() / 2];
-  if (!(std::fabs(jump) > options_.clock_jump_threshold_m)) return;
+  if (!(std::fabs(jump) > options_.clock_jump_threshold_m + prediction_sigma_m)) return;
   const double n_ms = std::round(jump / kMillisecondM);
   const bool whole_ms = n_ms != 0.0 && std::fabs(jump - n_ms * kMillisecondM) < options_.clock_jump_threshold_m;
   const double repair = whole_ms ? n_ms * kMillisecondM : jump;

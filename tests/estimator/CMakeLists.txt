@@ -14,3 +14,5 @@ imgiv_add_test(NAME test_gnss_between_keyframes SOURCES test_gnss_between_keyfra
                DEPENDS imgiv::estimator imgiv::sim LABELS estimator)
 imgiv_add_test(NAME test_camera_frame_buffer SOURCES test_camera_frame_buffer.cpp
                DEPENDS imgiv::estimator LABELS estimator vision)
+imgiv_add_test(NAME test_unobserved_clocks SOURCES test_unobserved_clocks.cpp
+               DEPENDS imgiv::estimator LABELS estimator)

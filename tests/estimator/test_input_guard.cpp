@@ -139,6 +139,30 @@ TEST(InputGuard, RepairsAJumpOfNoWholeMillisecondByTheSnapshotAndIgnoresSmallOff
   for (std::size_t s = 0; s < half.size(); ++s) EXPECT_NEAR(half[s].pseudorange_m, clean[s].pseudorange_m, 1e-3);
 }
 
+// A receiver without Dopplers drifting 1.4 ppm: 30 s after the first keyframe its clock is
+// 12.5 km off the prediction with the drift still 0. With the prediction's σ (the drift prior's
+// 1000 m/s times 30 s) that is no jump; without it, it is "repaired"; a 1 ms step is a jump either way.
+TEST(InputGuard, AnOffsetWithinThePredictionsSigmaIsNoJump) {
+  InputGuard guard({0.05, 1000.0});
+  const SnapshotSolution reference = solveSnapshot(epoch(0.0));
+  ASSERT_TRUE(reference.valid);
+  const double drift_offset_m = 417.0 * 30.0;
+  std::vector<factors::SatelliteMeasurement> drifted = epoch(drift_offset_m);
+  std::vector<std::string> notes;
+  guard.repairClockJump(drifted, reference.clocks_m, reference.position_ecef, notes, 1000.0 * 30.0);
+  EXPECT_TRUE(notes.empty());
+  EXPECT_NEAR(drifted[0].pseudorange_m, epoch(drift_offset_m)[0].pseudorange_m, 1e-9);
+  std::vector<factors::SatelliteMeasurement> stepped = epoch(drift_offset_m + kMillisecondM);
+  guard.repairClockJump(stepped, reference.clocks_m, reference.position_ecef, notes, 1000.0 * 30.0);
+  ASSERT_EQ(notes.size(), 1u);
+  InputGuard unaware({0.05, 1000.0});
+  std::vector<std::string> unaware_notes;
+  std::vector<factors::SatelliteMeasurement> again = epoch(drift_offset_m);
+  unaware.repairClockJump(again, reference.clocks_m, reference.position_ecef, unaware_notes);
+  ASSERT_EQ(unaware_notes.size(), 1u);
+  EXPECT_NE(unaware_notes[0].find("0.0417 ms"), std::string::npos) << unaware_notes[0];
+}
+
 // A keyframe whose integrity step was evaluated and gave an available bound.
 EpochResult boundedKeyframe(EpochStatus status, const std::string& reason, double hpeb) {
   EpochResult r;

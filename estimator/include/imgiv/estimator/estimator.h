@@ -129,6 +129,15 @@ struct EstimatorOptions {
   double prior_heading_rad = 0.3;
   double prior_accel_bias_mps2 = 0.1;
   double prior_gyro_bias_radps = 0.003;
+  /// The first keyframe's receiver clock drift: the snapshot's from the Dopplers, with this σ
+  /// [m/s]; without Dopplers (RINEX 2 code-and-carrier files) the snapshot has none, and the
+  /// drift starts at 0 with prior_drift_without_doppler_mps: a TCXO's frequency offset of a few
+  /// ppm (1 ppm = 300 m/s). Until a second keyframe's pseudoranges measure it, the clock
+  /// predicted for the next epoch is then uncertain by that σ times the interval, and the clock
+  /// jump test allows it (InputGuard::repairClockJump's prediction_sigma_m): a receiver
+  /// drifting 1.4 ppm is 12.5 km off its drift-free prediction after 30 s, which is no jump.
+  double prior_drift_mps = 1.0;
+  double prior_drift_without_doppler_mps = 1000.0;
   /// Output origin of EpochResult::position_enu; the anchor when not set.
   std::optional<Eigen::Vector3d> enu_origin_ecef;
   /// Compute the ENU covariance with Marginals (the expensive part of an epoch).
@@ -286,6 +295,9 @@ class Estimator {
   double last_gnss_in_window_t_ = -std::numeric_limits<double>::infinity();
   // The input checks, and what they found since the last keyframe.
   InputGuard input_guard_;
+  // The window's clock drift has its prior without Dopplers and no second keyframe's
+  // pseudoranges yet (EstimatorOptions::prior_drift_without_doppler_mps).
+  bool drift_unmeasured_ = false;
 };
 
 }  // namespace imgiv::estimator

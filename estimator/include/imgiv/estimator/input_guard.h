@@ -11,7 +11,7 @@
 //    non-finite or invalid value (σ ≤ 0, system outside G R E C) drops its satellite, a Doppler
 //    with one drops only the range rate; a second measurement of the same satellite is dropped.
 //    A receiver clock jump (the snapshot clock against the window's predicted clock beyond
-//    clock_jump_threshold_m) is repaired by subtracting it from this and every later
+//    clock_jump_threshold_m plus the prediction's σ) is repaired by subtracting it from this and every later
 //    pseudorange: by the whole number of milliseconds when the jump is within the threshold of
 //    one (receivers steer their clock in 1 ms steps), else by the snapshot's estimate.
 // Whatever was dropped or repaired since the last keyframe makes the next results degraded
@@ -63,10 +63,12 @@ class InputGuard {
   std::vector<factors::SatelliteMeasurement> validMeasurements(const std::vector<factors::SatelliteMeasurement>& raw,
                                                                std::vector<std::string>& notes) const;
   /// Repairs a receiver clock jump in meas (see the file comment): predicted_clocks are the
-  /// window's receiver clocks (G R E C) predicted at the epoch, last_fix the snapshot's
-  /// starting point. Needs at least five measurements; a repair is appended to notes.
+  /// window's receiver clocks (G R E C) predicted at the epoch, prediction_sigma_m their
+  /// uncertainty (a drift not measured yet), last_fix the snapshot's starting point. Needs at
+  /// least five measurements; a repair is appended to notes.
   void repairClockJump(std::vector<factors::SatelliteMeasurement>& meas, const Eigen::Vector4d& predicted_clocks,
-                       const Eigen::Vector3d& last_fix, std::vector<std::string>& notes);
+                       const Eigen::Vector3d& last_fix, std::vector<std::string>& notes,
+                       double prediction_sigma_m = 0.0);
   /// Adds the notes of this epoch and those kept since the last keyframe to r's status and
   /// reason, degrades an ok epoch whose integrity found a fault it could not exclude, and
   /// withholds the protection levels as the file comment says. The kept notes are cleared at a
