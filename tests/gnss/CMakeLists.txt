@@ -8,3 +8,9 @@ imgiv_add_test(NAME test_gnss_time SOURCES test_gnss_time.cpp DEPENDS imgiv::gns
 imgiv_add_test(NAME test_gnss_rinex_io SOURCES test_rinex_io.cpp DEPENDS imgiv::gnss LABELS gnss)
 imgiv_add_test(NAME test_gnss_raim SOURCES test_raim.cpp DEPENDS imgiv::gnss LABELS gnss)
 imgiv_add_test(NAME test_gnss_position_clock_step SOURCES test_position_clock_step.cpp DEPENDS imgiv::gnss LABELS gnss)
+# imgiv spp against rnx2rtkp epoch by epoch on a 10 min slice (tools/rtklib_spp.py); skipped without rtklib.
+if(TARGET imgiv)
+  add_test(NAME gnss.SppAgreesWithRtklibOnASlice
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_rtklib_spp_slice.py $<TARGET_FILE:imgiv> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(gnss.SppAgreesWithRtklibOnASlice PROPERTIES LABELS gnss SKIP_RETURN_CODE 77 TIMEOUT 120)
+endif()
