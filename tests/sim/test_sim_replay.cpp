@@ -283,6 +283,59 @@ INSTANTIATE_TEST_SUITE_P(
                                      "static-ecef:-3976219.5082,3382372.5671,3652512.9849", "601", 21}),
     [](const ::testing::TestParamInfo<OtherRecording>& i) { return std::string(i.param.folder[0] == 'm' ? "mosaic" : "geonet"); });
 
+// The GEONET recording (GPS only, 30 s epochs, no Doppler, a receiver clock drifting 1.4 ppm)
+// replayed for 20 min with the hand-held sway, --hold-yaw --integrity: every epoch after the
+// first (the SPP's) is the yaw-held window's and solved. The window was rank deficient from
+// 14.5 min on (the GLONASS, Galileo and BeiDou clocks, reached by no pseudorange, lost the
+// marginalization prior's information), and every epoch "repaired" a 0.0417 ms clock jump
+// that was the drift a Doppler-less start predicted as 0 (and withheld its bound). Each
+// epoch's horizontal error against the station coordinate (epochs.csv's err_e, err_n) is
+// within a finite bound where there is one.
+TEST(GeonetReplay, EveryEpochPastTheFormerRankDeficiencySolvesWithoutClockRepairs) {
+  if (std::string(IMGIV_CLI).empty()) GTEST_SKIP() << "the imgiv program is not built";
+  const fs::path d = dataDir() / "geonet-static";
+  if (!fs::exists(d / "07590920.05o")) GTEST_SKIP() << "recording not found in " << d << " (set IMGIV_DATA)";
+  const fs::path out = sim::testing::scratchDir("replay_geonet_held");
+  ASSERT_EQ(cli("simulate --quiet --replay-gnss " + (d / "07590920.05o").string() + " --nav " +
+                    (d / "07590920.05n").string() +
+                    " --truth static-ecef:-3976219.5082,3382372.5671,3652512.9849 --duration 1200 --receiver-noise " +
+                    kNoise.string() + " --out " + (out / "ds").string(),
+                out / "sim.log"),
+            0)
+      << sim::testing::readBytes(out / "sim.log");
+  ASSERT_EQ(cli("run " + (out / "ds").string() + " --integrity --hold-yaw --out " + (out / "run").string(), out / "run.log"),
+            0)
+      << sim::testing::readBytes(out / "run.log");
+  std::ifstream in(out / "run" / "epochs.csv");
+  std::string line = imgiv::testing::csvHeaderLine(in);
+  std::map<std::string, std::size_t> col = imgiv::testing::csvColumns(line);
+  int rows = 0, held = 0, failed = 0, repaired = 0, bounded = 0, misleading = 0;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> f = imgiv::testing::splitCsv(line);
+    ASSERT_EQ(f.size(), col.size()) << line;
+    ++rows;
+    const std::string& reason = f[col["reason"]];
+    failed += f[col["status"]] == "failed";
+    repaired += reason.find("clock jump") != std::string::npos;
+    if (reason.find("yaw held") == std::string::npos) continue;
+    ++held;
+    const double hpe = std::hypot(std::stod(f[col["err_e"]]), std::stod(f[col["err_n"]]));
+    const double hpeb = f[col["hpeb"]] == "inf" || f[col["hpeb"]].empty() ? INFINITY : std::stod(f[col["hpeb"]]);
+    if (!std::isfinite(hpeb)) continue;
+    ++bounded;
+    misleading += hpe > hpeb;
+  }
+  std::cout << rows << " epochs, " << held << " yaw-held, " << failed << " failed, " << repaired << " clock repairs, "
+            << bounded << " bounded, " << misleading << " misleading\n";
+  EXPECT_EQ(rows, 40);  // 0 to 1170 s, 30 s apart: 11 epochs past the first that failed (870 s)
+  EXPECT_EQ(failed, 0);
+  EXPECT_EQ(held, rows - 1);
+  EXPECT_EQ(repaired, 0);
+  EXPECT_GE(bounded, 5);
+  EXPECT_EQ(misleading, 0);
+  fs::remove_all(out);
+}
+
 // The mosaic recording replayed still (the hand-held sway), with --hold-yaw: from its second epoch every
 // epoch is the yaw-held window's (degraded, "yaw unobservable: yaw held"), the camera frames are
 // used, and no epoch with a finite fused bound has a horizontal error above it (epochs.csv's
