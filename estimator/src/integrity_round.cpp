@@ -139,10 +139,10 @@ WindowRows IntegrityRound::collectRows(const FactorGraph& graph, const FactorKey
       appendImuSteps(*imu, r0, wr.imu_steps);
       auto& mine = imu_by_keyframe[it->second];
       // The eight steps over the keyframe's IMU factors (one, the interval from the previous
-      // keyframe), then the 9 interval rows of each.
+      // keyframe), then, for imu_step_inside_intervals, the 9 interval rows of each.
       if (mine.empty()) mine.resize(8);
       appendImuSteps(*imu, r0, mine);
-      appendImuIntervalRows(*imu, r0, mine);
+      if (options_.imu_step_inside_intervals) appendImuIntervalRows(*imu, r0, mine);
     }
     if (const factors::PseudorangeFactor* pr = asPseudorange(f)) {
       wr.satellite_pr_rows[f->blockId()].push_back(r0);
