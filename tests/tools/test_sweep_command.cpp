@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <limits>
 #include <map>
 #include <sstream>
@@ -279,6 +280,54 @@ std::vector<std::vector<double>> imuRows(const fs::path& csv) {
   return rows;
 }
 
+// One run of a --direction worst sweep (2 seeds, magnitudes 0 and one other), with the datasets
+// the sweep kept: the probe's (fault-free) and the faulty one's.
+struct WorstRun {
+  const json& r;
+  fs::path run_out;
+  double magnitude = 0.0;
+  std::string seed;
+  fs::path probe_data, faulty_data, faults;
+  double start_gps = 0.0, end_gps = 0.0;
+};
+
+// For each run of a --direction worst sweep of `mode` whose faulty datasets are `faulty_label`
+// ("ramp-0.5"): check_run, then its counts against the recount of its epochs.csv, and each
+// magnitude's counts against the sum of its runs' recounts (4 runs, 2 magnitudes).
+void expectWorstSweep(const json& sweep, const fs::path& out, const std::string& mode, const std::string& faulty_label,
+                      const std::function<void(const WorstRun&)>& check_run) {
+  ASSERT_FALSE(sweep.at("runs").empty());
+  std::map<double, Recount> per_magnitude;
+  int runs = 0;
+  for (const json& r : sweep.at("runs")) {
+    ++runs;
+    const std::string seed = "seed-" + std::to_string(r.at("seed").get<int>());
+    const fs::path faulty_data = out / "datasets" / mode / "worst" / faulty_label / seed;
+    const fs::path faults = faulty_data / "faults.yaml";
+    const WorstRun w{r,
+                     r.at("out").get<std::string>(),
+                     r.at("magnitude").get<double>(),
+                     seed,
+                     out / "datasets" / mode / "worst" / "probe" / seed,
+                     faulty_data,
+                     faults,
+                     yamlNumber(faults, "start_gps_s"),
+                     yamlNumber(faults, "end_gps_s")};
+    check_run(w);
+    const Recount c = recount(w.run_out / "epochs.csv", w.start_gps, w.end_gps);
+    EXPECT_GT(c.fault_epochs, 20) << w.run_out;
+    expectCounts(r, c, w.run_out.string());
+    addRecount(per_magnitude[w.magnitude], c);
+  }
+  EXPECT_EQ(runs, 4);
+  int cells = 0;
+  for (const json& m : sweep.at("results")) {
+    ++cells;
+    expectCounts(m, per_magnitude.at(m.at("magnitude").get<double>()), "magnitude " + m.at("magnitude").dump());
+  }
+  EXPECT_EQ(cells, 2);
+}
+
 // --direction worst, ramps, 0 and 0.5 at 20-30 s of 40 s, 2 seeds: the fault injected is the
 // probe's own reported worst step (its worst_directions.csv, scaled independently here), the IMU
 // samples carry exactly magnitude · ramp · that step (against the probe's fault-free imu.csv),
@@ -288,18 +337,11 @@ TEST(SweepCommand, WorstDirectionIsTheMonitorsAndCountsMatchARecount) {
   const json sweep = sweepJson("--mode imu --direction worst --magnitudes 0,0.5 --seeds 1:3 --duration 40 "
                                "--shape ramp --fault-window 20:30 --p-hmi 1e-3 --keep-datasets --jobs 2",
                                out);
-  ASSERT_FALSE(sweep.at("runs").empty());
-  std::map<double, Recount> per_magnitude;
-  int runs = 0;
-  for (const json& r : sweep.at("runs")) {
-    ++runs;
-    const fs::path run_out = r.at("out").get<std::string>();
-    const double magnitude = r.at("magnitude").get<double>();
-    const std::string seed = "seed-" + std::to_string(r.at("seed").get<int>());
-    const fs::path probe_data = out / "datasets" / "imu" / "worst" / "probe" / seed;
-    const fs::path faulty_data = out / "datasets" / "imu" / "worst" / "ramp-0.5" / seed;
-    const fs::path faults = faulty_data / "faults.yaml";
-    const double start_gps = yamlNumber(faults, "start_gps_s"), end_gps = yamlNumber(faults, "end_gps_s");
+  expectWorstSweep(sweep, out, "imu", "ramp-0.5", [&](const WorstRun& w) {
+    const json& r = w.r;
+    const double magnitude = w.magnitude, start_gps = w.start_gps;
+    const std::string& seed = w.seed;
+    const fs::path &run_out = w.run_out, &probe_data = w.probe_data, &faulty_data = w.faulty_data, &faults = w.faults;
     if (magnitude == 0.0) {
       EXPECT_EQ(run_out, out / "runs" / "imu" / "worst" / "probe" / seed);  // the probe counts as magnitude 0
     } else {
@@ -323,18 +365,7 @@ TEST(SweepCommand, WorstDirectionIsTheMonitorsAndCountsMatchARecount) {
         }
       }
     }
-    const Recount c = recount(run_out / "epochs.csv", start_gps, end_gps);
-    EXPECT_GT(c.fault_epochs, 20) << run_out;
-    expectCounts(r, c, run_out.string());
-    addRecount(per_magnitude[magnitude], c);
-  }
-  EXPECT_EQ(runs, 4);
-  int cells = 0;
-  for (const json& m : sweep.at("results")) {
-    ++cells;
-    expectCounts(m, per_magnitude.at(m.at("magnitude").get<double>()), "magnitude " + m.at("magnitude").dump());
-  }
-  EXPECT_EQ(cells, 2);
+  });
   fs::remove_all(out);
   fs::remove(out.string() + ".log");
 }
@@ -396,18 +427,11 @@ TEST(SweepCommand, GnssWorstDirectionIsTheMonitorsAndCountsMatchARecount) {
   const json sweep = sweepJson("--mode gnss --direction worst --magnitudes 0,20 --seeds 1:3 --duration 40 "
                                "--fault-window 20:30 --p-hmi 1e-3 --keep-datasets --jobs 2",
                                out);
-  ASSERT_FALSE(sweep.at("runs").empty());
-  std::map<double, Recount> per_magnitude;
-  int runs = 0;
-  for (const json& r : sweep.at("runs")) {
-    ++runs;
-    const fs::path run_out = r.at("out").get<std::string>();
-    const double magnitude = r.at("magnitude").get<double>();
-    const std::string seed = "seed-" + std::to_string(r.at("seed").get<int>());
-    const fs::path probe_data = out / "datasets" / "gnss" / "worst" / "probe" / seed;
-    const fs::path faulty_data = out / "datasets" / "gnss" / "worst" / "step-20" / seed;
-    const fs::path faults = faulty_data / "faults.yaml";
-    const double start_gps = yamlNumber(faults, "start_gps_s"), end_gps = yamlNumber(faults, "end_gps_s");
+  expectWorstSweep(sweep, out, "gnss", "step-20", [&](const WorstRun& w) {
+    const json& r = w.r;
+    const double magnitude = w.magnitude, start_gps = w.start_gps, end_gps = w.end_gps;
+    const std::string& seed = w.seed;
+    const fs::path &probe_data = w.probe_data, &faulty_data = w.faulty_data;
     if (magnitude != 0.0) {
       const UnitProfile unit = probeUnitProfile(out / "runs" / "gnss" / "worst" / "probe" / seed / "worst_directions.csv", start_gps);
       ASSERT_GE(unit.entries.size(), 2u) << seed;
@@ -441,18 +465,7 @@ TEST(SweepCommand, GnssWorstDirectionIsTheMonitorsAndCountsMatchARecount) {
       }
       EXPECT_GT(offset_epochs, 10) << seed;  // the step's epochs of that satellite
     }
-    const Recount c = recount(run_out / "epochs.csv", start_gps, end_gps);
-    EXPECT_GT(c.fault_epochs, 20) << run_out;
-    expectCounts(r, c, run_out.string());
-    addRecount(per_magnitude[magnitude], c);
-  }
-  EXPECT_EQ(runs, 4);
-  int cells = 0;
-  for (const json& m : sweep.at("results")) {
-    ++cells;
-    expectCounts(m, per_magnitude.at(m.at("magnitude").get<double>()), "magnitude " + m.at("magnitude").dump());
-  }
-  EXPECT_EQ(cells, 2);
+  });
   fs::remove_all(out);
   fs::remove(out.string() + ".log");
 }
