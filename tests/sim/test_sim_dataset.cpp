@@ -27,6 +27,23 @@ SimulationOptions shortRun(double duration, const std::string& faults = "none") 
   return o;
 }
 
+// Each entry, as the second of a fault file dir/bad.yaml, is refused by loadFaults with a message
+// naming the file, the entry (faults[1]) and its field.
+void expectFaultEntriesRefused(const fs::path& dir, const std::vector<std::pair<std::string, std::string>>& bad) {
+  for (const auto& [entry, field] : bad) {
+    std::ofstream(dir / "bad.yaml") << "faults:\n  - {sensor: gnss, start: 1, end: 2, magnitude: 3}\n" << entry;
+    try {
+      loadFaults((dir / "bad.yaml").string());
+      ADD_FAILURE() << "accepted: " << entry;
+    } catch (const std::runtime_error& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("bad.yaml"), std::string::npos) << what;
+      EXPECT_NE(what.find("faults[1]"), std::string::npos) << what;
+      EXPECT_NE(what.find(field), std::string::npos) << what;
+    }
+  }
+}
+
 TEST(SimDataset, SameSeedGivesByteIdenticalFiles) {
   const auto a = testing::scratchDir("det_a"), b = testing::scratchDir("det_b"), c = testing::scratchDir("det_c");
   writeDataset(runSimulation(shortRun(15.0)), a.string());
@@ -268,18 +285,7 @@ TEST(SimDataset, ImuFaultVectorOnBothSensorsEveryAxis) {
        "axes"},
       {"  - {sensor: imu, component: vector, magnitude: 1, start: 1, end: 2}\n", "vector"},
       {"  - {sensor: imu, vector: [1, 2, 3, 4, 5, 6], magnitude: 1, start: 1, end: 2}\n", "vector"}};
-  for (const auto& [entry, field] : bad) {
-    std::ofstream(dir / "bad.yaml") << "faults:\n  - {sensor: gnss, start: 1, end: 2, magnitude: 3}\n" << entry;
-    try {
-      loadFaults((dir / "bad.yaml").string());
-      ADD_FAILURE() << "accepted: " << entry;
-    } catch (const std::runtime_error& e) {
-      const std::string what = e.what();
-      EXPECT_NE(what.find("bad.yaml"), std::string::npos) << what;
-      EXPECT_NE(what.find("faults[1]"), std::string::npos) << what;
-      EXPECT_NE(what.find(field), std::string::npos) << what;
-    }
-  }
+  expectFaultEntriesRefused(dir, bad);
   fs::remove_all(dir);
 }
 
@@ -363,18 +369,7 @@ TEST(SimDataset, GnssFaultProfileOnOneSatelliteBothObservables) {
        "end: 2}\n",
        "increase"},
       {"  - {sensor: gnss, satellites: [G01], profile: [[0, 1, 1]], magnitude: 1, start: 1, end: 2}\n", "observable"}};
-  for (const auto& [entry, field] : bad) {
-    std::ofstream(dir / "bad.yaml") << "faults:\n  - {sensor: gnss, start: 1, end: 2, magnitude: 3}\n" << entry;
-    try {
-      loadFaults((dir / "bad.yaml").string());
-      ADD_FAILURE() << "accepted: " << entry;
-    } catch (const std::runtime_error& e) {
-      const std::string what = e.what();
-      EXPECT_NE(what.find("bad.yaml"), std::string::npos) << what;
-      EXPECT_NE(what.find("faults[1]"), std::string::npos) << what;
-      EXPECT_NE(what.find(field), std::string::npos) << what;
-    }
-  }
+  expectFaultEntriesRefused(dir, bad);
   std::ofstream(dir / "bad.csv") << "t_s,pseudorange_m,doppler_mps\n0,1,1\n1,x,1\n";
   try {
     loadGnssProfile((dir / "bad.csv").string());
