@@ -51,6 +51,16 @@ int cli(const std::string& args, const fs::path& log) {
   return std::system(cmd.c_str());
 }
 
+// `imgiv simulate --quiet --replay-gnss REPLAY_ARGS --out OUT/ds`, then `imgiv run` on it with the
+// held yaw and integrity into OUT/run (logs OUT/sim.log, OUT/run.log).
+void replayAndRunHeldYaw(const fs::path& out, const std::string& replay_args) {
+  ASSERT_EQ(cli("simulate --quiet --replay-gnss " + replay_args + " --out " + (out / "ds").string(), out / "sim.log"), 0)
+      << sim::testing::readBytes(out / "sim.log");
+  ASSERT_EQ(cli("run " + (out / "ds").string() + " --integrity --hold-yaw --out " + (out / "run").string(), out / "run.log"),
+            0)
+      << sim::testing::readBytes(out / "run.log");
+}
+
 class F9pReplay : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -190,14 +200,8 @@ TEST_F(F9pReplay, HeldYawFusedSolutionIsAsAccurateAsSppAndBounded) {
   std::string nav;
   for (const std::string& n : f9pNav(d_)) nav += " --nav " + n;
   const std::string obs = (d_ / "2020_06_03_TST_03.obs").string();
-  ASSERT_EQ(cli("simulate --quiet --replay-gnss " + obs + nav + " --duration 60 --static-motion rigid --truth " +
-                    (d_ / "groundTruth_TST.csv").string() + " --out " + (out / "ds").string(),
-                out / "sim.log"),
-            0)
-      << sim::testing::readBytes(out / "sim.log");
-  ASSERT_EQ(cli("run " + (out / "ds").string() + " --integrity --hold-yaw --out " + (out / "run").string(), out / "run.log"),
-            0)
-      << sim::testing::readBytes(out / "run.log");
+  ASSERT_NO_FATAL_FAILURE(replayAndRunHeldYaw(
+      out, obs + nav + " --duration 60 --static-motion rigid --truth " + (d_ / "groundTruth_TST.csv").string()));
   ASSERT_EQ(cli("spp --obs " + obs + nav + " --csv " + (out / "spp.csv").string(), out / "spp.log"), 0)
       << sim::testing::readBytes(out / "spp.log");
   const Eigen::Vector3d antenna =
@@ -296,16 +300,10 @@ TEST(GeonetReplay, EveryEpochPastTheFormerRankDeficiencySolvesWithoutClockRepair
   const fs::path d = dataDir() / "geonet-static";
   if (!fs::exists(d / "07590920.05o")) GTEST_SKIP() << "recording not found in " << d << " (set IMGIV_DATA)";
   const fs::path out = sim::testing::scratchDir("replay_geonet_held");
-  ASSERT_EQ(cli("simulate --quiet --replay-gnss " + (d / "07590920.05o").string() + " --nav " +
-                    (d / "07590920.05n").string() +
-                    " --truth static-ecef:-3976219.5082,3382372.5671,3652512.9849 --duration 1200 --receiver-noise " +
-                    kNoise.string() + " --out " + (out / "ds").string(),
-                out / "sim.log"),
-            0)
-      << sim::testing::readBytes(out / "sim.log");
-  ASSERT_EQ(cli("run " + (out / "ds").string() + " --integrity --hold-yaw --out " + (out / "run").string(), out / "run.log"),
-            0)
-      << sim::testing::readBytes(out / "run.log");
+  ASSERT_NO_FATAL_FAILURE(replayAndRunHeldYaw(
+      out, (d / "07590920.05o").string() + " --nav " + (d / "07590920.05n").string() +
+               " --truth static-ecef:-3976219.5082,3382372.5671,3652512.9849 --duration 1200 --receiver-noise " +
+               kNoise.string()));
   std::ifstream in(out / "run" / "epochs.csv");
   std::string line = imgiv::testing::csvHeaderLine(in);
   std::map<std::string, std::size_t> col = imgiv::testing::csvColumns(line);
@@ -345,15 +343,8 @@ TEST(HeldYawReplay, AStaticReceiverIsFusedFromItsFirstSecondsWithItsBoundAboveTh
   const fs::path d = dataDir() / "mosaic-x5-static";
   if (!fs::exists(d / "rover.obs")) GTEST_SKIP() << "recording not found in " << d << " (set IMGIV_DATA)";
   const fs::path out = sim::testing::scratchDir("replay_held_yaw");
-  ASSERT_EQ(cli("simulate --quiet --replay-gnss " + (d / "rover.obs").string() + " --nav " + (d / "base.nav").string() +
-                    " --truth static:35.13469901,136.97757549,104.8626 --duration 60 --out " +
-                    (out / "ds").string(),
-                out / "sim.log"),
-            0)
-      << sim::testing::readBytes(out / "sim.log");
-  ASSERT_EQ(cli("run " + (out / "ds").string() + " --integrity --hold-yaw --out " + (out / "run").string(), out / "run.log"),
-            0)
-      << sim::testing::readBytes(out / "run.log");
+  ASSERT_NO_FATAL_FAILURE(replayAndRunHeldYaw(out, (d / "rover.obs").string() + " --nav " + (d / "base.nav").string() +
+                                                     " --truth static:35.13469901,136.97757549,104.8626 --duration 60"));
   std::ifstream in(out / "run" / "epochs.csv");
   std::string line = imgiv::testing::csvHeaderLine(in);
   std::map<std::string, std::size_t> col = imgiv::testing::csvColumns(line);
