@@ -35,3 +35,5 @@ imgiv_add_test(NAME test_tools_run_camera_flags SOURCES test_run_camera_flags.cp
                DEPENDS nlohmann_json::nlohmann_json LABELS tools)
 target_compile_definitions(test_tools_run_camera_flags PRIVATE IMGIV_BINARY="$<TARGET_FILE:imgiv>")
 add_dependencies(test_tools_run_camera_flags imgiv)
+add_test(NAME tools.OutageDrift COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/outage_drift/test_outage_drift.py)
+set_tests_properties(tools.OutageDrift PROPERTIES LABELS tools)

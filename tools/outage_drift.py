@@ -1,0 +1,175 @@
+#!/usr/bin/python3
+"""Drift, consistency and integrity of `imgiv run` outputs through a GNSS outage.
+
+Reads each run folder's epochs.csv (a run on a simulated dataset, whose truth columns the run
+writes) and prints, per run and pooled over the runs:
+
+  drift     horizontal error at the last epoch before the outage end, over the horizontal
+            distance the truth walked from the outage start to that epoch (%)
+  E/N/U     RMS error / RMS sigma per axis over the outage epochs, pooled (sum of squared
+            errors over sum of squared sigmas, each run's epochs counted once)
+  reconv    re-convergence after GNSS returns: the time from the outage end to the first
+            epoch from which the horizontal error stays, for HOLD s (10), within MARGIN m
+            (0.5) of the largest horizontal error of the HOLD s before the outage; "never"
+            when it does not within the run
+  solve     keyframe solve_ms p50 / p99 of the whole run (keyframe rows)
+  integrity with --integrity runs: over the outage epochs, how many were available and how
+            many misleading (horizontal error > HPEB while available)
+
+Outage times are seconds from the run's first epoch, as `imgiv run --gnss-outage` counts them.
+
+usage: outage_drift.py RUN_DIR... [--outage START END] [--hold S] [--margin M]
+"""
+import argparse
+import csv
+import math
+import os
+import sys
+
+
+def read_epochs(run_dir):
+    """The epoch rows of run_dir/epochs.csv as dicts of floats (non-numbers kept as text)."""
+    with open(os.path.join(run_dir, "epochs.csv")) as f:
+        lines = [line for line in f if not line.startswith("#")]
+    rows = []
+    for raw in csv.DictReader(lines):
+        row = {}
+        for key, text in raw.items():
+            try:
+                row[key] = float(text)
+            except (TypeError, ValueError):
+                row[key] = text
+        rows.append(row)
+    if not rows or "err_e" not in rows[0]:
+        raise SystemExit(f"{run_dir}: epochs.csv has no truth columns (a run on a simulated dataset?)")
+    return rows
+
+
+def finite(row, *keys):
+    return all(isinstance(row.get(k), float) and math.isfinite(row[k]) for k in keys)
+
+
+def horizontal_error(row):
+    return math.hypot(row["err_e"], row["err_n"])
+
+
+def percentile(values, q):
+    """Linear interpolation between order statistics (numpy's default)."""
+    if not values:
+        return float("nan")
+    s = sorted(values)
+    pos = q / 100.0 * (len(s) - 1)
+    lo = math.floor(pos)
+    hi = min(lo + 1, len(s) - 1)
+    return s[lo] + (s[hi] - s[lo]) * (pos - lo)
+
+
+def drift_percent(outage_rows):
+    """H error at the last outage epoch over the truth's horizontal path length in the outage."""
+    walked = 0.0
+    for a, b in zip(outage_rows, outage_rows[1:]):
+        walked += math.hypot(b["truth_e"] - a["truth_e"], b["truth_n"] - a["truth_n"])
+    if walked <= 0.0:
+        return float("nan"), walked
+    return 100.0 * horizontal_error(outage_rows[-1]) / walked, walked
+
+
+def reconvergence_s(rows, t_of, start, end, hold, margin):
+    """Seconds after `end` until the H error stays within margin of the pre-outage maximum."""
+    before = [horizontal_error(r) for r in rows if start - hold <= t_of(r) < start]
+    if not before:
+        return float("nan")
+    level = max(before) + margin
+    after = [r for r in rows if t_of(r) >= end]
+    for i, r in enumerate(after):
+        window = [a for a in after[i:] if t_of(a) < t_of(r) + hold]
+        if t_of(after[-1]) < t_of(r) + hold:
+            break  # not enough run left to hold for `hold` seconds
+        if all(horizontal_error(a) <= level for a in window):
+            return t_of(r) - end
+    return float("inf")
+
+
+def integrity_counts(outage_rows):
+    """(available, misleading) over the outage epochs, or None without integrity columns."""
+    if not outage_rows or "hpeb" not in outage_rows[0]:
+        return None
+    available = [r for r in outage_rows if r.get("available") == 1.0 and finite(r, "hpeb")]
+    misleading = sum(1 for r in available if horizontal_error(r) > r["hpeb"])
+    return len(available), misleading
+
+
+def evaluate_run(run_dir, start, end, hold, margin):
+    rows = [r for r in read_epochs(run_dir) if finite(r, "err_e", "err_n", "err_u", "truth_e", "truth_n")]
+    t0 = rows[0]["t_gps_s"]
+
+    def t_of(r):
+        return r["t_gps_s"] - t0
+
+    outage = [r for r in rows if start <= t_of(r) < end]
+    if len(outage) < 2:
+        raise SystemExit(f"{run_dir}: fewer than two epochs in the outage [{start}, {end}) s")
+    drift, walked = drift_percent(outage)
+    sums = {}
+    for axis in "enu":
+        valid = [r for r in outage if finite(r, "sigma_" + axis)]
+        sums[axis] = (sum(r["err_" + axis] ** 2 for r in valid), sum(r["sigma_" + axis] ** 2 for r in valid))
+    solve = [r["solve_ms"] for r in rows if r.get("keyframe") == 1.0 and finite(r, "solve_ms")]
+    return {
+        "run": run_dir,
+        "drift_pct": drift,
+        "walked_m": walked,
+        "sums": sums,
+        "reconv_s": reconvergence_s(rows, t_of, start, end, hold, margin),
+        "solve_p50": percentile(solve, 50),
+        "solve_p99": percentile(solve, 99),
+        "integrity": integrity_counts(outage),
+        "outage_epochs": len(outage),
+    }
+
+
+def ratio(err2, sig2):
+    return math.sqrt(err2 / sig2) if sig2 > 0 else float("nan")
+
+
+def print_report(results):
+    print("run,drift_pct,walked_m,ratio_e,ratio_n,ratio_u,reconv_s,solve_p50_ms,solve_p99_ms,"
+          "outage_epochs,available,misleading")
+    for r in results:
+        ratios = [ratio(*r["sums"][a]) for a in "enu"]
+        avail, mis = r["integrity"] if r["integrity"] else ("", "")
+        print(f"{r['run']},{r['drift_pct']:.2f},{r['walked_m']:.1f}," + ",".join(f"{x:.3f}" for x in ratios) +
+              f",{r['reconv_s']:.1f},{r['solve_p50']:.1f},{r['solve_p99']:.1f},{r['outage_epochs']},{avail},{mis}")
+    drifts = [r["drift_pct"] for r in results]
+    pooled = [ratio(sum(r["sums"][a][0] for r in results), sum(r["sums"][a][1] for r in results)) for a in "enu"]
+    reconv = [r["reconv_s"] for r in results]
+    print(f"pooled over {len(results)} runs:")
+    print(f"  drift median / worst: {percentile(drifts, 50):.2f} / {max(drifts):.2f} %")
+    print("  RMS error / RMS sigma E / N / U: " + " / ".join(f"{x:.2f}" for x in pooled))
+    print(f"  re-convergence median / worst: {percentile(reconv, 50):.1f} / {max(reconv):.1f} s")
+    print(f"  solve p50 / p99, median over runs: {percentile([r['solve_p50'] for r in results], 50):.1f} / "
+          f"{percentile([r['solve_p99'] for r in results], 50):.1f} ms")
+    with_integrity = [r["integrity"] for r in results if r["integrity"]]
+    if with_integrity:
+        epochs = sum(r["outage_epochs"] for r in results if r["integrity"])
+        avail = sum(a for a, _ in with_integrity)
+        print(f"  outage integrity: {sum(m for _, m in with_integrity)} misleading of {avail} available "
+              f"(availability {avail / epochs:.3f} over {epochs} outage epochs)")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0], epilog=__doc__.split("\n\n", 1)[1],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("runs", nargs="+", help="run folders (imgiv run --out)")
+    ap.add_argument("--outage", nargs=2, type=float, default=[100.0, 160.0], metavar=("START", "END"),
+                    help="outage span, s from the first epoch (default 100 160)")
+    ap.add_argument("--hold", type=float, default=10.0, help="re-convergence hold time, s (default 10)")
+    ap.add_argument("--margin", type=float, default=0.5, help="re-convergence margin, m (default 0.5)")
+    a = ap.parse_args()
+    start, end = a.outage
+    print_report([evaluate_run(d, start, end, a.hold, a.margin) for d in a.runs])
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
