@@ -8,6 +8,13 @@ writes) and prints, per run and pooled over the runs:
             distance the truth walked from the outage start to that epoch (%)
   E/N/U     RMS error / RMS sigma per axis over the outage epochs, pooled (sum of squared
             errors over sum of squared sigmas, each run's epochs counted once)
+  before    the same over the HOLD s before the outage (what the outage starts from)
+  growth    the same for what the outage adds: the error minus the error at the outage's
+            first epoch, against sqrt(sigma^2 - sigma0^2) (sigma0 that epoch's sigma; epochs
+            whose sigma is below sigma0 are left out). With no information on the absolute
+            position in the outage, the error at an outage epoch is the start's error plus
+            the error grown since, independent of it: a U ratio far above one with a growth
+            ratio near one is an optimistic sigma inherited from before the outage
   reconv    re-convergence after GNSS returns: the time from the outage end to the first
             epoch from which the horizontal error stays, for HOLD s (10), within MARGIN m
             (0.5) of the largest horizontal error of the HOLD s before the outage; "never"
@@ -74,6 +81,27 @@ def drift_percent(outage_rows):
     return 100.0 * horizontal_error(outage_rows[-1]) / walked, walked
 
 
+def squared_sums(rows):
+    """Per axis, (sum of squared errors, sum of squared sigmas) over the rows with a sigma."""
+    sums = {}
+    for axis in "enu":
+        valid = [r for r in rows if finite(r, "sigma_" + axis)]
+        sums[axis] = (sum(r["err_" + axis] ** 2 for r in valid), sum(r["sigma_" + axis] ** 2 for r in valid))
+    return sums
+
+
+def growth_sums(outage_rows):
+    """squared_sums of what the outage adds: e - e0 against sigma^2 - sigma0^2 (first outage epoch)."""
+    first = outage_rows[0]
+    sums = {}
+    for axis in "enu":
+        e0, s0 = first["err_" + axis], first.get("sigma_" + axis)
+        grown = [(r["err_" + axis] - e0, r["sigma_" + axis] ** 2 - s0 ** 2) for r in outage_rows[1:]
+                 if finite(r, "sigma_" + axis) and isinstance(s0, float) and r["sigma_" + axis] >= s0]
+        sums[axis] = (sum(d * d for d, _ in grown), sum(v for _, v in grown))
+    return sums
+
+
 def reconvergence_s(rows, t_of, start, end, hold, margin):
     """Seconds after `end` until the H error stays within margin of the pre-outage maximum."""
     before = [horizontal_error(r) for r in rows if start - hold <= t_of(r) < start]
@@ -110,16 +138,15 @@ def evaluate_run(run_dir, start, end, hold, margin):
     if len(outage) < 2:
         raise SystemExit(f"{run_dir}: fewer than two epochs in the outage [{start}, {end}) s")
     drift, walked = drift_percent(outage)
-    sums = {}
-    for axis in "enu":
-        valid = [r for r in outage if finite(r, "sigma_" + axis)]
-        sums[axis] = (sum(r["err_" + axis] ** 2 for r in valid), sum(r["sigma_" + axis] ** 2 for r in valid))
+    before = [r for r in rows if start - hold <= t_of(r) < start]
     solve = [r["solve_ms"] for r in rows if r.get("keyframe") == 1.0 and finite(r, "solve_ms")]
     return {
         "run": run_dir,
         "drift_pct": drift,
         "walked_m": walked,
-        "sums": sums,
+        "sums": squared_sums(outage),
+        "sums_before": squared_sums(before),
+        "sums_growth": growth_sums(outage),
         "reconv_s": reconvergence_s(rows, t_of, start, end, hold, margin),
         "solve_p50": percentile(solve, 50),
         "solve_p99": percentile(solve, 99),
@@ -133,19 +160,20 @@ def ratio(err2, sig2):
 
 
 def print_report(results):
-    print("run,drift_pct,walked_m,ratio_e,ratio_n,ratio_u,reconv_s,solve_p50_ms,solve_p99_ms,"
+    print("run,drift_pct,walked_m,ratio_e,ratio_n,ratio_u,before_u,growth_u,reconv_s,solve_p50_ms,solve_p99_ms,"
           "outage_epochs,available,misleading")
     for r in results:
-        ratios = [ratio(*r["sums"][a]) for a in "enu"]
+        ratios = [ratio(*r["sums"][a]) for a in "enu"] + [ratio(*r["sums_before"]["u"]), ratio(*r["sums_growth"]["u"])]
         avail, mis = r["integrity"] if r["integrity"] else ("", "")
         print(f"{r['run']},{r['drift_pct']:.2f},{r['walked_m']:.1f}," + ",".join(f"{x:.3f}" for x in ratios) +
               f",{r['reconv_s']:.1f},{r['solve_p50']:.1f},{r['solve_p99']:.1f},{r['outage_epochs']},{avail},{mis}")
     drifts = [r["drift_pct"] for r in results]
-    pooled = [ratio(sum(r["sums"][a][0] for r in results), sum(r["sums"][a][1] for r in results)) for a in "enu"]
     reconv = [r["reconv_s"] for r in results]
     print(f"pooled over {len(results)} runs:")
     print(f"  drift median / worst: {percentile(drifts, 50):.2f} / {max(drifts):.2f} %")
-    print("  RMS error / RMS sigma E / N / U: " + " / ".join(f"{x:.2f}" for x in pooled))
+    for label, key in (("outage", "sums"), ("before the outage", "sums_before"), ("growth in the outage", "sums_growth")):
+        pooled = [ratio(sum(r[key][a][0] for r in results), sum(r[key][a][1] for r in results)) for a in "enu"]
+        print(f"  RMS error / RMS sigma E / N / U, {label}: " + " / ".join(f"{x:.2f}" for x in pooled))
     print(f"  re-convergence median / worst: {percentile(reconv, 50):.1f} / {max(reconv):.1f} s")
     print(f"  solve p50 / p99, median over runs: {percentile([r['solve_p50'] for r in results], 50):.1f} / "
           f"{percentile([r['solve_p99'] for r in results], 50):.1f} ms")

@@ -5,7 +5,9 @@
 outage epoch (10 s) to the last (19 s). The east error is 0.3 (t - 10) m in the outage (2.7 m at
 19 s: drift 30 %), 2, 1, 0.5 m at 20, 21, 22 s and 0 later; the north error is 0.2 m at 5 s and 0
 elsewhere (pre-outage level 0.2 + 0.5 m margin: back within it at 22 s, re-convergence 2 s).
-The up error is 1 m against a sigma of 2 m (ratio 0.5); E and N sigmas are 1 m. HPEB 2 m in
+E and N sigmas are 1 m. The up error is 1 m against a sigma of 2 m before the outage (ratio
+0.5); in it, 1 + 2 sqrt(t - 10) m against sqrt(4 + (t - 10)) m: the growth is 2 sqrt(k) against a
+variance grown by k (ratio 2), the outage ratio is summed in the test. HPEB 2 m in
 the outage, available except at 10 s: misleading at 17, 18, 19 s (2.1, 2.4, 2.7 m), 3 of 9.
 """
 import math
@@ -25,6 +27,14 @@ def east_error(t):
     return {20: 2.0, 21: 1.0, 22: 0.5}.get(t, 0.0)
 
 
+def up_error(t):
+    return 1.0 + 2.0 * math.sqrt(t - 10) if 10 <= t < 20 else 1.0
+
+
+def up_sigma(t):
+    return math.sqrt(4.0 + (t - 10)) if 10 <= t < 20 else 2.0
+
+
 def write_run(folder):
     with open(os.path.join(folder, "epochs.csv"), "w") as f:
         f.write("# ENU origin: hand-made\n" + COLUMNS + "\n")
@@ -32,7 +42,8 @@ def write_run(folder):
             err_n = 0.2 if t == 5 else 0.0
             available = 0 if t == 10 else 1
             solve = 10.0 * (t % 4 + 1)  # 10, 20, 30, 40 ms on the keyframes
-            f.write(f"{1000 + t},1,0,0,0,1,1,2,{solve},2,3,{available},{t},0,0,{east_error(t)},{err_n},1\n")
+            f.write(f"{1000 + t},1,0,0,0,1,1,{up_sigma(t)},{solve},2,3,{available},{t},0,0,{east_error(t)},{err_n},"
+                    f"{up_error(t)}\n")
 
 
 def check(condition, what):
@@ -47,12 +58,17 @@ def main():
         out = subprocess.run([sys.executable, TOOL, d, "--outage", "10", "20"], capture_output=True, text=True,
                              check=True).stdout
     print(out)
-    row = out.splitlines()[1].split(",")
-    drift, walked, re, rn, ru, reconv, p50, p99, epochs, avail, mis = (float(x) for x in row[1:])
-    check(abs(drift - 30.0) < 1e-9 and abs(walked - 9.0) < 1e-9, "drift 2.7 m over 9 m")
+    header, values = (line.split(",") for line in out.splitlines()[:2])
+    row = {name: float(x) for name, x in zip(header[1:], values[1:])}
+    check(abs(row["drift_pct"] - 30.0) < 1e-9 and abs(row["walked_m"] - 9.0) < 1e-9, "drift 2.7 m over 9 m")
     # E: sqrt(sum (0.3 k)^2, k = 0..9 / 10) against sigma 1
     expected_e = math.sqrt(sum((0.3 * k) ** 2 for k in range(10)) / 10)
-    check(abs(re - round(expected_e, 3)) < 1e-9 and rn == 0.0 and ru == 0.5, "E/N/U ratios")
+    expected_u = math.sqrt(sum(up_error(t) ** 2 for t in range(10, 20)) / sum(up_sigma(t) ** 2 for t in range(10, 20)))
+    check(abs(row["ratio_e"] - round(expected_e, 3)) < 1e-9 and row["ratio_n"] == 0.0, "E/N ratios")
+    check(abs(row["ratio_u"] - round(expected_u, 3)) < 1e-9, "U ratio over the outage")
+    check(row["before_u"] == 0.5 and abs(row["growth_u"] - 2.0) < 1e-9, "U ratio before, and of the growth")
+    reconv, p50, p99 = row["reconv_s"], row["solve_p50_ms"], row["solve_p99_ms"]
+    epochs, avail, mis = row["outage_epochs"], row["available"], row["misleading"]
     check(reconv == 2.0, "re-convergence 2 s")
     check(abs(p50 - 20.0) < 1e-9 and p99 > 39.0, "solve percentiles")
     check(epochs == 10 and avail == 9 and mis == 3, "integrity counts")
