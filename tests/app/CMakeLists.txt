@@ -27,3 +27,5 @@ imgiv_add_test(NAME test_separation_exclusion_run SOURCES test_separation_exclus
                DEPENDS imgiv::app imgiv::sim LABELS app estimator integrity)
 imgiv_add_test(NAME test_vision_outage_heading SOURCES test_vision_outage_heading.cpp
                DEPENDS imgiv::app imgiv::sim LABELS app estimator vision)
+imgiv_add_test(NAME test_outage_unobservable_directions SOURCES test_outage_unobservable_directions.cpp
+               DEPENDS imgiv::app imgiv::sim LABELS app estimator vision)
