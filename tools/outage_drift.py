@@ -20,8 +20,9 @@ writes) and prints, per run and pooled over the runs:
             (0.5) of the largest horizontal error of the HOLD s before the outage; "never"
             when it does not within the run
   solve     keyframe solve_ms p50 / p99 of the whole run (keyframe rows)
-  integrity with --integrity runs: over the outage epochs, how many were available and how
-            many misleading (horizontal error > HPEB while available)
+  integrity with --integrity runs: over the outage epochs whose integrity was evaluated (the
+            keyframes), how many were available and how many misleading (horizontal error >
+            HPEB while available), and the largest horizontal error / HPEB of the available ones
 
 Outage times are seconds from the run's first epoch, as `imgiv run --gnss-outage` counts them.
 
@@ -119,12 +120,15 @@ def reconvergence_s(rows, t_of, start, end, hold, margin):
 
 
 def integrity_counts(outage_rows):
-    """(available, misleading) over the outage epochs, or None without integrity columns."""
+    """(evaluated, available, misleading, max H error / HPEB) over the outage epochs, or None
+    without integrity columns."""
     if not outage_rows or "hpeb" not in outage_rows[0]:
         return None
-    available = [r for r in outage_rows if r.get("available") == 1.0 and finite(r, "hpeb")]
+    evaluated = [r for r in outage_rows if r.get("integrity_evaluated", 1.0) == 1.0]
+    available = [r for r in evaluated if r.get("available") == 1.0 and finite(r, "hpeb")]
     misleading = sum(1 for r in available if horizontal_error(r) > r["hpeb"])
-    return len(available), misleading
+    worst = max((horizontal_error(r) / r["hpeb"] for r in available), default=float("nan"))
+    return len(evaluated), len(available), misleading, worst
 
 
 def evaluate_run(run_dir, start, end, hold, margin):
@@ -161,12 +165,12 @@ def ratio(err2, sig2):
 
 def print_report(results):
     print("run,drift_pct,walked_m,ratio_e,ratio_n,ratio_u,before_u,growth_u,reconv_s,solve_p50_ms,solve_p99_ms,"
-          "outage_epochs,available,misleading")
+          "outage_epochs,evaluated,available,misleading,max_hpe_over_hpeb")
     for r in results:
         ratios = [ratio(*r["sums"][a]) for a in "enu"] + [ratio(*r["sums_before"]["u"]), ratio(*r["sums_growth"]["u"])]
-        avail, mis = r["integrity"] if r["integrity"] else ("", "")
+        integrity = ",".join(f"{x:.3g}" for x in r["integrity"]) if r["integrity"] else ",,,"
         print(f"{r['run']},{r['drift_pct']:.2f},{r['walked_m']:.1f}," + ",".join(f"{x:.3f}" for x in ratios) +
-              f",{r['reconv_s']:.1f},{r['solve_p50']:.1f},{r['solve_p99']:.1f},{r['outage_epochs']},{avail},{mis}")
+              f",{r['reconv_s']:.1f},{r['solve_p50']:.1f},{r['solve_p99']:.1f},{r['outage_epochs']},{integrity}")
     drifts = [r["drift_pct"] for r in results]
     reconv = [r["reconv_s"] for r in results]
     print(f"pooled over {len(results)} runs:")
@@ -179,10 +183,12 @@ def print_report(results):
           f"{percentile([r['solve_p99'] for r in results], 50):.1f} ms")
     with_integrity = [r["integrity"] for r in results if r["integrity"]]
     if with_integrity:
-        epochs = sum(r["outage_epochs"] for r in results if r["integrity"])
-        avail = sum(a for a, _ in with_integrity)
-        print(f"  outage integrity: {sum(m for _, m in with_integrity)} misleading of {avail} available "
-              f"(availability {avail / epochs:.3f} over {epochs} outage epochs)")
+        evaluated = sum(e for e, _, _, _ in with_integrity)
+        avail = sum(a for _, a, _, _ in with_integrity)
+        worst = max((w for _, a, _, w in with_integrity if a > 0), default=float("nan"))
+        print(f"  outage integrity: {sum(m for _, _, m, _ in with_integrity)} misleading of {avail} available "
+              f"(availability {avail / max(evaluated, 1):.3f} over {evaluated} evaluated outage epochs), "
+              f"largest H error / HPEB {worst:.2f}")
 
 
 def main():

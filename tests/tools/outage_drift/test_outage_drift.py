@@ -8,7 +8,8 @@ elsewhere (pre-outage level 0.2 + 0.5 m margin: back within it at 22 s, re-conve
 E and N sigmas are 1 m. The up error is 1 m against a sigma of 2 m before the outage (ratio
 0.5); in it, 1 + 2 sqrt(t - 10) m against sqrt(4 + (t - 10)) m: the growth is 2 sqrt(k) against a
 variance grown by k (ratio 2), the outage ratio is summed in the test. HPEB 2 m in
-the outage, available except at 10 s: misleading at 17, 18, 19 s (2.1, 2.4, 2.7 m), 3 of 9.
+the outage, integrity evaluated except at 11 s, available except at 10 and 11 s: misleading at
+17, 18, 19 s (2.1, 2.4, 2.7 m), 3 of 8 available of 9 evaluated, the largest H error / HPEB 1.35.
 """
 import math
 import os
@@ -17,7 +18,7 @@ import sys
 import tempfile
 
 TOOL = os.path.join(os.path.dirname(__file__), "..", "..", "..", "tools", "outage_drift.py")
-COLUMNS = "t_gps_s,keyframe,e,n,u,sigma_e,sigma_n,sigma_u,solve_ms,hpeb,vpeb,available," \
+COLUMNS = "t_gps_s,keyframe,e,n,u,sigma_e,sigma_n,sigma_u,solve_ms,integrity_evaluated,hpeb,vpeb,available," \
           "truth_e,truth_n,truth_u,err_e,err_n,err_u"
 
 
@@ -40,9 +41,10 @@ def write_run(folder):
         f.write("# ENU origin: hand-made\n" + COLUMNS + "\n")
         for t in range(41):
             err_n = 0.2 if t == 5 else 0.0
-            available = 0 if t == 10 else 1
+            available = 0 if t in (10, 11) else 1
+            evaluated = 0 if t == 11 else 1
             solve = 10.0 * (t % 4 + 1)  # 10, 20, 30, 40 ms on the keyframes
-            f.write(f"{1000 + t},1,0,0,0,1,1,{up_sigma(t)},{solve},2,3,{available},{t},0,0,{east_error(t)},{err_n},"
+            f.write(f"{1000 + t},1,0,0,0,1,1,{up_sigma(t)},{solve},{evaluated},2,3,{available},{t},0,0,{east_error(t)},{err_n},"
                     f"{up_error(t)}\n")
 
 
@@ -68,10 +70,11 @@ def main():
     check(abs(row["ratio_u"] - round(expected_u, 3)) < 1e-9, "U ratio over the outage")
     check(row["before_u"] == 0.5 and abs(row["growth_u"] - 2.0) < 1e-9, "U ratio before, and of the growth")
     reconv, p50, p99 = row["reconv_s"], row["solve_p50_ms"], row["solve_p99_ms"]
-    epochs, avail, mis = row["outage_epochs"], row["available"], row["misleading"]
+    epochs, evaluated, avail, mis = row["outage_epochs"], row["evaluated"], row["available"], row["misleading"]
     check(reconv == 2.0, "re-convergence 2 s")
     check(abs(p50 - 20.0) < 1e-9 and p99 > 39.0, "solve percentiles")
-    check(epochs == 10 and avail == 9 and mis == 3, "integrity counts")
+    check(epochs == 10 and evaluated == 9 and avail == 8 and mis == 3, "integrity counts")
+    check(row["max_hpe_over_hpeb"] == 1.35, "largest H error / HPEB")
     print("ok")
 
 
