@@ -74,9 +74,10 @@ std::vector<factors::SatelliteMeasurement> GnssMeasurementBuilder::build(const g
     const std::optional<gnss::SatelliteAtTransmission> sat =
         gnss::satelliteAtTransmission(nav_, header_, so.sat, code, epoch.time, pr->value);
     if (!sat) continue;
+    // Health is the ephemeris selection's (NavigationData::select, RTKLIB's rule: a QZSS
+    // ephemeris's L1C/LEX bit ignored), as for SPP: no second test of st.health here.
     const gnss::SatelliteState& st = sat->state;
     const double freq = sat->frequency_hz;
-    if (st.health != 0) continue;
     const gnss::ElevationAzimuth azel = gnss::elevationAzimuth(rx, st.position_m);
     if (azel.elevation < mask) continue;
     const double sin_el = std::sin(azel.elevation);

@@ -16,3 +16,5 @@ imgiv_add_test(NAME test_camera_frame_buffer SOURCES test_camera_frame_buffer.cp
                DEPENDS imgiv::estimator LABELS estimator vision)
 imgiv_add_test(NAME test_unobserved_clocks SOURCES test_unobserved_clocks.cpp
                DEPENDS imgiv::estimator LABELS estimator)
+imgiv_add_test(NAME test_gnss_satellite_selection SOURCES test_gnss_satellite_selection.cpp
+               DEPENDS imgiv::estimator LABELS estimator)
