@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """RTKLIB's single-point solution of a recording beside imgiv's (docs/gnss.md).
 
-Writes rnx2rtkp's options (single mode, L1, broadcast ephemerides, Klobuchar, Saastamoinen,
+Writes rnx2rtkp's options (tools/rtklib_spp.conf: single mode, L1, broadcast ephemerides, Klobuchar, Saastamoinen,
 no RAIM FDE: the models of `imgiv spp`), runs rnx2rtkp (Debian package rtklib) on OBS and its
 navigation files, and prints the horizontal error's mean, RMS and 95th percentile against the
 truth for RTKLIB, and for `imgiv spp`'s .pos and a fused run's epochs.csv when given. With
@@ -45,15 +45,12 @@ def ecef_to_enu_rotation(ecef):
 
 
 def write_options(path, systems, elevation_mask_deg):
+    """tools/rtklib_spp.conf (the one copy of the options) with the mask and the systems."""
     navsys = sum(RTKLIB_NAVSYS[c] for c in systems)
-    lines = ["pos1-posmode       =single", "pos1-frequency     =l1", "pos1-soltype       =forward",
-             f"pos1-elmask        ={elevation_mask_deg}", "pos1-snrmask_r     =off", "pos1-dynamics      =off",
-             "pos1-tidecorr      =off", "pos1-ionoopt       =brdc", "pos1-tropopt       =saas",
-             "pos1-sateph        =brdc", "pos1-posopt5       =off", f"pos1-navsys        ={navsys}",
-             "pos2-armode        =off", "out-solformat      =llh", "out-outhead        =on",
-             "out-timesys        =gpst", "out-timeform       =tow", "out-height         =ellipsoidal"]
+    with open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "rtklib_spp.conf")) as f:
+        common = f.read()
     with open(path, "w") as f:
-        f.write("\n".join(lines) + "\n")
+        f.write(common + f"pos1-elmask        ={elevation_mask_deg}\npos1-navsys        ={navsys}\n")
 
 
 def read_pos(path):

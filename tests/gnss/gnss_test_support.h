@@ -15,6 +15,8 @@
 
 #include <imgiv/core/geodesy.h>
 
+#include "rtklib_options.h"
+
 namespace imgiv::gnss::testing {
 
 // The real recordings: $IMGIV_DATA, else their default location beside the source tree.
@@ -35,30 +37,7 @@ inline std::filesystem::path scratchDir(const std::string& name) {
   return dir;
 }
 
-/// The RTKLIB options for single-point positioning with the models imgiv uses.
-inline std::string writeRtklibOptions(const std::filesystem::path& dir, int navsys, double elmask_deg) {
-  const auto path = dir / "spp.conf";
-  std::ofstream os(path);
-  os << "pos1-posmode       =single\n"
-     << "pos1-frequency     =l1\n"
-     << "pos1-soltype       =forward\n"
-     << "pos1-elmask        =" << elmask_deg << "\n"
-     << "pos1-snrmask_r     =off\n"
-     << "pos1-dynamics      =off\n"
-     << "pos1-tidecorr      =off\n"
-     << "pos1-ionoopt       =brdc\n"
-     << "pos1-tropopt       =saas\n"
-     << "pos1-sateph        =brdc\n"
-     << "pos1-posopt5       =off\n"   // RAIM FDE off: RTKLIB rejects, it does not exclude
-     << "pos1-navsys        =" << navsys << "\n"
-     << "pos2-armode        =off\n"
-     << "out-solformat      =llh\n"
-     << "out-outhead        =on\n"
-     << "out-timesys        =gpst\n"
-     << "out-timeform       =tow\n"
-     << "out-height         =ellipsoidal\n";
-  return path.string();
-}
+using imgiv::testing::writeRtklibOptions;
 
 struct PosRecord {
   int week = 0;

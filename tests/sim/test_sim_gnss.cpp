@@ -23,6 +23,7 @@
 #include "imgiv/gnss/troposphere.h"
 #include "imgiv/sim/simulator.h"
 #include "imgiv/sim/synthetic_constellation.h"
+#include "rtklib_options.h"
 #include "sim_test_support.h"
 
 namespace imgiv::sim {
@@ -343,16 +344,9 @@ namespace {
 // RTKLIB (a peer implementation) positions the simulated receiver from obs.rnx + nav.rnx.
 std::vector<double> rtklibHorizontalErrors(const SimulationResult& r, const std::filesystem::path& dir) {
   writeDataset(r, dir.string());
-  const auto conf = dir / "spp.conf";
-  {
-    std::ofstream os(conf);
-    os << "pos1-posmode=single\npos1-frequency=l1\npos1-soltype=forward\npos1-elmask=10\npos1-snrmask_r=off\n"
-          "pos1-dynamics=off\npos1-tidecorr=off\npos1-ionoopt=brdc\npos1-tropopt=saas\npos1-sateph=brdc\n"
-          "pos1-posopt5=off\npos1-navsys=45\npos2-armode=off\nout-solformat=xyz\nout-outhead=on\n"
-          "out-timesys=gpst\nout-timeform=tow\n";
-  }
+  const std::string conf = imgiv::testing::writeRtklibOptions(dir, 45, 10.0, "out-solformat      =xyz\n");
   const auto pos = dir / "spp.pos";
-  const std::string cmd = "rnx2rtkp -k " + conf.string() + " -o " + pos.string() + " " + (dir / "gnss/obs.rnx").string() +
+  const std::string cmd = "rnx2rtkp -k " + conf + " -o " + pos.string() + " " + (dir / "gnss/obs.rnx").string() +
                           " " + (dir / "gnss/nav.rnx").string() + " > /dev/null 2>&1";
   EXPECT_EQ(std::system(cmd.c_str()), 0);
   const Eigen::Vector3d o_ecef = geodesy::geodeticToEcef(r.origin);
