@@ -233,11 +233,12 @@ int VisionLandmarks::dropInvalid(WindowUpdate& update) {
   std::set<std::int64_t> invalid;
   // Past drop_depth_m: the inverse depth is ~0 and LM steps towards λ ≤ 0 are all rejected (a
   // 5 px bias on every feature pushed landmarks to 1e-6..3e-4 m⁻¹ and stalled the window for 10 s).
-  const double min_inverse_depth = 1.0 / opt_.drop_depth_m;
+  // Nearer than min_depth_m, the entry bound: the point has run into the camera (CameraOptions).
+  const double min_inverse_depth = 1.0 / opt_.drop_depth_m, max_inverse_depth = 1.0 / opt_.min_depth_m;
   for (const auto& [id, track] : tracks_) {
-    if (!track.in_window) continue;
-    if (values.exists(track.key) && !(values.at<Eigen::Vector3d>(track.key)(2) >= min_inverse_depth))
-      invalid.insert(id);
+    if (!track.in_window || !values.exists(track.key)) continue;
+    const double rho = values.at<Eigen::Vector3d>(track.key)(2);
+    if (!(rho >= min_inverse_depth && rho <= max_inverse_depth)) invalid.insert(id);
   }
   for (const auto& f : graph.slots()) {
     if (!f) continue;

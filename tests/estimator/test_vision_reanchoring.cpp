@@ -213,3 +213,50 @@ TEST(VisionReanchoring, WaitsForParallaxBeforeTheLandmarkReturns) {
   EXPECT_EQ(r.size(), 3u);
   for (std::uint64_t k : {1u, 2u, 3u}) EXPECT_TRUE(r.count(k)) << "keyframe " << k;
 }
+
+// A landmark whose estimate has run nearer than min_depth_m (here a tight prior pulls its
+// inverse depth to that of 0.2 m, as a solve walking along an inverse depth without parallax
+// did on the still GEONET replay) leaves the window with its factors at the next dropInvalid;
+// one at a depth within [min_depth_m, drop_depth_m] stays.
+TEST(VisionLandmarkDepth, ALandmarkNearerThanTheMinimumDepthIsDropped) {
+  const CameraOptions cam = reanchoringCamera();
+  for (const double pulled_depth_m : {0.2, 5.0}) {
+    VisionLandmarks vision(cam);
+    FixedLagSmootherParams params;
+    params.lag_keyframes = 10;
+    FixedLagSmoother smoother(params);
+    FactorKeyframes keyframe_of;
+    const std::vector<Eigen::Vector3d> p_wb{{0.0, 0.0, 0.0}, {1.5, 0.3, 0.0}};
+    const Eigen::Matrix3d R_wb = Eigen::Matrix3d::Identity();
+    const Camera c0 = camera(R_wb, p_wb[0]);
+    const Eigen::Vector3d point = c0.R_wc * Eigen::Vector3d(0.2, -0.1, 1.0) * 15.0 + c0.p_wc;
+    for (int k = 0; k < 2; ++k) {
+      WindowUpdate update(smoother, keyframe_of);
+      update.insert(P(k), p_wb[k], static_cast<double>(k));
+      update.insert(Q(k), Rot3(R_wb), static_cast<double>(k));
+      update.add(std::make_shared<factors::PriorFactor<Eigen::Vector3d>>(P(k), p_wb[k], NoiseModel::Isotropic(3, 0.01)));
+      update.add(std::make_shared<factors::PriorFactor<Rot3>>(Q(k), Rot3(R_wb), NoiseModel::Isotropic(3, 0.01)));
+      vision.addFrame(k, {{7, project(camera(R_wb, p_wb[k]), point), Eigen::Matrix2d::Zero()}}, k - 1.0);
+      vision.addKeyframe(static_cast<std::uint64_t>(k), k, update);
+      update.apply(false);
+    }
+    ASSERT_EQ(vision.inWindow(), 1);
+    const Key l = landmarkKeys(smoother.values()).at(0);
+    {
+      WindowUpdate update(smoother, keyframe_of);
+      const Eigen::Vector3d v = smoother.values().at<Eigen::Vector3d>(l);
+      update.add(std::make_shared<factors::PriorFactor<Eigen::Vector3d>>(
+          l, Eigen::Vector3d(v.x(), v.y(), 1.0 / pulled_depth_m), NoiseModel::Isotropic(3, 1e-6)));
+      update.apply(true);
+    }
+    const double depth = 1.0 / smoother.values().at<Eigen::Vector3d>(l).z();
+    ASSERT_NEAR(depth, pulled_depth_m, 0.01 * pulled_depth_m);
+    WindowUpdate update(smoother, keyframe_of);
+    const int dropped = vision.dropInvalid(update);
+    update.apply(false);
+    const bool too_near = depth < cam.min_depth_m;
+    EXPECT_EQ(dropped, too_near ? 1 : 0) << "depth " << depth << " m";
+    EXPECT_EQ(vision.inWindow(), too_near ? 0 : 1);
+    EXPECT_EQ(landmarkKeys(smoother.values()).empty(), too_near);
+  }
+}

@@ -64,7 +64,11 @@ struct CameraOptions {
   /// (diag(f_x, f_y) when not given).
   double fx = 1.0, fy = 1.0, sigma_px = 1.0;
   /// Triangulation: the anchor and the current rays must differ by this angle, and the depth
-  /// lie within [min_depth_m, max_depth_m].
+  /// lie within [min_depth_m, max_depth_m]. A landmark whose estimated depth later falls below
+  /// min_depth_m is dropped (dropInvalid): without parallax the solve walks along its inverse
+  /// depth into the camera (to 0.2 mm on the still GEONET replay), where its factors give two
+  /// keyframes' relative position 10¹¹ times the information the pseudoranges give the absolute
+  /// one, below the factorization's pivot tolerance.
   double min_parallax_rad = 0.02;
   double min_depth_m = 0.5, max_depth_m = 300.0;
   /// A landmark whose estimated depth passes this is dropped (dropInvalidLandmarks): its inverse
@@ -132,7 +136,7 @@ class VisionLandmarks {
   void dropAnchoredIn(std::uint64_t k, WindowUpdate& update);
   /// Removes (in the update) the landmarks of the window any of whose factors (excluded ones
   /// too) cannot be evaluated at the window's values, or whose depth is beyond
-  /// CameraOptions::drop_depth_m, with those factors; returns how many. Such a factor is left
+  /// CameraOptions::drop_depth_m or below min_depth_m, with those factors; returns how many. Such a factor is left
   /// out of the linear system but makes every LM trial's cost infinite, so the solve could
   /// never accept a step (VINS-Mono drops its landmarks of negative depth after each solve for
   /// the same reason).
