@@ -76,6 +76,21 @@ std::map<std::uint64_t, Eigen::Vector2d> residuals(const FixedLagSmoother& s, Ke
   return r;
 }
 
+// Keyframe k of a level rig at p_wb, its pose held by priors of σ sigma_p [m] and sigma_q
+// [rad], its camera seeing feature 7 at `point`.
+void addLevelKeyframe(FixedLagSmoother& smoother, FactorKeyframes& keyframe_of, VisionLandmarks& vision, int k,
+                      const Eigen::Vector3d& p_wb, const Eigen::Vector3d& point, double sigma_p, double sigma_q) {
+  const Eigen::Matrix3d R_wb = Eigen::Matrix3d::Identity();
+  WindowUpdate update(smoother, keyframe_of);
+  update.insert(P(k), p_wb, static_cast<double>(k));
+  update.insert(Q(k), Rot3(R_wb), static_cast<double>(k));
+  update.add(std::make_shared<factors::PriorFactor<Eigen::Vector3d>>(P(k), p_wb, NoiseModel::Isotropic(3, sigma_p)));
+  update.add(std::make_shared<factors::PriorFactor<Rot3>>(Q(k), Rot3(R_wb), NoiseModel::Isotropic(3, sigma_q)));
+  vision.addFrame(k, {{7, project(camera(R_wb, p_wb), point), Eigen::Matrix2d::Zero()}}, k - 1.0);
+  vision.addKeyframe(static_cast<std::uint64_t>(k), k, update);
+  update.apply(false);
+}
+
 }  // namespace
 
 TEST(VisionReanchoring, KeepsTheWorldPointAndTheResiduals) {
@@ -175,16 +190,7 @@ TEST(VisionReanchoring, WaitsForParallaxBeforeTheLandmarkReturns) {
   const Eigen::Matrix3d R_wb = Eigen::Matrix3d::Identity();
   const Camera c0 = camera(R_wb, p_wb[0]);
   const Eigen::Vector3d point = c0.R_wc * Eigen::Vector3d(0.2, -0.1, 1.0) * 15.0 + c0.p_wc;
-  auto addKeyframe = [&](int k) {
-    WindowUpdate update(smoother, keyframe_of);
-    update.insert(P(k), p_wb[k], static_cast<double>(k));
-    update.insert(Q(k), Rot3(R_wb), static_cast<double>(k));
-    update.add(std::make_shared<factors::PriorFactor<Eigen::Vector3d>>(P(k), p_wb[k], NoiseModel::Isotropic(3, 1.0)));
-    update.add(std::make_shared<factors::PriorFactor<Rot3>>(Q(k), Rot3(R_wb), NoiseModel::Isotropic(3, 0.1)));
-    vision.addFrame(k, {{7, project(camera(R_wb, p_wb[k]), point), Eigen::Matrix2d::Zero()}}, k - 1.0);
-    vision.addKeyframe(static_cast<std::uint64_t>(k), k, update);
-    update.apply(false);
-  };
+  auto addKeyframe = [&](int k) { addLevelKeyframe(smoother, keyframe_of, vision, k, p_wb[k], point, 1.0, 0.1); };
   // The ray angle between cameras 1 and 2 at the point (closed form: the baseline subtends it).
   const Eigen::Vector3d r1 = point - camera(R_wb, p_wb[1]).p_wc, r2 = point - camera(R_wb, p_wb[2]).p_wc;
   ASSERT_LT(std::acos(r1.normalized().dot(r2.normalized())), cam.min_parallax_rad);
@@ -230,16 +236,7 @@ TEST(VisionLandmarkDepth, ALandmarkNearerThanTheMinimumDepthIsDropped) {
     const Eigen::Matrix3d R_wb = Eigen::Matrix3d::Identity();
     const Camera c0 = camera(R_wb, p_wb[0]);
     const Eigen::Vector3d point = c0.R_wc * Eigen::Vector3d(0.2, -0.1, 1.0) * 15.0 + c0.p_wc;
-    for (int k = 0; k < 2; ++k) {
-      WindowUpdate update(smoother, keyframe_of);
-      update.insert(P(k), p_wb[k], static_cast<double>(k));
-      update.insert(Q(k), Rot3(R_wb), static_cast<double>(k));
-      update.add(std::make_shared<factors::PriorFactor<Eigen::Vector3d>>(P(k), p_wb[k], NoiseModel::Isotropic(3, 0.01)));
-      update.add(std::make_shared<factors::PriorFactor<Rot3>>(Q(k), Rot3(R_wb), NoiseModel::Isotropic(3, 0.01)));
-      vision.addFrame(k, {{7, project(camera(R_wb, p_wb[k]), point), Eigen::Matrix2d::Zero()}}, k - 1.0);
-      vision.addKeyframe(static_cast<std::uint64_t>(k), k, update);
-      update.apply(false);
-    }
+    for (int k = 0; k < 2; ++k) addLevelKeyframe(smoother, keyframe_of, vision, k, p_wb[k], point, 0.01, 0.01);
     ASSERT_EQ(vision.inWindow(), 1);
     const Key l = landmarkKeys(smoother.values()).at(0);
     {
