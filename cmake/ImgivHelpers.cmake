@@ -23,9 +23,12 @@ function(imgiv_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
 endfunction()
 
-# imgiv_add_test(NAME name SOURCES ... DEPENDS ... [LABELS ...])
+# imgiv_add_test(NAME name SOURCES ... DEPENDS ... [LABELS ...] [COST seconds])
+# COST: the rough run time of the executable's longest test on one core. A parallel ctest
+# without timings of an earlier run (a clean clone) starts the costliest tests first, so that a
+# long test does not start last and run alone at the end.
 function(imgiv_add_test)
-  cmake_parse_arguments(T "" "NAME" "SOURCES;DEPENDS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "" "NAME;COST" "SOURCES;DEPENDS;LABELS" ${ARGN})
   # A suite of a built module may test it with another module (the estimator's with the
   # simulator's datasets): with IMGIV_MODULES leaving that one out, the test is left out.
   foreach(dep IN LISTS T_DEPENDS)
@@ -39,7 +42,10 @@ function(imgiv_add_test)
   target_include_directories(${T_NAME} PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
   target_compile_definitions(${T_NAME} PRIVATE IMGIV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   imgiv_warnings(${T_NAME})
-  gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
+  if(NOT T_COST)
+    set(T_COST 0)
+  endif()
+  gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}" COST ${T_COST})
 endfunction()
 
 # imgiv_package_dependency(OpenCV) — a package that find_package(imgiv) must find too.

@@ -5,7 +5,7 @@ imgiv_add_test(NAME test_estimator_sim SOURCES test_estimator_sim.cpp
 imgiv_add_test(NAME test_estimator_integrity SOURCES test_estimator_integrity.cpp
                DEPENDS imgiv::app imgiv::sim LABELS app estimator)
 imgiv_add_test(NAME test_estimator_images SOURCES test_estimator_images.cpp
-               DEPENDS imgiv::app imgiv::sim LABELS app estimator vision)
+               DEPENDS imgiv::app imgiv::sim LABELS app estimator vision COST 30)
 imgiv_add_test(NAME test_estimator_landmark_behind SOURCES test_estimator_landmark_behind.cpp
                DEPENDS imgiv::app imgiv::sim LABELS app estimator vision)
 imgiv_add_test(NAME test_summary_json SOURCES test_summary_json.cpp DEPENDS imgiv::app LABELS app)
@@ -24,7 +24,7 @@ imgiv_add_test(NAME test_imu_step_inside_intervals SOURCES test_imu_step_inside_
 imgiv_add_test(NAME test_integrity_outage SOURCES test_integrity_outage.cpp
                DEPENDS imgiv::app imgiv::sim LABELS app estimator integrity)
 imgiv_add_test(NAME test_separation_exclusion_run SOURCES test_separation_exclusion_run.cpp
-               DEPENDS imgiv::app imgiv::sim LABELS app estimator integrity)
+               DEPENDS imgiv::app imgiv::sim LABELS app estimator integrity COST 25)
 imgiv_add_test(NAME test_vision_outage_heading SOURCES test_vision_outage_heading.cpp
                DEPENDS imgiv::app imgiv::sim LABELS app estimator vision)
 imgiv_add_test(NAME test_outage_unobservable_directions SOURCES test_outage_unobservable_directions.cpp

@@ -4,18 +4,18 @@
 find_package(Boost REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 imgiv_add_test(NAME test_tools_validation SOURCES test_validation_commands.cpp
-               DEPENDS Boost::headers nlohmann_json::nlohmann_json LABELS tools)
+               DEPENDS Boost::headers nlohmann_json::nlohmann_json LABELS tools COST 30)
 target_compile_definitions(test_tools_validation PRIVATE IMGIV_BINARY="$<TARGET_FILE:imgiv>")
 add_dependencies(test_tools_validation imgiv)
 imgiv_add_test(NAME test_tools_consistency SOURCES test_consistency_command.cpp
-               DEPENDS Eigen3::Eigen nlohmann_json::nlohmann_json LABELS tools)
+               DEPENDS Eigen3::Eigen nlohmann_json::nlohmann_json LABELS tools COST 100)
 target_include_directories(test_tools_consistency PRIVATE ${PROJECT_SOURCE_DIR}/tools/commands)
 target_compile_definitions(test_tools_consistency PRIVATE IMGIV_BINARY="$<TARGET_FILE:imgiv>")
 add_dependencies(test_tools_consistency imgiv)
 add_test(NAME tools.VersionFlag COMMAND imgiv --version)
 set_tests_properties(tools.VersionFlag PROPERTIES LABELS tools PASS_REGULAR_EXPRESSION "^imgiv ${PROJECT_VERSION}")
 imgiv_add_test(NAME test_tools_sweep SOURCES test_sweep_command.cpp
-               DEPENDS imgiv::app imgiv::sim nlohmann_json::nlohmann_json Boost::headers LABELS tools)
+               DEPENDS imgiv::app imgiv::sim nlohmann_json::nlohmann_json Boost::headers LABELS tools COST 20)
 target_include_directories(test_tools_sweep PRIVATE ${PROJECT_SOURCE_DIR}/tools/commands)
 target_compile_definitions(test_tools_sweep PRIVATE IMGIV_BINARY="$<TARGET_FILE:imgiv>")
 add_dependencies(test_tools_sweep imgiv)
@@ -26,7 +26,7 @@ set_tests_properties(tools.ClusterCampaign PROPERTIES LABELS "tools;cluster" SKI
 find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
 # imgiv import-bag: needs Debian's python3-rosbag (scripts/setup); a bag written from a simulation.
 imgiv_add_test(NAME test_tools_import_bag SOURCES test_import_bag.cpp
-               DEPENDS imgiv::gnss imgiv::sim imgiv::vision nlohmann_json::nlohmann_json ${OpenCV_LIBS} LABELS tools)
+               DEPENDS imgiv::gnss imgiv::sim imgiv::vision nlohmann_json::nlohmann_json ${OpenCV_LIBS} LABELS tools COST 40)
 target_compile_definitions(test_tools_import_bag PRIVATE IMGIV_BINARY="$<TARGET_FILE:imgiv>")
 add_dependencies(test_tools_import_bag imgiv)
 add_test(NAME tools.ImportBagTables COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/import_bag/test_import_tables.py)
