@@ -47,6 +47,7 @@ struct Opts {
   bool vision_fault_single_rows = false;
   bool satellite_fault_single_rows = false;
   bool imu_step_inside_intervals = false;
+  bool marginalize_landmarks = imgiv::estimator::CameraOptions{}.marginalize_landmarks;
   bool solution_separation = false;
   std::string exclusion_rule = "chi2";
 };
@@ -163,6 +164,7 @@ ordered_json tableJson(const Opts& o, const std::string& schedule, double wall_s
           {"vision_fault_single_rows", o.vision_fault_single_rows},
           {"satellite_fault_single_rows", o.satellite_fault_single_rows},
           {"imu_step_inside_intervals", o.imu_step_inside_intervals},
+          {"marginalize_landmarks", o.marginalize_landmarks},
           {"solution_separation", o.solution_separation},
           {"exclusion", o.exclusion_rule},
           {"jobs", o.jobs},
@@ -249,6 +251,7 @@ int run(const Opts& o) {
     ro.estimator.integrity.vision_fault_single_rows = o.vision_fault_single_rows;
     ro.estimator.integrity.satellite_fault_single_rows = o.satellite_fault_single_rows;
     ro.estimator.integrity.imu_step_inside_intervals = o.imu_step_inside_intervals;
+    ro.estimator.camera.marginalize_landmarks = o.marginalize_landmarks;
     ro.estimator.integrity.exclusion_rule = o.exclusion_rule == "separation"
                                                 ? imgiv::estimator::ExclusionRule::kSeparation
                                                 : imgiv::estimator::ExclusionRule::kChiSquare;
@@ -523,6 +526,10 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
                "the IMU fault may also start inside an interval of the test window: any vector on its pre-integrated "
                "rows with the step continuing after it (IntegrityOptions::imu_step_inside_intervals; loose: about twice "
                "the I mode's bound)");
+  app.add_flag("--marginalize-landmarks,!--no-marginalize-landmarks", o->marginalize_landmarks,
+               "in every run, marginalize the landmarks anchored in the leaving keyframe into the prior with it "
+               "instead of re-anchoring them (CameraOptions::marginalize_landmarks; docs/vision.md)")
+      ->capture_default_str();
   return [o] {
     o->solution_separation = o->solution_separation || o->exclusion_rule == "separation";
     return run(*o);
