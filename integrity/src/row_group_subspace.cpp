@@ -50,8 +50,17 @@ void keepWorstGroup(const SubspaceSlope& s, int index, const std::vector<int>& g
 }
 }  // namespace
 
-Eigen::Vector3d rowGroupSlopeBound(const FusedAnalysis& analysis, const std::vector<int>& group) {
-  const Eigen::MatrixXd S = analysis.groupResiduals(group);  // S̃_J'J
+Eigen::Vector3d rowGroupSlopeBound(const FusedAnalysis& analysis, const std::vector<int>& group,
+                                   const std::vector<int>& sorted_test_rows) {
+  std::vector<int> read;  // J': the rows of J whose S̃ row the selected inverse holds
+  const Eigen::MatrixXd S_read = analysis.groupResiduals(group, &read);
+  // Only J' ∩ T enters the test: B_J over those rows stays ≼ D_J when J reaches outside T.
+  Eigen::MatrixXd S(0, S_read.cols());  // S̃_(J'∩T)J
+  for (std::size_t i = 0; i < read.size(); ++i)
+    if (std::binary_search(sorted_test_rows.begin(), sorted_test_rows.end(), read[i])) {
+      S.conservativeResize(S.rows() + 1, Eigen::NoChange);
+      S.row(S.rows() - 1) = S_read.row(static_cast<Eigen::Index>(i));
+    }
   Eigen::MatrixXd k(3, static_cast<Eigen::Index>(group.size()));
   for (std::size_t j = 0; j < group.size(); ++j) k.col(static_cast<Eigen::Index>(j)) = analysis.hatRows().col(group[j]);
   return boundFromGram(S.transpose() * S, k, analysis.positionSigma());
@@ -63,14 +72,20 @@ RowGroupSlope rowGroupSlope(const FusedAnalysis& analysis, const std::vector<std
   const Eigen::Vector3d xi = analysis.positionSigma();
   std::vector<Eigen::Vector3d> bound(groups.size(), Eigen::Vector3d::Zero());
   std::vector<std::size_t> small;
+  std::vector<int> sorted_test = test_rows;
+  std::sort(sorted_test.begin(), sorted_test.end());
+  auto inTest = [&](int r) { return std::binary_search(sorted_test.begin(), sorted_test.end(), r); };
   for (std::size_t g = 0; g < groups.size(); ++g) {
     if (groups[g].empty()) continue;
-    if (static_cast<int>(groups[g].size()) > exact_limit) {
+    // A group reaching outside the test (a satellite's older rows) is solved exactly whatever its
+    // size: a test over the group alone would test rows that the block's test does not.
+    const bool inside = std::all_of(groups[g].begin(), groups[g].end(), inTest);
+    if (static_cast<int>(groups[g].size()) > exact_limit && inside) {
       out.slope = out.slope.cwiseMax(allRowsSlope(analysis, groups[g]).slope);
       ++out.large_groups;
       continue;
     }
-    bound[g] = rowGroupSlopeBound(analysis, groups[g]);
+    bound[g] = rowGroupSlopeBound(analysis, groups[g], sorted_test);
     small.push_back(g);
   }
   // Largest bound (relative to ξ) first, so that the running max rises early and prunes the rest.

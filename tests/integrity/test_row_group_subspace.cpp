@@ -69,7 +69,7 @@ TEST(RowGroupSubspace, EachGroupMatchesDenseAndItsBoundIsAbove) {
       const Eigen::MatrixXd D = d.S_TJ.transpose() * d.S_TJ;
       const RowGroupSlope exact = rowGroupSlope(fa, {g}, vision);
       ASSERT_EQ(exact.exact, 1);
-      const Eigen::Vector3d bound = rowGroupSlopeBound(fa, g);
+      const Eigen::Vector3d bound = rowGroupSlopeBound(fa, g, vision);
       for (int q = 0; q < 3; ++q) {
         const Eigen::VectorXd k = d.k.row(q).transpose();
         const double dense = std::sqrt(k.dot(D.ldlt().solve(k)));
@@ -194,5 +194,71 @@ TEST(RowGroupSubspace, ReportedWorstGroupFaultAttainsTheSlopeAndBeatsRandomOnes)
       EXPECT_GE(worst.slope, sampled * (1 - 1e-9)) << b;
       EXPECT_GT(sampled, 0.5 * worst.slope) << b;  // the search is in the right range
     }
+  }
+}
+
+// A satellite's group over all its rows of the window while the GNSS test holds the last three
+// epochs only (the estimator's satellite_fault_over_window: older rows move the solution without
+// being tested). Against dense algebra, with and without the satellites' bias states: the slope
+// is √(k_Jᵀ (S̃_TJᵀ S̃_TJ)⁻¹ k_J) with T the test rows and J the satellite's ten rows, the bound
+// without a solve is at least that, no random direction on J (3000, and 3000 within 0.1 % of the argmax)
+// beats it, and the monitor's reported
+// worst fault lies on the whole group and attains the groups' horizontal max. The older rows
+// matter: the slope over J is above that over J ∩ T.
+TEST(RowGroupSubspace, SatelliteOverTheWindowAgainstATestOfTheNewestEpochs) {
+  for (const bool biases : {false, true}) {
+    auto w = imgiv::integrity::testing::makeToyWindow(5, 4, 29, 3.0, biases);
+    FusedAnalysis fa(*w->marginals, w->G);
+    auto [alloc, specs] = imgiv::integrity::testing::toyMonitor(fa);
+    const std::vector<int> gnss = fa.rowsOf(SensorBlock::kGnss);
+    ASSERT_EQ(gnss.size(), 5u * 12u);  // per epoch six pseudoranges and six Dopplers
+    const std::vector<int> test(gnss.begin() + 2 * 12, gnss.end());
+    const auto& info = w->system->rowInfo();
+    std::map<std::int64_t, std::vector<int>> window_rows, test_rows_of;
+    for (int r : gnss) window_rows[info[static_cast<std::size_t>(r)].id].push_back(r);
+    for (int r : test) test_rows_of[info[static_cast<std::size_t>(r)].id].push_back(r);
+    specs[0].test_rows = test;
+    for (const auto& [sat, rows] : window_rows) specs[0].row_groups.push_back(rows);
+    ASSERT_EQ(specs[0].row_groups.size(), 6u);
+    std::mt19937 rng(biases ? 7u : 8u);
+    std::normal_distribution<double> n01;
+    double worst_dense = 0.0;
+    int larger_than_tested_part = 0;
+    for (const auto& [sat, group] : window_rows) {
+      ASSERT_EQ(group.size(), 10u);
+      const DenseGroup d = denseOf(*w, test, group);
+      const Eigen::MatrixXd D = d.S_TJ.transpose() * d.S_TJ;
+      const RowGroupSlope exact = rowGroupSlope(fa, {group}, test);
+      ASSERT_EQ(exact.exact, 1);
+      const Eigen::Vector3d bound = rowGroupSlopeBound(fa, group, test);
+      const Eigen::Vector3d tested_part = rowGroupSlope(fa, {test_rows_of.at(sat)}, test).slope;
+      for (int q = 0; q < 3; ++q) {
+        const Eigen::VectorXd k = d.k.row(q).transpose();
+        const Eigen::VectorXd argmax = D.ldlt().solve(k);
+        const double dense = std::sqrt(k.dot(argmax));
+        if (q < 2) worst_dense = std::max(worst_dense, dense);
+        EXPECT_NEAR(exact.slope[q], dense, 1e-6 * dense) << sat << " axis " << q;
+        EXPECT_GE(bound[q], dense * (1 - 1e-9)) << sat << " axis " << q;
+        EXPECT_NEAR(ratio(d, q, argmax), dense, 1e-9 * dense) << sat << " axis " << q;
+        // Random directions on J, and near the argmax (within 0.1 % of its length): none beats the
+        // slope, and the search near the argmax comes close to it.
+        double sampled = 0.0, near = 0.0;
+        for (int i = 0; i < 3000; ++i) {
+          const Eigen::VectorXd u = Eigen::VectorXd::NullaryExpr(10, [&] { return n01(rng); });
+          sampled = std::max(sampled, ratio(d, q, u));
+          near = std::max(near, ratio(d, q, argmax + 1e-3 * argmax.norm() / std::sqrt(10.0) * u));
+        }
+        EXPECT_GE(exact.slope[q], std::max(sampled, near) * (1 - 1e-9)) << sat << " axis " << q;
+        EXPECT_GT(near, 0.8 * exact.slope[q]) << sat << " axis " << q;
+        larger_than_tested_part += exact.slope[q] > tested_part[q] * (1 + 1e-6);
+      }
+    }
+    EXPECT_GT(larger_than_tested_part, 9) << "of 18 axes";
+    const EpochIntegrity ei = evaluateFused(fa, specs, alloc, 6.0);
+    const WorstGroupFault& worst = ei.worst_groups[0];
+    ASSERT_GE(worst.group, 0);
+    EXPECT_EQ(worst.fault.rows, specs[0].row_groups[static_cast<std::size_t>(worst.group)]);
+    EXPECT_NEAR(worst.slope, worst_dense, 1e-6 * worst_dense);
+    EXPECT_NEAR(ratio(denseOf(*w, test, worst.fault.rows), worst.axis, worst.fault.values), worst.slope, 1e-7 * worst.slope);
   }
 }

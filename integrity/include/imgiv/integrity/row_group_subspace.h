@@ -1,13 +1,14 @@
 #pragma once
 // The worst fault of any vector on the rows of one group (docs/integrity.md, "Fault hypotheses"):
 // a vision feature (all rows of one landmark in the test window) or a frame (all rows of one
-// keyframe's observations). For a group J ⊂ T (T: the test rows) the fault u on J moves axis q by
+// keyframe's observations), or a satellite (its rows of the window, older than the test's too).
+// For a group J (T: the test rows) the fault u on J moves axis q by
 // k_Jᵀ u (k_J = (K_q)_J) and puts d_u = uᵀ D_J u into the test, D_J = (S̃_TJ)ᵀ S̃_TJ, so
 //   slope_q,J² = max_u (k_Jᵀ u)² / (uᵀ D_J u) = k_Jᵀ D_J⁺ k_J
 // (∞ where a direction the test does not see moves the position), the max over the groups the
 // block's slope. Exactly, D_J needs a solve per row of J (subspaceSlope over J's unit rows); so the
 // groups are ranked by an upper bound without a solve, from the rows J' ⊂ J that the selected
-// inverse reads (FusedAnalysis::groupResiduals): B_J = (S̃_J'J)ᵀ S̃_J'J ≼ D_J, hence
+// inverse reads (FusedAnalysis::groupResiduals) and T holds: B_J = (S̃_J'J)ᵀ S̃_J'J ≼ D_J, hence
 // k_Jᵀ B_J⁺ k_J ≥ slope_q,J², and a group is solved only while its bound can beat the running max.
 // Groups larger than exact_limit rows (a frame) get the bound of a test over J alone instead,
 // k_Jᵀ (S̃_JJ²)⁺ k_J ≥ slope_q,J² (allRowsSlope with J as its test rows: exact for that test,
@@ -40,12 +41,15 @@ struct RowGroupSlope {
   int large_groups = 0;  // groups over exact_limit rows (the bound of a test over the group alone)
 };
 
-/// The bound k_Jᵀ B_J⁺ k_J of one group per axis (its square root), from groupResiduals; ∞ on an
-/// axis moved by a direction B_J does not see.
-Eigen::Vector3d rowGroupSlopeBound(const FusedAnalysis& analysis, const std::vector<int>& group);
+/// The bound k_Jᵀ B_J⁺ k_J of one group per axis (its square root), from groupResiduals over the
+/// rows J' ∩ T (T: sorted_test_rows, ascending); ∞ on an axis moved by a direction B_J does not see.
+Eigen::Vector3d rowGroupSlopeBound(const FusedAnalysis& analysis, const std::vector<int>& group,
+                                   const std::vector<int>& sorted_test_rows);
 
-/// The max over groups (each a subset of test_rows) of the worst fault on the group's rows,
-/// against the test over test_rows.
+/// The max over groups of the worst fault on the group's rows, against the test over test_rows.
+/// A group may hold rows outside the test (a satellite's rows older than the test window): they
+/// move the solution, and so the position and the test's residuals, without being tested
+/// themselves; such a group is always solved exactly (subspaceSlope), whatever its size.
 RowGroupSlope rowGroupSlope(const FusedAnalysis& analysis, const std::vector<std::vector<int>>& groups,
                             const std::vector<int>& test_rows, int exact_limit = 16);
 
