@@ -109,12 +109,23 @@ WindowRows IntegrityRound::collectRows(const FactorGraph& graph, const FactorKey
   // A satellite's pseudoranges older than the test window: its constant bias covers all its rows
   // in the smoother's window (docs/integrity.md, "Fault hypotheses").
   std::map<std::int64_t, std::vector<int>> older_pr_rows;
+  // With satellite_fault_over_window, its pseudorange and Doppler rows older than the test window
+  // join its group (rows that belong to no keyframe, the marginalization prior's, cannot).
+  std::map<std::int64_t, std::vector<int>> older_measurement_rows;
   for (std::size_t i = 0; i < handles.size(); ++i) {
     const Factor* f = graph.at(handles[i]).get();
     const auto it = keyframe_of.find(f);
     if (it != keyframe_of.end() && it->second >= k_min && isGnssMeasurement(f)) measured.insert(f->blockId());
-    if (options_.satellite_bias_over_window && it != keyframe_of.end() && it->second < k_min && asPseudorange(f))
-      older_pr_rows[f->blockId()].push_back(system_.factorRowOffset(static_cast<int>(i)));
+    if (it == keyframe_of.end() || it->second >= k_min || !isGnssMeasurement(f)) continue;
+    const int r0 = system_.factorRowOffset(static_cast<int>(i));
+    if ((options_.satellite_bias_over_window || options_.satellite_fault_over_window) && asPseudorange(f))
+      older_pr_rows[f->blockId()].push_back(r0);
+    if (!options_.satellite_fault_over_window) continue;
+    for (int j = 0; j < f->dim(); ++j) {
+      older_measurement_rows[f->blockId()].push_back(r0 + j);
+      wr.row_keyframe[r0 + j] = it->second;
+      wr.row_kind[r0 + j] = asPseudorange(f) ? 'p' : 'd';
+    }
   }
   for (std::size_t i = 0; i < handles.size(); ++i) {
     const Factor* f = graph.at(handles[i]).get();
@@ -131,7 +142,7 @@ WindowRows IntegrityRound::collectRows(const FactorGraph& graph, const FactorKey
     if (f->block() == SensorBlock::kVision) addVisionRows(*f, r0, it->second, wr);
     if (f->block() == SensorBlock::kGnss && isGnssMeasurement(f))
       for (int j = 0; j < f->dim(); ++j) {
-        wr.satellite_test_rows[f->blockId()].push_back(r0 + j);
+        wr.satellite_fault_rows[f->blockId()].push_back(r0 + j);
         wr.row_keyframe[r0 + j] = it->second;
         wr.row_kind[r0 + j] = asPseudorange(f) ? 'p' : 'd';
       }
@@ -159,10 +170,14 @@ WindowRows IntegrityRound::collectRows(const FactorGraph& graph, const FactorKey
       }
     }
   }
-  for (auto& [sat, rows] : wr.satellite_pr_rows) {
-    const auto older = older_pr_rows.find(sat);
-    if (older != older_pr_rows.end()) rows.insert(rows.begin(), older->second.begin(), older->second.end());
-  }
+  auto prependOlder = [](std::map<std::int64_t, std::vector<int>>& rows_of, const std::map<std::int64_t, std::vector<int>>& older) {
+    for (auto& [sat, rows] : rows_of) {
+      const auto it = older.find(sat);
+      if (it != older.end()) rows.insert(rows.begin(), it->second.begin(), it->second.end());
+    }
+  };
+  prependOlder(wr.satellite_pr_rows, older_pr_rows);
+  prependOlder(wr.satellite_fault_rows, older_measurement_rows);
   addImuStepSubspaces(imu_by_keyframe, options_.imu_step_inside_intervals, wr);
   return wr;
 }
@@ -216,8 +231,9 @@ void IntegrityRound::addImuStepSubspaces(
 }
 
 // Single-row faults of the test rows; for GNSS any vector on one satellite's measurement rows
-// of the test window (with satellite_fault_single_rows, its single rows only) and a constant
-// bias of each satellite over the test window (with satellite_bias_over_window, over all its
+// of the test window (with satellite_fault_over_window, of the smoother's window; with
+// satellite_fault_single_rows, its single rows only) and a constant bias of each satellite over
+// the test window (with satellite_bias_over_window or satellite_fault_over_window, over all its
 // pseudoranges in the smoother's window: a step that lasts); the IMU block's faults are its
 // sensor steps: any combination of accelerometer and gyroscope axes, starting at any keyframe
 // of the test window (with imu_step_inside_intervals, or inside any interval of it).
@@ -231,7 +247,7 @@ std::vector<integrity::BlockSpec> IntegrityRound::blockSpecs() const {
     spec.p_fa = options_.p_fa;
     spec.other_tests_detect = options_.other_tests_detect;
     if (b == SensorBlock::kGnss && !options_.satellite_fault_single_rows)
-      for (const auto& [sat, sat_rows] : rows_.satellite_test_rows) spec.row_groups.push_back(sat_rows);
+      for (const auto& [sat, sat_rows] : rows_.satellite_fault_rows) spec.row_groups.push_back(sat_rows);
     if (b == SensorBlock::kGnss)
       for (const auto& [sat, sat_rows] : rows_.satellite_pr_rows) {
         spec.satellite_faults.push_back(integrity::constantBiasFault(system_, sat_rows));  // pairs of them: GG

@@ -28,9 +28,10 @@ namespace imgiv::estimator {
 struct WindowRows {
   std::map<SensorBlock, std::vector<int>> test_rows;
   std::map<std::int64_t, std::vector<int>> satellite_pr_rows;  // pseudorange rows per satellite
-  // Every measurement row (pseudorange, Doppler) of each satellite in the test window: the G
-  // mode's fault is any vector on them (docs/integrity.md, "Fault hypotheses").
-  std::map<std::int64_t, std::vector<int>> satellite_test_rows;
+  // Every measurement row (pseudorange, Doppler) of each satellite measured in the test window,
+  // in the test window (with satellite_fault_over_window, in the smoother's window, older rows
+  // first): the G mode's fault is any vector on them (docs/integrity.md, "Fault hypotheses").
+  std::map<std::int64_t, std::vector<int>> satellite_fault_rows;
   std::set<std::int64_t> satellites;
   std::vector<int> newest_vision_rows, newest_imu_rows;
   std::vector<int> newest_pr_rows;      // pseudorange rows of the newest keyframe
@@ -53,7 +54,8 @@ struct WindowRows {
   std::map<std::int64_t, std::vector<int>> vision_feature_rows;
   std::map<std::uint64_t, std::vector<int>> vision_frame_rows;
   std::map<std::uint64_t, std::vector<integrity::FaultDirection>> vision_frame_offsets;
-  // Per GNSS and vision measurement row of the test window: its keyframe and what it measures
+  // Per GNSS and vision measurement row of the test window (and the older rows of
+  // satellite_fault_rows): its keyframe and what it measures
   // ('p' pseudorange, 'd' Doppler; vision 'x', 'y'), for the worst faults' profiles
   // (IntegrityReport::gnss_worst, vision_worst).
   std::map<int, std::uint64_t> row_keyframe;

@@ -86,8 +86,8 @@ void reportMeasurementWorstFaults(const IntegrityRound& round, const integrity::
   for (std::size_t i = 0; i < ei.tests.size() && i < ei.worst_groups.size() && i < ei.worst_faults.size(); ++i) {
     const integrity::WorstGroupFault& g = ei.worst_groups[i];
     if (ei.tests[i].block == SensorBlock::kGnss && g.group >= 0 &&
-        g.group < static_cast<int>(wr.satellite_test_rows.size()))
-      rep.gnss_worst = fromGroup(round, g, satelliteName(nthKey(wr.satellite_test_rows, g.group)), keyframe_t);
+        g.group < static_cast<int>(wr.satellite_fault_rows.size()))
+      rep.gnss_worst = fromGroup(round, g, satelliteName(nthKey(wr.satellite_fault_rows, g.group)), keyframe_t);
     if (ei.tests[i].block == SensorBlock::kVision)
       rep.vision_worst = visionWorst(round, g, ei.worst_faults[i], keyframe_t);
   }

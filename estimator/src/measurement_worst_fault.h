@@ -1,7 +1,7 @@
 #pragma once
 // The G and V modes' worst measurement faults of a round (IntegrityReport::gnss_worst,
 // vision_worst) from the monitor's worst row groups (integrity::WorstGroupFault: the GNSS
-// block's groups are the satellites of WindowRows::satellite_test_rows, the vision block's the
+// block's groups are the satellites of WindowRows::satellite_fault_rows, the vision block's the
 // features of vision_feature_rows then the frames of vision_frame_rows, as blockSpecs builds
 // them) and, for V, the worst frame offset (integrity::WorstFault over vision_frame_offsets):
 // the group's name and, per row, its keyframe's time, what it measures and u σ.

@@ -4,6 +4,9 @@
 // default's hypotheses contain the former ones, so its G bound is at least theirs at every
 // keyframe and above it where a shape other than a constant bias is worse (a ramp, a step
 // inside the window); the estimate itself is the same, and neither bound is below the error.
+// With satellite_fault_over_window the groups hold the satellite's older rows of the smoother's
+// window too: a superset of the test window's groups and of the constant bias over the window
+// (satellite_bias_over_window), so its G bound is at least both at every keyframe.
 #include <cmath>
 #include <map>
 #include <string>
@@ -43,6 +46,31 @@ TEST(SatelliteFaultGroups, TheGBoundContainsTheSingleRowsAndBiasAndBoundsTheErro
   ASSERT_GT(finite, 20);
   // A multi-epoch satellite fault of free shape is worse than its constant bias at most keyframes.
   EXPECT_GT(above, finite / 2) << above << " of " << finite;
+}
+
+TEST(SatelliteFaultGroups, TheGroupOverTheWindowContainsTheTestWindowsAndTheBiasOverTheWindow) {
+  const std::string data = estimator::testing::simulatedDataset(30.0, false, "none", "_satgroups");
+  const auto test_window = gModeBounds(data, false);
+  const auto over_window = testing::keyframeBounds(
+      data, "run_over_window", [](estimator::IntegrityOptions& io) { io.satellite_fault_over_window = true; });
+  const auto bias_over_window = testing::keyframeBounds(
+      data, "run_bias_over_window", [](estimator::IntegrityOptions& io) { io.satellite_bias_over_window = true; });
+  ASSERT_EQ(over_window.size(), test_window.size());
+  ASSERT_EQ(over_window.size(), bias_over_window.size());
+  int above = 0, finite = 0;
+  for (const auto& [t, o] : over_window) {
+    EXPECT_LT((o.position - test_window.at(t).position).norm(), 1e-9) << t;
+    EXPECT_LE(o.hpe, o.hpeb) << t;
+    const double g_over = o.modeHpeb("G"), g_test = test_window.at(t).modeHpeb("G"),
+                 g_bias = bias_over_window.at(t).modeHpeb("G");
+    if (!std::isfinite(g_test) || !std::isfinite(g_bias)) continue;
+    ++finite;
+    EXPECT_GE(g_over, g_test * (1.0 - 1e-9)) << t;
+    EXPECT_GE(g_over, g_bias * (1.0 - 1e-9)) << t;
+    above += g_over > std::max(g_test, g_bias) * (1.0 + 1e-6);
+  }
+  ASSERT_GT(finite, 20);
+  EXPECT_GT(above, 0) << "of " << finite;
 }
 
 }  // namespace

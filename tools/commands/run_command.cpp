@@ -52,6 +52,7 @@ struct Opts {
   bool worst_directions = false;
   bool vision_fault_single_rows = false;
   bool satellite_fault_single_rows = false;
+  bool satellite_fault_over_window = false;
   bool imu_step_inside_intervals = false;
   std::string peb = "fused";
 };
@@ -99,6 +100,7 @@ int run(const Opts& o) {
   io.solution_separation = o.solution_separation || io.exclusion_rule == imgiv::estimator::ExclusionRule::kSeparation;
   io.vision_fault_single_rows = o.vision_fault_single_rows;
   io.satellite_fault_single_rows = o.satellite_fault_single_rows;
+  io.satellite_fault_over_window = o.satellite_fault_over_window;
   io.imu_step_inside_intervals = o.imu_step_inside_intervals;
   io.peb = o.peb == "paper" ? imgiv::estimator::PebVariant::kPaper : imgiv::estimator::PebVariant::kFused;
   io.paper_peb_alongside = o.peb == "both";
@@ -218,6 +220,10 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
   app.add_flag("--satellite-fault-single-rows", o->satellite_fault_single_rows,
                "the GNSS fault is one row or one satellite's constant bias (IntegrityOptions::"
                "satellite_fault_single_rows; the former default; off: any vector on one satellite's rows)")
+      ->group(g);
+  app.add_flag("--satellite-fault-over-window", o->satellite_fault_over_window,
+               "the GNSS fault is any vector on one satellite's rows of the whole smoother's window, not only of the "
+               "test window (IntegrityOptions::satellite_fault_over_window)")
       ->group(g);
   app.add_flag("--imu-step-inside-intervals", o->imu_step_inside_intervals,
                "the IMU fault may also start inside an interval of the test window: any vector on its pre-integrated "

@@ -46,6 +46,7 @@ struct Opts {
   double time_budget = 1e3;
   bool vision_fault_single_rows = false;
   bool satellite_fault_single_rows = false;
+  bool satellite_fault_over_window = false;
   bool imu_step_inside_intervals = false;
   bool solution_separation = false;
   std::string exclusion_rule = "chi2";
@@ -162,6 +163,7 @@ ordered_json tableJson(const Opts& o, const std::string& schedule, double wall_s
           {"time_budget_s", jsonNumber(o.time_budget)},
           {"vision_fault_single_rows", o.vision_fault_single_rows},
           {"satellite_fault_single_rows", o.satellite_fault_single_rows},
+          {"satellite_fault_over_window", o.satellite_fault_over_window},
           {"imu_step_inside_intervals", o.imu_step_inside_intervals},
           {"solution_separation", o.solution_separation},
           {"exclusion", o.exclusion_rule},
@@ -248,6 +250,7 @@ int run(const Opts& o) {
     imgiv::app::RunOptions ro = val::integrityRun(r.dataset.string(), r.out.string(), o.duration, r.exclusion, o.time_budget);
     ro.estimator.integrity.vision_fault_single_rows = o.vision_fault_single_rows;
     ro.estimator.integrity.satellite_fault_single_rows = o.satellite_fault_single_rows;
+    ro.estimator.integrity.satellite_fault_over_window = o.satellite_fault_over_window;
     ro.estimator.integrity.imu_step_inside_intervals = o.imu_step_inside_intervals;
     ro.estimator.integrity.exclusion_rule = o.exclusion_rule == "separation"
                                                 ? imgiv::estimator::ExclusionRule::kSeparation
@@ -519,6 +522,9 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
   app.add_flag("--satellite-fault-single-rows", o->satellite_fault_single_rows,
                "the GNSS fault one row or one satellite's constant bias (IntegrityOptions::"
                "satellite_fault_single_rows; default: any vector on one satellite's rows)");
+  app.add_flag("--satellite-fault-over-window", o->satellite_fault_over_window,
+               "the GNSS fault any vector on one satellite's rows of the whole smoother's window (IntegrityOptions::"
+               "satellite_fault_over_window; default: of the test window)");
   app.add_flag("--imu-step-inside-intervals", o->imu_step_inside_intervals,
                "the IMU fault may also start inside an interval of the test window: any vector on its pre-integrated "
                "rows with the step continuing after it (IntegrityOptions::imu_step_inside_intervals; loose: about twice "

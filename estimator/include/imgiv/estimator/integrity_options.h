@@ -70,6 +70,11 @@ struct IntegrityOptions {
   /// default) instead of any vector on one satellite's pseudorange and Doppler rows of the test
   /// window (a ramp, a step that starts inside the window, a Doppler fault with it).
   bool satellite_fault_single_rows = false;
+  /// The G mode's fault is any vector on one satellite's pseudorange and Doppler rows of the
+  /// whole smoother's window (its keyframes older than the test window too, and so its constant
+  /// bias over the window) instead of those of the test window only (docs/integrity.md, "Fault
+  /// hypotheses"). Off by default (see there for what it costs in bound and availability).
+  bool satellite_fault_over_window = false;
   /// The I mode's steps may also start inside an interval of the test window, not only at its
   /// keyframes: bounded by any vector on that interval's pre-integrated Δα, Δβ, ΔR rows with the
   /// step continuing on the later intervals (15 directions per start; docs/integrity.md, "Fault
