@@ -22,7 +22,9 @@
 #include "command_test_support.h"
 #include "imgiv/gnss/rinex_observation_reader.h"
 #include "csv_split.h"
+#include "imgiv/sim/fault_schedule.h"
 #include "integrity_validation.h"
+#include "sweep_directions.h"
 
 namespace {
 
@@ -471,3 +473,36 @@ TEST(SweepCommand, GnssWorstDirectionIsTheMonitorsAndCountsMatchARecount) {
 }
 
 }  // namespace
+
+// The vision directions' fault files as the simulator reads them: one feature (the simulator's
+// automatic choice of the longest track in the window), half of the feature ids, every feature;
+// u and v, the magnitude, window and shape asked for. The subsets counted over 20 000 ids.
+TEST(SweepDirections, VisionFaultFilesSelectOneHalfOrEveryFeature) {
+  const fs::path dir = scratch("sweep_vision_directions");
+  fs::create_directories(dir);
+  const imgiv::tools::sweep::FaultWindowSpec window{60.0, 80.0, "ramp"};
+  const std::vector<imgiv::tools::sweep::Direction> dirs = imgiv::tools::sweep::parseDirections("vision", "all");
+  ASSERT_EQ(dirs.size(), 3u);
+  for (const auto& d : dirs) {
+    const fs::path file = dir / (std::string(d.name) + ".yaml");
+    std::ofstream(file) << imgiv::tools::sweep::faultYaml(d, 5.0, 0.1, window);
+    const imgiv::sim::FaultSchedule schedule = imgiv::sim::loadFaultFile(file.string());
+    ASSERT_EQ(schedule.faults.size(), 1u) << d.name;
+    const imgiv::sim::FaultSpec& f = schedule.faults[0];
+    EXPECT_EQ(f.sensor, imgiv::sim::FaultSensor::kVision) << d.name;
+    EXPECT_EQ(f.magnitude, 5.0) << d.name;
+    EXPECT_EQ(f.start_s, 60.0) << d.name;
+    EXPECT_EQ(f.end_s, 80.0) << d.name;
+    EXPECT_EQ(f.shape, imgiv::sim::FaultShape::kRamp) << d.name;
+    EXPECT_TRUE(f.axes[0] && f.axes[1]) << d.name;
+    EXPECT_TRUE(f.feature_ids.empty()) << d.name;
+    const std::string name = d.name;
+    EXPECT_EQ(f.feature_count, name == "one" ? 1 : 0) << d.name;
+    if (name == "one") continue;
+    int applies = 0;
+    for (std::int64_t id = 0; id < 20000; ++id) applies += f.appliesToFeature(id, 3);
+    if (name == "every") EXPECT_EQ(applies, 20000);
+    else EXPECT_NEAR(applies / 20000.0, 0.5, 0.02);
+  }
+  fs::remove_all(dir);
+}
