@@ -94,39 +94,39 @@ IntegrityRound::IntegrityRound(const Marginals& marginals, const FactorGraph& gr
       specs_(blockSpecs()),
       allocation_(riskAllocation()) {}
 
+// The satellites measured in the test window and their GNSS rows older than it (pseudoranges
+// for the constant bias over the window; with satellite_fault_over_window every measurement row,
+// entered into wr's row_keyframe and row_kind for the worst fault's profile).
+IntegrityRound::OlderGnssRows IntegrityRound::olderGnssRows(const FactorGraph& graph, const FactorKeyframes& keyframe_of,
+                                                            std::uint64_t k_min, WindowRows& wr) const {
+  OlderGnssRows out;
+  const auto& handles = system_.factorHandles();
+  for (std::size_t i = 0; i < handles.size(); ++i) {
+    const Factor* f = graph.at(handles[i]).get();
+    const auto it = keyframe_of.find(f);
+    if (it != keyframe_of.end() && it->second >= k_min && isGnssMeasurement(f)) out.measured.insert(f->blockId());
+    if (it == keyframe_of.end() || it->second >= k_min || !isGnssMeasurement(f)) continue;
+    const int r0 = system_.factorRowOffset(static_cast<int>(i));
+    if ((options_.satellite_bias_over_window || options_.satellite_fault_over_window) && asPseudorange(f))
+      out.pr_rows[f->blockId()].push_back(r0);
+    if (!options_.satellite_fault_over_window) continue;
+    for (int j = 0; j < f->dim(); ++j) {
+      out.measurement_rows[f->blockId()].push_back(r0 + j);
+      wr.row_keyframe[r0 + j] = it->second;
+      wr.row_kind[r0 + j] = asPseudorange(f) ? 'p' : 'd';
+    }
+  }
+  return out;
+}
+
 WindowRows IntegrityRound::collectRows(const FactorGraph& graph, const FactorKeyframes& keyframe_of) const {
   const std::uint64_t window = static_cast<std::uint64_t>(options_.window_epochs);
   const std::uint64_t k_min = k_ + 1 >= window ? k_ + 1 - window : 0;
   WindowRows wr;
   std::map<std::uint64_t, std::vector<integrity::FaultDirection>> imu_by_keyframe;
   const auto& handles = system_.factorHandles();
-  // Satellites with a measurement (not excluded) in the test window. The error-state process
-  // rows of a satellite without one (all its rows excluded) are left out of the GNSS test and
-  // its fault candidates: the states are then seen only through the excluded factors, so such
-  // a row has no redundancy (d_u = 0) and a position effect at the excluded factors' 1e-8
-  // weight, a slope 0/0 that made the G mode's PEB infinite after every satellite exclusion.
-  std::set<std::int64_t> measured;
-  // A satellite's pseudoranges older than the test window: its constant bias covers all its rows
-  // in the smoother's window (docs/integrity.md, "Fault hypotheses").
-  std::map<std::int64_t, std::vector<int>> older_pr_rows;
-  // With satellite_fault_over_window, its pseudorange and Doppler rows older than the test window
-  // join its group (rows that belong to no keyframe, the marginalization prior's, cannot).
-  std::map<std::int64_t, std::vector<int>> older_measurement_rows;
-  for (std::size_t i = 0; i < handles.size(); ++i) {
-    const Factor* f = graph.at(handles[i]).get();
-    const auto it = keyframe_of.find(f);
-    if (it != keyframe_of.end() && it->second >= k_min && isGnssMeasurement(f)) measured.insert(f->blockId());
-    if (it == keyframe_of.end() || it->second >= k_min || !isGnssMeasurement(f)) continue;
-    const int r0 = system_.factorRowOffset(static_cast<int>(i));
-    if ((options_.satellite_bias_over_window || options_.satellite_fault_over_window) && asPseudorange(f))
-      older_pr_rows[f->blockId()].push_back(r0);
-    if (!options_.satellite_fault_over_window) continue;
-    for (int j = 0; j < f->dim(); ++j) {
-      older_measurement_rows[f->blockId()].push_back(r0 + j);
-      wr.row_keyframe[r0 + j] = it->second;
-      wr.row_kind[r0 + j] = asPseudorange(f) ? 'p' : 'd';
-    }
-  }
+  const OlderGnssRows older = olderGnssRows(graph, keyframe_of, k_min, wr);
+  const std::set<std::int64_t>& measured = older.measured;
   for (std::size_t i = 0; i < handles.size(); ++i) {
     const Factor* f = graph.at(handles[i]).get();
     const auto it = keyframe_of.find(f);
@@ -176,8 +176,8 @@ WindowRows IntegrityRound::collectRows(const FactorGraph& graph, const FactorKey
       if (it != older.end()) rows.insert(rows.begin(), it->second.begin(), it->second.end());
     }
   };
-  prependOlder(wr.satellite_pr_rows, older_pr_rows);
-  prependOlder(wr.satellite_fault_rows, older_measurement_rows);
+  prependOlder(wr.satellite_pr_rows, older.pr_rows);
+  prependOlder(wr.satellite_fault_rows, older.measurement_rows);
   addImuStepSubspaces(imu_by_keyframe, options_.imu_step_inside_intervals, wr);
   return wr;
 }

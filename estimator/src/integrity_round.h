@@ -94,6 +94,22 @@ class IntegrityRound {
   const integrity::RiskAllocation& allocation() const { return allocation_; }
 
  private:
+  struct OlderGnssRows {
+    // Satellites with a measurement (not excluded) in the test window. The error-state process
+    // rows of a satellite without one (all its rows excluded) are left out of the GNSS test and
+    // its fault candidates: the states are then seen only through the excluded factors, so such
+    // a row has no redundancy (d_u = 0) and a position effect at the excluded factors' 1e-8
+    // weight, a slope 0/0 that made the G mode's PEB infinite after every satellite exclusion.
+    std::set<std::int64_t> measured;
+    // A satellite's pseudoranges older than the test window: its constant bias covers all its
+    // rows in the smoother's window (docs/integrity.md, "Fault hypotheses").
+    std::map<std::int64_t, std::vector<int>> pr_rows;
+    // With satellite_fault_over_window, its pseudorange and Doppler rows older than the test
+    // window, which join its group (rows of no keyframe, the marginalization prior's, cannot).
+    std::map<std::int64_t, std::vector<int>> measurement_rows;
+  };
+  OlderGnssRows olderGnssRows(const FactorGraph& graph, const FactorKeyframes& keyframe_of, std::uint64_t k_min,
+                              WindowRows& wr) const;
   WindowRows collectRows(const FactorGraph& graph, const FactorKeyframes& keyframe_of) const;
   void addVisionRows(const Factor& f, int r0, std::uint64_t keyframe, WindowRows& wr) const;
   static void addImuStepSubspaces(const std::map<std::uint64_t, std::vector<integrity::FaultDirection>>& by_keyframe,
