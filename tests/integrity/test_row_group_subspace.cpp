@@ -200,7 +200,8 @@ TEST(RowGroupSubspace, ReportedWorstGroupFaultAttainsTheSlopeAndBeatsRandomOnes)
 // A satellite's group over all its rows of the window while the GNSS test holds the last three
 // epochs only (the estimator's satellite_fault_over_window: older rows move the solution without
 // being tested). Against dense algebra, with and without the satellites' bias states: the slope
-// is √(k_Jᵀ (S̃_TJᵀ S̃_TJ)⁻¹ k_J) with T the test rows and J the satellite's ten rows, the bound
+// is √(k_Jᵀ (S̃_TJᵀ S̃_TJ)⁻¹ k_J) with T the test rows and J the satellite's ten rows (solved
+// exactly also when J is over the size limit of exact solves), the bound
 // without a solve is at least that, no random direction on J (3000, and 3000 within 0.1 % of the argmax)
 // beats it, and the monitor's reported
 // worst fault lies on the whole group and attains the groups' horizontal max. The older rows
@@ -230,6 +231,11 @@ TEST(RowGroupSubspace, SatelliteOverTheWindowAgainstATestOfTheNewestEpochs) {
       const Eigen::MatrixXd D = d.S_TJ.transpose() * d.S_TJ;
       const RowGroupSlope exact = rowGroupSlope(fa, {group}, test);
       ASSERT_EQ(exact.exact, 1);
+      // Over exact_limit rows it is still solved exactly: a test over the group alone would test
+      // its older rows, which the block's test does not.
+      const RowGroupSlope over_limit = rowGroupSlope(fa, {group}, test, 4);
+      EXPECT_EQ(over_limit.large_groups, 0);
+      EXPECT_EQ(over_limit.slope, exact.slope);
       const Eigen::Vector3d bound = rowGroupSlopeBound(fa, group, test);
       const Eigen::Vector3d tested_part = rowGroupSlope(fa, {test_rows_of.at(sat)}, test).slope;
       for (int q = 0; q < 3; ++q) {
