@@ -105,10 +105,10 @@ void VisionLandmarks::addObservation(std::int64_t id, const Track& track, std::u
 
 void VisionLandmarks::insertLandmark(std::int64_t id, Track& track, const Eigen::Vector3d& value,
                                      WindowUpdate& update) {
-  // Re-anchoring: a new key each time (the smoother's values cannot be overwritten, and the key
-  // of a re-anchored landmark leaves with its last factor in the same update). Without it a
-  // feature enters the window once, under its id.
-  track.key = opt_.reanchor_landmarks || opt_.marginalize_landmarks ? L(next_landmark_++) : L(static_cast<std::uint64_t>(id));
+  // Re-anchored or marginalized: a new key each time (the smoother's values cannot be
+  // overwritten, and the key of a re-anchored landmark leaves with its last factor in the same
+  // update). Dropped, a feature enters the window once, under its id.
+  track.key = opt_.landmark_exit == LandmarkExit::kDrop ? L(static_cast<std::uint64_t>(id)) : L(next_landmark_++);
   feature_of_[track.key] = id;
   update.insert(track.key, value);
   update.add(std::make_shared<factors::InverseDepthAnchorFactor>(track.key, track.anchor_uv,
@@ -188,14 +188,14 @@ bool VisionLandmarks::reanchor(std::int64_t id, Track& track, WindowUpdate& upda
 }
 
 void VisionLandmarks::dropAnchoredIn(std::uint64_t k, WindowUpdate& update) {
-  // The landmarks anchored in k are marginalized with it (marginalize_landmarks), re-anchored
+  // The landmarks anchored in k are marginalized with it (the default), re-anchored
   // (only the observation in k is lost, and with it vision's hold on the gyro bias: the file
   // comment of the header) or dropped.
   std::vector<Key> leaving;  // the old keys, whose factors leave in one pass over the graph
   for (auto it = tracks_.begin(); it != tracks_.end();) {
     Track& track = it->second;
     if (track.anchor != k) { ++it; continue; }
-    if (opt_.marginalize_landmarks) {
+    if (opt_.landmark_exit == LandmarkExit::kMarginalize) {
       // Into the prior with the keyframe; the feature's next observation starts a new track.
       if (track.in_window) {
         update.marginalize(track.key);
@@ -205,7 +205,7 @@ void VisionLandmarks::dropAnchoredIn(std::uint64_t k, WindowUpdate& update) {
       it = tracks_.erase(it);
       continue;
     }
-    if (!opt_.reanchor_landmarks) {
+    if (opt_.landmark_exit == LandmarkExit::kDrop) {
       // The landmark leaves with its factors, and the track is forgotten.
       if (track.in_window) {
         leaving.push_back(track.key);

@@ -1,5 +1,5 @@
 // The unobservable directions of the window in a GNSS outage, with the landmarks anchored in a
-// leaving keyframe marginalized into the prior (CameraOptions::marginalize_landmarks): 60 s
+// leaving keyframe marginalized into the prior (CameraOptions::landmark_exit, the default): 60 s
 // simulated sports field with camera, seed 1, every GNSS measurement dropped at 30-50 s.
 //
 // Visual-inertial odometry cannot see a translation of the whole window nor a rotation of it
@@ -113,7 +113,7 @@ TEST(OutageUnobservableDirections, ImuAndVisionAreBlindToTranslationAndYawAtEver
   RunOptions ro;
   ro.dataset = estimator::testing::simulatedDataset(60.0, true, "none", "_vision_outage");
   ro.estimator.time_budget_s = 1e3;
-  ro.estimator.camera.marginalize_landmarks = true;
+  ro.estimator.camera.landmark_exit = imgiv::estimator::LandmarkExit::kMarginalize;
   ro.outage_start_s = kOutageStart;
   ro.outage_end_s = kOutageEnd;
   double t_first = NAN;

@@ -1,7 +1,7 @@
 // The window's heading through a GNSS outage (60 s simulated sports field with camera, seed 1,
 // every GNSS measurement dropped at 30-50 s by RunOptions::outage_*, as `imgiv run
 // --gnss-outage` does), with the landmarks anchored in a leaving keyframe marginalized into the
-// prior (CameraOptions::marginalize_landmarks).
+// prior (CameraOptions::landmark_exit, the default).
 //
 // In an outage the window's factors (IMU, vision) are blind to a rotation of the whole window
 // about the vertical: its heading is held by the prior alone, through the heading at the
@@ -69,12 +69,12 @@ struct OutageRun {
   int solves = 0;
 };
 
-OutageRun runOutage(bool marginalize_landmarks) {
+OutageRun runOutage(estimator::LandmarkExit landmark_exit) {
   const std::string data = estimator::testing::simulatedDataset(60.0, true, "none", "_vision_outage");
   RunOptions ro;
   ro.dataset = data;
   ro.estimator.time_budget_s = 1e3;  // accuracy, not speed: a sanitizer build is ~10x slower
-  ro.estimator.camera.marginalize_landmarks = marginalize_landmarks;
+  ro.estimator.camera.landmark_exit = landmark_exit;
   ro.outage_start_s = kOutageStart;
   ro.outage_end_s = kOutageEnd;
   double t_first = NAN;
@@ -114,7 +114,7 @@ OutageRun runOutage(bool marginalize_landmarks) {
 }
 
 TEST(VisionOutageHeading, MarginalizedLandmarksHoldTheWindowsHeading) {
-  const OutageRun o = runOutage(true);
+  const OutageRun o = runOutage(estimator::LandmarkExit::kMarginalize);
   std::cout << "outage: " << o.solves << " solves, heading change max " << o.max_heading_change_deg
             << " deg, error jump max " << o.max_error_jump_m << " m, end error " << o.end_error_m << " m of "
             << o.distance_m << " m walked, error growth " << (o.end_error - o.start_error).norm() << " m\n";

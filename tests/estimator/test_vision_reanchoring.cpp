@@ -58,7 +58,7 @@ CameraOptions reanchoringCamera() {
   cam.enabled = true;
   cam.T_imu_cam = Pose3(Rot3(kRbc), kTbc);
   cam.fx = cam.fy = 400.0;
-  cam.reanchor_landmarks = true;
+  cam.landmark_exit = LandmarkExit::kReanchor;  // not the default
   return cam;
 }
 

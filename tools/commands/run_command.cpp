@@ -13,6 +13,7 @@
 #include <imgiv/app/dataset_runner.h>
 
 #include "command_registry.h"
+#include "landmark_exit_names.h"
 
 namespace {
 
@@ -29,8 +30,7 @@ struct Opts {
   double time_budget = imgiv::estimator::EstimatorOptions{}.time_budget_s;
   std::vector<double> outage;
   std::optional<double> no_gnss_after;
-  bool reanchor = imgiv::estimator::CameraOptions{}.reanchor_landmarks;
-  bool marginalize_landmarks = imgiv::estimator::CameraOptions{}.marginalize_landmarks;
+  std::string landmark_exit = imgiv::tools::landmarkExitName(imgiv::estimator::CameraOptions{}.landmark_exit);
   double camera_max_offset = imgiv::estimator::CameraOptions{}.max_frame_offset_s;
   double camera_image_acceleration = imgiv::estimator::CameraOptions{}.image_acceleration_rad_s2;
   bool gnss_between = imgiv::estimator::EstimatorOptions{}.gnss_between_keyframes;
@@ -64,8 +64,7 @@ int run(const Opts& o) {
   ro.estimator.window_size = o.window;
   ro.estimator.keyframe_interval_s = o.keyframe_interval;
   ro.estimator.keyframe_parallax_px = o.keyframe_parallax;
-  ro.estimator.camera.reanchor_landmarks = o.reanchor;
-  ro.estimator.camera.marginalize_landmarks = o.marginalize_landmarks;
+  ro.estimator.camera.landmark_exit = imgiv::tools::landmarkExitFromName(o.landmark_exit);
   ro.estimator.camera.max_frame_offset_s = o.camera_max_offset;
   ro.estimator.camera.image_acceleration_rad_s2 = o.camera_image_acceleration;
   ro.estimator.gnss_between_keyframes = o.gnss_between;
@@ -148,13 +147,11 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
                  "(visual-inertial drift tests)")
       ->check(CLI::NonNegativeNumber)
       ->excludes("--gnss-outage");
-  app.add_flag("--reanchor-landmarks,!--no-reanchor-landmarks", o->reanchor,
-               "re-anchor a landmark in its next observing keyframe when its anchor leaves the window "
-               "(the default), or drop it with its factors (docs/vision.md has the figures of both)")
-      ->capture_default_str();
-  app.add_flag("--marginalize-landmarks,!--no-marginalize-landmarks", o->marginalize_landmarks,
-               "marginalize the landmarks anchored in the leaving keyframe into the prior with it (their "
-               "tracks start again), instead of re-anchoring or dropping them (docs/vision.md)")
+  app.add_option("--landmark-exit", o->landmark_exit,
+                 "what becomes of the landmarks anchored in the keyframe that leaves the window: marginalize "
+                 "them into the prior with it (their tracks start again), reanchor them in their next observing "
+                 "keyframe, or drop them with their factors (CameraOptions::landmark_exit; docs/vision.md)")
+      ->check(CLI::IsMember(imgiv::tools::landmarkExitChoices()))
       ->capture_default_str();
   app.add_option("--camera-max-offset", o->camera_max_offset,
                  "seconds: a keyframe takes the camera frame nearest its time within this, its features moved "

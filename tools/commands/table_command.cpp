@@ -26,6 +26,7 @@
 
 #include "command_registry.h"
 #include "integrity_validation.h"
+#include "landmark_exit_names.h"
 
 namespace {
 
@@ -48,7 +49,7 @@ struct Opts {
   bool satellite_fault_single_rows = false;
   bool satellite_fault_over_window = false;
   bool imu_step_inside_intervals = false;
-  bool marginalize_landmarks = imgiv::estimator::CameraOptions{}.marginalize_landmarks;
+  std::string landmark_exit = imgiv::tools::landmarkExitName(imgiv::estimator::CameraOptions{}.landmark_exit);
   bool solution_separation = false;
   std::string exclusion_rule = "chi2";
 };
@@ -166,7 +167,7 @@ ordered_json tableJson(const Opts& o, const std::string& schedule, double wall_s
           {"satellite_fault_single_rows", o.satellite_fault_single_rows},
           {"satellite_fault_over_window", o.satellite_fault_over_window},
           {"imu_step_inside_intervals", o.imu_step_inside_intervals},
-          {"marginalize_landmarks", o.marginalize_landmarks},
+          {"landmark_exit", o.landmark_exit},
           {"solution_separation", o.solution_separation},
           {"exclusion", o.exclusion_rule},
           {"jobs", o.jobs},
@@ -254,7 +255,7 @@ int run(const Opts& o) {
     ro.estimator.integrity.satellite_fault_single_rows = o.satellite_fault_single_rows;
     ro.estimator.integrity.satellite_fault_over_window = o.satellite_fault_over_window;
     ro.estimator.integrity.imu_step_inside_intervals = o.imu_step_inside_intervals;
-    ro.estimator.camera.marginalize_landmarks = o.marginalize_landmarks;
+    ro.estimator.camera.landmark_exit = imgiv::tools::landmarkExitFromName(o.landmark_exit);
     ro.estimator.integrity.exclusion_rule = o.exclusion_rule == "separation"
                                                 ? imgiv::estimator::ExclusionRule::kSeparation
                                                 : imgiv::estimator::ExclusionRule::kChiSquare;
@@ -532,9 +533,10 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
                "the IMU fault may also start inside an interval of the test window: any vector on its pre-integrated "
                "rows with the step continuing after it (IntegrityOptions::imu_step_inside_intervals; loose: about twice "
                "the I mode's bound)");
-  app.add_flag("--marginalize-landmarks,!--no-marginalize-landmarks", o->marginalize_landmarks,
-               "in every run, marginalize the landmarks anchored in the leaving keyframe into the prior with it "
-               "instead of re-anchoring them (CameraOptions::marginalize_landmarks; docs/vision.md)")
+  app.add_option("--landmark-exit", o->landmark_exit,
+                 "in every run, what becomes of the landmarks anchored in the leaving keyframe: marginalize, "
+                 "reanchor or drop (imgiv run --landmark-exit; CameraOptions::landmark_exit; docs/vision.md)")
+      ->check(CLI::IsMember(imgiv::tools::landmarkExitChoices()))
       ->capture_default_str();
   return [o] {
     o->solution_separation = o->solution_separation || o->exclusion_rule == "separation";

@@ -11,6 +11,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <stdexcept>
 #include <memory>
 #include <string>
 #include <typeinfo>
@@ -24,6 +25,8 @@
 #include "imgiv/core/rot3.h"
 #include "imgiv/core/schur_marginalization.h"
 #include "imgiv/core/sparse_linear_system.h"
+
+#include "commands/landmark_exit_names.h"
 
 namespace {
 
@@ -247,7 +250,7 @@ void windowMarginals(const imgiv::FactorGraph& graph, const Values& values, std:
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::cerr << "usage: window_dump DATASET OUT.csv [--outage START END] [--window N]\n";
+    std::cerr << "usage: window_dump DATASET OUT.csv [--outage START END] [--window N] [--landmark-exit marginalize|reanchor|drop]\n";
     return 2;
   }
   imgiv::app::RunOptions ro;
@@ -259,10 +262,18 @@ int main(int argc, char** argv) {
       ro.outage_start_s = std::atof(argv[i + 1]);
       ro.outage_end_s = std::atof(argv[i + 2]);
       i += 2;
-    } else if (a == "--marginalize-landmarks") {
-      ro.estimator.camera.marginalize_landmarks = true;
+    } else if (a == "--landmark-exit" && i + 1 < argc) {
+      try {
+        ro.estimator.camera.landmark_exit = imgiv::tools::landmarkExitFromName(argv[++i]);
+      } catch (const std::invalid_argument& e) {
+        std::cerr << "window_dump: " << e.what() << "\n";
+        return 2;
+      }
     } else if (a == "--window" && i + 1 < argc) {
       ro.estimator.window_size = std::atoi(argv[++i]);
+    } else {
+      std::cerr << "window_dump: unknown or incomplete argument '" << a << "'\n";
+      return 2;
     }
   }
   std::ofstream out(argv[2]);

@@ -13,29 +13,28 @@
 // against a later keyframe has enough parallax (the observations before that are kept and
 // added then).
 //
-// When the anchor keyframe is marginalized, the landmark is re-anchored in its next observing
-// keyframe j (dropAnchoredIn): its point at the present estimate, seen from camera j, becomes
-// (x, y, λ) of a new variable (a new key: the smoother's values are not overwritten), with j's
-// observation as the anchor factor and the later observations' factors anchored in j; the old
-// variable leaves with its factors in the same update, and the observation in the leaving
-// keyframe is dropped. The point and every remaining residual are unchanged at the present
-// estimate. A track left with only its new anchor's observation leaves the window and waits
-// for a later keyframe to triangulate it again, and so does one whose remaining observations
-// are all within min_parallax_rad of the new anchor's ray (its inverse depth would be almost
-// unobserved: LM walked along it without converging and drove it past drop_depth_m); a track
-// with none is forgotten. So a feature lives
-// as long as it is tracked, not one window. On by default (CameraOptions::reanchor_landmarks; off,
-// the landmarks leave with their anchor, their tracks are forgotten and a landmark's key is its
-// feature id). Either way the vision information of the leaving keyframe is lost: the prior
-// never holds vision's share of the gyro bias about the vertical, and in a GNSS outage, where
-// the prior alone holds the window's heading (through the bias since GNSS left), each solve
-// re-estimates that bias from the window's few seconds of vision and turns the whole window
-// with it (degrees in one solve).
-// With CameraOptions::marginalize_landmarks (off by default; imgiv run --marginalize-landmarks)
-// the landmarks anchored in the leaving keyframe are marginalized into the prior with it, as
-// VINS-Mono does: the prior then spans the poses that observed them, with their first-estimate
-// linearization held (LinearPriorFactor), and the tracks start again at the next keyframe that
-// sees them. docs/vision.md has the figures of the three.
+// When the anchor keyframe leaves the window (dropAnchoredIn), its landmarks go one of three
+// ways (CameraOptions::landmark_exit):
+// * marginalized (the default): into the prior with the keyframe, as VINS-Mono does. The prior
+//   then spans the poses that observed them, its linearization held at their first estimates
+//   (LinearPriorFactor), and the tracks start again at the next keyframe that sees them. The
+//   prior keeps vision's share of the gyro bias about the vertical, which in a GNSS outage holds
+//   the window's heading (the prior alone holds it there: the window's IMU and vision factors
+//   are blind to a rotation about the vertical).
+// * re-anchored in the next observing keyframe j: the point at the present estimate, seen from
+//   camera j, becomes (x, y, λ) of a new variable (a new key: the smoother's values are not
+//   overwritten), with j's observation as the anchor factor and the later observations' factors
+//   anchored in j; the old variable leaves with its factors in the same update, and the
+//   observation in the leaving keyframe is dropped. The point and every remaining residual are
+//   unchanged at the present estimate. A track left with only its new anchor's observation
+//   leaves the window and waits for a later keyframe to triangulate it again, and so does one
+//   whose remaining observations are all within min_parallax_rad of the new anchor's ray (its
+//   inverse depth would be almost unobserved: LM walked along it without converging and drove
+//   it past drop_depth_m); a track with none is forgotten. A feature lives as long as it is
+//   tracked, but the vision information of the leaving keyframe is lost, and in an outage each
+//   solve re-estimates the bias from the window's few seconds of vision and turns the whole
+//   window with it (degrees in one solve).
+// * dropped with their factors: the tracks are forgotten and a landmark's key is its feature id.
 // Landmarks are variables without a timestamp of the smoother: they leave the window with
 // their last factor.
 #include <cstdint>
@@ -54,6 +53,13 @@
 #include "imgiv/estimator/window_update.h"
 
 namespace imgiv::estimator {
+
+/// What becomes of the landmarks anchored in a keyframe that leaves the window.
+enum class LandmarkExit {
+  kMarginalize,  // into the prior with the keyframe; their tracks start again
+  kReanchor,     // re-anchored in their next observing keyframe; the leaving observation is lost
+  kDrop,         // dropped with their factors; their tracks forgotten
+};
 
 struct CameraOptions {
   bool enabled = false;
@@ -75,13 +81,9 @@ struct CameraOptions {
   /// depth is then within a small step of 0, where its factors cannot be evaluated, and a
   /// solve whose gradient pushes it there can only take vanishing steps (10 × max_depth_m).
   double drop_depth_m = 3000.0;
-  /// Re-anchor the landmarks whose anchor keyframe leaves (the file comment); false: drop them
-  /// with their factors and forget their tracks (docs/vision.md compares the two).
-  bool reanchor_landmarks = true;
-  /// Marginalize the landmarks anchored in the leaving keyframe with it (their observations'
-  /// information into the prior, as VINS-Mono does), their tracks started again at the next
-  /// keyframe that sees them; takes precedence over reanchor_landmarks.
-  bool marginalize_landmarks = false;
+  /// What becomes of the landmarks anchored in the keyframe that leaves the window (the file
+  /// comment; docs/vision.md has the figures of the three).
+  LandmarkExit landmark_exit = LandmarkExit::kMarginalize;
   /// A frame is the keyframe's frame as it is when their times differ by less than this.
   double frame_tolerance_s = 0.002;
   /// A keyframe takes the nearest frame within this of its time, its features moved to the
