@@ -38,6 +38,7 @@ endforeach()
 imgiv_warnings(imgiv)
 install(TARGETS imgiv RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(PROGRAMS plot_integrity.py plot_consistency.py plot_sweep.py DESTINATION ${CMAKE_INSTALL_DATADIR}/imgiv)
+install(FILES epochs_csv.py DESTINATION ${CMAKE_INSTALL_DATADIR}/imgiv)
 install(DIRECTORY import_bag DESTINATION ${CMAKE_INSTALL_DATADIR}/imgiv FILES_MATCHING PATTERN "*.py"
         PATTERN "__pycache__" EXCLUDE)
 add_subdirectory(window_dump)

@@ -11,12 +11,13 @@ epoch of the run), and the same for the vertical (VPE > VPEB is not part of the 
 the allocated risk of the command is the horizontal one). Seeds found in two folders are an
 error, as in `imgiv montecarlo --merge`.
 """
-import csv
 import glob
 import math
 import os
 import re
 import sys
+
+from epochs_csv import read_epochs_csv
 
 MODES = ['none', 'gnss', 'gnss+imu', 'vision', 'vision+imu', 'imu']
 AFTER_FAULT_S = 5.0
@@ -55,27 +56,26 @@ def main(out_dirs):
                                             h_fault_max=0.0, v_max=0.0))
             s['seeds'] += 1
             t_first = None
-            with open(csv_path) as f:
-                for row in csv.DictReader(line for line in f if not line.startswith('#')):
-                    t = float(row['t_gps_s'])
-                    t_first = t if t_first is None else t_first
-                    if row['integrity_evaluated'] != '1':
-                        continue
-                    if row['hpe'] in ('', 'nan'):
-                        s['skipped'] += 1  # evaluated but no truth: not an epoch of the count
-                        continue
-                    hpe, hpeb = number(row['hpe']), number(row['hpeb'])
-                    vpe, vpeb = number(row['vpe']), number(row['vpeb'])
-                    s['epochs'] += 1
-                    s['h_mis'] += hpe > hpeb
-                    s['v_mis'] += vpe > vpeb
-                    if math.isfinite(hpeb) and hpeb > 0:
-                        s['h_max'] = max(s['h_max'], hpe / hpeb)
-                        ts = t - t_first
-                        if any(a <= ts <= b + AFTER_FAULT_S for a, b in windows):
-                            s['h_fault_max'] = max(s['h_fault_max'], hpe / hpeb)
-                    if math.isfinite(vpeb) and vpeb > 0:
-                        s['v_max'] = max(s['v_max'], vpe / vpeb)
+            for row in read_epochs_csv(csv_path).rows:
+                t = float(row['t_gps_s'])
+                t_first = t if t_first is None else t_first
+                if row['integrity_evaluated'] != '1':
+                    continue
+                if row['hpe'] in ('', 'nan'):
+                    s['skipped'] += 1  # evaluated but no truth: not an epoch of the count
+                    continue
+                hpe, hpeb = number(row['hpe']), number(row['hpeb'])
+                vpe, vpeb = number(row['vpe']), number(row['vpeb'])
+                s['epochs'] += 1
+                s['h_mis'] += hpe > hpeb
+                s['v_mis'] += vpe > vpeb
+                if math.isfinite(hpeb) and hpeb > 0:
+                    s['h_max'] = max(s['h_max'], hpe / hpeb)
+                    ts = t - t_first
+                    if any(a <= ts <= b + AFTER_FAULT_S for a, b in windows):
+                        s['h_fault_max'] = max(s['h_fault_max'], hpe / hpeb)
+                if math.isfinite(vpeb) and vpeb > 0:
+                    s['v_max'] = max(s['v_max'], vpe / vpeb)
     if not stats:
         sys.exit('no runs/<mode>/seed-N/epochs.csv under ' + ' '.join(out_dirs))
     print('| Mode | Seeds | Epochs | HPE > HPEB | max HPE / HPEB | in the fault windows + 5 s | VPE > VPEB | max VPE / VPEB |')

@@ -29,18 +29,17 @@ Outage times are seconds from the run's first epoch, as `imgiv run --gnss-outage
 usage: outage_drift.py RUN_DIR... [--outage START END] [--hold S] [--margin M]
 """
 import argparse
-import csv
 import math
 import os
 import sys
 
+from epochs_csv import read_epochs_csv
+
 
 def read_epochs(run_dir):
     """The epoch rows of run_dir/epochs.csv as dicts of floats (non-numbers kept as text)."""
-    with open(os.path.join(run_dir, "epochs.csv")) as f:
-        lines = [line for line in f if not line.startswith("#")]
     rows = []
-    for raw in csv.DictReader(lines):
+    for raw in read_epochs_csv(os.path.join(run_dir, "epochs.csv")).rows:
         row = {}
         for key, text in raw.items():
             try:

@@ -31,7 +31,6 @@ Writes PREFIX_timeseries.png, PREFIX_trajectory.png and, with a truth, PREFIX_st
 PREFIX: RUN/integrity) and prints their paths.
 """
 import argparse
-import csv
 import math
 import os
 import sys
@@ -43,6 +42,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import yaml  # noqa: E402
 from matplotlib.colors import LogNorm  # noqa: E402
+
+from epochs_csv import read_epochs_csv  # noqa: E402
 
 
 def number(s):
@@ -57,14 +58,8 @@ STATUS_COLOURS = {"ok": "tab:green", "degraded": "tab:orange", "not_initialized"
 
 
 def read_epochs(path):
-    with open(path, newline="") as f:
-        reader = csv.DictReader(line for line in f if not line.startswith("#"))  # the ENU origin
-        need = {"t_gps_s", "status", "e", "n", "sigma_e", "sigma_n"}
-        missing = need - set(reader.fieldnames or [])
-        if missing:
-            sys.exit(f"{path}: not an `imgiv run` epochs.csv (missing {', '.join(sorted(missing))})")
-        rows = list(reader)
-        fields = set(reader.fieldnames)
+    epochs = read_epochs_csv(path, required=("t_gps_s", "status", "e", "n", "sigma_e", "sigma_n"))
+    rows, fields = epochs.rows, set(epochs.fields)
     cols = {}
     for name in ("t_gps_s", "hpe", "hpeb", "hpeb_paper", "hpl_ss", "e", "n", "sigma_e", "sigma_n"):
         cols[name] = np.array([number(r.get(name)) for r in rows])

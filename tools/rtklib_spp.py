@@ -23,6 +23,8 @@ import tempfile
 
 import numpy as np
 
+from epochs_csv import read_epochs_csv
+
 WGS84_A = 6378137.0
 WGS84_F = 1.0 / 298.257223563
 RTKLIB_NAVSYS = {"G": 1, "R": 4, "E": 8, "J": 16, "C": 32}  # pos1-navsys bits
@@ -76,9 +78,7 @@ def horizontal_stats(errors):
 
 def fused_errors(path):
     """Horizontal errors of a run's epochs.csv (err_e, err_n) over the epochs not failed."""
-    import csv
-    with open(path) as f:
-        rows = list(csv.DictReader(l for l in f if not l.startswith("#")))
+    rows = read_epochs_csv(path, required=("status", "err_e", "err_n")).rows
     return [math.hypot(float(r["err_e"]), float(r["err_n"])) for r in rows
             if r["status"] != "failed" and r["err_e"] not in ("", "nan")]
 
