@@ -57,16 +57,14 @@ void noncentralityFromPairs(const FusedAnalysis& analysis, const std::vector<Fau
       out.noncentrality(a, b) = out.noncentrality(b, a) =
           0.5 * (eff[k].noncentrality[0] - out.noncentrality(a, a) - out.noncentrality(b, b));
 }
-}  // namespace
 
-SubspaceSlope subspaceSlope(const FusedAnalysis& analysis, const std::vector<FaultDirection>& basis,
-                            const std::vector<int>& test_rows) {
+// D and K U of the basis against the test: one chunk of solves, or the pairwise sums.
+void basisGram(const FusedAnalysis& analysis, const std::vector<FaultDirection>& basis, const std::vector<int>& test_rows,
+               SubspaceSlope& out) {
   const int p = static_cast<int>(basis.size());
-  SubspaceSlope out;
   out.noncentrality = Eigen::MatrixXd::Zero(p, p);
   out.effects = Eigen::MatrixXd::Zero(3, p);
-  for (auto& a : out.argmax) a = Eigen::VectorXd::Zero(p);
-  if (p == 0) return out;
+  if (p == 0) return;
   if (basis.size() <= FusedAnalysis::kGramFaults) {
     // D from the test residuals of the basis directions: one chunk of solves.
     FaultGram gram = analysis.faultGram(basis, test_rows);
@@ -75,24 +73,33 @@ SubspaceSlope subspaceSlope(const FusedAnalysis& analysis, const std::vector<Fau
   } else {
     noncentralityFromPairs(analysis, basis, test_rows, out);
   }
-  // R = UᵀU, and an R-orthonormal basis T of the span (dependent directions dropped).
-  Eigen::MatrixXd R = Eigen::MatrixXd::Zero(p, p);
-  {
-    Eigen::MatrixXd dense;
-    const FaultDirection all = combineFaults(basis, Eigen::VectorXd::Zero(p));  // the union of the rows
-    std::map<int, Eigen::Index> index;
-    for (std::size_t i = 0; i < all.rows.size(); ++i) index[all.rows[i]] = static_cast<Eigen::Index>(i);
-    dense = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(all.rows.size()), p);
-    for (int j = 0; j < p; ++j)
-      for (std::size_t i = 0; i < basis[static_cast<std::size_t>(j)].rows.size(); ++i)
-        dense(index[basis[static_cast<std::size_t>(j)].rows[i]], j) += basis[static_cast<std::size_t>(j)].values[static_cast<Eigen::Index>(i)];
-    R = dense.transpose() * dense;
-  }
+}
+
+// R = UᵀU of the basis over the union of its rows.
+Eigen::MatrixXd basisMetric(const std::vector<FaultDirection>& basis) {
+  const int p = static_cast<int>(basis.size());
+  const FaultDirection all = combineFaults(basis, Eigen::VectorXd::Zero(p));  // the union of the rows
+  std::map<int, Eigen::Index> index;
+  for (std::size_t i = 0; i < all.rows.size(); ++i) index[all.rows[i]] = static_cast<Eigen::Index>(i);
+  Eigen::MatrixXd dense = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(all.rows.size()), p);
+  for (int j = 0; j < p; ++j)
+    for (std::size_t i = 0; i < basis[static_cast<std::size_t>(j)].rows.size(); ++i)
+      dense(index[basis[static_cast<std::size_t>(j)].rows[i]], j) += basis[static_cast<std::size_t>(j)].values[static_cast<Eigen::Index>(i)];
+  return dense.transpose() * dense;
+}
+
+// The slope and argmax per axis of the span with Gram D (out.noncentrality), effects K U
+// (out.effects) and metric R, in the coordinates c of the basis.
+void slopeOfSpan(const Eigen::MatrixXd& R, const Eigen::Vector3d& xi, SubspaceSlope& out) {
+  const Eigen::Index p = R.rows();
+  for (auto& a : out.argmax) a = Eigen::VectorXd::Zero(p);
+  if (p == 0) return;
+  // An R-orthonormal basis T of the span (dependent directions dropped).
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> re(R);
   const double rmax = re.eigenvalues().maxCoeff();
-  if (!(rmax > 0.0)) return out;
-  std::vector<int> keep;
-  for (int j = 0; j < p; ++j)
+  if (!(rmax > 0.0)) return;
+  std::vector<Eigen::Index> keep;
+  for (Eigen::Index j = 0; j < p; ++j)
     if (re.eigenvalues()[j] > 1e-12 * rmax) keep.push_back(j);
   Eigen::MatrixXd T(p, static_cast<Eigen::Index>(keep.size()));
   for (std::size_t j = 0; j < keep.size(); ++j)
@@ -102,7 +109,6 @@ SubspaceSlope subspaceSlope(const FusedAnalysis& analysis, const std::vector<Fau
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> de(0.5 * (Dt + Dt.transpose()));
   const Eigen::MatrixXd W = T * de.eigenvectors();  // c-coordinates of the eigen-directions, ‖U w_j‖ = 1
   const Eigen::VectorXd& m = de.eigenvalues();
-  const Eigen::Vector3d xi = analysis.positionSigma();
   for (int q = 0; q < 3; ++q) {
     const Eigen::VectorXd g = W.transpose() * out.effects.row(q).transpose();  // k_qᵀ w_j
     double s2 = 0.0;
@@ -122,6 +128,31 @@ SubspaceSlope subspaceSlope(const FusedAnalysis& analysis, const std::vector<Fau
     }
     out.slope[q] = std::sqrt(s2);
     if (s2 > 0.0) out.argmax[static_cast<std::size_t>(q)] = c;
+  }
+}
+}  // namespace
+
+SubspaceSlope subspaceSlope(const FusedAnalysis& analysis, const std::vector<FaultDirection>& basis,
+                            const std::vector<int>& test_rows) {
+  SubspaceSlope out;
+  basisGram(analysis, basis, test_rows, out);
+  slopeOfSpan(basisMetric(basis), analysis.positionSigma(), out);
+  return out;
+}
+
+std::vector<SubspaceSlope> memberSubspaceSlopes(const FusedAnalysis& analysis, const SubspaceUnion& subspaces,
+                                                const std::vector<int>& test_rows) {
+  SubspaceSlope whole;
+  basisGram(analysis, subspaces.basis, test_rows, whole);
+  const Eigen::MatrixXd R = basisMetric(subspaces.basis);
+  const Eigen::Vector3d xi = analysis.positionSigma();
+  std::vector<SubspaceSlope> out;
+  for (const Eigen::MatrixXd& M : subspaces.members) {
+    SubspaceSlope s;  // U_a = U M: D_a = Mᵀ D M, K U_a = (K U) M, R_a = Mᵀ R M
+    s.noncentrality = M.transpose() * whole.noncentrality * M;
+    s.effects = whole.effects * M;
+    slopeOfSpan(M.transpose() * R * M, xi, s);
+    out.push_back(std::move(s));
   }
   return out;
 }

@@ -40,6 +40,7 @@ struct BlockFaults {
   WorstFault worst;                                       // among the fault subspaces
   std::vector<WorstFault> subspace_worst;                 // of each fault subspace
   WorstGroupFault group_worst;                            // among the row groups
+  WorstFault union_worst;                                 // among the subspace unions' members
 };
 
 // The subspace's worst horizontal direction into worst when its slope is the largest so far.
@@ -144,6 +145,22 @@ std::vector<int> rowsInNoGroup(const std::vector<int>& candidates, const std::ve
   return rest;
 }
 
+// Every member of the block's subspace unions against the own test: its slope into the max,
+// the worst horizontal member into union_worst (coefficients over the union's basis).
+void addSubspaceUnions(const FusedAnalysis& analysis, const BlockSpec& b, BlockFaults& out) {
+  for (std::size_t j = 0; j < b.subspace_unions.size(); ++j) {
+    const SubspaceUnion& u = b.subspace_unions[j];
+    const std::vector<SubspaceSlope> members = memberSubspaceSlopes(analysis, u, b.test_rows);
+    for (std::size_t a = 0; a < members.size(); ++a) {
+      out.single_rows = out.single_rows.cwiseMax(members[a].slope);
+      const int q = worseHorizontalAxis(members[a], out.union_worst.slope);
+      if (q < 0) continue;
+      const Eigen::VectorXd c = u.members[a] * members[a].argmax[static_cast<std::size_t>(q)];
+      out.union_worst = {static_cast<int>(j), q, members[a].slope[q], c.normalized(), static_cast<int>(a)};
+    }
+  }
+}
+
 // Block i's faults: the single rows and the multi-row faults against the own test, and with
 // other_tests_detect the multi-row faults against every block's test.
 BlockFaults blockFaults(const FusedAnalysis& analysis, const std::vector<BlockSpec>& blocks, std::size_t i,
@@ -175,6 +192,7 @@ BlockFaults blockFaults(const FusedAnalysis& analysis, const std::vector<BlockSp
     out.subspace_worst.emplace_back();
     keepWorst(s, static_cast<int>(j), out.subspace_worst.back());
   }
+  addSubspaceUnions(analysis, b, out);
   out.max_slope = out.single_rows;
   if (b.extra_faults.empty()) return out;
   if (!b.other_tests_detect) {
@@ -237,6 +255,7 @@ EpochIntegrity evaluateFused(const FusedAnalysis& analysis, const std::vector<Bl
     out.worst_faults.push_back(f.worst);
     out.subspace_worst_faults.push_back(f.subspace_worst);
     out.worst_groups.push_back(f.group_worst);
+    out.worst_union_faults.push_back(f.union_worst);
   }
   out.covariance = analysis.positionCovariance();
   finishLevels(blocks, faults, allocation, analysis.positionSigma(), hal, val, out);

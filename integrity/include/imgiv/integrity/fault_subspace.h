@@ -41,6 +41,19 @@ FaultDirection combineFaults(const std::vector<FaultDirection>& basis, const Eig
 SubspaceSlope subspaceSlope(const FusedAnalysis& analysis, const std::vector<FaultDirection>& basis,
                             const std::vector<int>& test_rows);
 
+/// A union of subspaces of one basis' span: member a is U_a = U M_a (M_a: p × p_a coefficients),
+/// e.g. a satellite fault that starts at any of several keyframes (persisting_fault.h).
+struct SubspaceUnion {
+  std::vector<FaultDirection> basis;
+  std::vector<Eigen::MatrixXd> members;
+};
+
+/// subspaceSlope of every member of the union, from one Gram of its basis (one chunk of solves
+/// for up to kGramFaults directions): D_a = M_aᵀ D M_a, K U_a = (K U) M_a, R_a = M_aᵀ R M_a; each
+/// argmax in its member's coordinates (u = U M_a c).
+std::vector<SubspaceSlope> memberSubspaceSlopes(const FusedAnalysis& analysis, const SubspaceUnion& subspaces,
+                                                const std::vector<int>& test_rows);
+
 /// Two faults at once (e.g. two satellites, each a bias over its rows; faults on disjoint rows):
 /// per axis the max over every pair a < b of the worst direction of span(u_a, u_b), from one
 /// subspaceSlope of all of them (D and K U of the pair are its 2 × 2 and 3 × 2 parts):

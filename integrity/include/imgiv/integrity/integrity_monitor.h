@@ -47,6 +47,10 @@ struct BlockSpec {
   /// Fault subspaces (fault_subspace.h): a fault may be any combination of each one's basis; its
   /// worst direction's slope against this block's test (subspaceSlope) enters the max slope.
   std::vector<std::vector<FaultDirection>> fault_subspaces{};
+  /// Unions of fault subspaces of one basis each (fault_subspace.h, SubspaceUnion: a satellite
+  /// fault that started at any keyframe of the window and persists, persisting_fault.h): the
+  /// fault may lie in any member of a union; each member's worst direction enters the max slope.
+  std::vector<SubspaceUnion> subspace_unions{};
   /// The fault may be any vector on test_rows (all_rows_subspace.h: the paper's vision fault
   /// moves every feature). It contains every single test row, feature and frame, so the single
   /// rows of test_rows are not searched; those of fault_rows outside it still are.
@@ -67,10 +71,11 @@ struct BlockSpec {
 /// argmax of |(K u)_q|² / d_u, SubspaceSlope::argmax), scaled to ‖c‖ = 1; the ratio is
 /// scale-free, so c attains the slope. subspace −1: no subspace, or none with a finite slope > 0.
 struct WorstFault {
-  int subspace = -1;
+  int subspace = -1;   // of the fault subspaces, or of the subspace unions (EpochIntegrity::worst_union_faults)
   int axis = -1;       // 0 E, 1 N
   double slope = 0.0;  // the horizontal slope there
-  Eigen::VectorXd coefficients;
+  Eigen::VectorXd coefficients;  // in a union: over its basis (M_a c), norm 1
+  int member = -1;               // in a union: the member
 };
 
 struct EpochIntegrity {
@@ -86,6 +91,9 @@ struct EpochIntegrity {
   /// One per spec, in order: the worst fault among its row groups (BlockSpec::row_groups; group
   /// −1 where it has none, or the paper variant).
   std::vector<WorstGroupFault> worst_groups;
+  /// One per spec, in order: the worst horizontal direction among its subspace unions' members
+  /// (BlockSpec::subspace_unions; subspace −1 where it has none).
+  std::vector<WorstFault> worst_union_faults;
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();  // fused P or the paper's eq. (29)
   ProtectionLevels levels;
   bool anyFailed() const;
