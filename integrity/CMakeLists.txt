@@ -18,4 +18,5 @@ imgiv_add_module(NAME integrity
     src/separation_protection_level.cpp
     src/separation_exclusion.cpp
     src/row_group_subspace.cpp
+    src/persisting_fault.cpp
   DEPENDS imgiv::core Boost::headers)

@@ -30,3 +30,6 @@ target_include_directories(test_integrity_row_group_subspace PRIVATE ${PROJECT_S
 imgiv_add_test(NAME test_integrity_separation_exclusion SOURCES test_separation_exclusion.cpp
                DEPENDS imgiv::integrity LABELS integrity)
 target_include_directories(test_integrity_separation_exclusion PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
+imgiv_add_test(NAME test_integrity_persisting_fault SOURCES test_persisting_fault.cpp
+               DEPENDS imgiv::integrity LABELS integrity)
+target_include_directories(test_integrity_persisting_fault PRIVATE ${PROJECT_SOURCE_DIR}/tests/core)
