@@ -166,7 +166,7 @@ void Estimator::evaluateIntegrity(std::uint64_t k, EpochResult& r) {
       // The last solve's system (linearized at its solution), factorized undamped: no second
       // build and symbolic analysis. Valid until the re-solve below.
       const Marginals marginals = smoother_.marginals();
-      const IntegrityRound step(marginals, graph(), factor_keyframe_, k, positionMap(marginals.system(), k), io);
+      const IntegrityRound step(marginals, graph(), factor_keyframe_, k, positionMap(marginals.system(), k), io, keyframe_t);
       integrity::EpochIntegrity ei;
       try {
         ei = step.evaluate(io.peb);

@@ -83,20 +83,22 @@ void extendDirections(std::vector<integrity::FaultDirection>& into, const std::v
 }  // namespace
 
 IntegrityRound::IntegrityRound(const Marginals& marginals, const FactorGraph& graph, const FactorKeyframes& keyframe_of,
-                               std::uint64_t k, const Eigen::MatrixXd& G, const IntegrityOptions& options)
+                               std::uint64_t k, const Eigen::MatrixXd& G, const IntegrityOptions& options,
+                               const std::map<std::uint64_t, double>& keyframe_t)
     : marginals_(marginals),
       system_(marginals.system()),
       options_(options),
       k_(k),
       G_(G),
-      rows_(collectRows(graph, keyframe_of)),
+      rows_(collectRows(graph, keyframe_of, keyframe_t)),
       analysis_(marginals, G_),
       specs_(blockSpecs()),
       allocation_(riskAllocation()) {}
 
 // The satellites measured in the test window and their GNSS rows older than it (pseudoranges
-// for the constant bias over the window; with satellite_fault_over_window every measurement row,
-// entered into wr's row_keyframe and row_kind for the worst fault's profile).
+// for the constant bias over the window; with satellite_fault_over_window or
+// satellite_fault_persisting every measurement row, entered into wr's row_keyframe and row_kind
+// for the worst fault's profile).
 IntegrityRound::OlderGnssRows IntegrityRound::olderGnssRows(const FactorGraph& graph, const FactorKeyframes& keyframe_of,
                                                             std::uint64_t k_min, WindowRows& wr) const {
   OlderGnssRows out;
@@ -107,9 +109,10 @@ IntegrityRound::OlderGnssRows IntegrityRound::olderGnssRows(const FactorGraph& g
     if (it != keyframe_of.end() && it->second >= k_min && isGnssMeasurement(f)) out.measured.insert(f->blockId());
     if (it == keyframe_of.end() || it->second >= k_min || !isGnssMeasurement(f)) continue;
     const int r0 = system_.factorRowOffset(static_cast<int>(i));
-    if ((options_.satellite_bias_over_window || options_.satellite_fault_over_window) && asPseudorange(f))
+    const bool fault_over_window = options_.satellite_fault_over_window || options_.satellite_fault_persisting;
+    if ((options_.satellite_bias_over_window || fault_over_window) && asPseudorange(f))
       out.pr_rows[f->blockId()].push_back(r0);
-    if (!options_.satellite_fault_over_window) continue;
+    if (!fault_over_window) continue;
     for (int j = 0; j < f->dim(); ++j) {
       out.measurement_rows[f->blockId()].push_back(r0 + j);
       wr.row_keyframe[r0 + j] = it->second;
@@ -119,7 +122,8 @@ IntegrityRound::OlderGnssRows IntegrityRound::olderGnssRows(const FactorGraph& g
   return out;
 }
 
-WindowRows IntegrityRound::collectRows(const FactorGraph& graph, const FactorKeyframes& keyframe_of) const {
+WindowRows IntegrityRound::collectRows(const FactorGraph& graph, const FactorKeyframes& keyframe_of,
+                                       const std::map<std::uint64_t, double>& keyframe_t) const {
   const std::uint64_t window = static_cast<std::uint64_t>(options_.window_epochs);
   const std::uint64_t k_min = k_ + 1 >= window ? k_ + 1 - window : 0;
   WindowRows wr;
@@ -177,9 +181,30 @@ WindowRows IntegrityRound::collectRows(const FactorGraph& graph, const FactorKey
     }
   };
   prependOlder(wr.satellite_pr_rows, older.pr_rows);
-  prependOlder(wr.satellite_fault_rows, older.measurement_rows);
+  if (options_.satellite_fault_persisting) addPersistingFaults(older, keyframe_t, wr);
+  if (options_.satellite_fault_over_window) prependOlder(wr.satellite_fault_rows, older.measurement_rows);
   addImuStepSubspaces(imu_by_keyframe, options_.imu_step_inside_intervals, wr);
   return wr;
+}
+
+// Per satellite of the test window with older rows, the faults that started at one of its older
+// keyframes and persist: its older rows, then its tested ones, each with its keyframe's time.
+void IntegrityRound::addPersistingFaults(const OlderGnssRows& older, const std::map<std::uint64_t, double>& keyframe_t,
+                                         WindowRows& wr) const {
+  auto rowOf = [&](int r, bool tested) {
+    const auto t = keyframe_t.find(wr.row_keyframe.at(r));
+    if (t == keyframe_t.end()) throw std::logic_error("IntegrityRound: a GNSS row of a keyframe without a time");
+    return integrity::SatelliteRow{r, t->second, wr.row_kind.at(r), tested};
+  };
+  for (const auto& [sat, tested] : wr.satellite_fault_rows) {
+    const auto it = older.measurement_rows.find(sat);
+    if (it == older.measurement_rows.end()) continue;
+    std::vector<integrity::SatelliteRow> rows;
+    for (int r : it->second) rows.push_back(rowOf(r, false));
+    for (int r : tested) rows.push_back(rowOf(r, true));
+    integrity::PersistingFault fault = integrity::persistingSatelliteFault(system_.rowInfo(), rows);
+    if (!fault.subspaces.members.empty()) wr.satellite_persisting.emplace_back(sat, std::move(fault));
+  }
 }
 
 // A vision factor's rows into its feature's and its keyframe's groups; an observation (two rows:
@@ -232,8 +257,10 @@ void IntegrityRound::addImuStepSubspaces(
 
 // Single-row faults of the test rows; for GNSS any vector on one satellite's measurement rows
 // of the test window (with satellite_fault_over_window, of the smoother's window; with
-// satellite_fault_single_rows, its single rows only) and a constant bias of each satellite over
-// the test window (with satellite_bias_over_window or satellite_fault_over_window, over all its
+// satellite_fault_single_rows, its single rows only; with satellite_fault_persisting also a fault
+// that started at an older keyframe and persists) and a constant bias of each satellite over
+// the test window (with satellite_bias_over_window, satellite_fault_over_window or
+// satellite_fault_persisting, over all its
 // pseudoranges in the smoother's window: a step that lasts); the IMU block's faults are its
 // sensor steps: any combination of accelerometer and gyroscope axes, starting at any keyframe
 // of the test window (with imu_step_inside_intervals, or inside any interval of it).
@@ -248,6 +275,8 @@ std::vector<integrity::BlockSpec> IntegrityRound::blockSpecs() const {
     spec.other_tests_detect = options_.other_tests_detect;
     if (b == SensorBlock::kGnss && !options_.satellite_fault_single_rows)
       for (const auto& [sat, sat_rows] : rows_.satellite_fault_rows) spec.row_groups.push_back(sat_rows);
+    if (b == SensorBlock::kGnss)
+      for (const auto& [sat, fault] : rows_.satellite_persisting) spec.subspace_unions.push_back(fault.subspaces);
     if (b == SensorBlock::kGnss)
       for (const auto& [sat, sat_rows] : rows_.satellite_pr_rows) {
         spec.satellite_faults.push_back(integrity::constantBiasFault(system_, sat_rows));  // pairs of them: GG

@@ -20,6 +20,7 @@
 #include "imgiv/estimator/window_graph.h"
 #include "imgiv/integrity/fused_analysis.h"
 #include "imgiv/integrity/integrity_monitor.h"
+#include "imgiv/integrity/persisting_fault.h"
 #include "imgiv/integrity/risk_allocation.h"
 
 namespace imgiv::estimator {
@@ -32,6 +33,9 @@ struct WindowRows {
   // in the test window (with satellite_fault_over_window, in the smoother's window, older rows
   // first): the G mode's fault is any vector on them (docs/integrity.md, "Fault hypotheses").
   std::map<std::int64_t, std::vector<int>> satellite_fault_rows;
+  // With satellite_fault_persisting, per satellite with rows older than the test window: the
+  // faults that started at one of its older keyframes and persist (integrity/persisting_fault.h).
+  std::vector<std::pair<std::int64_t, integrity::PersistingFault>> satellite_persisting;
   std::set<std::int64_t> satellites;
   std::vector<int> newest_vision_rows, newest_imu_rows;
   std::vector<int> newest_pr_rows;      // pseudorange rows of the newest keyframe
@@ -73,8 +77,10 @@ class IntegrityRound {
  public:
   /// marginals: of the window's system at its solution (both must outlive the round); k: the
   /// newest keyframe; G: the 3 × n map from the system's columns to its ENU position.
+  /// keyframe_t: each keyframe's time (the persisting satellite faults' lines).
   IntegrityRound(const Marginals& marginals, const FactorGraph& graph, const FactorKeyframes& keyframe_of,
-                 std::uint64_t k, const Eigen::MatrixXd& G, const IntegrityOptions& options);
+                 std::uint64_t k, const Eigen::MatrixXd& G, const IntegrityOptions& options,
+                 const std::map<std::uint64_t, double>& keyframe_t);
 
   /// The tests and the PEB of every mode; kPaper throws when the paper's per-sensor solutions
   /// cannot be formed (too few rows of a sensor for its states).
@@ -104,13 +110,17 @@ class IntegrityRound {
     // A satellite's pseudoranges older than the test window: its constant bias covers all its
     // rows in the smoother's window (docs/integrity.md, "Fault hypotheses").
     std::map<std::int64_t, std::vector<int>> pr_rows;
-    // With satellite_fault_over_window, its pseudorange and Doppler rows older than the test
-    // window, which join its group (rows of no keyframe, the marginalization prior's, cannot).
+    // With satellite_fault_over_window or satellite_fault_persisting, its pseudorange and
+    // Doppler rows older than the test window: over the window they join its group (rows of no
+    // keyframe, the marginalization prior's, cannot); persisting, they carry its faults back.
     std::map<std::int64_t, std::vector<int>> measurement_rows;
   };
   OlderGnssRows olderGnssRows(const FactorGraph& graph, const FactorKeyframes& keyframe_of, std::uint64_t k_min,
                               WindowRows& wr) const;
-  WindowRows collectRows(const FactorGraph& graph, const FactorKeyframes& keyframe_of) const;
+  WindowRows collectRows(const FactorGraph& graph, const FactorKeyframes& keyframe_of,
+                         const std::map<std::uint64_t, double>& keyframe_t) const;
+  void addPersistingFaults(const OlderGnssRows& older, const std::map<std::uint64_t, double>& keyframe_t,
+                           WindowRows& wr) const;
   void addVisionRows(const Factor& f, int r0, std::uint64_t keyframe, WindowRows& wr) const;
   static void addImuStepSubspaces(const std::map<std::uint64_t, std::vector<integrity::FaultDirection>>& by_keyframe,
                                   bool inside_intervals, WindowRows& wr);

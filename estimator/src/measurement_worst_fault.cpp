@@ -78,16 +78,32 @@ MeasurementWorstFault visionWorst(const IntegrityRound& round, const integrity::
   return fromGroup(round, g, name, keyframe_t);
 }
 
+// The G mode's worst: of the satellites' groups (any vector on the tested rows), or of the faults
+// that started at an older keyframe and persist (WindowRows::satellite_persisting), the larger.
+MeasurementWorstFault gnssWorst(const IntegrityRound& round, const integrity::WorstGroupFault& g,
+                                const integrity::WorstFault& persisting, const std::map<std::uint64_t, double>& keyframe_t) {
+  const WindowRows& wr = round.rows();
+  const bool group_valid = g.group >= 0 && g.group < static_cast<int>(wr.satellite_fault_rows.size());
+  const bool persisting_valid = persisting.subspace >= 0 && persisting.subspace < static_cast<int>(wr.satellite_persisting.size());
+  if (persisting_valid && (!group_valid || persisting.slope > g.slope)) {
+    const auto& [sat, fault] = wr.satellite_persisting[static_cast<std::size_t>(persisting.subspace)];
+    const integrity::WorstGroupFault as_group{
+        0, persisting.axis, persisting.slope, integrity::combineFaults(fault.subspaces.basis, persisting.coefficients)};
+    return fromGroup(round, as_group, satelliteName(sat), keyframe_t);
+  }
+  if (!group_valid) return {};
+  return fromGroup(round, g, satelliteName(nthKey(wr.satellite_fault_rows, g.group)), keyframe_t);
+}
+
 }  // namespace
 
 void reportMeasurementWorstFaults(const IntegrityRound& round, const integrity::EpochIntegrity& ei,
                                   const std::map<std::uint64_t, double>& keyframe_t, IntegrityReport& rep) {
-  const WindowRows& wr = round.rows();
   for (std::size_t i = 0; i < ei.tests.size() && i < ei.worst_groups.size() && i < ei.worst_faults.size(); ++i) {
     const integrity::WorstGroupFault& g = ei.worst_groups[i];
-    if (ei.tests[i].block == SensorBlock::kGnss && g.group >= 0 &&
-        g.group < static_cast<int>(wr.satellite_fault_rows.size()))
-      rep.gnss_worst = fromGroup(round, g, satelliteName(nthKey(wr.satellite_fault_rows, g.group)), keyframe_t);
+    if (ei.tests[i].block == SensorBlock::kGnss)
+      rep.gnss_worst = gnssWorst(round, g, i < ei.worst_union_faults.size() ? ei.worst_union_faults[i] : integrity::WorstFault{},
+                                 keyframe_t);
     if (ei.tests[i].block == SensorBlock::kVision)
       rep.vision_worst = visionWorst(round, g, ei.worst_faults[i], keyframe_t);
   }

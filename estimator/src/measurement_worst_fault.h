@@ -3,7 +3,8 @@
 // vision_worst) from the monitor's worst row groups (integrity::WorstGroupFault: the GNSS
 // block's groups are the satellites of WindowRows::satellite_fault_rows, the vision block's the
 // features of vision_feature_rows then the frames of vision_frame_rows, as blockSpecs builds
-// them) and, for V, the worst frame offset (integrity::WorstFault over vision_frame_offsets):
+// them) and, for G, the worst fault that started at an older keyframe and persists
+// (integrity::WorstFault over WindowRows::satellite_persisting), for V, the worst frame offset (integrity::WorstFault over vision_frame_offsets):
 // the group's name and, per row, its keyframe's time, what it measures and u σ.
 #include <cstdint>
 #include <map>

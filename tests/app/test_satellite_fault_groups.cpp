@@ -7,6 +7,10 @@
 // With satellite_fault_over_window the groups hold the satellite's older rows of the smoother's
 // window too: a superset of the test window's groups and of the constant bias over the window
 // (satellite_bias_over_window), so its G bound is at least both at every keyframe.
+// With satellite_fault_persisting the G mode adds the faults that started at an older keyframe
+// and persist: they contain the constant bias over the window and lie in the group over the
+// window, so that G bound is between the test window's (and the bias's) and the over-window one,
+// and it stays finite where the over-window one is not.
 #include <cmath>
 #include <map>
 #include <string>
@@ -71,6 +75,35 @@ TEST(SatelliteFaultGroups, TheGroupOverTheWindowContainsTheTestWindowsAndTheBias
   }
   ASSERT_GT(finite, 20);
   EXPECT_GT(above, 0) << "of " << finite;
+}
+
+TEST(SatelliteFaultGroups, ThePersistingFaultLiesBetweenTheTestWindowsGroupsAndTheGroupOverTheWindow) {
+  const std::string data = estimator::testing::simulatedDataset(30.0, false, "none", "_satgroups");
+  const auto test_window = gModeBounds(data, false);
+  const auto persisting = testing::keyframeBounds(
+      data, "run_persisting", [](estimator::IntegrityOptions& io) { io.satellite_fault_persisting = true; });
+  const auto over_window = testing::keyframeBounds(
+      data, "run_over_window", [](estimator::IntegrityOptions& io) { io.satellite_fault_over_window = true; });
+  const auto bias_over_window = testing::keyframeBounds(
+      data, "run_bias_over_window", [](estimator::IntegrityOptions& io) { io.satellite_bias_over_window = true; });
+  ASSERT_EQ(persisting.size(), test_window.size());
+  int above = 0, finite = 0, over_infinite = 0;
+  for (const auto& [t, p] : persisting) {
+    EXPECT_LT((p.position - test_window.at(t).position).norm(), 1e-9) << t;
+    EXPECT_LE(p.hpe, p.hpeb) << t;
+    const double g_p = p.modeHpeb("G"), g_test = test_window.at(t).modeHpeb("G"),
+                 g_bias = bias_over_window.at(t).modeHpeb("G"), g_over = over_window.at(t).modeHpeb("G");
+    if (!std::isfinite(g_test) || !std::isfinite(g_bias)) continue;
+    ++finite;
+    EXPECT_TRUE(std::isfinite(g_p)) << t;
+    EXPECT_GE(g_p, std::max(g_test, g_bias) * (1.0 - 1e-9)) << t;
+    EXPECT_LE(g_p, g_over * (1.0 + 1e-9)) << t;
+    above += g_p > std::max(g_test, g_bias) * (1.0 + 1e-6);
+    over_infinite += !std::isfinite(g_over);
+  }
+  ASSERT_GT(finite, 20);
+  EXPECT_GT(above, 0) << "of " << finite;
+  EXPECT_GT(over_infinite, 0) << "of " << finite;
 }
 
 }  // namespace

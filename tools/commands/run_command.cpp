@@ -53,6 +53,7 @@ struct Opts {
   bool vision_fault_single_rows = false;
   bool satellite_fault_single_rows = false;
   bool satellite_fault_over_window = false;
+  bool satellite_fault_persisting = false;
   bool imu_step_inside_intervals = false;
   std::string peb = "fused";
 };
@@ -100,6 +101,7 @@ int run(const Opts& o) {
   io.vision_fault_single_rows = o.vision_fault_single_rows;
   io.satellite_fault_single_rows = o.satellite_fault_single_rows;
   io.satellite_fault_over_window = o.satellite_fault_over_window;
+  io.satellite_fault_persisting = o.satellite_fault_persisting;
   io.imu_step_inside_intervals = o.imu_step_inside_intervals;
   io.peb = o.peb == "paper" ? imgiv::estimator::PebVariant::kPaper : imgiv::estimator::PebVariant::kFused;
   io.paper_peb_alongside = o.peb == "both";
@@ -221,6 +223,11 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
   app.add_flag("--satellite-fault-over-window", o->satellite_fault_over_window,
                "the GNSS fault is any vector on one satellite's rows of the whole smoother's window, not only of the "
                "test window (IntegrityOptions::satellite_fault_over_window)")
+      ->group(g);
+  app.add_flag("--satellite-fault-persisting", o->satellite_fault_persisting,
+               "the GNSS faults also include a satellite fault that started at any keyframe of the smoother's window "
+               "and persists: any vector on its tested rows, carried back on its older rows by the line through its "
+               "first two tested pseudoranges and Dopplers (IntegrityOptions::satellite_fault_persisting)")
       ->group(g);
   app.add_flag("--imu-step-inside-intervals", o->imu_step_inside_intervals,
                "the IMU fault may also start inside an interval of the test window: any vector on its pre-integrated "

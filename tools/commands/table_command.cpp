@@ -48,6 +48,7 @@ struct Opts {
   bool vision_fault_single_rows = false;
   bool satellite_fault_single_rows = false;
   bool satellite_fault_over_window = false;
+  bool satellite_fault_persisting = false;
   bool imu_step_inside_intervals = false;
   std::string landmark_exit = imgiv::tools::landmarkExitName(imgiv::estimator::CameraOptions{}.landmark_exit);
   bool solution_separation = false;
@@ -166,6 +167,7 @@ ordered_json tableJson(const Opts& o, const std::string& schedule, double wall_s
           {"vision_fault_single_rows", o.vision_fault_single_rows},
           {"satellite_fault_single_rows", o.satellite_fault_single_rows},
           {"satellite_fault_over_window", o.satellite_fault_over_window},
+          {"satellite_fault_persisting", o.satellite_fault_persisting},
           {"imu_step_inside_intervals", o.imu_step_inside_intervals},
           {"landmark_exit", o.landmark_exit},
           {"solution_separation", o.solution_separation},
@@ -254,6 +256,7 @@ int run(const Opts& o) {
     ro.estimator.integrity.vision_fault_single_rows = o.vision_fault_single_rows;
     ro.estimator.integrity.satellite_fault_single_rows = o.satellite_fault_single_rows;
     ro.estimator.integrity.satellite_fault_over_window = o.satellite_fault_over_window;
+    ro.estimator.integrity.satellite_fault_persisting = o.satellite_fault_persisting;
     ro.estimator.integrity.imu_step_inside_intervals = o.imu_step_inside_intervals;
     ro.estimator.camera.landmark_exit = imgiv::tools::landmarkExitFromName(o.landmark_exit);
     ro.estimator.integrity.exclusion_rule = o.exclusion_rule == "separation"
@@ -529,6 +532,9 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
   app.add_flag("--satellite-fault-over-window", o->satellite_fault_over_window,
                "the GNSS fault any vector on one satellite's rows of the whole smoother's window (IntegrityOptions::"
                "satellite_fault_over_window; default: of the test window)");
+  app.add_flag("--satellite-fault-persisting", o->satellite_fault_persisting,
+               "the GNSS faults also include a satellite fault that started at any keyframe of the smoother's window "
+               "and persists (IntegrityOptions::satellite_fault_persisting)");
   app.add_flag("--imu-step-inside-intervals", o->imu_step_inside_intervals,
                "the IMU fault may also start inside an interval of the test window: any vector on its pre-integrated "
                "rows with the step continuing after it (IntegrityOptions::imu_step_inside_intervals; loose: about twice "

@@ -75,6 +75,12 @@ struct IntegrityOptions {
   /// bias over the window) instead of those of the test window only (docs/integrity.md, "Fault
   /// hypotheses"). Off by default (see there for what it costs in bound and availability).
   bool satellite_fault_over_window = false;
+  /// The G mode's faults also include a satellite fault that started at any keyframe of the
+  /// smoother's window older than the test window and persists: any vector on the satellite's
+  /// tested rows, continued on its older rows from the start on by the straight line through its
+  /// first two tested pseudoranges (Dopplers) (integrity/persisting_fault.h, docs/integrity.md,
+  /// "Fault hypotheses"): a step or ramp that began up to the smoother's window ago.
+  bool satellite_fault_persisting = false;
   /// The I mode's steps may also start inside an interval of the test window, not only at its
   /// keyframes: bounded by any vector on that interval's pre-integrated Δα, Δβ, ΔR rows with the
   /// step continuing on the later intervals (15 directions per start; docs/integrity.md, "Fault
