@@ -65,6 +65,10 @@ struct Opts {
   int jobs = 1;
   double time_budget = 1e3;
   bool keep_datasets = false;
+  // The G mode's fault hypothesis of every run and of the worst-direction probe (IntegrityOptions).
+  bool satellite_fault_single_rows = false;
+  bool satellite_fault_over_window = false;
+  bool satellite_fault_persisting = false;
 };
 
 struct HmiEpoch {
@@ -144,6 +148,14 @@ sw::FaultWindowSpec parseWindow(const Opts& o) {
 
 // The monitor's risk numbers: the paper's (IntegrityOptions' default), or P_HMI = p per epoch
 // with the paper's priors and the unallocated budget a fraction of it (as imgiv montecarlo).
+// The G mode's hypothesis: the same in the probe that finds the worst direction and in the runs
+// that inject it.
+void setSatelliteFaults(const Opts& o, imgiv::estimator::IntegrityOptions* io) {
+  io->satellite_fault_single_rows = o.satellite_fault_single_rows;
+  io->satellite_fault_over_window = o.satellite_fault_over_window;
+  io->satellite_fault_persisting = o.satellite_fault_persisting;
+}
+
 void setRisk(const Opts& o, imgiv::estimator::IntegrityOptions* io) {
   if (o.p_hmi <= 0) return;
   io->risk = imgiv::integrity::RiskConfig::paper();
@@ -225,6 +237,7 @@ void runOne(const Opts& o, const sw::FaultWindowSpec& w, SweepRun* r) {
   imgiv::app::RunOptions ro = val::integrityRun(r->dataset.string(), r->out.string(), o.duration, true, o.time_budget);
   ro.estimator.integrity.paper_peb_alongside = false;
   setRisk(o, &ro.estimator.integrity);
+  setSatelliteFaults(o, &ro.estimator.integrity);
   ro.worst_directions = r->probe;
   Counts& c = r->counts;
   ro.on_epoch = [&](const imgiv::estimator::EpochResult& e, const Eigen::Vector3d* truth) {
@@ -348,7 +361,10 @@ ordered_json configJson(const Opts& o, const sw::FaultWindowSpec& w) {
           {"risk", o.p_hmi > 0 ? "p_hmi " + fmt(o.p_hmi) + " per epoch, the paper's priors" : std::string("the paper's")},
           {"p_hmi", o.p_hmi > 0 ? jsonNumber(o.p_hmi) : jsonNumber(imgiv::integrity::RiskConfig::paper().p_hmi)},
           {"confidence", jsonNumber(o.confidence)},
-          {"exclusion", true}};
+          {"exclusion", true},
+          {"satellite_fault_single_rows", o.satellite_fault_single_rows},
+          {"satellite_fault_over_window", o.satellite_fault_over_window},
+          {"satellite_fault_persisting", o.satellite_fault_persisting}};
 }
 
 // sweep.json (config, one entry per direction and magnitude, every run) and magnitude-M.csv.
@@ -514,6 +530,15 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
       ->capture_default_str()->check(CLI::Range(0.5, 0.999999));
   app.add_option("--jobs", o->jobs, "runs in parallel (threads)")->capture_default_str()->check(CLI::Range(1, 64));
   app.add_option("--time-budget", o->time_budget, "LM time budget per epoch [s]")->capture_default_str();
+  app.add_flag("--satellite-fault-single-rows", o->satellite_fault_single_rows,
+               "the G mode's fault is one row or one satellite's constant bias, in every run and the probe "
+               "(IntegrityOptions::satellite_fault_single_rows)");
+  app.add_flag("--satellite-fault-over-window", o->satellite_fault_over_window,
+               "the G mode's fault is any vector on one satellite's rows of the whole smoother's window, in every run "
+               "and the probe (IntegrityOptions::satellite_fault_over_window)");
+  app.add_flag("--satellite-fault-persisting", o->satellite_fault_persisting,
+               "the G mode's faults also include a satellite fault that started at any keyframe of the smoother's window "
+               "and persists, in every run and the probe (IntegrityOptions::satellite_fault_persisting)");
   app.add_flag("--keep-datasets", o->keep_datasets, "keep the simulated datasets (reused by a later sweep)");
   return [o] { return run(*o); };
 }
