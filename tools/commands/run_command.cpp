@@ -226,8 +226,9 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
       ->group(g);
   app.add_flag("--satellite-fault-persisting", o->satellite_fault_persisting,
                "the GNSS faults also include a satellite fault that started at any keyframe of the smoother's window "
-               "and persists: any vector on its tested rows, carried back on its older rows by the line through its "
-               "first two tested pseudoranges and Dopplers (IntegrityOptions::satellite_fault_persisting)")
+               "and persists: any vector on its tested rows, carried back on its older rows by the least-squares line "
+               "through its tested pseudoranges and Dopplers (IntegrityOptions::satellite_fault_persisting; about 1.5 "
+               "times the default G bound)")
       ->group(g);
   app.add_flag("--imu-step-inside-intervals", o->imu_step_inside_intervals,
                "the IMU fault may also start inside an interval of the test window: any vector on its pre-integrated "

@@ -77,9 +77,11 @@ struct IntegrityOptions {
   bool satellite_fault_over_window = false;
   /// The G mode's faults also include a satellite fault that started at any keyframe of the
   /// smoother's window older than the test window and persists: any vector on the satellite's
-  /// tested rows, continued on its older rows from the start on by the straight line through its
-  /// first two tested pseudoranges (Dopplers) (integrity/persisting_fault.h, docs/integrity.md,
-  /// "Fault hypotheses"): a step or ramp that began up to the smoother's window ago.
+  /// tested rows, continued on its older rows from the start on by the least-squares line
+  /// through its tested pseudoranges (Dopplers) (integrity/persisting_fault.h, docs/integrity.md,
+  /// "Fault hypotheses"): a step or ramp that began up to the smoother's window ago. Off by
+  /// default: on the 120 s sports field (seeds 1–3) the G mode's mean HPEB goes 2.4–2.6 →
+  /// 4.2–5.0 m, finite everywhere, and the availability 98.4 → 89–93 %.
   bool satellite_fault_persisting = false;
   /// The I mode's steps may also start inside an interval of the test window, not only at its
   /// keyframes: bounded by any vector on that interval's pre-integrated Δα, Δβ, ΔR rows with the
