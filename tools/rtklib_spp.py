@@ -4,7 +4,8 @@
 Writes rnx2rtkp's options (tools/rtklib_spp.conf: single mode, L1, broadcast ephemerides, Klobuchar, Saastamoinen,
 no RAIM FDE: the models of `imgiv spp`), runs rnx2rtkp (Debian package rtklib) on OBS and its
 navigation files, and prints the horizontal error's mean, RMS and 95th percentile against the
-truth for RTKLIB, and for `imgiv spp`'s .pos and a fused run's epochs.csv when given. With
+truth for RTKLIB, and for `imgiv spp`'s .pos and a fused run's epochs.csv when given (the fused
+run over its epochs not failed, and over those of them that RTKLIB solves). With
 --check-tolerance it compares imgiv's SPP with RTKLIB's epoch by epoch and exits 1 when a common
 epoch's 3-D difference exceeds the tolerance (or none is common); exit 77 when rnx2rtkp is absent.
 
@@ -75,12 +76,13 @@ def horizontal_stats(errors):
 
 
 def fused_errors(path):
-    """Horizontal errors of a run's epochs.csv (err_e, err_n) over the epochs not failed."""
+    """Horizontal errors of a run's epochs.csv (err_e, err_n) over the epochs not failed, by GPS
+    time rounded to 0.1 s as read_pos keys RTKLIB's epochs."""
     import csv
     with open(path) as f:
         rows = list(csv.DictReader(l for l in f if not l.startswith("#")))
-    return [math.hypot(float(r["err_e"]), float(r["err_n"])) for r in rows
-            if r["status"] != "failed" and r["err_e"] not in ("", "nan")]
+    return {round(float(r["t_gps_s"]), 1): math.hypot(float(r["err_e"]), float(r["err_n"])) for r in rows
+            if r["status"] != "failed" and r["err_e"] not in ("", "nan")}
 
 
 def main():
@@ -132,7 +134,9 @@ def main():
             print(f"FAIL: {'no common epoch' if not diff else 'a difference above'} {a.check_tolerance} m")
             status = 1
     if a.fused_epochs:
-        print(f"fused (epochs.csv): {horizontal_stats(fused_errors(a.fused_epochs))}")
+        fused = fused_errors(a.fused_epochs)
+        print(f"fused (epochs.csv): {horizontal_stats(list(fused.values()))}")
+        print(f"fused (RTKLIB's epochs): {horizontal_stats([fused[k] for k in sorted(set(fused) & set(rtk))])}")
     if not a.work:
         shutil.rmtree(work)
     return status
