@@ -39,6 +39,17 @@ void ImuFactorBuilder::addKeyframe(std::uint64_t i, std::uint64_t k, double t, f
              k);
 }
 
+int ImuFactorBuilder::reintegrateMoved(const FactorGraph& graph, const Values& values) const {
+  int reintegrated = 0;
+  for (const Factor::shared_ptr& f : graph.slots()) {
+    auto* imu = dynamic_cast<factors::ImuFactor*>(f.get());
+    if (!imu) continue;  // an excluded IMU factor (ExcludedFactor) keeps its rows as they are
+    const Key b_i = imu->keys()[3];
+    if (values.exists(b_i) && imu->reintegrateIfNeeded(values.at<Vector6>(b_i))) ++reintegrated;
+  }
+  return reintegrated;
+}
+
 void ImuFactorBuilder::trim(double t_keep) {
   std::size_t n = 0;
   while (n + 1 < samples_.size() && samples_[n + 1].t_s < t_keep) ++n;

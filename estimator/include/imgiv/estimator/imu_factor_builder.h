@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 
+#include "imgiv/core/factor_graph.h"
 #include "imgiv/core/revision.h"
 #include "imgiv/core/values.h"
 #include "imgiv/estimator/window_update.h"
@@ -39,6 +40,10 @@ class ImuFactorBuilder {
   /// ImuFactor between them (a sensor factor of keyframe k, block id k), into update.
   void addKeyframe(std::uint64_t i, std::uint64_t k, double t, factors::ImuPreintegration pim,
                    WindowUpdate& update) const;
+  /// Re-integrates every ImuFactor of graph whose B_i in values has moved past ImuParams'
+  /// thresholds from the bias it was integrated about (ImuFactor::reintegrateIfNeeded); returns
+  /// how many. Call between two window solves, never inside one (each solve's cost stays fixed).
+  int reintegrateMoved(const FactorGraph& graph, const Values& values) const;
   /// Forgets the running pre-integration (the window is started again); the samples stay.
   void forgetKeyframes() { running_.reset(); }
   /// Forgets the samples before t_keep, when more than a thousand are (the buffer is cut
