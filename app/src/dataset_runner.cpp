@@ -209,6 +209,7 @@ std::string toJson(const RunSummary& s) {
        {{"p50", jsonNumber(s.solve_p50_s)}, {"p99", jsonNumber(s.solve_p99_s)}, {"max", jsonNumber(s.solve_max_s)}}},
       {"marginalizations", s.marginalizations},
       {"measurements_dropped_at_marginalization", s.measurements_dropped_at_marginalization},
+      {"imu_reintegrations", s.imu_reintegrations},
       {"keyframes", s.keyframes}};
   if (s.integrity_enabled) j["integrity"] = integrityJson(s.integrity);
   nlohmann::ordered_json held = {{"epochs", s.yaw_unobservable_epochs},
@@ -405,6 +406,7 @@ void finishSummary(const RunOptions& ro, const fs::path& dir, const Estimator& e
   sum.marginalizations = est.marginalizations();
   sum.measurements_dropped_at_marginalization = est.measurementsDroppedAtMarginalization();
   sum.landmarks_dropped = est.landmarksDropped();
+  sum.imu_reintegrations = est.imuReintegrations();
   sum.camera_frames = est.cameraFrameStats();
   sum.yaw_unobservable = stats(evaluation.held_errors.h_err, evaluation.held_errors.v_err);
   if (io.enabled) {

@@ -147,6 +147,9 @@ std::optional<EpochResult> Estimator::processGnss(double t, const std::vector<fa
     --next_index_;
     return r;
   }
+  // Between the last solve and this one, and before the oldest keyframe's factor is linearized
+  // into the marginalization prior (whose factors keep their pre-integration: first estimates).
+  if (opt_.reintegrate_imu) imu_reintegrations_ += imu_.reintegrateMoved(graph(), values());
   WindowUpdate update = newUpdate();
   imu_.addKeyframe(i, k, t, std::move(*pim), update);
   const Vector1 d_i = values().at<Vector1>(D(i));

@@ -36,6 +36,9 @@ struct Opts {
   bool gnss_between = imgiv::estimator::EstimatorOptions{}.gnss_between_keyframes;
   double gnss_between_interval = imgiv::estimator::EstimatorOptions{}.gnss_between_interval_s;
   bool hold_yaw = imgiv::estimator::EstimatorOptions{}.hold_yaw_before_alignment;
+  bool reintegrate_imu = imgiv::estimator::EstimatorOptions{}.reintegrate_imu;
+  double reintegrate_accel = imgiv::factors::ImuParams{}.accel_bias_reintegration_threshold;
+  double reintegrate_gyro = imgiv::factors::ImuParams{}.gyro_bias_reintegration_threshold;
   bool no_vision = false;
   bool defaults = false;
   bool integrity = false;
@@ -71,6 +74,9 @@ int run(const Opts& o) {
   ro.estimator.gnss_between_keyframes = o.gnss_between;
   ro.estimator.gnss_between_interval_s = o.gnss_between_interval;
   ro.estimator.hold_yaw_before_alignment = o.hold_yaw;
+  ro.estimator.reintegrate_imu = o.reintegrate_imu;
+  ro.estimator.imu.accel_bias_reintegration_threshold = o.reintegrate_accel;
+  ro.estimator.imu.gyro_bias_reintegration_threshold = o.reintegrate_gyro;
   ro.estimator.max_iterations = o.iterations;
   ro.estimator.time_budget_s = o.time_budget;
   ro.gnss.correlated_inflation = o.inflation;
@@ -178,6 +184,16 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
                "before the yaw is aligned, a GNSS/IMU(/vision) window with the yaw held at the levelling's guess "
                "and its σ in the bound, status degraded (estimator.h, 'Held yaw'); otherwise the SPP with RAIM")
       ->capture_default_str();
+  app.add_flag("--reintegrate-imu,!--no-reintegrate-imu", o->reintegrate_imu,
+               "before each keyframe's solve, integrate again the IMU factors whose bias estimate moved past "
+               "the thresholds below (--no-reintegrate-imu: the first-order bias correction throughout)")
+      ->capture_default_str();
+  app.add_option("--reintegrate-accel-threshold", o->reintegrate_accel,
+                 "m/s²: accelerometer bias change that makes --reintegrate-imu integrate a factor again")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  app.add_option("--reintegrate-gyro-threshold", o->reintegrate_gyro,
+                 "rad/s: gyro bias change that makes --reintegrate-imu integrate a factor again")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
   app.add_flag("--no-vision", o->no_vision, "ignore cam0 (GNSS/INS only)");
   app.add_flag("--defaults", o->defaults,
                "take imgiv's defaults for a missing config.yaml or noise key (otherwise an error naming it)");

@@ -87,6 +87,7 @@ struct RunSummary {
   double wall_time_s = 0;
   int marginalizations = 0;
   int measurements_dropped_at_marginalization = 0;  // Estimator::measurementsDroppedAtMarginalization
+  int imu_reintegrations = 0;  // IMU factors integrated again (Estimator::imuReintegrations)
   bool integrity_enabled = false;
   IntegritySummary integrity;
   /// The epochs before the yaw was aligned (status degraded, "yaw unobservable"), apart from

@@ -110,6 +110,12 @@ struct EstimatorOptions {
   /// LM iterations per epoch at most; an ordinary epoch stops after 2-4 on the cost tolerance,
   /// the first epochs after a GNSS outage need ~10-20 (6 left a 100 m error after a 60 s outage).
   int max_iterations = 20;
+  /// Before each keyframe's solve, the window's IMU factors whose B_i estimate has moved past
+  /// imu's re-integration thresholds from the bias they were integrated about are integrated
+  /// again about the estimate (ImuFactorBuilder::reintegrateMoved); the others keep the
+  /// first-order bias correction (Forster eq. 44). Factors already in the marginalization prior
+  /// keep theirs. estimator/README.md, "IMU re-integration", has the figures.
+  bool reintegrate_imu = true;
   double relative_cost_tolerance = 1e-4;
   double time_budget_s = 0.1;
   double min_standstill_s = 1.0;
@@ -201,6 +207,8 @@ class Estimator {
   /// failing (a fault detected and not excluded, e.g. with IntegrityOptions::exclusion off):
   /// marginalized, a fault's effect on the states would outlive its measurements in the window.
   int measurementsDroppedAtMarginalization() const { return measurements_dropped_at_marginalization_; }
+  /// IMU factors re-integrated so far (EstimatorOptions::reintegrate_imu).
+  int imuReintegrations() const { return imu_reintegrations_; }
 
  private:
   struct Keyframe {
@@ -291,6 +299,7 @@ class Estimator {
   // excluded): their measurements are dropped, not marginalized, while that lasts.
   std::set<SensorBlock> unresolved_fault_blocks_;
   int measurements_dropped_at_marginalization_ = 0;
+  int imu_reintegrations_ = 0;
   // The time of the last GNSS epoch in the window (a keyframe's or one attached between).
   double last_gnss_in_window_t_ = -std::numeric_limits<double>::infinity();
   // The input checks, and what they found since the last keyframe.
