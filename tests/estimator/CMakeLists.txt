@@ -18,3 +18,5 @@ imgiv_add_test(NAME test_unobserved_clocks SOURCES test_unobserved_clocks.cpp
                DEPENDS imgiv::estimator LABELS estimator)
 imgiv_add_test(NAME test_gnss_satellite_selection SOURCES test_gnss_satellite_selection.cpp
                DEPENDS imgiv::estimator LABELS estimator)
+imgiv_add_test(NAME test_imu_reintegration SOURCES test_imu_reintegration.cpp
+               DEPENDS imgiv::estimator imgiv::sim LABELS estimator)

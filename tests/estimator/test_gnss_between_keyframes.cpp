@@ -15,6 +15,7 @@
 #include "imgiv/gnss/rinex_observation_reader.h"
 #include "imgiv/gnss/spp.h"
 #include "imgiv/sim/dataset_csv.h"
+#include "dataset_feed.h"
 #include "sim_dataset.h"
 
 namespace imgiv::estimator {
@@ -25,25 +26,12 @@ using Vector1 = Eigen::Matrix<double, 1, 1>;
 // The results of a 40 s GNSS/INS run of the simulated sports field, every epoch.
 std::vector<EpochResult> run(const EstimatorOptions& eo) {
   const std::string data = testing::simulatedDataset(40.0, false);
-  const auto imu = sim::readImuCsv(data + "/imu.csv");
-  const gnss::NavigationData nav = gnss::readRinexNavigationFiles({data + "/gnss/nav.rnx"});
-  const gnss::ObservationData obs = gnss::readRinexObservation(data + "/gnss/obs.rnx");
-  gnss::SppSolver spp(nav, obs.header);
-  GnssMeasurementBuilder builder(nav, obs.header);
   Estimator est(eo);
   std::vector<EpochResult> results;
-  std::size_t ii = 0;
-  for (const auto& epoch : obs.epochs) {
-    const double t = epoch.time.gpsSeconds();
-    // Up to the first sample after the epoch (the GPS seconds of the two clocks round apart).
-    while (ii < imu.size() && static_cast<double>(imu[ii].t_ns) * 1e-9 <= t + 0.004) {
-      est.addImu({static_cast<double>(imu[ii].t_ns) * 1e-9, imu[ii].accel, imu[ii].gyro});
-      ++ii;
-    }
-    const auto sol = spp.solve(epoch);
-    if (!sol.valid) continue;
-    results.push_back(*est.addGnss(t, builder.build(epoch, sol.position_ecef)));
-  }
+  testing::feedDataset(data, est, 0.004, [&](double t, const std::vector<factors::SatelliteMeasurement>& meas) {
+    results.push_back(*est.addGnss(t, meas));
+    return true;
+  });
   return results;
 }
 

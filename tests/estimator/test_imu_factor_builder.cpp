@@ -30,6 +30,26 @@ void feed(ImuFactorBuilder& builder, double t_end) {
   }
 }
 
+FixedLagSmootherParams tenKeyframes() {
+  FixedLagSmootherParams params;
+  params.lag_keyframes = 10;
+  return params;
+}
+
+// A window of ten keyframes and an update holding keyframe 0 at rest at the origin, level,
+// without bias.
+struct RestingWindow {
+  FixedLagSmoother smoother{tenKeyframes()};
+  FactorKeyframes keyframe_of;
+  WindowUpdate update{smoother, keyframe_of};
+  RestingWindow() {
+    update.insert(P(0), Eigen::Vector3d::Zero().eval(), 0.0);
+    update.insert(Q(0), Rot3(), 0.0);
+    update.insert(V(0), Eigen::Vector3d::Zero().eval(), 0.0);
+    update.insert(B(0), Vector6::Zero().eval(), 0.0);
+  }
+};
+
 TEST(ImuFactorBuilder, ContinuedPreintegrationEqualsOneFromScratchAndRestartsWithTheBias) {
   ImuFactorBuilder continued(factors::ImuParams::withGravity(kG)), fresh(factors::ImuParams::withGravity(kG));
   feed(continued, 2.0);
@@ -56,15 +76,8 @@ TEST(ImuFactorBuilder, ContinuedPreintegrationEqualsOneFromScratchAndRestartsWit
 TEST(ImuFactorBuilder, KeyframeStatesArePredictedFromTheLastOne) {
   ImuFactorBuilder builder(factors::ImuParams::withGravity(kG));
   feed(builder, 2.0);
-  FixedLagSmootherParams params;
-  params.lag_keyframes = 10;
-  FixedLagSmoother smoother(params);
-  FactorKeyframes keyframe_of;
-  WindowUpdate update(smoother, keyframe_of);
-  update.insert(P(0), Eigen::Vector3d::Zero().eval(), 0.0);
-  update.insert(Q(0), Rot3(), 0.0);
-  update.insert(V(0), Eigen::Vector3d::Zero().eval(), 0.0);
-  update.insert(B(0), Vector6::Zero().eval(), 0.0);
+  RestingWindow window;
+  WindowUpdate& update = window.update;
   Values bias;
   bias.insert(B(0), Vector6::Zero().eval());
   const double T = 2.0;
@@ -99,15 +112,8 @@ TEST(ImuFactorBuilder, ReintegratesTheFactorsWhoseBiasMovedPastTheThreshold) {
   ImuFactorBuilder builder(params);
   const std::vector<factors::ImuSample> stream = turningSamples(2.0);
   for (const auto& s : stream) builder.addSample(s);
-  FixedLagSmootherParams sp;
-  sp.lag_keyframes = 10;
-  FixedLagSmoother smoother(sp);
-  FactorKeyframes keyframe_of;
-  WindowUpdate update(smoother, keyframe_of);
-  update.insert(P(0), Eigen::Vector3d::Zero().eval(), 0.0);
-  update.insert(Q(0), Rot3(), 0.0);
-  update.insert(V(0), Eigen::Vector3d::Zero().eval(), 0.0);
-  update.insert(B(0), Vector6::Zero().eval(), 0.0);
+  RestingWindow window;
+  WindowUpdate& update = window.update;
   Values zero_bias;
   zero_bias.insert(B(0), Vector6::Zero().eval());
   zero_bias.insert(B(1), Vector6::Zero().eval());
@@ -119,22 +125,22 @@ TEST(ImuFactorBuilder, ReintegratesTheFactorsWhoseBiasMovedPastTheThreshold) {
   Vector6 moved, within;
   moved << 0.0, 0.0, 0.0, 0.02, 0.0, 0.0;
   within << 0.05, 0.0, 0.0, 0.0, 0.005, 0.0;
-  Values estimate = smoother.values();
+  Values estimate = window.smoother.values();
   estimate.update(B(0), moved);
   estimate.update(B(1), within);
-  EXPECT_EQ(builder.reintegrateMoved(smoother.graph(), estimate), 1);
+  EXPECT_EQ(builder.reintegrateMoved(window.smoother.graph(), estimate), 1);
 
   auto params_ptr = std::make_shared<const factors::ImuParams>(params);
   factors::ImuPreintegration expected(params_ptr, moved);
   expected.addSamplesBetween(stream, 0.0, 1.0);
-  const factors::ImuPreintegration& first = imuFactorFrom(smoother.graph(), B(0)).preintegration();
+  const factors::ImuPreintegration& first = imuFactorFrom(window.smoother.graph(), B(0)).preintegration();
   EXPECT_EQ(first.biasHat(), moved);
   EXPECT_LT((first.deltaAlpha() - expected.deltaAlpha()).norm(), 1e-12);
   EXPECT_LT((first.deltaBeta() - expected.deltaBeta()).norm(), 1e-12);
   EXPECT_LT(Rot3::Log(first.deltaRotation().inverse() * expected.deltaRotation()).norm(), 1e-12);
   EXPECT_LT((first.jacobian() - expected.jacobian()).norm(), 1e-9);
   // The factor that did not move keeps its integration about the zero bias.
-  const factors::ImuPreintegration& second = imuFactorFrom(smoother.graph(), B(1)).preintegration();
+  const factors::ImuPreintegration& second = imuFactorFrom(window.smoother.graph(), B(1)).preintegration();
   factors::ImuPreintegration at_zero(params_ptr, Vector6::Zero());
   at_zero.addSamplesBetween(stream, 1.0, 2.0);
   EXPECT_EQ(second.biasHat(), Vector6::Zero());
@@ -144,7 +150,7 @@ TEST(ImuFactorBuilder, ReintegratesTheFactorsWhoseBiasMovedPastTheThreshold) {
   first_at_zero.addSamplesBetween(stream, 0.0, 1.0);
   EXPECT_GT((first_at_zero.deltaAlpha() - expected.deltaAlpha()).norm(), 1e-3);
   // Nothing is left to re-integrate at the same estimate.
-  EXPECT_EQ(builder.reintegrateMoved(smoother.graph(), estimate), 0);
+  EXPECT_EQ(builder.reintegrateMoved(window.smoother.graph(), estimate), 0);
 }
 
 }  // namespace

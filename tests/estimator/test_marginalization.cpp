@@ -12,11 +12,7 @@
 
 #include "imgiv/core/schur_marginalization.h"
 #include "imgiv/estimator/estimator.h"
-#include "imgiv/estimator/gnss_measurement_builder.h"
-#include "imgiv/gnss/rinex_navigation_reader.h"
-#include "imgiv/gnss/rinex_observation_reader.h"
-#include "imgiv/gnss/spp.h"
-#include "imgiv/sim/dataset_csv.h"
+#include "dataset_feed.h"
 #include "sim_dataset.h"
 
 namespace imgiv::estimator {
@@ -26,26 +22,13 @@ using namespace imgiv::symbol_shorthand;
 
 TEST(EstimatorMarginalization, PriorEqualsDenseSchurComplement) {
   const std::string data = testing::simulatedDataset(40.0, false);
-  const auto imu = sim::readImuCsv(data + "/imu.csv");
-  const gnss::NavigationData nav = gnss::readRinexNavigationFiles({data + "/gnss/nav.rnx"});
-  const gnss::ObservationData obs = gnss::readRinexObservation(data + "/gnss/obs.rnx");
-  gnss::SppSolver spp(nav, obs.header);
-  GnssMeasurementBuilder builder(nav, obs.header);
   EstimatorOptions eo;
   eo.gravity_magnitude = 9.78772785394422;
   Estimator est(eo);
-  std::size_t ii = 0;
-  for (const auto& epoch : obs.epochs) {
-    const double t = epoch.time.gpsSeconds();
-    while (ii < imu.size() && static_cast<double>(imu[ii].t_ns) * 1e-9 <= t + 1e-9) {
-      est.addImu({static_cast<double>(imu[ii].t_ns) * 1e-9, imu[ii].accel, imu[ii].gyro});
-      ++ii;
-    }
-    const auto sol = spp.solve(epoch);
-    if (!sol.valid) continue;
-    est.addGnss(t, builder.build(epoch, sol.position_ecef));
-    if (est.marginalizations() >= 5) break;
-  }
+  testing::feedDataset(data, est, 1e-9, [&](double t, const std::vector<factors::SatelliteMeasurement>& meas) {
+    est.addGnss(t, meas);
+    return est.marginalizations() < 5;
+  });
   ASSERT_GE(est.marginalizations(), 5) << "the window never filled";
   const FactorGraph& graph = est.graph();
   const Values& values = est.values();
