@@ -146,8 +146,6 @@ sw::FaultWindowSpec parseWindow(const Opts& o) {
   return w;
 }
 
-// The monitor's risk numbers: the paper's (IntegrityOptions' default), or P_HMI = p per epoch
-// with the paper's priors and the unallocated budget a fraction of it (as imgiv montecarlo).
 // The G mode's hypothesis: the same in the probe that finds the worst direction and in the runs
 // that inject it.
 void setSatelliteFaults(const Opts& o, imgiv::estimator::IntegrityOptions* io) {
@@ -156,6 +154,8 @@ void setSatelliteFaults(const Opts& o, imgiv::estimator::IntegrityOptions* io) {
   io->satellite_fault_persisting = o.satellite_fault_persisting;
 }
 
+// The monitor's risk numbers: the paper's (IntegrityOptions' default), or P_HMI = p per epoch
+// with the paper's priors and the unallocated budget a fraction of it (as imgiv montecarlo).
 void setRisk(const Opts& o, imgiv::estimator::IntegrityOptions* io) {
   if (o.p_hmi <= 0) return;
   io->risk = imgiv::integrity::RiskConfig::paper();
