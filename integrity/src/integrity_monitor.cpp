@@ -156,7 +156,7 @@ void addSubspaceUnions(const FusedAnalysis& analysis, const BlockSpec& b, BlockF
       const int q = worseHorizontalAxis(members[a], out.union_worst.slope);
       if (q < 0) continue;
       const Eigen::VectorXd c = u.members[a] * members[a].argmax[static_cast<std::size_t>(q)];
-      out.union_worst = {static_cast<int>(j), q, members[a].slope[q], c.normalized(), static_cast<int>(a)};
+      out.union_worst = {static_cast<int>(j), q, members[a].slope[q], c.normalized()};
     }
   }
 }

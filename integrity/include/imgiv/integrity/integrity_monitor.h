@@ -75,7 +75,6 @@ struct WorstFault {
   int axis = -1;       // 0 E, 1 N
   double slope = 0.0;  // the horizontal slope there
   Eigen::VectorXd coefficients;  // in a union: over its basis (M_a c), norm 1
-  int member = -1;               // in a union: the member
 };
 
 struct EpochIntegrity {
