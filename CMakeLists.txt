@@ -17,6 +17,9 @@ option(IMGIV_BUILD_BENCHMARKS "Build the Google Benchmark harnesses" ON)
 option(IMGIV_BUILD_TOOLS "Build the imgiv command-line program" ON)
 option(IMGIV_BUILD_EXAMPLES "Build the examples in examples/" ON)
 option(IMGIV_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
+# Off, every test file is its own translation unit (a quicker rebuild after editing one file).
+option(IMGIV_UNITY_TESTS "Compile each test suite in batches of files (unity build)" ON)
+set(IMGIV_TEST_UNITY_BATCH 4 CACHE STRING "Test files per translation unit of a unity test build")
 set(IMGIV_SANITIZERS "" CACHE STRING "Sanitizers for every target, e.g. address,undefined")
 set(IMGIV_NO_SANITIZE "" CACHE STRING "Checks taken back out of IMGIV_SANITIZERS, e.g. alignment,null")
 

@@ -27,6 +27,11 @@ endfunction()
 # COST: the rough run time of the executable's longest test on one core. A parallel ctest
 # without timings of an earlier run (a clean clone) starts the costliest tests first, so that a
 # long test does not start last and run alone at the end.
+# A suite of several files is compiled as a unity build (IMGIV_UNITY_TESTS, on by default):
+# IMGIV_TEST_UNITY_BATCH files go into one translation unit. The test files are heavy in Eigen
+# and GoogleTest templates that each file instantiates again; four of them in one unit compile
+# in about a third of the time of four units, and the suite links once. Each test file is then
+# compiled beside its batch-mates: helpers in its anonymous namespace need names of their own.
 function(imgiv_add_test)
   cmake_parse_arguments(T "" "NAME;COST" "SOURCES;DEPENDS;LABELS" ${ARGN})
   # A suite of a built module may test it with another module (the estimator's with the
@@ -38,6 +43,12 @@ function(imgiv_add_test)
     endif()
   endforeach()
   add_executable(${T_NAME} ${T_SOURCES})
+  if(IMGIV_UNITY_TESTS)
+    set_target_properties(${T_NAME} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE ${IMGIV_TEST_UNITY_BATCH})
+    # Included into the unity unit, a test file's fixtures in its anonymous namespace look to GCC
+    # like a header's, and every TEST_F derived from one draws -Wsubobject-linkage.
+    target_compile_options(${T_NAME} PRIVATE -Wno-subobject-linkage)
+  endif()
   target_link_libraries(${T_NAME} PRIVATE ${T_DEPENDS} GTest::gtest GTest::gtest_main)
   target_include_directories(${T_NAME} PRIVATE ${PROJECT_SOURCE_DIR}/tests/common)
   target_compile_definitions(${T_NAME} PRIVATE IMGIV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -32,9 +32,9 @@
 namespace imgiv::app {
 namespace {
 
-constexpr double kOutageStart = 30.0, kOutageEnd = 50.0;
+constexpr double kBlindOutageStart = 30.0, kBlindOutageEnd = 50.0;
 // The window (10 keyframes at about 2 a second) holds GNSS rows up to ~5 s into the outage.
-constexpr double kFirstChecked = kOutageStart + 8.0;
+constexpr double kFirstChecked = kBlindOutageStart + 8.0;
 
 // A change of the whole window: a translation and a rotation by angle about axis_w (through the
 // world origin), as the increments of each variable (right-perturbed rotations).
@@ -114,8 +114,8 @@ TEST(OutageUnobservableDirections, ImuAndVisionAreBlindToTranslationAndYawAtEver
   ro.dataset = estimator::testing::simulatedDataset(60.0, true, "none", "_vision_outage");
   ro.estimator.time_budget_s = 1e3;
   ro.estimator.camera.landmark_exit = imgiv::estimator::LandmarkExit::kMarginalize;
-  ro.outage_start_s = kOutageStart;
-  ro.outage_end_s = kOutageEnd;
+  ro.outage_start_s = kBlindOutageStart;
+  ro.outage_end_s = kBlindOutageEnd;
   double t_first = NAN;
   ro.imu_filter = [&](factors::ImuSample& s) {
     if (std::isnan(t_first)) t_first = s.t_s;  // the dataset's start, from which the outage counts
@@ -132,7 +132,7 @@ TEST(OutageUnobservableDirections, ImuAndVisionAreBlindToTranslationAndYawAtEver
   double prior_yaw_change = 0.0;  // the largest relative change of the prior's yaw information
   ro.on_window = [&](const estimator::Estimator& est, const estimator::EpochResult& r) {
     const double t = r.t_s - t_first;
-    if (!r.keyframe || !est.initialized() || t < kFirstChecked || t >= kOutageEnd) return;
+    if (!r.keyframe || !est.initialized() || t < kFirstChecked || t >= kBlindOutageEnd) return;
     if (gnssTouchesTheStates(est.graph())) return;
     ++windows;
     for (const auto& [name, motion] : motions) {

@@ -36,7 +36,7 @@
 namespace imgiv::app {
 namespace {
 
-constexpr double kOutageStart = 30.0, kOutageEnd = 50.0;
+constexpr double kHeadingOutageStart = 30.0, kHeadingOutageEnd = 50.0;
 
 // The rotation about the world vertical from a to b [rad].
 double headingChange(const Rot3& a, const Rot3& b) { return Rot3::Log(b * a.inverse()).z(); }
@@ -75,8 +75,8 @@ OutageRun runOutage(estimator::LandmarkExit landmark_exit) {
   ro.dataset = data;
   ro.estimator.time_budget_s = 1e3;  // accuracy, not speed: a sanitizer build is ~10x slower
   ro.estimator.camera.landmark_exit = landmark_exit;
-  ro.outage_start_s = kOutageStart;
-  ro.outage_end_s = kOutageEnd;
+  ro.outage_start_s = kHeadingOutageStart;
+  ro.outage_end_s = kHeadingOutageEnd;
   double t_first = NAN;
   {
     // The first IMU sample's time: the dataset's start, from which the outage counts.
@@ -87,15 +87,15 @@ OutageRun runOutage(estimator::LandmarkExit landmark_exit) {
   }
   HeadingWatch watch{0.0, 0.0, {}, 0.0, 0};
   ro.on_window = [&](const estimator::Estimator& est, const estimator::EpochResult& r) {
-    watch.from = t_first + kOutageStart;
-    watch.to = t_first + kOutageEnd;
+    watch.from = t_first + kHeadingOutageStart;
+    watch.to = t_first + kHeadingOutageEnd;
     watch(est, r);
   };
   OutageRun out;
   std::optional<Eigen::Vector2d> last_error, last_truth;
   ro.on_epoch = [&](const estimator::EpochResult& r, const Eigen::Vector3d* truth) {
     const double t = r.t_s - t_first;
-    if (!truth || t < kOutageStart || t >= kOutageEnd) return;
+    if (!truth || t < kHeadingOutageStart || t >= kHeadingOutageEnd) return;
     const Eigen::Vector2d error = (r.position_enu - *truth).head<2>();
     if (!last_truth) out.start_error = error;
     if (last_truth) out.distance_m += (truth->head<2>() - *last_truth).norm();

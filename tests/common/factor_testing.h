@@ -3,6 +3,7 @@
 // the analytic Jacobians of evaluateError against central differences along each tangent
 // direction of each key (retract ±h), so manifold variables are checked on their manifold.
 #include <cmath>
+#include <random>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -15,6 +16,12 @@
 #include "imgiv/core/values.h"
 
 namespace imgiv::testing {
+
+/// A vector of three values drawn uniformly from [-scale, scale].
+inline Eigen::Vector3d randVec(std::mt19937& rng, double scale) {
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  return scale * Eigen::Vector3d(U(rng), U(rng), U(rng));
+}
 
 /// Central-difference Jacobians of factor.evaluateError at values, one block per key.
 inline std::vector<Eigen::MatrixXd> numericalJacobians(const Factor& factor, const Values& values,

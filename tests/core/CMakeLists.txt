@@ -1,14 +1,8 @@
-imgiv_add_test(NAME test_core_geometry SOURCES test_rot3_pose3.cpp DEPENDS imgiv::core LABELS core)
-imgiv_add_test(NAME test_core_noise SOURCES test_noise_and_robust.cpp DEPENDS imgiv::core LABELS core)
-imgiv_add_test(NAME test_core_sparse SOURCES test_sparse_solver.cpp DEPENDS imgiv::core LABELS core)
-imgiv_add_test(NAME test_core_optimizer SOURCES test_nonlinear_optimizer.cpp DEPENDS imgiv::core LABELS core)
-imgiv_add_test(NAME test_core_marginalization SOURCES test_marginalization.cpp DEPENDS imgiv::core LABELS core)
-imgiv_add_test(NAME test_core_graph SOURCES test_factor_graph.cpp DEPENDS imgiv::core LABELS core)
-imgiv_add_test(NAME test_core_epoch_speedups SOURCES test_epoch_speedups.cpp DEPENDS imgiv::core LABELS core)
-imgiv_add_test(NAME test_core_linearization_reuse SOURCES test_linearization_reuse.cpp DEPENDS imgiv::core LABELS core)
-imgiv_add_test(NAME test_core_marginals SOURCES test_marginals.cpp DEPENDS imgiv::core LABELS core)
-imgiv_add_test(NAME test_core_fixed_lag_smoother SOURCES test_fixed_lag_smoother.cpp DEPENDS imgiv::core LABELS core)
-imgiv_add_test(NAME test_core_selected_inverse_runs SOURCES test_selected_inverse_runs.cpp DEPENDS imgiv::core LABELS core)
 find_package(Boost REQUIRED)
-imgiv_add_test(NAME test_core_chi_square SOURCES test_chi_square.cpp DEPENDS imgiv::core Boost::headers LABELS core)
-imgiv_add_test(NAME test_core_geodesy SOURCES test_geodesy.cpp DEPENDS imgiv::core GeographicLib::GeographicLib LABELS core)
+# test_chi_square.cpp checks against Boost.Math; test_geodesy.cpp against GeographicLib.
+imgiv_add_test(NAME test_core
+  SOURCES test_rot3_pose3.cpp test_noise_and_robust.cpp test_sparse_solver.cpp test_nonlinear_optimizer.cpp
+          test_marginalization.cpp test_factor_graph.cpp test_epoch_speedups.cpp test_linearization_reuse.cpp
+          test_marginals.cpp test_fixed_lag_smoother.cpp test_selected_inverse_runs.cpp test_chi_square.cpp
+          test_geodesy.cpp
+  DEPENDS imgiv::core Boost::headers GeographicLib::GeographicLib LABELS core)

@@ -17,10 +17,7 @@ using namespace imgiv::symbol_shorthand;
 namespace {
 using Vec1 = Eigen::Matrix<double, 1, 1>;
 using Vec4 = Eigen::Matrix<double, 4, 1>;
-Eigen::Vector3d randVec(std::mt19937& rng, double scale) {
-  std::uniform_real_distribution<double> U(-1.0, 1.0);
-  return scale * Eigen::Vector3d(U(rng), U(rng), U(rng));
-}
+using imgiv::testing::randVec;
 }  // namespace
 
 TEST(ClockFactors, ValuesAndJacobians) {

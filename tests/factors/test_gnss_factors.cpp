@@ -243,10 +243,7 @@ TEST(DopplerFactor, ZeroResidualForAConsistentConfiguration) {
 }
 
 namespace {
-Eigen::Vector3d randVec(std::mt19937& rng, double scale) {
-  std::uniform_real_distribution<double> U(-1.0, 1.0);
-  return scale * Eigen::Vector3d(U(rng), U(rng), U(rng));
-}
+using imgiv::testing::randVec;
 }  // namespace
 
 // Every key layout: single epoch or interpolated, with or without a lever arm. Clocks of

@@ -1,13 +1,12 @@
-imgiv_add_test(NAME test_gnss_spp_rtklib SOURCES test_spp_rtklib.cpp DEPENDS imgiv::gnss LABELS gnss)
+imgiv_add_test(NAME test_gnss
+  SOURCES test_spp_rtklib.cpp test_satellite_state_rtklib.cpp test_gnss_time.cpp test_rinex_io.cpp
+          test_raim.cpp test_position_clock_step.cpp
+  DEPENDS imgiv::gnss LABELS gnss)
 if(TARGET imgiv)
-  target_compile_definitions(test_gnss_spp_rtklib PRIVATE IMGIV_CLI="$<TARGET_FILE:imgiv>")
-  add_dependencies(test_gnss_spp_rtklib imgiv)
+  # test_spp_rtklib.cpp runs `imgiv spp` too.
+  target_compile_definitions(test_gnss PRIVATE IMGIV_CLI="$<TARGET_FILE:imgiv>")
+  add_dependencies(test_gnss imgiv)
 endif()
-imgiv_add_test(NAME test_gnss_satellite_state SOURCES test_satellite_state_rtklib.cpp DEPENDS imgiv::gnss LABELS gnss)
-imgiv_add_test(NAME test_gnss_time SOURCES test_gnss_time.cpp DEPENDS imgiv::gnss LABELS gnss)
-imgiv_add_test(NAME test_gnss_rinex_io SOURCES test_rinex_io.cpp DEPENDS imgiv::gnss LABELS gnss)
-imgiv_add_test(NAME test_gnss_raim SOURCES test_raim.cpp DEPENDS imgiv::gnss LABELS gnss)
-imgiv_add_test(NAME test_gnss_position_clock_step SOURCES test_position_clock_step.cpp DEPENDS imgiv::gnss LABELS gnss)
 # imgiv spp against rnx2rtkp epoch by epoch on a 10 min slice (tools/rtklib_spp.py); skipped without rtklib.
 if(TARGET imgiv)
   add_test(NAME gnss.SppAgreesWithRtklibOnASlice

@@ -1,19 +1,12 @@
-imgiv_add_test(NAME test_sim_trajectory_imu SOURCES test_sim_trajectory_imu.cpp DEPENDS imgiv::sim LABELS sim)
-imgiv_add_test(NAME test_sim_camera SOURCES test_sim_camera.cpp DEPENDS imgiv::sim imgiv::csv LABELS sim)
-imgiv_add_test(NAME test_sim_gnss SOURCES test_sim_gnss.cpp DEPENDS imgiv::sim LABELS sim)
-imgiv_add_test(NAME test_sim_dataset SOURCES test_sim_dataset.cpp DEPENDS imgiv::sim yaml-cpp LABELS sim)
 find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
-imgiv_add_test(NAME test_sim_images_nav SOURCES test_sim_images_nav.cpp DEPENDS imgiv::sim imgiv::csv ${OpenCV_LIBS} LABELS sim)
-imgiv_add_test(NAME test_sim_cli SOURCES test_sim_cli.cpp DEPENDS imgiv::sim LABELS sim)
-if(TARGET imgiv)
-  target_compile_definitions(test_sim_cli PRIVATE IMGIV_CLI="$<TARGET_FILE:imgiv>")
-  add_dependencies(test_sim_cli imgiv)
-endif()
-imgiv_add_test(NAME test_sim_gnss_outage SOURCES test_sim_gnss_outage.cpp DEPENDS imgiv::sim yaml-cpp LABELS sim)
-imgiv_add_test(NAME test_sim_truth_file SOURCES test_sim_truth_file.cpp DEPENDS imgiv::sim LABELS sim)
 find_package(nlohmann_json REQUIRED)
-imgiv_add_test(NAME test_sim_replay SOURCES test_sim_replay.cpp DEPENDS imgiv::sim imgiv::csv yaml-cpp nlohmann_json::nlohmann_json LABELS sim)
+imgiv_add_test(NAME test_sim
+  SOURCES test_sim_trajectory_imu.cpp test_sim_camera.cpp test_sim_gnss.cpp test_sim_dataset.cpp
+          test_sim_images_nav.cpp test_sim_cli.cpp test_sim_gnss_outage.cpp test_sim_truth_file.cpp
+          test_sim_replay.cpp
+  DEPENDS imgiv::sim imgiv::csv yaml-cpp nlohmann_json::nlohmann_json ${OpenCV_LIBS} LABELS sim)
 if(TARGET imgiv)
-  target_compile_definitions(test_sim_replay PRIVATE IMGIV_CLI="$<TARGET_FILE:imgiv>")
-  add_dependencies(test_sim_replay imgiv)
+  # test_sim_cli.cpp and test_sim_replay.cpp run `imgiv simulate`.
+  target_compile_definitions(test_sim PRIVATE IMGIV_CLI="$<TARGET_FILE:imgiv>")
+  add_dependencies(test_sim imgiv)
 endif()

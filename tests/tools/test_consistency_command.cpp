@@ -98,14 +98,14 @@ using imgiv::testing::splitCsv;
 
 // The pooled sums recounted from the run's epochs.csv: rows that are solved (ok or degraded)
 // and have a truth.
-struct Recount {
+struct ConsistencyRecount {
   long long epochs = 0;
   double nees = 0;
   double e2[3] = {0, 0, 0}, s2[3] = {0, 0, 0};
   long long beyond[3] = {0, 0, 0};
 };
 
-void recount(const fs::path& csv, Recount& r) {
+void recount(const fs::path& csv, ConsistencyRecount& r) {
   std::ifstream in(csv);
   ASSERT_TRUE(in.good()) << csv;
   std::string line;
@@ -142,7 +142,7 @@ TEST(ConsistencyCommand, SmallEnsembleIsConsistentWithinItsOwnInterval) {
   const nlohmann::json j = nlohmann::json::parse(js);
   const nlohmann::json& all = j["all"];
 
-  Recount r;
+  ConsistencyRecount r;
   for (int seed = 1; seed < 9; ++seed) recount(out / "runs" / ("seed-" + std::to_string(seed)) / "epochs.csv", r);
   ASSERT_GT(r.epochs, 8 * 900);
   EXPECT_EQ(all["epochs"].get<long long>(), r.epochs);

@@ -88,20 +88,20 @@ double yamlNumber(const fs::path& file, const std::string& key) {
   return NAN;
 }
 
-struct Recount {
+struct SweepRecount {
   long long epochs = 0, misleading = 0, hmi = 0, available = 0, detections = 0, exclusions = 0;
   long long fault_epochs = 0, fault_misleading = 0, fault_hmi = 0, fault_alarms = 0;
   double hpe_max = 0, hpeb_min = INFINITY, fault_hpe_max = 0, fault_hpeb_min = INFINITY;
 };
 
 // The evaluated epochs of epochs.csv, the fault's epochs being start ≤ t < end + 5 s.
-Recount recount(const fs::path& csv, double start_gps, double end_gps) {
+SweepRecount recount(const fs::path& csv, double start_gps, double end_gps) {
   std::ifstream in(csv);
   EXPECT_TRUE(in.good()) << csv;
   std::string line;
   line = csvHeaderLine(in);
   std::map<std::string, std::size_t> col = csvColumns(line);
-  Recount r;
+  SweepRecount r;
   while (std::getline(in, line)) {
     const std::vector<std::string> f = splitCsv(line);
     if (f[col.at("integrity_evaluated")] != "1" || f[col.at("hpe")].empty()) continue;
@@ -131,7 +131,7 @@ Recount recount(const fs::path& csv, double start_gps, double end_gps) {
   return r;
 }
 
-void expectCounts(const json& j, const Recount& c, const std::string& where) {
+void expectCounts(const json& j, const SweepRecount& c, const std::string& where) {
   EXPECT_EQ(j.at("epochs").get<long long>(), c.epochs) << where;
   EXPECT_EQ(j.at("misleading").get<long long>(), c.misleading) << where;
   EXPECT_EQ(j.at("hazardously_misleading").get<long long>(), c.hmi) << where;
@@ -149,7 +149,7 @@ void expectCounts(const json& j, const Recount& c, const std::string& where) {
 }
 
 // A magnitude's cell is the sum of its runs: the counts add, the extremes are the extremes.
-void addRecount(Recount& m, const Recount& c) {
+void addRecount(SweepRecount& m, const SweepRecount& c) {
   for (auto [sum, one] : {std::pair{&m.epochs, c.epochs}, {&m.misleading, c.misleading}, {&m.hmi, c.hmi},
                           {&m.available, c.available}, {&m.detections, c.detections}, {&m.exclusions, c.exclusions},
                           {&m.fault_epochs, c.fault_epochs}, {&m.fault_misleading, c.fault_misleading},
@@ -179,7 +179,7 @@ TEST(SweepCommand, CountsMatchAnIndependentRecountOfEachRun) {
                                "--fault-window 20:30 --p-hmi 1e-3 --keep-datasets --jobs 2",
                                out);
   ASSERT_FALSE(sweep.at("runs").empty());
-  std::map<double, Recount> per_magnitude;
+  std::map<double, SweepRecount> per_magnitude;
   int runs = 0;
   for (const json& r : sweep.at("runs")) {
     ++runs;
@@ -189,7 +189,7 @@ TEST(SweepCommand, CountsMatchAnIndependentRecountOfEachRun) {
     const fs::path faults = dataset / "faults.yaml";
     EXPECT_NEAR(yamlNumber(faults, "magnitude"), magnitude, 1e-12);
     EXPECT_NEAR(yamlNumber(faults, "start"), 20.0, 1e-12);
-    const Recount c = recount(run_out / "epochs.csv", yamlNumber(faults, "start_gps_s"), yamlNumber(faults, "end_gps_s"));
+    const SweepRecount c = recount(run_out / "epochs.csv", yamlNumber(faults, "start_gps_s"), yamlNumber(faults, "end_gps_s"));
     EXPECT_GT(c.epochs, 40) << run_out;
     EXPECT_GT(c.fault_epochs, 20) << run_out;
     expectCounts(r, c, run_out.string());
@@ -200,7 +200,7 @@ TEST(SweepCommand, CountsMatchAnIndependentRecountOfEachRun) {
   int cells = 0;
   for (const json& m : sweep.at("results")) {
     ++cells;
-    const Recount& c = per_magnitude.at(m.at("magnitude").get<double>());
+    const SweepRecount& c = per_magnitude.at(m.at("magnitude").get<double>());
     expectCounts(m, c, "magnitude " + m.at("magnitude").dump());
     const double upper = upperByBisection(c.fault_hmi, c.fault_epochs, 0.95);
     EXPECT_NEAR(m.at("p_hmi_given_fault_upper").get<double>(), upper, 1e-8 * upper);
@@ -299,7 +299,7 @@ struct WorstRun {
 void expectWorstSweep(const json& sweep, const fs::path& out, const std::string& mode, const std::string& faulty_label,
                       const std::function<void(const WorstRun&)>& check_run) {
   ASSERT_FALSE(sweep.at("runs").empty());
-  std::map<double, Recount> per_magnitude;
+  std::map<double, SweepRecount> per_magnitude;
   int runs = 0;
   for (const json& r : sweep.at("runs")) {
     ++runs;
@@ -316,7 +316,7 @@ void expectWorstSweep(const json& sweep, const fs::path& out, const std::string&
                      yamlNumber(faults, "start_gps_s"),
                      yamlNumber(faults, "end_gps_s")};
     check_run(w);
-    const Recount c = recount(w.run_out / "epochs.csv", w.start_gps, w.end_gps);
+    const SweepRecount c = recount(w.run_out / "epochs.csv", w.start_gps, w.end_gps);
     EXPECT_GT(c.fault_epochs, 20) << w.run_out;
     expectCounts(r, c, w.run_out.string());
     addRecount(per_magnitude[w.magnitude], c);

@@ -30,7 +30,7 @@ using imgiv::testing::csvColumns;
 using imgiv::testing::csvHeaderLine;
 using imgiv::testing::splitCsv;
 
-struct Recount {
+struct ValidationRecount {
   long long epochs = 0, misleading = 0, misleading_available = 0, available = 0, misleading_paper = 0,
             available_paper = 0;
   double hpeb_sum = 0;
@@ -50,7 +50,7 @@ double number(const std::string& s) {
 }
 
 // Epochs with an integrity evaluation and a truth (HPE): HPE > HPEB counted from the columns.
-Recount recount(const fs::path& csv) {
+ValidationRecount recount(const fs::path& csv) {
   std::ifstream in(csv);
   EXPECT_TRUE(in.good()) << csv;
   std::string line;
@@ -59,7 +59,7 @@ Recount recount(const fs::path& csv) {
   std::map<std::string, std::size_t> col = csvColumns(line);
   for (const char* c : {"integrity_evaluated", "hpe", "hpeb", "available"}) EXPECT_TRUE(col.count(c)) << c;
   const bool paper = col.count("hpeb_paper") > 0;
-  Recount r;
+  ValidationRecount r;
   while (std::getline(in, line)) {
     const std::vector<std::string> f = splitCsv(line);
     if (f.size() != header.size()) {
@@ -115,19 +115,19 @@ TEST(MonteCarloCommand, CountsAndBoundMatchAnIndependentRecount) {
   const json pt = json::parse(std::ifstream(out / "montecarlo.json"));
   const double risk = pt.at("config").at("allocated_horizontal_risk").get<double>();
   EXPECT_DOUBLE_EQ(risk, 0.5 * 1e-3);  // horizontal half of P_HMI = 1e-3 (the paper's split)
-  std::map<std::string, Recount> per_mode;
+  std::map<std::string, ValidationRecount> per_mode;
   int seeds = 0;
   for (const json& r : pt.at("per_seed")) {
     ++seeds;
     const std::string run_out = r.at("out").get<std::string>(), mode = r.at("mode").get<std::string>();
-    const Recount c = recount(fs::path(run_out) / "epochs.csv");
+    const ValidationRecount c = recount(fs::path(run_out) / "epochs.csv");
     EXPECT_GT(c.epochs, 30) << run_out;
     EXPECT_EQ(r.at("epochs").get<long long>(), c.epochs);
     EXPECT_EQ(r.at("misleading").get<long long>(), c.misleading);
     EXPECT_EQ(r.at("available").get<long long>(), c.available);
     EXPECT_EQ(r.at("misleading_available").get<long long>(), c.misleading_available);
     EXPECT_EQ(r.at("faults").get<int>(), mode == "imu" ? 2 : 1);  // accelerometer + gyroscope
-    Recount& m = per_mode[mode];
+    ValidationRecount& m = per_mode[mode];
     m.epochs += c.epochs;
     m.misleading += c.misleading;
   }
@@ -136,7 +136,7 @@ TEST(MonteCarloCommand, CountsAndBoundMatchAnIndependentRecount) {
   for (const json& m : pt.at("modes")) {
     ++modes;
     const std::string mode = m.at("mode").get<std::string>();
-    const Recount& c = per_mode.at(mode);
+    const ValidationRecount& c = per_mode.at(mode);
     const long long n = m.at("epochs").get<long long>(), x = m.at("misleading").get<long long>();
     EXPECT_EQ(n, c.epochs);
     EXPECT_EQ(x, c.misleading);
@@ -210,7 +210,7 @@ TEST(MonteCarloCommand, TheSeedThatStalledTheVisionImuSolveIsBounded) {
   ASSERT_EQ(imgiv("montecarlo --seeds 23:24 --modes vision+imu --out " + out.string(), out.string() + ".log"), 0)
       << std::ifstream(out.string() + ".log").rdbuf();
   const fs::path csv = out / "runs" / "vision+imu" / "seed-23" / "epochs.csv";
-  const Recount c = recount(csv);
+  const ValidationRecount c = recount(csv);
   EXPECT_GT(c.epochs, 200);
   EXPECT_EQ(c.misleading, 0);
   std::cout << "seed 23 vision+imu: " << c.misleading << " of " << c.epochs << " epochs HPE > HPEB, largest pending step "
@@ -237,7 +237,7 @@ TEST(TableCommand, JsonMatchesTheRunsEpochsCsv) {
   int runs = 0;
   for (const json& r : pt.at("runs")) {
     ++runs;
-    const Recount c = recount(fs::path(r.at("out").get<std::string>()) / "epochs.csv");
+    const ValidationRecount c = recount(fs::path(r.at("out").get<std::string>()) / "epochs.csv");
     ASSERT_GT(c.epochs, 30);
     const json &fused = r.at("fused"), &paper_variant = r.at("paper_variant");
     EXPECT_EQ(r.at("evaluated_epochs").get<long long>(), c.epochs);

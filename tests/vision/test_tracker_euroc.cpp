@@ -16,6 +16,7 @@
 #include "imgiv/vision/features_csv.h"
 #include "imgiv/vision/image_sequence.h"
 #include "imgiv/vision/track_dataset.h"
+#include "median.h"
 
 namespace fs = std::filesystem;
 using namespace imgiv::vision;
@@ -29,11 +30,7 @@ fs::path eurocDir() {
          "vision/euroc-v1_01-micro";
 }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using imgiv::testing::median;
 
 }  // namespace
 

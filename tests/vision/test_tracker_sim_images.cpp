@@ -25,6 +25,7 @@
 #include "imgiv/vision/feature_tracker.h"
 #include "imgiv/vision/image_sequence.h"
 #include "imgiv/vision/track_dataset.h"
+#include "median.h"
 
 namespace fs = std::filesystem;
 using namespace imgiv;
@@ -55,11 +56,7 @@ std::map<std::int64_t, std::vector<TrueProjection>> readTrueProjections(const fs
 // 4), so the tie is never ambiguous.
 constexpr double kTieRadiusPx = 2.0;
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n == 0 ? 0.0 : (n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]));
-}
+using imgiv::testing::median;
 
 void runOnRig(const std::string& rig) {
   cv::setNumThreads(1);

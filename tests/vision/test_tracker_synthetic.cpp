@@ -12,6 +12,7 @@
 #include "imgiv/vision/feature_tracker.h"
 #include "imgiv/vision/pinhole_radtan_camera.h"
 #include "synthetic_scene.h"
+#include "median.h"
 
 using namespace imgiv::vision;
 using imgiv::vision::testing::CameraPose;
@@ -24,12 +25,7 @@ std::shared_ptr<PinholeRadTanCamera> eurocCamera() {
                                                -0.28340811, 0.07395907, 0.00019359, 1.76187114e-05);
 }
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
+using imgiv::testing::median;
 
 struct Accuracy {
   std::vector<double> errors;  // px, observations after a track's first
