@@ -56,7 +56,16 @@ function(imgiv_add_test)
   if(NOT T_COST)
     set(T_COST 0)
   endif()
-  gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}" COST ${T_COST})
+  gtest_discover_tests(${T_NAME} DISCOVERY_TIMEOUT 60 TEST_LIST ${T_NAME}_TESTS PROPERTIES COST ${T_COST})
+  # The labels are set by a file of our own that ctest reads after the discovered tests: passed
+  # in gtest_discover_tests' PROPERTIES, a list of several labels reaches the generated
+  # set_tests_properties() as separate arguments, the first the only label and the rest taken
+  # for property names (COST among them).
+  set(labels_file ${CMAKE_CURRENT_BINARY_DIR}/${T_NAME}_labels.cmake)
+  # (The list is empty while the executable is not built: ctest then lists one NOT_BUILT test.)
+  file(WRITE ${labels_file}
+    "if(${T_NAME}_TESTS)\n  set_tests_properties(\${${T_NAME}_TESTS} PROPERTIES LABELS \"${T_LABELS}\")\nendif()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${labels_file})
 endfunction()
 
 # imgiv_package_dependency(OpenCV) — a package that find_package(imgiv) must find too.

@@ -7,4 +7,4 @@ imgiv_add_test(NAME test_app
           test_satellite_fault_groups.cpp test_imu_step_inside_intervals.cpp test_integrity_outage.cpp
           test_separation_exclusion_run.cpp test_vision_outage_heading.cpp
           test_outage_unobservable_directions.cpp
-  DEPENDS imgiv::app imgiv::sim imgiv::gnss yaml-cpp LABELS app estimator COST 25)
+  DEPENDS imgiv::app imgiv::sim imgiv::gnss yaml-cpp LABELS app estimator integrity vision COST 25)
