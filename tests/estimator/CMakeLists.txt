@@ -3,4 +3,4 @@ imgiv_add_test(NAME test_estimator
           test_vision_reanchoring.cpp test_imu_factor_builder.cpp test_gnss_between_keyframes.cpp
           test_camera_frame_buffer.cpp test_unobserved_clocks.cpp test_gnss_satellite_selection.cpp
           test_imu_reintegration.cpp
-  DEPENDS imgiv::estimator imgiv::sim LABELS estimator)
+  DEPENDS imgiv::estimator imgiv::sim LABELS estimator vision)
