@@ -36,13 +36,21 @@ std::vector<int> imuTestRows(const IntegrityRound& round) {
   return imu;
 }
 
+// The pair mode GG: each pair of the window's satellites with an equal share of its prior over
+// the allocation's C(N_sat, 2) pairs, and its budget beside the single modes'.
+void addPairModes(const integrity::RiskAllocation& allocation, const std::vector<integrity::SubSolution>& pairs,
+                  std::vector<integrity::SeparationMode>& modes, integrity::SeparationRisk& risk) {
+  risk.p_hmi_h += allocation.pairs.p_hmi_h;
+  risk.p_hmi_v += allocation.pairs.p_hmi_v;
+  const double each = allocation.pairs.prior / static_cast<double>(std::max(1L, allocation.pair_count));
+  for (const integrity::SubSolution& sub : pairs) modes.push_back({each, sub});
+}
+
 }  // namespace
 
 SeparationRound solutionSeparation(const IntegrityRound& round, const IntegrityOptions& options) {
   const integrity::FusedAnalysis& fa = round.analysis();
   const integrity::RiskAllocation& allocation = round.allocation();
-  if (allocation.pairs.allocated)
-    throw std::invalid_argument("the satellite pairs are monitored (P(2+ satellites) > P_THRES) and have no sub-solutions");
   const auto satellites = satelliteRows(fa);
   const std::vector<int> imu = imuTestRows(round);
   const std::vector<int> vision = fa.rowsOf(SensorBlock::kVision, [](int, const RowInfo& i) { return isMeasurement(i); });
@@ -67,7 +75,13 @@ SeparationRound solutionSeparation(const IntegrityRound& round, const IntegrityO
       continue;
     }
     // One satellite at a time on top of the mode's other rows: one factorization for them all.
-    const std::vector<integrity::SubSolution> subs = integrity::subSolutions(fa, rows, each_satellite);
+    // Without other rows, the satellite pairs come from the same solves when they are monitored.
+    const bool with_pairs = m.mode.faulty == integrity::FaultMode::kGnss && allocation.pairs.allocated;
+    integrity::GroupSubSolutions groups;
+    if (rows.empty()) groups = integrity::groupSubSolutions(fa, each_satellite, with_pairs);
+    const std::vector<integrity::SubSolution> subs =
+        rows.empty() ? groups.single : integrity::subSolutions(fa, rows, each_satellite);
+    if (with_pairs) addPairModes(allocation, groups.pairs, modes, risk);
     auto sat = satellites.begin();
     for (std::size_t j = 0; j < subs.size(); ++j, ++sat) {
       modes.push_back({m.prior / n_sat, subs[j]});

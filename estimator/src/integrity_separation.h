@@ -7,9 +7,10 @@
 //   I: the IMU rows of the test window;  V: every vision row of the window;
 //   GI, GV, IV, GIV: the unions —
 // and ARAIM's thresholds and HPL/VPL from them, with the allocation's horizontal and vertical
-// budgets (the same as the PEB's) and P_FA of the run for each domain. Throws
-// std::invalid_argument when the allocation monitors the satellite pairs (GG): their C(N_sat, 2)
-// sub-solutions are not formed, and the level would leave their share unbounded.
+// budgets (the same as the PEB's) and P_FA of the run for each domain. When the allocation
+// monitors the satellite pairs (GG: P(2+ satellites) > P_THRES), also one sub-solution per pair
+// of the window's satellites, without both satellites' rows, each with an equal share of GG's
+// prior over the allocation's C(N_sat, 2) pairs, and GG's budget in the level's.
 // The single-sensor sub-solutions (each satellite, I, V) are also the exclusion candidates of
 // IntegrityOptions::ExclusionRule::kSeparation (integrity/separation_exclusion.h).
 #include <vector>

@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
+#include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <Eigen/SparseCore>
 
 #include "row_split.h"
 
@@ -136,21 +139,75 @@ SubSolution fromDowndate(const Downdate& d, const Eigen::Vector3d& base_separati
   return out;
 }
 
-SubSolution byWoodbury(const FusedAnalysis& analysis, const std::vector<int>& removed_rows) {
+// S positive definite and well conditioned (no eigenvalue near the round-off that marks a null
+// direction, S's eigenvalues lie in [0, 1]): the same downdate from S's Cholesky factor, a third
+// of the eigendecomposition's cost — what the satellite pairs need. Empty when S is not.
+std::optional<Downdate> fullRankDowndate(const Eigen::MatrixXd& K_F, const Eigen::MatrixXd& S, const Eigen::VectorXd& e_F) {
+  const Eigen::LLT<Eigen::MatrixXd> llt(S);
+  if (llt.info() != Eigen::Success || llt.rcond() < 1e-6 || llt.matrixLLT().diagonal().minCoeff() < 1e-3) return std::nullopt;
+  Downdate d;
+  d.observable = true;
+  const Eigen::VectorXd s_e = llt.solve(e_F);
+  d.shift = -K_F * s_e;
+  d.chi_square_drop = e_F.dot(s_e);
+  d.rank = static_cast<int>(S.rows());
+  const Eigen::MatrixXd l_k = llt.matrixL().solve(K_F.transpose());  // L⁻¹ K_Fᵀ
+  d.added = l_k.transpose() * l_k;
+  return d;
+}
+
+// One row set's part of the Woodbury identity on the window's factorization: A_Fᵀ (dense, and
+// sparse for the cross terms with other sets), X = H⁻¹ A_Fᵀ, K_F (K's columns), e_F and
+// S̃_FF = I − A_F X.
+struct WoodburyRows {
+  Eigen::MatrixXd X, K, S;
+  Eigen::SparseMatrix<double> At;
+  Eigen::VectorXd e;
+};
+
+WoodburyRows woodburyRows(const FusedAnalysis& analysis, const std::vector<int>& rows) {
   const SparseLinearSystem& sys = analysis.system();
-  const Eigen::Index m = static_cast<Eigen::Index>(removed_rows.size());
-  // S̃_FF = I − A_F H⁻¹ A_Fᵀ: |F| right-hand sides of one solve.
-  const Eigen::MatrixXd At = rowsTransposed(sys, located(sys, removed_rows), nullptr, sys.dimension());
-  const Eigen::MatrixXd X = analysis.marginals().solve(At);
-  Eigen::MatrixXd K_F(3, m);
-  Eigen::VectorXd e_F(m);
+  const Eigen::Index m = static_cast<Eigen::Index>(rows.size());
+  const Eigen::MatrixXd At = rowsTransposed(sys, located(sys, rows), nullptr, sys.dimension());
+  WoodburyRows w;
+  w.X = analysis.marginals().solve(At);  // |F| right-hand sides of one factorization
+  w.K.resize(3, m);
+  w.e.resize(m);
   for (Eigen::Index j = 0; j < m; ++j) {
-    K_F.col(j) = analysis.hatRows().col(removed_rows[static_cast<std::size_t>(j)]);
-    e_F(j) = analysis.residuals()(removed_rows[static_cast<std::size_t>(j)]);
+    w.K.col(j) = analysis.hatRows().col(rows[static_cast<std::size_t>(j)]);
+    w.e(j) = analysis.residuals()(rows[static_cast<std::size_t>(j)]);
   }
+  w.S = Eigen::MatrixXd::Identity(m, m) - At.transpose() * w.X;
+  w.At = At.sparseView();
+  return w;
+}
+
+SubSolution woodburySub(const FusedAnalysis& analysis, const Eigen::MatrixXd& K_F, const Eigen::MatrixXd& S,
+                        const Eigen::VectorXd& e_F) {
   const Eigen::Matrix3d& P = analysis.positionCovariance();
-  return fromDowndate(downdate(K_F, Eigen::MatrixXd::Identity(m, m) - At.transpose() * X, e_F), Eigen::Vector3d::Zero(),
-                      P, P, windowFit(analysis));
+  const std::optional<Downdate> fast = fullRankDowndate(K_F, S, e_F);
+  return fromDowndate(fast ? *fast : downdate(K_F, S, e_F), Eigen::Vector3d::Zero(), P, P, windowFit(analysis));
+}
+
+SubSolution byWoodbury(const FusedAnalysis& analysis, const std::vector<int>& removed_rows) {
+  const WoodburyRows w = woodburyRows(analysis, removed_rows);
+  return woodburySub(analysis, w.K, w.S, w.e);
+}
+
+// Without the rows of a and b together: S̃ of the union from the two sets' own S̃ and their cross
+// term A_a H⁻¹ A_bᵀ = A_a X_b, no further solve.
+SubSolution pairByWoodbury(const FusedAnalysis& analysis, const WoodburyRows& a, const WoodburyRows& b) {
+  const Eigen::Index ma = a.S.rows(), mb = b.S.rows();
+  Eigen::MatrixXd S(ma + mb, ma + mb);
+  S.topLeftCorner(ma, ma) = a.S;
+  S.bottomRightCorner(mb, mb) = b.S;
+  S.topRightCorner(ma, mb) = -(a.At.transpose() * b.X);
+  S.bottomLeftCorner(mb, ma) = S.topRightCorner(ma, mb).transpose();
+  Eigen::MatrixXd K(3, ma + mb);
+  K << a.K, b.K;
+  Eigen::VectorXd e(ma + mb);
+  e << a.e, b.e;
+  return woodburySub(analysis, K, S, e);
 }
 
 // The window without the common rows C, from a factorization of the other rows' information
@@ -276,6 +333,24 @@ std::vector<SubSolution> subSolutions(const FusedAnalysis& analysis, const std::
   }
   const ReducedProblem reduced(analysis, common_rows);
   for (const auto& e : extra_rows) out.push_back(reduced.without(e));
+  return out;
+}
+
+GroupSubSolutions groupSubSolutions(const FusedAnalysis& analysis, const std::vector<std::vector<int>>& groups,
+                                    bool with_pairs) {
+  std::vector<WoodburyRows> parts;
+  parts.reserve(groups.size());
+  GroupSubSolutions out;
+  for (const auto& g : groups) {
+    checkRows(analysis.system(), g);
+    if (g.empty()) throw std::invalid_argument("groupSubSolutions: an empty group");
+    parts.push_back(woodburyRows(analysis, g));
+    out.single.push_back(woodburySub(analysis, parts.back().K, parts.back().S, parts.back().e));
+  }
+  if (!with_pairs) return out;
+  out.pairs.reserve(parts.size() * (parts.size() - 1) / 2);
+  for (std::size_t a = 0; a < parts.size(); ++a)
+    for (std::size_t b = a + 1; b < parts.size(); ++b) out.pairs.push_back(pairByWoodbury(analysis, parts[a], parts[b]));
   return out;
 }
 

@@ -6,8 +6,9 @@
 //  * HPL_ss is at least its fault-free term alone: PL_q ≥ σ_q Q⁻¹(P_HMI,H / 4) on E and N, so
 //    HPL_ss ≥ Q⁻¹(P_HMI,H / 4) √(σ_E² + σ_N²), with P_HMI,H the allocation's horizontal total
 //    (from allocateRisk here);
-//  * with a satellite prior that makes the pairs monitored, the level is not evaluated and says
-//    why, and the keyframes are still solved.
+//  * with a satellite prior that makes the pairs monitored, every pair of the window's
+//    satellites is a mode of its own, every keyframe has a finite level, and none is below the
+//    error.
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -66,22 +67,31 @@ TEST(SolutionSeparationRun, EveryKeyframeHasALevelThatBoundsTheError) {
   EXPECT_EQ(s.integrity.separation_bound.misleading, 0);
 }
 
-TEST(SolutionSeparationRun, NotEvaluatedWhereThePairsAreMonitored) {
+TEST(SolutionSeparationRun, WhereThePairsAreMonitoredEachPairIsAModeAndTheLevelBoundsTheError) {
   const std::string data = estimator::testing::simulatedDataset(25.0, false);
   RunOptions ro = separationRun(data, "run_ss_pairs");
   ro.estimator.integrity.risk.p_satellite = 3e-5;  // P(≥ 2 of ~38 satellites) ≈ 6e-7 > P_THRES
-  int keyframes = 0, not_evaluated = 0, solved = 0;
-  ro.on_epoch = [&](const estimator::EpochResult& r, const Eigen::Vector3d*) {
+  int keyframes = 0, levels = 0, pair_counts = 0, misleading = 0, solved = 0;
+  ro.on_epoch = [&](const estimator::EpochResult& r, const Eigen::Vector3d* truth) {
     if (!r.keyframe || !r.integrity.evaluated) return;
     ++keyframes;
     solved += r.status == estimator::EpochStatus::kOk || r.status == estimator::EpochStatus::kDegraded;
-    not_evaluated += !r.integrity.separation_evaluated &&
-                     r.integrity.reason.find("solution separation: the satellite pairs") != std::string::npos;
+    const estimator::IntegrityReport& ir = r.integrity;
+    if (!ir.separation_evaluated) return;
+    ++levels;
+    // Without the pairs, a few modes per satellite (at most 4 N + 3); with them C(N, 2) more.
+    const int n = ir.num_satellites;
+    pair_counts += n >= 6 && ir.separation_modes >= n * (n - 1) / 2 + n;
+    EXPECT_TRUE(std::isfinite(ir.hpl_ss)) << ir.separation_modes;
+    if (truth) misleading += (r.position_enu - *truth).head<2>().norm() > ir.hpl_ss;
   };
-  runDataset(ro);
+  const RunSummary s = runDataset(ro);
   ASSERT_GT(keyframes, 10);
-  EXPECT_EQ(not_evaluated, keyframes);
   EXPECT_EQ(solved, keyframes);
+  EXPECT_EQ(levels, keyframes);
+  EXPECT_EQ(pair_counts, keyframes);
+  EXPECT_EQ(misleading, 0);
+  EXPECT_EQ(s.integrity.separation_bound.misleading, 0);
 }
 
 }  // namespace

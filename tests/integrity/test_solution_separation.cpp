@@ -4,9 +4,11 @@
 // covariance, for one satellite over the window, one epoch's vision rows, every vision row
 // (the landmarks are then held by nothing: a generalized inverse), every GNSS row; and a
 // removal that leaves the position unobservable (the prior, every pseudorange and vision row);
-// and every vision row with each satellite in turn from one reduced factorization.
+// and every vision row with each satellite in turn from one reduced factorization; every
+// satellite and every pair of satellites from one solve per satellite.
 #include <cmath>
 #include <random>
+#include <string>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -102,6 +104,45 @@ TEST(SolutionSeparation, SubSolutionsEqualADenseResolveWithoutTheRows) {
       EXPECT_LT((subs[j].separation - d.separation).norm(), 1e-5 * (1.0 + d.separation.norm())) << j;
     }
     EXPECT_THROW(subSolutions(fa, vision, {{vision.front()}}), std::invalid_argument);
+  }
+}
+
+TEST(SolutionSeparation, SatellitePairsEqualADenseResolveWithoutBothSatellites) {
+  for (const unsigned seed : {5u, 23u}) {
+    auto w = imgiv::integrity::testing::makeToyWindow(5, 4, seed);
+    FusedAnalysis fa(*w->marginals, w->G);
+    std::vector<std::vector<int>> satellites;
+    for (int id = 100; id < 106; ++id)
+      satellites.push_back(fa.rowsOf(SensorBlock::kGnss, [id](int, const RowInfo& i) { return i.id == id; }));
+    const GroupSubSolutions subs = groupSubSolutions(fa, satellites, true);
+    ASSERT_EQ(subs.single.size(), satellites.size());
+    ASSERT_EQ(subs.pairs.size(), satellites.size() * (satellites.size() - 1) / 2);
+    EXPECT_TRUE(groupSubSolutions(fa, satellites, false).pairs.empty());
+    const Eigen::Matrix3d P = w->G * w->Hinv * w->G.transpose();
+    const auto expectDense = [&](const SubSolution& s, const std::vector<int>& rows, const std::string& what) {
+      const DenseSub d = denseResolve(*w, rows);
+      ASSERT_TRUE(d.observable && s.position_observable) << what;
+      EXPECT_GT((d.covariance - P).trace(), 1e-6 * P.trace()) << what;
+      EXPECT_LT((s.covariance - d.covariance).norm(), 1e-7 * d.covariance.norm()) << what;
+      EXPECT_LT((s.separation_covariance - (d.covariance - P)).norm(), 1e-7 * d.covariance.norm()) << what;
+      EXPECT_LT((s.separation - d.separation).norm(), 1e-7 * (1.0 + d.separation.norm())) << what;
+    };
+    std::size_t k = 0;
+    for (std::size_t a = 0; a < satellites.size(); ++a) {
+      expectDense(subs.single[a], satellites[a], "satellite " + std::to_string(a));
+      for (std::size_t b = a + 1; b < satellites.size(); ++b, ++k) {
+        std::vector<int> both = satellites[a];
+        both.insert(both.end(), satellites[b].begin(), satellites[b].end());
+        expectDense(subs.pairs[k], both, "pair " + std::to_string(a) + "," + std::to_string(b));
+        // The pair's fit against min ‖b_O − A_O x‖² and rows_O − rank, densely.
+        const auto [A_O, b_O] = imgiv::integrity::testing::withoutRows(*w, both);
+        const Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod(A_O);
+        const double rss = (b_O - A_O * cod.solve(b_O)).squaredNorm();
+        EXPECT_NEAR(subs.pairs[k].chi_square, rss, 1e-7 * (1.0 + rss));
+        EXPECT_EQ(subs.pairs[k].dof, static_cast<int>(A_O.rows() - cod.rank()));
+      }
+    }
+    EXPECT_THROW(groupSubSolutions(fa, {satellites[0], {}}, true), std::invalid_argument);
   }
 }
 

@@ -34,7 +34,8 @@ struct SubSolution {
 };
 
 /// How a sub-solution is formed. kWoodbury: |F| right-hand sides of the window's factorization
-/// and a dense |F| × |F| eigendecomposition of S̃_FF (few rows: a satellite). kRefactorize: a
+/// and a dense |F| × |F| Cholesky factor of S̃_FF, or its eigendecomposition where S̃_FF is near
+/// singular (few rows: a satellite). kRefactorize: a
 /// sparse factorization of the other rows' information H_O on the columns they read (many rows:
 /// the vision block, whose landmarks then leave the problem), held positive definite by an ε
 /// of 1e-12 of its diagonal and refined four times against H_O itself; a position whose variance
@@ -52,5 +53,19 @@ SubSolution subSolution(const FusedAnalysis& analysis, const std::vector<int>& r
 /// with the vision block). Empty common_rows: subSolution of each extra set.
 std::vector<SubSolution> subSolutions(const FusedAnalysis& analysis, const std::vector<int>& common_rows,
                                       const std::vector<std::vector<int>>& extra_rows);
+
+/// The sub-solutions without each of the disjoint row sets groups[i] (the satellites) and, with
+/// with_pairs, without each pair of them (ARAIM's satellite pairs, where the prior of two faulty
+/// at once requires them), all by the Woodbury identity: one solve of |groups[i]| right-hand
+/// sides per set, then per pair S̃ of the union from the two sets' own and their cross term
+/// A_a H⁻¹ A_bᵀ = A_a X_b, with no further solve. Each set and each union is downdated by S̃'s
+/// Cholesky factor where S̃ is well conditioned, by its eigendecomposition (subSolution's
+/// generalized inverse) where not.
+struct GroupSubSolutions {
+  std::vector<SubSolution> single;  // single[i]: without groups[i]
+  std::vector<SubSolution> pairs;   // without groups[a] and groups[b], a < b: (0,1), (0,2), …, (1,2), …
+};
+GroupSubSolutions groupSubSolutions(const FusedAnalysis& analysis, const std::vector<std::vector<int>>& groups,
+                                    bool with_pairs);
 
 }  // namespace imgiv::integrity
