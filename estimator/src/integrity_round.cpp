@@ -124,17 +124,22 @@ IntegrityRound::OlderGnssRows IntegrityRound::olderGnssRows(const FactorGraph& g
 
 WindowRows IntegrityRound::collectRows(const FactorGraph& graph, const FactorKeyframes& keyframe_of,
                                        const std::map<std::uint64_t, double>& keyframe_t) const {
-  const std::uint64_t window = static_cast<std::uint64_t>(options_.window_epochs);
-  const std::uint64_t k_min = k_ + 1 >= window ? k_ + 1 - window : 0;
+  // The oldest keyframe of a test window of m keyframes.
+  const auto firstTested = [this](int m) {
+    const std::uint64_t window = static_cast<std::uint64_t>(m);
+    return k_ + 1 >= window ? k_ + 1 - window : std::uint64_t{0};
+  };
+  const std::uint64_t k_min = firstTested(options_.window_epochs);
+  const std::uint64_t k_min_gnss = firstTested(options_.gnssWindowEpochs());
   WindowRows wr;
   std::map<std::uint64_t, std::vector<integrity::FaultDirection>> imu_by_keyframe;
   const auto& handles = system_.factorHandles();
-  const OlderGnssRows older = olderGnssRows(graph, keyframe_of, k_min, wr);
+  const OlderGnssRows older = olderGnssRows(graph, keyframe_of, k_min_gnss, wr);
   const std::set<std::int64_t>& measured = older.measured;
   for (std::size_t i = 0; i < handles.size(); ++i) {
     const Factor* f = graph.at(handles[i]).get();
     const auto it = keyframe_of.find(f);
-    if (it == keyframe_of.end() || it->second < k_min) continue;
+    if (it == keyframe_of.end() || it->second < (f->block() == SensorBlock::kGnss ? k_min_gnss : k_min)) continue;
     if (f->block() == SensorBlock::kGnss && !isGnssMeasurement(f) && !measured.count(f->blockId())) continue;
     const int r0 = system_.factorRowOffset(static_cast<int>(i));
     for (int j = 0; j < f->dim(); ++j) {

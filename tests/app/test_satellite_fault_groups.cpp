@@ -108,3 +108,60 @@ TEST(SatelliteFaultGroups, ThePersistingFaultLiesBetweenTheTestWindowsGroupsAndT
 
 }  // namespace
 }  // namespace imgiv::app
+
+namespace imgiv::app {
+namespace {
+
+// Each block's first test (before any exclusion) at every evaluated keyframe, by keyframe time.
+std::map<long long, std::map<std::string, estimator::BlockTestReport>> firstTests(
+    const std::string& data, const std::string& run_name, int window_epochs, int gnss_window_epochs) {
+  RunOptions ro;
+  ro.estimator.time_budget_s = 1e3;
+  ro.dataset = data;
+  ro.out_dir = data + "/" + run_name;
+  ro.estimator.integrity.enabled = true;
+  ro.estimator.integrity.exclusion = false;
+  ro.estimator.integrity.window_epochs = window_epochs;
+  ro.estimator.integrity.gnss_window_epochs = gnss_window_epochs;
+  std::map<long long, std::map<std::string, estimator::BlockTestReport>> out;
+  ro.on_epoch = [&](const estimator::EpochResult& r, const Eigen::Vector3d*) {
+    if (!r.keyframe || !r.integrity.evaluated) return;
+    for (const estimator::BlockTestReport& t : r.integrity.first_tests) out[std::llround(r.t_s * 10.0)][t.block] = t;
+  };
+  runDataset(ro);
+  return out;
+}
+
+void expectSameTest(const estimator::BlockTestReport& a, const estimator::BlockTestReport& b, long long t) {
+  EXPECT_EQ(a.dof, b.dof) << a.block << " " << t;
+  EXPECT_NEAR(a.statistic, b.statistic, 1e-9 * (1.0 + b.statistic)) << a.block << " " << t;
+  if (std::isinf(b.threshold))  // no degree of freedom
+    EXPECT_EQ(a.threshold, b.threshold) << a.block << " " << t;
+  else
+    EXPECT_NEAR(a.threshold, b.threshold, 1e-9 * (1.0 + b.threshold)) << a.block << " " << t;
+}
+
+// The GNSS block's own test window (IntegrityOptions::gnss_window_epochs): the GNSS test over 10
+// keyframes is the one that a 10-keyframe window of every block gives, and the IMU test stays the
+// 5-keyframe one; over more keyframes the GNSS test has more degrees of freedom.
+TEST(SatelliteFaultGroups, TheGnssTestWindowMovesTheGnssTestAlone) {
+  const std::string data = estimator::testing::simulatedDataset(30.0, false, "none", "_satgroups");
+  const auto both5 = firstTests(data, "run_windows_5", 5, 0);
+  const auto gnss10 = firstTests(data, "run_windows_5_10", 5, 10);
+  const auto both10 = firstTests(data, "run_windows_10", 10, 0);
+  ASSERT_GT(gnss10.size(), 20u);
+  ASSERT_EQ(gnss10.size(), both5.size());
+  ASSERT_EQ(gnss10.size(), both10.size());
+  int more_dof = 0;
+  for (const auto& [t, tests] : gnss10) {
+    ASSERT_TRUE(tests.count("gnss") && tests.count("imu")) << t;
+    expectSameTest(tests.at("gnss"), both10.at(t).at("gnss"), t);
+    expectSameTest(tests.at("imu"), both5.at(t).at("imu"), t);
+    more_dof += tests.at("gnss").dof > both5.at(t).at("gnss").dof;
+  }
+  // Past the first 5 keyframes the window holds more than the 5 newest.
+  EXPECT_GT(more_dof, static_cast<int>(gnss10.size()) - 6);
+}
+
+}  // namespace
+}  // namespace imgiv::app

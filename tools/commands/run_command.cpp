@@ -44,6 +44,7 @@ struct Opts {
   bool integrity = false;
   double al = 6.0, p_hmi = 1e-7, p_fa = 1e-5, p_md = 1.0, p_sat = 1e-5, p_imu = 1e-3, p_vision = 1e-4;
   int integrity_window = 5;
+  int gnss_integrity_window = 0;
   std::string risk_per = "epoch";
   double error_correlation = 1.0;
   bool convert_priors = false;
@@ -98,6 +99,7 @@ int run(const Opts& o) {
   io.error_correlation_s = o.error_correlation;
   io.convert_priors = o.convert_priors;
   io.window_epochs = o.integrity_window;
+  io.gnss_window_epochs = o.gnss_integrity_window;
   io.exclusion = !o.no_exclusion;
   io.other_tests_detect = o.other_tests_detect;
   io.vision_fault_all_rows = o.vision_fault_all_rows;
@@ -217,7 +219,11 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
   app.add_option("--p-imu", o->p_imu, "prior of an IMU fault P(I)")->capture_default_str()->group(g);
   app.add_option("--p-vision", o->p_vision, "prior of a vision fault P(V)")->capture_default_str()->group(g);
   app.add_option("--integrity-window", o->integrity_window, "keyframes M of each block's windowed test")
-      ->capture_default_str()->group(g);
+      ->check(CLI::PositiveNumber)->capture_default_str()->group(g);
+  app.add_option("--gnss-integrity-window", o->gnss_integrity_window,
+                 "keyframes of the GNSS block's test and G hypotheses (0: --integrity-window; --window: every "
+                 "row of a satellite in the smoother's window; IntegrityOptions::gnss_window_epochs)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str()->group(g);
   app.add_flag("--no-exclusion", o->no_exclusion, "detect only (the paper's 'before FDE' runs)")->group(g);
   app.add_flag("--other-tests-detect", o->other_tests_detect,
                "bound satellite-bias and IMU-step faults by the other blocks' tests too (IntegrityOptions::"

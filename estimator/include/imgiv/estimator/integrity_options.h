@@ -60,6 +60,11 @@ struct IntegrityOptions {
   /// P_HMI,i / P(F_i), integrity/risk_allocation.h); lower only makes the bounds larger.
   double p_md = 1.0;
   int window_epochs = 5;  // M: keyframes whose rows form each block's statistic
+  /// The GNSS block's own M (0: window_epochs). The smoother's window length makes the G mode's
+  /// default fault, any vector on one satellite's tested rows, every fault of the satellite
+  /// while its rows are in the window, and tests them all (docs/integrity.md, "Fault hypotheses").
+  int gnss_window_epochs = 0;
+  int gnssWindowEpochs() const { return gnss_window_epochs > 0 ? gnss_window_epochs : window_epochs; }
   /// A satellite's constant bias (the G mode's multi-row fault) covers all its pseudoranges in
   /// the smoother's window, not only those of the last M keyframes (docs/integrity.md, "Fault
   /// hypotheses"). Off by default: on the 300 s sports field it raises the G mode's mean HPEB
