@@ -11,6 +11,8 @@
 // and persist: they contain the constant bias over the window and lie in the group over the
 // window, so that G bound is between the test window's (and the bias's) and the over-window one,
 // and it stays finite where the over-window one is not.
+// With a test window of its own for the GNSS block (gnss_window_epochs), the GNSS test is the one
+// of that many keyframes and the IMU test the one of M.
 #include <cmath>
 #include <map>
 #include <string>
@@ -105,12 +107,6 @@ TEST(SatelliteFaultGroups, ThePersistingFaultLiesBetweenTheTestWindowsGroupsAndT
   EXPECT_GT(above, 0) << "of " << finite;
   EXPECT_GT(over_infinite, 0) << "of " << finite;
 }
-
-}  // namespace
-}  // namespace imgiv::app
-
-namespace imgiv::app {
-namespace {
 
 // Each block's first test (before any exclusion) at every evaluated keyframe, by keyframe time.
 std::map<long long, std::map<std::string, estimator::BlockTestReport>> firstTests(
