@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <map>
 #include <stdexcept>
+#include <utility>
 #include <vector>
 
 #include "imgiv/integrity/separation_exclusion.h"
@@ -76,12 +77,15 @@ SeparationRound solutionSeparation(const IntegrityRound& round, const IntegrityO
     }
     // One satellite at a time on top of the mode's other rows: one factorization for them all.
     // Without other rows, the satellite pairs come from the same solves when they are monitored.
-    const bool with_pairs = m.mode.faulty == integrity::FaultMode::kGnss && allocation.pairs.allocated;
-    integrity::GroupSubSolutions groups;
-    if (rows.empty()) groups = integrity::groupSubSolutions(fa, each_satellite, with_pairs);
-    const std::vector<integrity::SubSolution> subs =
-        rows.empty() ? groups.single : integrity::subSolutions(fa, rows, each_satellite);
-    if (with_pairs) addPairModes(allocation, groups.pairs, modes, risk);
+    std::vector<integrity::SubSolution> subs;
+    if (rows.empty()) {
+      const bool with_pairs = m.mode.faulty == integrity::FaultMode::kGnss && allocation.pairs.allocated;
+      integrity::GroupSubSolutions groups = integrity::groupSubSolutions(fa, each_satellite, with_pairs);
+      if (with_pairs) addPairModes(allocation, groups.pairs, modes, risk);
+      subs = std::move(groups.single);
+    } else {
+      subs = integrity::subSolutions(fa, rows, each_satellite);
+    }
     auto sat = satellites.begin();
     for (std::size_t j = 0; j < subs.size(); ++j, ++sat) {
       modes.push_back({m.prior / n_sat, subs[j]});

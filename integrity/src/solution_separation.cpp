@@ -182,21 +182,22 @@ WoodburyRows woodburyRows(const FusedAnalysis& analysis, const std::vector<int>&
   return w;
 }
 
-SubSolution woodburySub(const FusedAnalysis& analysis, const Eigen::MatrixXd& K_F, const Eigen::MatrixXd& S,
-                        const Eigen::VectorXd& e_F) {
+// fit: the window's own (windowFit), computed once for all the sets removed from it.
+SubSolution woodburySub(const FusedAnalysis& analysis, const Fit& fit, const Eigen::MatrixXd& K_F,
+                        const Eigen::MatrixXd& S, const Eigen::VectorXd& e_F) {
   const Eigen::Matrix3d& P = analysis.positionCovariance();
   const std::optional<Downdate> fast = fullRankDowndate(K_F, S, e_F);
-  return fromDowndate(fast ? *fast : downdate(K_F, S, e_F), Eigen::Vector3d::Zero(), P, P, windowFit(analysis));
+  return fromDowndate(fast ? *fast : downdate(K_F, S, e_F), Eigen::Vector3d::Zero(), P, P, fit);
 }
 
 SubSolution byWoodbury(const FusedAnalysis& analysis, const std::vector<int>& removed_rows) {
   const WoodburyRows w = woodburyRows(analysis, removed_rows);
-  return woodburySub(analysis, w.K, w.S, w.e);
+  return woodburySub(analysis, windowFit(analysis), w.K, w.S, w.e);
 }
 
 // Without the rows of a and b together: S̃ of the union from the two sets' own S̃ and their cross
 // term A_a H⁻¹ A_bᵀ = A_a X_b, no further solve.
-SubSolution pairByWoodbury(const FusedAnalysis& analysis, const WoodburyRows& a, const WoodburyRows& b) {
+SubSolution pairByWoodbury(const FusedAnalysis& analysis, const Fit& fit, const WoodburyRows& a, const WoodburyRows& b) {
   const Eigen::Index ma = a.S.rows(), mb = b.S.rows();
   Eigen::MatrixXd S(ma + mb, ma + mb);
   S.topLeftCorner(ma, ma) = a.S;
@@ -207,7 +208,7 @@ SubSolution pairByWoodbury(const FusedAnalysis& analysis, const WoodburyRows& a,
   K << a.K, b.K;
   Eigen::VectorXd e(ma + mb);
   e << a.e, b.e;
-  return woodburySub(analysis, K, S, e);
+  return woodburySub(analysis, fit, K, S, e);
 }
 
 // The window without the common rows C, from a factorization of the other rows' information
@@ -341,16 +342,17 @@ GroupSubSolutions groupSubSolutions(const FusedAnalysis& analysis, const std::ve
   std::vector<WoodburyRows> parts;
   parts.reserve(groups.size());
   GroupSubSolutions out;
+  const Fit fit = windowFit(analysis);
   for (const auto& g : groups) {
     checkRows(analysis.system(), g);
     if (g.empty()) throw std::invalid_argument("groupSubSolutions: an empty group");
     parts.push_back(woodburyRows(analysis, g));
-    out.single.push_back(woodburySub(analysis, parts.back().K, parts.back().S, parts.back().e));
+    out.single.push_back(woodburySub(analysis, fit, parts.back().K, parts.back().S, parts.back().e));
   }
   if (!with_pairs) return out;
   out.pairs.reserve(parts.size() * (parts.size() - 1) / 2);
   for (std::size_t a = 0; a < parts.size(); ++a)
-    for (std::size_t b = a + 1; b < parts.size(); ++b) out.pairs.push_back(pairByWoodbury(analysis, parts[a], parts[b]));
+    for (std::size_t b = a + 1; b < parts.size(); ++b) out.pairs.push_back(pairByWoodbury(analysis, fit, parts[a], parts[b]));
   return out;
 }
 
