@@ -1,6 +1,7 @@
 imgiv_add_module(NAME factors
   SOURCES
     src/imu_preintegration.cpp
+    src/imu_sample_influence.cpp
     src/running_preintegration.cpp
     src/imu_factor.cpp
     src/inverse_depth_factor.cpp

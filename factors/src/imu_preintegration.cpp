@@ -6,6 +6,7 @@
 #include <string>
 
 #include "imgiv/core/so3_jacobians.h"
+#include "imu_step_terms.h"
 
 namespace imgiv::factors {
 
@@ -107,23 +108,14 @@ bool ImuPreintegration::needsReintegration(const Vector6& bias) const {
 // One mid-point step and its linearization (derivation in the header; indices
 // α 0, β 3, θ 6, b_a 9, b_g 12).
 void ImuPreintegration::integrateStep(const ImuSample& s0, const ImuSample& s1) {
-  const double dt = s1.t_s - s0.t_s;
-  const Eigen::Vector3d ba = bias_hat_.head<3>(), bg = bias_hat_.tail<3>();
-  const Eigen::Vector3d w = 0.5 * (s0.gyr + s1.gyr) - bg;
-  const Eigen::Vector3d a0 = s0.acc - ba, a1 = s1.acc - ba;
-
-  Eigen::Matrix3d Jr;
-  const Rot3 dR = Rot3::Exp(w * dt, &Jr);
-  const Eigen::Matrix3d R0 = dR_.matrix();
-  const Rot3 R1rot = dR_ * dR;
-  const Eigen::Matrix3d R1 = R1rot.matrix();
-  const Eigen::Matrix3d dRt = dR.matrix().transpose();
-  const Eigen::Vector3d acc = 0.5 * (R0 * a0 + R1 * a1);
-
-  // Linearization: δacc = A_θ δθ_k − R̄ (δb_a + n_a) + A_bg (δb_g + n_g).
-  const Eigen::Matrix3d A_theta = -0.5 * (R0 * skew(a0) + R1 * skew(a1) * dRt);
-  const Eigen::Matrix3d R_bar = 0.5 * (R0 + R1);
-  const Eigen::Matrix3d A_bg = 0.5 * R1 * skew(a1) * Jr * dt;
+  const detail::ImuStepTerms st = detail::imuStepTerms(dR_, bias_hat_, s0, s1);
+  const double dt = st.dt;
+  const Eigen::Matrix3d& A_theta = st.A_theta;
+  const Eigen::Matrix3d& R_bar = st.R_bar;
+  const Eigen::Matrix3d& A_bg = st.A_bg;
+  const Eigen::Matrix3d& Jr = st.Jr;
+  const Eigen::Matrix3d& dRt = st.dRt;
+  const Eigen::Vector3d& acc = st.acc;
 
   // F = I except in the α, β, θ rows (indices α 0, β 3, θ 6, b_a 9, b_g 12):
   //   α: [I, δt I, ½δt² A_θ, −½δt² R̄, ½δt² A_bg],  β: [0, I, δt A_θ, −δt R̄, δt A_bg],
@@ -178,7 +170,7 @@ void ImuPreintegration::integrateStep(const ImuSample& s0, const ImuSample& s1) 
 
   alpha_ += beta_ * dt + 0.5 * acc * dt * dt;
   beta_ += acc * dt;
-  dR_ = R1rot;
+  dR_ = st.R1rot;
   delta_t_ += dt;
 }
 

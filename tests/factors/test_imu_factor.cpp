@@ -1,6 +1,7 @@
 // IMU pre-integration and factor: integration against an independent mid-point integrator
 // and an analytic trajectory, bias Jacobians against re-integration, covariance against a
-// Monte Carlo, factor Jacobians against central differences.
+// Monte Carlo, factor Jacobians against central differences; the influence of single samples
+// against re-integration with a step from each sample on.
 #include <cmath>
 #include <random>
 #include <vector>
@@ -11,6 +12,7 @@
 #include "imgiv/core/key.h"
 #include "imgiv/factors/imu_factor.h"
 #include "imgiv/factors/imu_preintegration.h"
+#include "imgiv/factors/imu_sample_influence.h"
 #include "imgiv/factors/running_preintegration.h"
 #include "synthetic_trajectory.h"
 
@@ -169,6 +171,46 @@ TEST(ImuPreintegration, BiasJacobiansMatchReintegration) {
   EXPECT_LT(err[0][1], 1e-4);
   EXPECT_LT(err[0][2], 1e-5);
   for (int i = 0; i < 3; ++i) EXPECT_GT(err[0][i] / err[1][i], 3.0) << "component " << i;
+}
+
+// The influence of single samples (imu_sample_influence.h): their sum is the bias Jacobian, and
+// a sensor step from any sample on moves the increments as re-integration with the step added
+// to those samples does (uneven sample times, every axis, starts at the first, inside, the last).
+TEST(ImuSampleInfluence, SumsToTheBiasJacobianAndAStepFromASampleMatchesReintegration) {
+  const Vector6 b = testBias();
+  auto samples = syntheticSamples(0.1, 0.45, 200.0, b, euRoCParams()->gravity_w);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> jitter(-1.5e-3, 1.5e-3);
+  for (std::size_t k = 1; k + 1 < samples.size(); ++k) samples[k].t_s += jitter(rng);
+  const ImuPreintegration pim = preintegrate(samples, b);
+  const std::vector<SampleInfluence> S = sampleInfluences(pim);
+  ASSERT_EQ(S.size(), samples.size());
+  SampleInfluence sum = SampleInfluence::Zero();
+  for (const SampleInfluence& s : S) sum += s;
+  const Eigen::Matrix<double, 9, 6> J = pim.jacobian().block<9, 6>(0, 9);
+  EXPECT_LT((sum - J).cwiseAbs().maxCoeff(), 1e-12 * J.cwiseAbs().maxCoeff()) << sum << "\n\n" << J;
+
+  const double h = 1e-5;
+  auto stepped = [&](std::size_t m, int c, double v) {
+    std::vector<ImuSample> s = samples;
+    for (std::size_t k = m; k < s.size(); ++k) (c < 3 ? s[k].acc : s[k].gyr)[c % 3] += v;
+    return preintegrate(s, b);
+  };
+  for (std::size_t m : {std::size_t{0}, std::size_t{1}, std::size_t{37}, samples.size() - 2, samples.size() - 1}) {
+    SampleInfluence tail = SampleInfluence::Zero();
+    for (std::size_t k = m; k < S.size(); ++k) tail += S[k];
+    Eigen::Matrix<double, 9, 6> num;
+    for (int c = 0; c < 6; ++c) {
+      const ImuPreintegration p = stepped(m, c, h), q = stepped(m, c, -h);
+      num.block<3, 1>(0, c) = (p.deltaAlpha() - q.deltaAlpha()) / (2 * h);
+      num.block<3, 1>(3, c) = (p.deltaBeta() - q.deltaBeta()) / (2 * h);
+      num.block<3, 1>(6, c) = (Rot3::Log(pim.deltaRotation().between(p.deltaRotation())) -
+                               Rot3::Log(pim.deltaRotation().between(q.deltaRotation()))) / (2 * h);
+    }
+    // A step δ added to the samples reads as the linearization bias off by −δ.
+    EXPECT_LT((tail + num).cwiseAbs().maxCoeff(), 1e-6 * std::max(1e-3, num.cwiseAbs().maxCoeff()))
+        << "start sample " << m << "\nanalytic\n" << -tail << "\nnumerical\n" << num;
+  }
 }
 
 TEST(ImuPreintegration, ReintegratesPastTheThreshold) {
