@@ -12,6 +12,7 @@ imgiv_add_module(NAME estimator
     src/estimator_integrity.cpp
     src/integrity_round.cpp
     src/imu_worst_step.cpp
+    src/imu_sample_steps.cpp
     src/measurement_worst_fault.cpp
     src/integrity_separation.cpp
     src/estimator_input.cpp

@@ -12,6 +12,7 @@
 #include "imgiv/gnss/satellite_id.h"
 #include "imgiv/integrity/exclusion.h"
 #include "imgiv/integrity/paper_mode.h"
+#include "imgiv/estimator/imu_sample_steps.h"
 #include "measurement_factors.h"
 
 namespace imgiv::estimator {
@@ -55,20 +56,6 @@ void appendImuSteps(const factors::ImuFactor& f, int row0, std::vector<integrity
   }
 }
 
-// Unit vectors of the interval's pre-integrated Δα, Δβ, ΔR (its 9 measurement rows before the
-// bias rows), whitened with the factor's noise: with them any change of the interval's
-// increments, such as a sensor step that starts inside it (docs/integrity.md, "Fault hypotheses").
-void appendImuIntervalRows(const factors::ImuFactor& f, int row0, std::vector<integrity::FaultDirection>& basis) {
-  for (int d = 0; d < 9; ++d) {
-    Eigen::VectorXd u = Eigen::VectorXd::Unit(15, d);
-    f.noiseModel().whitenInPlace(u);
-    integrity::FaultDirection s;
-    s.values = u;
-    for (int r = 0; r < 15; ++r) s.rows.push_back(row0 + r);
-    basis.push_back(std::move(s));
-  }
-}
-
 // Each FaultDirection of more into the one of the same index in into (rows concatenated).
 void extendDirections(std::vector<integrity::FaultDirection>& into, const std::vector<integrity::FaultDirection>& more) {
   for (std::size_t a = 0; a < into.size(); ++a) {
@@ -78,6 +65,21 @@ void extendDirections(std::vector<integrity::FaultDirection>& into, const std::v
     b.values.tail(more[a].values.size()) = more[a].values;
     b.rows.insert(b.rows.end(), more[a].rows.begin(), more[a].rows.end());
   }
+}
+
+// The six single-axis steps (accelerometer x, y, z, gyroscope x, y, z: of appendImuSteps' eight)
+// over the keyframes' intervals from `from` to `end`.
+std::vector<integrity::FaultDirection> axisStepsFrom(
+    std::map<std::uint64_t, std::vector<integrity::FaultDirection>>::const_iterator from,
+    std::map<std::uint64_t, std::vector<integrity::FaultDirection>>::const_iterator end) {
+  constexpr int kAxes[6] = {0, 1, 2, 4, 5, 6};
+  std::vector<integrity::FaultDirection> basis(6);
+  for (auto it = from; it != end; ++it) {
+    std::vector<integrity::FaultDirection> piece;
+    for (int a : kAxes) piece.push_back(it->second[static_cast<std::size_t>(a)]);
+    extendDirections(basis, piece);
+  }
+  return basis;
 }
 
 }  // namespace
@@ -133,6 +135,8 @@ WindowRows IntegrityRound::collectRows(const FactorGraph& graph, const FactorKey
   const std::uint64_t k_min_gnss = firstTested(options_.gnssWindowEpochs());
   WindowRows wr;
   std::map<std::uint64_t, std::vector<integrity::FaultDirection>> imu_by_keyframe;
+  std::map<std::uint64_t, std::pair<const factors::ImuFactor*, int>> imu_interval_of;  // and its first row
+  const bool increments = options_.imu_step_starts == ImuStepStarts::kIntervalIncrements;
   const auto& handles = system_.factorHandles();
   const OlderGnssRows older = olderGnssRows(graph, keyframe_of, k_min_gnss, wr);
   const std::set<std::int64_t>& measured = older.measured;
@@ -159,10 +163,11 @@ WindowRows IntegrityRound::collectRows(const FactorGraph& graph, const FactorKey
       appendImuSteps(*imu, r0, wr.imu_steps);
       auto& mine = imu_by_keyframe[it->second];
       // The eight steps over the keyframe's IMU factors (one, the interval from the previous
-      // keyframe), then, for imu_step_inside_intervals, the 9 interval rows of each.
+      // keyframe), then, for ImuStepStarts::kIntervalIncrements, the 9 interval rows of each.
       if (mine.empty()) mine.resize(8);
       appendImuSteps(*imu, r0, mine);
-      if (options_.imu_step_inside_intervals) appendImuIntervalRows(*imu, r0, mine);
+      if (increments) appendImuIntervalRows(*imu, r0, mine);
+      imu_interval_of[it->second] = {imu, r0};
     }
     if (const factors::PseudorangeFactor* pr = asPseudorange(f)) {
       wr.satellite_pr_rows[f->blockId()].push_back(r0);
@@ -188,7 +193,15 @@ WindowRows IntegrityRound::collectRows(const FactorGraph& graph, const FactorKey
   prependOlder(wr.satellite_pr_rows, older.pr_rows);
   if (options_.satellite_fault_persisting) addPersistingFaults(older, keyframe_t, wr);
   if (options_.satellite_fault_over_window) prependOlder(wr.satellite_fault_rows, older.measurement_rows);
-  addImuStepSubspaces(imu_by_keyframe, options_.imu_step_inside_intervals, wr);
+  addImuStepSubspaces(imu_by_keyframe, increments, wr);
+  if (options_.imu_step_starts == ImuStepStarts::kSamples)
+    for (auto it = imu_by_keyframe.begin(); it != imu_by_keyframe.end(); ++it) {
+      const auto& [imu, r0] = imu_interval_of.at(it->first);
+      const auto later = std::next(it);
+      wr.imu_sample_step_unions.push_back(
+          imuSampleStepUnion(*imu, r0, later == imu_by_keyframe.end() ? std::vector<integrity::FaultDirection>{}
+                                                                       : axisStepsFrom(later, imu_by_keyframe.end())));
+    }
   return wr;
 }
 
@@ -233,24 +246,15 @@ void IntegrityRound::addVisionRows(const Factor& f, int r0, std::uint64_t keyfra
 }
 
 void IntegrityRound::addImuStepSubspaces(
-    const std::map<std::uint64_t, std::vector<integrity::FaultDirection>>& by_keyframe, bool inside_intervals,
+    const std::map<std::uint64_t, std::vector<integrity::FaultDirection>>& by_keyframe, bool interval_increments,
     WindowRows& wr) {
-  constexpr int kAxes[6] = {0, 1, 2, 4, 5, 6};  // of appendImuSteps' eight: the single axes
-  auto axesFrom = [&](auto from) {  // the six single-axis steps over the intervals from `from` on
-    std::vector<integrity::FaultDirection> basis(6);
-    for (auto it = from; it != by_keyframe.end(); ++it) {
-      std::vector<integrity::FaultDirection> piece;
-      for (int a : kAxes) piece.push_back(it->second[static_cast<std::size_t>(a)]);
-      extendDirections(basis, piece);
-    }
-    return basis;
-  };
+  auto axesFrom = [&](auto from) { return axisStepsFrom(from, by_keyframe.end()); };
   for (auto start = by_keyframe.begin(); start != by_keyframe.end(); ++start) {
     wr.imu_step_subspaces.push_back(axesFrom(start));
     wr.imu_step_starts.push_back(start->first);
   }
   wr.imu_inside_start_from = wr.imu_step_subspaces.size();
-  if (!inside_intervals) return;
+  if (!interval_increments) return;
   for (auto start = by_keyframe.begin(); start != by_keyframe.end(); ++start) {
     std::vector<integrity::FaultDirection> basis(start->second.begin() + 8, start->second.end());
     if (std::next(start) != by_keyframe.end())
@@ -268,7 +272,8 @@ void IntegrityRound::addImuStepSubspaces(
 // satellite_fault_persisting, over all its
 // pseudoranges in the smoother's window: a step that lasts); the IMU block's faults are its
 // sensor steps: any combination of accelerometer and gyroscope axes, starting at any keyframe
-// of the test window (with imu_step_inside_intervals, or inside any interval of it).
+// of the test window, or at any IMU sample inside one of its intervals (ImuStepStarts::kSamples,
+// the default), or any change of one interval's increments (kIntervalIncrements).
 std::vector<integrity::BlockSpec> IntegrityRound::blockSpecs() const {
   std::vector<integrity::BlockSpec> specs;
   for (SensorBlock b : {SensorBlock::kGnss, SensorBlock::kImu, SensorBlock::kVision}) {
@@ -296,7 +301,10 @@ std::vector<integrity::BlockSpec> IntegrityRound::blockSpecs() const {
       // The worst step of each subspace; with other_tests_detect, the eight fixed steps (whose
       // terms over several tests are per direction).
       if (options_.other_tests_detect) spec.extra_faults = rows_.imu_steps;
-      else spec.fault_subspaces = rows_.imu_step_subspaces;
+      else {
+        spec.fault_subspaces = rows_.imu_step_subspaces;
+        spec.subspace_unions = rows_.imu_sample_step_unions;
+      }
     }
     specs.push_back(std::move(spec));
   }

@@ -52,6 +52,9 @@ struct WindowRows {
   std::vector<std::vector<integrity::FaultDirection>> imu_step_subspaces;
   std::vector<std::uint64_t> imu_step_starts;  // the keyframe each subspace starts at
   std::size_t imu_inside_start_from = 0;
+  // With ImuStepStarts::kSamples, per interval of the test window, the steps from each IMU sample
+  // inside it on (imu_sample_steps.h).
+  std::vector<integrity::SubspaceUnion> imu_sample_step_unions;
   // The vision hypotheses (docs/integrity.md, "Fault hypotheses"): the test rows of each feature
   // and of each keyframe (any vector on them), and per keyframe a common offset of all its
   // observations (a 2-vector added to each: the x rows and the y rows, whitened).
@@ -123,7 +126,7 @@ class IntegrityRound {
                            WindowRows& wr) const;
   void addVisionRows(const Factor& f, int r0, std::uint64_t keyframe, WindowRows& wr) const;
   static void addImuStepSubspaces(const std::map<std::uint64_t, std::vector<integrity::FaultDirection>>& by_keyframe,
-                                  bool inside_intervals, WindowRows& wr);
+                                  bool interval_increments, WindowRows& wr);
   std::vector<integrity::BlockSpec> blockSpecs() const;
   void addVisionHypotheses(integrity::BlockSpec& spec) const;
   integrity::RiskAllocation riskAllocation() const;

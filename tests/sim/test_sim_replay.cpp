@@ -370,7 +370,9 @@ TEST(HeldYawReplay, AStaticReceiverIsFusedFromItsFirstSecondsWithItsBoundAboveTh
   EXPECT_LE(first_held, 2) << "held from the first seconds (1 s of standstill levels)";
   EXPECT_EQ(held, row - first_held) << "every epoch from then on";
   EXPECT_EQ(summary["yaw_unobservable"]["yaw_held_epochs"].get<int>(), held);
-  EXPECT_GE(bounded, 5);  // most have none: an IMU fault is not bounded standing still
+  // Most have none: an IMU step is not bounded standing still (the I mode's bound is infinite at
+  // most keyframes, and 13–40 m where it is finite, a step from inside an interval included).
+  EXPECT_GE(bounded, 3);
   EXPECT_GT(summary["vision"]["frames_taken"].get<int>(), 20);
   fs::remove_all(out);
 }

@@ -13,6 +13,7 @@
 #include <imgiv/app/dataset_runner.h>
 
 #include "command_registry.h"
+#include "imu_step_start_names.h"
 #include "landmark_exit_names.h"
 
 namespace {
@@ -58,7 +59,7 @@ struct Opts {
   bool satellite_fault_single_rows = false;
   bool satellite_fault_over_window = false;
   bool satellite_fault_persisting = false;
-  bool imu_step_inside_intervals = false;
+  std::string imu_step_starts = imgiv::tools::imuStepStartsName(imgiv::estimator::IntegrityOptions{}.imu_step_starts);
   std::string peb = "fused";
 };
 
@@ -110,7 +111,7 @@ int run(const Opts& o) {
   io.satellite_fault_single_rows = o.satellite_fault_single_rows;
   io.satellite_fault_over_window = o.satellite_fault_over_window;
   io.satellite_fault_persisting = o.satellite_fault_persisting;
-  io.imu_step_inside_intervals = o.imu_step_inside_intervals;
+  io.imu_step_starts = imgiv::tools::imuStepStartsFromName(o.imu_step_starts);
   io.peb = o.peb == "paper" ? imgiv::estimator::PebVariant::kPaper : imgiv::estimator::PebVariant::kFused;
   io.paper_peb_alongside = o.peb == "both";
   if (o.outage.size() == 2) {
@@ -252,10 +253,9 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
                "through its tested pseudoranges and Dopplers (IntegrityOptions::satellite_fault_persisting; about 1.5 "
                "times the default G bound)")
       ->group(g);
-  app.add_flag("--imu-step-inside-intervals", o->imu_step_inside_intervals,
-               "the IMU fault may also start inside an interval of the test window: any vector on its pre-integrated "
-               "rows with the step continuing after it (IntegrityOptions::imu_step_inside_intervals; loose: about twice "
-               "the I mode's bound)")
+  app.add_option("--imu-step-starts", o->imu_step_starts, imgiv::tools::kImuStepStartsHelp)
+      ->check(CLI::IsMember(imgiv::tools::imuStepStartChoices()))
+      ->capture_default_str()
       ->group(g);
   app.add_flag("--solution-separation", o->solution_separation,
                "also ARAIM's solution-separation HPL/VPL beside the PEB (epochs.csv hpl_ss, vpl_ss, available_ss, "

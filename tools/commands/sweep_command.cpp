@@ -35,6 +35,7 @@
 
 #include "command_registry.h"
 #include "integrity_validation.h"
+#include "imu_step_start_names.h"
 #include "sweep_directions.h"
 
 namespace {
@@ -69,6 +70,8 @@ struct Opts {
   bool satellite_fault_single_rows = false;
   bool satellite_fault_over_window = false;
   bool satellite_fault_persisting = false;
+  // The I mode's (IntegrityOptions::imu_step_starts).
+  std::string imu_step_starts = imgiv::tools::imuStepStartsName(imgiv::estimator::IntegrityOptions{}.imu_step_starts);
 };
 
 struct HmiEpoch {
@@ -146,12 +149,13 @@ sw::FaultWindowSpec parseWindow(const Opts& o) {
   return w;
 }
 
-// The G mode's hypothesis: the same in the probe that finds the worst direction and in the runs
+// The G and I modes' hypotheses: the same in the probe that finds the worst direction and in the runs
 // that inject it.
-void setSatelliteFaults(const Opts& o, imgiv::estimator::IntegrityOptions* io) {
+void setFaultHypotheses(const Opts& o, imgiv::estimator::IntegrityOptions* io) {
   io->satellite_fault_single_rows = o.satellite_fault_single_rows;
   io->satellite_fault_over_window = o.satellite_fault_over_window;
   io->satellite_fault_persisting = o.satellite_fault_persisting;
+  io->imu_step_starts = imgiv::tools::imuStepStartsFromName(o.imu_step_starts);
 }
 
 // The monitor's risk numbers: the paper's (IntegrityOptions' default), or P_HMI = p per epoch
@@ -237,7 +241,7 @@ void runOne(const Opts& o, const sw::FaultWindowSpec& w, SweepRun* r) {
   imgiv::app::RunOptions ro = val::integrityRun(r->dataset.string(), r->out.string(), o.duration, true, o.time_budget);
   ro.estimator.integrity.paper_peb_alongside = false;
   setRisk(o, &ro.estimator.integrity);
-  setSatelliteFaults(o, &ro.estimator.integrity);
+  setFaultHypotheses(o, &ro.estimator.integrity);
   ro.worst_directions = r->probe;
   Counts& c = r->counts;
   ro.on_epoch = [&](const imgiv::estimator::EpochResult& e, const Eigen::Vector3d* truth) {
@@ -364,7 +368,8 @@ ordered_json configJson(const Opts& o, const sw::FaultWindowSpec& w) {
           {"exclusion", true},
           {"satellite_fault_single_rows", o.satellite_fault_single_rows},
           {"satellite_fault_over_window", o.satellite_fault_over_window},
-          {"satellite_fault_persisting", o.satellite_fault_persisting}};
+          {"satellite_fault_persisting", o.satellite_fault_persisting},
+          {"imu_step_starts", o.imu_step_starts}};
 }
 
 // sweep.json (config, one entry per direction and magnitude, every run) and magnitude-M.csv.
@@ -539,6 +544,9 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
   app.add_flag("--satellite-fault-persisting", o->satellite_fault_persisting,
                "the G mode's faults also include a satellite fault that started at any keyframe of the smoother's window "
                "and persists, in every run and the probe (IntegrityOptions::satellite_fault_persisting)");
+  app.add_option("--imu-step-starts", o->imu_step_starts, imgiv::tools::kImuStepStartsHelp)
+      ->check(CLI::IsMember(imgiv::tools::imuStepStartChoices()))
+      ->capture_default_str();
   app.add_flag("--keep-datasets", o->keep_datasets, "keep the simulated datasets (reused by a later sweep)");
   return [o] { return run(*o); };
 }

@@ -26,6 +26,7 @@
 
 #include "command_registry.h"
 #include "integrity_validation.h"
+#include "imu_step_start_names.h"
 #include "landmark_exit_names.h"
 
 namespace {
@@ -49,7 +50,7 @@ struct Opts {
   bool satellite_fault_single_rows = false;
   bool satellite_fault_over_window = false;
   bool satellite_fault_persisting = false;
-  bool imu_step_inside_intervals = false;
+  std::string imu_step_starts = imgiv::tools::imuStepStartsName(imgiv::estimator::IntegrityOptions{}.imu_step_starts);
   std::string landmark_exit = imgiv::tools::landmarkExitName(imgiv::estimator::CameraOptions{}.landmark_exit);
   bool solution_separation = false;
   std::string exclusion_rule = "chi2";
@@ -168,7 +169,7 @@ ordered_json tableJson(const Opts& o, const std::string& schedule, double wall_s
           {"satellite_fault_single_rows", o.satellite_fault_single_rows},
           {"satellite_fault_over_window", o.satellite_fault_over_window},
           {"satellite_fault_persisting", o.satellite_fault_persisting},
-          {"imu_step_inside_intervals", o.imu_step_inside_intervals},
+          {"imu_step_starts", o.imu_step_starts},
           {"landmark_exit", o.landmark_exit},
           {"solution_separation", o.solution_separation},
           {"exclusion", o.exclusion_rule},
@@ -257,7 +258,7 @@ int run(const Opts& o) {
     ro.estimator.integrity.satellite_fault_single_rows = o.satellite_fault_single_rows;
     ro.estimator.integrity.satellite_fault_over_window = o.satellite_fault_over_window;
     ro.estimator.integrity.satellite_fault_persisting = o.satellite_fault_persisting;
-    ro.estimator.integrity.imu_step_inside_intervals = o.imu_step_inside_intervals;
+    ro.estimator.integrity.imu_step_starts = imgiv::tools::imuStepStartsFromName(o.imu_step_starts);
     ro.estimator.camera.landmark_exit = imgiv::tools::landmarkExitFromName(o.landmark_exit);
     ro.estimator.integrity.exclusion_rule = o.exclusion_rule == "separation"
                                                 ? imgiv::estimator::ExclusionRule::kSeparation
@@ -535,10 +536,9 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
   app.add_flag("--satellite-fault-persisting", o->satellite_fault_persisting,
                "the GNSS faults also include a satellite fault that started at any keyframe of the smoother's window "
                "and persists (IntegrityOptions::satellite_fault_persisting)");
-  app.add_flag("--imu-step-inside-intervals", o->imu_step_inside_intervals,
-               "the IMU fault may also start inside an interval of the test window: any vector on its pre-integrated "
-               "rows with the step continuing after it (IntegrityOptions::imu_step_inside_intervals; loose: about twice "
-               "the I mode's bound)");
+  app.add_option("--imu-step-starts", o->imu_step_starts, imgiv::tools::kImuStepStartsHelp)
+      ->check(CLI::IsMember(imgiv::tools::imuStepStartChoices()))
+      ->capture_default_str();
   app.add_option("--landmark-exit", o->landmark_exit,
                  "in every run, what becomes of the landmarks anchored in the leaving keyframe: marginalize, "
                  "reanchor or drop (imgiv run --landmark-exit; CameraOptions::landmark_exit; docs/vision.md)")

@@ -40,6 +40,21 @@ enum class RiskUnit {
   kPerHour,   // per hour, converted to per epoch over the independent samples of an hour
 };
 
+/// Where an IMU sensor step of the I mode may start, within the test window.
+enum class ImuStepStarts {
+  /// At a keyframe: the six axis steps from each keyframe on (6 directions per start).
+  kKeyframes,
+  /// Also at any IMU sample inside an interval: per start sample the six axes of the step from
+  /// it on, through the interval's pre-integration (imgiv/estimator/imu_sample_steps.h). The
+  /// exact set of the steps; on the sports field it raises the I mode's mean bound by about a
+  /// fifth over kKeyframes, at about a tenth more CPU.
+  kSamples,
+  /// Also any change of one interval's pre-integrated Δα, Δβ, ΔR with the step continuing on
+  /// the later intervals (15 directions per interval): a superset of kSamples that needs no
+  /// samples, loose (about twice the I mode's bound of kKeyframes on the sports field).
+  kIntervalIncrements,
+};
+
 struct IntegrityOptions {
   bool enabled = false;
   double hal_m = 6.0;                                       // horizontal alert limit
@@ -88,12 +103,9 @@ struct IntegrityOptions {
   /// default: on the 120 s sports field (seeds 1–3) the G mode's mean HPEB goes 2.4–2.6 →
   /// 4.2–5.0 m, finite everywhere, and the availability 98.4 → 89–93 %.
   bool satellite_fault_persisting = false;
-  /// The I mode's steps may also start inside an interval of the test window, not only at its
-  /// keyframes: bounded by any vector on that interval's pre-integrated Δα, Δβ, ΔR rows with the
-  /// step continuing on the later intervals (15 directions per start; docs/integrity.md, "Fault
-  /// hypotheses"). Off by default: that superset of the steps is loose, on the sports field it
-  /// doubles the I mode's bound.
-  bool imu_step_inside_intervals = false;
+  /// Where the I mode's sensor steps may start (docs/integrity.md, "Fault hypotheses"); every
+  /// step lasts to the newest keyframe, on any combination of axes of both sensors.
+  ImuStepStarts imu_step_starts = ImuStepStarts::kSamples;
   /// The vision fault is any vector on the vision test rows (every feature and frame at once,
   /// integrity/all_rows_subspace.h) instead of one feature, one frame or one frame's common
   /// offset (the default, vision_fault_single_rows below). Off by default: on the 300 s

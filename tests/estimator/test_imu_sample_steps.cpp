@@ -1,0 +1,98 @@
+// The I mode's steps from a sample inside an interval (imgiv/estimator/imu_sample_steps.h): each
+// member of an interval's union, combined over its basis, is the whitened change of the
+// interval's pre-integrated increments when the sensor steps from that sample on (a factor
+// re-integrated from stepped samples, central differences), continued by the later intervals'
+// steps of the same axis.
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "imgiv/core/key.h"
+#include "imgiv/estimator/imu_sample_steps.h"
+#include "imgiv/factors/imu_factor.h"
+
+namespace imgiv::estimator {
+namespace {
+
+using factors::ImuSample;
+
+// 0.45 s at about 200 Hz, uneven times, turning and accelerating on every axis.
+std::vector<ImuSample> turningSamples() {
+  std::vector<ImuSample> s;
+  for (int k = 0; k <= 90; ++k) {
+    const double t = 10.0 + k * 0.005 + (k % 3 == 1 ? 7e-4 : 0.0);
+    s.push_back(ImuSample{t, Eigen::Vector3d(0.8 * std::sin(3 * t), 0.5 * std::cos(2 * t), 9.81 + 0.3 * std::sin(t)),
+                          Eigen::Vector3d(0.2, -0.4 * std::cos(t), 0.6 + 0.1 * std::sin(5 * t))});
+  }
+  return s;
+}
+
+factors::ImuFactor factorOf(const std::vector<ImuSample>& samples) {
+  factors::ImuPreintegration pim(std::make_shared<factors::ImuParams>());
+  for (const ImuSample& s : samples) pim.addSample(s);
+  using namespace imgiv::symbol_shorthand;
+  return factors::ImuFactor(P(0), Q(0), V(0), B(0), P(1), Q(1), V(1), B(1), pim, 0);
+}
+
+// The increments (Δα, Δβ, δθ) of b against a, δθ = Log(ΔR_aᵀ ΔR_b).
+Eigen::Matrix<double, 9, 1> incrementChange(const factors::ImuFactor& a, const factors::ImuFactor& b) {
+  Eigen::Matrix<double, 9, 1> d;
+  d << b.preintegration().deltaAlpha() - a.preintegration().deltaAlpha(),
+      b.preintegration().deltaBeta() - a.preintegration().deltaBeta(),
+      Rot3::Log(a.preintegration().deltaRotation().between(b.preintegration().deltaRotation()));
+  return d;
+}
+
+TEST(ImuSampleSteps, EachMemberIsTheWhitenedStepFromItsSampleContinuedByTheLaterIntervals) {
+  const std::vector<ImuSample> samples = turningSamples();
+  const factors::ImuFactor f = factorOf(samples);
+  const int row0 = 40;
+  std::vector<integrity::FaultDirection> later(6);  // stand-ins for the later intervals' steps
+  for (int a = 0; a < 6; ++a) {
+    later[static_cast<std::size_t>(a)].rows = {200 + a, 210};
+    later[static_cast<std::size_t>(a)].values = Eigen::Vector2d(1.0 + a, -0.5);
+  }
+  const integrity::SubspaceUnion u = imuSampleStepUnion(f, row0, later);
+  ASSERT_EQ(u.basis.size(), 15u);
+  ASSERT_EQ(u.members.size(), samples.size() - 1);  // every sample after the first
+  const double h = 1e-5;
+  for (std::size_t m : {std::size_t{1}, std::size_t{2}, std::size_t{45}, samples.size() - 1}) {
+    const Eigen::MatrixXd& M = u.members[m - 1];
+    ASSERT_EQ(M.rows(), 15);
+    ASSERT_EQ(M.cols(), 6);
+    for (int c = 0; c < 6; ++c) {
+      std::vector<ImuSample> up = samples, down = samples;
+      for (std::size_t k = m; k < samples.size(); ++k) {
+        (c < 3 ? up[k].acc : up[k].gyr)[c % 3] += h;
+        (c < 3 ? down[k].acc : down[k].gyr)[c % 3] -= h;
+      }
+      Eigen::VectorXd expect = Eigen::VectorXd::Zero(15);
+      expect.head<9>() = incrementChange(factorOf(down), factorOf(up)) / (2 * h);
+      f.noiseModel().whitenInPlace(expect);
+      const integrity::FaultDirection d = integrity::combineFaults(u.basis, M.col(c));
+      Eigen::VectorXd own = Eigen::VectorXd::Zero(15), rest = Eigen::VectorXd::Zero(11);
+      for (std::size_t r = 0; r < d.rows.size(); ++r) {
+        if (d.rows[r] >= row0 && d.rows[r] < row0 + 15) own[d.rows[r] - row0] += d.values[static_cast<Eigen::Index>(r)];
+        else if (d.rows[r] >= 200) rest[d.rows[r] - 200] += d.values[static_cast<Eigen::Index>(r)];
+        else ADD_FAILURE() << "row " << d.rows[r];
+      }
+      EXPECT_LT((own - expect).norm(), 1e-6 * expect.norm()) << "sample " << m << " axis " << c << "\n"
+                                                               << own.transpose() << "\n" << expect.transpose();
+      Eigen::VectorXd want = Eigen::VectorXd::Zero(11);
+      want[c] = 1.0 + c;
+      want[10] = -0.5;
+      EXPECT_LT((rest - want).norm(), 1e-12) << "sample " << m << " axis " << c;
+    }
+  }
+  // The newest interval: no later steps, the 9 increment rows alone.
+  const integrity::SubspaceUnion newest = imuSampleStepUnion(f, row0, {});
+  ASSERT_EQ(newest.basis.size(), 9u);
+  ASSERT_EQ(newest.members.size(), samples.size() - 1);
+  EXPECT_EQ(newest.members.front().rows(), 9);
+  EXPECT_LT((newest.members.front() - u.members.front().topRows<9>()).norm(), 1e-15);
+}
+
+}  // namespace
+}  // namespace imgiv::estimator
