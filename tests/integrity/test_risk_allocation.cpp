@@ -296,3 +296,69 @@ TEST(RiskBudget, SatellitePairsDecidedByThePrior) {
   EXPECT_NEAR(b.total, 1e-7, 1e-7 * 1e-12);
   EXPECT_NEAR(b.unmonitored_total, a.multi_satellite_prior + a.modes[7].prior, 1e-12 * b.unmonitored_total);
 }
+
+// A smaller P_HMI (its unallocated budget scaled with it, as the sweeps and Monte Carlo runs set
+// it) gives every mode monitored at both a smaller conditional risk: a smaller P(HMI | F) and
+// P_MD, a larger K. Where the pairs are decided alike at both, it also monitors every mode the
+// larger one does (a smaller budget leaves no more modes out). Where the pairs become monitored
+// at the smaller one only, the multi-satellite prior no longer fills the budget and a mode of a
+// small prior may be left out instead (counted in full as risk). The tests and exclusions read
+// P_FA only, so on the same data the estimate is the same and, with the same modes, every mode's
+// bound grows (the estimator's side: RiskNumbers in tests/app). Random configurations, the scale
+// from 1e-6 to 0.1.
+TEST(RiskAllocation, ASmallerPHmiGivesEachModeASmallerShareAndWithTheSamePairsNoFewerModes) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  auto logUniform = [&](double lo, double hi) { return std::pow(10.0, std::log10(lo) + u(rng) * (std::log10(hi) - std::log10(lo))); };
+  int compared = 0, switched = 0, common = 0;
+  for (int trial = 0; trial < 2000; ++trial) {
+    RiskConfig c;
+    c.p_hmi = logUniform(1e-8, 1e-2);
+    c.horizontal_fraction = 0.05 + 0.9 * u(rng);
+    c.p_satellite = logUniform(1e-9, 1e-3);
+    c.num_satellites = 1 + static_cast<int>(u(rng) * 60);
+    c.p_imu = logUniform(1e-7, 1e-1);
+    c.p_vision = u(rng) < 0.2 ? 0.0 : logUniform(1e-7, 1e-1);
+    c.unallocated_budget = u(rng) * 0.5 * c.p_hmi;
+    c.subtract_unallocated = u(rng) < 0.5;
+    c.p_md_limit = u(rng) < 0.5 ? 1.0 : logUniform(1e-6, 1.0);
+    c.unmonitored_threshold = u(rng) < 0.3 ? 0.8 : 0.9 * u(rng);
+    RiskConfig small = c;
+    const double s = logUniform(1e-6, 0.1);
+    small.p_hmi = s * c.p_hmi;
+    small.unallocated_budget = s * c.unallocated_budget;
+    RiskAllocation a, b;
+    try {
+      a = allocateRisk(c);
+      b = allocateRisk(small);
+    } catch (const std::invalid_argument&) {
+      continue;  // the unmonitored prior leaves nothing of one P_HMI (RandomConfigurationsClose)
+    }
+    ++compared;
+    if (a.pairs.allocated) {
+      EXPECT_TRUE(b.pairs.allocated) << trial;
+    }
+    const bool same_pairs = a.pairs.allocated == b.pairs.allocated;
+    switched += !same_pairs;
+    auto expectSmaller = [&](const ModeAllocation& m, const ModeAllocation& n, const char* what) {
+      if (!m.allocated) return;
+      if (same_pairs) {
+        EXPECT_TRUE(n.allocated) << trial << " " << what;
+      }
+      if (!n.allocated) return;
+      ++common;
+      EXPECT_LE(n.p_hmi_given_h, m.p_hmi_given_h * (1 + 1e-12)) << trial << " " << what;
+      EXPECT_LE(n.p_hmi_given_v, m.p_hmi_given_v * (1 + 1e-12)) << trial << " " << what;
+      EXPECT_LE(n.p_md_h, m.p_md_h * (1 + 1e-12)) << trial << " " << what;
+      EXPECT_LE(n.p_md_v, m.p_md_v * (1 + 1e-12)) << trial << " " << what;
+      EXPECT_GE(n.k_md_h, m.k_md_h * (1 - 1e-12)) << trial << " " << what;
+      EXPECT_GE(n.k_md_v, m.k_md_v * (1 - 1e-12)) << trial << " " << what;
+    };
+    for (std::size_t i = 0; i < a.modes.size(); ++i) expectSmaller(a.modes[i], b.modes[i], "mode");
+    expectSmaller(a.pairs, b.pairs, "pairs");
+  }
+  EXPECT_GT(compared, 1000);
+  EXPECT_GT(common, 5000);
+  std::cout << "[risk scale] " << compared << " configurations compared, " << switched
+            << " with the pairs monitored at the smaller P_HMI only\n";
+}
