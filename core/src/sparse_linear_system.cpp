@@ -86,26 +86,33 @@ void SparseLinearSystem::build(const Values& values) {
       for (int a = factor_block_begin_[i]; a < factor_block_begin_[i + 1]; ++a)
         touching[cursor[factor_blocks_[a]]++] = {static_cast<int>(i), a - factor_block_begin_[i]};
   }
-  // Block adjacency: each neighbour once (marked), then sorted (a sort of the distinct
-  // neighbours only: the yaw and the shared clock and atmosphere blocks are in hundreds of factors).
-  neighbor_begin_.assign(nb + 1, 0);
-  neighbors_.clear();
+  // Block adjacency: each neighbour once (marked), in the order found; then the lists in
+  // increasing block order by one transposition (the adjacency is symmetric: appending c to the
+  // list of each of its neighbours, c = 0, 1, …, writes every list sorted), instead of a sort
+  // per block (the yaw and the shared clock and atmosphere blocks are in hundreds of factors).
+  std::vector<int> found_begin(nb + 1, 0), found;
+  found.reserve(static_cast<std::size_t>(total_pairs));
   std::fill(stamp.begin(), stamp.end(), -1);
   for (int c = 0; c < nb; ++c) {
     stamp[c] = c;
-    const std::size_t first = neighbors_.size();
     for (int t = touch_begin[c]; t < touch_begin[c + 1]; ++t) {
       const int i = touching[t].first;
       for (int a = factor_block_begin_[i]; a < factor_block_begin_[i + 1]; ++a) {
         const int blk = factor_blocks_[a];
         if (stamp[blk] != c) {
           stamp[blk] = c;
-          neighbors_.push_back(blk);
+          found.push_back(blk);
         }
       }
     }
-    std::sort(neighbors_.begin() + static_cast<std::ptrdiff_t>(first), neighbors_.end());
-    neighbor_begin_[c + 1] = static_cast<int>(neighbors_.size());
+    found_begin[c + 1] = static_cast<int>(found.size());
+  }
+  neighbor_begin_.assign(found_begin.begin(), found_begin.end());  // the same degrees
+  neighbors_.resize(found.size());
+  {
+    std::vector<int> cursor(neighbor_begin_.begin(), neighbor_begin_.end() - 1);
+    for (int c = 0; c < nb; ++c)
+      for (int q = found_begin[c]; q < found_begin[c + 1]; ++q) neighbors_[cursor[found[q]]++] = c;
   }
 
   // Column pattern of the upper triangle: in a column of block c, the rows of each neighbour
