@@ -50,6 +50,7 @@ struct Opts {
   bool satellite_fault_single_rows = false;
   bool satellite_fault_over_window = false;
   bool satellite_fault_persisting = false;
+  int gnss_integrity_window = 0;
   std::string imu_step_starts = imgiv::tools::imuStepStartsName(imgiv::estimator::IntegrityOptions{}.imu_step_starts);
   std::string landmark_exit = imgiv::tools::landmarkExitName(imgiv::estimator::CameraOptions{}.landmark_exit);
   bool solution_separation = false;
@@ -169,6 +170,7 @@ ordered_json tableJson(const Opts& o, const std::string& schedule, double wall_s
           {"satellite_fault_single_rows", o.satellite_fault_single_rows},
           {"satellite_fault_over_window", o.satellite_fault_over_window},
           {"satellite_fault_persisting", o.satellite_fault_persisting},
+          {"gnss_integrity_window", o.gnss_integrity_window},
           {"imu_step_starts", o.imu_step_starts},
           {"landmark_exit", o.landmark_exit},
           {"solution_separation", o.solution_separation},
@@ -258,6 +260,7 @@ int run(const Opts& o) {
     ro.estimator.integrity.satellite_fault_single_rows = o.satellite_fault_single_rows;
     ro.estimator.integrity.satellite_fault_over_window = o.satellite_fault_over_window;
     ro.estimator.integrity.satellite_fault_persisting = o.satellite_fault_persisting;
+    ro.estimator.integrity.gnss_window_epochs = o.gnss_integrity_window;
     ro.estimator.integrity.imu_step_starts = imgiv::tools::imuStepStartsFromName(o.imu_step_starts);
     ro.estimator.camera.landmark_exit = imgiv::tools::landmarkExitFromName(o.landmark_exit);
     ro.estimator.integrity.exclusion_rule = o.exclusion_rule == "separation"
@@ -533,6 +536,11 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
   app.add_flag("--satellite-fault-over-window", o->satellite_fault_over_window,
                "the GNSS fault any vector on one satellite's rows of the whole smoother's window (IntegrityOptions::"
                "satellite_fault_over_window; default: of the test window)");
+  app.add_option("--gnss-integrity-window", o->gnss_integrity_window,
+                 "in every run, the keyframes of the GNSS block's test and G hypotheses (0: the test window; the "
+                 "smoother's window: every row of a satellite in it; IntegrityOptions::gnss_window_epochs)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   app.add_flag("--satellite-fault-persisting", o->satellite_fault_persisting,
                "the GNSS faults also include a satellite fault that started at any keyframe of the smoother's window "
                "and persists (IntegrityOptions::satellite_fault_persisting)");
