@@ -1,6 +1,5 @@
 #include "imgiv/factors/imu_sample_influence.h"
 
-#include "imgiv/core/so3_jacobians.h"
 #include "imu_step_terms.h"
 
 namespace imgiv::factors {

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 
 #include "imgiv/core/rot3.h"
+#include "imgiv/core/so3_jacobians.h"
 #include "imgiv/factors/imu_preintegration.h"
 
 namespace imgiv::factors::detail {

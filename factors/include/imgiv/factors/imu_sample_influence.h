@@ -2,11 +2,10 @@
 // How one IMU sample moves an interval's pre-integrated increments (imu_preintegration.h).
 // Sample k enters the mid-point steps k−1 (as their end) and k (as their start), half of each:
 // a bias-like offset δ = [δb_a; δb_g] on it alone (the sample read as if b̂ were off by δ) adds
-// to the step's specific force and rate
-//   as the start of step k:  δā = −½ ΔR_k δb_a + ½ A_bg δb_g,  δω̄ = −½ δb_g,
-//   as the end of step k−1:  δā = −½ ΔR_k δb_a + ½ A_bg δb_g,  δω̄ = −½ δb_g  (ΔR_k of that end),
-// i.e. the step's input G0 (start) or G1 (end) in the α, β, θ rows, the halves of the bias columns
-// of the step's F. Carried to t_j by the nav part Φ(n, ·) of the product of the F's:
+// to the specific force and rate of each of the two steps (k − 1 as their end, k as their start)
+//   δā = −½ ΔR_k δb_a + ½ A_bg δb_g,  δω̄ = −½ δb_g   (ΔR_k the sample's own, A_bg the step's),
+// i.e. the step's input G1 (end) or G0 (start) in the α, β, θ rows: the halves of the bias
+// columns of the step's F. Carried to t_j by the nav part Φ(n, ·) of the product of the F's:
 //   S_k = Φ(n, k+1) G0_k + Φ(n, k) G1_{k−1}   (9 × 6, rows δα, δβ, δθ at t_j),
 // so Σ_k S_k is the bias Jacobian of the whole interval (the bias columns of
 // ImuPreintegration::jacobian()), and Σ_{k ≥ m} S_k δ is, with a minus, what a sensor step δ
