@@ -191,23 +191,32 @@ TEST(RiskBudget, PaperNumbersCloseForEverySatelliteCount) {
   }
 }
 
-TEST(RiskBudget, RandomConfigurationsClose) {
-  std::mt19937 rng(7);
+namespace {
+// A random risk configuration: P_HMI log-uniform in [p_hmi_lo, 1e-2], the unallocated budget up
+// to budget_max of it, the unmonitored threshold 0.8 or up to threshold_max.
+RiskConfig randomRiskConfig(std::mt19937& rng, double p_hmi_lo, double budget_max, double threshold_max) {
   std::uniform_real_distribution<double> u(0.0, 1.0);
   auto logUniform = [&](double lo, double hi) { return std::pow(10.0, std::log10(lo) + u(rng) * (std::log10(hi) - std::log10(lo))); };
+  RiskConfig c;
+  c.p_hmi = logUniform(p_hmi_lo, 1e-2);
+  c.horizontal_fraction = 0.05 + 0.9 * u(rng);
+  c.p_satellite = logUniform(1e-9, 1e-3);
+  c.num_satellites = 1 + static_cast<int>(u(rng) * 60);
+  c.p_imu = logUniform(1e-7, 1e-1);
+  c.p_vision = u(rng) < 0.2 ? 0.0 : logUniform(1e-7, 1e-1);
+  c.unallocated_budget = u(rng) * budget_max * c.p_hmi;
+  c.subtract_unallocated = u(rng) < 0.5;
+  c.p_md_limit = u(rng) < 0.5 ? 1.0 : logUniform(1e-6, 1.0);
+  c.unmonitored_threshold = u(rng) < 0.3 ? 0.8 : threshold_max * u(rng);
+  return c;
+}
+}  // namespace
+
+TEST(RiskBudget, RandomConfigurationsClose) {
+  std::mt19937 rng(7);
   int checked = 0, refused = 0, pairs_monitored = 0;
   for (int trial = 0; trial < 2000; ++trial) {
-    RiskConfig c;
-    c.p_hmi = logUniform(1e-10, 1e-2);
-    c.horizontal_fraction = 0.05 + 0.9 * u(rng);
-    c.p_satellite = logUniform(1e-9, 1e-3);
-    c.num_satellites = 1 + static_cast<int>(u(rng) * 60);
-    c.p_imu = logUniform(1e-7, 1e-1);
-    c.p_vision = u(rng) < 0.2 ? 0.0 : logUniform(1e-7, 1e-1);
-    c.unallocated_budget = u(rng) * 0.9 * c.p_hmi;
-    c.subtract_unallocated = u(rng) < 0.5;
-    c.p_md_limit = u(rng) < 0.5 ? 1.0 : logUniform(1e-6, 1.0);
-    c.unmonitored_threshold = u(rng) < 0.3 ? 0.8 : 0.99 * u(rng);
+    const RiskConfig c = randomRiskConfig(rng, 1e-10, 0.9, 0.99);
     const IndependentPriors ip = independentPriors(c);
     RiskAllocation a;
     try {
@@ -309,22 +318,11 @@ TEST(RiskBudget, SatellitePairsDecidedByThePrior) {
 TEST(RiskAllocation, ASmallerPHmiGivesEachModeASmallerShareAndWithTheSamePairsNoFewerModes) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  auto logUniform = [&](double lo, double hi) { return std::pow(10.0, std::log10(lo) + u(rng) * (std::log10(hi) - std::log10(lo))); };
   int compared = 0, switched = 0, common = 0;
   for (int trial = 0; trial < 2000; ++trial) {
-    RiskConfig c;
-    c.p_hmi = logUniform(1e-8, 1e-2);
-    c.horizontal_fraction = 0.05 + 0.9 * u(rng);
-    c.p_satellite = logUniform(1e-9, 1e-3);
-    c.num_satellites = 1 + static_cast<int>(u(rng) * 60);
-    c.p_imu = logUniform(1e-7, 1e-1);
-    c.p_vision = u(rng) < 0.2 ? 0.0 : logUniform(1e-7, 1e-1);
-    c.unallocated_budget = u(rng) * 0.5 * c.p_hmi;
-    c.subtract_unallocated = u(rng) < 0.5;
-    c.p_md_limit = u(rng) < 0.5 ? 1.0 : logUniform(1e-6, 1.0);
-    c.unmonitored_threshold = u(rng) < 0.3 ? 0.8 : 0.9 * u(rng);
+    const RiskConfig c = randomRiskConfig(rng, 1e-8, 0.5, 0.9);
     RiskConfig small = c;
-    const double s = logUniform(1e-6, 0.1);
+    const double s = std::pow(10.0, -6.0 + 5.0 * u(rng));  // 1e-6 … 0.1
     small.p_hmi = s * c.p_hmi;
     small.unallocated_budget = s * c.unallocated_budget;
     RiskAllocation a, b;

@@ -1,38 +1,27 @@
 #pragma once
 // The command-line names of IntegrityOptions::imu_step_starts, for every tool that takes it
 // (imgiv run, imgiv table, imgiv sweep). Header only (the tools glob only *_command.cpp).
-#include <array>
-#include <stdexcept>
 #include <string>
-#include <utility>
 #include <vector>
 
 #include <imgiv/estimator/integrity_options.h>
 
+#include "option_names.h"
+
 namespace imgiv::tools {
 
-inline constexpr std::array<std::pair<const char*, estimator::ImuStepStarts>, 3> kImuStepStartNames{{
+inline constexpr OptionNames<estimator::ImuStepStarts, 3> kImuStepStartNames{{
     {"keyframes", estimator::ImuStepStarts::kKeyframes},
     {"samples", estimator::ImuStepStarts::kSamples},
     {"interval-increments", estimator::ImuStepStarts::kIntervalIncrements},
 }};
 
-inline std::vector<std::string> imuStepStartChoices() {
-  std::vector<std::string> names;
-  for (const auto& [name, starts] : kImuStepStartNames) names.emplace_back(name);
-  return names;
-}
-
+inline std::vector<std::string> imuStepStartChoices() { return optionChoices(kImuStepStartNames); }
 inline std::string imuStepStartsName(estimator::ImuStepStarts starts) {
-  for (const auto& [name, s] : kImuStepStartNames)
-    if (s == starts) return name;
-  throw std::logic_error("imuStepStartsName: an ImuStepStarts without a name");
+  return optionName(kImuStepStartNames, starts, "IMU step start");
 }
-
 inline estimator::ImuStepStarts imuStepStartsFromName(const std::string& name) {
-  for (const auto& [n, starts] : kImuStepStartNames)
-    if (name == n) return starts;
-  throw std::invalid_argument("unknown IMU step starts '" + name + "' (keyframes, samples or interval-increments)");
+  return optionValue(kImuStepStartNames, name, "IMU step starts");
 }
 
 /// The help text of --imu-step-starts.
