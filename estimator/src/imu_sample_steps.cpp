@@ -26,16 +26,16 @@ integrity::SubspaceUnion imuSampleStepUnion(const factors::ImuFactor& f, int row
   const bool later = !later_axis_steps.empty();
   for (integrity::FaultDirection& d : later_axis_steps) out.basis.push_back(std::move(d));
   const std::vector<factors::SampleInfluence> S = factors::sampleInfluences(f.preintegration());
-  factors::SampleInfluence tail = factors::SampleInfluence::Zero();  // Σ_{k ≥ m} S_k
-  std::vector<Eigen::MatrixXd> members;
+  if (S.empty()) return out;
+  // Member m − 1 starts at sample m (time order), its tail sum Σ_{k ≥ m} S_k built from the end.
+  out.members.assign(S.size() - 1, Eigen::MatrixXd::Zero(later ? 15 : 9, 6));
+  factors::SampleInfluence tail = factors::SampleInfluence::Zero();
   for (std::size_t m = S.size(); m-- > 1;) {
     tail += S[m];
-    Eigen::MatrixXd M = Eigen::MatrixXd::Zero(later ? 15 : 9, 6);
+    Eigen::MatrixXd& M = out.members[m - 1];
     M.topRows<9>() = -tail;
     if (later) M.bottomRows<6>().setIdentity();
-    members.push_back(std::move(M));
   }
-  out.members.assign(members.rbegin(), members.rend());  // start samples in time order
   return out;
 }
 
