@@ -134,6 +134,28 @@ TEST(RowGroupSubspace, LargeGroupTakesTheBoundOfItsOwnTest) {
   }
 }
 
+// By default a group of up to one Gram chunk (32 rows: a satellite over 16 keyframes) is solved
+// exactly against the whole test, and only a larger one takes the bound of its own test.
+TEST(RowGroupSubspace, AGroupOfOneGramChunkIsExactAndALargerOneBounded) {
+  auto w = imgiv::integrity::testing::makeToyWindow(5, 4, 31);
+  FusedAnalysis fa(*w->marginals, w->G);
+  const std::vector<int> vision = fa.rowsOf(SensorBlock::kVision);
+  ASSERT_EQ(vision.size(), 40u);
+  const std::vector<int> three_frames(vision.begin(), vision.begin() + 24);
+  const RowGroupSlope chunk = rowGroupSlope(fa, {three_frames}, vision);
+  EXPECT_EQ(chunk.exact, 1);
+  EXPECT_EQ(chunk.large_groups, 0);
+  const DenseGroup d = denseOf(*w, vision, three_frames);
+  const Eigen::MatrixXd D = d.S_TJ.transpose() * d.S_TJ;
+  for (int q = 0; q < 3; ++q) {
+    const Eigen::VectorXd k = d.k.row(q).transpose();
+    const double dense = std::sqrt(k.dot(D.ldlt().solve(k)));
+    EXPECT_NEAR(chunk.slope[q], dense, 1e-6 * dense) << "axis " << q;
+  }
+  const std::vector<int> five_frames(vision.begin(), vision.begin() + 33);
+  EXPECT_EQ(rowGroupSlope(fa, {five_frames}, vision).large_groups, 1);
+}
+
 // In the monitor: with row_groups the vision block takes the groups' max slope.
 TEST(RowGroupSubspace, MonitorTakesTheGroupsSlope) {
   auto w = imgiv::integrity::testing::makeToyWindow(5, 4, 31);

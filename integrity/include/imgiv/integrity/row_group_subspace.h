@@ -13,6 +13,9 @@
 // Groups larger than exact_limit rows (a frame) get the bound of a test over J alone instead,
 // k_Jᵀ (S̃_JJ²)⁺ k_J ≥ slope_q,J² (allRowsSlope with J as its test rows: exact for that test,
 // conservative for the block's test over T, which also sees what the fault leaves on T \ J).
+// That bound factorizes the information without J's rows, a sparse factorization per group;
+// the exact form costs |J| solves in one chunk of FusedAnalysis::faultGram. The default limit is
+// that chunk's size: a satellite's pseudoranges and Dopplers over 16 keyframes are solved exactly.
 #include <vector>
 
 #include <Eigen/Core>
@@ -51,6 +54,7 @@ Eigen::Vector3d rowGroupSlopeBound(const FusedAnalysis& analysis, const std::vec
 /// move the solution, and so the position and the test's residuals, without being tested
 /// themselves; such a group is always solved exactly (subspaceSlope), whatever its size.
 RowGroupSlope rowGroupSlope(const FusedAnalysis& analysis, const std::vector<std::vector<int>>& groups,
-                            const std::vector<int>& test_rows, int exact_limit = 16);
+                            const std::vector<int>& test_rows,
+                            int exact_limit = static_cast<int>(FusedAnalysis::kGramFaults));
 
 }  // namespace imgiv::integrity
