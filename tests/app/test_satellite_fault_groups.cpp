@@ -12,7 +12,7 @@
 // window, so that G bound is between the test window's (and the bias's) and the over-window one,
 // and it stays finite where the over-window one is not.
 // With a test window of its own for the GNSS block (gnss_window_epochs), the GNSS test is the one
-// of that many keyframes and the IMU test the one of M.
+// of that many keyframes and the IMU test the one of M; by default, of M too.
 #include <cmath>
 #include <map>
 #include <string>
@@ -54,12 +54,23 @@ TEST(SatelliteFaultGroups, TheGBoundContainsTheSingleRowsAndBiasAndBoundsTheErro
   EXPECT_GT(above, finite / 2) << above << " of " << finite;
 }
 
+// The bounds with the GNSS test over the newest M keyframes, as the IMU and vision tests (whatever
+// the default GNSS window): the satellites then have rows older than the test window, which the
+// hypotheses below differ on.
+std::map<long long, KeyframeBounds> boundsWithOlderRows(const std::string& data, const std::string& run_name,
+                                                        void (*configure)(estimator::IntegrityOptions&)) {
+  return testing::keyframeBounds(data, run_name, [&](estimator::IntegrityOptions& io) {
+    io.gnss_window_epochs = io.window_epochs;
+    configure(io);
+  });
+}
+
 TEST(SatelliteFaultGroups, TheGroupOverTheWindowContainsTheTestWindowsAndTheBiasOverTheWindow) {
   const std::string data = estimator::testing::simulatedDataset(30.0, false, "none", "_satgroups");
-  const auto test_window = gModeBounds(data, false);
-  const auto over_window = testing::keyframeBounds(
+  const auto test_window = boundsWithOlderRows(data, "run_groups_5", [](estimator::IntegrityOptions&) {});
+  const auto over_window = boundsWithOlderRows(
       data, "run_over_window", [](estimator::IntegrityOptions& io) { io.satellite_fault_over_window = true; });
-  const auto bias_over_window = testing::keyframeBounds(
+  const auto bias_over_window = boundsWithOlderRows(
       data, "run_bias_over_window", [](estimator::IntegrityOptions& io) { io.satellite_bias_over_window = true; });
   ASSERT_EQ(over_window.size(), test_window.size());
   ASSERT_EQ(over_window.size(), bias_over_window.size());
@@ -81,12 +92,12 @@ TEST(SatelliteFaultGroups, TheGroupOverTheWindowContainsTheTestWindowsAndTheBias
 
 TEST(SatelliteFaultGroups, ThePersistingFaultLiesBetweenTheTestWindowsGroupsAndTheGroupOverTheWindow) {
   const std::string data = estimator::testing::simulatedDataset(30.0, false, "none", "_satgroups");
-  const auto test_window = gModeBounds(data, false);
-  const auto persisting = testing::keyframeBounds(
+  const auto test_window = boundsWithOlderRows(data, "run_groups_5", [](estimator::IntegrityOptions&) {});
+  const auto persisting = boundsWithOlderRows(
       data, "run_persisting", [](estimator::IntegrityOptions& io) { io.satellite_fault_persisting = true; });
-  const auto over_window = testing::keyframeBounds(
+  const auto over_window = boundsWithOlderRows(
       data, "run_over_window", [](estimator::IntegrityOptions& io) { io.satellite_fault_over_window = true; });
-  const auto bias_over_window = testing::keyframeBounds(
+  const auto bias_over_window = boundsWithOlderRows(
       data, "run_bias_over_window", [](estimator::IntegrityOptions& io) { io.satellite_bias_over_window = true; });
   ASSERT_EQ(persisting.size(), test_window.size());
   int above = 0, finite = 0, over_infinite = 0;
@@ -139,20 +150,25 @@ void expectSameTest(const estimator::BlockTestReport& a, const estimator::BlockT
 
 // The GNSS block's own test window (IntegrityOptions::gnss_window_epochs): the GNSS test over 10
 // keyframes is the one that a 10-keyframe window of every block gives, and the IMU test stays the
-// 5-keyframe one; over more keyframes the GNSS test has more degrees of freedom.
+// 5-keyframe one; over more keyframes the GNSS test has more degrees of freedom. The default (0)
+// is the test window of the other blocks.
 TEST(SatelliteFaultGroups, TheGnssTestWindowMovesTheGnssTestAlone) {
   const std::string data = estimator::testing::simulatedDataset(30.0, false, "none", "_satgroups");
-  const auto both5 = firstTests(data, "run_windows_5", 5, 0);
+  const auto both5 = firstTests(data, "run_windows_5", 5, 5);
   const auto gnss10 = firstTests(data, "run_windows_5_10", 5, 10);
-  const auto both10 = firstTests(data, "run_windows_10", 10, 0);
+  const auto both10 = firstTests(data, "run_windows_10", 10, 10);
+  const auto by_default = firstTests(data, "run_windows_5_default", 5, 0);
   ASSERT_GT(gnss10.size(), 20u);
   ASSERT_EQ(gnss10.size(), both5.size());
   ASSERT_EQ(gnss10.size(), both10.size());
+  ASSERT_EQ(gnss10.size(), by_default.size());
   int more_dof = 0;
   for (const auto& [t, tests] : gnss10) {
     ASSERT_TRUE(tests.count("gnss") && tests.count("imu")) << t;
     expectSameTest(tests.at("gnss"), both10.at(t).at("gnss"), t);
     expectSameTest(tests.at("imu"), both5.at(t).at("imu"), t);
+    expectSameTest(by_default.at(t).at("gnss"), both5.at(t).at("gnss"), t);
+    expectSameTest(by_default.at(t).at("imu"), tests.at("imu"), t);
     more_dof += tests.at("gnss").dof > both5.at(t).at("gnss").dof;
   }
   // Past the first 5 keyframes the window holds more than the 5 newest.

@@ -70,6 +70,7 @@ struct Opts {
   bool satellite_fault_single_rows = false;
   bool satellite_fault_over_window = false;
   bool satellite_fault_persisting = false;
+  int gnss_integrity_window = imgiv::estimator::IntegrityOptions{}.gnss_window_epochs;
   // The I mode's (IntegrityOptions::imu_step_starts).
   std::string imu_step_starts = imgiv::tools::imuStepStartsName(imgiv::estimator::IntegrityOptions{}.imu_step_starts);
 };
@@ -155,6 +156,7 @@ void setFaultHypotheses(const Opts& o, imgiv::estimator::IntegrityOptions* io) {
   io->satellite_fault_single_rows = o.satellite_fault_single_rows;
   io->satellite_fault_over_window = o.satellite_fault_over_window;
   io->satellite_fault_persisting = o.satellite_fault_persisting;
+  io->gnss_window_epochs = o.gnss_integrity_window;
   io->imu_step_starts = imgiv::tools::imuStepStartsFromName(o.imu_step_starts);
 }
 
@@ -369,6 +371,7 @@ ordered_json configJson(const Opts& o, const sw::FaultWindowSpec& w) {
           {"satellite_fault_single_rows", o.satellite_fault_single_rows},
           {"satellite_fault_over_window", o.satellite_fault_over_window},
           {"satellite_fault_persisting", o.satellite_fault_persisting},
+          {"gnss_integrity_window", o.gnss_integrity_window},
           {"imu_step_starts", o.imu_step_starts}};
 }
 
@@ -546,6 +549,11 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
                "and persists, in every run and the probe (IntegrityOptions::satellite_fault_persisting)");
   app.add_option("--imu-step-starts", o->imu_step_starts, imgiv::tools::kImuStepStartsHelp)
       ->check(CLI::IsMember(imgiv::tools::imuStepStartChoices()))
+      ->capture_default_str();
+  app.add_option("--gnss-integrity-window", o->gnss_integrity_window,
+                 "in every run and the probe, the keyframes of the GNSS block's test and G hypotheses (0: the test "
+                 "window; the smoother's window: every row of a satellite in it; IntegrityOptions::gnss_window_epochs)")
+      ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_flag("--keep-datasets", o->keep_datasets, "keep the simulated datasets (reused by a later sweep)");
   return [o] { return run(*o); };
