@@ -90,7 +90,7 @@ Estimator::Estimator(EstimatorOptions options)
       smoother_(smootherParams(opt_)),
       vision_(opt_.camera),
       gnss_(gnssFactorOptions(opt_)),
-      input_guard_({opt_.max_imu_gap_s, opt_.clock_jump_threshold_m}) {
+      input_guard_({opt_.imu.max_sample_interval_s, opt_.clock_jump_threshold_m}) {
   if (opt_.keyframe_interval_s <= 0.0)
     throw std::invalid_argument("EstimatorOptions: keyframe_interval_s must be > 0");
 }

@@ -84,14 +84,23 @@ void ImuPreintegration::addInnerSamples(const std::vector<ImuSample>& stream, do
     if (it->t_s > t_i + kMinGap && it->t_s < t_j - kMinGap) addSample(*it);
 }
 
-void ImuPreintegration::addEndSample(const std::vector<ImuSample>& stream, double t_j) {
-  // The first sample at or after t_j (the last one when t_j is its stamp) and its predecessor.
-  auto it = std::lower_bound(stream.begin(), stream.end(), t_j,
-                             [](const ImuSample& s, double t) { return s.t_s < t; });
+namespace {
+// The stream interpolated at t: between the first sample at or after t (the last one when t is
+// its stamp) and its predecessor.
+ImuSample streamAt(const std::vector<ImuSample>& stream, double t) {
+  auto it = std::lower_bound(stream.begin(), stream.end(), t, [](const ImuSample& s, double x) { return s.t_s < x; });
   std::size_t k = static_cast<std::size_t>(it - stream.begin());
   if (k == stream.size()) k = stream.size() - 1;
   if (k == 0) k = 1;
-  addSample(ImuSample::interpolate(stream[k - 1], stream[k], t_j));
+  return ImuSample::interpolate(stream[k - 1], stream[k], t);
+}
+}  // namespace
+
+void ImuPreintegration::addEndSample(const std::vector<ImuSample>& stream, double t_j) {
+  // No sample of the stream inside (the interval lies in a gap of it): one interpolated at the
+  // middle too, so that the interval has two steps (one would leave δα and δβ one noise).
+  if (samples_.size() == 1) addSample(streamAt(stream, 0.5 * (samples_.front().t_s + t_j)));
+  addSample(streamAt(stream, t_j));
 }
 
 void ImuPreintegration::reintegrate(const Vector6& bias_hat) {
@@ -152,8 +161,9 @@ void ImuPreintegration::integrateStep(const ImuSample& s0, const ImuSample& s1) 
   // G Q Gᵀ, Q = diag(q_a I, q_g I, q_ba I, q_bg I) (continuous densities → discrete: white
   // noise σ²/δt per sample, random walk σ² δt): U, V the n_a and n_g columns of G's α β θ rows.
   const ImuParams& p = *params_;
-  const double q_a = p.accel_noise_density * p.accel_noise_density / dt;
-  const double q_g = p.gyro_noise_density * p.gyro_noise_density / dt;
+  const bool gap = dt > p.max_sample_interval_s;  // the motion inside unknown (ImuParams)
+  const double q_a = p.accel_noise_density * p.accel_noise_density / dt + (gap ? p.gap_accel_sigma * p.gap_accel_sigma : 0.0);
+  const double q_g = p.gyro_noise_density * p.gyro_noise_density / dt + (gap ? p.gap_gyro_sigma * p.gap_gyro_sigma : 0.0);
   const double q_ba = p.accel_random_walk * p.accel_random_walk * dt;
   const double q_bg = p.gyro_random_walk * p.gyro_random_walk * dt;
   Eigen::Matrix<double, 9, 3> U, V;

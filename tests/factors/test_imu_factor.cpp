@@ -441,6 +441,63 @@ TEST(ImuFactor, ShortIntervals) {
                std::invalid_argument);
 }
 
+// A step longer than max_sample_interval_s (a dropout) against the closed form of one step in free
+// fall without rotation (specific force and rate 0: ΔR = I, R̄ = I, J_r = I, and no coupling of the
+// rate's noise into Δβ through a rotated specific force): the error of the specific force over the
+// step is white noise σ_a²/δt plus the gap's constant σ_gap², so Δβ's variance is
+// (σ_a²/δt + σ_gap²) δt², Δα's a quarter of that times δt², δθ's (σ_g²/δt + σ_gap,g²) δt²; a step
+// at the threshold has the white noise alone.
+TEST(ImuPreintegration, AGapsStepCarriesTheUnknownMotion) {
+  const auto params = euRoCParams();
+  const double sa = params->accel_noise_density, sg = params->gyro_noise_density;
+  for (const double dt : {params->max_sample_interval_s, 2.0}) {
+    ImuPreintegration pim(params, Vector6::Zero());
+    pim.addSample(0.0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+    pim.addSample(dt, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero());
+    const bool gap = dt > params->max_sample_interval_s;
+    const double qa = sa * sa / dt + (gap ? params->gap_accel_sigma * params->gap_accel_sigma : 0.0);
+    const double qg = sg * sg / dt + (gap ? params->gap_gyro_sigma * params->gap_gyro_sigma : 0.0);
+    const Matrix15& P = pim.covariance();
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_NEAR(P(3 + i, 3 + i), qa * dt * dt, 1e-12 * qa * dt * dt) << "dt " << dt;
+      EXPECT_NEAR(P(i, i), 0.25 * qa * dt * dt * dt * dt, 1e-12 * qa * dt * dt * dt * dt) << "dt " << dt;
+      EXPECT_NEAR(P(i, 3 + i), 0.5 * qa * dt * dt * dt, 1e-12 * qa * dt * dt * dt) << "dt " << dt;
+      EXPECT_NEAR(P(6 + i, 6 + i), qg * dt * dt, 1e-12 * qg * dt * dt) << "dt " << dt;
+    }
+  }
+  // A 2 s gap: Δβ's σ is about gap_accel_sigma · 2 s, not the sensor's σ_a √(2 s).
+  EXPECT_GT(params->gap_accel_sigma * 2.0, 1e3 * sa * std::sqrt(2.0));
+}
+
+// An interval that lies inside a gap of the stream (no sample between its ends) gets the sample
+// interpolated at its middle as well: two gap steps, a covariance of full rank, and a factor;
+// the three samples lie on the line between the samples that bound the gap.
+TEST(ImuPreintegration, AnIntervalInsideAGapHasTwoStepsOnTheLineAcrossTheGap) {
+  using namespace symbol_shorthand;
+  const Vector6 b = testBias();
+  const auto g = euRoCParams()->gravity_w;
+  std::vector<ImuSample> stream = syntheticSamples(0.0, 1.0, 200.0, b, g);
+  const std::vector<ImuSample> after = syntheticSamples(3.0, 1.0, 200.0, b, g);
+  const ImuSample before_gap = stream.back(), after_gap = after.front();
+  stream.insert(stream.end(), after.begin(), after.end());
+  ImuPreintegration pim(euRoCParams(), b);
+  pim.addSamplesBetween(stream, 1.5, 2.5);
+  ASSERT_EQ(pim.samples().size(), 3u);
+  const double span = after_gap.t_s - before_gap.t_s;
+  for (const ImuSample& s : pim.samples()) {
+    const double w = (s.t_s - before_gap.t_s) / span;
+    EXPECT_LT((s.acc - ((1 - w) * before_gap.acc + w * after_gap.acc)).norm(), 1e-12) << s.t_s;
+    EXPECT_LT((s.gyr - ((1 - w) * before_gap.gyr + w * after_gap.gyr)).norm(), 1e-12) << s.t_s;
+  }
+  EXPECT_NEAR(pim.samples()[1].t_s, 2.0, 1e-15);
+  const Eigen::Matrix<double, 9, 9> increments = pim.covariance().topLeftCorner<9, 9>();
+  EXPECT_EQ(increments.llt().info(), Eigen::Success);
+  EXPECT_NO_THROW(ImuFactor(P(0), Q(0), V(0), B(0), P(1), Q(1), V(1), B(1), pim, 0));
+  // The running pre-integration takes the same rule.
+  RunningPreintegration running(euRoCParams(), b, 1.5);
+  EXPECT_EQ(running.until(stream, 2.5).samples().size(), 3u);
+}
+
 // Windowing a stream: interpolated ends, interior samples, the same result as adding the
 // samples of an exactly aligned grid by hand.
 TEST(ImuPreintegration, AddsTheSamplesBetweenTwoTimes) {

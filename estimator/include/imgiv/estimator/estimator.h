@@ -161,9 +161,9 @@ struct EstimatorOptions {
   /// Gauss-Markov chain goes on when the satellite returns, until its correlation with a later
   /// state, exp(−age/τ), falls below this.
   double gnss_error_min_correlation = 1e-4;
-  /// Input checks (input_guard.h): an IMU interval longer than this is a gap; a common
-  /// offset of the pseudoranges against the predicted receiver clock beyond this is a clock jump.
-  double max_imu_gap_s = 0.05;
+  /// Input checks (input_guard.h): a common offset of the pseudoranges against the predicted
+  /// receiver clock beyond this is a clock jump (an IMU interval longer than
+  /// imu.max_sample_interval_s is a gap, reported and integrated with the gap's noise).
   double clock_jump_threshold_m = 1000.0;
 };
 

@@ -40,7 +40,7 @@
 namespace imgiv::estimator {
 
 struct InputGuardOptions {
-  /// An IMU interval longer than this is a gap [s].
+  /// An IMU interval longer than this is a gap [s] (the Estimator passes ImuParams::max_sample_interval_s).
   double max_imu_gap_s = 0.05;
   /// A common offset of the pseudoranges against the predicted receiver clock beyond this is a
   /// clock jump [m].

@@ -16,7 +16,7 @@
 // Σ_{k+1} = F Σ_k Fᵀ + G Q Gᵀ with Q = diag(σ_a²/δt, σ_g²/δt, σ_ba² δt, σ_bg² δt): the
 // continuous densities per √Hz made discrete with the sample interval δt (one white-noise
 // sample per step, as the sensor's anti-aliased output is; the mid-point mean of two
-// samples sees it once per step). The product of the F's is the first-order Jacobian of
+// samples sees it once per step), plus the unknown motion of a gap (ImuParams::gap_accel_sigma). The product of the F's is the first-order Jacobian of
 // (Δα, Δβ, δθ) with respect to the biases (Forster eqs. 44-45), used to correct for a small
 // bias change without re-integrating; past a threshold the caller re-integrates.
 #include <memory>
@@ -41,6 +41,15 @@ struct ImuParams {
   /// Re-integrate when |b_a − b̂_a| or |b_g − b̂_g| exceeds these (VINS uses 0.1 and 0.01).
   double accel_bias_reintegration_threshold = 0.1;   // [m/s²]
   double gyro_bias_reintegration_threshold = 0.01;   // [rad/s]
+  /// A step between two samples longer than this is a gap in the stream (a dropout). The two
+  /// samples that bound it say nothing of the motion inside, so over the gap the specific force
+  /// and the rate are the line between them ± these σ, an error constant over the step: its
+  /// Q terms are σ_a²/δt + gap_accel_sigma² and σ_g²/δt + gap_gyro_sigma² (Δβ then errs by
+  /// gap_accel_sigma δt, Δα by ½ gap_accel_sigma δt², δθ by gap_gyro_sigma δt). Without them a
+  /// gap would be the best-known step of all (σ²/δt falls with δt).
+  double max_sample_interval_s = 0.05;  // [s]
+  double gap_accel_sigma = 2.0;         // [m/s²]: a person or a car changing speed
+  double gap_gyro_sigma = 0.5;          // [rad/s]: turning
 
   /// Gravity along −z of w with the given magnitude.
   static ImuParams withGravity(double magnitude_mps2) {
@@ -75,7 +84,8 @@ class ImuPreintegration {
   }
   /// Adds the part of a time-ordered sample stream that covers [t_i, t_j]: samples
   /// interpolated at t_i and t_j (linearly) and every sample strictly between (those within
-  /// 0.1 ms of an end are dropped in favour of the interpolated one). The pre-integration
+  /// 0.1 ms of an end are dropped in favour of the interpolated one); with none between (the
+  /// interval inside a gap of the stream), also one interpolated at the middle. The pre-integration
   /// must be empty. Throws std::invalid_argument when the stream does not cover [t_i, t_j]
   /// or t_j ≤ t_i.
   void addSamplesBetween(const std::vector<ImuSample>& stream, double t_i, double t_j);
