@@ -12,7 +12,7 @@
 // window, so that G bound is between the test window's (and the bias's) and the over-window one,
 // and it stays finite where the over-window one is not.
 // With a test window of its own for the GNSS block (gnss_window_epochs), the GNSS test is the one
-// of that many keyframes and the IMU test the one of M; by default, of M too.
+// of that many keyframes and the IMU test the one of M; by default, of the whole window.
 #include <cmath>
 #include <map>
 #include <string>
@@ -151,24 +151,29 @@ void expectSameTest(const estimator::BlockTestReport& a, const estimator::BlockT
 // The GNSS block's own test window (IntegrityOptions::gnss_window_epochs): the GNSS test over 10
 // keyframes is the one that a 10-keyframe window of every block gives, and the IMU test stays the
 // 5-keyframe one; over more keyframes the GNSS test has more degrees of freedom. The default (0)
-// is the test window of the other blocks.
+// is the GNSS test over every GNSS row the smoother's window holds: that of a GNSS window longer
+// than the run, which is the 10 keyframes' test plus the process rows of the error states that
+// stay in the window after their keyframes left it.
 TEST(SatelliteFaultGroups, TheGnssTestWindowMovesTheGnssTestAlone) {
   const std::string data = estimator::testing::simulatedDataset(30.0, false, "none", "_satgroups");
   const auto both5 = firstTests(data, "run_windows_5", 5, 5);
   const auto gnss10 = firstTests(data, "run_windows_5_10", 5, 10);
   const auto both10 = firstTests(data, "run_windows_10", 10, 10);
   const auto by_default = firstTests(data, "run_windows_5_default", 5, 0);
+  const auto every_row = firstTests(data, "run_windows_5_1000", 5, 1000);
   ASSERT_GT(gnss10.size(), 20u);
   ASSERT_EQ(gnss10.size(), both5.size());
   ASSERT_EQ(gnss10.size(), both10.size());
   ASSERT_EQ(gnss10.size(), by_default.size());
+  ASSERT_EQ(gnss10.size(), every_row.size());
   int more_dof = 0;
   for (const auto& [t, tests] : gnss10) {
     ASSERT_TRUE(tests.count("gnss") && tests.count("imu")) << t;
     expectSameTest(tests.at("gnss"), both10.at(t).at("gnss"), t);
     expectSameTest(tests.at("imu"), both5.at(t).at("imu"), t);
-    expectSameTest(by_default.at(t).at("gnss"), both5.at(t).at("gnss"), t);
+    expectSameTest(by_default.at(t).at("gnss"), every_row.at(t).at("gnss"), t);
     expectSameTest(by_default.at(t).at("imu"), tests.at("imu"), t);
+    EXPECT_GE(by_default.at(t).at("gnss").dof, tests.at("gnss").dof) << t;
     more_dof += tests.at("gnss").dof > both5.at(t).at("gnss").dof;
   }
   // Past the first 5 keyframes the window holds more than the 5 newest.

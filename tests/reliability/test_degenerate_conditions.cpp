@@ -416,7 +416,10 @@ TEST(DegenerateConditions, UnrepairedClockJumpIsDegradedAndNeverMisleading) {
 // EpochResult's "failed" status: an epoch the estimator cannot compute. The IMU stream stops for
 // 2 s (a sensor dropout): the GNSS epochs past the last sample cannot be propagated or solved,
 // and say why; when the IMU comes back the window goes on (the first keyframe integrates across
-// the gap, degraded) and the keyframes are ok again.
+// the gap with the gap's noise, degraded) and the keyframes are ok again, with integrity available
+// on most. The GNSS test over the whole smoother's window still sees the dropout's trace in the
+// prior a few seconds on (its statistic at 1.01 of the threshold at 30.6 s, against 0.78 before
+// the dropout): after the recovery a keyframe may be degraded by that detection, never failed.
 TEST(EpochStatus, FailedWhenTheImuDoesNotCoverTheEpochAndRecovers) {
   const std::string data = dataset();
   const double t0 = startTime(data);
@@ -424,7 +427,20 @@ TEST(EpochStatus, FailedWhenTheImuDoesNotCoverTheEpochAndRecovers) {
   ro.imu_filter = [&](ImuSample& s) { return !in(s.t_s - t0, 22.0, 24.0); };
   const ScenarioRun r = runScenario(ro, data);
   print(r, 21.5, 25.0);
-  expectCommon(r);
+  expectCommon(r, 0, /*recovers=*/false);
+  int keyframes = 0, detected = 0, available = 0;
+  for (const Row& w : r.rows) {
+    if (w.t_rel < kRecovered || !w.r.keyframe) continue;
+    ++keyframes;
+    available += w.r.integrity.available;
+    if (w.r.status == estimator::EpochStatus::kOk) continue;
+    EXPECT_EQ(w.r.status, estimator::EpochStatus::kDegraded) << "at " << w.t_rel << " s: " << w.r.reason;
+    EXPECT_EQ(w.r.reason, "integrity: fault detected and not excluded") << "at " << w.t_rel << " s";
+    ++detected;
+  }
+  EXPECT_GT(keyframes, 8);
+  EXPECT_LE(detected, 2) << "of " << keyframes << " keyframes after the recovery";
+  EXPECT_GT(available, keyframes / 2) << "integrity available on " << available << " of " << keyframes;
   const auto [failed, other] = count(r, 22.01, 24.0, [](const Row& w) {
     return w.r.status == estimator::EpochStatus::kFailed && contains(w.r.reason, "IMU does not cover") &&
            !pebFinite(w.r);

@@ -45,7 +45,7 @@ struct Opts {
   bool integrity = false;
   double al = 6.0, p_hmi = 1e-7, p_fa = 1e-5, p_md = 1.0, p_sat = 1e-5, p_imu = 1e-3, p_vision = 1e-4;
   int integrity_window = 5;
-  int gnss_integrity_window = 0;
+  int gnss_integrity_window = imgiv::estimator::IntegrityOptions{}.gnss_window_epochs;
   std::string risk_per = "epoch";
   double error_correlation = 1.0;
   bool convert_priors = false;
@@ -222,8 +222,9 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
   app.add_option("--integrity-window", o->integrity_window, "keyframes M of each block's windowed test")
       ->check(CLI::PositiveNumber)->capture_default_str()->group(g);
   app.add_option("--gnss-integrity-window", o->gnss_integrity_window,
-                 "keyframes of the GNSS block's test and G hypotheses (0: --integrity-window; --window: every "
-                 "row of a satellite in the smoother's window; IntegrityOptions::gnss_window_epochs)")
+                 "keyframes of the GNSS block's test and G hypotheses (0: every keyframe of the smoother's window, "
+                 "every GNSS row in it tested; M: the newest M, the older rows assumed fault-free, the paper's "
+                 "M = --integrity-window; IntegrityOptions::gnss_window_epochs)")
       ->check(CLI::NonNegativeNumber)->capture_default_str()->group(g);
   app.add_flag("--no-exclusion", o->no_exclusion, "detect only (the paper's 'before FDE' runs)")->group(g);
   app.add_flag("--other-tests-detect", o->other_tests_detect,

@@ -551,8 +551,8 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
       ->check(CLI::IsMember(imgiv::tools::imuStepStartChoices()))
       ->capture_default_str();
   app.add_option("--gnss-integrity-window", o->gnss_integrity_window,
-                 "in every run and the probe, the keyframes of the GNSS block's test and G hypotheses (0: the test "
-                 "window; the smoother's window: every row of a satellite in it; IntegrityOptions::gnss_window_epochs)")
+                 "in every run and the probe, the keyframes of the GNSS block's test and G hypotheses (0: every "
+                 "keyframe of the smoother's window; M: the newest M, the paper's 5; IntegrityOptions::gnss_window_epochs)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_flag("--keep-datasets", o->keep_datasets, "keep the simulated datasets (reused by a later sweep)");

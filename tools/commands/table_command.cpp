@@ -37,6 +37,9 @@ using imgiv::app::jsonNumber;
 using imgiv::app::RunSummary;
 using nlohmann::ordered_json;
 
+// The paper's M, the test window of every block (IntegrityOptions' default for all but GNSS).
+const int kPapersTestWindow = imgiv::estimator::IntegrityOptions{}.window_epochs;
+
 struct Opts {
   std::string out = "out/table";
   std::string datasets;  // default OUT/datasets
@@ -50,7 +53,7 @@ struct Opts {
   bool satellite_fault_single_rows = false;
   bool satellite_fault_over_window = false;
   bool satellite_fault_persisting = false;
-  int gnss_integrity_window = 0;
+  int gnss_integrity_window = imgiv::estimator::IntegrityOptions{}.gnss_window_epochs;
   std::string imu_step_starts = imgiv::tools::imuStepStartsName(imgiv::estimator::IntegrityOptions{}.imu_step_starts);
   std::string landmark_exit = imgiv::tools::landmarkExitName(imgiv::estimator::CameraOptions{}.landmark_exit);
   bool solution_separation = false;
@@ -93,6 +96,7 @@ struct Check {
   std::string what;
   bool pass;
   std::string detail;
+  bool checked = true;  // false: a figure reported beside the checks, not held to them (why in detail)
 };
 
 ordered_json runJson(const Run& r) {
@@ -161,7 +165,8 @@ ordered_json tableJson(const Opts& o, const std::string& schedule, double wall_s
                      {"availability_pct", p->availability_pct}});
   }
   for (const Run& r : runs) run_list.push_back(runJson(r));
-  for (const Check& c : checks) check_list.push_back({{"check", c.what}, {"pass", c.pass}, {"detail", c.detail}});
+  for (const Check& c : checks)
+    check_list.push_back({{"check", c.what}, {"checked", c.checked}, {"pass", c.pass}, {"detail", c.detail}});
   return {{"seed", o.seed},
           {"duration_s", jsonNumber(o.duration)},
           {"schedule", schedule},
@@ -314,7 +319,11 @@ int run(const Opts& o) {
     }
     // The fused PEB is the monitor's; the paper variant (eqs. 23-29 literally) is reported beside
     // it, with its own check: its IMU term has the IMU test's λ_a alone, infinite while that test
-    // has no redundancy (a few epochs after start and after an IMU exclusion).
+    // has no redundancy (a few epochs after start and after an IMU exclusion). That check holds in
+    // the paper's configuration, the GNSS test over the newest M keyframes like the others; over a
+    // longer GNSS test the variant's λ_a and slopes are no longer the paper's, and its
+    // availability is reported, not checked.
+    const bool papers_gnss_window = o.gnss_integrity_window == kPapersTestWindow;
     for (const bool paper : {false, true}) {
       std::string low;
       bool ok = true;
@@ -326,9 +335,16 @@ int run(const Opts& o) {
           low += " " + m + " " + pct(a) + " %";
         }
       }
+      std::string detail = low.empty() ? "all" : low;
+      if (paper && !papers_gnss_window)
+        detail += " (not checked: the GNSS test over " +
+                  (o.gnss_integrity_window > 0 ? std::to_string(o.gnss_integrity_window) + " keyframes"
+                                               : std::string("the smoother's window")) +
+                  ", the paper's over " + std::to_string(kPapersTestWindow) + "; --gnss-integrity-window " +
+                  std::to_string(kPapersTestWindow) + " checks it)";
       checks.push_back({std::string("availability >= 99 % after exclusion at AL 6 m, ") +
                             (paper ? "paper variant" : "fused PEB (the monitor's)"),
-                        ok, low.empty() ? "all" : low});
+                        ok, detail, !paper || papers_gnss_window});
     }
     bool ok = true;
     std::string lat;
@@ -491,7 +507,8 @@ int run(const Opts& o) {
        << fixed(poissonTail(in.false_alarms, in.expected_false_alarms), 3) << " |\n";
   }
   md << "\n## Checks\n\n";
-  for (const Check& c : checks) md << "* " << (c.pass ? "PASS" : "**FAIL**") << " " << c.what << ": " << c.detail << "\n";
+  for (const Check& c : checks)
+    md << "* " << (!c.checked ? "NOTE" : c.pass ? "PASS" : "**FAIL**") << " " << c.what << ": " << c.detail << "\n";
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   md << "\n" << runs.size() << " runs, " << o.jobs << " jobs, " << fixed(wall, 0) << " s wall.\n";
   std::cout << md.str();
@@ -537,8 +554,8 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
                "the GNSS fault any vector on one satellite's rows of the whole smoother's window (IntegrityOptions::"
                "satellite_fault_over_window; default: of the test window)");
   app.add_option("--gnss-integrity-window", o->gnss_integrity_window,
-                 "in every run, the keyframes of the GNSS block's test and G hypotheses (0: the test window; the "
-                 "smoother's window: every row of a satellite in it; IntegrityOptions::gnss_window_epochs)")
+                 "in every run, the keyframes of the GNSS block's test and G hypotheses (0: every keyframe of the "
+                 "smoother's window; M: the newest M, the paper's 5; IntegrityOptions::gnss_window_epochs)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_flag("--satellite-fault-persisting", o->satellite_fault_persisting,

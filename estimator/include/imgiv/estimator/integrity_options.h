@@ -5,9 +5,10 @@
 // At each keyframe, after the window is solved: the fused quantities of integrity/ from the
 // window's factorization (P = G H⁻¹ Gᵀ, K, leverages; G maps a state increment to the ENU
 // position of the newest keyframe, ψ included), one χ² test per sensor block over the rows of
-// the last `window_epochs` keyframes (eqs. 7–13), and when a test fails and exclusion is on,
-// the FDE loop: GNSS, the satellite with the largest normalized residual |e|/√r (all its
-// pseudorange and Doppler rows in the test window); IMU, the pre-integration interval with the
+// the last `window_epochs` keyframes (eqs. 7–13; GNSS by default over the whole window,
+// `gnss_window_epochs`), and when a test fails and exclusion is on, the FDE loop: GNSS, the
+// satellite with the largest normalized residual |e|/√r (all its pseudorange and Doppler rows in
+// the test window); IMU, the pre-integration interval with the
 // largest normalized residual; vision, the features of the test window whose normalized
 // residual exceeds the two-sided normal quantile of P_FA (the largest one if none does), or
 // the whole newest frame when most of it does. An excluded factor stays in the graph with its
@@ -75,11 +76,13 @@ struct IntegrityOptions {
   /// P_HMI,i / P(F_i), integrity/risk_allocation.h); lower only makes the bounds larger.
   double p_md = 1.0;
   int window_epochs = 5;  // M: keyframes whose rows form each block's statistic
-  /// The GNSS block's own M (0: window_epochs). The smoother's window length makes the G mode's
-  /// default fault, any vector on one satellite's tested rows, every fault of the satellite
-  /// while its rows are in the window, and tests them all (docs/integrity.md, "Fault hypotheses").
+  /// The GNSS block's own M: the keyframes whose GNSS rows form its test and the G mode's
+  /// satellite faults. 0 (the default): every keyframe of the smoother's window, so that every
+  /// GNSS row in the window is both tested and inside a satellite's fault. A positive M takes the
+  /// newest M only (the paper's configuration: M = window_epochs); a satellite's older rows in
+  /// the window are then assumed fault-free (docs/integrity.md, "Fault hypotheses").
   int gnss_window_epochs = 0;
-  int gnssWindowEpochs() const { return gnss_window_epochs > 0 ? gnss_window_epochs : window_epochs; }
+  int gnssWindowEpochs() const { return gnss_window_epochs > 0 ? gnss_window_epochs : std::numeric_limits<int>::max(); }
   /// A satellite's constant bias (the G mode's multi-row fault) covers all its pseudoranges in
   /// the smoother's window, not only those of the last M keyframes (docs/integrity.md, "Fault
   /// hypotheses"). Off by default: on the 300 s sports field it raises the G mode's mean HPEB
