@@ -255,10 +255,21 @@ TEST(TableCommand, JsonMatchesTheRunsEpochsCsv) {
     EXPECT_NEAR(r.at("faults").at(0).at("start_s").get<double>(), 20.0, 1e-6);
   }
   EXPECT_EQ(runs, 2);  // with and without exclusion
+  // With the default GNSS test over the whole window the paper variant's availability is a note,
+  // not a check (the paper's configuration tests 5 keyframes); every other check is held.
+  int notes = 0;
+  for (const json& c : pt.at("checks")) {
+    const std::string what = c.at("check").get<std::string>();
+    const bool papers_availability = what.find("availability") != std::string::npos && what.find("paper variant") != std::string::npos;
+    EXPECT_EQ(c.at("checked").get<bool>(), !papers_availability) << what;
+    notes += !c.at("checked").get<bool>();
+  }
+  EXPECT_EQ(notes, 1);
   std::ifstream md(out / "table.md");
   std::stringstream text;
   text << md.rdbuf();
   EXPECT_NE(text.str().find("| gnss | GĪV̄ | 0.65 |"), std::string::npos) << text.str();
+  EXPECT_NE(text.str().find("* NOTE availability >= 99 % after exclusion at AL 6 m, paper variant"), std::string::npos);
   fs::remove_all(out);
   fs::remove(out.string() + ".log");
 }

@@ -16,9 +16,10 @@
 // Σ_{k+1} = F Σ_k Fᵀ + G Q Gᵀ with Q = diag(σ_a²/δt, σ_g²/δt, σ_ba² δt, σ_bg² δt): the
 // continuous densities per √Hz made discrete with the sample interval δt (one white-noise
 // sample per step, as the sensor's anti-aliased output is; the mid-point mean of two
-// samples sees it once per step), plus the unknown motion of a gap (ImuParams::gap_accel_sigma). The product of the F's is the first-order Jacobian of
-// (Δα, Δβ, δθ) with respect to the biases (Forster eqs. 44-45), used to correct for a small
-// bias change without re-integrating; past a threshold the caller re-integrates.
+// samples sees it once per step), plus the unknown motion of a gap (ImuParams::gap_accel_sigma).
+// The product of the F's is the first-order Jacobian of (Δα, Δβ, δθ) with respect to the biases
+// (Forster eqs. 44-45), used to correct for a small bias change without re-integrating; past a
+// threshold the caller re-integrates.
 #include <memory>
 #include <vector>
 
