@@ -433,6 +433,7 @@ TEST(EpochStatus, FailedWhenTheImuDoesNotCoverTheEpochAndRecovers) {
     if (w.t_rel < kRecovered || !w.r.keyframe) continue;
     ++keyframes;
     available += w.r.integrity.available;
+    if (w.truth) EXPECT_LT(w.hpe(), 5.0) << "at " << w.t_rel << " s";
     if (w.r.status == estimator::EpochStatus::kOk) continue;
     EXPECT_EQ(w.r.status, estimator::EpochStatus::kDegraded) << "at " << w.t_rel << " s: " << w.r.reason;
     EXPECT_EQ(w.r.reason, "integrity: fault detected and not excluded") << "at " << w.t_rel << " s";
