@@ -69,21 +69,6 @@ void ImuPreintegration::addSamplesBetween(const std::vector<ImuSample>& stream, 
   addEndSample(stream, t_j);
 }
 
-void ImuPreintegration::addStartSample(const std::vector<ImuSample>& stream, double t_i) {
-  // First sample at or after t_i; interpolate between it and its predecessor.
-  std::size_t k = 1;
-  while (k < stream.size() - 1 && stream[k].t_s < t_i) ++k;
-  addSample(ImuSample::interpolate(stream[k - 1], stream[k], t_i));
-}
-
-void ImuPreintegration::addInnerSamples(const std::vector<ImuSample>& stream, double t_i, double t_j) {
-  const double after = samples_.empty() ? t_i : samples_.back().t_s;
-  auto it = std::upper_bound(stream.begin(), stream.end(), after,
-                             [](double t, const ImuSample& s) { return t < s.t_s; });
-  for (; it != stream.end() && it->t_s < t_j; ++it)
-    if (it->t_s > t_i + kMinGap && it->t_s < t_j - kMinGap) addSample(*it);
-}
-
 namespace {
 // The stream interpolated at t: between the first sample at or after t (the last one when t is
 // its stamp) and its predecessor.
@@ -95,6 +80,18 @@ ImuSample streamAt(const std::vector<ImuSample>& stream, double t) {
   return ImuSample::interpolate(stream[k - 1], stream[k], t);
 }
 }  // namespace
+
+void ImuPreintegration::addStartSample(const std::vector<ImuSample>& stream, double t_i) {
+  addSample(streamAt(stream, t_i));
+}
+
+void ImuPreintegration::addInnerSamples(const std::vector<ImuSample>& stream, double t_i, double t_j) {
+  const double after = samples_.empty() ? t_i : samples_.back().t_s;
+  auto it = std::upper_bound(stream.begin(), stream.end(), after,
+                             [](double t, const ImuSample& s) { return t < s.t_s; });
+  for (; it != stream.end() && it->t_s < t_j; ++it)
+    if (it->t_s > t_i + kMinGap && it->t_s < t_j - kMinGap) addSample(*it);
+}
 
 void ImuPreintegration::addEndSample(const std::vector<ImuSample>& stream, double t_j) {
   // No sample of the stream inside (the interval lies in a gap of it): one interpolated at the
