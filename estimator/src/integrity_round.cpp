@@ -82,6 +82,20 @@ std::vector<integrity::FaultDirection> axisStepsFrom(
   return basis;
 }
 
+// The six single-axis ramps of origin t_origin (accelerometer x, y, z, gyroscope x, y, z) over
+// the keyframes' intervals from `from` to `end`.
+std::vector<integrity::FaultDirection> axisRampsFrom(ImuStepsByKeyframe::const_iterator from,
+                                                     ImuStepsByKeyframe::const_iterator end,
+                                                     const std::map<std::uint64_t, ImuInterval>& intervals,
+                                                     double t_origin) {
+  std::vector<integrity::FaultDirection> ramps(6);
+  for (auto it = from; it != end; ++it) {
+    const ImuInterval& in = intervals.at(it->first);
+    appendImuRampAxes(*in.factor, in.row0, in.influence, t_origin, ramps);
+  }
+  return ramps;
+}
+
 }  // namespace
 
 IntegrityRound::IntegrityRound(const Marginals& marginals, const FactorGraph& graph, const FactorKeyframes& keyframe_of,
@@ -134,9 +148,10 @@ WindowRows IntegrityRound::collectRows(const FactorGraph& graph, const FactorKey
   const std::uint64_t k_min = firstTested(options_.window_epochs);
   const std::uint64_t k_min_gnss = firstTested(options_.gnssWindowEpochs());
   WindowRows wr;
-  std::map<std::uint64_t, std::vector<integrity::FaultDirection>> imu_by_keyframe;
-  std::map<std::uint64_t, std::pair<const factors::ImuFactor*, int>> imu_interval_of;  // and its first row
+  ImuStepsByKeyframe imu_by_keyframe;
+  std::map<std::uint64_t, ImuInterval> imu_intervals;
   const bool increments = options_.imu_step_starts == ImuStepStarts::kIntervalIncrements;
+  const bool influences = options_.imu_step_starts == ImuStepStarts::kSamples || options_.imu_fault_ramps;
   const auto& handles = system_.factorHandles();
   const OlderGnssRows older = olderGnssRows(graph, keyframe_of, k_min_gnss, wr);
   const std::set<std::int64_t>& measured = older.measured;
@@ -167,7 +182,7 @@ WindowRows IntegrityRound::collectRows(const FactorGraph& graph, const FactorKey
       if (mine.empty()) mine.resize(8);
       appendImuSteps(*imu, r0, mine);
       if (increments) appendImuIntervalRows(*imu, r0, mine);
-      imu_interval_of[it->second] = {imu, r0};
+      imu_intervals[it->second] = {imu, r0, influences ? imuIntervalInfluence(*imu) : ImuIntervalInfluence{}};
     }
     if (const factors::PseudorangeFactor* pr = asPseudorange(f)) {
       wr.satellite_pr_rows[f->blockId()].push_back(r0);
@@ -193,15 +208,7 @@ WindowRows IntegrityRound::collectRows(const FactorGraph& graph, const FactorKey
   prependOlder(wr.satellite_pr_rows, older.pr_rows);
   if (options_.satellite_fault_persisting) addPersistingFaults(older, keyframe_t, wr);
   if (options_.satellite_fault_over_window) prependOlder(wr.satellite_fault_rows, older.measurement_rows);
-  addImuStepSubspaces(imu_by_keyframe, increments, wr);
-  if (options_.imu_step_starts == ImuStepStarts::kSamples)
-    for (auto it = imu_by_keyframe.begin(); it != imu_by_keyframe.end(); ++it) {
-      const auto& [imu, r0] = imu_interval_of.at(it->first);
-      const auto later = std::next(it);
-      wr.imu_sample_step_unions.push_back(
-          imuSampleStepUnion(*imu, r0, later == imu_by_keyframe.end() ? std::vector<integrity::FaultDirection>{}
-                                                                       : axisStepsFrom(later, imu_by_keyframe.end())));
-    }
+  addImuStepSubspaces(imu_by_keyframe, imu_intervals, wr);
   return wr;
 }
 
@@ -245,20 +252,50 @@ void IntegrityRound::addVisionRows(const Factor& f, int r0, std::uint64_t keyfra
   }
 }
 
-void IntegrityRound::addImuStepSubspaces(
-    const std::map<std::uint64_t, std::vector<integrity::FaultDirection>>& by_keyframe, bool interval_increments,
-    WindowRows& wr) {
-  auto axesFrom = [&](auto from) { return axisStepsFrom(from, by_keyframe.end()); };
-  for (auto start = by_keyframe.begin(); start != by_keyframe.end(); ++start) {
-    wr.imu_step_subspaces.push_back(axesFrom(start));
+// The keyframe starts' steps (reported as the worst step), then per ImuStepStarts the faults
+// that start inside the intervals, and with imu_fault_ramps the ramps (WindowRows' comments).
+void IntegrityRound::addImuStepSubspaces(const ImuStepsByKeyframe& by_keyframe,
+                                         const std::map<std::uint64_t, ImuInterval>& intervals, WindowRows& wr) const {
+  const auto end = by_keyframe.end();
+  const bool ramps = options_.imu_fault_ramps;
+  auto rampsFrom = [&](ImuStepsByKeyframe::const_iterator from, double t_origin) {
+    return axisRampsFrom(from, end, intervals, t_origin);
+  };
+  for (auto start = by_keyframe.begin(); start != end; ++start) {
+    wr.imu_step_subspaces.push_back(axisStepsFrom(start, end));
     wr.imu_step_starts.push_back(start->first);
   }
   wr.imu_inside_start_from = wr.imu_step_subspaces.size();
-  if (!interval_increments) return;
-  for (auto start = by_keyframe.begin(); start != by_keyframe.end(); ++start) {
+  if (options_.imu_step_starts == ImuStepStarts::kSamples) {
+    for (auto it = by_keyframe.begin(); it != end; ++it) {
+      const ImuInterval& in = intervals.at(it->first);
+      const auto later = std::next(it);
+      std::vector<integrity::FaultDirection> later_steps, later_ramps;
+      if (later != end) later_steps = axisStepsFrom(later, end);
+      if (later != end && ramps) later_ramps = rampsFrom(later, in.influence.t_end);
+      wr.imu_sample_step_unions.push_back(imuSampleFaultUnion(*in.factor, in.row0, in.influence, ramps,
+                                                              std::move(later_steps), std::move(later_ramps)));
+    }
+    return;
+  }
+  // kIntervalIncrements' bases below hold the ramp from a keyframe; kKeyframes needs its own.
+  const bool keyframe_ramps = ramps && options_.imu_step_starts == ImuStepStarts::kKeyframes;
+  for (auto start = by_keyframe.begin(); start != end && keyframe_ramps; ++start) {
+    std::vector<integrity::FaultDirection> basis = axisStepsFrom(start, end);
+    for (integrity::FaultDirection& d : rampsFrom(start, intervals.at(start->first).influence.t_start))
+      basis.push_back(std::move(d));
+    wr.imu_step_subspaces.push_back(std::move(basis));
+    wr.imu_step_starts.push_back(start->first);
+  }
+  if (options_.imu_step_starts != ImuStepStarts::kIntervalIncrements) return;
+  for (auto start = by_keyframe.begin(); start != end; ++start) {
     std::vector<integrity::FaultDirection> basis(start->second.begin() + 8, start->second.end());
-    if (std::next(start) != by_keyframe.end())
-      for (integrity::FaultDirection& d : axesFrom(std::next(start))) basis.push_back(std::move(d));
+    const auto later = std::next(start);
+    if (later != end)
+      for (integrity::FaultDirection& d : axisStepsFrom(later, end)) basis.push_back(std::move(d));
+    if (later != end && ramps)
+      for (integrity::FaultDirection& d : rampsFrom(later, intervals.at(start->first).influence.t_end))
+        basis.push_back(std::move(d));
     wr.imu_step_subspaces.push_back(std::move(basis));
     wr.imu_step_starts.push_back(start->first);
   }

@@ -15,6 +15,7 @@
 
 #include "imgiv/core/factor_graph.h"
 #include "imgiv/core/marginals.h"
+#include "imgiv/estimator/imu_sample_steps.h"
 #include "imgiv/estimator/epoch_result.h"
 #include "imgiv/estimator/integrity_options.h"
 #include "imgiv/estimator/window_graph.h"
@@ -46,14 +47,17 @@ struct WindowRows {
   // The IMU step subspaces: per keyframe s of the test window, the accelerometer x, y, z and
   // gyroscope x, y, z steps over the intervals from s on (a step of any axes and of both sensors
   // at once is a combination of the six; one starting inside the window, one of those from a later s).
-  // After those (from index imu_inside_start_from on), per interval of the test window, a step
-  // that starts inside it: any vector on its Δα, Δβ, ΔR rows and the six steps over the later
-  // intervals (15 directions; 9 for the newest interval).
+  // After those (from index imu_inside_start_from on), with ImuStepStarts::kIntervalIncrements
+  // per interval of the test window a fault that starts inside it: any vector on its Δα, Δβ, ΔR
+  // rows and the six steps over the later intervals (15 directions; 9 for the newest interval;
+  // with imu_fault_ramps also the six ramps from the next keyframe over them); with
+  // imu_fault_ramps and kKeyframes, per keyframe the six axis steps and six axis ramps from it
+  // on (12 directions).
   std::vector<std::vector<integrity::FaultDirection>> imu_step_subspaces;
   std::vector<std::uint64_t> imu_step_starts;  // the keyframe each subspace starts at
   std::size_t imu_inside_start_from = 0;
-  // With ImuStepStarts::kSamples, per interval of the test window, the steps from each IMU sample
-  // inside it on (imu_sample_steps.h).
+  // With ImuStepStarts::kSamples, per interval of the test window, the steps (with
+  // imu_fault_ramps, the steps and ramps) from each IMU sample inside it on (imu_sample_steps.h).
   std::vector<integrity::SubspaceUnion> imu_sample_step_unions;
   // The vision hypotheses (docs/integrity.md, "Fault hypotheses"): the test rows of each feature
   // and of each keyframe (any vector on them), and per keyframe a common offset of all its
@@ -68,6 +72,14 @@ struct WindowRows {
   std::map<int, std::uint64_t> row_keyframe;
   std::map<int, char> row_kind;
 };
+
+/// An IMU interval of the test window: its factor, first row and sample influences.
+struct ImuInterval {
+  const factors::ImuFactor* factor = nullptr;
+  int row0 = 0;
+  ImuIntervalInfluence influence;
+};
+using ImuStepsByKeyframe = std::map<std::uint64_t, std::vector<integrity::FaultDirection>>;
 
 /// What an exclusion takes out: the rows (empty: no redundancy left to locate the fault) and
 /// its name in IntegrityReport::excluded ("gnss:G05", "imu:interval 12", "vision:frame 40", …).
@@ -125,8 +137,8 @@ class IntegrityRound {
   void addPersistingFaults(const OlderGnssRows& older, const std::map<std::uint64_t, double>& keyframe_t,
                            WindowRows& wr) const;
   void addVisionRows(const Factor& f, int r0, std::uint64_t keyframe, WindowRows& wr) const;
-  static void addImuStepSubspaces(const std::map<std::uint64_t, std::vector<integrity::FaultDirection>>& by_keyframe,
-                                  bool interval_increments, WindowRows& wr);
+  void addImuStepSubspaces(const ImuStepsByKeyframe& by_keyframe, const std::map<std::uint64_t, ImuInterval>& intervals,
+                           WindowRows& wr) const;
   std::vector<integrity::BlockSpec> blockSpecs() const;
   void addVisionHypotheses(integrity::BlockSpec& spec) const;
   integrity::RiskAllocation riskAllocation() const;

@@ -6,7 +6,10 @@
 // the interval's increments only. So at every keyframe the bound of each mode with an IMU fault
 // is ordered keyframes ≤ samples ≤ interval increments, strictly above the keyframes' where a
 // step from inside an interval is worse; the modes without an IMU fault and the estimate are
-// unchanged, and no bound is below the error.
+// unchanged, and no bound is below the error. With ramps (IntegrityOptions::imu_fault_ramps)
+// each set holds its steps, and the sets keep their order: the step and ramp from a keyframe
+// are the first sample's member, and an interval's increments with the later steps and ramps
+// hold every member of the interval.
 #include <cmath>
 #include <map>
 #include <string>
@@ -22,8 +25,12 @@ namespace {
 using estimator::ImuStepStarts;
 using testing::KeyframeBounds;
 
-std::map<long long, KeyframeBounds> modeBounds(const std::string& data, ImuStepStarts starts, const std::string& name) {
-  return testing::keyframeBounds(data, name, [&](estimator::IntegrityOptions& io) { io.imu_step_starts = starts; });
+std::map<long long, KeyframeBounds> modeBounds(const std::string& data, ImuStepStarts starts, const std::string& name,
+                                               bool ramps = false) {
+  return testing::keyframeBounds(data, name, [&](estimator::IntegrityOptions& io) {
+    io.imu_step_starts = starts;
+    io.imu_fault_ramps = ramps;
+  });
 }
 
 struct Above {
@@ -47,7 +54,8 @@ Above expectContains(const std::map<long long, KeyframeBounds>& b, const std::ma
         EXPECT_DOUBLE_EQ(hpeb, before) << mode << " at " << t;
         continue;
       }
-      EXPECT_GE(hpeb, before * (1.0 - 1e-9)) << mode << " at " << t;
+      // Equal slopes from different Grams (a member's, a larger basis') agree to about 1e-8.
+      EXPECT_GE(hpeb, before * (1.0 - 1e-8)) << mode << " at " << t << ": " << (hpeb - before) / before;
       if (mode != "I") continue;
       ++out.finite;
       out.above += hpeb > before * (1.0 + 1e-6);
@@ -67,6 +75,17 @@ TEST(ImuStepStarts, EachSetContainsTheOneBeforeAndBoundsTheError) {
   ASSERT_GT(s.finite, 20);
   EXPECT_GT(s.above, s.finite / 2) << s.above << " of " << s.finite;
   EXPECT_GT(i.above, i.finite / 2) << i.above << " of " << i.finite;
+
+  const auto keyframe_ramps = modeBounds(data, ImuStepStarts::kKeyframes, "run_keyframe_ramps", true);
+  const auto sample_ramps = modeBounds(data, ImuStepStarts::kSamples, "run_sample_ramps", true);
+  const auto increment_ramps = modeBounds(data, ImuStepStarts::kIntervalIncrements, "run_increment_ramps", true);
+  const Above rk = expectContains(keyframe_ramps, keyframes);
+  const Above rs = expectContains(sample_ramps, samples);
+  expectContains(increment_ramps, increments);
+  expectContains(sample_ramps, keyframe_ramps);
+  expectContains(increment_ramps, sample_ramps);
+  EXPECT_GT(rk.above, rk.finite / 2) << rk.above << " of " << rk.finite;
+  EXPECT_GT(rs.above, rs.finite / 2) << rs.above << " of " << rs.finite;
 }
 
 }  // namespace

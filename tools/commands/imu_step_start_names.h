@@ -1,6 +1,7 @@
 #pragma once
-// The command-line names of IntegrityOptions::imu_step_starts, for every tool that takes it
-// (imgiv run, imgiv table, imgiv sweep). Header only (the tools glob only *_command.cpp).
+// The command-line names of IntegrityOptions::imu_step_starts and imu_fault_ramps, for every
+// tool that takes them (imgiv run, imgiv table, imgiv sweep). Header only (the tools glob only
+// *_command.cpp).
 #include <string>
 #include <vector>
 
@@ -29,5 +30,16 @@ inline constexpr const char* kImuStepStartsHelp =
     "where the I mode's IMU step faults may start in the test window: keyframes (at its keyframes only), samples "
     "(also at any IMU sample inside an interval: the exact set, the default) or interval-increments (also any "
     "change of one interval's pre-integrated increments: a loose superset) (IntegrityOptions::imu_step_starts)";
+
+/// --imu-fault-shapes: IntegrityOptions::imu_fault_ramps by name.
+inline constexpr OptionNames<bool, 2> kImuFaultShapeNames{{{"steps", false}, {"steps+ramps", true}}};
+inline std::vector<std::string> imuFaultShapeChoices() { return optionChoices(kImuFaultShapeNames); }
+inline std::string imuFaultShapesName(bool ramps) { return optionName(kImuFaultShapeNames, ramps, "IMU fault shape"); }
+inline bool imuFaultRampsFromName(const std::string& name) {
+  return optionValue(kImuFaultShapeNames, name, "IMU fault shapes");
+}
+inline constexpr const char* kImuFaultShapesHelp =
+    "the I mode's IMU faults from each start: steps (the default), or steps+ramps (a step and a constant drift of "
+    "any axes of both sensors, and their sums; about twice the I mode's bound) (IntegrityOptions::imu_fault_ramps)";
 
 }  // namespace imgiv::tools

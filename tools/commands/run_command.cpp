@@ -60,6 +60,7 @@ struct Opts {
   bool satellite_fault_over_window = false;
   bool satellite_fault_persisting = false;
   std::string imu_step_starts = imgiv::tools::imuStepStartsName(imgiv::estimator::IntegrityOptions{}.imu_step_starts);
+  std::string imu_fault_shapes = imgiv::tools::imuFaultShapesName(imgiv::estimator::IntegrityOptions{}.imu_fault_ramps);
   std::string peb = "fused";
 };
 
@@ -112,6 +113,7 @@ int run(const Opts& o) {
   io.satellite_fault_over_window = o.satellite_fault_over_window;
   io.satellite_fault_persisting = o.satellite_fault_persisting;
   io.imu_step_starts = imgiv::tools::imuStepStartsFromName(o.imu_step_starts);
+  io.imu_fault_ramps = imgiv::tools::imuFaultRampsFromName(o.imu_fault_shapes);
   io.peb = o.peb == "paper" ? imgiv::estimator::PebVariant::kPaper : imgiv::estimator::PebVariant::kFused;
   io.paper_peb_alongside = o.peb == "both";
   if (o.outage.size() == 2) {
@@ -256,6 +258,10 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
       ->group(g);
   app.add_option("--imu-step-starts", o->imu_step_starts, imgiv::tools::kImuStepStartsHelp)
       ->check(CLI::IsMember(imgiv::tools::imuStepStartChoices()))
+      ->capture_default_str()
+      ->group(g);
+  app.add_option("--imu-fault-shapes", o->imu_fault_shapes, imgiv::tools::kImuFaultShapesHelp)
+      ->check(CLI::IsMember(imgiv::tools::imuFaultShapeChoices()))
       ->capture_default_str()
       ->group(g);
   app.add_flag("--solution-separation", o->solution_separation,

@@ -73,6 +73,7 @@ struct Opts {
   int gnss_integrity_window = imgiv::estimator::IntegrityOptions{}.gnss_window_epochs;
   // The I mode's (IntegrityOptions::imu_step_starts).
   std::string imu_step_starts = imgiv::tools::imuStepStartsName(imgiv::estimator::IntegrityOptions{}.imu_step_starts);
+  std::string imu_fault_shapes = imgiv::tools::imuFaultShapesName(imgiv::estimator::IntegrityOptions{}.imu_fault_ramps);
 };
 
 struct HmiEpoch {
@@ -158,6 +159,7 @@ void setFaultHypotheses(const Opts& o, imgiv::estimator::IntegrityOptions* io) {
   io->satellite_fault_persisting = o.satellite_fault_persisting;
   io->gnss_window_epochs = o.gnss_integrity_window;
   io->imu_step_starts = imgiv::tools::imuStepStartsFromName(o.imu_step_starts);
+  io->imu_fault_ramps = imgiv::tools::imuFaultRampsFromName(o.imu_fault_shapes);
 }
 
 // The monitor's risk numbers: the paper's (IntegrityOptions' default), or P_HMI = p per epoch
@@ -372,7 +374,8 @@ ordered_json configJson(const Opts& o, const sw::FaultWindowSpec& w) {
           {"satellite_fault_over_window", o.satellite_fault_over_window},
           {"satellite_fault_persisting", o.satellite_fault_persisting},
           {"gnss_integrity_window", o.gnss_integrity_window},
-          {"imu_step_starts", o.imu_step_starts}};
+          {"imu_step_starts", o.imu_step_starts},
+          {"imu_fault_shapes", o.imu_fault_shapes}};
 }
 
 // sweep.json (config, one entry per direction and magnitude, every run) and magnitude-M.csv.
@@ -549,6 +552,9 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
                "and persists, in every run and the probe (IntegrityOptions::satellite_fault_persisting)");
   app.add_option("--imu-step-starts", o->imu_step_starts, imgiv::tools::kImuStepStartsHelp)
       ->check(CLI::IsMember(imgiv::tools::imuStepStartChoices()))
+      ->capture_default_str();
+  app.add_option("--imu-fault-shapes", o->imu_fault_shapes, imgiv::tools::kImuFaultShapesHelp)
+      ->check(CLI::IsMember(imgiv::tools::imuFaultShapeChoices()))
       ->capture_default_str();
   app.add_option("--gnss-integrity-window", o->gnss_integrity_window,
                  "in every run and the probe, the keyframes of the GNSS block's test and G hypotheses (0: every "

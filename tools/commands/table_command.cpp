@@ -55,6 +55,7 @@ struct Opts {
   bool satellite_fault_persisting = false;
   int gnss_integrity_window = imgiv::estimator::IntegrityOptions{}.gnss_window_epochs;
   std::string imu_step_starts = imgiv::tools::imuStepStartsName(imgiv::estimator::IntegrityOptions{}.imu_step_starts);
+  std::string imu_fault_shapes = imgiv::tools::imuFaultShapesName(imgiv::estimator::IntegrityOptions{}.imu_fault_ramps);
   std::string landmark_exit = imgiv::tools::landmarkExitName(imgiv::estimator::CameraOptions{}.landmark_exit);
   bool solution_separation = false;
   std::string exclusion_rule = "chi2";
@@ -177,6 +178,7 @@ ordered_json tableJson(const Opts& o, const std::string& schedule, double wall_s
           {"satellite_fault_persisting", o.satellite_fault_persisting},
           {"gnss_integrity_window", o.gnss_integrity_window},
           {"imu_step_starts", o.imu_step_starts},
+          {"imu_fault_shapes", o.imu_fault_shapes},
           {"landmark_exit", o.landmark_exit},
           {"solution_separation", o.solution_separation},
           {"exclusion", o.exclusion_rule},
@@ -267,6 +269,7 @@ int run(const Opts& o) {
     ro.estimator.integrity.satellite_fault_persisting = o.satellite_fault_persisting;
     ro.estimator.integrity.gnss_window_epochs = o.gnss_integrity_window;
     ro.estimator.integrity.imu_step_starts = imgiv::tools::imuStepStartsFromName(o.imu_step_starts);
+    ro.estimator.integrity.imu_fault_ramps = imgiv::tools::imuFaultRampsFromName(o.imu_fault_shapes);
     ro.estimator.camera.landmark_exit = imgiv::tools::landmarkExitFromName(o.landmark_exit);
     ro.estimator.integrity.exclusion_rule = o.exclusion_rule == "separation"
                                                 ? imgiv::estimator::ExclusionRule::kSeparation
@@ -563,6 +566,9 @@ imgiv::tools::CommandRun setup(CLI::App& app) {
                "and persists (IntegrityOptions::satellite_fault_persisting)");
   app.add_option("--imu-step-starts", o->imu_step_starts, imgiv::tools::kImuStepStartsHelp)
       ->check(CLI::IsMember(imgiv::tools::imuStepStartChoices()))
+      ->capture_default_str();
+  app.add_option("--imu-fault-shapes", o->imu_fault_shapes, imgiv::tools::kImuFaultShapesHelp)
+      ->check(CLI::IsMember(imgiv::tools::imuFaultShapeChoices()))
       ->capture_default_str();
   app.add_option("--landmark-exit", o->landmark_exit,
                  "in every run, what becomes of the landmarks anchored in the leaving keyframe: marginalize, "

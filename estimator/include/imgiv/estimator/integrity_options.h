@@ -109,6 +109,13 @@ struct IntegrityOptions {
   /// Where the I mode's sensor steps may start (docs/integrity.md, "Fault hypotheses"); every
   /// step lasts to the newest keyframe, on any combination of axes of both sensors.
   ImuStepStarts imu_step_starts = ImuStepStarts::kSamples;
+  /// The I mode's faults are a step and a ramp (a constant drift of the reading) of any axes
+  /// of both sensors from each start, and their sums, instead of steps only (docs/integrity.md,
+  /// "Fault hypotheses"; imgiv/estimator/imu_sample_steps.h). Off by default: a drift of the
+  /// reading looks like the bias random walk, and on the 120 s sports field the I mode's bound
+  /// doubles (median per keyframe ×2.0), the fused bound grows ×1.8 at the median keyframe and
+  /// the availability at AL 6 m falls by a quarter to a third.
+  bool imu_fault_ramps = false;
   /// The vision fault is any vector on the vision test rows (every feature and frame at once,
   /// integrity/all_rows_subspace.h) instead of one feature, one frame or one frame's common
   /// offset (the default, vision_fault_single_rows below). Off by default: on the 300 s
