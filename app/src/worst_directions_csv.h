@@ -6,7 +6,7 @@
 // the unit 6-vector accelerometer x, y, z [m/s²], gyroscope x, y, z [rad/s] in the body frame;
 // empty values where the I mode has no finite worst direction. Then the G and V modes' worst
 // measurement faults (estimator::MeasurementWorstFault; gnss_, vision_): valid, the group (a
-// satellite "G05"; "feature 17", "frame T", "frame offset T" with T its keyframe's time), the
+// satellite "G05"; "feature 17", "frame T" with T its keyframe's time, "camera offset"), the
 // horizontal axis and slope, and the profile: per row of u, t_gps_s:kind:id:value:whitened
 // (kind p pseudorange [m], d Doppler [m/s], x or y of a vision observation; id the satellite
 // or feature; value u σ; rows separated by spaces).

@@ -348,12 +348,20 @@ std::vector<integrity::BlockSpec> IntegrityRound::blockSpecs() const {
   return specs;
 }
 
+std::vector<integrity::FaultDirection> cameraOffsetBasis(const WindowRows& wr) {
+  std::vector<integrity::FaultDirection> basis;
+  for (const auto& [kf, offset] : wr.vision_frame_offsets) basis.insert(basis.end(), offset.begin(), offset.end());
+  return basis;
+}
+
 // The default vision faults: any vector on one feature's test rows or on one keyframe's, and a
-// common offset of every observation of one keyframe (row_group_subspace.h, fault_subspace.h).
+// common offset of the observations of each keyframe, all keyframes at once (row_group_subspace.h,
+// fault_subspace.h).
 void IntegrityRound::addVisionHypotheses(integrity::BlockSpec& spec) const {
   for (const auto& [id, rows] : rows_.vision_feature_rows) spec.row_groups.push_back(rows);
   for (const auto& [kf, rows] : rows_.vision_frame_rows) spec.row_groups.push_back(rows);
-  for (const auto& [kf, offset] : rows_.vision_frame_offsets) spec.fault_subspaces.push_back(offset);
+  std::vector<integrity::FaultDirection> offsets = cameraOffsetBasis(rows_);
+  if (!offsets.empty()) spec.fault_subspaces.push_back(std::move(offsets));
 }
 
 // A sensor with no row in the test window has no fault mode: without GNSS (an outage) N_sat is

@@ -73,6 +73,11 @@ struct WindowRows {
   std::map<int, char> row_kind;
 };
 
+/// The camera offset fault's basis: every keyframe's common offset (its x and y directions) of
+/// the test window, in keyframe order. Any combination is a 2-vector added to all observations
+/// of each frame, frame by frame (a timing or calibration fault of the camera over the window).
+std::vector<integrity::FaultDirection> cameraOffsetBasis(const WindowRows& wr);
+
 /// An IMU interval of the test window: its factor, first row and sample influences.
 struct ImuInterval {
   const factors::ImuFactor* factor = nullptr;

@@ -56,20 +56,19 @@ MeasurementWorstFault fromGroup(const IntegrityRound& round, const integrity::Wo
   return out;
 }
 
-// The V mode's worst: of the feature and frame groups, or of a frame's common offset, the larger.
+// The V mode's worst: of the feature and frame groups, or of the camera offset, the larger.
 MeasurementWorstFault visionWorst(const IntegrityRound& round, const integrity::WorstGroupFault& g,
                                   const integrity::WorstFault& offset, const std::map<std::uint64_t, double>& keyframe_t) {
   const WindowRows& wr = round.rows();
   const int features = static_cast<int>(wr.vision_feature_rows.size());
   const bool group_valid = g.group >= 0 && g.group < features + static_cast<int>(wr.vision_frame_rows.size());
-  const bool offset_valid = offset.subspace >= 0 && offset.subspace < static_cast<int>(wr.vision_frame_offsets.size()) &&
-                            offset.coefficients.size() == 2;
+  const std::vector<integrity::FaultDirection> offsets = cameraOffsetBasis(wr);
+  const bool offset_valid = offset.subspace == 0 && !offsets.empty() &&
+                            offset.coefficients.size() == static_cast<Eigen::Index>(offsets.size());
   if (offset_valid && (!group_valid || offset.slope > g.slope)) {
-    const std::uint64_t kf = nthKey(wr.vision_frame_offsets, offset.subspace);
-    const auto& basis = wr.vision_frame_offsets.at(kf);
-    integrity::WorstGroupFault as_group{0, offset.axis, offset.slope, integrity::combineFaults(basis, offset.coefficients)};
+    integrity::WorstGroupFault as_group{0, offset.axis, offset.slope, integrity::combineFaults(offsets, offset.coefficients)};
     as_group.fault.values /= as_group.fault.values.norm();
-    return fromGroup(round, as_group, "frame offset " + timeName(timeOf(keyframe_t, kf)), keyframe_t);
+    return fromGroup(round, as_group, "camera offset", keyframe_t);
   }
   if (!group_valid) return {};
   const std::string name = g.group < features

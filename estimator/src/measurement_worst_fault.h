@@ -4,7 +4,8 @@
 // block's groups are the satellites of WindowRows::satellite_fault_rows, the vision block's the
 // features of vision_feature_rows then the frames of vision_frame_rows, as blockSpecs builds
 // them) and, for G, the worst fault that started at an older keyframe and persists
-// (integrity::WorstFault over WindowRows::satellite_persisting), for V, the worst frame offset (integrity::WorstFault over vision_frame_offsets):
+// (integrity::WorstFault over WindowRows::satellite_persisting), for V, the worst camera offset
+// (integrity::WorstFault over cameraOffsetBasis):
 // the group's name and, per row, its keyframe's time, what it measures and u σ.
 #include <cstdint>
 #include <map>

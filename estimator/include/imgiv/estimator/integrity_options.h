@@ -117,15 +117,16 @@ struct IntegrityOptions {
   /// the availability at AL 6 m falls by a quarter to a third.
   bool imu_fault_ramps = false;
   /// The vision fault is any vector on the vision test rows (every feature and frame at once,
-  /// integrity/all_rows_subspace.h) instead of one feature, one frame or one frame's common
-  /// offset (the default, vision_fault_single_rows below). Off by default: on the 300 s
+  /// integrity/all_rows_subspace.h) instead of one feature, one frame or the camera's offset
+  /// (the default, vision_fault_single_rows below). Off by default: on the 300 s
   /// sports field it raises the V mode's mean HPEB 1.90 → 2.42 m, and after an IMU or vision
   /// exclusion the V bounds reach kilometres (all features moving together mimic a pose change
   /// that only the excluded rows contradicted), so the fused average HPEB of the exclusion
   /// modes goes 2.66 → 5.5–8.3 m and their availability 98.4 → 97.7 % (docs/integrity.md).
   bool vision_fault_all_rows = false;
   /// The vision fault is one row at a time (the former default) instead of any vector on one
-  /// feature's rows, on one keyframe's rows, or a common offset of one keyframe's observations.
+  /// feature's rows, on one keyframe's rows, or the camera's offset (per keyframe a common
+  /// offset of its observations, all keyframes of the test window at once).
   bool vision_fault_single_rows = false;
   bool exclusion = true;
   int max_exclusions = 6;
@@ -219,14 +220,14 @@ struct WorstFaultRow {
 };
 
 /// The G or V mode's worst measurement fault at a keyframe (integrity::WorstGroupFault, and for
-/// V also the frames' common offsets' WorstFault; fused variant; docs/integrity.md, "Worst-case
+/// V also the camera offset's WorstFault; fused variant; docs/integrity.md, "Worst-case
 /// directions"): the group of rows (a satellite's pseudorange and Doppler rows of the test
-/// window; a feature's rows, a frame's, or a frame's common offset) and the whitened u on them
+/// window; a feature's rows, a frame's, or the camera's offset) and the whitened u on them
 /// that maximizes |(K u)_q|² / d_u on the horizontal axis q of the largest slope, ‖u‖ = 1 (its
 /// sign arbitrary: −u is as bad).
 struct MeasurementWorstFault {
   bool valid = false;  // false: no finite worst (no group solved exactly, or ∞)
-  std::string group;   // "G05"; "feature 17", "frame 1234.500", "frame offset 1234.500" (keyframe time)
+  std::string group;   // "G05"; "feature 17", "frame 1234.500" (keyframe time), "camera offset"
   char axis = 'E';     // 'E' or 'N'
   double slope = 0.0;  // |(K u)_q| / √d_u of the unit u
   std::vector<WorstFaultRow> rows;  // in row order
@@ -269,7 +270,7 @@ struct IntegrityReport {
   ImuWorstStep imu_worst;
   ImuWorstStep imu_worst_window;
   // The G mode's worst fault (one satellite, any vector on its rows of the test window) and the V
-  // mode's (one feature, one frame or one frame's common offset).
+  // mode's (one feature, one frame or the camera's offset).
   MeasurementWorstFault gnss_worst;
   MeasurementWorstFault vision_worst;
 };
