@@ -407,8 +407,8 @@ TEST(DegenerateConditions, UnrepairedClockJumpIsDegradedAndNeverMisleading) {
   }
   std::cout << "after the jump: " << monitor << " epochs with the monitor's fault, " << optimizer
             << " failed by the optimizer\n";
-  // Which of the two depends on the solver (before the 01:31 solver merge: 37 monitor, 0
-  // optimizer; after it: 8 monitor, then the window fails, "optimizer: damping too large").
+  // Which of the two depends on the solver's damping: the monitor's fault at every epoch, or at
+  // a few and then "optimizer: damping too large" for the rest.
   EXPECT_GT(monitor + optimizer, 35);
   EXPECT_EQ(other, 0);
 }
@@ -433,7 +433,9 @@ TEST(EpochStatus, FailedWhenTheImuDoesNotCoverTheEpochAndRecovers) {
     if (w.t_rel < kRecovered || !w.r.keyframe) continue;
     ++keyframes;
     available += w.r.integrity.available;
-    if (w.truth) EXPECT_LT(w.hpe(), 5.0) << "at " << w.t_rel << " s";
+    if (w.truth) {
+      EXPECT_LT(w.hpe(), 5.0) << "at " << w.t_rel << " s";
+    }
     if (w.r.status == estimator::EpochStatus::kOk) continue;
     EXPECT_EQ(w.r.status, estimator::EpochStatus::kDegraded) << "at " << w.t_rel << " s: " << w.r.reason;
     EXPECT_EQ(w.r.reason, "integrity: fault detected and not excluded") << "at " << w.t_rel << " s";
