@@ -18,13 +18,19 @@ ImuIntervalInfluence imuIntervalInfluence(const factors::ImuFactor& f) {
   return out;
 }
 
+void appendWhitenedImuRows(const factors::ImuFactor& f, int row0, Eigen::VectorXd u, integrity::FaultDirection& d) {
+  if (u.size() != 15) throw std::logic_error("appendWhitenedImuRows: an IMU factor has 15 rows");
+  f.noiseModel().whitenInPlace(u);
+  const Eigen::Index n0 = d.values.size();
+  d.values.conservativeResize(n0 + 15);
+  d.values.tail(15) = u;
+  for (int r = 0; r < 15; ++r) d.rows.push_back(row0 + r);
+}
+
 void appendImuIntervalRows(const factors::ImuFactor& f, int row0, std::vector<integrity::FaultDirection>& basis) {
   for (int d = 0; d < 9; ++d) {
-    Eigen::VectorXd u = Eigen::VectorXd::Unit(15, d);
-    f.noiseModel().whitenInPlace(u);
     integrity::FaultDirection s;
-    s.values = u;
-    for (int r = 0; r < 15; ++r) s.rows.push_back(row0 + r);
+    appendWhitenedImuRows(f, row0, Eigen::VectorXd::Unit(15, d), s);
     basis.push_back(std::move(s));
   }
 }
@@ -36,12 +42,7 @@ void appendImuRampAxes(const factors::ImuFactor& f, int row0, const ImuIntervalI
   for (int a = 0; a < 6; ++a) {
     Eigen::VectorXd u = Eigen::VectorXd::Zero(15);
     u.head<9>() = moved.col(a);
-    f.noiseModel().whitenInPlace(u);
-    integrity::FaultDirection& d = ramps[static_cast<std::size_t>(a)];
-    const Eigen::Index n0 = d.values.size();
-    d.values.conservativeResize(n0 + 15);
-    d.values.tail(15) = u;
-    for (int r = 0; r < 15; ++r) d.rows.push_back(row0 + r);
+    appendWhitenedImuRows(f, row0, std::move(u), ramps[static_cast<std::size_t>(a)]);
   }
 }
 

@@ -47,12 +47,7 @@ void appendImuSteps(const factors::ImuFactor& f, int row0, std::vector<integrity
       u.segment<3>(3) = -pim.dBetaDbg() * axis;
       u.segment<3>(6) = -pim.dThetaDbg() * axis;
     }
-    f.noiseModel().whitenInPlace(u);
-    integrity::FaultDirection& s = steps[static_cast<std::size_t>(d)];
-    const Eigen::Index n0 = s.values.size();
-    s.values.conservativeResize(n0 + 15);
-    s.values.tail(15) = u;
-    for (int r = 0; r < 15; ++r) s.rows.push_back(row0 + r);
+    appendWhitenedImuRows(f, row0, std::move(u), steps[static_cast<std::size_t>(d)]);
   }
 }
 

@@ -37,6 +37,10 @@ struct ImuIntervalInfluence {
 
 ImuIntervalInfluence imuIntervalInfluence(const factors::ImuFactor& f);
 
+/// Appends the change u of f's 15 residual rows (from row0), whitened with the factor's noise,
+/// to d: one interval's part of a fault direction over several intervals.
+void appendWhitenedImuRows(const factors::ImuFactor& f, int row0, Eigen::VectorXd u, integrity::FaultDirection& d);
+
 /// Unit vectors of the interval's pre-integrated Δα, Δβ, ΔR (its 9 measurement rows before the
 /// bias rows, from row0), whitened with the factor's noise: with them any change of the
 /// interval's increments, such as a sensor step that starts inside it.
