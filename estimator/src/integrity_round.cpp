@@ -64,9 +64,8 @@ void extendDirections(std::vector<integrity::FaultDirection>& into, const std::v
 
 // The six single-axis steps (accelerometer x, y, z, gyroscope x, y, z: of appendImuSteps' eight)
 // over the keyframes' intervals from `from` to `end`.
-std::vector<integrity::FaultDirection> axisStepsFrom(
-    std::map<std::uint64_t, std::vector<integrity::FaultDirection>>::const_iterator from,
-    std::map<std::uint64_t, std::vector<integrity::FaultDirection>>::const_iterator end) {
+std::vector<integrity::FaultDirection> axisStepsFrom(ImuStepsByKeyframe::const_iterator from,
+                                                     ImuStepsByKeyframe::const_iterator end) {
   constexpr int kAxes[6] = {0, 1, 2, 4, 5, 6};
   std::vector<integrity::FaultDirection> basis(6);
   for (auto it = from; it != end; ++it) {

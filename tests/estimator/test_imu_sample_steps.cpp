@@ -45,56 +45,6 @@ Eigen::Matrix<double, 9, 1> incrementChange(const factors::ImuFactor& a, const f
   return d;
 }
 
-TEST(ImuSampleSteps, EachMemberIsTheWhitenedStepFromItsSampleContinuedByTheLaterIntervals) {
-  const std::vector<ImuSample> samples = turningSamples();
-  const factors::ImuFactor f = factorOf(samples);
-  const int row0 = 40;
-  std::vector<integrity::FaultDirection> later(6);  // stand-ins for the later intervals' steps
-  for (int a = 0; a < 6; ++a) {
-    later[static_cast<std::size_t>(a)].rows = {200 + a, 210};
-    later[static_cast<std::size_t>(a)].values = Eigen::Vector2d(1.0 + a, -0.5);
-  }
-  const integrity::SubspaceUnion u = imuSampleFaultUnion(f, row0, imuIntervalInfluence(f), false, later, {});
-  ASSERT_EQ(u.basis.size(), 15u);
-  ASSERT_EQ(u.members.size(), samples.size() - 1);  // every sample after the first
-  const double h = 1e-5;
-  for (std::size_t m : {std::size_t{1}, std::size_t{2}, std::size_t{45}, samples.size() - 1}) {
-    const Eigen::MatrixXd& M = u.members[m - 1];
-    ASSERT_EQ(M.rows(), 15);
-    ASSERT_EQ(M.cols(), 6);
-    for (int c = 0; c < 6; ++c) {
-      std::vector<ImuSample> up = samples, down = samples;
-      for (std::size_t k = m; k < samples.size(); ++k) {
-        (c < 3 ? up[k].acc : up[k].gyr)[c % 3] += h;
-        (c < 3 ? down[k].acc : down[k].gyr)[c % 3] -= h;
-      }
-      Eigen::VectorXd expect = Eigen::VectorXd::Zero(15);
-      expect.head<9>() = incrementChange(factorOf(down), factorOf(up)) / (2 * h);
-      f.noiseModel().whitenInPlace(expect);
-      const integrity::FaultDirection d = integrity::combineFaults(u.basis, M.col(c));
-      Eigen::VectorXd own = Eigen::VectorXd::Zero(15), rest = Eigen::VectorXd::Zero(11);
-      for (std::size_t r = 0; r < d.rows.size(); ++r) {
-        if (d.rows[r] >= row0 && d.rows[r] < row0 + 15) own[d.rows[r] - row0] += d.values[static_cast<Eigen::Index>(r)];
-        else if (d.rows[r] >= 200) rest[d.rows[r] - 200] += d.values[static_cast<Eigen::Index>(r)];
-        else ADD_FAILURE() << "row " << d.rows[r];
-      }
-      EXPECT_LT((own - expect).norm(), 1e-6 * expect.norm()) << "sample " << m << " axis " << c << "\n"
-                                                               << own.transpose() << "\n" << expect.transpose();
-      Eigen::VectorXd want = Eigen::VectorXd::Zero(11);
-      want[c] = 1.0 + c;
-      want[10] = -0.5;
-      EXPECT_LT((rest - want).norm(), 1e-12) << "sample " << m << " axis " << c;
-    }
-  }
-  // The newest interval: no later steps, the 9 increment rows alone.
-  const integrity::SubspaceUnion newest = imuSampleFaultUnion(f, row0, imuIntervalInfluence(f), false, {}, {});
-  ASSERT_EQ(newest.basis.size(), 9u);
-  ASSERT_EQ(newest.members.size(), samples.size() - 1);
-  EXPECT_EQ(newest.members.front().rows(), 9);
-  EXPECT_LT((newest.members.front() - u.members.front().topRows<9>()).norm(), 1e-15);
-}
-
-
 // The whitened change of f's increments (15 rows, the bias rows 0) when the reading of axis c
 // (accelerometer x, y, z, gyroscope x, y, z) gains fault(t_k) · h at every sample, per unit h.
 template <class Fault>
@@ -118,6 +68,49 @@ Eigen::VectorXd onRows(const integrity::FaultDirection& d, int row0) {
     if (d.rows[r] >= row0 && d.rows[r] < row0 + 15) out[d.rows[r] - row0] += d.values[static_cast<Eigen::Index>(r)];
   return out;
 }
+
+TEST(ImuSampleSteps, EachMemberIsTheWhitenedStepFromItsSampleContinuedByTheLaterIntervals) {
+  const std::vector<ImuSample> samples = turningSamples();
+  const factors::ImuFactor f = factorOf(samples);
+  const int row0 = 40;
+  std::vector<integrity::FaultDirection> later(6);  // stand-ins for the later intervals' steps
+  for (int a = 0; a < 6; ++a) {
+    later[static_cast<std::size_t>(a)].rows = {200 + a, 210};
+    later[static_cast<std::size_t>(a)].values = Eigen::Vector2d(1.0 + a, -0.5);
+  }
+  const integrity::SubspaceUnion u = imuSampleFaultUnion(f, row0, imuIntervalInfluence(f), false, later, {});
+  ASSERT_EQ(u.basis.size(), 15u);
+  ASSERT_EQ(u.members.size(), samples.size() - 1);  // every sample after the first
+  for (std::size_t m : {std::size_t{1}, std::size_t{2}, std::size_t{45}, samples.size() - 1}) {
+    const Eigen::MatrixXd& M = u.members[m - 1];
+    ASSERT_EQ(M.rows(), 15);
+    ASSERT_EQ(M.cols(), 6);
+    const double tm = samples[m].t_s;
+    for (int c = 0; c < 6; ++c) {
+      const Eigen::VectorXd expect = faultChange(samples, c, [&](double t) { return t >= tm ? 1.0 : 0.0; });
+      const integrity::FaultDirection d = integrity::combineFaults(u.basis, M.col(c));
+      Eigen::VectorXd own = Eigen::VectorXd::Zero(15), rest = Eigen::VectorXd::Zero(11);
+      for (std::size_t r = 0; r < d.rows.size(); ++r) {
+        if (d.rows[r] >= row0 && d.rows[r] < row0 + 15) own[d.rows[r] - row0] += d.values[static_cast<Eigen::Index>(r)];
+        else if (d.rows[r] >= 200) rest[d.rows[r] - 200] += d.values[static_cast<Eigen::Index>(r)];
+        else ADD_FAILURE() << "row " << d.rows[r];
+      }
+      EXPECT_LT((own - expect).norm(), 1e-6 * expect.norm()) << "sample " << m << " axis " << c << "\n"
+                                                               << own.transpose() << "\n" << expect.transpose();
+      Eigen::VectorXd want = Eigen::VectorXd::Zero(11);
+      want[c] = 1.0 + c;
+      want[10] = -0.5;
+      EXPECT_LT((rest - want).norm(), 1e-12) << "sample " << m << " axis " << c;
+    }
+  }
+  // The newest interval: no later steps, the 9 increment rows alone.
+  const integrity::SubspaceUnion newest = imuSampleFaultUnion(f, row0, imuIntervalInfluence(f), false, {}, {});
+  ASSERT_EQ(newest.basis.size(), 9u);
+  ASSERT_EQ(newest.members.size(), samples.size() - 1);
+  EXPECT_EQ(newest.members.front().rows(), 9);
+  EXPECT_LT((newest.members.front() - u.members.front().topRows<9>()).norm(), 1e-15);
+}
+
 
 TEST(ImuSampleSteps, EachRampMemberIsTheRampFromItsSampleOnThisIntervalAndTheNext) {
   const std::vector<ImuSample> a = turningSamples(10.0);
